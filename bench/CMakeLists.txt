@@ -1,0 +1,11 @@
+# Benchmarks print ratios measured within one run (ours vs a reference on the same input);
+# they are never run as tests.
+file(GLOB RINGSIM_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(source ${RINGSIM_BENCH_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE
+    ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_warnings
+    embree opencv_core opencv_imgproc opencv_aruco apriltag::apriltag Threads::Threads)
+  target_compile_definitions(${name} PRIVATE RINGSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()

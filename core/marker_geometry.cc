@@ -1,0 +1,70 @@
+#include "core/marker_geometry.h"
+
+#include "core/error.h"
+
+namespace ringsim {
+
+std::vector<Eigen::Vector3d> RingLayout::RingCentres() const {
+  const double s = half_spacing_m();
+  const Eigen::Vector3d a(-s, -s, 0), b(s, -s, 0), c(s, s, 0), d(-s, s, 0), f(0, 0, 0);
+  const Eigen::Vector3d e = a + t * (f - a);
+  return {a, b, c, d, e};
+}
+
+std::vector<NamedPoint3d> RingLayout::Keypoints() const {
+  const auto centres = RingCentres();
+  return {{"A", centres[0]}, {"B", centres[1]}, {"C", centres[2]},
+          {"D", centres[3]}, {"E", centres[4]}, {"F", Eigen::Vector3d::Zero()}};
+}
+
+double RingCrossRatioForT(double t) {
+  RINGSIM_CHECK_LT(t, 1.0);
+  return (2.0 - t) / (2.0 * (1.0 - t));
+}
+
+double RingTForCrossRatio(double r) {
+  // R = (2 - t) / (2 (1 - t))  =>  t = (2 R - 2) / (2 R - 1).
+  return (2.0 * r - 2.0) / (2.0 * r - 1.0);
+}
+
+const std::vector<double>& RingCodeBookT() {
+  // Id 0 is the paper's t = 0.5. The other ids are placeholders until the detector issue
+  // designs them from the measured decode noise.
+  static const std::vector<double> kCodeBook = {0.5};
+  return kCodeBook;
+}
+
+std::optional<RingLayout> MakeRingLayout(int id, double size_m) {
+  const auto& book = RingCodeBookT();
+  if (id < 0 || id >= static_cast<int>(book.size())) return std::nullopt;
+  RingLayout layout;
+  layout.size_m = size_m;
+  layout.outer_radius_m = size_m / 10.0;
+  layout.inner_radius_m = layout.outer_radius_m / 2.0;
+  layout.t = book[id];
+  return layout;
+}
+
+std::vector<NamedPoint3d> SquareTagKeypoints(double size_m) {
+  const double h = size_m / 2.0;
+  return {{"top_left", {-h, h, 0}},
+          {"top_right", {h, h, 0}},
+          {"bottom_right", {h, -h, 0}},
+          {"bottom_left", {-h, -h, 0}},
+          {"center", {0, 0, 0}}};
+}
+
+std::vector<NamedPoint3d> CheckerboardLayout::InnerCorners() const {
+  std::vector<NamedPoint3d> corners;
+  const double x0 = -0.5 * squares_x * square_m;
+  const double y0 = 0.5 * squares_y * square_m;
+  for (int row = 0; row + 1 < squares_y; ++row) {
+    for (int col = 0; col + 1 < squares_x; ++col) {
+      corners.push_back({"corner_" + std::to_string(row) + "_" + std::to_string(col),
+                         {x0 + (col + 1) * square_m, y0 - (row + 1) * square_m, 0}});
+    }
+  }
+  return corners;
+}
+
+}  // namespace ringsim

@@ -1,0 +1,31 @@
+// What every detector reports (DESIGN §4, §6). Plain data; no ground truth here, ever.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/rigid3d.h"
+
+namespace ringsim {
+
+struct DetectedKeypoint {
+  std::string name;          // as in core/marker_geometry.h ("A".."F", "top_left", ...)
+  Eigen::Vector2d image_px;  // pixel-centre convention of DESIGN §2 (OpenCV's)
+};
+
+struct MarkerDetection {
+  std::string family;  // "ring", "apriltag", "aruco", "checkerboard"
+  int id = -1;
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  std::vector<DetectedKeypoint> keypoints;
+  std::optional<Rigid3d> cam_from_marker;  // nullopt when the pose could not be solved
+  double reprojection_error_px = 0;        // RMS over keypoints used by the pose
+  // The other planar pose solution (IPPE) and its RMS error, so flips can be counted.
+  std::optional<Rigid3d> alternative_cam_from_marker;
+  double alternative_reprojection_error_px = 0;
+  double time_ms = 0;
+};
+
+}  // namespace ringsim

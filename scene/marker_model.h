@@ -1,0 +1,49 @@
+// Printed marker models: what a marker looks like on its plane, and its named 3D points.
+//
+// Marker frame (DESIGN §2): origin at the centre, x right, y up, z toward the viewer; the
+// printed face is the plane z = 0, seen from +z. Units: metres.
+#pragma once
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/marker_geometry.h"
+
+namespace ringsim {
+
+class MarkerModel {
+ public:
+  virtual ~MarkerModel() = default;
+
+  virtual std::string family() const = 0;  // "ring", "apriltag", "aruco", "checkerboard"
+  virtual int id() const = 0;
+  virtual double size_m() const = 0;       // the family's size rule (DESIGN §3)
+
+  // Half extents (x, y) of the printed sheet, quiet zone included: the sheet is
+  // [-hx, hx] x [-hy, hy] in the marker plane, paper white outside the pattern.
+  virtual Eigen::Vector2d HalfExtent_m() const = 0;
+
+  // True where black ink is printed at marker-plane point p (metres). Outside the sheet
+  // the answer is false; the renderer never asks there.
+  virtual bool IsInk(const Eigen::Vector2d& p_marker_m) const = 0;
+
+  // Named keypoints in the marker frame (ring: A..F; tags: four corners and centre;
+  // checkerboard: inner corners).
+  virtual std::vector<NamedPoint3d> Keypoints() const = 0;
+
+  // SVG elements (no <svg> wrapper) drawing the ink, in millimetres, with the sheet's
+  // top-left corner at (0, 0) and y down (SVG's frame), filled black.
+  virtual std::string SvgInk_mm() const = 0;
+};
+
+// Builds a model from a scene's marker entry (family, id, size_mm, and per-family keys:
+// `dictionary` for aruco, `tag_family` for apriltag, `squares` for checkerboard).
+// Throws Error naming the file and key on bad values. `allowed_extra_keys` are keys the
+// caller handles itself (e.g. cam_from_marker) and must not be reported as unknown.
+std::shared_ptr<const MarkerModel> CreateMarkerModel(const ConfigNode& node,
+                                                     const std::vector<std::string>& allowed_extra_keys);
+
+}  // namespace ringsim

@@ -1,0 +1,53 @@
+// A scene: camera, render settings, markers with their poses, and the background.
+//
+// The simple scene file (DESIGN §6) places markers relative to the camera
+// (cam_from_marker); the camera frame is then the world frame.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/rigid3d.h"
+#include "scene/marker_model.h"
+
+namespace ringsim {
+
+struct MarkerInstance {
+  std::shared_ptr<const MarkerModel> model;
+  Rigid3d cam_from_marker;
+};
+
+// An infinite-extent matte plane behind the markers (or none: then rays that miss
+// everything return `reflectance` as a uniform backdrop).
+struct Background {
+  double reflectance = 0.5;              // [0, 1]
+  std::optional<Rigid3d> cam_from_plane;  // plane z = 0 of this frame; nullopt: no plane
+};
+
+struct RenderSettings {
+  int samples_per_pixel = 16;    // per pixel, a perfect square (1, 4, 9, 16, ...) in [1, 1024]
+  int bit_depth = 8;             // PNG output: 8 or 16
+  double paper_reflectance = 0.9;  // white paper, [0, 1]
+  double ink_reflectance = 0.05;   // black ink, [0, paper_reflectance)
+  int threads = 0;               // 0: all cores
+};
+
+struct Scene {
+  std::string source_file;  // for messages and provenance
+  CameraIntrinsics camera;
+  RenderSettings render;
+  std::vector<MarkerInstance> markers;
+  Background background;
+  uint64_t seed = 0;
+};
+
+// Loads a scene YAML (DESIGN §6). Camera presets are looked up in `presets_dir`
+// (configs/cameras by default, relative to the scene file's repository).
+// Throws Error naming file and key on anything malformed, unknown or out of range.
+Scene LoadSceneFile(const std::string& path, const std::string& presets_dir);
+
+}  // namespace ringsim

@@ -1,0 +1,20 @@
+# One executable per *_test.cc; ctest sees every TEST as its own case.
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+file(GLOB RINGSIM_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+foreach(source ${RINGSIM_TEST_SOURCES})
+  get_filename_component(name ${source} NAME_WE)
+  add_executable(${name} ${source} test_util.cc)
+  target_link_libraries(${name} PRIVATE
+    ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate
+    ringsim_warnings GTest::gtest_main GTest::gmock
+    opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
+    apriltag::apriltag Threads::Threads)
+  target_compile_definitions(${name} PRIVATE
+    RINGSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    RINGSIM_BINARY="$<TARGET_FILE:ringsim>")
+  add_dependencies(${name} ringsim)
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 600)
+endforeach()

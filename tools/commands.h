@@ -1,0 +1,14 @@
+// Subcommands of the `ringsim` tool. Each Add*Command registers its options and a
+// callback on `app`; callbacks throw ringsim::Error on bad input, main() prints it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace ringsim::tools {
+
+void AddRenderCommand(CLI::App& app);
+void AddMarkerCommand(CLI::App& app);
+void AddDetectCommand(CLI::App& app);
+void AddBenchCommand(CLI::App& app);
+
+}  // namespace ringsim::tools

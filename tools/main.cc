@@ -1,0 +1,30 @@
+// ringsim: render fiducial markers with exact ground truth, detect them, measure poses.
+// Thin by design: parse the command line, call a library, turn errors into one line.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "core/error.h"
+#include "tools/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ringsim: fiducial-marker simulator, detectors and validator"};
+  app.require_subcommand(1);
+  app.set_help_all_flag("--help-all", "Help for every subcommand");
+  ringsim::tools::AddRenderCommand(app);
+  ringsim::tools::AddMarkerCommand(app);
+  ringsim::tools::AddDetectCommand(app);
+  ringsim::tools::AddBenchCommand(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const ringsim::Error& e) {
+    std::fprintf(stderr, "ringsim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ringsim: internal error: %s\n", e.what());
+    return 3;
+  }
+  return 0;
+}

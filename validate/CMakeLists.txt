@@ -1,0 +1,6 @@
+file(GLOB RINGSIM_VALIDATE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+if(RINGSIM_VALIDATE_SOURCES)
+  add_library(ringsim_validate ${RINGSIM_VALIDATE_SOURCES})
+else()
+  add_library(ringsim_validate INTERFACE)
+endif()
