@@ -36,6 +36,7 @@ find_package(OpenCV 4 CONFIG REQUIRED COMPONENTS core imgproc imgcodecs calib3d 
 find_package(apriltag CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Ceres CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
 
 enable_testing()
 
