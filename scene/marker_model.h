@@ -46,4 +46,32 @@ class MarkerModel {
 std::shared_ptr<const MarkerModel> CreateMarkerModel(const ConfigNode& node,
                                                      const std::vector<std::string>& allowed_extra_keys);
 
+// ---------------------------------------------------------------------------------------
+// Typed construction (the command line and tests use this; the ConfigNode overload parses
+// into a MarkerSpec and calls it).
+struct MarkerSpec {
+  std::string family = "ring";            // ring | apriltag | aruco | checkerboard
+  int id = 0;                             // >= 0, within the family's code book
+  double size_m = 0.09;                   // > 0, the family's size rule (DESIGN §3)
+  std::string dictionary = "DICT_4X4_50";  // aruco: OpenCV's predefined dictionary name
+  std::string tag_family = "tag36h11";    // apriltag: libapriltag family name
+  int squares_x = 7;                      // checkerboard squares across (x), >= 2
+  int squares_y = 6;                      // checkerboard squares down (y), >= 2
+};
+
+// Builds the model. Bad values throw Error(file, key_prefix + key, what), key one of
+// "family", "id", "size_mm", "dictionary", "tag_family", "squares" (the scene passes the
+// marker's key path plus ".", the command line passes "--").
+std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
+                                                     const std::string& file,
+                                                     const std::string& key_prefix = "");
+
+// Names accepted for `tag_family` (libapriltag 3.3) and `dictionary` (OpenCV 4.6 aruco).
+const std::vector<std::string>& AprilTagFamilyNames();
+const std::vector<std::string>& ArucoDictionaryNames();
+// Number of ids in a family's code book (ring: RingCodeBookT().size(), checkerboard: 1).
+// Throws like CreateMarkerModel on an unknown family / dictionary / tag family.
+int MarkerIdCount(const MarkerSpec& spec, const std::string& file,
+                  const std::string& key_prefix = "");
+
 }  // namespace ringsim
