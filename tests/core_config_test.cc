@@ -1,0 +1,131 @@
+// Config reading: typed values, and `file:key: message` errors for every kind of bad input.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <opencv2/core.hpp>
+
+#include "core/camera_io.h"
+#include "core/config.h"
+#include "core/file_io.h"
+#include "tests/test_util.h"
+
+namespace ringsim {
+namespace {
+
+using ::testing::HasSubstr;
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
+}
+
+TEST(ConfigNode, ReadsTypedValuesWithDefaults) {
+  const ConfigNode root = ConfigNode::FromString("a: 1.5\nb: 3\nc: hello\nd: [1, 2, 3]\n", "x.yaml");
+  EXPECT_DOUBLE_EQ(root.Number("a"), 1.5);
+  EXPECT_EQ(root.Integer("b"), 3);
+  EXPECT_EQ(root.String("c"), "hello");
+  EXPECT_EQ(root.Numbers("d", 3), (std::vector<double>{1, 2, 3}));
+  EXPECT_DOUBLE_EQ(root.Number("missing", 7.0), 7.0);
+}
+
+TEST(ConfigNode, ErrorsNameFileAndKey) {
+  const ConfigNode root =
+      ConfigNode::FromString("camera: {fx: -3, name: cam}\nlist: [1, x]\nn: abc\n", "s.yaml");
+  const ConfigNode camera = root.Child("camera");
+  EXPECT_THAT(ErrorOf([&] { camera.Number("fx", std::nullopt, 0, 1e9, true); }),
+              HasSubstr("s.yaml:camera.fx: must be > 0"));
+  EXPECT_THAT(ErrorOf([&] { camera.CheckKeys({"fx"}); }),
+              HasSubstr("s.yaml:camera.name: unknown key"));
+  EXPECT_THAT(ErrorOf([&] { camera.Number("fy"); }),
+              HasSubstr("s.yaml:camera.fy: missing required key"));
+  EXPECT_THAT(ErrorOf([&] { root.Numbers("list"); }), HasSubstr("s.yaml:list[1]: expected a number"));
+  EXPECT_THAT(ErrorOf([&] { root.Number("n"); }), HasSubstr("s.yaml:n: expected a number"));
+  EXPECT_THAT(ErrorOf([&] { root.Choice("n", {"a", "b"}); }), HasSubstr("s.yaml:n: unknown value"));
+}
+
+TEST(ConfigNode, MalformedAndMissingFiles) {
+  EXPECT_THAT(ErrorOf([] { ConfigNode::FromString("a: [1, 2\n", "bad.yaml"); }),
+              HasSubstr("bad.yaml: malformed YAML at line"));
+  EXPECT_THAT(ErrorOf([] { ConfigNode::LoadFile("/nonexistent/x.yaml"); }),
+              HasSubstr("/nonexistent/x.yaml: cannot open file"));
+}
+
+TEST(CameraIo, ReadsTheYamlThatOpenCvWrites) {
+  const std::string dir = testing::MakeTempDir("camio");
+  const std::string path = dir + "/calib.yaml";
+  {
+    cv::FileStorage fs(path, cv::FileStorage::WRITE);
+    fs << "image_width" << 1280 << "image_height" << 1024;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 2001.5, 0, 640.25, 0, 1999.5, 511.75, 0, 0, 1);
+    fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << -0.1, 0.02, 0.001, -0.002, 0.003);
+  }
+  const CameraIntrinsics c = LoadCameraFile(path);
+  EXPECT_EQ(c.width, 1280);
+  EXPECT_EQ(c.height, 1024);
+  EXPECT_DOUBLE_EQ(c.fx, 2001.5);
+  EXPECT_DOUBLE_EQ(c.fy, 1999.5);
+  EXPECT_DOUBLE_EQ(c.cx, 640.25);
+  EXPECT_DOUBLE_EQ(c.cy, 511.75);
+  EXPECT_DOUBLE_EQ(c.distortion[0], -0.1);
+  EXPECT_DOUBLE_EQ(c.distortion[4], 0.003);
+}
+
+TEST(CameraIo, ReadsRosCameraInfoYaml) {
+  const std::string dir = testing::MakeTempDir("camio");
+  const std::string path = dir + "/ros.yaml";
+  std::ofstream(path) << "image_width: 640\nimage_height: 480\ncamera_name: narrow\n"
+                         "camera_matrix:\n  rows: 3\n  cols: 3\n  data: [500, 0, 319.5, 0, 501, 239.5, 0, 0, 1]\n"
+                         "distortion_model: plumb_bob\n"
+                         "distortion_coefficients:\n  rows: 1\n  cols: 5\n  data: [0.1, -0.2, 0, 0, 0]\n";
+  const CameraIntrinsics c = LoadCameraFile(path);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_DOUBLE_EQ(c.fy, 501);
+  EXPECT_DOUBLE_EQ(c.cy, 239.5);
+  EXPECT_DOUBLE_EQ(c.distortion[1], -0.2);
+}
+
+TEST(CameraIo, LabelRoundTripAndBadCameraFiles) {
+  const std::string dir = testing::MakeTempDir("camio");
+  CameraIntrinsics c;
+  c.width = 100;
+  c.height = 80;
+  c.fx = c.fy = 120;
+  c.cx = 49.5;
+  c.cy = 39.5;
+  c.distortion = {0.01, 0, 0, 0, 0};
+  WriteFileAtomic(dir + "/000000.json", nlohmann::json{{"camera", CameraToJson(c)}}.dump());
+  const CameraIntrinsics back = LoadCameraFile(dir + "/000000.json");
+  EXPECT_EQ(back.width, c.width);
+  EXPECT_DOUBLE_EQ(back.cx, c.cx);
+  EXPECT_DOUBLE_EQ(back.distortion[0], 0.01);
+
+  std::ofstream(dir + "/neg.yaml") << "camera: {width: 10, height: 10, fx: -1, fy: 1}\n";
+  EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/neg.yaml"); }),
+              HasSubstr("neg.yaml:camera.fx: must be > 0"));
+  std::ofstream(dir + "/other.yaml") << "foo: 1\n";
+  EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/other.yaml"); }),
+              HasSubstr("other.yaml:camera_matrix: missing"));
+  std::ofstream(dir + "/broken.json") << "{\"camera\": ";
+  EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/broken.json"); }),
+              HasSubstr("broken.json: malformed JSON"));
+}
+
+TEST(FileIo, AtomicWriteLeavesNothingOnFailure) {
+  const std::string dir = testing::MakeTempDir("fileio");
+  std::ofstream(dir + "/plain") << "x";
+  // A folder below a regular file cannot exist, even for root.
+  EXPECT_THAT(ErrorOf([&] { WriteFileAtomic(dir + "/plain/out.json", "{}"); }),
+              HasSubstr("plain/out.json: cannot write"));
+  EXPECT_THAT(ErrorOf([&] { EnsureWritableDirectory(dir + "/plain/sub"); }),
+              HasSubstr("cannot create output folder"));
+  WriteFileAtomic(dir + "/ok.json", "{}");
+  EXPECT_EQ(testing::CountFiles(dir), 2);  // plain and ok.json, no temporaries
+}
+
+}  // namespace
+}  // namespace ringsim
