@@ -96,7 +96,7 @@ class CheckerboardMarker : public MarkerModel {
   static bool IsBlackSquare(int row, int col) { return (row + col) % 2 == kBlackParity; }
 
  private:
-  static constexpr int kBlackParity = 1;
+  static constexpr int kBlackParity = 0;
   CheckerboardLayout layout_;
 };
 

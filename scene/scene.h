@@ -48,6 +48,19 @@ struct Scene {
 // Loads a scene YAML (DESIGN §6). Camera presets are looked up in `presets_dir`
 // (configs/cameras by default, relative to the scene file's repository).
 // Throws Error naming file and key on anything malformed, unknown or out of range.
+// An empty `presets_dir` means DefaultPresetsDir(path, "").
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir);
+
+// Where a scene file's camera presets live: "<scene folder>/../cameras" when that folder
+// exists (a scene in configs/scenes/), else `fallback_dir` (the caller passes
+// <source dir>/configs/cameras).
+std::string DefaultPresetsDir(const std::string& scene_path, const std::string& fallback_dir);
+
+// The top-level keys a scene file may hold (anything else is rejected). Sections that other
+// modules parse themselves from the same file are listed here too.
+const std::vector<std::string>& SceneTopLevelKeys();
+
+// Parses a `{rvec_rad: [3], translation_m: [3]}` pose (OpenCV rvec); throws naming the key.
+Rigid3d ParsePose(const ConfigNode& node);
 
 }  // namespace ringsim
