@@ -1,0 +1,155 @@
+#include "render/sensor.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <random>
+
+#include "core/rng.h"
+#include "render/optics.h"
+
+namespace ringsim {
+namespace {
+
+// A counter-seeded SplitMix64 stream: seeding one per pixel costs a few cycles (an
+// mt19937_64 per pixel would cost more than the noise itself). Satisfies
+// UniformRandomBitGenerator so std:: distributions (fixed algorithms in libstdc++) can use it.
+class PixelRng {
+ public:
+  using result_type = uint64_t;
+  explicit PixelRng(uint64_t seed) : state_(seed) {}
+  static constexpr result_type min() { return 0; }
+  static constexpr result_type max() { return ~result_type{0}; }
+  result_type operator()() {
+    uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+  }
+
+ private:
+  uint64_t state_;
+};
+
+// Standard normal from two uniforms (Box-Muller): one draw, no cached state, so each
+// pixel's stream is used the same way whatever else happens.
+double StandardNormal(PixelRng& rng) {
+  constexpr double kTwoPi = 6.283185307179586;
+  const double u1 = (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53;  // (0, 1)
+  const double u2 = static_cast<double>(rng() >> 11) * 0x1.0p-53;          // [0, 1)
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
+}
+
+double PoissonDraw(double mean, PixelRng& rng) {
+  if (mean <= 0) return 0;
+  if (mean <= kExactPoissonMaxMean) {
+    return static_cast<double>(std::poisson_distribution<int64_t>(mean)(rng));
+  }
+  return std::max(0.0, std::round(mean + std::sqrt(mean) * StandardNormal(rng)));
+}
+
+// Separate streams for the two patterns and the temporal noise.
+constexpr uint64_t kPrnuStream = 0x5052'4E55ull;  // "PRNU"
+constexpr uint64_t kDsnuStream = 0x4453'4E55ull;  // "DSNU"
+
+double PatternValue(uint64_t pattern_seed, uint64_t stream, uint64_t pixel) {
+  PixelRng rng(DeriveSeed(DeriveSeed(pattern_seed, stream), pixel));
+  return StandardNormal(rng);
+}
+
+}  // namespace
+
+ImageF FixedPattern(int width, int height, uint64_t fixed_pattern_seed, int which) {
+  RINGSIM_CHECK(which == 0 || which == 1);
+  const uint64_t stream = which == 0 ? kPrnuStream : kDsnuStream;
+  ImageF out(width, height);
+  for (size_t i = 0; i < out.size(); ++i) {
+    out.data()[i] = static_cast<float>(PatternValue(fixed_pattern_seed, stream, i));
+  }
+  return out;
+}
+
+SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sensor,
+                         double exposure_us, uint64_t frame_seed, int threads,
+                         SensorStats* stats) {
+  sensor.Check();
+  RINGSIM_CHECK_GE(exposure_us, 0.0);
+  const int width = mean_electrons.width();
+  const int height = mean_electrons.height();
+  const double dark_e = sensor.dark_current_e_per_s * exposure_us * 1e-6;
+  const double max_dn = std::ldexp(1.0, sensor.bit_depth) - 1;
+  const bool use_prnu = sensor.prnu > 0;
+  const bool use_dsnu = sensor.dsnu_e > 0;
+
+  SensorOutput out;
+  out.raw_dn = ImageU16(width, height);
+  std::atomic<int64_t> saturated{0};
+  std::atomic<int64_t> adc_clipped{0};
+  internal::ParallelRows(height, threads, [&](int y0, int y1) {
+    int64_t local_saturated = 0;
+    int64_t local_clipped = 0;
+    for (int y = y0; y < y1; ++y) {
+      const float* in = mean_electrons.row(y);
+      uint16_t* dst = out.raw_dn.row(y);
+      for (int x = 0; x < width; ++x) {
+        const uint64_t i = static_cast<uint64_t>(y) * width + x;
+        double mu = std::max(0.0f, in[x]);
+        if (use_prnu) {
+          mu *= std::max(0.0, 1.0 + sensor.prnu * PatternValue(sensor.fixed_pattern_seed,
+                                                                kPrnuStream, i));
+        }
+        PixelRng rng(DeriveSeed(frame_seed, i));
+        double n = PoissonDraw(mu + dark_e, rng);
+        if (n > sensor.full_well_e) {
+          n = sensor.full_well_e;
+          ++local_saturated;
+        }
+        double v = n + sensor.read_noise_e * StandardNormal(rng);
+        if (use_dsnu) {
+          v += sensor.dsnu_e * PatternValue(sensor.fixed_pattern_seed, kDsnuStream, i);
+        }
+        double dn = std::round(sensor.black_level_dn + sensor.gain_dn_per_e * v);
+        if (dn < 0 || dn > max_dn) {
+          dn = std::clamp(dn, 0.0, max_dn);
+          ++local_clipped;
+        }
+        dst[x] = static_cast<uint16_t>(dn);
+      }
+    }
+    saturated += local_saturated;
+    adc_clipped += local_clipped;
+  });
+  if (stats) {
+    stats->saturated_pixels = saturated;
+    stats->adc_clipped_pixels = adc_clipped;
+  }
+  if (sensor.output_bit_depth == 8) {
+    out.out8 = ScaleDnTo8(out.raw_dn, sensor.bit_depth);
+  } else {
+    out.out16 = ScaleDnTo16(out.raw_dn, sensor.bit_depth);
+  }
+  return out;
+}
+
+ImageU8 ScaleDnTo8(const ImageU16& raw_dn, int bit_depth) {
+  RINGSIM_CHECK(bit_depth >= 1 && bit_depth <= 16);
+  const double scale = 255.0 / (std::ldexp(1.0, bit_depth) - 1);
+  ImageU8 out(raw_dn.width(), raw_dn.height());
+  for (size_t i = 0; i < raw_dn.size(); ++i) {
+    out.data()[i] = static_cast<uint8_t>(std::min(255.0, std::round(raw_dn.data()[i] * scale)));
+  }
+  return out;
+}
+
+ImageU16 ScaleDnTo16(const ImageU16& raw_dn, int bit_depth) {
+  RINGSIM_CHECK(bit_depth >= 1 && bit_depth <= 16);
+  const double scale = 65535.0 / (std::ldexp(1.0, bit_depth) - 1);
+  ImageU16 out(raw_dn.width(), raw_dn.height());
+  for (size_t i = 0; i < raw_dn.size(); ++i) {
+    out.data()[i] =
+        static_cast<uint16_t>(std::min(65535.0, std::round(raw_dn.data()[i] * scale)));
+  }
+  return out;
+}
+
+}  // namespace ringsim
