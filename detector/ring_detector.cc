@@ -1,0 +1,239 @@
+#include "detector/ring_detector.h"
+
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/marker_geometry.h"
+#include "detector/ring_conic_centre.h"
+
+namespace ringsim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double MsSince(Clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+// Step 5 for one ring (default preset): sub-pixel points of both curves, optionally
+// undistorted, direct conic fits, pencil centre, mapped back to distorted pixels.
+std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
+                                                     const CameraIntrinsics& camera,
+                                                     double valid_radius,
+                                                     const EdgeSegment& outer,
+                                                     const EdgeSegment& inner,
+                                                     const RingDetectorOptions& options) {
+  std::vector<Eigen::Vector2d> outer_pts =
+      RefineEdgePixels(blurred, outer.edge_pixels, options.subpixel);
+  std::vector<Eigen::Vector2d> inner_pts =
+      RefineEdgePixels(blurred, inner.edge_pixels, options.subpixel);
+  const bool undistort = options.undistort_edges && camera.HasDistortion();
+  auto to_ideal = [&](std::vector<Eigen::Vector2d>& pts) {
+    size_t kept = 0;
+    for (const auto& p : pts) {
+      const auto n = camera.Unproject(p, valid_radius);
+      if (!n) continue;
+      pts[kept++] = Eigen::Vector2d(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy);
+    }
+    pts.resize(kept);
+  };
+  if (undistort) {
+    to_ideal(outer_pts);
+    to_ideal(inner_pts);
+  }
+  const auto outer_conic = FitConicDirect(outer_pts);
+  const auto inner_conic = FitConicDirect(inner_pts);
+  if (!outer_conic || !inner_conic) return std::nullopt;
+  auto centre = ConcentricConicsCentre(*outer_conic, *inner_conic);
+  if (!centre) return std::nullopt;
+  if (undistort) {
+    const Eigen::Vector2d n((centre->x() - camera.cx) / camera.fx,
+                            (centre->y() - camera.cy) / camera.fy);
+    const Eigen::Vector2d d = camera.Distort(n);
+    centre = Eigen::Vector2d(camera.fx * d.x() + camera.cx, camera.fy * d.y() + camera.cy);
+  }
+  return centre;
+}
+
+class RingDetector final : public Detector {
+ public:
+  explicit RingDetector(RingDetectorOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "ring"; }
+  std::vector<MarkerDetection> Detect(const ImageU8& image,
+                                      const CameraIntrinsics& camera) override {
+    return DetectRings(image, camera, options_);
+  }
+
+ private:
+  RingDetectorOptions options_;
+};
+
+}  // namespace
+
+RingDetectorOptions RingDetectorOptions::Paper() {
+  RingDetectorOptions o;  // the in-class defaults are the paper's values
+  o.perspective_centres = false;
+  o.pose_method = PoseMethod::kEpnpLm;
+  return o;
+}
+
+RingDetectorOptions RingDetectorOptions::Default() {
+  RingDetectorOptions o;
+  // Flood from the whole border: a closed edge through (0, 0) must not enclose the image.
+  o.preprocess.flood_from_origin_only = false;
+  // Eight 30-degree sectors: at the 5 px outer radius we must find, the inner curve has ~20
+  // edge points and 10-degree sectors (0.5 px of arc) are often empty.
+  o.segmentation.sector_width_deg = 30;
+  o.segmentation.clamp_negative_gradient = false;
+  // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
+  // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
+  o.pairing.h_min = 1.3;
+  o.pairing.h_max = 2.3;
+  o.pairing.k = 0.1;
+  o.perspective_centres = true;
+  o.decode.max_line_distance_ratio = 0.01;
+  o.decode.use_t_tolerance = true;
+  o.decode.max_t_error = 0.03;
+  o.decode.max_ring_size_ratio = 2.5;
+  o.decode.min_diagonal_to_radius = 3;
+  o.decode.max_diagonal_to_radius = 16;
+  o.pose_method = PoseMethod::kIppeLm;
+  return o;
+}
+
+RingDetectorOptions RingDetectorOptions::Preset(const std::string& name) {
+  if (name == "paper") return Paper();
+  if (name == "default") return Default();
+  throw Error("", "preset", "unknown ring preset '" + name + "' (expected paper or default)");
+}
+
+bool RingDetectorOptions::Check() const {
+  return size_m > 0 && preprocess.Check() && segmentation.Check() && screen.Check() &&
+         pairing.Check() && subpixel.Check() && decode.Check();
+}
+
+std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
+                                         const RingDetectorOptions& options,
+                                         RingDetectorStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  RingDetectorStats local;
+  RingDetectorStats& st = stats ? *stats : local;
+  st = RingDetectorStats();
+  const auto start_all = Clock::now();
+  if (image.width() < 3 || image.height() < 3) return {};
+
+  // Step 1. Gaussian blur, Canny, flood fill.
+  const RingPreprocessResult pre = PreprocessForRings(image, options.preprocess, &st.preprocess);
+
+  // Step 2. Union-find segmentation, characteristic value G, continuity.
+  const std::vector<EdgeSegment> segments =
+      SegmentEdges(pre.floodfill, options.segmentation, &st.segmentation);
+
+  // Step 3. Ellipse fit and rules (1)-(3).
+  const std::vector<FittedEdge> fitted =
+      FitAndScreenEllipses(segments, image.width(), image.height(), options.screen, &st.fit);
+
+  // Step 4. Pair concentric ellipses into rings.
+  const std::vector<RingCandidate> rings = PairRings(fitted, options.pairing, &st.pairing);
+
+  // Step 5. Ring centres.
+  auto start = Clock::now();
+  std::vector<RingCentre> centres;
+  centres.reserve(rings.size());
+  const double valid_radius = camera.ValidRadius();
+  for (const RingCandidate& ring : rings) {
+    RingCentre c;
+    c.centre_px = ring.centre_px;
+    c.outer_u_px = fitted[ring.outer].ellipse.u_px;
+    if (options.perspective_centres) {
+      const auto centre = PerspectiveRingCentre(pre.blurred, camera, valid_radius,
+                                                segments[fitted[ring.outer].segment],
+                                                segments[fitted[ring.inner].segment], options);
+      if (!centre) {
+        ++st.centre_failed;
+        continue;
+      }
+      c.centre_px = *centre;
+    }
+    centres.push_back(c);
+  }
+  st.centre_ms = MsSince(start);
+
+  // Step 6. Decode A..E, F and the id.
+  const std::vector<DecodedMarker> decoded =
+      DecodeRingMarkers(centres, RingCodeBookT(), options.decode, &st.decode);
+
+  // Step 7. Pose.
+  start = Clock::now();
+  std::vector<MarkerDetection> detections;
+  static const char* kNames[5] = {"A", "B", "C", "D", "E"};
+  for (const DecodedMarker& m : decoded) {
+    MarkerDetection det;
+    det.family = "ring";
+    det.id = m.id;
+    det.center_px = m.f_px;
+    std::vector<Eigen::Vector2d> image_px;
+    for (int k = 0; k < 5; ++k) {
+      image_px.push_back(centres[m.rings[k]].centre_px);
+      det.keypoints.push_back({kNames[k], image_px.back()});
+    }
+    det.keypoints.push_back({"F", m.f_px});
+    if (options.estimate_pose && camera.width > 0 && camera.fx > 0) {
+      const auto layout = MakeRingLayout(m.id, options.size_m);
+      RINGSIM_CHECK(layout.has_value());
+      PoseOptions pose_options;
+      pose_options.method = options.pose_method;
+      const auto pose =
+          EstimatePlanarPose(image_px, layout->RingCentres(), camera, pose_options);
+      if (pose) {
+        det.cam_from_marker = pose->best.cam_from_marker;
+        det.reprojection_error_px = pose->best.rms_reprojection_px;
+        if (pose->alternative) {
+          det.alternative_cam_from_marker = pose->alternative->cam_from_marker;
+          det.alternative_reprojection_error_px = pose->alternative->rms_reprojection_px;
+        }
+      } else {
+        ++st.pose_failed;
+      }
+    }
+    detections.push_back(std::move(det));
+  }
+  st.pose_ms = MsSince(start);
+  st.total_ms = MsSince(start_all);
+  st.markers = static_cast<int>(detections.size());
+  for (auto& d : detections) d.time_ms = st.total_ms;
+  return detections;
+}
+
+std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request) {
+  RingDetectorOptions options = RingDetectorOptions::Preset(request.preset);
+  if (!(request.size_m > 0)) throw Error("", "size_m", "must be > 0");
+  options.size_m = request.size_m;
+  if (request.options) {
+    const ConfigNode& node = *request.options;
+    node.CheckKeys({"blur_kernel_px", "blur_sigma_px", "canny_low", "canny_high", "h_min",
+                    "h_max", "k", "max_line_distance_px", "max_cross_ratio_error",
+                    "max_t_error"});
+    auto& pre = options.preprocess;
+    pre.blur_kernel_px = node.Integer("blur_kernel_px", pre.blur_kernel_px, 1, 31);
+    if (pre.blur_kernel_px % 2 == 0) throw node.MakeError("blur_kernel_px", "must be odd");
+    pre.blur_sigma_px = node.Number("blur_sigma_px", pre.blur_sigma_px, 0, 10, true);
+    pre.canny_low = node.Number("canny_low", pre.canny_low, 0, 1000, true);
+    pre.canny_high = node.Number("canny_high", pre.canny_high, pre.canny_low, 1000);
+    auto& pair = options.pairing;
+    pair.h_min = node.Number("h_min", pair.h_min, 1, 10, true);
+    pair.h_max = node.Number("h_max", pair.h_max, pair.h_min, 10);
+    pair.k = node.Number("k", pair.k, 0, 1, true);
+    auto& dec = options.decode;
+    dec.max_line_distance_px =
+        node.Number("max_line_distance_px", dec.max_line_distance_px, 0, 100, true);
+    dec.max_cross_ratio_error =
+        node.Number("max_cross_ratio_error", dec.max_cross_ratio_error, 0, 10, true);
+    dec.max_t_error = node.Number("max_t_error", dec.max_t_error, 0, 0.5, true);
+  }
+  RINGSIM_CHECK(options.Check());
+  return std::make_unique<RingDetector>(std::move(options));
+}
+
+}  // namespace ringsim

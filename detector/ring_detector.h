@@ -1,0 +1,81 @@
+// The Circular-ring marker detector (Yu, Jiang, Luo & Yang, Sensors 2021, section 4), as
+// numbered, timed steps:
+//   Step 1. Preprocess: Gaussian blur, Canny, flood fill (section 4.1)       ring_edges.h
+//   Step 2. Union-find edge segmentation, G, continuity (section 4.2)        ring_edges.h
+//   Step 3. Ellipse fit (eqs. 6-7) and screening rules (1)-(3)              ring_ellipse.h
+//   Step 4. Ring pairing, rules (4)-(7) and the delta-phi rule (5.1)        ring_ellipse.h
+//   Step 5. Ring centres: paper = mean of the two ellipse centres; default = sub-pixel
+//           edges, direct conic fits, perspective-correct centre from the conic pencil
+//                                                                      ring_conic_centre.h
+//   Step 6. Decoding steps 1-6, cross ratio and code book (section 4.4)     ring_decode.h
+//   Step 7. Pose from A..E through detector/pose.h (paper: EPnP + LM; default: IPPE, both
+//           solutions, LM, the rejected one reported)
+//
+// Presets: RingDetectorOptions::Paper() is section 4 with Table 1's parameters; Default()
+// changes only what was measured to be better (see each field and tests/ring_*_test.cc).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "detector/detection.h"
+#include "detector/detector.h"
+#include "detector/pose.h"
+#include "detector/ring_decode.h"
+#include "detector/ring_edges.h"
+#include "detector/ring_ellipse.h"
+
+namespace ringsim {
+
+struct RingDetectorOptions {
+  double size_m = 0.09;  // marker side S (DESIGN §3), m, (0, inf)
+  RingPreprocessOptions preprocess;
+  EdgeSegmentationOptions segmentation;
+  EllipseScreenOptions screen;
+  RingPairOptions pairing;
+  // Step 5. false: the paper's mean of the two ellipse centres (pixel-level edge points);
+  // true: sub-pixel edge points, direct fits, the conic-pencil centre.
+  bool perspective_centres = false;
+  SubpixelEdgeOptions subpixel;
+  // With perspective_centres and a distorted camera: undistort edge points before fitting, so
+  // the conics are images of circles (distortion bends them otherwise).
+  bool undistort_edges = true;
+  RingDecodeOptions decode;
+  bool estimate_pose = true;
+  PoseMethod pose_method = PoseMethod::kIppeLm;
+
+  static RingDetectorOptions Paper();
+  static RingDetectorOptions Default();
+  // Preset by name ("paper" | "default"); throws Error for anything else.
+  static RingDetectorOptions Preset(const std::string& name);
+  bool Check() const;
+};
+
+struct RingDetectorStats {
+  RingPreprocessStats preprocess;        // Step 1
+  EdgeSegmentationStats segmentation;    // Step 2
+  EllipseFitStats fit;                   // Step 3
+  RingPairStats pairing;                 // Step 4
+  double centre_ms = 0;                  // Step 5
+  int centre_failed = 0;                 //   rings whose conic centre could not be computed
+  RingDecodeStats decode;                // Step 6
+  double pose_ms = 0;                    // Step 7
+  int pose_failed = 0;
+  double total_ms = 0;
+  int markers = 0;
+};
+
+// Grey image in, ring markers out (keypoints A..F, id, pose when the camera allows it).
+std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
+                                         const RingDetectorOptions& options,
+                                         RingDetectorStats* stats = nullptr);
+
+// The registry's factory: preset from request.preset, size from request.size_m, and options
+// overrides from request.options (keys: blur_kernel_px, blur_sigma_px, canny_low, canny_high,
+// h_min, h_max, k, max_line_distance_px, max_cross_ratio_error, max_t_error). Throws Error on an
+// unknown preset, key or out-of-range value.
+std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request);
+
+}  // namespace ringsim

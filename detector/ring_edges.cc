@@ -1,0 +1,252 @@
+#include "detector/ring_edges.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include <opencv2/imgproc.hpp>
+
+namespace ringsim {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+constexpr uint8_t kEdge = 255;
+constexpr uint8_t kFlooded = 127;
+
+}  // namespace
+
+bool RingPreprocessOptions::Check() const {
+  return blur_kernel_px >= 1 && blur_kernel_px <= 31 && blur_kernel_px % 2 == 1 &&
+         blur_sigma_px > 0 && blur_sigma_px <= 10 && canny_low > 0 && canny_low <= 1000 &&
+         canny_high >= canny_low && canny_high <= 1000;
+}
+
+bool EdgeSegmentationOptions::Check() const {
+  return min_points >= 1 && max_points_ratio > 0 && std::abs(centre_offset_x) < 1 &&
+         std::abs(centre_offset_y) < 1 && sector_width_deg > 0 && sector_width_deg <= 45;
+}
+
+RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
+                                        RingPreprocessStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK(!image.empty());
+  RingPreprocessResult result;
+  const int w = image.width(), h = image.height();
+  // cv::Mat headers over our buffers: no copies.
+  const cv::Mat input(h, w, CV_8UC1, const_cast<uint8_t*>(image.data()));
+
+  auto start = std::chrono::steady_clock::now();
+  result.blurred = ImageU8(w, h);
+  cv::Mat blurred(h, w, CV_8UC1, result.blurred.data());
+  if (options.blur_kernel_px > 1) {
+    cv::GaussianBlur(input, blurred, cv::Size(options.blur_kernel_px, options.blur_kernel_px),
+                     options.blur_sigma_px, options.blur_sigma_px, cv::BORDER_REPLICATE);
+  } else {
+    input.copyTo(blurred);
+  }
+  if (stats) stats->blur_ms = MsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  result.floodfill = ImageU8(w, h);
+  cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
+  cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
+  if (stats) {
+    stats->canny_ms = MsSince(start);
+    stats->edge_pixels = cv::countNonZero(edges);
+  }
+
+  // Flood fill (4-connected, exact value) with 127 from (0, 0): the background region.
+  start = std::chrono::steady_clock::now();
+  auto fill_from = [&](int x, int y) {
+    if (result.floodfill(x, y) != 0) return;
+    cv::floodFill(edges, cv::Point(x, y), cv::Scalar(kFlooded), nullptr, cv::Scalar(0),
+                  cv::Scalar(0), 4);
+  };
+  if (options.flood_from_origin_only) {
+    // Paper: seed (0, 0). If (0, 0) is itself an edge pixel the paper's fill would remove
+    // that edge curve instead; we take the nearest non-edge pixel of row 0 (documented choice).
+    int x0 = 0;
+    while (x0 < w && result.floodfill(x0, 0) == kEdge) ++x0;
+    if (x0 < w) fill_from(x0, 0);
+  } else {
+    for (int x = 0; x < w; ++x) {
+      fill_from(x, 0);
+      fill_from(x, h - 1);
+    }
+    for (int y = 0; y < h; ++y) {
+      fill_from(0, y);
+      fill_from(w - 1, y);
+    }
+  }
+  if (stats) stats->flood_ms = MsSince(start);
+  return result;
+}
+
+UnionFind::UnionFind(int size) : parent_(size), size_(size, 1) {
+  std::iota(parent_.begin(), parent_.end(), 0);
+}
+
+int UnionFind::Find(int a) {
+  while (parent_[a] != a) {
+    parent_[a] = parent_[parent_[a]];
+    a = parent_[a];
+  }
+  return a;
+}
+
+void UnionFind::Union(int a, int b) {
+  a = Find(a);
+  b = Find(b);
+  if (a == b) return;
+  if (size_[a] < size_[b]) std::swap(a, b);
+  parent_[b] = a;
+  size_[a] += size_[b];
+}
+
+namespace {
+
+// Joins equal neighbours: 255 8-connected, 0 4-connected, 127 never.
+void UnionPixels(const ImageU8& f, UnionFind& uf) {
+  const int w = f.width(), h = f.height();
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = f.row(y);
+    const uint8_t* next = y + 1 < h ? f.row(y + 1) : nullptr;
+    for (int x = 0; x < w; ++x) {
+      const uint8_t v = row[x];
+      if (v == kFlooded) continue;
+      const int p = y * w + x;
+      if (x + 1 < w && row[x + 1] == v) uf.Union(p, p + 1);
+      if (!next) continue;
+      if (next[x] == v) uf.Union(p, p + w);
+      if (v == kEdge) {
+        if (x > 0 && next[x - 1] == v) uf.Union(p, p + w - 1);
+        if (x + 1 < w && next[x + 1] == v) uf.Union(p, p + w + 1);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
+  const int w = floodfill.width(), h = floodfill.height();
+  UnionFind uf(w * h);
+  UnionPixels(floodfill, uf);
+  ImageI32 labels(w, h, -1);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (floodfill(x, y) != kFlooded) labels(x, y) = uf.Find(y * w + x);
+    }
+  }
+  return labels;
+}
+
+std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOptions& options,
+                                      EdgeSegmentationStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  const int w = f.width(), h = f.height();
+  auto start = std::chrono::steady_clock::now();
+  UnionFind uf(w * h);
+  UnionPixels(f, uf);
+  if (stats) stats->union_find_ms = MsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  struct Raw {
+    std::vector<Eigen::Vector2i> points;
+    std::vector<Eigen::Vector2i> edge_pixels;
+    std::vector<Eigen::Vector2i> g;  // (g_x, g_y) of eq. 3 before the clamp, / 255
+  };
+  std::vector<Raw> raws;
+  std::unordered_map<uint64_t, int> index_of;
+  static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = f.row(y);
+    for (int x = 0; x < w; ++x) {
+      const uint8_t v = row[x];
+      if (v == kFlooded) continue;
+      for (const auto& o : kOffsets) {
+        const int xn = x + o[0], yn = y + o[1];
+        if (xn < 0 || xn >= w || yn >= h) continue;
+        const uint8_t vn = f(xn, yn);
+        if (v + vn != 255) continue;
+        const int p = y * w + x, q = yn * w + xn;
+        const int zero_root = uf.Find(v == 0 ? p : q);
+        const int edge_root = uf.Find(v == 0 ? q : p);
+        const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
+                             static_cast<uint32_t>(edge_root);
+        auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));
+        if (inserted) raws.emplace_back();
+        Raw& raw = raws[it->second];
+        raw.points.emplace_back(2 * x + o[0], 2 * y + o[1]);
+        raw.edge_pixels.emplace_back(v == 0 ? xn : x, v == 0 ? yn : y);
+        const int sign = (static_cast<int>(vn) - static_cast<int>(v)) / 255;  // eq. 3 / 255
+        raw.g.emplace_back(o[0] * sign, o[1] * sign);
+      }
+    }
+  }
+  if (stats) stats->segments = static_cast<int>(raws.size());
+
+  const size_t max_points =
+      static_cast<size_t>(options.max_points_ratio * 2.0 * (static_cast<double>(w) + h));
+  std::vector<EdgeSegment> segments;
+  for (Raw& raw : raws) {
+    if (static_cast<int>(raw.points.size()) < options.min_points) {
+      if (stats) ++stats->rejected_too_few;
+      continue;
+    }
+    if (raw.points.size() >= max_points) {
+      if (stats) ++stats->rejected_too_many;
+      continue;
+    }
+    int x_min = raw.points[0].x(), x_max = x_min, y_min = raw.points[0].y(), y_max = y_min;
+    for (const auto& p : raw.points) {
+      x_min = std::min(x_min, p.x());
+      x_max = std::max(x_max, p.x());
+      y_min = std::min(y_min, p.y());
+      y_max = std::max(y_max, p.y());
+    }
+    const double cx = 0.5 * (x_max + x_min) + options.centre_offset_x;
+    const double cy = 0.5 * (y_max + y_min) + options.centre_offset_y;
+    // Continuity: a point in each of the eight sectors [45 k, 45 k + width) deg.
+    unsigned sectors = 0;
+    double g = 0;
+    for (size_t k = 0; k < raw.points.size(); ++k) {
+      const double dx = raw.points[k].x() - cx, dy = raw.points[k].y() - cy;
+      double gx = raw.g[k].x(), gy = raw.g[k].y();
+      if (options.clamp_negative_gradient) {
+        gx = std::max(0.0, gx);
+        gy = std::max(0.0, gy);
+      }
+      g += 255.0 * (dx * gx + dy * gy);
+      double theta_deg = std::atan2(dy, dx) * (180.0 / M_PI);
+      if (theta_deg < 0) theta_deg += 360.0;
+      const int sector = static_cast<int>(theta_deg / 45.0) & 7;
+      if (theta_deg - 45.0 * std::floor(theta_deg / 45.0) < options.sector_width_deg) {
+        sectors |= 1u << sector;
+      }
+    }
+    if (sectors != 0xFFu) {
+      if (stats) ++stats->rejected_discontinuous;
+      continue;
+    }
+    EdgeSegment segment;
+    segment.doubled_points = std::move(raw.points);
+    segment.edge_pixels = std::move(raw.edge_pixels);
+    segment.g = g;
+    segment.centre_doubled = Eigen::Vector2d(cx, cy);
+    segments.push_back(std::move(segment));
+  }
+  if (stats) {
+    stats->accepted = static_cast<int>(segments.size());
+    stats->cluster_ms = MsSince(start);
+  }
+  return segments;
+}
+
+}  // namespace ringsim

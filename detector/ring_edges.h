@@ -1,0 +1,113 @@
+// Steps 1-2 of the Circular-ring detector (Yu et al. 2021, sections 4.1-4.2):
+// preprocessing (Gaussian blur, Canny, flood fill from a corner) and union-find edge
+// segmentation with the characteristic value G (eqs. 3-4) and the eight-region
+// continuity test (eq. 5).
+//
+// Reading of section 4.2 (the paper is terse; eqs. 3-4 and the offsets 0.0511/-0.0285 are
+// AprilTag 3's `do_gradient_clusters` / `fit_quad`, so we read them the AprilTag way):
+//  - the "Floodfill image" holds 255 on Canny edges, 127 where the flood fill reached and
+//    0 in regions the fill could not reach (regions enclosed by closed edges);
+//  - union-find joins equal neighbours: 255-pixels 8-connected (Canny curves are 8-connected),
+//    0-pixels 4-connected (a thin 8-connected curve separates only 4-connected regions, and the
+//    flood fill is 4-connected too, so the two agree); 127 takes no part ("removed");
+//  - every neighbour pair (x, y), (x + i, y + j) with f + f' = 255 (one edge pixel, one
+//    enclosed pixel; (i, j) in {(1,0), (0,1), (-1,1), (1,1)} so each pair is seen once) gives
+//    an edge point at the pair's midpoint, stored doubled (X, Y) = (2x + i, 2y + j);
+//  - an "edge" is the set of points sharing the same (enclosed region, edge curve) pair, so
+//    one ring yields one edge inside its outer curve (G > 0) and one outside its inner curve
+//    (G < 0): the two boundaries of the black annulus;
+//  - G = sum((X - Xbar) g_x + (Y - Ybar) g_y) with g pointing from the 0-pixel to the
+//    255-pixel; the paper clamps negative g_x, g_y to 0 (kept as an option: with the clamp only
+//    half the points count but every counted term has the sign of the whole sum).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/image.h"
+
+namespace ringsim {
+
+struct RingPreprocessOptions {
+  int blur_kernel_px = 5;       // Gaussian kernel side, odd, [1, 31]; 1 disables the blur
+  double blur_sigma_px = 1.0;   // Gaussian sigma, px, (0, 10]
+  double canny_low = 40;        // Canny hysteresis low threshold (Sobel 3x3 units), (0, 1000]
+  double canny_high = 100;      // Canny high threshold, [canny_low, 1000]
+  // true: flood fill from pixel (0, 0) only (the paper); false: from every non-edge pixel
+  // on the image border, so a corner edge pixel or a closed curve touching (0, 0) does not
+  // leave the whole background enclosed.
+  bool flood_from_origin_only = true;
+  bool Check() const;
+};
+
+struct RingPreprocessStats {
+  double blur_ms = 0;
+  double canny_ms = 0;
+  double flood_ms = 0;
+  int edge_pixels = 0;
+};
+
+struct RingPreprocessResult {
+  ImageU8 blurred;    // the Gaussian-blurred input (kept for sub-pixel edge refinement)
+  ImageU8 floodfill;  // 255 edge, 127 flooded (removed), 0 enclosed
+};
+
+RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
+                                        RingPreprocessStats* stats = nullptr);
+
+// One edge: points of one (enclosed region, edge curve) pair.
+struct EdgeSegment {
+  std::vector<Eigen::Vector2i> doubled_points;  // (X, Y) = 2 * pixel midpoint
+  std::vector<Eigen::Vector2i> edge_pixels;     // the 255-pixel of each pair (repeats allowed)
+  double g = 0;                                 // characteristic value G of eq. 4
+  Eigen::Vector2d centre_doubled = Eigen::Vector2d::Zero();  // (Xbar, Ybar) of eq. 4
+};
+
+struct EdgeSegmentationOptions {
+  int min_points = 7;                // rule (1): more than six points, [1, inf)
+  // rule (2): fewer points than max_points_ratio * image perimeter 2 (W + H), (0, inf).
+  double max_points_ratio = 1.0;
+  bool clamp_negative_gradient = true;  // eq. 3 as written (see the header comment)
+  double centre_offset_x = 0.0511;      // delta-x of eq. 4, doubled px, |.| < 1
+  double centre_offset_y = -0.0285;     // delta-y of eq. 4, doubled px, |.| < 1
+  // Continuity (eq. 5): eight sectors starting at k * 45 deg, each sector_width_deg wide,
+  // must each hold an edge point. (0, 45].
+  double sector_width_deg = 10;
+  bool Check() const;
+};
+
+struct EdgeSegmentationStats {
+  double union_find_ms = 0;
+  double cluster_ms = 0;
+  int segments = 0;               // (region, curve) pairs found
+  int rejected_too_few = 0;       // rule (1)
+  int rejected_too_many = 0;      // rule (2)
+  int rejected_discontinuous = 0; // eq. 5
+  int accepted = 0;
+};
+
+std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill,
+                                      const EdgeSegmentationOptions& options,
+                                      EdgeSegmentationStats* stats = nullptr);
+
+// Union-find over pixel indices with path halving and union by size. Public so that the
+// test can compare it with a brute-force labelling.
+class UnionFind {
+ public:
+  explicit UnionFind(int size);
+  int Find(int a);
+  void Union(int a, int b);
+  int SetSize(int a) { return size_[Find(a)]; }
+
+ private:
+  std::vector<int32_t> parent_;
+  std::vector<int32_t> size_;
+};
+
+// Component labels of the floodfill image by the connectivity rules above (255: 8-connected,
+// 0: 4-connected, 127: label -1). Labels are union-find roots (pixel indices).
+ImageI32 LabelFloodfillComponents(const ImageU8& floodfill);
+
+}  // namespace ringsim

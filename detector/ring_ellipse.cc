@@ -1,0 +1,336 @@
+#include "detector/ring_ellipse.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+namespace ringsim {
+namespace {
+
+double MsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
+      .count();
+}
+
+// Hartley normalisation: mean to the origin, mean distance sqrt(2). Returns N with
+// x_normalised = N x_pixel (homogeneous).
+Eigen::Matrix3d NormalisingTransform(const std::vector<Eigen::Vector2d>& points) {
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= static_cast<double>(points.size());
+  double spread = 0;
+  for (const auto& p : points) spread += (p - mean).norm();
+  spread /= static_cast<double>(points.size());
+  const double s = spread > 0 ? std::sqrt(2.0) / spread : 1.0;
+  Eigen::Matrix3d n;
+  n << s, 0, -s * mean.x(), 0, s, -s * mean.y(), 0, 0, 1;
+  return n;
+}
+
+Eigen::Matrix3d ConicMatrix(double a, double b, double c, double d, double e, double f) {
+  Eigen::Matrix3d m;
+  m << a, b / 2, d / 2, b / 2, c, e / 2, d / 2, e / 2, f;
+  return m;
+}
+
+}  // namespace
+
+std::optional<Eigen::Matrix3d> FitConicPaper(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 5) return std::nullopt;
+  const Eigen::Matrix3d n = NormalisingTransform(points);
+  const double s = n(0, 0);
+  Eigen::MatrixXd a(points.size(), 5);
+  Eigen::VectorXd b(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const double x = s * points[i].x() + n(0, 2), y = s * points[i].y() + n(1, 2);
+    a.row(i) << x * y, y * y, x, y, 1.0;
+    b(i) = -x * x;
+  }
+  // Normal equations in 5x5 are well conditioned after the normalisation and much faster
+  // than a QR of the tall matrix.
+  const Eigen::Matrix<double, 5, 5> ata = a.transpose() * a;
+  const Eigen::Matrix<double, 5, 1> atb = a.transpose() * b;
+  Eigen::LDLT<Eigen::Matrix<double, 5, 5>> ldlt(ata);
+  if (ldlt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix<double, 5, 1> l = ldlt.solve(atb);
+  if (!l.allFinite()) return std::nullopt;
+  if (l(0) * l(0) - 4.0 * l(1) >= 0) return std::nullopt;  // eq. 6 inequality
+  const Eigen::Matrix3d cn = ConicMatrix(1.0, l(0), l(1), l(2), l(3), l(4));
+  return Eigen::Matrix3d(n.transpose() * cn * n);
+}
+
+std::optional<Eigen::Matrix3d> FitConicDirect(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 5) return std::nullopt;
+  const Eigen::Matrix3d n = NormalisingTransform(points);
+  Eigen::Matrix3d s1 = Eigen::Matrix3d::Zero(), s2 = Eigen::Matrix3d::Zero(),
+                  s3 = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) {
+    const double x = n(0, 0) * p.x() + n(0, 2), y = n(1, 1) * p.y() + n(1, 2);
+    const Eigen::Vector3d d1(x * x, x * y, y * y), d2(x, y, 1.0);
+    s1 += d1 * d1.transpose();
+    s2 += d1 * d2.transpose();
+    s3 += d2 * d2.transpose();
+  }
+  Eigen::FullPivLU<Eigen::Matrix3d> lu(s3);
+  if (!lu.isInvertible()) return std::nullopt;
+  const Eigen::Matrix3d t = -lu.solve(s2.transpose());
+  const Eigen::Matrix3d m = s1 + s2 * t;
+  Eigen::Matrix3d reduced;  // C1^-1 M with C1 the ellipse constraint 4ac - b^2 = 1
+  reduced.row(0) = m.row(2) / 2.0;
+  reduced.row(1) = -m.row(1);
+  reduced.row(2) = m.row(0) / 2.0;
+  Eigen::EigenSolver<Eigen::Matrix3d> eig(reduced);
+  if (eig.info() != Eigen::Success) return std::nullopt;
+  int best = -1;
+  double best_cond = 0;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d v = eig.eigenvectors().col(k).real();
+    const double cond = 4.0 * v(0) * v(2) - v(1) * v(1);
+    if (cond > 0 && (best < 0 || cond > best_cond)) {
+      best = k;
+      best_cond = cond;
+    }
+  }
+  if (best < 0) return std::nullopt;
+  const Eigen::Vector3d a1 = eig.eigenvectors().col(best).real();
+  const Eigen::Vector3d a2 = t * a1;
+  const Eigen::Matrix3d cn = ConicMatrix(a1(0), a1(1), a1(2), a2(0), a2(1), a2(2));
+  Eigen::Matrix3d c = n.transpose() * cn * n;
+  c /= c.norm();
+  if (!c.allFinite()) return std::nullopt;
+  return c;
+}
+
+std::optional<Ellipse> EllipseFromConic(const Eigen::Matrix3d& c) {
+  const Eigen::Matrix2d q = c.topLeftCorner<2, 2>();
+  const Eigen::Vector2d l = c.topRightCorner<2, 1>();
+  const double det = q.determinant();
+  if (!(det > 0)) return std::nullopt;
+  const Eigen::Vector2d centre = -q.inverse() * l;
+  const double f_centre = c(2, 2) + l.dot(centre);
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(q);
+  const Eigen::Vector2d lambda = eig.eigenvalues();  // ascending
+  // Both eigenvalues share a sign (det > 0); the ellipse is real when -f / lambda > 0.
+  const double a0 = -f_centre / lambda(0), a1 = -f_centre / lambda(1);
+  if (!(a0 > 0 && a1 > 0)) return std::nullopt;
+  Ellipse e;
+  e.centre_px = centre;
+  // The major axis belongs to the eigenvalue of smaller magnitude.
+  const int major = std::abs(lambda(0)) < std::abs(lambda(1)) ? 0 : 1;
+  e.u_px = std::sqrt(major == 0 ? a0 : a1);
+  e.v_px = std::sqrt(major == 0 ? a1 : a0);
+  const Eigen::Vector2d axis = eig.eigenvectors().col(major);
+  double phi = std::atan2(axis.y(), axis.x());
+  if (phi < 0) phi += M_PI;
+  if (phi >= M_PI) phi -= M_PI;
+  e.phi_rad = phi;
+  return e;
+}
+
+Eigen::Matrix3d ConicFromEllipse(const Ellipse& e) {
+  const double c = std::cos(e.phi_rad), s = std::sin(e.phi_rad);
+  Eigen::Matrix2d r;
+  r << c, -s, s, c;
+  const Eigen::Matrix2d q =
+      r * Eigen::Vector2d(1.0 / (e.u_px * e.u_px), 1.0 / (e.v_px * e.v_px)).asDiagonal() *
+      r.transpose();
+  Eigen::Matrix3d m = Eigen::Matrix3d::Zero();
+  m.topLeftCorner<2, 2>() = q;
+  m.topRightCorner<2, 1>() = -q * e.centre_px;
+  m.bottomLeftCorner<1, 2>() = (-q * e.centre_px).transpose();
+  m(2, 2) = e.centre_px.dot(q * e.centre_px) - 1.0;
+  return m;
+}
+
+bool EllipseScreenOptions::Check() const {
+  return max_axis_image_ratio > 0 && max_axis_image_ratio <= 1 && min_semi_axis_px >= 0 &&
+         min_area_px2 >= 0;
+}
+
+std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& segments,
+                                             int image_width, int image_height,
+                                             const EllipseScreenOptions& options,
+                                             EllipseFitStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<FittedEdge> out;
+  std::vector<Eigen::Vector2d> points;
+  const double max_major = options.max_axis_image_ratio * std::min(image_width, image_height);
+  for (size_t i = 0; i < segments.size(); ++i) {
+    points.clear();
+    for (const auto& p : segments[i].doubled_points) points.emplace_back(0.5 * p.x(), 0.5 * p.y());
+    const auto conic = FitConicPaper(points);
+    const auto ellipse = conic ? EllipseFromConic(*conic) : std::nullopt;
+    if (!ellipse) {
+      if (stats) ++stats->fit_failed;
+      continue;
+    }
+    const Ellipse& e = *ellipse;
+    // Rule (1), read as "the major axis is at most 1/3 of the image's width and height".
+    if (2.0 * e.u_px > max_major) {
+      if (stats) ++stats->rejected_too_large;
+      continue;
+    }
+    // Rule (2): (x0 - u, y0 - u) and (x0 + u, y0 + u) inside the image.
+    if (e.centre_px.x() - e.u_px < -0.5 || e.centre_px.y() - e.u_px < -0.5 ||
+        e.centre_px.x() + e.u_px > image_width - 0.5 ||
+        e.centre_px.y() + e.u_px > image_height - 0.5) {
+      if (stats) ++stats->rejected_outside;
+      continue;
+    }
+    // Rule (3).
+    if (e.u_px < options.min_semi_axis_px || e.v_px < options.min_semi_axis_px ||
+        M_PI * e.u_px * e.v_px <= options.min_area_px2) {
+      if (stats) ++stats->rejected_too_small;
+      continue;
+    }
+    out.push_back({static_cast<int>(i), *conic, e, segments[i].g});
+  }
+  if (stats) {
+    stats->accepted = static_cast<int>(out.size());
+    stats->fit_ms = MsSince(start);
+  }
+  return out;
+}
+
+bool RingPairOptions::Check() const {
+  return h_min > 1 && h_max >= h_min && k > 0 && k < 1 && uv_ratio_for_phi >= 1 &&
+         max_delta_phi_deg > 0 && max_delta_phi_deg <= 90;
+}
+
+std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
+                                     const RingPairOptions& options, RingPairStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  const auto start = std::chrono::steady_clock::now();
+  // Sweep over edges sorted by centre x: rule (7) bounds |x_m - x_n| by k * max(u).
+  std::vector<int> order(edges.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return edges[a].ellipse.centre_px.x() < edges[b].ellipse.centre_px.x();
+  });
+  double max_u = 0;
+  for (const auto& e : edges) max_u = std::max(max_u, e.ellipse.u_px);
+  struct Pair {
+    int outer, inner;
+    double score;
+  };
+  std::vector<Pair> pairs;
+  for (size_t a = 0; a < order.size(); ++a) {
+    const FittedEdge& m = edges[order[a]];
+    for (size_t b = a + 1; b < order.size(); ++b) {
+      const FittedEdge& n = edges[order[b]];
+      if (n.ellipse.centre_px.x() - m.ellipse.centre_px.x() >= options.k * max_u) break;
+      if (stats) ++stats->pairs_tested;
+      // Name the pair so that `outer` has the larger semi-major axis.
+      const bool m_outer = m.ellipse.u_px >= n.ellipse.u_px;
+      const FittedEdge& o = m_outer ? m : n;
+      const FittedEdge& i = m_outer ? n : m;
+      const double max_axis = o.ellipse.u_px;
+      const Eigen::Vector2d d = o.ellipse.centre_px - i.ellipse.centre_px;
+      if (std::abs(d.x()) >= options.k * max_axis || std::abs(d.y()) >= options.k * max_axis) {
+        if (stats) ++stats->rejected_centre;
+        continue;
+      }
+      const double h = o.ellipse.u_px / i.ellipse.u_px;
+      if (h < options.h_min || h > options.h_max) {
+        if (stats) ++stats->rejected_ratio;
+        continue;
+      }
+      // Rules (5), (6): opposite signs, and the larger ellipse has the larger G.
+      if (!(o.g * i.g < 0) || !((o.ellipse.u_px - i.ellipse.u_px) * (o.g - i.g) > 0) ||
+          !((o.ellipse.v_px - i.ellipse.v_px) * (o.g - i.g) > 0)) {
+        if (stats) ++stats->rejected_polarity;
+        continue;
+      }
+      if (o.ellipse.u_px / o.ellipse.v_px > options.uv_ratio_for_phi) {
+        double dphi = std::abs(o.ellipse.phi_rad - i.ellipse.phi_rad);
+        dphi = std::min(dphi, M_PI - dphi);
+        if (dphi * 180.0 / M_PI >= options.max_delta_phi_deg) {
+          if (stats) ++stats->rejected_phi;
+          continue;
+        }
+      }
+      pairs.push_back({m_outer ? order[a] : order[b], m_outer ? order[b] : order[a],
+                       d.norm() / max_axis});
+    }
+  }
+  std::sort(pairs.begin(), pairs.end(),
+            [](const Pair& a, const Pair& b) { return a.score < b.score; });
+  std::vector<char> used(edges.size(), 0);
+  std::vector<RingCandidate> rings;
+  for (const Pair& p : pairs) {
+    if (used[p.outer] || used[p.inner]) continue;
+    used[p.outer] = used[p.inner] = 1;
+    RingCandidate ring;
+    ring.outer = p.outer;
+    ring.inner = p.inner;
+    ring.centre_px = 0.5 * (edges[p.outer].ellipse.centre_px + edges[p.inner].ellipse.centre_px);
+    rings.push_back(ring);
+  }
+  if (stats) {
+    stats->rings = static_cast<int>(rings.size());
+    stats->pair_ms = MsSince(start);
+  }
+  return rings;
+}
+
+bool SubpixelEdgeOptions::Check() const {
+  return max_shift_px > 0 && max_shift_px <= 1 && min_gradient >= 0;
+}
+
+namespace {
+
+// Central-difference gradient at integer pixel (x, y), clamped at the border.
+inline Eigen::Vector2d PixelGradient(const ImageU8& img, int x, int y) {
+  const int xl = std::max(x - 1, 0), xr = std::min(x + 1, img.width() - 1);
+  const int yu = std::max(y - 1, 0), yd = std::min(y + 1, img.height() - 1);
+  return Eigen::Vector2d(0.5 * (static_cast<double>(img(xr, y)) - img(xl, y)),
+                         0.5 * (static_cast<double>(img(x, yd)) - img(x, yu)));
+}
+
+// Bilinear interpolation of the pixel gradients at a real position.
+Eigen::Vector2d GradientAt(const ImageU8& img, const Eigen::Vector2d& p) {
+  const double fx = std::floor(p.x()), fy = std::floor(p.y());
+  const int x0 = std::clamp(static_cast<int>(fx), 0, img.width() - 2);
+  const int y0 = std::clamp(static_cast<int>(fy), 0, img.height() - 2);
+  const double ax = std::clamp(p.x() - x0, 0.0, 1.0), ay = std::clamp(p.y() - y0, 0.0, 1.0);
+  return (1 - ax) * (1 - ay) * PixelGradient(img, x0, y0) +
+         ax * (1 - ay) * PixelGradient(img, x0 + 1, y0) +
+         (1 - ax) * ay * PixelGradient(img, x0, y0 + 1) +
+         ax * ay * PixelGradient(img, x0 + 1, y0 + 1);
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector2d> RefineEdgePixels(const ImageU8& image,
+                                              const std::vector<Eigen::Vector2i>& edge_pixels,
+                                              const SubpixelEdgeOptions& options) {
+  RINGSIM_CHECK(options.Check());
+  std::vector<Eigen::Vector2i> pixels = edge_pixels;
+  std::sort(pixels.begin(), pixels.end(), [](const Eigen::Vector2i& a, const Eigen::Vector2i& b) {
+    return a.y() < b.y() || (a.y() == b.y() && a.x() < b.x());
+  });
+  pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(pixels.size());
+  if (image.width() < 3 || image.height() < 3) return out;
+  for (const auto& q : pixels) {
+    const Eigen::Vector2d g = PixelGradient(image, q.x(), q.y());
+    const double m0 = g.norm();
+    if (m0 < options.min_gradient || m0 == 0) continue;
+    const Eigen::Vector2d n = g / m0;
+    const Eigen::Vector2d pq = q.cast<double>();
+    const double mm = GradientAt(image, pq - n).norm();
+    const double mp = GradientAt(image, pq + n).norm();
+    const double curvature = mm - 2.0 * m0 + mp;
+    if (!(curvature < 0)) continue;  // not a maximum along the normal
+    const double shift = 0.5 * (mm - mp) / curvature;
+    if (std::abs(shift) > options.max_shift_px) continue;
+    out.push_back(pq + shift * n);
+  }
+  return out;
+}
+
+}  // namespace ringsim

@@ -1,0 +1,120 @@
+// Steps 3-4 of the Circular-ring detector (Yu et al. 2021, section 4.3): ellipse fitting
+// (eqs. 6-7), single-ellipse screening (rules 1-3), ring pairing (rules 4-7 plus the
+// section 5.1 rule "u/v > 1.2 requires delta-phi < 3 deg"), and sub-pixel edge points.
+//
+// Conics are 3x3 symmetric matrices C with x^T C x = 0 for x = (px, py, 1) in pixels.
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/image.h"
+#include "detector/ring_edges.h"
+
+namespace ringsim {
+
+struct Ellipse {
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  double u_px = 0;     // semi-major axis
+  double v_px = 0;     // semi-minor axis, <= u_px
+  double phi_rad = 0;  // inclination of the major axis from +x, in [0, pi)
+};
+
+// The paper's ordinary least squares (eq. 6): x^2 + l1 xy + l2 y^2 + l3 x + l4 y + l5 = 0,
+// minimising the algebraic residual (coordinates centred and scaled first, which leaves the
+// minimiser unchanged). nullopt for fewer than 5 points, a singular system or a non-ellipse
+// (l1^2 - 4 l2 >= 0).
+std::optional<Eigen::Matrix3d> FitConicPaper(const std::vector<Eigen::Vector2d>& points_px);
+
+// Direct least-squares ellipse fit (Fitzgibbon, Pilu & Fisher 1999, in the numerically
+// stable form of Halir & Flusser 1998) on Hartley-normalised points: invariant to rotation and
+// translation, unlike eq. 6 whose normalisation fixes the x^2 coefficient. nullopt when
+// degenerate.
+std::optional<Eigen::Matrix3d> FitConicDirect(const std::vector<Eigen::Vector2d>& points_px);
+
+// Centre, semi-axes and inclination of an ellipse conic (eq. 7 in closed form; the paper's
+// printed y0 and u/v formulas have typos, these are the standard ones). nullopt when C is not
+// a real ellipse.
+std::optional<Ellipse> EllipseFromConic(const Eigen::Matrix3d& conic);
+
+// Points sampled on a conic-free description, for tests and distractors.
+Eigen::Matrix3d ConicFromEllipse(const Ellipse& ellipse);
+
+struct EllipseScreenOptions {
+  double max_axis_image_ratio = 1.0 / 3.0;  // rule (1): 2u <= ratio * min(W, H), (0, 1]
+  double min_semi_axis_px = 2;              // rule (3): u, v >= this, px, [0, inf)
+  double min_area_px2 = 12;                 // rule (3): pi u v > this, px^2, [0, inf)
+  bool Check() const;
+};
+
+struct FittedEdge {
+  int segment = -1;        // index into the segments
+  Eigen::Matrix3d conic;   // pixel conic
+  Ellipse ellipse;
+  double g = 0;            // characteristic value G of the segment
+};
+
+struct EllipseFitStats {
+  double fit_ms = 0;
+  int fit_failed = 0;
+  int rejected_too_large = 0;   // rule (1)
+  int rejected_outside = 0;     // rule (2)
+  int rejected_too_small = 0;   // rule (3)
+  int accepted = 0;
+};
+
+// Fits every segment with eq. 6 on its pixel points (X/2, Y/2) and screens rules (1)-(3).
+std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& segments,
+                                             int image_width, int image_height,
+                                             const EllipseScreenOptions& options,
+                                             EllipseFitStats* stats = nullptr);
+
+struct RingPairOptions {
+  double h_min = 1.55;          // rule (4): u_outer / u_inner >= h_min, (1, h_max]
+  double h_max = 2.0;           // rule (4): u_outer / u_inner <= h_max
+  double k = 0.06;              // rule (7): |centre difference| < k max(u), per axis, (0, 1)
+  double uv_ratio_for_phi = 1.2;  // section 5.1: when the outer u/v exceeds this, ...
+  double max_delta_phi_deg = 3;   // ... the inclinations must agree within this, deg, (0, 90]
+  bool Check() const;
+};
+
+struct RingCandidate {
+  int outer = -1;  // index into the fitted edges
+  int inner = -1;
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // the paper's mean of the two centres
+};
+
+struct RingPairStats {
+  double pair_ms = 0;
+  int pairs_tested = 0;
+  int rejected_ratio = 0;     // rule (4)
+  int rejected_polarity = 0;  // rules (5), (6)
+  int rejected_centre = 0;    // rule (7)
+  int rejected_phi = 0;       // section 5.1
+  int rings = 0;
+};
+
+// Pairs outer/inner ellipses into rings; each fitted edge is used at most once (the pair
+// with the smallest centre distance relative to u wins).
+std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
+                                     const RingPairOptions& options,
+                                     RingPairStats* stats = nullptr);
+
+struct SubpixelEdgeOptions {
+  // Largest accepted shift of an edge pixel along its gradient, px, (0, 1]. Larger means the
+  // parabola through the gradient magnitudes did not peak near the pixel.
+  double max_shift_px = 0.75;
+  double min_gradient = 4;  // central-difference gradient magnitude, grey levels / px, >= 0
+  bool Check() const;
+};
+
+// Sub-pixel edge points: for each edge pixel, the peak of a parabola through the gradient
+// magnitude sampled at -1, 0, +1 px along the gradient direction (bilinear gradients of
+// `image`). Duplicated pixels are refined once. Pixels whose fit fails are dropped.
+std::vector<Eigen::Vector2d> RefineEdgePixels(const ImageU8& image,
+                                              const std::vector<Eigen::Vector2i>& edge_pixels,
+                                              const SubpixelEdgeOptions& options);
+
+}  // namespace ringsim
