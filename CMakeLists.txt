@@ -9,6 +9,13 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# ccache, when installed, shares compiled objects between build folders.
+find_program(RINGSIM_CCACHE ccache)
+if(RINGSIM_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${RINGSIM_CCACHE})
+  set(CMAKE_C_COMPILER_LAUNCHER ${RINGSIM_CCACHE})
+endif()
+
 option(RINGSIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 # No -march=native: GCC 12 with it has miscompiled small Eigen code on these machines.
 option(RINGSIM_AVX2 "Compile with -mavx2 -mfma" OFF)
