@@ -214,7 +214,7 @@ const std::vector<std::string>& PhysicsSceneKeys() {
 }
 
 PhysicsSettings ParsePhysicsSections(const ConfigNode& root, const PhysicsSettings& defaults) {
-  PhysicsSettings out = defaults;
+  PhysicsSettings out;  // a section the scene does not give stays absent (ideal)
   if (auto n = root.FindChild("light")) {
     out.light = ParseLightSection(*n, defaults.light.value_or(LightSettings()));
   }

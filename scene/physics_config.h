@@ -132,9 +132,11 @@ double ParseExposureUs(const ConfigNode& root);  // root.exposure_us
 
 // The top-level keys this file parses ("light", "optics", "sensor", "exposure_us", "motion").
 const std::vector<std::string>& PhysicsSceneKeys();
-// Reads whichever of those keys `root` holds. `defaults` (e.g. a camera preset's optics and
-// sensor) fills sections the scene does not give; a section the scene gives replaces the
-// preset's section key by key (keys the scene omits keep the preset's values).
+// Reads whichever of those keys `root` holds. A section the scene gives starts from the
+// matching section of `defaults` (a camera preset's optics and sensor) and overrides it key by
+// key, so `sensor: {}` means "this camera's sensor as it is". A section the scene does not
+// give stays absent, whatever the preset holds: a scene without optics or sensor renders
+// ideally (DESIGN §6) even on a preset camera.
 PhysicsSettings ParsePhysicsSections(const ConfigNode& root,
                                      const PhysicsSettings& defaults = PhysicsSettings());
 

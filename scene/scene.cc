@@ -61,8 +61,7 @@ const std::vector<std::string>& SceneTopLevelKeys() {
       "markers",     // scene: list of markers with cam_from_marker
       "background",  // scene: Background
       "seed",        // scene: uint64
-      // Optics / sensor / light / motion sections go here: "light", "optics", "sensor",
-      // "exposure_us", "motion".
+      "light", "optics", "sensor", "exposure_us", "motion",  // optics: PhysicsSettings
   };
   return kKeys;
 }
@@ -95,6 +94,15 @@ Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) 
   scene.camera = ParseCameraSection(root.Child("camera"), presets_dir);
   if (root.Has("render")) scene.render = ParseRender(root.Child("render"));
   if (root.Has("background")) scene.background = ParseBackground(root.Child("background"));
+  {
+    // optics: a scene's optics/sensor sections start from the camera preset's (if any).
+    PhysicsSettings preset_physics;
+    const ConfigNode camera = root.Child("camera");
+    if (camera.Has("preset")) {
+      preset_physics = LoadCameraPresetPhysics(presets_dir + "/" + camera.String("preset") + ".yaml");
+    }
+    scene.physics = ParsePhysicsSections(root, preset_physics);
+  }
   scene.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
 
   const ConfigNode markers = root.Child("markers");

@@ -13,6 +13,7 @@
 #include "core/camera.h"
 #include "core/rigid3d.h"
 #include "scene/marker_model.h"
+#include "scene/physics_config.h"
 
 namespace ringsim {
 
@@ -43,6 +44,8 @@ struct Scene {
   std::vector<MarkerInstance> markers;
   Background background;
   uint64_t seed = 0;
+  // light / optics / sensor / exposure_us / motion (scene/physics_config.h); absent: ideal.
+  PhysicsSettings physics;
 };
 
 // Loads a scene YAML (DESIGN §6). Camera presets are looked up in `presets_dir`
