@@ -52,7 +52,7 @@ FamilyPtr OpenFamily(const std::string& name, const std::string& file,
   }
   std::string list;
   for (const FamilyEntry& entry : kFamilies) list += (list.empty() ? "" : ", ") + std::string(entry.name);
-  throw Error(file, key_prefix + "tag_family",
+  throw Error(file, MarkerKeyName(key_prefix, "tag_family"),
               "unknown AprilTag family '" + name + "' (expected one of: " + list + ")");
 }
 
@@ -77,7 +77,7 @@ ModuleGrid MakeAprilTagGrid(const std::string& tag_family, int id, const std::st
   const FamilyPtr family = OpenFamily(tag_family, file, key_prefix);
   const int count = static_cast<int>(family->ncodes);
   if (id < 0 || id >= count) {
-    throw Error(file, key_prefix + "id",
+    throw Error(file, MarkerKeyName(key_prefix, "id"),
                 "id " + std::to_string(id) + " is out of range for " + tag_family + " (0.." +
                     std::to_string(count - 1) + ")");
   }

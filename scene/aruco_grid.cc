@@ -41,7 +41,7 @@ cv::Ptr<cv::aruco::Dictionary> OpenDictionary(const std::string& name, const std
   for (const DictionaryEntry& entry : kDictionaries) {
     list += (list.empty() ? "" : ", ") + std::string(entry.name);
   }
-  throw Error(file, key_prefix + "dictionary",
+  throw Error(file, MarkerKeyName(key_prefix, "dictionary"),
               "unknown ArUco dictionary '" + name + "' (expected one of: " + list + ")");
 }
 
@@ -66,7 +66,7 @@ ModuleGrid MakeArucoGrid(const std::string& dictionary, int id, const std::strin
   const cv::Ptr<cv::aruco::Dictionary> dict = OpenDictionary(dictionary, file, key_prefix);
   const int count = dict->bytesList.rows;
   if (id < 0 || id >= count) {
-    throw Error(file, key_prefix + "id",
+    throw Error(file, MarkerKeyName(key_prefix, "id"),
                 "id " + std::to_string(id) + " is out of range for " + dictionary + " (0.." +
                     std::to_string(count - 1) + ")");
   }

@@ -106,7 +106,7 @@ void CheckFamily(const MarkerSpec& spec, const std::string& file, const std::str
   for (const auto& f : kFamilies) {
     if (spec.family == f) return;
   }
-  throw Error(file, prefix + "family",
+  throw Error(file, MarkerKeyName(prefix, "family"),
               "unknown marker family '" + spec.family +
                   "' (expected one of: ring, apriltag, aruco, checkerboard)");
 }
@@ -126,12 +126,12 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
                                                      const std::string& prefix) {
   CheckFamily(spec, file, prefix);
   if (!(spec.size_m > 0) || !std::isfinite(spec.size_m)) {
-    throw Error(file, prefix + "size_mm", "must be > 0, got " + std::to_string(spec.size_m * 1e3));
+    throw Error(file, MarkerKeyName(prefix, "size_mm"), "must be > 0, got " + std::to_string(spec.size_m * 1e3));
   }
   if (spec.family == "ring") {
     const auto layout = MakeRingLayout(spec.id, spec.size_m);
     if (!layout) {
-      throw Error(file, prefix + "id",
+      throw Error(file, MarkerKeyName(prefix, "id"),
                   "id " + std::to_string(spec.id) + " is out of range for the ring code book (0.." +
                       std::to_string(RingCodeBookT().size() - 1) + ")");
     }
@@ -147,10 +147,10 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
   }
   // checkerboard
   if (spec.id != 0) {
-    throw Error(file, prefix + "id", "a checkerboard has only id 0, got " + std::to_string(spec.id));
+    throw Error(file, MarkerKeyName(prefix, "id"), "a checkerboard has only id 0, got " + std::to_string(spec.id));
   }
   if (spec.squares_x < 2 || spec.squares_y < 2 || spec.squares_x > 1000 || spec.squares_y > 1000) {
-    throw Error(file, prefix + "squares",
+    throw Error(file, MarkerKeyName(prefix, "squares"),
                 "expected [squares_x, squares_y], each in [2, 1000], got [" +
                     std::to_string(spec.squares_x) + ", " + std::to_string(spec.squares_y) + "]");
   }

@@ -61,10 +61,18 @@ struct MarkerSpec {
 
 // Builds the model. Bad values throw Error(file, key_prefix + key, what), key one of
 // "family", "id", "size_mm", "dictionary", "tag_family", "squares" (the scene passes the
-// marker's key path plus ".", the command line passes "--").
+// marker's key path plus ".", the command line passes "--" and then gets flag names:
+// "--size-mm", "--tag-family").
 std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
                                                      const std::string& file,
                                                      const std::string& key_prefix = "");
+
+// A complete SVG document of the sheet at exact millimetres: width="..mm" height="..mm",
+// viewBox in mm, a white rectangle for the sheet, SvgInk_mm() on top, and `comment` (no
+// "--" inside) as an XML comment. Print at 100 %.
+std::string MarkerSvgDocument(const MarkerModel& model, const std::string& comment);
+// A length in mm as written into SVG: fixed point, 6 decimals (1 nm), trailing zeros removed.
+std::string FormatSvgMm(double value_mm);
 
 // Names accepted for `tag_family` (libapriltag 3.3) and `dictionary` (OpenCV 4.6 aruco).
 const std::vector<std::string>& AprilTagFamilyNames();

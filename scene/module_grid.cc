@@ -95,6 +95,26 @@ std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int 
   return std::make_shared<ModuleGridMarker>(std::move(family), id, size_m, std::move(grid));
 }
 
+std::string MarkerKeyName(const std::string& prefix, const std::string& key) {
+  std::string name = key;
+  if (prefix == "--") std::replace(name.begin(), name.end(), '_', '-');
+  return prefix + name;
+}
+
+std::string FormatSvgMm(double value_mm) { return SvgNumber(value_mm); }
+
+std::string MarkerSvgDocument(const MarkerModel& model, const std::string& comment) {
+  const Eigen::Vector2d size_mm = 2e3 * model.HalfExtent_m();
+  const std::string w = SvgNumber(size_mm.x()), h = SvgNumber(size_mm.y());
+  RINGSIM_CHECK(comment.find("--") == std::string::npos);
+  return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+         "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" + w +
+         "mm\" height=\"" + h + "mm\" viewBox=\"0 0 " + w + " " + h + "\">\n" +
+         (comment.empty() ? std::string() : "<!-- " + comment + " -->\n") +
+         "<rect x=\"0\" y=\"0\" width=\"" + w + "\" height=\"" + h + "\" fill=\"#fff\"/>\n" +
+         model.SvgInk_mm() + "</svg>\n";
+}
+
 std::string SvgNumber(double value_mm) {
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.6f", value_mm);

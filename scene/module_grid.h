@@ -46,6 +46,10 @@ ModuleGrid MakeArucoGrid(const std::string& dictionary, int id, const std::strin
 int ArucoCodeCount(const std::string& dictionary, const std::string& file,
                    const std::string& key_prefix);
 
+// `prefix + key`; with the command line's prefix "--", underscores become dashes so the
+// error names the flag ("--tag-family", "--size-mm").
+std::string MarkerKeyName(const std::string& prefix, const std::string& key);
+
 // Formats a length in mm for SVG: fixed, 6 decimals (1 nm), trailing zeros removed.
 std::string SvgNumber(double value_mm);
 

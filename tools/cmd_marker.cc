@@ -1,0 +1,173 @@
+// `ringsim marker`: a printable marker, as SVG at exact millimetres or PNG at a given dpi.
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <string>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/image.h"
+#include "render/image_io.h"
+#include "scene/marker_model.h"
+#include "tools/commands.h"
+
+namespace ringsim::tools {
+namespace {
+
+constexpr double kMmPerInch = 25.4;
+constexpr int kMaxPngSidePx = 20000;  // 400 MP at most: refuse before allocating
+constexpr int kSubsamples = 4;        // per pixel side: 16 stratified IsInk samples
+
+struct MarkerOptions {
+  std::string family = "ring";
+  int id = 0;
+  double size_mm = 0;
+  std::string out;
+  double dpi = 600;
+  std::string dictionary;
+  std::string tag_family;
+  std::string squares;
+};
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string Extension(const std::string& path) {
+  const auto dot = path.find_last_of('.');
+  const auto slash = path.find_last_of('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  return Lower(path.substr(dot));
+}
+
+// "X,Y" -> two integers >= 2.
+void ParseSquares(const std::string& text, MarkerSpec* spec) {
+  int x = 0, y = 0;
+  char comma = 0, extra = 0;
+  std::istringstream in(text);
+  if (!(in >> x >> comma >> y) || comma != ',' || (in >> extra)) {
+    throw Error("", "--squares", "expected X,Y (two integers, e.g. 7,6), got '" + text + "'");
+  }
+  spec->squares_x = x;
+  spec->squares_y = y;
+}
+
+// Size of the sheet in mm (quiet zone included).
+Eigen::Vector2d SheetSize_mm(const MarkerModel& model) { return 2e3 * model.HalfExtent_m(); }
+
+std::string MakeSvg(const MarkerModel& model, const MarkerSpec& spec) {
+  const Eigen::Vector2d size_mm = SheetSize_mm(model);
+  std::string comment = "ringsim marker: family " + model.family() + ", id " +
+                        std::to_string(model.id()) + ", size " + FormatSvgMm(model.size_m() * 1e3) +
+                        " mm";
+  if (model.family() == "aruco") comment += ", dictionary " + spec.dictionary;
+  if (model.family() == "apriltag") comment += ", tag family " + spec.tag_family;
+  if (model.family() == "checkerboard") {
+    comment += ", " + std::to_string(spec.squares_x) + " x " + std::to_string(spec.squares_y) + " squares";
+  }
+  comment += "; sheet " + FormatSvgMm(size_mm.x()) + " x " + FormatSvgMm(size_mm.y()) +
+             " mm including the white quiet zone. Print at 100 % (no fit to page).";
+  return MarkerSvgDocument(model, comment);
+}
+
+// The sheet at `dpi`, pixel pitch exactly 25.4 mm / dpi, centred; each pixel is the
+// fraction of paper among kSubsamples^2 stratified IsInk samples (ink 0, paper 255).
+ImageU8 Rasterise(const MarkerModel& model, double dpi) {
+  const Eigen::Vector2d size_mm = SheetSize_mm(model);
+  const double pitch_m = kMmPerInch / dpi * 1e-3;
+  const long width = std::lround(size_mm.x() / kMmPerInch * dpi);
+  const long height = std::lround(size_mm.y() / kMmPerInch * dpi);
+  if (width < 1 || height < 1 || width > kMaxPngSidePx || height > kMaxPngSidePx) {
+    throw Error("", "--dpi", "the sheet would be " + std::to_string(width) + " x " +
+                                 std::to_string(height) + " px; expected 1.." +
+                                 std::to_string(kMaxPngSidePx) + " px per side");
+  }
+  ImageU8 image(static_cast<int>(width), static_cast<int>(height));
+  // Pixel (u, v) centre -> marker point; image row 0 is the top of the sheet (largest y).
+  const double x0 = -0.5 * width * pitch_m, y0 = 0.5 * height * pitch_m;
+  const double step = pitch_m / kSubsamples;
+  for (int v = 0; v < height; ++v) {
+    uint8_t* row = image.row(v);
+    for (int u = 0; u < width; ++u) {
+      int paper = 0;
+      for (int j = 0; j < kSubsamples; ++j) {
+        const double y = y0 - v * pitch_m - (j + 0.5) * step;
+        for (int i = 0; i < kSubsamples; ++i) {
+          const double x = x0 + u * pitch_m + (i + 0.5) * step;
+          paper += model.IsInk({x, y}) ? 0 : 1;
+        }
+      }
+      row[u] = static_cast<uint8_t>(std::lround(255.0 * paper / (kSubsamples * kSubsamples)));
+    }
+  }
+  return image;
+}
+
+void RunMarker(const MarkerOptions& options, const CLI::App& command) {
+  MarkerSpec spec;
+  spec.family = options.family;
+  spec.id = options.id;
+  if (!(options.size_mm > 0) || !std::isfinite(options.size_mm)) {
+    throw Error("", "--size-mm", "must be > 0 mm");
+  }
+  spec.size_m = options.size_mm * 1e-3;
+  auto given = [&](const char* flag) { return command.count(flag) > 0; };
+  auto only_for = [&](const char* flag, const char* family) {
+    if (given(flag) && options.family != family) {
+      throw Error("", flag, std::string("only applies to --family ") + family);
+    }
+  };
+  only_for("--dictionary", "aruco");
+  only_for("--tag-family", "apriltag");
+  only_for("--squares", "checkerboard");
+  if (given("--dictionary")) spec.dictionary = options.dictionary;
+  if (given("--tag-family")) spec.tag_family = options.tag_family;
+  if (given("--squares")) ParseSquares(options.squares, &spec);
+
+  const std::string ext = Extension(options.out);
+  if (ext != ".svg" && ext != ".png") {
+    throw Error("", "--out", "expected a file name ending in .svg or .png, got '" + options.out + "'");
+  }
+  if (ext == ".png" && !(options.dpi > 0 && options.dpi <= 1e5)) {
+    throw Error("", "--dpi", "must be in (0, 100000]");
+  }
+  const auto model = CreateMarkerModel(spec, "", "--");
+  if (ext == ".svg") {
+    WriteFileAtomic(options.out, MakeSvg(*model, spec));
+  } else {
+    WritePng8WithDpi(options.out, Rasterise(*model, options.dpi), options.dpi);
+  }
+  const Eigen::Vector2d size_mm = SheetSize_mm(*model);
+  std::printf("%s: %s id %d, %s mm, sheet %s x %s mm\n", options.out.c_str(), model->family().c_str(),
+              model->id(), FormatSvgMm(model->size_m() * 1e3).c_str(), FormatSvgMm(size_mm.x()).c_str(),
+              FormatSvgMm(size_mm.y()).c_str());
+}
+
+}  // namespace
+
+void AddMarkerCommand(CLI::App& app) {
+  auto options = std::make_shared<MarkerOptions>();
+  CLI::App* command = app.add_subcommand(
+      "marker",
+      "Write a printable marker: SVG at exact millimetres or PNG at --dpi. The sheet includes the "
+      "white quiet zone; size is the family's size rule (ring: white square; apriltag/aruco: outer "
+      "edge of the black border; checkerboard: square size x squares across).");
+  command->add_option("--family", options->family, "ring | apriltag | aruco | checkerboard")
+      ->capture_default_str();
+  command->add_option("--id", options->id, "Marker id in the family's code book")->capture_default_str();
+  command->add_option("--size-mm", options->size_mm, "Marker size in mm (family size rule)")->required();
+  command->add_option("--out", options->out, "Output FILE.svg or FILE.png")->required();
+  command->add_option("--dpi", options->dpi, "PNG resolution, dots per inch")->capture_default_str();
+  command->add_option("--dictionary", options->dictionary,
+                      "aruco: OpenCV dictionary name (default DICT_4X4_50)");
+  command->add_option("--tag-family", options->tag_family,
+                      "apriltag: libapriltag family (default tag36h11)");
+  command->add_option("--squares", options->squares, "checkerboard: X,Y squares (default 7,6)");
+  command->callback([options, command] { RunMarker(*options, *command); });
+}
+
+}  // namespace ringsim::tools
