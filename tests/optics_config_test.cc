@@ -4,8 +4,13 @@
 
 #include <string>
 
+#include <fstream>
+
+#include "core/camera_io.h"
 #include "core/error.h"
 #include "scene/physics_config.h"
+#include "scene/scene.h"
+#include "tests/test_util.h"
 
 namespace ringsim {
 namespace {
@@ -70,8 +75,12 @@ TEST(OpticsConfig, SceneKeysOverridePresetKeyByKey) {
   ASSERT_TRUE(p.sensor);
   EXPECT_EQ(p.sensor->bit_depth, 8);
   EXPECT_EQ(p.sensor->full_well_e, 20000);  // kept from the preset
+  // A section the scene leaves out stays ideal even when the preset has one.
   const PhysicsSettings q = Parse("exposure_us: 10\n", preset);
-  EXPECT_EQ(q.sensor->bit_depth, 12);
+  EXPECT_FALSE(q.sensor);
+  const PhysicsSettings r = Parse("sensor: {}\n", preset);
+  ASSERT_TRUE(r.sensor);
+  EXPECT_EQ(r.sensor->bit_depth, 12);
 }
 
 TEST(OpticsConfig, BadValuesNameFileAndKey) {
@@ -97,6 +106,59 @@ TEST(OpticsConfig, BadValuesNameFileAndKey) {
   ExpectError("motion: {shutter_us: -1}\n", "motion.shutter_us", "> 0");
   ExpectError("exposure_us: 2000\nmotion: {shutter_us: 1000}\n", "motion.shutter_us",
               "exposure_us");
+}
+
+// The paper's three cameras: optics and sensor present, consistent with the intrinsics
+// (fx = image distance / pitch = f s / ((s - f) p)) and with the ADC range.
+TEST(OpticsConfig, CameraPresetsCarryConsistentOpticsAndSensor) {
+  for (const char* name : {"ts4mcl_180m_25mm", "jhsm130bs_1280x1024", "jhsm130bs_640x480"}) {
+    const std::string path = testing::SourcePath(std::string("configs/cameras/") + name + ".yaml");
+    const PhysicsSettings p = LoadCameraPresetPhysics(path);
+    ASSERT_TRUE(p.optics && p.sensor) << name;
+    const CameraIntrinsics cam = LoadCameraFile(path);  // still reads as a camera file
+    const double f = p.optics->focal_length_mm * 1e-3, s = p.optics->focus_distance_m;
+    const double fx_expected = f * s / (s - f) / (p.optics->pixel_pitch_um * 1e-6);
+    EXPECT_NEAR(cam.fx / fx_expected, 1.0, 0.01) << name;
+    const double full_well_dn = p.sensor->black_level_dn + p.sensor->gain_dn_per_e * p.sensor->full_well_e;
+    const double max_dn = std::ldexp(1.0, p.sensor->bit_depth) - 1;
+    EXPECT_LE(full_well_dn, max_dn) << name << ": the ADC would clip before the well";
+    EXPECT_GT(full_well_dn, 0.8 * max_dn) << name << ": most of the ADC range unused";
+  }
+}
+
+std::string WriteScene(const std::string& dir, const std::string& body) {
+  const std::string path = dir + "/scene.yaml";
+  std::ofstream(path) << "camera: {preset: ts4mcl_180m_25mm}\n"
+                         "markers:\n"
+                         "  - {family: ring, id: 0, size_mm: 90,\n"
+                         "     cam_from_marker: {rvec_rad: [3.14159265, 0, 0], translation_m: [0, 0, 2]}}\n"
+                      << body;
+  return path;
+}
+
+TEST(OpticsConfig, SceneLoaderReadsSectionsOverThePreset) {
+  const std::string dir = testing::MakeTempDir("optics_scene");
+  const std::string presets = testing::SourcePath("configs/cameras");
+  const Scene ideal = LoadSceneFile(WriteScene(dir, ""), presets);
+  EXPECT_FALSE(ideal.physics.optics);
+  EXPECT_FALSE(ideal.physics.sensor);
+  const Scene physical = LoadSceneFile(
+      WriteScene(dir, "exposure_us: 2500\noptics: {f_number: 8}\nsensor: {}\n"
+                      "light: {illuminance_lux: 1500}\nmotion: {time_samples: 4}\n"),
+      presets);
+  ASSERT_TRUE(physical.physics.optics && physical.physics.sensor && physical.physics.light &&
+              physical.physics.motion);
+  EXPECT_EQ(physical.physics.optics->f_number, 8);           // scene
+  EXPECT_EQ(physical.physics.optics->pixel_pitch_um, 5.5);   // preset
+  EXPECT_EQ(physical.physics.sensor->gain_dn_per_e, 0.075);  // preset
+  EXPECT_EQ(*physical.physics.exposure_us, 2500);
+  try {
+    LoadSceneFile(WriteScene(dir, "sensor: {bit_depth: 0}\n"), presets);
+    ADD_FAILURE() << "bit_depth 0 accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.yaml:sensor.bit_depth"), std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace
