@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <memory>
+#include <mutex>
 #include <random>
 
 #include "core/rng.h"
@@ -57,6 +59,39 @@ double PatternValue(uint64_t pattern_seed, uint64_t stream, uint64_t pixel) {
   return StandardNormal(rng);
 }
 
+// The fixed patterns of the last sensor size and seed, computed once (a sweep renders many
+// frames with the same camera): both N(0, 1) images, P then D.
+struct PatternPair {
+  int width = 0, height = 0;
+  uint64_t seed = 0;
+  ImageF prnu, dsnu;
+};
+std::shared_ptr<const PatternPair> CachedPatterns(int width, int height, uint64_t seed, int threads) {
+  static std::mutex mutex;
+  static std::shared_ptr<const PatternPair> cached;
+  std::lock_guard<std::mutex> lock(mutex);
+  if (cached && cached->width == width && cached->height == height && cached->seed == seed) {
+    return cached;
+  }
+  auto pair = std::make_shared<PatternPair>();
+  pair->width = width;
+  pair->height = height;
+  pair->seed = seed;
+  pair->prnu = ImageF(width, height);
+  pair->dsnu = ImageF(width, height);
+  internal::ParallelRows(height, threads, [&](int y0, int y1) {
+    for (int y = y0; y < y1; ++y) {
+      for (int x = 0; x < width; ++x) {
+        const uint64_t i = static_cast<uint64_t>(y) * width + x;
+        pair->prnu(x, y) = static_cast<float>(PatternValue(seed, kPrnuStream, i));
+        pair->dsnu(x, y) = static_cast<float>(PatternValue(seed, kDsnuStream, i));
+      }
+    }
+  });
+  cached = pair;
+  return cached;
+}
+
 }  // namespace
 
 ImageF FixedPattern(int width, int height, uint64_t fixed_pattern_seed, int which) {
@@ -81,6 +116,9 @@ SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sen
   const bool use_prnu = sensor.prnu > 0;
   const bool use_dsnu = sensor.dsnu_e > 0;
 
+  std::shared_ptr<const PatternPair> patterns;
+  if (use_prnu || use_dsnu) patterns = CachedPatterns(width, height, sensor.fixed_pattern_seed, threads);
+
   SensorOutput out;
   out.raw_dn = ImageU16(width, height);
   std::atomic<int64_t> saturated{0};
@@ -94,10 +132,7 @@ SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sen
       for (int x = 0; x < width; ++x) {
         const uint64_t i = static_cast<uint64_t>(y) * width + x;
         double mu = std::max(0.0f, in[x]);
-        if (use_prnu) {
-          mu *= std::max(0.0, 1.0 + sensor.prnu * PatternValue(sensor.fixed_pattern_seed,
-                                                                kPrnuStream, i));
-        }
+        if (use_prnu) mu *= std::max(0.0, 1.0 + sensor.prnu * patterns->prnu(x, y));
         PixelRng rng(DeriveSeed(frame_seed, i));
         double n = PoissonDraw(mu + dark_e, rng);
         if (n > sensor.full_well_e) {
@@ -105,9 +140,7 @@ SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sen
           ++local_saturated;
         }
         double v = n + sensor.read_noise_e * StandardNormal(rng);
-        if (use_dsnu) {
-          v += sensor.dsnu_e * PatternValue(sensor.fixed_pattern_seed, kDsnuStream, i);
-        }
+        if (use_dsnu) v += sensor.dsnu_e * patterns->dsnu(x, y);
         double dn = std::round(sensor.black_level_dn + sensor.gain_dn_per_e * v);
         if (dn < 0 || dn > max_dn) {
           dn = std::clamp(dn, 0.0, max_dn);
