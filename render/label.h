@@ -1,0 +1,41 @@
+// Ground truth of a rendered frame: the frame label of DESIGN §5 (schema ringsim.frame/1).
+//
+// image_px of every keypoint is the exact projection (CameraIntrinsics::Project, with
+// distortion) of its 3D point, not an ellipse or blob centre. Points behind the camera or
+// beyond the lens model's valid radius have "image_px": null. Extra keys (never renamed):
+// per keypoint "in_image" (inside [-0.5, width-0.5) x [-0.5, height-0.5)); per marker
+// "sheet_half_extent_m"; top level "render", "background", "scene_file".
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "render/renderer.h"
+#include "scene/scene.h"
+
+namespace ringsim {
+
+// Fraction of each marker's printed sheet (by area on the sheet) that the camera sees:
+// the sheet is sampled at grid x grid cell centres; a sample counts when it faces the
+// camera (the printed side), projects inside the image, and the chief ray toward it meets
+// this sheet first (no other marker, no background plane in front). Resolution 1/grid^2;
+// independent of the image resolution and of the renderer's sampling.
+// Rejected alternative: counting rendered marker-index pixels against the analytic
+// projected area, which needs the projected area of a sheet clipped by the image and the
+// lens model's valid radius, and is quantised by the pixels of small markers.
+std::vector<double> VisibleFractions(const Scene& scene, int grid = 100);
+
+struct FrameLabelInfo {
+  std::string image;                   // image file name as written beside the label
+  uint64_t seed = 0;                   // the frame's seed
+  std::optional<double> exposure_us;   // null for the ideal render (no exposure modelled)
+  std::vector<double> visible_fraction;  // per marker, VisibleFractions()
+  RenderOptions render;                // recorded under "render"
+};
+
+nlohmann::json MakeFrameLabel(const Scene& scene, const FrameLabelInfo& info);
+
+}  // namespace ringsim

@@ -1,0 +1,162 @@
+// The ideal renderer: a Scene -> a linear radiance image (+ per-pixel ground truth).
+//
+// Pipeline, one function per stage so the optics and sensor model (issue 3) can hook in:
+//
+//   1. Sample positions   SamplePosition(): pixel (x, y) covers [x-0.5, x+0.5] x [y-0.5, y+0.5]
+//                         (pixel centres at integer coordinates, DESIGN §2); n x n strata per
+//                         pixel, each sample jittered inside its stratum by a hash of
+//                         (sample_seed, x, y, sample), so the result does not depend on the
+//                         thread count or tile order.
+//   2. Ray generation     RayGenerator::Generate()  [HOOK: thin-lens defocus samples the
+//                         aperture from PixelSample::lens, motion blur uses PixelSample::time]
+//                         Default: PinholeRayGenerator, one ray per sample through the exact
+//                         distortion model (CameraIntrinsics::UnprojectRay, ValidRadius
+//                         computed once). Pixels beyond ValidRadius get no ray (radiance 0).
+//   3. Visibility         Embree 3, 16-wide packets (rtcIntersect16) over the marker sheets;
+//                         the hit point is recomputed in double in the marker frame.
+//   4. Material           MarkerModel::IsInk at the exact hit -> paper / ink reflectance;
+//                         the background plane (or backdrop) -> its reflectance.
+//   5. Shading            Shader::Radiance()  [HOOK: lights, illuminance, vignetting]
+//                         Default: ReflectanceShader, radiance = reflectance (unit light).
+//   6. Pixel filter       box filter: the mean over the pixel's samples. Pixels whose first
+//                         samples do not all see the same surface and material (an edge runs
+//                         through them) are re-rendered with edge_samples_per_pixel samples,
+//                         so edges are sampled finely where it matters and cheaply elsewhere.
+//   --> RenderedFrame::radiance (linear, float)
+//   7. Optics on the image    [HOOK: PSF convolution goes here, on the linear radiance]
+//   8. Sensor                 IdealGrey8/16() [HOOK: replace by the EMVA 1288 sensor model]
+//                             ideal: grey = radiance * full scale, rounded, no clipping for
+//                             radiance in [0, 1] (paper 0.9 -> 0.9 * 255).
+//
+// Motion blur: Embree's scene here is static. Time samples are best rendered as one
+// RenderFrame per time step with the scene posed at that time and averaged (shutter
+// integral), or by giving EmbreeScene motion-blur time steps and using PixelSample::time.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <optional>
+
+#include "core/image.h"
+#include "scene/scene.h"
+
+namespace ringsim {
+
+struct RenderOptions {
+  // Samples per pixel, n * n for an n x n stratified grid; [1, 1024]. 16 = 4 x 4.
+  int samples_per_pixel = 16;
+  // Samples for pixels an edge runs through (their first samples disagree on surface or
+  // ink), a perfect square >= samples_per_pixel, <= 4096; 0 turns refinement off.
+  // 256 (16 x 16) puts the jitter noise of an edge's position below 0.01 px per pixel.
+  int edge_samples_per_pixel = 256;
+  // Jitter each sample inside its stratum (true), or use stratum centres (false: a regular
+  // grid, which biases axis-aligned edges by up to half a stratum).
+  bool jitter = true;
+  uint64_t sample_seed = 0;  // seeds the jitter hash (and the lens / time numbers)
+  int threads = 0;           // worker threads; 0: all cores. Output does not depend on it.
+  int tile_size_px = 32;     // square tiles handed to the workers, [4, 1024]
+  bool auxiliary = true;     // compute depth / marker / u, v buffers (one ray per pixel centre)
+  double paper_reflectance = 0.9;  // [0, 1]
+  double ink_reflectance = 0.05;   // [0, paper_reflectance]
+
+  // Throws Error(file, "render.<key>", ...) on out-of-range values.
+  void Check(const std::string& file = "") const;
+};
+
+// Options from a scene's render settings (samples, reflectances, threads; seed = scene seed).
+RenderOptions RenderOptionsFromScene(const Scene& scene);
+
+struct RenderStats {
+  int64_t primary_rays = 0;     // rays traced for radiance (both passes)
+  int64_t edge_pixels = 0;      // pixels re-rendered with edge_samples_per_pixel
+  int64_t invalid_samples = 0;  // samples beyond ValidRadius / Unproject failure (radiance 0)
+  double build_ms = 0;          // Embree scene build
+  double render_ms = 0;         // tracing and shading (wall clock)
+};
+
+struct RenderedFrame {
+  ImageF radiance;  // linear radiance per pixel (ideal: the reflectance), box-filtered
+  // From one ray through each pixel centre (empty images when options.auxiliary is false):
+  ImageF depth_m;         // camera-frame z of the first surface (marker or background plane), 0: none
+  ImageI32 marker_index;  // index into Scene::markers, -1 where no marker is hit
+  ImageI32 marker_id;     // MarkerModel::id() of that marker, -1 elsewhere
+  ImageF u_m, v_m;        // marker-plane coordinates (m) of the hit, NaN off markers
+};
+
+// --- Hook: one sample of a pixel. ---------------------------------------------------------
+struct PixelSample {
+  Eigen::Vector2d position_px;  // on the image plane (distorted pixel coordinates)
+  Eigen::Vector2d lens;         // two numbers in [0, 1), for aperture sampling
+  double time = 0.5;            // in [0, 1), fraction of the exposure
+};
+
+// A primary ray in the camera frame; direction need not be unit length.
+struct CameraRay {
+  Eigen::Vector3d origin_cam = Eigen::Vector3d::Zero();
+  Eigen::Vector3d direction_cam = Eigen::Vector3d::UnitZ();
+  double time = 0.5;  // passed to Embree (must be in [0, 1])
+};
+
+class RayGenerator {
+ public:
+  virtual ~RayGenerator() = default;
+  // False when the sample has no ray (e.g. outside the lens model's valid radius).
+  // Called concurrently from the worker threads: must be thread-safe.
+  virtual bool Generate(const PixelSample& sample, CameraRay* ray) const = 0;
+};
+
+// Pinhole camera with the exact Brown-Conrady model (DESIGN §2).
+class PinholeRayGenerator : public RayGenerator {
+ public:
+  explicit PinholeRayGenerator(const CameraIntrinsics& camera);
+  bool Generate(const PixelSample& sample, CameraRay* ray) const override;
+
+ private:
+  CameraIntrinsics camera_;
+  double valid_radius_;
+};
+
+// --- Hook: what the camera sees at a surface point. ----------------------------------------
+struct SurfaceHit {
+  int marker_index = -1;                  // -1: background plane or nothing
+  bool on_background_plane = false;       // background plane hit (else: backdrop)
+  double reflectance = 0;                 // of the material at the hit
+  Eigen::Vector3d point_cam = Eigen::Vector3d::Zero();   // valid when something was hit
+  Eigen::Vector3d normal_cam = Eigen::Vector3d::UnitZ(); // surface normal (toward the front)
+  Eigen::Vector2d point_plane_m = Eigen::Vector2d::Zero();  // marker-plane coordinates
+};
+
+class Shader {
+ public:
+  virtual ~Shader() = default;
+  // Linear radiance of the hit seen along `ray`. Called concurrently: must be thread-safe.
+  virtual float Radiance(const SurfaceHit& hit, const CameraRay& ray) const = 0;
+};
+
+// Unit, uniform light: radiance = reflectance (the ideal image of DESIGN §6).
+class ReflectanceShader : public Shader {
+ public:
+  float Radiance(const SurfaceHit& hit, const CameraRay& ray) const override {
+    return static_cast<float>(hit.reflectance);
+  }
+};
+
+// Stage 1: position of sample `index` of `count` (a perfect square) in pixel (x, y).
+// `pass` separates the first pass from the edge pass so their jitters are independent.
+PixelSample SamplePosition(int x, int y, int index, int count, int pass, bool jitter,
+                           uint64_t sample_seed);
+
+// The whole ideal pipeline, stages 1-6.
+RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
+                          RenderStats* stats = nullptr);
+// Same, with the hooks supplied (they must outlive the call).
+RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
+                          const RayGenerator& ray_generator, const Shader& shader,
+                          RenderStats* stats = nullptr);
+
+// Stage 8, ideal sensor: grey = round(radiance * full_scale), clamped to the range only
+// for radiance outside [0, 1] (never for an ideal scene).
+ImageU8 IdealGrey8(const ImageF& radiance);
+ImageU16 IdealGrey16(const ImageF& radiance);
+
+}  // namespace ringsim
