@@ -10,5 +10,6 @@ void AddRenderCommand(CLI::App& app);
 void AddMarkerCommand(CLI::App& app);
 void AddDetectCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
+void AddArmCommand(CLI::App& app);
 
 }  // namespace ringsim::tools

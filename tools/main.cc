@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   ringsim::tools::AddMarkerCommand(app);
   ringsim::tools::AddDetectCommand(app);
   ringsim::tools::AddBenchCommand(app);
+  ringsim::tools::AddArmCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,437 @@
+#include "scene/gltf_scene.h"
+
+// tinygltf 2.7 from Debian (libtinygltf-dev): the implementation lives in libtinygltf.so,
+// built with nlohmann-json and stb_image, so this file only includes the declarations.
+#include <tiny_gltf.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <functional>
+#include <map>
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+namespace ringsim {
+namespace {
+
+std::string EndsLower(const std::string& path, size_t n) {
+  std::string tail = path.size() >= n ? path.substr(path.size() - n) : path;
+  std::transform(tail.begin(), tail.end(), tail.begin(), [](unsigned char c) { return std::tolower(c); });
+  return tail;
+}
+
+double SrgbToLinear(double c) {
+  return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// The local transform of a node: its matrix, or translation * rotation * scale.
+Eigen::Matrix4d LocalMatrix(const tinygltf::Node& node) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  if (node.matrix.size() == 16) {
+    for (int c = 0; c < 4; ++c) {
+      for (int r = 0; r < 4; ++r) m(r, c) = node.matrix[4 * c + r];  // column-major
+    }
+    return m;
+  }
+  Eigen::Matrix4d t = Eigen::Matrix4d::Identity(), r = Eigen::Matrix4d::Identity(),
+                  s = Eigen::Matrix4d::Identity();
+  if (node.translation.size() == 3) {
+    t.topRightCorner<3, 1>() << node.translation[0], node.translation[1], node.translation[2];
+  }
+  if (node.rotation.size() == 4) {  // glTF order: x, y, z, w
+    const Eigen::Quaterniond q(node.rotation[3], node.rotation[0], node.rotation[1],
+                               node.rotation[2]);
+    r.topLeftCorner<3, 3>() = q.normalized().toRotationMatrix();
+  }
+  if (node.scale.size() == 3) {
+    s.diagonal().head<3>() << node.scale[0], node.scale[1], node.scale[2];
+  }
+  return t * r * s;
+}
+
+// The rigid part of an affine matrix (closest rotation, by SVD; scale and shear dropped).
+Rigid3d RigidPart(const Eigen::Matrix4d& m) {
+  const Eigen::Matrix3d a = m.topLeftCorner<3, 3>();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(a, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d u = svd.matrixU();
+  const Eigen::Matrix3d v = svd.matrixV();
+  if ((u * v.transpose()).determinant() < 0) u.col(2) *= -1;  // a mirror: keep a rotation
+  return Rigid3d(Eigen::Matrix3d(u * v.transpose()), Eigen::Vector3d(m.topRightCorner<3, 1>()));
+}
+
+class Reader {
+ public:
+  Reader(const tinygltf::Model& model, const std::string& path) : model_(model), path_(path) {}
+
+  [[noreturn]] void Fail(const std::string& key, const std::string& what) const {
+    throw Error(path_, key, what);
+  }
+
+  // Accessor `index` as count x components doubles (normalised integers mapped to [0, 1]).
+  std::vector<double> Floats(int index, int components, const std::string& key) const {
+    const tinygltf::Accessor& acc = AccessorAt(index, key);
+    if (tinygltf::GetNumComponentsInType(acc.type) != components) {
+      Fail(key, "expected " + std::to_string(components) + " components per element");
+    }
+    std::vector<double> out(acc.count * components);
+    const auto read = [&](const unsigned char* p, size_t k) -> double {
+      switch (acc.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+          float f;
+          std::memcpy(&f, p, 4);
+          return f;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+          if (acc.normalized) return p[0] / 255.0;
+          break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT:
+          if (acc.normalized) {
+            uint16_t v;
+            std::memcpy(&v, p, 2);
+            return v / 65535.0;
+          }
+          break;
+        default:
+          break;
+      }
+      Fail(key, "unsupported component type " + std::to_string(acc.componentType) +
+                    " (expected float or normalised unsigned byte/short)");
+    };
+    ForEach(acc, key, [&](const unsigned char* element, size_t i) {
+      const size_t size = tinygltf::GetComponentSizeInBytes(acc.componentType);
+      for (int k = 0; k < components; ++k) out[i * components + k] = read(element + k * size, k);
+    });
+    for (double v : out) {
+      if (!std::isfinite(v)) Fail(key, "non-finite value");
+    }
+    return out;
+  }
+
+  std::vector<uint32_t> Indices(int index, const std::string& key) const {
+    const tinygltf::Accessor& acc = AccessorAt(index, key);
+    if (acc.type != TINYGLTF_TYPE_SCALAR) Fail(key, "indices must be scalars");
+    std::vector<uint32_t> out(acc.count);
+    ForEach(acc, key, [&](const unsigned char* p, size_t i) {
+      switch (acc.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+          out[i] = p[0];
+          break;
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+          uint16_t v;
+          std::memcpy(&v, p, 2);
+          out[i] = v;
+          break;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+          uint32_t v;
+          std::memcpy(&v, p, 4);
+          out[i] = v;
+          break;
+        }
+        default:
+          Fail(key, "indices must be unsigned byte, short or int");
+      }
+    });
+    return out;
+  }
+
+  size_t Count(int index, const std::string& key) const { return AccessorAt(index, key).count; }
+
+ private:
+  const tinygltf::Accessor& AccessorAt(int index, const std::string& key) const {
+    if (index < 0 || index >= static_cast<int>(model_.accessors.size())) {
+      Fail(key, "accessor " + std::to_string(index) + " does not exist");
+    }
+    const tinygltf::Accessor& acc = model_.accessors[index];
+    if (acc.sparse.isSparse) Fail(key, "sparse accessors are not supported");
+    if (acc.bufferView < 0) Fail(key, "accessor without a bufferView is not supported");
+    return acc;
+  }
+
+  void ForEach(const tinygltf::Accessor& acc, const std::string& key,
+               const std::function<void(const unsigned char*, size_t)>& f) const {
+    if (acc.bufferView >= static_cast<int>(model_.bufferViews.size())) {
+      Fail(key, "bufferView " + std::to_string(acc.bufferView) + " does not exist");
+    }
+    const tinygltf::BufferView& view = model_.bufferViews[acc.bufferView];
+    if (view.buffer < 0 || view.buffer >= static_cast<int>(model_.buffers.size())) {
+      Fail(key, "buffer " + std::to_string(view.buffer) + " does not exist");
+    }
+    const tinygltf::Buffer& buffer = model_.buffers[view.buffer];
+    const size_t element =
+        tinygltf::GetComponentSizeInBytes(acc.componentType) * tinygltf::GetNumComponentsInType(acc.type);
+    const size_t stride = view.byteStride > 0 ? view.byteStride : element;
+    const size_t start = view.byteOffset + acc.byteOffset;
+    if (acc.count > 0) {
+      const size_t end = start + (acc.count - 1) * stride + element;
+      if (end > view.byteOffset + view.byteLength || end > buffer.data.size()) {
+        Fail(key, "accessor runs past the end of its buffer (buffer data missing or truncated?)");
+      }
+    }
+    for (size_t i = 0; i < acc.count; ++i) f(buffer.data.data() + start + i * stride, i);
+  }
+
+  const tinygltf::Model& model_;
+  const std::string& path_;
+};
+
+GltfTexture::Wrap WrapOf(int mode) {
+  switch (mode) {
+    case TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE:
+      return GltfTexture::Wrap::kClamp;
+    case TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT:
+      return GltfTexture::Wrap::kMirror;
+    default:
+      return GltfTexture::Wrap::kRepeat;
+  }
+}
+
+int WrapIndex(double x, int n, GltfTexture::Wrap wrap) {
+  int i = static_cast<int>(std::floor(x * n));
+  switch (wrap) {
+    case GltfTexture::Wrap::kClamp:
+      return std::clamp(i, 0, n - 1);
+    case GltfTexture::Wrap::kMirror: {
+      const int period = 2 * n;
+      i = ((i % period) + period) % period;
+      return i < n ? i : period - 1 - i;
+    }
+    case GltfTexture::Wrap::kRepeat:
+    default:
+      return ((i % n) + n) % n;
+  }
+}
+
+}  // namespace
+
+Eigen::Vector4d GltfTexture::SampleLinear(const Eigen::Vector2d& uv) const {
+  RINGSIM_CHECK(width > 0 && height > 0);
+  const int x = WrapIndex(uv.x(), width, wrap_s);
+  const int y = WrapIndex(uv.y(), height, wrap_t);
+  const uint8_t* p = &rgba[(static_cast<size_t>(y) * width + x) * 4];
+  return {SrgbToLinear(p[0] / 255.0), SrgbToLinear(p[1] / 255.0), SrgbToLinear(p[2] / 255.0),
+          p[3] / 255.0};
+}
+
+Eigen::Vector4d GltfMaterial::BaseColor(const std::vector<GltfTexture>& textures,
+                                        const Eigen::Vector2d& uv) const {
+  if (base_color_texture < 0) return base_color_factor;
+  return base_color_factor.cwiseProduct(textures.at(base_color_texture).SampleLinear(uv));
+}
+
+int GltfScene::FindMesh(const std::string& node_name) const {
+  for (size_t i = 0; i < meshes.size(); ++i) {
+    if (meshes[i].node_name == node_name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+GltfMesh TransformMesh(const GltfMesh& mesh, const Rigid3d& world_from_new) {
+  GltfMesh out = mesh;
+  const Rigid3d new_from_old = world_from_new * mesh.world_from_node.Inverse();
+  for (Eigen::Vector3d& v : out.vertices_world) v = new_from_old * v;
+  out.world_from_node = world_from_new;
+  return out;
+}
+
+GltfScene LoadGltfScene(const std::string& path, const GltfLoadOptions& options) {
+  if (!FileExists(path)) throw Error(path, "", "glTF file not found");
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model model;
+  std::string err, warn;
+  const bool binary = EndsLower(path, 4) == ".glb";
+  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
+                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok) {
+    std::string what = err.empty() ? warn : err;
+    std::replace(what.begin(), what.end(), '\n', ' ');
+    while (!what.empty() && what.back() == ' ') what.pop_back();
+    throw Error(path, "", "malformed or unreadable glTF: " + what);
+  }
+  const Reader reader(model, path);
+
+  GltfScene scene;
+  scene.source_file = path;
+
+  // Materials and the textures they use. A texture whose image did not load (a missing
+  // file: tinygltf only warns) is an error as soon as a material refers to it.
+  scene.textures.resize(model.textures.size());
+  for (size_t t = 0; t < model.textures.size(); ++t) {
+    const tinygltf::Texture& tex = model.textures[t];
+    GltfTexture& out = scene.textures[t];
+    if (tex.sampler >= 0 && tex.sampler < static_cast<int>(model.samplers.size())) {
+      out.wrap_s = WrapOf(model.samplers[tex.sampler].wrapS);
+      out.wrap_t = WrapOf(model.samplers[tex.sampler].wrapT);
+    }
+    if (tex.source < 0 || tex.source >= static_cast<int>(model.images.size())) continue;
+    const tinygltf::Image& image = model.images[tex.source];
+    out.name = !image.uri.empty() && image.uri.rfind("data:", 0) != 0 ? image.uri : image.name;
+    if (image.image.empty() || image.width <= 0 || image.height <= 0) continue;
+    if (image.bits != 8 && image.bits != 16) continue;
+    out.width = image.width;
+    out.height = image.height;
+    out.rgba.assign(static_cast<size_t>(image.width) * image.height * 4, 255);
+    const int comp = image.component;
+    const int bytes = image.bits / 8;
+    for (size_t i = 0; i < static_cast<size_t>(image.width) * image.height; ++i) {
+      for (int c = 0; c < comp && c < 4; ++c) {
+        // 16-bit: keep the high byte (little-endian storage in tinygltf).
+        const uint8_t v = image.image[(i * comp + c) * bytes + (bytes - 1)];
+        if (comp <= 2 && c == 0) {
+          out.rgba[i * 4 + 0] = out.rgba[i * 4 + 1] = out.rgba[i * 4 + 2] = v;  // grey
+        } else if (comp == 2 && c == 1) {
+          out.rgba[i * 4 + 3] = v;  // grey + alpha
+        } else {
+          out.rgba[i * 4 + c] = v;
+        }
+      }
+    }
+  }
+  for (size_t m = 0; m < model.materials.size(); ++m) {
+    const tinygltf::Material& mat = model.materials[m];
+    GltfMaterial out;
+    out.name = mat.name;
+    out.double_sided = mat.doubleSided;
+    const auto& factor = mat.pbrMetallicRoughness.baseColorFactor;
+    if (factor.size() == 4) out.base_color_factor << factor[0], factor[1], factor[2], factor[3];
+    const int tex = mat.pbrMetallicRoughness.baseColorTexture.index;
+    const std::string key = "materials[" + std::to_string(m) + "]";
+    if (tex >= 0) {
+      if (tex >= static_cast<int>(scene.textures.size())) {
+        reader.Fail(key, "baseColorTexture " + std::to_string(tex) + " does not exist");
+      }
+      if (scene.textures[tex].width == 0) {
+        const tinygltf::Texture& t = model.textures[tex];
+        std::string uri = t.source >= 0 && t.source < static_cast<int>(model.images.size())
+                              ? model.images[t.source].uri
+                              : "";
+        if (uri.rfind("data:", 0) == 0) uri = "<embedded>";
+        reader.Fail(key + ".baseColorTexture",
+                    "texture image " + (uri.empty() ? std::string("<none>") : "'" + uri + "'") +
+                        " is missing or unreadable");
+      }
+      if (mat.pbrMetallicRoughness.baseColorTexture.texCoord != 0) {
+        reader.Fail(key + ".baseColorTexture", "only texCoord 0 is supported");
+      }
+      out.base_color_texture = tex;
+    }
+    scene.materials.push_back(out);
+  }
+
+  // The nodes to instance, with their global transforms.
+  const int num_nodes = static_cast<int>(model.nodes.size());
+  std::vector<int> parent(num_nodes, -1);
+  for (int n = 0; n < num_nodes; ++n) {
+    for (int c : model.nodes[n].children) {
+      if (c < 0 || c >= num_nodes) reader.Fail("nodes[" + std::to_string(n) + "]", "bad child index");
+      parent[c] = n;
+    }
+  }
+  const Eigen::Matrix4d world_from_gltf = [&] {
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    m.topLeftCorner<3, 3>() = options.world_from_gltf.RotationMatrix();
+    m.topRightCorner<3, 1>() = options.world_from_gltf.translation;
+    return m;
+  }();
+  auto global_of = [&](int n) {
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    int depth = 0;
+    for (int k = n; k >= 0; k = parent[k]) {
+      if (++depth > num_nodes) reader.Fail("nodes", "the node hierarchy has a cycle");
+      m = LocalMatrix(model.nodes[k]) * m;
+    }
+    return Eigen::Matrix4d(world_from_gltf * m);
+  };
+
+  std::vector<int> roots;
+  if (!options.node_names.empty()) {
+    for (const std::string& name : options.node_names) {
+      int found = -1;
+      for (int n = 0; n < num_nodes && found < 0; ++n) {
+        if (model.nodes[n].name == name) found = n;
+      }
+      if (found < 0) reader.Fail("nodes", "no node named '" + name + "'");
+      roots.push_back(found);
+    }
+  } else if (!model.scenes.empty()) {
+    int s = options.scene >= 0 ? options.scene : std::max(model.defaultScene, 0);
+    if (s >= static_cast<int>(model.scenes.size())) {
+      reader.Fail("scenes", "scene " + std::to_string(s) + " does not exist");
+    }
+    roots = model.scenes[s].nodes;
+  } else {
+    for (int n = 0; n < num_nodes; ++n) {
+      if (parent[n] < 0) roots.push_back(n);
+    }
+  }
+
+  std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int n, const Eigen::Matrix4d& world_from_node,
+                                                                    int depth) {
+    if (n < 0 || n >= num_nodes) reader.Fail("scenes", "bad node index " + std::to_string(n));
+    if (depth > num_nodes) reader.Fail("nodes", "the node hierarchy has a cycle");
+    const tinygltf::Node& node = model.nodes[n];
+    if (node.mesh >= 0) {
+      if (node.mesh >= static_cast<int>(model.meshes.size())) {
+        reader.Fail("nodes[" + std::to_string(n) + "].mesh", "mesh does not exist");
+      }
+      const tinygltf::Mesh& mesh = model.meshes[node.mesh];
+      const bool mirrored = world_from_node.topLeftCorner<3, 3>().determinant() < 0;
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        const tinygltf::Primitive& prim = mesh.primitives[p];
+        const std::string key =
+            "meshes[" + std::to_string(node.mesh) + "].primitives[" + std::to_string(p) + "]";
+        if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
+          reader.Fail(key + ".mode", "only triangles (mode 4) are supported, got " + std::to_string(prim.mode));
+        }
+        const auto pos = prim.attributes.find("POSITION");
+        if (pos == prim.attributes.end()) reader.Fail(key + ".attributes", "no POSITION");
+        GltfMesh out;
+        out.node_name = node.name;
+        out.mesh_name = mesh.name;
+        out.primitive = static_cast<int>(p);
+        out.world_from_node = RigidPart(world_from_node);
+        out.material = prim.material;
+        if (out.material >= static_cast<int>(scene.materials.size())) {
+          reader.Fail(key + ".material", "material does not exist");
+        }
+        const std::vector<double> xyz = reader.Floats(pos->second, 3, key + ".attributes.POSITION");
+        const size_t num_vertices = xyz.size() / 3;
+        for (size_t v = 0; v < num_vertices; ++v) {
+          const Eigen::Vector4d local(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2], 1.0);
+          out.vertices_world.push_back((world_from_node * local).head<3>());
+        }
+        const auto tex = prim.attributes.find("TEXCOORD_0");
+        if (tex != prim.attributes.end()) {
+          const std::vector<double> uv = reader.Floats(tex->second, 2, key + ".attributes.TEXCOORD_0");
+          if (uv.size() / 2 != num_vertices) reader.Fail(key + ".attributes.TEXCOORD_0", "count differs from POSITION");
+          for (size_t v = 0; v < num_vertices; ++v) out.uv.emplace_back(uv[2 * v], uv[2 * v + 1]);
+        }
+        std::vector<uint32_t> indices;
+        if (prim.indices >= 0) {
+          indices = reader.Indices(prim.indices, key + ".indices");
+        } else {
+          for (size_t v = 0; v < num_vertices; ++v) indices.push_back(static_cast<uint32_t>(v));
+        }
+        if (indices.size() % 3 != 0) reader.Fail(key + ".indices", "count is not a multiple of 3");
+        for (size_t t = 0; t < indices.size(); t += 3) {
+          std::array<uint32_t, 3> tri = {indices[t], indices[t + 1], indices[t + 2]};
+          for (uint32_t i : tri) {
+            if (i >= num_vertices) reader.Fail(key + ".indices", "index " + std::to_string(i) + " out of range");
+          }
+          if (mirrored) std::swap(tri[1], tri[2]);  // keep the front face in front
+          out.triangles.push_back(tri);
+        }
+        scene.meshes.push_back(std::move(out));
+      }
+    }
+    for (int c : node.children) visit(c, world_from_node * LocalMatrix(model.nodes[c]), depth + 1);
+  };
+  for (int root : roots) visit(root, global_of(root), 0);
+  return scene;
+}
+
+}  // namespace ringsim
