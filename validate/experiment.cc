@@ -1,0 +1,344 @@
+#include "validate/experiment.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/camera_io.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "detector/detector.h"
+
+namespace ringsim {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+std::string ReadBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+uint64_t Fnv1a(const std::string& bytes, uint64_t h = 1469598103934665603ull) {
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::vector<double> AxisValues(const ConfigNode& sweep, const std::string& key) {
+  const ConfigNode node = sweep.Child(key);
+  if (node.IsSequence()) {
+    std::vector<double> v = sweep.Numbers(key);
+    if (v.empty()) throw sweep.MakeError(key, "needs at least one value");
+    return v;
+  }
+  if (!node.IsMap()) throw sweep.MakeError(key, "expected a list or {from, to, step}");
+  node.CheckKeys({"from", "to", "step"});
+  const double from = node.Number("from"), to = node.Number("to");
+  const double step = node.Number("step", std::nullopt, 0, std::numeric_limits<double>::infinity(), true);
+  if (to < from) throw node.MakeError("to", "must be >= from");
+  const int64_t n = static_cast<int64_t>(std::floor((to - from) / step + 1e-9)) + 1;
+  if (n > 100000) throw node.MakeError("step", "gives more than 100000 values");
+  std::vector<double> v;
+  for (int64_t i = 0; i < n; ++i) v.push_back(from + i * step);
+  return v;
+}
+
+void CheckAxisRange(const ConfigNode& sweep, const SweepAxis& axis) {
+  for (double v : axis.values) {
+    bool ok = std::isfinite(v);
+    if (axis.name == "distance_m") ok = ok && v > 0;
+    if (axis.name == "exposure_us") ok = ok && v >= 0;
+    if (axis.name == "size_mm") ok = ok && v > 0;
+    if (axis.name == "yaw_deg" || axis.name == "pitch_deg") ok = ok && std::abs(v) < 90;
+    if (!ok) throw sweep.MakeError(axis.name, "value " + std::to_string(v) + " out of range");
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& SweepAxisNames() {
+  static const std::vector<std::string> names = {"distance_m", "yaw_deg", "pitch_deg", "roll_deg",
+                                                 "exposure_us", "size_mm", "offset_x_mm",
+                                                 "offset_y_mm", "camera"};
+  return names;
+}
+
+int64_t Experiment::NumPoints() const {
+  int64_t n = 1;
+  for (const auto& a : axes) n *= static_cast<int64_t>(a.values.size());
+  return n;
+}
+
+int64_t Experiment::NumFrames() const {
+  return NumPoints() * (together ? 1 : static_cast<int64_t>(markers.size())) * frames_per_point;
+}
+
+Experiment LoadExperiment(const std::string& path) {
+  const ConfigNode root = ConfigNode::LoadFile(path);
+  root.CheckKeys({"name", "description", "paper", "scene", "markers", "layout", "detectors",
+                  "sweep", "frames_per_point", "seed", "save_images", "groups",
+                  "flip_threshold_deg", "arm_repeatability"});
+  Experiment e;
+  e.file = path;
+  e.name = root.String("name");
+  if (e.name.empty() || !std::all_of(e.name.begin(), e.name.end(), [](char c) {
+        return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+      })) {
+    throw root.MakeError("name", "expected [a-z0-9_]+");
+  }
+  e.description = root.String("description", "");
+  if (auto paper = root.FindChild("paper")) {
+    paper->CheckKeys({"section", "tables"});
+    e.paper_section = paper->String("section", "");
+    if (paper->Has("tables")) {
+      for (double t : paper->Numbers("tables")) e.paper_tables.push_back(static_cast<int>(t));
+    }
+  }
+  e.scene_file = ResolvePath(path, root.String("scene"));
+  e.base_scene = LoadSceneFile(e.scene_file, "");
+  const std::string presets_dir = DefaultPresetsDir(e.scene_file, ParentDirectory(e.scene_file) + "/../cameras");
+
+  const ConfigNode markers = root.Child("markers");
+  if (!markers.IsSequence() || markers.Elements().empty()) {
+    throw root.MakeError("markers", "expected a non-empty list of marker entries");
+  }
+  for (const ConfigNode& m : markers.Elements()) {
+    m.CheckKeys({"family", "id", "size_mm", "dictionary", "tag_family", "squares", "offset_mm"});
+    ExperimentMarker em;
+    em.key = m.key_path();
+    CreateMarkerModel(m, {"offset_mm"});  // checks every key, throws file:key
+    em.spec.family = m.String("family");
+    em.spec.id = m.Integer("id", 0, 0);
+    em.spec.size_m = m.Number("size_mm", 90.0, 0, 1e5, true) * 1e-3;
+    em.spec.dictionary = m.String("dictionary", em.spec.dictionary);
+    em.spec.tag_family = m.String("tag_family", em.spec.tag_family);
+    if (m.Has("squares")) {
+      const auto sq = m.Numbers("squares", 2);
+      em.spec.squares_x = static_cast<int>(sq[0]);
+      em.spec.squares_y = static_cast<int>(sq[1]);
+    }
+    if (m.Has("offset_mm")) {
+      const auto o = m.Numbers("offset_mm", 2);
+      em.offset_m = Eigen::Vector2d(o[0], o[1]) * 1e-3;
+    }
+    e.markers.push_back(em);
+  }
+  const std::string layout = root.Choice("layout", {"separate", "together"}, std::string("separate"));
+  e.together = layout == "together";
+
+  const ConfigNode detectors = root.Child("detectors");
+  if (!detectors.IsSequence() || detectors.Elements().empty()) {
+    throw root.MakeError("detectors", "expected a non-empty list");
+  }
+  const auto names = DetectorNames();
+  for (const ConfigNode& d : detectors.Elements()) {
+    ExperimentDetector ed;
+    if (d.IsScalar()) {
+      ed.name = d.yaml().as<std::string>();
+    } else {
+      d.CheckKeys({"name", "preset", "label", "options"});
+      ed.name = d.String("name");
+      ed.preset = d.String("preset", "default");
+      ed.label = d.String("label", "");
+      if (auto o = d.FindChild("options")) ed.options = *o;
+    }
+    if (std::find(names.begin(), names.end(), ed.name) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      throw Error(d.file(), d.key_path(), "unknown detector '" + ed.name + "' (known: " + list + ")");
+    }
+    if (ed.label.empty()) ed.label = ed.preset == "default" ? ed.name : ed.name + "_" + ed.preset;
+    for (const auto& other : e.detectors) {
+      if (other.label == ed.label) throw Error(d.file(), d.key_path(), "label '" + ed.label + "' used twice");
+    }
+    DetectorRequest request;
+    request.name = ed.name;
+    request.preset = ed.preset;
+    request.options = ed.options;
+    try {
+      CreateDetector(request);  // bad presets and options fail here, before any frame
+    } catch (const Error& err) {
+      throw Error(d.file(), d.key_path(), err.what());
+    }
+    e.detectors.push_back(ed);
+  }
+
+  if (auto sweep = root.FindChild("sweep")) {
+    sweep->CheckKeys(SweepAxisNames());
+    for (const std::string& key : sweep->Keys()) {
+      SweepAxis axis;
+      axis.name = key;
+      if (key == "camera") {
+        const ConfigNode cams = sweep->Child("camera");
+        if (!cams.IsSequence() || cams.Elements().empty()) {
+          throw sweep->MakeError("camera", "expected a list of camera preset names");
+        }
+        for (const ConfigNode& c : cams.Elements()) {
+          const std::string name = c.yaml().as<std::string>();
+          const ConfigNode section = ConfigNode::FromString("{preset: " + name + "}", path);
+          try {
+            e.camera_values.push_back(ParseCameraSection(section, presets_dir));
+          } catch (const Error& err) {
+            throw Error(path, c.key_path(), std::string("camera preset '") + name + "': " + err.what());
+          }
+          axis.values.push_back(static_cast<double>(e.camera_presets.size()));
+          e.camera_presets.push_back(name);
+        }
+      } else {
+        axis.values = AxisValues(*sweep, key);
+        CheckAxisRange(*sweep, axis);
+      }
+      e.axes.push_back(axis);
+    }
+  }
+  bool has_distance = false;
+  for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
+  if (!has_distance) throw root.MakeError("sweep", "needs a distance_m axis");
+
+  e.frames_per_point = root.Integer("frames_per_point", 1, 1, 100000);
+  e.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
+  e.save_images = root.Boolean("save_images", false);
+  e.flip_threshold_deg = root.Number("flip_threshold_deg", 30.0, 0, 180, true);
+  if (auto g = root.FindChild("groups")) {
+    if (g->IsSequence()) {
+      e.groups_mode = "axes";
+      for (const ConfigNode& a : g->Elements()) {
+        const std::string name = a.yaml().as<std::string>();
+        bool found = false;
+        for (const auto& axis : e.axes) found |= axis.name == name;
+        if (!found) throw Error(path, a.key_path(), "'" + name + "' is not an axis of sweep");
+        e.group_axes.push_back(name);
+      }
+    } else {
+      e.groups_mode = root.Choice("groups", {"point", "frame", "none"});
+    }
+  }
+  if (auto arm = root.FindChild("arm_repeatability")) {
+    arm->CheckKeys({"translation_sigma_mm", "rotation_sigma_deg"});
+    e.arm_translation_sigma_mm = arm->Number("translation_sigma_mm", 0.03, 0);
+    e.arm_rotation_sigma_deg = arm->Number("rotation_sigma_deg", 0.003, 0);
+  }
+  if (e.NumFrames() > 10000000) throw root.MakeError("sweep", "more than 10^7 frames");
+  char hex[32];
+  uint64_t h = Fnv1a(ReadBytes(path));
+  h = Fnv1a(ReadBytes(e.scene_file), h);
+  h = Fnv1a(std::to_string(e.seed), h);
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  e.fingerprint = hex;
+  return e;
+}
+
+FramePlan PlanFrame(const Experiment& e, int64_t frame) {
+  RINGSIM_CHECK_GE(frame, 0);
+  RINGSIM_CHECK_LT(frame, e.NumFrames());
+  FramePlan p;
+  p.frame = frame;
+  p.seed = DeriveSeed(e.seed, static_cast<uint64_t>(frame));
+  const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
+  p.point = static_cast<int>(frame / per_point);
+  const int64_t rest = frame % per_point;
+  p.marker = e.together ? -1 : static_cast<int>(rest / e.frames_per_point);
+  p.repeat = static_cast<int>(rest % e.frames_per_point);
+  p.values.point = p.point;
+  // Decode the point: last axis fastest.
+  int64_t index = p.point;
+  std::map<std::string, double> value;
+  std::map<std::string, int64_t> value_index;
+  for (int a = static_cast<int>(e.axes.size()) - 1; a >= 0; --a) {
+    const auto& axis = e.axes[a];
+    const int64_t n = static_cast<int64_t>(axis.values.size());
+    value_index[axis.name] = index % n;
+    value[axis.name] = axis.values[index % n];
+    index /= n;
+  }
+  auto get = [&](const char* name) { return value.count(name) ? value[name] : NAN; };
+  p.values.distance_m = get("distance_m");
+  p.values.yaw_deg = get("yaw_deg");
+  p.values.pitch_deg = get("pitch_deg");
+  p.values.roll_deg = get("roll_deg");
+  p.values.exposure_us = get("exposure_us");
+  p.values.size_mm = get("size_mm");
+  p.values.offset_x_mm = get("offset_x_mm");
+  p.values.offset_y_mm = get("offset_y_mm");
+  const CameraIntrinsics& cam =
+      value.count("camera") ? e.camera_values[static_cast<size_t>(value["camera"])] : e.base_scene.camera;
+  p.values.width_px = cam.width;
+  p.values.height_px = cam.height;
+  if (std::isnan(p.values.exposure_us) && e.base_scene.physics.exposure_us) {
+    p.values.exposure_us = *e.base_scene.physics.exposure_us;
+  }
+  const std::string marker_tag = e.together ? "" : "/m" + std::to_string(p.marker);
+  if (e.groups_mode == "point") {
+    p.group = "p" + std::to_string(p.point) + marker_tag;
+  } else if (e.groups_mode == "frame") {
+    p.group = "f" + std::to_string(frame);
+  } else if (e.groups_mode == "axes") {
+    p.group = "g";
+    for (const auto& name : e.group_axes) p.group += "/" + name + "=" + std::to_string(value_index[name]);
+    p.group += marker_tag;
+  }
+  return p;
+}
+
+Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Rigid3d>* commanded) {
+  Scene scene = e.base_scene;
+  scene.seed = plan.seed;
+  if (!std::isnan(plan.values.width_px)) {
+    for (size_t i = 0; i < e.axes.size(); ++i) {
+      if (e.axes[i].name == "camera") {
+        // Same decode as PlanFrame: find the camera whose size matches this point's.
+        for (const auto& c : e.camera_values) {
+          if (c.width == plan.values.width_px && c.height == plan.values.height_px) scene.camera = c;
+        }
+      }
+    }
+  }
+  if (!std::isnan(plan.values.exposure_us)) scene.physics.exposure_us = plan.values.exposure_us;
+  auto or0 = [](double v) { return std::isnan(v) ? 0.0 : v; };
+  const Eigen::Quaterniond facing(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond tilt =
+      Eigen::AngleAxisd(or0(plan.values.yaw_deg) * kDegToRad, Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(or0(plan.values.pitch_deg) * kDegToRad, Eigen::Vector3d::UnitX()) *
+      Eigen::AngleAxisd(or0(plan.values.roll_deg) * kDegToRad, Eigen::Vector3d::UnitZ());
+  const Rigid3d cam_from_board(tilt * facing,
+                               Eigen::Vector3d(or0(plan.values.offset_x_mm) * 1e-3,
+                                               or0(plan.values.offset_y_mm) * 1e-3,
+                                               plan.values.distance_m));
+  scene.markers.clear();
+  if (commanded) commanded->clear();
+  Rng rng(DeriveSeed(plan.seed, 0x61726dull));  // "arm": its own stream, apart from the renderer's
+  for (size_t m = 0; m < e.markers.size(); ++m) {
+    if (!e.together && static_cast<int>(m) != plan.marker) continue;
+    MarkerSpec spec = e.markers[m].spec;
+    if (!std::isnan(plan.values.size_mm)) spec.size_m = plan.values.size_mm * 1e-3;
+    MarkerInstance instance;
+    instance.model = CreateMarkerModel(spec, e.file, e.markers[m].key + ".");
+    const Rigid3d nominal =
+        cam_from_board * Rigid3d(Eigen::Quaterniond::Identity(),
+                                 Eigen::Vector3d(e.markers[m].offset_m.x(), e.markers[m].offset_m.y(), 0));
+    instance.cam_from_marker = nominal;
+    if (e.arm_translation_sigma_mm) {
+      const Eigen::Vector3d dt(rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3),
+                               rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3),
+                               rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3));
+      const Eigen::Vector3d dr(rng.Normal(0, *e.arm_rotation_sigma_deg * kDegToRad),
+                               rng.Normal(0, *e.arm_rotation_sigma_deg * kDegToRad),
+                               rng.Normal(0, *e.arm_rotation_sigma_deg * kDegToRad));
+      const Eigen::Quaterniond q = dr.norm() > 0
+                                       ? Eigen::Quaterniond(Eigen::AngleAxisd(dr.norm(), dr.normalized()))
+                                       : Eigen::Quaterniond::Identity();
+      instance.cam_from_marker = Rigid3d(nominal.rotation * q, nominal.translation + dt);
+    }
+    if (commanded) commanded->push_back(nominal);
+    scene.markers.push_back(instance);
+  }
+  return scene;
+}
+
+}  // namespace ringsim

@@ -1,0 +1,117 @@
+// Experiment configs (configs/experiments/*.yaml) and the frames they expand to.
+//
+//   name: quickstart                    # required, [a-z0-9_]+
+//   description: "..."                  # free text for the report
+//   paper: {section: "5.2", tables: [2]}  # where the paper's figures are (paper_tables.yaml)
+//   scene: ../scenes/default.yaml       # base scene: camera, render, light/optics/sensor;
+//                                       # its markers are replaced by `markers` below
+//   markers:                            # the marker entries of a scene file (family, id,
+//     - {family: ring, size_mm: 90}     # size_mm, dictionary, ...) plus offset_mm: [x, y]
+//   layout: separate                    # separate: one marker per frame; together: all
+//   detectors: [ring, {name: ring, preset: paper, label: ring_paper}, apriltag]
+//   sweep:                              # axes; each a list or {from, to, step}; the product
+//     distance_m: [1, 2]                # is the set of sweep points (last axis fastest)
+//     yaw_deg: [0, 30]                  # rotation about the camera's y axis (and pitch_deg: x,
+//                                       # roll_deg: z), applied to a marker facing the camera
+//     exposure_us: [1000]  size_mm: [90]  offset_x_mm / offset_y_mm: [0]
+//     camera: [jhsm130bs_640x480]       # camera presets (resolution), configs/cameras/
+//   frames_per_point: 3                 # >= 1
+//   seed: 1                             # the sweep seed; frame i renders with DeriveSeed(seed, i)
+//   save_images: false                  # true: the output holds a labelled dataset (images/)
+//   groups: point                       # relative protocol groups: point | frame | none |
+//                                       # [axis, ...] (frames sharing those axes' values)
+//   flip_threshold_deg: 30
+//   arm_repeatability: {translation_sigma_mm: 0.03, rotation_sigma_deg: 0.003}
+//                                       # optional: the true pose scatters around the commanded
+//                                       # one (which the label records as arm_cam_from_marker)
+//
+// Frame numbering: frame = ((point * markers + marker) * frames_per_point + repeat) for the
+// separate layout; markers = 1 for together. Everything is checked when the file is loaded,
+// before any frame is rendered; errors name the file and key.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/config.h"
+#include "scene/marker_model.h"
+#include "scene/scene.h"
+#include "validate/frame_rows.h"
+
+namespace ringsim {
+
+struct ExperimentMarker {
+  MarkerSpec spec;
+  Eigen::Vector2d offset_m = Eigen::Vector2d::Zero();  // in the board (marker) plane
+  std::string key;  // config key path, for messages
+};
+
+struct ExperimentDetector {
+  std::string label;   // column value in frames.csv; default: the name (+ "_" + preset if not default)
+  std::string name;    // registry name
+  std::string preset = "default";
+  std::optional<ConfigNode> options;
+};
+
+struct SweepAxis {
+  std::string name;            // distance_m, yaw_deg, ..., camera
+  std::vector<double> values;  // numbers (camera: indices into camera_presets)
+};
+
+struct Experiment {
+  std::string file;
+  std::string name;
+  std::string description;
+  std::string paper_section;
+  std::vector<int> paper_tables;
+  std::string scene_file;
+  Scene base_scene;
+  std::vector<ExperimentMarker> markers;
+  bool together = false;
+  std::vector<ExperimentDetector> detectors;
+  std::vector<SweepAxis> axes;
+  std::vector<std::string> camera_presets;      // names for the camera axis
+  std::vector<CameraIntrinsics> camera_values;  // resolved presets
+  int frames_per_point = 1;
+  uint64_t seed = 0;
+  bool save_images = false;
+  std::string groups_mode = "point";  // point | frame | none | axes
+  std::vector<std::string> group_axes;
+  double flip_threshold_deg = 30;
+  std::optional<double> arm_translation_sigma_mm, arm_rotation_sigma_deg;
+  std::string fingerprint;  // FNV-1a of the experiment and scene files' bytes and the seed
+
+  int64_t NumPoints() const;
+  int64_t NumFrames() const;
+};
+
+// Loads and checks an experiment (including the base scene, every marker, every detector name
+// and camera preset). `source_dir` is the repository root used for configs/cameras.
+Experiment LoadExperiment(const std::string& path);
+
+// What frame i is.
+struct FramePlan {
+  int64_t frame = 0;
+  int point = 0;
+  int marker = -1;  // index into markers for the separate layout, -1: all (together)
+  int repeat = 0;
+  uint64_t seed = 0;
+  SweepValues values;
+  std::string group;
+};
+FramePlan PlanFrame(const Experiment& experiment, int64_t frame);
+
+// The scene of a frame: base scene, the frame's camera and exposure, its markers posed.
+// `commanded` receives the commanded (arm-reported) cam_from_marker of each marker.
+Scene BuildFrameScene(const Experiment& experiment, const FramePlan& plan,
+                      std::vector<Rigid3d>* commanded);
+
+// Axis names accepted under `sweep:`.
+const std::vector<std::string>& SweepAxisNames();
+
+}  // namespace ringsim

@@ -1,0 +1,322 @@
+#include "validate/frame_rows.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+
+namespace ringsim {
+namespace {
+
+// Column order of frames.csv. Poses: translation in metres, rotation as a unit quaternion.
+const std::vector<std::string>& Columns() {
+  static const std::vector<std::string> columns = {
+      "frame", "detector", "marker", "family", "id", "group", "seed", "point",
+      "distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us", "size_mm",
+      "offset_x_mm", "offset_y_mm", "width_px", "height_px",
+      "detected", "wrong_id", "has_pose", "false_positives", "flip",
+      "truth_tx_m", "truth_ty_m", "truth_tz_m", "truth_qw", "truth_qx", "truth_qy", "truth_qz",
+      "est_tx_m", "est_ty_m", "est_tz_m", "est_qw", "est_qx", "est_qy", "est_qz",
+      "has_arm", "arm_tx_m", "arm_ty_m", "arm_tz_m", "arm_qw", "arm_qx", "arm_qy", "arm_qz",
+      "err_tx_mm", "err_ty_mm", "err_tz_mm", "err_t_mm",
+      "err_rx_deg", "err_ry_deg", "err_rz_deg", "err_r_deg",
+      "keypoint_err_px", "reprojection_px", "visible_fraction", "time_ms"};
+  return columns;
+}
+
+std::string Num(double v) {
+  if (std::isnan(v)) return "nan";
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+std::string Clean(const std::string& s) {
+  std::string out = s;
+  for (char& c : out) {
+    if (c == ',' || c == '\n' || c == '\r' || c == '"') c = ';';
+  }
+  return out;
+}
+
+void AppendPose(const Rigid3d& p, std::vector<std::string>* f) {
+  f->push_back(Num(p.translation.x()));
+  f->push_back(Num(p.translation.y()));
+  f->push_back(Num(p.translation.z()));
+  f->push_back(Num(p.rotation.w()));
+  f->push_back(Num(p.rotation.x()));
+  f->push_back(Num(p.rotation.y()));
+  f->push_back(Num(p.rotation.z()));
+}
+
+}  // namespace
+
+std::vector<FrameRow> MakeFrameRows(int64_t frame, const std::string& detector,
+                                    const std::string& family, const FrameLabel& label,
+                                    const std::vector<MarkerDetection>& detections,
+                                    double detect_time_ms, const SweepValues& sweep,
+                                    const RowOptions& options) {
+  std::vector<TruthMarker> truths;
+  std::vector<int> truth_indices;
+  for (size_t i = 0; i < label.markers.size(); ++i) {
+    if (label.markers[i].family == family) {
+      truths.push_back(label.markers[i]);
+      truth_indices.push_back(static_cast<int>(i));
+    }
+  }
+  std::vector<MarkerDetection> own;
+  for (const auto& d : detections) {
+    if (d.family == family) own.push_back(d);
+  }
+  const FrameMatch match = MatchDetections(truths, own, label.camera, options.match);
+  // Detections of another family than the detector's are false positives too.
+  const int false_positives = static_cast<int>(match.false_positive_indices.size() +
+                                               (detections.size() - own.size()));
+  FrameRow base;
+  base.frame = frame;
+  base.detector = detector;
+  base.family = family;
+  base.group = label.group;
+  base.seed = label.seed;
+  base.sweep = sweep;
+  std::vector<FrameRow> rows;
+  if (truths.empty()) {
+    FrameRow row = base;
+    row.false_positives = false_positives;
+    row.time_ms = detect_time_ms;
+    rows.push_back(row);
+    return rows;
+  }
+  for (size_t t = 0; t < truths.size(); ++t) {
+    FrameRow row = base;
+    const TruthMarker& truth = truths[t];
+    row.marker = truth_indices[t];
+    row.id = truth.id;
+    row.truth = truth.cam_from_marker;
+    row.visible_fraction = truth.visible_fraction;
+    if (truth.arm_cam_from_marker) {
+      row.has_arm = true;
+      row.arm = *truth.arm_cam_from_marker;
+    }
+    const TruthMatch& m = match.truths[t];
+    row.wrong_id = m.wrong_id;
+    if (m.detection_index >= 0) {
+      const MarkerDetection& d = own[m.detection_index];
+      row.detected = true;
+      if (auto kp = KeypointErrorPx(d, truth)) row.keypoint_error_px = *kp;
+      if (d.cam_from_marker) {
+        row.has_pose = true;
+        row.estimate = *d.cam_from_marker;
+        row.error = ComputePoseError(row.estimate, row.truth);
+        row.flip = row.error.rotation_geodesic_deg > options.flip_threshold_deg;
+        row.reprojection_px = d.reprojection_error_px;
+      }
+    }
+    if (t == 0) {
+      row.false_positives = false_positives;
+      row.time_ms = detect_time_ms;
+    }
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+std::string FramesCsvHeader() {
+  std::string out;
+  for (size_t i = 0; i < Columns().size(); ++i) out += (i ? "," : "") + Columns()[i];
+  return out + "\n";
+}
+
+std::string FormatRowLine(const FrameRow& r) {
+  std::vector<std::string> f;
+  f.reserve(Columns().size());
+  f.push_back(std::to_string(r.frame));
+  f.push_back(Clean(r.detector));
+  f.push_back(std::to_string(r.marker));
+  f.push_back(Clean(r.family));
+  f.push_back(std::to_string(r.id));
+  f.push_back(Clean(r.group));
+  f.push_back(std::to_string(r.seed));
+  f.push_back(std::to_string(r.sweep.point));
+  for (double v : {r.sweep.distance_m, r.sweep.yaw_deg, r.sweep.pitch_deg, r.sweep.roll_deg,
+                   r.sweep.exposure_us, r.sweep.size_mm, r.sweep.offset_x_mm, r.sweep.offset_y_mm,
+                   r.sweep.width_px, r.sweep.height_px}) {
+    f.push_back(Num(v));
+  }
+  f.push_back(r.detected ? "1" : "0");
+  f.push_back(r.wrong_id ? "1" : "0");
+  f.push_back(r.has_pose ? "1" : "0");
+  f.push_back(std::to_string(r.false_positives));
+  f.push_back(r.flip ? "1" : "0");
+  AppendPose(r.truth, &f);
+  AppendPose(r.estimate, &f);
+  f.push_back(r.has_arm ? "1" : "0");
+  AppendPose(r.arm, &f);
+  const double nan = NAN;
+  f.push_back(Num(r.has_pose ? r.error.translation_mm.x() : nan));
+  f.push_back(Num(r.has_pose ? r.error.translation_mm.y() : nan));
+  f.push_back(Num(r.has_pose ? r.error.translation_mm.z() : nan));
+  f.push_back(Num(r.has_pose ? r.error.translation_norm_mm : nan));
+  f.push_back(Num(r.has_pose ? r.error.rotation_deg.x() : nan));
+  f.push_back(Num(r.has_pose ? r.error.rotation_deg.y() : nan));
+  f.push_back(Num(r.has_pose ? r.error.rotation_deg.z() : nan));
+  f.push_back(Num(r.has_pose ? r.error.rotation_geodesic_deg : nan));
+  f.push_back(Num(r.keypoint_error_px));
+  f.push_back(Num(r.reprojection_px));
+  f.push_back(Num(r.visible_fraction));
+  f.push_back(Num(r.time_ms));
+  RINGSIM_CHECK_EQ(f.size(), Columns().size());
+  std::string line;
+  for (size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
+  return line + "\n";
+}
+
+FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int line_number) {
+  std::string line = line_in;
+  if (!line.empty() && line.back() == '\n') line.pop_back();
+  std::vector<std::string> f;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) f.push_back(cell);
+  if (!line.empty() && line.back() == ',') f.push_back("");
+  const std::string key = "line " + std::to_string(line_number);
+  if (f.size() != Columns().size()) {
+    throw Error(file, key, "expected " + std::to_string(Columns().size()) + " columns, found " +
+                               std::to_string(f.size()));
+  }
+  size_t i = 0;
+  auto num = [&]() {
+    const std::string& s = f[i];
+    const std::string& col = Columns()[i];
+    ++i;
+    if (s == "nan") return static_cast<double>(NAN);
+    try {
+      size_t used = 0;
+      const double v = std::stod(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+      return v;
+    } catch (const std::exception&) {
+      throw Error(file, key + " " + col, "not a number: '" + s + "'");
+    }
+  };
+  auto integer = [&]() -> int64_t {
+    const std::string& s = f[i];
+    const std::string& col = Columns()[i];
+    ++i;
+    try {
+      size_t used = 0;
+      const long long v = std::stoll(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+      return v;
+    } catch (const std::exception&) {
+      throw Error(file, key + " " + col, "not an integer: '" + s + "'");
+    }
+  };
+  auto pose = [&]() {
+    Eigen::Vector3d t;
+    t.x() = num();
+    t.y() = num();
+    t.z() = num();
+    Eigen::Quaterniond q;
+    q.w() = num();
+    q.x() = num();
+    q.y() = num();
+    q.z() = num();
+    Rigid3d p;
+    p.rotation = q;  // written normalised; keep the bits as they were
+    p.translation = t;
+    return p;
+  };
+  FrameRow r;
+  r.frame = integer();
+  r.detector = f[i++];
+  r.marker = static_cast<int>(integer());
+  r.family = f[i++];
+  r.id = static_cast<int>(integer());
+  r.group = f[i++];
+  {
+    const std::string& s = f[i++];
+    try {
+      r.seed = std::stoull(s);
+    } catch (const std::exception&) {
+      throw Error(file, key + " seed", "not an integer: '" + s + "'");
+    }
+  }
+  r.sweep.point = static_cast<int>(integer());
+  r.sweep.distance_m = num();
+  r.sweep.yaw_deg = num();
+  r.sweep.pitch_deg = num();
+  r.sweep.roll_deg = num();
+  r.sweep.exposure_us = num();
+  r.sweep.size_mm = num();
+  r.sweep.offset_x_mm = num();
+  r.sweep.offset_y_mm = num();
+  r.sweep.width_px = num();
+  r.sweep.height_px = num();
+  r.detected = integer() != 0;
+  r.wrong_id = integer() != 0;
+  r.has_pose = integer() != 0;
+  r.false_positives = static_cast<int>(integer());
+  r.flip = integer() != 0;
+  r.truth = pose();
+  r.estimate = pose();
+  r.has_arm = integer() != 0;
+  r.arm = pose();
+  r.error.translation_mm.x() = num();
+  r.error.translation_mm.y() = num();
+  r.error.translation_mm.z() = num();
+  r.error.translation_norm_mm = num();
+  r.error.rotation_deg.x() = num();
+  r.error.rotation_deg.y() = num();
+  r.error.rotation_deg.z() = num();
+  r.error.rotation_geodesic_deg = num();
+  r.keypoint_error_px = num();
+  r.reprojection_px = num();
+  r.visible_fraction = num();
+  r.time_ms = num();
+  return r;
+}
+
+std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tail_bytes) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "", "cannot open file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  if (partial_tail_bytes) *partial_tail_bytes = 0;
+  std::vector<FrameRow> rows;
+  size_t pos = 0;
+  int line_number = 0;
+  while (pos < text.size()) {
+    const size_t end = text.find('\n', pos);
+    if (end == std::string::npos) {
+      if (partial_tail_bytes) *partial_tail_bytes = text.size() - pos;
+      break;
+    }
+    ++line_number;
+    const std::string line = text.substr(pos, end - pos);
+    pos = end + 1;
+    if (line_number == 1) {
+      if (line + "\n" != FramesCsvHeader()) {
+        throw Error(path, "line 1", "not a ringsim frames.csv header (columns differ)");
+      }
+      continue;
+    }
+    if (line.empty()) continue;
+    rows.push_back(ParseRowLine(line, path, line_number));
+  }
+  if (line_number == 0 && text.empty()) throw Error(path, "", "empty file");
+  return rows;
+}
+
+void SortRows(std::vector<FrameRow>* rows) {
+  std::stable_sort(rows->begin(), rows->end(), [](const FrameRow& a, const FrameRow& b) {
+    if (a.frame != b.frame) return a.frame < b.frame;
+    if (a.detector != b.detector) return a.detector < b.detector;
+    return a.marker < b.marker;
+  });
+}
+
+}  // namespace ringsim

@@ -1,0 +1,270 @@
+#include "validate/pipeline.h"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/json_io.h"
+#include "detector/detector.h"
+#include "render/frame_job.h"
+#include "validate/report.h"
+#include "validate/summary.h"
+
+namespace ringsim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+// Detectors of one worker, one per (label, marker size): the size is part of the request.
+class DetectorCache {
+ public:
+  Detector& Get(const std::string& label, const std::string& name, const std::string& preset,
+                const std::optional<ConfigNode>& options, double size_m) {
+    auto key = std::make_pair(label, size_m);
+    auto it = cache_.find(key);
+    if (it != cache_.end()) return *it->second;
+    DetectorRequest request;
+    request.name = name;
+    request.preset = preset;
+    request.size_m = size_m;
+    request.options = options;
+    auto detector = CreateDetector(request);
+    Detector& ref = *detector;
+    cache_.emplace(key, std::move(detector));
+    return ref;
+  }
+
+ private:
+  std::map<std::pair<std::string, double>, std::unique_ptr<Detector>> cache_;
+};
+
+double SizeOfFamily(const FrameLabel& label, const std::string& family, bool* found) {
+  for (const auto& m : label.markers) {
+    if (m.family == family) {
+      *found = true;
+      return m.size_m;
+    }
+  }
+  *found = false;
+  return 0.09;
+}
+
+std::vector<FrameRow> DetectAll(int64_t frame, const FrameLabel& label, const ImageU8& image,
+                                const std::vector<ExperimentDetector>& detectors,
+                                const SweepValues& values, const RowOptions& row_options,
+                                DetectorCache* cache, bool only_present_families) {
+  std::vector<FrameRow> rows;
+  for (const auto& d : detectors) {
+    // The detector's family is its registry name (detector.h).
+    bool found = false;
+    const double size_m = SizeOfFamily(label, d.name, &found);
+    if (only_present_families && !found) continue;
+    Detector& detector = cache->Get(d.label, d.name, d.preset, d.options, size_m);
+    const auto t0 = Clock::now();
+    const std::vector<MarkerDetection> detections = detector.Detect(image, label.camera);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    auto r = MakeFrameRows(frame, d.label, detector.name(), label, detections, ms, values, row_options);
+    rows.insert(rows.end(), r.begin(), r.end());
+  }
+  return rows;
+}
+
+}  // namespace
+
+ImageU8 ReadGreyImage(const std::string& path) {
+  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
+  if (m.empty()) throw Error(path, "", "cannot read image");
+  if (m.channels() != 1) throw Error(path, "", "expected a grey image");
+  ImageU8 out(m.cols, m.rows);
+  for (int y = 0; y < m.rows; ++y) {
+    for (int x = 0; x < m.cols; ++x) {
+      out(x, y) = m.depth() == CV_16U ? static_cast<uint8_t>((m.at<uint16_t>(y, x) + 128) / 257)
+                                      : m.at<uint8_t>(y, x);
+    }
+  }
+  return out;
+}
+
+void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
+                  const std::string& experiment_file) {
+  const auto rows = ReadFramesCsv(FramesCsvPath(out_dir));
+  const nlohmann::json summary = ComputeSummary(rows, info);
+  WriteFileAtomic(SummaryPath(out_dir), summary.dump(2) + "\n");
+  if (write_report) WriteReport(out_dir, summary, experiment_file);
+}
+
+RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
+                       const PipelineOptions& options) {
+  EnsureWritableDirectory(out_dir);
+  const std::string images_dir = out_dir + "/images";
+  const std::string scratch_dir = out_dir + "/.scratch";
+  EnsureWritableDirectory(e.save_images ? images_dir : scratch_dir);
+  RowOptions row_options;
+  row_options.flip_threshold_deg = e.flip_threshold_deg;
+
+  RunOptions run;
+  run.out_dir = out_dir;
+  run.shard = options.shard;
+  run.threads = options.threads;
+  run.progress = options.progress;
+  run.stop_after_frames = options.stop_after_frames;
+  run.fingerprint = {{"experiment", e.name}, {"hash", e.fingerprint}, {"seed", e.seed},
+                     {"frames", e.NumFrames()}};
+  auto factory = [&](int worker) -> FrameProcessor {
+    auto cache = std::make_shared<DetectorCache>();
+    const std::string dir = e.save_images ? images_dir : scratch_dir + "/w" + std::to_string(worker);
+    EnsureWritableDirectory(dir);
+    return [&e, cache, dir, row_options](int64_t frame) {
+      const FramePlan plan = PlanFrame(e, frame);
+      std::vector<Rigid3d> commanded;
+      const Scene scene = BuildFrameScene(e, plan, &commanded);
+      FrameJobOptions job;
+      job.threads = 1;
+      const FrameJobResult files = RenderFrameToFiles(scene, dir, static_cast<int>(frame), plan.seed, job);
+      nlohmann::json label_json = LoadJsonFile(files.label_path);
+      // Keys beyond the contract, so the dataset validates the same way later (frame_label.h).
+      label_json["group"] = plan.group;
+      nlohmann::json sweep = {{"point", plan.point}};
+      auto put = [&](const char* k, double v) {
+        if (!std::isnan(v)) sweep[k] = v;
+      };
+      put("distance_m", plan.values.distance_m);
+      put("yaw_deg", plan.values.yaw_deg);
+      put("pitch_deg", plan.values.pitch_deg);
+      put("roll_deg", plan.values.roll_deg);
+      put("exposure_us", plan.values.exposure_us);
+      put("size_mm", plan.values.size_mm);
+      put("offset_x_mm", plan.values.offset_x_mm);
+      put("offset_y_mm", plan.values.offset_y_mm);
+      label_json["sweep"] = sweep;
+      label_json["experiment"] = e.name;
+      if (e.arm_translation_sigma_mm) {
+        for (size_t m = 0; m < commanded.size() && m < label_json["markers"].size(); ++m) {
+          label_json["markers"][m]["arm_cam_from_marker"] = RigidToJson(commanded[m]);
+        }
+      }
+      const FrameLabel label = FrameLabelFromJson(label_json, files.label_path);
+      const ImageU8 image = ReadGreyImage(files.image_path);
+      if (e.save_images) {
+        WriteFileAtomic(files.label_path, label_json.dump(2) + "\n");
+      } else {
+        std::remove(files.image_path.c_str());
+        std::remove(files.label_path.c_str());
+        if (!files.exr_path.empty()) std::remove(files.exr_path.c_str());
+      }
+      return DetectAll(frame, label, image, e.detectors, plan.values, row_options, cache.get(),
+                       /*only_present_families=*/true);
+    };
+  };
+  const RunStats stats = RunFrames(e.NumFrames(), factory, run);
+  if (!e.save_images) {
+    std::error_code ec;
+    std::filesystem::remove_all(scratch_dir, ec);
+  }
+  if (options.stop_after_frames < 0) {
+    SummaryInfo info{e.name, e.file, e.seed, e.NumFrames()};
+    FinishOutput(out_dir, info, options.write_report, e.file);
+  }
+  return stats;
+}
+
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& names,
+                              const std::string& out_dir, const PipelineOptions& options) {
+  const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
+  std::vector<ExperimentDetector> detectors;
+  const auto known = DetectorNames();
+  for (const auto& n : names) {
+    ExperimentDetector d;
+    const size_t colon = n.find(':');
+    d.name = n.substr(0, colon);
+    if (colon != std::string::npos) d.preset = n.substr(colon + 1);
+    d.label = d.preset == "default" ? d.name : d.name + "_" + d.preset;
+    if (std::find(known.begin(), known.end(), d.name) == known.end()) {
+      throw Error("", "--detector", "unknown detector '" + d.name + "'");
+    }
+    DetectorRequest request;
+    request.name = d.name;
+    request.preset = d.preset;
+    CreateDetector(request);
+    detectors.push_back(d);
+  }
+  // Frame index from the label's name; the dataset's labels must be distinct numbers.
+  std::vector<int64_t> frames;
+  for (const auto& l : labels) {
+    const std::string stem = std::filesystem::path(l).stem().string();
+    frames.push_back(std::stoll(stem));
+  }
+  const int64_t num_frames = frames.empty() ? 0 : *std::max_element(frames.begin(), frames.end()) + 1;
+  std::map<int64_t, std::string> label_of;
+  for (size_t i = 0; i < labels.size(); ++i) label_of[frames[i]] = labels[i];
+
+  RunOptions run;
+  run.out_dir = out_dir;
+  run.shard = options.shard;
+  run.threads = options.threads;
+  run.progress = options.progress;
+  run.stop_after_frames = options.stop_after_frames;
+  std::string detector_list;
+  for (const auto& n : names) detector_list += n + ",";
+  run.fingerprint = {{"dataset", std::filesystem::absolute(dataset_dir).lexically_normal().string()},
+                     {"detectors", detector_list},
+                     {"labels", labels.size()}};
+  RowOptions row_options;
+  auto factory = [&](int) -> FrameProcessor {
+    auto cache = std::make_shared<DetectorCache>();
+    return [&, cache](int64_t frame) {
+      auto it = label_of.find(frame);
+      if (it == label_of.end()) {
+        // A gap in the numbering: record it as a frame with no rows of its own detectors.
+        FrameLabel empty;
+        SweepValues v;
+        std::vector<FrameRow> rows;
+        for (const auto& d : detectors) {
+          FrameRow r;
+          r.frame = frame;
+          r.detector = d.label;
+          r.family = d.name;
+          r.group = "missing";
+          r.sweep = v;
+          rows.push_back(r);
+        }
+        return rows;
+      }
+      const FrameLabel label = LoadFrameLabel(it->second);
+      const std::string image_path = (std::filesystem::path(it->second).parent_path() / label.image).string();
+      const ImageU8 image = ReadGreyImage(image_path);
+      SweepValues v;
+      auto get = [&](const char* k) {
+        auto f = label.sweep.find(k);
+        return f == label.sweep.end() ? NAN : f->second;
+      };
+      v.point = label.sweep.count("point") ? static_cast<int>(label.sweep.at("point")) : 0;
+      v.distance_m = get("distance_m");
+      v.yaw_deg = get("yaw_deg");
+      v.pitch_deg = get("pitch_deg");
+      v.roll_deg = get("roll_deg");
+      v.exposure_us = label.exposure_us > 0 ? label.exposure_us : get("exposure_us");
+      v.size_mm = get("size_mm");
+      v.offset_x_mm = get("offset_x_mm");
+      v.offset_y_mm = get("offset_y_mm");
+      v.width_px = label.camera.width;
+      v.height_px = label.camera.height;
+      return DetectAll(frame, label, image, detectors, v, row_options, cache.get(),
+                       /*only_present_families=*/false);
+    };
+  };
+  const RunStats stats = RunFrames(num_frames, factory, run);
+  if (options.stop_after_frames < 0) {
+    SummaryInfo info{"dataset", "", 0, static_cast<int64_t>(labels.size())};
+    FinishOutput(out_dir, info, options.write_report, "");
+  }
+  return stats;
+}
+
+}  // namespace ringsim

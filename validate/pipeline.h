@@ -1,0 +1,38 @@
+// The two runs users start: a sweep from an experiment config (render -> detect -> match ->
+// rows) and validation of an existing labelled dataset (read -> detect -> match -> rows).
+// Both write frames.csv and sweep.json through RunFrames, then summary.json and the report.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "validate/experiment.h"
+#include "validate/summary.h"
+#include "validate/sweep_runner.h"
+
+namespace ringsim {
+
+struct PipelineOptions {
+  Shard shard;
+  int threads = 0;  // frame workers, 0: all cores (each frame renders on one thread)
+  ProgressMode progress = ProgressMode::kAuto;
+  bool write_report = true;  // report.md / report.html beside summary.json
+  int64_t stop_after_frames = -1;  // tests: stop as if killed after this many new frames
+};
+
+RunStats RunExperiment(const Experiment& experiment, const std::string& out_dir,
+                       const PipelineOptions& options);
+
+// `detectors`: names as in the registry, or NAME:PRESET. Frame index = the label's NNNNNN.
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& detectors,
+                              const std::string& out_dir, const PipelineOptions& options);
+
+// Reads out_dir/frames.csv, writes summary.json (and the report when asked).
+void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
+                  const std::string& experiment_file);
+
+// Grey image of a dataset frame (8-bit PNG as is; 16-bit scaled by 1/257). Throws Error.
+ImageU8 ReadGreyImage(const std::string& path);
+
+}  // namespace ringsim

@@ -1,0 +1,439 @@
+#include "validate/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <functional>
+#include <set>
+
+#include "core/config.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "validate/svg_plot.h"
+
+namespace ringsim {
+namespace {
+
+double Num(const nlohmann::json& j) {
+  return j.is_number() ? j.get<double>() : NAN;
+}
+
+std::string Fmt(double v, int digits = 3) {
+  if (!std::isfinite(v)) return "-";
+  char buf[40];
+  std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+  return buf;
+}
+
+double Get(const nlohmann::json& j, std::initializer_list<const char*> path) {
+  const nlohmann::json* p = &j;
+  for (const char* k : path) {
+    if (!p->is_object() || !p->contains(k)) return NAN;
+    p = &(*p)[k];
+  }
+  return Num(*p);
+}
+
+bool Matches(const nlohmann::json& point, const nlohmann::json& select) {
+  if (!select.is_object()) return true;
+  for (auto it = select.begin(); it != select.end(); ++it) {
+    const double v = Get(point, {"values", it.key().c_str()});
+    if (!it.value().is_number() || !(std::abs(v - it.value().get<double>()) < 1e-9)) return false;
+  }
+  return true;
+}
+
+std::string ReadText(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return "";
+  std::string s;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) s.append(buf, n);
+  std::fclose(f);
+  return s;
+}
+
+nlohmann::json YamlToJson(const YAML::Node& n) {
+  if (n.IsMap()) {
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& kv : n) j[kv.first.as<std::string>()] = YamlToJson(kv.second);
+    return j;
+  }
+  if (n.IsSequence()) {
+    nlohmann::json j = nlohmann::json::array();
+    for (const auto& e : n) j.push_back(YamlToJson(e));
+    return j;
+  }
+  if (n.IsScalar()) {
+    const std::string s = n.as<std::string>();
+    try {
+      size_t used = 0;
+      const double v = std::stod(s, &used);
+      if (used == s.size()) return v;
+    } catch (const std::exception&) {
+    }
+    return s;
+  }
+  return nullptr;
+}
+
+// The axis a plot runs along: the first of these that varies over the points.
+std::string VaryingAxis(const nlohmann::json& summary, const std::vector<std::string>& axes) {
+  for (const auto& axis : axes) {
+    std::set<double> values;
+    for (const auto& [name, d] : summary["detectors"].items()) {
+      for (const auto& p : d["points"]) {
+        const double v = Get(p, {"values", axis.c_str()});
+        if (std::isfinite(v)) values.insert(v);
+      }
+    }
+    if (values.size() > 1) return axis;
+  }
+  return "";
+}
+
+// One series per detector: y(point) averaged over the points sharing the x value.
+std::vector<PlotSeries> SeriesAlong(const nlohmann::json& summary, const std::string& axis,
+                                    const std::function<double(const nlohmann::json&)>& y) {
+  std::vector<PlotSeries> out;
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    std::map<double, std::pair<double, int>> acc;
+    for (const auto& p : d["points"]) {
+      const double x = Get(p, {"values", axis.c_str()});
+      const double v = y(p);
+      if (!std::isfinite(x)) continue;
+      auto& a = acc[x];
+      if (std::isfinite(v)) {
+        a.first += v;
+        a.second += 1;
+      }
+    }
+    PlotSeries s;
+    s.name = name;
+    for (const auto& [x, a] : acc) {
+      s.x.push_back(x);
+      s.y.push_back(a.second ? a.first / a.second : NAN);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::string MarkdownToHtml(const std::string& md) {
+  // Enough for what ReportMarkdown writes: headings, tables, images, paragraphs, lists.
+  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ringsim report</title>"
+                     "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
+                     "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
+                     "padding:3px 8px;text-align:right}th{background:#eee}</style></head><body>\n";
+  auto esc = [](const std::string& s) {
+    std::string o;
+    for (char c : s) o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+    return o;
+  };
+  auto inline_md = [&](const std::string& s) {
+    // **bold** only
+    std::string e = esc(s), o;
+    bool bold = false;
+    for (size_t i = 0; i < e.size(); ++i) {
+      if (e.compare(i, 2, "**") == 0) {
+        o += bold ? "</b>" : "<b>";
+        bold = !bold;
+        ++i;
+      } else {
+        o += e[i];
+      }
+    }
+    return o;
+  };
+  size_t pos = 0;
+  bool in_table = false, in_list = false;
+  int table_row = 0;
+  while (pos < md.size()) {
+    size_t end = md.find('\n', pos);
+    if (end == std::string::npos) end = md.size();
+    const std::string line = md.substr(pos, end - pos);
+    pos = end + 1;
+    const bool table_line = !line.empty() && line[0] == '|';
+    if (!table_line && in_table) {
+      html += "</table>\n";
+      in_table = false;
+    }
+    if (!(line.rfind("- ", 0) == 0) && in_list) {
+      html += "</ul>\n";
+      in_list = false;
+    }
+    if (table_line) {
+      if (!in_table) {
+        html += "<table>\n";
+        in_table = true;
+        table_row = 0;
+      }
+      if (line.find("---") != std::string::npos && line.find_first_not_of("|-: ") == std::string::npos) continue;
+      std::vector<std::string> cells;
+      size_t a = 1;
+      while (a < line.size()) {
+        size_t b = line.find('|', a);
+        if (b == std::string::npos) break;
+        std::string c = line.substr(a, b - a);
+        c.erase(0, c.find_first_not_of(' '));
+        c.erase(c.find_last_not_of(' ') + 1);
+        cells.push_back(c);
+        a = b + 1;
+      }
+      html += "<tr>";
+      for (const auto& c : cells) html += (table_row == 0 ? "<th>" : "<td>") + inline_md(c) + (table_row == 0 ? "</th>" : "</td>");
+      html += "</tr>\n";
+      ++table_row;
+    } else if (line.rfind("### ", 0) == 0) {
+      html += "<h3>" + inline_md(line.substr(4)) + "</h3>\n";
+    } else if (line.rfind("## ", 0) == 0) {
+      html += "<h2>" + inline_md(line.substr(3)) + "</h2>\n";
+    } else if (line.rfind("# ", 0) == 0) {
+      html += "<h1>" + inline_md(line.substr(2)) + "</h1>\n";
+    } else if (line.rfind("![", 0) == 0) {
+      const size_t open = line.find("](");
+      const std::string alt = line.substr(2, open - 2);
+      const std::string src = line.substr(open + 2, line.size() - open - 3);
+      html += "<p><img src=\"" + esc(src) + "\" alt=\"" + esc(alt) + "\"></p>\n";
+    } else if (line.rfind("- ", 0) == 0) {
+      if (!in_list) {
+        html += "<ul>\n";
+        in_list = true;
+      }
+      html += "<li>" + inline_md(line.substr(2)) + "</li>\n";
+    } else if (!line.empty()) {
+      html += "<p>" + inline_md(line) + "</p>\n";
+    }
+  }
+  if (in_table) html += "</table>\n";
+  if (in_list) html += "</ul>\n";
+  return html + "</body></html>\n";
+}
+
+}  // namespace
+
+std::string PaperMetric(const nlohmann::json& d, const std::string& metric, const nlohmann::json& select) {
+  std::vector<const nlohmann::json*> points;
+  for (const auto& p : d["points"]) {
+    if (Matches(p, select)) points.push_back(&p);
+  }
+  if (points.empty()) return "-";
+  auto over = [&](std::initializer_list<const char*> path, bool max) {
+    double acc = max ? -INFINITY : 0;
+    int n = 0;
+    for (const auto* p : points) {
+      const double v = Get(*p, path);
+      if (!std::isfinite(v)) continue;
+      acc = max ? std::max(acc, v) : acc + v;
+      ++n;
+    }
+    if (n == 0) return static_cast<double>(NAN);
+    return max ? acc : acc / n;
+  };
+  auto range_of = [&](const char* axis, bool want_low) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto* p : points) {
+      if (Get(*p, {"detection_rate"}) >= 0.9) {
+        const double v = Get(*p, {"values", axis});
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+    }
+    return want_low ? lo : hi;
+  };
+  if (metric == "detection_range_m") {
+    const double lo = range_of("distance_m", true), hi = range_of("distance_m", false);
+    if (!std::isfinite(lo)) return "none";
+    return Fmt(lo) + "–" + Fmt(hi);
+  }
+  if (metric == "exposure_low_us") return Fmt(range_of("exposure_us", true), 4);
+  if (metric == "exposure_high_us") return Fmt(range_of("exposure_us", false), 4);
+  if (metric == "time_s") return Fmt(over({"time_ms", "mean"}, false) / 1000.0);
+  if (metric == "eq17_translation_max_mm") return Fmt(over({"relative", "eq17_translation_mm"}, true));
+  if (metric == "eq17_rotation_max_deg") return Fmt(over({"relative", "eq17_rotation_deg"}, true));
+  if (metric == "relative_pct_avg") return Fmt(over({"relative_error_pct", "mean"}, false));
+  if (metric == "relative_pct_max") return Fmt(over({"relative_error_pct", "max"}, true));
+  if (metric == "translation_mean_mm") return Fmt(over({"translation_mm", "mean"}, false));
+  if (metric == "translation_max_mm") return Fmt(over({"translation_mm", "max"}, true));
+  if (metric == "rotation_mean_deg") return Fmt(over({"rotation_deg", "mean"}, false));
+  if (metric == "rotation_max_deg") return Fmt(over({"rotation_deg", "max"}, true));
+  if (metric == "relative_translation_mean_mm") return Fmt(over({"relative", "translation_mm", "mean"}, false));
+  if (metric == "relative_translation_pct_avg") return Fmt(over({"relative", "translation_pct", "mean"}, false));
+  if (metric == "relative_translation_pct_max") return Fmt(over({"relative", "translation_pct", "max"}, true));
+  return "?";
+}
+
+std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& paper_tables,
+                           const std::vector<int>& tables, const std::vector<std::string>& plots) {
+  std::string md = "# ringsim report: " + summary.value("experiment", std::string("?")) + "\n\n";
+  md += "Frames: " + std::to_string(summary.value("frames", 0)) + " of " +
+        std::to_string(summary.value("planned_frames", 0)) + " planned; seed " +
+        std::to_string(summary.value("seed", uint64_t{0})) + ". Errors are estimate minus truth in the "
+        "camera frame (x right, y down, z forward); rotation errors are the rotation vector of "
+        "R_est R_true^T.\n\n";
+  md += "## Per detector\n\n";
+  md += "| detector | frames | detection rate | wrong ids | false pos. | flips | t err mean [mm] | t err median | "
+        "t err p95 | r err mean [deg] | r err p95 | t bias x/y/z [mm] | t std x/y/z [mm] | keypoint [px] | time [ms] |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    const auto& o = d["overall"];
+    auto vec = [&](const char* a, const char* b) {
+      const auto& v = o[a][b];
+      if (!v.is_array()) return std::string("-");
+      return Fmt(Num(v[0]), 2) + " / " + Fmt(Num(v[1]), 2) + " / " + Fmt(Num(v[2]), 2);
+    };
+    md += "| " + name + " | " + std::to_string(o.value("frames", 0)) + " | " + Fmt(Num(o["detection_rate"])) +
+          " | " + std::to_string(o.value("wrong_ids", 0)) + " | " + std::to_string(o.value("false_positives", 0)) +
+          " | " + std::to_string(o.value("flips", 0)) + " | " + Fmt(Get(o, {"translation_mm", "mean"})) + " | " +
+          Fmt(Get(o, {"translation_mm", "median"})) + " | " + Fmt(Get(o, {"translation_mm", "p95"})) + " | " +
+          Fmt(Get(o, {"rotation_deg", "mean"})) + " | " + Fmt(Get(o, {"rotation_deg", "p95"})) + " | " +
+          vec("translation_axes_mm", "bias") + " | " + vec("translation_axes_mm", "std") + " | " +
+          Fmt(Get(o, {"keypoint_px", "mean"})) + " | " + Fmt(Get(o, {"time_ms", "mean"})) + " |\n";
+  }
+  md += "\n";
+  // Paper tables side by side.
+  const std::vector<std::pair<std::string, std::string>> families = {
+      {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
+  std::vector<std::string> disagreements;
+  for (int table : tables) {
+    const nlohmann::json* t = nullptr;
+    if (paper_tables.contains("tables")) {
+      for (const auto& candidate : paper_tables["tables"]) {
+        if (candidate.value("id", -1.0) == table) t = &candidate;
+      }
+    }
+    if (!t) {
+      md += "Paper Table " + std::to_string(table) + ": not transcribed in paper_tables.yaml.\n\n";
+      continue;
+    }
+    md += "## Paper Table " + std::to_string(table) + ": " + t->value("title", std::string()) + "\n\n";
+    md += "| row | figure |";
+    std::string sep = "|---|---|";
+    for (const auto& [family, title] : families) {
+      md += " paper " + title + " | ringsim " + title + " |";
+      sep += "---|---|";
+    }
+    md += "\n" + sep + "\n";
+    for (const auto& row : (*t)["rows"]) {
+      const std::string metric = row.value("metric", std::string());
+      md += "| " + row.value("label", std::string()) + " | " + metric + " |";
+      for (const auto& [family, title] : families) {
+        std::string paper = "-";
+        if (row.contains("paper") && row["paper"].contains(family)) {
+          const auto& p = row["paper"][family];
+          paper = p.is_string() ? p.get<std::string>() : Fmt(Num(p), 4);
+        }
+        // ringsim's figure: the detector whose family matches and whose label is the family name
+        // (default preset); else the first detector of that family.
+        std::string ours = "-";
+        const nlohmann::json* det = nullptr;
+        for (const auto& [name, d] : summary["detectors"].items()) {
+          if (d.value("family", std::string()) == family && (!det || name == family)) det = &d;
+        }
+        if (det) ours = PaperMetric(*det, metric, row.value("select", nlohmann::json::object()));
+        md += " " + paper + " | " + ours + " |";
+        char* end = nullptr;
+        const double a = std::strtod(paper.c_str(), &end);
+        const bool paper_numeric = end && *end == '\0' && paper != "-";
+        const double b = std::strtod(ours.c_str(), &end);
+        const bool ours_numeric = end && *end == '\0' && ours != "-";
+        if (paper_numeric && ours_numeric && a > 0 && b > 0 && (b / a > 2 || a / b > 2)) {
+          disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +
+                                  ", " + title + ": ringsim gives " + ours + " where the paper reports " +
+                                  paper + " (a factor of " + Fmt(std::max(a / b, b / a), 2) + ").");
+        } else if (!paper_numeric && paper != "-" && ours != "-" && ours != paper) {
+          disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +
+                                  ", " + title + ": ringsim gives " + ours + " where the paper reports " + paper + ".");
+        }
+      }
+      md += "\n";
+    }
+    md += "\n";
+  }
+  if (!tables.empty()) {
+    md += "## Where ringsim disagrees with the paper\n\n";
+    if (disagreements.empty()) {
+      md += "Within a factor of 2 on every figure compared above.\n\n";
+    } else {
+      for (const auto& d : disagreements) md += "- " + d + "\n";
+      md += "\n";
+    }
+  }
+  // Per-point tables.
+  md += "## Per sweep point\n\n";
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    md += "### " + name + "\n\n";
+    md += "| point | values | rate | t err mean [mm] | t err max | rel. err [%] | r err mean [deg] | Δt eq.17 [mm] | Δr eq.17 [deg] | arm t [mm] |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& p : d["points"]) {
+      std::string values;
+      for (const auto& [k, v] : p["values"].items()) {
+        if (k == "point") continue;
+        values += (values.empty() ? "" : " ") + k + "=" + Fmt(Num(v), 4);
+      }
+      md += "| " + std::to_string(p["values"].value("point", 0)) + " | " + values + " | " +
+            Fmt(Num(p["detection_rate"])) + " | " + Fmt(Get(p, {"translation_mm", "mean"})) + " | " +
+            Fmt(Get(p, {"translation_mm", "max"})) + " | " + Fmt(Get(p, {"relative_error_pct", "mean"})) + " | " +
+            Fmt(Get(p, {"rotation_deg", "mean"})) + " | " + Fmt(Get(p, {"relative", "eq17_translation_mm"})) +
+            " | " + Fmt(Get(p, {"relative", "eq17_rotation_deg"})) + " | " + Fmt(Get(p, {"arm", "translation_mm", "mean"})) +
+            " |\n";
+    }
+    md += "\n";
+  }
+  if (!plots.empty()) {
+    md += "## Plots\n\n";
+    for (const auto& p : plots) md += "![" + p + "](" + p + ")\n\n";
+  }
+  md += "The ring ratio h of section 5.1 (Fig. 6) is internal to the ring detector and not reported "
+        "through the common detection interface, so ringsim does not plot h against exposure yet.\n";
+  return md;
+}
+
+void WriteReport(const std::string& out_dir, const nlohmann::json& summary, const std::string& experiment_file) {
+  std::vector<int> tables;
+  nlohmann::json paper_tables = nlohmann::json::object();
+  if (!experiment_file.empty()) {
+    const ConfigNode root = ConfigNode::LoadFile(experiment_file);
+    if (auto paper = root.FindChild("paper")) {
+      if (paper->Has("tables")) {
+        for (double t : paper->Numbers("tables")) tables.push_back(static_cast<int>(t));
+      }
+    }
+    const std::string tables_file = ResolvePath(experiment_file, "paper_tables.yaml");
+    if (FileExists(tables_file)) paper_tables = YamlToJson(ConfigNode::LoadFile(tables_file).yaml());
+  }
+  EnsureWritableDirectory(out_dir + "/plots");
+  std::vector<std::string> plots;
+  auto plot = [&](const std::string& file, const std::string& axis, const std::string& x_label,
+                  const std::string& title, const std::string& y_label,
+                  const std::function<double(const nlohmann::json&)>& y) {
+    PlotOptions o;
+    o.title = title;
+    o.x_label = x_label;
+    o.y_label = y_label;
+    WriteFileAtomic(out_dir + "/plots/" + file, LinePlotSvg(SeriesAlong(summary, axis, y), o));
+    plots.push_back("plots/" + file);
+  };
+  if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
+    plot("error_vs_distance.svg", "distance_m", "distance [m]", "Translation error vs distance",
+         "mean translation error [mm]", [](const nlohmann::json& p) { return Get(p, {"translation_mm", "mean"}); });
+    plot("recognition_vs_distance.svg", "distance_m", "distance [m]", "Recognition rate vs distance",
+         "detection rate", [](const nlohmann::json& p) { return Get(p, {"detection_rate"}); });
+  }
+  const std::string angle = VaryingAxis(summary, {"yaw_deg", "pitch_deg", "roll_deg"});
+  if (!angle.empty()) {
+    plot("error_vs_angle.svg", angle, angle, "Rotation error vs angle", "mean rotation error [deg]",
+         [](const nlohmann::json& p) { return Get(p, {"rotation_deg", "mean"}); });
+  }
+  if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
+    plot("recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
+         "detection rate", [](const nlohmann::json& p) { return Get(p, {"detection_rate"}); });
+  }
+  const std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
+  WriteFileAtomic(out_dir + "/report.md", md);
+  WriteFileAtomic(out_dir + "/report.html", MarkdownToHtml(md));
+}
+
+}  // namespace ringsim

@@ -1,0 +1,36 @@
+// summary.json: statistics computed from the rows of frames.csv (never from anything else, so
+// a resumed, a merged and a single run give the same summary).
+//
+// For each detector, overall and per sweep point:
+//   frames, truths, detected, detection_rate, wrong_ids, false_positives, flips, flip_rate,
+//   translation_mm / rotation_deg (Stats of the Euclidean / geodesic error, over posed rows),
+//   translation_axes_mm / rotation_axes_deg ({bias, std, mean_abs} per axis),
+//   keypoint_px, relative_error_pct (translation error in % of the true distance, 5.7),
+//   relative: the group protocol (metrics.h RelativePoseDeviation; 5.5, 5.6, 5.7.2, 5.7.4):
+//     {n, translation_axes_mm, rotation_axes_deg, eq17_translation_mm, eq17_rotation_deg,
+//      translation_mm, rotation_deg, translation_pct},
+//   arm: the estimate against the arm-reported pose {translation_mm, rotation_deg},
+//   time_ms (Stats of the detector's wall time per frame: the only field that differs between
+//   runs of the same sweep).
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "validate/frame_rows.h"
+
+namespace ringsim {
+
+struct SummaryInfo {
+  std::string experiment;  // name
+  std::string config;      // path of the experiment file, "" for a dataset
+  uint64_t seed = 0;
+  int64_t planned_frames = 0;  // frames of the whole (unsharded) sweep
+};
+
+nlohmann::json StatsToJson(const Stats& s);
+// `rows` in any order; they are sorted inside.
+nlohmann::json ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& info);
+
+}  // namespace ringsim

@@ -1,0 +1,318 @@
+#include "validate/sweep_runner.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/json_io.h"
+
+namespace ringsim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string FormatDuration(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0) return "?";
+  const long s = std::lround(seconds);
+  char buf[32];
+  if (s >= 3600) {
+    std::snprintf(buf, sizeof(buf), "%ldh%02ldm", s / 3600, (s / 60) % 60);
+  } else if (s >= 60) {
+    std::snprintf(buf, sizeof(buf), "%ldm%02lds", s / 60, s % 60);
+  } else {
+    std::snprintf(buf, sizeof(buf), "%lds", s);
+  }
+  return buf;
+}
+
+// Progress on stderr: a redrawn bar on a terminal, a plain line every 5 s (and at the end)
+// otherwise, so logs of batch jobs stay readable.
+class Progress {
+ public:
+  Progress(ProgressMode mode, int64_t total, int64_t already)
+      : total_(total), already_(already), start_(Clock::now()), last_line_(start_) {
+    if (mode == ProgressMode::kAuto) mode = isatty(STDERR_FILENO) ? ProgressMode::kBar : ProgressMode::kLines;
+    mode_ = mode;
+  }
+  void Update(int64_t done_new, bool final) {
+    if (mode_ == ProgressMode::kNone) return;
+    const auto now = Clock::now();
+    if (mode_ == ProgressMode::kLines && !final &&
+        std::chrono::duration<double>(now - last_line_).count() < 5.0) {
+      return;
+    }
+    last_line_ = now;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const int64_t done = already_ + done_new;
+    const double rate = elapsed > 0 ? done_new / elapsed : 0;
+    const double eta = rate > 0 ? (total_ - done) / rate : NAN;
+    char text[160];
+    if (mode_ == ProgressMode::kBar) {
+      const int width = 30;
+      const int filled = total_ > 0 ? static_cast<int>(width * done / total_) : width;
+      std::string bar(filled, '#');
+      bar += std::string(width - filled, '.');
+      std::snprintf(text, sizeof(text), "\r[%s] %lld/%lld frames  %.2f frames/s  ETA %s   ",
+                    bar.c_str(), static_cast<long long>(done), static_cast<long long>(total_), rate,
+                    final ? "0s" : FormatDuration(eta).c_str());
+      std::fputs(text, stderr);
+      if (final) std::fputs("\n", stderr);
+    } else {
+      std::snprintf(text, sizeof(text), "ringsim: %lld/%lld frames, %.2f frames/s, ETA %s\n",
+                    static_cast<long long>(done), static_cast<long long>(total_), rate,
+                    final ? "0s" : FormatDuration(eta).c_str());
+      std::fputs(text, stderr);
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  ProgressMode mode_;
+  int64_t total_, already_;
+  Clock::time_point start_, last_line_;
+};
+
+// Appends whole frames to frames.csv with one write(2) each.
+class Appender {
+ public:
+  explicit Appender(const std::string& path) : path_(path) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw Error(path, "", std::string("cannot open for appending: ") + std::strerror(errno));
+  }
+  ~Appender() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  void Append(const std::string& bytes) {
+    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
+    if (n != static_cast<ssize_t>(bytes.size())) {
+      throw Error(path_, "", std::string("short write: ") + std::strerror(errno));
+    }
+  }
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+void TruncateTo(const std::string& path, size_t size) {
+  if (::truncate(path.c_str(), static_cast<off_t>(size)) != 0) {
+    throw Error(path, "", std::string("cannot truncate the cut last line: ") + std::strerror(errno));
+  }
+}
+
+}  // namespace
+
+Shard ParseShard(const std::string& text, const std::string& option) {
+  Shard s;
+  const size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(text);
+    size_t used_k = 0, used_n = 0;
+    const std::string k = text.substr(0, slash), n = text.substr(slash + 1);
+    s.index = std::stoi(k, &used_k);
+    s.count = std::stoi(n, &used_n);
+    if (used_k != k.size() || used_n != n.size()) throw std::invalid_argument(text);
+  } catch (const std::exception&) {
+    throw Error("", option, "expected K/N (e.g. 0/4), got '" + text + "'");
+  }
+  if (s.count < 1 || s.index < 0 || s.index >= s.count) {
+    throw Error("", option, "need 0 <= K < N, got '" + text + "'");
+  }
+  return s;
+}
+
+std::string FramesCsvPath(const std::string& out_dir) { return out_dir + "/frames.csv"; }
+std::string SummaryPath(const std::string& out_dir) { return out_dir + "/summary.json"; }
+std::string ManifestPath(const std::string& out_dir) { return out_dir + "/sweep.json"; }
+
+RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options) {
+  RINGSIM_CHECK_GE(num_frames, 0);
+  const auto start = Clock::now();
+  RunStats stats;
+  EnsureWritableDirectory(options.out_dir);
+
+  // The manifest: refuse to mix two different sweeps in one folder.
+  const nlohmann::json manifest = {{"schema", "ringsim.sweep/1"},
+                                   {"fingerprint", options.fingerprint},
+                                   {"shard", options.shard.ToString()},
+                                   {"planned_frames", num_frames}};
+  const std::string manifest_path = ManifestPath(options.out_dir);
+  if (FileExists(manifest_path)) {
+    const nlohmann::json old = LoadJsonFile(manifest_path);
+    if (old.value("fingerprint", nlohmann::json()) != options.fingerprint ||
+        old.value("shard", std::string()) != options.shard.ToString() ||
+        old.value("planned_frames", int64_t{-1}) != num_frames) {
+      throw Error(manifest_path, "fingerprint",
+                  "this folder holds another sweep (config, seed or shard differ); "
+                  "use a new --out folder or delete this one");
+    }
+  } else {
+    WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
+  }
+
+  // Resume: frames already in frames.csv are done.
+  const std::string csv = FramesCsvPath(options.out_dir);
+  std::set<int64_t> done;
+  if (FileExists(csv)) {
+    size_t tail = 0;
+    struct stat st {};
+    ::stat(csv.c_str(), &st);
+    if (st.st_size == 0) {
+      WriteFileAtomic(csv, FramesCsvHeader());
+    } else {
+      const auto rows = ReadFramesCsv(csv, &tail);
+      for (const auto& r : rows) done.insert(r.frame);
+      if (tail > 0) {
+        TruncateTo(csv, static_cast<size_t>(st.st_size) - tail);
+        stats.truncated_bytes = tail;
+      }
+    }
+  } else {
+    WriteFileAtomic(csv, FramesCsvHeader());
+  }
+
+  std::vector<int64_t> pending;
+  for (int64_t i = 0; i < num_frames; ++i) {
+    if (!options.shard.Owns(i)) continue;
+    ++stats.shard_frames;
+    if (done.count(i)) {
+      ++stats.resumed_frames;
+    } else {
+      pending.push_back(i);
+    }
+  }
+  if (options.stop_after_frames >= 0 &&
+      static_cast<int64_t>(pending.size()) > options.stop_after_frames) {
+    pending.resize(options.stop_after_frames);
+  }
+
+  int threads = options.threads > 0 ? options.threads
+                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(pending.size())));
+
+  Appender appender(csv);
+  Progress progress(options.progress, stats.shard_frames, stats.resumed_frames);
+  std::atomic<size_t> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex mutex;
+  std::exception_ptr failure;
+  int64_t finished = 0;
+
+  auto work = [&](int worker) {
+    try {
+      FrameProcessor process = factory(worker);
+      while (!stop.load()) {
+        const size_t k = next.fetch_add(1);
+        if (k >= pending.size()) break;
+        const std::vector<FrameRow> rows = process(pending[k]);
+        RINGSIM_CHECK(!rows.empty());
+        std::string bytes;
+        for (const auto& r : rows) {
+          RINGSIM_CHECK_EQ(r.frame, pending[k]);
+          bytes += FormatRowLine(r);
+        }
+        std::lock_guard<std::mutex> lock(mutex);
+        appender.Append(bytes);
+        ++finished;
+        progress.Update(finished, false);
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::current_exception();
+      stop = true;
+    }
+  };
+  if (!pending.empty()) {
+    std::vector<std::thread> pool;
+    for (int w = 1; w < threads; ++w) pool.emplace_back(work, w);
+    work(0);
+    for (auto& t : pool) t.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  progress.Update(finished, true);
+  stats.new_frames = finished;
+  stats.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  return stats;
+}
+
+std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
+                                        const std::string& out_dir, nlohmann::json* manifest_out,
+                                        std::vector<std::string>* warnings) {
+  if (dirs.empty()) throw Error("", "DIR", "no folders to merge");
+  nlohmann::json fingerprint;
+  int64_t planned = -1;
+  std::set<std::string> shards;
+  std::set<int> shard_counts;
+  std::map<std::tuple<int64_t, std::string, int>, std::string> seen;
+  std::vector<FrameRow> merged;
+  for (const auto& dir : dirs) {
+    const std::string mpath = ManifestPath(dir);
+    const nlohmann::json m = LoadJsonFile(mpath);
+    if (m.value("schema", std::string()) != "ringsim.sweep/1") {
+      throw Error(mpath, "schema", "expected \"ringsim.sweep/1\"");
+    }
+    if (planned < 0) {
+      fingerprint = m.at("fingerprint");
+      planned = m.value("planned_frames", int64_t{0});
+    } else if (m.at("fingerprint") != fingerprint || m.value("planned_frames", int64_t{0}) != planned) {
+      throw Error(mpath, "fingerprint", "this shard belongs to another sweep than " + dirs.front());
+    }
+    const std::string shard = m.value("shard", std::string("0/1"));
+    if (!shards.insert(shard).second) throw Error(mpath, "shard", "shard " + shard + " given twice");
+    shard_counts.insert(ParseShard(shard, mpath + ":shard").count);
+    for (const auto& row : ReadFramesCsv(FramesCsvPath(dir))) {
+      const auto key = std::make_tuple(row.frame, row.detector, row.marker);
+      std::string line = FormatRowLine(row);
+      auto it = seen.find(key);
+      if (it != seen.end()) {
+        // Same frame twice (overlapping shards): identical but for the timing is harmless.
+        FrameRow a = row, b = ParseRowLine(it->second, dir, 0);
+        a.time_ms = b.time_ms = 0;
+        if (FormatRowLine(a) != FormatRowLine(b)) {
+          throw Error(FramesCsvPath(dir), "frame " + std::to_string(row.frame),
+                      "differs from the same frame in another folder");
+        }
+        continue;
+      }
+      seen.emplace(key, line);
+      merged.push_back(row);
+    }
+  }
+  if (shard_counts.size() > 1) throw Error("", "DIR", "shards of different N cannot be merged");
+  SortRows(&merged);
+  std::set<int64_t> frames;
+  for (const auto& r : merged) frames.insert(r.frame);
+  if (warnings && static_cast<int64_t>(frames.size()) < planned) {
+    warnings->push_back(std::to_string(planned - static_cast<int64_t>(frames.size())) + " of " +
+                        std::to_string(planned) + " planned frames are missing from the shards");
+  }
+  EnsureWritableDirectory(out_dir);
+  std::string text = FramesCsvHeader();
+  for (const auto& r : merged) text += FormatRowLine(r);
+  WriteFileAtomic(FramesCsvPath(out_dir), text);
+  const nlohmann::json manifest = {{"schema", "ringsim.sweep/1"},
+                                   {"fingerprint", fingerprint},
+                                   {"shard", "0/1"},
+                                   {"merged_from", dirs},
+                                   {"planned_frames", planned}};
+  WriteFileAtomic(ManifestPath(out_dir), manifest.dump(2) + "\n");
+  if (manifest_out) *manifest_out = manifest;
+  return merged;
+}
+
+}  // namespace ringsim
