@@ -28,9 +28,18 @@ double RingTForCrossRatio(double r) {
 }
 
 const std::vector<double>& RingCodeBookT() {
-  // Id 0 is the paper's t = 0.5. The other ids are placeholders until the detector issue
-  // designs them from the measured decode noise.
-  static const std::vector<double> kCodeBook = {0.5};
+  // Id 0 is the paper's t = 0.5. The other ids move E along AF in steps of 0.08 in t.
+  // Why t and why 0.08: the detector recovers t from the cross ratio of perspective-correct
+  // centres, and its error is set by the centre noise over |AF|, roughly constant in t (the
+  // cross ratio R itself stretches as 1 / (2 (1 - t)^2), so equal steps in R would crowd the
+  // upper ids). Measured over distance 0.5-6 m, tilt 0-60 deg, noise 0-3 DN
+  // (tests/ring_codebook_test.cc prints the figures): |t error| rms 0.0008, max 0.0031, so the
+  // decoder accepts |t - t_id| <= 0.03 and neighbours sit 0.08 apart: a mistaken id needs a
+  // 0.05 error, over fifteen times the largest measured one.
+  // Range: t >= 0.5 keeps a gap of at least 0.5 * |AF| - 2 r_o = 3.2 mm (S = 90 mm) between
+  // the rings of A and E; t <= 0.82 keeps E's ring 7.6 mm from F so that |EF| (in the cross
+  // ratio's denominator) stays several pixels at 6 m.
+  static const std::vector<double> kCodeBook = {0.5, 0.58, 0.66, 0.74, 0.82};
   return kCodeBook;
 }
 

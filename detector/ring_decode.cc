@@ -31,12 +31,15 @@ bool RingDecodeOptions::Check() const {
 double PaperBeta(const Eigen::Vector2d& p) {
   // Eq. 16. Points on an axis (P_x or P_y exactly zero) are given to the quadrant that keeps
   // beta increasing: they sit on the boundary between two branches.
+  // The ratios are clamped below 2^16: unclamped, a point within 1e-3 deg of an axis would
+  // overtake the next quadrant's offset and break the ordering.
   const double px = p.x(), py = p.y();
-  constexpr double k16 = 65536.0, k17 = 131072.0;
-  if (py > 0 && px < 0) return k17 - px / py;
-  if (py > 0 && px > 0) return k16 + py / px;
-  if (py < 0 && px < 0) return -k16 + py / px;
-  if (py < 0 && px > 0) return -px / py;
+  static constexpr double k16 = 65536.0, k17 = 131072.0, kMaxRatio = 65535.0;
+  auto r = [](double v) { return std::min(v, kMaxRatio); };
+  if (py > 0 && px < 0) return k17 + r(-px / py);
+  if (py > 0 && px > 0) return k16 + r(py / px);
+  if (py < 0 && px < 0) return -k16 + r(py / px);
+  if (py < 0 && px > 0) return r(-px / py);
   if (py == 0 && px > 0) return k16;
   if (px == 0 && py > 0) return k17;
   if (py == 0 && px < 0) return -k16;

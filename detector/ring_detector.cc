@@ -91,6 +91,11 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.pairing.h_min = 1.3;
   o.pairing.h_max = 2.3;
   o.pairing.k = 0.1;
+  o.pairing.delta_phi_allowance_px = 0.5;
+  // Less blur: at 5 px outer radius and 60 deg tilt the white disc inside a ring is 2.5 px
+  // across its minor axis, which a 5x5 sigma-1 blur all but erases.
+  o.preprocess.blur_kernel_px = 3;
+  o.preprocess.blur_sigma_px = 0.8;
   o.perspective_centres = true;
   o.decode.max_line_distance_ratio = 0.01;
   o.decode.use_t_tolerance = true;

@@ -197,7 +197,7 @@ std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& seg
 
 bool RingPairOptions::Check() const {
   return h_min > 1 && h_max >= h_min && k > 0 && k < 1 && uv_ratio_for_phi >= 1 &&
-         max_delta_phi_deg > 0 && max_delta_phi_deg <= 90;
+         max_delta_phi_deg > 0 && max_delta_phi_deg <= 90 && delta_phi_allowance_px >= 0;
 }
 
 std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
@@ -247,7 +247,12 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
       if (o.ellipse.u_px / o.ellipse.v_px > options.uv_ratio_for_phi) {
         double dphi = std::abs(o.ellipse.phi_rad - i.ellipse.phi_rad);
         dphi = std::min(dphi, M_PI - dphi);
-        if (dphi * 180.0 / M_PI >= options.max_delta_phi_deg) {
+        const double allowance_rad =
+            options.delta_phi_allowance_px > 0
+                ? std::atan(options.delta_phi_allowance_px /
+                            std::max(i.ellipse.u_px - i.ellipse.v_px, 1e-9))
+                : 0.0;
+        if (dphi >= options.max_delta_phi_deg * M_PI / 180.0 + allowance_rad) {
           if (stats) ++stats->rejected_phi;
           continue;
         }

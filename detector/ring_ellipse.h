@@ -77,6 +77,10 @@ struct RingPairOptions {
   double k = 0.06;              // rule (7): |centre difference| < k max(u), per axis, (0, 1)
   double uv_ratio_for_phi = 1.2;  // section 5.1: when the outer u/v exceeds this, ...
   double max_delta_phi_deg = 3;   // ... the inclinations must agree within this, deg, (0, 90]
+  // Extra delta-phi tolerance atan(allowance / (u - v)) of the inner ellipse: the
+  // inclination of a nearly round ellipse of a few pixels is noise (a 0.3 px error on a
+  // 5 x 4 px ellipse turns it by 15 deg). px, [0, inf); 0 is the paper's fixed rule.
+  double delta_phi_allowance_px = 0;
   bool Check() const;
 };
 

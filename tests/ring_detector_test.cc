@@ -1,0 +1,316 @@
+// The ring detector end to end on rendered ground truth (tests/ring_synth.h rasteriser):
+// detection over distance / tilt / roll, centre accuracy, several markers, distortion,
+// no false positives on marker-free images, and configuration errors.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.h"
+#include "core/marker_geometry.h"
+#include "core/rng.h"
+#include "detector/ring_detector.h"
+#include "scene/marker_model.h"
+#include "tests/ring_synth.h"
+
+namespace ringsim {
+namespace {
+
+using testing::FacingPose;
+using testing::PaperCameraCrop;
+using testing::RenderSheets;
+using testing::RingMarkerSheet;
+using testing::SynthOptions;
+using testing::SynthSheet;
+
+// Crop of the paper's camera around the projected sheet, `margin_px` on each side.
+CameraIntrinsics CropAround(const SynthSheet& sheet, int margin_px) {
+  const CameraIntrinsics full = PaperCameraCrop(0, 0, 2048, 2048);
+  double xmin = 1e9, ymin = 1e9, xmax = -1e9, ymax = -1e9;
+  for (double sx : {-1.0, 1.0}) {
+    for (double sy : {-1.0, 1.0}) {
+      const auto p = full.Project(sheet.cam_from_marker *
+                                  Eigen::Vector3d(sx * sheet.half_extent_m.x(), sy * sheet.half_extent_m.y(), 0));
+      xmin = std::min(xmin, p->x()); xmax = std::max(xmax, p->x());
+      ymin = std::min(ymin, p->y()); ymax = std::max(ymax, p->y());
+    }
+  }
+  const int x0 = static_cast<int>(std::floor(xmin)) - margin_px;
+  const int y0 = static_cast<int>(std::floor(ymin)) - margin_px;
+  return PaperCameraCrop(x0, y0, static_cast<int>(std::ceil(xmax)) + margin_px - x0,
+                         static_cast<int>(std::ceil(ymax)) + margin_px - y0);
+}
+
+struct KeypointErrors {
+  std::vector<double> centre_px;  // A..E, per keypoint
+  int found = 0, frames = 0, wrong_id = 0;
+};
+
+// Matches the detection of id `id` and appends A..E errors; false when not found.
+bool Score(const std::vector<MarkerDetection>& dets, int id, const SynthSheet& sheet,
+           const CameraIntrinsics& camera, KeypointErrors* errors) {
+  ++errors->frames;
+  if (dets.size() != 1) return false;
+  if (dets[0].id != id) {
+    ++errors->wrong_id;
+    return false;
+  }
+  ++errors->found;
+  const RingLayout layout = *MakeRingLayout(id, 0.09);
+  const auto centres = layout.RingCentres();
+  for (int k = 0; k < 5; ++k) {
+    const auto truth = camera.Project(sheet.cam_from_marker * centres[k]);
+    EXPECT_EQ(dets[0].keypoints[k].name, std::string(1, "ABCDE"[k]));
+    errors->centre_px.push_back((dets[0].keypoints[k].image_px - *truth).norm());
+  }
+  return true;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Distance 0.5-6 m, tilt 0-60 deg, any roll and tilt axis, off-axis positions, ideal
+// 16-spp renders. default: always found, median centre error <= 0.02 px; paper: reported.
+TEST(RingDetector, GroundTruthSweepNoiseFree) {
+  Rng rng(4242);
+  KeypointErrors def, pap;
+  SynthOptions synth;
+  synth.samples_per_side = 4;  // 16 spp
+  for (double distance : {0.5, 1.0, 2.0, 3.0, 4.5, 6.0}) {
+    for (double tilt_deg : {0.0, 20.0, 40.0, 60.0}) {
+      const double lateral = 0.15 * distance;
+      const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
+                                      rng.Uniform(0, 2 * M_PI), rng.Uniform(-lateral, lateral),
+                                      rng.Uniform(-lateral, lateral));
+      const SynthSheet sheet = RingMarkerSheet(0, 0.09, pose);
+      const CameraIntrinsics camera = CropAround(sheet, 24);
+      const ImageU8 image = RenderSheets(camera, {sheet}, synth);
+      RingDetectorStats stats;
+      const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
+      const bool ok = Score(d, 0, sheet, camera, &def);
+      EXPECT_TRUE(ok) << "default missed: distance " << distance << " m, tilt " << tilt_deg
+                      << " deg, image " << camera.width << "x" << camera.height << ": segments "
+                      << stats.segmentation.accepted << " (discontinuous "
+                      << stats.segmentation.rejected_discontinuous << "), ellipses " << stats.fit.accepted
+                      << ", pairs rejected ratio/polarity/centre/phi " << stats.pairing.rejected_ratio << "/"
+                      << stats.pairing.rejected_polarity << "/" << stats.pairing.rejected_centre << "/"
+                      << stats.pairing.rejected_phi << ", rings " << stats.pairing.rings
+                      << ", decode line/intersection/geometry/cross-ratio/order "
+                      << stats.decode.rejected_line << "/" << stats.decode.rejected_intersection << "/"
+                      << stats.decode.rejected_geometry << "/" << stats.decode.rejected_cross_ratio << "/"
+                      << stats.decode.rejected_order;
+      if (ok && d[0].cam_from_marker) {
+        EXPECT_LT((d[0].cam_from_marker->translation - pose.translation).norm(),
+                  /*translation_tol_m=*/0.002 * distance * distance);
+      }
+      Score(DetectRings(image, camera, RingDetectorOptions::Paper()), 0, sheet, camera, &pap);
+    }
+  }
+  std::printf("[ring sweep, noise-free 16 spp] default: found %d/%d, wrong id %d, centre error "
+              "median %.4f px, max %.4f px\n",
+              def.found, def.frames, def.wrong_id, Median(def.centre_px),
+              def.centre_px.empty() ? 0 : *std::max_element(def.centre_px.begin(), def.centre_px.end()));
+  std::printf("[ring sweep, noise-free 16 spp] paper:   found %d/%d, wrong id %d, centre error "
+              "median %.4f px, max %.4f px\n",
+              pap.found, pap.frames, pap.wrong_id, Median(pap.centre_px),
+              pap.centre_px.empty() ? 0 : *std::max_element(pap.centre_px.begin(), pap.centre_px.end()));
+  EXPECT_EQ(def.found, def.frames);
+  EXPECT_LE(Median(def.centre_px), /*center_tol_px=*/0.02);
+  // The perspective-correct centres must beat the paper's mean of ellipse centres.
+  if (!pap.centre_px.empty()) EXPECT_LT(Median(def.centre_px), Median(pap.centre_px));
+}
+
+// The smallest markers the default preset must find: outer ring radius 5-6 px (marker size
+// chosen so that r_o = fx * 0.1 S / z), tilts 0-60 deg, any roll.
+TEST(RingDetector, FindsRingsDownToFivePixels) {
+  Rng rng(77);
+  SynthOptions synth;
+  synth.samples_per_side = 4;
+  int found_default = 0, found_paper = 0, frames = 0;
+  for (double r_o_px : {5.0, 5.5, 6.5}) {
+    for (double tilt_deg : {0.0, 30.0, 45.0, 60.0}) {
+      for (int rep = 0; rep < 2; ++rep) {
+        const double distance = 3.0;
+        const double size_m = 10.0 * r_o_px * distance / 4545.45;
+        const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
+                                        rng.Uniform(0, 2 * M_PI));
+        const SynthSheet sheet = RingMarkerSheet(0, size_m, pose);
+        const CameraIntrinsics camera = CropAround(sheet, 20);
+        const ImageU8 image = RenderSheets(camera, {sheet}, synth);
+        ++frames;
+        const auto d = DetectRings(image, camera, RingDetectorOptions::Default());
+        const bool ok = d.size() == 1 && d[0].id == 0;
+        found_default += ok;
+        EXPECT_TRUE(ok) << "r_o " << r_o_px << " px, tilt " << tilt_deg;
+        const auto p = DetectRings(image, camera, RingDetectorOptions::Paper());
+        found_paper += p.size() == 1 && p[0].id == 0;
+      }
+    }
+  }
+  std::printf("[ring small, r_o 5-6.5 px, tilt 0-60] default found %d/%d, paper found %d/%d\n",
+              found_default, frames, found_paper, frames);
+}
+
+// Several markers (every id of the code book) in one image: each found once, right ids.
+TEST(RingDetector, SeveralMarkersNoDuplicates) {
+  const int n = static_cast<int>(RingCodeBookT().size());
+  ASSERT_GE(n, 4);
+  std::vector<SynthSheet> sheets;
+  Rng rng(5);
+  for (int id = 0; id < n; ++id) {
+    const double x = -0.2 + 0.2 * (id % 3), y = id < 3 ? -0.08 : 0.08;
+    sheets.push_back(RingMarkerSheet(
+        id, 0.09, FacingPose(1.5, rng.Uniform(0, 0.6), rng.Uniform(0, 6.28), rng.Uniform(0, 6.28), x, y)));
+  }
+  const CameraIntrinsics camera = PaperCameraCrop(250, 600, 1550, 850);
+  const ImageU8 image = RenderSheets(camera, sheets, SynthOptions());
+  for (const auto& options : {RingDetectorOptions::Default()}) {
+    const auto dets = DetectRings(image, camera, options);
+    ASSERT_EQ(static_cast<int>(dets.size()), n);
+    std::vector<int> ids;
+    for (const auto& d : dets) ids.push_back(d.id);
+    std::sort(ids.begin(), ids.end());
+    for (int id = 0; id < n; ++id) EXPECT_EQ(ids[id], id);
+  }
+}
+
+// Lens distortion: the default preset undistorts the edge points before the conic fits.
+TEST(RingDetector, DistortedCamera) {
+  CameraIntrinsics camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = camera.fy = 600;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  camera.distortion = {-0.28, 0.09, 0.001, -0.0005, 0};
+  Rng rng(8);
+  std::vector<double> errors;
+  for (int trial = 0; trial < 6; ++trial) {
+    const Rigid3d pose = FacingPose(0.35, rng.Uniform(0, 0.7), rng.Uniform(0, 6.28), rng.Uniform(0, 6.28),
+                                    rng.Uniform(-0.1, 0.1), rng.Uniform(-0.07, 0.07));
+    const SynthSheet sheet = RingMarkerSheet(0, 0.09, pose);
+    const ImageU8 image = RenderSheets(camera, {sheet}, SynthOptions());
+    const auto dets = DetectRings(image, camera, RingDetectorOptions::Default());
+    ASSERT_EQ(dets.size(), 1u) << "trial " << trial;
+    const auto centres = MakeRingLayout(0, 0.09)->RingCentres();
+    for (int k = 0; k < 5; ++k) {
+      errors.push_back((dets[0].keypoints[k].image_px - *camera.Project(pose * centres[k])).norm());
+    }
+  }
+  std::printf("[ring distorted 640x480] centre error median %.4f px\n", Median(errors));
+  EXPECT_LT(Median(errors), /*center_tol_px=*/0.05);
+}
+
+// ---------------------------------------------------------------------------- no false positives
+void ExpectNoDetection(const ImageU8& image, const CameraIntrinsics& camera, const std::string& what) {
+  for (const auto& [name, options] :
+       {std::pair{"default", RingDetectorOptions::Default()}, std::pair{"paper", RingDetectorOptions::Paper()}}) {
+    const auto dets = DetectRings(image, camera, options);
+    EXPECT_TRUE(dets.empty()) << what << ": " << dets.size() << " false detections (" << name << ")";
+  }
+}
+
+CameraIntrinsics SmallCamera() {
+  CameraIntrinsics c;
+  c.width = 640;
+  c.height = 480;
+  c.fx = c.fy = 800;
+  c.cx = 319.5;
+  c.cy = 239.5;
+  return c;
+}
+
+TEST(RingDetector, NoFalsePositivesOnNoiseAndTextures) {
+  const CameraIntrinsics camera = SmallCamera();
+  Rng rng(31);
+  for (int trial = 0; trial < 4; ++trial) {
+    ImageU8 noise(640, 480);
+    for (auto& v : noise.pixels()) v = static_cast<uint8_t>(std::clamp(rng.Normal(128, 50), 0.0, 255.0));
+    ExpectNoDetection(noise, camera, "gaussian noise");
+    // Random discs, rectangles and concentric pairs of random radii (not 1:2 ring markers).
+    ImageU8 texture(640, 480, 128);
+    for (int k = 0; k < 150; ++k) {
+      const int kind = rng.UniformInt(0, 2);
+      const double cx = rng.Uniform(0, 640), cy = rng.Uniform(0, 480), r = rng.Uniform(3, 40);
+      const double r2 = r * rng.Uniform(0.2, 0.9);
+      const uint8_t g = static_cast<uint8_t>(rng.UniformInt(0, 255));
+      const uint8_t g2 = static_cast<uint8_t>(rng.UniformInt(0, 255));
+      for (int y = std::max(0, static_cast<int>(cy - r)); y < std::min(480, static_cast<int>(cy + r)); ++y) {
+        for (int x = std::max(0, static_cast<int>(cx - r)); x < std::min(640, static_cast<int>(cx + r)); ++x) {
+          const double d = std::hypot(x - cx, y - cy);
+          if (kind == 0 && d <= r) texture(x, y) = g;
+          if (kind == 1) texture(x, y) = g;
+          if (kind == 2 && d <= r) texture(x, y) = d <= r2 ? g2 : g;
+        }
+      }
+    }
+    ExpectNoDetection(texture, camera, "texture");
+  }
+}
+
+TEST(RingDetector, NoFalsePositivesOnRingDistractors) {
+  const CameraIntrinsics camera = SmallCamera();
+  const RingLayout layout = *MakeRingLayout(0, 0.09);
+  const double s = layout.half_spacing_m();
+  const Rigid3d pose = FacingPose(0.6, 0.3, 0.5, 0.7);
+  auto render = [&](const std::vector<Eigen::Vector2d>& centres) {
+    return RenderSheets(camera, {testing::RingsSheet(centres, layout.inner_radius_m, layout.outer_radius_m,
+                                                      0.045, pose)}, SynthOptions());
+  };
+  ExpectNoDetection(render({{0, 0}}), camera, "one lone ring");
+  ExpectNoDetection(render({{-s, -s}, {s, -s}, {s, s}, {-s, s}}), camera, "four rings without E");
+  // E off the diagonal, and E on it at a t outside the code book.
+  ExpectNoDetection(render({{-s, -s}, {s, -s}, {s, s}, {-s, s}, {-0.4 * s, -0.6 * s}}), camera,
+                    "E off the diagonal");
+  ExpectNoDetection(render({{-s, -s}, {s, -s}, {s, s}, {-s, s}, {-0.07 * s, -0.07 * s}}), camera,
+                    "E at t = 0.93 (no such id)");
+  // The mirror image of a marker (B and D swapped) is not a marker.
+  const auto c = layout.RingCentres();
+  ExpectNoDetection(render({{c[0].y(), c[0].x()}, {c[1].y(), c[1].x()}, {c[2].y(), c[2].x()},
+                            {c[3].y(), c[3].x()}, {c[4].y() + 0.01, c[4].x() - 0.01}}),
+                    camera, "five rings with E off the AC diagonal");
+}
+
+TEST(RingDetector, NoFalsePositivesOnOtherFamilies) {
+  const CameraIntrinsics camera = SmallCamera();
+  for (const char* family : {"aruco", "apriltag", "checkerboard"}) {
+    MarkerSpec spec;
+    spec.family = family;
+    spec.size_m = 0.09;
+    const auto model = CreateMarkerModel(spec, "test");
+    const ImageU8 image = RenderSheets(
+        camera, {testing::SheetFromModel(model, FacingPose(0.5, 0.4, 1.0, 0.3))}, SynthOptions());
+    ExpectNoDetection(image, camera, family);
+  }
+}
+
+// ---------------------------------------------------------------------------- configuration
+TEST(RingDetector, FactoryRejectsBadConfiguration) {
+  DetectorRequest request;
+  request.name = "ring";
+  request.preset = "fast";
+  EXPECT_THROW(CreateRingDetector(request), Error);
+  request.preset = "paper";
+  request.options = ConfigNode::FromString("canny_lo: 3\n", "ring.yaml");
+  try {
+    CreateRingDetector(request);
+    ADD_FAILURE() << "unknown key accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ring.yaml"), std::string::npos) << e.what();
+  }
+  request.options = ConfigNode::FromString("blur_kernel_px: 4\n", "ring.yaml");
+  EXPECT_THROW(CreateRingDetector(request), Error);
+  request.options = ConfigNode::FromString("h_min: 1.4\nk: 0.08\n", "ring.yaml");
+  const auto detector = CreateRingDetector(request);
+  EXPECT_EQ(detector->name(), "ring");
+  request.size_m = -1;
+  request.options.reset();
+  EXPECT_THROW(CreateRingDetector(request), Error);
+}
+
+}  // namespace
+}  // namespace ringsim
