@@ -1,0 +1,198 @@
+// Render cost of the ideal renderer against bare Embree loops tracing the same rays.
+//
+// Frame: the paper's 2048 x 2048 camera (fx = fy = 4545.45 px), one 90 mm ring marker 2 m
+// away facing the camera, a background plane at 2.5 m, 16 samples per pixel.
+//  1. ours:      RenderFrame (ray generation through the distortion model, 16-wide packets,
+//                exact double hits, IsInk, edge refinement, auxiliary buffers)
+//  2. bare x1:   the same sample positions and UnprojectRay rays, rtcIntersect1 one by one
+//  3. bare x16:  the same rays, one rtcIntersect16 packet per pixel (16 samples)
+// All three on one thread (--threads changes ours only, for the scaling figure), in the
+// same run; then the full frame job with EXR output, and the peak resident memory.
+//
+// Usage: render_bench [--distortion] [--threads T] [--exr-dir DIR]
+#include <embree3/rtcore.h>
+#include <sys/resource.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <string>
+
+#include "core/rng.h"
+#include "render/embree_scene.h"
+#include "render/frame_job.h"
+#include "render/renderer.h"
+#include "scene/marker_model.h"
+#include "scene/scene.h"
+
+namespace ringsim {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+Scene BenchScene(bool distortion) {
+  Scene scene;
+  scene.source_file = "render_bench";
+  scene.camera.width = 2048;
+  scene.camera.height = 2048;
+  scene.camera.fx = scene.camera.fy = 4545.45;
+  scene.camera.cx = scene.camera.cy = 1023.5;
+  if (distortion) scene.camera.distortion = {-0.12, 0.08, 0.0005, -0.0004, 0.0};
+  MarkerSpec spec;
+  spec.family = "ring";
+  spec.id = 0;
+  spec.size_m = 0.09;
+  MarkerInstance marker;
+  marker.model = CreateMarkerModel(spec, "render_bench");
+  marker.cam_from_marker = Rigid3d::FromRvecTvec(Eigen::Vector3d(M_PI, 0, 0), Eigen::Vector3d(0, 0, 2.0));
+  scene.markers.push_back(marker);
+  scene.background.reflectance = 0.5;
+  scene.background.cam_from_plane =
+      Rigid3d::FromRvecTvec(Eigen::Vector3d(M_PI, 0, 0), Eigen::Vector3d(0, 0, 2.5));
+  scene.render.samples_per_pixel = 16;
+  scene.seed = 1;
+  return scene;
+}
+
+void SetRay(RTCRayHit& rh, const CameraRay& ray) {
+  rh.ray.org_x = static_cast<float>(ray.origin_cam.x());
+  rh.ray.org_y = static_cast<float>(ray.origin_cam.y());
+  rh.ray.org_z = static_cast<float>(ray.origin_cam.z());
+  rh.ray.dir_x = static_cast<float>(ray.direction_cam.x());
+  rh.ray.dir_y = static_cast<float>(ray.direction_cam.y());
+  rh.ray.dir_z = static_cast<float>(ray.direction_cam.z());
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.time = 0.5f;
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+}  // namespace
+}  // namespace ringsim
+
+int main(int argc, char** argv) {
+  using namespace ringsim;
+  bool distortion = false;
+  int threads = 1;
+  std::string exr_dir = (std::filesystem::temp_directory_path() / "ringsim_render_bench").string();
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--distortion")) distortion = true;
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--exr-dir") && i + 1 < argc) exr_dir = argv[++i];
+    else {
+      std::fprintf(stderr, "usage: render_bench [--distortion] [--threads T] [--exr-dir DIR]\n");
+      return 2;
+    }
+  }
+  const Scene scene = BenchScene(distortion);
+  const int width = scene.camera.width, height = scene.camera.height;
+  RenderOptions options = RenderOptionsFromScene(scene);
+  const int spp = options.samples_per_pixel;
+  std::printf("frame %dx%d, %d spp, distortion %s, one 90 mm ring marker at 2 m\n", width, height, spp,
+              distortion ? "on" : "off");
+
+  // 1. Ours, one thread (and with `threads` if different).
+  options.threads = 1;
+  RenderStats stats;
+  auto start = std::chrono::steady_clock::now();
+  RenderedFrame frame = RenderFrame(scene, options, &stats);
+  const double ours_s = Seconds(start);
+  std::printf("ours (1 thread):        %7.3f s  (%lld rays incl. %lld edge pixels x 256, build %.2f ms)\n",
+              ours_s, static_cast<long long>(stats.primary_rays),
+              static_cast<long long>(stats.edge_pixels), stats.build_ms);
+  double ours_t_s = 0;
+  if (threads != 1) {
+    options.threads = threads;
+    start = std::chrono::steady_clock::now();
+    frame = RenderFrame(scene, options, &stats);
+    ours_t_s = Seconds(start);
+    std::printf("ours (%d threads):       %7.3f s\n", threads, ours_t_s);
+  }
+  frame = RenderedFrame();  // free before the bare loops
+
+  // The same rays for the bare loops: same sample positions, same generator.
+  const EmbreeScene embree(scene);
+  const PinholeRayGenerator generator(scene.camera);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+
+  // 2. Bare rtcIntersect1.
+  long long hits1 = 0;
+  start = std::chrono::steady_clock::now();
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      for (int s = 0; s < spp; ++s) {
+        CameraRay ray;
+        if (!generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) continue;
+        RTCRayHit rh;
+        SetRay(rh, ray);
+        rtcIntersect1(embree.handle(), &context, &rh);
+        hits1 += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+      }
+    }
+  }
+  const double bare1_s = Seconds(start);
+  std::printf("bare rtcIntersect1:     %7.3f s  (%lld marker hits)\n", bare1_s, hits1);
+
+  // 3. Bare rtcIntersect16, one packet per pixel.
+  long long hits16 = 0;
+  RTCIntersectContext coherent;
+  rtcInitIntersectContext(&coherent);
+  coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  start = std::chrono::steady_clock::now();
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      alignas(64) RTCRayHit16 rh;
+      alignas(64) int valid[16];
+      for (int s = 0; s < 16; ++s) {
+        CameraRay ray;
+        valid[s] = (s < spp && generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) ? -1 : 0;
+        rh.ray.org_x[s] = static_cast<float>(ray.origin_cam.x());
+        rh.ray.org_y[s] = static_cast<float>(ray.origin_cam.y());
+        rh.ray.org_z[s] = static_cast<float>(ray.origin_cam.z());
+        rh.ray.dir_x[s] = static_cast<float>(ray.direction_cam.x());
+        rh.ray.dir_y[s] = static_cast<float>(ray.direction_cam.y());
+        rh.ray.dir_z[s] = static_cast<float>(ray.direction_cam.z());
+        rh.ray.tnear[s] = 0.0f;
+        rh.ray.tfar[s] = std::numeric_limits<float>::infinity();
+        rh.ray.time[s] = 0.5f;
+        rh.ray.mask[s] = 0xffffffffu;
+        rh.ray.id[s] = static_cast<unsigned>(s);
+        rh.ray.flags[s] = 0;
+        rh.hit.geomID[s] = RTC_INVALID_GEOMETRY_ID;
+        rh.hit.instID[0][s] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(valid, embree.handle(), &coherent, &rh);
+      for (int s = 0; s < 16; ++s) hits16 += valid[s] && rh.hit.geomID[s] != RTC_INVALID_GEOMETRY_ID;
+    }
+  }
+  const double bare16_s = Seconds(start);
+  std::printf("bare rtcIntersect16:    %7.3f s  (%lld marker hits)\n", bare16_s, hits16);
+  std::printf("ratio ours / bare x16:  %7.2f   (floor: <= 2)\n", ours_s / bare16_s);
+  std::printf("ratio ours / bare x1:   %7.2f\n", ours_s / bare1_s);
+  std::printf("ratio bare x1 / x16:    %7.2f\n", bare1_s / bare16_s);
+  if (threads != 1) std::printf("speed-up with %d threads: %.2f\n", threads, ours_s / ours_t_s);
+
+  // 4. The whole frame job with EXR, then the peak memory of the process.
+  std::filesystem::create_directories(exr_dir);
+  FrameJobOptions job;
+  job.write_exr = true;
+  job.threads = threads;
+  start = std::chrono::steady_clock::now();
+  const FrameJobResult result = RenderFrameToFiles(scene, exr_dir, 0, DeriveSeed(scene.seed, 0), job);
+  const double job_s = Seconds(start);
+  struct rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("frame job with EXR:     %7.3f s  -> %s (%.1f MB)\n", job_s, result.exr_path.c_str(),
+              std::filesystem::file_size(result.exr_path) / 1e6);
+  std::printf("peak memory (maxrss):   %7.1f MiB (floor: < 1024)\n", usage.ru_maxrss / 1024.0);
+  return 0;
+}
