@@ -129,5 +129,33 @@ TEST(ArmCli, IkRoundTripsFkAndFailsClearlyWhenUnreachable) {
   EXPECT_THAT(bad.err, HasSubstr("--joints-deg: expected 6"));
 }
 
+TEST(ArmCli, PlanMovesThroughATrajectoryAndReportsUnreachablePoses) {
+  const std::string arm_file = testing::SourcePath("configs/arms/ur5e.yaml");
+  const auto r = testing::RunRingsim("arm plan --arm " + arm_file + " --trajectory " +
+                                     testing::SourcePath("configs/trajectories/paper_z.yaml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["total"].get<int>(), 21);
+  EXPECT_EQ(j["reached"].get<int>(), 21);
+  for (const auto& pose : j["poses"]) {
+    const Rigid3d target = RigidFromJson(pose["target_cam_from_marker"], "plan", "target");
+    const Rigid3d commanded = RigidFromJson(pose["arm"]["commanded"]["cam_from_marker"], "plan", "c");
+    const Rigid3d actual = RigidFromJson(pose["arm"]["actual"]["cam_from_marker"], "plan", "a");
+    EXPECT_LT((commanded.translation - target.translation).norm(), 1e-8);
+    // 0.03 mm per axis at the flange plus 0.003 deg over the 10 mm mount: well under 0.5 mm.
+    EXPECT_LT((actual.translation - commanded.translation).norm(), 0.5e-3);
+    EXPECT_GT((actual.translation - commanded.translation).norm(), 0.0);
+  }
+
+  // Without the rail the arm alone cannot reach 2-4 m from a base 3.56 m away.
+  const std::string dir = testing::MakeTempDir("arm");
+  const std::string traj = dir + "/near.yaml";
+  std::ofstream(traj) << "name: near\ngroups:\n  - {type: distance, name: z, from_m: 1.0, "
+                         "to_m: 3.0, step_m: 1.0}\n";
+  const auto far = testing::RunRingsim("arm plan --arm " + arm_file + " --trajectory " + traj);
+  EXPECT_NE(far.exit_code, 0);
+  EXPECT_THAT(far.err, HasSubstr(traj + ": 2 of 3 poses unreachable, first z/1.00m"));
+}
+
 }  // namespace
 }  // namespace ringsim
