@@ -308,4 +308,50 @@ std::optional<PoseEstimate> EstimatePlanarPose(const std::vector<Eigen::Vector2d
   return estimate;
 }
 
+bool SetDetectionPose(const std::vector<Eigen::Vector2d>& image_px,
+                      const std::vector<Eigen::Vector3d>& marker_m, const CameraIntrinsics& camera,
+                      const PoseOptions& options, MarkerDetection* detection) {
+  const auto pose = EstimatePlanarPose(image_px, marker_m, camera, options);
+  if (!pose) return false;
+  detection->cam_from_marker = pose->best.cam_from_marker;
+  detection->reprojection_error_px = pose->best.rms_reprojection_px;
+  if (pose->alternative) {
+    detection->alternative_cam_from_marker = pose->alternative->cam_from_marker;
+    detection->alternative_reprojection_error_px = pose->alternative->rms_reprojection_px;
+  }
+  return true;
+}
+
+namespace {
+// Intersection of lines p0-p2 and p1-p3 (homogeneous); nullopt when parallel.
+std::optional<Eigen::Vector2d> DiagonalIntersection(const std::array<Eigen::Vector2d, 4>& q) {
+  const Eigen::Vector3d l1 = q[0].homogeneous().cross(q[2].homogeneous());
+  const Eigen::Vector3d l2 = q[1].homogeneous().cross(q[3].homogeneous());
+  const Eigen::Vector3d x = l1.cross(l2);
+  if (std::abs(x.z()) < 1e-15) return std::nullopt;
+  return x.hnormalized();
+}
+}  // namespace
+
+Eigen::Vector2d SquareCentrePx(const std::array<Eigen::Vector2d, 4>& corners_px,
+                               const CameraIntrinsics& camera) {
+  const Eigen::Vector2d mean =
+      0.25 * (corners_px[0] + corners_px[1] + corners_px[2] + corners_px[3]);
+  if (camera.fx > 0 && camera.fy > 0) {
+    const double valid_radius = camera.ValidRadius();
+    std::array<Eigen::Vector2d, 4> normalised;
+    bool ok = true;
+    for (int i = 0; i < 4 && ok; ++i) {
+      const auto n = camera.Unproject(corners_px[i], valid_radius);
+      if (n) normalised[i] = *n; else ok = false;
+    }
+    if (ok) {
+      if (const auto centre = DiagonalIntersection(normalised)) {
+        if (const auto px = camera.Project(centre->homogeneous(), valid_radius)) return *px;
+      }
+    }
+  }
+  return DiagonalIntersection(corners_px).value_or(mean);
+}
+
 }  // namespace ringsim

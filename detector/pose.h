@@ -28,12 +28,14 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "core/camera.h"
 #include "core/rigid3d.h"
+#include "detector/detection.h"
 
 namespace ringsim {
 
@@ -82,5 +84,18 @@ std::optional<PoseEstimate> EstimatePlanarPose(const std::vector<Eigen::Vector2d
 double RmsReprojectionPx(const std::vector<Eigen::Vector2d>& image_px,
                          const std::vector<Eigen::Vector3d>& marker_m,
                          const CameraIntrinsics& camera, const Rigid3d& cam_from_marker);
+
+// Runs EstimatePlanarPose and stores best / alternative and their errors in `detection`.
+// Returns false (detection untouched) when no pose could be solved.
+bool SetDetectionPose(const std::vector<Eigen::Vector2d>& image_px,
+                      const std::vector<Eigen::Vector3d>& marker_m, const CameraIntrinsics& camera,
+                      const PoseOptions& options, MarkerDetection* detection);
+
+// Image of a square's centre from its four corners (any cyclic order): the diagonals are
+// intersected in undistorted normalised coordinates and the point is distorted back, so it is
+// the projection of the centre even with lens distortion. Without usable intrinsics
+// (fx <= 0) or when a corner cannot be undistorted, the diagonals are intersected in pixels.
+Eigen::Vector2d SquareCentrePx(const std::array<Eigen::Vector2d, 4>& corners_px,
+                               const CameraIntrinsics& camera);
 
 }  // namespace ringsim

@@ -1,0 +1,218 @@
+#include "detector/apriltag_detector.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h10.h>
+#include <apriltag/tag36h11.h>
+#include <apriltag/tagCircle21h7.h>
+#include <apriltag/tagCircle49h12.h>
+#include <apriltag/tagCustom48h12.h>
+#include <apriltag/tagStandard41h12.h>
+#include <apriltag/tagStandard52h13.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+
+#include "core/error.h"
+#include "core/marker_geometry.h"
+
+namespace ringsim {
+namespace {
+
+struct FamilyEntry {
+  const char* name;
+  apriltag_family_t* (*create)();
+  void (*destroy)(apriltag_family_t*);
+};
+
+const FamilyEntry kFamilies[] = {
+    {"tag36h11", tag36h11_create, tag36h11_destroy},
+    {"tag36h10", tag36h10_create, tag36h10_destroy},
+    {"tag25h9", tag25h9_create, tag25h9_destroy},
+    {"tag16h5", tag16h5_create, tag16h5_destroy},
+    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
+    {"tagStandard52h13", tagStandard52h13_create, tagStandard52h13_destroy},
+    {"tagCircle21h7", tagCircle21h7_create, tagCircle21h7_destroy},
+    {"tagCircle49h12", tagCircle49h12_create, tagCircle49h12_destroy},
+    {"tagCustom48h12", tagCustom48h12_create, tagCustom48h12_destroy},
+};
+
+const FamilyEntry* FindFamily(const std::string& name) {
+  for (const FamilyEntry& e : kFamilies) {
+    if (name == e.name) return &e;
+  }
+  return nullptr;
+}
+
+// libapriltag p[] index for each of our corners (top_left, top_right, bottom_right, bottom_left).
+constexpr std::array<int, 4> kCornerFromLibrary = {3, 2, 1, 0};
+
+class AprilTagDetector : public Detector {
+ public:
+  explicit AprilTagDetector(const AprilTagDetectorOptions& options) : options_(options) {
+    const FamilyEntry* entry = FindFamily(options.tag_family);
+    RINGSIM_CHECK(entry != nullptr);
+    destroy_family_ = entry->destroy;
+    family_ = entry->create();
+    td_ = apriltag_detector_create();
+    apriltag_detector_add_family_bits(td_, family_, options.max_hamming);
+    td_->quad_decimate = static_cast<float>(options.quad_decimate);
+    td_->quad_sigma = static_cast<float>(options.quad_sigma);
+    td_->refine_edges = options.refine_edges;
+    td_->nthreads = options.nthreads;
+    td_->decode_sharpening = options.decode_sharpening;
+    td_->debug = false;
+    td_->qtp.min_cluster_pixels = options.min_cluster_pixels;
+    td_->qtp.max_nmaxima = options.max_nmaxima;
+    td_->qtp.critical_rad = static_cast<float>(options.critical_angle_deg * M_PI / 180.0);
+    td_->qtp.cos_critical_rad = std::cos(td_->qtp.critical_rad);
+    td_->qtp.max_line_fit_mse = static_cast<float>(options.max_line_fit_mse);
+    td_->qtp.min_white_black_diff = options.min_white_black_diff;
+    td_->qtp.deglitch = options.deglitch;
+  }
+  ~AprilTagDetector() override {
+    apriltag_detector_destroy(td_);
+    destroy_family_(family_);
+  }
+  AprilTagDetector(const AprilTagDetector&) = delete;
+  AprilTagDetector& operator=(const AprilTagDetector&) = delete;
+
+  std::string name() const override { return "apriltag"; }
+
+  std::vector<MarkerDetection> Detect(const ImageU8& image,
+                                      const CameraIntrinsics& camera) override {
+    const auto start = std::chrono::steady_clock::now();
+    // libapriltag reads the image only; wrapping avoids a copy.
+    image_u8_t im{image.width(), image.height(), image.width(),
+                  const_cast<uint8_t*>(image.data())};
+    zarray_t* found = apriltag_detector_detect(td_, &im);
+    std::vector<MarkerDetection> detections;
+    const auto keypoints = SquareTagKeypoints(options_.size_m);
+    const std::vector<Eigen::Vector3d> corners_m = {keypoints[0].marker_m, keypoints[1].marker_m,
+                                                    keypoints[2].marker_m, keypoints[3].marker_m};
+    for (int i = 0; i < zarray_size(found); ++i) {
+      apriltag_detection_t* d = nullptr;
+      zarray_get(found, i, &d);
+      if (d->decision_margin < options_.min_decision_margin) continue;
+      MarkerDetection det;
+      det.family = "apriltag";
+      det.id = d->id;
+      std::array<Eigen::Vector2d, 4> corners;
+      for (int k = 0; k < 4; ++k) {
+        const int j = kCornerFromLibrary[k];
+        corners[k] = Eigen::Vector2d(d->p[j][0] - kAprilTagPixelOffset,
+                                     d->p[j][1] - kAprilTagPixelOffset);
+        det.keypoints.push_back({keypoints[k].name, corners[k]});
+      }
+      det.center_px = SquareCentrePx(corners, camera);
+      det.keypoints.push_back({keypoints[4].name, det.center_px});
+      if (options_.estimate_pose && camera.fx > 0) {
+        PoseOptions pose_options;
+        pose_options.method = options_.pose_method;
+        SetDetectionPose({corners.begin(), corners.end()}, corners_m, camera, pose_options, &det);
+      }
+      detections.push_back(std::move(det));
+    }
+    apriltag_detections_destroy(found);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    for (auto& d : detections) d.time_ms = ms;
+    return detections;
+  }
+
+ private:
+  AprilTagDetectorOptions options_;
+  apriltag_family_t* family_ = nullptr;
+  void (*destroy_family_)(apriltag_family_t*) = nullptr;
+  apriltag_detector_t* td_ = nullptr;
+};
+
+}  // namespace
+
+const std::vector<std::string>& AprilTagFamilies() {
+  static const std::vector<std::string> kNames = [] {
+    std::vector<std::string> names;
+    for (const FamilyEntry& e : kFamilies) names.push_back(e.name);
+    return names;
+  }();
+  return kNames;
+}
+
+void AprilTagDetectorOptions::Check(const std::string& file) const {
+  if (!FindFamily(tag_family)) {
+    std::string list;
+    for (const auto& n : AprilTagFamilies()) list += (list.empty() ? "" : ", ") + n;
+    throw Error(file, "tag_family", "unknown AprilTag family '" + tag_family + "' (expected one of: " + list + ")");
+  }
+  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
+  if (!(size_m > 0) || !std::isfinite(size_m)) fail("size_m", "must be > 0");
+  if (!(quad_decimate >= 1) || !std::isfinite(quad_decimate)) {
+    fail("quad_decimate", "must be >= 1 (1: full resolution), got " + std::to_string(quad_decimate));
+  }
+  if (!std::isfinite(quad_sigma) || std::abs(quad_sigma) > 100) fail("quad_sigma", "must be in [-100, 100] px");
+  if (nthreads < 1 || nthreads > 64) fail("nthreads", "must be in [1, 64]");
+  if (!(decode_sharpening >= 0) || !std::isfinite(decode_sharpening)) fail("decode_sharpening", "must be >= 0");
+  if (max_hamming < 0 || max_hamming > 3) fail("max_hamming", "must be in [0, 3]");
+  if (min_cluster_pixels < 0) fail("min_cluster_pixels", "must be >= 0");
+  if (max_nmaxima < 1) fail("max_nmaxima", "must be >= 1");
+  if (!(critical_angle_deg >= 0 && critical_angle_deg < 90)) fail("critical_angle_deg", "must be in [0, 90)");
+  if (!(max_line_fit_mse >= 0)) fail("max_line_fit_mse", "must be >= 0");
+  if (min_white_black_diff < 0) fail("min_white_black_diff", "must be >= 0");
+  if (!(min_decision_margin >= 0)) fail("min_decision_margin", "must be >= 0");
+  if (pose_method != PoseMethod::kIppeSquare && pose_method != PoseMethod::kIppeLm &&
+      pose_method != PoseMethod::kEpnpLm) {
+    fail("pose_method", "unknown");
+  }
+}
+
+AprilTagDetectorOptions ParseAprilTagOptions(const ConfigNode& node,
+                                             AprilTagDetectorOptions o) {
+  node.CheckKeys({"tag_family", "quad_decimate", "quad_sigma", "refine_edges", "nthreads",
+                  "decode_sharpening", "max_hamming", "min_cluster_pixels", "max_nmaxima",
+                  "critical_angle_deg", "max_line_fit_mse", "min_white_black_diff", "deglitch",
+                  "min_decision_margin", "estimate_pose", "pose_method"});
+  o.tag_family = node.String("tag_family", o.tag_family);
+  if (!FindFamily(o.tag_family)) {
+    std::string list;
+    for (const auto& n : AprilTagFamilies()) list += (list.empty() ? "" : ", ") + n;
+    throw node.MakeError("tag_family", "unknown AprilTag family '" + o.tag_family +
+                                           "' (expected one of: " + list + ")");
+  }
+  o.quad_decimate = node.Number("quad_decimate", o.quad_decimate, 1, 100);
+  o.quad_sigma = node.Number("quad_sigma", o.quad_sigma, -100, 100);
+  o.refine_edges = node.Boolean("refine_edges", o.refine_edges);
+  o.nthreads = node.Integer("nthreads", o.nthreads, 1, 64);
+  o.decode_sharpening = node.Number("decode_sharpening", o.decode_sharpening, 0, 100);
+  o.max_hamming = node.Integer("max_hamming", o.max_hamming, 0, 3);
+  o.min_cluster_pixels = node.Integer("min_cluster_pixels", o.min_cluster_pixels, 0);
+  o.max_nmaxima = node.Integer("max_nmaxima", o.max_nmaxima, 1);
+  o.critical_angle_deg = node.Number("critical_angle_deg", o.critical_angle_deg, 0, 90);
+  if (o.critical_angle_deg >= 90) throw node.MakeError("critical_angle_deg", "must be < 90");
+  o.max_line_fit_mse = node.Number("max_line_fit_mse", o.max_line_fit_mse, 0);
+  o.min_white_black_diff = node.Integer("min_white_black_diff", o.min_white_black_diff, 0, 255);
+  o.deglitch = node.Boolean("deglitch", o.deglitch);
+  o.min_decision_margin = node.Number("min_decision_margin", o.min_decision_margin, 0);
+  o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
+  if (node.Has("pose_method")) {
+    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
+                                    node.KeyPath("pose_method"));
+  }
+  o.Check(node.file());
+  return o;
+}
+
+std::unique_ptr<Detector> MakeAprilTagDetector(const AprilTagDetectorOptions& options) {
+  options.Check();
+  return std::make_unique<AprilTagDetector>(options);
+}
+
+std::unique_ptr<Detector> CreateAprilTagDetector(const DetectorRequest& request) {
+  AprilTagDetectorOptions options;
+  options.size_m = request.size_m;
+  if (request.options) options = ParseAprilTagOptions(*request.options, options);
+  return MakeAprilTagDetector(options);
+}
+
+}  // namespace ringsim

@@ -1,0 +1,297 @@
+#include "detector/aruco_detector.h"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <opencv2/aruco.hpp>
+#include <opencv2/core.hpp>
+
+#include "core/error.h"
+#include "core/marker_geometry.h"
+
+namespace ringsim {
+namespace {
+
+struct DictionaryEntry {
+  const char* name;
+  cv::aruco::PREDEFINED_DICTIONARY_NAME id;
+};
+
+#define RINGSIM_DICT(n) {#n, cv::aruco::n}
+const DictionaryEntry kDictionaries[] = {
+    RINGSIM_DICT(DICT_4X4_50),        RINGSIM_DICT(DICT_4X4_100),
+    RINGSIM_DICT(DICT_4X4_250),       RINGSIM_DICT(DICT_4X4_1000),
+    RINGSIM_DICT(DICT_5X5_50),        RINGSIM_DICT(DICT_5X5_100),
+    RINGSIM_DICT(DICT_5X5_250),       RINGSIM_DICT(DICT_5X5_1000),
+    RINGSIM_DICT(DICT_6X6_50),        RINGSIM_DICT(DICT_6X6_100),
+    RINGSIM_DICT(DICT_6X6_250),       RINGSIM_DICT(DICT_6X6_1000),
+    RINGSIM_DICT(DICT_7X7_50),        RINGSIM_DICT(DICT_7X7_100),
+    RINGSIM_DICT(DICT_7X7_250),       RINGSIM_DICT(DICT_7X7_1000),
+    RINGSIM_DICT(DICT_ARUCO_ORIGINAL), RINGSIM_DICT(DICT_APRILTAG_16h5),
+    RINGSIM_DICT(DICT_APRILTAG_25h9), RINGSIM_DICT(DICT_APRILTAG_36h10),
+    RINGSIM_DICT(DICT_APRILTAG_36h11),
+};
+#undef RINGSIM_DICT
+
+const DictionaryEntry* FindDictionary(const std::string& name) {
+  for (const auto& e : kDictionaries) {
+    if (name == e.name) return &e;
+  }
+  return nullptr;
+}
+
+int RefinementMethod(const std::string& name) {
+  if (name == "NONE") return cv::aruco::CORNER_REFINE_NONE;
+  if (name == "SUBPIX") return cv::aruco::CORNER_REFINE_SUBPIX;
+  if (name == "CONTOUR") return cv::aruco::CORNER_REFINE_CONTOUR;
+  if (name == "APRILTAG") return cv::aruco::CORNER_REFINE_APRILTAG;
+  return -1;
+}
+
+class ArucoDetector : public Detector {
+ public:
+  explicit ArucoDetector(const ArucoDetectorOptions& o) : options_(o) {
+    dictionary_ = cv::aruco::getPredefinedDictionary(FindDictionary(o.dictionary)->id);
+    params_ = cv::aruco::DetectorParameters::create();
+    cv::aruco::DetectorParameters& p = *params_;
+    p.adaptiveThreshWinSizeMin = o.adaptive_thresh_win_size_min;
+    p.adaptiveThreshWinSizeMax = o.adaptive_thresh_win_size_max;
+    p.adaptiveThreshWinSizeStep = o.adaptive_thresh_win_size_step;
+    p.adaptiveThreshConstant = o.adaptive_thresh_constant;
+    p.minMarkerPerimeterRate = o.min_marker_perimeter_rate;
+    p.maxMarkerPerimeterRate = o.max_marker_perimeter_rate;
+    p.polygonalApproxAccuracyRate = o.polygonal_approx_accuracy_rate;
+    p.minCornerDistanceRate = o.min_corner_distance_rate;
+    p.minDistanceToBorder = o.min_distance_to_border;
+    p.minMarkerDistanceRate = o.min_marker_distance_rate;
+    p.cornerRefinementMethod = RefinementMethod(o.corner_refinement);
+    p.cornerRefinementWinSize = o.corner_refinement_win_size;
+    p.cornerRefinementMaxIterations = o.corner_refinement_max_iterations;
+    p.cornerRefinementMinAccuracy = o.corner_refinement_min_accuracy;
+    p.markerBorderBits = o.marker_border_bits;
+    p.perspectiveRemovePixelPerCell = o.perspective_remove_pixel_per_cell;
+    p.perspectiveRemoveIgnoredMarginPerCell = o.perspective_remove_ignored_margin_per_cell;
+    p.maxErroneousBitsInBorderRate = o.max_erroneous_bits_in_border_rate;
+    p.minOtsuStdDev = o.min_otsu_std_dev;
+    p.errorCorrectionRate = o.error_correction_rate;
+    p.aprilTagQuadDecimate = static_cast<float>(o.april_tag_quad_decimate);
+    p.aprilTagQuadSigma = static_cast<float>(o.april_tag_quad_sigma);
+    p.aprilTagMinClusterPixels = o.april_tag_min_cluster_pixels;
+    p.aprilTagMaxNmaxima = o.april_tag_max_nmaxima;
+    p.aprilTagCriticalRad = static_cast<float>(o.april_tag_critical_rad);
+    p.aprilTagMaxLineFitMse = static_cast<float>(o.april_tag_max_line_fit_mse);
+    p.aprilTagMinWhiteBlackDiff = o.april_tag_min_white_black_diff;
+    p.aprilTagDeglitch = o.april_tag_deglitch;
+    p.detectInvertedMarker = o.detect_inverted_marker;
+    p.useAruco3Detection = o.use_aruco3_detection;
+    p.minSideLengthCanonicalImg = o.min_side_length_canonical_img;
+    p.minMarkerLengthRatioOriginalImg = static_cast<float>(o.min_marker_length_ratio_original_img);
+  }
+
+  std::string name() const override { return "aruco"; }
+
+  std::vector<MarkerDetection> Detect(const ImageU8& image,
+                                      const CameraIntrinsics& camera) override {
+    const auto start = std::chrono::steady_clock::now();
+    const cv::Mat grey(image.height(), image.width(), CV_8UC1,
+                       const_cast<uint8_t*>(image.data()));
+    std::vector<std::vector<cv::Point2f>> corners, rejected;
+    std::vector<int> ids;
+    cv::aruco::detectMarkers(grey, dictionary_, corners, ids, params_, rejected);
+    const auto keypoints = SquareTagKeypoints(options_.size_m);
+    const std::vector<Eigen::Vector3d> corners_m = {keypoints[0].marker_m, keypoints[1].marker_m,
+                                                    keypoints[2].marker_m, keypoints[3].marker_m};
+    std::vector<MarkerDetection> detections;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      MarkerDetection det;
+      det.family = "aruco";
+      det.id = ids[i];
+      std::array<Eigen::Vector2d, 4> c;
+      for (int k = 0; k < 4; ++k) {
+        c[k] = Eigen::Vector2d(corners[i][k].x, corners[i][k].y);
+        det.keypoints.push_back({keypoints[k].name, c[k]});
+      }
+      det.center_px = SquareCentrePx(c, camera);
+      det.keypoints.push_back({keypoints[4].name, det.center_px});
+      if (options_.estimate_pose && camera.fx > 0) {
+        PoseOptions pose_options;
+        pose_options.method = options_.pose_method;
+        SetDetectionPose({c.begin(), c.end()}, corners_m, camera, pose_options, &det);
+      }
+      detections.push_back(std::move(det));
+    }
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    for (auto& d : detections) d.time_ms = ms;
+    return detections;
+  }
+
+ private:
+  ArucoDetectorOptions options_;
+  cv::Ptr<cv::aruco::Dictionary> dictionary_;
+  cv::Ptr<cv::aruco::DetectorParameters> params_;
+};
+
+std::string DictionaryList() {
+  std::string list;
+  for (const auto& e : kDictionaries) list += (list.empty() ? "" : ", ") + std::string(e.name);
+  return list;
+}
+
+}  // namespace
+
+const std::vector<std::string>& ArucoDictionaries() {
+  static const std::vector<std::string> kNames = [] {
+    std::vector<std::string> names;
+    for (const auto& e : kDictionaries) names.push_back(e.name);
+    return names;
+  }();
+  return kNames;
+}
+
+void ArucoDetectorOptions::Check(const std::string& file) const {
+  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
+  if (!FindDictionary(dictionary)) {
+    fail("dictionary", "unknown ArUco dictionary '" + dictionary + "' (expected one of: " +
+                           DictionaryList() + ")");
+  }
+  if (RefinementMethod(corner_refinement) < 0) {
+    fail("corner_refinement", "unknown method '" + corner_refinement +
+                                  "' (expected NONE, SUBPIX, CONTOUR or APRILTAG)");
+  }
+  if (!(size_m > 0) || !std::isfinite(size_m)) fail("size_m", "must be > 0");
+  if (adaptive_thresh_win_size_min < 3) fail("adaptive_thresh_win_size_min", "must be >= 3");
+  if (adaptive_thresh_win_size_max < adaptive_thresh_win_size_min) {
+    fail("adaptive_thresh_win_size_max", "must be >= adaptive_thresh_win_size_min");
+  }
+  if (adaptive_thresh_win_size_step < 1) fail("adaptive_thresh_win_size_step", "must be >= 1");
+  if (!(min_marker_perimeter_rate > 0)) fail("min_marker_perimeter_rate", "must be > 0");
+  if (!(max_marker_perimeter_rate > min_marker_perimeter_rate)) {
+    fail("max_marker_perimeter_rate", "must be > min_marker_perimeter_rate");
+  }
+  if (!(polygonal_approx_accuracy_rate > 0)) fail("polygonal_approx_accuracy_rate", "must be > 0");
+  if (!(min_corner_distance_rate >= 0)) fail("min_corner_distance_rate", "must be >= 0");
+  if (min_distance_to_border < 0) fail("min_distance_to_border", "must be >= 0");
+  if (!(min_marker_distance_rate >= 0)) fail("min_marker_distance_rate", "must be >= 0");
+  if (corner_refinement_win_size < 1) fail("corner_refinement_win_size", "must be >= 1");
+  if (corner_refinement_max_iterations < 1) fail("corner_refinement_max_iterations", "must be >= 1");
+  if (!(corner_refinement_min_accuracy > 0)) fail("corner_refinement_min_accuracy", "must be > 0");
+  if (marker_border_bits < 1) fail("marker_border_bits", "must be >= 1");
+  if (perspective_remove_pixel_per_cell < 1) fail("perspective_remove_pixel_per_cell", "must be >= 1");
+  if (!(perspective_remove_ignored_margin_per_cell >= 0 &&
+        perspective_remove_ignored_margin_per_cell < 0.5)) {
+    fail("perspective_remove_ignored_margin_per_cell", "must be in [0, 0.5)");
+  }
+  if (!(max_erroneous_bits_in_border_rate >= 0 && max_erroneous_bits_in_border_rate <= 1)) {
+    fail("max_erroneous_bits_in_border_rate", "must be in [0, 1]");
+  }
+  if (!(min_otsu_std_dev >= 0)) fail("min_otsu_std_dev", "must be >= 0");
+  if (!(error_correction_rate >= 0 && error_correction_rate <= 1)) {
+    fail("error_correction_rate", "must be in [0, 1]");
+  }
+  if (!(april_tag_quad_decimate >= 0)) fail("april_tag_quad_decimate", "must be >= 0");
+  if (april_tag_min_cluster_pixels < 0) fail("april_tag_min_cluster_pixels", "must be >= 0");
+  if (april_tag_max_nmaxima < 1) fail("april_tag_max_nmaxima", "must be >= 1");
+  if (!(april_tag_critical_rad >= 0 && april_tag_critical_rad < M_PI / 2)) {
+    fail("april_tag_critical_rad", "must be in [0, pi/2)");
+  }
+  if (!(april_tag_max_line_fit_mse >= 0)) fail("april_tag_max_line_fit_mse", "must be >= 0");
+  if (april_tag_min_white_black_diff < 0) fail("april_tag_min_white_black_diff", "must be >= 0");
+  if (april_tag_deglitch != 0 && april_tag_deglitch != 1) fail("april_tag_deglitch", "must be 0 or 1");
+  if (min_side_length_canonical_img < 1) fail("min_side_length_canonical_img", "must be >= 1");
+  if (!(min_marker_length_ratio_original_img >= 0 && min_marker_length_ratio_original_img <= 1)) {
+    fail("min_marker_length_ratio_original_img", "must be in [0, 1]");
+  }
+}
+
+ArucoDetectorOptions ParseArucoOptions(const ConfigNode& node, ArucoDetectorOptions o) {
+  node.CheckKeys({"dictionary", "corner_refinement", "adaptive_thresh_win_size_min",
+                  "adaptive_thresh_win_size_max", "adaptive_thresh_win_size_step",
+                  "adaptive_thresh_constant", "min_marker_perimeter_rate",
+                  "max_marker_perimeter_rate", "polygonal_approx_accuracy_rate",
+                  "min_corner_distance_rate", "min_distance_to_border",
+                  "min_marker_distance_rate", "corner_refinement_win_size",
+                  "corner_refinement_max_iterations", "corner_refinement_min_accuracy",
+                  "marker_border_bits", "perspective_remove_pixel_per_cell",
+                  "perspective_remove_ignored_margin_per_cell",
+                  "max_erroneous_bits_in_border_rate", "min_otsu_std_dev",
+                  "error_correction_rate", "april_tag_quad_decimate", "april_tag_quad_sigma",
+                  "april_tag_min_cluster_pixels", "april_tag_max_nmaxima",
+                  "april_tag_critical_rad", "april_tag_max_line_fit_mse",
+                  "april_tag_min_white_black_diff", "april_tag_deglitch",
+                  "detect_inverted_marker", "use_aruco3_detection",
+                  "min_side_length_canonical_img", "min_marker_length_ratio_original_img",
+                  "estimate_pose", "pose_method"});
+  o.dictionary = node.String("dictionary", o.dictionary);
+  if (!FindDictionary(o.dictionary)) {
+    throw node.MakeError("dictionary", "unknown ArUco dictionary '" + o.dictionary +
+                                           "' (expected one of: " + DictionaryList() + ")");
+  }
+  o.corner_refinement = node.Choice("corner_refinement", {"NONE", "SUBPIX", "CONTOUR", "APRILTAG"},
+                                    o.corner_refinement);
+  auto integer = [&](const char* key, int* v, int min) { *v = node.Integer(key, *v, min); };
+  auto number = [&](const char* key, double* v, double min, double max) {
+    *v = node.Number(key, *v, min, max);
+  };
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  integer("adaptive_thresh_win_size_min", &o.adaptive_thresh_win_size_min, 3);
+  integer("adaptive_thresh_win_size_max", &o.adaptive_thresh_win_size_max, 3);
+  integer("adaptive_thresh_win_size_step", &o.adaptive_thresh_win_size_step, 1);
+  number("adaptive_thresh_constant", &o.adaptive_thresh_constant, -255, 255);
+  number("min_marker_perimeter_rate", &o.min_marker_perimeter_rate, 0, kInf);
+  number("max_marker_perimeter_rate", &o.max_marker_perimeter_rate, 0, kInf);
+  number("polygonal_approx_accuracy_rate", &o.polygonal_approx_accuracy_rate, 0, kInf);
+  number("min_corner_distance_rate", &o.min_corner_distance_rate, 0, kInf);
+  integer("min_distance_to_border", &o.min_distance_to_border, 0);
+  number("min_marker_distance_rate", &o.min_marker_distance_rate, 0, kInf);
+  integer("corner_refinement_win_size", &o.corner_refinement_win_size, 1);
+  integer("corner_refinement_max_iterations", &o.corner_refinement_max_iterations, 1);
+  number("corner_refinement_min_accuracy", &o.corner_refinement_min_accuracy, 0, kInf);
+  integer("marker_border_bits", &o.marker_border_bits, 1);
+  integer("perspective_remove_pixel_per_cell", &o.perspective_remove_pixel_per_cell, 1);
+  number("perspective_remove_ignored_margin_per_cell",
+         &o.perspective_remove_ignored_margin_per_cell, 0, 0.5);
+  number("max_erroneous_bits_in_border_rate", &o.max_erroneous_bits_in_border_rate, 0, 1);
+  number("min_otsu_std_dev", &o.min_otsu_std_dev, 0, kInf);
+  number("error_correction_rate", &o.error_correction_rate, 0, 1);
+  number("april_tag_quad_decimate", &o.april_tag_quad_decimate, 0, kInf);
+  number("april_tag_quad_sigma", &o.april_tag_quad_sigma, -kInf, kInf);
+  integer("april_tag_min_cluster_pixels", &o.april_tag_min_cluster_pixels, 0);
+  integer("april_tag_max_nmaxima", &o.april_tag_max_nmaxima, 1);
+  number("april_tag_critical_rad", &o.april_tag_critical_rad, 0, M_PI / 2);
+  number("april_tag_max_line_fit_mse", &o.april_tag_max_line_fit_mse, 0, kInf);
+  integer("april_tag_min_white_black_diff", &o.april_tag_min_white_black_diff, 0);
+  o.april_tag_deglitch = node.Integer("april_tag_deglitch", o.april_tag_deglitch, 0, 1);
+  o.detect_inverted_marker = node.Boolean("detect_inverted_marker", o.detect_inverted_marker);
+  o.use_aruco3_detection = node.Boolean("use_aruco3_detection", o.use_aruco3_detection);
+  integer("min_side_length_canonical_img", &o.min_side_length_canonical_img, 1);
+  number("min_marker_length_ratio_original_img", &o.min_marker_length_ratio_original_img, 0, 1);
+  o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
+  if (node.Has("pose_method")) {
+    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
+                                    node.KeyPath("pose_method"));
+  }
+  try {
+    o.Check(node.file());
+  } catch (const Error& e) {
+    // Cross-field checks (max vs min): Check names the key; add the section's path.
+    if (node.key_path().empty()) throw;
+    throw Error(std::string(e.what()) + " (in " + node.key_path() + ")");
+  }
+  return o;
+}
+
+std::unique_ptr<Detector> MakeArucoDetector(const ArucoDetectorOptions& options) {
+  options.Check();
+  return std::make_unique<ArucoDetector>(options);
+}
+
+std::unique_ptr<Detector> CreateArucoDetector(const DetectorRequest& request) {
+  ArucoDetectorOptions options;
+  options.size_m = request.size_m;
+  if (request.options) options = ParseArucoOptions(*request.options, options);
+  return MakeArucoDetector(options);
+}
+
+}  // namespace ringsim

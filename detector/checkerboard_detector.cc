@@ -1,0 +1,270 @@
+#include "detector/checkerboard_detector.h"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "core/error.h"
+
+namespace ringsim {
+namespace {
+
+// Mean grey level in a small disc around p (bilinear samples), for the colour test.
+double MeanGrey(const cv::Mat& grey, const Eigen::Vector2d& p, double radius_px) {
+  double sum = 0;
+  int n = 0;
+  for (int dy = -2; dy <= 2; ++dy) {
+    for (int dx = -2; dx <= 2; ++dx) {
+      const double x = p.x() + dx * radius_px / 2, y = p.y() + dy * radius_px / 2;
+      const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
+      if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) continue;
+      const double fx = x - x0, fy = y - y0;
+      const auto at = [&](int xx, int yy) { return static_cast<double>(grey.at<uint8_t>(yy, xx)); };
+      sum += (1 - fy) * ((1 - fx) * at(x0, y0) + fx * at(x0 + 1, y0)) +
+             fy * ((1 - fx) * at(x0, y0 + 1) + fx * at(x0 + 1, y0 + 1));
+      ++n;
+    }
+  }
+  return n > 0 ? sum / n : 0;
+}
+
+class CheckerboardDetector : public Detector {
+ public:
+  explicit CheckerboardDetector(const CheckerboardDetectorOptions& options)
+      : options_(options), corners_m_(options.layout.InnerCorners()) {}
+
+  std::string name() const override { return "checkerboard"; }
+
+  std::vector<MarkerDetection> Detect(const ImageU8& image,
+                                      const CameraIntrinsics& camera) override {
+    const auto start = std::chrono::steady_clock::now();
+    const cv::Mat grey(image.height(), image.width(), CV_8UC1,
+                       const_cast<uint8_t*>(image.data()));
+    const int cols = options_.layout.squares_x - 1, rows = options_.layout.squares_y - 1;
+    const cv::Size pattern(cols, rows);
+    std::vector<cv::Point2f> found;
+    bool ok = false;
+    // Step 1. Find the inner corners.
+    if (options_.method == "sb") {
+      int flags = 0;
+      if (options_.normalize_image) flags |= cv::CALIB_CB_NORMALIZE_IMAGE;
+      if (options_.sb_exhaustive) flags |= cv::CALIB_CB_EXHAUSTIVE;
+      if (options_.sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
+      ok = cv::findChessboardCornersSB(grey, pattern, found, flags);
+    } else {
+      int flags = 0;
+      if (options_.adaptive_thresh) flags |= cv::CALIB_CB_ADAPTIVE_THRESH;
+      if (options_.normalize_image) flags |= cv::CALIB_CB_NORMALIZE_IMAGE;
+      if (options_.filter_quads) flags |= cv::CALIB_CB_FILTER_QUADS;
+      if (options_.fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
+      ok = cv::findChessboardCorners(grey, pattern, found, flags);
+      // Step 2. Sub-pixel refinement (the paper's cornerSubPix).
+      if (ok) {
+        int half = options_.subpix_half_window_px;
+        if (half == 0) half = AutomaticHalfWindow(found, cols, rows);
+        cv::cornerSubPix(grey, found, cv::Size(half, half), cv::Size(-1, -1),
+                         cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
+                                          options_.subpix_max_iterations,
+                                          options_.subpix_epsilon_px));
+      }
+    }
+    std::vector<MarkerDetection> detections;
+    if (!ok || static_cast<int>(found.size()) != cols * rows) return detections;
+
+    // Step 3. Map OpenCV's order onto corner_<row>_<col>.
+    std::vector<Eigen::Vector2d> grid(found.size());
+    if (!Reorder(grey, found, cols, rows, &grid)) return detections;
+
+    MarkerDetection det;
+    det.family = "checkerboard";
+    det.id = 0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < grid.size(); ++i) {
+      det.keypoints.push_back({corners_m_[i].name, grid[i]});
+      sum += grid[i];
+    }
+    det.center_px = sum / static_cast<double>(grid.size());
+    // Step 4. Pose (the board centre is the marker origin).
+    if (options_.estimate_pose && camera.fx > 0) {
+      std::vector<Eigen::Vector3d> marker_m;
+      for (const auto& c : corners_m_) marker_m.push_back(c.marker_m);
+      PoseOptions pose_options;
+      pose_options.method = options_.pose_method;
+      if (SetDetectionPose(grid, marker_m, camera, pose_options, &det)) {
+        if (const auto centre = camera.Project(*det.cam_from_marker * Eigen::Vector3d::Zero())) {
+          det.center_px = *centre;
+        }
+      }
+    }
+    det.time_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    detections.push_back(std::move(det));
+    return detections;
+  }
+
+ private:
+  static int AutomaticHalfWindow(const std::vector<cv::Point2f>& p, int cols, int rows) {
+    double min_d = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) {
+        const cv::Point2f q = p[r * cols + c];
+        if (c + 1 < cols) min_d = std::min(min_d, cv::norm(q - p[r * cols + c + 1]));
+        if (r + 1 < rows) min_d = std::min(min_d, cv::norm(q - p[(r + 1) * cols + c]));
+      }
+    }
+    return std::clamp(static_cast<int>(std::floor(0.4 * min_d)), 2, 11);
+  }
+
+  // OpenCV grid (rows x cols, index i * cols + j) -> ours. Candidates: (i, j) -> (r, c) with
+  // r in {i, rows-1-i}, c in {j, cols-1-j}, and the transposes when cols == rows.
+  bool Reorder(const cv::Mat& grey, const std::vector<cv::Point2f>& found, int cols, int rows,
+               std::vector<Eigen::Vector2d>* grid) const {
+    auto at = [&](int i, int j) {
+      return Eigen::Vector2d(found[i * cols + j].x, found[i * cols + j].y);
+    };
+    struct Map {
+      bool transpose, flip_r, flip_c;
+    };
+    std::vector<Map> maps;
+    for (int t = 0; t < (cols == rows ? 2 : 1); ++t) {
+      for (int fr = 0; fr < 2; ++fr) {
+        for (int fc = 0; fc < 2; ++fc) maps.push_back({t == 1, fr == 1, fc == 1});
+      }
+    }
+    // ours(r, c) for a map.
+    auto ours = [&](const Map& m, int r, int c) {
+      if (m.flip_r) r = rows - 1 - r;
+      if (m.flip_c) c = cols - 1 - c;
+      return m.transpose ? at(c, r) : at(r, c);
+    };
+    std::vector<Map> right_handed;
+    for (const Map& m : maps) {
+      // Column direction (marker +x) and row direction (marker -y) at the grid's middle.
+      const Eigen::Vector2d dc = ours(m, rows - 1, cols - 1) - ours(m, rows - 1, 0) +
+                                 ours(m, 0, cols - 1) - ours(m, 0, 0);
+      const Eigen::Vector2d dr = ours(m, rows - 1, 0) - ours(m, 0, 0) +
+                                 ours(m, rows - 1, cols - 1) - ours(m, 0, cols - 1);
+      // Front view: marker x -> image right, marker y -> image up (= -image y), so the image
+      // of (x, -y) has cross(dc, dr) > 0 in image coordinates (y down).
+      if (dc.x() * dr.y() - dc.y() * dr.x() > 0) right_handed.push_back(m);
+    }
+    if (right_handed.empty()) return false;
+    // Colour of square (0, 0) (black, scene/marker_model.h): centre = corner_0_0 - (half a column step) - (half a row step).
+    double best_score = -std::numeric_limits<double>::infinity();
+    const Map* best = nullptr;
+    for (const Map& m : right_handed) {
+      const Eigen::Vector2d c00 = ours(m, 0, 0);
+      const Eigen::Vector2d step_c = ours(m, 0, 1) - c00;
+      const Eigen::Vector2d step_r = ours(m, 1, 0) - c00;
+      const double radius = 0.15 * std::min(step_c.norm(), step_r.norm());
+      const double black = MeanGrey(grey, c00 - 0.5 * step_c - 0.5 * step_r, radius);
+      const double white = MeanGrey(grey, c00 + 0.5 * step_c - 0.5 * step_r, radius);
+      const double score = white - black;  // square (0, 0) black, (0, 1) white
+      if (score > best_score) {
+        best_score = score;
+        best = &m;
+      }
+    }
+    for (int r = 0; r < rows; ++r) {
+      for (int c = 0; c < cols; ++c) (*grid)[r * cols + c] = ours(*best, r, c);
+    }
+    return true;
+  }
+
+  CheckerboardDetectorOptions options_;
+  std::vector<NamedPoint3d> corners_m_;
+};
+
+}  // namespace
+
+void CheckerboardDetectorOptions::Check(const std::string& file) const {
+  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
+  if (layout.squares_x < 2 || layout.squares_y < 2 ||
+      (layout.squares_x < 3 && layout.squares_y < 3) || layout.squares_x > 1000 ||
+      layout.squares_y > 1000) {
+    fail("squares", "need at least 2 x 3 squares (1 x 2 inner corners) and at most 1000, got " +
+                        std::to_string(layout.squares_x) + " x " + std::to_string(layout.squares_y));
+  }
+  if (!(layout.square_m > 0) || !std::isfinite(layout.square_m)) fail("square_mm", "must be > 0");
+  if (method != "classic" && method != "sb") {
+    fail("method", "unknown method '" + method + "' (expected classic or sb)");
+  }
+  if (subpix_half_window_px < 0 || subpix_half_window_px > 100) {
+    fail("subpix_half_window_px", "must be in [0, 100] (0: automatic)");
+  }
+  if (subpix_max_iterations < 1) fail("subpix_max_iterations", "must be >= 1");
+  if (!(subpix_epsilon_px > 0)) fail("subpix_epsilon_px", "must be > 0");
+}
+
+CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
+                                                     CheckerboardDetectorOptions o) {
+  node.CheckKeys({"squares", "inner_corners", "square_mm", "method", "adaptive_thresh",
+                  "normalize_image", "filter_quads", "fast_check", "subpix_half_window_px",
+                  "subpix_max_iterations", "subpix_epsilon_px", "sb_exhaustive", "sb_accuracy",
+                  "estimate_pose", "pose_method"});
+  if (node.Has("squares") && node.Has("inner_corners")) {
+    throw node.MakeError("inner_corners", "give either squares or inner_corners, not both");
+  }
+  // Keep the board's physical size (DESIGN §3 size rule) unless square_mm is given.
+  const double size_m = o.layout.square_m * o.layout.squares_x;
+  auto read_pair = [&](const std::string& key, int offset) {
+    const std::vector<double> v = node.Numbers(key, 2);
+    for (double x : v) {
+      if (x != std::floor(x) || x < 1 || x > 999) {
+        throw node.MakeError(key, "expected two positive integers");
+      }
+    }
+    const int x = static_cast<int>(v[0]) + offset, y = static_cast<int>(v[1]) + offset;
+    if (x < 2 || y < 2 || (x < 3 && y < 3)) {
+      throw node.MakeError(key, "pattern too small: " + std::to_string(static_cast<int>(v[0])) +
+                                    " x " + std::to_string(static_cast<int>(v[1])) +
+                                    (offset ? " inner corners" : " squares") +
+                                    " (need at least 1 x 2 inner corners)");
+    }
+    o.layout.squares_x = x;
+    o.layout.squares_y = y;
+  };
+  if (node.Has("squares")) read_pair("squares", 0);
+  if (node.Has("inner_corners")) read_pair("inner_corners", 1);
+  o.layout.square_m = size_m / o.layout.squares_x;
+  if (node.Has("square_mm")) {
+    o.layout.square_m = node.Number("square_mm", std::nullopt, 0, 1e6, true) * 1e-3;
+  }
+  o.method = node.Choice("method", {"classic", "sb"}, o.method);
+  o.adaptive_thresh = node.Boolean("adaptive_thresh", o.adaptive_thresh);
+  o.normalize_image = node.Boolean("normalize_image", o.normalize_image);
+  o.filter_quads = node.Boolean("filter_quads", o.filter_quads);
+  o.fast_check = node.Boolean("fast_check", o.fast_check);
+  o.subpix_half_window_px = node.Integer("subpix_half_window_px", o.subpix_half_window_px, 0, 100);
+  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations, 1);
+  o.subpix_epsilon_px = node.Number("subpix_epsilon_px", o.subpix_epsilon_px, 0, 10, true);
+  o.sb_exhaustive = node.Boolean("sb_exhaustive", o.sb_exhaustive);
+  o.sb_accuracy = node.Boolean("sb_accuracy", o.sb_accuracy);
+  o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
+  if (node.Has("pose_method")) {
+    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
+                                    node.KeyPath("pose_method"));
+  }
+  o.Check(node.file());
+  return o;
+}
+
+std::unique_ptr<Detector> MakeCheckerboardDetector(const CheckerboardDetectorOptions& options) {
+  options.Check();
+  return std::make_unique<CheckerboardDetector>(options);
+}
+
+std::unique_ptr<Detector> CreateCheckerboardDetector(const DetectorRequest& request) {
+  CheckerboardDetectorOptions options;
+  if (!(request.size_m > 0)) throw Error("", "size_m", "must be > 0");
+  options.layout.square_m = request.size_m / options.layout.squares_x;
+  if (request.options) options = ParseCheckerboardOptions(*request.options, options);
+  return MakeCheckerboardDetector(options);
+}
+
+}  // namespace ringsim

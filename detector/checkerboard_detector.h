@@ -1,0 +1,66 @@
+// Checkerboard baseline through OpenCV 4.6 calib3d. The paper's method (section 5.1):
+// cv::findChessboardCorners with an adaptive threshold, then cv::cornerSubPix; and, as an
+// option, cv::findChessboardCornersSB (Duda & Frese 2018). The only file that includes
+// OpenCV's calib3d for the board is checkerboard_detector.cc.
+//
+// The board (core/marker_geometry.h CheckerboardLayout, DESIGN §3): squares_x by squares_y
+// squares of side square_m, centred on the marker origin; square (row, col) is black when
+// row + col is even (scene/marker_model.h: the top-left square is black), row 0 at the top
+// (largest marker y), col 0 at the left. Inner corners "corner_<row>_<col>", (squares_y - 1) rows of (squares_x - 1).
+//
+// Conventions converted at the border (tested against rendered labels):
+//  - OpenCV's pixel centres are integers: no offset.
+//  - OpenCV returns the inner corners row by row but its start corner and row direction
+//    depend on the view. We map them onto our (row, col): of the grid's symmetries that keep
+//    the pattern size, keep those whose axes form the right-handed image of the marker frame
+//    (the board is seen from the front, z toward the camera), then pick between the two
+//    left by the colour of square (0, 0): black. With squares_x + squares_y odd (the 7 x 6
+//    default) the colour decides uniquely; with both even or both odd the board is
+//    symmetric under a half turn and the colour cannot tell (the id is still 0; the pose may
+//    be off by 180 degrees about z, which the detection reports as it finds it).
+//  - Pose through EstimatePlanarPose (IPPE + LM by default) in the marker frame above.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/marker_geometry.h"
+#include "detector/detector.h"
+#include "detector/pose.h"
+
+namespace ringsim {
+
+struct CheckerboardDetectorOptions {
+  CheckerboardLayout layout;  // squares (>= 2 each, at least 3 in one direction), square_m
+  std::string method = "classic";  // classic: findChessboardCorners + cornerSubPix; sb
+  // classic: flags of findChessboardCorners (the paper: adaptive threshold).
+  bool adaptive_thresh = true;
+  bool normalize_image = true;
+  bool filter_quads = false;
+  bool fast_check = false;
+  // cornerSubPix half window, px; 0: automatic, 0.4 x the smallest distance between
+  // neighbouring corners clamped to [2, 11] (a window reaching past the neighbouring
+  // corners biases the fit; OpenCV's sample uses 11).
+  int subpix_half_window_px = 0;
+  int subpix_max_iterations = 100;   // >= 1
+  double subpix_epsilon_px = 1e-3;   // > 0
+  // sb: flags of findChessboardCornersSB.
+  bool sb_exhaustive = false;
+  bool sb_accuracy = true;
+  bool estimate_pose = true;
+  PoseMethod pose_method = PoseMethod::kIppeLm;
+
+  void Check(const std::string& file = "") const;  // throws Error(file, key, ...)
+};
+
+// Keys: squares [x, y] | inner_corners [cols, rows] (one of them), square_mm, method, and the
+// flags above by name. Without square_mm the square is request.size_m / squares_x (DESIGN §3).
+CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
+                                                     CheckerboardDetectorOptions defaults);
+
+std::unique_ptr<Detector> MakeCheckerboardDetector(const CheckerboardDetectorOptions& options);
+std::unique_ptr<Detector> CreateCheckerboardDetector(const DetectorRequest& request);
+
+}  // namespace ringsim

@@ -1,0 +1,138 @@
+// Detector options: bad values fail with an Error naming the file and key; good values reach
+// the library (a changed option changes what the detector accepts).
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "core/config.h"
+#include "core/error.h"
+#include "detector/apriltag_detector.h"
+#include "detector/aruco_detector.h"
+#include "detector/checkerboard_detector.h"
+#include "detector/detector.h"
+#include "tests/test_util.h"
+
+namespace ringsim {
+namespace {
+
+// The Error message thrown by CreateDetector for `yaml` as `name`'s options ("" if none).
+std::string ErrorFor(const std::string& name, const std::string& yaml) {
+  DetectorRequest request;
+  request.name = name;
+  if (!yaml.empty()) request.options = ConfigNode::FromString(yaml, "opts.yaml");
+  try {
+    CreateDetector(request);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+void ExpectError(const std::string& name, const std::string& yaml, const std::string& key) {
+  const std::string message = ErrorFor(name, yaml);
+  ASSERT_FALSE(message.empty()) << name << " accepted: " << yaml;
+  EXPECT_NE(message.find("opts.yaml"), std::string::npos) << message;
+  EXPECT_NE(message.find(key), std::string::npos) << message;
+  EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
+}
+
+TEST(DetectorOptions, BadOptionsNameFileAndKey) {
+  ExpectError("aruco", "dictionary: DICT_9X9_50\n", "dictionary");
+  ExpectError("aruco", "corner_refinement: BEST\n", "corner_refinement");
+  ExpectError("aruco", "adaptive_thresh_win_size_min: 1\n", "adaptive_thresh_win_size_min");
+  ExpectError("aruco", "adaptive_thresh_win_size_min: 9\nadaptive_thresh_win_size_max: 5\n",
+              "adaptive_thresh_win_size_max");
+  ExpectError("aruco", "min_marker_perimeter: 0.1\n", "min_marker_perimeter");  // misspelt
+  ExpectError("apriltag", "quad_decimate: -2\n", "quad_decimate");
+  ExpectError("apriltag", "tag_family: tag99h99\n", "tag_family");
+  ExpectError("apriltag", "nthreads: 0\n", "nthreads");
+  ExpectError("apriltag", "max_hamming: 4\n", "max_hamming");
+  ExpectError("checkerboard", "inner_corners: [1, 1]\n", "inner_corners");
+  ExpectError("checkerboard", "squares: [2, 2]\n", "squares");
+  ExpectError("checkerboard", "squares: [7.5, 6]\n", "squares");
+  ExpectError("checkerboard", "squares: [7, 6]\ninner_corners: [6, 5]\n", "inner_corners");
+  ExpectError("checkerboard", "method: magic\n", "method");
+  ExpectError("checkerboard", "square_mm: -3\n", "square_mm");
+  ExpectError("checkerboard", "pose_method: dlt\n", "pose_method");
+}
+
+TEST(DetectorOptions, UnknownDetectorName) {
+  DetectorRequest request;
+  request.name = "qr";
+  try {
+    CreateDetector(request);
+    FAIL() << "accepted an unknown detector";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("qr"), std::string::npos);
+  }
+}
+
+TEST(DetectorOptions, ShippedConfigsLoad) {
+  for (const auto& [name, file] : std::vector<std::pair<std::string, std::string>>{
+           {"checkerboard", "configs/detectors/checkerboard_9x6.yaml"},
+           {"checkerboard", "configs/detectors/checkerboard_sb.yaml"},
+           {"apriltag", "configs/detectors/apriltag.yaml"},
+           {"aruco", "configs/detectors/aruco.yaml"}}) {
+    DetectorRequest request;
+    request.name = name;
+    request.options = ConfigNode::LoadFile(testing::SourcePath(file));
+    EXPECT_NO_THROW(CreateDetector(request)) << file;
+  }
+}
+
+TEST(DetectorOptions, ParsedValuesReachTheOptions) {
+  const auto april = ParseAprilTagOptions(
+      ConfigNode::FromString("tag_family: tag25h9\nquad_decimate: 1\nquad_sigma: 0.8\n"
+                             "refine_edges: false\nnthreads: 2\ndecode_sharpening: 0.5\n",
+                             "a.yaml"),
+      {});
+  EXPECT_EQ(april.tag_family, "tag25h9");
+  EXPECT_EQ(april.quad_decimate, 1);
+  EXPECT_DOUBLE_EQ(april.quad_sigma, 0.8);
+  EXPECT_FALSE(april.refine_edges);
+  EXPECT_EQ(april.nthreads, 2);
+  EXPECT_DOUBLE_EQ(april.decode_sharpening, 0.5);
+
+  const auto aruco = ParseArucoOptions(
+      ConfigNode::FromString("dictionary: DICT_APRILTAG_36h11\ncorner_refinement: CONTOUR\n"
+                             "min_otsu_std_dev: 3\nuse_aruco3_detection: true\n",
+                             "b.yaml"),
+      {});
+  EXPECT_EQ(aruco.dictionary, "DICT_APRILTAG_36h11");
+  EXPECT_EQ(aruco.corner_refinement, "CONTOUR");
+  EXPECT_DOUBLE_EQ(aruco.min_otsu_std_dev, 3);
+  EXPECT_TRUE(aruco.use_aruco3_detection);
+
+  CheckerboardDetectorOptions board_defaults;
+  board_defaults.layout.square_m = 0.09 / 7;
+  const auto board = ParseCheckerboardOptions(
+      ConfigNode::FromString("inner_corners: [9, 6]\nsquare_mm: 25\nmethod: sb\n", "c.yaml"),
+      board_defaults);
+  EXPECT_EQ(board.layout.squares_x, 10);
+  EXPECT_EQ(board.layout.squares_y, 7);
+  EXPECT_DOUBLE_EQ(board.layout.square_m, 0.025);
+  EXPECT_EQ(board.method, "sb");
+  // Without square_mm the board keeps its physical size rule (size = square x squares_x).
+  const auto resized = ParseCheckerboardOptions(
+      ConfigNode::FromString("squares: [9, 7]\n", "d.yaml"), board_defaults);
+  EXPECT_NEAR(resized.layout.square_m * 9, 0.09, 1e-12);
+}
+
+TEST(DetectorOptions, EveryAprilTagFamilyAndArucoDictionaryOpens) {
+  for (const auto& family : AprilTagFamilies()) {
+    DetectorRequest request;
+    request.name = "apriltag";
+    // max_hamming 0: the big families (52h13: 48714 codes) would build huge decode tables.
+    request.options = ConfigNode::FromString("tag_family: " + family + "\nmax_hamming: 0\n", "f.yaml");
+    EXPECT_NO_THROW(CreateDetector(request)) << family;
+  }
+  for (const auto& dictionary : ArucoDictionaries()) {
+    DetectorRequest request;
+    request.name = "aruco";
+    request.options = ConfigNode::FromString("dictionary: " + dictionary + "\n", "f.yaml");
+    EXPECT_NO_THROW(CreateDetector(request)) << dictionary;
+  }
+}
+
+}  // namespace
+}  // namespace ringsim

@@ -1,0 +1,174 @@
+// Every detector on clean rendered frames (ideal optics, 16 spp + edge refinement): the
+// right id, each keypoint within a named tolerance of the frame label (DESIGN §5, written
+// by render/label.h), and the pose close to the label's. This is what proves each wrapper's
+// border conventions: a half-pixel offset, a rotated corner order, a mirrored checkerboard or
+// a wrong marker frame each fail it.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "core/json_io.h"
+#include "core/rng.h"
+#include "detector/detector.h"
+#include "render/label.h"
+#include "render/renderer.h"
+#include "scene/marker_model.h"
+#include "scene/scene.h"
+
+namespace ringsim {
+namespace {
+
+CameraIntrinsics SmallCamera() {
+  CameraIntrinsics camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = 800;
+  camera.fy = 800;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  return camera;
+}
+
+struct FamilyCase {
+  std::string detector;
+  MarkerSpec spec;
+  double distance_m;         // camera to marker
+  double keypoint_tol_px;    // max |detected - label| over keypoints
+  double translation_tol_m;  // |t - t_label|
+  double rotation_tol_deg;   // angle(R, R_label)
+};
+
+std::string CaseName(const ::testing::TestParamInfo<FamilyCase>& info) {
+  return info.param.detector;
+}
+
+// A marker facing the camera, tilted by `tilt_deg` about an in-plane axis at `axis_deg`, spun
+// by `spin_deg` about its normal, centred at `distance_m` slightly off axis.
+Rigid3d FacingPose(double tilt_deg, double axis_deg, double spin_deg, double distance_m,
+                   const Eigen::Vector2d& offset) {
+  const double d2r = M_PI / 180;
+  const Eigen::Vector3d axis(std::cos(axis_deg * d2r), std::sin(axis_deg * d2r), 0);
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt_deg * d2r, axis) *
+                             Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(spin_deg * d2r, Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
+  return Rigid3d(r, Eigen::Vector3d(offset.x() * distance_m, offset.y() * distance_m, distance_m));
+}
+
+class BaselineRenderTest : public ::testing::TestWithParam<FamilyCase> {};
+
+TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
+  const FamilyCase& c = GetParam();
+  const auto model = CreateMarkerModel(c.spec, "test");
+  Rng rng(DeriveSeed(7, std::hash<std::string>()(c.detector) % 1000));
+
+  DetectorRequest request;
+  request.name = c.detector;
+  request.size_m = c.spec.size_m;
+  request.preset = "default";
+  const std::unique_ptr<Detector> detector = CreateDetector(request);
+  ASSERT_EQ(detector->name(), c.detector);
+
+  constexpr int kNumPoses = 4;
+  for (int pose_index = 0; pose_index < kNumPoses; ++pose_index) {
+    Scene scene;
+    scene.source_file = "baseline_render_test";
+    scene.camera = SmallCamera();
+    // Spin over the full circle (corner order and board orientation must follow it), tilt up
+    // to 35 degrees.
+    const Rigid3d cam_from_marker =
+        FacingPose(rng.Uniform(0, 35), rng.Uniform(0, 360), 90.0 * pose_index + rng.Uniform(-40, 40),
+                   c.distance_m, {rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05)});
+    scene.markers.push_back({model, cam_from_marker});
+    scene.background.reflectance = 0.5;
+    scene.seed = 100 + pose_index;
+
+    RenderOptions render;
+    render.samples_per_pixel = 16;
+    render.sample_seed = scene.seed;
+    render.auxiliary = false;
+    const RenderedFrame frame = RenderFrame(scene, render);
+    const ImageU8 image = IdealGrey8(frame.radiance);
+
+    FrameLabelInfo info;
+    info.image = "frame.png";
+    info.seed = scene.seed;
+    info.render = render;
+    info.visible_fraction = {1.0};
+    const nlohmann::json label = MakeFrameLabel(scene, info);
+    const nlohmann::json& truth = label.at("markers").at(0);
+    std::map<std::string, Eigen::Vector2d> label_px;
+    for (const auto& k : truth.at("keypoints")) {
+      ASSERT_FALSE(k.at("image_px").is_null());
+      label_px[k.at("name").get<std::string>()] = {k.at("image_px")[0].get<double>(),
+                                                   k.at("image_px")[1].get<double>()};
+    }
+    const Rigid3d label_pose = RigidFromJson(truth.at("cam_from_marker"), "label", "cam_from_marker");
+
+    const auto detections = detector->Detect(image, scene.camera);
+    ASSERT_EQ(detections.size(), 1u) << c.detector << " pose " << pose_index << " " << cam_from_marker;
+    const MarkerDetection& d = detections[0];
+    EXPECT_EQ(d.family, c.spec.family);
+    EXPECT_EQ(d.id, truth.at("id").get<int>()) << "pose " << pose_index;
+    ASSERT_EQ(d.keypoints.size(), label_px.size());
+    double worst_px = 0;
+    Eigen::Vector2d mean_offset = Eigen::Vector2d::Zero();
+    for (const auto& k : d.keypoints) {
+      mean_offset += (k.image_px - label_px[k.name]) / static_cast<double>(d.keypoints.size());
+      ASSERT_TRUE(label_px.count(k.name)) << "unknown keypoint " << k.name;
+      const double err = (k.image_px - label_px[k.name]).norm();
+      worst_px = std::max(worst_px, err);
+      EXPECT_LT(err, c.keypoint_tol_px) << c.detector << " pose " << pose_index << " " << k.name
+                                        << " at " << k.image_px.transpose() << " label "
+                                        << label_px[k.name].transpose();
+    }
+    // The pixel-centre convention: a half-pixel error moves every keypoint the same way,
+    // while refinement errors scatter around the label.
+    EXPECT_LT(mean_offset.norm(), /*mean_offset_tol_px=*/0.1)
+        << c.detector << " pose " << pose_index << " mean offset " << mean_offset.transpose();
+    ASSERT_TRUE(d.cam_from_marker.has_value());
+    const double t_err = (d.cam_from_marker->translation - label_pose.translation).norm();
+    const double r_err_deg =
+        RotationAngleBetween(d.cam_from_marker->rotation, label_pose.rotation) * 180 / M_PI;
+    EXPECT_LT(t_err, c.translation_tol_m) << c.detector << " pose " << pose_index;
+    EXPECT_LT(r_err_deg, c.rotation_tol_deg) << c.detector << " pose " << pose_index;
+    RecordProperty("pose" + std::to_string(pose_index) + "_worst_keypoint_px", std::to_string(worst_px));
+    std::printf("%s pose %d: worst keypoint %.4f px, |dt| %.3f mm, dR %.4f deg\n",
+                c.detector.c_str(), pose_index, worst_px, t_err * 1e3, r_err_deg);
+  }
+}
+
+MarkerSpec Spec(const std::string& family, double size_m) {
+  MarkerSpec spec;
+  spec.family = family;
+  spec.size_m = size_m;
+  spec.id = family == "checkerboard" || family == "ring" ? 0 : 3;
+  return spec;
+}
+
+// Tolerances: keypoints 0.1 px (the bound for clean renders) where the library
+// reaches it: the ring (conic centres) and the checkerboard (saddle points, cornerSubPix).
+// Square tags do not, with their libraries' defaults: libapriltag's refine_edges (quads fitted
+// on the 2x decimated image, edges refined at full resolution) was measured up to 0.15 px on
+// these frames, and OpenCV's SUBPIX (cornerSubPix on an L-shaped outer corner, which it is not
+// designed for) up to 0.35 px; their bounds are 0.25 and 0.45 px. The mean offset over a
+// marker's keypoints is held to 0.1 px for every family, which is what catches a half-pixel
+// convention error (0.71 px). Pose: with corners
+// good to ~0.1 px on a ~150 px marker at 0.5 m, the four-corner pose is good to about
+// 0.1/150 of the distance in translation along the view (0.3 mm) and a few tenths of a
+// degree in rotation; the bounds below allow a factor of ~3 over that.
+INSTANTIATE_TEST_SUITE_P(
+    AllDetectors, BaselineRenderTest,
+    ::testing::Values(
+        FamilyCase{"ring", Spec("ring", 0.09), 0.45, 0.1, 0.002, 1.0},
+        FamilyCase{"apriltag", Spec("apriltag", 0.09), 0.5, 0.25, 0.002, 1.0},
+        FamilyCase{"aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0},
+        FamilyCase{"checkerboard", Spec("checkerboard", 0.09), 0.4, 0.1, 0.002, 1.0}),
+    CaseName);
+
+}  // namespace
+}  // namespace ringsim
