@@ -199,6 +199,13 @@ TEST(GltfScene, BadFilesGiveErrorsNamingThem) {
   const std::string short_buffer = Write(dir, "short.gltf", truncated.dump());
   EXPECT_THAT(ErrorOf([&] { LoadGltfScene(short_buffer); }), HasSubstr(short_buffer));
 
+  nlohmann::json no_buffer = TinyGltf(EmbeddedPngUri());
+  no_buffer["buffers"][0]["uri"] = "missing.bin";
+  const std::string missing_bin = Write(dir, "no_buffer.gltf", no_buffer.dump());
+  const std::string bin_error = ErrorOf([&] { LoadGltfScene(missing_bin); });
+  EXPECT_THAT(bin_error, HasSubstr(missing_bin + ": malformed or unreadable glTF"));
+  EXPECT_THAT(bin_error, HasSubstr("missing.bin"));
+
   nlohmann::json lines = TinyGltf(EmbeddedPngUri());
   lines["meshes"][0]["primitives"][0]["mode"] = 1;
   const std::string line_mode = Write(dir, "lines.gltf", lines.dump());
