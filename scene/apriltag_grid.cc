@@ -51,7 +51,8 @@ FamilyPtr OpenFamily(const std::string& name, const std::string& file,
     if (name == entry.name) return FamilyPtr(entry.create(), entry.destroy);
   }
   std::string list;
-  for (const FamilyEntry& entry : kFamilies) list += (list.empty() ? "" : ", ") + std::string(entry.name);
+  for (const FamilyEntry& entry : kFamilies)
+    list += (list.empty() ? "" : ", ") + std::string(entry.name);
   throw Error(file, MarkerKeyName(key_prefix, "tag_family"),
               "unknown AprilTag family '" + name + "' (expected one of: " + list + ")");
 }

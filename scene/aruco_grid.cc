@@ -16,7 +16,8 @@ struct DictionaryEntry {
   cv::aruco::PREDEFINED_DICTIONARY_NAME value;
 };
 
-#define RINGSIM_DICT(name) {#name, cv::aruco::name}
+#define RINGSIM_DICT(name) \
+  { #name, cv::aruco::name }
 const DictionaryEntry kDictionaries[] = {
     RINGSIM_DICT(DICT_4X4_50),         RINGSIM_DICT(DICT_4X4_100),
     RINGSIM_DICT(DICT_4X4_250),        RINGSIM_DICT(DICT_4X4_1000),
@@ -71,8 +72,8 @@ ModuleGrid MakeArucoGrid(const std::string& dictionary, int id, const std::strin
                     std::to_string(count - 1) + ")");
   }
   const int bits_per_side = dict->markerSize;
-  const cv::Mat bits =
-      cv::aruco::Dictionary::getBitsFromByteList(dict->bytesList.rowRange(id, id + 1), bits_per_side);
+  const cv::Mat bits = cv::aruco::Dictionary::getBitsFromByteList(
+      dict->bytesList.rowRange(id, id + 1), bits_per_side);
   RINGSIM_CHECK_EQ(bits.rows, bits_per_side);
   RINGSIM_CHECK_EQ(bits.cols, bits_per_side);
 

@@ -57,7 +57,8 @@ class RingMarker : public MarkerModel {
 };
 
 // Squares indexed (row, col), row 0 at the top (largest y), col 0 at the left; square
-// (row, col) is black when row + col is odd (see marker_model.h for why).
+// (row, col) is black when row + col is even: the top-left square is black, the choice for
+// which cv::findChessboardCorners returns corners in Keypoints() order (marker_model.h).
 class CheckerboardMarker : public MarkerModel {
  public:
   explicit CheckerboardMarker(CheckerboardLayout layout) : layout_(layout) {}
@@ -126,7 +127,8 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
                                                      const std::string& prefix) {
   CheckFamily(spec, file, prefix);
   if (!(spec.size_m > 0) || !std::isfinite(spec.size_m)) {
-    throw Error(file, MarkerKeyName(prefix, "size_mm"), "must be > 0, got " + std::to_string(spec.size_m * 1e3));
+    throw Error(file, MarkerKeyName(prefix, "size_mm"),
+                "must be > 0, got " + std::to_string(spec.size_m * 1e3));
   }
   if (spec.family == "ring") {
     const auto layout = MakeRingLayout(spec.id, spec.size_m);
@@ -147,7 +149,8 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
   }
   // checkerboard
   if (spec.id != 0) {
-    throw Error(file, MarkerKeyName(prefix, "id"), "a checkerboard has only id 0, got " + std::to_string(spec.id));
+    throw Error(file, MarkerKeyName(prefix, "id"),
+                "a checkerboard has only id 0, got " + std::to_string(spec.id));
   }
   if (spec.squares_x < 2 || spec.squares_y < 2 || spec.squares_x > 1000 || spec.squares_y > 1000) {
     throw Error(file, MarkerKeyName(prefix, "squares"),
@@ -161,8 +164,8 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
   return std::make_shared<CheckerboardMarker>(layout);
 }
 
-std::shared_ptr<const MarkerModel> CreateMarkerModel(const ConfigNode& node,
-                                                     const std::vector<std::string>& allowed_extra_keys) {
+std::shared_ptr<const MarkerModel> CreateMarkerModel(
+    const ConfigNode& node, const std::vector<std::string>& allowed_extra_keys) {
   if (!node.IsMap()) throw node.MakeError("", "expected a map (a marker entry)");
   MarkerSpec spec;
   spec.family = node.String("family");

@@ -2,6 +2,33 @@
 //
 // Marker frame (DESIGN §2): origin at the centre, x right, y up, z toward the viewer; the
 // printed face is the plane z = 0, seen from +z. Units: metres.
+//
+// Family conventions (tested in tests/marker_*_test.cc against the libraries themselves):
+//  - ring: DESIGN §3. Sheet = the white square of side size_m (no extra margin). Keypoints
+//    A, B, C, D, E (ring centres) then F (0, 0); A..D counter-clockwise seen from the front.
+//  - apriltag: the module grid is exactly libapriltag 3.3's apriltag_to_image() (whole
+//    total_width grid, including data outside the detection square for tagStandard*,
+//    tagCircle*, tagCustom*; cells that are neither data nor white ring are black).
+//    size_m = width_at_border modules = the square libapriltag detects: the outer edge of
+//    the black border for classic families, the outer edge of the white ring for
+//    reversed-border ones (libapriltag's own tag-size rule). Quiet zone: >= 2 white modules
+//    beyond the outermost ink.
+//  - aruco: OpenCV 4.6 bits (getBitsFromByteList, as drawMarker draws them) in a one-module
+//    black border; size_m = outer edge of the black border; 2 white modules beyond it.
+//  - apriltag / aruco keypoints: "top_left" (-h, h), "top_right" (h, h), "bottom_right"
+//    (h, -h), "bottom_left" (-h, -h), "center" (0, 0), h = size_m / 2; top = +y, as the
+//    library draws the tag (image row 0 at the top). cv::aruco corners 0..3 are these four
+//    in this order; libapriltag's det->p[0..3] are bottom_left, bottom_right, top_right,
+//    top_left (and its pixel centres sit at +0.5, see tests/marker_decode_test.cc).
+//  - checkerboard: squares (row, col), row 0 at the top (largest y), col 0 at the left;
+//    square (row, col) is BLACK when row + col is even, so the top-left square is black.
+//    With that choice cv::findChessboardCorners(pattern = (squares_x - 1, squares_y - 1))
+//    returns the inner corners in Keypoints() order ("corner_<row>_<col>", row-major from
+//    the top-left inner corner, +x along a row) also when the view is rotated in plane by
+//    90, 180 or 270 degrees (tested),
+//    for boards with one odd and one even side (7 x 6 default); boards with both sides odd
+//    or both even are 180-degree symmetric and their order is ambiguous. Sheet = board plus
+//    one white square on every side. size_m = square size x squares_x.
 #pragma once
 
 #include <Eigen/Core>

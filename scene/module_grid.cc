@@ -12,7 +12,10 @@ namespace {
 class ModuleGridMarker : public MarkerModel {
  public:
   ModuleGridMarker(std::string family, int id, double size_m, ModuleGrid grid)
-      : family_(std::move(family)), id_(id), size_m_(size_m), grid_(std::move(grid)),
+      : family_(std::move(family)),
+        id_(id),
+        size_m_(size_m),
+        grid_(std::move(grid)),
         module_m_(size_m / grid_.border_width) {
     RINGSIM_CHECK_GT(grid_.width, 0);
     RINGSIM_CHECK_EQ(grid_.ink.size(), static_cast<size_t>(grid_.width) * grid_.width);
@@ -90,8 +93,8 @@ void SetQuietZone(int min_white_modules, ModuleGrid* grid) {
   grid->sheet_width = grid->width + 2 * std::max(0, min_white_modules - white_inside);
 }
 
-std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int id,
-                                                        double size_m, ModuleGrid grid) {
+std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int id, double size_m,
+                                                        ModuleGrid grid) {
   return std::make_shared<ModuleGridMarker>(std::move(family), id, size_m, std::move(grid));
 }
 
@@ -108,8 +111,8 @@ std::string MarkerSvgDocument(const MarkerModel& model, const std::string& comme
   const std::string w = SvgNumber(size_mm.x()), h = SvgNumber(size_mm.y());
   RINGSIM_CHECK(comment.find("--") == std::string::npos);
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-         "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" + w +
-         "mm\" height=\"" + h + "mm\" viewBox=\"0 0 " + w + " " + h + "\">\n" +
+         "<svg xmlns=\"http://www.w3.org/2000/svg\" version=\"1.1\" width=\"" +
+         w + "mm\" height=\"" + h + "mm\" viewBox=\"0 0 " + w + " " + h + "\">\n" +
          (comment.empty() ? std::string() : "<!-- " + comment + " -->\n") +
          "<rect x=\"0\" y=\"0\" width=\"" + w + "\" height=\"" + h + "\" fill=\"#fff\"/>\n" +
          model.SvgInk_mm() + "</svg>\n";

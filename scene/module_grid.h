@@ -32,8 +32,8 @@ struct ModuleGrid {
 void SetQuietZone(int min_white_modules, ModuleGrid* grid);
 
 // `family`/`id` are reported by the model; keypoints are SquareTagKeypoints(size_m).
-std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int id,
-                                                        double size_m, ModuleGrid grid);
+std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int id, double size_m,
+                                                        ModuleGrid grid);
 
 // Library adapters (one .cc each, the only files that include the library).
 // Throw Error(file, key_prefix + "tag_family" / "dictionary" / "id", ...) on bad input.

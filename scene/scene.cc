@@ -10,8 +10,8 @@ namespace ringsim {
 namespace {
 
 RenderSettings ParseRender(const ConfigNode& node) {
-  node.CheckKeys({"samples_per_pixel", "bit_depth", "paper_reflectance", "ink_reflectance",
-                  "threads"});
+  node.CheckKeys(
+      {"samples_per_pixel", "bit_depth", "paper_reflectance", "ink_reflectance", "threads"});
   RenderSettings r;
   r.samples_per_pixel = node.Integer("samples_per_pixel", r.samples_per_pixel, 1, 1024);
   const int root = static_cast<int>(std::lround(std::sqrt(r.samples_per_pixel)));
@@ -61,17 +61,21 @@ const std::vector<std::string>& SceneTopLevelKeys() {
       "markers",     // scene: list of markers with cam_from_marker
       "background",  // scene: Background
       "seed",        // scene: uint64
-      "light", "optics", "sensor", "exposure_us", "motion",  // optics: PhysicsSettings
+      // optics: PhysicsSettings (scene/physics_config.h)
+      "light", "optics", "sensor", "exposure_us", "motion",
   };
   return kKeys;
 }
 
 Rigid3d ParsePose(const ConfigNode& node) {
-  if (!node.IsMap()) throw node.MakeError("", "expected {rvec_rad: [rx, ry, rz], translation_m: [x, y, z]}");
+  if (!node.IsMap()) {
+    throw node.MakeError("", "expected {rvec_rad: [rx, ry, rz], translation_m: [x, y, z]}");
+  }
   node.CheckKeys({"rvec_rad", "translation_m"});
   const auto r = node.Numbers("rvec_rad", 3);
   const auto t = node.Numbers("translation_m", 3);
-  return Rigid3d::FromRvecTvec(Eigen::Vector3d(r[0], r[1], r[2]), Eigen::Vector3d(t[0], t[1], t[2]));
+  return Rigid3d::FromRvecTvec(Eigen::Vector3d(r[0], r[1], r[2]),
+                               Eigen::Vector3d(t[0], t[1], t[2]));
 }
 
 std::string DefaultPresetsDir(const std::string& scene_path, const std::string& fallback_dir) {
@@ -99,7 +103,8 @@ Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) 
     PhysicsSettings preset_physics;
     const ConfigNode camera = root.Child("camera");
     if (camera.Has("preset")) {
-      preset_physics = LoadCameraPresetPhysics(presets_dir + "/" + camera.String("preset") + ".yaml");
+      preset_physics =
+          LoadCameraPresetPhysics(presets_dir + "/" + camera.String("preset") + ".yaml");
     }
     scene.physics = ParsePhysicsSections(root, preset_physics);
   }

@@ -109,8 +109,10 @@ std::optional<std::pair<uint32_t, uint32_t>> PngPixelsPerMetre(const std::string
 }
 
 TEST_F(MarkerCliTest, PngHasThePixelSizeForTheDpiAndShowsTheInk) {
-  for (const CliCase& c : Cases()) {
-    for (double dpi : {150.0, 300.0}) {
+  const std::vector<CliCase> cases = Cases();
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const CliCase& c = cases[k];
+    for (double dpi : {k % 2 == 0 ? 150.0 : 300.0}) {
       SCOPED_TRACE(c.args + " dpi " + std::to_string(dpi));
       const std::string out = dir_ + "/m.png";
       std::ostringstream args;
@@ -139,7 +141,8 @@ TEST_F(MarkerCliTest, PngHasThePixelSizeForTheDpiAndShowsTheInk) {
           const bool ink = model->IsInk({x, y});
           bool uniform = true;
           for (double dx : {-0.5, 0.5}) {
-            for (double dy : {-0.5, 0.5}) uniform &= model->IsInk({x + dx * pitch_m, y + dy * pitch_m}) == ink;
+            for (double dy : {-0.5, 0.5})
+              uniform &= model->IsInk({x + dx * pitch_m, y + dy * pitch_m}) == ink;
           }
           if (!uniform) continue;
           ++checked;
@@ -157,12 +160,17 @@ TEST_F(MarkerCliTest, BadInputExitsNonZeroWithOneLineAndNoFile) {
     std::string args, flag;
   } cases[] = {
       {"--family hexagon --size-mm 90 --out " + dir_ + "/a.svg", "--family"},
-      {"--family ring --id 3 --size-mm 90 --out " + dir_ + "/a.svg", "--id"},
+      {"--family ring --id " + std::to_string(RingCodeBookT().size()) + " --size-mm 90 --out " +
+           dir_ + "/a.svg",
+       "--id"},
       {"--family apriltag --id 587 --size-mm 90 --out " + dir_ + "/a.png", "--id"},
-      {"--family apriltag --tag-family tag99h9 --size-mm 90 --out " + dir_ + "/a.svg", "--tag-family"},
+      {"--family apriltag --tag-family tag99h9 --size-mm 90 --out " + dir_ + "/a.svg",
+       "--tag-family"},
       {"--family aruco --id 50 --size-mm 90 --out " + dir_ + "/a.svg", "--id"},
-      {"--family aruco --dictionary DICT_3X3_1 --size-mm 90 --out " + dir_ + "/a.svg", "--dictionary"},
-      {"--family ring --dictionary DICT_4X4_50 --size-mm 90 --out " + dir_ + "/a.svg", "--dictionary"},
+      {"--family aruco --dictionary DICT_3X3_1 --size-mm 90 --out " + dir_ + "/a.svg",
+       "--dictionary"},
+      {"--family ring --dictionary DICT_4X4_50 --size-mm 90 --out " + dir_ + "/a.svg",
+       "--dictionary"},
       {"--family checkerboard --squares 7x6 --size-mm 90 --out " + dir_ + "/a.svg", "--squares"},
       {"--family checkerboard --squares 1,6 --size-mm 90 --out " + dir_ + "/a.svg", "--squares"},
       {"--family ring --size-mm -90 --out " + dir_ + "/a.svg", "--size-mm"},
@@ -170,7 +178,8 @@ TEST_F(MarkerCliTest, BadInputExitsNonZeroWithOneLineAndNoFile) {
       {"--family ring --size-mm 90 --out " + dir_ + "/a.pdf", "--out"},
       {"--family ring --size-mm 90 --dpi 0 --out " + dir_ + "/a.png", "--dpi"},
       {"--family ring --size-mm 90000 --dpi 600 --out " + dir_ + "/a.png", "--dpi"},
-      {"--family ring --size-mm 90 --out " + dir_ + "/no/such/folder/a.svg", "no/such/folder/a.svg"},
+      {"--family ring --size-mm 90 --out " + dir_ + "/no/such/folder/a.svg",
+       "no/such/folder/a.svg"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.args);

@@ -128,7 +128,8 @@ TEST(MarkerDecode, EveryAprilTagFamilyIsFoundByLibapriltag) {
             << names[i] << " got " << got.transpose() << " expected "
             << expected.at(names[i]).transpose();
       }
-      const Eigen::Vector2d centre(det->c[0] - kAprilTagPixelOffset, det->c[1] - kAprilTagPixelOffset);
+      const Eigen::Vector2d centre(det->c[0] - kAprilTagPixelOffset,
+                                   det->c[1] - kAprilTagPixelOffset);
       EXPECT_LT((centre - expected.at("center")).norm(), /*center_tol_px=*/0.25);
       apriltag_detections_destroy(detections);
     }
@@ -194,9 +195,9 @@ TEST(MarkerDecode, ArucoModelMatchesOpenCvDrawMarker) {
       spec.id = id;
       const auto model = CreateMarkerModel(spec, "test");
       cv::Mat drawn;
-      const auto dictionary = cv::aruco::getPredefinedDictionary(
-          static_cast<int>(std::find(ArucoDictionaryNames().begin(), ArucoDictionaryNames().end(),
-                                     name) - ArucoDictionaryNames().begin()));
+      const auto dictionary = cv::aruco::getPredefinedDictionary(static_cast<int>(
+          std::find(ArucoDictionaryNames().begin(), ArucoDictionaryNames().end(), name) -
+          ArucoDictionaryNames().begin()));
       const int side = dictionary->markerSize + 2;
       dictionary->drawMarker(id, side, drawn, 1);
       const double module_m = spec.size_m / side;

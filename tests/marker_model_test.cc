@@ -1,15 +1,16 @@
 // Marker models: geometry, size rules, quiet zones, conventions, and SVG == IsInk.
+#include "scene/marker_model.h"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
-#include <cmath>
-#include <random>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <map>
+#include <random>
 #include <regex>
 
 #include "core/error.h"
-#include "scene/marker_model.h"
 
 namespace ringsim {
 namespace {
@@ -53,9 +54,8 @@ TEST(RingMarker, KeypointsFollowTheDesignTable) {
     // A, B, C, D counter-clockwise seen from the front (+z, x right, y up).
     const Eigen::Vector3d a = Keypoint(*m, "A"), b = Keypoint(*m, "B"), c = Keypoint(*m, "C"),
                           d = Keypoint(*m, "D");
-    auto cross_z = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q, const Eigen::Vector3d& r) {
-      return ((q - p).cross(r - q)).z();
-    };
+    auto cross_z = [](const Eigen::Vector3d& p, const Eigen::Vector3d& q,
+                      const Eigen::Vector3d& r) { return ((q - p).cross(r - q)).z(); };
     EXPECT_GT(cross_z(a, b, c), 0);
     EXPECT_GT(cross_z(b, c, d), 0);
     EXPECT_GT(cross_z(c, d, a), 0);
@@ -164,15 +164,17 @@ TEST(SquareTags, SizeIsTheDetectionSquareAndQuietZoneIsTwoModules) {
         } else if (tc.variant == "DICT_ARUCO_ORIGINAL") {
           border_modules = 7;
         } else {
-          const std::map<std::string, int> april = {{"DICT_APRILTAG_16h5", 6}, {"DICT_APRILTAG_25h9", 7},
-                                                    {"DICT_APRILTAG_36h10", 8}, {"DICT_APRILTAG_36h11", 8}};
+          const std::map<std::string, int> april = {{"DICT_APRILTAG_16h5", 6},
+                                                    {"DICT_APRILTAG_25h9", 7},
+                                                    {"DICT_APRILTAG_36h10", 8},
+                                                    {"DICT_APRILTAG_36h11", 8}};
           border_modules = april.at(tc.variant);
         }
       } else {
         const std::map<std::string, int> at_border = {
-            {"tag36h11", 8}, {"tag16h5", 6}, {"tag25h9", 7}, {"tag36h10", 8},
-            {"tagStandard41h12", 5}, {"tagStandard52h13", 6}, {"tagCircle21h7", 5},
-            {"tagCircle49h12", 5}, {"tagCustom48h12", 6}};
+            {"tag36h11", 8},      {"tag16h5", 6},          {"tag25h9", 7},
+            {"tag36h10", 8},      {"tagStandard41h12", 5}, {"tagStandard52h13", 6},
+            {"tagCircle21h7", 5}, {"tagCircle49h12", 5},   {"tagCustom48h12", 6}};
         border_modules = at_border.at(tc.variant);
       }
       const double module_m = size_m / border_modules;
@@ -195,9 +197,12 @@ TEST(SquareTags, SizeIsTheDetectionSquareAndQuietZoneIsTwoModules) {
       const double eps = 0.25 * module_m;
       for (int k = 0; k < border_modules; ++k) {
         const double a = -h + (k + 0.5) * module_m;
-        for (const auto& [inside, outside] : std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>{
-                 {{a, h - eps}, {a, h + eps}}, {{a, -h + eps}, {a, -h - eps}},
-                 {{h - eps, a}, {h + eps, a}}, {{-h + eps, a}, {-h - eps, a}}}) {
+        for (const auto& [inside, outside] :
+             std::vector<std::pair<Eigen::Vector2d, Eigen::Vector2d>>{
+                 {{a, h - eps}, {a, h + eps}},
+                 {{a, -h + eps}, {a, -h - eps}},
+                 {{h - eps, a}, {h + eps, a}},
+                 {{-h + eps, a}, {-h - eps, a}}}) {
           EXPECT_EQ(m->IsInk(inside), !reversed) << inside.transpose();
           EXPECT_EQ(m->IsInk(outside), reversed) << outside.transpose();
         }
@@ -222,7 +227,8 @@ TEST(Checkerboard, ConventionTopLeftSquareBlackAndOneSquareQuietZone) {
     EXPECT_NEAR(m->HalfExtent_m().y(), 0.5 * (sy + 2) * q, 1e-15);
     for (int row = 0; row < sy; ++row) {
       for (int col = 0; col < sx; ++col) {
-        const Eigen::Vector2d centre(-0.5 * sx * q + (col + 0.5) * q, 0.5 * sy * q - (row + 0.5) * q);
+        const Eigen::Vector2d centre(-0.5 * sx * q + (col + 0.5) * q,
+                                     0.5 * sy * q - (row + 0.5) * q);
         EXPECT_EQ(m->IsInk(centre), (row + col) % 2 == 0) << row << "," << col;
       }
     }
@@ -239,14 +245,16 @@ TEST(Checkerboard, ConventionTopLeftSquareBlackAndOneSquareQuietZone) {
     const auto corners = m->Keypoints();
     ASSERT_EQ(static_cast<int>(corners.size()), (sx - 1) * (sy - 1));
     EXPECT_EQ(corners.front().name, "corner_0_0");
-    EXPECT_TRUE(corners.front().marker_m.isApprox(Eigen::Vector3d(-0.5 * sx * q + q, 0.5 * sy * q - q, 0)));
+    EXPECT_TRUE(
+        corners.front().marker_m.isApprox(Eigen::Vector3d(-0.5 * sx * q + q, 0.5 * sy * q - q, 0)));
     for (size_t i = 0; i < corners.size(); ++i) {
       const Eigen::Vector2d p = corners[i].marker_m.head<2>();
       const double e = 0.3 * q;
       EXPECT_EQ(m->IsInk(p + Eigen::Vector2d(-e, e)), m->IsInk(p + Eigen::Vector2d(e, -e)));
       EXPECT_NE(m->IsInk(p + Eigen::Vector2d(-e, e)), m->IsInk(p + Eigen::Vector2d(e, e)));
       if (i + 1 < corners.size() && (i + 1) % (sx - 1) != 0) {
-        EXPECT_NEAR(corners[i + 1].marker_m.x() - corners[i].marker_m.x(), q, 1e-15);  // along a row: +x
+        EXPECT_NEAR(corners[i + 1].marker_m.x() - corners[i].marker_m.x(), q,
+                    1e-15);  // along a row: +x
       }
     }
   }
@@ -336,22 +344,28 @@ SvgInk ParseSvg(const std::string& svg) {
       "<circle cx=\"([-0-9.]+)\" cy=\"([-0-9.]+)\" r=\"([-0-9.]+)\" fill=\"none\" stroke=\"#000\" "
       "stroke-width=\"([-0-9.]+)\"/>");
   size_t elements = 0;
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path_re); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), path_re);
+       it != std::sregex_iterator(); ++it) {
     ++elements;
     const std::string d = (*it)[1];
     size_t matched = 0;
-    for (auto r = std::sregex_iterator(d.begin(), d.end(), rect_re); r != std::sregex_iterator(); ++r) {
+    for (auto r = std::sregex_iterator(d.begin(), d.end(), rect_re); r != std::sregex_iterator();
+         ++r) {
       EXPECT_EQ((*r)[1], (*r)[5]) << "a closed rectangle";
-      ink.rects.push_back({std::stod((*r)[1]), std::stod((*r)[2]), std::stod((*r)[3]), std::stod((*r)[4])});
+      ink.rects.push_back(
+          {std::stod((*r)[1]), std::stod((*r)[2]), std::stod((*r)[3]), std::stod((*r)[4])});
       matched += r->length();
     }
     EXPECT_EQ(matched, d.size()) << "every path command understood";
   }
-  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), circle_re); it != std::sregex_iterator(); ++it) {
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), circle_re);
+       it != std::sregex_iterator(); ++it) {
     ++elements;
-    ink.annuli.push_back({std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3]), std::stod((*it)[4])});
+    ink.annuli.push_back(
+        {std::stod((*it)[1]), std::stod((*it)[2]), std::stod((*it)[3]), std::stod((*it)[4])});
   }
-  EXPECT_EQ(elements, static_cast<size_t>(std::count(svg.begin(), svg.end(), '<'))) << "no other elements";
+  EXPECT_EQ(elements, static_cast<size_t>(std::count(svg.begin(), svg.end(), '<')))
+      << "no other elements";
   return ink;
 }
 

@@ -101,9 +101,11 @@ TEST_F(SceneFileTest, RoundTripOfEveryKey) {
   }
   // The pose is OpenCV's rvec: compare with Rodrigues written out independently.
   const Eigen::Vector3d rvec(3.0, 0.1, -0.2);
-  const Eigen::Matrix3d expected_r = Eigen::AngleAxisd(rvec.norm(), rvec.normalized()).toRotationMatrix();
+  const Eigen::Matrix3d expected_r =
+      Eigen::AngleAxisd(rvec.norm(), rvec.normalized()).toRotationMatrix();
   EXPECT_TRUE(scene.markers[0].cam_from_marker.RotationMatrix().isApprox(expected_r, 1e-12));
-  EXPECT_TRUE(scene.markers[0].cam_from_marker.translation.isApprox(Eigen::Vector3d(0.01, -0.02, 1.5)));
+  EXPECT_TRUE(
+      scene.markers[0].cam_from_marker.translation.isApprox(Eigen::Vector3d(0.01, -0.02, 1.5)));
   // Checkerboard [9, 6] of 180 mm: 20 mm squares, 8 x 5 inner corners.
   EXPECT_EQ(scene.markers[3].model->Keypoints().size(), 40u);
   EXPECT_DOUBLE_EQ(scene.background.reflectance, 0.3);
@@ -117,7 +119,8 @@ camera: {preset: ts4mcl_180m_25mm}
 markers:
   - {family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [3.14159265, 0, 0], translation_m: [0, 0, 2]}}
 background: {distance_m: 4}
-)"), PresetsDir());
+)"),
+                                    PresetsDir());
   EXPECT_EQ(scene.camera.width, 2048);
   EXPECT_DOUBLE_EQ(scene.camera.fx, 4545.45);
   EXPECT_DOUBLE_EQ(scene.camera.cx, 1023.5);
@@ -130,7 +133,8 @@ background: {distance_m: 4}
   // and the camera axis hits it at depth 4 m.
   ASSERT_TRUE(scene.background.cam_from_plane.has_value());
   const Rigid3d& plane = *scene.background.cam_from_plane;
-  EXPECT_TRUE((plane.RotationMatrix() * Eigen::Vector3d::UnitZ()).isApprox(-Eigen::Vector3d::UnitZ(), 1e-12));
+  EXPECT_TRUE((plane.RotationMatrix() * Eigen::Vector3d::UnitZ())
+                  .isApprox(-Eigen::Vector3d::UnitZ(), 1e-12));
   EXPECT_NEAR(plane.translation.z(), 4.0, 1e-15);
 }
 
@@ -169,7 +173,8 @@ TEST(SceneFiles, BundledScenesLoadAndTheirMarkersAreInView) {
 }
 
 TEST(SceneFiles, CameraPresetsMatchThePaper) {
-  const CameraIntrinsics ts4 = LoadCameraFile(testing::SourcePath("configs/cameras/ts4mcl_180m_25mm.yaml"));
+  const CameraIntrinsics ts4 =
+      LoadCameraFile(testing::SourcePath("configs/cameras/ts4mcl_180m_25mm.yaml"));
   EXPECT_EQ(ts4.width, 2048);
   EXPECT_EQ(ts4.height, 2048);
   // 25 mm lens over 5.5 um pixels.
@@ -177,10 +182,12 @@ TEST(SceneFiles, CameraPresetsMatchThePaper) {
   EXPECT_NEAR(ts4.fy, 25e-3 / 5.5e-6, 0.01);
   EXPECT_DOUBLE_EQ(ts4.cx, (2048 - 1) / 2.0);
   EXPECT_DOUBLE_EQ(ts4.cy, (2048 - 1) / 2.0);
-  const CameraIntrinsics j1 = LoadCameraFile(testing::SourcePath("configs/cameras/jhsm130bs_1280x1024.yaml"));
+  const CameraIntrinsics j1 =
+      LoadCameraFile(testing::SourcePath("configs/cameras/jhsm130bs_1280x1024.yaml"));
   EXPECT_EQ(j1.width, 1280);
   EXPECT_EQ(j1.height, 1024);
-  const CameraIntrinsics j2 = LoadCameraFile(testing::SourcePath("configs/cameras/jhsm130bs_640x480.yaml"));
+  const CameraIntrinsics j2 =
+      LoadCameraFile(testing::SourcePath("configs/cameras/jhsm130bs_640x480.yaml"));
   EXPECT_EQ(j2.width, 640);
   EXPECT_EQ(j2.height, 480);
   for (const CameraIntrinsics* c : {&j1, &j2}) {
@@ -224,7 +231,8 @@ std::string Scene(const std::string& camera, const std::string& marker,
   return "camera: " + camera + "\nmarkers:\n  - " + marker + "\n" + extra;
 }
 constexpr char kCam[] = "{width: 640, height: 480, fx: 800, fy: 800}";
-constexpr char kPose[] = "cam_from_marker: {rvec_rad: [3.14159265, 0, 0], translation_m: [0, 0, 2]}";
+constexpr char kPose[] =
+    "cam_from_marker: {rvec_rad: [3.14159265, 0, 0], translation_m: [0, 0, 2]}";
 std::string Ring(const std::string& extra = "") {
   return std::string("{family: ring, size_mm: 90, ") + kPose + extra + "}";
 }
@@ -233,11 +241,13 @@ TEST_F(SceneFileTest, UnknownKeysAreRejectedEverywhere) {
   ExpectError(Scene(kCam, Ring(), "lights: 3\n"), "lights", "unknown key");
   ExpectError(Scene(kCam, Ring(), "render: {spp: 4}\n"), "render.spp", "unknown key");
   ExpectError(Scene(kCam, Ring(", colour: red")), "markers[0].colour", "unknown key");
-  ExpectError(Scene(kCam, Ring(", dictionary: DICT_4X4_50")), "markers[0].dictionary", "unknown key");
+  ExpectError(Scene(kCam, Ring(", dictionary: DICT_4X4_50")), "markers[0].dictionary",
+              "unknown key");
   ExpectError(Scene("{width: 640, height: 480, fx: 800, fy: 800, skew: 0}", Ring()), "camera.skew",
               "unknown key");
-  ExpectError(Scene(kCam, "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [0, 0, 0], "
-                          "translation_m: [0, 0, 2], t_m: 1}}"),
+  ExpectError(Scene(kCam,
+                    "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [0, 0, 0], "
+                    "translation_m: [0, 0, 2], t_m: 1}}"),
               "markers[0].cam_from_marker.t_m", "unknown key");
   ExpectError(Scene(kCam, Ring(), "background: {reflectance: 0.5, depth: 2}\n"), "background.depth",
               "unknown key");
@@ -256,35 +266,43 @@ TEST_F(SceneFileTest, BadCamera) {
 TEST_F(SceneFileTest, BadMarkers) {
   ExpectError(Scene(kCam, std::string("{family: hexagon, size_mm: 90, ") + kPose + "}"),
               "markers[0].family", "unknown marker family");
-  ExpectError(Scene(kCam, Ring(", id: 1")), "markers[0].id", "out of range");
+  const std::string ring_ids = std::to_string(RingCodeBookT().size());  // one past the last
+  ExpectError(Scene(kCam, Ring(", id: " + ring_ids)), "markers[0].id", "out of range");
   ExpectError(Scene(kCam, Ring(", id: -1")), "markers[0].id", ">= 0");
   ExpectError(Scene(kCam, std::string("{family: apriltag, id: 587, size_mm: 90, ") + kPose + "}"),
               "markers[0].id", "out of range for tag36h11");
-  ExpectError(Scene(kCam, std::string("{family: apriltag, tag_family: tag16h5, id: 30, size_mm: 90, ") +
+  ExpectError(
+      Scene(kCam, std::string("{family: apriltag, tag_family: tag16h5, id: 30, size_mm: 90, ") +
+                      kPose + "}"),
+      "markers[0].id", "out of range for tag16h5");
+  ExpectError(Scene(kCam, std::string("{family: apriltag, tag_family: tag99h1, size_mm: 90, ") +
                               kPose + "}"),
-              "markers[0].id", "out of range for tag16h5");
-  ExpectError(Scene(kCam, std::string("{family: apriltag, tag_family: tag99h1, size_mm: 90, ") + kPose + "}"),
               "markers[0].tag_family", "unknown AprilTag family");
   ExpectError(Scene(kCam, std::string("{family: aruco, id: 50, size_mm: 90, ") + kPose + "}"),
               "markers[0].id", "out of range for DICT_4X4_50");
-  ExpectError(Scene(kCam, std::string("{family: aruco, dictionary: DICT_9X9_5, size_mm: 90, ") + kPose + "}"),
+  ExpectError(Scene(kCam, std::string("{family: aruco, dictionary: DICT_9X9_5, size_mm: 90, ") +
+                              kPose + "}"),
               "markers[0].dictionary", "unknown ArUco dictionary");
   ExpectError(Scene(kCam, std::string("{family: checkerboard, id: 1, size_mm: 90, ") + kPose + "}"),
               "markers[0].id");
-  ExpectError(Scene(kCam, std::string("{family: checkerboard, squares: [1, 6], size_mm: 90, ") + kPose + "}"),
+  ExpectError(Scene(kCam, std::string("{family: checkerboard, squares: [1, 6], size_mm: 90, ") +
+                              kPose + "}"),
               "markers[0].squares");
-  ExpectError(Scene(kCam, std::string("{family: checkerboard, squares: [7.5, 6], size_mm: 90, ") + kPose + "}"),
+  ExpectError(Scene(kCam, std::string("{family: checkerboard, squares: [7.5, 6], size_mm: 90, ") +
+                              kPose + "}"),
               "markers[0].squares");
-  ExpectError(Scene(kCam, std::string("{family: ring, size_mm: 0, ") + kPose + "}"), "markers[0].size_mm",
-              "> 0");
-  ExpectError(Scene(kCam, std::string("{family: ring, size_mm: -90, ") + kPose + "}"), "markers[0].size_mm",
-              "> 0");
+  ExpectError(Scene(kCam, std::string("{family: ring, size_mm: 0, ") + kPose + "}"),
+              "markers[0].size_mm", "> 0");
+  ExpectError(Scene(kCam, std::string("{family: ring, size_mm: -90, ") + kPose + "}"),
+              "markers[0].size_mm", "> 0");
   ExpectError(Scene(kCam, "{family: ring, size_mm: 90}"), "markers[0].cam_from_marker", "missing");
-  ExpectError(Scene(kCam, "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [0, 0], "
-                          "translation_m: [0, 0, 2]}}"),
+  ExpectError(Scene(kCam,
+                    "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [0, 0], "
+                    "translation_m: [0, 0, 2]}}"),
               "markers[0].cam_from_marker.rvec_rad", "expected 3 numbers");
-  ExpectError(Scene(kCam, "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [0, 0, 0], "
-                          "translation_m: [0, 0, -2]}}"),
+  ExpectError(Scene(kCam,
+                    "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [0, 0, 0], "
+                    "translation_m: [0, 0, -2]}}"),
               "markers[0].cam_from_marker.translation_m", "in front of the camera");
   ExpectError("camera: " + std::string(kCam) + "\n", "markers", "missing");
 }
@@ -294,14 +312,16 @@ TEST_F(SceneFileTest, BadRenderAndBackground) {
               "perfect square");
   ExpectError(Scene(kCam, Ring(), "render: {samples_per_pixel: 0}\n"), "render.samples_per_pixel");
   ExpectError(Scene(kCam, Ring(), "render: {bit_depth: 12}\n"), "render.bit_depth", "8 or 16");
-  ExpectError(Scene(kCam, Ring(), "render: {paper_reflectance: 1.5}\n"), "render.paper_reflectance");
+  ExpectError(Scene(kCam, Ring(), "render: {paper_reflectance: 1.5}\n"),
+              "render.paper_reflectance");
   ExpectError(Scene(kCam, Ring(), "render: {paper_reflectance: 0.5, ink_reflectance: 0.6}\n"),
               "render.ink_reflectance", "paper_reflectance");
   ExpectError(Scene(kCam, Ring(), "render: {threads: -1}\n"), "render.threads");
   ExpectError(Scene(kCam, Ring(), "background: {reflectance: -0.1}\n"), "background.reflectance");
   ExpectError(Scene(kCam, Ring(), "background: {distance_m: 0}\n"), "background.distance_m");
   ExpectError(Scene(kCam, Ring(),
-                    "background: {distance_m: 3, cam_from_plane: {rvec_rad: [0, 0, 0], translation_m: [0, 0, 3]}}\n"),
+                    "background: {distance_m: 3, cam_from_plane: {rvec_rad: [0, 0, 0], "
+                    "translation_m: [0, 0, 3]}}\n"),
               "background.distance_m", "not both");
   ExpectError(Scene(kCam, Ring(), "seed: -4\n"), "seed");
   ExpectError(Scene(kCam, Ring(), "seed: abc\n"), "seed");

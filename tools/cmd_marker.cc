@@ -67,7 +67,8 @@ std::string MakeSvg(const MarkerModel& model, const MarkerSpec& spec) {
   if (model.family() == "aruco") comment += ", dictionary " + spec.dictionary;
   if (model.family() == "apriltag") comment += ", tag family " + spec.tag_family;
   if (model.family() == "checkerboard") {
-    comment += ", " + std::to_string(spec.squares_x) + " x " + std::to_string(spec.squares_y) + " squares";
+    comment +=
+        ", " + std::to_string(spec.squares_x) + " x " + std::to_string(spec.squares_y) + " squares";
   }
   comment += "; sheet " + FormatSvgMm(size_mm.x()) + " x " + FormatSvgMm(size_mm.y()) +
              " mm including the white quiet zone. Print at 100 % (no fit to page).";
@@ -82,9 +83,9 @@ ImageU8 Rasterise(const MarkerModel& model, double dpi) {
   const long width = std::lround(size_mm.x() / kMmPerInch * dpi);
   const long height = std::lround(size_mm.y() / kMmPerInch * dpi);
   if (width < 1 || height < 1 || width > kMaxPngSidePx || height > kMaxPngSidePx) {
-    throw Error("", "--dpi", "the sheet would be " + std::to_string(width) + " x " +
-                                 std::to_string(height) + " px; expected 1.." +
-                                 std::to_string(kMaxPngSidePx) + " px per side");
+    throw Error("", "--dpi",
+                "the sheet would be " + std::to_string(width) + " x " + std::to_string(height) +
+                    " px; expected 1.." + std::to_string(kMaxPngSidePx) + " px per side");
   }
   ImageU8 image(static_cast<int>(width), static_cast<int>(height));
   // Pixel (u, v) centre -> marker point; image row 0 is the top of the sheet (largest y).
@@ -130,7 +131,8 @@ void RunMarker(const MarkerOptions& options, const CLI::App& command) {
 
   const std::string ext = Extension(options.out);
   if (ext != ".svg" && ext != ".png") {
-    throw Error("", "--out", "expected a file name ending in .svg or .png, got '" + options.out + "'");
+    throw Error("", "--out",
+                "expected a file name ending in .svg or .png, got '" + options.out + "'");
   }
   if (ext == ".png" && !(options.dpi > 0 && options.dpi <= 1e5)) {
     throw Error("", "--dpi", "must be in (0, 100000]");
@@ -142,9 +144,9 @@ void RunMarker(const MarkerOptions& options, const CLI::App& command) {
     WritePng8WithDpi(options.out, Rasterise(*model, options.dpi), options.dpi);
   }
   const Eigen::Vector2d size_mm = SheetSize_mm(*model);
-  std::printf("%s: %s id %d, %s mm, sheet %s x %s mm\n", options.out.c_str(), model->family().c_str(),
-              model->id(), FormatSvgMm(model->size_m() * 1e3).c_str(), FormatSvgMm(size_mm.x()).c_str(),
-              FormatSvgMm(size_mm.y()).c_str());
+  std::printf("%s: %s id %d, %s mm, sheet %s x %s mm\n", options.out.c_str(),
+              model->family().c_str(), model->id(), FormatSvgMm(model->size_m() * 1e3).c_str(),
+              FormatSvgMm(size_mm.x()).c_str(), FormatSvgMm(size_mm.y()).c_str());
 }
 
 }  // namespace
@@ -158,10 +160,13 @@ void AddMarkerCommand(CLI::App& app) {
       "edge of the black border; checkerboard: square size x squares across).");
   command->add_option("--family", options->family, "ring | apriltag | aruco | checkerboard")
       ->capture_default_str();
-  command->add_option("--id", options->id, "Marker id in the family's code book")->capture_default_str();
-  command->add_option("--size-mm", options->size_mm, "Marker size in mm (family size rule)")->required();
+  command->add_option("--id", options->id, "Marker id in the family's code book")
+      ->capture_default_str();
+  command->add_option("--size-mm", options->size_mm, "Marker size in mm (family size rule)")
+      ->required();
   command->add_option("--out", options->out, "Output FILE.svg or FILE.png")->required();
-  command->add_option("--dpi", options->dpi, "PNG resolution, dots per inch")->capture_default_str();
+  command->add_option("--dpi", options->dpi, "PNG resolution, dots per inch")
+      ->capture_default_str();
   command->add_option("--dictionary", options->dictionary,
                       "aruco: OpenCV dictionary name (default DICT_4X4_50)");
   command->add_option("--tag-family", options->tag_family,
