@@ -79,11 +79,14 @@ Rigid3d ParsePose(const ConfigNode& node) {
 }
 
 std::string DefaultPresetsDir(const std::string& scene_path, const std::string& fallback_dir) {
-  std::string dir = ParentDirectory(scene_path);
-  const std::string candidate = (dir.empty() ? std::string("..") : dir + "/..") + "/cameras";
+  const std::string dir = ParentDirectory(scene_path);
+  const std::string beside = (dir.empty() ? std::string("..") : dir + "/..") + "/cameras";
   std::error_code ec;
-  if (std::filesystem::is_directory(candidate, ec)) return candidate;
-  return fallback_dir;
+  if (std::filesystem::is_directory(beside, ec)) return beside;
+  if (!fallback_dir.empty()) return fallback_dir;
+  // Run from the repository root (DESIGN §6 examples): configs/cameras.
+  if (std::filesystem::is_directory("configs/cameras", ec)) return "configs/cameras";
+  return beside;  // missing: the preset error then names this folder
 }
 
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) {

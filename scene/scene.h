@@ -55,8 +55,9 @@ struct Scene {
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir);
 
 // Where a scene file's camera presets live: "<scene folder>/../cameras" when that folder
-// exists (a scene in configs/scenes/), else `fallback_dir` (the caller passes
-// <source dir>/configs/cameras).
+// exists (a scene in configs/scenes/), else `fallback_dir` when not empty (a caller may pass
+// <source dir>/configs/cameras), else "configs/cameras" under the working directory when it
+// exists, else "<scene folder>/../cameras" (so the missing-preset error names it).
 std::string DefaultPresetsDir(const std::string& scene_path, const std::string& fallback_dir);
 
 // The top-level keys a scene file may hold (anything else is rejected). Sections that other

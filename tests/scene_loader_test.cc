@@ -201,6 +201,15 @@ TEST(SceneFiles, PresetsFolderIsFoundBesideTheScenesFolder) {
   EXPECT_TRUE(std::filesystem::equivalent(DefaultPresetsDir(scene, "/nonexistent"),
                                           testing::SourcePath("configs/cameras")));
   EXPECT_EQ(DefaultPresetsDir("/tmp/somewhere/x.yaml", "/fallback"), "/fallback");
+  // A scene outside the repository with a preset still loads when run from the repo root.
+  const std::string dir = testing::MakeTempDir("presets");
+  std::ofstream(dir + "/s.yaml") << "camera: {preset: jhsm130bs_640x480}\nmarkers: []\n";
+  const std::string cwd = std::filesystem::current_path().string();
+  std::filesystem::current_path(testing::SourcePath(""));
+  const Scene loaded = LoadSceneFile(dir + "/s.yaml", "");
+  std::filesystem::current_path(cwd);
+  EXPECT_EQ(loaded.camera.width, 640);
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(SceneFileTest, MissingFile) {
