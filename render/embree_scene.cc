@@ -74,6 +74,10 @@ EmbreeScene::EmbreeScene(const Scene& scene) {
   rtcSetDeviceErrorFunction(device_, DeviceErrorCallback, this);
   scene_ = rtcNewScene(device_);
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_HIGH);
+  // Robust (watertight) traversal: without it, rays exactly on a quad's diagonal (the edge
+  // between its two triangles) can fall through the sheet, which the visible-fraction grid
+  // hit 2 times in 10^4 (cells i + j = grid - 1 lie on the diagonal).
+  rtcSetSceneFlags(scene_, RTC_SCENE_FLAG_ROBUST);
   ThrowIfError("scene creation");
 
   planes_.reserve(scene.markers.size());

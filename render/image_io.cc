@@ -4,6 +4,7 @@
 #include <ImfFrameBuffer.h>
 #include <ImfHeader.h>
 #include <ImfIO.h>
+#include <ImfInputFile.h>
 #include <ImfOutputFile.h>
 #include <ImfStringAttribute.h>
 #include <png.h>
@@ -186,6 +187,43 @@ void WriteExr(const std::string& path, const std::vector<ExrChannel>& channels,
     throw Error(path, "", std::string("OpenEXR: ") + e.what());
   }
   WriteFileAtomic(path, bytes);
+}
+
+ImageF ReadExrChannel(const std::string& path, const std::string& name) {
+  try {
+    Imf::InputFile file(path.c_str(), /*numThreads=*/0);
+    const Imath::Box2i window = file.header().dataWindow();
+    const int width = window.max.x - window.min.x + 1, height = window.max.y - window.min.y + 1;
+    if (!file.header().channels().findChannel(name)) throw Error(path, name, "no such EXR channel");
+    ImageF image(width, height);
+    Imf::FrameBuffer frame_buffer;
+    char* base = reinterpret_cast<char*>(image.data()) -
+                 (static_cast<ptrdiff_t>(window.min.x) + static_cast<ptrdiff_t>(window.min.y) * width) *
+                     static_cast<ptrdiff_t>(sizeof(float));
+    frame_buffer.insert(name, Imf::Slice(Imf::FLOAT, base, sizeof(float), sizeof(float) * static_cast<size_t>(width)));
+    file.setFrameBuffer(frame_buffer);
+    file.readPixels(window.min.y, window.max.y);
+    return image;
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(path, name, std::string("OpenEXR: ") + e.what());
+  }
+}
+
+ImageMetadata ReadExrMetadata(const std::string& path) {
+  try {
+    Imf::InputFile file(path.c_str(), /*numThreads=*/0);
+    ImageMetadata metadata;
+    for (auto it = file.header().begin(); it != file.header().end(); ++it) {
+      if (const auto* text = dynamic_cast<const Imf::StringAttribute*>(&it.attribute())) {
+        metadata[it.name()] = text->value();
+      }
+    }
+    return metadata;
+  } catch (const std::exception& e) {
+    throw Error(path, "", std::string("OpenEXR: ") + e.what());
+  }
 }
 
 }  // namespace ringsim

@@ -27,3 +27,13 @@ void WriteExr(const std::string& path, const std::vector<ExrChannel>& channels,
               const ImageMetadata& metadata = {});
 
 }  // namespace ringsim
+
+namespace ringsim {
+
+// Reads one float channel of an EXR file written by WriteExr (for tests and tools).
+// Throws Error(path, name, ...) when the file or the channel is missing.
+ImageF ReadExrChannel(const std::string& path, const std::string& name);
+// The string attributes of an EXR file's header.
+ImageMetadata ReadExrMetadata(const std::string& path);
+
+}  // namespace ringsim
