@@ -1,0 +1,144 @@
+// `ringsim detect`: run one detector over images, one JSON object per image on stdout
+// (DESIGN §6). Everything is checked before the first line is printed: the detector and its
+// options, the camera file, and that every image exists and has a known image format.
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+#include <vector>
+
+#include "core/camera_io.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/image.h"
+#include "core/json_io.h"
+#include "detector/detector.h"
+#include "tools/commands.h"
+
+namespace ringsim::tools {
+namespace {
+
+struct DetectOptions {
+  std::string detector;
+  std::string camera;
+  double size_mm = 90;
+  std::string preset = "default";
+  std::string detector_config;
+  std::vector<std::string> images;
+};
+
+nlohmann::json Vec2(const Eigen::Vector2d& v) { return nlohmann::json::array({v.x(), v.y()}); }
+
+nlohmann::json DetectionToJson(const MarkerDetection& d) {
+  nlohmann::json j;
+  j["family"] = d.family;
+  j["id"] = d.id;
+  j["center_px"] = Vec2(d.center_px);
+  nlohmann::json keypoints = nlohmann::json::array();
+  for (const auto& k : d.keypoints) keypoints.push_back({{"name", k.name}, {"image_px", Vec2(k.image_px)}});
+  j["keypoints"] = keypoints;
+  j["cam_from_marker"] = d.cam_from_marker ? RigidToJson(*d.cam_from_marker) : nlohmann::json();
+  j["reprojection_error_px"] = d.reprojection_error_px;
+  if (d.alternative_cam_from_marker) {
+    j["alternative_cam_from_marker"] = RigidToJson(*d.alternative_cam_from_marker);
+    j["alternative_reprojection_error_px"] = d.alternative_reprojection_error_px;
+  }
+  j["time_ms"] = d.time_ms;
+  return j;
+}
+
+ImageU8 ReadGrey(const std::string& path) {
+  // The sensor's own orientation: an EXIF rotation would no longer match the calibration.
+  const cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION);
+  if (grey.empty()) throw Error(path, "", "cannot read the image (not a readable PNG/JPEG?)");
+  RINGSIM_CHECK_EQ(grey.type(), CV_8UC1);
+  ImageU8 image(grey.cols, grey.rows);
+  for (int y = 0; y < grey.rows; ++y) {
+    std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, image.row(y));
+  }
+  return image;
+}
+
+void RunDetect(const DetectOptions& options) {
+  // Check everything before the first line of output.
+  if (!(options.size_mm > 0)) {
+    throw Error("", "--size-mm", "must be > 0, got " + std::to_string(options.size_mm));
+  }
+  if (options.preset != "paper" && options.preset != "default") {
+    throw Error("", "--preset", "expected paper or default, got '" + options.preset + "'");
+  }
+  DetectorRequest request;
+  request.name = options.detector;
+  request.size_m = options.size_mm * 1e-3;
+  request.preset = options.preset;
+  if (!options.detector_config.empty()) {
+    request.options = ConfigNode::LoadFile(options.detector_config);
+    if (!request.options->IsMap() && !request.options->yaml().IsNull()) {
+      throw Error(options.detector_config, "", "expected a map of detector options");
+    }
+    if (request.options->yaml().IsNull()) request.options.reset();  // empty file: defaults
+  }
+  bool known = false;
+  for (const auto& n : DetectorNames()) known = known || n == options.detector;
+  if (!known) {
+    throw Error("", "--detector", "unknown detector '" + options.detector +
+                                      "' (expected one of: ring, apriltag, aruco, checkerboard)");
+  }
+  std::unique_ptr<Detector> detector = CreateDetector(request);
+  const CameraIntrinsics camera = LoadCameraFile(options.camera);
+  camera.Check(options.camera);
+  for (const auto& path : options.images) {
+    if (!FileExists(path)) throw Error(path, "", "image file not found");
+    if (!cv::haveImageReader(path)) throw Error(path, "", "not an image format OpenCV can read");
+  }
+
+  for (const auto& path : options.images) {
+    const ImageU8 image = ReadGrey(path);
+    if (image.width() != camera.width || image.height() != camera.height) {
+      throw Error(path, "", "image is " + std::to_string(image.width()) + "x" +
+                                std::to_string(image.height()) + " but the camera (" +
+                                options.camera + ") is " + std::to_string(camera.width) + "x" +
+                                std::to_string(camera.height));
+    }
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    nlohmann::json line;
+    line["image"] = path;
+    line["detector"] = detector->name();
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& d : detections) list.push_back(DetectionToJson(d));
+    line["detections"] = list;
+    line["time_ms"] = ms;
+    std::fputs((line.dump() + "\n").c_str(), stdout);
+    std::fflush(stdout);
+  }
+}
+
+}  // namespace
+
+void AddDetectCommand(CLI::App& app) {
+  auto options = std::make_shared<DetectOptions>();
+  CLI::App* command = app.add_subcommand(
+      "detect", "Detect markers in images; one JSON object per image on stdout");
+  command->add_option("--detector", options->detector, "ring | apriltag | aruco | checkerboard")
+      ->required();
+  command->add_option("--camera", options->camera,
+                      "Camera: ringsim preset YAML, OpenCV calibration YAML, ROS camera_info "
+                      "YAML, or a frame label (.json)")
+      ->required();
+  command->add_option("--size-mm", options->size_mm, "Marker size in mm (family size rule)")
+      ->capture_default_str();
+  command->add_option("--preset", options->preset, "ring detector preset: paper | default")
+      ->capture_default_str();
+  command->add_option("--detector-config", options->detector_config,
+                      "YAML map of detector options (configs/detectors/)");
+  command->add_option("images", options->images, "PNG or JPEG images")->required();
+  command->callback([options] { RunDetect(*options); });
+}
+
+}  // namespace ringsim::tools
