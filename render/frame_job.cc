@@ -6,6 +6,7 @@
 #include "core/file_io.h"
 #include "render/image_io.h"
 #include "render/label.h"
+#include "render/physical_camera.h"
 
 namespace ringsim {
 
@@ -31,21 +32,25 @@ FrameJobResult RenderFrameToFiles(const Scene& scene_in, const std::string& out_
   result.label_path = prefix + ".json";
   if (options.write_exr) result.exr_path = prefix + ".exr";
 
-  const RenderedFrame frame = RenderFrame(scene, render, &result.stats);
+  // optics: light, lens, motion, PSF and sensor when the scene has them, else the ideal render.
+  const CameraFrame camera_frame = RenderCameraFrame(scene, render, &result.stats);
+  const RenderedFrame& frame = camera_frame.rendered;
 
   FrameLabelInfo info;
   info.image = stem + ".png";
   info.seed = frame_seed;
   info.visible_fraction = VisibleFractions(scene);
   info.render = render;
-  const nlohmann::json label = MakeFrameLabel(scene, info);
+  info.exposure_us = scene.physics.exposure_us;  // optics
+  nlohmann::json label = MakeFrameLabel(scene, info);
+  AddCameraPhysicsToLabel(scene, camera_frame, &label);  // optics: shutter poses, settings
   const std::string label_text = label.dump(2) + "\n";
   const ImageMetadata metadata = {{"ringsim.label", label.dump()}, {"Software", "ringsim"}};
 
-  if (scene.render.bit_depth == 16) {
-    WritePng16(result.image_path, IdealGrey16(frame.radiance), metadata);
+  if (!camera_frame.grey16.empty()) {  // optics: the sensor's (or the ideal) grey levels
+    WritePng16(result.image_path, camera_frame.grey16, metadata);
   } else {
-    WritePng8(result.image_path, IdealGrey8(frame.radiance), metadata);
+    WritePng8(result.image_path, camera_frame.grey8, metadata);
   }
   if (options.write_exr) {
     ImageF marker_index(frame.marker_index.width(), frame.marker_index.height());
@@ -54,10 +59,13 @@ FrameJobResult RenderFrameToFiles(const Scene& scene_in, const std::string& out_
       marker_index.data()[i] = static_cast<float>(frame.marker_index.data()[i]);
       marker_id.data()[i] = static_cast<float>(frame.marker_id.data()[i]);
     }
-    WriteExr(result.exr_path,
-             {{"Y", &frame.radiance}, {"Z", &frame.depth_m}, {"marker_index", &marker_index},
-              {"marker_id", &marker_id}, {"u", &frame.u_m}, {"v", &frame.v_m}},
-             metadata);
+    std::vector<ExrChannel> channels = {
+        {"Y", &frame.radiance}, {"Z", &frame.depth_m}, {"marker_index", &marker_index},
+        {"marker_id", &marker_id}, {"u", &frame.u_m}, {"v", &frame.v_m}};
+    // optics: irradiance at the pixel [lx] and mean electrons before noise.
+    if (!camera_frame.irradiance_lux.empty()) channels.push_back({"E_lux", &camera_frame.irradiance_lux});
+    if (!camera_frame.electrons.empty()) channels.push_back({"electrons", &camera_frame.electrons});
+    WriteExr(result.exr_path, channels, metadata);
   }
   // The label last: a label on disk means its image is complete.
   WriteFileAtomic(result.label_path, label_text);

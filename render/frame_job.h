@@ -10,6 +10,9 @@
 //   marker_index index into the label's "markers", -1: no marker
 //   marker_id    the marker's id, -1: no marker
 //   u, v         marker-plane coordinates of that hit, m; NaN off markers
+//   E_lux        (scenes with optics/light/sensor) irradiance at the pixel after lens and PSF, lx
+//   electrons    (scenes with a sensor) mean photo-electrons before noise
+// and Y is then the scene radiance in cd/m^2 (render/physical_camera.h).
 #pragma once
 
 #include <cstdint>
