@@ -19,15 +19,22 @@ double MsSince(Clock::time_point start) {
 // Step 5 for one ring (default preset): sub-pixel points of both curves, optionally
 // undistorted, direct conic fits, pencil centre, mapped back to distorted pixels.
 std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
+                                                     const Eigen::Vector2i& origin,
                                                      const CameraIntrinsics& camera,
                                                      double valid_radius,
                                                      const EdgeSegment& outer,
                                                      const EdgeSegment& inner,
                                                      const RingDetectorOptions& options) {
-  std::vector<Eigen::Vector2d> outer_pts =
-      RefineEdgePixels(blurred, outer.edge_pixels, options.subpixel);
-  std::vector<Eigen::Vector2d> inner_pts =
-      RefineEdgePixels(blurred, inner.edge_pixels, options.subpixel);
+  // `blurred` covers the window at `origin`: refine in window coordinates.
+  auto refine = [&](const EdgeSegment& segment) {
+    std::vector<Eigen::Vector2i> local = segment.edge_pixels;
+    for (auto& p : local) p -= origin;
+    std::vector<Eigen::Vector2d> pts = RefineEdgePixels(blurred, local, options.subpixel);
+    for (auto& p : pts) p += origin.cast<double>();
+    return pts;
+  };
+  std::vector<Eigen::Vector2d> outer_pts = refine(outer);
+  std::vector<Eigen::Vector2d> inner_pts = refine(inner);
   const bool undistort = options.undistort_edges && camera.HasDistortion();
   auto to_ideal = [&](std::vector<Eigen::Vector2d>& pts) {
     size_t kept = 0;
@@ -82,6 +89,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   RingDetectorOptions o;
   // Flood from the whole border: a closed edge through (0, 0) must not enclose the image.
   o.preprocess.flood_from_origin_only = false;
+  o.preprocess.skip_flat_regions = true;
   // Eight 30-degree sectors: at the 5 px outer radius we must find, the inner curve has ~20
   // edge points and 10-degree sectors (0.5 px of arc) are often empty.
   o.segmentation.sector_width_deg = 30;
@@ -133,7 +141,8 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
 
   // Step 2. Union-find segmentation, characteristic value G, continuity.
   const std::vector<EdgeSegment> segments =
-      SegmentEdges(pre.floodfill, options.segmentation, &st.segmentation);
+      SegmentEdges(pre.floodfill, pre.origin, image.width(), image.height(),
+                   options.segmentation, &st.segmentation);
 
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =
@@ -152,7 +161,7 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     c.centre_px = ring.centre_px;
     c.outer_u_px = fitted[ring.outer].ellipse.u_px;
     if (options.perspective_centres) {
-      const auto centre = PerspectiveRingCentre(pre.blurred, camera, valid_radius,
+      const auto centre = PerspectiveRingCentre(pre.blurred, pre.origin, camera, valid_radius,
                                                 segments[fitted[ring.outer].segment],
                                                 segments[fitted[ring.inner].segment], options);
       if (!centre) {

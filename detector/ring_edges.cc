@@ -24,7 +24,8 @@ constexpr uint8_t kFlooded = 127;
 bool RingPreprocessOptions::Check() const {
   return blur_kernel_px >= 1 && blur_kernel_px <= 31 && blur_kernel_px % 2 == 1 &&
          blur_sigma_px > 0 && blur_sigma_px <= 10 && canny_low > 0 && canny_low <= 1000 &&
-         canny_high >= canny_low && canny_high <= 1000;
+         canny_high >= canny_low && canny_high <= 1000 && flat_tile_px >= 4 &&
+         flat_tile_px <= 256;
 }
 
 bool EdgeSegmentationOptions::Check() const {
@@ -37,9 +38,55 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   RINGSIM_CHECK(options.Check());
   RINGSIM_CHECK(!image.empty());
   RingPreprocessResult result;
-  const int w = image.width(), h = image.height();
+  int w = image.width(), h = image.height();
   // cv::Mat headers over our buffers: no copies.
-  const cv::Mat input(h, w, CV_8UC1, const_cast<uint8_t*>(image.data()));
+  cv::Mat input(h, w, CV_8UC1, const_cast<uint8_t*>(image.data()));
+  if (options.skip_flat_regions && !options.flood_from_origin_only) {
+    const auto start_tiles = std::chrono::steady_clock::now();
+    const int t = options.flat_tile_px;
+    const int grow = options.blur_kernel_px / 2 + 1;
+    const int tiles_x = (w + t - 1) / t, tiles_y = (h + t - 1) / t;
+    // Per tile row band: column-wise min / max over the band's rows, then per tile.
+    int x0 = w, y0 = h, x1 = -1, y1 = -1;
+    std::vector<uint8_t> col_min(w), col_max(w);
+    for (int ty = 0; ty < tiles_y; ++ty) {
+      const int ya = std::max(0, ty * t - grow), yb = std::min(h, (ty + 1) * t + grow);
+      std::fill(col_min.begin(), col_min.end(), 255);
+      std::fill(col_max.begin(), col_max.end(), 0);
+      for (int y = ya; y < yb; ++y) {
+        const uint8_t* row = image.row(y);
+        for (int x = 0; x < w; ++x) {
+          col_min[x] = std::min(col_min[x], row[x]);
+          col_max[x] = std::max(col_max[x], row[x]);
+        }
+      }
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        const int xa = std::max(0, tx * t - grow), xb = std::min(w, (tx + 1) * t + grow);
+        int lo = 255, hi = 0;
+        for (int x = xa; x < xb; ++x) {
+          lo = std::min<int>(lo, col_min[x]);
+          hi = std::max<int>(hi, col_max[x]);
+        }
+        if (8.0 * (hi - lo) < options.canny_low) continue;
+        x0 = std::min(x0, tx * t);
+        y0 = std::min(y0, ty * t);
+        x1 = std::max(x1, std::min(w, (tx + 1) * t));
+        y1 = std::max(y1, std::min(h, (ty + 1) * t));
+      }
+    }
+    if (stats) stats->blur_ms += MsSince(start_tiles);
+    if (x1 < 0) return result;  // all flat: no edge anywhere
+    // Margin of flat pixels around the active tiles, so the window's border sees no edge.
+    const int margin = grow + 2;
+    x0 = std::max(0, x0 - margin);
+    y0 = std::max(0, y0 - margin);
+    x1 = std::min(w, x1 + margin);
+    y1 = std::min(h, y1 + margin);
+    result.origin = Eigen::Vector2i(x0, y0);
+    input = input(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+    w = x1 - x0;
+    h = y1 - y0;
+  }
 
   auto start = std::chrono::steady_clock::now();
   result.blurred = ImageU8(w, h);
@@ -50,7 +97,7 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   } else {
     input.copyTo(blurred);
   }
-  if (stats) stats->blur_ms = MsSince(start);
+  if (stats) stats->blur_ms += MsSince(start);
 
   start = std::chrono::steady_clock::now();
   result.floodfill = ImageU8(w, h);
@@ -149,8 +196,16 @@ ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
 
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats) {
+  return SegmentEdges(f, Eigen::Vector2i::Zero(), f.width(), f.height(), options, stats);
+}
+
+std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& origin,
+                                      int image_width, int image_height,
+                                      const EdgeSegmentationOptions& options,
+                                      EdgeSegmentationStats* stats) {
   RINGSIM_CHECK(options.Check());
   const int w = f.width(), h = f.height();
+  if (f.empty()) return {};
   auto start = std::chrono::steady_clock::now();
   UnionFind uf(w * h);
   UnionPixels(f, uf);
@@ -183,8 +238,8 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOp
         auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));
         if (inserted) raws.emplace_back();
         Raw& raw = raws[it->second];
-        raw.points.emplace_back(2 * x + o[0], 2 * y + o[1]);
-        raw.edge_pixels.emplace_back(v == 0 ? xn : x, v == 0 ? yn : y);
+        raw.points.emplace_back(2 * (x + origin.x()) + o[0], 2 * (y + origin.y()) + o[1]);
+        raw.edge_pixels.emplace_back((v == 0 ? xn : x) + origin.x(), (v == 0 ? yn : y) + origin.y());
         const int sign = (static_cast<int>(vn) - static_cast<int>(v)) / 255;  // eq. 3 / 255
         raw.g.emplace_back(o[0] * sign, o[1] * sign);
       }
@@ -193,7 +248,8 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOp
   if (stats) stats->segments = static_cast<int>(raws.size());
 
   const size_t max_points =
-      static_cast<size_t>(options.max_points_ratio * 2.0 * (static_cast<double>(w) + h));
+      static_cast<size_t>(options.max_points_ratio * 2.0 *
+                          (static_cast<double>(image_width) + image_height));
   std::vector<EdgeSegment> segments;
   for (Raw& raw : raws) {
     if (static_cast<int>(raw.points.size()) < options.min_points) {

@@ -39,6 +39,13 @@ struct RingPreprocessOptions {
   // on the image border, so a corner edge pixel or a closed curve touching (0, 0) does not
   // leave the whole background enclosed.
   bool flood_from_origin_only = true;
+  // Skip flat regions (needs flood_from_origin_only = false): tiles of flat_tile_px whose raw
+  // grey range R over the tile grown by the blur radius + 1 has 8 R < canny_low cannot hold
+  // a Canny edge (the 3x3 Sobel L1 magnitude is at most 8 R), so blur, Canny, flood fill and
+  // union-find run on the bounding box of the other tiles only. Exact, not a heuristic: the
+  // edge image is the same as the whole-image one.
+  bool skip_flat_regions = false;
+  int flat_tile_px = 16;  // [4, 256]
   bool Check() const;
 };
 
@@ -50,6 +57,9 @@ struct RingPreprocessStats {
 };
 
 struct RingPreprocessResult {
+  // Both images cover the processed window [origin, origin + size) of the input (the whole
+  // image unless skip_flat_regions found flat margins; empty when everything is flat).
+  Eigen::Vector2i origin = Eigen::Vector2i::Zero();
   ImageU8 blurred;    // the Gaussian-blurred input (kept for sub-pixel edge refinement)
   ImageU8 floodfill;  // 255 edge, 127 flooded (removed), 0 enclosed
 };
@@ -89,6 +99,12 @@ struct EdgeSegmentationStats {
 };
 
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill,
+                                      const EdgeSegmentationOptions& options,
+                                      EdgeSegmentationStats* stats = nullptr);
+// Same on a window of an image_width x image_height image whose top-left pixel is `origin`:
+// points come out in whole-image coordinates, rule (2) uses the whole image's perimeter.
+std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill, const Eigen::Vector2i& origin,
+                                      int image_width, int image_height,
                                       const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats = nullptr);
 

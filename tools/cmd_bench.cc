@@ -4,12 +4,15 @@
 // Frames are rendered once (the ideal renderer, render/renderer.h) before any timing: each
 // frame holds one ring marker, one ArUco tag (DICT_4X4_50) and one AprilTag (tag36h11), all
 // of the same size, side by side at a random distance in [--distance-min-m, --distance-max-m]
-// with a random tilt up to 30 deg, so every detector runs on identical pixels. The baselines
+// with a random tilt up to 30 deg, so every detector runs on identical pixels. Times are the
+// thread's CPU time (CLOCK_THREAD_CPUTIME_ID), not wall clock: the machines are shared. The baselines
 // are called directly (cv::aruco::detectMarkers with default parameters, libapriltag with its
 // default options and nthreads = 1): what is timed is the library, not a wrapper.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -60,6 +63,14 @@ Rigid3d RandomFacingPose(Rng& rng, double distance_m, double x_m, double y_m) {
       Eigen::AngleAxisd(rng.Uniform(0, 30 * M_PI / 180), axis.normalized()).toRotationMatrix() *
       Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix();
   return Rigid3d(r, Eigen::Vector3d(x_m, y_m, distance_m));
+}
+
+// CPU time of this thread, ms. The machines the benchmark runs on are shared, so wall-clock
+// time measures the neighbours; a single-threaded detector's CPU time does not.
+double ThreadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
 }
 
 double Median(std::vector<double> v) {
@@ -133,6 +144,7 @@ void RunBench(const BenchOptions& o) {
     std::string name;
     std::vector<double> ms;
     int found = 0;
+    std::vector<std::array<double, 9>> stage_ms;  // ring: per-step times of each frame
   };
   std::vector<Row> rows;
   for (const auto& name : names) {
@@ -155,10 +167,15 @@ void RunBench(const BenchOptions& o) {
     options.size_m = size_m;
     options.estimate_pose = false;  // the baselines below do not solve poses either
     for (const ImageU8& frame : frames) {
-      const auto start = std::chrono::steady_clock::now();
+      const double start_cpu_ms = ThreadCpuMs();
       int found = 0;
       if (name == "ring" || name == "ring-paper") {
-        found = static_cast<int>(DetectRings(frame, camera, options).size());
+        RingDetectorStats stats;
+        found = static_cast<int>(DetectRings(frame, camera, options, &stats).size());
+        row.stage_ms.push_back({stats.preprocess.blur_ms, stats.preprocess.canny_ms,
+                                stats.preprocess.flood_ms, stats.segmentation.union_find_ms,
+                                stats.segmentation.cluster_ms, stats.fit.fit_ms,
+                                stats.pairing.pair_ms, stats.centre_ms, stats.decode.decode_ms});
       } else if (name == "aruco") {
         const cv::Mat mat(frame.height(), frame.width(), CV_8UC1, const_cast<uint8_t*>(frame.data()));
         std::vector<std::vector<cv::Point2f>> corners;
@@ -172,8 +189,7 @@ void RunBench(const BenchOptions& o) {
         found = zarray_size(detections);
         apriltag_detections_destroy(detections);
       }
-      row.ms.push_back(std::chrono::duration<double, std::milli>(
-                           std::chrono::steady_clock::now() - start).count());
+      row.ms.push_back(ThreadCpuMs() - start_cpu_ms);
       row.found += found > 0 ? 1 : 0;
     }
     if (at) {
@@ -187,7 +203,7 @@ void RunBench(const BenchOptions& o) {
     if (r.name == "ring") ring_median = Median(r.ms);
   }
   std::printf("# ringsim bench: %d frames %dx%d, one ring + one aruco + one apriltag of %.0f mm "
-              "at %.1f-%.1f m, %d spp, one thread, ring preset %s\n",
+              "at %.1f-%.1f m, %d spp, one thread (thread CPU time), ring preset %s\n",
               o.frames, width, height, o.size_mm, o.distance_min_m, o.distance_max_m,
               o.samples_per_pixel, o.preset.c_str());
   std::printf("%-11s %10s %10s %10s %8s %14s\n", "detector", "median_ms", "min_ms", "max_ms",
@@ -198,6 +214,18 @@ void RunBench(const BenchOptions& o) {
                 *std::min_element(r.ms.begin(), r.ms.end()),
                 *std::max_element(r.ms.begin(), r.ms.end()), r.found, o.frames,
                 ring_median > 0 ? std::to_string(med / ring_median).c_str() : "n/a");
+  }
+  static const char* kStages[9] = {"blur", "canny", "flood", "union_find", "clusters",
+                                   "ellipse_fit", "pairing", "centres", "decode"};
+  for (const auto& r : rows) {
+    if (r.stage_ms.empty()) continue;
+    std::printf("# %s median step ms:", r.name.c_str());
+    for (int k = 0; k < 9; ++k) {
+      std::vector<double> v;
+      for (const auto& s : r.stage_ms) v.push_back(s[k]);
+      std::printf(" %s %.2f", kStages[k], Median(v));
+    }
+    std::printf("\n");
   }
 }
 
