@@ -11,5 +11,8 @@ void AddMarkerCommand(CLI::App& app);
 void AddDetectCommand(CLI::App& app);
 void AddBenchCommand(CLI::App& app);
 void AddArmCommand(CLI::App& app);
+void AddSweepCommand(CLI::App& app);
+void AddValidateCommand(CLI::App& app);
+void AddMergeCommand(CLI::App& app);
 
 }  // namespace ringsim::tools

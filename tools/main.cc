@@ -16,6 +16,9 @@ int main(int argc, char** argv) {
   ringsim::tools::AddDetectCommand(app);
   ringsim::tools::AddBenchCommand(app);
   ringsim::tools::AddArmCommand(app);
+  ringsim::tools::AddSweepCommand(app);
+  ringsim::tools::AddValidateCommand(app);
+  ringsim::tools::AddMergeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

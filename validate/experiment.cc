@@ -101,8 +101,9 @@ Experiment LoadExperiment(const std::string& path) {
     }
   }
   e.scene_file = ResolvePath(path, root.String("scene"));
-  e.base_scene = LoadSceneFile(e.scene_file, "");
-  const std::string presets_dir = DefaultPresetsDir(e.scene_file, ParentDirectory(e.scene_file) + "/../cameras");
+  // Experiments live in configs/experiments/, camera presets in configs/cameras/.
+  const std::string presets_dir = ResolvePath(path, "../cameras");
+  e.base_scene = LoadSceneFile(e.scene_file, presets_dir);
 
   const ConfigNode markers = root.Child("markers");
   if (!markers.IsSequence() || markers.Elements().empty()) {

@@ -51,7 +51,9 @@ FrameLabel FrameLabelFromJson(const nlohmann::json& j, const std::string& file) 
     label.seed = j.at("seed").get<uint64_t>();
   }
   label.camera = CameraFromJson(At(j, "camera", file, ""), file);
-  if (j.contains("exposure_us")) label.exposure_us = NumberAt(j, "exposure_us", file, "");
+  if (j.contains("exposure_us") && !j.at("exposure_us").is_null()) {
+    label.exposure_us = NumberAt(j, "exposure_us", file, "");  // null: the ideal render
+  }
   if (j.contains("group")) {
     const auto& g = j.at("group");
     label.group = g.is_string() ? g.get<std::string>() : g.dump();
