@@ -34,6 +34,14 @@ double Seconds(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+// CPU seconds of the process: on a shared, loaded machine the single-thread comparisons
+// are made on CPU time, which other processes do not inflate.
+double CpuSeconds() {
+  struct rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_utime.tv_sec + usage.ru_stime.tv_sec + 1e-6 * (usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
+}
+
 Scene BenchScene(bool distortion) {
   Scene scene;
   scene.source_file = "render_bench";
@@ -103,10 +111,12 @@ int main(int argc, char** argv) {
   options.threads = 1;
   RenderStats stats;
   auto start = std::chrono::steady_clock::now();
+  double cpu_start = CpuSeconds();
   RenderedFrame frame = RenderFrame(scene, options, &stats);
-  const double ours_s = Seconds(start);
-  std::printf("ours (1 thread):        %7.3f s  (%lld rays incl. %lld edge pixels x 256, build %.2f ms)\n",
-              ours_s, static_cast<long long>(stats.primary_rays),
+  const double ours_wall_s = Seconds(start);
+  const double ours_s = CpuSeconds() - cpu_start;
+  std::printf("ours (1 thread):        %7.3f s cpu, %7.3f s wall  (%lld rays incl. %lld edge pixels x 256, build %.2f ms)\n",
+              ours_s, ours_wall_s, static_cast<long long>(stats.primary_rays),
               static_cast<long long>(stats.edge_pixels), stats.build_ms);
   double ours_t_s = 0;
   if (threads != 1) {
@@ -114,7 +124,7 @@ int main(int argc, char** argv) {
     start = std::chrono::steady_clock::now();
     frame = RenderFrame(scene, options, &stats);
     ours_t_s = Seconds(start);
-    std::printf("ours (%d threads):       %7.3f s\n", threads, ours_t_s);
+    std::printf("ours (%d threads):       %7.3f s wall\n", threads, ours_t_s);
   }
   frame = RenderedFrame();  // free before the bare loops
 
@@ -127,6 +137,7 @@ int main(int argc, char** argv) {
   // 2. Bare rtcIntersect1.
   long long hits1 = 0;
   start = std::chrono::steady_clock::now();
+  cpu_start = CpuSeconds();
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       for (int s = 0; s < spp; ++s) {
@@ -139,8 +150,9 @@ int main(int argc, char** argv) {
       }
     }
   }
-  const double bare1_s = Seconds(start);
-  std::printf("bare rtcIntersect1:     %7.3f s  (%lld marker hits)\n", bare1_s, hits1);
+  const double bare1_wall_s = Seconds(start);
+  const double bare1_s = CpuSeconds() - cpu_start;
+  std::printf("bare rtcIntersect1:     %7.3f s cpu, %7.3f s wall  (%lld marker hits)\n", bare1_s, bare1_wall_s, hits1);
 
   // 3. Bare rtcIntersect16, one packet per pixel.
   long long hits16 = 0;
@@ -148,6 +160,7 @@ int main(int argc, char** argv) {
   rtcInitIntersectContext(&coherent);
   coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   start = std::chrono::steady_clock::now();
+  cpu_start = CpuSeconds();
   for (int y = 0; y < height; ++y) {
     for (int x = 0; x < width; ++x) {
       alignas(64) RTCRayHit16 rh;
@@ -174,12 +187,14 @@ int main(int argc, char** argv) {
       for (int s = 0; s < 16; ++s) hits16 += valid[s] && rh.hit.geomID[s] != RTC_INVALID_GEOMETRY_ID;
     }
   }
-  const double bare16_s = Seconds(start);
-  std::printf("bare rtcIntersect16:    %7.3f s  (%lld marker hits)\n", bare16_s, hits16);
-  std::printf("ratio ours / bare x16:  %7.2f   (floor: <= 2)\n", ours_s / bare16_s);
-  std::printf("ratio ours / bare x1:   %7.2f\n", ours_s / bare1_s);
-  std::printf("ratio bare x1 / x16:    %7.2f\n", bare1_s / bare16_s);
-  if (threads != 1) std::printf("speed-up with %d threads: %.2f\n", threads, ours_s / ours_t_s);
+  const double bare16_wall_s = Seconds(start);
+  const double bare16_s = CpuSeconds() - cpu_start;
+  std::printf("bare rtcIntersect16:    %7.3f s cpu, %7.3f s wall  (%lld marker hits)\n", bare16_s, bare16_wall_s, hits16);
+  std::printf("ratios on cpu time (wall-time ratios in parentheses):\n");
+  std::printf("ratio ours / bare x16:  %7.2f  (%.2f)  floor: <= 2\n", ours_s / bare16_s, ours_wall_s / bare16_wall_s);
+  std::printf("ratio ours / bare x1:   %7.2f  (%.2f)\n", ours_s / bare1_s, ours_wall_s / bare1_wall_s);
+  std::printf("ratio bare x1 / x16:    %7.2f  (%.2f)\n", bare1_s / bare16_s, bare1_wall_s / bare16_wall_s);
+  if (threads != 1) std::printf("wall speed-up with %d threads: %.2f\n", threads, ours_wall_s / ours_t_s);
 
   // 4. The whole frame job with EXR, then the peak memory of the process.
   std::filesystem::create_directories(exr_dir);
