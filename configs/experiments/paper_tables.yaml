@@ -1,0 +1,88 @@
+# The paper's results (Yu et al., Sensors 2021, 21, 1829, section 5), transcribed from
+# /work/shared/paper/000_ab96fbbff6ebe7f0.txt. Each row names the ringsim metric that is
+# compared with it (validate/report.h PaperMetric) and the sweep points it is computed over
+# (select: axis -> value). Families: ring, apriltag, aruco, checkerboard.
+tables:
+  - id: 2
+    title: "Distance range of accurate identification [m] (67.5 mm markers, focus at 3 m)"
+    rows:
+      - {label: Identification, metric: detection_range_m,
+         paper: {ring: "1.7–5.8", apriltag: "1.3–6.1", aruco: "0.9–5.8", checkerboard: "1.1–4.3"}}
+  - id: 3
+    title: "Effective range of the exposure time [us]"
+    rows:
+      - {label: Low exposure, metric: exposure_low_us,
+         paper: {ring: 400, apriltag: 100, aruco: 200, checkerboard: 100}}
+      - {label: High exposure, metric: exposure_high_us,
+         paper: {ring: 6600, apriltag: 3600, aruco: 4200, checkerboard: 3800}}
+  - id: 4
+    title: "Average processing time of a single marker image [s]"
+    rows:
+      - {label: Time, metric: time_s,
+         paper: {ring: 0.077, apriltag: 1.581, aruco: 0.052, checkerboard: 1.347}}
+  - id: 5
+    title: "Maximum Euclidean distance (eq. 17) of repeatability errors, 2-4 m"
+    rows:
+      - {label: "Δt (0°) [mm]", metric: eq17_translation_max_mm, select: {yaw_deg: 0},
+         paper: {ring: 3.99, apriltag: 13.56, aruco: 19.17, checkerboard: 33.43}}
+      - {label: "Δr (0°) [deg]", metric: eq17_rotation_max_deg, select: {yaw_deg: 0},
+         paper: {ring: 2.410, apriltag: 3.713, aruco: 4.205, checkerboard: 6.974}}
+      - {label: "Δt (45°) [mm]", metric: eq17_translation_max_mm, select: {yaw_deg: 45},
+         paper: {ring: 32.94, apriltag: 81.95, aruco: 93.23, checkerboard: 190.69}}
+      - {label: "Δr (45°) [deg]", metric: eq17_rotation_max_deg, select: {yaw_deg: 45},
+         paper: {ring: 1.915, apriltag: 4.798, aruco: 4.108, checkerboard: 6.651}}
+  - id: 6
+    title: "Relative error [%] of positioning at three resolutions (90 mm markers)"
+    rows:
+      - {label: "640 × 480 avg", metric: relative_pct_avg, select: {width_px: 640},
+         paper: {ring: 0.43, apriltag: 1.31, aruco: 1.07, checkerboard: 1.35}}
+      - {label: "640 × 480 max", metric: relative_pct_max, select: {width_px: 640},
+         paper: {ring: 0.96, apriltag: 4.29, aruco: 4.80, checkerboard: 4.49}}
+      - {label: "1280 × 1024 avg", metric: relative_pct_avg, select: {width_px: 1280},
+         paper: {ring: 0.26, apriltag: 0.88, aruco: 0.64, checkerboard: 0.78}}
+      - {label: "1280 × 1024 max", metric: relative_pct_max, select: {width_px: 1280},
+         paper: {ring: 0.50, apriltag: 1.27, aruco: 1.84, checkerboard: 1.83}}
+      - {label: "2048 × 2048 avg", metric: relative_pct_avg, select: {width_px: 2048},
+         paper: {ring: 0.18, apriltag: 0.18, aruco: 0.39, checkerboard: 0.19}}
+      - {label: "2048 × 2048 max", metric: relative_pct_max, select: {width_px: 2048},
+         paper: {ring: 0.32, apriltag: 0.41, aruco: 0.60, checkerboard: 0.39}}
+  - id: 7
+    title: "Mean error [mm] of relative positions at three marker sizes (1280 × 1024)"
+    rows:
+      - {label: "67.5 mm", metric: relative_translation_mean_mm, select: {size_mm: 67.5},
+         paper: {ring: 21.1, apriltag: 41.8, aruco: 62.0, checkerboard: 109.8}}
+      - {label: "90 mm", metric: relative_translation_mean_mm, select: {size_mm: 90},
+         paper: {ring: 6.8, apriltag: 19.5, aruco: 30.8, checkerboard: 32.2}}
+      - {label: "126 mm", metric: relative_translation_mean_mm, select: {size_mm: 126},
+         paper: {ring: 3.4, apriltag: 17.8, aruco: 7.0, checkerboard: 15.3}}
+  - id: 8
+    title: "Absolute error [mm] under position transformation (90 mm)"
+    rows:
+      - {label: "all positions avg", metric: relative_translation_mean_mm,
+         paper: {ring: 4.1, apriltag: 14.9, aruco: 21.3, checkerboard: 24.7}}
+  - id: 9
+    title: "Positioning accuracy at greater distances (relative pose between two markers)"
+    rows:
+      - {label: "vertical abs. avg [mm]", metric: relative_translation_mean_mm, select: {yaw_deg: 0},
+         paper: {ring: 101.9, apriltag: 258.5, aruco: 245.0, checkerboard: 284.0}}
+      - {label: "vertical rel. avg [%]", metric: relative_translation_pct_avg, select: {yaw_deg: 0},
+         paper: {ring: 1.67, apriltag: 4.24, aruco: 4.02, checkerboard: 4.66}}
+      - {label: "vertical rel. max [%]", metric: relative_translation_pct_max, select: {yaw_deg: 0},
+         paper: {ring: 4.42, apriltag: 7.16, aruco: 9.34, checkerboard: 15.95}}
+  - id: 10
+    title: "Errors of angle estimates [deg]"
+    rows:
+      - {label: "Pitch/Yaw avg", metric: rotation_mean_deg, select: {roll_deg: 0},
+         paper: {ring: 2.807, apriltag: 4.011, aruco: 3.380, checkerboard: 6.933}}
+      - {label: "Pitch/Yaw max", metric: rotation_max_deg, select: {roll_deg: 0},
+         paper: {ring: 4.927, apriltag: 9.626, aruco: 5.157, checkerboard: 9.225}}
+      - {label: "Roll avg", metric: rotation_mean_deg, select: {yaw_deg: 0},
+         paper: {ring: 0.745, apriltag: 1.948, aruco: 0.573, checkerboard: 1.604}}
+      - {label: "Roll max", metric: rotation_max_deg, select: {yaw_deg: 0},
+         paper: {ring: 1.776, apriltag: 3.438, aruco: 1.490, checkerboard: 3.380}}
+# Table 8's per-position rows (avg/max): 1: 3.4/8.0, 8.8/26.5, 29.0/74.4, 22.5/62.5;
+# 2: 2.4/6.1, 14.2/46.7, 17.4/58.9, 23.8/79.0; 3: 3.8/10.7, 19.5/47.2, 7.9/17.1, 32.2/101.4;
+# 4: 6.8/17.6, 17.0/52.7, 30.8/88.2, 20.1/58.3 (ring, apriltag, aruco, checkerboard). The row
+# above is their mean over the four positions.
+# Table 9 horizontal: abs. avg 48.4, 90.7, 111.8, 134.6 mm; rel. avg 0.79, 1.49, 1.83, 2.21 %.
+# Table 11 (ratios to the ring's error) follows from Tables 5-10 and is not repeated here.

@@ -1,0 +1,18 @@
+#!/bin/bash
+# One sweep over a Slurm job array: task K of N runs shard K/N, then one job merges.
+#   sbatch --array=0-15 deploy/slurm_array.sh configs/experiments/sec5_2_distance.yaml out/sec5_2
+#   sbatch --dependency=afterok:<array job id> --wrap \
+#     "build/ringsim merge out/sec5_2/shard_* --out out/sec5_2/merged"
+# A task that is preempted or killed can simply be resubmitted: the shard resumes from its
+# frames.csv and never duplicates a frame. Frame i's seed does not depend on N.
+#SBATCH --job-name=ringsim-sweep
+#SBATCH --cpus-per-task=4
+#SBATCH --time=02:00:00
+#SBATCH --requeue
+set -euo pipefail
+CONFIG=${1:?experiment yaml}
+OUT=${2:?output folder}
+N=${SLURM_ARRAY_TASK_COUNT:?run as a job array}
+K=${SLURM_ARRAY_TASK_ID:?run as a job array}
+build/ringsim sweep --config "$CONFIG" --out "$OUT/shard_$K" --shard "$K/$N" \
+  --threads "${SLURM_CPUS_PER_TASK:-1}" --progress lines
