@@ -125,6 +125,7 @@ ArmMove MoveMarkerTo(const ArmModel& arm, const Rigid3d& cam_from_marker_target,
                      const std::optional<JointVector>& initial_joints_rad) {
   ArmMove move;
   move.noise_seed = noise_seed;
+  move.ik_seed = ik_options.seed;
   const Rigid3d world_from_marker_target = arm.world_from_cam * cam_from_marker_target;
 
   // Step 1. The rail: move the carriage so that, along the axis, the target is as far from
@@ -182,7 +183,8 @@ nlohmann::json ArmMoveToJson(const ArmModel& arm, const ArmMove& move, Mount mou
   j["ik"] = {{"converged", move.ik.converged},
              {"position_residual_m", move.ik.position_residual_m},
              {"rotation_residual_rad", move.ik.rotation_residual_rad},
-             {"starts_tried", move.ik.starts_tried}};
+             {"starts_tried", move.ik.starts_tried},
+             {"seed", move.ik_seed}};
   if (!move.reached) {
     j["ik"]["message"] = move.ik.message;
     return j;

@@ -85,6 +85,7 @@ struct ArmMove {
   Rigid3d cam_from_marker_commanded;
   Rigid3d cam_from_marker_actual;
   uint64_t noise_seed = 0;
+  uint64_t ik_seed = 0;  // IkOptions::seed of the restarts, recorded with the label
 };
 
 // A seeded draw of the arm's pose error, flange_commanded_from_flange_actual.
@@ -98,8 +99,9 @@ ArmMove MoveMarkerTo(const ArmModel& arm, const Rigid3d& cam_from_marker_target,
                      const std::optional<JointVector>& initial_joints_rad = std::nullopt);
 
 // The `arm` section of a frame label: {"name", "mount", "reached", "joints_deg",
-// "rail_position_m", "noise_seed", "commanded": {"base_from_flange", "cam_from_marker"},
-// "actual": {...}}, poses as in DESIGN §5.
+// "rail_position_m", "noise_seed", "ik": {"converged", residuals, "starts_tried", "seed"},
+// "commanded": {"world_from_base", "base_from_flange", "cam_from_marker"}, "actual": {...}},
+// poses as in DESIGN §5.
 nlohmann::json ArmMoveToJson(const ArmModel& arm, const ArmMove& move, Mount mount);
 
 // The arm's link meshes posed for drawing: nodes "link0".."link6" of `scene` (vertices in

@@ -240,6 +240,8 @@ TEST(ArmMove, CommandedPoseIsTheTargetAndActualDiffersBySeededNoise) {
   EXPECT_EQ(j["joints_deg"].size(), 6u);
   EXPECT_TRUE(j["commanded"].contains("cam_from_marker"));
   EXPECT_TRUE(j["actual"].contains("base_from_flange"));
+  EXPECT_EQ(j["noise_seed"].get<uint64_t>(), 42u);
+  EXPECT_EQ(j["ik"]["seed"].get<uint64_t>(), IkOptions().seed);
 }
 
 TEST(ArmMove, RepeatabilityErrorHasTheStatedSpread) {
