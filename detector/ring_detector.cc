@@ -90,12 +90,16 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // Flood from the whole border: a closed edge through (0, 0) must not enclose the image.
   o.preprocess.flood_from_origin_only = false;
   o.preprocess.skip_flat_regions = true;
-  // Eight 30-degree sectors: at the 5 px outer radius we must find, the inner curve has ~20
-  // edge points and 10-degree sectors (0.5 px of arc) are often empty.
-  o.segmentation.sector_width_deg = 30;
+  // Eight 45-degree sectors (full coverage, no gap wider than 45 deg): at the 5 px outer
+  // radius we must find, the inner curve has ~20 edge points and 10-degree sectors (0.5 px of
+  // arc) are often empty.
+  o.segmentation.sector_width_deg = 45;
   o.segmentation.clamp_negative_gradient = false;
   // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
   // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
+  // Rule (3) in pixels: at 5 px and 60 deg the inner edge's semi-minor axis is ~1.7 px.
+  o.screen.min_semi_axis_px = 1.0;
+  o.screen.min_area_px2 = 5;
   o.pairing.h_min = 1.3;
   o.pairing.h_max = 2.3;
   o.pairing.k = 0.1;
