@@ -7,6 +7,7 @@
 
 #include "core/camera_io.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/rng.h"
 #include "detector/detector.h"
 
@@ -101,8 +102,13 @@ Experiment LoadExperiment(const std::string& path) {
     }
   }
   e.scene_file = ResolvePath(path, root.String("scene"));
-  // Experiments live in configs/experiments/, camera presets in configs/cameras/.
-  const std::string presets_dir = ResolvePath(path, "../cameras");
+  // Camera presets live in configs/cameras/: beside the experiments' folder, or above the
+  // scene's folder (configs/scenes/ or configs/experiments/scenes/).
+  std::string presets_dir = ResolvePath(path, "../cameras");
+  for (const char* relative : {"../cameras", "../../cameras"}) {
+    if (FileExists(presets_dir)) break;
+    presets_dir = ResolvePath(e.scene_file, relative);
+  }
   e.base_scene = LoadSceneFile(e.scene_file, presets_dir);
 
   const ConfigNode markers = root.Child("markers");

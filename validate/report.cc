@@ -297,6 +297,7 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
   const std::vector<std::pair<std::string, std::string>> families = {
       {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
   std::vector<std::string> disagreements;
+  int compared = 0;
   for (int table : tables) {
     const nlohmann::json* t = nullptr;
     if (paper_tables.contains("tables")) {
@@ -339,13 +340,15 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
         const bool paper_numeric = end && *end == '\0' && paper != "-";
         const double b = std::strtod(ours.c_str(), &end);
         const bool ours_numeric = end && *end == '\0' && ours != "-";
+        if ((paper_numeric && ours_numeric) || (paper != "-" && ours != "-")) ++compared;
         if (paper_numeric && ours_numeric && a > 0 && b > 0 && (b / a > 2 || a / b > 2)) {
           disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +
                                   ", " + title + ": ringsim gives " + ours + " where the paper reports " +
                                   paper + " (a factor of " + Fmt(std::max(a / b, b / a), 2) + ").");
         } else if (!paper_numeric && paper != "-" && ours != "-" && ours != paper) {
           disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +
-                                  ", " + title + ": ringsim gives " + ours + " where the paper reports " + paper + ".");
+                                  ", " + title + ": ringsim gives " + ours + " where the paper reports " + paper +
+                                  " (ringsim's range covers only the distances or exposures this sweep visits).");
         }
       }
       md += "\n";
@@ -354,8 +357,10 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
   }
   if (!tables.empty()) {
     md += "## Where ringsim disagrees with the paper\n\n";
-    if (disagreements.empty()) {
-      md += "Within a factor of 2 on every figure compared above.\n\n";
+    if (compared == 0) {
+      md += "No figure of the paper could be compared: this run has no matching sweep points.\n\n";
+    } else if (disagreements.empty()) {
+      md += "Within a factor of 2 on every figure compared above (" + std::to_string(compared) + ").\n\n";
     } else {
       for (const auto& d : disagreements) md += "- " + d + "\n";
       md += "\n";

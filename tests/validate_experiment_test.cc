@@ -1,0 +1,117 @@
+// Experiment configs: malformed files fail with file:key before any frame is rendered; frame
+// planning is deterministic and independent of sharding; frame scenes are posed as configured.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/rng.h"
+#include "tests/test_util.h"
+#include "validate/experiment.h"
+
+namespace ringsim {
+namespace {
+
+std::string Base() {
+  return "name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+         "\nmarkers: [{family: ring, id: 0, size_mm: 90}, {family: aruco, id: 1, size_mm: 90}]\n"
+         "detectors: [ring, aruco]\n";
+}
+
+std::string Write(const std::string& dir, const std::string& text) {
+  const std::string path = dir + "/exp.yaml";
+  std::ofstream(path) << text;
+  return path;
+}
+
+// Loading `text` throws an Error naming the file and `key`.
+void ExpectConfigError(const std::string& text, const std::string& key) {
+  const std::string dir = testing::MakeTempDir("exp_err");
+  const std::string path = Write(dir, text);
+  try {
+    LoadExperiment(path);
+    ADD_FAILURE() << "no error for key " << key;
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    EXPECT_NE(what.find(key), std::string::npos) << what;
+  }
+}
+
+TEST(Experiment, MalformedConfigsNameFileAndKey) {
+  const std::string sweep = "sweep: {distance_m: [1, 2]}\n";
+  ExpectConfigError(Base() + sweep + "frames_per_pont: 3\n", "frames_per_pont");
+  ExpectConfigError(Base() + "sweep: {distance_m: [1, 2], yaw: [0]}\n", "yaw");
+  ExpectConfigError(Base() + "sweep: {distance_m: [1, -2]}\n", "distance_m");
+  ExpectConfigError(Base() + "sweep: {distance_m: {from: 1, to: 2, step: 0}}\n", "step");
+  ExpectConfigError(Base() + "sweep: {exposure_us: [100]}\n", "sweep");
+  ExpectConfigError(Base() + sweep + "frames_per_point: 0\n", "frames_per_point");
+  ExpectConfigError(Base() + "sweep: {distance_m: [1], camera: [no_such_camera]}\n", "camera");
+  ExpectConfigError(Base() + sweep + "groups: [size_mm]\n", "groups");
+  ExpectConfigError(Base() + sweep + "layout: mixed\n", "layout");
+  ExpectConfigError("name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+                        "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\ndetectors: [ring, sonar]\n" + sweep,
+                    "detectors");
+  ExpectConfigError("name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+                        "\nmarkers: [{family: hexagon, id: 0, size_mm: 90}]\ndetectors: [ring]\n" + sweep,
+                    "family");
+  ExpectConfigError("name: T!\nscene: x.yaml\n", "name");
+}
+
+TEST(Experiment, CliRejectsBadConfigBeforeRendering) {
+  const std::string dir = testing::MakeTempDir("exp_cli");
+  const std::string path = Write(dir, Base() + "sweep: {distance_m: [1, 2], yaw_deg: [95]}\n");
+  const std::string out = dir + "/out";
+  const auto r = testing::RunRingsim("sweep --config " + path + " --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.err.find(path), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("yaw_deg"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(FileExists(out)) << "output written for a bad config";
+}
+
+TEST(Experiment, FramePlanIsIndependentOfShardingAndDecodesAxes) {
+  const std::string dir = testing::MakeTempDir("exp_plan");
+  const Experiment e = LoadExperiment(Write(
+      dir, Base() + "sweep: {distance_m: [1, 2, 3], yaw_deg: [0, 30]}\nframes_per_point: 2\nseed: 9\n"));
+  ASSERT_EQ(e.NumPoints(), 6);
+  ASSERT_EQ(e.NumFrames(), 6 * 2 * 2);
+  for (int64_t i = 0; i < e.NumFrames(); ++i) {
+    const FramePlan p = PlanFrame(e, i);
+    EXPECT_EQ(p.seed, DeriveSeed(9, static_cast<uint64_t>(i)));
+    // Last axis fastest: point = distance index * 2 + yaw index.
+    EXPECT_DOUBLE_EQ(p.values.distance_m, 1.0 + p.point / 2);
+    EXPECT_DOUBLE_EQ(p.values.yaw_deg, (p.point % 2) * 30.0);
+    EXPECT_EQ(p.marker, static_cast<int>((i / 2) % 2));
+    EXPECT_EQ(p.values.width_px, 640);
+  }
+}
+
+TEST(Experiment, FrameScenePosesTheMarker) {
+  const std::string dir = testing::MakeTempDir("exp_scene");
+  const Experiment e = LoadExperiment(Write(
+      dir, Base() + "sweep: {distance_m: [2.5], yaw_deg: [30], offset_x_mm: [100]}\n"
+                    "arm_repeatability: {translation_sigma_mm: 0.5, rotation_sigma_deg: 0.1}\n"));
+  const FramePlan p = PlanFrame(e, 1);  // the aruco marker
+  std::vector<Rigid3d> commanded;
+  const Scene s = BuildFrameScene(e, p, &commanded);
+  ASSERT_EQ(s.markers.size(), 1u);
+  EXPECT_EQ(s.markers[0].model->family(), "aruco");
+  ASSERT_EQ(commanded.size(), 1u);
+  const Rigid3d& c = commanded[0];
+  EXPECT_NEAR((c.translation - Eigen::Vector3d(0.1, 0, 2.5)).norm(), 0, 1e-12);
+  // Marker z (out of the face) points back at the camera, turned 30 deg about camera y.
+  const Eigen::Vector3d normal = c.rotation * Eigen::Vector3d::UnitZ();
+  EXPECT_NEAR(std::acos(-normal.z()) * 180 / M_PI, 30.0, 1e-9);
+  EXPECT_NEAR(normal.y(), 0, 1e-12);
+  // The true pose scatters around the commanded one by the arm's repeatability.
+  const double dt_mm = (s.markers[0].cam_from_marker.translation - c.translation).norm() * 1e3;
+  EXPECT_GT(dt_mm, 0);
+  EXPECT_LT(dt_mm, 0.5 * 6);
+  EXPECT_EQ(s.seed, p.seed);
+}
+
+}  // namespace
+}  // namespace ringsim
