@@ -64,6 +64,9 @@ class CheckerboardMarker : public MarkerModel {
   explicit CheckerboardMarker(CheckerboardLayout layout) : layout_(layout) {}
 
   std::string family() const override { return "checkerboard"; }
+  std::string variant() const override {
+    return std::to_string(layout_.squares_x) + "x" + std::to_string(layout_.squares_y);
+  }
   int id() const override { return 0; }
   double size_m() const override { return layout_.square_m * layout_.squares_x; }
   Eigen::Vector2d HalfExtent_m() const override {
@@ -140,11 +143,11 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
     return std::make_shared<RingMarker>(spec.id, *layout);
   }
   if (spec.family == "apriltag") {
-    return MakeModuleGridMarker("apriltag", spec.id, spec.size_m,
+    return MakeModuleGridMarker("apriltag", spec.tag_family, spec.id, spec.size_m,
                                 MakeAprilTagGrid(spec.tag_family, spec.id, file, prefix));
   }
   if (spec.family == "aruco") {
-    return MakeModuleGridMarker("aruco", spec.id, spec.size_m,
+    return MakeModuleGridMarker("aruco", spec.dictionary, spec.id, spec.size_m,
                                 MakeArucoGrid(spec.dictionary, spec.id, file, prefix));
   }
   // checkerboard

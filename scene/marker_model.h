@@ -48,6 +48,9 @@ class MarkerModel {
   virtual std::string family() const = 0;  // "ring", "apriltag", "aruco", "checkerboard"
   virtual int id() const = 0;
   virtual double size_m() const = 0;       // the family's size rule (DESIGN §3)
+  // Which code book within the family: the AprilTag family ("tag36h11"), the ArUco
+  // dictionary ("DICT_4X4_50"), the checkerboard's squares ("7x6"); "" for the ring.
+  virtual std::string variant() const { return ""; }
 
   // Half extents (x, y) of the printed sheet, quiet zone included: the sheet is
   // [-hx, hx] x [-hy, hy] in the marker plane, paper white outside the pattern.

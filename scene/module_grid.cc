@@ -11,8 +11,10 @@ namespace {
 
 class ModuleGridMarker : public MarkerModel {
  public:
-  ModuleGridMarker(std::string family, int id, double size_m, ModuleGrid grid)
+  ModuleGridMarker(std::string family, std::string variant, int id, double size_m,
+                   ModuleGrid grid)
       : family_(std::move(family)),
+        variant_(std::move(variant)),
         id_(id),
         size_m_(size_m),
         grid_(std::move(grid)),
@@ -26,6 +28,7 @@ class ModuleGridMarker : public MarkerModel {
   }
 
   std::string family() const override { return family_; }
+  std::string variant() const override { return variant_; }
   int id() const override { return id_; }
   double size_m() const override { return size_m_; }
 
@@ -72,6 +75,7 @@ class ModuleGridMarker : public MarkerModel {
 
  private:
   std::string family_;
+  std::string variant_;
   int id_;
   double size_m_;
   ModuleGrid grid_;
@@ -93,9 +97,10 @@ void SetQuietZone(int min_white_modules, ModuleGrid* grid) {
   grid->sheet_width = grid->width + 2 * std::max(0, min_white_modules - white_inside);
 }
 
-std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int id, double size_m,
-                                                        ModuleGrid grid) {
-  return std::make_shared<ModuleGridMarker>(std::move(family), id, size_m, std::move(grid));
+std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, std::string variant,
+                                                        int id, double size_m, ModuleGrid grid) {
+  return std::make_shared<ModuleGridMarker>(std::move(family), std::move(variant), id, size_m,
+                                            std::move(grid));
 }
 
 std::string MarkerKeyName(const std::string& prefix, const std::string& key) {

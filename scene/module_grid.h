@@ -31,9 +31,9 @@ struct ModuleGrid {
 // outermost inked module (counting white modules already inside the grid).
 void SetQuietZone(int min_white_modules, ModuleGrid* grid);
 
-// `family`/`id` are reported by the model; keypoints are SquareTagKeypoints(size_m).
-std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, int id, double size_m,
-                                                        ModuleGrid grid);
+// `family`/`variant`/`id` are reported by the model; keypoints are SquareTagKeypoints(size_m).
+std::shared_ptr<const MarkerModel> MakeModuleGridMarker(std::string family, std::string variant,
+                                                        int id, double size_m, ModuleGrid grid);
 
 // Library adapters (one .cc each, the only files that include the library).
 // Throw Error(file, key_prefix + "tag_family" / "dictionary" / "id", ...) on bad input.

@@ -94,9 +94,11 @@ TEST_F(SceneFileTest, RoundTripOfEveryKey) {
   const std::vector<std::string> families = {"ring", "apriltag", "aruco", "checkerboard"};
   const std::vector<int> ids = {0, 17, 249, 0};
   const std::vector<double> sizes_m = {0.0675, 0.05, 0.04, 0.18};
+  const std::vector<std::string> variants = {"", "tagStandard41h12", "DICT_6X6_250", "9x6"};
   for (size_t i = 0; i < 4; ++i) {
     EXPECT_EQ(scene.markers[i].model->family(), families[i]);
     EXPECT_EQ(scene.markers[i].model->id(), ids[i]);
+    EXPECT_EQ(scene.markers[i].model->variant(), variants[i]);
     EXPECT_NEAR(scene.markers[i].model->size_m(), sizes_m[i], 1e-15);
   }
   // The pose is OpenCV's rvec: compare with Rodrigues written out independently.
