@@ -66,6 +66,9 @@ class ArucoDetector : public Detector {
     p.minDistanceToBorder = o.min_distance_to_border;
     p.minMarkerDistanceRate = o.min_marker_distance_rate;
     p.cornerRefinementMethod = RefinementMethod(o.corner_refinement);
+    if (p.cornerRefinementMethod == cv::aruco::CORNER_REFINE_APRILTAG) {
+      pixel_offset_ = kArucoAprilTagRefinementPixelOffset;
+    }
     p.cornerRefinementWinSize = o.corner_refinement_win_size;
     p.cornerRefinementMaxIterations = o.corner_refinement_max_iterations;
     p.cornerRefinementMinAccuracy = o.corner_refinement_min_accuracy;
@@ -109,7 +112,7 @@ class ArucoDetector : public Detector {
       det.id = ids[i];
       std::array<Eigen::Vector2d, 4> c;
       for (int k = 0; k < 4; ++k) {
-        c[k] = Eigen::Vector2d(corners[i][k].x, corners[i][k].y);
+        c[k] = Eigen::Vector2d(corners[i][k].x - pixel_offset_, corners[i][k].y - pixel_offset_);
         det.keypoints.push_back({keypoints[k].name, c[k]});
       }
       det.center_px = SquareCentrePx(c, camera);
@@ -131,6 +134,7 @@ class ArucoDetector : public Detector {
   ArucoDetectorOptions options_;
   cv::Ptr<cv::aruco::Dictionary> dictionary_;
   cv::Ptr<cv::aruco::DetectorParameters> params_;
+  double pixel_offset_ = 0;  // subtracted from OpenCV's corners (see the header)
 };
 
 std::string DictionaryList() {

@@ -8,6 +8,10 @@
 // bottom_right, bottom_left); the "center" keypoint is the projected marker centre
 // (SquareCentrePx). The pose goes through EstimatePlanarPose (IPPE_SQUARE), not
 // cv::aruco::estimatePoseSingleMarkers. Size: the black border's outer edge.
+// Exception: with corner_refinement APRILTAG, OpenCV 4.6 returns the corners of its port of
+// libapriltag's quad fit in libapriltag's pixel convention (centres at +0.5; measured +0.42
+// px in both axes against rendered labels), so kArucoAprilTagRefinementPixelOffset is
+// subtracted for that method only.
 #pragma once
 
 #include <memory>
@@ -19,6 +23,8 @@
 #include "detector/pose.h"
 
 namespace ringsim {
+
+constexpr double kArucoAprilTagRefinementPixelOffset = 0.5;
 
 // Every field of cv::aruco::DetectorParameters (4.6), with OpenCV's defaults, except the
 // corner refinement, which defaults to SUBPIX (OpenCV's default NONE leaves corners at the

@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "core/config.h"
 #include "core/json_io.h"
 #include "core/rng.h"
 #include "detector/detector.h"
@@ -34,16 +35,19 @@ CameraIntrinsics SmallCamera() {
 }
 
 struct FamilyCase {
+  std::string name;  // test name
   std::string detector;
   MarkerSpec spec;
   double distance_m;         // camera to marker
   double keypoint_tol_px;    // max |detected - label| over keypoints
   double translation_tol_m;  // |t - t_label|
   double rotation_tol_deg;   // angle(R, R_label)
+  std::string options_yaml = "";  // --detector-config contents
+  double mean_offset_tol_px = 0.1;  // |mean over keypoints of (detected - label)|
 };
 
 std::string CaseName(const ::testing::TestParamInfo<FamilyCase>& info) {
-  return info.param.detector;
+  return info.param.name;
 }
 
 // A marker facing the camera, tilted by `tilt_deg` about an in-plane axis at `axis_deg`, spun
@@ -70,6 +74,7 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
   request.name = c.detector;
   request.size_m = c.spec.size_m;
   request.preset = "default";
+  if (!c.options_yaml.empty()) request.options = ConfigNode::FromString(c.options_yaml, c.name);
   const std::unique_ptr<Detector> detector = CreateDetector(request);
   ASSERT_EQ(detector->name(), c.detector);
 
@@ -128,7 +133,7 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
     }
     // The pixel-centre convention: a half-pixel error moves every keypoint the same way,
     // while refinement errors scatter around the label.
-    EXPECT_LT(mean_offset.norm(), /*mean_offset_tol_px=*/0.1)
+    EXPECT_LT(mean_offset.norm(), c.mean_offset_tol_px)
         << c.detector << " pose " << pose_index << " mean offset " << mean_offset.transpose();
     ASSERT_TRUE(d.cam_from_marker.has_value());
     const double t_err = (d.cam_from_marker->translation - label_pose.translation).norm();
@@ -164,10 +169,28 @@ MarkerSpec Spec(const std::string& family, double size_m) {
 INSTANTIATE_TEST_SUITE_P(
     AllDetectors, BaselineRenderTest,
     ::testing::Values(
-        FamilyCase{"ring", Spec("ring", 0.09), 0.45, 0.1, 0.002, 1.0},
-        FamilyCase{"apriltag", Spec("apriltag", 0.09), 0.5, 0.25, 0.002, 1.0},
-        FamilyCase{"aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0},
-        FamilyCase{"checkerboard", Spec("checkerboard", 0.09), 0.4, 0.1, 0.002, 1.0}),
+        FamilyCase{"ring", "ring", Spec("ring", 0.09), 0.45, 0.1, 0.002, 1.0},
+        FamilyCase{"apriltag", "apriltag", Spec("apriltag", 0.09), 0.5, 0.25, 0.002, 1.0},
+        FamilyCase{"aruco", "aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0},
+        FamilyCase{"checkerboard", "checkerboard", Spec("checkerboard", 0.09), 0.4, 0.1, 0.002,
+                   1.0},
+        // The other code paths of each wrapper: same conventions, the library's own accuracy.
+        FamilyCase{"apriltag_full_resolution", "apriltag", Spec("apriltag", 0.09), 0.5, 0.25,
+                   0.002, 1.0, "quad_decimate: 1\n"},
+        // CONTOUR fits lines to the pixel contour of the thresholded quad, which sits up to
+        // half a pixel inside the true edge: measured 0.6-0.75 px, a shrunken quad (the mean
+        // offset stays small) and ~3 mm of range error at 0.5 m; bounds 1 px and 5 mm.
+        FamilyCase{"aruco_contour", "aruco", Spec("aruco", 0.09), 0.5, 1.0, 0.005, 1.0,
+                   "corner_refinement: CONTOUR\n"},
+        // APRILTAG refinement: OpenCV's port of libapriltag keeps its +0.5 px convention
+        // (converted in aruco_detector.cc: +0.42 px measured before, -0.08 after); the rest is
+        // the quad fit's own bias toward the tag (~0.1 px, cf. AprilRobotics/apriltag#334),
+        // hence a 0.2 px mean-offset bound, still far from an unconverted 0.6 px.
+        FamilyCase{"aruco_apriltag", "aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0,
+                   "corner_refinement: APRILTAG\n", 0.2},
+        // findChessboardCornersSB (with CALIB_CB_ACCURACY): measured up to 0.21 px here.
+        FamilyCase{"checkerboard_sb", "checkerboard", Spec("checkerboard", 0.09), 0.4, 0.3, 0.002,
+                   1.0, "method: sb\n"}),
     CaseName);
 
 }  // namespace
