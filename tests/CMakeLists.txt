@@ -15,6 +15,10 @@ foreach(source ${RINGSIM_TEST_SOURCES})
     RINGSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RINGSIM_BINARY="$<TARGET_FILE:ringsim>")
   add_dependencies(${name} ringsim)
+  set(ringsim_test_labels unit)
+  if(name MATCHES "^accuracy_")
+    set(ringsim_test_labels accuracy)  # ctest -L accuracy: seeded sweeps against tests/accuracy_floors.yaml
+  endif()
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-                       PROPERTIES TIMEOUT 600)
+                       PROPERTIES TIMEOUT 600 LABELS ${ringsim_test_labels})
 endforeach()
