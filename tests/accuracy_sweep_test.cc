@@ -63,8 +63,12 @@ TEST(Accuracy, SweepStaysWithinFloors) {
       FAIL() << f.file() << ":" << f.key_path() << ": unknown metric " << metric;
     }
     ASSERT_TRUE(std::isfinite(value)) << detector << " " << metric << ": no value (nothing detected?)";
-    if (f.Has("max")) EXPECT_LE(value, f.Number("max")) << detector << " " << metric << " above its floor";
-    if (f.Has("min")) EXPECT_GE(value, f.Number("min")) << detector << " " << metric << " below its floor";
+    if (f.Has("max")) {
+      EXPECT_LE(value, f.Number("max")) << detector << " " << metric << " above its floor";
+    }
+    if (f.Has("min")) {
+      EXPECT_GE(value, f.Number("min")) << detector << " " << metric << " below its floor";
+    }
     ++checked;
   }
   EXPECT_GT(checked, 0);
