@@ -86,7 +86,9 @@ TEST_P(CheckerboardPhotoTest, FullPatternOnOpenCvSamples) {
     image_points.push_back(points);
     object_points.push_back(board);
   }
-  if (GetParam() == "classic") EXPECT_GE(paths.size(), 13u) << "the sample set has 13 images (no left10)";
+  if (GetParam() == "classic") {
+    EXPECT_GE(paths.size(), 13u) << "the sample set has 13 images (no left10)";
+  }
   cv::Mat k, dist;
   std::vector<cv::Mat> rvecs, tvecs;
   const double rms = cv::calibrateCamera(object_points, image_points, size, k, dist, rvecs, tvecs);
