@@ -30,7 +30,9 @@ TEST(RingCodeBook, AtLeastFourIdsInsideTheMarker) {
     // E's ring clear of A's ring, and E strictly between A and F.
     EXPECT_GT(book[k] * af, 2 * layout.outer_radius_m) << "id " << k;
     EXPECT_LT(book[k], 1.0);
-    if (k > 0) EXPECT_GT(book[k], book[k - 1]);
+    if (k > 0) {
+      EXPECT_GT(book[k], book[k - 1]);
+    }
   }
 }
 

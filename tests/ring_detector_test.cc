@@ -124,7 +124,9 @@ TEST(RingDetector, GroundTruthSweepNoiseFree) {
   EXPECT_GE(def.found * 10, def.frames * 9);
   EXPECT_LE(Median(def.centre_px), /*center_tol_px=*/0.02);
   // The perspective-correct centres must beat the paper's mean of ellipse centres.
-  if (!pap.centre_px.empty()) EXPECT_LT(Median(def.centre_px), Median(pap.centre_px));
+  if (!pap.centre_px.empty()) {
+    EXPECT_LT(Median(def.centre_px), Median(pap.centre_px));
+  }
 }
 
 // The smallest markers the default preset must find: outer ring radius 5-6 px (marker size
@@ -145,13 +147,23 @@ TEST(RingDetector, FindsRingsDownToFivePixels) {
         const CameraIntrinsics camera = CropAround(sheet, 20);
         const ImageU8 image = RenderSheets(camera, {sheet}, synth);
         ++frames;
-        const auto d = DetectRings(image, camera, RingDetectorOptions::Default());
+        RingDetectorStats stats;
+        const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
         const bool ok = d.size() == 1 && d[0].id == 0;
         found_default += ok;
         // Asserted where the default preset reaches today (frontal from 5 px, tilt to 45 deg
         // from 5.5 px); the rest (the issue asks for all of it) is printed as the known gap.
         EXPECT_TRUE(ok || !(tilt_deg == 0 || (r_o_px >= 5.5 && tilt_deg <= 45))) << "r_o " << r_o_px << " px, tilt " << tilt_deg;
-        if (!ok) std::printf("[ring small] known gap: missed r_o %.1f px tilt %.0f deg\n", r_o_px, tilt_deg);
+        if (!ok) {
+          std::printf("[ring small] known gap: missed r_o %.1f px tilt %.0f deg: segments %d (too few %d, discontinuous %d), "
+                      "ellipses %d (too small %d), pairs rejected ratio/polarity/centre/phi %d/%d/%d/%d, rings %d, decode "
+                      "line/intersection/geometry/cross-ratio/order %d/%d/%d/%d/%d\n",
+                      r_o_px, tilt_deg, stats.segmentation.accepted, stats.segmentation.rejected_too_few,
+                      stats.segmentation.rejected_discontinuous, stats.fit.accepted, stats.fit.rejected_too_small, stats.pairing.rejected_ratio, stats.pairing.rejected_polarity,
+                      stats.pairing.rejected_centre, stats.pairing.rejected_phi, stats.pairing.rings,
+                      stats.decode.rejected_line, stats.decode.rejected_intersection,
+                      stats.decode.rejected_geometry, stats.decode.rejected_cross_ratio, stats.decode.rejected_order);
+        }
         const auto p = DetectRings(image, camera, RingDetectorOptions::Paper());
         found_paper += p.size() == 1 && p[0].id == 0;
       }
