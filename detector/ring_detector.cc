@@ -24,7 +24,8 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                                      double valid_radius,
                                                      const EdgeSegment& outer,
                                                      const EdgeSegment& inner,
-                                                     const RingDetectorOptions& options) {
+                                                     const RingDetectorOptions& options,
+                                                     int* edge_points) {
   // `blurred` covers the window at `origin`: refine in window coordinates.
   auto refine = [&](const EdgeSegment& segment) {
     std::vector<Eigen::Vector2i> local = segment.edge_pixels;
@@ -51,6 +52,7 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
   }
   const auto outer_conic = FitConicDirect(outer_pts);
   const auto inner_conic = FitConicDirect(inner_pts);
+  *edge_points = static_cast<int>(outer_pts.size() + inner_pts.size());
   if (!outer_conic || !inner_conic) return std::nullopt;
   auto centre = ConcentricConicsCentre(*outer_conic, *inner_conic);
   if (!centre) return std::nullopt;
@@ -158,23 +160,30 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   // Step 5. Ring centres.
   auto start = Clock::now();
   std::vector<RingCentre> centres;
+  std::vector<int> centre_edge_points;  // parallel to centres
   centres.reserve(rings.size());
   const double valid_radius = camera.ValidRadius();
   for (const RingCandidate& ring : rings) {
     RingCentre c;
+    int edge_points = 0;
     c.centre_px = ring.centre_px;
     c.outer_u_px = fitted[ring.outer].ellipse.u_px;
     if (options.perspective_centres) {
       const auto centre = PerspectiveRingCentre(pre.blurred, pre.origin, camera, valid_radius,
                                                 segments[fitted[ring.outer].segment],
-                                                segments[fitted[ring.inner].segment], options);
+                                                segments[fitted[ring.inner].segment], options,
+                                                &edge_points);
       if (!centre) {
         ++st.centre_failed;
         continue;
       }
       c.centre_px = *centre;
+    } else {
+      edge_points = static_cast<int>(segments[fitted[ring.outer].segment].doubled_points.size() +
+                                     segments[fitted[ring.inner].segment].doubled_points.size());
     }
     centres.push_back(c);
+    centre_edge_points.push_back(edge_points);
   }
   st.centre_ms = MsSince(start);
 
@@ -192,7 +201,9 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     det.id = m.id;
     det.center_px = m.f_px;
     std::vector<Eigen::Vector2d> image_px;
+    st.keypoint_edge_points.emplace_back();
     for (int k = 0; k < 5; ++k) {
+      st.keypoint_edge_points.back()[k] = centre_edge_points[m.rings[k]];
       image_px.push_back(centres[m.rings[k]].centre_px);
       det.keypoints.push_back({kNames[k], image_px.back()});
     }

@@ -15,6 +15,7 @@
 // changes only what was measured to be better (see each field and tests/ring_*_test.cc).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -60,6 +61,9 @@ struct RingDetectorStats {
   RingPairStats pairing;                 // Step 4
   double centre_ms = 0;                  // Step 5
   int centre_failed = 0;                 //   rings whose conic centre could not be computed
+  // Per decoded marker (in decode order, before pose), per ring A..E: the edge points its
+  // centre came from (outer + inner; sub-pixel points with perspective_centres, else pixels).
+  std::vector<std::array<int, 5>> keypoint_edge_points;
   RingDecodeStats decode;                // Step 6
   double pose_ms = 0;                    // Step 7
   int pose_failed = 0;
