@@ -111,6 +111,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.preprocess.blur_kernel_px = 3;
   o.preprocess.blur_sigma_px = 0.8;
   o.perspective_centres = true;
+  o.subpixel.centroid_passes = 2;
   o.decode.max_line_distance_ratio = 0.01;
   o.decode.use_t_tolerance = true;
   o.decode.max_t_error = 0.03;

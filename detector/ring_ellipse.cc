@@ -282,7 +282,8 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
 }
 
 bool SubpixelEdgeOptions::Check() const {
-  return max_shift_px > 0 && max_shift_px <= 1 && min_gradient >= 0;
+  return max_shift_px > 0 && max_shift_px <= 1 && min_gradient >= 0 && centroid_passes >= 0 &&
+         centroid_passes <= 5 && centroid_half_width_px > 0 && centroid_half_width_px <= 4;
 }
 
 namespace {
@@ -333,7 +334,21 @@ std::vector<Eigen::Vector2d> RefineEdgePixels(const ImageU8& image,
     if (!(curvature < 0)) continue;  // not a maximum along the normal
     const double shift = 0.5 * (mm - mp) / curvature;
     if (std::abs(shift) > options.max_shift_px) continue;
-    out.push_back(pq + shift * n);
+    double s_hat = shift;
+    bool ok = true;
+    for (int pass = 0; pass < options.centroid_passes && ok; ++pass) {
+      double sw = 0, sws = 0;
+      for (double s = -options.centroid_half_width_px; s <= options.centroid_half_width_px + 1e-9;
+           s += 0.25) {
+        const double w = std::max(0.0, GradientAt(image, pq + (s_hat + s) * n).dot(n));
+        sw += w;
+        sws += w * s;
+      }
+      if (!(sw > 0)) ok = false; else s_hat += sws / sw;
+      if (std::abs(s_hat) > options.max_shift_px) ok = false;
+    }
+    if (!ok) continue;
+    out.push_back(pq + s_hat * n);
   }
   return out;
 }

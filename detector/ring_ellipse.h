@@ -111,6 +111,11 @@ struct SubpixelEdgeOptions {
   // parabola through the gradient magnitudes did not peak near the pixel.
   double max_shift_px = 0.75;
   double min_gradient = 4;  // central-difference gradient magnitude, grey levels / px, >= 0
+  // > 0: after the parabola, this many passes of the centroid of the gradient along the
+  // normal, sampled every 0.25 px within +-centroid_half_width_px (uses ~17 samples instead
+  // of 3, so less noise per point). [0, 5]; 0: the parabola alone.
+  int centroid_passes = 0;
+  double centroid_half_width_px = 1.5;  // (0, 4]
   bool Check() const;
 };
 
