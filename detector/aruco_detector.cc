@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "core/tag_families.h"
 #include "core/marker_geometry.h"
 
 namespace ringsim {
@@ -18,21 +19,9 @@ struct DictionaryEntry {
   cv::aruco::PREDEFINED_DICTIONARY_NAME id;
 };
 
-#define RINGSIM_DICT(n) {#n, cv::aruco::n}
-const DictionaryEntry kDictionaries[] = {
-    RINGSIM_DICT(DICT_4X4_50),        RINGSIM_DICT(DICT_4X4_100),
-    RINGSIM_DICT(DICT_4X4_250),       RINGSIM_DICT(DICT_4X4_1000),
-    RINGSIM_DICT(DICT_5X5_50),        RINGSIM_DICT(DICT_5X5_100),
-    RINGSIM_DICT(DICT_5X5_250),       RINGSIM_DICT(DICT_5X5_1000),
-    RINGSIM_DICT(DICT_6X6_50),        RINGSIM_DICT(DICT_6X6_100),
-    RINGSIM_DICT(DICT_6X6_250),       RINGSIM_DICT(DICT_6X6_1000),
-    RINGSIM_DICT(DICT_7X7_50),        RINGSIM_DICT(DICT_7X7_100),
-    RINGSIM_DICT(DICT_7X7_250),       RINGSIM_DICT(DICT_7X7_1000),
-    RINGSIM_DICT(DICT_ARUCO_ORIGINAL), RINGSIM_DICT(DICT_APRILTAG_16h5),
-    RINGSIM_DICT(DICT_APRILTAG_25h9), RINGSIM_DICT(DICT_APRILTAG_36h10),
-    RINGSIM_DICT(DICT_APRILTAG_36h11),
-};
-#undef RINGSIM_DICT
+#define RINGSIM_DICT_ENTRY(name) {#name, cv::aruco::name},
+const DictionaryEntry kDictionaries[] = {RINGSIM_ARUCO_DICTIONARIES(RINGSIM_DICT_ENTRY)};
+#undef RINGSIM_DICT_ENTRY
 
 const DictionaryEntry* FindDictionary(const std::string& name) {
   for (const auto& e : kDictionaries) {

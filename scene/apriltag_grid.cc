@@ -20,6 +20,7 @@
 #include <memory>
 
 #include "core/error.h"
+#include "core/tag_families.h"
 #include "scene/module_grid.h"
 
 namespace ringsim {
@@ -32,15 +33,9 @@ struct FamilyEntry {
 };
 
 const FamilyEntry kFamilies[] = {
-    {"tag36h11", tag36h11_create, tag36h11_destroy},
-    {"tag16h5", tag16h5_create, tag16h5_destroy},
-    {"tag25h9", tag25h9_create, tag25h9_destroy},
-    {"tag36h10", tag36h10_create, tag36h10_destroy},
-    {"tagStandard41h12", tagStandard41h12_create, tagStandard41h12_destroy},
-    {"tagStandard52h13", tagStandard52h13_create, tagStandard52h13_destroy},
-    {"tagCircle21h7", tagCircle21h7_create, tagCircle21h7_destroy},
-    {"tagCircle49h12", tagCircle49h12_create, tagCircle49h12_destroy},
-    {"tagCustom48h12", tagCustom48h12_create, tagCustom48h12_destroy},
+#define RINGSIM_FAMILY_ENTRY(name) {#name, name##_create, name##_destroy},
+    RINGSIM_APRILTAG_FAMILIES(RINGSIM_FAMILY_ENTRY)
+#undef RINGSIM_FAMILY_ENTRY
 };
 
 using FamilyPtr = std::unique_ptr<apriltag_family_t, void (*)(apriltag_family_t*)>;
