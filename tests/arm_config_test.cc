@@ -18,14 +18,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using testing::ErrorOf;
 
 std::string Ur5eYaml() {
   std::ifstream in(testing::SourcePath("configs/arms/ur5e.yaml"));

@@ -15,14 +15,7 @@ namespace {
 
 using ::testing::HasSubstr;
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using testing::ErrorOf;
 
 TEST(ConfigNode, ReadsTypedValuesWithDefaults) {
   const ConfigNode root = ConfigNode::FromString("a: 1.5\nb: 3\nc: hello\nd: [1, 2, 3]\n", "x.yaml");

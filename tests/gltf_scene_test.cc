@@ -112,14 +112,7 @@ std::string Write(const std::string& dir, const std::string& name, const std::st
   return path;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using testing::ErrorOf;
 
 std::string EmbeddedPngUri() { return "data:image/png;base64," + Base64(TexturePng()); }
 

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "core/error.h"
+
 namespace ringsim::testing {
 
 std::string SourcePath(const std::string& relative) {
@@ -43,6 +45,15 @@ CommandResult RunRingsim(const std::string& args) {
   result.err = ReadAll(err_path);
   std::filesystem::remove_all(dir);
   return result;
+}
+
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "<no error>";
 }
 
 int CountFiles(const std::string& dir) {

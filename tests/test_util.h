@@ -1,6 +1,7 @@
 // Helpers shared by the tests: paths, running the CLI, temporary folders.
 #pragma once
 
+#include <functional>
 #include <string>
 
 namespace ringsim::testing {
@@ -18,6 +19,9 @@ struct CommandResult {
 };
 // Runs `build/ringsim <args>` (args already shell-quoted where needed).
 CommandResult RunRingsim(const std::string& args);
+
+// The message of the ringsim::Error that `f` throws, or "<no error>" when it throws none.
+std::string ErrorOf(const std::function<void()>& f);
 
 // Number of entries in a folder (0 when it does not exist).
 int CountFiles(const std::string& dir);

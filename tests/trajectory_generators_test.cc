@@ -34,14 +34,7 @@ std::vector<TrajectoryPose> Group(const Trajectory& t, const std::string& group)
   return out;
 }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "<no error>";
-}
+using testing::ErrorOf;
 
 std::string ParseError(const std::string& yaml) {
   return ErrorOf([&] { ParseTrajectory(ConfigNode::FromString(yaml, "traj.yaml")); });
