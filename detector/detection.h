@@ -15,6 +15,16 @@ struct DetectedKeypoint {
   Eigen::Vector2d image_px;  // pixel-centre convention of DESIGN §2 (OpenCV's)
 };
 
+// The measured shape of one ring of a ring marker: what the paper plots in section 5.1
+// (Fig. 6: h against exposure; Fig. 7: delta-phi against u/v). Filled by the ring detector
+// only; the validator reports it.
+struct RingShape {
+  std::string name;          // "A".."E"
+  double h = 0;              // u_outer / u_inner, semi-major axes (rule (4); printed ratio: 2)
+  double delta_phi_deg = 0;  // |inclination of outer - inner ellipse|, deg, in [0, 90]
+  double u_over_v = 1;       // outer ellipse semi-major / semi-minor axis
+};
+
 struct MarkerDetection {
   std::string family;  // "ring", "apriltag", "aruco", "checkerboard"
   int id = -1;
@@ -26,6 +36,7 @@ struct MarkerDetection {
   std::optional<Rigid3d> alternative_cam_from_marker;
   double alternative_reprojection_error_px = 0;
   double time_ms = 0;
+  std::vector<RingShape> ring_shapes;  // ring detector: A..E; empty for other families
 };
 
 }  // namespace ringsim
