@@ -37,6 +37,17 @@ struct RenderSettings {
   int threads = 0;               // 0: all cores
 };
 
+// What an arm did to reach this frame (scenes and sweeps with an arm): written to the
+// label's "arm" section (DESIGN §5; issue 6: joints, commanded and actual poses).
+// The marker it carries is rendered at cam_from_marker_actual (= markers[marker_index]).
+struct ArmState {
+  std::string arm_name;                // the arm file's `name`
+  std::vector<double> joints_rad;      // commanded joints, as many as the arm has
+  int marker_index = 0;                // index into Scene::markers of the carried marker
+  Rigid3d cam_from_marker_commanded;   // what the controller reports (FK of the joints)
+  Rigid3d cam_from_marker_actual;      // with the repeatability noise: where it really is
+};
+
 struct Scene {
   std::string source_file;  // for messages and provenance
   CameraIntrinsics camera;
@@ -46,6 +57,7 @@ struct Scene {
   uint64_t seed = 0;
   // light / optics / sensor / exposure_us / motion (scene/physics_config.h); absent: ideal.
   PhysicsSettings physics;
+  std::optional<ArmState> arm;  // set by an `arm:` section or by a sweep that moves an arm
 };
 
 // Loads a scene YAML (DESIGN §6). Camera presets are looked up in `presets_dir`
