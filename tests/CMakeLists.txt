@@ -14,7 +14,14 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   target_compile_definitions(${name} PRIVATE
     RINGSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     RINGSIM_BINARY="$<TARGET_FILE:ringsim>")
-  add_dependencies(${name} ringsim)
+  # Only the tests that run the command line wait for the ringsim binary, so a broken tool
+  # file does not block every other test from building. (Read at configure time: a test that
+  # starts calling RunRingsim needs a re-run of cmake to gain the dependency; `all` builds
+  # ringsim anyway.)
+  file(READ ${source} test_text)
+  if(test_text MATCHES "RunRingsim")
+    add_dependencies(${name} ringsim)
+  endif()
   set(ringsim_test_labels unit)
   if(name MATCHES "^accuracy_")
     set(ringsim_test_labels accuracy)  # ctest -L accuracy: seeded sweeps against tests/accuracy_floors.yaml
