@@ -1,5 +1,6 @@
 #include "detector/ring_detector.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -16,8 +17,20 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// Section 5.1's shape figures of one ring from its outer and inner ellipse.
+RingShape ShapeOf(const Ellipse& outer, const Ellipse& inner) {
+  RingShape shape;
+  shape.h = outer.u_px / inner.u_px;
+  double dphi = std::abs(outer.phi_rad - inner.phi_rad);  // both in [0, pi)
+  dphi = std::min(dphi, M_PI - dphi);
+  shape.delta_phi_deg = dphi * (180.0 / M_PI);
+  shape.u_over_v = outer.u_px / outer.v_px;
+  return shape;
+}
+
 // Step 5 for one ring (default preset): sub-pixel points of both curves, optionally
-// undistorted, direct conic fits, pencil centre, mapped back to distorted pixels.
+// undistorted, direct conic fits, pencil centre, mapped back to distorted pixels. `shape`
+// gets the ring's shape from the two direct fits (the sub-pixel ellipses, undistorted).
 std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                                      const Eigen::Vector2i& origin,
                                                      const CameraIntrinsics& camera,
@@ -25,7 +38,7 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                                      const EdgeSegment& outer,
                                                      const EdgeSegment& inner,
                                                      const RingDetectorOptions& options,
-                                                     int* edge_points) {
+                                                     int* edge_points, RingShape* shape) {
   // `blurred` covers the window at `origin`: refine in window coordinates.
   auto refine = [&](const EdgeSegment& segment) {
     std::vector<Eigen::Vector2i> local = segment.edge_pixels;
@@ -54,6 +67,9 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
   const auto inner_conic = FitConicDirect(inner_pts);
   *edge_points = static_cast<int>(outer_pts.size() + inner_pts.size());
   if (!outer_conic || !inner_conic) return std::nullopt;
+  const auto outer_ellipse = EllipseFromConic(*outer_conic);
+  const auto inner_ellipse = EllipseFromConic(*inner_conic);
+  if (outer_ellipse && inner_ellipse) *shape = ShapeOf(*outer_ellipse, *inner_ellipse);
   auto centre = ConcentricConicsCentre(*outer_conic, *inner_conic);
   if (!centre) return std::nullopt;
   if (undistort) {
@@ -71,11 +87,19 @@ class RingDetector final : public Detector {
   std::string name() const override { return "ring"; }
   std::vector<MarkerDetection> Detect(const ImageU8& image,
                                       const CameraIntrinsics& camera) override {
-    return DetectRings(image, camera, options_);
+    return DetectRings(image, camera, options_, &stats_);
+  }
+  std::vector<std::pair<std::string, double>> LastStepMs() const override {
+    return {{"blur", stats_.preprocess.blur_ms},         {"canny", stats_.preprocess.canny_ms},
+            {"flood", stats_.preprocess.flood_ms},       {"union_find", stats_.segmentation.union_find_ms},
+            {"clusters", stats_.segmentation.cluster_ms}, {"ellipse_fit", stats_.fit.fit_ms},
+            {"pairing", stats_.pairing.pair_ms},         {"centres", stats_.centre_ms},
+            {"decode", stats_.decode.decode_ms},         {"pose", stats_.pose_ms}};
   }
 
  private:
   RingDetectorOptions options_;
+  RingDetectorStats stats_;
 };
 
 }  // namespace
@@ -162,6 +186,7 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   auto start = Clock::now();
   std::vector<RingCentre> centres;
   std::vector<int> centre_edge_points;  // parallel to centres
+  std::vector<RingShape> centre_shapes;  // parallel to centres
   centres.reserve(rings.size());
   const double valid_radius = camera.ValidRadius();
   for (const RingCandidate& ring : rings) {
@@ -169,11 +194,14 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     int edge_points = 0;
     c.centre_px = ring.centre_px;
     c.outer_u_px = fitted[ring.outer].ellipse.u_px;
+    // paper: the two ellipses the ring was paired from (eq. 6 on pixel-level points, as the
+    // paper measures h); default: replaced below by the sub-pixel direct fits.
+    RingShape shape = ShapeOf(fitted[ring.outer].ellipse, fitted[ring.inner].ellipse);
     if (options.perspective_centres) {
       const auto centre = PerspectiveRingCentre(pre.blurred, pre.origin, camera, valid_radius,
                                                 segments[fitted[ring.outer].segment],
                                                 segments[fitted[ring.inner].segment], options,
-                                                &edge_points);
+                                                &edge_points, &shape);
       if (!centre) {
         ++st.centre_failed;
         continue;
@@ -185,6 +213,7 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     }
     centres.push_back(c);
     centre_edge_points.push_back(edge_points);
+    centre_shapes.push_back(shape);
   }
   st.centre_ms = MsSince(start);
 
@@ -207,6 +236,8 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
       st.keypoint_edge_points.back()[k] = centre_edge_points[m.rings[k]];
       image_px.push_back(centres[m.rings[k]].centre_px);
       det.keypoints.push_back({kNames[k], image_px.back()});
+      det.ring_shapes.push_back(centre_shapes[m.rings[k]]);
+      det.ring_shapes.back().name = kNames[k];
     }
     det.keypoints.push_back({"F", m.f_px});
     if (options.estimate_pose && camera.width > 0 && camera.fx > 0) {
