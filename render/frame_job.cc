@@ -17,35 +17,51 @@ std::string FrameStem(int frame_index) {
   return stem;
 }
 
-FrameJobResult RenderFrameToFiles(const Scene& scene_in, const std::string& out_dir, int frame_index,
-                                  uint64_t frame_seed, const FrameJobOptions& options) {
+FrameInMemory RenderFrameToMemory(const Scene& scene_in, int frame_index, uint64_t frame_seed,
+                                  const FrameJobOptions& options) {
   Scene scene = scene_in;
   scene.seed = frame_seed;
   RenderOptions render = RenderOptionsFromScene(scene);
   if (options.threads >= 0) render.threads = options.threads;
   render.auxiliary = true;  // the visible check and EXR use the marker buffer
 
-  FrameJobResult result;
-  const std::string stem = FrameStem(frame_index);
-  const std::string prefix = out_dir.empty() ? stem : out_dir + "/" + stem;
-  result.image_path = prefix + ".png";
-  result.label_path = prefix + ".json";
-  if (options.write_exr) result.exr_path = prefix + ".exr";
-
+  FrameInMemory out;
+  out.stem = FrameStem(frame_index);
   // optics: light, lens, motion, PSF and sensor when the scene has them, else the ideal render.
-  const CameraFrame camera_frame = RenderCameraFrame(scene, render, &result.stats);
-  const RenderedFrame& frame = camera_frame.rendered;
+  out.camera = RenderCameraFrame(scene, render, &out.stats);
 
   FrameLabelInfo info;
-  info.image = stem + ".png";
+  info.image = out.stem + ".png";
   info.seed = frame_seed;
   info.visible_fraction = VisibleFractions(scene);
   info.render = render;
   info.exposure_us = scene.physics.exposure_us;  // optics
-  nlohmann::json label = MakeFrameLabel(scene, info);
-  AddCameraPhysicsToLabel(scene, camera_frame, &label);  // optics: shutter poses, settings
+  out.label = MakeFrameLabel(scene, info);
+  AddCameraPhysicsToLabel(scene, out.camera, &out.label);  // optics: shutter poses, settings
+  return out;
+}
+
+ImageU8 GreyU8(const FrameInMemory& frame) {
+  if (!frame.sixteen_bit()) return frame.camera.grey8;
+  const ImageU16& g = frame.camera.grey16;
+  ImageU8 out(g.width(), g.height());
+  for (size_t i = 0; i < g.size(); ++i) out.data()[i] = static_cast<uint8_t>((g.data()[i] + 128) / 257);
+  return out;
+}
+
+FrameJobResult WriteFrameFiles(const FrameInMemory& in, const std::string& out_dir,
+                               const FrameJobOptions& options, const nlohmann::json* label_override) {
+  FrameJobResult result;
+  result.stats = in.stats;
+  const std::string prefix = out_dir.empty() ? in.stem : out_dir + "/" + in.stem;
+  result.image_path = prefix + ".png";
+  result.label_path = prefix + ".json";
+  if (options.write_exr) result.exr_path = prefix + ".exr";
+  const nlohmann::json& label = label_override ? *label_override : in.label;
   const std::string label_text = label.dump(2) + "\n";
   const ImageMetadata metadata = {{"ringsim.label", label.dump()}, {"Software", "ringsim"}};
+  const CameraFrame& camera_frame = in.camera;
+  const RenderedFrame& frame = camera_frame.rendered;
 
   if (!camera_frame.grey16.empty()) {  // optics: the sensor's (or the ideal) grey levels
     WritePng16(result.image_path, camera_frame.grey16, metadata);
@@ -70,6 +86,11 @@ FrameJobResult RenderFrameToFiles(const Scene& scene_in, const std::string& out_
   // The label last: a label on disk means its image is complete.
   WriteFileAtomic(result.label_path, label_text);
   return result;
+}
+
+FrameJobResult RenderFrameToFiles(const Scene& scene, const std::string& out_dir, int frame_index,
+                                  uint64_t frame_seed, const FrameJobOptions& options) {
+  return WriteFrameFiles(RenderFrameToMemory(scene, frame_index, frame_seed, options), out_dir, options);
 }
 
 }  // namespace ringsim

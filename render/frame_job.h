@@ -18,6 +18,9 @@
 #include <cstdint>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
+#include "render/physical_camera.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 
@@ -34,6 +37,29 @@ struct FrameJobResult {
   std::string exr_path;  // empty without EXR
   RenderStats stats;
 };
+
+// One frame in memory: exactly what RenderFrameToFiles writes, before it is written.
+struct FrameInMemory {
+  std::string stem;        // FrameStem(frame_index)
+  CameraFrame camera;      // grey8 or grey16 (the PNG's pixels, one of the two), the EXR's buffers
+  nlohmann::json label;    // the label (the .json file holds label.dump(2) + "\n")
+  RenderStats stats;
+  bool sixteen_bit() const { return !camera.grey16.empty(); }
+};
+
+// Renders frame `frame_index` of `scene` with seed `frame_seed` to memory (no file is
+// touched). RenderFrameToFiles is this followed by WriteFrameFiles.
+FrameInMemory RenderFrameToMemory(const Scene& scene, int frame_index, uint64_t frame_seed,
+                                  const FrameJobOptions& options);
+
+// Writes a frame rendered to memory as RenderFrameToFiles does (PNG, optional EXR, then the
+// label). `label` replaces frame.label when given (callers that add keys beyond the contract).
+FrameJobResult WriteFrameFiles(const FrameInMemory& frame, const std::string& out_dir,
+                               const FrameJobOptions& options, const nlohmann::json* label = nullptr);
+
+// The frame's image as 8-bit grey, as a reader of the PNG sees it: 8-bit as is, 16-bit
+// scaled by 1/257 with rounding ((v + 128) / 257).
+ImageU8 GreyU8(const FrameInMemory& frame);
 
 // Renders frame `frame_index` of `scene` with seed `frame_seed` (the caller derives it,
 // DeriveSeed(sweep seed, i)). `out_dir` must exist. Throws Error on write failures.

@@ -77,6 +77,32 @@ std::vector<FrameRow> DetectAll(int64_t frame, const FrameLabel& label, const Im
 
 }  // namespace
 
+void AddSweepKeysToLabel(const Experiment& e, const FramePlan& plan,
+                         const std::vector<Rigid3d>& commanded, nlohmann::json* label_json) {
+  nlohmann::json& label = *label_json;
+  // Keys beyond the contract, so the dataset validates the same way later (frame_label.h).
+  label["group"] = plan.group;
+  nlohmann::json sweep = {{"point", plan.point}};
+  auto put = [&](const char* k, double v) {
+    if (!std::isnan(v)) sweep[k] = v;
+  };
+  put("distance_m", plan.values.distance_m);
+  put("yaw_deg", plan.values.yaw_deg);
+  put("pitch_deg", plan.values.pitch_deg);
+  put("roll_deg", plan.values.roll_deg);
+  put("exposure_us", plan.values.exposure_us);
+  put("size_mm", plan.values.size_mm);
+  put("offset_x_mm", plan.values.offset_x_mm);
+  put("offset_y_mm", plan.values.offset_y_mm);
+  label["sweep"] = sweep;
+  label["experiment"] = e.name;
+  if (e.HasArm()) {
+    for (size_t m = 0; m < commanded.size() && m < label["markers"].size(); ++m) {
+      label["markers"][m]["arm_cam_from_marker"] = RigidToJson(commanded[m]);
+    }
+  }
+}
+
 ImageU8 ReadGreyImage(const std::string& path) {
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(path, "", "cannot read image");
@@ -103,8 +129,7 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
                        const PipelineOptions& options) {
   EnsureWritableDirectory(out_dir);
   const std::string images_dir = out_dir + "/images";
-  const std::string scratch_dir = out_dir + "/.scratch";
-  EnsureWritableDirectory(e.save_images ? images_dir : scratch_dir);
+  if (e.save_images) EnsureWritableDirectory(images_dir);
   RowOptions row_options;
   row_options.flip_threshold_deg = e.flip_threshold_deg;
 
@@ -116,57 +141,26 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
   run.stop_after_frames = options.stop_after_frames;
   run.fingerprint = {{"experiment", e.name}, {"hash", e.fingerprint}, {"seed", e.seed},
                      {"frames", e.NumFrames()}};
-  auto factory = [&](int worker) -> FrameProcessor {
+  auto factory = [&](int) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>();
-    const std::string dir = e.save_images ? images_dir : scratch_dir + "/w" + std::to_string(worker);
-    EnsureWritableDirectory(dir);
-    return [&e, cache, dir, row_options](int64_t frame) {
+    return [&e, cache, images_dir, row_options](int64_t frame) {
       const FramePlan plan = PlanFrame(e, frame);
       std::vector<Rigid3d> commanded;
       const Scene scene = BuildFrameScene(e, plan, &commanded);
       FrameJobOptions job;
       job.threads = 1;
-      const FrameJobResult files = RenderFrameToFiles(scene, dir, static_cast<int>(frame), plan.seed, job);
-      nlohmann::json label_json = LoadJsonFile(files.label_path);
-      // Keys beyond the contract, so the dataset validates the same way later (frame_label.h).
-      label_json["group"] = plan.group;
-      nlohmann::json sweep = {{"point", plan.point}};
-      auto put = [&](const char* k, double v) {
-        if (!std::isnan(v)) sweep[k] = v;
-      };
-      put("distance_m", plan.values.distance_m);
-      put("yaw_deg", plan.values.yaw_deg);
-      put("pitch_deg", plan.values.pitch_deg);
-      put("roll_deg", plan.values.roll_deg);
-      put("exposure_us", plan.values.exposure_us);
-      put("size_mm", plan.values.size_mm);
-      put("offset_x_mm", plan.values.offset_x_mm);
-      put("offset_y_mm", plan.values.offset_y_mm);
-      label_json["sweep"] = sweep;
-      label_json["experiment"] = e.name;
-      if (e.arm_translation_sigma_mm) {
-        for (size_t m = 0; m < commanded.size() && m < label_json["markers"].size(); ++m) {
-          label_json["markers"][m]["arm_cam_from_marker"] = RigidToJson(commanded[m]);
-        }
-      }
-      const FrameLabel label = FrameLabelFromJson(label_json, files.label_path);
-      const ImageU8 image = ReadGreyImage(files.image_path);
-      if (e.save_images) {
-        WriteFileAtomic(files.label_path, label_json.dump(2) + "\n");
-      } else {
-        std::remove(files.image_path.c_str());
-        std::remove(files.label_path.c_str());
-        if (!files.exr_path.empty()) std::remove(files.exr_path.c_str());
-      }
+      // In memory: files are written only when the experiment keeps its images.
+      const FrameInMemory rendered = RenderFrameToMemory(scene, static_cast<int>(frame), plan.seed, job);
+      nlohmann::json label_json = rendered.label;
+      AddSweepKeysToLabel(e, plan, commanded, &label_json);
+      const FrameLabel label = FrameLabelFromJson(label_json, rendered.stem + ".json");
+      if (e.save_images) WriteFrameFiles(rendered, images_dir, job, &label_json);
+      const ImageU8 image = GreyU8(rendered);
       return DetectAll(frame, label, image, e.detectors, plan.values, row_options, cache.get(),
                        /*only_present_families=*/true);
     };
   };
   const RunStats stats = RunFrames(e.NumFrames(), factory, run);
-  if (!e.save_images) {
-    std::error_code ec;
-    std::filesystem::remove_all(scratch_dir, ec);
-  }
   if (options.stop_after_frames < 0) {
     SummaryInfo info{e.name, e.file, e.seed, e.NumFrames()};
     FinishOutput(out_dir, info, options.write_report, e.file);

@@ -32,6 +32,12 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
                   const std::string& experiment_file);
 
+// The keys a sweep adds to a frame's label beyond the contract (frame_label.h): "group",
+// "sweep" (axis values), "experiment" and, with an arm, each marker's "arm_cam_from_marker"
+// (the commanded pose).
+void AddSweepKeysToLabel(const Experiment& experiment, const FramePlan& plan,
+                         const std::vector<Rigid3d>& commanded, nlohmann::json* label);
+
 // Grey image of a dataset frame (8-bit PNG as is; 16-bit scaled by 1/257). Throws Error.
 ImageU8 ReadGreyImage(const std::string& path);
 
