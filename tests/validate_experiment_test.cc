@@ -113,5 +113,88 @@ TEST(Experiment, FrameScenePosesTheMarker) {
   EXPECT_EQ(s.seed, p.seed);
 }
 
+std::string ArmBase(const std::string& trajectory, const std::string& arm_extra = "") {
+  return Base() + "trajectory: " + testing::SourcePath("configs/trajectories/" + trajectory) +
+         "\narm: {file: " + testing::SourcePath("configs/arms/ur5e.yaml") + arm_extra + "}\n";
+}
+
+TEST(Experiment, TrajectoryPosesReachedByTheArm) {
+  const std::string dir = testing::MakeTempDir("exp_traj");
+  const Experiment e = LoadExperiment(Write(dir, ArmBase("paper_xy.yaml") + "frames_per_point: 2\nseed: 4\n"));
+  ASSERT_TRUE(e.trajectory && e.arm);
+  const auto& poses = e.trajectory->poses;
+  ASSERT_EQ(e.NumPoints(), static_cast<int64_t>(poses.size()));
+  ASSERT_EQ(e.NumFrames(), e.NumPoints() * 2 * 2);
+  double max_arm_error_mm = 0, max_ik_error_mm = 0;
+  for (int64_t i = 0; i < e.NumFrames(); i += 3) {
+    const FramePlan p = PlanFrame(e, i);
+    ASSERT_GE(p.pose, 0);
+    const TrajectoryPose& pose = poses[p.pose];
+    EXPECT_EQ(p.group, pose.group + "/m" + std::to_string(p.marker));
+    // The pose in the axes' terms: distance = camera z, offset = camera x / y (mm), no tilt.
+    EXPECT_NEAR(p.values.distance_m, pose.cam_from_marker.translation.z(), 1e-6);
+    EXPECT_NEAR(p.values.offset_x_mm, pose.cam_from_marker.translation.x() * 1e3, 1e-6);
+    EXPECT_NEAR(p.values.offset_y_mm, pose.cam_from_marker.translation.y() * 1e3, 1e-6);
+    EXPECT_NEAR(std::abs(p.values.yaw_deg) + std::abs(p.values.pitch_deg) + std::abs(p.values.roll_deg), 0, 1e-6);
+    std::vector<Rigid3d> commanded;
+    const Scene s = BuildFrameScene(e, p, &commanded);
+    ASSERT_TRUE(s.arm.has_value());
+    ASSERT_EQ(commanded.size(), 1u);
+    EXPECT_EQ(s.arm->arm_name, "UR5e");
+    EXPECT_EQ(s.arm->joints_rad.size(), 6u);
+    // The controller reports the target (IK converged); the marker is drawn where the arm
+    // really is: off by the repeatability (0.03 mm per flange axis), not more.
+    const double ik_mm = (commanded[0].translation - pose.cam_from_marker.translation).norm() * 1e3;
+    const double arm_mm = (s.markers[0].cam_from_marker.translation - commanded[0].translation).norm() * 1e3;
+    EXPECT_LT(ik_mm, 1e-4);
+    EXPECT_LT(arm_mm, 0.5);
+    EXPECT_NEAR((s.arm->cam_from_marker_commanded.translation - commanded[0].translation).norm(), 0, 1e-12);
+    EXPECT_NEAR((s.arm->cam_from_marker_actual.translation - s.markers[0].cam_from_marker.translation).norm(), 0, 1e-12);
+    max_ik_error_mm = std::max(max_ik_error_mm, ik_mm);
+    max_arm_error_mm = std::max(max_arm_error_mm, arm_mm);
+    // Same frame, same draw: the scene does not depend on which shard builds it.
+    const Scene again = BuildFrameScene(e, p, nullptr);
+    EXPECT_EQ(again.markers[0].cam_from_marker.translation, s.markers[0].cam_from_marker.translation);
+  }
+  EXPECT_GT(max_arm_error_mm, 1e-3) << "the arm's repeatability was not applied";
+}
+
+TEST(Experiment, TrajectoryRotationsReadBackAsSweepAngles) {
+  const std::string dir = testing::MakeTempDir("exp_rot");
+  const Experiment e = LoadExperiment(Write(dir, Base() + "trajectory: " +
+                                                     testing::SourcePath("configs/trajectories/paper_rotation.yaml") +
+                                                     "\nframes_per_point: 1\n"));
+  EXPECT_FALSE(e.arm.has_value());
+  int checked = 0;
+  for (int64_t i = 0; i < e.NumFrames(); ++i) {
+    const FramePlan p = PlanFrame(e, i);
+    const TrajectoryPose& pose = e.trajectory->poses[p.pose];
+    const double angle = 5.0 * pose.index_in_group;  // 0..45 every 5 deg
+    const char axis = pose.group[1];                 // rx_2m, ry_2m, rz_2m
+    EXPECT_NEAR(p.values.pitch_deg, axis == 'x' ? angle : 0, 1e-6) << pose.name;
+    EXPECT_NEAR(p.values.yaw_deg, axis == 'y' ? angle : 0, 1e-6) << pose.name;
+    EXPECT_NEAR(p.values.roll_deg, axis == 'z' ? angle : 0, 1e-6) << pose.name;
+    // Without an arm the commanded pose is the trajectory's, exactly.
+    std::vector<Rigid3d> commanded;
+    const Scene s = BuildFrameScene(e, p, &commanded);
+    EXPECT_FALSE(s.arm.has_value());
+    EXPECT_NEAR((s.markers[0].cam_from_marker.translation - pose.cam_from_marker.translation).norm(), 0, 1e-15);
+    ++checked;
+  }
+  EXPECT_EQ(checked, 6 * 10 * 2);
+}
+
+TEST(Experiment, TrajectoryAndArmErrorsBeforeAnyFrame) {
+  // Geometric axes fight the trajectory's poses.
+  ExpectConfigError(ArmBase("paper_xy.yaml") + "sweep: {distance_m: [2]}\n", "sweep.distance_m");
+  ExpectConfigError(Base() + "sweep: {distance_m: [2]}\ntrajectory: no_such.yaml\n", "trajectory");
+  ExpectConfigError(ArmBase("paper_xy.yaml", ", mount: hover"), "mount");
+  ExpectConfigError(ArmBase("paper_xy.yaml", ", reach: 2"), "reach");
+  // Without the rail the arm (0.85 m reach, base 3.56 m from the camera) cannot bring the
+  // marker to 2 m: named before rendering.
+  ExpectConfigError(ArmBase("paper_xy.yaml", ", mount: arm"), "trajectory");
+  ExpectConfigError(Base() + "sweep: {distance_m: [2]}\ngroups: trajectory\n", "groups");
+}
+
 }  // namespace
 }  // namespace ringsim

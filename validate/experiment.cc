@@ -71,7 +71,7 @@ const std::vector<std::string>& SweepAxisNames() {
 }
 
 int64_t Experiment::NumPoints() const {
-  int64_t n = 1;
+  int64_t n = trajectory ? static_cast<int64_t>(trajectory->poses.size()) : 1;
   for (const auto& a : axes) n *= static_cast<int64_t>(a.values.size());
   return n;
 }
@@ -84,7 +84,7 @@ Experiment LoadExperiment(const std::string& path) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   root.CheckKeys({"name", "description", "paper", "scene", "markers", "layout", "detectors",
                   "sweep", "frames_per_point", "seed", "save_images", "groups",
-                  "flip_threshold_deg", "arm_repeatability"});
+                  "flip_threshold_deg", "arm_repeatability", "trajectory", "arm"});
   Experiment e;
   e.file = path;
   e.name = root.String("name");
@@ -204,11 +204,37 @@ Experiment LoadExperiment(const std::string& path) {
       e.axes.push_back(axis);
     }
   }
-  bool has_distance = false;
-  for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
-  if (!has_distance) throw root.MakeError("sweep", "needs a distance_m axis");
+  std::string extra_bytes;  // trajectory and arm files, for the fingerprint
+  if (root.Has("trajectory")) {
+    const std::string file = ResolvePath(path, root.String("trajectory"));
+    if (!FileExists(file)) throw root.MakeError("trajectory", "no such file: " + file);
+    e.trajectory = LoadTrajectoryFile(file);
+    extra_bytes += ReadBytes(file);
+    for (const auto& a : e.axes) {
+      if (a.name != "exposure_us" && a.name != "size_mm" && a.name != "camera") {
+        throw Error(path, "sweep." + a.name,
+                    "the poses come from `trajectory`; only exposure_us, size_mm and camera may be swept");
+      }
+    }
+    if (e.trajectory->poses.empty()) throw root.MakeError("trajectory", "has no poses");
+  } else {
+    bool has_distance = false;
+    for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
+    if (!has_distance) throw root.MakeError("sweep", "needs a distance_m axis (or a trajectory)");
+  }
 
-  e.frames_per_point = root.Integer("frames_per_point", 1, 1, 100000);
+  if (e.trajectory && !root.Has("frames_per_point")) {
+    e.frames_per_point = e.trajectory->poses.front().frames;
+    for (const auto& pose : e.trajectory->poses) {
+      if (pose.frames != e.frames_per_point) {
+        throw root.MakeError("trajectory", "its poses take different numbers of frames (" +
+                                               std::to_string(e.frames_per_point) + ", " +
+                                               std::to_string(pose.frames) + "); set frames_per_point");
+      }
+    }
+  } else {
+    e.frames_per_point = root.Integer("frames_per_point", 1, 1, 100000);
+  }
   e.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
   e.save_images = root.Boolean("save_images", false);
   e.flip_threshold_deg = root.Number("flip_threshold_deg", 30.0, 0, 180, true);
@@ -223,17 +249,66 @@ Experiment LoadExperiment(const std::string& path) {
         e.group_axes.push_back(name);
       }
     } else {
-      e.groups_mode = root.Choice("groups", {"point", "frame", "none"});
+      e.groups_mode = root.Choice("groups", {"point", "frame", "none", "trajectory"});
+      if (e.groups_mode == "trajectory" && !e.trajectory) {
+        throw root.MakeError("groups", "'trajectory' needs a `trajectory:` file");
+      }
     }
+  } else if (e.trajectory) {
+    e.groups_mode = "trajectory";
   }
   if (auto arm = root.FindChild("arm_repeatability")) {
     arm->CheckKeys({"translation_sigma_mm", "rotation_sigma_deg"});
     e.arm_translation_sigma_mm = arm->Number("translation_sigma_mm", 0.03, 0);
     e.arm_rotation_sigma_deg = arm->Number("rotation_sigma_deg", 0.003, 0);
   }
+  if (auto arm = root.FindChild("arm")) {
+    arm->CheckKeys({"file", "mount", "world_from_base", "world_from_cam"});
+    const std::string file = ResolvePath(path, arm->String("file"));
+    if (!FileExists(file)) throw arm->MakeError("file", "no such file: " + file);
+    e.arm = LoadArmFile(file);
+    extra_bytes += ReadBytes(file);
+    if (arm->Has("mount")) {
+      e.arm_mount = arm->Choice("mount", {"arm", "rail"}) == "rail" ? Mount::kRail : Mount::kArm;
+    }
+    if (auto n = arm->FindChild("world_from_base")) e.arm->world_from_base = ReadPoseConfig(*n);
+    if (auto n = arm->FindChild("world_from_cam")) e.arm->world_from_cam = ReadPoseConfig(*n);
+    if (e.arm_translation_sigma_mm) {
+      e.arm->repeatability.translation_sigma_mm = *e.arm_translation_sigma_mm;
+      e.arm->repeatability.rotation_sigma_deg = *e.arm_rotation_sigma_deg;
+    }
+    if ((e.arm_mount == Mount::kRail || (!e.arm_mount && !e.trajectory)) && !e.arm->rail) {
+      throw arm->MakeError("mount", "'rail' but " + file + " has no rail");
+    }
+  }
   if (e.NumFrames() > 10000000) throw root.MakeError("sweep", "more than 10^7 frames");
+  // Every arm target must be reachable: checked here, before any frame is rendered.
+  if (e.arm) {
+    const int64_t per_pose = e.NumPoints() / (e.trajectory ? static_cast<int64_t>(e.trajectory->poses.size()) : 1);
+    for (int64_t point = 0; point < e.NumPoints(); ++point) {
+      if (e.trajectory && point % per_pose != 0) continue;  // the other axes do not move the arm
+      const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
+      const FramePlan plan = PlanFrame(e, point * per_point);
+      for (size_t m = 0; m < e.markers.size(); ++m) {
+        FramePlan p = plan;
+        if (!e.together) p.marker = static_cast<int>(m);
+        const Rigid3d target = TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(),
+            Eigen::Vector3d(e.markers[m].offset_m.x(), e.markers[m].offset_m.y(), 0));
+        const Mount mount = e.arm_mount ? *e.arm_mount : p.pose >= 0 ? e.trajectory->poses[p.pose].mount : Mount::kRail;
+        const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), 0);
+        if (!move.reached) {
+          const std::string where = p.pose >= 0 ? "pose '" + e.trajectory->poses[p.pose].name + "'"
+                                                : "sweep point " + std::to_string(point);
+          throw root.MakeError(e.trajectory ? "trajectory" : "arm",
+                               "the arm cannot reach " + where + " of marker " + std::to_string(m) + ": " + move.ik.message);
+        }
+        if (e.together) break;
+      }
+    }
+  }
   char hex[32];
   uint64_t h = Fnv1a(ReadBytes(path));
+  h = Fnv1a(extra_bytes, h);
   h = Fnv1a(ReadBytes(e.scene_file), h);
   h = Fnv1a(std::to_string(e.seed), h);
   std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
@@ -253,8 +328,14 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   p.marker = e.together ? -1 : static_cast<int>(rest / e.frames_per_point);
   p.repeat = static_cast<int>(rest % e.frames_per_point);
   p.values.point = p.point;
-  // Decode the point: last axis fastest.
+  // Decode the point: the trajectory pose slowest, then the axes, last axis fastest.
   int64_t index = p.point;
+  if (e.trajectory) {
+    int64_t per_pose = 1;
+    for (const auto& a : e.axes) per_pose *= static_cast<int64_t>(a.values.size());
+    p.pose = static_cast<int>(index / per_pose);
+    index %= per_pose;
+  }
   std::map<std::string, double> value;
   std::map<std::string, int64_t> value_index;
   for (int a = static_cast<int>(e.axes.size()) - 1; a >= 0; --a) {
@@ -273,6 +354,29 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   p.values.size_mm = get("size_mm");
   p.values.offset_x_mm = get("offset_x_mm");
   p.values.offset_y_mm = get("offset_y_mm");
+  if (p.pose >= 0) {
+    // The pose's nominal values, in the axes' terms: distance = camera z, offsets = camera x/y,
+    // angles from R = Ry(yaw) Rx(pitch) Rz(roll) * facing (as BuildFrameScene composes them).
+    const TrajectoryPose& pose = e.trajectory->poses[p.pose];
+    auto round = [](double v) { return std::round(v * 1e6) / 1e6; };
+    const Eigen::Vector3d t = pose.cam_from_marker.translation;
+    p.values.distance_m = round(t.z());
+    p.values.offset_x_mm = round(t.x() * 1e3);
+    p.values.offset_y_mm = round(t.y() * 1e3);
+    const Eigen::Quaterniond facing(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+    const Eigen::Matrix3d tilt = (pose.cam_from_marker.rotation * facing.inverse()).toRotationMatrix();
+    // Ry * Rx * Rz: eulerAngles(1, 0, 2) gives the first angle in [0, pi]; prefer the branch
+    // with |pitch| and |roll| smallest so that single-axis turns read back as themselves.
+    Eigen::Vector3d a = tilt.eulerAngles(1, 0, 2);
+    const Eigen::Vector3d b(a[0] - M_PI, M_PI - a[1], a[2] - M_PI);
+    auto wrap = [](double v) { return std::remainder(v, 2 * M_PI); };
+    Eigen::Vector3d best = a, other(wrap(b[0]), wrap(b[1]), wrap(b[2]));
+    Eigen::Vector3d aw(wrap(a[0]), wrap(a[1]), wrap(a[2]));
+    best = aw.cwiseAbs().sum() <= other.cwiseAbs().sum() ? aw : other;
+    p.values.yaw_deg = round(best[0] / kDegToRad);
+    p.values.pitch_deg = round(best[1] / kDegToRad);
+    p.values.roll_deg = round(best[2] / kDegToRad);
+  }
   const CameraIntrinsics& cam =
       value.count("camera") ? e.camera_values[static_cast<size_t>(value["camera"])] : e.base_scene.camera;
   p.values.width_px = cam.width;
@@ -285,12 +389,26 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
     p.group = "p" + std::to_string(p.point) + marker_tag;
   } else if (e.groups_mode == "frame") {
     p.group = "f" + std::to_string(frame);
+  } else if (e.groups_mode == "trajectory") {
+    p.group = e.trajectory->poses[p.pose].group + marker_tag;
   } else if (e.groups_mode == "axes") {
     p.group = "g";
     for (const auto& name : e.group_axes) p.group += "/" + name + "=" + std::to_string(value_index[name]);
     p.group += marker_tag;
   }
   return p;
+}
+
+Rigid3d TargetCamFromBoard(const Experiment& e, const FramePlan& plan) {
+  if (plan.pose >= 0) return e.trajectory->poses[plan.pose].cam_from_marker;
+  auto or0 = [](double v) { return std::isnan(v) ? 0.0 : v; };
+  const Eigen::Quaterniond facing(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  const Eigen::Quaterniond tilt =
+      Eigen::AngleAxisd(or0(plan.values.yaw_deg) * kDegToRad, Eigen::Vector3d::UnitY()) *
+      Eigen::AngleAxisd(or0(plan.values.pitch_deg) * kDegToRad, Eigen::Vector3d::UnitX()) *
+      Eigen::AngleAxisd(or0(plan.values.roll_deg) * kDegToRad, Eigen::Vector3d::UnitZ());
+  return Rigid3d(tilt * facing, Eigen::Vector3d(or0(plan.values.offset_x_mm) * 1e-3,
+                                                or0(plan.values.offset_y_mm) * 1e-3, plan.values.distance_m));
 }
 
 Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Rigid3d>* commanded) {
@@ -307,30 +425,51 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
     }
   }
   if (!std::isnan(plan.values.exposure_us)) scene.physics.exposure_us = plan.values.exposure_us;
-  auto or0 = [](double v) { return std::isnan(v) ? 0.0 : v; };
-  const Eigen::Quaterniond facing(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
-  const Eigen::Quaterniond tilt =
-      Eigen::AngleAxisd(or0(plan.values.yaw_deg) * kDegToRad, Eigen::Vector3d::UnitY()) *
-      Eigen::AngleAxisd(or0(plan.values.pitch_deg) * kDegToRad, Eigen::Vector3d::UnitX()) *
-      Eigen::AngleAxisd(or0(plan.values.roll_deg) * kDegToRad, Eigen::Vector3d::UnitZ());
-  const Rigid3d cam_from_board(tilt * facing,
-                               Eigen::Vector3d(or0(plan.values.offset_x_mm) * 1e-3,
-                                               or0(plan.values.offset_y_mm) * 1e-3,
-                                               plan.values.distance_m));
+  const Rigid3d cam_from_board = TargetCamFromBoard(e, plan);
   scene.markers.clear();
+  scene.arm.reset();
   if (commanded) commanded->clear();
   Rng rng(DeriveSeed(plan.seed, 0x61726dull));  // "arm": its own stream, apart from the renderer's
+  Rigid3d board_commanded, board_actual;  // with an arm: where the arm put the board
   for (size_t m = 0; m < e.markers.size(); ++m) {
     if (!e.together && static_cast<int>(m) != plan.marker) continue;
     MarkerSpec spec = e.markers[m].spec;
     if (!std::isnan(plan.values.size_mm)) spec.size_m = plan.values.size_mm * 1e-3;
     MarkerInstance instance;
     instance.model = CreateMarkerModel(spec, e.file, e.markers[m].key + ".");
-    const Rigid3d nominal =
-        cam_from_board * Rigid3d(Eigen::Quaterniond::Identity(),
-                                 Eigen::Vector3d(e.markers[m].offset_m.x(), e.markers[m].offset_m.y(), 0));
+    const Rigid3d board_from_marker(Eigen::Quaterniond::Identity(),
+                                    Eigen::Vector3d(e.markers[m].offset_m.x(), e.markers[m].offset_m.y(), 0));
+    const Rigid3d nominal = cam_from_board * board_from_marker;
     instance.cam_from_marker = nominal;
-    if (e.arm_translation_sigma_mm) {
+    Rigid3d reported = nominal;
+    if (e.arm) {
+      // The arm carries the board (together) or the marker (separate): one move per frame.
+      if (!scene.arm) {
+        const Rigid3d target = e.together ? cam_from_board : nominal;
+        const Mount mount = e.arm_mount ? *e.arm_mount
+                            : plan.pose >= 0 ? e.trajectory->poses[plan.pose].mount
+                                             : Mount::kRail;
+        const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), DeriveSeed(plan.seed, 0x61726dull));
+        if (!move.reached) {
+          throw Error(e.file, "arm", "frame " + std::to_string(plan.frame) + ": the arm cannot reach the target: " +
+                                         move.ik.message);
+        }
+        ArmState state;
+        state.arm_name = e.arm->name;
+        state.joints_rad.assign(move.joints_rad.data(), move.joints_rad.data() + move.joints_rad.size());
+        state.marker_index = static_cast<int>(scene.markers.size());
+        // What the arm moved is the board; the carried marker's poses are board * offset.
+        const Rigid3d carried_from_marker = e.together ? board_from_marker : Rigid3d();
+        state.cam_from_marker_commanded = move.cam_from_marker_commanded * carried_from_marker;
+        state.cam_from_marker_actual = move.cam_from_marker_actual * carried_from_marker;
+        scene.arm = state;
+        // Board poses, so that every marker of the board follows the same move.
+        board_commanded = move.cam_from_marker_commanded * (e.together ? Rigid3d() : board_from_marker.Inverse());
+        board_actual = move.cam_from_marker_actual * (e.together ? Rigid3d() : board_from_marker.Inverse());
+      }
+      reported = board_commanded * board_from_marker;
+      instance.cam_from_marker = board_actual * board_from_marker;
+    } else if (e.arm_translation_sigma_mm) {
       const Eigen::Vector3d dt(rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3),
                                rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3),
                                rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3));
@@ -342,7 +481,7 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
                                        : Eigen::Quaterniond::Identity();
       instance.cam_from_marker = Rigid3d(nominal.rotation * q, nominal.translation + dt);
     }
-    if (commanded) commanded->push_back(nominal);
+    if (commanded) commanded->push_back(reported);
     scene.markers.push_back(instance);
   }
   return scene;

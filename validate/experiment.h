@@ -23,7 +23,24 @@
 //   flip_threshold_deg: 30
 //   arm_repeatability: {translation_sigma_mm: 0.03, rotation_sigma_deg: 0.003}
 //                                       # optional: the true pose scatters around the commanded
-//                                       # one (which the label records as arm_cam_from_marker)
+//                                       # one (which the label records as arm_cam_from_marker);
+//                                       # with `arm:` it replaces the arm file's repeatability
+//   trajectory: ../trajectories/paper_xy.yaml
+//                                       # optional: the poses come from a trajectory file
+//                                       # (scene/trajectory.h) instead of the geometric axes
+//                                       # (distance, angles, offsets); the sweep may still hold
+//                                       # exposure_us, size_mm and camera. One sweep point per
+//                                       # (pose, other axes), the pose slowest. frames_per_point
+//                                       # defaults to the poses' `frames` (which must then agree).
+//                                       # Groups default to the trajectory's groups.
+//   arm:                                # optional: every pose is reached by the arm
+//     file: ../arms/ur5e.yaml           #   (scene/arm.h): IK, then the arm's repeatability
+//     mount: rail                       #   arm | rail; default: each pose's mount, or rail
+//     world_from_base: {rvec_deg: [..], translation_m: [..]}   # optional overrides
+//     world_from_cam: {...}
+//                                       # The frame's Scene::arm and the label's markers'
+//                                       # arm_cam_from_marker hold the commanded pose (what the
+//                                       # controller reports); the renderer draws the actual one.
 //
 // Frame numbering: frame = ((point * markers + marker) * frames_per_point + repeat) for the
 // separate layout; markers = 1 for together. Everything is checked when the file is loaded,
@@ -39,8 +56,10 @@
 
 #include "core/camera.h"
 #include "core/config.h"
+#include "scene/arm.h"
 #include "scene/marker_model.h"
 #include "scene/scene.h"
+#include "scene/trajectory.h"
 #include "validate/frame_rows.h"
 
 namespace ringsim {
@@ -84,10 +103,15 @@ struct Experiment {
   std::vector<std::string> group_axes;
   double flip_threshold_deg = 30;
   std::optional<double> arm_translation_sigma_mm, arm_rotation_sigma_deg;
+  std::optional<Trajectory> trajectory;  // `trajectory:`; the poses are its poses
+  std::optional<ArmModel> arm;           // `arm:`
+  std::optional<Mount> arm_mount;        // `arm: mount:`; nullopt: the pose's own mount
   std::string fingerprint;  // FNV-1a of the experiment and scene files' bytes and the seed
 
   int64_t NumPoints() const;
   int64_t NumFrames() const;
+  // The commanded pose differs from the true one (an arm or arm_repeatability).
+  bool HasArm() const { return arm.has_value() || arm_translation_sigma_mm.has_value(); }
 };
 
 // Loads and checks an experiment (including the base scene, every marker, every detector name
@@ -103,13 +127,19 @@ struct FramePlan {
   uint64_t seed = 0;
   SweepValues values;
   std::string group;
+  int pose = -1;  // index into trajectory->poses, -1 without a trajectory
 };
 FramePlan PlanFrame(const Experiment& experiment, int64_t frame);
 
 // The scene of a frame: base scene, the frame's camera and exposure, its markers posed.
-// `commanded` receives the commanded (arm-reported) cam_from_marker of each marker.
+// `commanded` receives the commanded (arm-reported) cam_from_marker of each marker. With an
+// arm, the scene's `arm` holds the joints and both poses of the (first) carried marker.
 Scene BuildFrameScene(const Experiment& experiment, const FramePlan& plan,
                       std::vector<Rigid3d>* commanded);
+
+// The target cam_from_board of a frame (board = the marker, or the board of the together
+// layout): the trajectory pose, or the geometric axes' pose facing the camera.
+Rigid3d TargetCamFromBoard(const Experiment& experiment, const FramePlan& plan);
 
 // Axis names accepted under `sweep:`.
 const std::vector<std::string>& SweepAxisNames();

@@ -22,7 +22,10 @@ const std::vector<std::string>& Columns() {
       "has_arm", "arm_tx_m", "arm_ty_m", "arm_tz_m", "arm_qw", "arm_qx", "arm_qy", "arm_qz",
       "err_tx_mm", "err_ty_mm", "err_tz_mm", "err_t_mm",
       "err_rx_deg", "err_ry_deg", "err_rz_deg", "err_r_deg",
-      "keypoint_err_px", "reprojection_px", "visible_fraction", "time_ms"};
+      "keypoint_err_px", "reprojection_px", "visible_fraction", "time_ms",
+      "ring_h_A", "ring_h_B", "ring_h_C", "ring_h_D", "ring_h_E",
+      "ring_dphi_A_deg", "ring_dphi_B_deg", "ring_dphi_C_deg", "ring_dphi_D_deg", "ring_dphi_E_deg",
+      "ring_uv_A", "ring_uv_B", "ring_uv_C", "ring_uv_D", "ring_uv_E"};
   return columns;
 }
 
@@ -113,6 +116,13 @@ std::vector<FrameRow> MakeFrameRows(int64_t frame, const std::string& detector,
         row.flip = row.error.rotation_geodesic_deg > options.flip_threshold_deg;
         row.reprojection_px = d.reprojection_error_px;
       }
+      for (const RingShape& shape : d.ring_shapes) {
+        if (shape.name.size() != 1 || shape.name[0] < 'A' || shape.name[0] > 'E') continue;
+        const size_t k = static_cast<size_t>(shape.name[0] - 'A');
+        row.ring_h[k] = shape.h;
+        row.ring_delta_phi_deg[k] = shape.delta_phi_deg;
+        row.ring_u_over_v[k] = shape.u_over_v;
+      }
     }
     if (t == 0) {
       row.false_positives = false_positives;
@@ -167,6 +177,9 @@ std::string FormatRowLine(const FrameRow& r) {
   f.push_back(Num(r.reprojection_px));
   f.push_back(Num(r.visible_fraction));
   f.push_back(Num(r.time_ms));
+  for (const auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
+    for (double v : *a) f.push_back(Num(v));
+  }
   RINGSIM_CHECK_EQ(f.size(), Columns().size());
   std::string line;
   for (size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
@@ -276,6 +289,9 @@ FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int l
   r.reprojection_px = num();
   r.visible_fraction = num();
   r.time_ms = num();
+  for (auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
+    for (double& v : *a) v = num();
+  }
   return r;
 }
 

@@ -10,6 +10,7 @@
 // doubles and a summary from merged shards equals the one from a single run.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <map>
@@ -56,6 +57,11 @@ struct FrameRow {
   double reprojection_px = NAN;
   double visible_fraction = 1;
   double time_ms = NAN;  // the detector's wall time on the frame (on the lowest-marker row)
+  // The matched ring detection's ring shapes (MarkerDetection::ring_shapes, paper 5.1), by
+  // ring A..E; NaN when not detected, not a ring, or the detector did not measure them.
+  std::array<double, 5> ring_h{NAN, NAN, NAN, NAN, NAN};
+  std::array<double, 5> ring_delta_phi_deg{NAN, NAN, NAN, NAN, NAN};
+  std::array<double, 5> ring_u_over_v{NAN, NAN, NAN, NAN, NAN};
 
   double distance_m() const { return truth.translation.norm(); }
 };
