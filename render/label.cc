@@ -94,6 +94,31 @@ nlohmann::json MakeFrameLabel(const Scene& scene, const FrameLabelInfo& info) {
                      {"ink_reflectance", info.render.ink_reflectance},
                      {"grey_mapping", "ideal: round(radiance * full_scale)"}};
   label["scene_file"] = scene.source_file;
+  if (scene.arm) {
+    const ArmState& arm = *scene.arm;
+    std::vector<double> joints_deg;
+    for (const double q : arm.joints_rad) joints_deg.push_back(q * 180.0 / M_PI);
+    label["arm"] = {{"name", arm.arm_name},
+                    {"file", arm.arm_file},
+                    {"marker_index", arm.marker_index},
+                    {"joints_deg", joints_deg},
+                    {"noise_seed", arm.noise_seed},
+                    {"commanded", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_commanded)}}},
+                    {"actual", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_actual)}}}};
+    // The pose the arm reports, where the validator looks for it (validate/frame_label.h).
+    if (arm.marker_index >= 0 && static_cast<size_t>(arm.marker_index) < label["markers"].size()) {
+      label["markers"][static_cast<size_t>(arm.marker_index)]["arm_cam_from_marker"] =
+          RigidToJson(arm.cam_from_marker_commanded);
+    }
+  }
+  if (!scene.meshes.empty()) {
+    nlohmann::json meshes = nlohmann::json::array();
+    for (const auto& gltf : scene.meshes) {
+      meshes.push_back({{"file", gltf->source_file}, {"meshes", gltf->meshes.size()}});
+    }
+    label["meshes"] = meshes;
+    label["cam_from_world"] = RigidToJson(scene.cam_from_world);
+  }
   return label;
 }
 

@@ -4,7 +4,12 @@
 // distortion) of its 3D point, not an ellipse or blob centre. Points behind the camera or
 // beyond the lens model's valid radius have "image_px": null. Extra keys (never renamed):
 // per keypoint "in_image" (inside [-0.5, width-0.5) x [-0.5, height-0.5)); per marker
-// "sheet_half_extent_m"; top level "render", "background", "scene_file".
+// "sheet_half_extent_m"; top level "render", "background", "scene_file". With Scene::arm:
+// top level "arm": {"name", "file", "marker_index", "joints_deg" (commanded),
+// "noise_seed", "commanded": {"cam_from_marker"}, "actual": {"cam_from_marker"}} (poses as
+// the markers'; the marker's own cam_from_marker is the actual one), and the carried marker
+// gets "arm_cam_from_marker" (the commanded pose, what the arm reports). With meshes: top
+// level "meshes" ([{"file", "meshes"}]) and "cam_from_world".
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -21,7 +26,8 @@ namespace ringsim {
 // Fraction of each marker's printed sheet (by area on the sheet) that the camera sees:
 // the sheet is sampled at grid x grid cell centres; a sample counts when it faces the
 // camera (the printed side), projects inside the image, and the chief ray toward it meets
-// this sheet first (no other marker, no background plane in front). Resolution 1/grid^2;
+// this sheet first (no other marker, mesh or background plane in front, decided as the
+// renderer does: EmbreeScene::Trace). Resolution 1/grid^2;
 // independent of the image resolution and of the renderer's sampling.
 // Rejected alternative: counting rendered marker-index pixels against the analytic
 // projected area, which needs the projected area of a sheet clipped by the image and the

@@ -64,7 +64,7 @@ OpticsSettings EffectiveOptics(const Scene& scene) {
 }
 
 float PhysicalShader::Radiance(const SurfaceHit& hit, const CameraRay& ray) const {
-  if (hit.marker_index < 0 && !hit.on_background_plane) {
+  if (!hit.HasSurface()) {
     // The backdrop has no position: lit as a surface facing the camera.
     return static_cast<float>(LambertianRadiance(hit.reflectance, light_.illuminance_lux));
   }

@@ -24,6 +24,13 @@ constexpr int kKeyInvalid = -3;   // no ray (beyond the valid radius)
 constexpr int kKeyBackdrop = -2;  // nothing hit
 constexpr int kKeyBackground = -1;
 int MarkerKey(int marker_index, bool ink) { return 2 * marker_index + (ink ? 1 : 0); }
+// Meshes: one key per mesh and reflectance level (1/64 steps), so that silhouettes and
+// texture edges (a checker's squares) are refined, and smooth shading is not.
+constexpr int kMeshReflectanceLevels = 64;
+int MeshKey(int mesh_index, double reflectance) {
+  const int level = static_cast<int>(std::lround(reflectance * (kMeshReflectanceLevels - 1)));
+  return -4 - (mesh_index * kMeshReflectanceLevels + level);
+}
 
 // SplitMix64 finaliser: a well-mixed 64-bit hash step.
 uint64_t Mix(uint64_t z) {
@@ -86,6 +93,7 @@ class FrameRenderer {
   // A packet of up to 16 rays waiting to be traced; `target` tells where each result goes.
   struct Batch {
     alignas(64) RTCRayHit16 rayhit;
+    alignas(64) RTCRayHit16 mesh_rayhit;  // the same rays against the mesh scene (if any)
     alignas(64) int valid[kPacketSize];
     CameraRay rays[kPacketSize];
     int target[kPacketSize];
@@ -130,6 +138,17 @@ class FrameRenderer {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    if (embree_.mesh_handle()) {
+      // Copy the rays before the marker trace overwrites tfar.
+      RTCRayHit16& mesh = batch.mesh_rayhit;
+      mesh.ray = rh.ray;
+      for (int lane = 0; lane < kPacketSize; ++lane) {
+        mesh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+        mesh.hit.primID[lane] = RTC_INVALID_GEOMETRY_ID;
+        mesh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+      }
+      rtcIntersect16(batch.valid, embree_.mesh_handle(), &context, &mesh);
+    }
     rtcIntersect16(batch.valid, embree_.handle(), &context, &rh);
     for (int lane = 0; lane < batch.count; ++lane) deliver(batch, lane);
     batch.count = 0;
@@ -146,23 +165,22 @@ float FrameRenderer::ShadeLane(const Batch& batch, int lane, int* key, AuxSample
   const CameraRay& ray = batch.rays[lane];
   const Eigen::Vector3d& o = ray.origin_cam;
   const Eigen::Vector3d& d = ray.direction_cam;
-  const unsigned geom_id = batch.rayhit.hit.geomID[lane];
+  const bool meshes = embree_.mesh_handle() != nullptr;
+  const RTCRayHit16& mh = batch.mesh_rayhit;
+  const SurfacePick pick = embree_.Resolve(
+      o, d, batch.rayhit.hit.geomID[lane], batch.rayhit.ray.tfar[lane],
+      meshes ? mh.hit.geomID[lane] : RTC_INVALID_GEOMETRY_ID,
+      meshes ? mh.hit.primID[lane] : RTC_INVALID_GEOMETRY_ID, meshes ? mh.ray.tfar[lane] : 0.0f,
+      meshes ? mh.hit.u[lane] : 0.0f, meshes ? mh.hit.v[lane] : 0.0f);
   SurfaceHit hit;
   hit.reflectance = scene_.background.reflectance;
-  const auto t_background = embree_.background().Intersect(o, d);
-  bool on_marker = false;
-  if (geom_id != RTC_INVALID_GEOMETRY_ID) {
-    const int index = static_cast<int>(geom_id);
-    const MarkerPlane& plane = embree_.planes()[static_cast<size_t>(index)];
-    // Exact t in double; Embree's float t only for a ray parallel to the plane in double.
-    const auto t_exact = plane.Intersect(o, d);
-    const double t = t_exact ? *t_exact : static_cast<double>(batch.rayhit.ray.tfar[lane]);
-    // The background occludes the marker only when strictly in front of it.
-    if (!t_background || *t_background >= t * (1.0 - 1e-9)) {
-      on_marker = true;
+  switch (pick.kind) {
+    case SurfacePick::Kind::kMarker: {
+      const int index = pick.index;
+      const MarkerPlane& plane = embree_.planes()[static_cast<size_t>(index)];
       const bool front = plane.normal_cam.dot(d) < 0;
       hit.marker_index = index;
-      hit.point_cam = o + t * d;
+      hit.point_cam = o + pick.t * d;
       hit.point_plane_m = plane.ToMarker(hit.point_cam);
       hit.normal_cam = front ? plane.normal_cam : Eigen::Vector3d(-plane.normal_cam);
       // Embree may report a hit a hair outside the exact sheet (float edges): that is
@@ -171,22 +189,30 @@ float FrameRenderer::ShadeLane(const Batch& batch, int lane, int* key, AuxSample
                        scene_.markers[static_cast<size_t>(index)].model->IsInk(hit.point_plane_m);
       hit.reflectance = ink ? options_.ink_reflectance : options_.paper_reflectance;
       *key = MarkerKey(index, ink);
+      break;
     }
-  }
-  if (!on_marker) {
-    if (t_background) {
+    case SurfacePick::Kind::kMesh:
+      hit.mesh_index = pick.index;
+      hit.point_cam = o + pick.t * d;
+      hit.normal_cam = embree_.MeshNormal(pick, d);
+      hit.reflectance = embree_.MeshReflectance(pick);
+      *key = MeshKey(pick.index, hit.reflectance);
+      break;
+    case SurfacePick::Kind::kBackground: {
       hit.on_background_plane = true;
-      hit.point_cam = o + *t_background * d;
+      hit.point_cam = o + pick.t * d;
       const Eigen::Vector3d& n = embree_.background().normal_cam;
       hit.normal_cam = n.dot(d) < 0 ? n : Eigen::Vector3d(-n);
       *key = kKeyBackground;
-    } else {
-      *key = kKeyBackdrop;
+      break;
     }
+    case SurfacePick::Kind::kNothing:
+      *key = kKeyBackdrop;
+      break;
   }
   if (aux) {
-    if (on_marker || hit.on_background_plane) aux->depth_m = static_cast<float>(hit.point_cam.z());
-    if (on_marker) {
+    if (pick.kind != SurfacePick::Kind::kNothing) aux->depth_m = static_cast<float>(hit.point_cam.z());
+    if (pick.kind == SurfacePick::Kind::kMarker) {
       aux->marker_index = hit.marker_index;
       aux->u_m = static_cast<float>(hit.point_plane_m.x());
       aux->v_m = static_cast<float>(hit.point_plane_m.y());

@@ -12,9 +12,12 @@
 //                         Default: PinholeRayGenerator, one ray per sample through the exact
 //                         distortion model (CameraIntrinsics::UnprojectRay, ValidRadius
 //                         computed once). Pixels beyond ValidRadius get no ray (radiance 0).
-//   3. Visibility         Embree 3, 16-wide packets (rtcIntersect16) over the marker sheets;
-//                         the hit point is recomputed in double in the marker frame.
+//   3. Visibility         Embree 3, 16-wide packets (rtcIntersect16) over the marker sheets
+//                         and, when the scene has meshes, over the mesh scene; the hit is
+//                         recomputed in double and the winner decided by
+//                         EmbreeScene::Resolve (render/embree_scene.h).
 //   4. Material           MarkerModel::IsInk at the exact hit -> paper / ink reflectance;
+//                         a mesh -> luminance of its base colour (factor * texture);
 //                         the background plane (or backdrop) -> its reflectance.
 //   5. Shading            Shader::Radiance()  [HOOK: lights, illuminance, vignetting]
 //                         Default: ReflectanceShader, radiance = reflectance (unit light).
@@ -77,8 +80,8 @@ struct RenderStats {
 struct RenderedFrame {
   ImageF radiance;  // linear radiance per pixel (ideal: the reflectance), box-filtered
   // From one ray through each pixel centre (empty images when options.auxiliary is false):
-  ImageF depth_m;         // camera-frame z of the first surface (marker or background plane), 0: none
-  ImageI32 marker_index;  // index into Scene::markers, -1 where no marker is hit
+  ImageF depth_m;         // camera-frame z of the first surface (marker, mesh or background plane), 0: none
+  ImageI32 marker_index;  // index into Scene::markers, -1 where no marker is hit (meshes: -1)
   ImageI32 marker_id;     // MarkerModel::id() of that marker, -1 elsewhere
   ImageF u_m, v_m;        // marker-plane coordinates (m) of the hit, NaN off markers
 };
@@ -118,8 +121,11 @@ class PinholeRayGenerator : public RayGenerator {
 
 // --- Hook: what the camera sees at a surface point. ----------------------------------------
 struct SurfaceHit {
-  int marker_index = -1;                  // -1: background plane or nothing
-  bool on_background_plane = false;       // background plane hit (else: backdrop)
+  int marker_index = -1;                  // -1: a mesh, the background plane or nothing
+  int mesh_index = -1;                    // index into EmbreeScene::meshes(), -1: not a mesh
+  bool on_background_plane = false;       // background plane hit
+  // True when a surface (marker, mesh, background plane) was hit; false: the backdrop.
+  bool HasSurface() const { return marker_index >= 0 || mesh_index >= 0 || on_background_plane; }
   double reflectance = 0;                 // of the material at the hit
   Eigen::Vector3d point_cam = Eigen::Vector3d::Zero();   // valid when something was hit
   Eigen::Vector3d normal_cam = Eigen::Vector3d::UnitZ(); // surface normal (toward the front)

@@ -120,6 +120,28 @@ Rigid3d DrawRepeatabilityError(const RepeatabilityModel& model, Rng& rng) {
   return Rigid3d::FromRvecTvec(rvec_rad, translation_m);
 }
 
+namespace {
+
+// Step 3 of a move. Repeatability: the pose really reached. The arm's draw comes first so that
+// an arm with and without a rail sees the same flange error for the same seed.
+void FinishMove(const ArmModel& arm, Mount mount, uint64_t noise_seed, ArmMove* move) {
+  Rng rng(noise_seed);
+  move->base_from_flange_actual =
+      move->base_from_flange_commanded * DrawRepeatabilityError(arm.repeatability, rng);
+  move->world_from_base_actual = move->world_from_base_commanded;
+  if (mount == Mount::kRail && arm.rail && arm.rail->translation_sigma_mm > 0) {
+    move->world_from_base_actual.translation +=
+        rng.Normal(0.0, arm.rail->translation_sigma_mm * 1e-3) * arm.rail->axis_world;
+  }
+  const Rigid3d cam_from_world = arm.world_from_cam.Inverse();
+  move->cam_from_marker_commanded = cam_from_world * move->world_from_base_commanded *
+                                    move->base_from_flange_commanded * arm.flange_from_marker;
+  move->cam_from_marker_actual = cam_from_world * move->world_from_base_actual *
+                                 move->base_from_flange_actual * arm.flange_from_marker;
+}
+
+}  // namespace
+
 ArmMove MoveMarkerTo(const ArmModel& arm, const Rigid3d& cam_from_marker_target, Mount mount,
                      const IkOptions& ik_options, uint64_t noise_seed,
                      const std::optional<JointVector>& initial_joints_rad) {
@@ -155,22 +177,21 @@ ArmMove MoveMarkerTo(const ArmModel& arm, const Rigid3d& cam_from_marker_target,
   move.joints_rad = move.ik.joints_rad;
   move.base_from_flange_commanded = BaseFromFlange(arm.chain, move.joints_rad);
 
-  // Step 3. Repeatability: the pose really reached. The arm's draw comes first so that an
-  // arm with and without a rail sees the same flange error for the same seed.
-  Rng rng(noise_seed);
-  move.base_from_flange_actual =
-      move.base_from_flange_commanded * DrawRepeatabilityError(arm.repeatability, rng);
-  move.world_from_base_actual = move.world_from_base_commanded;
-  if (mount == Mount::kRail && arm.rail->translation_sigma_mm > 0) {
-    move.world_from_base_actual.translation +=
-        rng.Normal(0.0, arm.rail->translation_sigma_mm * 1e-3) * arm.rail->axis_world;
-  }
+  FinishMove(arm, mount, noise_seed, &move);
+  return move;
+}
 
-  const Rigid3d cam_from_world = arm.world_from_cam.Inverse();
-  move.cam_from_marker_commanded = cam_from_world * move.world_from_base_commanded *
-                                   move.base_from_flange_commanded * arm.flange_from_marker;
-  move.cam_from_marker_actual = cam_from_world * move.world_from_base_actual *
-                                move.base_from_flange_actual * arm.flange_from_marker;
+ArmMove MoveJointsTo(const ArmModel& arm, const JointVector& q_rad, uint64_t noise_seed,
+                     double rail_position_m) {
+  ArmMove move;
+  move.noise_seed = noise_seed;
+  move.reached = true;
+  move.ik.converged = true;
+  move.joints_rad = q_rad;
+  move.rail_position_m = rail_position_m;
+  move.world_from_base_commanded = arm.WorldFromBase(rail_position_m);
+  move.base_from_flange_commanded = BaseFromFlange(arm.chain, q_rad);
+  FinishMove(arm, arm.rail && rail_position_m != 0.0 ? Mount::kRail : Mount::kArm, noise_seed, &move);
   return move;
 }
 
@@ -200,6 +221,27 @@ nlohmann::json ArmMoveToJson(const ArmModel& arm, const ArmMove& move, Mount mou
                  {"base_from_flange", RigidToJson(move.base_from_flange_actual)},
                  {"cam_from_marker", RigidToJson(move.cam_from_marker_actual)}};
   return j;
+}
+
+std::vector<GltfMesh> PoseArmLinks(const ArmModel& arm, const GltfScene& scene,
+                                   const JointVector& q_rad, const Rigid3d& world_from_base,
+                                   const std::map<int, std::string>& link_nodes) {
+  const auto base_from_links = BaseFromLinks(arm.chain, q_rad);
+  std::vector<GltfMesh> links;
+  for (const auto& [i, name] : link_nodes) {
+    RINGSIM_CHECK(i >= 0 && i <= kArmJoints);
+    bool found = false;
+    for (const GltfMesh& mesh : scene.meshes) {
+      if (mesh.node_name != name) continue;
+      found = true;
+      links.push_back(TransformMesh(mesh, world_from_base * base_from_links[static_cast<size_t>(i)]));
+    }
+    if (!found) {
+      throw Error(scene.source_file, "nodes",
+                  "no mesh node named '" + name + "' (arm link " + std::to_string(i) + ")");
+    }
+  }
+  return links;
 }
 
 std::vector<GltfMesh> PoseArmLinks(const ArmModel& arm, const GltfScene& scene,

@@ -14,6 +14,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -98,6 +99,13 @@ ArmMove MoveMarkerTo(const ArmModel& arm, const Rigid3d& cam_from_marker_target,
                      const IkOptions& ik_options, uint64_t noise_seed,
                      const std::optional<JointVector>& initial_joints_rad = std::nullopt);
 
+// Commands the joints directly (no IK): forward kinematics at rail position
+// `rail_position_m`, then the repeatability error drawn from `noise_seed` exactly as in
+// MoveMarkerTo's last step (so the same joints and seed give the same actual pose either
+// way). `reached` is true; ik is left empty. Throws nothing: the caller checks the limits.
+ArmMove MoveJointsTo(const ArmModel& arm, const JointVector& q_rad, uint64_t noise_seed,
+                     double rail_position_m = 0.0);
+
 // The `arm` section of a frame label: {"name", "mount", "reached", "joints_deg",
 // "rail_position_m", "noise_seed", "ik": {"converged", residuals, "starts_tried", "seed"},
 // "commanded": {"world_from_base", "base_from_flange", "cam_from_marker"}, "actual": {...}},
@@ -110,5 +118,12 @@ nlohmann::json ArmMoveToJson(const ArmModel& arm, const ArmMove& move, Mount mou
 // links follow the rail. Throws Error naming the scene file when a link node is missing.
 std::vector<GltfMesh> PoseArmLinks(const ArmModel& arm, const GltfScene& scene,
                                    const JointVector& q_rad, const Rigid3d& world_from_base);
+
+// Same, with the link nodes named by `link_nodes` (link index 0..6 -> node name; links not
+// in the map are not drawn). Every mesh (glTF primitive) instanced by a named node is moved.
+// Throws Error naming the scene file when a node has no mesh.
+std::vector<GltfMesh> PoseArmLinks(const ArmModel& arm, const GltfScene& scene,
+                                   const JointVector& q_rad, const Rigid3d& world_from_base,
+                                   const std::map<int, std::string>& link_nodes);
 
 }  // namespace ringsim

@@ -2,9 +2,14 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "core/camera_io.h"
 #include "core/error.h"
+#include "core/file_io.h"
+#include "core/rng.h"
+#include "scene/arm.h"
+#include "scene/gltf_scene.h"
 
 namespace ringsim {
 namespace {
@@ -49,6 +54,168 @@ Background ParseBackground(const ConfigNode& node) {
   return b;
 }
 
+// Loads a glTF file named by `node`'s key `file_key` (relative to the scene file), rethrowing
+// its errors under the scene's file:key so the message names both files.
+GltfScene LoadGltfAt(const ConfigNode& node, const std::string& file_key,
+                     const GltfLoadOptions& options) {
+  const std::string path = ResolvePath(node.file(), node.String(file_key));
+  try {
+    return LoadGltfScene(path, options);
+  } catch (const Error& e) {
+    throw node.MakeError(file_key, e.what());
+  }
+}
+
+std::vector<std::string> StringList(const ConfigNode& node, const std::string& key) {
+  std::vector<std::string> out;
+  for (const ConfigNode& e : node.Child(key).Elements()) {
+    if (!e.IsScalar()) throw Error(e.file(), e.key_path(), "expected a node name");
+    out.push_back(e.yaml().Scalar());
+  }
+  return out;
+}
+
+// `gltf:` entry: {file, world_from_gltf, nodes: [names]}.
+std::shared_ptr<const GltfScene> ParseGltfEntry(const ConfigNode& node) {
+  if (!node.IsMap()) throw node.MakeError("", "expected {file: X.gltf, world_from_gltf: {...}, nodes: [...]}");
+  node.CheckKeys({"file", "world_from_gltf", "nodes"});
+  GltfLoadOptions options;
+  if (node.Has("world_from_gltf")) options.world_from_gltf = ReadPoseConfig(node.Child("world_from_gltf"));
+  if (node.Has("nodes")) options.node_names = StringList(node, "nodes");
+  return std::make_shared<const GltfScene>(LoadGltfAt(node, "file", options));
+}
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+// What an `arm:` section gives the scene loader.
+struct ParsedArm {
+  ArmState state;
+  Rigid3d world_from_cam;
+  std::shared_ptr<const GltfScene> links;  // posed link meshes, or null
+};
+
+// `arm:` section (see configs/scenes/lab.yaml for every key). `num_markers` bounds `marker`.
+ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t scene_seed,
+                          const std::optional<Rigid3d>& scene_world_from_cam) {
+  node.CheckKeys({"file", "joints_deg", "target", "world_from_base", "world_from_cam",
+                  "flange_from_marker", "marker", "links", "repeatability"});
+  const std::string arm_path = ResolvePath(node.file(), node.String("file"));
+  if (!FileExists(arm_path)) throw node.MakeError("file", "arm file '" + arm_path + "' not found");
+  ArmModel arm;
+  try {
+    arm = LoadArmFile(arm_path);
+  } catch (const Error& e) {
+    throw node.MakeError("file", e.what());
+  }
+  if (node.Has("world_from_base")) arm.world_from_base = ReadPoseConfig(node.Child("world_from_base"));
+  if (node.Has("flange_from_marker")) arm.flange_from_marker = ReadPoseConfig(node.Child("flange_from_marker"));
+  if (node.Has("world_from_cam")) {
+    if (scene_world_from_cam) {
+      throw node.MakeError("world_from_cam", "the camera pose is also given at the top level; give it once");
+    }
+    arm.world_from_cam = ReadPoseConfig(node.Child("world_from_cam"));
+  } else if (scene_world_from_cam) {
+    arm.world_from_cam = *scene_world_from_cam;
+  }
+
+  ParsedArm out;
+  ArmState& state = out.state;
+  state.arm_name = arm.name;
+  state.arm_file = arm_path;
+  state.marker_index = node.Integer("marker", 0, 0);
+  if (static_cast<size_t>(state.marker_index) >= num_markers) {
+    throw node.MakeError("marker", "index " + std::to_string(state.marker_index) + " but the scene has " +
+                                       std::to_string(num_markers) + " marker(s)");
+  }
+
+  // Repeatability: the arm file's accuracy unless overridden; seeded.
+  state.noise_seed = DeriveSeed(scene_seed, 0x61726dull);  // "arm"
+  if (const auto rep = node.FindChild("repeatability")) {
+    rep->CheckKeys({"seed", "translation_sigma_mm", "rotation_sigma_deg"});
+    state.noise_seed = static_cast<uint64_t>(rep->Integer64("seed", static_cast<int64_t>(state.noise_seed), 0));
+    arm.repeatability.translation_sigma_mm =
+        rep->Number("translation_sigma_mm", arm.repeatability.translation_sigma_mm, 0, 1000);
+    arm.repeatability.rotation_sigma_deg =
+        rep->Number("rotation_sigma_deg", arm.repeatability.rotation_sigma_deg, 0, 180);
+  }
+
+  // Joints, or a marker pose solved by IK.
+  if (node.Has("joints_deg") && node.Has("target")) {
+    throw node.MakeError("target", "give joints_deg or target, not both");
+  }
+  ArmMove move;
+  if (node.Has("target")) {
+    const Rigid3d cam_from_marker_target = ReadPoseConfig(node.Child("target"));
+    move = MoveMarkerTo(arm, cam_from_marker_target, Mount::kArm, IkOptions(), state.noise_seed);
+    if (!move.reached) {
+      throw node.MakeError("target", "unreachable by the " + arm.name + " of " + arm_path + ": " +
+                                         move.ik.message);
+    }
+  } else {
+    JointVector q = arm.home_joints_rad;
+    if (node.Has("joints_deg")) {
+      const std::vector<double> q_deg = node.Numbers("joints_deg", kArmJoints);
+      for (int i = 0; i < kArmJoints; ++i) {
+        const DhJoint& joint = arm.chain.joints[static_cast<size_t>(i)];
+        q[i] = q_deg[static_cast<size_t>(i)] * kDegToRad;
+        if (q[i] < joint.min_rad || q[i] > joint.max_rad) {
+          throw node.MakeError("joints_deg[" + std::to_string(i) + "]",
+                               std::to_string(q_deg[static_cast<size_t>(i)]) + " deg is outside the limits [" +
+                                   std::to_string(joint.min_rad / kDegToRad) + ", " +
+                                   std::to_string(joint.max_rad / kDegToRad) + "] deg of joints[" +
+                                   std::to_string(i) + "] in " + arm_path);
+        }
+      }
+    }
+    move = MoveJointsTo(arm, q, state.noise_seed);
+  }
+  state.joints_rad.assign(move.joints_rad.data(), move.joints_rad.data() + kArmJoints);
+  state.cam_from_marker_commanded = move.cam_from_marker_commanded;
+  state.cam_from_marker_actual = move.cam_from_marker_actual;
+  if (!(state.cam_from_marker_actual.translation.z() > 0)) {
+    throw node.MakeError(node.Has("target") ? "target" : "joints_deg",
+                         "the carried marker ends up behind the camera (z <= 0)");
+  }
+  out.world_from_cam = arm.world_from_cam;
+
+  // Links: glTF nodes posed at the commanded joints (the repeatability error is modelled at
+  // the flange only; 0.03 mm does not move an occluding edge measurably).
+  if (const auto links = node.FindChild("links")) {
+    links->CheckKeys({"file", "nodes"});
+    std::map<int, std::string> names;
+    if (links->Has("nodes")) {
+      const ConfigNode nodes = links->Child("nodes");
+      if (!nodes.IsMap()) throw nodes.MakeError("", "expected a map {link index: node name}");
+      for (const std::string& key : nodes.Keys()) {
+        int index = -1;
+        try {
+          size_t used = 0;
+          index = std::stoi(key, &used);
+          if (used != key.size()) index = -1;
+        } catch (const std::exception&) {
+          index = -1;
+        }
+        if (index < 0 || index > kArmJoints) {
+          throw nodes.MakeError(key, "link index must be 0 (base) .. 6 (flange)");
+        }
+        names[index] = nodes.String(key);
+      }
+    } else {
+      for (int i = 0; i <= kArmJoints; ++i) names[i] = "link" + std::to_string(i);
+    }
+    GltfLoadOptions options;
+    for (const auto& kv : names) options.node_names.push_back(kv.second);
+    GltfScene scene = LoadGltfAt(*links, "file", options);
+    try {
+      scene.meshes = PoseArmLinks(arm, scene, move.joints_rad, move.world_from_base_commanded, names);
+    } catch (const Error& e) {
+      throw links->MakeError("nodes", e.what());
+    }
+    out.links = std::make_shared<const GltfScene>(std::move(scene));
+  }
+  return out;
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------
@@ -63,6 +230,8 @@ const std::vector<std::string>& SceneTopLevelKeys() {
       "seed",        // scene: uint64
       // optics: PhysicsSettings (scene/physics_config.h)
       "light", "optics", "sensor", "exposure_us", "motion",
+      // gltf / arm: meshes in the world and the arm that carries a marker (scene.h).
+      "gltf", "arm", "world_from_cam",
   };
   return kKeys;
 }
@@ -113,16 +282,46 @@ Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) 
   }
   scene.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
 
-  const ConfigNode markers = root.Child("markers");
-  for (const ConfigNode& m : markers.Elements()) {
+  // The world (scene.h): the camera's pose in it, from the top level or the arm section.
+  std::optional<Rigid3d> world_from_cam;
+  if (root.Has("world_from_cam")) world_from_cam = ReadPoseConfig(root.Child("world_from_cam"));
+
+  const std::vector<ConfigNode> markers = root.Child("markers").Elements();
+  std::optional<ParsedArm> arm;
+  if (root.Has("arm")) {
+    arm = ParseArmSection(root.Child("arm"), markers.size(), scene.seed, world_from_cam);
+    world_from_cam = arm->world_from_cam;
+  }
+  if (world_from_cam) scene.cam_from_world = world_from_cam->Inverse();
+
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const ConfigNode& m = markers[i];
     MarkerInstance instance;
     instance.model = CreateMarkerModel(m, {"cam_from_marker"});
-    instance.cam_from_marker = ParsePose(m.Child("cam_from_marker"));
-    if (!(instance.cam_from_marker.translation.z() > 0)) {
-      throw m.MakeError("cam_from_marker.translation_m",
-                        "the marker centre must be in front of the camera (z > 0)");
+    if (arm && static_cast<size_t>(arm->state.marker_index) == i) {
+      // Carried by the arm: drawn where it really is (with the repeatability error).
+      if (m.Has("cam_from_marker")) {
+        throw m.MakeError("cam_from_marker", "this marker is carried by the arm (arm.marker = " +
+                                                 std::to_string(i) + "): its pose comes from the joints");
+      }
+      instance.cam_from_marker = arm->state.cam_from_marker_actual;
+    } else {
+      // Given directly: relative to the camera, whatever the world is.
+      instance.cam_from_marker = ParsePose(m.Child("cam_from_marker"));
+      if (!(instance.cam_from_marker.translation.z() > 0)) {
+        throw m.MakeError("cam_from_marker.translation_m",
+                          "the marker centre must be in front of the camera (z > 0)");
+      }
     }
     scene.markers.push_back(std::move(instance));
+  }
+
+  if (root.Has("gltf")) {
+    for (const ConfigNode& entry : root.Child("gltf").Elements()) scene.meshes.push_back(ParseGltfEntry(entry));
+  }
+  if (arm) {
+    if (arm->links) scene.meshes.push_back(arm->links);
+    scene.arm = arm->state;
   }
   return scene;
 }

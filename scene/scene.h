@@ -1,7 +1,13 @@
-// A scene: camera, render settings, markers with their poses, and the background.
+// A scene: camera, render settings, markers with their poses, the background, and optional
+// triangle meshes (glTF files, an arm's links) and the arm that carries a marker.
 //
-// The simple scene file (DESIGN §6) places markers relative to the camera
-// (cam_from_marker); the camera frame is then the world frame.
+// Frames. The simple scene file (DESIGN §6) places markers relative to the camera
+// (cam_from_marker); the camera frame is then the world frame and cam_from_world is the
+// identity. With a `gltf:` or `arm:` section the world is the glTF / arm world (the lab of
+// configs/arms/ur5e.yaml: z up, floor z = 0): meshes live in it, the camera sits at
+// world_from_cam in it, and the marker an arm carries gets its cam_from_marker from the
+// kinematics. Markers given directly (with cam_from_marker) stay camera-relative, and so
+// does the background plane (cam_from_plane).
 #pragma once
 
 #include <cstdint>
@@ -12,6 +18,7 @@
 
 #include "core/camera.h"
 #include "core/rigid3d.h"
+#include "scene/gltf_scene.h"
 #include "scene/marker_model.h"
 #include "scene/physics_config.h"
 
@@ -46,6 +53,8 @@ struct ArmState {
   int marker_index = 0;                // index into Scene::markers of the carried marker
   Rigid3d cam_from_marker_commanded;   // what the controller reports (FK of the joints)
   Rigid3d cam_from_marker_actual;      // with the repeatability noise: where it really is
+  uint64_t noise_seed = 0;             // seed of the repeatability draw (0 with a sweep's own)
+  std::string arm_file;                // the arm YAML ("" when not from a file)
 };
 
 struct Scene {
@@ -58,6 +67,11 @@ struct Scene {
   // light / optics / sensor / exposure_us / motion (scene/physics_config.h); absent: ideal.
   PhysicsSettings physics;
   std::optional<ArmState> arm;  // set by an `arm:` section or by a sweep that moves an arm
+  // Triangle meshes the renderer draws (render/embree_scene.h), vertices in the world frame:
+  // one entry per `gltf:` file, plus the arm's posed links. Shared, so that copying a Scene
+  // (one per motion instant) does not copy vertices.
+  std::vector<std::shared_ptr<const GltfScene>> meshes;
+  Rigid3d cam_from_world;  // where the world sits in the camera frame; identity: camera = world
 };
 
 // Loads a scene YAML (DESIGN §6). Camera presets are looked up in `presets_dir`
