@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera.h"
@@ -21,6 +22,9 @@ class Detector {
   // one Detector per thread.
   virtual std::vector<MarkerDetection> Detect(const ImageU8& image,
                                               const CameraIntrinsics& camera) = 0;
+  // Per-step times of the last Detect call, ms, in step order (`ringsim bench` prints their
+  // medians); empty for a detector that does not time its steps.
+  virtual std::vector<std::pair<std::string, double>> LastStepMs() const { return {}; }
 };
 
 struct DetectorRequest {
@@ -33,5 +37,20 @@ struct DetectorRequest {
 // Throws Error on an unknown name or bad options.
 std::unique_ptr<Detector> CreateDetector(const DetectorRequest& request);
 std::vector<std::string> DetectorNames();
+
+// A --detector-config file (`ringsim detect`, `ringsim bench`; configs/detectors/): a YAML
+// map of one detector's options, as its factory reads them, plus an optional key
+//   detector: NAME        # ring | apriltag | aruco | checkerboard
+// naming the detector the file is for. `ringsim detect` checks it against --detector (or
+// takes it when --detector is not given); `ringsim bench` needs it to know which row the
+// file configures (a `ring` file configures both ring and ring-paper). The key is removed
+// from `options`, so the detectors never see it. An empty file means the defaults.
+struct DetectorConfigFile {
+  std::string path;
+  std::string detector;               // "" when the file has no `detector:` key
+  std::optional<ConfigNode> options;  // nullopt for an empty file or a file with only the key
+};
+// Throws Error(path, ...) when the file is missing, not a map, or names an unknown detector.
+DetectorConfigFile LoadDetectorConfigFile(const std::string& path);
 
 }  // namespace ringsim

@@ -73,9 +73,11 @@ TEST(DetectorOptions, ShippedConfigsLoad) {
            {"checkerboard", "configs/detectors/checkerboard_sb.yaml"},
            {"apriltag", "configs/detectors/apriltag.yaml"},
            {"aruco", "configs/detectors/aruco.yaml"}}) {
+    const DetectorConfigFile config = LoadDetectorConfigFile(testing::SourcePath(file));
+    EXPECT_EQ(config.detector, name) << file;  // `ringsim bench` matches files by this key
     DetectorRequest request;
     request.name = name;
-    request.options = ConfigNode::LoadFile(testing::SourcePath(file));
+    request.options = config.options;
     EXPECT_NO_THROW(CreateDetector(request)) << file;
   }
 }

@@ -52,7 +52,8 @@ TEST_P(CheckerboardPhotoTest, FullPatternOnOpenCvSamples) {
   }
   DetectorRequest request;
   request.name = "checkerboard";
-  request.options = ConfigNode::LoadFile(testing::SourcePath("configs/detectors/checkerboard_9x6.yaml"));
+  request.options =
+      LoadDetectorConfigFile(testing::SourcePath("configs/detectors/checkerboard_9x6.yaml")).options;
   if (GetParam() == "sb") {
     request.options = ConfigNode::FromString(
         "inner_corners: [9, 6]\nsquare_mm: 25\nmethod: sb\n", "sb.yaml");

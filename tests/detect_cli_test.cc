@@ -71,6 +71,19 @@ TEST_F(DetectCliTest, CheckerboardOnSamplePhotoPrintsJsonLines) {
   EXPECT_EQ(n, 2);
 }
 
+TEST_F(DetectCliTest, ConfigFileNamesTheDetector) {
+  if (!std::filesystem::exists(kSample)) GTEST_SKIP() << kSample << " missing (opencv-doc)";
+  // No --detector: configs/detectors/checkerboard_9x6.yaml says `detector: checkerboard`.
+  const auto r = RunRingsim("detect --camera " + camera_ + " --detector-config " +
+                            testing::SourcePath("configs/detectors/checkerboard_9x6.yaml") + " " +
+                            kSample);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("detector"), "checkerboard");
+  ASSERT_EQ(j.at("detections").size(), 1u);
+  EXPECT_EQ(j.at("detections")[0].at("keypoints").size(), 54u);
+}
+
 TEST_F(DetectCliTest, BadInputNamesFileAndKey) {
   const std::string board = " --detector-config " +
                             testing::SourcePath("configs/detectors/checkerboard_9x6.yaml");
@@ -103,6 +116,15 @@ TEST_F(DetectCliTest, BadInputNamesFileAndKey) {
                 {"unknown.yaml", "quad_decimat"});
   ExpectFailure("--detector aruco --size-mm=-4 --camera " + camera_ + " " + kSample,
                 {"--size-mm"});
+  // A config naming another detector than --detector, and no detector at all.
+  ExpectFailure("--detector aruco" + board + " --camera " + camera_ + " " + kSample,
+                {"checkerboard_9x6.yaml", "detector", "checkerboard", "aruco"});
+  Write("nameless.yaml", "quad_decimate: 1\n");
+  ExpectFailure("--detector-config " + dir_ + "/nameless.yaml --camera " + camera_ + " " + kSample,
+                {"--detector", "required"});
+  Write("misnamed.yaml", "detector: qr\n");
+  ExpectFailure("--detector-config " + dir_ + "/misnamed.yaml --camera " + camera_ + " " + kSample,
+                {"misnamed.yaml", "detector", "qr"});
   if (std::filesystem::exists(kSample)) {
     Write("small.yaml", "camera: {width: 320, height: 240, fx: 300, fy: 300, cx: 160, cy: 120}\n");
     ExpectFailure("--detector aruco --camera " + dir_ + "/small.yaml " + kSample,

@@ -1,40 +1,38 @@
-// `ringsim bench`: detection speed of the ring detector against OpenCV ArUco and libapriltag
-// on the same synthetic frames, one thread, median ms per frame and the ratio to ring.
+// `ringsim bench`: detection speed of every detector on the same rendered frames, one
+// thread, median ms per frame, found/frames, and both as ratios to the ring detector.
 //
-// Frames are rendered once (the ideal renderer, render/renderer.h) before any timing: each
-// frame holds one ring marker, one ArUco tag (DICT_4X4_50) and one AprilTag (tag36h11), all
-// of the same size, side by side at a random distance in [--distance-min-m, --distance-max-m]
-// with a random tilt up to 30 deg, so every detector runs on identical pixels. Times are the
-// thread's CPU time (CLOCK_THREAD_CPUTIME_ID), not wall clock: the machines are shared. The baselines
-// are called directly (cv::aruco::detectMarkers with default parameters, libapriltag with its
-// default options and nthreads = 1): what is timed is the library, not a wrapper.
-#include <algorithm>
-#include <array>
-#include <chrono>
+// Frames (tools/bench_frames.h): one marker of each family in view at 2-4 m, rendered once
+// per resolution and noise level before any timing. Every detector runs through the
+// registry (detector/detector.h), the code path of `ringsim detect` and the sweeps, with its
+// pose; `--detector-config FILE` (repeatable) sets a detector's options, the file naming its
+// detector with `detector: NAME`. Times are the thread's CPU time (CLOCK_THREAD_CPUTIME_ID),
+// not wall clock: the machines are shared. OpenCV's threads are off and libapriltag runs
+// with nthreads 1.
+//
+//   ringsim bench --detectors ring,ring-paper,apriltag,aruco,checkerboard
+//     --resolution 640x480,1280x1024,2048x2048 --noise clean,sensor --frames 20 [--json]
 #include <cstdio>
-#include <ctime>
+#include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
-#include <apriltag/apriltag.h>
-#include <apriltag/tag36h11.h>
-#include <opencv2/aruco.hpp>
-#include <opencv2/core.hpp>
-
+#include "core/camera_io.h"
 #include "core/error.h"
-#include "core/rng.h"
-#include "detector/ring_detector.h"
-#include "render/renderer.h"
-#include "scene/marker_model.h"
-#include "scene/scene.h"
+#include "core/file_io.h"
+#include "render/image_io.h"
+#include "scene/physics_config.h"
+#include "tools/bench_frames.h"
 #include "tools/commands.h"
 
 namespace ringsim::tools {
 namespace {
 
 struct BenchOptions {
-  std::string detectors = "ring,aruco,apriltag";
+  std::string detectors = "ring,apriltag,aruco,checkerboard";
+  std::vector<std::string> detector_configs;
   std::string resolution = "2048x2048";
+  std::string noise = "clean";
   int frames = 20;
   uint64_t seed = 1;
   double size_mm = 90;
@@ -42,6 +40,10 @@ struct BenchOptions {
   double distance_max_m = 4;
   int samples_per_pixel = 4;
   std::string preset = "default";
+  std::string camera_preset = "configs/cameras/ts4mcl_180m_25mm.yaml";
+  double exposure_us = 6000;
+  bool json = false;
+  std::string save_frames;
 };
 
 std::vector<std::string> SplitComma(const std::string& s) {
@@ -56,176 +58,164 @@ std::vector<std::string> SplitComma(const std::string& s) {
   return out;
 }
 
-Rigid3d RandomFacingPose(Rng& rng, double distance_m, double x_m, double y_m) {
-  const Eigen::Vector3d axis(std::cos(rng.Uniform(0, 2 * M_PI)), std::sin(rng.Uniform(0, 2 * M_PI)), 0);
-  const Eigen::Matrix3d r =
-      Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()).toRotationMatrix() *
-      Eigen::AngleAxisd(rng.Uniform(0, 30 * M_PI / 180), axis.normalized()).toRotationMatrix() *
-      Eigen::AngleAxisd(rng.Uniform(-M_PI, M_PI), Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  return Rigid3d(r, Eigen::Vector3d(x_m, y_m, distance_m));
-}
-
-// CPU time of this thread, ms. The machines the benchmark runs on are shared, so wall-clock
-// time measures the neighbours; a single-threaded detector's CPU time does not.
-double ThreadCpuMs() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 void RunBench(const BenchOptions& o) {
-  int width = 0, height = 0;
-  if (std::sscanf(o.resolution.c_str(), "%dx%d", &width, &height) != 2 || width < 64 ||
-      height < 64 || width > 16384 || height > 16384) {
-    throw Error("", "--resolution", "expected WIDTHxHEIGHT with sides in [64, 16384], got '" +
-                                        o.resolution + "'");
-  }
-  if (o.frames < 1) throw Error("", "--frames", "must be >= 1");
+  // Everything is checked before the first frame is rendered.
   if (!(o.size_mm > 0)) throw Error("", "--size-mm", "must be > 0");
+  if (o.frames < 1) throw Error("", "--frames", "must be >= 1");
+  if (!(o.exposure_us > 0)) throw Error("", "--exposure-us", "must be > 0");
+  if (o.samples_per_pixel < 1) throw Error("", "--spp", "must be >= 1");
   if (!(o.distance_min_m > 0) || o.distance_max_m < o.distance_min_m) {
     throw Error("", "--distance-min-m", "need 0 < min <= max");
   }
-  const std::vector<std::string> names = SplitComma(o.detectors);
-  for (const auto& n : names) {
-    if (n != "ring" && n != "ring-paper" && n != "aruco" && n != "apriltag") {
-      throw Error("", "--detectors", "unknown detector '" + n +
-                                         "' (expected ring, ring-paper, aruco, apriltag)");
+  if (o.preset != "paper" && o.preset != "default") {
+    throw Error("", "--preset", "expected paper or default, got '" + o.preset + "'");
+  }
+  const double size_m = o.size_mm * 1e-3;
+  const std::vector<bench::BenchDetector> detectors =
+      bench::MakeBenchDetectors(SplitComma(o.detectors), o.detector_configs, size_m, o.preset);
+  std::vector<std::pair<int, int>> resolutions;
+  for (const auto& r : SplitComma(o.resolution)) {
+    int w = 0, h = 0;
+    bench::ParseResolution(r, &w, &h);
+    resolutions.push_back({w, h});
+  }
+  std::vector<bench::NoiseSpec> noises;
+  bool any_sensor = false;
+  for (const auto& n : SplitComma(o.noise)) {
+    noises.push_back(bench::ParseNoise(n));
+    any_sensor = any_sensor || noises.back().sensor;
+  }
+  if (!o.save_frames.empty()) EnsureWritableDirectory(o.save_frames);
+  if (!FileExists(o.camera_preset)) {
+    throw Error(o.camera_preset, "", "camera preset not found (--camera-preset; run from the "
+                                     "repository root or give the path)");
+  }
+  bench::FrameSetOptions frame_options;
+  frame_options.preset_camera = LoadCameraFile(o.camera_preset);
+  frame_options.preset_camera.Check(o.camera_preset);
+  if (any_sensor) {
+    frame_options.preset_physics = LoadCameraPresetPhysics(o.camera_preset);
+    if (!frame_options.preset_physics.sensor) {
+      throw Error(o.camera_preset, "sensor", "the camera preset has no sensor: section, which "
+                                             "--noise sensor needs");
     }
   }
-  const RingDetectorOptions ring_options = RingDetectorOptions::Preset(o.preset);
+  frame_options.frames = o.frames;
+  frame_options.seed = o.seed;
+  frame_options.distance_min_m = o.distance_min_m;
+  frame_options.distance_max_m = o.distance_max_m;
+  frame_options.samples_per_pixel = o.samples_per_pixel;
+  frame_options.exposure_us = o.exposure_us;
+  const std::vector<MarkerSpec> markers = bench::BenchMarkers(detectors, size_m);
 
-  // The paper's camera scaled to the requested sensor: 25 mm lens, 5.5 um pixels.
-  CameraIntrinsics camera;
-  camera.width = width;
-  camera.height = height;
-  camera.fx = camera.fy = 4545.45 * width / 2048.0;
-  camera.cx = 0.5 * (width - 1);
-  camera.cy = 0.5 * (height - 1);
-
-  // Render every frame first.
-  const double size_m = o.size_mm / 1000.0;
-  Rng rng(o.seed);
-  std::vector<ImageU8> frames;
-  std::fprintf(stderr, "bench: rendering %d frames %dx%d ...\n", o.frames, width, height);
-  for (int f = 0; f < o.frames; ++f) {
-    Scene scene;
-    scene.camera = camera;
-    scene.render.samples_per_pixel = o.samples_per_pixel;
-    scene.render.threads = 0;
-    const double z = rng.Uniform(o.distance_min_m, o.distance_max_m);
-    const double spacing = 1.6 * size_m;
-    const char* families[3] = {"ring", "aruco", "apriltag"};
-    for (int k = 0; k < 3; ++k) {
-      MarkerSpec spec;
-      spec.family = families[k];
-      spec.id = 0;
-      spec.size_m = size_m;
-      MarkerInstance instance;
-      instance.model = CreateMarkerModel(spec, "bench");
-      instance.cam_from_marker = RandomFacingPose(rng, z, (k - 1) * spacing, 0.0);
-      scene.markers.push_back(instance);
+  nlohmann::json json_rows = nlohmann::json::array();
+  if (!o.json) {
+    std::printf("# ringsim bench: %d frames per resolution and noise; one ring, apriltag (%s), "
+                "aruco (%s) and checkerboard (%dx%d squares) of %.0f mm at %.1f-%.1f m; %d spp; "
+                "one thread (thread CPU time), detection + pose through the registry\n",
+                o.frames, markers[1].tag_family.c_str(), markers[2].dictionary.c_str(),
+                markers[3].squares_x, markers[3].squares_y, o.size_mm, o.distance_min_m,
+                o.distance_max_m, o.samples_per_pixel);
+    for (const auto& d : detectors) {
+      if (!d.config_file.empty()) std::printf("# %s options: %s\n", d.label.c_str(), d.config_file.c_str());
     }
-    RenderOptions render_options = RenderOptionsFromScene(scene);
-    render_options.auxiliary = false;
-    render_options.sample_seed = DeriveSeed(o.seed, f);
-    frames.push_back(IdealGrey8(RenderFrame(scene, render_options).radiance));
+    if (any_sensor) {
+      std::printf("# sensor: %s, exposure %.0f us (sensor:G: gain x G, exposure / G)\n",
+                  o.camera_preset.c_str(), o.exposure_us);
+    }
+    std::printf("%-10s %-10s %-13s %10s %9s %9s %8s %6s %10s %11s\n", "resolution", "noise",
+                "detector", "median_ms", "min_ms", "max_ms", "found", "other", "ms/ring",
+                "found/ring");
   }
-
-  // Time each detector, one thread.
-  cv::setNumThreads(1);
-  struct Row {
-    std::string name;
-    std::vector<double> ms;
-    int found = 0;
-    std::vector<std::array<double, 9>> stage_ms;  // ring: per-step times of each frame
-  };
-  std::vector<Row> rows;
-  for (const auto& name : names) {
-    Row row;
-    row.name = name;
-    apriltag_family_t* family = nullptr;
-    apriltag_detector_t* at = nullptr;
-    if (name == "apriltag") {
-      family = tag36h11_create();
-      at = apriltag_detector_create();
-      apriltag_detector_add_family(at, family);
-      at->nthreads = 1;
-    }
-    const cv::Ptr<cv::aruco::Dictionary> dictionary =
-        cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
-    const cv::Ptr<cv::aruco::DetectorParameters> parameters =
-        cv::aruco::DetectorParameters::create();
-    RingDetectorOptions options = ring_options;
-    if (name == "ring-paper") options = RingDetectorOptions::Paper();
-    options.size_m = size_m;
-    options.estimate_pose = false;  // the baselines below do not solve poses either
-    for (const ImageU8& frame : frames) {
-      const double start_cpu_ms = ThreadCpuMs();
-      int found = 0;
-      if (name == "ring" || name == "ring-paper") {
-        RingDetectorStats stats;
-        found = static_cast<int>(DetectRings(frame, camera, options, &stats).size());
-        row.stage_ms.push_back({stats.preprocess.blur_ms, stats.preprocess.canny_ms,
-                                stats.preprocess.flood_ms, stats.segmentation.union_find_ms,
-                                stats.segmentation.cluster_ms, stats.fit.fit_ms,
-                                stats.pairing.pair_ms, stats.centre_ms, stats.decode.decode_ms});
-      } else if (name == "aruco") {
-        const cv::Mat mat(frame.height(), frame.width(), CV_8UC1, const_cast<uint8_t*>(frame.data()));
-        std::vector<std::vector<cv::Point2f>> corners;
-        std::vector<int> ids;
-        cv::aruco::detectMarkers(mat, dictionary, corners, ids, parameters);
-        found = static_cast<int>(ids.size());
-      } else {
-        image_u8_t im = {frame.width(), frame.height(), frame.width(),
-                         const_cast<uint8_t*>(frame.data())};
-        zarray_t* detections = apriltag_detector_detect(at, &im);
-        found = zarray_size(detections);
-        apriltag_detections_destroy(detections);
+  for (const auto& [width, height] : resolutions) {
+    for (const auto& noise : noises) {
+      frame_options.width = width;
+      frame_options.height = height;
+      frame_options.noise = noise;
+      std::fprintf(stderr, "bench: rendering %d frames %dx%d %s ...\n", o.frames, width, height,
+                   noise.name.c_str());
+      const bench::FrameSet frames = bench::RenderFrameSet(frame_options, markers);
+      if (!o.save_frames.empty()) {
+        WritePng8(o.save_frames + "/bench_" + std::to_string(width) + "x" +
+                      std::to_string(height) + "_" + noise.name + ".png",
+                  frames.frames.front());
       }
-      row.ms.push_back(ThreadCpuMs() - start_cpu_ms);
-      row.found += found > 0 ? 1 : 0;
+      std::vector<bench::TimingRow> rows;
+      for (const auto& d : detectors) rows.push_back(bench::TimeDetector(d, frames));
+      const bench::TimingRow* ring = nullptr;
+      for (const auto& r : rows) {
+        if (r.detector == "ring") ring = &r;
+      }
+      const double ring_ms = ring ? bench::Median(ring->ms) : 0;
+      const std::string res = std::to_string(width) + "x" + std::to_string(height);
+      for (const auto& r : rows) {
+        const double med = bench::Median(r.ms);
+        const double lo = *std::min_element(r.ms.begin(), r.ms.end());
+        const double hi = *std::max_element(r.ms.begin(), r.ms.end());
+        nlohmann::json j = {{"resolution", res},      {"noise", noise.name},
+                            {"detector", r.detector}, {"median_ms", med},
+                            {"min_ms", lo},           {"max_ms", hi},
+                            {"found", r.found},       {"frames", r.frames},
+                            {"other_detections", r.other}, {"mean_grey", frames.mean_grey}};
+        j["ms_ratio_to_ring"] = ring_ms > 0 ? nlohmann::json(med / ring_ms) : nlohmann::json();
+        j["found_ratio_to_ring"] =
+            ring && ring->found > 0 ? nlohmann::json(static_cast<double>(r.found) / ring->found)
+                                    : nlohmann::json();
+        if (!r.step_ms.empty()) {
+          nlohmann::json steps = nlohmann::json::object();
+          for (size_t k = 0; k < r.step_ms.front().size(); ++k) {
+            std::vector<double> v;
+            for (const auto& s : r.step_ms) v.push_back(s[k].second);
+            steps[r.step_ms.front()[k].first] = bench::Median(v);
+          }
+          j["median_step_ms"] = steps;
+        }
+        if (o.json) {
+          json_rows.push_back(j);
+          continue;
+        }
+        char ms_ratio[32] = "n/a", found_ratio[32] = "n/a";
+        if (!j["ms_ratio_to_ring"].is_null()) {
+          std::snprintf(ms_ratio, sizeof ms_ratio, "%.3f", j["ms_ratio_to_ring"].get<double>());
+        }
+        if (!j["found_ratio_to_ring"].is_null()) {
+          std::snprintf(found_ratio, sizeof found_ratio, "%.3f",
+                        j["found_ratio_to_ring"].get<double>());
+        }
+        std::printf("%-10s %-10s %-13s %10.2f %9.2f %9.2f %4d/%-3d %6d %10s %11s\n", res.c_str(),
+                    noise.name.c_str(), r.detector.c_str(), med, lo, hi, r.found, r.frames,
+                    r.other, ms_ratio, found_ratio);
+      }
+      if (!o.json) {
+        for (const auto& r : rows) {
+          if (r.step_ms.empty()) continue;
+          std::printf("#   %s median step ms:", r.detector.c_str());
+          for (size_t k = 0; k < r.step_ms.front().size(); ++k) {
+            std::vector<double> v;
+            for (const auto& s : r.step_ms) v.push_back(s[k].second);
+            std::printf(" %s %.2f", r.step_ms.front()[k].first.c_str(), bench::Median(v));
+          }
+          std::printf("\n");
+        }
+        std::printf("#   mean grey %.1f\n", frames.mean_grey);
+        std::fflush(stdout);
+      }
     }
-    if (at) {
-      apriltag_detector_destroy(at);
-      tag36h11_destroy(family);
-    }
-    rows.push_back(std::move(row));
   }
-  double ring_median = 0;
-  for (const auto& r : rows) {
-    if (r.name == "ring") ring_median = Median(r.ms);
-  }
-  std::printf("# ringsim bench: %d frames %dx%d, one ring + one aruco + one apriltag of %.0f mm "
-              "at %.1f-%.1f m, %d spp, one thread (thread CPU time), ring preset %s\n",
-              o.frames, width, height, o.size_mm, o.distance_min_m, o.distance_max_m,
-              o.samples_per_pixel, o.preset.c_str());
-  std::printf("%-11s %10s %10s %10s %8s %14s\n", "detector", "median_ms", "min_ms", "max_ms",
-              "found", "ratio_to_ring");
-  for (const auto& r : rows) {
-    const double med = Median(r.ms);
-    std::printf("%-11s %10.2f %10.2f %10.2f %4d/%-3d %14s\n", r.name.c_str(), med,
-                *std::min_element(r.ms.begin(), r.ms.end()),
-                *std::max_element(r.ms.begin(), r.ms.end()), r.found, o.frames,
-                ring_median > 0 ? std::to_string(med / ring_median).c_str() : "n/a");
-  }
-  static const char* kStages[9] = {"blur", "canny", "flood", "union_find", "clusters",
-                                   "ellipse_fit", "pairing", "centres", "decode"};
-  for (const auto& r : rows) {
-    if (r.stage_ms.empty()) continue;
-    std::printf("# %s median step ms:", r.name.c_str());
-    for (int k = 0; k < 9; ++k) {
-      std::vector<double> v;
-      for (const auto& s : r.stage_ms) v.push_back(s[k]);
-      std::printf(" %s %.2f", kStages[k], Median(v));
-    }
-    std::printf("\n");
+  if (o.json) {
+    nlohmann::json out = {{"frames", o.frames},
+                          {"seed", o.seed},
+                          {"size_mm", o.size_mm},
+                          {"distance_m", {o.distance_min_m, o.distance_max_m}},
+                          {"samples_per_pixel", o.samples_per_pixel},
+                          {"camera_preset", o.camera_preset},
+                          {"exposure_us", o.exposure_us},
+                          {"time", "thread CPU time, one thread"},
+                          {"rows", json_rows}};
+    nlohmann::json configs = nlohmann::json::object();
+    for (const auto& d : detectors) configs[d.label] = d.config_file;
+    out["detector_configs"] = configs;
+    std::fputs((out.dump(2) + "\n").c_str(), stdout);
   }
 }
 
@@ -234,12 +224,24 @@ void RunBench(const BenchOptions& o) {
 void AddBenchCommand(CLI::App& app) {
   auto options = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "bench", "Time the ring detector against ArUco and AprilTag on identical rendered frames");
+      "bench", "Time every detector (through the registry) on identical rendered frames");
   cmd->add_option("--detectors", options->detectors,
-                  "Comma-separated: ring, ring-paper, aruco, apriltag")->capture_default_str();
-  cmd->add_option("--resolution", options->resolution, "WIDTHxHEIGHT")->capture_default_str();
-  cmd->add_option("--frames", options->frames, "Frames to render and time")->capture_default_str();
-  cmd->add_option("--seed", options->seed, "Seed of the poses and the sample jitter")
+                  "Comma-separated: ring, ring-paper, apriltag, aruco, checkerboard")
+      ->capture_default_str();
+  cmd->add_option("--detector-config", options->detector_configs,
+                  "YAML options of one detector, naming it with `detector: NAME` "
+                  "(configs/detectors/); repeatable")
+      ->take_all();
+  cmd->add_option("--resolution", options->resolution,
+                  "Comma-separated WIDTHxHEIGHT list, e.g. 640x480,1280x1024,2048x2048")
+      ->capture_default_str();
+  cmd->add_option("--noise", options->noise,
+                  "Comma-separated: clean | sensor (the camera preset's sensor model) | "
+                  "sensor:G (gain x G, exposure / G)")
+      ->capture_default_str();
+  cmd->add_option("--frames", options->frames, "Frames per resolution and noise")
+      ->capture_default_str();
+  cmd->add_option("--seed", options->seed, "Seed of the poses, the sample jitter and the noise")
       ->capture_default_str();
   cmd->add_option("--size-mm", options->size_mm, "Marker size (family rules)")->capture_default_str();
   cmd->add_option("--distance-min-m", options->distance_min_m, "Nearest marker distance")
@@ -248,7 +250,17 @@ void AddBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--spp", options->samples_per_pixel, "Samples per pixel of the renders")
       ->capture_default_str();
-  cmd->add_option("--preset", options->preset, "Ring preset: paper | default")->capture_default_str();
+  cmd->add_option("--preset", options->preset, "Ring preset of the `ring` row: paper | default")
+      ->capture_default_str();
+  cmd->add_option("--camera-preset", options->camera_preset,
+                  "Camera preset YAML: intrinsics (scaled to each resolution) and, for sensor "
+                  "noise, its optics and sensor sections")
+      ->capture_default_str();
+  cmd->add_option("--exposure-us", options->exposure_us, "Exposure of the sensor frames")
+      ->capture_default_str();
+  cmd->add_flag("--json", options->json, "Print one JSON document instead of the table");
+  cmd->add_option("--save-frames", options->save_frames,
+                  "Folder to write the first frame of each resolution and noise to (PNG)");
   cmd->callback([options] { RunBench(*options); });
 }
 

@@ -75,16 +75,27 @@ void RunDetect(const DetectOptions& options) {
   request.size_m = options.size_mm * 1e-3;
   request.preset = options.preset;
   if (!options.detector_config.empty()) {
-    request.options = ConfigNode::LoadFile(options.detector_config);
-    if (!request.options->IsMap() && !request.options->yaml().IsNull()) {
-      throw Error(options.detector_config, "", "expected a map of detector options");
+    // A file may name its detector (`detector: NAME`, detector/detector.h), as `ringsim bench`
+    // needs; it must then agree with --detector, or stands in for it.
+    const DetectorConfigFile file = LoadDetectorConfigFile(options.detector_config);
+    if (!file.detector.empty()) {
+      if (request.name.empty()) {
+        request.name = file.detector;
+      } else if (request.name != file.detector) {
+        throw Error(options.detector_config, "detector",
+                    "the file is for '" + file.detector + "' but --detector is '" +
+                        request.name + "'");
+      }
     }
-    if (request.options->yaml().IsNull()) request.options.reset();  // empty file: defaults
+    request.options = file.options;
+  }
+  if (request.name.empty()) {
+    throw Error("", "--detector", "required (or a --detector-config file with `detector: NAME`)");
   }
   bool known = false;
-  for (const auto& n : DetectorNames()) known = known || n == options.detector;
+  for (const auto& n : DetectorNames()) known = known || n == request.name;
   if (!known) {
-    throw Error("", "--detector", "unknown detector '" + options.detector +
+    throw Error("", "--detector", "unknown detector '" + request.name +
                                       "' (expected one of: ring, apriltag, aruco, checkerboard)");
   }
   std::unique_ptr<Detector> detector = CreateDetector(request);
@@ -125,8 +136,9 @@ void AddDetectCommand(CLI::App& app) {
   auto options = std::make_shared<DetectOptions>();
   CLI::App* command = app.add_subcommand(
       "detect", "Detect markers in images; one JSON object per image on stdout");
-  command->add_option("--detector", options->detector, "ring | apriltag | aruco | checkerboard")
-      ->required();
+  command->add_option("--detector", options->detector,
+                      "ring | apriltag | aruco | checkerboard (optional when the "
+                      "--detector-config file names it with `detector:`)");
   command->add_option("--camera", options->camera,
                       "Camera: ringsim preset YAML, OpenCV calibration YAML, ROS camera_info "
                       "YAML, or a frame label (.json)")
@@ -136,7 +148,8 @@ void AddDetectCommand(CLI::App& app) {
   command->add_option("--preset", options->preset, "ring detector preset: paper | default")
       ->capture_default_str();
   command->add_option("--detector-config", options->detector_config,
-                      "YAML map of detector options (configs/detectors/)");
+                      "YAML map of detector options, optionally naming the detector with "
+                      "`detector: NAME` (configs/detectors/)");
   command->add_option("images", options->images, "PNG or JPEG images")->required();
   command->callback([options] { RunDetect(*options); });
 }
