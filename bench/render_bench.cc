@@ -8,8 +8,11 @@
 //  3. bare x16:  the same rays, one rtcIntersect16 packet per pixel (16 samples)
 // All three on one thread (--threads changes ours only, for the scaling figure), in the
 // same run; then the full frame job with EXR output, and the peak resident memory.
+//  5. mesh:      (--mesh, one thread) the same frame with meshes: the background plane
+//                replaced by a 2-triangle wall mesh at 2.5 m and a 12-triangle box hiding
+//                half the marker, against ours (every ray then traces both Embree scenes).
 //
-// Usage: render_bench [--distortion] [--threads T] [--exr-dir DIR]
+// Usage: render_bench [--distortion] [--threads T] [--exr-dir DIR] [--mesh]
 #include <embree3/rtcore.h>
 #include <sys/resource.h>
 
@@ -18,6 +21,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 #include "core/rng.h"
@@ -66,6 +70,37 @@ Scene BenchScene(bool distortion) {
   return scene;
 }
 
+// The bench frame with meshes: a wall (2 triangles) instead of the analytic plane and a box
+// (12 triangles, 0.1 m in front of the marker) covering its left half.
+Scene MeshBenchScene(bool distortion) {
+  Scene scene = BenchScene(distortion);
+  scene.background.cam_from_plane.reset();
+  auto meshes = std::make_shared<GltfScene>();
+  meshes->source_file = "render_bench";
+  GltfMaterial grey;
+  grey.base_color_factor = Eigen::Vector4d(0.5, 0.5, 0.5, 1);
+  meshes->materials.push_back(grey);
+  GltfMesh wall;
+  wall.material = 0;
+  wall.vertices_world = {{-5, -5, 2.5}, {5, -5, 2.5}, {5, 5, 2.5}, {-5, 5, 2.5}};
+  wall.triangles = {{0, 1, 2}, {0, 2, 3}};
+  meshes->meshes.push_back(wall);
+  GltfMesh box;
+  box.material = 0;
+  const Eigen::Vector3d lo(-1, -1, 1.9), hi(0.0, 1, 1.95);
+  for (int i = 0; i < 8; ++i) {
+    box.vertices_world.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
+  }
+  const int faces[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& f : faces) {
+    box.triangles.push_back({uint32_t(f[0]), uint32_t(f[1]), uint32_t(f[2])});
+    box.triangles.push_back({uint32_t(f[0]), uint32_t(f[2]), uint32_t(f[3])});
+  }
+  meshes->meshes.push_back(box);
+  scene.meshes.push_back(meshes);
+  return scene;
+}
+
 void SetRay(RTCRayHit& rh, const CameraRay& ray) {
   rh.ray.org_x = static_cast<float>(ray.origin_cam.x());
   rh.ray.org_y = static_cast<float>(ray.origin_cam.y());
@@ -89,14 +124,16 @@ void SetRay(RTCRayHit& rh, const CameraRay& ray) {
 int main(int argc, char** argv) {
   using namespace ringsim;
   bool distortion = false;
+  bool mesh = false;
   int threads = 1;
   std::string exr_dir = (std::filesystem::temp_directory_path() / "ringsim_render_bench").string();
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--distortion")) distortion = true;
+    else if (!std::strcmp(argv[i], "--mesh")) mesh = true;
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--exr-dir") && i + 1 < argc) exr_dir = argv[++i];
     else {
-      std::fprintf(stderr, "usage: render_bench [--distortion] [--threads T] [--exr-dir DIR]\n");
+      std::fprintf(stderr, "usage: render_bench [--distortion] [--threads T] [--exr-dir DIR] [--mesh]\n");
       return 2;
     }
   }
@@ -209,5 +246,22 @@ int main(int argc, char** argv) {
   std::printf("frame job with EXR:     %7.3f s  -> %s (%.1f MB)\n", job_s, result.exr_path.c_str(),
               std::filesystem::file_size(result.exr_path) / 1e6);
   std::printf("peak memory (maxrss):   %7.1f MiB (floor: < 1024)\n", usage.ru_maxrss / 1024.0);
+
+  // 5. The same frame with meshes, one thread.
+  if (mesh) {
+    const Scene mesh_scene = MeshBenchScene(distortion);
+    RenderOptions mesh_options = RenderOptionsFromScene(mesh_scene);
+    mesh_options.threads = 1;
+    RenderStats mesh_stats;
+    start = std::chrono::steady_clock::now();
+    cpu_start = CpuSeconds();
+    const RenderedFrame mesh_frame = RenderFrame(mesh_scene, mesh_options, &mesh_stats);
+    const double mesh_wall_s = Seconds(start);
+    const double mesh_s = CpuSeconds() - cpu_start;
+    std::printf("ours with meshes:       %7.3f s cpu, %7.3f s wall  (%lld rays, %lld edge pixels, 14 triangles)\n",
+                mesh_s, mesh_wall_s, static_cast<long long>(mesh_stats.primary_rays),
+                static_cast<long long>(mesh_stats.edge_pixels));
+    std::printf("ratio meshes / ours:    %7.2f  (%.2f)\n", mesh_s / ours_s, mesh_wall_s / ours_wall_s);
+  }
   return 0;
 }
