@@ -9,3 +9,9 @@ foreach(source ${RINGSIM_BENCH_SOURCES})
     embree opencv_core opencv_imgproc opencv_aruco apriltag::apriltag Threads::Threads)
   target_compile_definitions(${name} PRIVATE RINGSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
+
+# baselines_bench is a Google Benchmark over the frames and detectors of `ringsim bench`
+# (tools/bench_frames.cc, compiled in here as tools/ is an executable, not a library).
+find_package(benchmark CONFIG REQUIRED)
+target_sources(baselines_bench PRIVATE ${PROJECT_SOURCE_DIR}/tools/bench_frames.cc)
+target_link_libraries(baselines_bench PRIVATE benchmark::benchmark)
