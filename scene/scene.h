@@ -69,7 +69,8 @@ struct Scene {
   std::optional<ArmState> arm;  // set by an `arm:` section or by a sweep that moves an arm
   // Triangle meshes the renderer draws (render/embree_scene.h), vertices in the world frame:
   // one entry per `gltf:` file, plus the arm's posed links. Shared, so that copying a Scene
-  // (one per motion instant) does not copy vertices.
+  // (one per motion instant) does not copy vertices. Meshes stay still during the exposure:
+  // a `motion:` section moves the markers only (also the arm's, whose links do not follow).
   std::vector<std::shared_ptr<const GltfScene>> meshes;
   Rigid3d cam_from_world;  // where the world sits in the camera frame; identity: camera = world
 };

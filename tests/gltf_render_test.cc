@@ -568,3 +568,45 @@ TEST_F(ArmSceneTest, BadInputNamesTheFileAndKey) {
 
 }  // namespace
 }  // namespace ringsim
+
+namespace ringsim {
+namespace {
+
+// The bundled lab scene: the arm section's joints, the room and the links, and a closed room
+// (every pixel-centre ray meets a surface), rendered at 1/8 of its resolution.
+TEST(GltfLabScene, LoadsWithTheArmAndRendersAClosedRoom) {
+  const std::string path = testing::SourcePath("configs/scenes/lab.yaml");
+  Scene scene = LoadSceneFile(path, "");
+  ASSERT_TRUE(scene.arm.has_value());
+  const YAML::Node yaml = YAML::LoadFile(path);
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_NEAR(scene.arm->joints_rad[i] * 180 / M_PI, yaml["arm"]["joints_deg"][i].as<double>(), 1e-9);
+  }
+  ASSERT_EQ(scene.meshes.size(), 2u);  // the room, the links
+  EXPECT_EQ(scene.meshes[1]->meshes.size(), 7u);
+  const int m = scene.arm->marker_index;
+  EXPECT_LT((scene.markers[m].cam_from_marker.translation - scene.arm->cam_from_marker_actual.translation).norm(), 1e-15);
+  EXPECT_NEAR(VisibleFractions(scene)[m], 1.0, 1e-12);
+
+  scene.camera.width /= 8;
+  scene.camera.height /= 8;
+  scene.camera.fx /= 8;
+  scene.camera.fy /= 8;
+  scene.camera.cx = (scene.camera.cx + 0.5) / 8 - 0.5;
+  scene.camera.cy = (scene.camera.cy + 0.5) / 8 - 0.5;
+  RenderOptions options = RenderOptionsFromScene(scene);
+  options.samples_per_pixel = 1;
+  options.edge_samples_per_pixel = 0;
+  const CameraFrame frame = RenderCameraFrame(scene, options);
+  int empty = 0;
+  for (size_t i = 0; i < frame.rendered.depth_m.size(); ++i) empty += !(frame.rendered.depth_m.data()[i] > 0);
+  EXPECT_EQ(empty, 0);
+  const auto centre = scene.camera.Project(scene.markers[m].cam_from_marker.translation);
+  ASSERT_TRUE(centre.has_value());
+  EXPECT_EQ(frame.rendered.marker_index(static_cast<int>(std::lround(centre->x())),
+                                        static_cast<int>(std::lround(centre->y()))),
+            m);
+}
+
+}  // namespace
+}  // namespace ringsim

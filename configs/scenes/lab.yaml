@@ -26,6 +26,13 @@ arm:
     file: ../../assets/lab/lab_scene.gltf
     nodes: {0: link0, 1: link1, 2: link2, 3: link3, 4: link4, 5: link5, 6: link6}
   repeatability: {seed: 5}        # sigma from the arm file: 0.03 mm, 0.003 deg
+# Shading: the key light at the camera (faces turned away from it are darker) and a lamp
+# under the ceiling behind the marker (camera frame, 1.5 m above the optical axis), which
+# lights the arm's upper faces but not the marker's printed face (it lies behind that plane).
+light:
+  illuminance_lux: 800
+  ambient_fraction: 0.3
+  point_lights: [{position_m: [0.3, -1.5, 3.8], intensity_cd: 1500}]
 markers:
   - family: ring
     id: 0
