@@ -17,6 +17,8 @@
 
 #include "core/rng.h"
 #include "render/embree_scene.h"
+#include "render/frame_job.h"
+#include "render/image_io.h"
 #include "render/label.h"
 #include "render/optics.h"
 #include "render/physical_camera.h"
@@ -139,6 +141,8 @@ TEST(GltfRender, BoxHidesTheMarkerByItsAnalyticShadow) {
       ASSERT_GT(truth, 0.2);
       ASSERT_LT(truth, 0.8);
       const double visible = VisibleFractions(scene)[0];
+      std::printf("theta %6.1f deg, edge %+.3f m: visible_fraction %.4f, analytic %.4f\n", theta_deg, edge_m,
+                  visible, truth);
       EXPECT_NEAR(visible, truth, /*fraction_tol=*/0.02);
       EXPECT_NEAR(VisibleFractions(uncovered)[0], 1.0, 1e-12);
 
@@ -149,6 +153,7 @@ TEST(GltfRender, BoxHidesTheMarkerByItsAnalyticShadow) {
         // Fronto-parallel: image area is proportional to sheet area.
         const double ratio = static_cast<double>(CountMarkerPixels(covered_frame, 0)) /
                              CountMarkerPixels(full_frame, 0);
+        std::printf("  marker_index pixels with / without the box: %.4f\n", ratio);
         EXPECT_NEAR(ratio, truth, /*fraction_tol=*/0.02);
         EXPECT_GT(CountMarkerPixels(full_frame, 0), 10000);
       }
@@ -162,6 +167,45 @@ TEST(GltfRender, BoxHidesTheMarkerByItsAnalyticShadow) {
       EXPECT_TRUE(std::isnan(covered_frame.u_m(20, 128)));
     }
   }
+}
+
+// The written files: the EXR's marker_index channel counts the pixels the analytic shadow
+// leaves visible (a rectangle in the image for a fronto-parallel sheet), and the label's
+// visible_fraction is the analytic fraction.
+TEST(GltfRender, ExrMarkerPixelsAndLabelMatchTheAnalyticShadow) {
+  Scene scene = CameraOnly(256, 256, 1500);
+  const Eigen::Vector3d t(0.006, -0.004, 0.8);
+  scene.markers.push_back(Ring(Rigid3d::FromRvecTvec({M_PI, 0, 0}, t)));
+  const double z0 = 0.6, z1 = 0.65, edge_m = 0.0031;
+  scene.meshes.push_back(Box({-1, -1, z0}, {edge_m, 1, z1}, {0.5, 0.5, 0.5, 1}));
+  const double half = scene.markers[0].model->HalfExtent_m().x();
+  const double truth = 1.0 - CoveredFraction(edge_m, z0, z1, 0.0, t, half);
+  const std::string dir = testing::MakeTempDir("gltf_render_exr");
+  FrameJobOptions job;
+  job.write_exr = true;
+  job.threads = 2;
+  const FrameJobResult result = RenderFrameToFiles(scene, dir, 0, 17, job);
+  auto label_fraction = [](const std::string& path) {
+    return nlohmann::json::parse(std::ifstream(path))["markers"][0]["visible_fraction"].get<double>();
+  };
+  const ImageF index = ReadExrChannel(result.exr_path, "marker_index");
+  int pixels = 0;
+  for (size_t i = 0; i < index.size(); ++i) pixels += index.data()[i] == 0.0f;
+  // Visible rectangle: x_cam from k z (the shadow edge, k = e / z0) to tx + h, y over 2 h.
+  const double k = std::max(edge_m / z0, edge_m / z1);
+  const double width_px = scene.camera.fx * (t.x() + half - k * t.z()) / t.z();
+  const double height_px = scene.camera.fy * 2 * half / t.z();
+  std::printf("EXR marker_index pixels %d, analytic visible rectangle %.1f px^2 (ratio %.4f); "
+              "label visible_fraction %.4f, analytic %.4f\n",
+              pixels, width_px * height_px, pixels / (width_px * height_px),
+              label_fraction(result.label_path), truth);
+  EXPECT_NEAR(pixels / (width_px * height_px), 1.0, /*area_tol=*/0.02);
+  const nlohmann::json label = nlohmann::json::parse(std::ifstream(result.label_path));
+  EXPECT_NEAR(label["markers"][0]["visible_fraction"].get<double>(), truth, /*fraction_tol=*/0.02);
+  EXPECT_FALSE(label.contains("arm"));
+  EXPECT_EQ(label["meshes"].size(), 1u);
+  // Z on the box: its front face.
+  EXPECT_NEAR(ReadExrChannel(result.exr_path, "Z")(10, 128), z0, 1e-6);
 }
 
 TEST(GltfRender, MarkerOnAMeshSurfaceWinsAndAMeshInFrontHidesIt) {
@@ -423,6 +467,8 @@ TEST_F(ArmSceneTest, LabelPosesAreTheFkChainAndTheActualOneCarriesTheNoise) {
   for (int i = 0; i < 6; ++i) EXPECT_NEAR(label["arm"]["joints_deg"][i].get<double>(), q_deg[i], 1e-9);
   const Eigen::Matrix4d expected = IndependentCamFromMarker(ArmFile(), q_deg);
   const Eigen::Matrix4d commanded = JsonPose(label["arm"]["commanded"]["cam_from_marker"]);
+  std::printf("commanded cam_from_marker vs the FK chain computed here: max |difference| %.3g\n",
+              (commanded - expected).cwiseAbs().maxCoeff());
   EXPECT_LT((commanded - expected).cwiseAbs().maxCoeff(), 1e-12);
   // The marker is drawn at the actual pose, and the validator's key holds the commanded one.
   const Eigen::Matrix4d actual = JsonPose(label["arm"]["actual"]["cam_from_marker"]);
@@ -448,6 +494,8 @@ TEST_F(ArmSceneTest, LabelPosesAreTheFkChainAndTheActualOneCarriesTheNoise) {
   }
   const double sigma_t_mm = std::sqrt(sum_t2 / (3 * kSeeds)) * 1e3;
   const double sigma_r_deg = std::sqrt(sum_r2 / (3 * kSeeds)) * 180 / M_PI;
+  std::printf("repeatability over %d seeds: translation %.5f mm per axis (arm file 0.03), rotation %.6f deg "
+              "per axis (arm file 0.003)\n", kSeeds, sigma_t_mm, sigma_r_deg);
   // 450 squared normals: the estimate's relative standard error is 1/sqrt(2 * 450) = 3.3 %.
   EXPECT_NEAR(sigma_t_mm, 0.03, 0.03 * 0.15);
   EXPECT_NEAR(sigma_r_deg, 0.003, 0.003 * 0.15);
@@ -517,11 +565,38 @@ TEST_F(ArmSceneTest, LinksMoveWithTheJointsAndOccludeTheMarker) {
     ASSERT_TRUE(x >= 0 && y >= 0 && x < 160 && y < 120);
     EXPECT_TRUE(MeshMask(*frame)[static_cast<size_t>(y) * 160 + x]) << x << "," << y;
   }
-  // With the wrist turned so that the flange faces away, the links stand between the camera
-  // and the marker's printed face: the label sees less of it than at home.
-  const Scene away = LoadSceneFile(ArmScene("  joints_deg: [0, -75, 105, -30, -90, 0]\n" + links, "", camera), "");
-  EXPECT_NEAR(VisibleFractions(home)[0], 1.0, 1e-12);
-  EXPECT_LT(VisibleFractions(away)[0], 0.5);
+  // A second marker (camera-relative) 0.4 m behind the middle of link 3's bar at home: the
+  // bar hides part of it in the label's visible_fraction at home, and not once the arm has
+  // turned away.
+  const YAML::Node arm = YAML::LoadFile(ArmFile());
+  Eigen::Matrix4d m = PoseFromYaml(arm["world_from_cam"]).inverse() * PoseFromYaml(arm["world_from_base"]);
+  Eigen::Vector3d frame_origin[4];
+  frame_origin[0] = m.topRightCorner<3, 1>();
+  const std::vector<double> q_home = {0, -75, 105, 150, -90, 0};
+  for (int i = 0; i < 3; ++i) {
+    const YAML::Node j = arm["joints"][i];
+    m = m * Dh(q_home[i] * M_PI / 180, j["d_m"].as<double>(), j["a_m"].as<double>(), j["alpha_deg"].as<double>() * M_PI / 180);
+    frame_origin[i + 1] = m.topRightCorner<3, 1>();
+  }
+  const Eigen::Vector3d bar_mid = 0.5 * (frame_origin[2] + frame_origin[3]);
+  const Eigen::Vector3d behind = bar_mid * (bar_mid.z() + 0.4) / bar_mid.z();
+  char second[256];
+  std::snprintf(second, sizeof(second),
+                "  - {family: ring, id: 1, size_mm: 90, cam_from_marker: {rvec_rad: [3.14159265358979, 0, 0], "
+                "translation_m: [%.9f, %.9f, %.9f]}}\n",
+                behind.x(), behind.y(), behind.z());
+  const Scene home2 = LoadSceneFile(ArmScene("  joints_deg: [0, -75, 105, 150, -90, 0]\n" + links, second, camera), "");
+  const Scene turned2 = LoadSceneFile(ArmScene("  joints_deg: [25, -60, 80, 150, -90, 0]\n" + links, second, camera), "");
+  Scene bare = home2;
+  bare.meshes.clear();
+  const double hidden_home = VisibleFractions(home2)[1], hidden_turned = VisibleFractions(turned2)[1];
+  std::printf("link pixels: %d at home, %d turned, %d differ; marker behind link 3: visible_fraction %.3f at "
+              "home, %.3f turned, %.3f without links\n",
+              count_a, count_b, differ, hidden_home, hidden_turned, VisibleFractions(bare)[1]);
+  EXPECT_NEAR(VisibleFractions(home)[0], 1.0, 1e-12);  // the carried marker is in front
+  EXPECT_NEAR(VisibleFractions(bare)[1], 1.0, 1e-12);
+  EXPECT_LT(hidden_home, 0.9);
+  EXPECT_GT(hidden_turned, hidden_home + 0.1);
 }
 
 TEST_F(ArmSceneTest, BadInputNamesTheFileAndKey) {
