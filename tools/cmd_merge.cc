@@ -3,10 +3,15 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "core/file_io.h"
 #include "core/json_io.h"
 #include "tools/commands.h"
 #include "validate/pipeline.h"
+#include "validate/report.h"
+
+#include <filesystem>
+#include <map>
 
 namespace ringsim::tools {
 
@@ -40,6 +45,47 @@ void AddMergeCommand(CLI::App& app) {
     FinishOutput(args->out, info, /*write_report=*/true, experiment_file);
     std::fprintf(stderr, "ringsim merge: %zu rows from %zu folders -> %s/summary.json\n", rows.size(),
                  args->dirs.size(), args->out.c_str());
+  });
+}
+
+// `ringsim table11 --results DIR`: the paper's Table 11 (ratios to the ring's mean error) from
+// the summary.json of every experiment folder under DIR (DIR/<experiment>/summary.json).
+void AddTable11Command(CLI::App& app) {
+  struct Args {
+    std::string results;
+    std::string out;
+    std::string paper_tables = "configs/experiments/paper_tables.yaml";
+  };
+  auto args = std::make_shared<Args>();
+  CLI::App* cmd = app.add_subcommand("table11", "Paper Table 11 from the experiments' summaries");
+  cmd->add_option("--results", args->results, "Folder holding one output folder per experiment")->required();
+  cmd->add_option("--out", args->out, "Markdown file to write (default: standard output)");
+  cmd->add_option("--paper-tables", args->paper_tables, "paper_tables.yaml");
+  cmd->callback([args]() {
+    if (!FileExists(args->paper_tables)) throw Error("", "--paper-tables", "no such file: " + args->paper_tables);
+    std::error_code ec;
+    if (!std::filesystem::is_directory(args->results, ec)) {
+      throw Error("", "--results", "not a folder: " + args->results);
+    }
+    std::map<std::string, nlohmann::json> summaries;
+    std::vector<std::string> folders;
+    for (const auto& entry : std::filesystem::directory_iterator(args->results)) {
+      if (entry.is_directory()) folders.push_back(entry.path().string());
+    }
+    std::sort(folders.begin(), folders.end());
+    for (const auto& folder : folders) {
+      const std::string path = SummaryPath(folder);
+      if (!FileExists(path)) continue;
+      const nlohmann::json s = LoadJsonFile(path);
+      summaries[s.value("experiment", std::filesystem::path(folder).filename().string())] = s;
+    }
+    const std::string md = Table11Markdown(summaries, LoadPaperTables(args->paper_tables));
+    if (args->out.empty()) {
+      std::fputs(md.c_str(), stdout);
+    } else {
+      WriteFileAtomic(args->out, md);
+      std::fprintf(stderr, "ringsim table11: %zu summaries -> %s\n", summaries.size(), args->out.c_str());
+    }
   });
 }
 

@@ -201,7 +201,166 @@ std::string MarkdownToHtml(const std::string& md) {
   return html + "</body></html>\n";
 }
 
+// The detector of a family whose figures stand for it: label == family (default preset),
+// else the first detector of that family; nullptr when none.
+const nlohmann::json* DetectorOfFamily(const nlohmann::json& summary, const std::string& family) {
+  const nlohmann::json* det = nullptr;
+  if (!summary.contains("detectors")) return nullptr;
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    if (d.value("family", std::string()) == family && (!det || name == family)) det = &d;
+  }
+  return det;
+}
+
+bool HasRingShapes(const nlohmann::json& summary) {
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    if (d["overall"].contains("ring_shapes")) return true;
+  }
+  return false;
+}
+
+bool HasRingDetector(const nlohmann::json& summary) {
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    if (d.value("family", std::string()) == "ring") return true;
+  }
+  return false;
+}
+
+// Paper 5.1: h per ring and delta-phi against u/v, from the summary's ring_shapes.
+std::string RingShapesMarkdown(const nlohmann::json& summary) {
+  if (!HasRingDetector(summary)) return "";
+  std::string md = "## Ring shapes (paper section 5.1, Figs. 6 and 7)\n\n";
+  if (!HasRingShapes(summary)) {
+    return md + "The ring detector reported no ring shapes (MarkerDetection::ring_shapes was empty on "
+                "every frame), so h and delta-phi are not shown.\n\n";
+  }
+  for (const auto& [name, d] : summary["detectors"].items()) {
+    const auto& o = d["overall"];
+    if (!o.contains("ring_shapes")) continue;
+    const auto& rs = o["ring_shapes"];
+    md += "### " + name + "\n\n";
+    md += "| ring | h mean | h min | h max | delta-phi mean [deg] | delta-phi p95 | u/v mean |\n|---|---|---|---|---|---|---|\n";
+    for (const auto& [ring, v] : rs["rings"].items()) {
+      md += "| " + ring + " | " + Fmt(Get(v, {"h", "mean"}), 4) + " | " + Fmt(Get(v, {"h", "min"}), 4) + " | " +
+            Fmt(Get(v, {"h", "max"}), 4) + " | " + Fmt(Get(v, {"delta_phi_deg", "mean"})) + " | " +
+            Fmt(Get(v, {"delta_phi_deg", "p95"})) + " | " + Fmt(Get(v, {"u_over_v", "mean"}), 4) + " |\n";
+    }
+    const double h_min = Get(rs, {"h", "min"}), h_max = Get(rs, {"h", "max"});
+    md += "\nAll rings: h from " + Fmt(h_min, 4) + " to " + Fmt(h_max, 4) +
+          " (the paper limits h to 1.55-2 for a valid detection; theoretical value 2).";
+    if (std::isfinite(h_min) && (h_min < 1.55 || h_max > 2.0)) {
+      md += " **ringsim measures h outside the paper's 1.55-2 band.**";
+    }
+    const auto& rule = rs["rule_u_over_v_above_1_2"];
+    const double fraction = Get(rule, {"fraction"});
+    if (std::isfinite(fraction)) {
+      md += " Paper rule \"u/v > 1.2 implies delta-phi < 3 deg\": holds for " +
+            std::to_string(rule.value("delta_phi_below_3_deg", 0)) + " of " + std::to_string(rule.value("n", 0)) +
+            " rings (" + Fmt(100 * fraction) + " %).";
+      if (fraction < 0.95) md += " **This disagrees with the paper's rule.**";
+    }
+    md += "\n\n";
+    if (!rs["delta_phi_by_u_over_v"].empty()) {
+      md += "| u/v | rings | delta-phi mean [deg] | delta-phi max [deg] |\n|---|---|---|---|\n";
+      for (const auto& b : rs["delta_phi_by_u_over_v"]) {
+        md += "| " + Fmt(Num(b["u_over_v_from"]), 3) + "-" + Fmt(Num(b["u_over_v_to"]), 3) + " | " +
+              std::to_string(b.value("n", 0)) + " | " + Fmt(Num(b["delta_phi_mean_deg"])) + " | " +
+              Fmt(Num(b["delta_phi_max_deg"])) + " |\n";
+      }
+      md += "\n";
+    }
+  }
+  return md;
+}
+
 }  // namespace
+
+nlohmann::json LoadPaperTables(const std::string& path) {
+  return YamlToJson(ConfigNode::LoadFile(path).yaml());
+}
+
+std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summaries,
+                            const nlohmann::json& paper_tables) {
+  const nlohmann::json* table = nullptr;
+  if (paper_tables.contains("tables")) {
+    for (const auto& t : paper_tables["tables"]) {
+      if (t.value("id", -1.0) == 11) table = &t;
+    }
+  }
+  if (!table) return "Table 11 is not transcribed in paper_tables.yaml.\n";
+  const std::vector<std::pair<std::string, std::string>> families = {
+      {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
+  std::string md = "# Table 11: ratio of each marker's mean error to the Circular ring's\n\n";
+  md += "Each ratio is a marker's mean error divided by the ring's, under the same condition, "
+        "computed from the experiments' summary.json (paper / ringsim side by side).\n\n";
+  md += "| condition | experiment | metric |";
+  std::string sep = "|---|---|---|";
+  for (const auto& [f, title] : families) {
+    md += " paper " + title + " | ringsim " + title + " |";
+    sep += "---|---|";
+  }
+  md += "\n" + sep + "\n";
+  std::vector<std::string> disagreements, missing;
+  for (const auto& row : (*table)["rows"]) {
+    const std::string label = row.value("label", std::string());
+    const std::string experiment = row.value("experiment", std::string());
+    const std::string metric = row.value("metric", std::string());
+    const nlohmann::json select = row.value("select", nlohmann::json::object());
+    md += "| " + label + " | " + experiment + " | " + metric + " |";
+    auto it = summaries.find(experiment);
+    double ring_value = NAN;
+    if (it != summaries.end()) {
+      if (const auto* ring = DetectorOfFamily(it->second, "ring")) {
+        const std::string v = PaperMetric(*ring, metric, select);
+        char* end = nullptr;
+        const double x = std::strtod(v.c_str(), &end);
+        if (end && *end == '\0' && v != "-") ring_value = x;
+      }
+    } else {
+      missing.push_back(experiment);
+    }
+    for (const auto& [family, title] : families) {
+      const double paper = row.contains("paper") ? Get(row["paper"], {family.c_str()}) : NAN;
+      double ours = NAN;
+      if (it != summaries.end() && std::isfinite(ring_value) && ring_value > 0) {
+        if (const auto* det = DetectorOfFamily(it->second, family)) {
+          const std::string v = PaperMetric(*det, metric, select);
+          char* end = nullptr;
+          const double x = std::strtod(v.c_str(), &end);
+          if (end && *end == '\0' && v != "-") ours = x / ring_value;
+        }
+      }
+      md += " " + Fmt(paper, 2) + " | " + Fmt(ours, 2) + " |";
+      if (family != "ring" && std::isfinite(paper) && std::isfinite(ours)) {
+        if ((paper > 1) != (ours > 1) && std::abs(paper - 1) > 0.1) {
+          disagreements.push_back(label + ", " + title + ": ringsim's ratio is " + Fmt(ours, 2) +
+                                  ", the paper's " + Fmt(paper, 2) + " (ringsim ranks it " +
+                                  (ours > 1 ? "worse" : "better") + " than the ring, the paper " +
+                                  (paper > 1 ? "worse" : "better") + ").");
+        } else if (paper > 0 && ours > 0 && (ours / paper > 2 || paper / ours > 2)) {
+          disagreements.push_back(label + ", " + title + ": ringsim's ratio is " + Fmt(ours, 2) +
+                                  ", the paper's " + Fmt(paper, 2) + " (a factor of " +
+                                  Fmt(std::max(ours / paper, paper / ours), 2) + " apart).");
+        }
+      }
+    }
+    md += "\n";
+  }
+  md += "\n## Where ringsim disagrees with the paper\n\n";
+  if (disagreements.empty()) {
+    md += "Every ratio that could be computed lies on the same side of 1 as the paper's and within a factor of 2.\n";
+  } else {
+    for (const auto& d : disagreements) md += "- " + d + "\n";
+  }
+  std::sort(missing.begin(), missing.end());
+  missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
+  if (!missing.empty()) {
+    md += "\nNo summary was found for: ";
+    for (size_t i = 0; i < missing.size(); ++i) md += (i ? ", " : "") + missing[i];
+    md += " (those rows show '-').\n";
+  }
+  return md;
+}
 
 std::string PaperMetric(const nlohmann::json& d, const std::string& metric, const nlohmann::json& select) {
   std::vector<const nlohmann::json*> points;
@@ -248,6 +407,8 @@ std::string PaperMetric(const nlohmann::json& d, const std::string& metric, cons
   if (metric == "translation_max_mm") return Fmt(over({"translation_mm", "max"}, true));
   if (metric == "rotation_mean_deg") return Fmt(over({"rotation_deg", "mean"}, false));
   if (metric == "rotation_max_deg") return Fmt(over({"rotation_deg", "max"}, true));
+  if (metric == "relative_rotation_mean_deg") return Fmt(over({"relative", "rotation_deg", "mean"}, false));
+  if (metric == "ring_h_mean") return Fmt(over({"ring_shapes", "h", "mean"}, false));
   if (metric == "relative_translation_mean_mm") return Fmt(over({"relative", "translation_mm", "mean"}, false));
   if (metric == "relative_translation_pct_avg") return Fmt(over({"relative", "translation_pct", "mean"}, false));
   if (metric == "relative_translation_pct_max") return Fmt(over({"relative", "translation_pct", "max"}, true));
@@ -380,8 +541,7 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
     md += "## Plots\n\n";
     for (const auto& p : plots) md += "![" + p + "](" + p + ")\n\n";
   }
-  md += "The ring ratio h of section 5.1 (Fig. 6) is internal to the ring detector and not reported "
-        "through the common detection interface, so ringsim does not plot h against exposure yet.\n";
+  md += RingShapesMarkdown(summary);
   return md;
 }
 
@@ -424,6 +584,48 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
   if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
     plot("recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
          "detection rate", [](const nlohmann::json& p) { return Get(p, {"detection_rate"}); });
+  }
+  if (HasRingShapes(summary)) {
+    // Fig. 6: h per ring against exposure (one series per ring-family detector and ring).
+    if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
+      std::vector<PlotSeries> series;
+      for (const auto& [name, d] : summary["detectors"].items()) {
+        if (!d["overall"].contains("ring_shapes")) continue;
+        for (const char* ring : {"A", "B", "C", "D", "E"}) {
+          nlohmann::json one;
+          one["detectors"][name + " " + ring] = d;
+          auto s = SeriesAlong(one, "exposure_us", [ring](const nlohmann::json& p) {
+            return Get(p, {"ring_shapes", "rings", ring, "h", "mean"});
+          });
+          series.insert(series.end(), s.begin(), s.end());
+        }
+      }
+      PlotOptions o;
+      o.title = "Ring ratio h vs exposure (paper Fig. 6)";
+      o.x_label = "exposure [us]";
+      o.y_label = "h (outer / inner semi-major axis)";
+      o.y_from_zero = false;
+      WriteFileAtomic(out_dir + "/plots/h_vs_exposure.svg", LinePlotSvg(series, o));
+      plots.push_back("plots/h_vs_exposure.svg");
+    }
+    // Fig. 7: delta-phi against u/v (bins of 0.1), one series per detector.
+    std::vector<PlotSeries> series;
+    for (const auto& [name, d] : summary["detectors"].items()) {
+      if (!d["overall"].contains("ring_shapes")) continue;
+      PlotSeries s;
+      s.name = name;
+      for (const auto& b : d["overall"]["ring_shapes"]["delta_phi_by_u_over_v"]) {
+        s.x.push_back(0.5 * (Num(b["u_over_v_from"]) + Num(b["u_over_v_to"])));
+        s.y.push_back(Num(b["delta_phi_mean_deg"]));
+      }
+      series.push_back(s);
+    }
+    PlotOptions o;
+    o.title = "Inclination difference delta-phi vs u/v (paper Fig. 7)";
+    o.x_label = "u/v (outer ellipse semi-major / semi-minor axis)";
+    o.y_label = "mean delta-phi [deg]";
+    WriteFileAtomic(out_dir + "/plots/delta_phi_vs_u_over_v.svg", LinePlotSvg(series, o));
+    plots.push_back("plots/delta_phi_vs_u_over_v.svg");
   }
   const std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
   WriteFileAtomic(out_dir + "/report.md", md);

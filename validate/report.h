@@ -6,6 +6,7 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,12 +20,23 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary,
 std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& paper_tables,
                            const std::vector<int>& tables, const std::vector<std::string>& plots);
 
+// Table 11 of the paper (each marker's mean error over the ring's, per condition) from the
+// summaries of several experiments, keyed by experiment name; the rows (condition,
+// experiment, metric, select, paper ratios) are paper_tables.yaml's table 11. Markdown, with
+// a plain list of the ratios that disagree (other side of 1, or more than a factor 2 apart).
+std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summaries,
+                            const nlohmann::json& paper_tables);
+
+// paper_tables.yaml as JSON (numbers where the YAML scalar is one).
+nlohmann::json LoadPaperTables(const std::string& path);
+
 // Paper table comparison metric on a summary's detector entry, over the points whose values
 // match `select` (an object of axis -> value); NaN when nothing matches. Metrics:
 // detection_range_m (returns min and max distance with detection rate >= 0.9 as a string),
 // exposure_low_us / exposure_high_us, time_s, eq17_translation_max_mm, eq17_rotation_max_deg,
 // relative_pct_avg / relative_pct_max, translation_mean_mm / translation_max_mm,
-// rotation_mean_deg / rotation_max_deg, relative_translation_mean_mm.
+// rotation_mean_deg / rotation_max_deg, relative_translation_mean_mm,
+// relative_rotation_mean_deg, ring_h_mean.
 std::string PaperMetric(const nlohmann::json& detector, const std::string& metric,
                         const nlohmann::json& select);
 

@@ -1,5 +1,7 @@
 #include "validate/summary.h"
 
+#include <array>
+#include <cmath>
 #include <map>
 #include <set>
 
@@ -57,6 +59,9 @@ nlohmann::json Bucket(const std::vector<FrameRow>& rows, const std::vector<size_
   std::vector<double> t_err, r_err, kp_err, rel_pct, times, arm_t, arm_r;
   std::vector<Eigen::Vector3d> t_axes, r_axes;
   std::vector<double> rel_t, rel_r, rel_t_pct;
+  std::array<std::vector<double>, 5> ring_h, ring_dphi, ring_uv;
+  std::map<int, std::vector<double>> dphi_by_uv_bin;  // bin k: u/v in [1 + 0.1 k, 1 + 0.1 (k + 1))
+  int rule_n = 0, rule_ok = 0;                         // rings with u/v > 1.2; of them dphi < 3 deg
   std::vector<Eigen::Vector3d> rel_t_axes, rel_r_axes;
   for (size_t i : indices) {
     const FrameRow& r = rows[i];
@@ -68,6 +73,19 @@ nlohmann::json Bucket(const std::vector<FrameRow>& rows, const std::vector<size_
     detected += r.detected;
     wrong_ids += r.wrong_id;
     if (!std::isnan(r.keypoint_error_px)) kp_err.push_back(r.keypoint_error_px);
+    for (size_t k = 0; k < 5; ++k) {
+      if (std::isfinite(r.ring_h[k])) ring_h[k].push_back(r.ring_h[k]);
+      const double dphi = r.ring_delta_phi_deg[k], uv = r.ring_u_over_v[k];
+      if (std::isfinite(dphi)) ring_dphi[k].push_back(dphi);
+      if (std::isfinite(uv)) ring_uv[k].push_back(uv);
+      if (std::isfinite(dphi) && std::isfinite(uv)) {
+        dphi_by_uv_bin[static_cast<int>(std::floor(std::max(0.0, uv - 1.0) / 0.1))].push_back(dphi);
+        if (uv > 1.2) {
+          ++rule_n;
+          rule_ok += dphi < 3.0;
+        }
+      }
+    }
     if (!r.has_pose) continue;
     ++posed;
     flips += r.flip;
@@ -119,6 +137,32 @@ nlohmann::json Bucket(const std::vector<FrameRow>& rows, const std::vector<size_
   j["arm"] = {{"translation_mm", StatsToJson(ComputeStats(arm_t))},
               {"rotation_deg", StatsToJson(ComputeStats(arm_r))}};
   j["time_ms"] = StatsToJson(ComputeStats(times));
+  // Paper 5.1 (Figs. 6, 7): the ring detector's ring shapes, only when it measured them.
+  bool any_shape = false;
+  for (size_t k = 0; k < 5; ++k) any_shape |= !ring_h[k].empty() || !ring_dphi[k].empty();
+  if (any_shape) {
+    nlohmann::json shapes = nlohmann::json::object();
+    std::vector<double> all_h;
+    for (size_t k = 0; k < 5; ++k) {
+      const std::string name(1, static_cast<char>('A' + k));
+      shapes[name] = {{"h", StatsToJson(ComputeStats(ring_h[k]))},
+                      {"delta_phi_deg", StatsToJson(ComputeStats(ring_dphi[k]))},
+                      {"u_over_v", StatsToJson(ComputeStats(ring_uv[k]))}};
+      all_h.insert(all_h.end(), ring_h[k].begin(), ring_h[k].end());
+    }
+    nlohmann::json bins = nlohmann::json::array();
+    for (const auto& [bin, values] : dphi_by_uv_bin) {
+      const Stats st = ComputeStats(values);
+      bins.push_back({{"u_over_v_from", 1.0 + 0.1 * bin}, {"u_over_v_to", 1.0 + 0.1 * (bin + 1)},
+                      {"n", st.n}, {"delta_phi_mean_deg", st.mean}, {"delta_phi_max_deg", st.max}});
+    }
+    j["ring_shapes"] = {{"rings", shapes},
+                        {"h", StatsToJson(ComputeStats(all_h))},
+                        {"delta_phi_by_u_over_v", bins},
+                        {"rule_u_over_v_above_1_2", {{"n", rule_n},
+                                                     {"delta_phi_below_3_deg", rule_ok},
+                                                     {"fraction", rule_n ? static_cast<double>(rule_ok) / rule_n : NAN}}}};
+  }
   return j;
 }
 
@@ -157,6 +201,7 @@ nlohmann::json ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& inf
     for (const auto& [point, point_indices] : by_point[detector]) {
       nlohmann::json p = Bucket(rows, point_indices, relative);
       p["values"] = SweepValuesToJson(rows[point_indices.front()].sweep);
+      p["group"] = rows[point_indices.front()].group;
       d["points"].push_back(p);
     }
     j["detectors"][detector] = d;

@@ -11,7 +11,13 @@
 //      translation_mm, rotation_deg, translation_pct},
 //   arm: the estimate against the arm-reported pose {translation_mm, rotation_deg},
 //   time_ms (Stats of the detector's wall time per frame: the only field that differs between
-//   runs of the same sweep).
+//   runs of the same sweep),
+//   ring_shapes (only when the detector reported MarkerDetection::ring_shapes; paper 5.1):
+//     {rings: {A..E: {h, delta_phi_deg, u_over_v}}, h (all rings), delta_phi_by_u_over_v:
+//      [{u_over_v_from, u_over_v_to, n, delta_phi_mean_deg, delta_phi_max_deg}] in 0.1 bins,
+//      rule_u_over_v_above_1_2: {n, delta_phi_below_3_deg, fraction}} (the paper's rule:
+//      when u/v > 1.2, delta-phi < 3 deg).
+// Each point also carries "values" (its sweep values) and "group" (of its first row).
 #pragma once
 
 #include <nlohmann/json.hpp>

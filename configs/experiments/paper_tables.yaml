@@ -85,4 +85,38 @@ tables:
 # 4: 6.8/17.6, 17.0/52.7, 30.8/88.2, 20.1/58.3 (ring, apriltag, aruco, checkerboard). The row
 # above is their mean over the four positions.
 # Table 9 horizontal: abs. avg 48.4, 90.7, 111.8, 134.6 mm; rel. avg 0.79, 1.49, 1.83, 2.21 %.
-# Table 11 (ratios to the ring's error) follows from Tables 5-10 and is not repeated here.
+
+  # Table 11: ratio of each marker's mean error to the Circular ring's. Each row names the
+  # experiment whose summary gives the errors and the metric and points they are taken over;
+  # `ringsim table11 --results DIR` divides each marker's figure by the ring's.
+  - id: 11
+    title: "Ratio of each marker's average error to the Circular ring's"
+    rows:
+      - {label: "5.5 translation 0°", experiment: sec5_5_repeatability, metric: relative_translation_mean_mm,
+         select: {yaw_deg: 0}, paper: {ring: 1, apriltag: 3.4, aruco: 4.8, checkerboard: 8.4}}
+      - {label: "5.5 translation 45°", experiment: sec5_5_repeatability, metric: relative_translation_mean_mm,
+         select: {yaw_deg: 45}, paper: {ring: 1, apriltag: 2.5, aruco: 2.8, checkerboard: 5.8}}
+      - {label: "5.7.1 translation low (640 × 480)", experiment: sec5_7_1_resolution, metric: translation_mean_mm,
+         select: {width_px: 640}, paper: {ring: 1, apriltag: 3.0, aruco: 2.5, checkerboard: 3.1}}
+      - {label: "5.7.1 translation medium (1280 × 1024)", experiment: sec5_7_1_resolution, metric: translation_mean_mm,
+         select: {width_px: 1280}, paper: {ring: 1, apriltag: 3.4, aruco: 2.5, checkerboard: 3.0}}
+      - {label: "5.7.1 translation high (2048 × 2048)", experiment: sec5_7_1_resolution, metric: translation_mean_mm,
+         select: {width_px: 2048}, paper: {ring: 1, apriltag: 1, aruco: 2.2, checkerboard: 1.1}}
+      - {label: "5.7.2 translation little (67.5 mm)", experiment: sec5_7_2_sizes, metric: relative_translation_mean_mm,
+         select: {size_mm: 67.5}, paper: {ring: 1, apriltag: 2.0, aruco: 2.9, checkerboard: 5.2}}
+      - {label: "5.7.2 translation medium (90 mm)", experiment: sec5_7_2_sizes, metric: relative_translation_mean_mm,
+         select: {size_mm: 90}, paper: {ring: 1, apriltag: 2.9, aruco: 4.5, checkerboard: 4.7}}
+      - {label: "5.7.2 translation big (126 mm)", experiment: sec5_7_2_sizes, metric: relative_translation_mean_mm,
+         select: {size_mm: 126}, paper: {ring: 1, apriltag: 5.2, aruco: 2.1, checkerboard: 4.5}}
+      - {label: "5.7.4 translation horizontal", experiment: sec5_7_4_distances, metric: relative_translation_mean_mm,
+         paper: {ring: 1, apriltag: 1.9, aruco: 2.3, checkerboard: 2.8}}
+      - {label: "5.7.4 translation vertical", experiment: sec5_7_4_vertical, metric: relative_translation_mean_mm,
+         paper: {ring: 1, apriltag: 2.5, aruco: 2.4, checkerboard: 2.8}}
+      - {label: "5.5 rotation 0°", experiment: sec5_5_repeatability, metric: relative_rotation_mean_deg,
+         select: {yaw_deg: 0}, paper: {ring: 1, apriltag: 1.5, aruco: 1.7, checkerboard: 2.9}}
+      - {label: "5.5 rotation 45°", experiment: sec5_5_repeatability, metric: relative_rotation_mean_deg,
+         select: {yaw_deg: 45}, paper: {ring: 1, apriltag: 2.5, aruco: 2.1, checkerboard: 3.5}}
+      - {label: "5.7.5 rotation pitch/yaw", experiment: sec5_7_5_angles, metric: rotation_mean_deg,
+         select: {roll_deg: 0}, paper: {ring: 1, apriltag: 1.4, aruco: 1.2, checkerboard: 2.5}}
+      - {label: "5.7.5 rotation roll", experiment: sec5_7_5_angles, metric: rotation_mean_deg,
+         select: {yaw_deg: 0}, paper: {ring: 1, apriltag: 2.6, aruco: 0.8, checkerboard: 2.2}}

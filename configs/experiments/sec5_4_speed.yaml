@@ -1,5 +1,6 @@
-# Section 5.4 (Table 4): time per image of each detector on 2048 x 2048 frames, 1-6 m.
-# Wall time measured inside the sweep (one detector call per frame, one thread per frame).
+# Section 5.4 (Table 4): detection time per 2048 x 2048 image, all four markers (67.5 mm),
+# 1-6 m, one frame per marker and distance. ringsim times its own detectors on this machine
+# (thread CPU shared with other jobs), not the paper's implementations.
 name: sec5_4_speed
 description: Detection time per 2048 x 2048 image, all four markers (67.5 mm), 1-6 m.
 paper: {section: "5.4", tables: [4]}
@@ -12,5 +13,5 @@ markers:
 detectors: [ring, apriltag, aruco, checkerboard]
 sweep:
   distance_m: [1, 2, 3, 4, 5, 6]
-frames_per_point: 3
+frames_per_point: 1
 seed: 54

@@ -1,21 +1,21 @@
 # Section 5.5 (Table 5, Figs. 11-12): repeatability relative to the first frame of each group,
-# 90 mm markers on the arm at 0 and 45 deg, 2-4 m every 0.2 m. The arm scatters by its
-# repeatability (0.03 mm, 0.003 deg); the label records the commanded pose.
-# (The paper: 22 groups of 100 images per position; here 1 group of 20 per position.)
+# 90 mm markers at 0 and 45 deg, 2-4 m every 0.2 m: the paper's trajectory
+# (configs/trajectories/paper_repeatability.yaml: one group per distance and tilt) reached by
+# the UR5e on its rail, whose repeatability (0.03 mm, 0.003 deg) moves the true pose; the
+# label records the commanded pose. The four markers share one board.
+# (The paper: 22 groups of 100 images; here 22 groups of 3 images.)
 name: sec5_5_repeatability
-description: All four markers (90 mm), 2-4 m every 0.2 m, 0 and 45 deg, 20 frames per position.
+description: All four markers (90 mm) on one board on the arm, 2-4 m every 0.2 m, 0 and 45 deg, 3 frames per group.
 paper: {section: "5.5", tables: [5]}
 scene: scenes/paper_2048.yaml
+layout: together
 markers:
-  - {family: ring, id: 0, size_mm: 90}
-  - {family: apriltag, id: 0, size_mm: 90}
-  - {family: aruco, id: 1, size_mm: 90}
-  - {family: checkerboard, size_mm: 90}
+  - {family: ring, id: 0, size_mm: 90, offset_mm: [-60, -60]}
+  - {family: apriltag, id: 0, size_mm: 90, offset_mm: [60, -60]}
+  - {family: aruco, id: 1, size_mm: 90, offset_mm: [-60, 60]}
+  - {family: checkerboard, size_mm: 90, offset_mm: [60, 60]}
 detectors: [ring, apriltag, aruco, checkerboard]
-sweep:
-  distance_m: {from: 2.0, to: 4.0, step: 0.2}
-  yaw_deg: [0, 45]
-frames_per_point: 20
-groups: point
-arm_repeatability: {translation_sigma_mm: 0.03, rotation_sigma_deg: 0.003}
+trajectory: ../trajectories/paper_repeatability.yaml
+arm: {file: ../arms/ur5e.yaml}
+frames_per_point: 3
 seed: 55

@@ -1,16 +1,14 @@
-# Section 5.6 (Fig. 13): relative accuracy of moves. At 2 m and 4 m the marker moves along x
-# from -200 to +200 mm in 50 mm steps (the paper uses 100 mm steps over 400 mm at 4 m); each
-# move is compared with the first position of its distance (groups: [distance_m]).
+# Section 5.6 (Fig. 13): relative accuracy of moves. "At 2 m, the marker moves +-200 mm in
+# steps of 50 mm along both the X and Y-axis. At 4 m ... 400 mm in steps of 100 mm"
+# (configs/trajectories/paper_xy.yaml), reached by the UR5e on its rail; each move is compared
+# with the first position of its group. Two frames per position (the paper: ten).
 name: sec5_6_moves
-description: Ring marker moved along x at 2 and 4 m, 10 frames per position, relative to the first.
+description: Ring marker moved along camera x and y at 2 and 4 m by the arm, 2 frames per position.
 paper: {section: "5.6"}
 scene: scenes/paper_2048.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
 detectors: [ring, {name: ring, preset: paper}]
-sweep:
-  distance_m: [2.0, 4.0]
-  offset_x_mm: {from: -200, to: 200, step: 50}
-frames_per_point: 10
-groups: [distance_m]
-arm_repeatability: {translation_sigma_mm: 0.03, rotation_sigma_deg: 0.003}
+trajectory: ../trajectories/paper_xy.yaml
+arm: {file: ../arms/ur5e.yaml}
+frames_per_point: 2
 seed: 56

@@ -14,5 +14,5 @@ sweep:
   camera: [jhsm130bs_640x480, jhsm130bs_1280x1024, ts4mcl_180m_25mm]
   distance_m: [2.0]
   offset_x_mm: [-100, -50, 0, 50, 100]
-frames_per_point: 4
+frames_per_point: 2
 seed: 571

@@ -14,6 +14,6 @@ sweep:
   size_mm: [67.5, 90, 126]
   distance_m: [3.0]
   offset_x_mm: [-240, -80, 80, 240]
-frames_per_point: 10
+frames_per_point: 3
 groups: [size_mm]
 seed: 572

@@ -1,14 +1,24 @@
-# Section 5.7.4 (Table 9): relative pose of two markers of one family on one board at 5-7 m,
-# 300 mm apart horizontally; the left one is the reference in each frame (groups: frame).
+# Section 5.7.4 (Table 9): positioning at greater distances, the relative pose of two markers
+# of the same kind within a frame. "In the horizontal direction, we use the left marker as the
+# initial pose ... Then, we calculate the relative pose of the horizontal right marker."
+# Pairs of each of the four markers (90 mm), 300 mm apart horizontally, at 5, 6 and 7 m,
+# ten frames per distance (paper: 100). The vertical case (markers at different depths) is
+# not modelled: the together layout places markers in one plane.
 name: sec5_7_4_distances
-description: Pairs of ring markers 300 mm apart at 5, 6 and 7 m, relative pose within a frame.
+description: Pairs of each marker (90 mm) 300 mm apart at 5, 6 and 7 m, relative pose within a frame, 10 frames each.
 paper: {section: "5.7.4", tables: [9]}
 scene: scenes/paper_2048.yaml
 layout: together
 markers:
-  - {family: ring, id: 0, size_mm: 90, offset_mm: [-150, 0]}
-  - {family: ring, id: 0, size_mm: 90, offset_mm: [150, 0]}
-detectors: [ring, {name: ring, preset: paper}]
+  - {family: ring, id: 0, size_mm: 90, offset_mm: [-150, -300]}
+  - {family: ring, id: 0, size_mm: 90, offset_mm: [150, -300]}
+  - {family: apriltag, id: 0, size_mm: 90, offset_mm: [-150, -100]}
+  - {family: apriltag, id: 0, size_mm: 90, offset_mm: [150, -100]}
+  - {family: aruco, id: 1, size_mm: 90, offset_mm: [-150, 100]}
+  - {family: aruco, id: 1, size_mm: 90, offset_mm: [150, 100]}
+  - {family: checkerboard, size_mm: 90, offset_mm: [-150, 300]}
+  - {family: checkerboard, size_mm: 90, offset_mm: [150, 300]}
+detectors: [ring, apriltag, aruco, checkerboard]
 sweep:
   distance_m: [5.0, 6.0, 7.0]
   yaw_deg: [0]
