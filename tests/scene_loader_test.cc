@@ -262,6 +262,21 @@ TEST_F(SceneFileTest, UnknownKeysAreRejectedEverywhere) {
               "markers[0].cam_from_marker.t_m", "unknown key");
   ExpectError(Scene(kCam, Ring(), "background: {reflectance: 0.5, depth: 2}\n"), "background.depth",
               "unknown key");
+  // The world sections (scene.h): gltf entries, the arm and its sub-sections.
+  const std::string lab = testing::SourcePath("assets/lab/lab_scene.gltf");
+  const std::string arm = testing::SourcePath("configs/arms/ur5e.yaml");
+  ExpectError(Scene(kCam, Ring(), "gltf: [{file: " + lab + ", pose: 1}]\n"), "gltf[0].pose", "unknown key");
+  ExpectError(Scene(kCam, Ring(), "gltf: [{file: " + lab + ", world_from_gltf: {rvec: [0, 0, 0]}}]\n"),
+              "gltf[0].world_from_gltf.rvec", "unknown key");
+  ExpectError(Scene(kCam, Ring(), "arm: {file: " + arm + ", speed: 1}\n"), "arm.speed", "unknown key");
+  ExpectError(Scene(kCam, Ring(), "arm: {file: " + arm + ", marker: 0, repeatability: {sigma: 1}}\n"),
+              "arm.repeatability.sigma", "unknown key");
+  ExpectError(Scene(kCam, Ring(), "arm: {file: " + arm + ", links: {file: " + lab + ", pose: 0}}\n"),
+              "arm.links.pose", "unknown key");
+  ExpectError(Scene(kCam, Ring(), "arm: {file: absent_arm.yaml}\n"), "arm.file", "not found");
+  ExpectError(Scene(kCam, Ring(), "world_from_cam: {translation_m: [0, 0, 1]}\narm: {file: " + arm +
+                                      ", world_from_cam: {translation_m: [0, 0, 1]}}\n"),
+              "arm.world_from_cam", "give it once");
 }
 
 TEST_F(SceneFileTest, BadCamera) {
