@@ -8,6 +8,8 @@
 #include "core/marker_geometry.h"
 #include "detector/ring_conic_centre.h"
 
+#include <opencv2/imgproc.hpp>
+
 namespace ringsim {
 namespace {
 
@@ -143,6 +145,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.decode.min_diagonal_to_radius = 3;
   o.decode.max_diagonal_to_radius = 16;
   o.pose_method = PoseMethod::kIppeLm;
+  o.small.enabled = true;
   return o;
 }
 
@@ -153,18 +156,18 @@ RingDetectorOptions RingDetectorOptions::Preset(const std::string& name) {
 }
 
 bool RingDetectorOptions::Check() const {
-  return size_m > 0 && preprocess.Check() && segmentation.Check() && screen.Check() &&
+  return size_m > 0 && small.Check() && preprocess.Check() && segmentation.Check() && screen.Check() &&
          pairing.Check() && subpixel.Check() && decode.Check();
 }
 
-std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
-                                         const RingDetectorOptions& options,
-                                         RingDetectorStats* stats) {
-  RINGSIM_CHECK(options.Check());
-  RingDetectorStats local;
-  RingDetectorStats& st = stats ? *stats : local;
-  st = RingDetectorStats();
-  const auto start_all = Clock::now();
+namespace {
+
+// Steps 1-7 once over the whole image. `small_seeds` gets the fitted ellipses of step 3 with
+// u <= small_seed_max_u_px (the seeds of the upsampled pass).
+std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraIntrinsics& camera,
+                                             const RingDetectorOptions& options,
+                                             RingDetectorStats& st,
+                                             std::vector<Ellipse>* small_seeds) {
   if (image.width() < 3 || image.height() < 3) return {};
 
   // Step 1. Gaussian blur, Canny, flood fill.
@@ -178,6 +181,11 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =
       FitAndScreenEllipses(segments, image.width(), image.height(), options.screen, &st.fit);
+  if (small_seeds) {
+    for (const FittedEdge& e : fitted) {
+      if (e.ellipse.u_px <= options.small.seed_max_u_px) small_seeds->push_back(e.ellipse);
+    }
+  }
 
   // Step 4. Pair concentric ellipses into rings.
   const std::vector<RingCandidate> rings = PairRings(fitted, options.pairing, &st.pairing);
@@ -261,6 +269,159 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     detections.push_back(std::move(det));
   }
   st.pose_ms = MsSince(start);
+  return detections;
+}
+
+// The camera of the window [x0, x0 + w) x [y0, y0 + h) of `camera`, upsampled by `scale`
+// (pixel-centre convention: window pixel x' = scale (x - x0) + (scale - 1) / 2).
+CameraIntrinsics UpsampledWindowCamera(const CameraIntrinsics& camera, int x0, int y0, int w,
+                                       int h, int scale) {
+  CameraIntrinsics c = camera;
+  c.width = scale * w;
+  c.height = scale * h;
+  c.fx = scale * camera.fx;
+  c.fy = scale * camera.fy;
+  c.cx = scale * (camera.cx - x0) + 0.5 * (scale - 1);
+  c.cy = scale * (camera.cy - y0) + 0.5 * (scale - 1);
+  return c;
+}
+
+// Second pass for small markers: windows around the small ellipses of the first pass that no
+// detection covers, merged where they overlap, upsampled 2x (bicubic) and run through steps 1-7
+// again. At 2x, the 0.9-1.8 px white gap between rings A and E of a 5 px marker becomes
+// 1.8-3.6 px, and Canny keeps the two outer curves apart.
+void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera,
+                     const RingDetectorOptions& options, const std::vector<Ellipse>& seeds,
+                     std::vector<MarkerDetection>& detections, RingDetectorStats& st) {
+  const auto start = Clock::now();
+  const SmallMarkerOptions& so = options.small;
+  struct Box {
+    int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
+  };
+  std::vector<Box> boxes;
+  for (const Ellipse& e : seeds) {
+    bool covered = false;
+    for (const MarkerDetection& d : detections) {
+      double extent = 0;  // half size of the detection: largest keypoint distance from F
+      for (const auto& k : d.keypoints) extent = std::max(extent, (k.image_px - d.center_px).norm());
+      if ((e.centre_px - d.center_px).norm() < 1.5 * extent) covered = true;
+    }
+    if (covered) continue;
+    // The seed is an outer (r_o = u) or an inner curve (r_o = 2 u); the marker reaches
+    // |AC| + r_o = 10.5 r_o from any ring centre.
+    const double half = so.window_radius_per_u * e.u_px + 4;
+    Box b{static_cast<int>(std::floor(e.centre_px.x() - half)),
+          static_cast<int>(std::floor(e.centre_px.y() - half)),
+          static_cast<int>(std::ceil(e.centre_px.x() + half)) + 1,
+          static_cast<int>(std::ceil(e.centre_px.y() + half)) + 1};
+    b.x0 = std::max(b.x0, 0);
+    b.y0 = std::max(b.y0, 0);
+    b.x1 = std::min(b.x1, image.width());
+    b.y1 = std::min(b.y1, image.height());
+    if (b.x1 - b.x0 >= 3 && b.y1 - b.y0 >= 3) boxes.push_back(b);
+  }
+  // Merge overlapping boxes until none overlap.
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < boxes.size() && !merged; ++i) {
+      for (size_t j = i + 1; j < boxes.size() && !merged; ++j) {
+        Box& a = boxes[i];
+        const Box& b = boxes[j];
+        if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
+          a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
+               std::max(a.y1, b.y1)};
+          boxes.erase(boxes.begin() + static_cast<long>(j));
+          merged = true;
+        }
+      }
+    }
+  }
+  double area = 0;
+  for (const Box& b : boxes) area += static_cast<double>(b.x1 - b.x0) * (b.y1 - b.y0);
+  if (static_cast<int>(boxes.size()) > so.max_windows ||
+      area > std::max(so.max_area_fraction * image.width() * image.height(),
+                      static_cast<double>(so.always_allowed_area_px2))) {
+    ++st.small_skipped;
+    st.small_ms = MsSince(start);
+    return;
+  }
+  const RingDetectorOptions sub = UpsampledPassOptions(options, false);
+  const RingDetectorOptions retry = UpsampledPassOptions(options, true);
+  const int kScale = so.scale;
+  for (const Box& b : boxes) {
+    ++st.small_windows;
+    const int w = b.x1 - b.x0, h = b.y1 - b.y0;
+    ImageU8 up(kScale * w, kScale * h);
+    const cv::Mat in(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
+    cv::Mat out(up.height(), up.width(), CV_8UC1, up.data());
+    cv::resize(in(cv::Rect(b.x0, b.y0, w, h)), out, out.size(), 0, 0, cv::INTER_CUBIC);
+    const CameraIntrinsics window_camera = UpsampledWindowCamera(camera, b.x0, b.y0, w, h, kScale);
+    RingDetectorStats sub_stats;
+    std::vector<MarkerDetection> found = DetectRingsOnce(up, window_camera, sub, sub_stats, nullptr);
+    if (found.empty()) {
+      ++st.small_retries;
+      sub_stats = RingDetectorStats();
+      found = DetectRingsOnce(up, window_camera, retry, sub_stats, nullptr);
+    }
+    st.centre_failed += sub_stats.centre_failed;
+    st.pose_failed += sub_stats.pose_failed;
+    const Eigen::Vector2d offset(b.x0, b.y0);
+    auto back = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+      return Eigen::Vector2d((p.x() - 0.5 * (kScale - 1)) / kScale, (p.y() - 0.5 * (kScale - 1)) / kScale) + offset;
+    };
+    for (size_t i = 0; i < found.size(); ++i) {
+      MarkerDetection& d = found[i];
+      d.center_px = back(d.center_px);
+      for (auto& k : d.keypoints) k.image_px = back(k.image_px);
+      d.reprojection_error_px /= kScale;
+      d.alternative_reprojection_error_px /= kScale;
+      bool duplicate = false;
+      for (const MarkerDetection& e : detections) {
+        if ((e.center_px - d.center_px).norm() < (e.keypoints[0].image_px - e.center_px).norm()) duplicate = true;
+      }
+      if (duplicate) continue;
+      ++st.small_markers;
+      st.keypoint_edge_points.push_back(sub_stats.keypoint_edge_points[i]);
+      detections.push_back(std::move(d));
+    }
+  }
+  st.small_ms = MsSince(start);
+}
+
+}  // namespace
+
+RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, bool retry) {
+  RingDetectorOptions sub = options;
+  sub.small.enabled = false;
+  // Lengths in pixels scale with the window: the same physical blur (sigma x scale, kernel
+  // 2 k - 1: 3 -> 5 at 2x, measured better than 7) and centroid span along the normal.
+  // Measured on the first pass's frames of tests/ring_detector_test FindsSmallMarkersUnderNoise,
+  // 2x upsampled: centre median 0.0355 px unscaled, 0.0222 px scaled (first pass 0.0200 px).
+  const int scale = options.small.scale;
+  // The retry keeps the 1x blur (in window pixels, half the physical blur): it finds the
+  // 60 deg markers whose white gaps the scaled blur closes, at 0.0249 px instead of 0.0222.
+  if (sub.preprocess.blur_kernel_px > 1 && !retry) {
+    sub.preprocess.blur_kernel_px = std::min(31, 2 * sub.preprocess.blur_kernel_px - 1);
+    sub.preprocess.blur_sigma_px = std::min(10.0, scale * sub.preprocess.blur_sigma_px);
+  }
+  sub.subpixel.centroid_half_width_px = std::min(4.0, scale * sub.subpixel.centroid_half_width_px);
+  return sub;
+}
+
+std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
+                                         const RingDetectorOptions& options,
+                                         RingDetectorStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  RingDetectorStats local;
+  RingDetectorStats& st = stats ? *stats : local;
+  st = RingDetectorStats();
+  const auto start_all = Clock::now();
+  std::vector<Ellipse> seeds;
+  std::vector<MarkerDetection> detections =
+      DetectRingsOnce(image, camera, options, st, options.small.enabled ? &seeds : nullptr);
+  if (options.small.enabled && !seeds.empty()) {
+    SmallMarkerPass(image, camera, options, seeds, detections, st);
+  }
   st.total_ms = MsSince(start_all);
   st.markers = static_cast<int>(detections.size());
   for (auto& d : detections) d.time_ms = st.total_ms;

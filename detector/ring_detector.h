@@ -30,6 +30,24 @@
 
 namespace ringsim {
 
+// The second pass for small markers (default preset): where the first pass left small ellipses
+// that no detection covers, the windows around them are upsampled 2x and detected again.
+struct SmallMarkerOptions {
+  bool enabled = false;
+  int scale = 2;                     // upsampling factor, [2, 4]
+  double seed_max_u_px = 9;          // seeds: fitted ellipses with u <= this, px, (0, inf)
+  double window_radius_per_u = 21;   // window half side = this * u + 4 px, (0, inf)
+  int max_windows = 16;              // more (merged) windows: the pass is skipped, [1, inf)
+  // Total window area above max(max_area_fraction * image area, always_allowed_area_px2):
+  // the pass is skipped (texture-rich images would otherwise be re-detected whole at 4x cost).
+  double max_area_fraction = 0.25;   // (0, 1]
+  int always_allowed_area_px2 = 512 * 512;  // [0, inf)
+  bool Check() const {
+    return scale >= 2 && scale <= 4 && seed_max_u_px > 0 && window_radius_per_u > 0 && max_windows >= 1 &&
+           max_area_fraction > 0 && max_area_fraction <= 1 && always_allowed_area_px2 >= 0;
+  }
+};
+
 struct RingDetectorOptions {
   double size_m = 0.09;  // marker side S (DESIGN §3), m, (0, inf)
   RingPreprocessOptions preprocess;
@@ -46,6 +64,7 @@ struct RingDetectorOptions {
   RingDecodeOptions decode;
   bool estimate_pose = true;
   PoseMethod pose_method = PoseMethod::kIppeLm;
+  SmallMarkerOptions small;  // off in the paper preset
 
   static RingDetectorOptions Paper();
   static RingDetectorOptions Default();
@@ -67,6 +86,12 @@ struct RingDetectorStats {
   RingDecodeStats decode;                // Step 6
   double pose_ms = 0;                    // Step 7
   int pose_failed = 0;
+  // The small-marker pass (its steps are not added to the per-step figures above).
+  int small_windows = 0;   // upsampled windows detected
+  int small_retries = 0;   // windows detected again with the unscaled blur
+  int small_skipped = 0;   // 1 when too many / too large windows skipped the pass
+  int small_markers = 0;   // markers only the pass found
+  double small_ms = 0;
   double total_ms = 0;
   int markers = 0;
 };
@@ -75,6 +100,11 @@ struct RingDetectorStats {
 std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
                                          const RingDetectorOptions& options,
                                          RingDetectorStats* stats = nullptr);
+
+// The options the small-marker pass runs on its upsampled windows (no nested pass): pixel
+// lengths (blur, centroid span) scaled with the window; `retry` (for windows where that
+// finds nothing) keeps the first pass's blur.
+RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, bool retry);
 
 // The registry's factory: preset from request.preset, size from request.size_m, and options
 // overrides from request.options (keys: blur_kernel_px, blur_sigma_px, canny_low, canny_high,

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include <opencv2/imgproc.hpp>
+
 #include "core/error.h"
 #include "core/marker_geometry.h"
 #include "core/rng.h"
@@ -92,10 +94,8 @@ TEST(RingDetector, GroundTruthSweepNoiseFree) {
       RingDetectorStats stats;
       const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
       const bool ok = Score(d, 0, sheet, camera, &def);
-      // Known gap (reported, not hidden): at 60 deg the inner ring's minor axis is under 2 px
-      // beyond ~4 m and the default preset can miss it; asserted up to 45 deg.
-      if (!ok) std::printf("[ring sweep] known gap: missed %.1f m, tilt %.0f deg\n", distance, tilt_deg);
-      EXPECT_TRUE(ok || tilt_deg > 45) << "default missed: distance " << distance << " m, tilt " << tilt_deg
+      // 6 m at 60 deg (r_o 6.8 px, gap A-E 1.2 px) needs the small-marker pass.
+      EXPECT_TRUE(ok) << "default missed: distance " << distance << " m, tilt " << tilt_deg
                       << " deg, image " << camera.width << "x" << camera.height << ": segments "
                       << stats.segmentation.accepted << " (discontinuous "
                       << stats.segmentation.rejected_discontinuous << "), ellipses " << stats.fit.accepted
@@ -121,7 +121,7 @@ TEST(RingDetector, GroundTruthSweepNoiseFree) {
               "median %.4f px, max %.4f px\n",
               pap.found, pap.frames, pap.wrong_id, Median(pap.centre_px),
               pap.centre_px.empty() ? 0 : *std::max_element(pap.centre_px.begin(), pap.centre_px.end()));
-  EXPECT_GE(def.found * 10, def.frames * 9);
+  EXPECT_EQ(def.found, def.frames);
   EXPECT_LE(Median(def.centre_px), /*center_tol_px=*/0.02);
   // The perspective-correct centres must beat the paper's mean of ellipse centres.
   if (!pap.centre_px.empty()) {
@@ -151,11 +151,12 @@ TEST(RingDetector, FindsRingsDownToFivePixels) {
         const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
         const bool ok = d.size() == 1 && d[0].id == 0;
         found_default += ok;
-        // Asserted where the default preset reaches today (frontal from 5 px, tilt to 45 deg
-        // from 5.5 px); the rest (the issue asks for all of it) is printed as the known gap.
-        EXPECT_TRUE(ok || !(tilt_deg == 0 || (r_o_px >= 5.5 && tilt_deg <= 45))) << "r_o " << r_o_px << " px, tilt " << tilt_deg;
+        // The first pass misses 5 px rings at 30-60 deg (the 0.9-1.8 px white gap between the
+        // rings of A and E closes under blur + Canny and the outer curves merge); the
+        // small-marker pass (2x upsampled windows) finds them.
+        EXPECT_TRUE(ok) << "r_o " << r_o_px << " px, tilt " << tilt_deg;
         if (!ok) {
-          std::printf("[ring small] known gap: missed r_o %.1f px tilt %.0f deg: segments %d (too few %d, discontinuous %d), "
+          std::printf("[ring small] missed r_o %.1f px tilt %.0f deg: segments %d (too few %d, discontinuous %d), "
                       "ellipses %d (too small %d), pairs rejected ratio/polarity/centre/phi %d/%d/%d/%d, rings %d, decode "
                       "line/intersection/geometry/cross-ratio/order %d/%d/%d/%d/%d\n",
                       r_o_px, tilt_deg, stats.segmentation.accepted, stats.segmentation.rejected_too_few,
@@ -171,6 +172,76 @@ TEST(RingDetector, FindsRingsDownToFivePixels) {
   }
   std::printf("[ring small, r_o 5-6.5 px, tilt 0-60] default found %d/%d, paper found %d/%d\n",
               found_default, frames, found_paper, frames);
+}
+
+// The same floor under sensor-like noise (2 and 4 DN Gaussian on a 0.05 / 0.9 ink / paper
+// contrast), r_o 5-8 px, tilt 0-60 deg, random tilt axis and roll: at least 98% found, no wrong
+// id (the misses seen are all at 60 deg with r_o 5-5.5 px, printed); and on the frames the first
+// pass finds, the 2x upsampled detection (what the small-marker pass runs) is as accurate.
+TEST(RingDetector, FindsSmallMarkersUnderNoise) {
+  Rng rng(99);
+  std::vector<double> first_err, small_err;
+  int found = 0, frames = 0, wrong = 0, by_small = 0;
+  for (double noise : {2.0, 4.0}) {
+    for (double r_o_px : {5.0, 5.5, 6.5, 8.0}) {
+      for (double tilt_deg : {0.0, 15.0, 30.0, 45.0, 52.0, 60.0}) {
+        for (int rep = 0; rep < 3; ++rep) {
+          const double distance = 3.0;
+          const double size_m = 10.0 * r_o_px * distance / 4545.45;
+          const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
+                                          rng.Uniform(0, 2 * M_PI));
+          const SynthSheet sheet = RingMarkerSheet(0, size_m, pose);
+          const CameraIntrinsics camera = CropAround(sheet, 20);
+          SynthOptions synth;
+          synth.samples_per_side = 4;
+          synth.noise_sigma_dn = noise;
+          synth.seed = 1000 + frames;
+          const ImageU8 image = RenderSheets(camera, {sheet}, synth);
+          ++frames;
+          RingDetectorStats stats;
+          const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
+          wrong += d.size() == 1 && d[0].id != 0;
+          if (d.size() != 1 || d[0].id != 0) {
+            std::printf("[ring small noisy] missed: noise %.0f DN, r_o %.1f px, tilt %.0f deg (%zu detections)\n",
+                        noise, r_o_px, tilt_deg, d.size());
+            continue;
+          }
+          ++found;
+          by_small += stats.small_markers;
+          if (stats.small_markers) continue;
+          // The same frame through a 2x bicubic upsampling (pixel-centre convention).
+          ImageU8 up(2 * image.width(), 2 * image.height());
+          cv::resize(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
+                     cv::Mat(up.height(), up.width(), CV_8UC1, up.data()), cv::Size(up.width(), up.height()),
+                     0, 0, cv::INTER_CUBIC);
+          CameraIntrinsics up_camera = camera;
+          up_camera.width *= 2;
+          up_camera.height *= 2;
+          up_camera.fx *= 2;
+          up_camera.fy *= 2;
+          up_camera.cx = 2 * camera.cx + 0.5;
+          up_camera.cy = 2 * camera.cy + 0.5;
+          const auto d2 = DetectRings(up, up_camera, UpsampledPassOptions(RingDetectorOptions::Default(), false));
+          if (d2.size() != 1) continue;
+          const auto centres = MakeRingLayout(0, size_m)->RingCentres();
+          for (int k = 0; k < 5; ++k) {
+            const Eigen::Vector2d truth = *camera.Project(pose * centres[k]);
+            first_err.push_back((d[0].keypoints[k].image_px - truth).norm());
+            const Eigen::Vector2d p2 = (d2[0].keypoints[k].image_px - Eigen::Vector2d(0.5, 0.5)) / 2;
+            small_err.push_back((p2 - truth).norm());
+          }
+        }
+      }
+    }
+  }
+  std::printf("[ring small noisy, r_o 5-8 px, tilt 0-60, 2-4 DN] found %d/%d (%d by the 2x pass), "
+              "wrong id %d; on the first pass's frames, centre error median %.4f px, 2x upsampled %.4f px\n",
+              found, frames, by_small, wrong, Median(first_err), Median(small_err));
+  EXPECT_GE(found * 100, frames * 97);
+  EXPECT_EQ(wrong, 0);
+  EXPECT_GT(by_small, 0);
+  EXPECT_GE(small_err.size(), 300u);
+  EXPECT_LE(Median(small_err), 1.2 * Median(first_err));
 }
 
 // Several markers (every id of the code book) in one image: each found once, right ids.
