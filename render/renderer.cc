@@ -24,14 +24,6 @@ constexpr int kKeyInvalid = -3;   // no ray (beyond the valid radius)
 constexpr int kKeyBackdrop = -2;  // nothing hit
 constexpr int kKeyBackground = -1;
 int MarkerKey(int marker_index, bool ink) { return 2 * marker_index + (ink ? 1 : 0); }
-// Meshes: one key per mesh and reflectance level (1/64 steps), so that silhouettes and
-// texture edges (a checker's squares) are refined, and smooth shading is not.
-constexpr int kMeshReflectanceLevels = 64;
-int MeshKey(int mesh_index, double reflectance) {
-  const int level = static_cast<int>(std::lround(reflectance * (kMeshReflectanceLevels - 1)));
-  return -4 - (mesh_index * kMeshReflectanceLevels + level);
-}
-
 // SplitMix64 finaliser: a well-mixed 64-bit hash step.
 uint64_t Mix(uint64_t z) {
   z += 0x9e3779b97f4a7c15ull;
@@ -39,6 +31,18 @@ uint64_t Mix(uint64_t z) {
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
   return z ^ (z >> 31);
 }
+// Meshes: one key per mesh, reflectance level (1/64 steps) and face orientation (normal
+// rounded to 1/4 per component), so that silhouettes, texture edges (a checker's squares) and
+// the edges between a box's faces (shaded differently under a light) are refined, and the
+// diagonal of a flat quad is not. Hashed into the negative ints below the other keys.
+int MeshKey(int mesh_index, double reflectance, const Eigen::Vector3d& normal) {
+  constexpr int kReflectanceLevels = 64;
+  uint64_t h = Mix(static_cast<uint64_t>(mesh_index));
+  h = Mix(h ^ static_cast<uint64_t>(std::lround(reflectance * (kReflectanceLevels - 1))));
+  for (int k = 0; k < 3; ++k) h = Mix(h ^ static_cast<uint64_t>(std::lround(4.0 * normal[k]) + 8));
+  return -4 - static_cast<int>(h & 0x3fffffffu);
+}
+
 double ToUnit(uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
 
 int ExactSqrt(int n) {
@@ -196,7 +200,7 @@ float FrameRenderer::ShadeLane(const Batch& batch, int lane, int* key, AuxSample
       hit.point_cam = o + pick.t * d;
       hit.normal_cam = embree_.MeshNormal(pick, d);
       hit.reflectance = embree_.MeshReflectance(pick);
-      *key = MeshKey(pick.index, hit.reflectance);
+      *key = MeshKey(pick.index, hit.reflectance, hit.normal_cam);
       break;
     case SurfacePick::Kind::kBackground: {
       hit.on_background_plane = true;
