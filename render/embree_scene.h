@@ -14,7 +14,10 @@
 // double). Every triangle occludes from both sides (glTF's doubleSided only concerns
 // back-face culling of open surfaces; a solid's back faces are never seen); shading is
 // matte with reflectance = Rec. 709 luminance of the linear base colour (factor * texture
-// at the interpolated TEXCOORD_0), the same Lambertian model as the background.
+// at the interpolated TEXCOORD_0), the same Lambertian model as the background; alpha is
+// ignored (every mesh is opaque). A scene with meshes traces every ray against both Embree
+// scenes (render_bench --mesh: 1.5x the marker-only frame); without meshes the second scene
+// does not exist and costs nothing.
 //
 // The background plane is NOT an Embree primitive: it is infinite, and markers are often
 // stuck onto it (coplanar), where a float-precision depth test would z-fight. It is
