@@ -260,6 +260,29 @@ std::string RingShapesMarkdown(const nlohmann::json& summary) {
       if (fraction < 0.95) md += " **This disagrees with the paper's rule.**";
     }
     md += "\n\n";
+    // Per sweep point (exposure for Fig. 6, tilt for Fig. 7): the mean over rings A..E.
+    md += "| point | values | rings measured | h mean | h A | h E | u/v mean | delta-phi mean [deg] |\n|---|---|---|---|---|---|---|---|\n";
+    for (const auto& p : d["points"]) {
+      if (!p.contains("ring_shapes")) continue;
+      const auto& ps = p["ring_shapes"];
+      std::string values;
+      for (const auto& [k, v] : p["values"].items()) {
+        if (k == "point" || k == "width_px" || k == "height_px") continue;
+        values += (values.empty() ? "" : " ") + k + "=" + Fmt(Num(v), 4);
+      }
+      double uv = 0, dphi = 0;
+      int n_uv = 0, n_dphi = 0;
+      for (const auto& [ring, v] : ps["rings"].items()) {
+        const double a = Get(v, {"u_over_v", "mean"}), b = Get(v, {"delta_phi_deg", "mean"});
+        if (std::isfinite(a)) uv += a, ++n_uv;
+        if (std::isfinite(b)) dphi += b, ++n_dphi;
+      }
+      md += "| " + std::to_string(p["values"].value("point", 0)) + " | " + values + " | " +
+            std::to_string(static_cast<int>(Get(ps, {"h", "n"}))) + " | " + Fmt(Get(ps, {"h", "mean"}), 4) + " | " +
+            Fmt(Get(ps, {"rings", "A", "h", "mean"}), 4) + " | " + Fmt(Get(ps, {"rings", "E", "h", "mean"}), 4) + " | " +
+            Fmt(n_uv ? uv / n_uv : NAN, 4) + " | " + Fmt(n_dphi ? dphi / n_dphi : NAN) + " |\n";
+    }
+    md += "\n";
     if (!rs["delta_phi_by_u_over_v"].empty()) {
       md += "| u/v | rings | delta-phi mean [deg] | delta-phi max [deg] |\n|---|---|---|---|\n";
       for (const auto& b : rs["delta_phi_by_u_over_v"]) {
@@ -520,19 +543,20 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
   md += "## Per sweep point\n\n";
   for (const auto& [name, d] : summary["detectors"].items()) {
     md += "### " + name + "\n\n";
-    md += "| point | values | rate | t err mean [mm] | t err max | rel. err [%] | r err mean [deg] | Δt eq.17 [mm] | Δr eq.17 [deg] | arm t [mm] |\n";
-    md += "|---|---|---|---|---|---|---|---|---|---|\n";
+    md += "| point | group | values | rate | t err mean [mm] | t err max | rel. err [%] | r err mean [deg] | Δt eq.17 [mm] | Δr eq.17 [deg] | rel. Δt mean [mm] | arm t [mm] |\n";
+    md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& p : d["points"]) {
       std::string values;
       for (const auto& [k, v] : p["values"].items()) {
         if (k == "point") continue;
         values += (values.empty() ? "" : " ") + k + "=" + Fmt(Num(v), 4);
       }
-      md += "| " + std::to_string(p["values"].value("point", 0)) + " | " + values + " | " +
+      md += "| " + std::to_string(p["values"].value("point", 0)) + " | " + p.value("group", std::string()) + " | " + values + " | " +
             Fmt(Num(p["detection_rate"])) + " | " + Fmt(Get(p, {"translation_mm", "mean"})) + " | " +
             Fmt(Get(p, {"translation_mm", "max"})) + " | " + Fmt(Get(p, {"relative_error_pct", "mean"})) + " | " +
             Fmt(Get(p, {"rotation_deg", "mean"})) + " | " + Fmt(Get(p, {"relative", "eq17_translation_mm"})) +
-            " | " + Fmt(Get(p, {"relative", "eq17_rotation_deg"})) + " | " + Fmt(Get(p, {"arm", "translation_mm", "mean"})) +
+            " | " + Fmt(Get(p, {"relative", "eq17_rotation_deg"})) + " | " + Fmt(Get(p, {"relative", "translation_mm", "mean"})) +
+            " | " + Fmt(Get(p, {"arm", "translation_mm", "mean"})) +
             " |\n";
     }
     md += "\n";
@@ -581,6 +605,15 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     plot("error_vs_angle.svg", angle, angle, "Rotation error vs angle", "mean rotation error [deg]",
          [](const nlohmann::json& p) { return Get(p, {"rotation_deg", "mean"}); });
   }
+  // The relative protocols (5.5-5.7): the deviation of each move from its group's first pose.
+  bool has_relative = false;
+  for (const auto& [name, d] : summary["detectors"].items()) has_relative |= Get(d["overall"], {"relative", "n"}) > 0;
+  const std::string moved = VaryingAxis(summary, {"offset_x_mm", "offset_y_mm", "yaw_deg", "pitch_deg", "roll_deg", "distance_m"});
+  if (has_relative && !moved.empty()) {
+    plot("relative_error_vs_" + moved + ".svg", moved, moved, "Relative translation error (against the group's first pose)",
+         "mean relative translation error [mm]",
+         [](const nlohmann::json& p) { return Get(p, {"relative", "translation_mm", "mean"}); });
+  }
   if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
     plot("recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
          "detection rate", [](const nlohmann::json& p) { return Get(p, {"detection_rate"}); });
@@ -627,7 +660,15 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     WriteFileAtomic(out_dir + "/plots/delta_phi_vs_u_over_v.svg", LinePlotSvg(series, o));
     plots.push_back("plots/delta_phi_vs_u_over_v.svg");
   }
-  const std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
+  std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
+  if (!experiment_file.empty()) {
+    // The experiment's own description (what was run, and how it departs from the paper).
+    const std::string description = ConfigNode::LoadFile(experiment_file).String("description", "");
+    const size_t title_end = md.find('\n');
+    if (!description.empty() && title_end != std::string::npos) {
+      md.insert(title_end + 1, "\n" + description + " (" + experiment_file + ")\n");
+    }
+  }
   WriteFileAtomic(out_dir + "/report.md", md);
   WriteFileAtomic(out_dir + "/report.html", MarkdownToHtml(md));
 }
