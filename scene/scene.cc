@@ -54,11 +54,22 @@ Background ParseBackground(const ConfigNode& node) {
   return b;
 }
 
-// Loads a glTF file named by `node`'s key `file_key` (relative to the scene file), rethrowing
+// A file named in the scene: relative to the scene file; when nothing is there but the path
+// exists from the working directory, that one (so `configs/arms/ur5e.yaml` works from the
+// repository root, as on the command line). Missing in both: the scene-relative path, so
+// the error names where it was looked for first.
+std::string SceneRelativePath(const ConfigNode& node, const std::string& key) {
+  const std::string given = node.String(key);
+  const std::string beside = ResolvePath(node.file(), given);
+  if (FileExists(beside) || given.empty() || given[0] == '/' || !FileExists(given)) return beside;
+  return given;
+}
+
+// Loads a glTF file named by `node`'s key `file_key` (SceneRelativePath), rethrowing
 // its errors under the scene's file:key so the message names both files.
 GltfScene LoadGltfAt(const ConfigNode& node, const std::string& file_key,
                      const GltfLoadOptions& options) {
-  const std::string path = ResolvePath(node.file(), node.String(file_key));
+  const std::string path = SceneRelativePath(node, file_key);
   try {
     return LoadGltfScene(path, options);
   } catch (const Error& e) {
@@ -99,7 +110,7 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
                           const std::optional<Rigid3d>& scene_world_from_cam) {
   node.CheckKeys({"file", "joints_deg", "target", "world_from_base", "world_from_cam",
                   "flange_from_marker", "marker", "links", "repeatability"});
-  const std::string arm_path = ResolvePath(node.file(), node.String("file"));
+  const std::string arm_path = SceneRelativePath(node, "file");
   if (!FileExists(arm_path)) throw node.MakeError("file", "arm file '" + arm_path + "' not found");
   ArmModel arm;
   try {

@@ -8,6 +8,21 @@
 // world_from_cam in it, and the marker an arm carries gets its cam_from_marker from the
 // kinematics. Markers given directly (with cam_from_marker) stay camera-relative, and so
 // does the background plane (cam_from_plane).
+//
+// Sections of the world (configs/scenes/lab.yaml uses each key):
+//   world_from_cam: {rvec_deg | rvec_rad, translation_m}   the camera in the world (default:
+//                   the arm file's when there is an arm, else the identity)
+//   gltf: [{file, world_from_gltf: pose, nodes: [names]}]  meshes (LoadGltfScene; nodes:
+//                   only these and their descendants)
+//   arm: {file (arm YAML), joints_deg: [6] | target: cam_from_marker pose (solved by IK, an
+//         error when unreachable), world_from_base, world_from_cam, flange_from_marker
+//         (overrides of the arm file's), marker: index into markers (its entry has no
+//         cam_from_marker), links: {file, nodes: {link index: node name}} (default link0 ..
+//         link6; posed at the commanded joints by PoseArmLinks), repeatability: {seed,
+//         translation_sigma_mm, rotation_sigma_deg} (default: the arm file's sigmas and a
+//         seed derived from the scene seed)}
+// File paths are relative to the scene file (or, when nothing is there, to the working
+// directory).
 #pragma once
 
 #include <cstdint>
