@@ -367,6 +367,21 @@ TEST(GltfRender, SameBytesWithOneAndTwoThreadsAndUnderThePhysicalCamera) {
   ASSERT_EQ(one.radiance.size(), two.radiance.size());
   EXPECT_EQ(std::memcmp(one.radiance.data(), two.radiance.data(), one.radiance.size() * sizeof(float)), 0);
   EXPECT_EQ(std::memcmp(one.depth_m.data(), two.depth_m.data(), one.depth_m.size() * sizeof(float)), 0);
+  // And the written files (PNG, EXR, label), byte for byte.
+  auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  FrameJobOptions job;
+  job.write_exr = true;
+  job.threads = 1;
+  const FrameJobResult file_one = RenderFrameToFiles(scene, testing::MakeTempDir("gltf_det1"), 0, 5, job);
+  job.threads = 2;
+  const FrameJobResult file_two = RenderFrameToFiles(scene, testing::MakeTempDir("gltf_det2"), 0, 5, job);
+  EXPECT_EQ(bytes(file_one.image_path), bytes(file_two.image_path));
+  EXPECT_EQ(bytes(file_one.exr_path), bytes(file_two.exr_path));
+  EXPECT_EQ(bytes(file_one.label_path), bytes(file_two.label_path));
+  EXPECT_GT(bytes(file_one.exr_path).size(), 1000u);
 
   // Light and motion: the box and the wall are lit as Lambertian surfaces; the wall pixel
   // far from the marker does not change when the marker moves during the exposure.
