@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/config.h"
 #include "core/json_io.h"
@@ -44,6 +46,7 @@ struct FamilyCase {
   double rotation_tol_deg;   // angle(R, R_label)
   std::string options_yaml = "";  // --detector-config contents
   double mean_offset_tol_px = 0.1;  // |mean over keypoints of (detected - label)|
+  double median_tol_px = 0.1;       // median |detected - label| over all poses' keypoints
 };
 
 std::string CaseName(const ::testing::TestParamInfo<FamilyCase>& info) {
@@ -79,6 +82,7 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
   ASSERT_EQ(detector->name(), c.detector);
 
   constexpr int kNumPoses = 4;
+  std::vector<double> all_errors_px;
   for (int pose_index = 0; pose_index < kNumPoses; ++pose_index) {
     Scene scene;
     scene.source_file = "baseline_render_test";
@@ -127,6 +131,7 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
       ASSERT_TRUE(label_px.count(k.name)) << "unknown keypoint " << k.name;
       const double err = (k.image_px - label_px[k.name]).norm();
       worst_px = std::max(worst_px, err);
+      all_errors_px.push_back(err);
       EXPECT_LT(err, c.keypoint_tol_px) << c.detector << " pose " << pose_index << " " << k.name
                                         << " at " << k.image_px.transpose() << " label "
                                         << label_px[k.name].transpose();
@@ -145,6 +150,10 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
     std::printf("%s pose %d: worst keypoint %.4f px, |dt| %.3f mm, dR %.4f deg\n",
                 c.detector.c_str(), pose_index, worst_px, t_err * 1e3, r_err_deg);
   }
+  std::sort(all_errors_px.begin(), all_errors_px.end());
+  const double median_px = all_errors_px[all_errors_px.size() / 2];
+  std::printf("%s: median keypoint %.4f px\n", c.name.c_str(), median_px);
+  EXPECT_LT(median_px, c.median_tol_px) << c.name;
 }
 
 MarkerSpec Spec(const std::string& family, double size_m) {
@@ -155,39 +164,46 @@ MarkerSpec Spec(const std::string& family, double size_m) {
   return spec;
 }
 
-// Tolerances: keypoints 0.1 px (the bound for clean renders) where the library
-// reaches it: the ring (conic centres) and the checkerboard (saddle points, cornerSubPix).
-// Square tags do not, with their libraries' defaults: libapriltag's refine_edges (quads fitted
-// on the 2x decimated image, edges refined at full resolution) was measured up to 0.15 px on
-// these frames, and OpenCV's SUBPIX (cornerSubPix on an L-shaped outer corner, which it is not
-// designed for) up to 0.35 px; their bounds are 0.25 and 0.45 px. The mean offset over a
+// Tolerances: every keypoint within 0.1 px (the bound for clean renders) where the
+// library reaches it: the ring (conic centres) and the checkerboard (saddle points,
+// cornerSubPix). The square tags reach it in no setting of their libraries; the measured table
+// of every ArUco refinement and the libapriltag settings, and why, is in
+// tests/baseline_refinement_test.cc. libapriltag (refine_edges) meets 0.1 px in the median
+// (0.04-0.06 px there) but its worst corner is 0.16-0.23 px; OpenCV's SUBPIX (cornerSubPix on
+// an L-shaped outer corner, which shrinks the quad by ~0.1 px) is 0.19-0.21 px in the median
+// and 0.39-0.48 px in the worst corner of 96: worst bounds 0.25 and 0.45 px on the 4 poses
+// here, medians 0.1 and 0.3 px. The mean offset over a
 // marker's keypoints is held to 0.1 px for every family, which is what catches a half-pixel
-// convention error (0.71 px). Pose: with corners
-// good to ~0.1 px on a ~150 px marker at 0.5 m, the four-corner pose is good to about
-// 0.1/150 of the distance in translation along the view (0.3 mm) and a few tenths of a
-// degree in rotation; the bounds below allow a factor of ~3 over that.
+// convention error (0.71 px). Pose: with corners good to ~0.1 px on a ~150 px marker at
+// 0.5 m, the four-corner pose is good to about 0.1/150 of the distance in translation along
+// the view (0.3 mm) and a few tenths of a degree in rotation; the bounds below allow a factor
+// of ~3 over that.
 INSTANTIATE_TEST_SUITE_P(
     AllDetectors, BaselineRenderTest,
     ::testing::Values(
         FamilyCase{"ring", "ring", Spec("ring", 0.09), 0.45, 0.1, 0.002, 1.0},
         FamilyCase{"apriltag", "apriltag", Spec("apriltag", 0.09), 0.5, 0.25, 0.002, 1.0},
-        FamilyCase{"aruco", "aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0},
+        FamilyCase{"aruco", "aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0, "", 0.1, 0.3},
         FamilyCase{"checkerboard", "checkerboard", Spec("checkerboard", 0.09), 0.4, 0.1, 0.002,
                    1.0},
         // The other code paths of each wrapper: same conventions, the library's own accuracy.
         FamilyCase{"apriltag_full_resolution", "apriltag", Spec("apriltag", 0.09), 0.5, 0.25,
                    0.002, 1.0, "quad_decimate: 1\n"},
+        // quad_sigma 0.8 (blur before the quad fit): the best libapriltag setting measured in
+        // tests/baseline_refinement_test.cc, worst corner 0.11-0.17 px there.
+        FamilyCase{"apriltag_quad_sigma", "apriltag", Spec("apriltag", 0.09), 0.5, 0.2, 0.002,
+                   1.0, "quad_sigma: 0.8\n"},
         // CONTOUR fits lines to the pixel contour of the thresholded quad, which sits up to
         // half a pixel inside the true edge: measured 0.6-0.75 px, a shrunken quad (the mean
         // offset stays small) and ~3 mm of range error at 0.5 m; bounds 1 px and 5 mm.
         FamilyCase{"aruco_contour", "aruco", Spec("aruco", 0.09), 0.5, 1.0, 0.005, 1.0,
-                   "corner_refinement: CONTOUR\n"},
+                   "corner_refinement: CONTOUR\n", 0.1, 1.0},
         // APRILTAG refinement: OpenCV's port of libapriltag keeps its +0.5 px convention
         // (converted in aruco_detector.cc: +0.42 px measured before, -0.08 after); the rest is
         // the quad fit's own bias toward the tag (~0.1 px, cf. AprilRobotics/apriltag#334),
         // hence a 0.2 px mean-offset bound, still far from an unconverted 0.6 px.
         FamilyCase{"aruco_apriltag", "aruco", Spec("aruco", 0.09), 0.5, 0.45, 0.002, 1.0,
-                   "corner_refinement: APRILTAG\n", 0.2},
+                   "corner_refinement: APRILTAG\n", 0.2, 0.3},
         // findChessboardCornersSB (with CALIB_CB_ACCURACY): measured up to 0.21 px here.
         FamilyCase{"checkerboard_sb", "checkerboard", Spec("checkerboard", 0.09), 0.4, 0.3, 0.002,
                    1.0, "method: sb\n"}),
