@@ -144,6 +144,11 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
     const double t_err = (d.cam_from_marker->translation - label_pose.translation).norm();
     const double r_err_deg =
         RotationAngleBetween(d.cam_from_marker->rotation, label_pose.rotation) * 180 / M_PI;
+    // The flip report (DESIGN §6 via detector/pose.h): every family carries the other planar
+    // solution with an error no smaller than the chosen one's.
+    ASSERT_TRUE(d.alternative_cam_from_marker.has_value()) << c.detector << " pose " << pose_index;
+    EXPECT_GE(d.alternative_reprojection_error_px, d.reprojection_error_px)
+        << c.detector << " pose " << pose_index;
     EXPECT_LT(t_err, c.translation_tol_m) << c.detector << " pose " << pose_index;
     EXPECT_LT(r_err_deg, c.rotation_tol_deg) << c.detector << " pose " << pose_index;
     RecordProperty("pose" + std::to_string(pose_index) + "_worst_keypoint_px", std::to_string(worst_px));
