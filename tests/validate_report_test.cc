@@ -158,5 +158,25 @@ TEST(Table11, RatiosToTheRingAndPlainDisagreements) {
   EXPECT_NE(md.find("No summary was found for: exp_missing"), std::string::npos) << md;
 }
 
+TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
+  nlohmann::json d;
+  d["points"] = nlohmann::json::array();
+  const double values[3][3] = {{0.1, 0.2, 0.3}, {0.4, 0.05, 0.6}, {9, 9, 9}};
+  const double distances[3] = {2, 2, 4};
+  for (int i = 0; i < 3; ++i) {
+    nlohmann::json p;
+    p["values"] = {{"point", i}, {"distance_m", distances[i]}};
+    p["relative"]["translation_axes_mm"]["mean_abs"] = {values[i][0], values[i][1], values[i][2]};
+    p["relative"]["rotation_axes_deg"]["mean_abs"] = {values[i][2], values[i][1], values[i][0]};
+    d["points"].push_back(p);
+  }
+  const nlohmann::json at2 = {{"distance_m", 2}};
+  EXPECT_EQ(PaperMetric(d, "relative_tx_max_mm", at2), "0.4");
+  EXPECT_EQ(PaperMetric(d, "relative_ty_max_mm", at2), "0.2");
+  EXPECT_EQ(PaperMetric(d, "relative_rz_max_deg", at2), "0.4");
+  EXPECT_EQ(PaperMetric(d, "relative_tz_max_mm", nlohmann::json::object()), "9");
+  EXPECT_EQ(PaperMetric(d, "relative_tx_max_mm", {{"distance_m", 3}}), "-");
+}
+
 }  // namespace
 }  // namespace ringsim

@@ -430,6 +430,20 @@ std::string PaperMetric(const nlohmann::json& d, const std::string& metric, cons
   if (metric == "translation_max_mm") return Fmt(over({"translation_mm", "max"}, true));
   if (metric == "rotation_mean_deg") return Fmt(over({"rotation_deg", "mean"}, false));
   if (metric == "rotation_max_deg") return Fmt(over({"rotation_deg", "max"}, true));
+  // Per-axis relative deviations (mean |.| per point, max over points): paper Figs. 13-14.
+  for (int axis = 0; axis < 3; ++axis) {
+    const std::string xyz(1, "xyz"[axis]);
+    auto axis_max = [&](const char* field) {
+      double best = -INFINITY;
+      for (const auto* p : points) {
+        const auto& v = (*p)["relative"][field]["mean_abs"];
+        if (v.is_array() && v.size() == 3 && v[axis].is_number()) best = std::max(best, v[axis].get<double>());
+      }
+      return std::isfinite(best) ? best : static_cast<double>(NAN);
+    };
+    if (metric == "relative_t" + xyz + "_max_mm") return Fmt(axis_max("translation_axes_mm"));
+    if (metric == "relative_r" + xyz + "_max_deg") return Fmt(axis_max("rotation_axes_deg"));
+  }
   if (metric == "relative_rotation_mean_deg") return Fmt(over({"relative", "rotation_deg", "mean"}, false));
   if (metric == "ring_h_mean") return Fmt(over({"ring_shapes", "h", "mean"}, false));
   if (metric == "relative_translation_mean_mm") return Fmt(over({"relative", "translation_mm", "mean"}, false));

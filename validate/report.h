@@ -36,7 +36,8 @@ nlohmann::json LoadPaperTables(const std::string& path);
 // exposure_low_us / exposure_high_us, time_s, eq17_translation_max_mm, eq17_rotation_max_deg,
 // relative_pct_avg / relative_pct_max, translation_mean_mm / translation_max_mm,
 // rotation_mean_deg / rotation_max_deg, relative_translation_mean_mm,
-// relative_rotation_mean_deg, ring_h_mean.
+// relative_rotation_mean_deg, ring_h_mean, relative_t{x,y,z}_max_mm / relative_r{x,y,z}_max_deg
+// (the largest per-point mean |deviation| of one axis from the group reference).
 std::string PaperMetric(const nlohmann::json& detector, const std::string& metric,
                         const nlohmann::json& select);
 

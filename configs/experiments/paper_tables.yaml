@@ -86,6 +86,25 @@ tables:
 # above is their mean over the four positions.
 # Table 9 horizontal: abs. avg 48.4, 90.7, 111.8, 134.6 mm; rel. avg 0.79, 1.49, 1.83, 2.21 %.
 
+  # Figures 13 and 14 (section 5.6, ring only): the largest per-position mean |deviation| of
+  # each axis from the group's first pose ("the maximum average errors of t_x, t_y ...").
+  - id: 13
+    title: "(Figure 13, section 5.6 text) largest mean |relative error| per axis during x/y moves"
+    rows:
+      - {label: "t_x at 2 m [mm]", metric: relative_tx_max_mm, select: {distance_m: 2}, paper: {ring: 0.92}}
+      - {label: "t_y at 2 m [mm]", metric: relative_ty_max_mm, select: {distance_m: 2}, paper: {ring: 0.91}}
+      - {label: "r_x at 2 m [deg]", metric: relative_rx_max_deg, select: {distance_m: 2}, paper: {ring: 0.692}}
+      - {label: "r_y at 2 m [deg]", metric: relative_ry_max_deg, select: {distance_m: 2}, paper: {ring: 0.704}}
+      - {label: "r_z at 2 m [deg]", metric: relative_rz_max_deg, select: {distance_m: 2}, paper: {ring: 0.296}}
+      - {label: "t_x at 4 m [mm]", metric: relative_tx_max_mm, select: {distance_m: 4}, paper: {ring: 2.19}}
+      - {label: "t_y at 4 m [mm]", metric: relative_ty_max_mm, select: {distance_m: 4}, paper: {ring: 3.04}}
+      - {label: "r_x at 4 m [deg]", metric: relative_rx_max_deg, select: {distance_m: 4}, paper: {ring: 1.703}}
+      - {label: "r_y at 4 m [deg]", metric: relative_ry_max_deg, select: {distance_m: 4}, paper: {ring: 1.468}}
+      - {label: "r_z at 4 m [deg]", metric: relative_rz_max_deg, select: {distance_m: 4}, paper: {ring: 0.782}}
+  - id: 14
+    title: "(Figure 14, section 5.6 text) largest mean |relative t_z| along the optical axis, 2-4 m"
+    rows:
+      - {label: "t_z [mm]", metric: relative_tz_max_mm, paper: {ring: 9.44}}
   # Table 11: ratio of each marker's mean error to the Circular ring's. Each row names the
   # experiment whose summary gives the errors and the metric and points they are taken over;
   # `ringsim table11 --results DIR` divides each marker's figure by the ring's.

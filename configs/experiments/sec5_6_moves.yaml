@@ -4,7 +4,7 @@
 # with the first position of its group. Two frames per position (the paper: ten).
 name: sec5_6_moves
 description: Ring marker moved along camera x and y at 2 and 4 m by the arm, 2 frames per position.
-paper: {section: "5.6"}
+paper: {section: "5.6", tables: [13]}
 scene: scenes/paper_2048.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
 detectors: [ring, {name: ring, preset: paper}]

@@ -4,7 +4,7 @@
 # its rail. Two images per distance here.
 name: sec5_6_z
 description: Ring marker moved along the optical axis 2-4 m every 0.1 m by the arm on its rail, 2 frames per distance.
-paper: {section: "5.6"}
+paper: {section: "5.6", tables: [14]}
 scene: scenes/paper_2048.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
 detectors: [ring, {name: ring, preset: paper}]
