@@ -96,7 +96,8 @@ class RingDetector final : public Detector {
             {"flood", stats_.preprocess.flood_ms},       {"union_find", stats_.segmentation.union_find_ms},
             {"clusters", stats_.segmentation.cluster_ms}, {"ellipse_fit", stats_.fit.fit_ms},
             {"pairing", stats_.pairing.pair_ms},         {"centres", stats_.centre_ms},
-            {"decode", stats_.decode.decode_ms},         {"pose", stats_.pose_ms}};
+            {"decode", stats_.decode.decode_ms},         {"pose", stats_.pose_ms},
+            {"small", stats_.small_ms}};
   }
 
  private:
@@ -123,6 +124,8 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // arc) are often empty.
   o.segmentation.sector_width_deg = 45;
   o.segmentation.clamp_negative_gradient = false;
+  // Same segments as the union-find, 26% less detection time on the bench frames (perf).
+  o.segmentation.opencv_labelling = true;
   // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
   // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
   // Rule (3) in pixels: at 5 px and 60 deg the inner edge's semi-minor axis is ~1.7 px.
@@ -162,12 +165,21 @@ bool RingDetectorOptions::Check() const {
 
 namespace {
 
-// Steps 1-7 once over the whole image. `small_seeds` gets the fitted ellipses of step 3 with
-// u <= small_seed_max_u_px (the seeds of the upsampled pass).
+struct SmallSeed {
+  Eigen::Vector2d centre_px;
+  double r_o_px;  // largest outer ring radius it may belong to
+};
+
+// Steps 1-7 once over the whole image. `small_seeds` gets the seeds of the upsampled pass as
+// (centre, largest outer radius r_o of a ring it may belong to): the rings of step 4 with an
+// outer u <= seed_max_r_o_px (r_o = u), and lone fitted ellipses of step 3 with u <=
+// seed_max_r_o_px / 2 (the inner curve of such a ring: r_o = 2 u). Larger lone ellipses are no
+// seeds: when two outer curves of a small marker merge, its inner curves and its other rings
+// survive, and squares of other markers (checkerboards, ArUco cells) do not pair into rings.
 std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraIntrinsics& camera,
                                              const RingDetectorOptions& options,
                                              RingDetectorStats& st,
-                                             std::vector<Ellipse>* small_seeds) {
+                                             std::vector<SmallSeed>* small_seeds) {
   if (image.width() < 3 || image.height() < 3) return {};
 
   // Step 1. Gaussian blur, Canny, flood fill.
@@ -181,14 +193,22 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =
       FitAndScreenEllipses(segments, image.width(), image.height(), options.screen, &st.fit);
-  if (small_seeds) {
-    for (const FittedEdge& e : fitted) {
-      if (e.ellipse.u_px <= options.small.seed_max_u_px) small_seeds->push_back(e.ellipse);
-    }
-  }
 
   // Step 4. Pair concentric ellipses into rings.
   const std::vector<RingCandidate> rings = PairRings(fitted, options.pairing, &st.pairing);
+  if (small_seeds) {
+    const double max_r = options.small.seed_max_r_o_px;
+    std::vector<char> in_ring(fitted.size(), 0);
+    for (const RingCandidate& ring : rings) {
+      in_ring[ring.outer] = in_ring[ring.inner] = 1;
+      const Ellipse& outer = fitted[ring.outer].ellipse;
+      if (outer.u_px <= max_r) small_seeds->push_back({outer.centre_px, outer.u_px});
+    }
+    for (size_t i = 0; i < fitted.size(); ++i) {
+      const Ellipse& e = fitted[i].ellipse;
+      if (!in_ring[i] && e.u_px <= 0.5 * max_r) small_seeds->push_back({e.centre_px, 2 * e.u_px});
+    }
+  }
 
   // Step 5. Ring centres.
   auto start = Clock::now();
@@ -291,7 +311,7 @@ CameraIntrinsics UpsampledWindowCamera(const CameraIntrinsics& camera, int x0, i
 // again. At 2x, the 0.9-1.8 px white gap between rings A and E of a 5 px marker becomes
 // 1.8-3.6 px, and Canny keeps the two outer curves apart.
 void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera,
-                     const RingDetectorOptions& options, const std::vector<Ellipse>& seeds,
+                     const RingDetectorOptions& options, const std::vector<SmallSeed>& seeds,
                      std::vector<MarkerDetection>& detections, RingDetectorStats& st) {
   const auto start = Clock::now();
   const SmallMarkerOptions& so = options.small;
@@ -299,7 +319,7 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera,
     int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
   };
   std::vector<Box> boxes;
-  for (const Ellipse& e : seeds) {
+  for (const SmallSeed& e : seeds) {
     bool covered = false;
     for (const MarkerDetection& d : detections) {
       double extent = 0;  // half size of the detection: largest keypoint distance from F
@@ -307,9 +327,8 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera,
       if ((e.centre_px - d.center_px).norm() < 1.5 * extent) covered = true;
     }
     if (covered) continue;
-    // The seed is an outer (r_o = u) or an inner curve (r_o = 2 u); the marker reaches
-    // |AC| + r_o = 10.5 r_o from any ring centre.
-    const double half = so.window_radius_per_u * e.u_px + 4;
+    // The marker reaches |AC| + r_o = 10.5 r_o from any of its ring centres.
+    const double half = so.window_radius_per_r_o * e.r_o_px + 4;
     Box b{static_cast<int>(std::floor(e.centre_px.x() - half)),
           static_cast<int>(std::floor(e.centre_px.y() - half)),
           static_cast<int>(std::ceil(e.centre_px.x() + half)) + 1,
@@ -416,7 +435,7 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   RingDetectorStats& st = stats ? *stats : local;
   st = RingDetectorStats();
   const auto start_all = Clock::now();
-  std::vector<Ellipse> seeds;
+  std::vector<SmallSeed> seeds;
   std::vector<MarkerDetection> detections =
       DetectRingsOnce(image, camera, options, st, options.small.enabled ? &seeds : nullptr);
   if (options.small.enabled && !seeds.empty()) {

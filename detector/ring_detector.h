@@ -35,15 +35,17 @@ namespace ringsim {
 struct SmallMarkerOptions {
   bool enabled = false;
   int scale = 2;                     // upsampling factor, [2, 4]
-  double seed_max_u_px = 9;          // seeds: fitted ellipses with u <= this, px, (0, inf)
-  double window_radius_per_u = 21;   // window half side = this * u + 4 px, (0, inf)
+  // Seeds: rings with an outer u <= this and lone ellipses with u <= half of it (their inner
+  // curves), px, (0, inf). The first pass finds r_o >= 7 px at every tilt measured.
+  double seed_max_r_o_px = 9;
+  double window_radius_per_r_o = 10.5;  // window half side = this * r_o + 4 px, (0, inf)
   int max_windows = 16;              // more (merged) windows: the pass is skipped, [1, inf)
   // Total window area above max(max_area_fraction * image area, always_allowed_area_px2):
   // the pass is skipped (texture-rich images would otherwise be re-detected whole at 4x cost).
   double max_area_fraction = 0.25;   // (0, 1]
   int always_allowed_area_px2 = 512 * 512;  // [0, inf)
   bool Check() const {
-    return scale >= 2 && scale <= 4 && seed_max_u_px > 0 && window_radius_per_u > 0 && max_windows >= 1 &&
+    return scale >= 2 && scale <= 4 && seed_max_r_o_px > 0 && window_radius_per_r_o > 0 && max_windows >= 1 &&
            max_area_fraction > 0 && max_area_fraction <= 1 && always_allowed_area_px2 >= 0;
   }
 };

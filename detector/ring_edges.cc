@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <numeric>
+#include <optional>
 #include <unordered_map>
 
 #include <opencv2/imgproc.hpp>
@@ -207,8 +208,23 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   const int w = f.width(), h = f.height();
   if (f.empty()) return {};
   auto start = std::chrono::steady_clock::now();
-  UnionFind uf(w * h);
-  UnionPixels(f, uf);
+  // Component id of each non-flooded pixel: a union-find root, or with opencv_labelling the
+  // label of cv::connectedComponents (4-connected on the 0-pixels, 8-connected on the
+  // 255-pixels: the same partition, so the same segments in the same order).
+  std::optional<UnionFind> uf;
+  cv::Mat zero_labels, edge_labels;
+  if (options.opencv_labelling) {
+    const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));
+    cv::connectedComponents(fm == 0, zero_labels, 4, CV_32S);
+    cv::connectedComponents(fm == kEdge, edge_labels, 8, CV_32S);
+  } else {
+    uf.emplace(w * h);
+    UnionPixels(f, *uf);
+  }
+  auto root = [&](int x, int y, bool edge) -> int {
+    if (uf) return uf->Find(y * w + x);
+    return edge ? edge_labels.at<int32_t>(y, x) : zero_labels.at<int32_t>(y, x);
+  };
   if (stats) stats->union_find_ms = MsSince(start);
 
   start = std::chrono::steady_clock::now();
@@ -230,9 +246,8 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
         if (xn < 0 || xn >= w || yn >= h) continue;
         const uint8_t vn = f(xn, yn);
         if (v + vn != 255) continue;
-        const int p = y * w + x, q = yn * w + xn;
-        const int zero_root = uf.Find(v == 0 ? p : q);
-        const int edge_root = uf.Find(v == 0 ? q : p);
+        const int zero_root = v == 0 ? root(x, y, false) : root(xn, yn, false);
+        const int edge_root = v == 0 ? root(xn, yn, true) : root(x, y, true);
         const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
                              static_cast<uint32_t>(edge_root);
         auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));

@@ -85,6 +85,9 @@ struct EdgeSegmentationOptions {
   // Continuity (eq. 5): eight sectors starting at k * 45 deg, each sector_width_deg wide,
   // must each hold an edge point. (0, 45].
   double sector_width_deg = 10;
+  // false: the union-find below (the paper's step); true: cv::connectedComponents for the same
+  // labelling (identical segments, faster on big enclosed regions such as other markers' cells).
+  bool opencv_labelling = false;
   bool Check() const;
 };
 

@@ -302,6 +302,21 @@ Eigen::Vector2d GradientAt(const ImageU8& img, const Eigen::Vector2d& p) {
   const int x0 = std::clamp(static_cast<int>(fx), 0, img.width() - 2);
   const int y0 = std::clamp(static_cast<int>(fy), 0, img.height() - 2);
   const double ax = std::clamp(p.x() - x0, 0.0, 1.0), ay = std::clamp(p.y() - y0, 0.0, 1.0);
+  if (x0 >= 1 && y0 >= 1 && x0 + 2 < img.width() && y0 + 2 < img.height()) {
+    // Interior: the same central differences from the 4 x 4 block, without clamping
+    // (the hot loop of the sub-pixel refinement).
+    const uint8_t* rm = img.row(y0 - 1) + x0;
+    const uint8_t* r0 = img.row(y0) + x0;
+    const uint8_t* r1 = img.row(y0 + 1) + x0;
+    const uint8_t* r2 = img.row(y0 + 2) + x0;
+    const double gx00 = 0.5 * (r0[1] - r0[-1]), gx10 = 0.5 * (r0[2] - r0[0]);
+    const double gx01 = 0.5 * (r1[1] - r1[-1]), gx11 = 0.5 * (r1[2] - r1[0]);
+    const double gy00 = 0.5 * (r1[0] - rm[0]), gy10 = 0.5 * (r1[1] - rm[1]);
+    const double gy01 = 0.5 * (r2[0] - r0[0]), gy11 = 0.5 * (r2[1] - r0[1]);
+    const double w00 = (1 - ax) * (1 - ay), w10 = ax * (1 - ay), w01 = (1 - ax) * ay, w11 = ax * ay;
+    return Eigen::Vector2d(w00 * gx00 + w10 * gx10 + w01 * gx01 + w11 * gx11,
+                           w00 * gy00 + w10 * gy10 + w01 * gy01 + w11 * gy11);
+  }
   return (1 - ax) * (1 - ay) * PixelGradient(img, x0, y0) +
          ax * (1 - ay) * PixelGradient(img, x0 + 1, y0) +
          (1 - ax) * ay * PixelGradient(img, x0, y0 + 1) +

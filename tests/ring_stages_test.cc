@@ -79,6 +79,36 @@ TEST(RingUnionFind, MatchesBruteForceLabelling) {
   }
 }
 
+// The default preset's cv::connectedComponents labelling gives the same segments (points,
+// edge pixels, G, order) as the union-find, on random floodfill images.
+TEST(RingSegmentation, OpenCvLabellingEqualsUnionFind) {
+  Rng rng(777);
+  int compared = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int w = rng.UniformInt(8, 60), h = rng.UniformInt(8, 50);
+    ImageU8 f(w, h);
+    const double p_edge = rng.Uniform(0.1, 0.5), p_flood = rng.Uniform(0.0, 0.3);
+    for (auto& v : f.pixels()) {
+      const double u = rng.Uniform();
+      v = u < p_edge ? 255 : (u < p_edge + p_flood ? 127 : 0);
+    }
+    EdgeSegmentationOptions a;
+    a.min_points = 1;
+    a.sector_width_deg = 45;
+    EdgeSegmentationOptions b = a;
+    b.opencv_labelling = true;
+    const auto sa = SegmentEdges(f, a), sb = SegmentEdges(f, b);
+    ASSERT_EQ(sa.size(), sb.size()) << "trial " << trial;
+    for (size_t i = 0; i < sa.size(); ++i) {
+      ASSERT_EQ(sa[i].doubled_points, sb[i].doubled_points) << "trial " << trial << " segment " << i;
+      ASSERT_EQ(sa[i].edge_pixels, sb[i].edge_pixels);
+      ASSERT_EQ(sa[i].g, sb[i].g);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50);
+}
+
 // A digital circle drawn into a floodfill-style image gives an outer-side edge with G > 0
 // and, for a ring (two circles), an annulus-side inner edge with G < 0 (rule 5's polarity).
 TEST(RingSegmentation, RingGivesOppositePolarityEdges) {
