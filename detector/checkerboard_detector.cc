@@ -184,10 +184,13 @@ class CheckerboardDetector : public Detector {
 
 void CheckerboardDetectorOptions::Check(const std::string& file) const {
   auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
-  if (layout.squares_x < 2 || layout.squares_y < 2 ||
-      (layout.squares_x < 3 && layout.squares_y < 3) || layout.squares_x > 1000 ||
+  // OpenCV 4.6's findChessboardCorners and findChessboardCornersSB both need more than 2 inner
+  // corners in each direction (calibinit.cpp, chessboard.cpp: "Both width and height of the
+  // pattern should have bigger than 2").
+  if (layout.squares_x < 4 || layout.squares_y < 4 || layout.squares_x > 1000 ||
       layout.squares_y > 1000) {
-    fail("squares", "need at least 2 x 3 squares (1 x 2 inner corners) and at most 1000, got " +
+    fail("squares", "need at least 4 x 4 squares (3 x 3 inner corners, OpenCV's minimum) and at "
+                    "most 1000, got " +
                         std::to_string(layout.squares_x) + " x " + std::to_string(layout.squares_y));
   }
   if (!(layout.square_m > 0) || !std::isfinite(layout.square_m)) fail("square_mm", "must be > 0");
@@ -220,11 +223,11 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
       }
     }
     const int x = static_cast<int>(v[0]) + offset, y = static_cast<int>(v[1]) + offset;
-    if (x < 2 || y < 2 || (x < 3 && y < 3)) {
+    if (x < 4 || y < 4) {
       throw node.MakeError(key, "pattern too small: " + std::to_string(static_cast<int>(v[0])) +
                                     " x " + std::to_string(static_cast<int>(v[1])) +
                                     (offset ? " inner corners" : " squares") +
-                                    " (need at least 1 x 2 inner corners)");
+                                    " (OpenCV needs at least 3 x 3 inner corners, 4 x 4 squares)");
     }
     o.layout.squares_x = x;
     o.layout.squares_y = y;

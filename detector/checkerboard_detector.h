@@ -33,7 +33,7 @@
 namespace ringsim {
 
 struct CheckerboardDetectorOptions {
-  CheckerboardLayout layout;  // squares (>= 2 each, at least 3 in one direction), square_m
+  CheckerboardLayout layout;  // squares (>= 4 each: OpenCV needs 3 x 3 inner corners), square_m
   std::string method = "classic";  // classic: findChessboardCorners + cornerSubPix; sb
   // classic: flags of findChessboardCorners (the paper: adaptive threshold).
   bool adaptive_thresh = true;

@@ -49,6 +49,10 @@ TEST(DetectorOptions, BadOptionsNameFileAndKey) {
   ExpectError("apriltag", "max_hamming: 4\n", "max_hamming");
   ExpectError("checkerboard", "inner_corners: [1, 1]\n", "inner_corners");
   ExpectError("checkerboard", "squares: [2, 2]\n", "squares");
+  // OpenCV's own minimum is 3 x 3 inner corners, for both methods: an error here, not an
+  // OpenCV exception at the first image.
+  ExpectError("checkerboard", "squares: [3, 7]\n", "squares");
+  ExpectError("checkerboard", "inner_corners: [2, 6]\nmethod: sb\n", "inner_corners");
   ExpectError("checkerboard", "squares: [7.5, 6]\n", "squares");
   ExpectError("checkerboard", "squares: [7, 6]\ninner_corners: [6, 5]\n", "inner_corners");
   ExpectError("checkerboard", "method: magic\n", "method");
