@@ -68,8 +68,8 @@ struct ArmState {
   int marker_index = 0;                // index into Scene::markers of the carried marker
   Rigid3d cam_from_marker_commanded;   // what the controller reports (FK of the joints)
   Rigid3d cam_from_marker_actual;      // with the repeatability noise: where it really is
-  uint64_t noise_seed = 0;             // seed of the repeatability draw (0 with a sweep's own)
-  std::string arm_file;                // the arm YAML ("" when not from a file)
+  uint64_t noise_seed = 0;             // seed of the repeatability draw (the label records it)
+  std::string arm_file;                // the arm YAML, for the label ("" when unknown)
 };
 
 struct Scene {
