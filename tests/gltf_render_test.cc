@@ -405,6 +405,25 @@ TEST(GltfRender, SameBytesWithOneAndTwoThreadsAndUnderThePhysicalCamera) {
   // The box (pixel (5, 40): x/z = -0.36) is lit too, darker than white paper would be.
   EXPECT_GT(lit.rendered.radiance(5, 40), 0.0f);
   EXPECT_NEAR(lit.rendered.depth_m(5, 40), 0.4, 1e-5);
+
+  // Every stage at once (thin-lens defocus, rolling shutter, PSF, sensor): the wall is still
+  // the wall, and the box (darker, nearer) still hides it on the left.
+  Scene everything = physical;
+  OpticsSettings optics;
+  optics.focus_distance_m = 0.9;
+  optics.psf = PsfModel::kGaussian;
+  optics.psf_sigma_px = 0.7;
+  optics.pixel_pitch_um = 25.0 / 120 * 1000;  // fx = f / pitch
+  everything.physics.optics = optics;
+  everything.physics.sensor = SensorSettings();
+  everything.physics.motion->rolling_shutter_line_us = 20;
+  const CameraFrame all = RenderCameraFrame(everything, RenderOptionsFromScene(everything));
+  ASSERT_FALSE(all.grey8.empty() && all.grey16.empty());
+  EXPECT_NEAR(all.rendered.depth_m(90, 75), 0.9, 1e-5);
+  EXPECT_NEAR(all.rendered.depth_m(5, 40), 0.4, 1e-5);
+  EXPECT_EQ(all.rendered.marker_index(5, 40), -1);
+  EXPECT_GT(all.irradiance_lux(5, 40), 0.0f);
+  EXPECT_GT(all.electrons(90, 75), 0.0f);
 }
 
 // --- Scene files with an arm. ---------------------------------------------------------
