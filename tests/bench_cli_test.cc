@@ -60,11 +60,9 @@ TEST_F(BenchCliTest, EveryDetectorFindsItsMarkerOnCleanAndSensorFrames) {
     EXPECT_EQ(row["resolution"], "480x480");
     EXPECT_EQ(row["frames"], 2);
     EXPECT_EQ(row["found"], 2) << what;
-    // Baselines: nothing but their own marker. The ring is left out here: on these frames it
-    // reports its marker twice, the second copy with an unset centre_px (seen 15 Dec 2026 while
-    // detector/ring_* was being edited; reported to the ring detector's owner), which
-    // found/frames already ignores.
-    if (row["detector"] != "ring") EXPECT_EQ(row["other_detections"], 0) << what;
+    // Nothing but its own marker, once (a second copy of the ring's marker, with an unset
+    // centre, was seen here on 15 Dec 2026 while detector/ring_* was mid-edit).
+    EXPECT_EQ(row["other_detections"], 0) << what;
     EXPECT_GT(row["median_ms"].get<double>(), 0) << what;
     EXPECT_LE(row["min_ms"].get<double>(), row["median_ms"].get<double>()) << what;
     EXPECT_GE(row["max_ms"].get<double>(), row["median_ms"].get<double>()) << what;
