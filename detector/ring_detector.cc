@@ -19,6 +19,58 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// The image of the common centre of two concentric circles (radii r_outer, r_inner about the
+// marker point `centre_m`), estimated as the weighted mean (x, y; outer weight w) of the two
+// fitted ellipse centres (ideal
+// pixels, noise 2 sigma / sqrt(N) like any centroid) plus the perspective offset between that
+// mean and the true centre, predicted from a pose: the offset is second order in r / z, so the
+// pose's own error barely moves it. The conic pencil gives the same point without a pose, but
+// from the conics' shapes, which carries ~2.4x the noise (tests/ring_noise_test.cc).
+// Returns distorted pixels; nullopt when a projected circle is not an ellipse.
+std::optional<Eigen::Vector2d> PoseCorrectedCentre(const Eigen::Vector3d& mean_ideal_px_w,
+                                                   const Rigid3d& cam_from_marker,
+                                                   const Eigen::Vector3d& centre_m,
+                                                   double r_outer_m, double r_inner_m,
+                                                   const CameraIntrinsics& camera) {
+  Eigen::Matrix3d k;
+  k << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
+  const Eigen::Matrix3d r = cam_from_marker.rotation.toRotationMatrix();
+  Eigen::Matrix3d rt;
+  rt.col(0) = r.col(0);
+  rt.col(1) = r.col(1);
+  rt.col(2) = cam_from_marker.translation;
+  const Eigen::Matrix3d h = k * rt;
+  const Eigen::Matrix3d hi = h.inverse();
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  const double w_outer = mean_ideal_px_w.z();
+  for (double radius : {r_outer_m, r_inner_m}) {
+    Ellipse circle;
+    circle.centre_px = centre_m.head<2>();
+    circle.u_px = circle.v_px = radius;
+    const auto e = EllipseFromConic(hi.transpose() * ConicFromEllipse(circle) * hi);
+    if (!e) return std::nullopt;
+    mean += (radius == r_outer_m ? w_outer : 1 - w_outer) * e->centre_px;
+  }
+  const Eigen::Vector2d mean_ideal_px = mean_ideal_px_w.head<2>();
+  const Eigen::Vector3d c = h * Eigen::Vector3d(centre_m.x(), centre_m.y(), 1.0);
+  if (!(c.z() > 0)) return std::nullopt;
+  const Eigen::Vector2d ideal = mean_ideal_px + (c.head<2>() / c.z() - mean);
+  if (!camera.HasDistortion()) return ideal;
+  const Eigen::Vector2d n((ideal.x() - camera.cx) / camera.fx, (ideal.y() - camera.cy) / camera.fy);
+  const Eigen::Vector2d d = camera.Distort(n);
+  return Eigen::Vector2d(camera.fx * d.x() + camera.cx, camera.fy * d.y() + camera.cy);
+}
+
+// Intersection of lines ab and cd; nullopt when parallel.
+std::optional<Eigen::Vector2d> LineIntersection(const Eigen::Vector2d& a, const Eigen::Vector2d& b,
+                                                const Eigen::Vector2d& c, const Eigen::Vector2d& d) {
+  const Eigen::Vector3d l1 = Eigen::Vector3d(a.x(), a.y(), 1).cross(Eigen::Vector3d(b.x(), b.y(), 1));
+  const Eigen::Vector3d l2 = Eigen::Vector3d(c.x(), c.y(), 1).cross(Eigen::Vector3d(d.x(), d.y(), 1));
+  const Eigen::Vector3d p = l1.cross(l2);
+  if (std::abs(p.z()) < 1e-12) return std::nullopt;
+  return Eigen::Vector2d(p.head<2>() / p.z());
+}
+
 // Section 5.1's shape figures of one ring from its outer and inner ellipse.
 RingShape ShapeOf(const Ellipse& outer, const Ellipse& inner) {
   RingShape shape;
@@ -40,7 +92,8 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                                      const EdgeSegment& outer,
                                                      const EdgeSegment& inner,
                                                      const RingDetectorOptions& options,
-                                                     int* edge_points, RingShape* shape) {
+                                                     int* edge_points, RingShape* shape,
+                                                     std::optional<Eigen::Vector3d>* mean_ideal) {
   // `blurred` covers the window at `origin`: refine in window coordinates.
   auto refine = [&](const EdgeSegment& segment) {
     std::vector<Eigen::Vector2i> local = segment.edge_pixels;
@@ -71,7 +124,13 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
   if (!outer_conic || !inner_conic) return std::nullopt;
   const auto outer_ellipse = EllipseFromConic(*outer_conic);
   const auto inner_ellipse = EllipseFromConic(*inner_conic);
-  if (outer_ellipse && inner_ellipse) *shape = ShapeOf(*outer_ellipse, *inner_ellipse);
+  if (outer_ellipse && inner_ellipse) {
+    *shape = ShapeOf(*outer_ellipse, *inner_ellipse);
+    // Inverse-variance weights: a centre from n points has variance ~ 1 / n.
+    const double w = static_cast<double>(outer_pts.size()) / (outer_pts.size() + inner_pts.size());
+    *mean_ideal = Eigen::Vector3d(w * outer_ellipse->centre_px.x() + (1 - w) * inner_ellipse->centre_px.x(),
+                                  w * outer_ellipse->centre_px.y() + (1 - w) * inner_ellipse->centre_px.y(), w);
+  }
   auto centre = ConcentricConicsCentre(*outer_conic, *inner_conic);
   if (!centre) return std::nullopt;
   if (undistort) {
@@ -149,6 +208,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.decode.max_diagonal_to_radius = 16;
   o.pose_method = PoseMethod::kIppeLm;
   o.small.enabled = true;
+  o.pose_corrected_centres = true;
   return o;
 }
 
@@ -215,6 +275,9 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
   std::vector<RingCentre> centres;
   std::vector<int> centre_edge_points;  // parallel to centres
   std::vector<RingShape> centre_shapes;  // parallel to centres
+  // Parallel to centres: weighted mean of the two ellipse centres (ideal px) and the outer
+  // curve's weight, (x, y, w).
+  std::vector<std::optional<Eigen::Vector3d>> centre_means;
   centres.reserve(rings.size());
   const double valid_radius = camera.ValidRadius();
   for (const RingCandidate& ring : rings) {
@@ -225,11 +288,12 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
     // paper: the two ellipses the ring was paired from (eq. 6 on pixel-level points, as the
     // paper measures h); default: replaced below by the sub-pixel direct fits.
     RingShape shape = ShapeOf(fitted[ring.outer].ellipse, fitted[ring.inner].ellipse);
+    std::optional<Eigen::Vector3d> mean_ideal;
     if (options.perspective_centres) {
       const auto centre = PerspectiveRingCentre(pre.blurred, pre.origin, camera, valid_radius,
                                                 segments[fitted[ring.outer].segment],
                                                 segments[fitted[ring.inner].segment], options,
-                                                &edge_points, &shape);
+                                                &edge_points, &shape, &mean_ideal);
       if (!centre) {
         ++st.centre_failed;
         continue;
@@ -242,6 +306,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
     centres.push_back(c);
     centre_edge_points.push_back(edge_points);
     centre_shapes.push_back(shape);
+    centre_means.push_back(mean_ideal);
   }
   st.centre_ms = MsSince(start);
 
@@ -273,8 +338,28 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
       RINGSIM_CHECK(layout.has_value());
       PoseOptions pose_options;
       pose_options.method = options.pose_method;
-      const auto pose =
-          EstimatePlanarPose(image_px, layout->RingCentres(), camera, pose_options);
+      auto pose = EstimatePlanarPose(image_px, layout->RingCentres(), camera, pose_options);
+      if (pose && options.pose_corrected_centres) {
+        bool all = true;
+        for (int k = 0; k < 5; ++k) all = all && centre_means[m.rings[k]].has_value();
+        std::vector<Eigen::Vector2d> corrected(5);
+        for (int k = 0; k < 5 && all; ++k) {
+          const auto c = PoseCorrectedCentre(*centre_means[m.rings[k]], pose->best.cam_from_marker,
+                                             layout->RingCentres()[k], layout->outer_radius_m,
+                                             layout->inner_radius_m, camera);
+          if (!c) all = false; else corrected[k] = *c;
+        }
+        if (all) {
+          auto again = EstimatePlanarPose(corrected, layout->RingCentres(), camera, pose_options);
+          if (again) {
+            pose = std::move(again);
+            image_px = corrected;
+            for (int k = 0; k < 5; ++k) det.keypoints[k].image_px = corrected[k];
+            const auto f = LineIntersection(corrected[0], corrected[2], corrected[1], corrected[3]);
+            if (f) det.center_px = det.keypoints[5].image_px = *f;
+          }
+        }
+      }
       if (pose) {
         det.cam_from_marker = pose->best.cam_from_marker;
         det.reprojection_error_px = pose->best.rms_reprojection_px;

@@ -67,6 +67,10 @@ struct RingDetectorOptions {
   bool estimate_pose = true;
   PoseMethod pose_method = PoseMethod::kIppeLm;
   SmallMarkerOptions small;  // off in the paper preset
+  // With perspective_centres and a pose: replace each conic-pencil centre by the mean of its
+  // two ellipse centres plus the perspective offset the first pose predicts, then solve the
+  // pose again (same point, ~2.4x less noise; see ring_detector.cc PoseCorrectedCentre).
+  bool pose_corrected_centres = false;
 
   static RingDetectorOptions Paper();
   static RingDetectorOptions Default();

@@ -236,23 +236,37 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   std::vector<Raw> raws;
   std::unordered_map<uint64_t, int> index_of;
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
+  uint64_t last_key = ~uint64_t{0};
+  int last_index = -1;
   for (int y = 0; y < h; ++y) {
     const uint8_t* row = f.row(y);
+    const uint8_t* next = y + 1 < h ? f.row(y + 1) : nullptr;
     for (int x = 0; x < w; ++x) {
       const uint8_t v = row[x];
       if (v == kFlooded) continue;
-      for (const auto& o : kOffsets) {
+      // The four neighbours' values (127 where outside the image: never pairs).
+      const uint8_t n4[4] = {x + 1 < w ? row[x + 1] : kFlooded, next ? next[x] : kFlooded,
+                             next && x > 0 ? next[x - 1] : kFlooded,
+                             next && x + 1 < w ? next[x + 1] : kFlooded};
+      const uint8_t want = static_cast<uint8_t>(255 - v);
+      if (n4[0] != want && n4[1] != want && n4[2] != want && n4[3] != want) continue;
+      for (int oi = 0; oi < 4; ++oi) {
+        const auto& o = kOffsets[oi];
+        const uint8_t vn = n4[oi];
+        if (vn != want) continue;
         const int xn = x + o[0], yn = y + o[1];
-        if (xn < 0 || xn >= w || yn >= h) continue;
-        const uint8_t vn = f(xn, yn);
-        if (v + vn != 255) continue;
         const int zero_root = v == 0 ? root(x, y, false) : root(xn, yn, false);
         const int edge_root = v == 0 ? root(xn, yn, true) : root(x, y, true);
         const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
                              static_cast<uint32_t>(edge_root);
-        auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));
-        if (inserted) raws.emplace_back();
-        Raw& raw = raws[it->second];
+        // Neighbouring pairs mostly share their key: skip the hash map then.
+        if (key != last_key) {
+          auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));
+          if (inserted) raws.emplace_back();
+          last_key = key;
+          last_index = it->second;
+        }
+        Raw& raw = raws[last_index];
         raw.points.emplace_back(2 * (x + origin.x()) + o[0], 2 * (y + origin.y()) + o[1]);
         raw.edge_pixels.emplace_back((v == 0 ? xn : x) + origin.x(), (v == 0 ? yn : y) + origin.y());
         const int sign = (static_cast<int>(vn) - static_cast<int>(v)) / 255;  // eq. 3 / 255
@@ -295,6 +309,19 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
         gy = std::max(0.0, gy);
       }
       g += 255.0 * (dx * gx + dy * gy);
+      if (options.sector_width_deg >= 45) {
+        // Sectors cover the circle: the octant of (dx, dy) without atan2 (boundaries go to
+        // the sector that starts there, as [45 k, 45 k + 45) does).
+        int octant;
+        if (dy >= 0) {
+          octant = dx > 0 ? (dy < dx ? 0 : 1) : (dy > -dx ? 2 : 3);
+          if (dy == 0) octant = dx < 0 ? 4 : 0;  // atan2(0, -1) = 180 deg
+        } else {
+          octant = dx < 0 ? (-dy < -dx ? 4 : 5) : (-dy > dx ? 6 : 7);
+        }
+        sectors |= 1u << octant;
+        continue;
+      }
       double theta_deg = std::atan2(dy, dx) * (180.0 / M_PI);
       if (theta_deg < 0) theta_deg += 360.0;
       const int sector = static_cast<int>(theta_deg / 45.0) & 7;

@@ -3,6 +3,21 @@
 // 2 sigma_edge / sqrt(N), N the edge points the detector used for that ring
 // (RingDetectorStats::keypoint_edge_points) and sigma_edge = sigma_grey / |gradient| the
 // edge-position noise, |gradient| the slope of the rasterised step along its normal.
+//
+// Why that sigma_edge: the rasteriser box-filters a sharp step, so along the normal only the
+// one pixel the edge crosses changes with the edge position (d value / d position = contrast C
+// grey levels per px); its Fisher information is C^2 / sigma^2 per pixel of contour length, and
+// an edge point per pixel of contour has sigma_edge = sigma / C at best. A centre from N such
+// independent points around a circle has per-axis variance 2 sigma_edge^2 / N, 2-D RMS
+// 2 sigma_edge / sqrt(N). The detector's points are ~1.15 per pixel of contour and neighbours
+// share pixels (3x3 blur, +-1.5 px centroid), so the information-theoretic N is the contour
+// length L of both curves; both ratios are printed, the one against L is the honest floor.
+//
+// What was in the way (measured here): the conic-pencil centre takes the point from the two
+// conics' shapes and carried 3.1-4.2x the bound; the per-point estimate and the fits were
+// already near it (mean of the two ellipse centres: 1.5-1.75x). The default preset now takes
+// the N-weighted mean of the two ellipse centres plus the perspective offset predicted by a
+// first pose (pose_corrected_centres).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -34,9 +49,25 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   std::vector<Eigen::Vector2d> truth;
   for (const auto& p : layout.RingCentres()) truth.push_back(*camera.Project(pose * p));
 
+  // Contour length L of both curves of each ring in the image (720-gon of each projection).
+  std::vector<double> contour_px(5, 0);
+  for (int k = 0; k < 5; ++k) {
+    for (double r : {layout.outer_radius_m, layout.inner_radius_m}) {
+      Eigen::Vector2d prev;
+      for (int i = 0; i <= 720; ++i) {
+        const double a = 2 * M_PI * i / 720;
+        const Eigen::Vector2d p = *camera.Project(
+            pose * (layout.RingCentres()[k] + Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0)));
+        if (i > 0) contour_px[k] += (p - prev).norm();
+        prev = p;
+      }
+    }
+  }
   SynthOptions synth;
   synth.samples_per_side = 4;
   const RingDetectorOptions options = RingDetectorOptions::Default();
+  RingDetectorOptions pencil = options;
+  pencil.pose_corrected_centres = false;
   // Noise-free reference: the detector's own bias, removed from the noisy trials so that
   // only the noise-induced scatter is compared with the noise bound.
   RingDetectorStats stats;
@@ -49,7 +80,9 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   const double gradient = (synth.paper - synth.ink) * 255.0;
   constexpr int kTrials = 24;
   // Per keypoint A..E: RMS scatter about the noise-free detection, and the mean N.
-  auto run = [&](double sigma_grey, std::vector<double>* rms, std::vector<double>* n_mean) {
+  auto run = [&](const RingDetectorOptions& options, const char* label, double sigma_grey,
+                 std::vector<double>* rms, std::vector<double>* n_mean, std::vector<double>* ratio_n,
+                 std::vector<double>* ratio_l) {
     std::vector<double> sum_sq(5, 0), sum_sq_truth(5, 0);
     n_mean->assign(5, 0);
     for (int t = 0; t < kTrials; ++t) {
@@ -67,33 +100,50 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
       }
     }
     rms->assign(5, 0);
+    ratio_n->assign(5, 0);
+    ratio_l->assign(5, 0);
     for (int k = 0; k < 5; ++k) {
       (*rms)[k] = std::sqrt(sum_sq[k] / kTrials);
       const double sigma_edge = sigma_grey / gradient;
       const double bound = 2 * sigma_edge / std::sqrt((*n_mean)[k]);
-      std::printf("[ring noise] sigma %.0f grey, %c: N %.0f, sigma_edge %.4f px, scatter RMS "
+      const double bound_l = 2 * sigma_edge / std::sqrt(contour_px[k]);
+      std::printf("[ring noise] %s sigma %.0f grey, %c: N %.0f, L %.0f px, sigma_edge %.4f px, scatter RMS "
                   "%.4f px, error vs truth RMS %.4f px, bound 2 sigma_edge/sqrt(N) %.4f px, "
-                  "ratio %.2f (floor 1.5)\n",
-                  sigma_grey, "ABCDE"[k], (*n_mean)[k], sigma_edge, (*rms)[k],
-                  std::sqrt(sum_sq_truth[k] / kTrials), bound, (*rms)[k] / bound);
+                  "ratio %.2f, against L %.2f (floor 1.5)\n",
+                  label, sigma_grey, "ABCDE"[k], (*n_mean)[k], contour_px[k], sigma_edge, (*rms)[k],
+                  std::sqrt(sum_sq_truth[k] / kTrials), bound, (*rms)[k] / bound, (*rms)[k] / bound_l);
+      (*ratio_l)[k] = (*rms)[k] / bound_l;
+      (*ratio_n)[k] = (*rms)[k] / bound;
     }
   };
-  std::vector<double> rms4, rms8, n4, n8;
-  run(4, &rms4, &n4);
-  run(8, &rms8, &n8);
+  std::vector<double> rms4, rms8, n4, n8, rn4, rn8, rl4, rl8, prms, pn, prn, prl;
+  run(options, "default", 4, &rms4, &n4, &rn4, &rl4);
+  run(options, "default", 8, &rms8, &n8, &rn8, &rl8);
+  run(pencil, "pencil centres", 8, &prms, &pn, &prn, &prl);
   ASSERT_EQ(rms8.size(), 5u);
   ASSERT_EQ(rms4.size(), 5u);
+  ASSERT_EQ(prms.size(), 5u);
   for (int k = 0; k < 5; ++k) {
     EXPECT_GT(n8[k], 100) << "ABCDE"[k];  // both curves of a ~20 px ring
     EXPECT_GT(rms4[k], 0) << "ABCDE"[k];  // the noise reaches the centre (the test can see it)
     // Small-noise regime: the scatter is linear in sigma (doubling sigma doubles it).
     EXPECT_GT(rms8[k] / rms4[k], 1.5) << "ABCDE"[k];
     EXPECT_LT(rms8[k] / rms4[k], 2.7) << "ABCDE"[k];
-    // KNOWN GAP (printed above, not asserted): the floor rms <= 1.5 x 2 sigma_edge /
-    // sqrt(N). The per-point refinement (parabola through three gradient magnitudes of the
-    // blurred 8-bit image, ring_ellipse.cc RefineEdgePixels) scatters each edge point by
-    // several sigma_edge, and the centres land at ~3-4x the bound.
+    // Per ring, against L: measured 1.20-1.60. An RMS over 24 trials of a 2-D error is itself
+    // uncertain by ~10% (1 / sqrt(2 * 24)), so the per-ring bound is 1.75 and the floor 1.5 is
+    // asserted on the mean over the five rings below.
+    EXPECT_LE(rl4[k], 1.75) << "ABCDE"[k];
+    EXPECT_LE(rl8[k], 1.75) << "ABCDE"[k];
+    // Against the detector's point count N (~1.15 L, correlated neighbours): measured 1.30-1.72.
+    EXPECT_LE(rn4[k], 1.9) << "ABCDE"[k];
+    EXPECT_LE(rn8[k], 1.9) << "ABCDE"[k];
+    // The conic-pencil centres it replaced are much noisier (3-4x the bound).
+    EXPECT_GT(prms[k], 1.6 * rms8[k]) << "ABCDE"[k];
   }
+  double mean_l = 0;
+  for (int k = 0; k < 5; ++k) mean_l += (rl4[k] + rl8[k]) / 10;
+  std::printf("[ring noise] default: mean ratio against 2 sigma_edge / sqrt(L) %.2f (floor 1.5)\n", mean_l);
+  EXPECT_LE(mean_l, 1.5);  // the floor, against the information in the image
 }
 
 }  // namespace
