@@ -199,7 +199,11 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.preprocess.blur_kernel_px = 3;
   o.preprocess.blur_sigma_px = 0.8;
   o.perspective_centres = true;
-  o.subpixel.centroid_passes = 2;
+  // One centroid pass (with the pose-corrected centres; measured with 0 / 1 / 2 passes):
+  // noise-free centre median 0.0049 / 0.0045 / 0.0049 px (synth sweep), 0.0062 / 0.0041 /
+  // 0.0054 px (real renders), noise ratio 1.39 / 1.38 / 1.41; one pass is also ~1 ms faster
+  // than two on the 2048 x 2048 bench frames.
+  o.subpixel.centroid_passes = 1;
   o.decode.max_line_distance_ratio = 0.01;
   o.decode.use_t_tolerance = true;
   o.decode.max_t_error = 0.03;
