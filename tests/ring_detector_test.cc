@@ -378,6 +378,28 @@ TEST(RingDetector, NoFalsePositivesOnOtherFamilies) {
 }
 
 // ---------------------------------------------------------------------------- configuration
+// configs/detectors/ring.yaml names the ring detector and sets no option (it documents them),
+// so both presets come out of it unchanged and still find a marker.
+TEST(RingDetector, ShippedConfigLoads) {
+  const DetectorConfigFile file =
+      LoadDetectorConfigFile(std::string(RINGSIM_SOURCE_DIR) + "/configs/detectors/ring.yaml");
+  EXPECT_EQ(file.detector, "ring");
+  EXPECT_FALSE(file.options.has_value());
+  const SynthSheet sheet = RingMarkerSheet(0, 0.09, FacingPose(1.5, 0.3, 0.5, 0.2));
+  const CameraIntrinsics camera = CropAround(sheet, 20);
+  const ImageU8 image = RenderSheets(camera, {sheet}, SynthOptions());
+  for (const char* preset : {"paper", "default"}) {
+    DetectorRequest request;
+    request.name = "ring";
+    request.preset = preset;
+    request.size_m = 0.09;
+    request.options = file.options;
+    const auto d = CreateRingDetector(request)->Detect(image, camera);
+    ASSERT_EQ(d.size(), 1u) << preset;
+    EXPECT_EQ(d[0].id, 0) << preset;
+  }
+}
+
 TEST(RingDetector, FactoryRejectsBadConfiguration) {
   DetectorRequest request;
   request.name = "ring";
