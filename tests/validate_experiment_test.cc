@@ -142,6 +142,8 @@ TEST(Experiment, TrajectoryPosesReachedByTheArm) {
     ASSERT_EQ(commanded.size(), 1u);
     EXPECT_EQ(s.arm->arm_name, "UR5e");
     EXPECT_EQ(s.arm->joints_rad.size(), 6u);
+    EXPECT_EQ(s.arm->arm_file, testing::SourcePath("configs/arms/ur5e.yaml"));
+    EXPECT_EQ(s.arm->noise_seed, DeriveSeed(p.seed, 0x61726dull));
     // The controller reports the target (IK converged); the marker is drawn where the arm
     // really is: off by the repeatability (0.03 mm per flange axis), not more.
     const double ik_mm = (commanded[0].translation - pose.cam_from_marker.translation).norm() * 1e3;

@@ -358,7 +358,7 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
     // The pose's nominal values, in the axes' terms: distance = camera z, offsets = camera x/y,
     // angles from R = Ry(yaw) Rx(pitch) Rz(roll) * facing (as BuildFrameScene composes them).
     const TrajectoryPose& pose = e.trajectory->poses[p.pose];
-    auto round = [](double v) { return std::round(v * 1e6) / 1e6; };
+    auto round = [](double v) { return std::round(v * 1e6) / 1e6 + 0.0; };  // + 0.0: no -0
     const Eigen::Vector3d t = pose.cam_from_marker.translation;
     p.values.distance_m = round(t.z());
     p.values.offset_x_mm = round(t.x() * 1e3);
@@ -449,7 +449,8 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
         const Mount mount = e.arm_mount ? *e.arm_mount
                             : plan.pose >= 0 ? e.trajectory->poses[plan.pose].mount
                                              : Mount::kRail;
-        const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), DeriveSeed(plan.seed, 0x61726dull));
+        const uint64_t noise_seed = DeriveSeed(plan.seed, 0x61726dull);
+        const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), noise_seed);
         if (!move.reached) {
           throw Error(e.file, "arm", "frame " + std::to_string(plan.frame) + ": the arm cannot reach the target: " +
                                          move.ik.message);
@@ -458,6 +459,8 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
         state.arm_name = e.arm->name;
         state.joints_rad.assign(move.joints_rad.data(), move.joints_rad.data() + move.joints_rad.size());
         state.marker_index = static_cast<int>(scene.markers.size());
+        state.noise_seed = noise_seed;
+        state.arm_file = e.arm->source_file;
         // What the arm moved is the board; the carried marker's poses are board * offset.
         const Rigid3d carried_from_marker = e.together ? board_from_marker : Rigid3d();
         state.cam_from_marker_commanded = move.cam_from_marker_commanded * carried_from_marker;
