@@ -138,5 +138,38 @@ TEST(FrameMemory, SweepWritesImagesOnlyWhenAsked) {
   EXPECT_NE(a[0].find(",1,0,1,"), std::string::npos) << "ring not detected: " << a[0];
 }
 
+// A sweep that moves the marker with the arm along a trajectory: the saved label carries the
+// arm section and the commanded pose, and the rows score the estimate against that pose.
+TEST(FrameMemory, ArmSweepRecordsCommandedPoses) {
+  const std::string dir = testing::MakeTempDir("frame_memory_arm");
+  const std::string path = dir + "/arm.yaml";
+  std::ofstream(path) << "name: arm\nscene: " << testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml")
+                      << "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\ndetectors: [ring]\ntrajectory: "
+                      << testing::SourcePath("configs/trajectories/paper_z.yaml") << "\narm: {file: "
+                      << testing::SourcePath("configs/arms/ur5e.yaml")
+                      << "}\nframes_per_point: 1\nsave_images: true\nseed: 3\n";
+  PipelineOptions options;
+  options.threads = 2;
+  options.progress = ProgressMode::kNone;
+  options.write_report = false;
+  options.shard = Shard{0, 7};  // 3 of the 21 poses
+  RunExperiment(LoadExperiment(path), dir + "/out", options);
+  const auto rows = ReadFramesCsv(FramesCsvPath(dir + "/out"));
+  ASSERT_EQ(rows.size(), 3u);
+  for (const FrameRow& r : rows) {
+    const nlohmann::json label = LoadJsonFile(dir + "/out/images/" + FrameStem(static_cast<int>(r.frame)) + ".json");
+    ASSERT_TRUE(label.contains("arm")) << label.dump(1);
+    EXPECT_EQ(label["arm"]["joints_deg"].size(), 6u);
+    EXPECT_EQ(label["group"].get<std::string>().rfind("z_", 0), 0u);
+    ASSERT_TRUE(r.has_arm);
+    // Commanded = the trajectory's target (2-4 m on the axis); truth = commanded + the arm's
+    // repeatability (0.03 mm per axis), so the two differ, but by well under a millimetre.
+    EXPECT_NEAR(r.arm.translation.z(), r.sweep.distance_m, 1e-9);
+    const double arm_mm = (r.truth.translation - r.arm.translation).norm() * 1e3;
+    EXPECT_GT(arm_mm, 1e-4);
+    EXPECT_LT(arm_mm, 0.5);
+  }
+}
+
 }  // namespace
 }  // namespace ringsim
