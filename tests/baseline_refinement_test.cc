@@ -230,7 +230,9 @@ TEST(BaselineRefinement, CornerAccuracyTable) {
       const Result& r = results[s.name][k];
       // Conventions: with refinement the corners scatter around the label; a half-pixel
       // convention error would move them all by 0.5 px in x and y.
-      if (refined) EXPECT_LT(r.mean.norm(), 0.05) << s.name << " size " << k;
+      if (refined) {
+        EXPECT_LT(r.mean.norm(), 0.05) << s.name << " size " << k;
+      }
     }
   }
   // OpenCV's APRILTAG refinement is libapriltag's quad fit: after the same +0.5 px conversion
