@@ -60,6 +60,33 @@ TEST(Experiment, MalformedConfigsNameFileAndKey) {
   ExpectConfigError("name: T!\nscene: x.yaml\n", "name");
 }
 
+// Detector entries take a --detector-config file (configs/detectors/) as well as inline
+// options; the file's options reach the detector, and its detector: key names it.
+TEST(Experiment, DetectorConfigFilesInEntries) {
+  const std::string dir = testing::MakeTempDir("exp_detcfg");
+  std::ofstream(dir + "/tag25.yaml") << "detector: apriltag\ntag_family: tag25h9\nquad_decimate: 1.0\n";
+  std::ofstream(dir + "/aruco.yaml") << "detector: aruco\ndictionary: DICT_6X6_250\n";
+  const std::string head = "name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+                           "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\nsweep: {distance_m: [1]}\n";
+  const Experiment e = LoadExperiment(
+      Write(dir, head + "detectors: [{config: tag25.yaml}, {name: aruco, config: " +
+                     testing::SourcePath("configs/detectors/aruco.yaml") + ", label: aruco_shipped}]\n"));
+  ASSERT_EQ(e.detectors.size(), 2u);
+  EXPECT_EQ(e.detectors[0].name, "apriltag");
+  EXPECT_EQ(e.detectors[0].label, "apriltag");
+  ASSERT_TRUE(e.detectors[0].options.has_value());
+  EXPECT_EQ(e.detectors[0].options->String("tag_family"), "tag25h9");
+  EXPECT_FALSE(e.detectors[0].options->Has("detector"));
+  EXPECT_EQ(e.detectors[1].name, "aruco");
+  EXPECT_EQ(e.detectors[1].label, "aruco_shipped");
+
+  ExpectConfigError(head + "detectors: [{config: no_such_file.yaml}]\n", "config");
+  ExpectConfigError(head + "detectors: [{name: ring, config: " + dir + "/tag25.yaml}]\n", "config");
+  ExpectConfigError(head + "detectors: [{name: aruco, config: " + dir + "/aruco.yaml, options: {}}]\n", "config");
+  std::ofstream(dir + "/bad.yaml") << "detector: apriltag\ntag_family: tag99h99\n";
+  ExpectConfigError(head + "detectors: [{config: " + dir + "/bad.yaml}]\n", "detectors");
+}
+
 TEST(Experiment, CliRejectsBadConfigBeforeRendering) {
   const std::string dir = testing::MakeTempDir("exp_cli");
   const std::string path = Write(dir, Base() + "sweep: {distance_m: [1, 2], yaw_deg: [95]}\n");

@@ -149,11 +149,29 @@ Experiment LoadExperiment(const std::string& path) {
     if (d.IsScalar()) {
       ed.name = d.yaml().as<std::string>();
     } else {
-      d.CheckKeys({"name", "preset", "label", "options"});
-      ed.name = d.String("name");
+      d.CheckKeys({"name", "preset", "label", "options", "config"});
       ed.preset = d.String("preset", "default");
       ed.label = d.String("label", "");
       if (auto o = d.FindChild("options")) ed.options = *o;
+      if (d.Has("config")) {
+        // A --detector-config file (configs/detectors/), as `ringsim detect` and `ringsim
+        // bench` take it; its `detector:` key may stand in for `name`.
+        if (ed.options) throw d.MakeError("config", "give either options or config, not both");
+        DetectorConfigFile config;
+        try {
+          config = LoadDetectorConfigFile(ResolvePath(path, d.String("config")));
+        } catch (const Error& err) {
+          throw Error(d.file(), d.key_path() + ".config", err.what());
+        }
+        ed.options = config.options;
+        ed.name = d.Has("name") ? d.String("name") : config.detector;
+        if (ed.name.empty()) throw d.MakeError("config", "the file has no 'detector:' key; give name");
+        if (!config.detector.empty() && config.detector != ed.name) {
+          throw d.MakeError("config", "the file is for detector '" + config.detector + "', not '" + ed.name + "'");
+        }
+      } else {
+        ed.name = d.String("name");
+      }
     }
     if (std::find(names.begin(), names.end(), ed.name) == names.end()) {
       std::string list;

@@ -9,6 +9,9 @@
 //     - {family: ring, size_mm: 90}     # size_mm, dictionary, ...) plus offset_mm: [x, y]
 //   layout: separate                    # separate: one marker per frame; together: all
 //   detectors: [ring, {name: ring, preset: paper, label: ring_paper}, apriltag]
+//                                       # an entry may hold options: {...} inline or
+//                                       # config: ../detectors/apriltag.yaml (a --detector-config
+//                                       # file, relative to this file; its detector: key names it)
 //   sweep:                              # axes; each a list or {from, to, step}; the product
 //     distance_m: [1, 2]                # is the set of sweep points (last axis fastest)
 //     yaw_deg: [0, 30]                  # rotation about the camera's y axis (and pitch_deg: x,
