@@ -87,7 +87,8 @@ struct RingDetectorStats {
   double centre_ms = 0;                  // Step 5
   int centre_failed = 0;                 //   rings whose conic centre could not be computed
   // Per decoded marker (in decode order, before pose), per ring A..E: the edge points its
-  // centre came from (outer + inner; sub-pixel points with perspective_centres, else pixels).
+  // centre came from (outer + inner; sub-pixel points with perspective_centres, else pixels;
+  // for a marker of the small-marker pass, points of its 2x upsampled window).
   std::vector<std::array<int, 5>> keypoint_edge_points;
   RingDecodeStats decode;                // Step 6
   double pose_ms = 0;                    // Step 7
