@@ -2,6 +2,8 @@
 // the library (a changed option changes what the detector accepts).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <string>
 
 #include "core/config.h"
@@ -71,16 +73,21 @@ TEST(DetectorOptions, UnknownDetectorName) {
   }
 }
 
+// Every file shipped in configs/detectors/ names its detector and builds it (a new file is
+// covered without editing this test).
 TEST(DetectorOptions, ShippedConfigsLoad) {
-  for (const auto& [name, file] : std::vector<std::pair<std::string, std::string>>{
-           {"checkerboard", "configs/detectors/checkerboard_9x6.yaml"},
-           {"checkerboard", "configs/detectors/checkerboard_sb.yaml"},
-           {"apriltag", "configs/detectors/apriltag.yaml"},
-           {"aruco", "configs/detectors/aruco.yaml"}}) {
-    const DetectorConfigFile config = LoadDetectorConfigFile(testing::SourcePath(file));
-    EXPECT_EQ(config.detector, name) << file;  // `ringsim bench` matches files by this key
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::SourcePath("configs/detectors"))) {
+    if (entry.path().extension() == ".yaml") files.push_back(entry.path().string());
+  }
+  ASSERT_GE(files.size(), 5u);
+  const auto names = DetectorNames();
+  for (const std::string& file : files) {
+    const DetectorConfigFile config = LoadDetectorConfigFile(file);
+    // `ringsim bench` matches files by this key
+    EXPECT_NE(std::find(names.begin(), names.end(), config.detector), names.end()) << file;
     DetectorRequest request;
-    request.name = name;
+    request.name = config.detector;
     request.options = config.options;
     EXPECT_NO_THROW(CreateDetector(request)) << file;
   }
