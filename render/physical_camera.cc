@@ -38,6 +38,7 @@ void AddInto(const ImageF& src, int row_offset, float weight, ImageF* dst) {
 void Accumulate(const RenderStats& s, RenderStats* total) {
   total->primary_rays += s.primary_rays;
   total->edge_pixels += s.edge_pixels;
+  total->defocus_pixels += s.defocus_pixels;
   total->invalid_samples += s.invalid_samples;
   total->build_ms += s.build_ms;
   total->render_ms += s.render_ms;
@@ -84,6 +85,10 @@ bool ThinLensRayGenerator::Generate(const PixelSample& sample, CameraRay* ray) c
   ray->direction_cam = lens.direction;
   ray->time = sample.time;
   return true;
+}
+
+double ThinLensRayGenerator::BlurDiameterPx(double depth_m) const {
+  return CircleOfConfusionPx(camera_, optics_, depth_m);
 }
 
 CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
@@ -135,6 +140,10 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
         options.edge_samples_per_pixel > 0
             ? std::max(per_instant.samples_per_pixel, FloorSquare(options.edge_samples_per_pixel / k))
             : 0;
+    per_instant.defocus_samples_per_pixel =
+        options.defocus_samples_per_pixel > 0
+            ? std::max(per_instant.samples_per_pixel, FloorSquare(options.defocus_samples_per_pixel / k))
+            : 0;
     ImageF radiance(width, height, 0.0f);
     const double stratum_us = out.shutter_us / k;
     const int band_rows =
@@ -168,6 +177,7 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
     RenderOptions aux = options;
     aux.samples_per_pixel = 1;
     aux.edge_samples_per_pixel = 0;
+    aux.defocus_samples_per_pixel = 0;
     aux.auxiliary = true;
     RenderStats s;
     out.rendered = RenderFrame(scene, aux, pinhole, shader, &s);

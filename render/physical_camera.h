@@ -60,6 +60,8 @@ class ThinLensRayGenerator : public RayGenerator {
  public:
   ThinLensRayGenerator(const CameraIntrinsics& camera, const OpticsSettings& optics);
   bool Generate(const PixelSample& sample, CameraRay* ray) const override;
+  // CircleOfConfusionPx (render/lens.h).
+  double BlurDiameterPx(double depth_m) const override;
 
  private:
   CameraIntrinsics camera_;

@@ -43,6 +43,16 @@ int MeshKey(int mesh_index, double reflectance, const Eigen::Vector3d& normal) {
   return -4 - static_cast<int>(h & 0x3fffffffu);
 }
 
+// Van der Corput radical inverse in base 2 of k, in [0, 1).
+double RadicalInverse2(uint32_t k) {
+  k = (k << 16) | (k >> 16);
+  k = ((k & 0x00ff00ffu) << 8) | ((k & 0xff00ff00u) >> 8);
+  k = ((k & 0x0f0f0f0fu) << 4) | ((k & 0xf0f0f0f0u) >> 4);
+  k = ((k & 0x33333333u) << 2) | ((k & 0xccccccccu) >> 2);
+  k = ((k & 0x55555555u) << 1) | ((k & 0xaaaaaaaau) >> 1);
+  return static_cast<double>(k) * 0x1.0p-32;
+}
+
 double ToUnit(uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
 
 int ExactSqrt(int n) {
@@ -78,6 +88,21 @@ struct AuxSample {
   float v_m = std::numeric_limits<float>::quiet_NaN();
 };
 
+// What the first pass left for each pixel of the frame (row-major).
+struct FirstPassBuffers {
+  int width = 0, height = 0;
+  bool track_blur = false;      // the ray generator has defocus: blur_px is filled
+  std::vector<double> sum;      // sum of the first samples' radiance
+  std::vector<int> key;         // the first sample's surface key
+  std::vector<uint8_t> mixed;   // the samples disagree on surface or ink
+  std::vector<float> blur_px;   // smallest blur diameter over the samples that hit, -1: none
+};
+
+// Which pass gives a pixel its final value.
+constexpr uint8_t kPixelFirst = 0;    // the first pass alone
+constexpr uint8_t kPixelEdge = 1;     // the edge pass (edge_samples_per_pixel)
+constexpr uint8_t kPixelDefocus = 2;  // the aperture-stratified pass (defocus_samples_per_pixel)
+
 class FrameRenderer {
  public:
   FrameRenderer(const Scene& scene, const EmbreeScene& embree, const RenderOptions& options,
@@ -88,10 +113,16 @@ class FrameRenderer {
   struct WorkerStats {
     int64_t primary_rays = 0;
     int64_t edge_pixels = 0;
+    int64_t defocus_pixels = 0;
     int64_t invalid_samples = 0;
   };
 
-  void RenderTile(int x0, int y0, int x1, int y1, RenderedFrame* frame, WorkerStats* stats) const;
+  // The first pass (samples_per_pixel samples) of a tile, into the frame-wide buffers.
+  void FirstPass(int x0, int y0, int x1, int y1, FirstPassBuffers* out, WorkerStats* stats) const;
+  // The refinement passes chosen per pixel, the final radiance and the auxiliary buffers.
+  void FinishTile(int x0, int y0, int x1, int y1, const FirstPassBuffers& first,
+                  const std::vector<uint8_t>& pixel_pass, RenderedFrame* frame,
+                  WorkerStats* stats) const;
 
  private:
   // A packet of up to 16 rays waiting to be traced; `target` tells where each result goes.
@@ -225,20 +256,77 @@ float FrameRenderer::ShadeLane(const Batch& batch, int lane, int* key, AuxSample
   return shader_.Radiance(hit, ray);
 }
 
-void FrameRenderer::RenderTile(int x0, int y0, int x1, int y1, RenderedFrame* frame,
-                               WorkerStats* stats) const {
+void FrameRenderer::FirstPass(int x0, int y0, int x1, int y1, FirstPassBuffers* out,
+                              WorkerStats* stats) const {
   const int tile_w = x1 - x0, tile_h = y1 - y0;
   std::vector<PixelAccumulator> accumulators(static_cast<size_t>(tile_w * tile_h));
+  std::vector<float> blur(accumulators.size(), -1.0f);  // min blur over the hit samples
+  const bool track_blur = out->track_blur;
+  Batch batch;
+  auto deliver = [&](const Batch& b, int lane) {
+    int key = 0;
+    AuxSample aux;
+    const float radiance = ShadeLane(b, lane, &key, track_blur ? &aux : nullptr);
+    const size_t local = static_cast<size_t>(b.target[lane]);
+    accumulators[local].Add(radiance, key);
+    if (track_blur && aux.depth_m > 0) {
+      const float c = static_cast<float>(ray_generator_.BlurDiameterPx(aux.depth_m));
+      if (blur[local] < 0 || c < blur[local]) blur[local] = c;
+    }
+  };
+  const int count = options_.samples_per_pixel;
+  for (int local = 0; local < tile_w * tile_h; ++local) {
+    const int x = x0 + local % tile_w, y = y0 + local / tile_w;
+    for (int s = 0; s < count; ++s) {
+      const PixelSample sample =
+          SamplePosition(x, y, s, count, /*pass=*/0, options_.jitter, options_.sample_seed);
+      CameraRay ray;
+      if (!ray_generator_.Generate(sample, &ray)) {
+        ++stats->invalid_samples;
+        accumulators[static_cast<size_t>(local)].Add(0.0f, kKeyInvalid);
+        continue;
+      }
+      ++stats->primary_rays;
+      Push(batch, ray, local, deliver);
+    }
+  }
+  Flush(batch, deliver);
+  for (int local = 0; local < tile_w * tile_h; ++local) {
+    const size_t i = static_cast<size_t>(y0 + local / tile_w) * static_cast<size_t>(out->width) +
+                     static_cast<size_t>(x0 + local % tile_w);
+    const PixelAccumulator& a = accumulators[static_cast<size_t>(local)];
+    out->sum[i] = a.sum;
+    out->key[i] = a.first_key;
+    out->mixed[i] = a.mixed ? 1 : 0;
+    out->blur_px[i] = blur[static_cast<size_t>(local)];
+  }
+}
+
+void FrameRenderer::FinishTile(int x0, int y0, int x1, int y1, const FirstPassBuffers& first,
+                               const std::vector<uint8_t>& pixel_pass, RenderedFrame* frame,
+                               WorkerStats* stats) const {
+  const int tile_w = x1 - x0, tile_h = y1 - y0;
+  const int width = first.width;
+  auto index = [&](int local) {
+    return static_cast<size_t>(y0 + local / tile_w) * static_cast<size_t>(width) +
+           static_cast<size_t>(x0 + local % tile_w);
+  };
+  std::vector<PixelAccumulator> accumulators(static_cast<size_t>(tile_w * tile_h));
+  std::vector<int> result_count(accumulators.size(), options_.samples_per_pixel);
+  for (int local = 0; local < tile_w * tile_h; ++local) {
+    accumulators[static_cast<size_t>(local)].sum = first.sum[index(local)];
+  }
   Batch batch;
   auto deliver = [&](const Batch& b, int lane) {
     int key = 0;
     const float radiance = ShadeLane(b, lane, &key, nullptr);
     accumulators[static_cast<size_t>(b.target[lane])].Add(radiance, key);
   };
-
-  // One pass of `count` samples over the listed tile pixels.
+  // One pass of `count` samples over the listed tile pixels (which start from zero).
   auto run_pass = [&](const std::vector<int>& pixels, int count, int pass) {
     for (const int local : pixels) {
+      accumulators[static_cast<size_t>(local)].Reset();
+      result_count[static_cast<size_t>(local)] = count;
       const int x = x0 + local % tile_w, y = y0 + local / tile_w;
       for (int s = 0; s < count; ++s) {
         const PixelSample sample =
@@ -256,25 +344,19 @@ void FrameRenderer::RenderTile(int x0, int y0, int x1, int y1, RenderedFrame* fr
     Flush(batch, deliver);
   };
 
-  std::vector<int> all(static_cast<size_t>(tile_w * tile_h));
-  for (size_t i = 0; i < all.size(); ++i) all[i] = static_cast<int>(i);
-  run_pass(all, options_.samples_per_pixel, /*pass=*/0);
-  std::vector<int> result_count(all.size(), options_.samples_per_pixel);
-
-  // Stage 6: pixels an edge runs through get the fine pass instead.
-  if (options_.edge_samples_per_pixel > 0) {
-    std::vector<int> edge;
-    for (const int local : all) {
-      if (accumulators[static_cast<size_t>(local)].mixed) edge.push_back(local);
-    }
-    for (const int local : edge) {
-      accumulators[static_cast<size_t>(local)].Reset();
-      result_count[static_cast<size_t>(local)] = options_.edge_samples_per_pixel;
-    }
-    stats->edge_pixels += static_cast<int64_t>(edge.size());
-    run_pass(edge, options_.edge_samples_per_pixel, /*pass=*/1);
+  // Stage 6: pixels an edge runs through get the fine pass instead; strongly defocused
+  // pixels near an edge get the aperture-stratified pass.
+  std::vector<int> edge, defocus;
+  for (int local = 0; local < tile_w * tile_h; ++local) {
+    const uint8_t p = pixel_pass[index(local)];
+    if (p == kPixelEdge) edge.push_back(local);
+    if (p == kPixelDefocus) defocus.push_back(local);
   }
-  for (const int local : all) {
+  stats->edge_pixels += static_cast<int64_t>(edge.size());
+  stats->defocus_pixels += static_cast<int64_t>(defocus.size());
+  if (!edge.empty()) run_pass(edge, options_.edge_samples_per_pixel, /*pass=*/1);
+  if (!defocus.empty()) run_pass(defocus, options_.defocus_samples_per_pixel, kDefocusPass);
+  for (int local = 0; local < tile_w * tile_h; ++local) {
     const int x = x0 + local % tile_w, y = y0 + local / tile_w;
     frame->radiance(x, y) = static_cast<float>(accumulators[static_cast<size_t>(local)].sum /
                                                result_count[static_cast<size_t>(local)]);
@@ -282,12 +364,12 @@ void FrameRenderer::RenderTile(int x0, int y0, int x1, int y1, RenderedFrame* fr
 
   if (!options_.auxiliary) return;
   // Auxiliary buffers: the chief ray through each pixel centre.
-  std::vector<AuxSample> aux(all.size());
+  std::vector<AuxSample> aux(accumulators.size());
   auto deliver_aux = [&](const Batch& b, int lane) {
     int key = 0;
     ShadeLane(b, lane, &key, &aux[static_cast<size_t>(b.target[lane])]);
   };
-  for (const int local : all) {
+  for (int local = 0; local < tile_w * tile_h; ++local) {
     const int x = x0 + local % tile_w, y = y0 + local / tile_w;
     PixelSample centre;
     centre.position_px = Eigen::Vector2d(x, y);
@@ -297,7 +379,7 @@ void FrameRenderer::RenderTile(int x0, int y0, int x1, int y1, RenderedFrame* fr
     if (ray_generator_.Generate(centre, &ray)) Push(batch, ray, local, deliver_aux);
   }
   Flush(batch, deliver_aux);
-  for (const int local : all) {
+  for (int local = 0; local < tile_w * tile_h; ++local) {
     const int x = x0 + local % tile_w, y = y0 + local / tile_w;
     const AuxSample& a = aux[static_cast<size_t>(local)];
     frame->depth_m(x, y) = a.depth_m;
@@ -307,6 +389,92 @@ void FrameRenderer::RenderTile(int x0, int y0, int x1, int y1, RenderedFrame* fr
     frame->u_m(x, y) = a.u_m;
     frame->v_m(x, y) = a.v_m;
   }
+}
+
+// Defocus policy. The edge pass exists to get the exact sub-pixel coverage of a sharp edge
+// (256 samples: edge position noise < 0.01 px). Where the lens spreads every scene point over
+// a disk of c >= defocus_threshold_px pixels, that target is meaningless: the pixel value is
+// the mean of the sharp image over the blur disk, which varies by at most contrast / c per
+// pixel of shift, and what matters is only that the aperture-sampling error of that mean
+// stays well below the sensor's noise. Two facts follow:
+//  1. The first pass's test "the pixel's samples disagree" is not the right trigger there: a
+//     pixel whose blur disk covers an edge with a small fraction p of ink has its 4 samples
+//     agree with probability (1-p)^4 and would keep 0 or 1 instead of p (a biased, speckled
+//     fringe as wide as the blur). The trigger is "an edge of the first pass (a mixed pixel or
+//     a key change between neighbours) lies within the blur disk" — a box query of half-width
+//     ceil(c/2) + 1 on an integral image, conservative (the box contains the disk).
+//  2. Sampling the aperture with independent random points leaves an error of
+//     sigma_L / sqrt(N) per pixel (up to contrast / (2 sqrt N): 3 % of the contrast at
+//     N = 256, far above a CMV4000's noise at mid-grey, ~0.7 % of the contrast at 3000 lx,
+//     2 ms); per-pixel jittered strata give ~ contrast * N^{-3/4}. Here every defocused pixel
+//     uses ONE aperture pattern (a Hammersley set, the same for all pixels): for a surface at
+//     near-constant depth the pixel value becomes the mean of N shifted copies of the sharp
+//     image, i.e. each blurred edge a fine staircase of N steps of contrast / N spread over
+//     the c-px ramp (further smoothed by the per-pixel position jitter over the whole pixel),
+//     instead of independent noise per pixel.
+//  Measured (tests/render_defocus_policy_test.cc, 0.5 m, c = 47 px, 64 samples): 69 and
+//  148 e- rms against a 16384-random-sample reference (itself ~30-45 e- rms off), where the
+//  sensor's temporal noise is 112 and 77 e- rms; the edge pass alone is 870 and 1846 e- rms
+//  off (the missed fringe). So the policy is 12x more accurate than the edge pass and, at 0.5 m
+//  on the full 2048 x 2048 board, costs fewer rays (ringsim bench / render stats), but its
+//  error is still of the order of the sensor noise, not far below it: reaching 0.25 sigma by
+//  sampling would take thousands of samples per pixel. An estimator that integrates the disk
+//  on the marker plane (or a gather over the pinhole image) is what would get there.
+// In-focus pixels (c < threshold) follow the edge pass exactly as before, so frames with no
+// strongly blurred pixel are bit-identical to the renderer without this policy.
+// The choice of pass is made from frame-wide first-pass buffers before any refinement, so it
+// does not depend on the tiles' order or the thread count.
+std::vector<uint8_t> ChoosePixelPasses(const FirstPassBuffers& first, const RenderOptions& options) {
+  const int w = first.width, h = first.height;
+  const size_t n = static_cast<size_t>(w) * static_cast<size_t>(h);
+  std::vector<uint8_t> pass(n, kPixelFirst);
+  const bool edge_on = options.edge_samples_per_pixel > 0;
+  const bool defocus_on = first.track_blur &&
+                          options.defocus_samples_per_pixel > options.samples_per_pixel &&
+                          options.defocus_threshold_px > 0;
+  float blur_max = 0;
+  if (defocus_on) {
+    for (size_t i = 0; i < n; ++i) blur_max = std::max(blur_max, first.blur_px[i]);
+  }
+  if (!defocus_on || blur_max < options.defocus_threshold_px) {
+    if (edge_on) {
+      for (size_t i = 0; i < n; ++i) {
+        if (first.mixed[i]) pass[i] = kPixelEdge;
+      }
+    }
+    return pass;
+  }
+  // Edge indicator: mixed pixels and key changes to the right / below; its integral image.
+  auto at = [w](int x, int y) { return static_cast<size_t>(y) * static_cast<size_t>(w) + static_cast<size_t>(x); };
+  std::vector<int32_t> integral(static_cast<size_t>(w + 1) * static_cast<size_t>(h + 1), 0);
+  auto I = [&](int x, int y) -> int32_t& { return integral[static_cast<size_t>(y) * static_cast<size_t>(w + 1) + static_cast<size_t>(x)]; };
+  for (int y = 0; y < h; ++y) {
+    int32_t row = 0;
+    for (int x = 0; x < w; ++x) {
+      const size_t i = at(x, y);
+      bool e = first.mixed[i] != 0;
+      if (!e && x + 1 < w) e = first.mixed[at(x + 1, y)] || first.key[at(x + 1, y)] != first.key[i];
+      if (!e && y + 1 < h) e = first.mixed[at(x, y + 1)] || first.key[at(x, y + 1)] != first.key[i];
+      row += e ? 1 : 0;
+      I(x + 1, y + 1) = I(x + 1, y) + row;
+    }
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      const size_t i = at(x, y);
+      // A pixel whose samples saw no surface (the backdrop) takes the frame's largest blur.
+      const float c = first.blur_px[i] >= 0 ? first.blur_px[i] : blur_max;
+      if (c < options.defocus_threshold_px) {
+        if (edge_on && first.mixed[i]) pass[i] = kPixelEdge;
+        continue;
+      }
+      const int r = static_cast<int>(std::ceil(0.5 * c)) + 1;
+      const int xa = std::max(0, x - r), xb = std::min(w, x + r + 1);
+      const int ya = std::max(0, y - r), yb = std::min(h, y + r + 1);
+      if (I(xb, yb) - I(xa, yb) - I(xb, ya) + I(xa, ya) > 0) pass[i] = kPixelDefocus;
+    }
+  }
+  return pass;
 }
 
 }  // namespace
@@ -324,6 +492,14 @@ void RenderOptions::Check(const std::string& file) const {
        ExactSqrt(edge_samples_per_pixel) < 0)) {
     fail("edge_samples_per_pixel", "must be 0 or a perfect square in [samples_per_pixel, 4096], got " +
                                        std::to_string(edge_samples_per_pixel));
+  }
+  if (!(defocus_threshold_px >= 0)) fail("defocus_threshold_px", "must be >= 0");
+  if (defocus_samples_per_pixel != 0 &&
+      (defocus_samples_per_pixel < 1 || defocus_samples_per_pixel > 4096 ||
+       ExactSqrt(defocus_samples_per_pixel) < 0)) {
+    fail("defocus_samples_per_pixel",
+         "must be 0 or a perfect square in [1, 4096], got " +
+             std::to_string(defocus_samples_per_pixel));
   }
   if (threads < 0) fail("threads", "must be >= 0 (0: all cores)");
   if (tile_size_px < 4 || tile_size_px > 1024) fail("tile_size_px", "must be in [4, 1024]");
@@ -377,6 +553,15 @@ PixelSample SamplePosition(int x, int y, int index, int count, int pass, bool ji
     sample.lens = Eigen::Vector2d(ToUnit(Mix(h + 2)), ToUnit(Mix(h + 3)));
     sample.time = ToUnit(Mix(h + 4));
   }
+  if (pass == kDefocusPass) {
+    // The aperture point: point `index` of one Hammersley set of `count` points, the same
+    // for every pixel (see "Defocus policy"); the position anywhere in the pixel (the lens
+    // numbers of the jitter, or the centre without jitter).
+    const Eigen::Vector2d position = sample.lens;
+    sample.lens = Eigen::Vector2d((index + 0.5) / count, RadicalInverse2(static_cast<uint32_t>(index)));
+    sample.position_px = Eigen::Vector2d(x - 0.5 + position.x(), y - 0.5 + position.y());
+    return sample;
+  }
   sample.position_px = Eigen::Vector2d(x - 0.5 + (i + jx) / n, y - 0.5 + (j + jy) / n);
   return sample;
 }
@@ -423,27 +608,45 @@ RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
 
   const FrameRenderer renderer(scene, embree, options, ray_generator, shader);
   std::vector<FrameRenderer::WorkerStats> worker_stats(static_cast<size_t>(num_threads));
-  std::atomic<size_t> next_tile{0};
   const auto render_start = std::chrono::steady_clock::now();
-  auto work = [&](int worker) {
-    for (size_t t = next_tile++; t < tiles.size(); t = next_tile++) {
-      const Tile& tile = tiles[t];
-      renderer.RenderTile(tile.x0, tile.y0, tile.x1, tile.y1, &frame,
-                          &worker_stats[static_cast<size_t>(worker)]);
+  auto parallel_tiles = [&](auto&& per_tile) {
+    std::atomic<size_t> next_tile{0};
+    auto work = [&](int worker) {
+      for (size_t t = next_tile++; t < tiles.size(); t = next_tile++) {
+        per_tile(tiles[t], &worker_stats[static_cast<size_t>(worker)]);
+      }
+    };
+    if (num_threads == 1) {
+      work(0);
+    } else {
+      std::vector<std::thread> workers;
+      for (int w = 0; w < num_threads; ++w) workers.emplace_back(work, w);
+      for (auto& worker : workers) worker.join();
     }
   };
-  if (num_threads == 1) {
-    work(0);
-  } else {
-    std::vector<std::thread> workers;
-    for (int w = 0; w < num_threads; ++w) workers.emplace_back(work, w);
-    for (auto& worker : workers) worker.join();
-  }
+  FirstPassBuffers first;
+  first.width = width;
+  first.height = height;
+  first.track_blur = options.defocus_samples_per_pixel > 0 && options.defocus_threshold_px > 0 &&
+                     ray_generator.BlurDiameterPx(1.0) + ray_generator.BlurDiameterPx(100.0) > 0;
+  const size_t pixels = static_cast<size_t>(width) * static_cast<size_t>(height);
+  first.sum.assign(pixels, 0.0);
+  first.key.assign(pixels, 0);
+  first.mixed.assign(pixels, 0);
+  first.blur_px.assign(pixels, -1.0f);
+  parallel_tiles([&](const Tile& tile, FrameRenderer::WorkerStats* ws) {
+    renderer.FirstPass(tile.x0, tile.y0, tile.x1, tile.y1, &first, ws);
+  });
+  const std::vector<uint8_t> pixel_pass = ChoosePixelPasses(first, options);
+  parallel_tiles([&](const Tile& tile, FrameRenderer::WorkerStats* ws) {
+    renderer.FinishTile(tile.x0, tile.y0, tile.x1, tile.y1, first, pixel_pass, &frame, ws);
+  });
   if (stats) {
     *stats = RenderStats();
     for (const auto& w : worker_stats) {
       stats->primary_rays += w.primary_rays;
       stats->edge_pixels += w.edge_pixels;
+      stats->defocus_pixels += w.defocus_pixels;
       stats->invalid_samples += w.invalid_samples;
     }
     stats->build_ms = build_ms;

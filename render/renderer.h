@@ -52,6 +52,17 @@ struct RenderOptions {
   // ink), a perfect square >= samples_per_pixel, <= 4096; 0 turns refinement off.
   // 256 (16 x 16) puts the jitter noise of an edge's position below 0.01 px per pixel.
   int edge_samples_per_pixel = 256;
+  // Strongly defocused pixels (see "Defocus policy" in renderer.cc): a pixel whose blur disk
+  // (RayGenerator::BlurDiameterPx at the depth its first samples saw) is at least
+  // defocus_threshold_px wide, and that has an edge of the first pass within its blur disk, is
+  // re-rendered with defocus_samples_per_pixel samples stratified over the aperture instead of
+  // the edge pass. 0 for either turns the policy off (every pixel is treated as in focus).
+  // Pinhole cameras have no blur, so the ideal renderer never uses it.
+  // 8 px: below it the edge band is narrow (the edge pass is cheap there) and a pixel value's
+  // 1/N steps of the shared aperture pattern would weigh on the line-spread tails.
+  double defocus_threshold_px = 8.0;   // >= 0
+  // 0 or a perfect square in [1, 4096]; the policy is off unless it exceeds samples_per_pixel.
+  int defocus_samples_per_pixel = 64;
   // Jitter each sample inside its stratum (true), or use stratum centres (false: a regular
   // grid, which biases axis-aligned edges by up to half a stratum).
   bool jitter = true;
@@ -72,6 +83,7 @@ RenderOptions RenderOptionsFromScene(const Scene& scene);
 struct RenderStats {
   int64_t primary_rays = 0;     // rays traced for radiance (both passes)
   int64_t edge_pixels = 0;      // pixels re-rendered with edge_samples_per_pixel
+  int64_t defocus_pixels = 0;   // pixels re-rendered with defocus_samples_per_pixel
   int64_t invalid_samples = 0;  // samples beyond ValidRadius / Unproject failure (radiance 0)
   double build_ms = 0;          // Embree scene build
   double render_ms = 0;         // tracing and shading (wall clock)
@@ -106,6 +118,9 @@ class RayGenerator {
   // False when the sample has no ray (e.g. outside the lens model's valid radius).
   // Called concurrently from the worker threads: must be thread-safe.
   virtual bool Generate(const PixelSample& sample, CameraRay* ray) const = 0;
+  // Diameter (px) of the blur disk of a point at camera-frame depth `depth_m` (> 0); 0 for a
+  // camera without defocus. Drives the renderer's defocus policy.
+  virtual double BlurDiameterPx(double depth_m) const { return 0.0; }
 };
 
 // Pinhole camera with the exact Brown-Conrady model (DESIGN §2).
@@ -149,6 +164,9 @@ class ReflectanceShader : public Shader {
 
 // Stage 1: position of sample `index` of `count` (a perfect square) in pixel (x, y).
 // `pass` separates the first pass from the edge pass so their jitters are independent.
+// Pass kDefocusPass stratifies the aperture point (PixelSample::lens) over the n x n grid and
+// jitters the position over the whole pixel instead (see "Defocus policy" in renderer.cc).
+constexpr int kDefocusPass = 2;
 PixelSample SamplePosition(int x, int y, int index, int count, int pass, bool jitter,
                            uint64_t sample_seed);
 
