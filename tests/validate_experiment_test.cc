@@ -145,6 +145,34 @@ std::string ArmBase(const std::string& trajectory, const std::string& arm_extra 
          "\narm: {file: " + testing::SourcePath("configs/arms/ur5e.yaml") + arm_extra + "}\n";
 }
 
+// offset_mm [x, y, z]: z moves a marker along the board normal, toward the camera when the
+// board faces it (section 5.7.4's vertical pairs); a board turned by yaw carries the offset.
+TEST(Experiment, DepthOffsetsMoveMarkersAlongTheBoardNormal) {
+  const std::string dir = testing::MakeTempDir("exp_depth");
+  const std::string head = "name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+                           "\nlayout: together\ndetectors: [ring]\n";
+  const Experiment e = LoadExperiment(Write(
+      dir, head + "markers: [{family: ring, id: 0, size_mm: 90, offset_mm: [0, 0, 250]},\n"
+                  "          {family: ring, id: 0, size_mm: 90, offset_mm: [100, 0, -250]}]\n"
+                  "sweep: {distance_m: [5], yaw_deg: [0, 40]}\n"));
+  for (int frame : {0, 1}) {
+    const FramePlan p = PlanFrame(e, frame);
+    const Scene s = BuildFrameScene(e, p, nullptr);
+    ASSERT_EQ(s.markers.size(), 2u);
+    const Rigid3d& near = s.markers[0].cam_from_marker;
+    const Rigid3d& far = s.markers[1].cam_from_marker;
+    // Both keep the board's orientation; their offset, seen in the near marker's frame, is
+    // exactly the configured difference.
+    EXPECT_NEAR(Eigen::AngleAxisd(near.rotation.inverse() * far.rotation).angle(), 0, 1e-12);
+    const Eigen::Vector3d diff = near.rotation.inverse() * (far.translation - near.translation);
+    EXPECT_NEAR((diff - Eigen::Vector3d(0.1, 0, -0.5)).norm(), 0, 1e-12) << frame;
+    EXPECT_LT(near.translation.norm(), far.translation.norm()) << frame;  // z toward the camera
+  }
+  EXPECT_NEAR(BuildFrameScene(e, PlanFrame(e, 0), nullptr).markers[0].cam_from_marker.translation.z(), 4.75, 1e-12);
+  ExpectConfigError(head + "markers: [{family: ring, id: 0, size_mm: 90, offset_mm: [1, 2, 3, 4]}]\nsweep: {distance_m: [5]}\n",
+                    "offset_mm");
+}
+
 TEST(Experiment, TrajectoryPosesReachedByTheArm) {
   const std::string dir = testing::MakeTempDir("exp_traj");
   const Experiment e = LoadExperiment(Write(dir, ArmBase("paper_xy.yaml") + "frames_per_point: 2\nseed: 4\n"));

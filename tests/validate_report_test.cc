@@ -178,5 +178,22 @@ TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
   EXPECT_EQ(PaperMetric(d, "relative_tx_max_mm", {{"distance_m", 3}}), "-");
 }
 
+// A table shared by several experiments (Table 9) shows each experiment only its own rows.
+TEST(Report, TableRowsOfAnotherExperimentAreLeftOut) {
+  const nlohmann::json summary = {{"experiment", "sec5_7_4_vertical"}, {"detectors", nlohmann::json::object()}};
+  const nlohmann::json tables = {
+      {"tables",
+       {{{"id", 9},
+         {"title", "t"},
+         {"rows",
+          {{{"label", "horizontal row"}, {"metric", "translation_mean_mm"}, {"experiment", "sec5_7_4_distances"}},
+           {{"label", "vertical row"}, {"metric", "translation_mean_mm"}, {"experiment", "sec5_7_4_vertical"}},
+           {{"label", "shared row"}, {"metric", "translation_mean_mm"}}}}}}}};
+  const std::string md = ReportMarkdown(summary, tables, {9}, {});
+  EXPECT_EQ(md.find("horizontal row"), std::string::npos) << md;
+  EXPECT_NE(md.find("vertical row"), std::string::npos) << md;
+  EXPECT_NE(md.find("shared row"), std::string::npos) << md;
+}
+
 }  // namespace
 }  // namespace ringsim

@@ -131,8 +131,9 @@ Experiment LoadExperiment(const std::string& path) {
       em.spec.squares_y = static_cast<int>(sq[1]);
     }
     if (m.Has("offset_mm")) {
-      const auto o = m.Numbers("offset_mm", 2);
-      em.offset_m = Eigen::Vector2d(o[0], o[1]) * 1e-3;
+      const auto o = m.Numbers("offset_mm");
+      if (o.size() != 2 && o.size() != 3) throw m.MakeError("offset_mm", "expected [x, y] or [x, y, z] in mm");
+      em.offset_m = Eigen::Vector3d(o[0], o[1], o.size() == 3 ? o[2] : 0.0) * 1e-3;
     }
     e.markers.push_back(em);
   }
@@ -311,7 +312,7 @@ Experiment LoadExperiment(const std::string& path) {
         FramePlan p = plan;
         if (!e.together) p.marker = static_cast<int>(m);
         const Rigid3d target = TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(),
-            Eigen::Vector3d(e.markers[m].offset_m.x(), e.markers[m].offset_m.y(), 0));
+            e.markers[m].offset_m);
         const Mount mount = e.arm_mount ? *e.arm_mount : p.pose >= 0 ? e.trajectory->poses[p.pose].mount : Mount::kRail;
         const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), 0);
         if (!move.reached) {
@@ -456,7 +457,7 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
     MarkerInstance instance;
     instance.model = CreateMarkerModel(spec, e.file, e.markers[m].key + ".");
     const Rigid3d board_from_marker(Eigen::Quaterniond::Identity(),
-                                    Eigen::Vector3d(e.markers[m].offset_m.x(), e.markers[m].offset_m.y(), 0));
+                                    e.markers[m].offset_m);
     const Rigid3d nominal = cam_from_board * board_from_marker;
     instance.cam_from_marker = nominal;
     Rigid3d reported = nominal;

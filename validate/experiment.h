@@ -7,6 +7,8 @@
 //                                       # its markers are replaced by `markers` below
 //   markers:                            # the marker entries of a scene file (family, id,
 //     - {family: ring, size_mm: 90}     # size_mm, dictionary, ...) plus offset_mm: [x, y]
+//                                       # or [x, y, z] (z: along the board normal, toward
+//                                       # the camera)
 //   layout: separate                    # separate: one marker per frame; together: all
 //   detectors: [ring, {name: ring, preset: paper, label: ring_paper}, apriltag]
 //                                       # an entry may hold options: {...} inline or
@@ -69,7 +71,9 @@ namespace ringsim {
 
 struct ExperimentMarker {
   MarkerSpec spec;
-  Eigen::Vector2d offset_m = Eigen::Vector2d::Zero();  // in the board (marker) plane
+  // In the board frame: x, y in its plane, z along its normal (toward the camera when the
+  // board faces it), so markers can sit at different depths (section 5.7.4's vertical case).
+  Eigen::Vector3d offset_m = Eigen::Vector3d::Zero();
   std::string key;  // config key path, for messages
 };
 

@@ -505,6 +505,9 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
     }
     md += "\n" + sep + "\n";
     for (const auto& row : (*t)["rows"]) {
+      // A row may belong to one experiment of several that share the table (Table 9:
+      // horizontal pairs in sec5_7_4_distances, vertical ones in sec5_7_4_vertical).
+      if (row.contains("experiment") && row["experiment"] != summary.value("experiment", std::string())) continue;
       const std::string metric = row.value("metric", std::string());
       md += "| " + row.value("label", std::string()) + " | " + metric + " |";
       for (const auto& [family, title] : families) {

@@ -61,14 +61,20 @@ tables:
       - {label: "all positions avg", metric: relative_translation_mean_mm,
          paper: {ring: 4.1, apriltag: 14.9, aruco: 21.3, checkerboard: 24.7}}
   - id: 9
-    title: "Positioning accuracy at greater distances, horizontal pairs (relative pose of the right marker to the left)"
+    title: "Positioning accuracy at greater distances: horizontal pairs (the right marker relative to the left), vertical pairs (the farther marker relative to the nearer)"
     rows:
       - {label: "horizontal abs. avg [mm]", metric: relative_translation_mean_mm, select: {yaw_deg: 0},
-         paper: {ring: 48.4, apriltag: 90.7, aruco: 111.8, checkerboard: 134.6}}
+         experiment: sec5_7_4_distances, paper: {ring: 48.4, apriltag: 90.7, aruco: 111.8, checkerboard: 134.6}}
       - {label: "horizontal rel. avg [%]", metric: relative_translation_pct_avg, select: {yaw_deg: 0},
-         paper: {ring: 0.79, apriltag: 1.49, aruco: 1.83, checkerboard: 2.21}}
+         experiment: sec5_7_4_distances, paper: {ring: 0.79, apriltag: 1.49, aruco: 1.83, checkerboard: 2.21}}
       - {label: "horizontal rel. max [%]", metric: relative_translation_pct_max, select: {yaw_deg: 0},
-         paper: {ring: 2.06, apriltag: 4.00, aruco: 4.25, checkerboard: 6.81}}
+         experiment: sec5_7_4_distances, paper: {ring: 2.06, apriltag: 4.00, aruco: 4.25, checkerboard: 6.81}}
+      - {label: "vertical abs. avg [mm]", metric: relative_translation_mean_mm, select: {yaw_deg: 0},
+         experiment: sec5_7_4_vertical, paper: {ring: 101.9, apriltag: 258.5, aruco: 245.0, checkerboard: 284.0}}
+      - {label: "vertical rel. avg [%]", metric: relative_translation_pct_avg, select: {yaw_deg: 0},
+         experiment: sec5_7_4_vertical, paper: {ring: 1.67, apriltag: 4.24, aruco: 4.02, checkerboard: 4.66}}
+      - {label: "vertical rel. max [%]", metric: relative_translation_pct_max, select: {yaw_deg: 0},
+         experiment: sec5_7_4_vertical, paper: {ring: 4.42, apriltag: 7.16, aruco: 9.34, checkerboard: 15.95}}
   - id: 10
     title: "Errors of angle estimates [deg]"
     rows:
@@ -84,9 +90,6 @@ tables:
 # 2: 2.4/6.1, 14.2/46.7, 17.4/58.9, 23.8/79.0; 3: 3.8/10.7, 19.5/47.2, 7.9/17.1, 32.2/101.4;
 # 4: 6.8/17.6, 17.0/52.7, 30.8/88.2, 20.1/58.3 (ring, apriltag, aruco, checkerboard). The row
 # above is their mean over the four positions.
-# Table 9 vertical (the paper's other case: markers at different depths, not modelled by ringsim's together layout):
-# abs. avg 101.9, 258.5, 245.0, 284.0 mm; rel. avg 1.67, 4.24, 4.02, 4.66 %; rel. max 4.42,
-# 7.16, 9.34, 15.95 % (ring, apriltag, aruco, checkerboard).
 
   # Figures 13 and 14 (section 5.6, ring only): the largest per-position mean |deviation| of
   # each axis from the group's first pose ("the maximum average errors of t_x, t_y ...").

@@ -3,7 +3,7 @@
 # initial pose ... Then, we calculate the relative pose of the horizontal right marker."
 # Pairs of each of the four markers (90 mm), 300 mm apart horizontally, at 5, 6 and 7 m,
 # ten frames per distance (paper: 100). The vertical case (markers at different depths) is
-# not modelled: the together layout places markers in one plane.
+# sec5_7_4_vertical.yaml.
 name: sec5_7_4_distances
 description: Pairs of each marker (90 mm) 300 mm apart at 5, 6 and 7 m, relative pose within a frame, 10 frames each.
 paper: {section: "5.7.4", tables: [9]}
