@@ -185,6 +185,9 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.segmentation.clamp_negative_gradient = false;
   // Same segments as the union-find, 26% less detection time on the bench frames (perf).
   o.segmentation.opencv_labelling = true;
+  // Split segments holding both sides of a Canny curve with a gap: noisy edges of the
+  // physical-camera frames (section 5.1 sweeps: missed at 8, 12, 76 deg without it).
+  o.segmentation.split_two_sided = true;
   // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
   // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
   // Rule (3) in pixels: at 5 px and 60 deg the inner edge's semi-minor axis is ~1.7 px.

@@ -31,7 +31,8 @@ bool RingPreprocessOptions::Check() const {
 
 bool EdgeSegmentationOptions::Check() const {
   return min_points >= 1 && max_points_ratio > 0 && std::abs(centre_offset_x) < 1 &&
-         std::abs(centre_offset_y) < 1 && sector_width_deg > 0 && sector_width_deg <= 45;
+         std::abs(centre_offset_y) < 1 && sector_width_deg > 0 && sector_width_deg <= 45 &&
+         split_min_fraction > 0 && split_min_fraction <= 0.5;
 }
 
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
@@ -280,7 +281,11 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       static_cast<size_t>(options.max_points_ratio * 2.0 *
                           (static_cast<double>(image_width) + image_height));
   std::vector<EdgeSegment> segments;
-  for (Raw& raw : raws) {
+  // Parts of split segments are appended to `raws` and screened like the others (not split
+  // again): index loop, since appending moves the elements.
+  const size_t unsplit_count = raws.size();
+  for (size_t ri = 0; ri < raws.size(); ++ri) {
+    Raw& raw = raws[ri];
     if (static_cast<int>(raw.points.size()) < options.min_points) {
       if (stats) ++stats->rejected_too_few;
       continue;
@@ -298,6 +303,30 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     }
     const double cx = 0.5 * (x_max + x_min) + options.centre_offset_x;
     const double cy = 0.5 * (y_max + y_min) + options.centre_offset_y;
+    if (options.split_two_sided && ri < unsplit_count) {
+      // Both sides of one curve (see EdgeSegmentationOptions::split_two_sided): split by the
+      // sign of each point's unclamped G term.
+      size_t positive = 0;
+      for (size_t k = 0; k < raw.points.size(); ++k) {
+        positive += (raw.points[k].x() - cx) * raw.g[k].x() + (raw.points[k].y() - cy) * raw.g[k].y() > 0;
+      }
+      const size_t minority = std::min(positive, raw.points.size() - positive);
+      if (minority >= options.split_min_fraction * raw.points.size() &&
+          static_cast<int>(minority) >= options.min_points) {
+        Raw parts[2];
+        for (size_t k = 0; k < raw.points.size(); ++k) {
+          const bool pos = (raw.points[k].x() - cx) * raw.g[k].x() + (raw.points[k].y() - cy) * raw.g[k].y() > 0;
+          Raw& part = parts[pos ? 0 : 1];
+          part.points.push_back(raw.points[k]);
+          part.edge_pixels.push_back(raw.edge_pixels[k]);
+          part.g.push_back(raw.g[k]);
+        }
+        if (stats) ++stats->split_two_sided;
+        raws.push_back(std::move(parts[0]));
+        raws.push_back(std::move(parts[1]));
+        continue;
+      }
+    }
     // Continuity: a point in each of the eight sectors [45 k, 45 k + width) deg.
     unsigned sectors = 0;
     double g = 0;

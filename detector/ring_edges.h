@@ -91,6 +91,15 @@ struct EdgeSegmentationOptions {
   // slower where most pixels are flooded, which the union-find skips: the ring detector then
   // falls back to the union-find, see ring_detector.cc).
   bool opencv_labelling = false;
+  // A Canny curve with a gap (one missing pixel on a noisy edge is enough) no longer separates
+  // the regions on its two sides, so one (region, curve) pair holds the points of both sides:
+  // two concentric sheets about 1 px apart whose G terms have opposite signs, fitted as one
+  // ellipse of the mean radius that pairs with nothing. true: such a segment, when the
+  // minority sign holds at least split_min_fraction of its points, is split by the sign of
+  // each point's term (X - Xbar) g_x + (Y - Ybar) g_y into the two sides, each screened
+  // alone. (Seen on the physical-camera frames of the section 5.1 sweeps: 8, 12 and 76 deg.)
+  bool split_two_sided = false;
+  double split_min_fraction = 0.25;  // (0, 0.5]
   bool Check() const;
 };
 
@@ -101,6 +110,7 @@ struct EdgeSegmentationStats {
   int rejected_too_few = 0;       // rule (1)
   int rejected_too_many = 0;      // rule (2)
   int rejected_discontinuous = 0; // eq. 5
+  int split_two_sided = 0;        // segments split into their two sides (split_two_sided)
   int accepted = 0;
 };
 

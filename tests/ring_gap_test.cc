@@ -1,0 +1,108 @@
+// A Canny curve with a gap: the segment of its (region, curve) pair holds both sides of the
+// curve (EdgeSegmentationOptions::split_two_sided). Seen on the physical-camera frames of the
+// section 5.1 sweeps (noisy edges of a saturated white sheet); reproduced here on hand-drawn
+// edge images so that the gap is certain.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <opencv2/imgproc.hpp>
+
+#include "core/rng.h"
+#include "detector/ring_detector.h"
+#include "detector/ring_edges.h"
+#include "detector/ring_ellipse.h"
+
+namespace ringsim {
+namespace {
+
+// Flood-fill image (255 edge, 127 flooded, 0 enclosed; size >= 280 px so that rule (2)
+// keeps both sides of a 30 px curve in one segment) of one ring, centre c, curve radii
+// r_outer and r_inner, inside a closed square (the sheet's edge) on a flooded background;
+// `gap_px` pixels of the outer (or inner) curve removed at angle `gap_rad`.
+ImageU8 RingEdgeImage(int size, const cv::Point& c, int r_outer, int r_inner, bool gap_outer,
+                      double gap_rad, int gap_px) {
+  cv::Mat m(size, size, CV_8UC1, cv::Scalar(127));
+  cv::rectangle(m, cv::Rect(4, 4, size - 8, size - 8), cv::Scalar(0), cv::FILLED);
+  cv::rectangle(m, cv::Rect(4, 4, size - 8, size - 8), cv::Scalar(255), 1, cv::LINE_8);
+  cv::circle(m, c, r_outer, cv::Scalar(255), 1, cv::LINE_8);
+  cv::circle(m, c, r_inner, cv::Scalar(255), 1, cv::LINE_8);
+  const int r = gap_outer ? r_outer : r_inner;
+  const cv::Point g(c.x + static_cast<int>(std::lround(r * std::cos(gap_rad))),
+                    c.y + static_cast<int>(std::lround(r * std::sin(gap_rad))));
+  // Clear every pixel of that curve within Chebyshev distance gap_px (>= 1) of the gap point:
+  // a hole the 4-connected regions pass through.
+  for (int y = g.y - gap_px; gap_px > 0 && y <= g.y + gap_px; ++y) {
+    for (int x = g.x - gap_px; x <= g.x + gap_px; ++x) {
+      if (std::abs(std::hypot(x - c.x, y - c.y) - r) < 1.5) m.at<uint8_t>(y, x) = 0;
+    }
+  }
+  ImageU8 out(size, size);
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) out(x, y) = m.at<uint8_t>(y, x);
+  }
+  return out;
+}
+
+// The ring's pair: the ellipse just inside the outer curve (G > 0) and just outside the inner
+// curve (G < 0), as the ring detector pairs them.
+int RingsFound(const ImageU8& f, bool split, int* split_count, std::vector<FittedEdge>* fitted_out) {
+  EdgeSegmentationOptions so = RingDetectorOptions::Default().segmentation;
+  so.opencv_labelling = false;
+  so.split_two_sided = split;
+  EdgeSegmentationStats st;
+  const auto segments = SegmentEdges(f, so, &st);
+  if (split_count) *split_count = st.split_two_sided;
+  const RingDetectorOptions d = RingDetectorOptions::Default();
+  const auto fitted = FitAndScreenEllipses(segments, f.width(), f.height(), d.screen);
+  if (fitted_out) *fitted_out = fitted;
+  return static_cast<int>(PairRings(fitted, d.pairing).size());
+}
+
+TEST(RingGap, SplitRecoversTheRingBehindAGapInEitherCurve) {
+  Rng rng(4401);
+  int without_split = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int r_outer = rng.UniformInt(10, 30);
+    const int r_inner = static_cast<int>(std::lround(r_outer / rng.Uniform(1.6, 2.1)));
+    const cv::Point c(140 + rng.UniformInt(0, 3), 140 + rng.UniformInt(0, 3));
+    const bool gap_outer = trial % 2 == 0;
+    const double gap_rad = rng.Uniform(0, 2 * M_PI);
+    const int gap_px = rng.UniformInt(1, 2);
+    const ImageU8 f = RingEdgeImage(280, c, r_outer, r_inner, gap_outer, gap_rad, gap_px);
+    SCOPED_TRACE(::testing::Message() << "trial " << trial << " r " << r_outer << "/" << r_inner
+                                      << (gap_outer ? " outer" : " inner") << " gap at "
+                                      << gap_rad << " rad, " << gap_px << " px");
+    int splits = 0;
+    std::vector<FittedEdge> fitted;
+    EXPECT_EQ(RingsFound(f, true, &splits, &fitted), 1);
+    EXPECT_EQ(splits, 1);
+    // Every fitted ellipse is centred on the ring (no part of the split is lost elsewhere).
+    for (const FittedEdge& e : fitted) {
+      EXPECT_NEAR((e.ellipse.centre_px - Eigen::Vector2d(c.x, c.y)).norm(), 0, 0.5);
+    }
+    if (gap_outer) without_split += RingsFound(f, false, nullptr, nullptr);
+  }
+  // Without the split a gap in the outer curve leaves one two-sided segment whose ellipse
+  // (the mean radius) does not pair: the ring is lost (the bug the option fixes). A gap in the
+  // inner curve still pairs, on an ellipse 0.5 px off.
+  EXPECT_EQ(without_split, 0);
+}
+
+// Closed curves are never split: the same rings without a gap give the same segments with
+// and without the option.
+TEST(RingGap, ClosedCurvesAreNotSplit) {
+  Rng rng(4402);
+  for (int trial = 0; trial < 20; ++trial) {
+    const int r_outer = rng.UniformInt(10, 30);
+    const int r_inner = static_cast<int>(std::lround(r_outer / rng.Uniform(1.6, 2.1)));
+    const ImageU8 f = RingEdgeImage(280, cv::Point(141, 142), r_outer, r_inner, true, 0, 0);
+    int splits = -1;
+    EXPECT_EQ(RingsFound(f, true, &splits, nullptr), 1);
+    EXPECT_EQ(splits, 0);
+    EXPECT_EQ(RingsFound(f, false, nullptr, nullptr), 1);
+  }
+}
+
+}  // namespace
+}  // namespace ringsim
