@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
@@ -43,8 +44,30 @@ class CheckerboardDetector : public Detector {
   std::vector<MarkerDetection> Detect(const ImageU8& image,
                                       const CameraIntrinsics& camera) override {
     const auto start = std::chrono::steady_clock::now();
-    const cv::Mat grey(image.height(), image.width(), CV_8UC1,
-                       const_cast<uint8_t*>(image.data()));
+    const cv::Mat input(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
+    // OpenCV finds one board per call. For several boards, each found board is painted over
+    // (its outline, one square beyond the outer inner corners, filled with its mean grey) in a
+    // copy of the image and the search repeats; the corners of board k are refined and checked
+    // on the image with boards 0..k-1 painted out, which leaves board k's own pixels untouched.
+    cv::Mat grey = input;
+    std::vector<MarkerDetection> detections;
+    for (int board = 0; board < options_.max_boards; ++board) {
+      std::vector<Eigen::Vector2d> grid;
+      std::optional<MarkerDetection> det = DetectOne(grey, camera, &grid);
+      if (!det) break;
+      det->time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      detections.push_back(std::move(*det));
+      if (board + 1 < options_.max_boards) {
+        if (grey.data == input.data) grey = input.clone();
+        PaintOver(grid, &grey);
+      }
+    }
+    return detections;
+  }
+
+ private:
+  std::optional<MarkerDetection> DetectOne(const cv::Mat& grey, const CameraIntrinsics& camera,
+                                           std::vector<Eigen::Vector2d>* grid_out) const {
     const int cols = options_.layout.squares_x - 1, rows = options_.layout.squares_y - 1;
     const cv::Size pattern(cols, rows);
     std::vector<cv::Point2f> found;
@@ -73,12 +96,12 @@ class CheckerboardDetector : public Detector {
                                           options_.subpix_epsilon_px));
       }
     }
-    std::vector<MarkerDetection> detections;
-    if (!ok || static_cast<int>(found.size()) != cols * rows) return detections;
+    if (!ok || static_cast<int>(found.size()) != cols * rows) return std::nullopt;
 
     // Step 3. Map OpenCV's order onto corner_<row>_<col>.
-    std::vector<Eigen::Vector2d> grid(found.size());
-    if (!Reorder(grey, found, cols, rows, &grid)) return detections;
+    std::vector<Eigen::Vector2d>& grid = *grid_out;
+    grid.assign(found.size(), Eigen::Vector2d::Zero());
+    if (!Reorder(grey, found, cols, rows, &grid)) return std::nullopt;
 
     MarkerDetection det;
     det.family = "checkerboard";
@@ -101,13 +124,31 @@ class CheckerboardDetector : public Detector {
         }
       }
     }
-    det.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    detections.push_back(std::move(det));
-    return detections;
+    return det;
   }
 
- private:
+  // Fills the board's outline with its mean grey: the four outer inner corners (row-major
+  // grid of (squares_y - 1) x (squares_x - 1)), each pushed one square outward along the
+  // grid's diagonal (c + (c - diagonal neighbour)), plus a 2 px margin for the blur.
+  void PaintOver(const std::vector<Eigen::Vector2d>& grid, cv::Mat* grey) const {
+    const int cols = options_.layout.squares_x - 1, rows = options_.layout.squares_y - 1;
+    const auto at = [&](int r, int c) { return grid[r * cols + c]; };
+    const std::array<std::array<int, 4>, 4> corners = {{{0, 0, 1, 1},
+                                                        {0, cols - 1, 1, cols - 2},
+                                                        {rows - 1, cols - 1, rows - 2, cols - 2},
+                                                        {rows - 1, 0, rows - 2, 1}}};
+    const Eigen::Vector2d centre = (at(0, 0) + at(rows - 1, cols - 1)) / 2;
+    std::vector<cv::Point> outline;
+    for (const auto& k : corners) {
+      Eigen::Vector2d p = 2 * at(k[0], k[1]) - at(k[2], k[3]);
+      p += 2.0 * (p - centre).normalized();
+      outline.emplace_back(static_cast<int>(std::lround(p.x())), static_cast<int>(std::lround(p.y())));
+    }
+    cv::Mat mask = cv::Mat::zeros(grey->size(), CV_8UC1);
+    cv::fillConvexPoly(mask, outline, cv::Scalar(255));
+    grey->setTo(cv::mean(*grey, mask), mask);
+  }
+
   static int AutomaticHalfWindow(const std::vector<cv::Point2f>& p, int cols, int rows) {
     double min_d = std::numeric_limits<double>::infinity();
     for (int r = 0; r < rows; ++r) {
@@ -202,6 +243,7 @@ void CheckerboardDetectorOptions::Check(const std::string& file) const {
   }
   if (subpix_max_iterations < 1) fail("subpix_max_iterations", "must be >= 1");
   if (!(subpix_epsilon_px > 0)) fail("subpix_epsilon_px", "must be > 0");
+  if (max_boards < 1 || max_boards > 64) fail("max_boards", "must be in [1, 64]");
 }
 
 CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
@@ -209,7 +251,7 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   node.CheckKeys({"squares", "inner_corners", "square_mm", "method", "adaptive_thresh",
                   "normalize_image", "filter_quads", "fast_check", "subpix_half_window_px",
                   "subpix_max_iterations", "subpix_epsilon_px", "sb_exhaustive", "sb_accuracy",
-                  "estimate_pose", "pose_method"});
+                  "estimate_pose", "pose_method", "max_boards"});
   if (node.Has("squares") && node.Has("inner_corners")) {
     throw node.MakeError("inner_corners", "give either squares or inner_corners, not both");
   }
@@ -249,6 +291,7 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   o.sb_exhaustive = node.Boolean("sb_exhaustive", o.sb_exhaustive);
   o.sb_accuracy = node.Boolean("sb_accuracy", o.sb_accuracy);
   o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
+  o.max_boards = node.Integer("max_boards", o.max_boards, 1, 64);
   if (node.Has("pose_method")) {
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
                                     node.KeyPath("pose_method"));

@@ -50,6 +50,9 @@ struct CheckerboardDetectorOptions {
   bool sb_exhaustive = false;
   bool sb_accuracy = true;
   bool estimate_pose = true;
+  // Boards to look for in one image (OpenCV finds one per call; each found board is painted
+  // over and the search repeats). 1: OpenCV's own behaviour, one search.
+  int max_boards = 1;
   PoseMethod pose_method = PoseMethod::kIppeLm;
 
   void Check(const std::string& file = "") const;  // throws Error(file, key, ...)

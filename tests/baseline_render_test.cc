@@ -214,5 +214,68 @@ INSTANTIATE_TEST_SUITE_P(
                    1.0, "method: sb\n"}),
     CaseName);
 
+// Several boards in one frame (section 5.7.4's pairs): with max_boards the checkerboard
+// detector finds each board once, with the same corners (within 0.01 px) as when that board
+// is rendered alone, so painting out the boards already found disturbs no other; max_boards
+// beyond the count invents none; the default (OpenCV's one search) finds one.
+TEST(CheckerboardBoards, EveryBoardOnceWhenAsked) {
+  const auto model = CreateMarkerModel(Spec("checkerboard", 0.09), "test");
+  const std::vector<Eigen::Vector2d> centres = {{-0.12, -0.05}, {0.0, 0.05}, {0.12, -0.04}};
+  Rng rng(31);
+  std::vector<Rigid3d> poses;
+  for (const auto& c : centres) {
+    const Rigid3d pose = FacingPose(rng.Uniform(0, 25), rng.Uniform(0, 360), rng.Uniform(-20, 20), 0.7, {0, 0});
+    poses.push_back(Rigid3d(pose.rotation, pose.translation + Eigen::Vector3d(c.x(), c.y(), 0)));
+  }
+  auto render = [&](const std::vector<int>& boards) {
+    Scene scene;
+    scene.source_file = "baseline_render_test";
+    scene.camera = SmallCamera();
+    for (int b : boards) scene.markers.push_back({model, poses[b]});
+    scene.background.reflectance = 0.5;
+    RenderOptions options;
+    options.samples_per_pixel = 16;
+    options.sample_seed = 5;
+    options.auxiliary = false;
+    return IdealGrey8(RenderFrame(scene, options).radiance);
+  };
+  auto detect = [&](const ImageU8& image, const std::string& yaml) {
+    DetectorRequest request;
+    request.name = "checkerboard";
+    request.size_m = 0.09;
+    if (!yaml.empty()) request.options = ConfigNode::FromString(yaml, "boards.yaml");
+    return CreateDetector(request)->Detect(image, SmallCamera());
+  };
+  std::vector<MarkerDetection> alone;
+  for (int b = 0; b < 3; ++b) {
+    const auto d = detect(render({b}), "");
+    ASSERT_EQ(d.size(), 1u) << "board " << b << " alone";
+    alone.push_back(d[0]);
+  }
+  const ImageU8 all = render({0, 1, 2});
+  EXPECT_EQ(detect(all, "").size(), 1u);
+  for (const std::string yaml : {"max_boards: 3\n", "max_boards: 5\n"}) {
+    const auto detections = detect(all, yaml);
+    ASSERT_EQ(detections.size(), 3u) << yaml;
+    std::vector<int> matched(3, 0);
+    for (const MarkerDetection& d : detections) {
+      // The lone-board detection nearest this one; corners in the same order (same names).
+      int best = 0;
+      for (int b = 1; b < 3; ++b) {
+        if ((alone[b].center_px - d.center_px).norm() < (alone[best].center_px - d.center_px).norm()) best = b;
+      }
+      ++matched[best];
+      ASSERT_EQ(d.keypoints.size(), alone[best].keypoints.size());
+      double worst = 0;
+      for (size_t k = 0; k < d.keypoints.size(); ++k) {
+        ASSERT_EQ(d.keypoints[k].name, alone[best].keypoints[k].name);
+        worst = std::max(worst, (d.keypoints[k].image_px - alone[best].keypoints[k].image_px).norm());
+      }
+      EXPECT_LT(worst, 0.01) << yaml << " board " << best;
+    }
+    for (int b = 0; b < 3; ++b) EXPECT_EQ(matched[b], 1) << yaml << " board " << b;
+  }
+}
+
 }  // namespace
 }  // namespace ringsim

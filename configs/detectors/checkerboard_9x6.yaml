@@ -8,3 +8,4 @@ square_mm: 25
 method: classic          # the paper's: findChessboardCorners (adaptive threshold) + cornerSubPix
 adaptive_thresh: true
 normalize_image: true
+max_boards: 1            # boards per image: OpenCV finds one per search; more paints each found board out and searches again

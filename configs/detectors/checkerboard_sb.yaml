@@ -4,3 +4,4 @@ detector: checkerboard
 method: sb
 sb_accuracy: true
 sb_exhaustive: false
+max_boards: 1            # boards per image: OpenCV finds one per search; more paints each found board out and searches again

@@ -18,7 +18,9 @@ markers:
   - {family: aruco, id: 1, size_mm: 90, offset_mm: [150, 100]}
   - {family: checkerboard, size_mm: 90, offset_mm: [-150, 300]}
   - {family: checkerboard, size_mm: 90, offset_mm: [150, 300]}
-detectors: [ring, apriltag, aruco, checkerboard]
+# Two boards per frame: the checkerboard detector searches again after painting out the first
+# (max_boards; OpenCV's findChessboardCorners finds one board per call).
+detectors: [ring, apriltag, aruco, {name: checkerboard, options: {max_boards: 2}}]
 sweep:
   distance_m: [5.0, 6.0, 7.0]
   yaw_deg: [0]
