@@ -188,6 +188,10 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // Split segments holding both sides of a Canny curve with a gap: noisy edges of the
   // physical-camera frames (section 5.1 sweeps: missed at 8, 12, 76 deg without it).
   o.segmentation.split_two_sided = true;
+  // Close one-pixel gaps between facing curve ends (same frames: 56, 64, 68 deg, 1300 us,
+  // where a gap let the flood fill into ring C's annulus).
+  o.preprocess.close_gaps = true;
+  o.gap_retry = true;
   // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
   // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
   // Rule (3) in pixels: at 5 px and 60 deg the inner edge's semi-minor axis is ~1.7 px.
@@ -542,6 +546,23 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   std::vector<SmallSeed> seeds;
   std::vector<MarkerDetection> detections =
       DetectRingsOnce(image, camera, options, st, options.small.enabled ? &seeds : nullptr);
+  if (options.gap_retry && detections.empty() && st.pairing.rings >= 2 &&
+      options.preprocess.close_gaps && !options.preprocess.close_gaps_to_sides) {
+    // Rings but no marker: again with gaps closed towards curve sides too (see
+    // RingPreprocessOptions::close_gaps_to_sides); kept when it finds a marker.
+    RingDetectorOptions again = options;
+    again.preprocess.close_gaps_to_sides = true;
+    RingDetectorStats retry_stats;
+    std::vector<SmallSeed> retry_seeds;
+    std::vector<MarkerDetection> found =
+        DetectRingsOnce(image, camera, again, retry_stats, options.small.enabled ? &retry_seeds : nullptr);
+    if (!found.empty()) {
+      st = retry_stats;
+      seeds = std::move(retry_seeds);
+      detections = std::move(found);
+    }
+    ++st.gap_retries;
+  }
   if (options.small.enabled && !seeds.empty()) {
     SmallMarkerPass(image, camera, options, seeds, detections, st);
   }

@@ -71,6 +71,9 @@ struct RingDetectorOptions {
   // two ellipse centres plus the perspective offset the first pose predicts, then solve the
   // pose again (same point, ~2.4x less noise; see ring_detector.cc PoseCorrectedCentre).
   bool pose_corrected_centres = false;
+  // With preprocess.close_gaps: when the image gives rings (>= 2) but no marker, detect again
+  // with preprocess.close_gaps_to_sides (physical-camera 5.1 frames at 64 deg and 1300 us).
+  bool gap_retry = false;
 
   static RingDetectorOptions Paper();
   static RingDetectorOptions Default();
@@ -98,6 +101,7 @@ struct RingDetectorStats {
   int small_retries = 0;   // windows detected again with the unscaled blur
   int small_skipped = 0;   // 1 when too many / too large windows skipped the pass
   int small_markers = 0;   // markers only the pass found
+  int gap_retries = 0;     // 1 when gap_retry ran (the stats above are the retry's if it found)
   double small_ms = 0;
   double total_ms = 0;
   int markers = 0;

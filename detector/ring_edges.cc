@@ -35,6 +35,93 @@ bool EdgeSegmentationOptions::Check() const {
          split_min_fraction > 0 && split_min_fraction <= 0.5;
 }
 
+namespace {
+
+// The 8-neighbourhood in cyclic order.
+constexpr int kRing[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
+// A gap is bridged towards an edge pixel within acos(this) of the end's away direction.
+constexpr double kMinGapCos = 0.4;
+
+}  // namespace
+
+int CloseCurveGaps(ImageU8& edges, bool to_sides) {
+  const int w = edges.width(), h = edges.height();
+  if (w < 5 || h < 5) return 0;
+  // Curve ends: edge pixels (2 px from the border) with 1-3 edge neighbours forming one cyclic
+  // group; `away` is the direction from the end's neighbours to the end.
+  struct End {
+    int x, y;
+    double ax, ay;
+  };
+  std::vector<End> ends;
+  for (int y = 2; y < h - 2; ++y) {
+    const uint8_t* row = edges.row(y);
+    for (int x = 2; x < w - 2; ++x) {
+      if (row[x] != kEdge) continue;
+      int count = 0, rises = 0;
+      double sx = 0, sy = 0;
+      bool prev = edges(x + kRing[7][0], y + kRing[7][1]) == kEdge;
+      for (const auto& o : kRing) {
+        const bool on = edges(x + o[0], y + o[1]) == kEdge;
+        if (on) {
+          ++count;
+          sx += o[0];
+          sy += o[1];
+          if (!prev) ++rises;
+        }
+        prev = on;
+      }
+      if (count >= 1 && count <= 3 && rises == 1) ends.push_back({x, y, -sx / count, -sy / count});
+    }
+  }
+  std::unordered_map<uint64_t, int> end_index;  // ends only: partners must be ends too
+  auto key = [](int x, int y) { return (static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x); };
+  if (!to_sides) {
+    end_index.reserve(2 * ends.size());
+    for (size_t i = 0; i < ends.size(); ++i) end_index.emplace(key(ends[i].x, ends[i].y), static_cast<int>(i));
+  }
+  std::vector<Eigen::Vector2i> fill;
+  for (const End& e : ends) {
+    // The edge pixel 2 px away (Chebyshev) most nearly ahead of the end, within ~66 deg of
+    // its away direction: another end or the side of a curve.
+    const double norm = std::hypot(e.ax, e.ay);
+    if (!(norm > 0)) continue;
+    double best = kMinGapCos;
+    int best_dx = 0, best_dy = 0;
+    for (int dy = -2; dy <= 2; ++dy) {
+      for (int dx = -2; dx <= 2; ++dx) {
+        if (std::max(std::abs(dx), std::abs(dy)) != 2) continue;
+        if (edges(e.x + dx, e.y + dy) != kEdge) continue;
+        if (!to_sides) {
+          // Another end, facing back.
+          const auto it = end_index.find(key(e.x + dx, e.y + dy));
+          if (it == end_index.end()) continue;
+          const End& f = ends[it->second];
+          if (!(f.ax * -dx + f.ay * -dy > 0)) continue;
+        }
+        const double c = (e.ax * dx + e.ay * dy) / (norm * std::hypot(dx, dy));
+        if (c > best) {
+          best = c;
+          best_dx = dx;
+          best_dy = dy;
+        }
+      }
+    }
+    if (best_dx == 0 && best_dy == 0) continue;
+    const int px = e.x + (std::abs(best_dx) == 2 ? best_dx / 2 : 0);
+    const int py = e.y + (std::abs(best_dy) == 2 ? best_dy / 2 : 0);
+    if (edges(px, py) != kEdge) fill.emplace_back(px, py);
+  }
+  int closed = 0;
+  for (const auto& p : fill) {
+    if (edges(p.x(), p.y()) != kEdge) {
+      edges(p.x(), p.y()) = kEdge;
+      ++closed;
+    }
+  }
+  return closed;
+}
+
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
                                         RingPreprocessStats* stats) {
   RINGSIM_CHECK(options.Check());
@@ -108,6 +195,11 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   if (stats) {
     stats->canny_ms = MsSince(start);
     stats->edge_pixels = cv::countNonZero(edges);
+  }
+
+  if (options.close_gaps) {
+    const int closed = CloseCurveGaps(result.floodfill, options.close_gaps_to_sides);
+    if (stats) stats->gaps_closed = closed;
   }
 
   // Flood fill (4-connected, exact value) with 127 from (0, 0): the background region.

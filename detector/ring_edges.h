@@ -46,6 +46,18 @@ struct RingPreprocessOptions {
   // edge image is the same as the whole-image one.
   bool skip_flat_regions = false;
   int flat_tile_px = 16;  // [4, 256]
+  // Close one-pixel gaps in Canny curves: a curve end (an edge pixel whose 1-3 edge
+  // neighbours form one group) with another end 2 px (Chebyshev) ahead of it, within 66 deg
+  // of the direction away from its neighbours and facing back, gets the pixel between them
+  // set. A gap lets the flood fill or a neighbouring region into a ring (its curves' segments
+  // are then lost or two-sided); noisy edges of a saturated white sheet break often (the
+  // physical-camera frames of the section 5.1 sweeps). Closed curves have no ends, so two of
+  // them 1 px apart are not joined.
+  // close_gaps_to_sides: the pixel ahead may also be the side of a curve (the branch a noisy
+  // edge split from). Closes more gaps, but a spur can then bridge the 2-3 px annulus of a
+  // ring seen at 70+ deg: the ring detector uses it only for a retry (ring_detector.cc).
+  bool close_gaps = false;
+  bool close_gaps_to_sides = false;
   bool Check() const;
 };
 
@@ -54,6 +66,7 @@ struct RingPreprocessStats {
   double canny_ms = 0;
   double flood_ms = 0;
   int edge_pixels = 0;
+  int gaps_closed = 0;  // pixels set by close_gaps
 };
 
 struct RingPreprocessResult {
@@ -64,6 +77,10 @@ struct RingPreprocessResult {
   ImageU8 floodfill;  // 255 edge, 127 flooded (removed), 0 enclosed
   int64_t flooded_pixels = 0;  // pixels set to 127
 };
+
+// RingPreprocessOptions::close_gaps (to_sides: close_gaps_to_sides) on a Canny image (255 edge,
+// 0 else); returns the pixels set.
+int CloseCurveGaps(ImageU8& edges, bool to_sides);
 
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
                                         RingPreprocessStats* stats = nullptr);

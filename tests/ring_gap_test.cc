@@ -4,7 +4,10 @@
 // edge images so that the gap is certain.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include <opencv2/imgproc.hpp>
 
@@ -101,6 +104,64 @@ TEST(RingGap, ClosedCurvesAreNotSplit) {
     EXPECT_EQ(RingsFound(f, true, &splits, nullptr), 1);
     EXPECT_EQ(splits, 0);
     EXPECT_EQ(RingsFound(f, false, nullptr, nullptr), 1);
+  }
+}
+
+
+// CloseCurveGaps: a gap of one pixel between two facing curve ends is closed (the flood fill
+// then stays out of the ring); a closed curve 2 px away is never joined, and a gap of 5 curve pixels stays open
+// unless a pixel left in it splits it into two 1 px gaps.
+TEST(RingGap, CloseCurveGapsClosesOnePixelGapsOnly) {
+  Rng rng(4403);
+  for (int trial = 0; trial < 30; ++trial) {
+    const int r = rng.UniformInt(6, 30);
+    const double a = rng.Uniform(0, 2 * M_PI);
+    const int gap = trial % 3 == 2 ? 5 : 1;  // pixels removed along the curve
+    cv::Mat m(80, 80, CV_8UC1, cv::Scalar(0));
+    cv::circle(m, cv::Point(40, 40), r, cv::Scalar(255), 1, cv::LINE_8);
+    cv::circle(m, cv::Point(40, 40), r + 3, cv::Scalar(255), 1, cv::LINE_8);  // 2 px apart
+    // Remove the `gap` curve pixels of radius r nearest to angle a.
+    std::vector<std::pair<double, cv::Point>> on;
+    for (int y = 0; y < 80; ++y) {
+      for (int x = 0; x < 80; ++x) {
+        if (m.at<uint8_t>(y, x) == 255 && std::abs(std::hypot(x - 40, y - 40) - r) < 0.8) {
+          on.push_back({std::hypot(x - 40 - r * std::cos(a), y - 40 - r * std::sin(a)), cv::Point(x, y)});
+        }
+      }
+    }
+    std::sort(on.begin(), on.end(), [](const auto& p, const auto& q) { return p.first < q.first; });
+    for (int k = 0; k < gap; ++k) m.at<uint8_t>(on[k].second) = 0;
+    ImageU8 edges(80, 80);
+    for (int y = 0; y < 80; ++y) {
+      for (int x = 0; x < 80; ++x) edges(x, y) = m.at<uint8_t>(y, x);
+    }
+    const int closed = CloseCurveGaps(edges, /*to_sides=*/false);
+    // The inner disc is enclosed again iff the gap was closed: flood from the border.
+    cv::Mat e(80, 80, CV_8UC1, edges.data());
+    cv::floodFill(e, cv::Point(0, 0), cv::Scalar(127), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
+    // Between the two curves (r + 1.5): not reached when the outer curve is closed (always).
+    const bool between_enclosed = e.at<uint8_t>(40, 40 + r + 1) == 0 || e.at<uint8_t>(40, 40 - r - 1) == 0;
+    cv::Mat inside = e.clone();
+    cv::floodFill(inside, cv::Point(40, 40), cv::Scalar(200), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
+    // Does the centre's region reach the ring between the curves (a gap left open)?
+    bool leaks = false;
+    for (int y = 0; y < 80 && !leaks; ++y) {
+      for (int x = 0; x < 80 && !leaks; ++x) {
+        const double d = std::hypot(x - 40, y - 40);
+        leaks = inside.at<uint8_t>(y, x) == 200 && d > r + 1.2 && d < r + 1.8;
+      }
+    }
+    SCOPED_TRACE(::testing::Message() << "trial " << trial << " r " << r << " gap " << gap);
+    EXPECT_TRUE(between_enclosed);
+    if (gap == 1) {
+      EXPECT_GE(closed, 1);
+      EXPECT_LE(closed, 2);
+      EXPECT_FALSE(leaks);
+    } else {
+      // Five removed pixels can leave one in the middle: at most its two 1 px gaps close.
+      EXPECT_LE(closed, 2);
+      if (closed == 0) EXPECT_TRUE(leaks);
+    }
   }
 }
 
