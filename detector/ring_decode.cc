@@ -24,7 +24,8 @@ bool RingDecodeOptions::Check() const {
   return max_line_distance_px > 0 && max_line_distance_ratio >= 0 &&
          max_line_distance_ratio <= 0.1 && max_cross_ratio_error > 0 && max_t_error > 0 &&
          max_t_error < 0.5 && (max_ring_size_ratio == 0 || max_ring_size_ratio >= 1) &&
-         min_diagonal_to_radius >= 0 && max_diagonal_to_radius >= 0 && max_markers >= 1 &&
+         min_diagonal_to_radius >= 0 && max_diagonal_to_radius >= 0 &&
+         min_centre_distance_to_radius >= 0 && min_centre_distance_to_radius <= 2 && max_markers >= 1 &&
          max_ring_centres >= 5;
 }
 
@@ -138,6 +139,19 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& cent
                 (options.max_diagonal_to_radius > 0 && diag_ratio > options.max_diagonal_to_radius)) {
               if (stats) ++stats->rejected_geometry;
               continue;
+            }
+            if (options.min_centre_distance_to_radius > 0) {
+              const double min_distance = options.min_centre_distance_to_radius * u_sum / 5.0;
+              bool squeezed = false;
+              for (int x = 0; x < 5 && !squeezed; ++x) {
+                for (int y = x + 1; y < 5 && !squeezed; ++y) {
+                  squeezed = (centres[ids[x]].centre_px - centres[ids[y]].centre_px).norm() < min_distance;
+                }
+              }
+              if (squeezed) {
+                if (stats) ++stats->rejected_geometry;
+                continue;
+              }
             }
             // Step 5: cross ratio against the code book.
             const double cross_ratio = CrossRatioAEFC(a, e, f, c);

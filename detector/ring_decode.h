@@ -41,6 +41,11 @@ struct RingDecodeOptions {
   // |AC| / mean outer semi-major axis in [min, max] (9.4 for a frontal marker), (0, inf)
   double min_diagonal_to_radius = 0;
   double max_diagonal_to_radius = 0;
+  // The five rings are disjoint circles on the sheet, the nearest two (E and A at t = 0.5)
+  // 2.36 outer radii apart: any two centres must be at least this times the mean outer
+  // semi-major axis apart ([0, 2]; 0.5 keeps tilts up to ~75 deg along that pair). Rejects
+  // groups that squeeze three points together, where the cross ratio says anything.
+  double min_centre_distance_to_radius = 0;
   int max_markers = 64;      // most markers reported per image, [1, inf)
   int max_ring_centres = 400;  // more candidates than this: the image is skipped, counted
   bool Check() const;

@@ -217,6 +217,9 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.decode.max_ring_size_ratio = 2.5;
   o.decode.min_diagonal_to_radius = 3;
   o.decode.max_diagonal_to_radius = 16;
+  // Three centres squeezed together (one square tag's nested outlines taken for A and E)
+  // decoded as a marker in the 5.7.4 frames (sec5_7_4_vertical, frame 14); tests/ring_stages_test.
+  o.decode.min_centre_distance_to_radius = 0.5;
   o.pose_method = PoseMethod::kIppeLm;
   o.small.enabled = true;
   o.pose_corrected_centres = true;

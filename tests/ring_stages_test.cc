@@ -391,6 +391,7 @@ TEST(RingDecode, LabelsAndIdsUnderAllRotations) {
       RingDecodeOptions options;
       options.use_t_tolerance = !paper;
       if (paper) options.max_cross_ratio_error = 0.01;  // noise-free: any id must be exact
+      if (!paper) options.min_centre_distance_to_radius = 0.5;  // the default's spacing rule
       RingDecodeStats stats;
       const auto markers = DecodeRingMarkers(shuffled, book, options, &stats);
       ASSERT_EQ(markers.size(), 1u) << "trial " << trial << " paper " << paper;
@@ -402,6 +403,31 @@ TEST(RingDecode, LabelsAndIdsUnderAllRotations) {
       EXPECT_LT((markers[0].f_px - f_truth).norm(), 1e-6);
     }
   }
+}
+
+// Five points that satisfy every rule of the decoder except plausible spacing: A, E and F
+// squeezed within 6 px on a 300 px diagonal (a 1-D projective map of a real code, so the cross
+// ratio is exact). The default's spacing rule rejects it; without it the group decodes.
+TEST(RingDecode, SqueezedGroupRejectedBySpacing) {
+  const double t = RingCodeBookT()[2];
+  // x -> x / (1 - k x) keeps cross ratios; A = 0, E = t, F = 1, C = 2 on the marker's diagonal.
+  const double k = 0.49, scale = 3;
+  auto map = [&](double x) { return scale * x / (1 - k * x); };
+  const Eigen::Vector2d a(0, 0), e(map(t), 0), f(map(1), 0), c(map(2), 0);
+  std::vector<RingCentre> centres = {{a, 30}, {f + Eigen::Vector2d(0, -150), 30}, {c, 30},
+                                     {f + Eigen::Vector2d(0, 150), 30}, {e, 30}};
+  RingDecodeOptions options;
+  options.use_t_tolerance = true;
+  options.max_ring_size_ratio = 2.5;
+  options.min_diagonal_to_radius = 3;
+  options.max_diagonal_to_radius = 16;
+  const auto loose = DecodeRingMarkers(centres, RingCodeBookT(), options);
+  ASSERT_EQ(loose.size(), 1u);  // the test's group really passes every other rule
+  EXPECT_EQ(loose[0].id, 2);
+  options.min_centre_distance_to_radius = 0.5;
+  RingDecodeStats stats;
+  EXPECT_TRUE(DecodeRingMarkers(centres, RingCodeBookT(), options, &stats).empty());
+  EXPECT_GE(stats.rejected_geometry, 1);
 }
 
 // A mirrored marker (seen through the paper) has B and D swapped: its beta order is
