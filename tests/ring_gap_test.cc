@@ -160,7 +160,9 @@ TEST(RingGap, CloseCurveGapsClosesOnePixelGapsOnly) {
     } else {
       // Five removed pixels can leave one in the middle: at most its two 1 px gaps close.
       EXPECT_LE(closed, 2);
-      if (closed == 0) EXPECT_TRUE(leaks);
+      if (closed == 0) {
+        EXPECT_TRUE(leaks);
+      }
     }
   }
 }
