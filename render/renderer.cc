@@ -138,6 +138,26 @@ class FrameRenderer {
   // Stage 3-5 for one traced lane: exact hit, material, radiance; *key and *aux filled.
   float ShadeLane(const Batch& batch, int lane, int* key, AuxSample* aux) const;
 
+  // Generates `count` samples of pixel (x, y) for `pass` and pushes them for tile-local
+  // pixel `local`; samples the lens model cannot map are counted and add a black sample.
+  template <typename Deliver>
+  void PushPixelSamples(int x, int y, int local, int count, int pass, Batch& batch,
+                        std::vector<PixelAccumulator>& accumulators, WorkerStats* stats,
+                        Deliver&& deliver) const {
+    for (int s = 0; s < count; ++s) {
+      const PixelSample sample =
+          SamplePosition(x, y, s, count, pass, options_.jitter, options_.sample_seed);
+      CameraRay ray;
+      if (!ray_generator_.Generate(sample, &ray)) {
+        ++stats->invalid_samples;
+        accumulators[static_cast<size_t>(local)].Add(0.0f, kKeyInvalid);
+        continue;
+      }
+      ++stats->primary_rays;
+      Push(batch, ray, local, deliver);
+    }
+  }
+
   // Adds the ray to the batch; traces and delivers the results when it is full.
   template <typename Deliver>
   void Push(Batch& batch, const CameraRay& ray, int target, Deliver&& deliver) const {
@@ -276,19 +296,8 @@ void FrameRenderer::FirstPass(int x0, int y0, int x1, int y1, FirstPassBuffers* 
   };
   const int count = options_.samples_per_pixel;
   for (int local = 0; local < tile_w * tile_h; ++local) {
-    const int x = x0 + local % tile_w, y = y0 + local / tile_w;
-    for (int s = 0; s < count; ++s) {
-      const PixelSample sample =
-          SamplePosition(x, y, s, count, /*pass=*/0, options_.jitter, options_.sample_seed);
-      CameraRay ray;
-      if (!ray_generator_.Generate(sample, &ray)) {
-        ++stats->invalid_samples;
-        accumulators[static_cast<size_t>(local)].Add(0.0f, kKeyInvalid);
-        continue;
-      }
-      ++stats->primary_rays;
-      Push(batch, ray, local, deliver);
-    }
+    PushPixelSamples(x0 + local % tile_w, y0 + local / tile_w, local, count, /*pass=*/0, batch,
+                     accumulators, stats, deliver);
   }
   Flush(batch, deliver);
   for (int local = 0; local < tile_w * tile_h; ++local) {
@@ -327,19 +336,8 @@ void FrameRenderer::FinishTile(int x0, int y0, int x1, int y1, const FirstPassBu
     for (const int local : pixels) {
       accumulators[static_cast<size_t>(local)].Reset();
       result_count[static_cast<size_t>(local)] = count;
-      const int x = x0 + local % tile_w, y = y0 + local / tile_w;
-      for (int s = 0; s < count; ++s) {
-        const PixelSample sample =
-            SamplePosition(x, y, s, count, pass, options_.jitter, options_.sample_seed);
-        CameraRay ray;
-        if (!ray_generator_.Generate(sample, &ray)) {
-          ++stats->invalid_samples;
-          accumulators[static_cast<size_t>(local)].Add(0.0f, kKeyInvalid);
-          continue;
-        }
-        ++stats->primary_rays;
-        Push(batch, ray, local, deliver);
-      }
+      PushPixelSamples(x0 + local % tile_w, y0 + local / tile_w, local, count, pass, batch,
+                       accumulators, stats, deliver);
     }
     Flush(batch, deliver);
   };
