@@ -54,4 +54,14 @@ using ImageU16 = Image<uint16_t>;
 using ImageF = Image<float>;
 using ImageI32 = Image<int32_t>;
 
+// 16-bit grey to 8-bit as ringsim reads 16-bit PNGs everywhere: v / 257 rounded, so 0 and
+// 65535 map to 0 and 255 (the in-memory sweep and the dataset reader must agree to the bit).
+inline ImageU8 Grey16To8(const ImageU16& grey16) {
+  ImageU8 out(grey16.width(), grey16.height());
+  for (size_t i = 0; i < grey16.size(); ++i) {
+    out.data()[i] = static_cast<uint8_t>((grey16.data()[i] + 128) / 257);
+  }
+  return out;
+}
+
 }  // namespace ringsim

@@ -42,11 +42,7 @@ FrameInMemory RenderFrameToMemory(const Scene& scene_in, int frame_index, uint64
 }
 
 ImageU8 GreyU8(const FrameInMemory& frame) {
-  if (!frame.sixteen_bit()) return frame.camera.grey8;
-  const ImageU16& g = frame.camera.grey16;
-  ImageU8 out(g.width(), g.height());
-  for (size_t i = 0; i < g.size(); ++i) out.data()[i] = static_cast<uint8_t>((g.data()[i] + 128) / 257);
-  return out;
+  return frame.sixteen_bit() ? Grey16To8(frame.camera.grey16) : frame.camera.grey8;
 }
 
 FrameJobResult WriteFrameFiles(const FrameInMemory& in, const std::string& out_dir,

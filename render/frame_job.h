@@ -58,7 +58,7 @@ FrameJobResult WriteFrameFiles(const FrameInMemory& frame, const std::string& ou
                                const FrameJobOptions& options, const nlohmann::json* label = nullptr);
 
 // The frame's image as 8-bit grey, as a reader of the PNG sees it: 8-bit as is, 16-bit
-// scaled by 1/257 with rounding ((v + 128) / 257).
+// through Grey16To8 (core/image.h).
 ImageU8 GreyU8(const FrameInMemory& frame);
 
 // Renders frame `frame_index` of `scene` with seed `frame_seed` (the caller derives it,

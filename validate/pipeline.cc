@@ -107,12 +107,16 @@ ImageU8 ReadGreyImage(const std::string& path) {
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
   if (m.empty()) throw Error(path, "", "cannot read image");
   if (m.channels() != 1) throw Error(path, "", "expected a grey image");
+  if (m.depth() == CV_16U) {
+    ImageU16 grey16(m.cols, m.rows);
+    for (int y = 0; y < m.rows; ++y) {
+      for (int x = 0; x < m.cols; ++x) grey16(x, y) = m.at<uint16_t>(y, x);
+    }
+    return Grey16To8(grey16);
+  }
   ImageU8 out(m.cols, m.rows);
   for (int y = 0; y < m.rows; ++y) {
-    for (int x = 0; x < m.cols; ++x) {
-      out(x, y) = m.depth() == CV_16U ? static_cast<uint8_t>((m.at<uint16_t>(y, x) + 128) / 257)
-                                      : m.at<uint8_t>(y, x);
-    }
+    for (int x = 0; x < m.cols; ++x) out(x, y) = m.at<uint8_t>(y, x);
   }
   return out;
 }
