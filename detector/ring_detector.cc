@@ -178,6 +178,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // Flood from the whole border: a closed edge through (0, 0) must not enclose the image.
   o.preprocess.flood_from_origin_only = false;
   o.preprocess.skip_flat_regions = true;
+  o.preprocess.skip_flat_gradient = true;  // sensor-noise frames: only the markers' box is processed
   // Eight 45-degree sectors (full coverage, no gap wider than 45 deg): at the 5 px outer
   // radius we must find, the inner curve has ~20 edge points and 10-degree sectors (0.5 px of
   // arc) are often empty.

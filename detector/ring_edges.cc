@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -56,8 +57,11 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
   std::vector<End> ends;
   for (int y = 2; y < h - 2; ++y) {
     const uint8_t* row = edges.row(y);
+    // Edge pixels are sparse (~1 in 400 on the bench frames): jump between them.
     for (int x = 2; x < w - 2; ++x) {
-      if (row[x] != kEdge) continue;
+      const void* next = std::memchr(row + x, kEdge, static_cast<size_t>(w - 2 - x));
+      if (!next) break;
+      x = static_cast<int>(static_cast<const uint8_t*>(next) - row);
       int count = 0, rises = 0;
       double sx = 0, sy = 0;
       bool prev = edges(x + kRing[7][0], y + kRing[7][1]) == kEdge;
@@ -122,6 +126,50 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
   return closed;
 }
 
+namespace {
+
+// Margin of PreprocessForRings' gradient window around the last candidate pixel, px: Canny
+// never marks the window's outer pixel row (no neighbour outside for the non-maximum test),
+// CloseCurveGaps looks 2 px around curve ends, and the sub-pixel refinement samples the
+// blurred image up to ~3 px from an edge pixel.
+constexpr int kGradientBoxMarginPx = 4;
+
+// Bounding box of the pixels whose Canny magnitude |dx| + |dy| exceeds `low` (only those can
+// be edge pixels: cv::Canny's candidate test is m > low), grown by `margin_px` and clipped to
+// the image; empty when there is none. dx, dy: CV_16S.
+cv::Rect EdgeCandidateBox(const cv::Mat& dx, const cv::Mat& dy, double low, int margin_px) {
+  const int w = dx.cols, h = dx.rows;
+  int x0 = w, y0 = h, x1 = -1, y1 = -1;
+  std::vector<int> magnitude(w);
+  for (int y = 0; y < h; ++y) {
+    const int16_t* gx = dx.ptr<int16_t>(y);
+    const int16_t* gy = dy.ptr<int16_t>(y);
+    // The whole row first (vectorises), then the first and last candidate only in rows that
+    // hold one: most rows of a noisy background hold none.
+    int row_max = 0;
+    for (int x = 0; x < w; ++x) {
+      magnitude[x] = std::abs(static_cast<int>(gx[x])) + std::abs(static_cast<int>(gy[x]));
+      row_max = std::max(row_max, magnitude[x]);
+    }
+    if (!(row_max > low)) continue;
+    int first = 0, last = w - 1;
+    while (!(magnitude[first] > low)) ++first;
+    while (!(magnitude[last] > low)) --last;
+    x0 = std::min(x0, first);
+    x1 = std::max(x1, last);
+    y0 = std::min(y0, y);
+    y1 = y;
+  }
+  if (x1 < 0) return cv::Rect();
+  x0 = std::max(0, x0 - margin_px);
+  y0 = std::max(0, y0 - margin_px);
+  x1 = std::min(w - 1, x1 + margin_px);
+  y1 = std::min(h - 1, y1 + margin_px);
+  return cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1);
+}
+
+}  // namespace
+
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
                                         RingPreprocessStats* stats) {
   RINGSIM_CHECK(options.Check());
@@ -130,6 +178,7 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   int w = image.width(), h = image.height();
   // cv::Mat headers over our buffers: no copies.
   cv::Mat input(h, w, CV_8UC1, const_cast<uint8_t*>(image.data()));
+  cv::Mat window_copy;
   if (options.skip_flat_regions && !options.flood_from_origin_only) {
     const auto start_tiles = std::chrono::steady_clock::now();
     const int t = options.flat_tile_px;
@@ -162,6 +211,12 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
         x1 = std::max(x1, std::min(w, (tx + 1) * t));
         y1 = std::max(y1, std::min(h, (ty + 1) * t));
       }
+      if (options.skip_flat_gradient && x0 == 0 && y0 == 0 && x1 == w) {
+        // The box already spans the top band's full width (sensor noise does that): the range
+        // test could only trim bottom rows now, which the gradient test does anyway.
+        y1 = h;
+        break;
+      }
     }
     if (stats) stats->blur_ms += MsSince(start_tiles);
     if (x1 < 0) return result;  // all flat: no edge anywhere
@@ -172,7 +227,13 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
     x1 = std::min(w, x1 + margin);
     y1 = std::min(h, y1 + margin);
     result.origin = Eigen::Vector2i(x0, y0);
-    input = input(cv::Rect(x0, y0, x1 - x0, y1 - y0));
+    // A contiguous copy: cv::GaussianBlur on a submatrix reads the parent's pixels beyond it
+    // but then differs from the whole-image blur by 1 DN at ~0.3 % of interior pixels
+    // (OpenCV 4.6); on a copy the interior matches exactly (tests/ring_preprocess_test.cc).
+    if (x1 - x0 < w || y1 - y0 < h) {
+      input(cv::Rect(x0, y0, x1 - x0, y1 - y0)).copyTo(window_copy);
+      input = window_copy;
+    }
     w = x1 - x0;
     h = y1 - y0;
   }
@@ -189,9 +250,31 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   if (stats) stats->blur_ms += MsSince(start);
 
   start = std::chrono::steady_clock::now();
-  result.floodfill = ImageU8(w, h);
+  if (options.skip_flat_regions && options.skip_flat_gradient && !options.flood_from_origin_only) {
+    // Canny's own derivatives (3x3 Sobel, replicated border), so Canny below sees exactly the
+    // magnitudes this test saw.
+    cv::Mat dx, dy;
+    cv::spatialGradient(blurred, dx, dy, 3, cv::BORDER_REPLICATE);
+    const cv::Rect box = EdgeCandidateBox(dx, dy, options.canny_low, kGradientBoxMarginPx);
+    if (box.empty()) {
+      if (stats) stats->canny_ms = MsSince(start);
+      return RingPreprocessResult();  // no pixel can be an edge
+    }
+    result.origin += Eigen::Vector2i(box.x, box.y);
+    w = box.width;
+    h = box.height;
+    ImageU8 inner(w, h);
+    blurred(box).copyTo(cv::Mat(h, w, CV_8UC1, inner.data()));
+    result.blurred = std::move(inner);
+    result.floodfill = ImageU8(w, h);
+    cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
+    cv::Canny(dx(box), dy(box), edges, options.canny_low, options.canny_high, /*L2gradient=*/false);
+  } else {
+    result.floodfill = ImageU8(w, h);
+    cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
+    cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
+  }
   cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
-  cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
   if (stats) {
     stats->canny_ms = MsSince(start);
     stats->edge_pixels = cv::countNonZero(edges);
@@ -331,10 +414,34 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
   uint64_t last_key = ~uint64_t{0};
   int last_index = -1;
+  // A pair is one 0-pixel and one edge pixel, so only pixels next to an edge pixel of their
+  // row or the next can start one: those are visited, in raster order (the order of a full
+  // scan, so segments and their points come out the same). Edge pixels are ~2 % of a window.
+  std::vector<int> edge_x_this, edge_x_next, candidates;
+  auto edge_columns = [&](int y, std::vector<int>& out) {
+    out.clear();
+    if (y >= h) return;
+    const uint8_t* row = f.row(y);
+    const uint8_t* end = row + w;
+    for (const uint8_t* p = row; p < end; ++p) {
+      p = static_cast<const uint8_t*>(std::memchr(p, kEdge, static_cast<size_t>(end - p)));
+      if (!p) break;
+      out.push_back(static_cast<int>(p - row));
+    }
+  };
+  edge_columns(0, edge_x_next);
   for (int y = 0; y < h; ++y) {
     const uint8_t* row = f.row(y);
     const uint8_t* next = y + 1 < h ? f.row(y + 1) : nullptr;
-    for (int x = 0; x < w; ++x) {
+    std::swap(edge_x_this, edge_x_next);
+    edge_columns(y + 1, edge_x_next);
+    candidates.clear();
+    for (int x : edge_x_this) candidates.insert(candidates.end(), {x - 1, x});
+    for (int x : edge_x_next) candidates.insert(candidates.end(), {x - 1, x, x + 1});
+    std::sort(candidates.begin(), candidates.end());
+    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    for (int x : candidates) {
+      if (x < 0 || x >= w) continue;
       const uint8_t v = row[x];
       if (v == kFlooded) continue;
       // The four neighbours' values (127 where outside the image: never pairs).

@@ -46,6 +46,13 @@ struct RingPreprocessOptions {
   // edge image is the same as the whole-image one.
   bool skip_flat_regions = false;
   int flat_tile_px = 16;  // [4, 256]
+  // With skip_flat_regions, a second exact test on what the range test keeps: tiles whose
+  // largest Canny magnitude |g_x| + |g_y| (3x3 Sobel of the blurred window, the values Canny
+  // itself uses) is <= canny_low hold no edge pixel either, and Canny then runs on the
+  // bounding box of the other tiles from those same derivatives. Sensor noise of 2 DN makes
+  // every tile fail the range test (8 R >= canny_low) while the Sobel magnitude of the
+  // blurred background stays near 20: without this the whole frame is processed.
+  bool skip_flat_gradient = false;
   // Close one-pixel gaps in Canny curves: a curve end (an edge pixel whose 1-3 edge
   // neighbours form one group) with another end 2 px (Chebyshev) ahead of it, within 66 deg
   // of the direction away from its neighbours and facing back, gets the pixel between them
