@@ -134,31 +134,58 @@ namespace {
 // blurred image up to ~3 px from an edge pixel.
 constexpr int kGradientBoxMarginPx = 4;
 
-// Bounding box of the pixels whose Canny magnitude |dx| + |dy| exceeds `low` (only those can
-// be edge pixels: cv::Canny's candidate test is m > low), grown by `margin_px` and clipped to
-// the image; empty when there is none. dx, dy: CV_16S.
-cv::Rect EdgeCandidateBox(const cv::Mat& dx, const cv::Mat& dy, double low, int margin_px) {
-  const int w = dx.cols, h = dx.rows;
+// Gaussian blur of `input` into `blurred` (same size) with the preprocessing options.
+void BlurForCanny(const cv::Mat& input, cv::Mat& blurred, const RingPreprocessOptions& options) {
+  if (options.blur_kernel_px > 1) {
+    cv::GaussianBlur(input, blurred, cv::Size(options.blur_kernel_px, options.blur_kernel_px),
+                     options.blur_sigma_px, options.blur_sigma_px, cv::BORDER_REPLICATE);
+  } else {
+    input.copyTo(blurred);
+  }
+}
+
+// Bounding box of the pixels whose Canny magnitude |dx| + |dy| (3x3 Sobel of the blurred
+// image, replicated border: what cv::Canny computes) exceeds `low` (only those can be edge
+// pixels: Canny's candidate test is m > low), grown by `margin_px` and clipped to the image;
+// empty when there is none. Computed in bands of rows with band-sized buffers: a whole-frame
+// blurred image and two 16-bit derivative images are 20 MB of fresh pages per 2048 x 2048
+// frame, and page faults cost more than the arithmetic on these machines.
+cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& options, int margin_px) {
+  constexpr int kBandRows = 64;
+  const int w = input.cols, h = input.rows;
+  const int r = options.blur_kernel_px / 2;
   int x0 = w, y0 = h, x1 = -1, y1 = -1;
   std::vector<int> magnitude(w);
-  for (int y = 0; y < h; ++y) {
-    const int16_t* gx = dx.ptr<int16_t>(y);
-    const int16_t* gy = dy.ptr<int16_t>(y);
-    // The whole row first (vectorises), then the first and last candidate only in rows that
-    // hold one: most rows of a noisy background hold none.
-    int row_max = 0;
-    for (int x = 0; x < w; ++x) {
-      magnitude[x] = std::abs(static_cast<int>(gx[x])) + std::abs(static_cast<int>(gy[x]));
-      row_max = std::max(row_max, magnitude[x]);
+  cv::Mat band_in, blurred, dx, dy;
+  for (int ya = 0; ya < h; ya += kBandRows) {
+    const int yb = std::min(h, ya + kBandRows);
+    // Rows [ya - 1, yb + 1) of the blurred image (their Sobel needs one row more each side),
+    // blurred from rows [ya - 1 - r, yb + 1 + r) of the input: a band's first and last r + 1
+    // rows see its replicated border instead of the image and are not used, except at the
+    // image's own top and bottom, where the whole-image blur replicates too.
+    const int ba = std::max(0, ya - 1 - r), bb = std::min(h, yb + 1 + r);
+    input.rowRange(ba, bb).copyTo(band_in);
+    BlurForCanny(band_in, blurred, options);
+    cv::spatialGradient(blurred, dx, dy, 3, cv::BORDER_REPLICATE);
+    for (int y = ya; y < yb; ++y) {
+      const int16_t* gx = dx.ptr<int16_t>(y - ba);
+      const int16_t* gy = dy.ptr<int16_t>(y - ba);
+      // The whole row first (vectorises), then the first and last candidate only in rows that
+      // hold one: most rows of a noisy background hold none.
+      int row_max = 0;
+      for (int x = 0; x < w; ++x) {
+        magnitude[x] = std::abs(static_cast<int>(gx[x])) + std::abs(static_cast<int>(gy[x]));
+        row_max = std::max(row_max, magnitude[x]);
+      }
+      if (!(row_max > options.canny_low)) continue;
+      int first = 0, last = w - 1;
+      while (!(magnitude[first] > options.canny_low)) ++first;
+      while (!(magnitude[last] > options.canny_low)) --last;
+      x0 = std::min(x0, first);
+      x1 = std::max(x1, last);
+      y0 = std::min(y0, y);
+      y1 = y;
     }
-    if (!(row_max > low)) continue;
-    int first = 0, last = w - 1;
-    while (!(magnitude[first] > low)) ++first;
-    while (!(magnitude[last] > low)) --last;
-    x0 = std::min(x0, first);
-    x1 = std::max(x1, last);
-    y0 = std::min(y0, y);
-    y1 = y;
   }
   if (x1 < 0) return cv::Rect();
   x0 = std::max(0, x0 - margin_px);
@@ -239,37 +266,37 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   }
 
   auto start = std::chrono::steady_clock::now();
-  result.blurred = ImageU8(w, h);
-  cv::Mat blurred(h, w, CV_8UC1, result.blurred.data());
-  if (options.blur_kernel_px > 1) {
-    cv::GaussianBlur(input, blurred, cv::Size(options.blur_kernel_px, options.blur_kernel_px),
-                     options.blur_sigma_px, options.blur_sigma_px, cv::BORDER_REPLICATE);
-  } else {
-    input.copyTo(blurred);
-  }
-  if (stats) stats->blur_ms += MsSince(start);
-
-  start = std::chrono::steady_clock::now();
   if (options.skip_flat_regions && options.skip_flat_gradient && !options.flood_from_origin_only) {
-    // Canny's own derivatives (3x3 Sobel, replicated border), so Canny below sees exactly the
-    // magnitudes this test saw.
-    cv::Mat dx, dy;
-    cv::spatialGradient(blurred, dx, dy, 3, cv::BORDER_REPLICATE);
-    const cv::Rect box = EdgeCandidateBox(dx, dy, options.canny_low, kGradientBoxMarginPx);
-    if (box.empty()) {
-      if (stats) stats->canny_ms = MsSince(start);
-      return RingPreprocessResult();  // no pixel can be an edge
-    }
+    const cv::Rect box = EdgeCandidateBox(input, options, kGradientBoxMarginPx);
+    if (stats) stats->blur_ms += MsSince(start);
+    if (box.empty()) return RingPreprocessResult();  // no pixel can be an edge
+    // Blur and derivatives of the box grown by the blur radius + 1, from a contiguous copy
+    // (exact inside, see the window copy above); Canny on the box from those derivatives.
+    start = std::chrono::steady_clock::now();
+    const int g = options.blur_kernel_px / 2 + 1;
+    const cv::Rect grown = cv::Rect(box.x - g, box.y - g, box.width + 2 * g, box.height + 2 * g) &
+                           cv::Rect(0, 0, w, h);
+    const cv::Rect inner(box.x - grown.x, box.y - grown.y, box.width, box.height);
+    cv::Mat grown_in, grown_blurred, dx, dy;
+    input(grown).copyTo(grown_in);
+    BlurForCanny(grown_in, grown_blurred, options);
     result.origin += Eigen::Vector2i(box.x, box.y);
     w = box.width;
     h = box.height;
-    ImageU8 inner(w, h);
-    blurred(box).copyTo(cv::Mat(h, w, CV_8UC1, inner.data()));
-    result.blurred = std::move(inner);
+    result.blurred = ImageU8(w, h);
+    grown_blurred(inner).copyTo(cv::Mat(h, w, CV_8UC1, result.blurred.data()));
+    if (stats) stats->blur_ms += MsSince(start);
+    start = std::chrono::steady_clock::now();
+    cv::spatialGradient(grown_blurred, dx, dy, 3, cv::BORDER_REPLICATE);
     result.floodfill = ImageU8(w, h);
     cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
-    cv::Canny(dx(box), dy(box), edges, options.canny_low, options.canny_high, /*L2gradient=*/false);
+    cv::Canny(dx(inner), dy(inner), edges, options.canny_low, options.canny_high, /*L2gradient=*/false);
   } else {
+    result.blurred = ImageU8(w, h);
+    cv::Mat blurred(h, w, CV_8UC1, result.blurred.data());
+    BlurForCanny(input, blurred, options);
+    if (stats) stats->blur_ms += MsSince(start);
+    start = std::chrono::steady_clock::now();
     result.floodfill = ImageU8(w, h);
     cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
     cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
@@ -371,6 +398,87 @@ ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
   return labels;
 }
 
+namespace {
+
+// EdgeSegmentationOptions::run_labelling: component ids of 0-pixels (4-connected) and of
+// edge pixels (8-connected) from runs and column lists, the same partition as
+// LabelFloodfillComponents (tests/ring_preprocess_test.cc compares them).
+class RunLabels {
+ public:
+  explicit RunLabels(const ImageU8& f) : w_(f.width()), h_(f.height()) {
+    edge_start_.reserve(h_ + 1);
+    run_start_.reserve(h_ + 1);
+    for (int y = 0; y < h_; ++y) {
+      edge_start_.push_back(static_cast<int>(edge_x_.size()));
+      run_start_.push_back(static_cast<int>(runs_.size()));
+      const uint8_t* row = f.row(y);
+      const uint8_t* end = row + w_;
+      for (const uint8_t* p = row; p < end; ++p) {
+        p = static_cast<const uint8_t*>(std::memchr(p, kEdge, static_cast<size_t>(end - p)));
+        if (!p) break;
+        edge_x_.push_back(static_cast<int>(p - row));
+      }
+      for (int x = 0; x < w_;) {
+        const void* zero = std::memchr(row + x, 0, static_cast<size_t>(w_ - x));
+        if (!zero) break;
+        const int a = static_cast<int>(static_cast<const uint8_t*>(zero) - row);
+        int b = a;
+        while (b + 1 < w_ && row[b + 1] == 0) ++b;
+        runs_.push_back({a, b});
+        x = b + 1;
+      }
+    }
+    edge_start_.push_back(static_cast<int>(edge_x_.size()));
+    run_start_.push_back(static_cast<int>(runs_.size()));
+    edge_uf_.emplace(static_cast<int>(edge_x_.size()));
+    run_uf_.emplace(static_cast<int>(runs_.size()));
+    for (int y = 0; y < h_; ++y) {
+      // Edge pixels: the right neighbour in the row, and the three below.
+      for (int i = edge_start_[y]; i + 1 < edge_start_[y + 1]; ++i) {
+        if (edge_x_[i + 1] == edge_x_[i] + 1) edge_uf_->Union(i, i + 1);
+      }
+      if (y + 1 >= h_) continue;
+      int j = edge_start_[y + 1];
+      for (int i = edge_start_[y]; i < edge_start_[y + 1]; ++i) {
+        while (j < edge_start_[y + 2] && edge_x_[j] < edge_x_[i] - 1) ++j;
+        for (int k = j; k < edge_start_[y + 2] && edge_x_[k] <= edge_x_[i] + 1; ++k) edge_uf_->Union(i, k);
+      }
+      // 0-runs: runs of consecutive rows sharing a column.
+      int k = run_start_[y + 1];
+      for (int i = run_start_[y]; i < run_start_[y + 1]; ++i) {
+        while (k < run_start_[y + 2] && runs_[k].b < runs_[i].a) ++k;
+        for (int m = k; m < run_start_[y + 2] && runs_[m].a <= runs_[i].b; ++m) run_uf_->Union(i, m);
+      }
+    }
+  }
+
+  // Ids of the 0-pixel / edge pixel at (x, y) (which must be one).
+  int ZeroId(int x, int y) {
+    const auto first = runs_.begin() + run_start_[y], last = runs_.begin() + run_start_[y + 1];
+    const auto it = std::upper_bound(first, last, x, [](int v, const Run& r) { return v < r.a; });
+    RINGSIM_CHECK(it != first && (it - 1)->b >= x);
+    return run_uf_->Find(static_cast<int>(it - 1 - runs_.begin()));
+  }
+  int EdgeId(int x, int y) {
+    const auto first = edge_x_.begin() + edge_start_[y], last = edge_x_.begin() + edge_start_[y + 1];
+    const auto it = std::lower_bound(first, last, x);
+    RINGSIM_CHECK(it != last && *it == x);
+    return edge_uf_->Find(static_cast<int>(it - edge_x_.begin()));
+  }
+
+ private:
+  struct Run {
+    int a, b;  // columns [a, b] of a row
+  };
+  int w_, h_;
+  std::vector<int> edge_x_, edge_start_;  // edge columns, row by row; row y's start
+  std::vector<Run> runs_;
+  std::vector<int> run_start_;
+  std::optional<UnionFind> edge_uf_, run_uf_;
+};
+
+}  // namespace
+
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats) {
   return SegmentEdges(f, Eigen::Vector2i::Zero(), f.width(), f.height(), options, stats);
@@ -388,8 +496,11 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   // label of cv::connectedComponents (4-connected on the 0-pixels, 8-connected on the
   // 255-pixels: the same partition, so the same segments in the same order).
   std::optional<UnionFind> uf;
+  std::optional<RunLabels> runs;
   cv::Mat zero_labels, edge_labels;
-  if (options.opencv_labelling) {
+  if (options.run_labelling) {
+    runs.emplace(f);
+  } else if (options.opencv_labelling) {
     const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));
     cv::connectedComponents(fm == 0, zero_labels, 4, CV_32S);
     cv::connectedComponents(fm == kEdge, edge_labels, 8, CV_32S);
@@ -398,6 +509,7 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     UnionPixels(f, *uf);
   }
   auto root = [&](int x, int y, bool edge) -> int {
+    if (runs) return edge ? runs->EdgeId(x, y) : runs->ZeroId(x, y);
     if (uf) return uf->Find(y * w + x);
     return edge ? edge_labels.at<int32_t>(y, x) : zero_labels.at<int32_t>(y, x);
   };

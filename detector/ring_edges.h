@@ -115,6 +115,12 @@ struct EdgeSegmentationOptions {
   // slower where most pixels are flooded, which the union-find skips: the ring detector then
   // falls back to the union-find, see ring_detector.cc).
   bool opencv_labelling = false;
+  // true (takes precedence over opencv_labelling): the same partition from runs instead of
+  // pixels. 0-pixels are joined as horizontal runs (4-connected runs of consecutive rows that
+  // share a column), edge pixels through per-row lists of their columns; both are union-finds
+  // over a few thousand elements instead of one over every pixel of the window (two w x h
+  // int32 arrays, whose fresh pages alone cost ~1 ms per 2048 x 2048 frame here).
+  bool run_labelling = false;
   // A Canny curve with a gap (one missing pixel on a noisy edge is enough) no longer separates
   // the regions on its two sides, so one (region, curve) pair holds the points of both sides:
   // two concentric sheets about 1 px apart whose G terms have opposite signs, fitted as one

@@ -185,6 +185,7 @@ TEST(RingPreprocess, DetectionsUnchangedBySkipping) {
 // Step 2 visits only the pixels next to edge pixels: every segment it accepts must be, point
 // for point and in order, a group of the full raster scan of all (0, 255) neighbour pairs
 // keyed by the brute-force component labels, and the segments must come in the groups' order.
+// Each of the three labellings (pixel union-find, OpenCV, runs) is checked this way.
 TEST(RingPreprocess, SegmentsEqualTheFullScan) {
   Rng rng(4242);
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
@@ -216,7 +217,8 @@ TEST(RingPreprocess, SegmentsEqualTheFullScan) {
     EdgeSegmentationOptions options;
     options.min_points = 1;
     options.sector_width_deg = 45;
-    options.opencv_labelling = trial % 2 == 1;
+    options.opencv_labelling = trial % 3 == 1;
+    options.run_labelling = trial % 3 == 2;
     const auto segments = SegmentEdges(f, options);
     size_t next_group = 0;
     for (const EdgeSegment& segment : segments) {
