@@ -184,9 +184,8 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // arc) are often empty.
   o.segmentation.sector_width_deg = 45;
   o.segmentation.clamp_negative_gradient = false;
-  // Same segments as the union-find over pixels; union-finds over runs and edge pixels only
-  // (EdgeSegmentationOptions::run_labelling).
-  o.segmentation.run_labelling = true;
+  // Same segments as the union-find, 26% less detection time on the bench frames (perf).
+  o.segmentation.opencv_labelling = true;
   // Split segments holding both sides of a Canny curve with a gap: noisy edges of the
   // physical-camera frames (section 5.1 sweeps: missed at 8, 12, 76 deg without it).
   o.segmentation.split_two_sided = true;
@@ -224,6 +223,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.decode.min_centre_distance_to_radius = 0.5;
   o.pose_method = PoseMethod::kIppeLm;
   o.small.enabled = true;
+  o.small.seed_lone_outer = true;
   o.pose_corrected_centres = true;
   return o;
 }
@@ -294,7 +294,12 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
     }
     for (size_t i = 0; i < fitted.size(); ++i) {
       const Ellipse& e = fitted[i].ellipse;
-      if (!in_ring[i] && e.u_px <= 0.5 * max_r) small_seeds->push_back({e.centre_px, 2 * e.u_px});
+      if (in_ring[i]) continue;
+      if (e.u_px <= 0.5 * max_r) {
+        small_seeds->push_back({e.centre_px, 2 * e.u_px});
+      } else if (options.small.seed_lone_outer && e.u_px <= max_r) {
+        small_seeds->push_back({e.centre_px, e.u_px});
+      }
     }
   }
 
@@ -520,6 +525,57 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera,
   st.small_ms = MsSince(start);
 }
 
+// The id again from each detection's final keypoints. With pose_corrected_centres the decoder
+// ran on the conic-pencil centres, ~2.4x noisier than the corrected ones the detection reports;
+// on 5-7 px rings under 2-4 DN noise they put E's t past the half gap (0.04) to the next code
+// word in 2 of 1728 frames (FindsSmallMarkersUnderNoise's sample over six more seeds), where the
+// corrected centres read t = 0.5035 and 0.5007 (tests/ring_detector_test
+// SmallNoisyFramesNeverGetAWrongId). The id of the nearest code word within
+// max_t_error replaces a different one (pose solved again with that layout); a detection whose
+// corrected t is within no tolerance is dropped.
+void ConfirmIdsFromKeypoints(const CameraIntrinsics& camera, const RingDetectorOptions& options,
+                             std::vector<MarkerDetection>& detections, RingDetectorStats& st) {
+  const std::vector<double>& book = RingCodeBookT();
+  const bool parallel = st.keypoint_edge_points.size() == detections.size();
+  size_t kept = 0;
+  for (size_t i = 0; i < detections.size(); ++i) {
+    MarkerDetection& d = detections[i];
+    const auto& k = d.keypoints;  // A, B, C, D, E, F
+    const double t = RingTForCrossRatio(CrossRatioAEFC(k[0].image_px, k[4].image_px, k[5].image_px, k[2].image_px));
+    int best = -1;
+    for (int id = 0; id < static_cast<int>(book.size()); ++id) {
+      if (std::abs(t - book[id]) <= options.decode.max_t_error &&
+          (best < 0 || std::abs(t - book[id]) < std::abs(t - book[best]))) {
+        best = id;
+      }
+    }
+    if (best < 0) {
+      ++st.ids_dropped;
+      continue;
+    }
+    if (best != d.id) {
+      ++st.ids_changed;
+      d.id = best;
+      d.cam_from_marker.reset();
+      d.alternative_cam_from_marker.reset();
+      if (options.estimate_pose && camera.width > 0 && camera.fx > 0) {
+        std::vector<Eigen::Vector2d> image_px;
+        for (int j = 0; j < 5; ++j) image_px.push_back(k[j].image_px);
+        PoseOptions pose_options;
+        pose_options.method = options.pose_method;
+        SetDetectionPose(image_px, MakeRingLayout(best, options.size_m)->RingCentres(), camera, pose_options, &d);
+      }
+    }
+    if (kept != i) {
+      detections[kept] = std::move(d);
+      if (parallel) st.keypoint_edge_points[kept] = st.keypoint_edge_points[i];
+    }
+    ++kept;
+  }
+  detections.resize(kept);
+  if (parallel) st.keypoint_edge_points.resize(kept);
+}
+
 }  // namespace
 
 RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, bool retry) {
@@ -570,6 +626,9 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   }
   if (options.small.enabled && !seeds.empty()) {
     SmallMarkerPass(image, camera, options, seeds, detections, st);
+  }
+  if (options.pose_corrected_centres && options.decode.use_t_tolerance) {
+    ConfirmIdsFromKeypoints(camera, options, detections, st);
   }
   st.total_ms = MsSince(start_all);
   st.markers = static_cast<int>(detections.size());

@@ -38,6 +38,10 @@ struct SmallMarkerOptions {
   // Seeds: rings with an outer u <= this and lone ellipses with u <= half of it (their inner
   // curves), px, (0, inf). The first pass finds r_o >= 7 px at every tilt measured.
   double seed_max_r_o_px = 9;
+  // Also lone ellipses with seed_max_r_o_px / 2 < u <= seed_max_r_o_px, as outer curves (r_o = u)
+  // whose inner curve was lost: at r_o 5-6 px and 60 deg under noise the white disc inside a ring
+  // (~1.5 px across its minor axis) can vanish, and with it every inner curve of the marker.
+  bool seed_lone_outer = false;
   double window_radius_per_r_o = 10.5;  // window half side = this * r_o + 4 px, (0, inf)
   int max_windows = 16;              // more (merged) windows: the pass is skipped, [1, inf)
   // Total window area above max(max_area_fraction * image area, always_allowed_area_px2):
@@ -102,6 +106,10 @@ struct RingDetectorStats {
   int small_skipped = 0;   // 1 when too many / too large windows skipped the pass
   int small_markers = 0;   // markers only the pass found
   int gap_retries = 0;     // 1 when gap_retry ran (the stats above are the retry's if it found)
+  // With pose_corrected_centres: detections whose final keypoints read another id (relabelled,
+  // pose solved again) or none within max_t_error (dropped); see ring_detector.cc.
+  int ids_changed = 0;
+  int ids_dropped = 0;
   double small_ms = 0;
   double total_ms = 0;
   int markers = 0;

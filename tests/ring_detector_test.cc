@@ -174,74 +174,134 @@ TEST(RingDetector, FindsRingsDownToFivePixels) {
               found_default, frames, found_paper, frames);
 }
 
-// The same floor under sensor-like noise (2 and 4 DN Gaussian on a 0.05 / 0.9 ink / paper
-// contrast), r_o 5-8 px, tilt 0-60 deg, random tilt axis and roll: at least 98% found, no wrong
-// id (the misses seen are all at 60 deg with r_o 5-5.5 px, printed); and on the frames the first
-// pass finds, the 2x upsampled detection (what the small-marker pass runs) is as accurate.
-TEST(RingDetector, FindsSmallMarkersUnderNoise) {
-  Rng rng(99);
-  std::vector<double> first_err, small_err;
-  int found = 0, frames = 0, wrong = 0, by_small = 0;
+// One frame of the noisy small-marker sample below.
+struct SmallNoisyFrame {
+  double noise_dn, r_o_px, tilt_deg, size_m;
+  Rigid3d pose;
+  CameraIntrinsics camera;
+  ImageU8 image;
+};
+
+// The sample of FindsSmallMarkersUnderNoise: 2 and 4 DN, r_o 5-8 px, tilts 0-60 deg, `reps`
+// random tilt axes and rolls per cell, poses from Rng(rng_seed), noise seed noise_seed_base +
+// frame index. Calls `use` for the frames in `only` (all when empty); the others are not rendered.
+template <typename Use>
+void ForSmallNoisyFrames(uint64_t rng_seed, uint64_t noise_seed_base, int reps, const std::vector<int>& only,
+                         Use use) {
+  Rng rng(rng_seed);
+  int index = 0;
   for (double noise : {2.0, 4.0}) {
     for (double r_o_px : {5.0, 5.5, 6.5, 8.0}) {
       for (double tilt_deg : {0.0, 15.0, 30.0, 45.0, 52.0, 60.0}) {
-        for (int rep = 0; rep < 3; ++rep) {
-          const double distance = 3.0;
-          const double size_m = 10.0 * r_o_px * distance / 4545.45;
-          const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
-                                          rng.Uniform(0, 2 * M_PI));
-          const SynthSheet sheet = RingMarkerSheet(0, size_m, pose);
-          const CameraIntrinsics camera = CropAround(sheet, 20);
+        for (int rep = 0; rep < reps; ++rep, ++index) {
+          SmallNoisyFrame f{noise, r_o_px, tilt_deg, 10.0 * r_o_px * 3.0 / 4545.45, Rigid3d(), CameraIntrinsics(), ImageU8()};
+          f.pose = FacingPose(3.0, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI), rng.Uniform(0, 2 * M_PI));
+          if (!only.empty() && std::find(only.begin(), only.end(), index) == only.end()) continue;
+          const SynthSheet sheet = RingMarkerSheet(0, f.size_m, f.pose);
+          f.camera = CropAround(sheet, 20);
           SynthOptions synth;
           synth.samples_per_side = 4;
           synth.noise_sigma_dn = noise;
-          synth.seed = 1000 + frames;
-          const ImageU8 image = RenderSheets(camera, {sheet}, synth);
-          ++frames;
-          RingDetectorStats stats;
-          const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
-          wrong += d.size() == 1 && d[0].id != 0;
-          if (d.size() != 1 || d[0].id != 0) {
-            std::printf("[ring small noisy] missed: noise %.0f DN, r_o %.1f px, tilt %.0f deg (%zu detections)\n",
-                        noise, r_o_px, tilt_deg, d.size());
-            continue;
-          }
-          ++found;
-          by_small += stats.small_markers;
-          if (stats.small_markers) continue;
-          // The same frame through a 2x bicubic upsampling (pixel-centre convention).
-          ImageU8 up(2 * image.width(), 2 * image.height());
-          cv::resize(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
-                     cv::Mat(up.height(), up.width(), CV_8UC1, up.data()), cv::Size(up.width(), up.height()),
-                     0, 0, cv::INTER_CUBIC);
-          CameraIntrinsics up_camera = camera;
-          up_camera.width *= 2;
-          up_camera.height *= 2;
-          up_camera.fx *= 2;
-          up_camera.fy *= 2;
-          up_camera.cx = 2 * camera.cx + 0.5;
-          up_camera.cy = 2 * camera.cy + 0.5;
-          const auto d2 = DetectRings(up, up_camera, UpsampledPassOptions(RingDetectorOptions::Default(), false));
-          if (d2.size() != 1) continue;
-          const auto centres = MakeRingLayout(0, size_m)->RingCentres();
-          for (int k = 0; k < 5; ++k) {
-            const Eigen::Vector2d truth = *camera.Project(pose * centres[k]);
-            first_err.push_back((d[0].keypoints[k].image_px - truth).norm());
-            const Eigen::Vector2d p2 = (d2[0].keypoints[k].image_px - Eigen::Vector2d(0.5, 0.5)) / 2;
-            small_err.push_back((p2 - truth).norm());
-          }
+          synth.seed = noise_seed_base + index;
+          f.image = RenderSheets(f.camera, {sheet}, synth);
+          use(index, f);
         }
       }
     }
   }
+}
+
+// The same floor under sensor-like noise (2 and 4 DN Gaussian on a 0.05 / 0.9 ink / paper
+// contrast), r_o 5-8 px, tilt 0-60 deg, random tilt axis and roll, 288 frames: every one found,
+// no wrong id (misses are printed with the per-step counts); and on the frames the first pass
+// finds, the 2x upsampled detection (what the small-marker pass runs) is as accurate.
+// Without SmallMarkerOptions::seed_lone_outer 4 of 1440 frames (this sample over Rng seeds 99 and
+// 1-4) were missed, all at 60 deg, r_o 5-5.5 px: every inner curve was lost, so the pass had no
+// seed; without the id check on the final keypoints 2 of 1728 (Rng seeds 5-10) had a wrong id.
+TEST(RingDetector, FindsSmallMarkersUnderNoise) {
+  std::vector<double> first_err, small_err;
+  int found = 0, frames = 0, wrong = 0, by_small = 0;
+  ForSmallNoisyFrames(99, 1000, 6, {}, [&](int index, const SmallNoisyFrame& f) {
+    ++frames;
+    const ImageU8& image = f.image;
+    const CameraIntrinsics& camera = f.camera;
+    RingDetectorStats stats;
+    const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
+    wrong += d.size() == 1 && d[0].id != 0;
+    if (d.size() != 1 || d[0].id != 0) {
+      std::printf("[ring small noisy] missed: noise %.0f DN, r_o %.1f px, tilt %.0f deg, frame %d (%zu detections): "
+                  "segments %d, ellipses %d, rings %d, decode line/intersection/geometry/cross-ratio/order/duplicate "
+                  "%d/%d/%d/%d/%d/%d, small windows %d (retries %d, skipped %d), ids changed/dropped %d/%d\n",
+                  f.noise_dn, f.r_o_px, f.tilt_deg, index, d.size(), stats.segmentation.accepted, stats.fit.accepted,
+                  stats.pairing.rings, stats.decode.rejected_line, stats.decode.rejected_intersection,
+                  stats.decode.rejected_geometry, stats.decode.rejected_cross_ratio, stats.decode.rejected_order,
+                  stats.decode.rejected_duplicate, stats.small_windows, stats.small_retries, stats.small_skipped,
+                  stats.ids_changed, stats.ids_dropped);
+      return;
+    }
+    ++found;
+    by_small += stats.small_markers;
+    if (stats.small_markers) return;
+    // The same frame through a 2x bicubic upsampling (pixel-centre convention).
+    ImageU8 up(2 * image.width(), 2 * image.height());
+    cv::resize(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
+               cv::Mat(up.height(), up.width(), CV_8UC1, up.data()), cv::Size(up.width(), up.height()),
+               0, 0, cv::INTER_CUBIC);
+    CameraIntrinsics up_camera = camera;
+    up_camera.width *= 2;
+    up_camera.height *= 2;
+    up_camera.fx *= 2;
+    up_camera.fy *= 2;
+    up_camera.cx = 2 * camera.cx + 0.5;
+    up_camera.cy = 2 * camera.cy + 0.5;
+    const auto d2 = DetectRings(up, up_camera, UpsampledPassOptions(RingDetectorOptions::Default(), false));
+    if (d2.size() != 1) return;
+    const auto centres = MakeRingLayout(0, f.size_m)->RingCentres();
+    for (int k = 0; k < 5; ++k) {
+      const Eigen::Vector2d truth = *camera.Project(f.pose * centres[k]);
+      first_err.push_back((d[0].keypoints[k].image_px - truth).norm());
+      const Eigen::Vector2d p2 = (d2[0].keypoints[k].image_px - Eigen::Vector2d(0.5, 0.5)) / 2;
+      small_err.push_back((p2 - truth).norm());
+    }
+  });
   std::printf("[ring small noisy, r_o 5-8 px, tilt 0-60, 2-4 DN] found %d/%d (%d by the 2x pass), "
               "wrong id %d; on the first pass's frames, centre error median %.4f px, 2x upsampled %.4f px\n",
               found, frames, by_small, wrong, Median(first_err), Median(small_err));
-  EXPECT_GE(found * 100, frames * 97);
+  EXPECT_EQ(frames, 288);
+  EXPECT_EQ(found, frames);
   EXPECT_EQ(wrong, 0);
   EXPECT_GT(by_small, 0);
-  EXPECT_GE(small_err.size(), 300u);
+  EXPECT_GE(small_err.size(), 600u);
   EXPECT_LE(Median(small_err), 1.2 * Median(first_err));
+}
+
+// Two frames of the same sample (other seeds) where the decoder, on the conic-pencil centres,
+// read E's t one code word off (ids 1 and 3 instead of 0; the reported, pose-corrected centres
+// read t = 0.5035 and 0.5007). DetectRings checks the id on its final keypoints: a detection is
+// relabelled (pose solved again) or, when those keypoints read no id, dropped. Never a wrong id;
+// when found, the pose is that of the true layout.
+TEST(RingDetector, SmallNoisyFramesNeverGetAWrongId) {
+  int frames = 0, found = 0;
+  auto check = [&](int index, const SmallNoisyFrame& f) {
+    ++frames;
+    RingDetectorOptions options = RingDetectorOptions::Default();
+    options.size_m = f.size_m;
+    RingDetectorStats stats;
+    const auto d = DetectRings(f.image, f.camera, options, &stats);
+    ASSERT_LE(d.size(), 1u) << "frame " << index;
+    std::printf("[ring small noisy id] frame %d: %s, ids changed / dropped by the keypoint check %d / %d\n", index,
+                d.empty() ? "missed" : ("id " + std::to_string(d[0].id)).c_str(), stats.ids_changed, stats.ids_dropped);
+    if (d.empty()) return;
+    EXPECT_EQ(d[0].id, 0) << "frame " << index;
+    ASSERT_TRUE(d[0].cam_from_marker.has_value());
+    EXPECT_LT((d[0].cam_from_marker->translation - f.pose.translation).norm(), /*translation_tol_m=*/0.02)
+        << "frame " << index;
+    ++found;
+  };
+  ForSmallNoisyFrames(6, 1000 + 7919 * 6, 6, {247}, check);
+  ForSmallNoisyFrames(7, 1000 + 7919 * 7, 6, {98}, check);
+  EXPECT_EQ(frames, 2);
+  EXPECT_GE(found, 1);
 }
 
 // Several markers (every id of the code book) in one image: each found once, right ids.
