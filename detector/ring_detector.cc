@@ -184,8 +184,9 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // arc) are often empty.
   o.segmentation.sector_width_deg = 45;
   o.segmentation.clamp_negative_gradient = false;
-  // Same segments as the union-find, 26% less detection time on the bench frames (perf).
-  o.segmentation.opencv_labelling = true;
+  // Same segments as the union-find over pixels; union-finds over runs and edge pixels only
+  // (EdgeSegmentationOptions::run_labelling).
+  o.segmentation.run_labelling = true;
   // Split segments holding both sides of a Canny curve with a gap: noisy edges of the
   // physical-camera frames (section 5.1 sweeps: missed at 8, 12, 76 deg without it).
   o.segmentation.split_two_sided = true;
