@@ -266,7 +266,11 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   }
 
   auto start = std::chrono::steady_clock::now();
-  if (options.skip_flat_regions && options.skip_flat_gradient && !options.flood_from_origin_only) {
+  // The gradient test costs a blur and a Sobel of the window: worth it only where the range
+  // test left much of the image (sensor noise); clean frames' windows are tight already.
+  constexpr double kGradientTestMinFraction = 0.5;
+  if (options.skip_flat_regions && options.skip_flat_gradient && !options.flood_from_origin_only &&
+      static_cast<double>(w) * h > kGradientTestMinFraction * image.width() * image.height()) {
     const cv::Rect box = EdgeCandidateBox(input, options, kGradientBoxMarginPx);
     if (stats) stats->blur_ms += MsSince(start);
     if (box.empty()) return RingPreprocessResult();  // no pixel can be an edge
@@ -430,40 +434,56 @@ class RunLabels {
     }
     edge_start_.push_back(static_cast<int>(edge_x_.size()));
     run_start_.push_back(static_cast<int>(runs_.size()));
-    edge_uf_.emplace(static_cast<int>(edge_x_.size()));
-    run_uf_.emplace(static_cast<int>(runs_.size()));
+    UnionFind edge_uf(static_cast<int>(edge_x_.size()));
+    UnionFind run_uf(static_cast<int>(runs_.size()));
     for (int y = 0; y < h_; ++y) {
       // Edge pixels: the right neighbour in the row, and the three below.
       for (int i = edge_start_[y]; i + 1 < edge_start_[y + 1]; ++i) {
-        if (edge_x_[i + 1] == edge_x_[i] + 1) edge_uf_->Union(i, i + 1);
+        if (edge_x_[i + 1] == edge_x_[i] + 1) edge_uf.Union(i, i + 1);
       }
       if (y + 1 >= h_) continue;
       int j = edge_start_[y + 1];
       for (int i = edge_start_[y]; i < edge_start_[y + 1]; ++i) {
         while (j < edge_start_[y + 2] && edge_x_[j] < edge_x_[i] - 1) ++j;
-        for (int k = j; k < edge_start_[y + 2] && edge_x_[k] <= edge_x_[i] + 1; ++k) edge_uf_->Union(i, k);
+        for (int k = j; k < edge_start_[y + 2] && edge_x_[k] <= edge_x_[i] + 1; ++k) edge_uf.Union(i, k);
       }
       // 0-runs: runs of consecutive rows sharing a column.
       int k = run_start_[y + 1];
       for (int i = run_start_[y]; i < run_start_[y + 1]; ++i) {
         while (k < run_start_[y + 2] && runs_[k].b < runs_[i].a) ++k;
-        for (int m = k; m < run_start_[y + 2] && runs_[m].a <= runs_[i].b; ++m) run_uf_->Union(i, m);
+        for (int m = k; m < run_start_[y + 2] && runs_[m].a <= runs_[i].b; ++m) run_uf.Union(i, m);
       }
     }
+    // Roots once, so that lookups are array reads.
+    edge_root_.resize(edge_x_.size());
+    for (size_t i = 0; i < edge_x_.size(); ++i) edge_root_[i] = edge_uf.Find(static_cast<int>(i));
+    run_root_.resize(runs_.size());
+    for (size_t i = 0; i < runs_.size(); ++i) run_root_[i] = run_uf.Find(static_cast<int>(i));
   }
 
+  // The step-2 scan asks for pixels of two rows at a time, left to right up to one pixel back:
+  // a cursor per row into its runs / edge columns makes each lookup O(1).
+  struct Cursor {
+    int row = -1;
+    int index = 0;
+  };
+
   // Ids of the 0-pixel / edge pixel at (x, y) (which must be one).
-  int ZeroId(int x, int y) {
-    const auto first = runs_.begin() + run_start_[y], last = runs_.begin() + run_start_[y + 1];
-    const auto it = std::upper_bound(first, last, x, [](int v, const Run& r) { return v < r.a; });
-    RINGSIM_CHECK(it != first && (it - 1)->b >= x);
-    return run_uf_->Find(static_cast<int>(it - 1 - runs_.begin()));
+  int ZeroId(int x, int y, Cursor& c) const {
+    const int first = run_start_[y], last = run_start_[y + 1];
+    if (c.row != y) c = {y, first};
+    while (c.index > first && runs_[c.index].a > x) --c.index;
+    while (c.index + 1 < last && runs_[c.index].b < x) ++c.index;
+    RINGSIM_CHECK(c.index < last && runs_[c.index].a <= x && x <= runs_[c.index].b);
+    return run_root_[c.index];
   }
-  int EdgeId(int x, int y) {
-    const auto first = edge_x_.begin() + edge_start_[y], last = edge_x_.begin() + edge_start_[y + 1];
-    const auto it = std::lower_bound(first, last, x);
-    RINGSIM_CHECK(it != last && *it == x);
-    return edge_uf_->Find(static_cast<int>(it - edge_x_.begin()));
+  int EdgeId(int x, int y, Cursor& c) const {
+    const int first = edge_start_[y], last = edge_start_[y + 1];
+    if (c.row != y) c = {y, first};
+    while (c.index > first && edge_x_[c.index] > x) --c.index;
+    while (c.index + 1 < last && edge_x_[c.index] < x) ++c.index;
+    RINGSIM_CHECK(c.index < last && edge_x_[c.index] == x);
+    return edge_root_[c.index];
   }
 
  private:
@@ -474,7 +494,7 @@ class RunLabels {
   std::vector<int> edge_x_, edge_start_;  // edge columns, row by row; row y's start
   std::vector<Run> runs_;
   std::vector<int> run_start_;
-  std::optional<UnionFind> edge_uf_, run_uf_;
+  std::vector<int> edge_root_, run_root_;  // union-find roots of each edge pixel / run
 };
 
 }  // namespace
@@ -508,8 +528,12 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     uf.emplace(w * h);
     UnionPixels(f, *uf);
   }
+  RunLabels::Cursor cursors[2][2];  // [edge][row parity]
   auto root = [&](int x, int y, bool edge) -> int {
-    if (runs) return edge ? runs->EdgeId(x, y) : runs->ZeroId(x, y);
+    if (runs) {
+      RunLabels::Cursor& c = cursors[edge][y & 1];
+      return edge ? runs->EdgeId(x, y, c) : runs->ZeroId(x, y, c);
+    }
     if (uf) return uf->Find(y * w + x);
     return edge ? edge_labels.at<int32_t>(y, x) : zero_labels.at<int32_t>(y, x);
   };
@@ -524,8 +548,13 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   std::vector<Raw> raws;
   std::unordered_map<uint64_t, int> index_of;
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
-  uint64_t last_key = ~uint64_t{0};
-  int last_index = -1;
+  // The keys of the last few pairs: a curve's pixels pair with the regions on both of its
+  // sides in turn, so one remembered key still sends most pairs to the hash map.
+  constexpr int kRecentKeys = 4;
+  uint64_t recent_key[kRecentKeys];
+  int recent_index[kRecentKeys];
+  std::fill(recent_key, recent_key + kRecentKeys, ~uint64_t{0});
+  int recent_next = 0;
   // A pair is one 0-pixel and one edge pixel, so only pixels next to an edge pixel of their
   // row or the next can start one: those are visited, in raster order (the order of a full
   // scan, so segments and their points come out the same). Edge pixels are ~2 % of a window.
@@ -571,14 +600,19 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
         const int edge_root = v == 0 ? root(xn, yn, true) : root(x, y, true);
         const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
                              static_cast<uint32_t>(edge_root);
-        // Neighbouring pairs mostly share their key: skip the hash map then.
-        if (key != last_key) {
+        int index = -1;
+        for (int r = 0; r < kRecentKeys; ++r) {
+          if (recent_key[r] == key) index = recent_index[r];
+        }
+        if (index < 0) {
           auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));
           if (inserted) raws.emplace_back();
-          last_key = key;
-          last_index = it->second;
+          index = it->second;
+          recent_key[recent_next] = key;
+          recent_index[recent_next] = index;
+          recent_next = (recent_next + 1) % kRecentKeys;
         }
-        Raw& raw = raws[last_index];
+        Raw& raw = raws[index];
         raw.points.emplace_back(2 * (x + origin.x()) + o[0], 2 * (y + origin.y()) + o[1]);
         raw.edge_pixels.emplace_back((v == 0 ? xn : x) + origin.x(), (v == 0 ? yn : y) + origin.y());
         const int sign = (static_cast<int>(vn) - static_cast<int>(v)) / 255;  // eq. 3 / 255
