@@ -8,6 +8,10 @@
 #include <sstream>
 #include <string>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include "core/rng.h"
+#include "tests/ring_synth.h"
 #include "tests/test_util.h"
 
 namespace ringsim {
@@ -82,6 +86,45 @@ TEST_F(DetectCliTest, ConfigFileNamesTheDetector) {
   EXPECT_EQ(j.at("detector"), "checkerboard");
   ASSERT_EQ(j.at("detections").size(), 1u);
   EXPECT_EQ(j.at("detections")[0].at("keypoints").size(), 54u);
+}
+
+// A 16-bit PNG whose values round to an 8-bit frame's (v16 = 257 v8 + d, |d| <= 128) gives
+// exactly the 8-bit frame's detections: the 16-to-8 conversion is Grey16To8's rounding, as in
+// the sweep and the validator, not OpenCV's shift (v16 >> 8 is v8 + 1 for many of these pixels).
+TEST_F(DetectCliTest, SixteenBitPngReadLikeTheValidator) {
+  const CameraIntrinsics camera = testing::PaperCameraCrop(1024 - 200, 1024 - 150, 400, 300);
+  const ImageU8 v8 = testing::RenderSheets(
+      camera, {testing::RingMarkerSheet(0, 0.09, testing::FacingPose(2.5, 0.4, 0.3, 0.5))}, {});
+  cv::Mat m8(v8.height(), v8.width(), CV_8UC1), m16(v8.height(), v8.width(), CV_16UC1);
+  Rng rng(16);
+  int shift_differs = 0;
+  for (int y = 0; y < v8.height(); ++y) {
+    for (int x = 0; x < v8.width(); ++x) {
+      const int d = rng.UniformInt(-128, 128);
+      const int v16 = std::clamp(257 * v8(x, y) + d, 0, 65535);
+      ASSERT_EQ((v16 + 128) / 257, v8(x, y));
+      m8.at<uint8_t>(y, x) = v8(x, y);
+      m16.at<uint16_t>(y, x) = static_cast<uint16_t>(v16);
+      shift_differs += (v16 >> 8) != v8(x, y);
+    }
+  }
+  EXPECT_GT(shift_differs, v8.width() * v8.height() / 20);  // the test can tell the two apart
+  ASSERT_TRUE(cv::imwrite(dir_ + "/a8.png", m8));
+  ASSERT_TRUE(cv::imwrite(dir_ + "/a16.png", m16));
+  std::ofstream(dir_ + "/paper.yaml") << "camera: {width: 400, height: 300, fx: " << camera.fx
+                                      << ", fy: " << camera.fy << ", cx: " << camera.cx
+                                      << ", cy: " << camera.cy << "}\n";
+  const auto r = RunRingsim("detect --detector ring --camera " + dir_ + "/paper.yaml --size-mm 90 " + dir_ + "/a8.png " +
+                            dir_ + "/a16.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::string line8, line16;
+  ASSERT_TRUE(std::getline(lines, line8));
+  ASSERT_TRUE(std::getline(lines, line16));
+  const auto j8 = nlohmann::json::parse(line8), j16 = nlohmann::json::parse(line16);
+  ASSERT_EQ(j8.at("detections").size(), 1u);
+  EXPECT_EQ(j8.at("detections")[0].at("keypoints"), j16.at("detections")[0].at("keypoints"));
+  EXPECT_EQ(j8.at("detections")[0].at("cam_from_marker"), j16.at("detections")[0].at("cam_from_marker"));
 }
 
 TEST_F(DetectCliTest, BadInputNamesFileAndKey) {

@@ -52,9 +52,19 @@ nlohmann::json DetectionToJson(const MarkerDetection& d) {
 
 ImageU8 ReadGrey(const std::string& path) {
   // The sensor's own orientation: an EXIF rotation would no longer match the calibration.
-  const cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION);
+  // Any depth: a 16-bit frame goes to 8 bits by Grey16To8, as the sweep and the validator
+  // convert it (OpenCV's own 16-to-8 is a shift, 1 DN off for ~half the values).
+  const cv::Mat grey =
+      cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH | cv::IMREAD_IGNORE_ORIENTATION);
   if (grey.empty()) throw Error(path, "", "cannot read the image (not a readable PNG/JPEG?)");
-  RINGSIM_CHECK_EQ(grey.type(), CV_8UC1);
+  if (grey.type() == CV_16UC1) {
+    ImageU16 grey16(grey.cols, grey.rows);
+    for (int y = 0; y < grey.rows; ++y) {
+      std::copy(grey.ptr<uint16_t>(y), grey.ptr<uint16_t>(y) + grey.cols, grey16.row(y));
+    }
+    return Grey16To8(grey16);
+  }
+  if (grey.type() != CV_8UC1) throw Error(path, "", "unsupported pixel format (8- or 16-bit expected)");
   ImageU8 image(grey.cols, grey.rows);
   for (int y = 0; y < grey.rows; ++y) {
     std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, image.row(y));
