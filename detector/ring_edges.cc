@@ -155,7 +155,9 @@ cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& opt
   const int w = input.cols, h = input.rows;
   const int r = options.blur_kernel_px / 2;
   int x0 = w, y0 = h, x1 = -1, y1 = -1;
-  std::vector<int> magnitude(w);
+  // 16-bit lanes (|dx| + |dy| <= 2 * 1020 fits): twice the SIMD width of int arithmetic.
+  std::vector<int16_t> magnitude(w);
+  const int16_t low = static_cast<int16_t>(std::min(32767.0, std::floor(options.canny_low)));
   cv::Mat band_in, blurred, dx, dy;
   for (int ya = 0; ya < h; ya += kBandRows) {
     const int yb = std::min(h, ya + kBandRows);
@@ -172,15 +174,18 @@ cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& opt
       const int16_t* gy = dy.ptr<int16_t>(y - ba);
       // The whole row first (vectorises), then the first and last candidate only in rows that
       // hold one: most rows of a noisy background hold none.
-      int row_max = 0;
+      // m > canny_low for an integer m is m > floor(canny_low).
+      int16_t row_max = 0;
       for (int x = 0; x < w; ++x) {
-        magnitude[x] = std::abs(static_cast<int>(gx[x])) + std::abs(static_cast<int>(gy[x]));
+        const int16_t ax = gx[x] < 0 ? static_cast<int16_t>(-gx[x]) : gx[x];
+        const int16_t ay = gy[x] < 0 ? static_cast<int16_t>(-gy[x]) : gy[x];
+        magnitude[x] = static_cast<int16_t>(ax + ay);
         row_max = std::max(row_max, magnitude[x]);
       }
-      if (!(row_max > options.canny_low)) continue;
+      if (!(row_max > low)) continue;
       int first = 0, last = w - 1;
-      while (!(magnitude[first] > options.canny_low)) ++first;
-      while (!(magnitude[last] > options.canny_low)) --last;
+      while (!(magnitude[first] > low)) ++first;
+      while (!(magnitude[last] > low)) --last;
       x0 = std::min(x0, first);
       x1 = std::max(x1, last);
       y0 = std::min(y0, y);
