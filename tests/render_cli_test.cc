@@ -46,6 +46,8 @@ TEST(RenderCli, WritesImagesLabelsAndExr) {
   ASSERT_EQ(result.exit_code, 0) << result.err;
   EXPECT_NE(result.out.find(out), std::string::npos) << "must say where the files went: " << result.out;
   EXPECT_EQ(CountLines(result.err), 2) << "one progress line per frame: " << result.err;
+  // The progress line counts the pixels each refinement re-rendered (a pinhole: no defocus).
+  EXPECT_NE(result.err.find(" edge pixels, 0 defocus pixels)"), std::string::npos) << result.err;
   EXPECT_EQ(CountFiles(out), 6);
   for (const char* name : {"000000.png", "000000.json", "000000.exr", "000001.png", "000001.json", "000001.exr"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + name)) << name;

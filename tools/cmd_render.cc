@@ -36,10 +36,13 @@ void RunRender(const RenderArgs& args) {
   for (int i = 0; i < args.frames; ++i) {
     const uint64_t frame_seed = DeriveSeed(seed, static_cast<uint64_t>(i));
     const FrameJobResult result = RenderFrameToFiles(scene, args.out, i, frame_seed, options);
-    std::fprintf(stderr, "ringsim render: frame %d/%d  %s  (%.0f ms, %lld rays, %lld edge pixels)\n",
+    std::fprintf(stderr,
+                 "ringsim render: frame %d/%d  %s  (%.0f ms, %lld rays, %lld edge pixels, %lld defocus "
+                 "pixels)\n",
                  i + 1, args.frames, result.image_path.c_str(), result.stats.render_ms,
                  static_cast<long long>(result.stats.primary_rays),
-                 static_cast<long long>(result.stats.edge_pixels));
+                 static_cast<long long>(result.stats.edge_pixels),
+                 static_cast<long long>(result.stats.defocus_pixels));
   }
   std::printf("ringsim render: %d frame(s) of %s\n", args.frames, args.scene.c_str());
   std::printf("  images: %s/%s.png .. %s.png%s\n", args.out.c_str(), FrameStem(0).c_str(),
