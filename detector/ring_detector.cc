@@ -194,6 +194,7 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // where a gap let the flood fill into ring C's annulus).
   o.preprocess.close_gaps = true;
   o.gap_retry = true;
+  o.median_retry = true;
   // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
   // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
   // Rule (3) in pixels: at 5 px and 60 deg the inner edge's semi-minor axis is ~1.7 px.
@@ -624,6 +625,23 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
       detections = std::move(found);
     }
     ++st.gap_retries;
+  }
+  if (options.median_retry && detections.empty() && st.pairing.rings >= 2) {
+    ImageU8 median(image.width(), image.height());
+    cv::medianBlur(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
+                   cv::Mat(median.height(), median.width(), CV_8UC1, median.data()), 3);
+    const int gap_retries = st.gap_retries;
+    RingDetectorStats retry_stats;
+    std::vector<SmallSeed> retry_seeds;
+    std::vector<MarkerDetection> found =
+        DetectRingsOnce(median, camera, options, retry_stats, options.small.enabled ? &retry_seeds : nullptr);
+    if (!found.empty()) {
+      st = retry_stats;
+      st.gap_retries = gap_retries;
+      seeds = std::move(retry_seeds);
+      detections = std::move(found);
+    }
+    ++st.median_retries;
   }
   if (options.small.enabled && !seeds.empty()) {
     SmallMarkerPass(image, camera, options, seeds, detections, st);

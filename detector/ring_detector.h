@@ -78,6 +78,10 @@ struct RingDetectorOptions {
   // With preprocess.close_gaps: when the image gives rings (>= 2) but no marker, detect again
   // with preprocess.close_gaps_to_sides (physical-camera 5.1 frames at 64 deg and 1300 us).
   bool gap_retry = false;
+  // When the image (after gap_retry) still gives rings (>= 2) but no marker, detect again on its
+  // 3 x 3 median: on the physical camera at 74-76 deg tilt the sensor's dark outliers on the
+  // ink (the band is ~2 px wide along the minor axis there) break one ring's inner curve.
+  bool median_retry = false;
 
   static RingDetectorOptions Paper();
   static RingDetectorOptions Default();
@@ -106,6 +110,7 @@ struct RingDetectorStats {
   int small_skipped = 0;   // 1 when too many / too large windows skipped the pass
   int small_markers = 0;   // markers only the pass found
   int gap_retries = 0;     // 1 when gap_retry ran (the stats above are the retry's if it found)
+  int median_retries = 0;  // 1 when median_retry ran (same)
   // With pose_corrected_centres: detections whose final keypoints read another id (relabelled,
   // pose solved again) or none within max_t_error (dropped); see ring_detector.cc.
   int ids_changed = 0;
