@@ -19,19 +19,73 @@ double MsSince(Clock::time_point start) {
   return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
+// What PerspectiveRingCentre keeps of one ring for PoseCorrectedCentre: the weighted mean
+// (x, y; outer weight w) of the two direct-fit ellipse centres in ideal pixels, and, with
+// subpixel.image_fit, what the image-domain fit of the two curves needs (it runs only for the
+// rings of decoded markers).
+struct RingMeans {
+  Eigen::Vector3d mean_ideal_px_w = Eigen::Vector3d::Zero();
+  bool image_fit = false;
+  Ellipse outer_px, inner_px;        // direct fits in image pixels: where the samples are
+  Ellipse outer_ideal, inner_ideal;  // direct fits in ideal pixels: where the fits start
+  bool undistort = false;
+  double valid_radius = 0;
+  double band_px = 0;
+  int iterations = 0;
+};
+
+// The mean (x, y; outer weight w) of the two ellipse centres of FitEllipseToImage on the
+// unblurred `image` (ideal pixels; samples undistorted when `means.undistort`), the curves
+// weighted by the inverse of the fits' centre variances; nullopt when a fit fails.
+std::optional<Eigen::Vector3d> ImageFitMean(const RingMeans& means, const ImageU8& image,
+                                            const CameraIntrinsics& camera) {
+  std::vector<EdgeSample> outer_samples, inner_samples;
+  CollectRingSamples(image, Eigen::Vector2i::Zero(), means.outer_px, means.inner_px, means.band_px,
+                     &outer_samples, &inner_samples);
+  if (means.undistort) {
+    for (auto* samples : {&outer_samples, &inner_samples}) {
+      size_t kept = 0;
+      for (const auto& smp : *samples) {
+        const auto n = camera.Unproject(smp.p, means.valid_radius);
+        if (!n) continue;
+        (*samples)[kept++] = {Eigen::Vector2d(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy),
+                              smp.value};
+      }
+      samples->resize(kept);
+    }
+  }
+  const auto fo = FitEllipseToImage(outer_samples, means.outer_ideal, means.iterations);
+  const auto fi = FitEllipseToImage(inner_samples, means.inner_ideal, means.iterations);
+  if (!fo || !fi) return std::nullopt;
+  const double vo = fo->centre_covariance.trace(), vi = fi->centre_covariance.trace();
+  if (!(vo > 0) || !(vi > 0)) return std::nullopt;
+  const double w = vi / (vo + vi);
+  const Eigen::Vector2d m = w * fo->ellipse.centre_px + (1 - w) * fi->ellipse.centre_px;
+  return Eigen::Vector3d(m.x(), m.y(), w);
+}
+
 // The image of the common centre of two concentric circles (radii r_outer, r_inner about the
 // marker point `centre_m`), estimated as the weighted mean (x, y; outer weight w) of the two
 // fitted ellipse centres (ideal
 // pixels, noise 2 sigma / sqrt(N) like any centroid) plus the perspective offset between that
+// fitted ellipse centres (ideal pixels: with subpixel.image_fit from ImageFitMean, else the
+// direct fits'; noise 2 sigma / sqrt(N) like any centroid) plus the perspective offset between that
 // mean and the true centre, predicted from a pose: the offset is second order in r / z, so the
 // pose's own error barely moves it. The conic pencil gives the same point without a pose, but
 // from the conics' shapes, which carries ~2.4x the noise (tests/ring_noise_test.cc).
 // Returns distorted pixels; nullopt when a projected circle is not an ellipse.
 std::optional<Eigen::Vector2d> PoseCorrectedCentre(const Eigen::Vector3d& mean_ideal_px_w,
+std::optional<Eigen::Vector2d> PoseCorrectedCentre(const RingMeans& means,
                                                    const Rigid3d& cam_from_marker,
                                                    const Eigen::Vector3d& centre_m,
                                                    double r_outer_m, double r_inner_m,
                                                    const CameraIntrinsics& camera) {
+                                                   const CameraIntrinsics& camera,
+                                                   const ImageU8& image) {
+  std::optional<Eigen::Vector3d> fitted;
+  if (means.image_fit) fitted = ImageFitMean(means, image, camera);
+
+  const Eigen::Vector3d& mean_ideal_px_w = fitted ? *fitted : means.mean_ideal_px_w;
   Eigen::Matrix3d k;
   k << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
   const Eigen::Matrix3d r = cam_from_marker.rotation.toRotationMatrix();
@@ -85,6 +139,11 @@ RingShape ShapeOf(const Ellipse& outer, const Ellipse& inner) {
 // Step 5 for one ring (default preset): sub-pixel points of both curves, optionally
 // undistorted, direct conic fits, pencil centre, mapped back to distorted pixels. `shape`
 // gets the ring's shape from the two direct fits (the sub-pixel ellipses, undistorted).
+// `mean_ideal` gets the direct fits' weighted mean and what PoseCorrectedCentre needs for the
+// image-domain fit (subpixel.image_fit): it fits the two ellipses again to the grey values of
+// the pixels around each curve in the unblurred input (the blur spreads each pixel's noise
+// over its neighbours, and a least-squares fit that treats them as independent loses the
+// edge information; measured in tests/ring_noise_test.cc).
 std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                                      const Eigen::Vector2i& origin,
                                                      const CameraIntrinsics& camera,
@@ -93,7 +152,7 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                                      const EdgeSegment& inner,
                                                      const RingDetectorOptions& options,
                                                      int* edge_points, RingShape* shape,
-                                                     std::optional<Eigen::Vector3d>* mean_ideal) {
+                                                     std::optional<RingMeans>* mean_ideal) {
   // `blurred` covers the window at `origin`: refine in window coordinates.
   auto refine = [&](const EdgeSegment& segment) {
     std::vector<Eigen::Vector2i> local = segment.edge_pixels;
@@ -114,7 +173,32 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
     }
     pts.resize(kept);
   };
+  RingMeans means;
+  means.image_fit = options.subpixel.image_fit;
+  means.undistort = undistort;
+  means.valid_radius = valid_radius;
+  means.band_px = options.subpixel.centroid_half_width_px + 1.0;
+  means.iterations = options.subpixel.image_fit_iterations;
   if (undistort) {
+    // The image fit's samples are found from the ellipses in (distorted) image pixels.
+    const auto co = FitConicDirect(outer_pts), ci = FitConicDirect(inner_pts);
+    const auto eo = co ? EllipseFromConic(*co) : std::nullopt;
+    const auto ei = ci ? EllipseFromConic(*ci) : std::nullopt;
+    if (eo && ei) {
+      means.outer_px = *eo;
+      means.inner_px = *ei;
+    } else {
+      means.image_fit = false;
+    }
+    auto to_ideal = [&](std::vector<Eigen::Vector2d>& pts) {
+      size_t kept = 0;
+      for (const auto& p : pts) {
+        const auto n = camera.Unproject(p, valid_radius);
+        if (!n) continue;
+        pts[kept++] = Eigen::Vector2d(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy);
+      }
+      pts.resize(kept);
+    };
     to_ideal(outer_pts);
     to_ideal(inner_pts);
   }
@@ -128,8 +212,15 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
     *shape = ShapeOf(*outer_ellipse, *inner_ellipse);
     // Inverse-variance weights: a centre from n points has variance ~ 1 / n.
     const double w = static_cast<double>(outer_pts.size()) / (outer_pts.size() + inner_pts.size());
-    *mean_ideal = Eigen::Vector3d(w * outer_ellipse->centre_px.x() + (1 - w) * inner_ellipse->centre_px.x(),
-                                  w * outer_ellipse->centre_px.y() + (1 - w) * inner_ellipse->centre_px.y(), w);
+    means.mean_ideal_px_w = Eigen::Vector3d(w * outer_ellipse->centre_px.x() + (1 - w) * inner_ellipse->centre_px.x(),
+                                            w * outer_ellipse->centre_px.y() + (1 - w) * inner_ellipse->centre_px.y(), w);
+    means.outer_ideal = *outer_ellipse;
+    means.inner_ideal = *inner_ellipse;
+    if (!undistort) {
+      means.outer_px = *outer_ellipse;
+      means.inner_px = *inner_ellipse;
+    }
+    *mean_ideal = means;
   }
   auto centre = ConcentricConicsCentre(*outer_conic, *inner_conic);
   if (!centre) return std::nullopt;
@@ -209,11 +300,17 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.preprocess.blur_kernel_px = 3;
   o.preprocess.blur_sigma_px = 0.8;
   o.perspective_centres = true;
-  // One centroid pass (with the pose-corrected centres; measured with 0 / 1 / 2 passes):
-  // noise-free centre median 0.0049 / 0.0045 / 0.0049 px (synth sweep), 0.0062 / 0.0041 /
-  // 0.0054 px (real renders), noise ratio 1.39 / 1.38 / 1.41; one pass is also ~1 ms faster
-  // than two on the 2048 x 2048 bench frames.
-  o.subpixel.centroid_passes = 1;
+  // The keypoints' ellipses from the image-domain fit (FitEllipseToImage on the unblurred
+  // pixels, tests/ring_noise_test.cc): centre noise 0.89-1.13x the bound 2 sigma_edge / sqrt(L)
+  // (was 1.20-1.59x with one centroid pass and no image fit), noise-free median 0.0021 /
+  // 0.0023 px on real renders with 1 / 0 centroid passes (was 0.0041 px). The sub-pixel points
+  // now only start the fit, decode and give the first pose, so no centroid pass: it saves
+  // ~1.4 ms of the "centres" step on the 2048 x 2048 bench frames, which the five rings' image
+  // fits (in the "pose" step) spend again. 3 Gauss-Newton steps: 1.02 / 1.01 / 1.01x the bound
+  // with 2 / 3 / 4.
+  o.subpixel.centroid_passes = 0;
+  o.subpixel.image_fit = true;
+  o.subpixel.image_fit_iterations = 3;
   o.decode.max_line_distance_ratio = 0.01;
   o.decode.use_t_tolerance = true;
   o.decode.max_t_error = 0.03;
@@ -312,7 +409,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
   std::vector<RingShape> centre_shapes;  // parallel to centres
   // Parallel to centres: weighted mean of the two ellipse centres (ideal px) and the outer
   // curve's weight, (x, y, w).
-  std::vector<std::optional<Eigen::Vector3d>> centre_means;
+  std::vector<std::optional<RingMeans>> centre_means;
   centres.reserve(rings.size());
   const double valid_radius = camera.ValidRadius();
   for (const RingCandidate& ring : rings) {
@@ -323,7 +420,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
     // paper: the two ellipses the ring was paired from (eq. 6 on pixel-level points, as the
     // paper measures h); default: replaced below by the sub-pixel direct fits.
     RingShape shape = ShapeOf(fitted[ring.outer].ellipse, fitted[ring.inner].ellipse);
-    std::optional<Eigen::Vector3d> mean_ideal;
+    std::optional<RingMeans> mean_ideal;
     if (options.perspective_centres) {
       const auto centre = PerspectiveRingCentre(pre.blurred, pre.origin, camera, valid_radius,
                                                 segments[fitted[ring.outer].segment],
@@ -381,7 +478,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
         for (int k = 0; k < 5 && all; ++k) {
           const auto c = PoseCorrectedCentre(*centre_means[m.rings[k]], pose->best.cam_from_marker,
                                              layout->RingCentres()[k], layout->outer_radius_m,
-                                             layout->inner_radius_m, camera);
+                                             layout->inner_radius_m, camera, image);
           if (!c) all = false; else corrected[k] = *c;
         }
         if (all) {
@@ -595,6 +692,9 @@ RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, boo
     sub.preprocess.blur_sigma_px = std::min(10.0, scale * sub.preprocess.blur_sigma_px);
   }
   sub.subpixel.centroid_half_width_px = std::min(4.0, scale * sub.subpixel.centroid_half_width_px);
+  // The image fit treats pixels as independent; upsampled pixels are not (2x median of
+  // FindsSmallMarkersUnderNoise 0.0135 px with it, 0.0125 px without).
+  sub.subpixel.image_fit = false;
   return sub;
 }
 

@@ -283,7 +283,8 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
 
 bool SubpixelEdgeOptions::Check() const {
   return max_shift_px > 0 && max_shift_px <= 1 && min_gradient >= 0 && centroid_passes >= 0 &&
-         centroid_passes <= 5 && centroid_half_width_px > 0 && centroid_half_width_px <= 4;
+         centroid_passes <= 5 && centroid_half_width_px > 0 && centroid_half_width_px <= 4 &&
+         image_fit_iterations >= 1 && image_fit_iterations <= 20;
 }
 
 namespace {
@@ -366,6 +367,288 @@ std::vector<Eigen::Vector2d> RefineEdgePixels(const ImageU8& image,
     out.push_back(pq + s_hat * n);
   }
   return out;
+}
+
+namespace {
+
+// S with S^2 the shape matrix of `e` ((x - c)^T S^2 (x - c) = 1 on the ellipse), symmetric
+// positive definite.
+Eigen::Matrix2d EllipseRoot(const Ellipse& e) {
+  const double c = std::cos(e.phi_rad), s = std::sin(e.phi_rad);
+  Eigen::Matrix2d r;
+  r << c, -s, s, c;
+  return r * Eigen::Vector2d(1.0 / e.u_px, 1.0 / e.v_px).asDiagonal() * r.transpose();
+}
+
+// First-order signed distance (positive outside) of y = x - centre from the ellipse |S y| = 1.
+inline double RootDistance(const Eigen::Matrix2d& s, const Eigen::Vector2d& y) {
+  const Eigen::Vector2d u = s * y;
+  const double rho = u.norm();
+  const double h = (s * u).norm();
+  if (!(h > 0)) return -1e9;
+  return (rho - 1.0) * rho / h;
+}
+
+// x-range [lo, hi] of row y inside the conic of ellipse `e`; false when the row misses it.
+bool RowSpan(const Ellipse& e, double y, double* lo, double* hi) {
+  const Eigen::Matrix3d c = ConicFromEllipse(e);
+  const double a = c(0, 0), b = 2 * (c(0, 1) * y + c(0, 2)),
+               cc = c(1, 1) * y * y + 2 * c(1, 2) * y + c(2, 2);
+  const double disc = b * b - 4 * a * cc;
+  if (!(disc > 0) || !(a > 0)) return false;
+  const double r = std::sqrt(disc);
+  *lo = (-b - r) / (2 * a);
+  *hi = (-b + r) / (2 * a);
+  return true;
+}
+
+}  // namespace
+
+void CollectRingSamples(const ImageU8& image, const Eigen::Vector2i& origin, const Ellipse& outer,
+                        const Ellipse& inner, double band_px, std::vector<EdgeSample>* outer_samples,
+                        std::vector<EdgeSample>* inner_samples) {
+  outer_samples->clear();
+  inner_samples->clear();
+  if (image.width() < 1 || image.height() < 1) return;
+  const double pad = band_px + 0.75;
+  Ellipse grown = outer;
+  grown.u_px += pad;
+  grown.v_px += pad;
+  Ellipse shrunk = inner;
+  shrunk.u_px -= pad;
+  shrunk.v_px -= pad;
+  const bool hole = shrunk.v_px > 0.5;
+  const Eigen::Matrix2d so = EllipseRoot(outer), si = EllipseRoot(inner);
+  const int y0 = std::max(origin.y(), static_cast<int>(std::floor(grown.centre_px.y() - grown.u_px)));
+  const int y1 = std::min(origin.y() + image.height() - 1,
+                          static_cast<int>(std::ceil(grown.centre_px.y() + grown.u_px)));
+  for (int y = y0; y <= y1; ++y) {
+    double lo, hi;
+    if (!RowSpan(grown, y, &lo, &hi)) continue;
+    double hole_lo = 1, hole_hi = 0;
+    if (hole && !RowSpan(shrunk, y, &hole_lo, &hole_hi)) hole_lo = 1, hole_hi = 0;
+    const int x0 = std::max(origin.x(), static_cast<int>(std::ceil(lo)));
+    const int x1 = std::min(origin.x() + image.width() - 1, static_cast<int>(std::floor(hi)));
+    const uint8_t* row = image.row(y - origin.y()) - origin.x();
+    for (int x = x0; x <= x1; ++x) {
+      if (x > hole_lo && x < hole_hi) {
+        x = static_cast<int>(std::ceil(hole_hi)) - 1;
+        continue;
+      }
+      const Eigen::Vector2d p(x, y);
+      const double d_o = std::abs(RootDistance(so, p - outer.centre_px));
+      const double d_i = std::abs(RootDistance(si, p - inner.centre_px));
+      if (std::min(d_o, d_i) > band_px) continue;
+      (d_o <= d_i ? outer_samples : inner_samples)->push_back({p, static_cast<float>(row[x])});
+    }
+  }
+}
+
+namespace {
+
+// The edge profile of a box pixel against a straight step, blurred by a Gaussian of sigma w:
+// the fraction F(d) of a pixel on the outside of the step, its centre at signed distance d
+// side. The unit box projects onto the normal (nx, ny) as the sum of two uniforms of widths
+// a = max(|nx|, |ny|), b = min(...) (a trapezoid), so F = E[Phi((d - t) / w)] over that
+// trapezoid, in closed form from the second antiderivative of Phi:
+//   W(x) = w^2 G2(x / w), G2(z) = ((z^2 + 1) Phi(z) + z phi(z)) / 2, G1 = G2' = z Phi + phi,
+//   F(d) = [W(d + al) - W(d + be) - W(d - be) + W(d - al)] / (a b), al = (a + b)/2, be = (a - b)/2,
+// with dF/dd the same second difference of w G1 and dF/dw that of w Phi.
+struct Profile {
+  double f, df_dd, df_dw;
+};
+
+// Phi(z) and phi(z) (the standard normal CDF and density) with one exp: Abramowitz & Stegun
+// 7.1.26 for erf, |error| < 1.5e-7.
+inline void NormalCdfPdf(double z, double* cdf, double* pdf) {
+  const double x = std::abs(z) * M_SQRT1_2;
+  const double e = std::exp(-x * x);
+  const double t = 1.0 / (1.0 + 0.3275911 * x);
+  const double tail =
+      0.5 * t * (0.254829592 + t * (-0.284496736 + t * (1.421413741 + t * (-1.453152027 + t * 1.061405429)))) * e;
+  *cdf = z >= 0 ? 1.0 - tail : tail;
+  *pdf = 0.3989422804014327 * e;
+}
+
+inline Profile BoxGaussProfile(double d, double a, double b, double w) {
+  b = std::max(b, 1e-4);
+  const double al = 0.5 * (a + b), be = 0.5 * (a - b);
+
+  const double xs[4] = {d + al, d + be, d - be, d - al};
+  const double sg[4] = {1, -1, -1, 1};
+  const double inv_w = 1.0 / w;
+  double f = 0, g = 0, h = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double z = xs[k] * inv_w;
+    double big_phi = 0, small_phi = 0;
+    if (z > 6) {
+      big_phi = 1;  // Phi(6) = 1 - 1e-9, phi(6) = 6e-9
+    } else if (z >= -6) {
+      NormalCdfPdf(z, &big_phi, &small_phi);
+    }
+    const double g1 = z * big_phi + small_phi;
+    const double g2 = 0.5 * ((z * z + 1) * big_phi + z * small_phi);
+    f += sg[k] * g2;
+    g += sg[k] * g1;
+    h += sg[k] * big_phi;
+  }
+  const double inv_ab = 1.0 / (a * b);
+  return {w * w * f * inv_ab, w * g * inv_ab, w * h * inv_ab};
+}
+
+}  // namespace
+
+std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& samples,
+                                                 const Ellipse& initial, int iterations) {
+  constexpr int kP = 8;  // cx, cy, s11, s12, s22, m, delta, log width
+  if (samples.size() < 3 * kP) return std::nullopt;
+  using Vec = Eigen::Matrix<double, kP, 1>;
+  using Mat = Eigen::Matrix<double, kP, kP>;
+  const Eigen::Vector2d c0 = initial.centre_px;
+  const Eigen::Matrix2d s0 = EllipseRoot(initial);
+  Vec x;
+  x << 0, 0, s0(0, 0), s0(0, 1), s0(1, 1), 0, 0, std::log(0.3);
+  // Levels for the initial geometry: linear least squares of the value on the profile.
+  {
+    Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+    for (const auto& smp : samples) {
+      const double e = std::clamp(0.5 + RootDistance(s0, smp.p - c0), 0.0, 1.0) - 0.5;
+      ata += Eigen::Vector2d(1, e) * Eigen::RowVector2d(1, e);
+      atb += Eigen::Vector2d(1, e) * smp.value;
+    }
+    if (!(std::abs(ata.determinant()) > 1e-9)) return std::nullopt;
+    const Eigen::Vector2d l = ata.inverse() * atb;
+    x(5) = l(0);
+    x(6) = l(1);
+  }
+  // Cost, normal equations (upper triangle) and J^T r at parameters x (geometry relative to c0).
+  const Eigen::Matrix2d e1 = (Eigen::Matrix2d() << 1, 0, 0, 0).finished();
+  const Eigen::Matrix2d e2 = (Eigen::Matrix2d() << 0, 1, 1, 0).finished();
+  const Eigen::Matrix2d e3 = (Eigen::Matrix2d() << 0, 0, 0, 1).finished();
+  const Eigen::Matrix2d* es[3] = {&e1, &e2, &e3};
+  auto accumulate = [&](const Vec& x, Mat* jtj, Vec* jtr) {
+    Eigen::Matrix2d s;
+    s << x(2), x(3), x(3), x(4);
+    const Eigen::Vector2d c(x(0), x(1));
+    const double m = x(5), delta = x(6), w = std::exp(x(7));
+    double cost = 0, flat_n = 0, flat_half = 0, flat_r = 0, flat_half_r = 0;
+    jtj->setZero();
+    jtr->setZero();
+    for (const auto& smp : samples) {
+      const Eigen::Vector2d y = smp.p - c0 - c;
+      const Eigen::Vector2d u = s * y;
+      const double rho = u.norm();
+      const Eigen::Vector2d v = s * u;
+      const double h = v.norm();
+      if (!(rho > 0) || !(h > 0)) continue;
+      const double d = (rho - 1.0) * rho / h;
+      const double nx = std::abs(v.x()) / h, ny = std::abs(v.y()) / h;
+      // Flat part of the profile (most of the band for sharp edges; beyond 6 w of the
+      // trapezoid's support it is flat to 1e-9): only the levels.
+      if (std::abs(d) > 0.5 * (nx + ny) + 6 * w) {
+        const double half = d > 0 ? 0.5 : -0.5;
+        const double r = smp.value - (m + delta * half);
+        cost += r * r;
+        flat_n += 1;
+        flat_half += half;
+        flat_r += r;
+        flat_half_r += half * r;
+        continue;
+      }
+      const Profile pr = BoxGaussProfile(d, std::max(nx, ny), std::min(nx, ny), w);
+      const double r = smp.value - (m + delta * (pr.f - 0.5));
+      cost += r * r;
+      // d(d) / d(parameter) from d(rho) and d(h).
+      const double a = (2.0 * rho - 1.0) / h, b = -(rho - 1.0) * rho / (h * h);
+      Vec j;
+      const Eigen::Vector2d drho_dc = -v / rho, dh_dc = -(s * v) / h;
+      const Eigen::Vector2d dd_dc = a * drho_dc + b * dh_dc;
+      const double dval_dd = delta * pr.df_dd;
+      j(0) = dval_dd * dd_dc.x();
+      j(1) = dval_dd * dd_dc.y();
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector2d du = *es[k] * y;
+        const double drho = u.dot(du) / rho;
+        const double dh = v.dot(*es[k] * u + s * du) / h;
+        j(2 + k) = dval_dd * (a * drho + b * dh);
+      }
+      j(5) = 1.0;
+      j(6) = pr.f - 0.5;
+      j(7) = delta * pr.df_dw * w;  // parameter log w
+      jtj->selfadjointView<Eigen::Upper>().rankUpdate(j);
+      *jtr += j * r;
+    }
+    (*jtj)(5, 5) += flat_n;
+    (*jtj)(5, 6) += flat_half;
+    (*jtj)(6, 6) += 0.25 * flat_n;
+    (*jtr)(5) += flat_r;
+    (*jtr)(6) += flat_half_r;
+    return cost;
+  };
+  Mat jtj, trial_jtj;
+  Vec jtr, trial_jtr;
+  double cost = accumulate(x, &jtj, &jtr);
+  double lambda = 1e-4;
+  bool converged = false;
+  for (int it = 0; it < iterations && !converged; ++it) {
+    const Mat full = jtj.selfadjointView<Eigen::Upper>();
+    bool improved = false;
+    for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
+      Mat a = full;
+      for (int k = 0; k < kP; ++k) a(k, k) *= 1.0 + lambda;
+      const Vec step = a.ldlt().solve(jtr);
+      if (!step.allFinite()) return std::nullopt;
+      Vec trial = x + step;
+      trial(7) = std::clamp(trial(7), std::log(0.02), std::log(10.0));
+      if (!(trial(2) > 0 && trial(2) * trial(4) - trial(3) * trial(3) > 0)) {
+        lambda *= 10;
+        continue;
+      }
+      const double trial_cost = accumulate(trial, &trial_jtj, &trial_jtr);
+      if (trial_cost <= cost) {
+        converged = step.head<2>().norm() < 1e-4 && std::abs(trial(7) - x(7)) < 0.01;
+        x = trial;
+        cost = trial_cost;
+        jtj = trial_jtj;
+        jtr = trial_jtr;
+        lambda = std::max(1e-7, lambda * 0.1);
+        improved = true;
+      } else {
+        lambda *= 10;
+      }
+    }
+    if (!improved) break;
+  }
+  Ellipse start = initial;
+  Eigen::Matrix2d s;
+  s << x(2), x(3), x(3), x(4);
+  const Eigen::Vector2d centre = c0 + Eigen::Vector2d(x(0), x(1));
+  const Eigen::Matrix2d q = s * s;
+  Eigen::Matrix3d conic;
+  conic.topLeftCorner<2, 2>() = q;
+  conic.topRightCorner<2, 1>() = -q * centre;
+  conic.bottomLeftCorner<1, 2>() = (-q * centre).transpose();
+  conic(2, 2) = centre.dot(q * centre) - 1.0;
+  const auto ellipse = EllipseFromConic(conic);
+  if (!ellipse || !conic.allFinite()) return std::nullopt;
+  // Sanity: the fit stays near its start (a diverged fit leaves the band).
+  if ((ellipse->centre_px - start.centre_px).norm() > 1.0 ||
+      std::abs(ellipse->u_px - start.u_px) > 1.0) {
+    return std::nullopt;
+  }
+  ImageEllipseFit fit;
+  fit.ellipse = *ellipse;
+  fit.conic = conic / conic.norm();
+  const Mat full = jtj.selfadjointView<Eigen::Upper>();
+  const Mat cov = full.ldlt().solve(Mat::Identity());
+  const double dof = std::max<double>(1, static_cast<double>(samples.size()) - kP);
+  fit.centre_covariance = (cost / dof) * cov.topLeftCorner<2, 2>();
+  fit.width_px = std::exp(x(7));
+  fit.inside_level = x(5) - 0.5 * x(6);
+  fit.outside_level = x(5) + 0.5 * x(6);
+  fit.rms_residual = std::sqrt(cost / static_cast<double>(samples.size()));
+  return fit;
 }
 
 }  // namespace ringsim

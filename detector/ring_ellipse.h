@@ -116,6 +116,11 @@ struct SubpixelEdgeOptions {
   // of 3, so less noise per point). [0, 5]; 0: the parabola alone.
   int centroid_passes = 0;
   double centroid_half_width_px = 1.5;  // (0, 4]
+  // true: the ring centre's ellipses come from FitEllipseToImage on the pixels within
+  // centroid_half_width_px + 1 px of each curve (the span scales with the small-marker pass's
+  // upsampling like the centroid's), started from the direct fit of the sub-pixel points.
+  bool image_fit = false;
+  int image_fit_iterations = 4;  // Gauss-Newton steps, [1, 20]
   bool Check() const;
 };
 
@@ -125,5 +130,41 @@ struct SubpixelEdgeOptions {
 std::vector<Eigen::Vector2d> RefineEdgePixels(const ImageU8& image,
                                               const std::vector<Eigen::Vector2i>& edge_pixels,
                                               const SubpixelEdgeOptions& options);
+
+// One pixel for the image-domain ellipse fit: its centre in the fit's frame (pixels, or ideal
+// pixels for a distorted camera) and its grey value.
+struct EdgeSample {
+  Eigen::Vector2d p;
+  float value;
+};
+
+// The pixels of an image window (`image` covers [origin, origin + size) of the full image)
+// near a ring's two curves (ellipses in full-image pixels): each pixel within band_px of the
+// nearer curve goes to that curve's list. Pixel positions are full-image pixel centres.
+void CollectRingSamples(const ImageU8& image, const Eigen::Vector2i& origin, const Ellipse& outer,
+                        const Ellipse& inner, double band_px, std::vector<EdgeSample>* outer_samples,
+                        std::vector<EdgeSample>* inner_samples);
+
+struct ImageEllipseFit {
+  Ellipse ellipse;
+  Eigen::Matrix3d conic;
+  // Gauss-Newton covariance of the centre: residual variance x the centre block of (J^T J)^-1.
+  Eigen::Matrix2d centre_covariance = Eigen::Matrix2d::Zero();
+  double width_px = 0;       // sigma of the fitted edge profile
+  double inside_level = 0;   // grey level inside the curve
+  double outside_level = 0;  // grey level outside
+  double rms_residual = 0;   // grey levels
+};
+
+// Maximum-likelihood fit (Gauss-Newton, Gaussian pixel noise) of one ellipse edge to the grey
+// values of the pixels around it: value = m + (delta / 2) erf(d / (sqrt(2) s)), d the signed
+// distance of the pixel centre from the ellipse (first order: (|S(x - c)| - 1) / |grad|,
+// S^2 the ellipse's shape matrix, exact for circles), with centre, S (3), the two levels and
+// the profile width s all free. Every pixel near the edge is used once at its own position,
+// so the estimate carries the image's information on the edge (a box-filtered step changes
+// only the pixels it crosses) instead of per-point estimates from interpolated, overlapping
+// neighbourhoods. nullopt when degenerate or when it does not converge to an ellipse.
+std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& samples,
+                                                 const Ellipse& initial, int iterations);
 
 }  // namespace ringsim

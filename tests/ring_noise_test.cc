@@ -15,9 +15,25 @@
 //
 // What was in the way (measured here): the conic-pencil centre takes the point from the two
 // conics' shapes and carried 3.1-4.2x the bound; the per-point estimate and the fits were
-// already near it (mean of the two ellipse centres: 1.5-1.75x). The default preset now takes
-// the N-weighted mean of the two ellipse centres plus the perspective offset predicted by a
-// first pose (pose_corrected_centres).
+// already near it (mean of the two ellipse centres: 1.5-1.75x). The default preset takes the
+// weighted mean of the two ellipse centres plus the perspective offset predicted by a first
+// pose (pose_corrected_centres).
+//
+// Per-ring ratios against L at sigma 4 / 8 grey (24 trials each unless said), what was tried:
+// - sub-pixel points (parabola + one gradient centroid pass over +-1.5 px of the 3x3-blurred
+//   image), direct fits, N-weighted mean: A..E 1.26/1.20 1.39/1.34 1.39/1.43 1.59/1.50
+//   1.39/1.35, mean 1.38 (against N 1.29-1.70).
+// - (a)+(b) image-domain ML fit of each ellipse to the grey values (FitEllipseToImage) on the
+//   blurred image, erf edge profile: 1.24-1.63, mean 1.42 (worse: the blur correlates the
+//   noise of neighbouring pixels, which the fit counts as independent).
+// - the same fit on the unblurred image, erf profile: 0.98-1.22, mean 1.08; but noise-free
+//   centre median on drawn rings 0.0054 px (the erf is not the box-filtered step's profile).
+// - the same with the exact box-pixel profile (a trapezoid along the normal, convolved with a
+//   Gaussian of free width): 0.89-1.13, mean 1.01, drawn rings 0.0010 px (was 0.0054),
+//   real renders (ring_render_test) 0.0021 px (was 0.0041). Taken (subpixel.image_fit), the
+//   curves weighted by the fits' centre variances (d: the weighting by contrast is inside the
+//   ML fit). Gauss-Newton steps 2 / 3 / 4: mean 1.02 / 1.01 / 1.01.
+// - not tried for lack of time: (c) Ouellet & Hebert's dual-conic fit on gradients.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -78,7 +94,9 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   // The rasteriser's step is box-filtered by the pixel: a 1 px ramp of slope (paper - ink)
   // * 255 grey levels per px along the normal.
   const double gradient = (synth.paper - synth.ink) * 255.0;
-  constexpr int kTrials = 24;
+  // 64 trials: an RMS of a 2-D error over them is uncertain by ~9% (1 / sqrt(2 * 64)), and the
+  // per-ring ratios (0.89-1.13) sit > 30% below the floor 1.5.
+  constexpr int kTrials = 64;
   // Per keypoint A..E: RMS scatter about the noise-free detection, and the mean N.
   auto run = [&](const RingDetectorOptions& options, const char* label, double sigma_grey,
                  std::vector<double>* rms, std::vector<double>* n_mean, std::vector<double>* ratio_n,
@@ -129,14 +147,11 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
     // Small-noise regime: the scatter is linear in sigma (doubling sigma doubles it).
     EXPECT_GT(rms8[k] / rms4[k], 1.5) << "ABCDE"[k];
     EXPECT_LT(rms8[k] / rms4[k], 2.7) << "ABCDE"[k];
-    // Per ring, against L: measured 1.20-1.60. An RMS over 24 trials of a 2-D error is itself
-    // uncertain by ~10% (1 / sqrt(2 * 24)), so the per-ring bound is 1.75 and the floor 1.5 is
-    // asserted on the mean over the five rings below.
-    EXPECT_LE(rl4[k], 1.75) << "ABCDE"[k];
-    EXPECT_LE(rl8[k], 1.75) << "ABCDE"[k];
-    // Against the detector's point count N (~1.15 L, correlated neighbours): measured 1.30-1.72.
-    EXPECT_LE(rn4[k], 1.9) << "ABCDE"[k];
-    EXPECT_LE(rn8[k], 1.9) << "ABCDE"[k];
+    // The floor per ring, against L and against the detector's point count N.
+    EXPECT_LE(rl4[k], 1.5) << "ABCDE"[k];
+    EXPECT_LE(rl8[k], 1.5) << "ABCDE"[k];
+    EXPECT_LE(rn4[k], 1.5) << "ABCDE"[k];
+    EXPECT_LE(rn8[k], 1.5) << "ABCDE"[k];
     // The conic-pencil centres it replaced are much noisier (3-4x the bound).
     EXPECT_GT(prms[k], 1.6 * rms8[k]) << "ABCDE"[k];
   }
