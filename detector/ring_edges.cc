@@ -409,6 +409,16 @@ ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
 
 namespace {
 
+// Appends the columns of `row`'s edge pixels (value 255), in increasing order.
+void AppendEdgeColumns(const uint8_t* row, int width, std::vector<int>& out) {
+  const uint8_t* end = row + width;
+  for (const uint8_t* p = row; p < end; ++p) {
+    p = static_cast<const uint8_t*>(std::memchr(p, kEdge, static_cast<size_t>(end - p)));
+    if (!p) break;
+    out.push_back(static_cast<int>(p - row));
+  }
+}
+
 // EdgeSegmentationOptions::run_labelling: component ids of 0-pixels (4-connected) and of
 // edge pixels (8-connected) from runs and column lists, the same partition as
 // LabelFloodfillComponents (tests/ring_preprocess_test.cc compares them).
@@ -421,12 +431,7 @@ class RunLabels {
       edge_start_.push_back(static_cast<int>(edge_x_.size()));
       run_start_.push_back(static_cast<int>(runs_.size()));
       const uint8_t* row = f.row(y);
-      const uint8_t* end = row + w_;
-      for (const uint8_t* p = row; p < end; ++p) {
-        p = static_cast<const uint8_t*>(std::memchr(p, kEdge, static_cast<size_t>(end - p)));
-        if (!p) break;
-        edge_x_.push_back(static_cast<int>(p - row));
-      }
+      AppendEdgeColumns(row, w_, edge_x_);
       for (int x = 0; x < w_;) {
         const void* zero = std::memchr(row + x, 0, static_cast<size_t>(w_ - x));
         if (!zero) break;
@@ -566,14 +571,7 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   std::vector<int> edge_x_this, edge_x_next, candidates;
   auto edge_columns = [&](int y, std::vector<int>& out) {
     out.clear();
-    if (y >= h) return;
-    const uint8_t* row = f.row(y);
-    const uint8_t* end = row + w;
-    for (const uint8_t* p = row; p < end; ++p) {
-      p = static_cast<const uint8_t*>(std::memchr(p, kEdge, static_cast<size_t>(end - p)));
-      if (!p) break;
-      out.push_back(static_cast<int>(p - row));
-    }
+    if (y < h) AppendEdgeColumns(f.row(y), w, out);
   };
   edge_columns(0, edge_x_next);
   for (int y = 0; y < h; ++y) {

@@ -17,53 +17,46 @@
 namespace ringsim {
 namespace {
 
-using testing::FacingPose;
-using testing::PaperCameraCrop;
-using testing::RenderSheets;
-using testing::RingMarkerSheet;
-using testing::SynthOptions;
-using testing::SynthSheet;
-
 // A random frame: 0-3 ring markers at random poses (some cut by the border), 0-2 grey
 // rectangles of random contrast (straight edges, corners, weak edges near the Canny
 // thresholds), Gaussian noise of `noise_dn`.
 ImageU8 RandomFrame(uint64_t seed, double noise_dn, const CameraIntrinsics& camera) {
   Rng rng(seed);
-  std::vector<SynthSheet> sheets;
+  std::vector<testing::SynthSheet> sheets;
   const int markers = static_cast<int>(rng.Uniform(0, 3.99));
   for (int i = 0; i < markers; ++i) {
     const double distance = rng.Uniform(1.2, 4);
     // The 400 x 300 crop spans +-0.044 x +-0.033 of the distance.
     const double x = rng.Uniform(-0.035, 0.035) * distance, y = rng.Uniform(-0.025, 0.025) * distance;
-    sheets.push_back(RingMarkerSheet(0, 0.09,
-                                     FacingPose(distance, rng.Uniform(0, 1.0), rng.Uniform(0, M_PI),
+    sheets.push_back(testing::RingMarkerSheet(0, 0.09,
+                                     testing::FacingPose(distance, rng.Uniform(0, 1.0), rng.Uniform(0, M_PI),
                                                 rng.Uniform(0, 2 * M_PI), x, y)));
   }
   const int rectangles = static_cast<int>(rng.Uniform(0, 2.99));
   for (int i = 0; i < rectangles; ++i) {
-    SynthSheet sheet;
+    testing::SynthSheet sheet;
     sheet.half_extent_m = Eigen::Vector2d(rng.Uniform(0.02, 0.08), rng.Uniform(0.02, 0.08));
     const double ink_fraction = rng.Uniform(0, 1);
     // Reflectance steps of 0.02-0.4 (5-100 grey levels): some below Canny's thresholds.
     sheet.is_ink = [ink_fraction](const Eigen::Vector2d& p) { return p.x() < (ink_fraction - 0.5) * 0.1; };
     const double distance = rng.Uniform(1.5, 4);
-    sheet.cam_from_marker = FacingPose(distance, rng.Uniform(0, 0.8), rng.Uniform(0, M_PI),
+    sheet.cam_from_marker = testing::FacingPose(distance, rng.Uniform(0, 0.8), rng.Uniform(0, M_PI),
                                        rng.Uniform(0, 2 * M_PI), rng.Uniform(-0.04, 0.04) * distance,
                                        rng.Uniform(-0.03, 0.03) * distance);
     sheets.push_back(sheet);
   }
-  SynthOptions synth;
+  testing::SynthOptions synth;
   synth.samples_per_side = 2;
   synth.background = rng.Uniform(0.2, 0.7);
   synth.paper = std::min(0.95, synth.background + rng.Uniform(0.02, 0.4));
   synth.ink = rng.Uniform(0.02, 0.15);
   synth.noise_sigma_dn = noise_dn;
   synth.seed = seed + 7;
-  return RenderSheets(camera, sheets, synth);
+  return testing::RenderSheets(camera, sheets, synth);
 }
 
 TEST(RingPreprocess, SkippedRegionsGiveTheWholeImageEdges) {
-  const CameraIntrinsics camera = PaperCameraCrop(1024 - 200, 1024 - 150, 400, 300);
+  const CameraIntrinsics camera = testing::PaperCameraCrop(1024 - 200, 1024 - 150, 400, 300);
   int compared = 0, shrunk = 0;
   for (uint64_t seed = 1; seed <= 40; ++seed) {
     const double noise_dn = std::vector<double>{0, 0.7, 2, 4, 8}[seed % 5];
@@ -121,11 +114,11 @@ TEST(RingPreprocess, SkippedRegionsGiveTheWholeImageEdges) {
 // With 2 DN of noise every 16 px tile has a grey range over 5 DN, so the range test keeps the
 // whole frame; the gradient test keeps the marker's box.
 TEST(RingPreprocess, GradientTestSkipsNoisyBackground) {
-  const CameraIntrinsics camera = PaperCameraCrop(1024 - 320, 1024 - 240, 640, 480);
-  SynthOptions synth;
+  const CameraIntrinsics camera = testing::PaperCameraCrop(1024 - 320, 1024 - 240, 640, 480);
+  testing::SynthOptions synth;
   synth.noise_sigma_dn = 2;
-  const SynthSheet sheet = RingMarkerSheet(0, 0.09, FacingPose(3, 0.4, 0.3, 0.2));
-  const ImageU8 image = RenderSheets(camera, {sheet}, synth);
+  const testing::SynthSheet sheet = testing::RingMarkerSheet(0, 0.09, testing::FacingPose(3, 0.4, 0.3, 0.2));
+  const ImageU8 image = testing::RenderSheets(camera, {sheet}, synth);
   RingPreprocessOptions range_only = RingDetectorOptions::Default().preprocess;
   range_only.skip_flat_gradient = false;
   const RingPreprocessOptions gradient = RingDetectorOptions::Default().preprocess;
@@ -145,7 +138,7 @@ TEST(RingPreprocess, GradientTestSkipsNoisyBackground) {
 // End to end: the default detector with and without skipping gives the same detections on
 // noisy frames with markers (to 1e-9 px: window coordinates are shifted back in floating point).
 TEST(RingPreprocess, DetectionsUnchangedBySkipping) {
-  const CameraIntrinsics camera = PaperCameraCrop(1024 - 260, 1024 - 160, 520, 320);
+  const CameraIntrinsics camera = testing::PaperCameraCrop(1024 - 260, 1024 - 160, 520, 320);
   RingDetectorOptions whole = RingDetectorOptions::Default();
   whole.preprocess.skip_flat_regions = false;
   const RingDetectorOptions skip = RingDetectorOptions::Default();
@@ -154,18 +147,18 @@ TEST(RingPreprocess, DetectionsUnchangedBySkipping) {
     // Two markers, one in each half of the frame (centres 254 px apart), 2.2-3.2 m (sheets of
     // 128-186 px), tilted up to 45 deg.
     Rng rng(seed);
-    std::vector<SynthSheet> sheets;
+    std::vector<testing::SynthSheet> sheets;
     for (double side : {-1.0, 1.0}) {
       const double distance = rng.Uniform(2.2, 3.2);
-      sheets.push_back(RingMarkerSheet(0, 0.09, FacingPose(distance, rng.Uniform(0, 0.8), rng.Uniform(0, M_PI),
+      sheets.push_back(testing::RingMarkerSheet(0, 0.09, testing::FacingPose(distance, rng.Uniform(0, 0.8), rng.Uniform(0, M_PI),
                                                            rng.Uniform(0, 2 * M_PI), side * 0.028 * distance,
                                                            rng.Uniform(-0.01, 0.01) * distance)));
     }
-    SynthOptions synth;
+    testing::SynthOptions synth;
     synth.samples_per_side = 2;
     synth.noise_sigma_dn = seed % 2 ? 2.0 : 0.0;
     synth.seed = seed;
-    const ImageU8 image = RenderSheets(camera, sheets, synth);
+    const ImageU8 image = testing::RenderSheets(camera, sheets, synth);
     const auto a = DetectRings(image, camera, whole);
     const auto b = DetectRings(image, camera, skip);
     ASSERT_EQ(a.size(), b.size()) << "seed " << seed;
@@ -192,12 +185,8 @@ TEST(RingPreprocess, SegmentsEqualTheFullScan) {
   int compared = 0;
   for (int trial = 0; trial < 80; ++trial) {
     const int w = rng.UniformInt(8, 70), h = rng.UniformInt(8, 60);
-    ImageU8 f(w, h);
     const double p_edge = rng.Uniform(0.02, 0.5), p_flood = rng.Uniform(0.0, 0.4);
-    for (auto& v : f.pixels()) {
-      const double u = rng.Uniform();
-      v = u < p_edge ? 255 : (u < p_edge + p_flood ? 127 : 0);
-    }
+    const ImageU8 f = testing::RandomFloodfill(rng, w, h, p_edge, p_flood);
     const ImageI32 labels = LabelFloodfillComponents(f);
     std::vector<std::pair<std::pair<int, int>, std::vector<Eigen::Vector2i>>> groups;
     for (int y = 0; y < h; ++y) {

@@ -16,6 +16,7 @@
 #include "detector/ring_decode.h"
 #include "detector/ring_edges.h"
 #include "detector/ring_ellipse.h"
+#include "tests/ring_synth.h"
 
 namespace ringsim {
 namespace {
@@ -56,12 +57,8 @@ TEST(RingUnionFind, MatchesBruteForceLabelling) {
   Rng rng(20240501);
   for (int trial = 0; trial < 40; ++trial) {
     const int w = rng.UniformInt(5, 40), h = rng.UniformInt(5, 30);
-    ImageU8 f(w, h);
     const double p_edge = rng.Uniform(0.1, 0.6), p_flood = rng.Uniform(0.0, 0.3);
-    for (auto& v : f.pixels()) {
-      const double u = rng.Uniform();
-      v = u < p_edge ? 255 : (u < p_edge + p_flood ? 127 : 0);
-    }
+    const ImageU8 f = testing::RandomFloodfill(rng, w, h, p_edge, p_flood);
     const ImageI32 uf = LabelFloodfillComponents(f);
     const ImageI32 bf = BruteForceLabels(f);
     // Same partition: a bijection between labels.
@@ -86,12 +83,8 @@ TEST(RingSegmentation, OpenCvLabellingEqualsUnionFind) {
   int compared = 0;
   for (int trial = 0; trial < 60; ++trial) {
     const int w = rng.UniformInt(8, 60), h = rng.UniformInt(8, 50);
-    ImageU8 f(w, h);
     const double p_edge = rng.Uniform(0.1, 0.5), p_flood = rng.Uniform(0.0, 0.3);
-    for (auto& v : f.pixels()) {
-      const double u = rng.Uniform();
-      v = u < p_edge ? 255 : (u < p_edge + p_flood ? 127 : 0);
-    }
+    const ImageU8 f = testing::RandomFloodfill(rng, w, h, p_edge, p_flood);
     EdgeSegmentationOptions a;
     a.min_points = 1;
     a.sector_width_deg = 45;

@@ -158,6 +158,17 @@ inline ImageU8 RenderSheets(const CameraIntrinsics& camera, const std::vector<Sy
   return out;
 }
 
+// A random floodfill-style image (DESIGN of ring_edges.h: 255 edge, 127 flooded, 0 enclosed):
+// each pixel an edge with probability p_edge, flooded with p_flood, else enclosed.
+inline ImageU8 RandomFloodfill(Rng& rng, int width, int height, double p_edge, double p_flood) {
+  ImageU8 f(width, height);
+  for (auto& v : f.pixels()) {
+    const double u = rng.Uniform();
+    v = u < p_edge ? 255 : (u < p_edge + p_flood ? 127 : 0);
+  }
+  return f;
+}
+
 // The paper's camera (2048 x 2048, fx = fy = 4545.45 px) or a crop of it: a window of
 // width x height whose top-left pixel is (x0, y0) of the full sensor.
 inline CameraIntrinsics PaperCameraCrop(int x0, int y0, int width, int height) {
