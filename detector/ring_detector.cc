@@ -54,8 +54,17 @@ std::optional<Eigen::Vector3d> ImageFitMean(const RingMeans& means, const ImageU
       samples->resize(kept);
     }
   }
-  const auto fo = FitEllipseToImage(outer_samples, means.outer_ideal, means.iterations);
-  const auto fi = FitEllipseToImage(inner_samples, means.inner_ideal, means.iterations);
+  // Pixels from ideal pixels near the ring (distortion is smooth over one ring).
+  Eigen::Matrix2d pixel_from_ideal = Eigen::Matrix2d::Identity();
+  if (means.undistort) {
+    const Eigen::Vector2d n((means.outer_ideal.centre_px.x() - camera.cx) / camera.fx,
+                            (means.outer_ideal.centre_px.y() - camera.cy) / camera.fy);
+    const Eigen::Matrix2d f = Eigen::Vector2d(camera.fx, camera.fy).asDiagonal();
+    const Eigen::Matrix2d f_inv = Eigen::Vector2d(1 / camera.fx, 1 / camera.fy).asDiagonal();
+    pixel_from_ideal = f * camera.DistortJacobian(n) * f_inv;
+  }
+  const auto fo = FitEllipseToImage(outer_samples, means.outer_ideal, means.iterations, pixel_from_ideal);
+  const auto fi = FitEllipseToImage(inner_samples, means.inner_ideal, means.iterations, pixel_from_ideal);
   if (!fo || !fi) return std::nullopt;
   const double vo = fo->centre_covariance.trace(), vi = fi->centre_covariance.trace();
   if (!(vo > 0) || !(vi > 0)) return std::nullopt;
@@ -66,20 +75,16 @@ std::optional<Eigen::Vector3d> ImageFitMean(const RingMeans& means, const ImageU
 
 // The image of the common centre of two concentric circles (radii r_outer, r_inner about the
 // marker point `centre_m`), estimated as the weighted mean (x, y; outer weight w) of the two
-// fitted ellipse centres (ideal
-// pixels, noise 2 sigma / sqrt(N) like any centroid) plus the perspective offset between that
 // fitted ellipse centres (ideal pixels: with subpixel.image_fit from ImageFitMean, else the
 // direct fits'; noise 2 sigma / sqrt(N) like any centroid) plus the perspective offset between that
 // mean and the true centre, predicted from a pose: the offset is second order in r / z, so the
 // pose's own error barely moves it. The conic pencil gives the same point without a pose, but
 // from the conics' shapes, which carries ~2.4x the noise (tests/ring_noise_test.cc).
 // Returns distorted pixels; nullopt when a projected circle is not an ellipse.
-std::optional<Eigen::Vector2d> PoseCorrectedCentre(const Eigen::Vector3d& mean_ideal_px_w,
 std::optional<Eigen::Vector2d> PoseCorrectedCentre(const RingMeans& means,
                                                    const Rigid3d& cam_from_marker,
                                                    const Eigen::Vector3d& centre_m,
                                                    double r_outer_m, double r_inner_m,
-                                                   const CameraIntrinsics& camera) {
                                                    const CameraIntrinsics& camera,
                                                    const ImageU8& image) {
   std::optional<Eigen::Vector3d> fitted;
@@ -164,15 +169,6 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
   std::vector<Eigen::Vector2d> outer_pts = refine(outer);
   std::vector<Eigen::Vector2d> inner_pts = refine(inner);
   const bool undistort = options.undistort_edges && camera.HasDistortion();
-  auto to_ideal = [&](std::vector<Eigen::Vector2d>& pts) {
-    size_t kept = 0;
-    for (const auto& p : pts) {
-      const auto n = camera.Unproject(p, valid_radius);
-      if (!n) continue;
-      pts[kept++] = Eigen::Vector2d(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy);
-    }
-    pts.resize(kept);
-  };
   RingMeans means;
   means.image_fit = options.subpixel.image_fit;
   means.undistort = undistort;
@@ -692,8 +688,9 @@ RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, boo
     sub.preprocess.blur_sigma_px = std::min(10.0, scale * sub.preprocess.blur_sigma_px);
   }
   sub.subpixel.centroid_half_width_px = std::min(4.0, scale * sub.subpixel.centroid_half_width_px);
-  // The image fit treats pixels as independent; upsampled pixels are not (2x median of
-  // FindsSmallMarkersUnderNoise 0.0135 px with it, 0.0125 px without).
+  // The image fit treats pixels as independent and models the edge as a box pixel's; upsampled
+  // pixels are neither (2x median of FindsSmallMarkersUnderNoise 0.0137 px with it, 0.0138 px
+  // with the box widened to the sensor pixel, 0.0125 px without).
   sub.subpixel.image_fit = false;
   return sub;
 }

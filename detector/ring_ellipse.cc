@@ -499,7 +499,12 @@ inline Profile BoxGaussProfile(double d, double a, double b, double w) {
 }  // namespace
 
 std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& samples,
-                                                 const Ellipse& initial, int iterations) {
+                                                 const Ellipse& initial, int iterations,
+                                                 const Eigen::Matrix2d& pixel_from_fit) {
+  // A line n.x = c of the fit's frame is (J^-T n).x' = c in pixels x' = J x: distances scale
+  // by 1 / |J^-T n| and the normal turns to J^-T n.
+  const Eigen::Matrix2d normal_to_pixel = pixel_from_fit.inverse().transpose();
+  const bool identity = pixel_from_fit.isIdentity(0);
   constexpr int kP = 8;  // cx, cy, s11, s12, s22, m, delta, log width
   if (samples.size() < 3 * kP) return std::nullopt;
   using Vec = Eigen::Matrix<double, kP, 1>;
@@ -542,8 +547,17 @@ std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& 
       const Eigen::Vector2d v = s * u;
       const double h = v.norm();
       if (!(rho > 0) || !(h > 0)) continue;
-      const double d = (rho - 1.0) * rho / h;
-      const double nx = std::abs(v.x()) / h, ny = std::abs(v.y()) / h;
+      double d = (rho - 1.0) * rho / h;
+      double nx = std::abs(v.x()) / h, ny = std::abs(v.y()) / h;
+      double dd_scale = 1;  // d(pixel distance) / d(fit-frame distance)
+      if (!identity) {
+        const Eigen::Vector2d np = normal_to_pixel * v;
+        const double len = np.norm();
+        dd_scale = h / len;
+        d *= dd_scale;
+        nx = std::abs(np.x()) / len;
+        ny = std::abs(np.y()) / len;
+      }
       // Flat part of the profile (most of the band for sharp edges; beyond 6 w of the
       // trapezoid's support it is flat to 1e-9): only the levels.
       if (std::abs(d) > 0.5 * (nx + ny) + 6 * w) {
@@ -564,7 +578,7 @@ std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& 
       Vec j;
       const Eigen::Vector2d drho_dc = -v / rho, dh_dc = -(s * v) / h;
       const Eigen::Vector2d dd_dc = a * drho_dc + b * dh_dc;
-      const double dval_dd = delta * pr.df_dd;
+      const double dval_dd = delta * pr.df_dd * dd_scale;
       j(0) = dval_dd * dd_dc.x();
       j(1) = dval_dd * dd_dc.y();
       for (int k = 0; k < 3; ++k) {

@@ -164,7 +164,11 @@ struct ImageEllipseFit {
 // so the estimate carries the image's information on the edge (a box-filtered step changes
 // only the pixels it crosses) instead of per-point estimates from interpolated, overlapping
 // neighbourhoods. nullopt when degenerate or when it does not converge to an ellipse.
-std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& samples,
-                                                 const Ellipse& initial, int iterations);
+// `pixel_from_fit`: the Jacobian of image pixels with respect to the fit's frame near the
+// ellipse (identity when the samples are in pixels; the distortion's when they are ideal
+// pixels): the pixel box's profile is taken along the edge normal in image pixels.
+std::optional<ImageEllipseFit> FitEllipseToImage(
+    const std::vector<EdgeSample>& samples, const Ellipse& initial, int iterations,
+    const Eigen::Matrix2d& pixel_from_fit = Eigen::Matrix2d::Identity());
 
 }  // namespace ringsim
