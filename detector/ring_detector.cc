@@ -723,11 +723,15 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     }
     ++st.gap_retries;
   }
-  if (options.median_retry && detections.empty() && st.pairing.rings >= 2) {
+  // Rings but no marker: again on the 3 x 3 median, then on the 5 x 5 one. Physical-camera
+  // frames of tests/ring_steep_tilt_test at 74 and 76 deg, 8 seeds each: 0 of 16 found without,
+  // 3 with the 3 x 3, 8 with both (a 7 x 7 found none more); at 72 deg 6 of 8 -> 8 of 8.
+  for (int median_px : {3, 5}) {
+    if (!options.median_retry || !detections.empty() || st.pairing.rings < 2) break;
     ImageU8 median(image.width(), image.height());
     cv::medianBlur(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
-                   cv::Mat(median.height(), median.width(), CV_8UC1, median.data()), 3);
-    const int gap_retries = st.gap_retries;
+                   cv::Mat(median.height(), median.width(), CV_8UC1, median.data()), median_px);
+    const int gap_retries = st.gap_retries, median_retries = st.median_retries + 1;
     RingDetectorStats retry_stats;
     std::vector<SmallSeed> retry_seeds;
     std::vector<MarkerDetection> found =
@@ -738,7 +742,7 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
       seeds = std::move(retry_seeds);
       detections = std::move(found);
     }
-    ++st.median_retries;
+    st.median_retries = median_retries;
   }
   if (options.small.enabled && !seeds.empty()) {
     SmallMarkerPass(image, camera, options, seeds, detections, st);

@@ -79,8 +79,9 @@ struct RingDetectorOptions {
   // with preprocess.close_gaps_to_sides (physical-camera 5.1 frames at 64 deg and 1300 us).
   bool gap_retry = false;
   // When the image (after gap_retry) still gives rings (>= 2) but no marker, detect again on its
-  // 3 x 3 median: on the physical camera at 74-76 deg tilt the sensor's dark outliers on the
-  // ink (the band is ~2 px wide along the minor axis there) break one ring's inner curve.
+  // 3 x 3 median, then its 5 x 5 median: on the physical camera at 72-76 deg tilt the sensor's
+  // dark outliers on the ink (the band is ~2-3 px wide along the minor axis there) break one
+  // ring's inner curve or join it to the outer one.
   bool median_retry = false;
 
   static RingDetectorOptions Paper();
@@ -110,7 +111,7 @@ struct RingDetectorStats {
   int small_skipped = 0;   // 1 when too many / too large windows skipped the pass
   int small_markers = 0;   // markers only the pass found
   int gap_retries = 0;     // 1 when gap_retry ran (the stats above are the retry's if it found)
-  int median_retries = 0;  // 1 when median_retry ran (same)
+  int median_retries = 0;  // medians median_retry tried, 0-2 (same)
   // With pose_corrected_centres: detections whose final keypoints read another id (relabelled,
   // pose solved again) or none within max_t_error (dropped); see ring_detector.cc.
   int ids_changed = 0;

@@ -51,11 +51,13 @@ SteepFrame RenderSteep(const Scene& base, double yaw_deg, int index, uint64_t se
   return f;
 }
 
-// 72 deg (8 noise seeds) must always be found; 74-80 deg (3 seeds each) is a known gap, printed:
-// the first pass finds 0-4 of the five rings there (sensor outliers on the ~2 px band break
-// the inner curves; at 78-80 deg not even the outer curves pair), and neither the 2x
-// small-marker pass (blur 0.6-2 px, Canny 10-40, 2-4x, tried) nor the 3x3 median finds the rest.
-// Never a wrong id or a second detection, and found markers have centres within 0.3 px of the label.
+// 72 deg (8 noise seeds) must always be found (6 of 8 were without RingDetectorOptions::
+// median_retry); 74 deg (8 seeds) and 76-80 deg (3 seeds each) are printed: there the first pass
+// finds 0-4 of the five rings (the sensor's dark outliers on the ~2 px band break the inner
+// curves or join them to the outer ones; at 78-80 deg not even the outer curves pair), and
+// neither the 2x small-marker pass (blur 0.6-2 px, Canny 10-40, 2-4x, tried) nor the medians
+// recover most of 76-80 deg. Never a wrong id or a second detection; found markers have
+// centres within 0.3 px of the label at 72 deg, 0.5 px beyond.
 TEST(RingSteepTilt, PhysicalCameraAt72To80Degrees) {
   const Scene base = LoadSceneFile(testing::SourcePath("configs/experiments/scenes/paper_2048_physical.yaml"),
                                    testing::SourcePath("configs/cameras"));
@@ -64,7 +66,7 @@ TEST(RingSteepTilt, PhysicalCameraAt72To80Degrees) {
   std::map<double, int> found, frames;
   int index = 0, wrong = 0, median_found = 0;
   for (double yaw : {72.0, 74.0, 76.0, 78.0, 80.0}) {
-    for (int rep = 0; rep < (yaw == 72.0 ? 8 : 3); ++rep, ++index) {
+    for (int rep = 0; rep < (yaw <= 74.0 ? 8 : 3); ++rep, ++index) {
       const SteepFrame f = RenderSteep(base, yaw, index, 5110 + 97 * index);
       ++frames[yaw];
       RingDetectorStats stats;
@@ -75,13 +77,14 @@ TEST(RingSteepTilt, PhysicalCameraAt72To80Degrees) {
       double worst = 0;
       if (ok) {
         ++found[yaw];
-        median_found += stats.median_retries;
+        median_found += stats.median_retries > 0;
         for (const auto& k : dets[0].keypoints) {
           if (k.name == "F") continue;
           ASSERT_TRUE(f.truth.count(k.name)) << k.name;
           worst = std::max(worst, (k.image_px - f.truth.at(k.name)).norm());
         }
-        EXPECT_LT(worst, 0.3) << yaw << " deg rep " << rep;
+        // The 5 x 5 median of median_retry moves centres by up to ~0.3 px at 74 deg.
+        EXPECT_LT(worst, yaw <= 72.0 ? 0.3 : 0.5) << yaw << " deg rep " << rep;
       }
       std::printf("[ring steep tilt] %.0f deg rep %d: %s, worst centre %.3f px; rings %d, ellipses %d; "
                   "small windows %d (retries %d), small markers %d, gap / median retries %d / %d, %.1f ms\n",
