@@ -389,9 +389,8 @@ inline double RootDistance(const Eigen::Matrix2d& s, const Eigen::Vector2d& y) {
   return (rho - 1.0) * rho / h;
 }
 
-// x-range [lo, hi] of row y inside the conic of ellipse `e`; false when the row misses it.
-bool RowSpan(const Ellipse& e, double y, double* lo, double* hi) {
-  const Eigen::Matrix3d c = ConicFromEllipse(e);
+// x-range [lo, hi] of row y inside the ellipse conic c; false when the row misses it.
+bool RowSpan(const Eigen::Matrix3d& c, double y, double* lo, double* hi) {
   const double a = c(0, 0), b = 2 * (c(0, 1) * y + c(0, 2)),
                cc = c(1, 1) * y * y + 2 * c(1, 2) * y + c(2, 2);
   const double disc = b * b - 4 * a * cc;
@@ -419,14 +418,16 @@ void CollectRingSamples(const ImageU8& image, const Eigen::Vector2i& origin, con
   shrunk.v_px -= pad;
   const bool hole = shrunk.v_px > 0.5;
   const Eigen::Matrix2d so = EllipseRoot(outer), si = EllipseRoot(inner);
+  const Eigen::Matrix3d grown_conic = ConicFromEllipse(grown);
+  const Eigen::Matrix3d shrunk_conic = hole ? ConicFromEllipse(shrunk) : Eigen::Matrix3d::Zero();
   const int y0 = std::max(origin.y(), static_cast<int>(std::floor(grown.centre_px.y() - grown.u_px)));
   const int y1 = std::min(origin.y() + image.height() - 1,
                           static_cast<int>(std::ceil(grown.centre_px.y() + grown.u_px)));
   for (int y = y0; y <= y1; ++y) {
     double lo, hi;
-    if (!RowSpan(grown, y, &lo, &hi)) continue;
+    if (!RowSpan(grown_conic, y, &lo, &hi)) continue;
     double hole_lo = 1, hole_hi = 0;
-    if (hole && !RowSpan(shrunk, y, &hole_lo, &hole_hi)) hole_lo = 1, hole_hi = 0;
+    if (hole && !RowSpan(shrunk_conic, y, &hole_lo, &hole_hi)) hole_lo = 1, hole_hi = 0;
     const int x0 = std::max(origin.x(), static_cast<int>(std::ceil(lo)));
     const int x1 = std::min(origin.x() + image.width() - 1, static_cast<int>(std::floor(hi)));
     const uint8_t* row = image.row(y - origin.y()) - origin.x();

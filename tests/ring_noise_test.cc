@@ -33,6 +33,17 @@
 //   real renders (ring_render_test) 0.0021 px (was 0.0041). Taken (subpixel.image_fit), the
 //   curves weighted by the fits' centre variances (d: the weighting by contrast is inside the
 //   ML fit). Gauss-Newton steps 2 / 3 / 4: mean 1.02 / 1.01 / 1.01.
+//   With the fit the sub-pixel points only start it, decode and give the first pose, so the
+//   centroid pass was dropped (real renders 0.0021 px with it, 0.0023 px without; it saves
+//   ~1 ms of the bench's "centres" step, which the five rings' fits spend again in "pose").
+// - elsewhere, before -> after: ring_detector_test sweep median 0.0048 -> 0.0039 px, small
+//   noisy rings first pass 0.0190 -> 0.0104 px; distorted 640x480 (4 spp) 0.0051 -> 0.0058 px,
+//   but 0.0016 -> 0.0011 px on the same frames at 12 spp (4 x 4 samples alias the step, which
+//   the box model does not); ring_sensor_render_test median 0.0106 -> 0.0094 px, max 0.053 ->
+//   0.067 px. Here the 4-spp noise-free error vs truth of E stays ~0.013 px with either method
+//   (at 16 spp: 0.0001 px with the fit, 0.0024 px without): the aliasing again.
+// - the fit on the 2x bicubic windows of the small-marker pass: 0.0137 px against 0.0125 px
+//   without (0.0138 px with the box widened to the sensor pixel): off there (UpsampledPassOptions).
 // - not tried for lack of time: (c) Ouellet & Hebert's dual-conic fit on gradients.
 #include <gtest/gtest.h>
 
