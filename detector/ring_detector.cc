@@ -351,6 +351,7 @@ EdgeSegmentationOptions SegmentationFor(const RingPreprocessResult& pre,
 struct SmallSeed {
   Eigen::Vector2d centre_px;
   double r_o_px;  // largest outer ring radius it may belong to
+  bool lone_outer = false;  // SmallMarkerOptions::seed_lone_outer
 };
 
 // Steps 1-7 once over the whole image. `small_seeds` gets the seeds of the upsampled pass as
@@ -393,7 +394,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
       if (e.u_px <= 0.5 * max_r) {
         small_seeds->push_back({e.centre_px, 2 * e.u_px});
       } else if (options.small.seed_lone_outer && e.u_px <= max_r) {
-        small_seeds->push_back({e.centre_px, e.u_px});
+        small_seeds->push_back({e.centre_px, e.u_px, true});
       }
     }
   }
@@ -743,6 +744,13 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
       detections = std::move(found);
     }
     st.median_retries = median_retries;
+  }
+  if (!detections.empty()) {
+    // Lone outer-sized ellipses are what other families' squares fit too (the bench frames:
+    // 2x windows on 9 of 20 sensor frames, +2-8 ms each): they seed only frames where the first
+    // pass found nothing, the case they were added for (every inner curve of a small marker lost).
+    seeds.erase(std::remove_if(seeds.begin(), seeds.end(), [](const SmallSeed& s) { return s.lone_outer; }),
+                seeds.end());
   }
   if (options.small.enabled && !seeds.empty()) {
     SmallMarkerPass(image, camera, options, seeds, detections, st);

@@ -41,6 +41,7 @@ struct SmallMarkerOptions {
   // Also lone ellipses with seed_max_r_o_px / 2 < u <= seed_max_r_o_px, as outer curves (r_o = u)
   // whose inner curve was lost: at r_o 5-6 px and 60 deg under noise the white disc inside a ring
   // (~1.5 px across its minor axis) can vanish, and with it every inner curve of the marker.
+  // Only when the first pass found no marker: other families' squares fit such ellipses too.
   bool seed_lone_outer = false;
   double window_radius_per_r_o = 10.5;  // window half side = this * r_o + 4 px, (0, inf)
   int max_windows = 16;              // more (merged) windows: the pass is skipped, [1, inf)

@@ -437,6 +437,34 @@ TEST(RingDetector, NoFalsePositivesOnOtherFamilies) {
   }
 }
 
+// The small-marker pass's lone outer-sized seeds (SmallMarkerOptions::seed_lone_outer) fire on
+// other families' squares; once the first pass has found a marker they are dropped, so a bench
+// frame (a ring marker beside a checkerboard, 3-4 m on the paper camera) runs no 2x window.
+TEST(RingDetector, LoneOuterSeedsOnlyWhenNothingFound) {
+  const CameraIntrinsics camera = PaperCameraCrop(1024 - 300, 1024 - 150, 600, 300);
+  MarkerSpec spec;
+  spec.family = "checkerboard";
+  spec.size_m = 0.09;
+  const auto board = CreateMarkerModel(spec, "test");
+  const testing::SynthSheet board_sheet =
+      testing::SheetFromModel(board, FacingPose(4.0, 0.3, 0.5, 0.2, 0.08, 0));  // squares ~13 px
+  const testing::SynthSheet ring_sheet = RingMarkerSheet(0, 0.09, FacingPose(3.0, 0.3, 1.0, 0.4, -0.06, 0));
+  SynthOptions synth;
+  synth.noise_sigma_dn = 2;
+  RingDetectorStats stats;
+  const RingDetectorOptions options = RingDetectorOptions::Default();
+  ASSERT_TRUE(options.small.seed_lone_outer);
+  const auto alone = DetectRings(RenderSheets(camera, {board_sheet}, synth), camera, options, &stats);
+  EXPECT_TRUE(alone.empty());
+  const int board_windows = stats.small_windows;
+  const auto both = DetectRings(RenderSheets(camera, {board_sheet, ring_sheet}, synth), camera, options, &stats);
+  ASSERT_EQ(both.size(), 1u);
+  std::printf("[ring detector] checkerboard alone: %d small windows; beside a found ring marker: %d\n",
+              board_windows, stats.small_windows);
+  EXPECT_GT(board_windows, 0);  // the board's squares do seed the pass (the test can fail)
+  EXPECT_EQ(stats.small_windows, 0);
+}
+
 // ---------------------------------------------------------------------------- configuration
 // configs/detectors/ring.yaml names the ring detector and sets no option (it documents them),
 // so both presets come out of it unchanged and still find a marker.
