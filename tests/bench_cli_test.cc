@@ -74,6 +74,20 @@ TEST_F(BenchCliTest, EveryDetectorFindsItsMarkerOnCleanAndSensorFrames) {
   }
 }
 
+// --frame-markers ring: frames of the ring marker alone (the "frames of one marker"):
+// the ring is found on every frame, the other detectors find nothing.
+TEST_F(BenchCliTest, FrameMarkersChooseWhatTheFramesShow) {
+  const auto alone = RunJson("--detectors ring,aruco,apriltag --frame-markers ring");
+  ASSERT_EQ(alone["rows"].size(), 3u);
+  EXPECT_EQ(alone["frame_markers"], nlohmann::json({"ring"}));
+  for (const auto& row : alone["rows"]) {
+    EXPECT_EQ(row["found"], row["detector"] == "ring" ? 2 : 0) << row["detector"];
+    EXPECT_EQ(row["other_detections"], 0) << row["detector"];
+  }
+  ExpectFailure("--frame-markers ring,qr", {"--frame-markers", "qr"});
+  ExpectFailure("--frame-markers ring,ring", {"--frame-markers", "twice"});
+}
+
 TEST_F(BenchCliTest, ConfigsChooseTheDetectorsOptionsAndTheMarkersShown) {
   // Other code books than the defaults: found on every frame only if the frames show them
   // too (a tag36h11 detector never reads a tag25h9 tag, nor DICT_4X4 a DICT_6X6 marker).

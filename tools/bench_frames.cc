@@ -174,6 +174,21 @@ std::vector<MarkerSpec> BenchMarkers(const std::vector<BenchDetector>& detectors
   return markers;
 }
 
+std::vector<std::string> ParseFrameFamilies(const std::vector<std::string>& names) {
+  if (names.empty()) throw Error("", "--frame-markers", "needs at least one family");
+  std::vector<std::string> out;
+  for (const auto& n : names) {
+    if (n != "ring" && n != "apriltag" && n != "aruco" && n != "checkerboard") {
+      throw Error("", "--frame-markers", "unknown family '" + n + "' (ring, apriltag, aruco, checkerboard)");
+    }
+    if (std::find(out.begin(), out.end(), n) != out.end()) {
+      throw Error("", "--frame-markers", "'" + n + "' given twice");
+    }
+    out.push_back(n);
+  }
+  return out;
+}
+
 FrameSet RenderFrameSet(const FrameSetOptions& o, const std::vector<MarkerSpec>& markers) {
   if (o.frames < 1) throw Error("", "--frames", "must be >= 1");
   if (!(o.distance_min_m > 0) || o.distance_max_m < o.distance_min_m) {
@@ -228,7 +243,10 @@ FrameSet RenderFrameSet(const FrameSetOptions& o, const std::vector<MarkerSpec>&
       // 2 x 2 grid, image x right, y down: ring top-left, apriltag top-right, ...
       const double x = (k % 2 == 0 ? -0.5 : 0.5) * cell_m;
       const double y = (k / 2 == 0 ? -0.5 : 0.5) * cell_m;
-      scene.markers.push_back({models[k], TiltedPose(rng, Eigen::Vector3d(x, y, z))});
+      const Rigid3d pose = TiltedPose(rng, Eigen::Vector3d(x, y, z));
+      const bool shown = o.families.empty() || std::find(o.families.begin(), o.families.end(),
+                                                         markers[k].family) != o.families.end();
+      if (shown) scene.markers.push_back({models[k], pose});
     }
     RenderOptions render_options = RenderOptionsFromScene(scene);
     render_options.auxiliary = false;

@@ -2,8 +2,9 @@
 // bench/baselines_bench.cc: both time the same detectors, built by the registry
 // (detector/detector.h, the code path of `ringsim detect` and the sweeps), on the same frames.
 //
-// A frame holds one marker of each family (ring, apriltag, aruco, checkerboard) in a 2 x 2
-// grid (ring top-left, apriltag top-right, aruco bottom-left, checkerboard bottom-right),
+// A frame holds one marker of each family (ring, apriltag, aruco, checkerboard; or of the
+// families FrameSetOptions::families names) in a 2 x 2 grid (ring top-left, apriltag
+// top-right, aruco bottom-left, checkerboard bottom-right),
 // cells as wide as the largest sheet's diagonal so no two sheets can touch, the grid at a
 // random distance in [distance_min_m, distance_max_m] and each marker with its own random
 // tilt (up to 30 deg) and spin. What each family's marker is (AprilTag family, ArUco
@@ -81,7 +82,14 @@ struct FrameSetOptions {
   PhysicsSettings preset_physics;   // needs a sensor (and uses its optics) for sensor noise
   double exposure_us = 6000;        // sensor noise, before dividing by G
   int render_threads = 0;           // 0: all cores (rendering is not timed)
+  // The families the frames show, each in its grid cell (the others' cells stay empty, their
+  // poses still drawn so that a marker's pose does not depend on this list). Empty: all four.
+  std::vector<std::string> families;
 };
+
+// The families of `--frame-markers` ("ring,aruco", ...); throws Error("", "--frame-markers",
+// ...) on an unknown or repeated family or an empty list.
+std::vector<std::string> ParseFrameFamilies(const std::vector<std::string>& names);
 
 struct FrameSet {
   CameraIntrinsics camera;

@@ -44,6 +44,7 @@ struct BenchOptions {
   double exposure_us = 6000;
   bool json = false;
   std::string save_frames;
+  std::string frame_markers = "ring,apriltag,aruco,checkerboard";
 };
 
 std::vector<std::string> SplitComma(const std::string& s) {
@@ -106,16 +107,17 @@ void RunBench(const BenchOptions& o) {
   frame_options.distance_max_m = o.distance_max_m;
   frame_options.samples_per_pixel = o.samples_per_pixel;
   frame_options.exposure_us = o.exposure_us;
+  frame_options.families = bench::ParseFrameFamilies(SplitComma(o.frame_markers));
   const std::vector<MarkerSpec> markers = bench::BenchMarkers(detectors, size_m);
 
   nlohmann::json json_rows = nlohmann::json::array();
   if (!o.json) {
-    std::printf("# ringsim bench: %d frames per resolution and noise; one ring, apriltag (%s), "
-                "aruco (%s) and checkerboard (%dx%d squares) of %.0f mm at %.1f-%.1f m; %d spp; "
+    std::printf("# ringsim bench: %d frames per resolution and noise; markers in view: %s (apriltag "
+                "%s, aruco %s, checkerboard %dx%d squares) of %.0f mm at %.1f-%.1f m; %d spp; "
                 "one thread (thread CPU time), detection + pose through the registry\n",
-                o.frames, markers[1].tag_family.c_str(), markers[2].dictionary.c_str(),
-                markers[3].squares_x, markers[3].squares_y, o.size_mm, o.distance_min_m,
-                o.distance_max_m, o.samples_per_pixel);
+                o.frames, o.frame_markers.c_str(), markers[1].tag_family.c_str(),
+                markers[2].dictionary.c_str(), markers[3].squares_x, markers[3].squares_y, o.size_mm,
+                o.distance_min_m, o.distance_max_m, o.samples_per_pixel);
     for (const auto& d : detectors) {
       if (!d.config_file.empty()) std::printf("# %s options: %s\n", d.label.c_str(), d.config_file.c_str());
     }
@@ -210,6 +212,7 @@ void RunBench(const BenchOptions& o) {
                           {"samples_per_pixel", o.samples_per_pixel},
                           {"camera_preset", o.camera_preset},
                           {"exposure_us", o.exposure_us},
+                          {"frame_markers", frame_options.families},
                           {"time", "thread CPU time, one thread"},
                           {"rows", json_rows}};
     nlohmann::json configs = nlohmann::json::object();
@@ -247,6 +250,10 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_option("--distance-min-m", options->distance_min_m, "Nearest marker distance")
       ->capture_default_str();
   cmd->add_option("--distance-max-m", options->distance_max_m, "Farthest marker distance")
+      ->capture_default_str();
+  cmd->add_option("--frame-markers", options->frame_markers,
+                  "Comma-separated families the frames show (ring, apriltag, aruco, checkerboard), each in "
+                  "its grid cell; a detector whose family is not shown finds nothing")
       ->capture_default_str();
   cmd->add_option("--spp", options->samples_per_pixel, "Samples per pixel of the renders")
       ->capture_default_str();
