@@ -707,21 +707,25 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
   std::vector<SmallSeed> seeds;
   std::vector<MarkerDetection> detections =
       DetectRingsOnce(image, camera, options, st, options.small.enabled ? &seeds : nullptr);
+  // Detects again (another image or other options); the result, stats and seeds replace the
+  // first pass's when it finds a marker.
+  auto retry = [&](const ImageU8& again_image, const RingDetectorOptions& again) {
+    RingDetectorStats retry_stats;
+    std::vector<SmallSeed> retry_seeds;
+    std::vector<MarkerDetection> found = DetectRingsOnce(again_image, camera, again, retry_stats,
+                                                         options.small.enabled ? &retry_seeds : nullptr);
+    if (found.empty()) return;
+    st = retry_stats;
+    seeds = std::move(retry_seeds);
+    detections = std::move(found);
+  };
   if (options.gap_retry && detections.empty() && st.pairing.rings >= 2 &&
       options.preprocess.close_gaps && !options.preprocess.close_gaps_to_sides) {
     // Rings but no marker: again with gaps closed towards curve sides too (see
-    // RingPreprocessOptions::close_gaps_to_sides); kept when it finds a marker.
+    // RingPreprocessOptions::close_gaps_to_sides).
     RingDetectorOptions again = options;
     again.preprocess.close_gaps_to_sides = true;
-    RingDetectorStats retry_stats;
-    std::vector<SmallSeed> retry_seeds;
-    std::vector<MarkerDetection> found =
-        DetectRingsOnce(image, camera, again, retry_stats, options.small.enabled ? &retry_seeds : nullptr);
-    if (!found.empty()) {
-      st = retry_stats;
-      seeds = std::move(retry_seeds);
-      detections = std::move(found);
-    }
+    retry(image, again);
     ++st.gap_retries;
   }
   // Rings but no marker: again on the 3 x 3 median, then on the 5 x 5 one. Physical-camera
@@ -733,16 +737,8 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     cv::medianBlur(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
                    cv::Mat(median.height(), median.width(), CV_8UC1, median.data()), median_px);
     const int gap_retries = st.gap_retries, median_retries = st.median_retries + 1;
-    RingDetectorStats retry_stats;
-    std::vector<SmallSeed> retry_seeds;
-    std::vector<MarkerDetection> found =
-        DetectRingsOnce(median, camera, options, retry_stats, options.small.enabled ? &retry_seeds : nullptr);
-    if (!found.empty()) {
-      st = retry_stats;
-      st.gap_retries = gap_retries;
-      seeds = std::move(retry_seeds);
-      detections = std::move(found);
-    }
+    retry(median, options);
+    st.gap_retries = gap_retries;
     st.median_retries = median_retries;
   }
   if (!detections.empty()) {
