@@ -404,8 +404,8 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
   std::vector<RingCentre> centres;
   std::vector<int> centre_edge_points;  // parallel to centres
   std::vector<RingShape> centre_shapes;  // parallel to centres
-  // Parallel to centres: weighted mean of the two ellipse centres (ideal px) and the outer
-  // curve's weight, (x, y, w).
+  // Parallel to centres: the two sub-pixel ellipses, their weighted mean centre and what the
+  // image-domain fit needs (RingMeans); empty for the paper preset.
   std::vector<std::optional<RingMeans>> centre_means;
   centres.reserve(rings.size());
   const double valid_radius = camera.ValidRadius();
