@@ -336,18 +336,6 @@ bool RingDetectorOptions::Check() const {
 
 namespace {
 
-// cv::connectedComponents labels every pixel; the union-find skips flooded ones. Measured on
-// `ringsim bench` 2048 x 2048 frames: clean (window mostly enclosed sheets and cells) the
-// OpenCV labelling is faster, with sensor noise (the whole frame, mostly flooded) the
-// union-find is (8.7 ms against 19.6 ms). Switch at half the window flooded.
-EdgeSegmentationOptions SegmentationFor(const RingPreprocessResult& pre,
-                                        const EdgeSegmentationOptions& options) {
-  EdgeSegmentationOptions o = options;
-  const double area = static_cast<double>(pre.floodfill.width()) * pre.floodfill.height();
-  if (o.opencv_labelling && pre.flooded_pixels > 0.5 * area) o.opencv_labelling = false;
-  return o;
-}
-
 struct SmallSeed {
   Eigen::Vector2d centre_px;
   double r_o_px;  // largest outer ring radius it may belong to
@@ -372,7 +360,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
   // Step 2. Union-find segmentation, characteristic value G, continuity.
   const std::vector<EdgeSegment> segments =
       SegmentEdges(pre.floodfill, pre.origin, image.width(), image.height(),
-                   SegmentationFor(pre, options.segmentation), &st.segmentation);
+                   options.segmentation, &st.segmentation);
 
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =

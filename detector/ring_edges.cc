@@ -325,8 +325,7 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   start = std::chrono::steady_clock::now();
   auto fill_from = [&](int x, int y) {
     if (result.floodfill(x, y) != 0) return;
-    result.flooded_pixels += cv::floodFill(edges, cv::Point(x, y), cv::Scalar(kFlooded), nullptr,
-                                           cv::Scalar(0), cv::Scalar(0), 4);
+    cv::floodFill(edges, cv::Point(x, y), cv::Scalar(kFlooded), nullptr, cv::Scalar(0), cv::Scalar(0), 4);
   };
   if (options.flood_from_origin_only) {
     // Paper: seed (0, 0). If (0, 0) is itself an edge pixel the paper's fill would remove

@@ -82,7 +82,6 @@ struct RingPreprocessResult {
   Eigen::Vector2i origin = Eigen::Vector2i::Zero();
   ImageU8 blurred;    // the Gaussian-blurred input (kept for sub-pixel edge refinement)
   ImageU8 floodfill;  // 255 edge, 127 flooded (removed), 0 enclosed
-  int64_t flooded_pixels = 0;  // pixels set to 127
 };
 
 // RingPreprocessOptions::close_gaps (to_sides: close_gaps_to_sides) on a Canny image (255 edge,
@@ -111,9 +110,9 @@ struct EdgeSegmentationOptions {
   // must each hold an edge point. (0, 45].
   double sector_width_deg = 10;
   // false: the union-find below (the paper's step); true: cv::connectedComponents for the same
-  // labelling (identical segments, faster on big enclosed regions such as other markers' cells;
-  // slower where most pixels are flooded, which the union-find skips: the ring detector then
-  // falls back to the union-find, see ring_detector.cc).
+  // labelling (identical segments, faster on big enclosed regions such as other markers' cells,
+  // slower where most pixels are flooded, which the union-find skips). No preset uses it now:
+  // run_labelling is faster than both.
   bool opencv_labelling = false;
   // true (takes precedence over opencv_labelling): the same partition from runs instead of
   // pixels. 0-pixels are joined as horizontal runs (4-connected runs of consecutive rows that
