@@ -15,6 +15,7 @@
 #include "render/optics.h"
 #include "render/physical_camera.h"
 #include "scene/physics_config.h"
+#include "tests/crop_scene.h"
 #include "tests/test_util.h"
 
 namespace ringsim {
@@ -22,23 +23,11 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// A fronto-parallel ring marker (id 0) at depth z; camera crop of w x h pixels whose pixel
-// (crop_x, crop_y) is where the full camera's principal point would put `center_px_offset`.
+// A fronto-parallel ring marker (id 0) at depth z before a grey background plane at the same
+// depth, seen by a w x h crop of the paper's camera centred on marker point `look_at_marker_m`.
 Scene RingScene(double z_m, double size_mm, int w, int h, const Eigen::Vector2d& look_at_marker_m) {
-  Scene scene;
-  scene.source_file = "optics_render_test";
-  scene.camera.width = w;
-  scene.camera.height = h;
-  scene.camera.fx = scene.camera.fy = 25.0 / 5.5e-3;
-  // Marker frame point look_at (x right, y up) -> camera (x, -y, z) with rvec (pi, 0, 0).
-  scene.camera.cx = (w - 1) / 2.0 - scene.camera.fx * look_at_marker_m.x() / z_m;
-  scene.camera.cy = (h - 1) / 2.0 + scene.camera.fy * look_at_marker_m.y() / z_m;
-  ConfigNode node = ConfigNode::FromString(
-      "{family: ring, id: 0, size_mm: " + std::to_string(size_mm) + "}", "optics_render_test");
-  MarkerInstance m;
-  m.model = CreateMarkerModel(node, {});
-  m.cam_from_marker = Rigid3d::FromRvecTvec({kPi, 0, 0}, {0, 0, z_m});
-  scene.markers.push_back(m);
+  Scene scene =
+      testing::FacingMarkerCropScene("ring", size_mm, z_m, w, h, look_at_marker_m, "optics_render_test");
   scene.background.reflectance = 0.5;
   scene.background.cam_from_plane = Rigid3d::FromRvecTvec({kPi, 0, 0}, {0, 0, z_m});
   scene.seed = 3;

@@ -15,35 +15,22 @@
 #include <cstring>
 #include <string>
 
-#include "core/config.h"
 #include "core/marker_geometry.h"
 #include "core/rng.h"
 #include "render/lens.h"
 #include "render/physical_camera.h"
 #include "scene/physics_config.h"
+#include "tests/crop_scene.h"
 
 namespace ringsim {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // A fronto-parallel `family` marker (67.5 mm, section 5.2's size) at depth z, no background
 // plane (the experiment's uniform backdrop), seen by a w x h crop of the paper's 25 mm /
 // 5.5 um camera centred on marker-plane point `look_at_m` (x right, y up).
 Scene CropScene(const std::string& family, double z_m, int w, int h, const Eigen::Vector2d& look_at_m) {
-  Scene scene;
-  scene.source_file = "render_defocus_policy_test";
-  scene.camera.width = w;
-  scene.camera.height = h;
-  scene.camera.fx = scene.camera.fy = 25.0 / 5.5e-3;
-  scene.camera.cx = (w - 1) / 2.0 - scene.camera.fx * look_at_m.x() / z_m;
-  scene.camera.cy = (h - 1) / 2.0 + scene.camera.fy * look_at_m.y() / z_m;
-  ConfigNode node = ConfigNode::FromString("{family: " + family + ", id: 0, size_mm: 67.5}",
-                                           "render_defocus_policy_test");
-  MarkerInstance m;
-  m.model = CreateMarkerModel(node, {});
-  m.cam_from_marker = Rigid3d::FromRvecTvec({kPi, 0, 0}, {0, 0, z_m});
-  scene.markers.push_back(m);
+  Scene scene =
+      testing::FacingMarkerCropScene(family, 67.5, z_m, w, h, look_at_m, "render_defocus_policy_test");
   OpticsSettings optics;  // f = 25 mm, f/4, focus 3 m
   optics.psf = PsfModel::kNone;
   optics.vignetting = VignettingModel::kNone;
