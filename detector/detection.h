@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/rigid3d.h"
@@ -37,6 +38,12 @@ struct MarkerDetection {
   double alternative_reprojection_error_px = 0;
   double time_ms = 0;
   std::vector<RingShape> ring_shapes;  // ring detector: A..E; empty for other families
+  // How far the detection is from being rejected, in [0, 1]: the ring detector's margin to
+  // its nearest verification gate (1 - the largest value / threshold); 1 for detectors that
+  // do not score their detections.
+  double score = 1;
+  // The measured values behind `score`, by name (ring: every verification gate).
+  std::vector<std::pair<std::string, double>> checks;
 };
 
 }  // namespace ringsim

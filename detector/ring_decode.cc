@@ -3,9 +3,12 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
+#include <optional>
 
 #include "core/error.h"
 #include "core/marker_geometry.h"
+#include "detector/option_check.h"
 
 namespace ringsim {
 namespace {
@@ -18,15 +21,119 @@ double TriangleArea(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Ei
   return 0.5 * std::abs(Cross(b - a, c - a));
 }
 
+// A uniform grid over the centres for disc queries: O(n) to build, a query costs the cells it
+// touches plus the points in them. Chosen over a k-d tree: every query is a disc a few ring
+// sizes across, and a grid needs no balancing. The cell count is at most ~4 per centre, so
+// memory stays O(n) whatever cell size is asked for.
+class CentreGrid {
+ public:
+  CentreGrid(const std::vector<RingCentre>& centres, double cell_px) : centres_(centres) {
+    if (centres.empty()) return;
+    Eigen::Vector2d lo = centres[0].centre_px, hi = lo;
+    for (const RingCentre& c : centres) {
+      lo = lo.cwiseMin(c.centre_px);
+      hi = hi.cwiseMax(c.centre_px);
+    }
+    origin_ = lo;
+    const double area = (hi.x() - lo.x() + 1) * (hi.y() - lo.y() + 1);
+    cell_ = std::max({cell_px, std::sqrt(area / (4.0 * static_cast<double>(centres.size()))), 1.0});
+    nx_ = static_cast<int>((hi.x() - lo.x()) / cell_) + 1;
+    ny_ = static_cast<int>((hi.y() - lo.y()) / cell_) + 1;
+    start_.assign(static_cast<size_t>(nx_) * ny_ + 1, 0);
+    for (const RingCentre& c : centres) ++start_[CellOf(c.centre_px) + 1];
+    std::partial_sum(start_.begin(), start_.end(), start_.begin());
+    items_.resize(centres.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < centres.size(); ++i) items_[fill[CellOf(centres[i].centre_px)]++] = static_cast<int>(i);
+  }
+
+  // The indices within `radius` of p, into `out` (cleared first).
+  void Near(const Eigen::Vector2d& p, double radius, std::vector<int>* out) const {
+    out->clear();
+    if (centres_.empty() || !(radius >= 0)) return;
+    const double fx0 = std::floor((p.x() - radius - origin_.x()) / cell_);
+    const double fx1 = std::floor((p.x() + radius - origin_.x()) / cell_);
+    const double fy0 = std::floor((p.y() - radius - origin_.y()) / cell_);
+    const double fy1 = std::floor((p.y() + radius - origin_.y()) / cell_);
+    if (fx1 < 0 || fy1 < 0 || fx0 >= nx_ || fy0 >= ny_) return;
+    const int x0 = static_cast<int>(std::max(fx0, 0.0)), x1 = static_cast<int>(std::min<double>(fx1, nx_ - 1));
+    const int y0 = static_cast<int>(std::max(fy0, 0.0)), y1 = static_cast<int>(std::min<double>(fy1, ny_ - 1));
+    const double r2 = radius * radius;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const size_t cell = static_cast<size_t>(y) * nx_ + x;
+        for (int k = start_[cell]; k < start_[cell + 1]; ++k) {
+          if ((centres_[items_[k]].centre_px - p).squaredNorm() <= r2) out->push_back(items_[k]);
+        }
+      }
+    }
+  }
+
+ private:
+  size_t CellOf(const Eigen::Vector2d& p) const {
+    const int x = std::min(nx_ - 1, static_cast<int>((p.x() - origin_.x()) / cell_));
+    const int y = std::min(ny_ - 1, static_cast<int>((p.y() - origin_.y()) / cell_));
+    return static_cast<size_t>(y) * nx_ + x;
+  }
+  const std::vector<RingCentre>& centres_;
+  Eigen::Vector2d origin_ = Eigen::Vector2d::Zero();
+  double cell_ = 1;
+  int nx_ = 0, ny_ = 0;
+  std::vector<int> start_, items_;
+};
+
+// The code book's acceptance as an interval of cross ratios R > 1 (step 5): the hull over the
+// code words of |R - R_id| <= max_cross_ratio_error (paper) or |t - t_id| <= max_t_error.
+std::pair<double, double> AcceptedCrossRatios(const std::vector<double>& code_book_t,
+                                              const RingDecodeOptions& options) {
+  double lo = HUGE_VAL, hi = 1;
+  for (double t : code_book_t) {
+    double r_lo, r_hi;
+    if (options.use_t_tolerance) {
+      r_lo = RingCrossRatioForT(std::max(0.0, t - options.max_t_error));
+      r_hi = t + options.max_t_error < 1 ? RingCrossRatioForT(t + options.max_t_error) : HUGE_VAL;
+    } else {
+      const double r = RingCrossRatioForT(t);
+      r_lo = r - options.max_cross_ratio_error;
+      r_hi = r + options.max_cross_ratio_error;
+    }
+    lo = std::min(lo, r_lo);
+    hi = std::max(hi, r_hi);
+  }
+  return {std::max(lo, 1.0), hi};
+}
+
+// Where F = AC x BD may lie on line AC for a cross ratio R(A, E, F, C) = R: with A at 0, E at
+// s_e and C at s_c along the line, R = f (s_c - s_e) / ((f - s_e) s_c), so
+// f = R s_e s_c / (R s_c - s_c + s_e), decreasing from s_c (R = 1) towards s_e (R -> inf).
+double FForCrossRatio(double r, double s_e, double s_c) {
+  if (!std::isfinite(r)) return s_e;
+  return r * s_e * s_c / (r * s_c - s_c + s_e);
+}
+
 }  // namespace
 
+void RingDecodeOptions::CheckInto(OptionCheck* c) const {
+  c->Above("max_line_distance_px", max_line_distance_px, 0.0);
+  c->Within("max_line_distance_ratio", max_line_distance_ratio, 0.0, 0.1);
+  c->Above("max_cross_ratio_error", max_cross_ratio_error, 0.0);
+  c->Above("max_t_error", max_t_error, 0.0);
+  c->Below("max_t_error", max_t_error, 0.5);
+  if (max_ring_size_ratio != 0) c->AtLeast("max_ring_size_ratio", max_ring_size_ratio, 1.0);
+  c->AtLeast("min_diagonal_to_radius", min_diagonal_to_radius, 0.0);
+  c->AtLeast("max_diagonal_to_radius", max_diagonal_to_radius, 0.0);
+  c->Within("min_centre_distance_to_radius", min_centre_distance_to_radius, 0.0, 2.0);
+  c->AtLeast("max_partner_distance_to_radius", max_partner_distance_to_radius, 0.0);
+  if (max_diagonal_split_ratio != 0) c->AtLeast("max_diagonal_split_ratio", max_diagonal_split_ratio, 1.0);
+  c->AtLeast("max_markers", max_markers, 1);
+  c->AtLeast("max_ring_centres", max_ring_centres, 5);
+  c->AtLeast("max_group_tests", max_group_tests, 1L);
+}
+
 bool RingDecodeOptions::Check() const {
-  return max_line_distance_px > 0 && max_line_distance_ratio >= 0 &&
-         max_line_distance_ratio <= 0.1 && max_cross_ratio_error > 0 && max_t_error > 0 &&
-         max_t_error < 0.5 && (max_ring_size_ratio == 0 || max_ring_size_ratio >= 1) &&
-         min_diagonal_to_radius >= 0 && max_diagonal_to_radius >= 0 &&
-         min_centre_distance_to_radius >= 0 && min_centre_distance_to_radius <= 2 && max_markers >= 1 &&
-         max_ring_centres >= 5;
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
 }
 
 double PaperBeta(const Eigen::Vector2d& p) {
@@ -52,175 +159,328 @@ double CrossRatioAEFC(const Eigen::Vector2d& a, const Eigen::Vector2d& e,
   return (a - f).norm() * (e - c).norm() / ((e - f).norm() * (a - c).norm());
 }
 
-std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& centres,
+namespace {
+
+// Steps 3-6 (and the default preset's size and spacing rules) on one group: A = ia, C = ic,
+// E = ie from steps 1-2 and the candidates q1, q2 for B and D. nullopt, with the reason
+// counted, when a rule fails.
+std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, int ie, int ia, int ic,
+                                       int j1, int j2, double line_distance,
+                                       const std::vector<double>& code_book_t,
+                                       const std::vector<double>& code_book_r,
+                                       const RingDecodeOptions& options, RingDecodeStats& st) {
+  const Eigen::Vector2d& e = centres[ie].centre_px;
+  const Eigen::Vector2d& a = centres[ia].centre_px;
+  const Eigen::Vector2d& c = centres[ic].centre_px;
+  const Eigen::Vector2d& q1 = centres[j1].centre_px;
+  const Eigen::Vector2d& q2 = centres[j2].centre_px;
+  const double diag = (c - a).norm();
+  // Step 3: F = AC x BD, strictly inside both segments (eq. 14).
+  const Eigen::Vector2d r = c - a, s = q2 - q1;
+  const double denom = Cross(r, s);
+  if (denom == 0) {
+    ++st.rejected_intersection;
+    return std::nullopt;
+  }
+  const double alpha = Cross(q1 - a, s) / denom;
+  const double gamma = Cross(q1 - a, r) / denom;
+  const Eigen::Vector2d f = a + alpha * r;
+  if (!((a - f).dot(c - f) < 0) || !((q1 - f).dot(q2 - f) < 0) || gamma <= 0 || gamma >= 1) {
+    ++st.rejected_intersection;
+    return std::nullopt;
+  }
+  // Step 4: A is on E's side of F (EF . EA < 0), C on the other (EF . EC > 0).
+  if (!((f - e).dot(a - e) < 0) || !((f - e).dot(c - e) > 0)) {
+    ++st.rejected_intersection;
+    return std::nullopt;
+  }
+  // Step 1 (eq. 11, read as the sum over the hull's sides): E inside A q1 C q2.
+  const double quad = TriangleArea(a, q1, c) + TriangleArea(a, c, q2);
+  const double parts = TriangleArea(a, q1, e) + TriangleArea(q1, c, e) + TriangleArea(c, q2, e) +
+                       TriangleArea(q2, a, e);
+  if (std::abs(parts - quad) > 1e-9 * quad) {
+    ++st.rejected_geometry;
+    return std::nullopt;
+  }
+  // Default-preset sanity: ring sizes and spacing consistent with one marker.
+  const int ids[5] = {ia, j1, ic, j2, ie};
+  double u_min = centres[ids[0]].outer_u_px, u_max = u_min, u_sum = 0;
+  for (int k : ids) {
+    u_min = std::min(u_min, centres[k].outer_u_px);
+    u_max = std::max(u_max, centres[k].outer_u_px);
+    u_sum += centres[k].outer_u_px;
+  }
+  const double diag_ratio = diag / (u_sum / 5.0);
+  if ((options.max_ring_size_ratio > 0 && u_max > options.max_ring_size_ratio * u_min) ||
+      (options.min_diagonal_to_radius > 0 && diag_ratio < options.min_diagonal_to_radius) ||
+      (options.max_diagonal_to_radius > 0 && diag_ratio > options.max_diagonal_to_radius)) {
+    ++st.rejected_geometry;
+    return std::nullopt;
+  }
+  if (options.min_centre_distance_to_radius > 0) {
+    const double min_distance = options.min_centre_distance_to_radius * u_sum / 5.0;
+    for (int x = 0; x < 5; ++x) {
+      for (int y = x + 1; y < 5; ++y) {
+        if ((centres[ids[x]].centre_px - centres[ids[y]].centre_px).norm() < min_distance) {
+          ++st.rejected_geometry;
+          return std::nullopt;
+        }
+      }
+    }
+  }
+  // Step 5: cross ratio against the code book.
+  const double cross_ratio = CrossRatioAEFC(a, e, f, c);
+  const double t = RingTForCrossRatio(cross_ratio);
+  int id = -1;
+  double code_error = 0;
+  for (size_t k = 0; k < code_book_t.size(); ++k) {
+    const double err = options.use_t_tolerance
+                           ? std::abs(t - code_book_t[k]) / options.max_t_error
+                           : std::abs(cross_ratio - code_book_r[k]) / options.max_cross_ratio_error;
+    if (id < 0 || err < code_error) {
+      id = static_cast<int>(k);
+      code_error = err;
+    }
+  }
+  if (!(code_error <= 1.0)) {
+    ++st.rejected_cross_ratio;
+    return std::nullopt;
+  }
+  // Step 6: beta order from A counter-clockwise must be A, B, C, D.
+  auto beta = [&](const Eigen::Vector2d& p) {
+    return PaperBeta(Eigen::Vector2d(p.x() - f.x(), -(p.y() - f.y())));
+  };
+  std::array<std::pair<double, int>, 4> by_beta = {
+      {{beta(a), ia}, {beta(q1), j1}, {beta(c), ic}, {beta(q2), j2}}};
+  std::sort(by_beta.begin(), by_beta.end());
+  int pos_a = 0;
+  while (by_beta[pos_a].second != ia) ++pos_a;
+  const int after_a = by_beta[(pos_a + 1) % 4].second;
+  const int opposite = by_beta[(pos_a + 2) % 4].second;
+  if (opposite != ic) {
+    ++st.rejected_order;
+    return std::nullopt;
+  }
+  DecodedMarker marker;
+  marker.id = id;
+  marker.rings = {ia, after_a, ic, after_a == j1 ? j2 : j1, ie};
+  marker.f_px = f;
+  marker.cross_ratio = cross_ratio;
+  marker.t = t;
+  marker.score = code_error + line_distance / diag;
+  return marker;
+}
+
+// reject_interior_centres: another centre strictly inside the convex quadrilateral ABCD and
+// farther than `clearance_px` from each of the five.
+bool HasInteriorCentre(const std::vector<RingCentre>& centres, const CentreGrid& grid,
+                       const DecodedMarker& m, double clearance_px, std::vector<int>* scratch) {
+  const Eigen::Vector2d& f = m.f_px;
+  double reach = 0;
+  for (int k = 0; k < 4; ++k) reach = std::max(reach, (centres[m.rings[k]].centre_px - f).norm());
+  grid.Near(f, reach, scratch);
+  for (int q : *scratch) {
+    if (std::find(m.rings.begin(), m.rings.end(), q) != m.rings.end()) continue;
+    const Eigen::Vector2d& p = centres[q].centre_px;
+    bool clear = true;
+    for (int k : m.rings) clear = clear && (centres[k].centre_px - p).norm() > clearance_px;
+    if (!clear) continue;
+    int positive = 0, negative = 0;
+    for (int k = 0; k < 4; ++k) {
+      const Eigen::Vector2d& u = centres[m.rings[k]].centre_px;
+      const Eigen::Vector2d& v = centres[m.rings[(k + 1) % 4]].centre_px;
+      const double side = Cross(v - u, p - u);
+      positive += side > 0;
+      negative += side < 0;
+    }
+    if (positive == 4 || negative == 4) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& input,
                                              const std::vector<double>& code_book_t,
                                              const RingDecodeOptions& options,
                                              RingDecodeStats* stats) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK(options.Check());  // user values are checked by the factory (CheckInto)
   RINGSIM_CHECK(!code_book_t.empty());
   const auto start = std::chrono::steady_clock::now();
-  std::vector<DecodedMarker> found;
-  const int n = static_cast<int>(centres.size());
-  if (n > options.max_ring_centres) {
-    if (stats) ++stats->skipped_too_many;
-    return {};
+  RingDecodeStats local;
+  RingDecodeStats& st = stats ? *stats : local;
+
+  // The candidates to decode, best quality first (the order E is tried in); over the cap the
+  // worst are dropped and counted. Non-finite centres cannot be part of any marker.
+  std::vector<int> order;
+  for (size_t i = 0; i < input.size(); ++i) {
+    if (input[i].centre_px.allFinite() && std::isfinite(input[i].outer_u_px)) order.push_back(static_cast<int>(i));
   }
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int x, int y) { return input[x].quality < input[y].quality; });
+  if (static_cast<int>(order.size()) > options.max_ring_centres) {
+    st.centres_dropped += static_cast<int>(order.size()) - options.max_ring_centres;
+    order.resize(options.max_ring_centres);
+  }
+  std::vector<RingCentre> centres;
+  centres.reserve(order.size());
+  for (int i : order) centres.push_back(input[i]);
+  const int n = static_cast<int>(centres.size());
+
   std::vector<double> code_book_r;
   for (double t : code_book_t) code_book_r.push_back(RingCrossRatioForT(t));
+  const auto [r_min, r_max] = AcceptedCrossRatios(code_book_t, options);
 
-  for (int ie = 0; ie < n && n >= 5; ++ie) {
+  // The grid's cells are sized for the default preset's queries (a few ring radii).
+  std::vector<double> sizes;
+  for (const RingCentre& c : centres) sizes.push_back(c.outer_u_px);
+  double median_u = 1;
+  if (!sizes.empty()) {
+    std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
+    median_u = std::max(1.0, sizes[sizes.size() / 2]);
+  }
+  const CentreGrid grid(centres, 4 * median_u);
+  const bool near_e = options.max_partner_distance_to_radius > 0;
+  const double size_ratio = options.max_ring_size_ratio;
+  const double split = options.max_diagonal_split_ratio;
+
+  std::vector<DecodedMarker> found;
+  std::vector<int> partners, quad_candidates, plus, minus, all(n);
+  std::iota(all.begin(), all.end(), 0);
+  bool exhausted = false;
+  auto spend = [&]() {
+    if (++st.group_tests > options.max_group_tests) exhausted = true;
+    return !exhausted;
+  };
+  for (int ie = 0; ie < n && n >= 5 && !exhausted; ++ie) {
     const Eigen::Vector2d& e = centres[ie].centre_px;
-    for (int i1 = 0; i1 < n; ++i1) {
-      if (i1 == ie) continue;
-      for (int i2 = i1 + 1; i2 < n; ++i2) {
-        if (i2 == ie) continue;
-        if (stats) ++stats->triples_tested;
+    const double u_e = centres[ie].outer_u_px;
+    // Steps 1-2 start from E: A and C are other centres E lies between (near E, of a size
+    // E's ring allows, under the default preset's rules).
+    if (near_e) {
+      grid.Near(e, options.max_partner_distance_to_radius * u_e, &partners);
+    } else {
+      partners = all;
+    }
+    partners.erase(std::remove_if(partners.begin(), partners.end(),
+                                  [&](int k) {
+                                    return k == ie || (size_ratio > 0 && (centres[k].outer_u_px > size_ratio * u_e ||
+                                                                          u_e > size_ratio * centres[k].outer_u_px));
+                                  }),
+                   partners.end());
+    for (size_t x = 0; x < partners.size() && !exhausted; ++x) {
+      for (size_t y = x + 1; y < partners.size() && !exhausted; ++y) {
+        if (!spend()) break;
+        ++st.triples_tested;
+        const int i1 = partners[x], i2 = partners[y];
         const Eigen::Vector2d& p1 = centres[i1].centre_px;
         const Eigen::Vector2d& p2 = centres[i2].centre_px;
         // Step 2: E strictly between the two and close to their line.
         if (!((p1 - e).dot(p2 - e) < 0)) continue;
         const double diag = (p2 - p1).norm();
         const double line_distance = std::abs(Cross(p2 - p1, e - p1)) / diag;
-        const double line_tol =
-            std::max(options.max_line_distance_px, options.max_line_distance_ratio * diag);
+        const double line_tol = std::max(options.max_line_distance_px, options.max_line_distance_ratio * diag);
         if (line_distance >= line_tol) {
-          if (stats) ++stats->rejected_line;
+          ++st.rejected_line;
           continue;
         }
-        for (int j1 = 0; j1 < n; ++j1) {
-          if (j1 == ie || j1 == i1 || j1 == i2) continue;
-          for (int j2 = j1 + 1; j2 < n; ++j2) {
-            if (j2 == ie || j2 == i1 || j2 == i2) continue;
-            const Eigen::Vector2d& q1 = centres[j1].centre_px;
-            const Eigen::Vector2d& q2 = centres[j2].centre_px;
-            // Step 3: F = AC x BD, strictly inside both segments (eq. 14).
-            const Eigen::Vector2d r = p2 - p1, s = q2 - q1;
-            const double denom = Cross(r, s);
-            if (denom == 0) {
-              if (stats) ++stats->rejected_intersection;
-              continue;
-            }
-            const double alpha = Cross(q1 - p1, s) / denom;
-            const double gamma = Cross(q1 - p1, r) / denom;
-            const Eigen::Vector2d f = p1 + alpha * r;
-            if (!((p1 - f).dot(p2 - f) < 0) || !((q1 - f).dot(q2 - f) < 0) || gamma <= 0 ||
-                gamma >= 1) {
-              if (stats) ++stats->rejected_intersection;
-              continue;
-            }
-            // Step 4: A is on E's side of F (EF . EA < 0), C on the other (EF . EC > 0).
-            int ia = i1, ic = i2;
-            if (!((f - e).dot(centres[ia].centre_px - e) < 0)) std::swap(ia, ic);
-            const Eigen::Vector2d& a = centres[ia].centre_px;
-            const Eigen::Vector2d& c = centres[ic].centre_px;
-            if (!((f - e).dot(a - e) < 0) || !((f - e).dot(c - e) > 0)) {
-              if (stats) ++stats->rejected_intersection;
-              continue;
-            }
-            // Step 1 (eq. 11, read as the sum over the hull's sides): E inside A q1 C q2.
-            const double quad = TriangleArea(a, q1, c) + TriangleArea(a, c, q2);
-            const double parts = TriangleArea(a, q1, e) + TriangleArea(q1, c, e) +
-                                 TriangleArea(c, q2, e) + TriangleArea(q2, a, e);
-            if (std::abs(parts - quad) > 1e-9 * quad) {
-              if (stats) ++stats->rejected_geometry;
-              continue;
-            }
-            // Default-preset sanity: ring sizes and spacing consistent with one marker.
-            const int ids[5] = {ia, j1, ic, j2, ie};
-            double u_min = centres[ids[0]].outer_u_px, u_max = u_min, u_sum = 0;
-            for (int k : ids) {
-              u_min = std::min(u_min, centres[k].outer_u_px);
-              u_max = std::max(u_max, centres[k].outer_u_px);
-              u_sum += centres[k].outer_u_px;
-            }
-            const double diag_ratio = diag / (u_sum / 5.0);
-            if ((options.max_ring_size_ratio > 0 && u_max > options.max_ring_size_ratio * u_min) ||
-                (options.min_diagonal_to_radius > 0 && diag_ratio < options.min_diagonal_to_radius) ||
-                (options.max_diagonal_to_radius > 0 && diag_ratio > options.max_diagonal_to_radius)) {
-              if (stats) ++stats->rejected_geometry;
-              continue;
-            }
-            if (options.min_centre_distance_to_radius > 0) {
-              const double min_distance = options.min_centre_distance_to_radius * u_sum / 5.0;
-              bool squeezed = false;
-              for (int x = 0; x < 5 && !squeezed; ++x) {
-                for (int y = x + 1; y < 5 && !squeezed; ++y) {
-                  squeezed = (centres[ids[x]].centre_px - centres[ids[y]].centre_px).norm() < min_distance;
-                }
-              }
-              if (squeezed) {
-                if (stats) ++stats->rejected_geometry;
+        // Each way round: A at the origin of the line, C at distance diag, F between E and C.
+        for (const auto& [ia, ic] : {std::pair<int, int>{i1, i2}, std::pair<int, int>{i2, i1}}) {
+          const Eigen::Vector2d& a = centres[ia].centre_px;
+          const Eigen::Vector2d axis = (centres[ic].centre_px - a) / diag;
+          const double s_e = (e - a).dot(axis);
+          // Step 5 as a position: the accepted cross ratios put F within [f_lo, f_hi]; the
+          // padding covers E off the line (the exact rules are applied to every group below).
+          const double pad = 1.0 + 0.02 * diag;
+          double f_lo = std::max(s_e, FForCrossRatio(r_max, s_e, diag)) - pad;
+          double f_hi = std::min(diag, FForCrossRatio(r_min, s_e, diag)) + pad;
+          if (split > 0) {  // |AF| / |FC| within [1 / split, split]
+            f_lo = std::max(f_lo, diag / (1 + split) - pad);
+            f_hi = std::min(f_hi, diag * split / (1 + split) + pad);
+          }
+          if (!(f_lo < f_hi)) continue;
+          // B and D: on either side of AC; with the size rules, within the largest diagonal
+          // the five rings' sizes allow of F.
+          const Eigen::Vector2d f_mid = a + axis * (0.5 * (f_lo + f_hi));
+          if (options.max_diagonal_to_radius > 0 && size_ratio > 0) {
+            const double u_min3 = std::min({u_e, centres[ia].outer_u_px, centres[ic].outer_u_px});
+            const double u_sum3 = u_e + centres[ia].outer_u_px + centres[ic].outer_u_px;
+            const double mean5_max = (u_sum3 + 2 * size_ratio * u_min3) / 5;
+            grid.Near(f_mid, options.max_diagonal_to_radius * mean5_max + 0.5 * (f_hi - f_lo), &quad_candidates);
+          } else {
+            quad_candidates = all;
+          }
+          plus.clear();
+          minus.clear();
+          for (int q : quad_candidates) {
+            if (q == ie || q == ia || q == ic) continue;
+            const double side = Cross(axis, centres[q].centre_px - a);
+            if (side > 0) plus.push_back(q);
+            if (side < 0) minus.push_back(q);
+          }
+          for (int j1 : plus) {
+            const Eigen::Vector2d d1 = centres[j1].centre_px - a;
+            const double s1 = d1.dot(axis), y1 = Cross(axis, d1);
+            for (int j2 : minus) {
+              if (!spend()) break;
+              const Eigen::Vector2d d2 = centres[j2].centre_px - a;
+              const double s2 = d2.dot(axis), y2 = -Cross(axis, d2);
+              const double f_s = (s1 * y2 + s2 * y1) / (y1 + y2);  // where q1 q2 crosses AC
+              if (f_s < f_lo || f_s > f_hi) {
+                ++st.rejected_intersection;
                 continue;
               }
-            }
-            // Step 5: cross ratio against the code book.
-            const double cross_ratio = CrossRatioAEFC(a, e, f, c);
-            const double t = RingTForCrossRatio(cross_ratio);
-            int id = -1;
-            double code_error = 0;
-            for (size_t k = 0; k < code_book_t.size(); ++k) {
-              const double err = options.use_t_tolerance
-                                     ? std::abs(t - code_book_t[k]) / options.max_t_error
-                                     : std::abs(cross_ratio - code_book_r[k]) /
-                                           options.max_cross_ratio_error;
-              if (id < 0 || err < code_error) {
-                id = static_cast<int>(k);
-                code_error = err;
+              if (split > 0) {  // |BF| / |FD| within [1 / split, split]
+                const double b = std::hypot(s1 - f_s, y1), d = std::hypot(s2 - f_s, y2);
+                if (b > split * d || d > split * b) {
+                  ++st.rejected_geometry;
+                  continue;
+                }
               }
+              auto m = TestGroup(centres, ie, ia, ic, std::min(j1, j2), std::max(j1, j2), line_distance,
+                                 code_book_t, code_book_r, options, st);
+              if (m) found.push_back(*m);
             }
-            if (!(code_error <= 1.0)) {
-              if (stats) ++stats->rejected_cross_ratio;
-              continue;
-            }
-            // Step 6: beta order from A counter-clockwise must be A, B, C, D.
-            auto beta = [&](const Eigen::Vector2d& p) {
-              return PaperBeta(Eigen::Vector2d(p.x() - f.x(), -(p.y() - f.y())));
-            };
-            std::array<std::pair<double, int>, 4> by_beta = {
-                {{beta(a), ia}, {beta(q1), j1}, {beta(c), ic}, {beta(q2), j2}}};
-            std::sort(by_beta.begin(), by_beta.end());
-            int pos_a = 0;
-            while (by_beta[pos_a].second != ia) ++pos_a;
-            const int after_a = by_beta[(pos_a + 1) % 4].second;
-            const int opposite = by_beta[(pos_a + 2) % 4].second;
-            if (opposite != ic) {
-              if (stats) ++stats->rejected_order;
-              continue;
-            }
-            const int ib = after_a, id_d = after_a == j1 ? j2 : j1;
-            DecodedMarker marker;
-            marker.id = id;
-            marker.rings = {ia, ib, ic, id_d, ie};
-            marker.f_px = f;
-            marker.cross_ratio = cross_ratio;
-            marker.t = t;
-            marker.score = code_error + line_distance / diag;
-            found.push_back(marker);
+            if (exhausted) break;
           }
         }
       }
     }
   }
-  // Keep the best markers, each ring in one marker only.
-  std::sort(found.begin(), found.end(),
-            [](const DecodedMarker& x, const DecodedMarker& y) { return x.score < y.score; });
+  st.budget_exhausted = exhausted ? 1 : 0;
+  if (options.reject_interior_centres) {
+    std::vector<DecodedMarker> clear;
+    for (const DecodedMarker& m : found) {
+      double u_sum = 0;
+      for (int k : m.rings) u_sum += centres[k].outer_u_px;
+      const double clearance = std::max(options.min_centre_distance_to_radius, 0.5) * u_sum / 5;
+      if (HasInteriorCentre(centres, grid, m, clearance, &quad_candidates)) {
+        ++st.rejected_interior;
+      } else {
+        clear.push_back(m);
+      }
+    }
+    found.swap(clear);
+  }
+  // Keep the best markers, each ring in one marker only (ties: the lower indices).
+  std::sort(found.begin(), found.end(), [](const DecodedMarker& x, const DecodedMarker& y) {
+    return x.score != y.score ? x.score < y.score : x.rings < y.rings;
+  });
   std::vector<char> used(n, 0);
   std::vector<DecodedMarker> out;
-  for (const DecodedMarker& m : found) {
+  for (DecodedMarker m : found) {
     bool clash = false;
     for (int k : m.rings) clash = clash || used[k];
     if (clash || static_cast<int>(out.size()) >= options.max_markers) {
-      if (stats) ++stats->rejected_duplicate;
+      ++st.rejected_duplicate;
       continue;
     }
     for (int k : m.rings) used[k] = 1;
+    for (int& k : m.rings) k = order[k];  // back to the caller's indices
     out.push_back(m);
   }
-  if (stats) {
-    stats->markers = static_cast<int>(out.size());
-    stats->decode_ms = std::chrono::duration<double, std::milli>(
-                           std::chrono::steady_clock::now() - start).count();
-  }
+  st.markers = static_cast<int>(out.size());
+  st.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return out;
 }
 

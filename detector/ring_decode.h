@@ -12,6 +12,14 @@
 //  - "Otherwise go back to step 1 / the next group": every group of five is tried (pruned by
 //    geometry, so no C(N, 5) loop), and among the groups that pass, the best scoring ones are
 //    kept, each ring used by at most one marker.
+//
+// Work is bounded on any input (clutter, text, lattices of blobs): the groups are enumerated
+// as (E; A, C) triples and then (B, D) pairs, where B and D are only looked for around the
+// stretch of line AC in which the code book's cross ratios put F (step 5 turned into a
+// position), and, with the default preset's size rules, A and C only near E (a spatial grid,
+// not all pairs). Over max_ring_centres candidates the best ones by `quality` are kept, and
+// over max_group_tests tests the decode stops; both are counted in the stats (never a silent
+// skip), and the best candidates (ascending quality) are the ones tried first.
 #pragma once
 
 #include <array>
@@ -24,7 +32,12 @@ namespace ringsim {
 struct RingCentre {
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
   double outer_u_px = 0;  // semi-major axis of the outer ellipse
+  // Smaller is better (the ring pairing's centre distance over u): which candidates are kept
+  // over max_ring_centres and which E are tried first.
+  double quality = 0;
 };
+
+class OptionCheck;
 
 struct RingDecodeOptions {
   double max_line_distance_px = 1.13;  // step 2: L, distance of E from line AC, px, (0, inf)
@@ -46,8 +59,26 @@ struct RingDecodeOptions {
   // semi-major axis apart ([0, 2]; 0.5 keeps tilts up to ~75 deg along that pair). Rejects
   // groups that squeeze three points together, where the cross ratio says anything.
   double min_centre_distance_to_radius = 0;
-  int max_markers = 64;      // most markers reported per image, [1, inf)
-  int max_ring_centres = 400;  // more candidates than this: the image is skipped, counted
+  // Default preset (0 disables): A and C within this times E's outer u of E. Frontal
+  // |EC| = (1 - t / 2) 9.4 r_o <= 7.05 r_o; tilt only shortens it, perspective and the
+  // pixel-level u (0.5 px short at 5 px) lengthen it by < 1.5x. [0, inf)
+  double max_partner_distance_to_radius = 0;
+  // Default preset (0 disables): F splits both diagonals in ratios |AF| / |FC| and
+  // |BF| / |FD| within [1 / this, this]. A 90 mm marker at 0.3 m tilted 76 deg: 1.5. [0, inf),
+  // else >= 1.
+  double max_diagonal_split_ratio = 0;
+  // Default preset: no other ring centre may lie inside the quadrilateral ABCD (farther than
+  // min_centre_distance_to_radius u from the five): the marker is five rings on a blank sheet,
+  // while a lattice of blobs holds many groups that are markers by every other rule.
+  bool reject_interior_centres = false;
+  int max_markers = 64;          // most markers reported per image, [1, inf)
+  // More candidates than this: the best ones by quality are decoded, the rest counted in
+  // RingDecodeStats::centres_dropped. [5, inf)
+  int max_ring_centres = 4096;
+  // Most group tests (E, A, C triples plus (B, D) pairs) per call; then the decode stops with
+  // what it found and RingDecodeStats::budget_exhausted set. [1, inf)
+  long max_group_tests = 4000000;
+  void CheckInto(OptionCheck* check) const;
   bool Check() const;
 };
 
@@ -69,7 +100,10 @@ struct RingDecodeStats {
   int rejected_cross_ratio = 0; // step 5
   int rejected_order = 0;       // step 6: A, C not opposite in beta order
   int rejected_duplicate = 0;   // a ring already used by a better marker
-  int skipped_too_many = 0;     // more than max_ring_centres
+  int rejected_interior = 0;    // another centre inside ABCD (reject_interior_centres)
+  int centres_dropped = 0;      // candidates over max_ring_centres (the worst by quality)
+  long group_tests = 0;         // tests spent, against max_group_tests
+  int budget_exhausted = 0;     // 1 when max_group_tests stopped the decode
   int markers = 0;
 };
 

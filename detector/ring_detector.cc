@@ -32,6 +32,8 @@ struct RingMeans {
   double valid_radius = 0;
   double band_px = 0;
   int iterations = 0;
+  // RMS Sampson distances of the sub-pixel points from their direct fits (step 8's gate), px.
+  double outer_fit_rms_px = 0, inner_fit_rms_px = 0;
 };
 
 // The mean (x, y; outer weight w) of the two ellipse centres of FitEllipseToImage on the
@@ -212,6 +214,8 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
                                             w * outer_ellipse->centre_px.y() + (1 - w) * inner_ellipse->centre_px.y(), w);
     means.outer_ideal = *outer_ellipse;
     means.inner_ideal = *inner_ellipse;
+    means.outer_fit_rms_px = ConicRmsDistancePx(*outer_conic, outer_pts);
+    means.inner_fit_rms_px = ConicRmsDistancePx(*inner_conic, inner_pts);
     if (!undistort) {
       means.outer_px = *outer_ellipse;
       means.inner_px = *inner_ellipse;
@@ -229,27 +233,6 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
   return centre;
 }
 
-class RingDetector final : public Detector {
- public:
-  explicit RingDetector(RingDetectorOptions options) : options_(std::move(options)) {}
-  std::string name() const override { return "ring"; }
-  std::vector<MarkerDetection> Detect(const ImageU8& image,
-                                      const CameraIntrinsics& camera) override {
-    return DetectRings(image, camera, options_, &stats_);
-  }
-  std::vector<std::pair<std::string, double>> LastStepMs() const override {
-    return {{"blur", stats_.preprocess.blur_ms},         {"canny", stats_.preprocess.canny_ms},
-            {"flood", stats_.preprocess.flood_ms},       {"union_find", stats_.segmentation.union_find_ms},
-            {"clusters", stats_.segmentation.cluster_ms}, {"ellipse_fit", stats_.fit.fit_ms},
-            {"pairing", stats_.pairing.pair_ms},         {"centres", stats_.centre_ms},
-            {"decode", stats_.decode.decode_ms},         {"pose", stats_.pose_ms},
-            {"small", stats_.small_ms}};
-  }
-
- private:
-  RingDetectorOptions options_;
-  RingDetectorStats stats_;
-};
 
 }  // namespace
 
@@ -316,10 +299,16 @@ RingDetectorOptions RingDetectorOptions::Default() {
   // Three centres squeezed together (one square tag's nested outlines taken for A and E)
   // decoded as a marker in the 5.7.4 frames (sec5_7_4_vertical, frame 14); tests/ring_stages_test.
   o.decode.min_centre_distance_to_radius = 0.5;
+  // Bounded decode (ring_decode.h): A and C near E, F where the diagonals split plausibly, and
+  // no foreign centre inside ABCD (a 20 x 16 lattice of annuli gave 57 markers without it).
+  o.decode.max_partner_distance_to_radius = 16;
+  o.decode.max_diagonal_split_ratio = 2.5;
+  o.decode.reject_interior_centres = true;
   o.pose_method = PoseMethod::kIppeLm;
   o.small.enabled = true;
   o.small.seed_lone_outer = true;
   o.pose_corrected_centres = true;
+  o.verify.enabled = true;
   return o;
 }
 
@@ -329,9 +318,55 @@ RingDetectorOptions RingDetectorOptions::Preset(const std::string& name) {
   throw Error("", "preset", "unknown ring preset '" + name + "' (expected paper or default)");
 }
 
+
+void SmallMarkerOptions::CheckInto(OptionCheck* c) const {
+  c->Within("small.scale", scale, 2, 4);
+  c->Above("small.seed_max_r_o_px", seed_max_r_o_px, 0.0);
+  c->Above("small.window_radius_per_r_o", window_radius_per_r_o, 0.0);
+  c->AtLeast("small.max_windows", max_windows, 1);
+  c->Above("small.max_area_fraction", max_area_fraction, 0.0);
+  c->AtMost("small.max_area_fraction", max_area_fraction, 1.0);
+  c->AtLeast("small.always_allowed_area_px2", always_allowed_area_px2, 0);
+  c->AtLeast("small.min_seeds_per_window", min_seeds_per_window, 1);
+}
+
+void RingVerifyOptions::CheckInto(OptionCheck* c) const {
+  c->Above("max_centre_rms_to_radius", max_centre_rms_to_radius, 0.0);
+  c->Above("max_circle_residual_to_radius", max_circle_residual_to_radius, 0.0);
+  c->Above("max_fit_residual_to_radius", max_fit_residual_to_radius, 0.0);
+  c->Above("max_width_ratio_error", max_width_ratio_error, 0.0);
+  c->Above("max_concentricity_to_radius", max_concentricity_to_radius, 0.0);
+  c->Above("max_foreign_edge_density", max_foreign_edge_density, 0.0);
+}
+
+std::vector<std::tuple<const char*, double, double>> RingGates::Named(const RingVerifyOptions& o) const {
+  return {{"centre_rms_to_radius", centre_rms_to_radius, o.max_centre_rms_to_radius},
+          {"circle_residual_to_radius", circle_residual_to_radius, o.max_circle_residual_to_radius},
+          {"fit_residual_to_radius", fit_residual_to_radius, o.max_fit_residual_to_radius},
+          {"width_ratio_error", width_ratio_error, o.max_width_ratio_error},
+          {"concentricity_to_radius", concentricity_to_radius, o.max_concentricity_to_radius},
+          {"foreign_edge_density", foreign_edge_density, o.max_foreign_edge_density}};
+}
+
+void RingDetectorOptions::CheckInto(OptionCheck* c) const {
+  c->Above("size_m", size_m, 0.0);
+  c->Above("retry_max_area_fraction", retry_max_area_fraction, 0.0);
+  c->AtMost("retry_max_area_fraction", retry_max_area_fraction, 1.0);
+  c->AtLeast("retry_always_allowed_area_px2", retry_always_allowed_area_px2, 0);
+  preprocess.CheckInto(c);
+  segmentation.CheckInto(c);
+  screen.CheckInto(c);
+  pairing.CheckInto(c);
+  subpixel.CheckInto(c);
+  decode.CheckInto(c);
+  small.CheckInto(c);
+  verify.CheckInto(c);
+}
+
 bool RingDetectorOptions::Check() const {
-  return size_m > 0 && small.Check() && preprocess.Check() && segmentation.Check() && screen.Check() &&
-         pairing.Check() && subpixel.Check() && decode.Check();
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
 }
 
 namespace {
@@ -342,16 +377,81 @@ struct SmallSeed {
   bool lone_outer = false;  // SmallMarkerOptions::seed_lone_outer
 };
 
-// Steps 1-7 once over the whole image. `small_seeds` gets the seeds of the upsampled pass as
-// (centre, largest outer radius r_o of a ring it may belong to): the rings of step 4 with an
-// outer u <= seed_max_r_o_px (r_o = u), and lone fitted ellipses of step 3 with u <=
-// seed_max_r_o_px / 2 (the inner curve of such a ring: r_o = 2 u). Larger lone ellipses are no
-// seeds: when two outer curves of a small marker merge, its inner curves and its other rings
-// survive, and squares of other markers (checkerboards, ArUco cells) do not pair into rings.
-std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraIntrinsics& camera,
-                                             const RingDetectorOptions& options,
-                                             RingDetectorStats& st,
-                                             std::vector<SmallSeed>* small_seeds) {
+// What steps 1-6 leave of one decoded marker for steps 7-8.
+struct DecodedRingMarker {
+  DecodedMarker decoded;
+  std::array<Eigen::Vector2d, 5> centres_px;       // step 5's centres of A..E
+  std::array<std::optional<RingMeans>, 5> means;   // default preset: the rings' fits
+  std::array<RingShape, 5> shapes;
+  std::array<int, 5> edge_points{};
+  double foreign_edge_density = 0;  // step 8's blank-sheet gate, measured on step 1's edges
+};
+
+// RingVerifyOptions::max_foreign_edge_density on step 1's edge image: edge pixels inside the
+// quadrilateral of the corner centres A..D, more than 2 px outside every outer ellipse (pixel
+// fits), per px^2 of the quadrilateral. Costs the quadrilateral's bounding box once per
+// decoded marker.
+double ForeignEdgeDensity(const RingPreprocessResult& pre, const std::array<Eigen::Vector2d, 5>& centres,
+                          const std::array<Ellipse, 5>& outer) {
+  double quad_area = 0;
+  double x_lo = HUGE_VAL, x_hi = -HUGE_VAL, y_lo = HUGE_VAL, y_hi = -HUGE_VAL;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector2d& a = centres[k];
+    const Eigen::Vector2d& b = centres[(k + 1) % 4];
+    quad_area += 0.5 * (a.x() * b.y() - b.x() * a.y());
+    x_lo = std::min(x_lo, a.x()), x_hi = std::max(x_hi, a.x());
+    y_lo = std::min(y_lo, a.y()), y_hi = std::max(y_hi, a.y());
+  }
+  const double sign = quad_area < 0 ? -1 : 1;
+  quad_area = std::abs(quad_area);
+  if (!(quad_area > 1) || pre.floodfill.empty()) return 0;
+  constexpr double kMarginPx = 2;
+  const int w = pre.floodfill.width(), h = pre.floodfill.height();
+  const int x0 = std::max(0, static_cast<int>(std::ceil(x_lo)) - pre.origin.x());
+  const int x1 = std::min(w - 1, static_cast<int>(std::floor(x_hi)) - pre.origin.x());
+  const int y0 = std::max(0, static_cast<int>(std::ceil(y_lo)) - pre.origin.y());
+  const int y1 = std::min(h - 1, static_cast<int>(std::floor(y_hi)) - pre.origin.y());
+  int foreign = 0;
+  for (int y = y0; y <= y1; ++y) {
+    const uint8_t* row = pre.floodfill.row(y);
+    for (int x = x0; x <= x1; ++x) {
+      if (row[x] != 255) continue;
+      const Eigen::Vector2d p(x + pre.origin.x(), y + pre.origin.y());
+      bool inside = true;
+      for (int k = 0; k < 4 && inside; ++k) {
+        const Eigen::Vector2d e = centres[(k + 1) % 4] - centres[k];
+        const Eigen::Vector2d d = p - centres[k];
+        inside = sign * (e.x() * d.y() - e.y() * d.x()) >= 0;
+      }
+      if (!inside) continue;
+      bool explained = false;
+      for (const Ellipse& o : outer) {
+        const Eigen::Vector2d d = p - o.centre_px;
+        const double c = std::cos(o.phi_rad), s = std::sin(o.phi_rad);
+        const double u = (c * d.x() + s * d.y()) / (o.u_px + kMarginPx);
+        const double v = (-s * d.x() + c * d.y()) / (o.v_px + kMarginPx);
+        if (u * u + v * v <= 1) {
+          explained = true;
+          break;
+        }
+      }
+      foreign += !explained;
+    }
+  }
+  return foreign / quad_area;
+}
+
+// Steps 1-6 over one image. `small_seeds` gets the seeds of the upsampled pass as (centre,
+// largest outer radius r_o of a ring it may belong to): the rings of step 4 with an outer
+// u <= seed_max_r_o_px (r_o = u), and lone fitted ellipses of step 3 with u <= seed_max_r_o_px
+// / 2 (the inner curve of such a ring: r_o = 2 u). Larger lone ellipses are no seeds: when two
+// outer curves of a small marker merge, its inner curves and its other rings survive, and
+// squares of other markers (checkerboards, ArUco cells) do not pair into rings. `rings_out`
+// gets step 4's rings (centre, outer u), which place the retries' windows.
+std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const CameraIntrinsics& camera,
+                                               const RingDetectorOptions& options, RingPassStats& st,
+                                               std::vector<SmallSeed>* small_seeds,
+                                               std::vector<RingCentre>* rings_out) {
   if (image.width() < 3 || image.height() < 3) return {};
 
   // Step 1. Gaussian blur, Canny, flood fill.
@@ -359,8 +459,8 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
 
   // Step 2. Union-find segmentation, characteristic value G, continuity.
   const std::vector<EdgeSegment> segments =
-      SegmentEdges(pre.floodfill, pre.origin, image.width(), image.height(),
-                   options.segmentation, &st.segmentation);
+      SegmentEdges(pre.floodfill, pre.origin, image.width(), image.height(), options.segmentation,
+                   &st.segmentation);
 
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =
@@ -395,6 +495,7 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
   // Parallel to centres: the two sub-pixel ellipses, their weighted mean centre and what the
   // image-domain fit needs (RingMeans); empty for the paper preset.
   std::vector<std::optional<RingMeans>> centre_means;
+  std::vector<Ellipse> centre_outer;  // parallel to centres: the outer pixel fit
   centres.reserve(rings.size());
   const double valid_radius = camera.ValidRadius();
   for (const RingCandidate& ring : rings) {
@@ -402,6 +503,9 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
     int edge_points = 0;
     c.centre_px = ring.centre_px;
     c.outer_u_px = fitted[ring.outer].ellipse.u_px;
+    c.quality = (fitted[ring.outer].ellipse.centre_px - fitted[ring.inner].ellipse.centre_px).norm() /
+                c.outer_u_px;
+    if (rings_out) rings_out->push_back(c);
     // paper: the two ellipses the ring was paired from (eq. 6 on pixel-level points, as the
     // paper measures h); default: replaced below by the sub-pixel direct fits.
     RingShape shape = ShapeOf(fitted[ring.outer].ellipse, fitted[ring.inner].ellipse);
@@ -424,208 +528,171 @@ std::vector<MarkerDetection> DetectRingsOnce(const ImageU8& image, const CameraI
     centre_edge_points.push_back(edge_points);
     centre_shapes.push_back(shape);
     centre_means.push_back(mean_ideal);
+    centre_outer.push_back(fitted[ring.outer].ellipse);
   }
   st.centre_ms = MsSince(start);
 
   // Step 6. Decode A..E, F and the id.
   const std::vector<DecodedMarker> decoded =
       DecodeRingMarkers(centres, RingCodeBookT(), options.decode, &st.decode);
-
-  // Step 7. Pose.
-  start = Clock::now();
-  std::vector<MarkerDetection> detections;
-  static const char* kNames[5] = {"A", "B", "C", "D", "E"};
+  std::vector<DecodedRingMarker> out;
   for (const DecodedMarker& m : decoded) {
-    MarkerDetection det;
-    det.family = "ring";
-    det.id = m.id;
-    det.center_px = m.f_px;
-    std::vector<Eigen::Vector2d> image_px;
-    st.keypoint_edge_points.emplace_back();
+    DecodedRingMarker r;
+    r.decoded = m;
     for (int k = 0; k < 5; ++k) {
-      st.keypoint_edge_points.back()[k] = centre_edge_points[m.rings[k]];
-      image_px.push_back(centres[m.rings[k]].centre_px);
-      det.keypoints.push_back({kNames[k], image_px.back()});
-      det.ring_shapes.push_back(centre_shapes[m.rings[k]]);
-      det.ring_shapes.back().name = kNames[k];
+      r.centres_px[k] = centres[m.rings[k]].centre_px;
+      r.means[k] = centre_means[m.rings[k]];
+      r.shapes[k] = centre_shapes[m.rings[k]];
+      r.edge_points[k] = centre_edge_points[m.rings[k]];
     }
-    det.keypoints.push_back({"F", m.f_px});
-    if (options.estimate_pose && camera.width > 0 && camera.fx > 0) {
-      const auto layout = MakeRingLayout(m.id, options.size_m);
-      RINGSIM_CHECK(layout.has_value());
-      PoseOptions pose_options;
-      pose_options.method = options.pose_method;
-      auto pose = EstimatePlanarPose(image_px, layout->RingCentres(), camera, pose_options);
-      if (pose && options.pose_corrected_centres) {
-        bool all = true;
-        for (int k = 0; k < 5; ++k) all = all && centre_means[m.rings[k]].has_value();
-        std::vector<Eigen::Vector2d> corrected(5);
-        for (int k = 0; k < 5 && all; ++k) {
-          const auto c = PoseCorrectedCentre(*centre_means[m.rings[k]], pose->best.cam_from_marker,
-                                             layout->RingCentres()[k], layout->outer_radius_m,
-                                             layout->inner_radius_m, camera, image);
-          if (!c) all = false; else corrected[k] = *c;
-        }
-        if (all) {
-          auto again = EstimatePlanarPose(corrected, layout->RingCentres(), camera, pose_options);
-          if (again) {
-            pose = std::move(again);
-            image_px = corrected;
-            for (int k = 0; k < 5; ++k) det.keypoints[k].image_px = corrected[k];
-            const auto f = LineIntersection(corrected[0], corrected[2], corrected[1], corrected[3]);
-            if (f) det.center_px = det.keypoints[5].image_px = *f;
-          }
-        }
-      }
-      if (pose) {
-        det.cam_from_marker = pose->best.cam_from_marker;
-        det.reprojection_error_px = pose->best.rms_reprojection_px;
-        if (pose->alternative) {
-          det.alternative_cam_from_marker = pose->alternative->cam_from_marker;
-          det.alternative_reprojection_error_px = pose->alternative->rms_reprojection_px;
-        }
-      } else {
-        ++st.pose_failed;
-      }
+    if (options.verify.enabled) {
+      std::array<Ellipse, 5> outer;
+      for (int k = 0; k < 5; ++k) outer[k] = centre_outer[m.rings[k]];
+      r.foreign_edge_density = ForeignEdgeDensity(pre, r.centres_px, outer);
     }
-    detections.push_back(std::move(det));
+    out.push_back(std::move(r));
   }
-  st.pose_ms = MsSince(start);
-  return detections;
+  return out;
 }
 
-// The camera of the window [x0, x0 + w) x [y0, y0 + h) of `camera`, upsampled by `scale`
-// (pixel-centre convention: window pixel x' = scale (x - x0) + (scale - 1) / 2).
-CameraIntrinsics UpsampledWindowCamera(const CameraIntrinsics& camera, int x0, int y0, int w,
-                                       int h, int scale) {
-  CameraIntrinsics c = camera;
-  c.width = scale * w;
-  c.height = scale * h;
-  c.fx = scale * camera.fx;
-  c.fy = scale * camera.fy;
-  c.cx = scale * (camera.cx - x0) + 0.5 * (scale - 1);
-  c.cy = scale * (camera.cy - y0) + 0.5 * (scale - 1);
+// The camera whose pixels are image pixels where the intrinsics are unknown (a photograph
+// given without calibration): f = the larger image side (a ~53 deg field of view), the centre
+// at the image centre. Only step 8's gates use it; the detection then carries no pose.
+CameraIntrinsics NominalCamera(int width, int height) {
+  CameraIntrinsics c;
+  c.width = width;
+  c.height = height;
+  c.fx = c.fy = std::max(width, height);
+  c.cx = 0.5 * (width - 1);
+  c.cy = 0.5 * (height - 1);
   return c;
 }
 
-// Second pass for small markers: windows around the small ellipses of the first pass that no
-// detection covers, merged where they overlap, upsampled 2x (bicubic) and run through steps 1-7
-// again. At 2x, the 0.9-1.8 px white gap between rings A and E of a 5 px marker becomes
-// 1.8-3.6 px, and Canny keeps the two outer curves apart.
-void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera,
-                     const RingDetectorOptions& options, const std::vector<SmallSeed>& seeds,
-                     std::vector<MarkerDetection>& detections, RingDetectorStats& st) {
-  const auto start = Clock::now();
-  const SmallMarkerOptions& so = options.small;
-  struct Box {
-    int x0, y0, x1, y1;  // [x0, x1) x [y0, y1)
-  };
-  std::vector<Box> boxes;
-  for (const SmallSeed& e : seeds) {
-    bool covered = false;
-    for (const MarkerDetection& d : detections) {
-      double extent = 0;  // half size of the detection: largest keypoint distance from F
-      for (const auto& k : d.keypoints) extent = std::max(extent, (k.image_px - d.center_px).norm());
-      if ((e.centre_px - d.center_px).norm() < 1.5 * extent) covered = true;
+// Step 8's gates of one marker: how well the pose explains its rings (RingVerifyOptions).
+// Ellipses are compared in ideal pixels, where a circle's image is a conic.
+RingGates MeasureGates(const DecodedRingMarker& marker, const PoseSolution& pose, const RingLayout& layout,
+                       const CameraIntrinsics& camera) {
+  RingGates g;
+  double u_sum = 0;
+  for (const auto& m : marker.means) {
+    if (!m) {
+      g.circle_residual_to_radius = g.fit_residual_to_radius = HUGE_VAL;
+      return g;
     }
-    if (covered) continue;
-    // The marker reaches |AC| + r_o = 10.5 r_o from any of its ring centres.
-    const double half = so.window_radius_per_r_o * e.r_o_px + 4;
-    Box b{static_cast<int>(std::floor(e.centre_px.x() - half)),
-          static_cast<int>(std::floor(e.centre_px.y() - half)),
-          static_cast<int>(std::ceil(e.centre_px.x() + half)) + 1,
-          static_cast<int>(std::ceil(e.centre_px.y() + half)) + 1};
-    b.x0 = std::max(b.x0, 0);
-    b.y0 = std::max(b.y0, 0);
-    b.x1 = std::min(b.x1, image.width());
-    b.y1 = std::min(b.y1, image.height());
-    if (b.x1 - b.x0 >= 3 && b.y1 - b.y0 >= 3) boxes.push_back(b);
+    u_sum += m->outer_ideal.u_px;
   }
-  // Merge overlapping boxes until none overlap.
-  for (bool merged = true; merged;) {
-    merged = false;
-    for (size_t i = 0; i < boxes.size() && !merged; ++i) {
-      for (size_t j = i + 1; j < boxes.size() && !merged; ++j) {
-        Box& a = boxes[i];
-        const Box& b = boxes[j];
-        if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
-          a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
-               std::max(a.y1, b.y1)};
-          boxes.erase(boxes.begin() + static_cast<long>(j));
-          merged = true;
-        }
+  g.centre_rms_to_radius = pose.rms_reprojection_px / (u_sum / 5);
+  g.foreign_edge_density = marker.foreign_edge_density;
+  const Eigen::Matrix3d r = pose.cam_from_marker.rotation.toRotationMatrix();
+  Eigen::Matrix3d rt;
+  rt << r.col(0), r.col(1), pose.cam_from_marker.translation;
+  const Eigen::Matrix3d h = camera.K() * rt;  // marker plane (m) -> ideal pixels
+  const Eigen::Matrix3d hi = h.inverse();
+  for (int k = 0; k < 5; ++k) {
+    const RingMeans& m = *marker.means[k];
+    std::optional<Ellipse> projected[2];
+    const Ellipse* fitted[2] = {&m.outer_ideal, &m.inner_ideal};
+    const double radii[2] = {layout.outer_radius_m, layout.inner_radius_m};
+    const double u = m.outer_ideal.u_px;
+    double residual = 0;
+    for (int j = 0; j < 2; ++j) {
+      Ellipse circle;
+      circle.centre_px = layout.RingCentres()[k].head<2>();
+      circle.u_px = circle.v_px = radii[j];
+      const Eigen::Matrix3d conic = hi.transpose() * ConicFromEllipse(circle) * hi;
+      projected[j] = EllipseFromConic(conic);
+      if (!projected[j]) {
+        g.circle_residual_to_radius = HUGE_VAL;
+        return g;
       }
+      const double d = ConicRmsDistancePx(conic, SampleEllipse(*fitted[j], 32));
+      residual += d * d;
     }
+    g.circle_residual_to_radius = std::max(g.circle_residual_to_radius, std::sqrt(residual / 2) / u);
+    g.fit_residual_to_radius = std::max(g.fit_residual_to_radius, std::max(m.outer_fit_rms_px, m.inner_fit_rms_px) / u);
+    const double h_fit = m.outer_ideal.u_px / m.inner_ideal.u_px;
+    const double h_pose = projected[0]->u_px / projected[1]->u_px;
+    g.width_ratio_error = std::max(g.width_ratio_error, std::abs(h_fit / h_pose - 1));
+    const Eigen::Vector2d offset_fit = m.outer_ideal.centre_px - m.inner_ideal.centre_px;
+    const Eigen::Vector2d offset_pose = projected[0]->centre_px - projected[1]->centre_px;
+    g.concentricity_to_radius = std::max(g.concentricity_to_radius, (offset_fit - offset_pose).norm() / u);
   }
-  double area = 0;
-  for (const Box& b : boxes) area += static_cast<double>(b.x1 - b.x0) * (b.y1 - b.y0);
-  if (static_cast<int>(boxes.size()) > so.max_windows ||
-      area > std::max(so.max_area_fraction * image.width() * image.height(),
-                      static_cast<double>(so.always_allowed_area_px2))) {
-    ++st.small_skipped;
-    st.small_ms = MsSince(start);
-    return;
-  }
-  const RingDetectorOptions sub = UpsampledPassOptions(options, false);
-  const RingDetectorOptions retry = UpsampledPassOptions(options, true);
-  const int kScale = so.scale;
-  for (const Box& b : boxes) {
-    ++st.small_windows;
-    const int w = b.x1 - b.x0, h = b.y1 - b.y0;
-    ImageU8 up(kScale * w, kScale * h);
-    const cv::Mat in(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
-    cv::Mat out(up.height(), up.width(), CV_8UC1, up.data());
-    cv::resize(in(cv::Rect(b.x0, b.y0, w, h)), out, out.size(), 0, 0, cv::INTER_CUBIC);
-    const CameraIntrinsics window_camera = UpsampledWindowCamera(camera, b.x0, b.y0, w, h, kScale);
-    RingDetectorStats sub_stats;
-    std::vector<MarkerDetection> found = DetectRingsOnce(up, window_camera, sub, sub_stats, nullptr);
-    if (found.empty()) {
-      ++st.small_retries;
-      sub_stats = RingDetectorStats();
-      found = DetectRingsOnce(up, window_camera, retry, sub_stats, nullptr);
-    }
-    st.centre_failed += sub_stats.centre_failed;
-    st.pose_failed += sub_stats.pose_failed;
-    const Eigen::Vector2d offset(b.x0, b.y0);
-    auto back = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
-      return Eigen::Vector2d((p.x() - 0.5 * (kScale - 1)) / kScale, (p.y() - 0.5 * (kScale - 1)) / kScale) + offset;
-    };
-    for (size_t i = 0; i < found.size(); ++i) {
-      MarkerDetection& d = found[i];
-      d.center_px = back(d.center_px);
-      for (auto& k : d.keypoints) k.image_px = back(k.image_px);
-      d.reprojection_error_px /= kScale;
-      d.alternative_reprojection_error_px /= kScale;
-      bool duplicate = false;
-      for (const MarkerDetection& e : detections) {
-        if ((e.center_px - d.center_px).norm() < (e.keypoints[0].image_px - e.center_px).norm()) duplicate = true;
-      }
-      if (duplicate) continue;
-      ++st.small_markers;
-      st.keypoint_edge_points.push_back(sub_stats.keypoint_edge_points[i]);
-      detections.push_back(std::move(d));
-    }
-  }
-  st.small_ms = MsSince(start);
+  return g;
 }
 
-// The id again from each detection's final keypoints. With pose_corrected_centres the decoder
-// ran on the conic-pencil centres, ~2.4x noisier than the corrected ones the detection reports;
-// on 5-7 px rings under 2-4 DN noise they put E's t past the half gap (0.04) to the next code
-// word in 2 of 1728 frames (FindsSmallMarkersUnderNoise's sample over six more seeds), where the
-// corrected centres read t = 0.5035 and 0.5007 (tests/ring_detector_test
-// SmallNoisyFramesNeverGetAWrongId). The id of the nearest code word within
-// max_t_error replaces a different one (pose solved again with that layout); a detection whose
-// corrected t is within no tolerance is dropped.
-void ConfirmIdsFromKeypoints(const CameraIntrinsics& camera, const RingDetectorOptions& options,
-                             std::vector<MarkerDetection>& detections, RingDetectorStats& st) {
-  const std::vector<double>& book = RingCodeBookT();
-  const bool parallel = st.keypoint_edge_points.size() == detections.size();
-  size_t kept = 0;
-  for (size_t i = 0; i < detections.size(); ++i) {
-    MarkerDetection& d = detections[i];
-    const auto& k = d.keypoints;  // A, B, C, D, E, F
+// Steps 7-8 for one decoded marker; nullopt when step 8 drops it (id check or gates), counted.
+std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, const ImageU8& image,
+                                           const CameraIntrinsics& camera, const RingDetectorOptions& options,
+                                           RingPassStats& st) {
+  static const char* kNames[5] = {"A", "B", "C", "D", "E"};
+  RingDetection out;
+  MarkerDetection& det = out.detection;
+  det.family = "ring";
+  det.id = marker.decoded.id;
+  det.center_px = marker.decoded.f_px;
+  std::vector<Eigen::Vector2d> image_px(marker.centres_px.begin(), marker.centres_px.end());
+  for (int k = 0; k < 5; ++k) {
+    det.keypoints.push_back({kNames[k], image_px[k]});
+    det.ring_shapes.push_back(marker.shapes[k]);
+    det.ring_shapes.back().name = kNames[k];
+  }
+  det.keypoints.push_back({"F", marker.decoded.f_px});
+  out.debug.edge_points = marker.edge_points;
+  const bool has_camera = camera.width > 0 && camera.fx > 0;
+  const bool gates = options.verify.enabled;
+  if (!(options.estimate_pose && has_camera) && !gates) return out;
+  const CameraIntrinsics& pose_camera = has_camera ? camera : NominalCamera(image.width(), image.height());
+
+  // Step 7. Pose from the five centres.
+  auto start = Clock::now();
+  PoseOptions pose_options;
+  pose_options.method = options.pose_method;
+  auto layout = MakeRingLayout(det.id, options.size_m);
+  RINGSIM_CHECK(layout.has_value());
+  auto pose = EstimatePlanarPose(image_px, layout->RingCentres(), pose_camera, pose_options);
+  st.pose_ms += MsSince(start);
+  if (!pose) {
+    ++st.pose_failed;
+    if (gates) {  // nothing to verify against: not reported
+      ++st.rejected_by_gates;
+      st.verified.push_back({det.id, det.center_px, RingGates(), 0, "pose"});
+      return std::nullopt;
+    }
+    return out;
+  }
+
+  // Step 8. Refine with the pose: corrected centres, the pose again, the id again, the gates.
+  start = Clock::now();
+  if (options.pose_corrected_centres) {
+    bool all = true;
+    for (int k = 0; k < 5; ++k) all = all && marker.means[k].has_value();
+    std::vector<Eigen::Vector2d> corrected(5);
+    for (int k = 0; k < 5 && all; ++k) {
+      const auto c = PoseCorrectedCentre(*marker.means[k], pose->best.cam_from_marker, layout->RingCentres()[k],
+                                         layout->outer_radius_m, layout->inner_radius_m, pose_camera, image);
+      if (!c) all = false; else corrected[k] = *c;
+    }
+    if (all) {
+      auto again = EstimatePlanarPose(corrected, layout->RingCentres(), pose_camera, pose_options);
+      if (again) {
+        pose = std::move(again);
+        image_px = corrected;
+        for (int k = 0; k < 5; ++k) det.keypoints[k].image_px = corrected[k];
+        const auto f = LineIntersection(corrected[0], corrected[2], corrected[1], corrected[3]);
+        if (f) det.center_px = det.keypoints[5].image_px = *f;
+      }
+    }
+  }
+  // The id again from the final keypoints. The decoder ran on the conic-pencil centres, ~2.4x
+  // noisier than the corrected ones: on 5-7 px rings under 2-4 DN noise they put E's t past
+  // the half gap (0.04) to the next code word in 2 of 1728 frames, where the corrected centres
+  // read t = 0.5035 and 0.5007 (tests/ring_detector_test SmallNoisyFramesNeverGetAWrongId).
+  // The nearest code word within max_t_error replaces a different id (pose solved again with
+  // that layout); a detection within no tolerance is dropped.
+  if (options.pose_corrected_centres && options.decode.use_t_tolerance) {
+    const auto& k = det.keypoints;  // A, B, C, D, E, F
     const double t = RingTForCrossRatio(CrossRatioAEFC(k[0].image_px, k[4].image_px, k[5].image_px, k[2].image_px));
+    const std::vector<double>& book = RingCodeBookT();
     int best = -1;
     for (int id = 0; id < static_cast<int>(book.size()); ++id) {
       if (std::abs(t - book[id]) <= options.decode.max_t_error &&
@@ -635,29 +702,298 @@ void ConfirmIdsFromKeypoints(const CameraIntrinsics& camera, const RingDetectorO
     }
     if (best < 0) {
       ++st.ids_dropped;
-      continue;
+      st.refine_ms += MsSince(start);
+      return std::nullopt;
     }
-    if (best != d.id) {
+    if (best != det.id) {
       ++st.ids_changed;
-      d.id = best;
-      d.cam_from_marker.reset();
-      d.alternative_cam_from_marker.reset();
-      if (options.estimate_pose && camera.width > 0 && camera.fx > 0) {
-        std::vector<Eigen::Vector2d> image_px;
-        for (int j = 0; j < 5; ++j) image_px.push_back(k[j].image_px);
-        PoseOptions pose_options;
-        pose_options.method = options.pose_method;
-        SetDetectionPose(image_px, MakeRingLayout(best, options.size_m)->RingCentres(), camera, pose_options, &d);
+      det.id = best;
+      layout = MakeRingLayout(best, options.size_m);
+      auto again = EstimatePlanarPose(image_px, layout->RingCentres(), pose_camera, pose_options);
+      if (!again) {
+        ++st.pose_failed;
+        st.refine_ms += MsSince(start);
+        return std::nullopt;
+      }
+      pose = std::move(again);
+    }
+  }
+  if (gates) {
+    const RingGates g = MeasureGates(marker, pose->best, *layout, pose_camera);
+    double worst = 0;
+    const char* failed = "";
+    for (const auto& [name, value, threshold] : g.Named(options.verify)) {
+      const double ratio = value / threshold;
+      if (!(ratio <= 1) && !*failed) failed = name;
+      worst = std::max(worst, std::isnan(ratio) ? HUGE_VAL : ratio);
+      det.checks.emplace_back(name, value);
+    }
+    det.score = std::max(0.0, 1 - worst);
+    out.debug.gates = g;
+    st.verified.push_back({det.id, det.center_px, g, det.score, failed});
+    if (*failed) {
+      ++st.rejected_by_gates;
+      st.refine_ms += MsSince(start);
+      return std::nullopt;
+    }
+  }
+  if (has_camera && options.estimate_pose) {
+    det.cam_from_marker = pose->best.cam_from_marker;
+    det.reprojection_error_px = pose->best.rms_reprojection_px;
+    if (pose->alternative) {
+      det.alternative_cam_from_marker = pose->alternative->cam_from_marker;
+      det.alternative_reprojection_error_px = pose->alternative->rms_reprojection_px;
+    }
+  }
+  st.refine_ms += MsSince(start);
+  return out;
+}
+
+// Steps 1-8 over one image.
+std::vector<RingDetection> DetectInImage(const ImageU8& image, const CameraIntrinsics& camera,
+                                         const RingDetectorOptions& options, RingPassStats& st,
+                                         std::vector<SmallSeed>* small_seeds, std::vector<RingCentre>* rings) {
+  const std::vector<DecodedRingMarker> decoded = FindRingMarkers(image, camera, options, st, small_seeds, rings);
+  std::vector<RingDetection> out;
+  for (const DecodedRingMarker& m : decoded) {
+    auto d = PoseAndRefine(m, image, camera, options, st);
+    if (d) out.push_back(std::move(*d));
+  }
+  return out;
+}
+
+// A window [x0, x1) x [y0, y1) of the image.
+struct Window {
+  int x0, y0, x1, y1;
+  double Area() const { return static_cast<double>(x1 - x0) * (y1 - y0); }
+};
+
+// The square window of half side `half` px around `centre`, clipped to the image.
+Window WindowAround(const Eigen::Vector2d& centre, double half, int width, int height) {
+  Window b{static_cast<int>(std::floor(centre.x() - half)), static_cast<int>(std::floor(centre.y() - half)),
+           static_cast<int>(std::ceil(centre.x() + half)) + 1, static_cast<int>(std::ceil(centre.y() + half)) + 1};
+  b.x0 = std::max(b.x0, 0);
+  b.y0 = std::max(b.y0, 0);
+  b.x1 = std::min(b.x1, width);
+  b.y1 = std::min(b.y1, height);
+  return b;
+}
+
+// Merges overlapping windows until none overlap; drops windows under 3 x 3 px.
+std::vector<Window> MergeWindows(std::vector<Window> boxes) {
+  boxes.erase(std::remove_if(boxes.begin(), boxes.end(),
+                             [](const Window& b) { return b.x1 - b.x0 < 3 || b.y1 - b.y0 < 3; }),
+              boxes.end());
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (size_t i = 0; i < boxes.size() && !merged; ++i) {
+      for (size_t j = i + 1; j < boxes.size() && !merged; ++j) {
+        Window& a = boxes[i];
+        const Window& b = boxes[j];
+        if (a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1) {
+          a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1), std::max(a.y1, b.y1)};
+          boxes.erase(boxes.begin() + static_cast<long>(j));
+          merged = true;
+        }
       }
     }
-    if (kept != i) {
-      detections[kept] = std::move(d);
-      if (parallel) st.keypoint_edge_points[kept] = st.keypoint_edge_points[i];
-    }
-    ++kept;
   }
-  detections.resize(kept);
-  if (parallel) st.keypoint_edge_points.resize(kept);
+  return boxes;
+}
+
+// The camera of the window of `camera`, upsampled by `scale` (pixel-centre convention: window
+// pixel x' = scale (x - x0) + (scale - 1) / 2).
+CameraIntrinsics WindowCamera(const CameraIntrinsics& camera, const Window& b, int scale) {
+  CameraIntrinsics c = camera;
+  c.width = scale * (b.x1 - b.x0);
+  c.height = scale * (b.y1 - b.y0);
+  if (camera.width <= 0 || camera.fx <= 0) return c;  // no intrinsics: the window has none either
+  c.fx = scale * camera.fx;
+  c.fy = scale * camera.fy;
+  c.cx = scale * (camera.cx - b.x0) + 0.5 * (scale - 1);
+  c.cy = scale * (camera.cy - b.y0) + 0.5 * (scale - 1);
+  return c;
+}
+
+// How an image is changed before an attempt (ImageTransform::kNone: as it is).
+enum class ImageTransform { kNone, kMedian3, kMedian5 };
+
+// Crops `image` to the window, applies `transform` and upsamples by `scale` (bicubic).
+ImageU8 WindowImage(const ImageU8& image, const Window& b, ImageTransform transform, int scale) {
+  const int w = b.x1 - b.x0, h = b.y1 - b.y0;
+  const cv::Mat in(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
+  cv::Mat crop = in(cv::Rect(b.x0, b.y0, w, h));
+  cv::Mat filtered;
+  if (transform == ImageTransform::kNone) {
+    filtered = crop;
+  } else {
+    cv::medianBlur(crop, filtered, transform == ImageTransform::kMedian3 ? 3 : 5);
+  }
+  ImageU8 out(scale * w, scale * h);
+  cv::Mat dst(out.height(), out.width(), CV_8UC1, out.data());
+  if (scale == 1) {
+    filtered.copyTo(dst);
+  } else {
+    cv::resize(filtered, dst, dst.size(), 0, 0, cv::INTER_CUBIC);
+  }
+  return out;
+}
+
+// Window detections back to image pixels.
+void MapFromWindow(const Window& b, int scale, RingDetection* d) {
+  const Eigen::Vector2d offset(b.x0, b.y0);
+  auto back = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
+    return Eigen::Vector2d((p.x() - 0.5 * (scale - 1)) / scale, (p.y() - 0.5 * (scale - 1)) / scale) + offset;
+  };
+  d->detection.center_px = back(d->detection.center_px);
+  for (auto& k : d->detection.keypoints) k.image_px = back(k.image_px);
+  d->detection.reprojection_error_px /= scale;
+  d->detection.alternative_reprojection_error_px /= scale;
+}
+
+// Second pass for small markers: windows around the small ellipses of the first pass that no
+// detection covers, merged where they overlap, upsampled 2x (bicubic) and run through steps
+// 1-8 again. At 2x, the 0.9-1.8 px white gap between rings A and E of a 5 px marker becomes
+// 1.8-3.6 px, and Canny keeps the two outer curves apart.
+void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const RingDetectorOptions& options,
+                     const std::vector<SmallSeed>& seeds, std::vector<RingDetection>& detections,
+                     RingDetectorStats& st) {
+  const auto start = Clock::now();
+  const SmallMarkerOptions& so = options.small;
+  std::vector<Window> boxes;
+  for (const SmallSeed& e : seeds) {
+    bool covered = false;
+    for (const RingDetection& r : detections) {
+      const MarkerDetection& d = r.detection;
+      double extent = 0;  // half size of the detection: largest keypoint distance from F
+      for (const auto& k : d.keypoints) extent = std::max(extent, (k.image_px - d.center_px).norm());
+      if ((e.centre_px - d.center_px).norm() < 1.5 * extent) covered = true;
+    }
+    if (covered) continue;
+    // The marker reaches |AC| + r_o = 10.5 r_o from any of its ring centres.
+    boxes.push_back(WindowAround(e.centre_px, so.window_radius_per_r_o * e.r_o_px + 4, image.width(), image.height()));
+  }
+  boxes = MergeWindows(std::move(boxes));
+  boxes.erase(std::remove_if(boxes.begin(), boxes.end(),
+                             [&](const Window& b) {
+                               int inside = 0;
+                               for (const SmallSeed& e : seeds) {
+                                 inside += e.centre_px.x() >= b.x0 && e.centre_px.x() < b.x1 &&
+                                           e.centre_px.y() >= b.y0 && e.centre_px.y() < b.y1;
+                               }
+                               return inside < so.min_seeds_per_window;
+                             }),
+              boxes.end());
+  double area = 0;
+  for (const Window& b : boxes) area += b.Area();
+  if (static_cast<int>(boxes.size()) > so.max_windows ||
+      area > std::max(so.max_area_fraction * image.width() * image.height(),
+                      static_cast<double>(so.always_allowed_area_px2))) {
+    ++st.small_skipped;
+    st.small_ms = MsSince(start);
+    return;
+  }
+  const RingDetectorOptions sub = UpsampledPassOptions(options, false);
+  const RingDetectorOptions retry = UpsampledPassOptions(options, true);
+  const int scale = so.scale;
+  for (const Window& b : boxes) {
+    ++st.small_windows;
+    const ImageU8 up = WindowImage(image, b, ImageTransform::kNone, scale);
+    const CameraIntrinsics window_camera = WindowCamera(camera, b, scale);
+    RingPassStats sub_stats;
+    std::vector<RingDetection> found = DetectInImage(up, window_camera, sub, sub_stats, nullptr, nullptr);
+    // Again with the first pass's blur only where the window shows rings but no marker.
+    if (found.empty() && sub_stats.pairing.rings >= 2) {
+      ++st.small_retries;
+      sub_stats = RingPassStats();
+      found = DetectInImage(up, window_camera, retry, sub_stats, nullptr, nullptr);
+    }
+    st.centre_failed += sub_stats.centre_failed;
+    st.pose_failed += sub_stats.pose_failed;
+    st.ids_changed += sub_stats.ids_changed;
+    st.ids_dropped += sub_stats.ids_dropped;
+    st.rejected_by_gates += sub_stats.rejected_by_gates;
+    for (RingDetection& d : found) {
+      MapFromWindow(b, scale, &d);
+      bool duplicate = false;
+      for (const RingDetection& e : detections) {
+        const MarkerDetection& x = e.detection;
+        if ((x.center_px - d.detection.center_px).norm() < (x.keypoints[0].image_px - x.center_px).norm()) {
+          duplicate = true;
+        }
+      }
+      if (duplicate) continue;
+      ++st.small_markers;
+      d.debug.attempt = "small";
+      detections.push_back(std::move(d));
+    }
+  }
+  st.small_ms = MsSince(start);
+}
+
+// The retries' windows (RingDetectorOptions::retry_max_area_fraction): around each ring with
+// another ring of a compatible size within a marker's reach, merged (empty when there is no
+// such ring); nullopt when the windows are too large.
+std::optional<std::vector<Window>> RetryWindows(const std::vector<RingCentre>& rings, const RingDetectorOptions& options,
+                                 int width, int height) {
+  std::vector<RingCentre> by_x = rings;
+  std::sort(by_x.begin(), by_x.end(),
+            [](const RingCentre& a, const RingCentre& b) { return a.centre_px.x() < b.centre_px.x(); });
+  constexpr double kSizeRatio = 2.5;  // RingDecodeOptions::max_ring_size_ratio of the default preset
+  const double reach_per_r_o = options.small.window_radius_per_r_o;
+  double max_u = 0;
+  for (const RingCentre& r : by_x) max_u = std::max(max_u, r.outer_u_px);
+  std::vector<char> paired(by_x.size(), 0);
+  for (size_t i = 0; i < by_x.size(); ++i) {  // sweep in x: O(n + pairs within reach)
+    for (size_t j = i + 1; j < by_x.size(); ++j) {
+      const double dx = by_x[j].centre_px.x() - by_x[i].centre_px.x();
+      if (dx > reach_per_r_o * max_u) break;
+      const double u_i = by_x[i].outer_u_px, u_j = by_x[j].outer_u_px;
+      if (u_i > kSizeRatio * u_j || u_j > kSizeRatio * u_i) continue;
+      if ((by_x[j].centre_px - by_x[i].centre_px).norm() <= reach_per_r_o * std::max(u_i, u_j)) {
+        paired[i] = paired[j] = 1;
+      }
+    }
+  }
+  std::vector<Window> boxes;
+  for (size_t i = 0; i < by_x.size(); ++i) {
+    if (!paired[i]) continue;
+    boxes.push_back(WindowAround(by_x[i].centre_px, reach_per_r_o * by_x[i].outer_u_px + 4, width, height));
+  }
+  boxes = MergeWindows(std::move(boxes));
+  double area = 0;
+  for (const Window& b : boxes) area += b.Area();
+  if (area > std::max(options.retry_max_area_fraction * width * height,
+                      static_cast<double>(options.retry_always_allowed_area_px2))) {
+    return std::nullopt;
+  }
+  return boxes;
+}
+
+// One attempt: an image transform plus option changes (see the header comment).
+struct RingAttempt {
+  std::string name;
+  ImageTransform transform = ImageTransform::kNone;
+  bool close_gaps_to_sides = false;
+};
+
+// The attempts the options ask for, in order. Retries run only while no marker is found and
+// the first attempt found at least two rings, and only in windows around those rings (a
+// marker's reach of them, merged), so their cost follows the rings, not the image:
+//  - gap_retry: gaps closed towards curve sides too (RingPreprocessOptions::close_gaps_to_sides);
+//  - median3, median5 (median_retry): physical-camera frames of tests/ring_steep_tilt_test at
+//    74 and 76 deg, 8 seeds each: 0 of 16 found without, 3 with the 3 x 3, 8 with both (a 7 x 7
+//    found none more); at 72 deg 6 of 8 -> 8 of 8.
+std::vector<RingAttempt> PlanAttempts(const RingDetectorOptions& options) {
+  std::vector<RingAttempt> attempts = {{"first"}};
+  if (options.gap_retry && options.preprocess.close_gaps && !options.preprocess.close_gaps_to_sides) {
+    attempts.push_back({"gap_retry", ImageTransform::kNone, true});
+  }
+  if (options.median_retry) {
+    attempts.push_back({"median3", ImageTransform::kMedian3});
+    attempts.push_back({"median5", ImageTransform::kMedian5});
+  }
+  return attempts;
 }
 
 }  // namespace
@@ -684,50 +1020,63 @@ RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, boo
   return sub;
 }
 
-std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
-                                         const RingDetectorOptions& options,
-                                         RingDetectorStats* stats) {
-  RINGSIM_CHECK(options.Check());
+std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const CameraIntrinsics& camera,
+                                                const RingDetectorOptions& options, RingDetectorStats* stats) {
+  RINGSIM_CHECK(options.Check());  // user values are checked by the factory (CheckInto)
   RingDetectorStats local;
   RingDetectorStats& st = stats ? *stats : local;
   st = RingDetectorStats();
   const auto start_all = Clock::now();
   std::vector<SmallSeed> seeds;
-  std::vector<MarkerDetection> detections =
-      DetectRingsOnce(image, camera, options, st, options.small.enabled ? &seeds : nullptr);
-  // Detects again (another image or other options); the result, stats and seeds replace the
-  // first pass's when it finds a marker.
-  auto retry = [&](const ImageU8& again_image, const RingDetectorOptions& again) {
-    RingDetectorStats retry_stats;
-    std::vector<SmallSeed> retry_seeds;
-    std::vector<MarkerDetection> found = DetectRingsOnce(again_image, camera, again, retry_stats,
-                                                         options.small.enabled ? &retry_seeds : nullptr);
-    if (found.empty()) return;
-    st = retry_stats;
-    seeds = std::move(retry_seeds);
-    detections = std::move(found);
-  };
-  if (options.gap_retry && detections.empty() && st.pairing.rings >= 2 &&
-      options.preprocess.close_gaps && !options.preprocess.close_gaps_to_sides) {
-    // Rings but no marker: again with gaps closed towards curve sides too (see
-    // RingPreprocessOptions::close_gaps_to_sides).
+  std::vector<RingCentre> rings;
+  std::vector<RingDetection> detections;
+  for (const RingAttempt& attempt : PlanAttempts(options)) {
+    const bool first = st.attempts.empty();
+    if (!first && (!detections.empty() || static_cast<int>(rings.size()) < 2)) break;
+    const auto start = Clock::now();
     RingDetectorOptions again = options;
-    again.preprocess.close_gaps_to_sides = true;
-    retry(image, again);
-    ++st.gap_retries;
-  }
-  // Rings but no marker: again on the 3 x 3 median, then on the 5 x 5 one. Physical-camera
-  // frames of tests/ring_steep_tilt_test at 74 and 76 deg, 8 seeds each: 0 of 16 found without,
-  // 3 with the 3 x 3, 8 with both (a 7 x 7 found none more); at 72 deg 6 of 8 -> 8 of 8.
-  for (int median_px : {3, 5}) {
-    if (!options.median_retry || !detections.empty() || st.pairing.rings < 2) break;
-    ImageU8 median(image.width(), image.height());
-    cv::medianBlur(cv::Mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data())),
-                   cv::Mat(median.height(), median.width(), CV_8UC1, median.data()), median_px);
-    const int gap_retries = st.gap_retries, median_retries = st.median_retries + 1;
-    retry(median, options);
-    st.gap_retries = gap_retries;
-    st.median_retries = median_retries;
+    if (attempt.close_gaps_to_sides) again.preprocess.close_gaps_to_sides = true;
+    RingAttemptStats a;
+    a.name = attempt.name;
+    std::vector<SmallSeed> attempt_seeds;
+    std::vector<RingDetection> found;
+    if (first) {
+      found = DetectInImage(image, camera, again, a.pass, options.small.enabled ? &seeds : nullptr, &rings);
+    } else {
+      const auto boxes = RetryWindows(rings, options, image.width(), image.height());
+      if (!boxes) {
+        ++st.retries_skipped;
+        break;
+      }
+      if (boxes->empty()) break;
+      for (const Window& b : *boxes) {
+        RingPassStats pass;
+        std::vector<SmallSeed> window_seeds;
+        std::vector<RingDetection> in_window =
+            DetectInImage(WindowImage(image, b, attempt.transform, 1), WindowCamera(camera, b, 1), again, pass,
+                          options.small.enabled ? &window_seeds : nullptr, nullptr);
+        for (RingDetection& d : in_window) {
+          MapFromWindow(b, 1, &d);
+          d.debug.attempt = attempt.name;
+          found.push_back(std::move(d));
+        }
+        for (SmallSeed s : window_seeds) {
+          s.centre_px += Eigen::Vector2d(b.x0, b.y0);
+          attempt_seeds.push_back(s);
+        }
+        if (!in_window.empty() || a.pass.pairing.rings == 0) a.pass = pass;
+      }
+    }
+    a.ms = MsSince(start);
+    a.markers = static_cast<int>(found.size());
+    st.attempts.push_back(a);
+    if (attempt.close_gaps_to_sides) ++st.gap_retries;
+    if (attempt.transform != ImageTransform::kNone) ++st.median_retries;
+    if (first || !found.empty()) {
+      static_cast<RingPassStats&>(st) = a.pass;
+      detections = std::move(found);
+      if (!first) seeds = std::move(attempt_seeds);
+    }
   }
   if (!detections.empty()) {
     // Lone outer-sized ellipses are what other families' squares fit too (the bench frames:
@@ -736,45 +1085,80 @@ std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntri
     seeds.erase(std::remove_if(seeds.begin(), seeds.end(), [](const SmallSeed& s) { return s.lone_outer; }),
                 seeds.end());
   }
-  if (options.small.enabled && !seeds.empty()) {
-    SmallMarkerPass(image, camera, options, seeds, detections, st);
-  }
-  if (options.pose_corrected_centres && options.decode.use_t_tolerance) {
-    ConfirmIdsFromKeypoints(camera, options, detections, st);
-  }
+  if (options.small.enabled && !seeds.empty()) SmallMarkerPass(image, camera, options, seeds, detections, st);
   st.total_ms = MsSince(start_all);
   st.markers = static_cast<int>(detections.size());
-  for (auto& d : detections) d.time_ms = st.total_ms;
+  for (auto& d : detections) d.detection.time_ms = st.total_ms;
   return detections;
 }
 
+std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
+                                         const RingDetectorOptions& options, RingDetectorStats* stats) {
+  std::vector<MarkerDetection> out;
+  for (RingDetection& d : DetectRingsWithDebug(image, camera, options, stats)) out.push_back(std::move(d.detection));
+  return out;
+}
+
+namespace {
+
+class RingDetector final : public Detector {
+ public:
+  explicit RingDetector(RingDetectorOptions options) : options_(std::move(options)) {}
+  std::string name() const override { return "ring"; }
+  std::vector<MarkerDetection> Detect(const ImageU8& image, const CameraIntrinsics& camera) override {
+    return DetectRings(image, camera, options_, &stats_);
+  }
+  std::vector<std::pair<std::string, double>> LastStepMs() const override {
+    double retries_ms = 0;
+    for (size_t i = 1; i < stats_.attempts.size(); ++i) retries_ms += stats_.attempts[i].ms;
+    return {{"blur", stats_.preprocess.blur_ms},         {"canny", stats_.preprocess.canny_ms},
+            {"flood", stats_.preprocess.flood_ms},       {"union_find", stats_.segmentation.union_find_ms},
+            {"clusters", stats_.segmentation.cluster_ms}, {"ellipse_fit", stats_.fit.fit_ms},
+            {"pairing", stats_.pairing.pair_ms},         {"centres", stats_.centre_ms},
+            {"decode", stats_.decode.decode_ms},         {"pose", stats_.pose_ms},
+            {"refine", stats_.refine_ms},                {"retries", retries_ms},
+            {"small", stats_.small_ms}};
+  }
+
+ private:
+  RingDetectorOptions options_;
+  RingDetectorStats stats_;
+};
+
+}  // namespace
+
 std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request) {
   RingDetectorOptions options = RingDetectorOptions::Preset(request.preset);
-  if (!(request.size_m > 0)) throw Error("", "size_m", "must be > 0");
+  if (!(request.size_m > 0 && std::isfinite(request.size_m))) {
+    throw Error("", "size_m", "must be a finite number > 0");
+  }
   options.size_m = request.size_m;
   if (request.options) {
     const ConfigNode& node = *request.options;
-    node.CheckKeys({"blur_kernel_px", "blur_sigma_px", "canny_low", "canny_high", "h_min",
-                    "h_max", "k", "max_line_distance_px", "max_cross_ratio_error",
-                    "max_t_error"});
+    node.CheckKeys({"blur_kernel_px", "blur_sigma_px", "canny_low", "canny_high", "h_min", "h_max", "k",
+                    "max_line_distance_px", "max_cross_ratio_error", "max_t_error"});
+    // Values are read without ranges here: RingDetectorOptions::CheckInto holds them, and its
+    // first violation becomes the error below, with the key the user wrote.
     auto& pre = options.preprocess;
-    pre.blur_kernel_px = node.Integer("blur_kernel_px", pre.blur_kernel_px, 1, 31);
-    if (pre.blur_kernel_px % 2 == 0) throw node.MakeError("blur_kernel_px", "must be odd");
-    pre.blur_sigma_px = node.Number("blur_sigma_px", pre.blur_sigma_px, 0, 10, true);
-    pre.canny_low = node.Number("canny_low", pre.canny_low, 0, 1000, true);
-    pre.canny_high = node.Number("canny_high", pre.canny_high, pre.canny_low, 1000);
+    pre.blur_kernel_px = node.Integer("blur_kernel_px", pre.blur_kernel_px);
+    pre.blur_sigma_px = node.Number("blur_sigma_px", pre.blur_sigma_px);
+    pre.canny_low = node.Number("canny_low", pre.canny_low);
+    pre.canny_high = node.Number("canny_high", pre.canny_high);
     auto& pair = options.pairing;
-    pair.h_min = node.Number("h_min", pair.h_min, 1, 10, true);
-    pair.h_max = node.Number("h_max", pair.h_max, pair.h_min, 10);
-    pair.k = node.Number("k", pair.k, 0, 1, true);
+    pair.h_min = node.Number("h_min", pair.h_min);
+    pair.h_max = node.Number("h_max", pair.h_max);
+    pair.k = node.Number("k", pair.k);
     auto& dec = options.decode;
-    dec.max_line_distance_px =
-        node.Number("max_line_distance_px", dec.max_line_distance_px, 0, 100, true);
-    dec.max_cross_ratio_error =
-        node.Number("max_cross_ratio_error", dec.max_cross_ratio_error, 0, 10, true);
-    dec.max_t_error = node.Number("max_t_error", dec.max_t_error, 0, 0.5, true);
+    dec.max_line_distance_px = node.Number("max_line_distance_px", dec.max_line_distance_px);
+    dec.max_cross_ratio_error = node.Number("max_cross_ratio_error", dec.max_cross_ratio_error);
+    dec.max_t_error = node.Number("max_t_error", dec.max_t_error);
+    OptionCheck check;
+    options.CheckInto(&check);
+    if (!check.ok()) throw node.MakeError(check.key(), check.reason());
   }
-  RINGSIM_CHECK(options.Check());
+  OptionCheck check;
+  options.CheckInto(&check);
+  if (!check.ok()) throw Error("", check.key(), check.reason());
   return std::make_unique<RingDetector>(std::move(options));
 }
 

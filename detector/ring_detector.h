@@ -10,6 +10,13 @@
 //   Step 6. Decoding steps 1-6, cross ratio and code book (section 4.4)     ring_decode.h
 //   Step 7. Pose from A..E through detector/pose.h (paper: EPnP + LM; default: IPPE, both
 //           solutions, LM, the rejected one reported)
+//   Step 8. RefineWithPose (default preset only): pose-corrected centres and the pose again,
+//           the id read again from the final keypoints, and the verification gates (the pose
+//           must explain every ring), which give each detection its score.
+//
+// Around the steps: attempts (a list, each an image transform plus option changes, run while
+// the image shows rings but no marker: the gap retry, the 3 x 3 and 5 x 5 medians) and the
+// small-marker pass (upsampled windows). Every attempt keeps its own timed stats.
 //
 // Presets: RingDetectorOptions::Paper() is section 4 with Table 1's parameters; Default()
 // changes only what was measured to be better (see each field and tests/ring_*_test.cc).
@@ -17,6 +24,8 @@
 
 #include <array>
 #include <memory>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "core/camera.h"
@@ -27,6 +36,7 @@
 #include "detector/ring_decode.h"
 #include "detector/ring_edges.h"
 #include "detector/ring_ellipse.h"
+#include "detector/option_check.h"
 
 namespace ringsim {
 
@@ -48,11 +58,51 @@ struct SmallMarkerOptions {
   // Total window area above max(max_area_fraction * image area, always_allowed_area_px2):
   // the pass is skipped (texture-rich images would otherwise be re-detected whole at 4x cost).
   double max_area_fraction = 0.25;   // (0, 1]
-  int always_allowed_area_px2 = 512 * 512;  // [0, inf)
-  bool Check() const {
-    return scale >= 2 && scale <= 4 && seed_max_r_o_px > 0 && window_radius_per_r_o > 0 && max_windows >= 1 &&
-           max_area_fraction > 0 && max_area_fraction <= 1 && always_allowed_area_px2 >= 0;
-  }
+  // 256 x 256 holds the window of an r_o = 9 px marker (2 x (10.5 x 9 + 4) px a side); at
+  // 512 x 512 text images under 0.26 MP were detected whole at 4x their cost.
+  int always_allowed_area_px2 = 256 * 256;  // [0, inf)
+  // A window is detected only when it holds at least this many seeds: a small marker shows
+  // several of its five rings, a letter 'o' one. [1, inf)
+  int min_seeds_per_window = 2;
+  void CheckInto(OptionCheck* check) const;
+};
+
+// Step 8's gates: a decoded marker is reported only when the pose explains its rings. All are
+// ratios over the rings' outer semi-major axis u, so they hold at any scale (the small-marker
+// pass works on upsampled windows). Thresholds are set from the distributions measured on
+// rendered frames (ideal and physical camera, noise, blur, tilt to 76 deg) and on photographs
+// without markers: docs/decisions.md "Ring verification gates", tests/ring_verify_test.cc.
+struct RingVerifyOptions {
+  bool enabled = false;
+  // RMS reprojection error of the five final centres / mean u, (0, inf)
+  double max_centre_rms_to_radius = 0.05;
+  // Worst ring: RMS distance of points on its two fitted ellipses from the pose's images of
+  // its two circles / u, (0, inf)
+  double max_circle_residual_to_radius = 0.25;
+  // Worst conic fit: RMS geometric (Sampson) distance of its edge points / u, (0, inf)
+  double max_fit_residual_to_radius = 0.4;
+  // Worst ring: |h_fitted / h_pose - 1|, h = u_outer / u_inner (2 on the sheet), (0, inf)
+  double max_width_ratio_error = 0.6;
+  // Worst ring: |fitted outer - inner centre offset - the offset the pose predicts| / u, (0, inf)
+  double max_concentricity_to_radius = 0.3;
+  // The blank sheet: step 1's edge pixels inside the quadrilateral of the four corner centres
+  // that no ring of the marker explains (more than 2 px outside every outer ellipse), per px^2
+  // of the quadrilateral. A marker is five rings on white paper; digits, letters and lattices
+  // have strokes between them. (0, inf)
+  double max_foreign_edge_density = 0.01;
+  void CheckInto(OptionCheck* check) const;
+};
+
+// The measured gate values of one candidate, named as RingVerifyOptions without "max_".
+struct RingGates {
+  double centre_rms_to_radius = 0;
+  double circle_residual_to_radius = 0;
+  double fit_residual_to_radius = 0;
+  double width_ratio_error = 0;
+  double concentricity_to_radius = 0;
+  double foreign_edge_density = 0;
+  // (name, value, threshold) in the order above.
+  std::vector<std::tuple<const char*, double, double>> Named(const RingVerifyOptions& o) const;
 };
 
 struct RingDetectorOptions {
@@ -84,28 +134,64 @@ struct RingDetectorOptions {
   // dark outliers on the ink (the band is ~2-3 px wide along the minor axis there) break one
   // ring's inner curve or join it to the outer one.
   bool median_retry = false;
+  // The retries run in windows around the first attempt's rings that have another ring of a
+  // compatible size (ratio <= 2.5) within a marker's reach (small.window_radius_per_r_o r_o):
+  // a lone ring is no part of a marker that lost one ring. When the windows exceed
+  // max(retry_max_area_fraction x the image, retry_always_allowed_area_px2) the retries are
+  // skipped and counted (RingDetectorStats::retries_skipped): text and dense clutter are
+  // rings everywhere, and three more passes over them cost 3x the image for nothing.
+  double retry_max_area_fraction = 0.25;          // (0, 1]
+  int retry_always_allowed_area_px2 = 512 * 512;  // [0, inf)
+  RingVerifyOptions verify;  // step 8's gates; off in the paper preset
 
   static RingDetectorOptions Paper();
   static RingDetectorOptions Default();
   // Preset by name ("paper" | "default"); throws Error for anything else.
   static RingDetectorOptions Preset(const std::string& name);
+  // The first out-of-range value as (key, reason): keys are the field names (as the factory's
+  // option keys), e.g. ("k", "must be < 1, got 1").
+  void CheckInto(OptionCheck* check) const;
   bool Check() const;
 };
 
-struct RingDetectorStats {
+// The stats of one pass of steps 1-8 over one image.
+struct RingPassStats {
   RingPreprocessStats preprocess;        // Step 1
   EdgeSegmentationStats segmentation;    // Step 2
   EllipseFitStats fit;                   // Step 3
   RingPairStats pairing;                 // Step 4
   double centre_ms = 0;                  // Step 5
   int centre_failed = 0;                 //   rings whose conic centre could not be computed
-  // Per decoded marker (in decode order, before pose), per ring A..E: the edge points its
-  // centre came from (outer + inner; sub-pixel points with perspective_centres, else pixels;
-  // for a marker of the small-marker pass, points of its 2x upsampled window).
-  std::vector<std::array<int, 5>> keypoint_edge_points;
   RingDecodeStats decode;                // Step 6
   double pose_ms = 0;                    // Step 7
   int pose_failed = 0;
+  double refine_ms = 0;                  // Step 8
+  // Step 8's id check (pose_corrected_centres): detections whose final keypoints read another
+  // id (relabelled, pose solved again) or none within max_t_error (dropped).
+  int ids_changed = 0;
+  int ids_dropped = 0;
+  // Step 8's gates: every candidate that reached them (passed or not), in decode order.
+  struct Verified {
+    int id = -1;
+    Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+    RingGates gates;
+    double score = 0;
+    const char* failed = "";  // the first gate over its threshold, "" when passed
+  };
+  std::vector<Verified> verified;
+  int rejected_by_gates = 0;
+};
+
+// One attempt (see the header comment): its name, the image it ran on, its own stats.
+struct RingAttemptStats {
+  std::string name;  // "first", "gap_retry", "median3", "median5"
+  double ms = 0;
+  int markers = 0;
+  RingPassStats pass;
+};
+
+struct RingDetectorStats : RingPassStats {  // the adopted attempt's stats (the first's if none found)
+  std::vector<RingAttemptStats> attempts;  // every attempt run, in order
   // The small-marker pass (its steps are not added to the per-step figures above).
   int small_windows = 0;   // upsampled windows detected
   int small_retries = 0;   // windows detected again with the unscaled blur
@@ -113,19 +199,35 @@ struct RingDetectorStats {
   int small_markers = 0;   // markers only the pass found
   int gap_retries = 0;     // 1 when gap_retry ran (the stats above are the retry's if it found)
   int median_retries = 0;  // medians median_retry tried, 0-2 (same)
-  // With pose_corrected_centres: detections whose final keypoints read another id (relabelled,
-  // pose solved again) or none within max_t_error (dropped); see ring_detector.cc.
-  int ids_changed = 0;
-  int ids_dropped = 0;
+  int retries_skipped = 0; // 1 when the retries' windows were too large (see the options)
   double small_ms = 0;
   double total_ms = 0;
   int markers = 0;
+};
+
+// What the ring detector knows of each detection beyond MarkerDetection.
+struct RingDetectionDebug {
+  // Per ring A..E: the edge points its centre came from (outer + inner; sub-pixel points with
+  // perspective_centres, else pixels; for a marker of the small-marker pass, points of its 2x
+  // upsampled window).
+  std::array<int, 5> edge_points{};
+  RingGates gates;  // step 8 (zero when the gates are off)
+  std::string attempt = "first";  // the attempt that found it ("small" for the small pass)
+};
+
+struct RingDetection {
+  MarkerDetection detection;
+  RingDetectionDebug debug;
 };
 
 // Grey image in, ring markers out (keypoints A..F, id, pose when the camera allows it).
 std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
                                          const RingDetectorOptions& options,
                                          RingDetectorStats* stats = nullptr);
+// The same, each detection with its debug data.
+std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const CameraIntrinsics& camera,
+                                                const RingDetectorOptions& options,
+                                                RingDetectorStats* stats = nullptr);
 
 // The options the small-marker pass runs on its upsampled windows (no nested pass): pixel
 // lengths (blur, centroid span) scaled with the window; `retry` (for windows where that
@@ -134,8 +236,9 @@ RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, boo
 
 // The registry's factory: preset from request.preset, size from request.size_m, and options
 // overrides from request.options (keys: blur_kernel_px, blur_sigma_px, canny_low, canny_high,
-// h_min, h_max, k, max_line_distance_px, max_cross_ratio_error, max_t_error). Throws Error on an
-// unknown preset, key or out-of-range value.
+// h_min, h_max, k, max_line_distance_px, max_cross_ratio_error, max_t_error). Throws Error
+// (`file:key: reason`, the ranges of RingDetectorOptions::CheckInto) on an unknown preset, key
+// or out-of-range value.
 std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request);
 
 }  // namespace ringsim

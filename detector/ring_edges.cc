@@ -1,5 +1,7 @@
 #include "detector/ring_edges.h"
 
+#include "detector/option_check.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -23,17 +25,39 @@ constexpr uint8_t kFlooded = 127;
 
 }  // namespace
 
+void RingPreprocessOptions::CheckInto(OptionCheck* c) const {
+  c->Within("blur_kernel_px", blur_kernel_px, 1, 31);
+  if (blur_kernel_px % 2 != 1) c->Fail("blur_kernel_px", "must be odd, got " + std::to_string(blur_kernel_px));
+  c->Above("blur_sigma_px", blur_sigma_px, 0.0);
+  c->AtMost("blur_sigma_px", blur_sigma_px, 10.0);
+  c->Above("canny_low", canny_low, 0.0);
+  c->AtMost("canny_low", canny_low, 1000.0);
+  c->AtLeast("canny_high", canny_high, canny_low);
+  c->AtMost("canny_high", canny_high, 1000.0);
+  c->Within("flat_tile_px", flat_tile_px, 4, 256);
+}
+
 bool RingPreprocessOptions::Check() const {
-  return blur_kernel_px >= 1 && blur_kernel_px <= 31 && blur_kernel_px % 2 == 1 &&
-         blur_sigma_px > 0 && blur_sigma_px <= 10 && canny_low > 0 && canny_low <= 1000 &&
-         canny_high >= canny_low && canny_high <= 1000 && flat_tile_px >= 4 &&
-         flat_tile_px <= 256;
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
+}
+
+void EdgeSegmentationOptions::CheckInto(OptionCheck* c) const {
+  c->AtLeast("min_points", min_points, 1);
+  c->Above("max_points_ratio", max_points_ratio, 0.0);
+  c->Below("centre_offset_x", std::abs(centre_offset_x), 1.0);
+  c->Below("centre_offset_y", std::abs(centre_offset_y), 1.0);
+  c->Above("sector_width_deg", sector_width_deg, 0.0);
+  c->AtMost("sector_width_deg", sector_width_deg, 45.0);
+  c->Above("split_min_fraction", split_min_fraction, 0.0);
+  c->AtMost("split_min_fraction", split_min_fraction, 0.5);
 }
 
 bool EdgeSegmentationOptions::Check() const {
-  return min_points >= 1 && max_points_ratio > 0 && std::abs(centre_offset_x) < 1 &&
-         std::abs(centre_offset_y) < 1 && sector_width_deg > 0 && sector_width_deg <= 45 &&
-         split_min_fraction > 0 && split_min_fraction <= 0.5;
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
 }
 
 namespace {
@@ -554,7 +578,16 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     std::vector<Eigen::Vector2i> edge_pixels;
     std::vector<Eigen::Vector2i> g;  // (g_x, g_y) of eq. 3 before the clamp, / 255
   };
-  std::vector<Raw> raws;
+  // Every pair's point goes to flat arrays first (with its segment's index), and only the
+  // segments with an acceptable number of points are gathered into Raws afterwards: on text
+  // and dense clutter most segments are a few points, and growing three vectors for each cost
+  // more than the scan itself (digits.png: ~70 % of this step in malloc).
+  struct PairPoint {
+    int raw;
+    Eigen::Vector2i point, edge_pixel, g;
+  };
+  std::vector<PairPoint> pair_points;
+  int raw_count = 0;
   std::unordered_map<uint64_t, int> index_of;
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
   // The keys of the last few pairs: a curve's pixels pair with the regions on both of its
@@ -607,26 +640,54 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
           if (recent_key[r] == key) index = recent_index[r];
         }
         if (index < 0) {
-          auto [it, inserted] = index_of.emplace(key, static_cast<int>(raws.size()));
-          if (inserted) raws.emplace_back();
+          auto [it, inserted] = index_of.emplace(key, raw_count);
+          if (inserted) ++raw_count;
           index = it->second;
           recent_key[recent_next] = key;
           recent_index[recent_next] = index;
           recent_next = (recent_next + 1) % kRecentKeys;
         }
-        Raw& raw = raws[index];
-        raw.points.emplace_back(2 * (x + origin.x()) + o[0], 2 * (y + origin.y()) + o[1]);
-        raw.edge_pixels.emplace_back((v == 0 ? xn : x) + origin.x(), (v == 0 ? yn : y) + origin.y());
         const int sign = (static_cast<int>(vn) - static_cast<int>(v)) / 255;  // eq. 3 / 255
-        raw.g.emplace_back(o[0] * sign, o[1] * sign);
+        pair_points.push_back({index,
+                               {2 * (x + origin.x()) + o[0], 2 * (y + origin.y()) + o[1]},
+                               {(v == 0 ? xn : x) + origin.x(), (v == 0 ? yn : y) + origin.y()},
+                               {o[0] * sign, o[1] * sign}});
       }
     }
   }
-  if (stats) stats->segments = static_cast<int>(raws.size());
+  if (stats) stats->segments = raw_count;
 
   const size_t max_points =
       static_cast<size_t>(options.max_points_ratio * 2.0 *
                           (static_cast<double>(image_width) + image_height));
+  // Gather the points of each segment in scan order; segments outside [min_points,
+  // max_points) are counted here and never built.
+  std::vector<int> raw_size(raw_count, 0);
+  for (const PairPoint& p : pair_points) ++raw_size[p.raw];
+  std::vector<int> raw_slot(raw_count, -1);
+  std::vector<Raw> raws;
+  for (int r = 0; r < raw_count; ++r) {
+    if (raw_size[r] < options.min_points) {
+      if (stats) ++stats->rejected_too_few;
+      continue;
+    }
+    if (static_cast<size_t>(raw_size[r]) >= max_points) {
+      if (stats) ++stats->rejected_too_many;
+      continue;
+    }
+    raw_slot[r] = static_cast<int>(raws.size());
+    raws.emplace_back();
+    raws.back().points.reserve(raw_size[r]);
+    raws.back().edge_pixels.reserve(raw_size[r]);
+    raws.back().g.reserve(raw_size[r]);
+  }
+  for (const PairPoint& p : pair_points) {
+    if (raw_slot[p.raw] < 0) continue;
+    Raw& raw = raws[raw_slot[p.raw]];
+    raw.points.push_back(p.point);
+    raw.edge_pixels.push_back(p.edge_pixel);
+    raw.g.push_back(p.g);
+  }
   std::vector<EdgeSegment> segments;
   // Parts of split segments are appended to `raws` and screened like the others (not split
   // again): index loop, since appending moves the elements.

@@ -30,6 +30,8 @@
 
 namespace ringsim {
 
+class OptionCheck;
+
 struct RingPreprocessOptions {
   int blur_kernel_px = 5;       // Gaussian kernel side, odd, [1, 31]; 1 disables the blur
   double blur_sigma_px = 1.0;   // Gaussian sigma, px, (0, 10]
@@ -65,6 +67,7 @@ struct RingPreprocessOptions {
   // ring seen at 70+ deg: the ring detector uses it only for a retry (ring_detector.cc).
   bool close_gaps = false;
   bool close_gaps_to_sides = false;
+  void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
 
@@ -129,6 +132,7 @@ struct EdgeSegmentationOptions {
   // alone. (Seen on the physical-camera frames of the section 5.1 sweeps: 8, 12 and 76 deg.)
   bool split_two_sided = false;
   double split_min_fraction = 0.25;  // (0, 0.5]
+  void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
 

@@ -1,5 +1,7 @@
 #include "detector/ring_ellipse.h"
 
+#include "detector/option_check.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -144,9 +146,40 @@ Eigen::Matrix3d ConicFromEllipse(const Ellipse& e) {
   return m;
 }
 
+double ConicRmsDistancePx(const Eigen::Matrix3d& conic, const std::vector<Eigen::Vector2d>& points_px) {
+  if (points_px.empty()) return HUGE_VAL;
+  double sum = 0;
+  for (const Eigen::Vector2d& p : points_px) {
+    const Eigen::Vector3d x(p.x(), p.y(), 1);
+    const Eigen::Vector3d g = conic * x;
+    const double d = x.dot(g) / (2 * std::max(g.head<2>().norm(), 1e-300));
+    sum += d * d;
+  }
+  return std::sqrt(sum / static_cast<double>(points_px.size()));
+}
+
+std::vector<Eigen::Vector2d> SampleEllipse(const Ellipse& e, int count) {
+  std::vector<Eigen::Vector2d> out;
+  const double c = std::cos(e.phi_rad), s = std::sin(e.phi_rad);
+  for (int k = 0; k < count; ++k) {
+    const double a = 2 * M_PI * k / count;
+    const double x = e.u_px * std::cos(a), y = e.v_px * std::sin(a);
+    out.emplace_back(e.centre_px.x() + c * x - s * y, e.centre_px.y() + s * x + c * y);
+  }
+  return out;
+}
+
+void EllipseScreenOptions::CheckInto(OptionCheck* c) const {
+  c->Above("max_axis_image_ratio", max_axis_image_ratio, 0.0);
+  c->AtMost("max_axis_image_ratio", max_axis_image_ratio, 1.0);
+  c->AtLeast("min_semi_axis_px", min_semi_axis_px, 0.0);
+  c->AtLeast("min_area_px2", min_area_px2, 0.0);
+}
+
 bool EllipseScreenOptions::Check() const {
-  return max_axis_image_ratio > 0 && max_axis_image_ratio <= 1 && min_semi_axis_px >= 0 &&
-         min_area_px2 >= 0;
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
 }
 
 std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& segments,
@@ -195,16 +228,28 @@ std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& seg
   return out;
 }
 
+void RingPairOptions::CheckInto(OptionCheck* c) const {
+  c->Above("h_min", h_min, 1.0);
+  c->AtLeast("h_max", h_max, h_min);
+  c->Above("k", k, 0.0);
+  c->Below("k", k, 1.0);
+  c->AtLeast("uv_ratio_for_phi", uv_ratio_for_phi, 1.0);
+  c->Above("max_delta_phi_deg", max_delta_phi_deg, 0.0);
+  c->AtMost("max_delta_phi_deg", max_delta_phi_deg, 90.0);
+  c->AtLeast("delta_phi_allowance_px", delta_phi_allowance_px, 0.0);
+}
+
 bool RingPairOptions::Check() const {
-  return h_min > 1 && h_max >= h_min && k > 0 && k < 1 && uv_ratio_for_phi >= 1 &&
-         max_delta_phi_deg > 0 && max_delta_phi_deg <= 90 && delta_phi_allowance_px >= 0;
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
 }
 
 std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
                                      const RingPairOptions& options, RingPairStats* stats) {
   RINGSIM_CHECK(options.Check());
   const auto start = std::chrono::steady_clock::now();
-  // Sweep over edges sorted by centre x: rule (7) bounds |x_m - x_n| by k * max(u).
+  // Sweep over edges sorted by centre x: rule (7) bounds |x_m - x_n| (below).
   std::vector<int> order(edges.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
@@ -221,7 +266,9 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
     const FittedEdge& m = edges[order[a]];
     for (size_t b = a + 1; b < order.size(); ++b) {
       const FittedEdge& n = edges[order[b]];
-      if (n.ellipse.centre_px.x() - m.ellipse.centre_px.x() >= options.k * max_u) break;
+      // Any pair that passes rules (4) and (7) has |dx| < k u_outer <= k h_max u_inner <=
+      // k h_max u_m: the sweep stops there (one large ellipse no longer widens every sweep).
+      if (n.ellipse.centre_px.x() - m.ellipse.centre_px.x() >= options.k * std::min(max_u, options.h_max * m.ellipse.u_px)) break;
       if (stats) ++stats->pairs_tested;
       // Name the pair so that `outer` has the larger semi-major axis.
       const bool m_outer = m.ellipse.u_px >= n.ellipse.u_px;
@@ -281,10 +328,20 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
   return rings;
 }
 
+void SubpixelEdgeOptions::CheckInto(OptionCheck* c) const {
+  c->Above("max_shift_px", max_shift_px, 0.0);
+  c->AtMost("max_shift_px", max_shift_px, 1.0);
+  c->AtLeast("min_gradient", min_gradient, 0.0);
+  c->Within("centroid_passes", centroid_passes, 0, 5);
+  c->Above("centroid_half_width_px", centroid_half_width_px, 0.0);
+  c->AtMost("centroid_half_width_px", centroid_half_width_px, 4.0);
+  c->Within("image_fit_iterations", image_fit_iterations, 1, 20);
+}
+
 bool SubpixelEdgeOptions::Check() const {
-  return max_shift_px > 0 && max_shift_px <= 1 && min_gradient >= 0 && centroid_passes >= 0 &&
-         centroid_passes <= 5 && centroid_half_width_px > 0 && centroid_half_width_px <= 4 &&
-         image_fit_iterations >= 1 && image_fit_iterations <= 20;
+  OptionCheck check;
+  CheckInto(&check);
+  return check.ok();
 }
 
 namespace {

@@ -15,6 +15,8 @@
 
 namespace ringsim {
 
+class OptionCheck;
+
 struct Ellipse {
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
   double u_px = 0;     // semi-major axis
@@ -42,10 +44,19 @@ std::optional<Ellipse> EllipseFromConic(const Eigen::Matrix3d& conic);
 // Points sampled on a conic-free description, for tests and distractors.
 Eigen::Matrix3d ConicFromEllipse(const Ellipse& ellipse);
 
+// RMS Sampson distance |x^T C x| / (2 |(C x)_xy|) of the points from the conic, px: the
+// first-order geometric distance, exact enough for points within a fraction of the radius.
+// Infinity for no points.
+double ConicRmsDistancePx(const Eigen::Matrix3d& conic, const std::vector<Eigen::Vector2d>& points_px);
+
+// `count` points evenly spaced in the parameter of the ellipse.
+std::vector<Eigen::Vector2d> SampleEllipse(const Ellipse& ellipse, int count);
+
 struct EllipseScreenOptions {
   double max_axis_image_ratio = 1.0 / 3.0;  // rule (1): 2u <= ratio * min(W, H), (0, 1]
   double min_semi_axis_px = 2;              // rule (3): u, v >= this, px, [0, inf)
   double min_area_px2 = 12;                 // rule (3): pi u v > this, px^2, [0, inf)
+  void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
 
@@ -81,6 +92,7 @@ struct RingPairOptions {
   // inclination of a nearly round ellipse of a few pixels is noise (a 0.3 px error on a
   // 5 x 4 px ellipse turns it by 15 deg). px, [0, inf); 0 is the paper's fixed rule.
   double delta_phi_allowance_px = 0;
+  void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
 
@@ -121,6 +133,7 @@ struct SubpixelEdgeOptions {
   // upsampling like the centroid's), started from the direct fit of the sub-pixel points.
   bool image_fit = false;
   int image_fit_iterations = 4;  // Gauss-Newton steps, [1, 20]
+  void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
 

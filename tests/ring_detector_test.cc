@@ -456,13 +456,15 @@ TEST(RingDetector, LoneOuterSeedsOnlyWhenNothingFound) {
   ASSERT_TRUE(options.small.seed_lone_outer);
   const auto alone = DetectRings(RenderSheets(camera, {board_sheet}, synth), camera, options, &stats);
   EXPECT_TRUE(alone.empty());
-  const int board_windows = stats.small_windows;
+  // Seeded windows either run or, too many or too large together, skip the pass.
+  const int board_windows = stats.small_windows + stats.small_skipped;
   const auto both = DetectRings(RenderSheets(camera, {board_sheet, ring_sheet}, synth), camera, options, &stats);
   ASSERT_EQ(both.size(), 1u);
-  std::printf("[ring detector] checkerboard alone: %d small windows; beside a found ring marker: %d\n",
-              board_windows, stats.small_windows);
+  std::printf("[ring detector] checkerboard alone: %d small windows (or skipped passes); beside a found ring "
+              "marker: %d\n",
+              board_windows, stats.small_windows + stats.small_skipped);
   EXPECT_GT(board_windows, 0);  // the board's squares do seed the pass (the test can fail)
-  EXPECT_EQ(stats.small_windows, 0);
+  EXPECT_EQ(stats.small_windows + stats.small_skipped, 0);
 }
 
 // ---------------------------------------------------------------------------- configuration

@@ -1,7 +1,7 @@
 // The benchmark floor on centre noise (issue 4): with Gaussian grey-level noise of known
 // sigma, the RMS scatter of each ring centre over seeded trials is within 1.5x the bound
 // 2 sigma_edge / sqrt(N), N the edge points the detector used for that ring
-// (RingDetectorStats::keypoint_edge_points) and sigma_edge = sigma_grey / |gradient| the
+// (RingDetectionDebug::edge_points) and sigma_edge = sigma_grey / |gradient| the
 // edge-position noise, |gradient| the slope of the rasterised step along its normal.
 //
 // Why that sigma_edge: the rasteriser box-filters a sharp step, so along the normal only the
@@ -100,7 +100,6 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   RingDetectorStats stats;
   const auto ref = DetectRings(RenderSheets(camera, {sheet}, synth), camera, options, &stats);
   ASSERT_EQ(ref.size(), 1u);
-  ASSERT_EQ(stats.keypoint_edge_points.size(), 1u);
 
   // The rasteriser's step is box-filtered by the pixel: a 1 px ramp of slope (paper - ink)
   // * 255 grey levels per px along the normal.
@@ -117,7 +116,9 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
     for (int t = 0; t < kTrials; ++t) {
       synth.noise_sigma_dn = sigma_grey;
       synth.seed = 1000 + t;
-      const auto d = DetectRings(RenderSheets(camera, {sheet}, synth), camera, options, &stats);
+      const auto found = DetectRingsWithDebug(RenderSheets(camera, {sheet}, synth), camera, options, &stats);
+      std::vector<MarkerDetection> d;
+      for (const auto& r : found) d.push_back(r.detection);
       if (d.size() != 1 || d[0].id != 0) {
         ADD_FAILURE() << "sigma " << sigma_grey << " trial " << t << ": " << d.size() << " markers";
         return;
@@ -125,7 +126,7 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
       for (int k = 0; k < 5; ++k) {
         sum_sq[k] += (d[0].keypoints[k].image_px - ref[0].keypoints[k].image_px).squaredNorm();
         sum_sq_truth[k] += (d[0].keypoints[k].image_px - truth[k]).squaredNorm();
-        (*n_mean)[k] += stats.keypoint_edge_points[0][k] / static_cast<double>(kTrials);
+        (*n_mean)[k] += found[0].debug.edge_points[k] / static_cast<double>(kTrials);
       }
     }
     rms->assign(5, 0);

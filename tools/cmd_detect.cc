@@ -47,6 +47,12 @@ nlohmann::json DetectionToJson(const MarkerDetection& d) {
     j["alternative_reprojection_error_px"] = d.alternative_reprojection_error_px;
   }
   j["time_ms"] = d.time_ms;
+  j["score"] = d.score;
+  if (!d.checks.empty()) {
+    nlohmann::json checks = nlohmann::json::object();
+    for (const auto& [name, value] : d.checks) checks[name] = value;
+    j["checks"] = checks;
+  }
   return j;
 }
 
@@ -135,6 +141,14 @@ void RunDetect(const DetectOptions& options) {
     for (const auto& d : detections) list.push_back(DetectionToJson(d));
     line["detections"] = list;
     line["time_ms"] = ms;
+    // Per-step times of detectors that time their steps (the ring detector's steps, retries
+    // and small-marker pass), so a slow image shows where its time went.
+    const auto steps = detector->LastStepMs();
+    if (!steps.empty()) {
+      nlohmann::json steps_ms = nlohmann::json::object();
+      for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
+      line["steps_ms"] = steps_ms;
+    }
     std::fputs((line.dump() + "\n").c_str(), stdout);
     std::fflush(stdout);
   }

@@ -1,0 +1,62 @@
+// Range checks of detector options that say which key is wrong and why.
+//
+// Every Options struct of the ring detector has `void CheckInto(OptionCheck*) const`, which
+// records its first violated range as (key, reason); `Check()` is `CheckInto` with nothing
+// violated. The factory reads user values without ranges of its own and turns the first
+// violation into the project's Error (`file:key: must be < 1, got 1`), so the accepted ranges
+// live in one place and no user value can reach a CHECK.
+#pragma once
+
+#include <sstream>
+#include <string>
+
+namespace ringsim {
+
+class OptionCheck {
+ public:
+  bool ok() const { return key_.empty(); }
+  const std::string& key() const { return key_; }
+  const std::string& reason() const { return reason_; }
+
+  // Records `key: reason` unless an earlier violation was recorded.
+  void Fail(const std::string& key, const std::string& reason) {
+    if (ok()) {
+      key_ = key;
+      reason_ = reason;
+    }
+  }
+  template <typename T>
+  void AtLeast(const std::string& key, T value, T bound) {
+    if (!(value >= bound)) Fail(key, "must be >= " + Str(bound) + ", got " + Str(value));
+  }
+  template <typename T>
+  void Above(const std::string& key, T value, T bound) {
+    if (!(value > bound)) Fail(key, "must be > " + Str(bound) + ", got " + Str(value));
+  }
+  template <typename T>
+  void AtMost(const std::string& key, T value, T bound) {
+    if (!(value <= bound)) Fail(key, "must be <= " + Str(bound) + ", got " + Str(value));
+  }
+  template <typename T>
+  void Below(const std::string& key, T value, T bound) {
+    if (!(value < bound)) Fail(key, "must be < " + Str(bound) + ", got " + Str(value));
+  }
+  // [lo, hi]
+  template <typename T>
+  void Within(const std::string& key, T value, T lo, T hi) {
+    if (!(value >= lo && value <= hi)) {
+      Fail(key, "must be in [" + Str(lo) + ", " + Str(hi) + "], got " + Str(value));
+    }
+  }
+
+ private:
+  template <typename T>
+  static std::string Str(T v) {
+    std::ostringstream out;
+    out << v;
+    return out.str();
+  }
+  std::string key_, reason_;
+};
+
+}  // namespace ringsim

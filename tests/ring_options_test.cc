@@ -1,0 +1,97 @@
+// Ring detector options from a config file: every value either configures a working
+// detector or gives one line `file:key: reason`; none reaches a CHECK (an abort would end this
+// test's process, so passing at all is the check).
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "core/config.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "detector/detector.h"
+#include "detector/option_check.h"
+#include "detector/ring_detector.h"
+
+namespace ringsim {
+namespace {
+
+// The Error message for `yaml` as the ring detector's options under `preset` ("" if none).
+std::string ErrorFor(const std::string& preset, const std::string& yaml) {
+  DetectorRequest request;
+  request.name = "ring";
+  request.preset = preset;
+  request.options = ConfigNode::FromString(yaml, "ring.yaml");
+  try {
+    auto detector = CreateDetector(request);
+    // A configured detector runs on an image without aborting either.
+    ImageU8 image(64, 48, 200);
+    for (int y = 10; y < 30; ++y) {
+      for (int x = 10; x < 30; ++x) image(x, y) = 20;
+    }
+    CameraIntrinsics camera;
+    detector->Detect(image, camera);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RingOptions, TheIssuesExamplesNameTheKey) {
+  for (const std::string preset : {"paper", "default"}) {
+    EXPECT_EQ(ErrorFor(preset, "k: 1\n"), "ring.yaml:k: must be < 1, got 1");
+    EXPECT_EQ(ErrorFor(preset, "max_t_error: 0.5\n"), "ring.yaml:max_t_error: must be < 0.5, got 0.5");
+    EXPECT_EQ(ErrorFor(preset, "blur_kernel_px: 4\n"), "ring.yaml:blur_kernel_px: must be odd, got 4");
+    EXPECT_EQ(ErrorFor(preset, "h_min: 1\n"), "ring.yaml:h_min: must be > 1, got 1");
+  }
+}
+
+// Every key with values at, inside and outside its range, alone and in pairs that contradict
+// each other (canny_high below canny_low, h_max below h_min).
+TEST(RingOptions, NoValueAborts) {
+  const std::vector<std::string> keys = {"blur_kernel_px", "blur_sigma_px", "canny_low", "canny_high",
+                                         "h_min", "h_max", "k", "max_line_distance_px",
+                                         "max_cross_ratio_error", "max_t_error"};
+  const std::vector<std::string> values = {"0", "1", "-1", "0.5", "2", "3", "31", "33", "1000", "1001",
+                                           "1e9", "-1e9", "0.0001", "10", "11", "1e308", ".nan", "abc", "[1]"};
+  int errors = 0, accepted = 0;
+  for (const std::string preset : {"paper", "default"}) {
+    for (const std::string& key : keys) {
+      for (const std::string& value : values) {
+        const std::string message = ErrorFor(preset, key + ": " + value + "\n");
+        if (message.empty()) {
+          ++accepted;
+          continue;
+        }
+        ++errors;
+        // The key named is the one given, or the one it contradicts (canny_low above canny_high).
+        EXPECT_EQ(message.rfind("ring.yaml:", 0), 0u) << key << " = " << value << ": " << message;
+        EXPECT_EQ(message.find('\n'), std::string::npos) << message;
+      }
+    }
+  }
+  EXPECT_GT(accepted, 0);
+  EXPECT_GT(errors, 0);
+  EXPECT_NE(ErrorFor("default", "canny_low: 200\ncanny_high: 100\n"), "");
+  EXPECT_NE(ErrorFor("default", "h_min: 2.5\nh_max: 2\n"), "");
+  EXPECT_NE(ErrorFor("default", "no_such_key: 1\n"), "");
+}
+
+// The presets themselves pass their own checks, and CheckInto names the first bad field.
+TEST(RingOptions, PresetsPassAndChecksNameTheField) {
+  EXPECT_TRUE(RingDetectorOptions::Paper().Check());
+  EXPECT_TRUE(RingDetectorOptions::Default().Check());
+  RingDetectorOptions o = RingDetectorOptions::Default();
+  o.decode.max_group_tests = 0;
+  OptionCheck check;
+  o.CheckInto(&check);
+  EXPECT_EQ(check.key(), "max_group_tests");
+  o = RingDetectorOptions::Default();
+  o.verify.max_circle_residual_to_radius = -1;
+  check = OptionCheck();
+  o.CheckInto(&check);
+  EXPECT_EQ(check.key(), "max_circle_residual_to_radius");
+}
+
+}  // namespace
+}  // namespace ringsim
