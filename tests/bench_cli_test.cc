@@ -2,17 +2,23 @@
 // own marker on every frame, detector configs reach both the detector and what the frames
 // show, the sensor noise is there and scales with the gain factor, and bad input fails with
 // one error line before anything is printed. Speed itself is measured in bench/, not here.
+// `--images` on small images the test makes: the counts, and that every summary figure
+// (median, max, false markers per image, ratio to the ring) is computed from the per-image
+// figures of the same run; never a timing value.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/aruco.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
+#include "core/rng.h"
 #include "tests/test_util.h"
 
 namespace ringsim {
@@ -165,6 +171,225 @@ TEST_F(BenchCliTest, BadInputFailsBeforeOutput) {
                             nosensor);
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("sensor"), std::string::npos) << r.err;
+}
+
+
+// ---- ringsim bench --images ----
+
+// Images for the --images tests, made here: an ArUco marker (DICT_4X4_50 id 3, the aruco
+// detector's default dictionary) on white; a colour image of noise; a 16-bit gradient; and a
+// folder holding two of them and a file that is no image.
+class BenchImagesTest : public BenchCliTest {
+ protected:
+  void SetUp() override {
+    BenchCliTest::SetUp();
+    cv::Mat marker;
+    cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50)->drawMarker(3, 180, marker, 1);
+    cv::Mat page(300, 400, CV_8UC1, cv::Scalar(255));
+    marker.copyTo(page(cv::Rect(110, 60, 180, 180)));
+    aruco_ = dir_ + "/aruco.png";
+    ASSERT_TRUE(cv::imwrite(aruco_, page));
+    std::filesystem::create_directory(dir_ + "/folder");
+    cv::Mat noise(240, 320, CV_8UC3);
+    Rng rng(7);
+    for (int y = 0; y < noise.rows; ++y) {
+      for (int x = 0; x < noise.cols * 3; ++x) noise.ptr<uint8_t>(y)[x] = static_cast<uint8_t>(rng.UniformInt(0, 255));
+    }
+    ASSERT_TRUE(cv::imwrite(dir_ + "/folder/b_noise.jpg", noise));
+    cv::Mat gradient(200, 256, CV_16UC1);
+    for (int y = 0; y < gradient.rows; ++y) {
+      for (int x = 0; x < gradient.cols; ++x) gradient.at<uint16_t>(y, x) = static_cast<uint16_t>(x * 256 + y);
+    }
+    ASSERT_TRUE(cv::imwrite(dir_ + "/folder/a_gradient16.png", gradient));
+    Write("folder/notes.txt", "not an image\n");
+  }
+  nlohmann::json RunImages(const std::string& args) {
+    const auto r = RunRingsim("bench --json " + args);
+    EXPECT_EQ(r.exit_code, 0) << args << "\n" << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  }
+  void ExpectImagesFailure(const std::string& args, const std::vector<std::string>& needles) {
+    ExpectFailure(args, needles, /*small=*/false);
+  }
+  std::string aruco_;
+};
+
+double MedianOf(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Every summary figure follows from the per-image figures of the same document.
+void ExpectSummariesFromImages(const nlohmann::json& j) {
+  const nlohmann::json* ring = nullptr;
+  for (const auto& row : j["rows"]) {
+    if (row["detector"] == "ring") ring = &row;
+  }
+  for (const auto& row : j["rows"]) {
+    const std::string label = row["detector"];
+    std::vector<double> ms_per_mp;
+    int judged = 0, false_markers = 0, with_false = 0;
+    double max = 0;
+    std::string max_image;
+    for (const auto& image : j["images"]) {
+      const auto& r = image["results"][label];
+      const double mp = image["width"].get<double>() * image["height"].get<double>() * 1e-6;
+      EXPECT_DOUBLE_EQ(image["megapixels"].get<double>(), mp);
+      EXPECT_NEAR(r["ms_per_mp"].get<double>(), r["cpu_ms"].get<double>() / mp, 1e-9);
+      EXPECT_EQ(r["detections"].get<size_t>(), r["families"].size());
+      ms_per_mp.push_back(r["ms_per_mp"]);
+      if (r["ms_per_mp"].get<double>() >= max) {
+        max = r["ms_per_mp"];
+        max_image = image["path"];
+      }
+      if (!r["false_markers"].is_null()) {
+        ++judged;
+        false_markers += r["false_markers"].get<int>();
+        with_false += r["false_markers"].get<int>() > 0;
+      }
+    }
+    EXPECT_EQ(row["images"], j["images"].size()) << label;
+    EXPECT_DOUBLE_EQ(row["median_ms_per_mp"].get<double>(), MedianOf(ms_per_mp)) << label;
+    EXPECT_DOUBLE_EQ(row["max_ms_per_mp"].get<double>(), max) << label;
+    EXPECT_EQ(row["max_image"], max_image) << label;
+    EXPECT_EQ(row["judged_images"], judged) << label;
+    EXPECT_EQ(row["false_markers"], false_markers) << label;
+    EXPECT_EQ(row["images_with_false_markers"], with_false) << label;
+    if (judged > 0) {
+      EXPECT_DOUBLE_EQ(row["false_markers_per_image"].get<double>(),
+                       static_cast<double>(false_markers) / judged) << label;
+    } else {
+      EXPECT_TRUE(row["false_markers_per_image"].is_null()) << label;
+    }
+    if (ring) {
+      EXPECT_DOUBLE_EQ(row["ms_per_mp_ratio_to_ring"].get<double>(),
+                       row["median_ms_per_mp"].get<double>() / (*ring)["median_ms_per_mp"].get<double>())
+          << label;
+    } else {
+      EXPECT_TRUE(row["ms_per_mp_ratio_to_ring"].is_null()) << label;
+    }
+  }
+}
+
+TEST_F(BenchImagesTest, FoldersFilesCountsAndRatiosFromOneRun) {
+  const auto j = RunImages("--images " + dir_ + "/folder " + aruco_ +
+                           " --detectors ring,aruco,apriltag --no-markers");
+  ASSERT_EQ(j["mode"], "images");
+  ASSERT_EQ(j["rows"].size(), 3u);
+  ASSERT_EQ(j["images"].size(), 3u);  // the folder's two images, sorted, then the file
+  EXPECT_EQ(j["images"][0]["path"], dir_ + "/folder/a_gradient16.png");
+  EXPECT_EQ(j["images"][1]["path"], dir_ + "/folder/b_noise.jpg");
+  EXPECT_EQ(j["images"][2]["path"], aruco_);
+  EXPECT_EQ(j["images"][0]["width"], 256);
+  EXPECT_EQ(j["images"][1]["height"], 240);
+  EXPECT_NE(j["camera"].get<std::string>().find("f = image width"), std::string::npos);
+  for (const auto& image : j["images"]) {
+    EXPECT_EQ(image["shows"], nlohmann::json::array());  // --no-markers
+    for (const char* label : {"ring", "aruco", "apriltag"}) {
+      const auto& r = image["results"][label];
+      EXPECT_EQ(r["failure"], "") << label;
+      EXPECT_FALSE(r["timed_out"].get<bool>());
+      // Nothing is shown: every detection is false.
+      EXPECT_EQ(r["false_markers"], r["detections"]) << label << " " << image["path"];
+    }
+  }
+  // The marker is there and ArUco finds it: with --no-markers, that one is false.
+  EXPECT_EQ(j["images"][2]["results"]["aruco"]["families"], nlohmann::json({"aruco"}));
+  EXPECT_EQ(j["rows"][0]["detector"], "ring");
+  EXPECT_DOUBLE_EQ(j["rows"][0]["ms_per_mp_ratio_to_ring"].get<double>(), 1.0);
+  EXPECT_TRUE(j["rows"][0].contains("median_step_ms"));  // Detector::LastStepMs from the child
+  ExpectSummariesFromImages(j);
+}
+
+TEST_F(BenchImagesTest, ManifestSaysWhatEachImageShows) {
+  // The manifest lists the folder (nothing shown) and labels the marker image as showing an
+  // ArUco marker; an entry that is not installed is reported and skipped.
+  const std::string manifest = Write("manifest.yaml",
+                                     "images:\n"
+                                     "  - path: folder\n    shows: []\n"
+                                     "  - path: aruco.png\n    package: test\n    shows: [aruco]\n"
+                                     "  - path: /nonexistent/x.png\n    package: nopkg\n    shows: []\n");
+  const auto r = RunRingsim("bench --json --manifest " + manifest + " --detectors aruco,apriltag");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("/nonexistent/x.png not installed (Debian package nopkg)"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["images"].size(), 3u);
+  ASSERT_EQ(j["missing"].size(), 1u);
+  EXPECT_EQ(j["missing"][0]["package"], "nopkg");
+  const auto& marker = j["images"][2];
+  EXPECT_EQ(marker["shows"], nlohmann::json({"aruco"}));
+  EXPECT_EQ(marker["package"], "test");
+  EXPECT_EQ(marker["results"]["aruco"]["detections"], 1);
+  EXPECT_EQ(marker["results"]["aruco"]["false_markers"], 0);  // it shows an ArUco marker
+  EXPECT_EQ(marker["results"]["apriltag"]["false_markers"], marker["results"]["apriltag"]["detections"]);
+  ExpectSummariesFromImages(j);
+
+  // Without a manifest or --no-markers nothing is judged; ratios are null without a ring row.
+  const auto unjudged = RunImages("--images " + aruco_ + " --detectors aruco");
+  ASSERT_EQ(unjudged["rows"].size(), 1u);
+  EXPECT_EQ(unjudged["rows"][0]["judged_images"], 0);
+  EXPECT_TRUE(unjudged["images"][0]["results"]["aruco"]["false_markers"].is_null());
+  ExpectSummariesFromImages(unjudged);
+}
+
+TEST_F(BenchImagesTest, EveryDetectorByDefaultAndATableWithOneRowEach) {
+  const auto r = RunRingsim("bench --images " + dir_ + "/folder --no-markers");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // A progress line per image and detector, naming the image.
+  EXPECT_NE(r.err.find("[2/2] " + dir_ + "/folder/b_noise.jpg 320x240 checkerboard ..."),
+            std::string::npos) << r.err;
+  for (const char* label : {"ring", "ring-paper", "apriltag", "aruco", "checkerboard"}) {
+    int rows = 0;
+    std::istringstream lines(r.out);
+    for (std::string line; std::getline(lines, line);) {
+      rows += line.rfind(std::string(label) + " ", 0) == 0;
+    }
+    EXPECT_EQ(rows, 1) << label << " in\n" << r.out;
+  }
+  EXPECT_NE(r.out.find("median_ms/MP"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("f = image width"), std::string::npos) << r.out;
+}
+
+TEST_F(BenchImagesTest, ATimeoutStopsTheCallAndIsReported) {
+  // 1 ms of wall clock: no detector reads 1 MP of noise in that (the ring takes tens of ms).
+  cv::Mat noise(1000, 1000, CV_8UC1);
+  Rng rng(3);
+  for (int y = 0; y < noise.rows; ++y) {
+    for (int x = 0; x < noise.cols; ++x) noise.at<uint8_t>(y, x) = static_cast<uint8_t>(rng.UniformInt(0, 255));
+  }
+  ASSERT_TRUE(cv::imwrite(dir_ + "/noise.png", noise));
+  const auto j = RunImages("--images " + dir_ + "/noise.png --detectors ring --timeout-s 0.001");
+  ASSERT_EQ(j["images"].size(), 1u);
+  const auto& r = j["images"][0]["results"]["ring"];
+  EXPECT_TRUE(r["timed_out"].get<bool>());
+  EXPECT_NE(r["failure"].get<std::string>().find("timed out"), std::string::npos);
+  EXPECT_EQ(j["rows"][0]["timed_out"], 1);
+  EXPECT_EQ(j["rows"][0]["failed"], 0);
+}
+
+TEST_F(BenchImagesTest, BadInputFailsBeforeOutput) {
+  ExpectImagesFailure("--images " + dir_ + "/missing.png", {"missing.png", "not found"});
+  std::filesystem::create_directory(dir_ + "/empty");
+  ExpectImagesFailure("--images " + dir_ + "/empty", {"empty", "no PNG or JPEG"});
+  ExpectImagesFailure("--images " + aruco_ + " --resolution 640x480", {"--resolution", "--images"});
+  ExpectImagesFailure("--images " + aruco_ + " --timeout-s -1", {"--timeout-s"});
+  ExpectImagesFailure("--images " + aruco_ + " --budget-ms-per-mp 0", {"--budget-ms-per-mp"});
+  ExpectImagesFailure("--images " + aruco_ + " --detectors ring,qr", {"--detectors", "qr"});
+  ExpectImagesFailure("--no-markers", {"--no-markers", "--images"});
+  const std::string camera = Write("camera.yaml", "camera: {width: 640, height: 480, fx: 800, "
+                                                  "fy: 800, cx: 319.5, cy: 239.5}\n");
+  ExpectImagesFailure("--images " + aruco_ + " --camera " + camera, {"aruco.png", "400x300", "640x480"});
+  const std::string family = Write("family.yaml", "images:\n  - path: aruco.png\n    shows: [qr]\n");
+  ExpectImagesFailure("--manifest " + family, {"family.yaml", "shows", "qr"});
+  const std::string key = Write("key.yaml", "images:\n  - path: aruco.png\n    show: []\n");
+  ExpectImagesFailure("--manifest " + key, {"key.yaml", "show"});
+  // A camera of the images' size is taken.
+  const std::string fits = Write("fits.yaml", "camera: {width: 400, height: 300, fx: 500, "
+                                              "fy: 500, cx: 199.5, cy: 149.5}\n");
+  const auto j = RunImages("--images " + aruco_ + " --detectors aruco --camera " + fits);
+  EXPECT_EQ(j["camera"], fits);
+  EXPECT_EQ(j["images"][0]["results"]["aruco"]["detections"], 1);
 }
 
 }  // namespace

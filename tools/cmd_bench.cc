@@ -11,8 +11,20 @@
 //
 //   ringsim bench --detectors ring,ring-paper,apriltag,aruco,checkerboard
 //     --resolution 640x480,1280x1024,2048x2048 --noise clean,sensor --frames 20 [--json]
+//
+// With `--images FILE|DIR...` and/or `--manifest FILE` it times the detectors on real image
+// files instead (tools/bench_images.h): median and max ms per megapixel over the images,
+// false markers per image (on images known to show no marker of the detector's family:
+// `--no-markers`, or the manifest's `shows:`), and each median as a ratio to the ring's,
+// all from the same run.
+//
+//   ringsim bench --images /usr/share/doc/opencv-doc/examples/data --no-markers
+//     --manifest tests/photos/manifest.yaml --timeout-s 60 [--camera FILE] [--json]
+#include <algorithm>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -23,6 +35,8 @@
 #include "render/image_io.h"
 #include "scene/physics_config.h"
 #include "tools/bench_frames.h"
+#include "tools/bench_images.h"
+#include "validate/photo_set.h"
 #include "tools/commands.h"
 
 namespace ringsim::tools {
@@ -45,7 +59,24 @@ struct BenchOptions {
   bool json = false;
   std::string save_frames;
   std::string frame_markers = "ring,apriltag,aruco,checkerboard";
+  // Real images (tools/bench_images.h).
+  std::vector<std::string> images;
+  std::string manifest;
+  bool no_markers = false;
+  std::string camera;
+  double timeout_s = 0;
+  double budget_ms_per_mp = 100;
 };
+
+// Every detector, when --images is given without --detectors.
+const char* const kImageDetectors = "ring,ring-paper,apriltag,aruco,checkerboard";
+// Options that only one of the two modes reads; giving one to the other mode is an error
+// rather than silently ignored.
+const std::vector<std::string> kFrameOnlyOptions = {
+    "--resolution", "--noise", "--frames", "--seed", "--distance-min-m", "--distance-max-m",
+    "--spp", "--camera-preset", "--exposure-us", "--save-frames", "--frame-markers"};
+const std::vector<std::string> kImageOnlyOptions = {"--no-markers", "--camera", "--timeout-s",
+                                                    "--budget-ms-per-mp"};
 
 std::vector<std::string> SplitComma(const std::string& s) {
   std::vector<std::string> out;
@@ -222,6 +253,239 @@ void RunBench(const BenchOptions& o) {
   }
 }
 
+
+std::string FormatSeconds(double s) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%g", s);
+  return text;
+}
+
+struct ImageSummary {
+  std::string detector;
+  int images = 0;
+  double median_ms_per_mp = 0;
+  double max_ms_per_mp = 0;
+  std::string max_image;
+  int judged = 0;         // images whose families are known
+  int false_markers = 0;  // over the judged images
+  int images_with_false = 0;
+  int timed_out = 0;
+  int failed = 0;  // crashed or threw (timed-out calls not included)
+  int over_budget = 0;
+  std::vector<std::pair<std::string, double>> median_step_ms;
+};
+
+ImageSummary Summarise(const std::string& label, size_t k, const std::vector<bench::ImageRow>& rows) {
+  ImageSummary s;
+  s.detector = label;
+  std::vector<double> ms_per_mp;
+  std::vector<std::string> step_names;
+  std::map<std::string, std::vector<double>> steps;
+  for (const auto& row : rows) {
+    const bench::ImageResult& r = row.results[k];
+    ++s.images;
+    ms_per_mp.push_back(r.ms_per_mp);
+    if (r.ms_per_mp >= s.max_ms_per_mp) {
+      s.max_ms_per_mp = r.ms_per_mp;
+      s.max_image = row.image.path;
+    }
+    if (r.false_markers >= 0) {
+      ++s.judged;
+      s.false_markers += r.false_markers;
+      s.images_with_false += r.false_markers > 0 ? 1 : 0;
+    }
+    if (r.call.timed_out) {
+      ++s.timed_out;
+    } else if (!r.call.failure.empty()) {
+      ++s.failed;
+    }
+    s.over_budget += r.over_budget ? 1 : 0;
+    for (const auto& [name, ms] : r.call.step_ms) {
+      if (!steps.count(name)) step_names.push_back(name);
+      steps[name].push_back(ms);
+    }
+  }
+  s.median_ms_per_mp = bench::Median(ms_per_mp);
+  for (const auto& name : step_names) s.median_step_ms.emplace_back(name, bench::Median(steps[name]));
+  return s;
+}
+
+void RunImageBench(const BenchOptions& o, const std::string& detector_list) {
+  // Everything is checked before the first image is read.
+  if (!(o.size_mm > 0)) throw Error("", "--size-mm", "must be > 0");
+  if (o.preset != "paper" && o.preset != "default") {
+    throw Error("", "--preset", "expected paper or default, got '" + o.preset + "'");
+  }
+  bench::ImageBenchOptions image_options;
+  image_options.timeout_s = o.timeout_s;
+  image_options.budget_ms_per_mp = o.budget_ms_per_mp;
+  image_options.progress = true;
+  image_options.Check();
+  const std::vector<bench::BenchDetector> detectors = bench::MakeBenchDetectors(
+      SplitComma(detector_list), o.detector_configs, o.size_mm * 1e-3, o.preset);
+  if (!o.camera.empty()) {
+    image_options.camera = LoadCameraFile(o.camera);
+    image_options.camera->Check(o.camera);
+    image_options.camera_file = o.camera;
+  }
+  std::optional<PhotoManifest> manifest;
+  if (!o.manifest.empty()) manifest = LoadPhotoManifest(o.manifest);
+  const PhotoSet set = BuildPhotoSet(o.images, manifest, o.no_markers);
+  if (set.images.empty()) throw Error(o.manifest, "images", "no image of the manifest is installed");
+  for (const auto& m : set.missing) {
+    std::fprintf(stderr, "bench: %s not installed%s, skipped\n", m.path.c_str(),
+                 m.package.empty() ? "" : (" (Debian package " + m.package + ")").c_str());
+  }
+
+  const std::vector<bench::ImageRow> rows = bench::BenchImages(detectors, set, image_options);
+
+  std::vector<ImageSummary> summaries;
+  for (size_t k = 0; k < detectors.size(); ++k) {
+    summaries.push_back(Summarise(detectors[k].label, k, rows));
+  }
+  const ImageSummary* ring = nullptr;
+  for (const auto& s : summaries) {
+    if (s.detector == "ring") ring = &s;
+  }
+  auto ratio = [&](const ImageSummary& s) {
+    return ring && ring->median_ms_per_mp > 0 ? nlohmann::json(s.median_ms_per_mp / ring->median_ms_per_mp)
+                                              : nlohmann::json();
+  };
+  double min_mp = rows.front().megapixels, max_mp = min_mp;
+  for (const auto& row : rows) {
+    min_mp = std::min(min_mp, row.megapixels);
+    max_mp = std::max(max_mp, row.megapixels);
+  }
+  const std::string camera_text =
+      o.camera.empty() ? "pinhole with f = image width and the principal point at the image centre "
+                         "(a photograph has no calibration; poses are not judged)"
+                       : o.camera;
+  std::string judged_by = "the manifest's shows:";
+  if (o.manifest.empty()) judged_by = o.no_markers ? "--no-markers" : "nothing (no image is judged)";
+  if (!o.manifest.empty() && o.no_markers) judged_by += ", --no-markers for the other images";
+
+  if (o.json) {
+    nlohmann::json json_rows = nlohmann::json::array();
+    for (const auto& s : summaries) {
+      nlohmann::json j = {{"detector", s.detector},
+                          {"images", s.images},
+                          {"median_ms_per_mp", s.median_ms_per_mp},
+                          {"max_ms_per_mp", s.max_ms_per_mp},
+                          {"max_image", s.max_image},
+                          {"judged_images", s.judged},
+                          {"false_markers", s.false_markers},
+                          {"images_with_false_markers", s.images_with_false},
+                          {"timed_out", s.timed_out},
+                          {"failed", s.failed},
+                          {"over_budget", s.over_budget}};
+      j["false_markers_per_image"] =
+          s.judged > 0 ? nlohmann::json(static_cast<double>(s.false_markers) / s.judged) : nlohmann::json();
+      j["ms_per_mp_ratio_to_ring"] = ratio(s);
+      if (!s.median_step_ms.empty()) {
+        nlohmann::json steps = nlohmann::json::object();
+        for (const auto& [name, ms] : s.median_step_ms) steps[name] = ms;
+        j["median_step_ms"] = steps;
+      }
+      json_rows.push_back(j);
+    }
+    nlohmann::json images = nlohmann::json::array();
+    for (const auto& row : rows) {
+      nlohmann::json results = nlohmann::json::object();
+      for (size_t k = 0; k < detectors.size(); ++k) {
+        const bench::ImageResult& r = row.results[k];
+        results[detectors[k].label] = {
+            {"cpu_ms", r.call.cpu_ms},
+            {"ms_per_mp", r.ms_per_mp},
+            {"detections", r.call.families.size()},
+            {"families", r.call.families},
+            {"false_markers", r.false_markers >= 0 ? nlohmann::json(r.false_markers) : nlohmann::json()},
+            {"timed_out", r.call.timed_out},
+            {"failure", r.call.failure},
+            {"over_budget", r.over_budget}};
+      }
+      images.push_back({{"path", row.image.path},
+                        {"package", row.image.package},
+                        {"width", row.width},
+                        {"height", row.height},
+                        {"megapixels", row.megapixels},
+                        {"shows", row.image.shows ? nlohmann::json(*row.image.shows) : nlohmann::json()},
+                        {"results", results}});
+    }
+    nlohmann::json missing = nlohmann::json::array();
+    for (const auto& m : set.missing) missing.push_back({{"path", m.path}, {"package", m.package}});
+    nlohmann::json configs = nlohmann::json::object();
+    for (const auto& d : detectors) configs[d.label] = d.config_file;
+    const nlohmann::json out = {{"mode", "images"},
+                                {"camera", camera_text},
+                                {"manifest", o.manifest},
+                                {"no_markers", o.no_markers},
+                                {"judged_by", judged_by},
+                                {"timeout_s", o.timeout_s},
+                                {"budget_ms_per_mp", o.budget_ms_per_mp},
+                                {"size_mm", o.size_mm},
+                                {"time", "thread CPU time of the Detect call, one thread"},
+                                {"detector_configs", configs},
+                                {"missing", missing},
+                                {"rows", json_rows},
+                                {"images", images}};
+    std::fputs((out.dump(2) + "\n").c_str(), stdout);
+    return;
+  }
+  std::printf("# ringsim bench --images: %zu images, %.2f-%.2f MP%s\n", rows.size(), min_mp, max_mp,
+              set.missing.empty() ? "" : (", " + std::to_string(set.missing.size()) +
+                                          " manifest entries not installed (see stderr)").c_str());
+  std::printf("# camera: %s\n", camera_text.c_str());
+  std::printf("# one thread, thread CPU time of each Detect call (run in a child process); "
+              "timeout %s; budget %.0f ms/MP\n",
+              o.timeout_s > 0 ? (FormatSeconds(o.timeout_s) + " s per call").c_str() : "none",
+              o.budget_ms_per_mp);
+  std::printf("# false markers: detections of a family the image does not show, judged by %s\n",
+              judged_by.c_str());
+  for (const auto& d : detectors) {
+    if (!d.config_file.empty()) std::printf("# %s options: %s\n", d.label.c_str(), d.config_file.c_str());
+  }
+  std::printf("%-13s %6s %12s %10s %6s %6s %11s %9s %6s %11s %10s  %s\n", "detector", "images",
+              "median_ms/MP", "max_ms/MP", "false", "judged", "false/image", "timed_out", "failed",
+              "over_budget", "ms/MP/ring", "max_image");
+  for (const auto& s : summaries) {
+    char per_image[32] = "n/a", to_ring[32] = "n/a";
+    if (s.judged > 0) {
+      std::snprintf(per_image, sizeof per_image, "%.3f", static_cast<double>(s.false_markers) / s.judged);
+    }
+    const nlohmann::json r = ratio(s);
+    if (!r.is_null()) std::snprintf(to_ring, sizeof to_ring, "%.3f", r.get<double>());
+    std::printf("%-13s %6d %12.1f %10.1f %6d %6d %11s %9d %6d %11d %10s  %s\n", s.detector.c_str(),
+                s.images, s.median_ms_per_mp, s.max_ms_per_mp, s.false_markers, s.judged, per_image,
+                s.timed_out, s.failed, s.over_budget, to_ring, s.max_image.c_str());
+  }
+  for (const auto& s : summaries) {
+    if (s.median_step_ms.empty()) continue;
+    std::printf("#   %s median step ms:", s.detector.c_str());
+    for (const auto& [name, ms] : s.median_step_ms) std::printf(" %s %.2f", name.c_str(), ms);
+    std::printf("\n");
+  }
+  std::printf("# per image: ms/MP and detections (false ones in brackets; T timed out, X failed)\n");
+  std::printf("%-11s %6s", "size", "MP");
+  for (const auto& d : detectors) std::printf(" %17s", d.label.c_str());
+  std::printf("  image\n");
+  for (const auto& row : rows) {
+    std::printf("%-11s %6.2f", (std::to_string(row.width) + "x" + std::to_string(row.height)).c_str(),
+                row.megapixels);
+    for (const auto& r : row.results) {
+      char cell[64];
+      const char* mark = r.call.timed_out ? "T" : (r.call.failure.empty() ? "" : "X");
+      if (r.false_markers >= 0) {
+        std::snprintf(cell, sizeof cell, "%.0f%s %zu(%d)", r.ms_per_mp, mark, r.call.families.size(),
+                      r.false_markers);
+      } else {
+        std::snprintf(cell, sizeof cell, "%.0f%s %zu", r.ms_per_mp, mark, r.call.families.size());
+      }
+      std::printf(" %17s", cell);
+    }
+    std::printf("  %s\n", row.image.path.c_str());
+  }
+}
+
 }  // namespace
 
 void AddBenchCommand(CLI::App& app) {
@@ -268,7 +532,39 @@ void AddBenchCommand(CLI::App& app) {
   cmd->add_flag("--json", options->json, "Print one JSON document instead of the table");
   cmd->add_option("--save-frames", options->save_frames,
                   "Folder to write the first frame of each resolution and noise to (PNG)");
-  cmd->callback([options] { RunBench(*options); });
+  cmd->add_option("--images", options->images,
+                  "Time the detectors on these image files instead of rendered frames; a folder "
+                  "means its PNG/JPEG files, sorted (default detectors then: all five)")
+      ->take_all();
+  cmd->add_option("--manifest", options->manifest,
+                  "Photo-set YAML (tests/photos/manifest.yaml): more images, and which marker "
+                  "families each shows (for the false-marker count)");
+  cmd->add_flag("--no-markers", options->no_markers,
+                "The --images (those the manifest does not label) show no marker: every "
+                "detection on them is false");
+  cmd->add_option("--camera", options->camera,
+                  "Camera file for every image (as `ringsim detect --camera`); default: a "
+                  "pinhole with f = image width, centre at the image centre");
+  cmd->add_option("--timeout-s", options->timeout_s,
+                  "Wall-clock limit of one detector on one image, s (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--budget-ms-per-mp", options->budget_ms_per_mp,
+                  "Flag a detector call over this CPU time per megapixel")
+      ->capture_default_str();
+  cmd->callback([options, cmd] {
+    const bool images = !options->images.empty() || !options->manifest.empty();
+    for (const auto& name : images ? kFrameOnlyOptions : kImageOnlyOptions) {
+      if (cmd->count(name) > 0) {
+        throw Error("", name, images ? "not used with --images/--manifest (rendered frames only)"
+                                     : "needs --images or --manifest");
+      }
+    }
+    if (!images) {
+      RunBench(*options);
+      return;
+    }
+    RunImageBench(*options, cmd->count("--detectors") > 0 ? options->detectors : kImageDetectors);
+  });
 }
 
 }  // namespace ringsim::tools

@@ -17,6 +17,7 @@
 #include "core/json_io.h"
 #include "detector/detector.h"
 #include "tools/commands.h"
+#include "validate/photo_set.h"
 
 namespace ringsim::tools {
 namespace {
@@ -48,28 +49,6 @@ nlohmann::json DetectionToJson(const MarkerDetection& d) {
   }
   j["time_ms"] = d.time_ms;
   return j;
-}
-
-ImageU8 ReadGrey(const std::string& path) {
-  // The sensor's own orientation: an EXIF rotation would no longer match the calibration.
-  // Any depth: a 16-bit frame goes to 8 bits by Grey16To8, as the sweep and the validator
-  // convert it (OpenCV's own 16-to-8 is a shift, 1 DN off for ~half the values).
-  const cv::Mat grey =
-      cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH | cv::IMREAD_IGNORE_ORIENTATION);
-  if (grey.empty()) throw Error(path, "", "cannot read the image (not a readable PNG/JPEG?)");
-  if (grey.type() == CV_16UC1) {
-    ImageU16 grey16(grey.cols, grey.rows);
-    for (int y = 0; y < grey.rows; ++y) {
-      std::copy(grey.ptr<uint16_t>(y), grey.ptr<uint16_t>(y) + grey.cols, grey16.row(y));
-    }
-    return Grey16To8(grey16);
-  }
-  if (grey.type() != CV_8UC1) throw Error(path, "", "unsupported pixel format (8- or 16-bit expected)");
-  ImageU8 image(grey.cols, grey.rows);
-  for (int y = 0; y < grey.rows; ++y) {
-    std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, image.row(y));
-  }
-  return image;
 }
 
 void RunDetect(const DetectOptions& options) {
@@ -117,7 +96,7 @@ void RunDetect(const DetectOptions& options) {
   }
 
   for (const auto& path : options.images) {
-    const ImageU8 image = ReadGrey(path);
+    const ImageU8 image = ReadImageAsGrey(path);  // validate/photo_set.h
     if (image.width() != camera.width || image.height() != camera.height) {
       throw Error(path, "", "image is " + std::to_string(image.width()) + "x" +
                                 std::to_string(image.height()) + " but the camera (" +

@@ -1,0 +1,68 @@
+// `ringsim bench --images FILE|DIR...` (tools/cmd_bench.cc): every detector through the
+// registry on real image files, image by image, each Detect call timed with the thread's CPU
+// clock in a child process that a timeout can stop.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/image.h"
+#include "detector/detector.h"
+#include "tools/bench_frames.h"
+#include "validate/photo_set.h"
+
+namespace ringsim::bench {
+
+// What one Detect call on one image gave. Each call runs in a child process (fork), so a call
+// that runs past its timeout can be stopped and a crash (an abort on a failed check) ends
+// only that call, not the bench.
+struct ImageCall {
+  // Thread CPU time of the Detect call alone. For a call that timed out or crashed: the
+  // child's CPU time until it ended (a lower bound).
+  double cpu_ms = 0;
+  bool timed_out = false;
+  std::string failure;                // "" or what ended the call (an exception, a signal)
+  std::vector<std::string> families;  // of each detection, in order
+  std::vector<std::pair<std::string, double>> step_ms;  // Detector::LastStepMs()
+};
+// `timeout_s`: wall-clock limit of the call, s, >= 0; 0 = none. OpenCV's threads must be off
+// (cv::setNumThreads(1), as BenchImages does) so the child has no thread pool to inherit.
+ImageCall DetectInChild(Detector& detector, const ImageU8& image, const CameraIntrinsics& camera,
+                        double timeout_s);
+
+struct ImageBenchOptions {
+  double timeout_s = 0;  // wall-clock limit per Detect call, s, >= 0; 0 = none
+  // A call over this many ms of CPU per megapixel is flagged (issue 12's bound for the ring);
+  // > 0.
+  double budget_ms_per_mp = 100;
+  // One camera for every image (`--camera`); nullopt: UncalibratedPinhole (validate/photo_set.h)
+  // of each image.
+  std::optional<CameraIntrinsics> camera;
+  std::string camera_file;  // for the size-mismatch error
+  bool progress = true;     // a line on stderr per image and detector, printed before the call
+  void Check() const;       // throws Error("", "--timeout-s" | "--budget-ms-per-mp", ...)
+};
+
+struct ImageResult {
+  ImageCall call;
+  double ms_per_mp = 0;
+  int false_markers = -1;  // detections of a family the image does not show; -1: not judged
+  bool over_budget = false;
+};
+struct ImageRow {
+  PhotoImage image;
+  int width = 0;
+  int height = 0;
+  double megapixels = 0;
+  std::vector<ImageResult> results;  // one per detector, in the order given
+};
+// Reads each image (ReadImageAsGrey, as `ringsim detect`) and runs every detector on it,
+// image by image, so only one image is in memory. Throws Error for an unreadable image or
+// one whose size differs from `options.camera`.
+std::vector<ImageRow> BenchImages(const std::vector<BenchDetector>& detectors,
+                                  const PhotoSet& set, const ImageBenchOptions& options);
+
+}  // namespace ringsim::bench

@@ -1,0 +1,163 @@
+#include "validate/photo_set.h"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <set>
+
+#include "core/config.h"
+#include "core/error.h"
+
+namespace ringsim {
+
+namespace fs = std::filesystem;
+
+ImageU8 ReadImageAsGrey(const std::string& path) {
+  const cv::Mat grey =
+      cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH | cv::IMREAD_IGNORE_ORIENTATION);
+  if (grey.empty()) throw Error(path, "", "cannot read the image (not a readable PNG/JPEG?)");
+  if (grey.type() == CV_16UC1) {
+    // OpenCV's own 16-to-8 is a shift, 1 DN off Grey16To8 (the sweep's and the validator's
+    // conversion) for about half the values.
+    ImageU16 grey16(grey.cols, grey.rows);
+    for (int y = 0; y < grey.rows; ++y) {
+      std::copy(grey.ptr<uint16_t>(y), grey.ptr<uint16_t>(y) + grey.cols, grey16.row(y));
+    }
+    return Grey16To8(grey16);
+  }
+  if (grey.type() != CV_8UC1) throw Error(path, "", "unsupported pixel format (8- or 16-bit expected)");
+  ImageU8 image(grey.cols, grey.rows);
+  for (int y = 0; y < grey.rows; ++y) {
+    std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, image.row(y));
+  }
+  return image;
+}
+
+CameraIntrinsics UncalibratedPinhole(int width, int height) {
+  CameraIntrinsics camera;
+  camera.width = width;
+  camera.height = height;
+  camera.fx = width;
+  camera.fy = width;
+  camera.cx = 0.5 * (width - 1);
+  camera.cy = 0.5 * (height - 1);
+  return camera;
+}
+
+bool IsPngOrJpegName(const std::string& path) {
+  std::string ext = fs::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext == ".png" || ext == ".jpg" || ext == ".jpeg";
+}
+
+namespace {
+
+// The PNG/JPEG files of a folder, sorted by name.
+std::vector<std::string> FolderImages(const std::string& folder) {
+  std::vector<std::string> out;
+  for (const auto& entry : fs::directory_iterator(folder)) {
+    if (entry.is_regular_file() && IsPngOrJpegName(entry.path().string())) {
+      out.push_back((fs::path(folder) / entry.path().filename()).string());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string Canonical(const std::string& path) {
+  std::error_code ec;
+  const fs::path p = fs::weakly_canonical(path, ec);
+  return ec ? fs::path(path).lexically_normal().string() : p.string();
+}
+
+}  // namespace
+
+std::vector<std::string> ExpandImagePaths(const std::vector<std::string>& files_or_folders) {
+  std::vector<std::string> out;
+  for (const auto& path : files_or_folders) {
+    if (fs::is_directory(path)) {
+      const std::vector<std::string> files = FolderImages(path);
+      if (files.empty()) throw Error(path, "", "folder has no PNG or JPEG file");
+      out.insert(out.end(), files.begin(), files.end());
+    } else if (fs::exists(path)) {
+      if (!cv::haveImageReader(path)) throw Error(path, "", "not an image format OpenCV can read");
+      out.push_back(path);
+    } else {
+      throw Error(path, "", "image file or folder not found");
+    }
+  }
+  return out;
+}
+
+const std::vector<std::string>& MarkerFamilies() {
+  static const std::vector<std::string> families = {"ring", "apriltag", "aruco", "checkerboard"};
+  return families;
+}
+
+PhotoManifest LoadPhotoManifest(const std::string& path) {
+  const ConfigNode root = ConfigNode::LoadFile(path);
+  if (!root.IsMap()) throw Error(path, "", "expected a map with the key `images`");
+  root.CheckKeys({"images"});
+  const ConfigNode images = root.Child("images");
+  if (!images.IsSequence()) throw root.MakeError("images", "expected a list of entries");
+  PhotoManifest manifest;
+  manifest.file = path;
+  for (const ConfigNode& node : images.Elements()) {
+    if (!node.IsMap()) throw Error(path, node.key_path(), "expected a map with `path` and `shows`");
+    node.CheckKeys({"path", "package", "shows"});
+    PhotoEntry entry;
+    const std::string given = node.String("path");
+    if (given.empty()) throw node.MakeError("path", "must not be empty");
+    entry.path = ResolvePath(path, given);
+    entry.package = node.String("package", std::string());
+    const ConfigNode shows = node.Child("shows");
+    if (!shows.IsSequence()) throw node.MakeError("shows", "expected a list of families ([] for none)");
+    for (const ConfigNode& family_node : shows.Elements()) {
+      const std::string family = family_node.yaml().as<std::string>();
+      const auto& known = MarkerFamilies();
+      if (std::find(known.begin(), known.end(), family) == known.end()) {
+        throw Error(path, family_node.key_path(),
+                    "unknown family '" + family + "' (ring, apriltag, aruco, checkerboard)");
+      }
+      entry.shows.push_back(family);
+    }
+    manifest.entries.push_back(std::move(entry));
+  }
+  return manifest;
+}
+
+PhotoSet BuildPhotoSet(const std::vector<std::string>& images,
+                       const std::optional<PhotoManifest>& manifest, bool no_markers) {
+  PhotoSet set;
+  std::set<std::string> listed;
+  auto add = [&](const std::string& path) {
+    if (listed.insert(Canonical(path)).second) set.images.push_back({path, "", std::nullopt});
+  };
+  for (const auto& path : ExpandImagePaths(images)) add(path);
+  if (manifest) {
+    for (const PhotoEntry& entry : manifest->entries) {
+      if (!fs::exists(entry.path)) {
+        set.missing.push_back(entry);
+        continue;
+      }
+      for (const auto& path : ExpandImagePaths({entry.path})) add(path);
+    }
+  }
+  for (PhotoImage& image : set.images) {
+    if (no_markers) image.shows = std::vector<std::string>();
+    if (!manifest) continue;
+    const std::string file = Canonical(image.path);
+    const std::string folder = fs::path(file).parent_path().string();
+    for (const PhotoEntry& entry : manifest->entries) {
+      const std::string covered = Canonical(entry.path);
+      if (covered != file && covered != folder) continue;
+      image.shows = entry.shows;
+      image.package = entry.package;
+    }
+  }
+  return set;
+}
+
+}  // namespace ringsim
