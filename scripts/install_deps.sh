@@ -13,4 +13,6 @@ $SUDO apt-get install -y --no-install-recommends \
   libeigen3-dev libceres-dev libtinygltf-dev libapriltag-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev \
-  opencv-doc
+  opencv-doc lomiri-wallpapers-16.04 python-matplotlib-data
+# opencv-doc, lomiri-wallpapers-16.04 and python-matplotlib-data install the photo set of
+# tests/photos/manifest.yaml (tests/photos/README.md).
