@@ -491,7 +491,8 @@ void RunImageBench(const BenchOptions& o, const std::string& detector_list) {
 void AddBenchCommand(CLI::App& app) {
   auto options = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "bench", "Time every detector (through the registry) on identical rendered frames");
+      "bench", "Time every detector (through the registry) on identical rendered frames, or on "
+             "image files (--images)");
   cmd->add_option("--detectors", options->detectors,
                   "Comma-separated: ring, ring-paper, apriltag, aruco, checkerboard")
       ->capture_default_str();
