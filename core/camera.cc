@@ -142,4 +142,15 @@ Eigen::Matrix3d CameraIntrinsics::K() const {
   return k;
 }
 
+std::optional<Eigen::Vector2d> CameraIntrinsics::IdealFromPixel(const Eigen::Vector2d& pixel,
+                                                                double valid_radius) const {
+  const auto n = Unproject(pixel, valid_radius);
+  if (!n) return std::nullopt;
+  return IdealFromNormalised(*n);
+}
+
+Eigen::Vector2d CameraIntrinsics::PixelFromIdeal(const Eigen::Vector2d& ideal) const {
+  return IdealFromNormalised(Distort(NormalisedFromIdeal(ideal)));
+}
+
 }  // namespace ringsim

@@ -64,6 +64,18 @@ struct CameraIntrinsics {
                                               double valid_radius) const;
 
   Eigen::Matrix3d K() const;
+
+  // Ideal pixels: where a camera with the same K and no distortion images the same ray (the
+  // plane in which the image of a circle is a conic). IdealFromPixel is nullopt as Unproject.
+  std::optional<Eigen::Vector2d> IdealFromPixel(const Eigen::Vector2d& pixel, double valid_radius) const;
+  Eigen::Vector2d PixelFromIdeal(const Eigen::Vector2d& ideal) const;
+  // Normalised undistorted coordinates of an ideal pixel, and back.
+  Eigen::Vector2d NormalisedFromIdeal(const Eigen::Vector2d& ideal) const {
+    return Eigen::Vector2d((ideal.x() - cx) / fx, (ideal.y() - cy) / fy);
+  }
+  Eigen::Vector2d IdealFromNormalised(const Eigen::Vector2d& n) const {
+    return Eigen::Vector2d(fx * n.x() + cx, fy * n.y() + cy);
+  }
 };
 
 }  // namespace ringsim

@@ -125,6 +125,7 @@ void RingDecodeOptions::CheckInto(OptionCheck* c) const {
   c->Within("min_centre_distance_to_radius", min_centre_distance_to_radius, 0.0, 2.0);
   c->AtLeast("max_partner_distance_to_radius", max_partner_distance_to_radius, 0.0);
   if (max_diagonal_split_ratio != 0) c->AtLeast("max_diagonal_split_ratio", max_diagonal_split_ratio, 1.0);
+  if (max_diagonal_ratio != 0) c->AtLeast("max_diagonal_ratio", max_diagonal_ratio, 1.0);
   c->AtLeast("max_markers", max_markers, 1);
   c->AtLeast("max_ring_centres", max_ring_centres, 5);
   c->AtLeast("max_group_tests", max_group_tests, 1L);
@@ -345,7 +346,7 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
   const double split = options.max_diagonal_split_ratio;
 
   std::vector<DecodedMarker> found;
-  std::vector<int> partners, quad_candidates, plus, minus, all(n);
+  std::vector<int> partners, quad_candidates, plus, minus, d_candidates, all(n);
   std::iota(all.begin(), all.end(), 0);
   bool exhausted = false;
   auto spend = [&]() {
@@ -384,6 +385,28 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
           ++st.rejected_line;
           continue;
         }
+        if (options.reject_interior_centres) {
+          // The diagonal AC holds only A, E and C (the interior rule, early): a foreign centre
+          // near the segment rejects every group on it. On a lattice of blobs this leaves only
+          // triples of consecutive lattice points.
+          const double clearance = std::max(options.min_centre_distance_to_radius, 0.5) *
+                                   (u_e + centres[i1].outer_u_px + centres[i2].outer_u_px) / 3;
+          const Eigen::Vector2d axis = (p2 - p1) / diag;
+          bool crowded = false;
+          for (int q : partners) {
+            if (q == i1 || q == i2) continue;
+            const Eigen::Vector2d d = centres[q].centre_px - p1;
+            const double s = d.dot(axis);
+            if (s <= clearance || s >= diag - clearance || std::abs(Cross(axis, d)) >= clearance) continue;
+            if ((centres[q].centre_px - e).norm() <= clearance) continue;
+            crowded = true;
+            break;
+          }
+          if (crowded) {
+            ++st.rejected_interior;
+            continue;
+          }
+        }
         // Each way round: A at the origin of the line, C at distance diag, F between E and C.
         for (const auto& [ia, ic] : {std::pair<int, int>{i1, i2}, std::pair<int, int>{i2, i1}}) {
           const Eigen::Vector2d& a = centres[ia].centre_px;
@@ -406,7 +429,12 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
             const double u_min3 = std::min({u_e, centres[ia].outer_u_px, centres[ic].outer_u_px});
             const double u_sum3 = u_e + centres[ia].outer_u_px + centres[ic].outer_u_px;
             const double mean5_max = (u_sum3 + 2 * size_ratio * u_min3) / 5;
-            grid.Near(f_mid, options.max_diagonal_to_radius * mean5_max + 0.5 * (f_hi - f_lo), &quad_candidates);
+            double reach = options.max_diagonal_to_radius * mean5_max;
+            if (options.max_diagonal_ratio > 0) {  // |FB| <= split / (1 + split) |BD|
+              const double share = split > 0 ? split / (1 + split) : 1.0;
+              reach = std::min(reach, share * options.max_diagonal_ratio * diag);
+            }
+            grid.Near(f_mid, reach + 0.5 * (f_hi - f_lo), &quad_candidates);
           } else {
             quad_candidates = all;
           }
@@ -418,10 +446,31 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
             if (side > 0) plus.push_back(q);
             if (side < 0) minus.push_back(q);
           }
+          // With the split rule, D lies on the ray from B through F, |FD| within
+          // |FB| [1 / split, split]: looked up in a disc around that stretch, not among all.
+          const bool predict_d = split > 0 && options.max_diagonal_to_radius > 0 && size_ratio > 0;
+          const double f_half = 0.5 * (f_hi - f_lo);
           for (int j1 : plus) {
             const Eigen::Vector2d d1 = centres[j1].centre_px - a;
             const double s1 = d1.dot(axis), y1 = Cross(axis, d1);
-            for (int j2 : minus) {
+            const std::vector<int>* d_list = &minus;
+            if (predict_d) {
+              const Eigen::Vector2d towards_f = f_mid - centres[j1].centre_px;
+              const double b_dist = towards_f.norm();
+              const Eigen::Vector2d dir = towards_f / std::max(b_dist, 1e-12);
+              const Eigen::Vector2d centre = f_mid + dir * (0.5 * b_dist * (split + 1 / split));
+              // F anywhere in its stretch moves that segment by at most f_half (1 + 3 split).
+              const double radius = 0.5 * b_dist * (split - 1 / split) + f_half * (1 + 3 * split) + 1;
+              grid.Near(centre, radius, &d_candidates);
+              d_candidates.erase(std::remove_if(d_candidates.begin(), d_candidates.end(),
+                                                [&](int q) {
+                                                  return q == ie || q == ia || q == ic ||
+                                                         !(Cross(axis, centres[q].centre_px - a) < 0);
+                                                }),
+                                 d_candidates.end());
+              d_list = &d_candidates;
+            }
+            for (int j2 : *d_list) {
               if (!spend()) break;
               const Eigen::Vector2d d2 = centres[j2].centre_px - a;
               const double s2 = d2.dot(axis), y2 = -Cross(axis, d2);
@@ -429,6 +478,13 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
               if (f_s < f_lo || f_s > f_hi) {
                 ++st.rejected_intersection;
                 continue;
+              }
+              if (options.max_diagonal_ratio > 0) {
+                const double bd = (centres[j1].centre_px - centres[j2].centre_px).norm();
+                if (bd > options.max_diagonal_ratio * diag || diag > options.max_diagonal_ratio * bd) {
+                  ++st.rejected_geometry;
+                  continue;
+                }
               }
               if (split > 0) {  // |BF| / |FD| within [1 / split, split]
                 const double b = std::hypot(s1 - f_s, y1), d = std::hypot(s2 - f_s, y2);

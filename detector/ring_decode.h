@@ -60,16 +60,21 @@ struct RingDecodeOptions {
   // groups that squeeze three points together, where the cross ratio says anything.
   double min_centre_distance_to_radius = 0;
   // Default preset (0 disables): A and C within this times E's outer u of E. Frontal
-  // |EC| = (1 - t / 2) 9.4 r_o <= 7.05 r_o; tilt only shortens it, perspective and the
-  // pixel-level u (0.5 px short at 5 px) lengthen it by < 1.5x. [0, inf)
+  // |EC| = (1 - t / 2) 9.4 r_o <= 7.05 r_o; tilt only shortens it; perspective (C up to 1.3x
+  // nearer than E) and the pixel-level u (0.5 px short at 5 px) lengthen it to < 10 u. [0, inf)
   double max_partner_distance_to_radius = 0;
   // Default preset (0 disables): F splits both diagonals in ratios |AF| / |FC| and
-  // |BF| / |FD| within [1 / this, this]. A 90 mm marker at 0.3 m tilted 76 deg: 1.5. [0, inf),
-  // else >= 1.
+  // |BF| / |FD| within [1 / this, this]; D is then looked up only where B and F put it. A
+  // 90 mm marker at 0.3 m tilted 76 deg: 1.5. [0, inf), else >= 1.
   double max_diagonal_split_ratio = 0;
+  // Default preset (0 disables): |BD| / |AC| and |AC| / |BD| at most this. The diagonals of
+  // the square are equal; a tilt of 76 deg along one shortens it to cos 76 deg = 0.24 of the
+  // other (ratio 4.1). B is then looked up only that near F. [0, inf), else >= 1.
+  double max_diagonal_ratio = 0;
   // Default preset: no other ring centre may lie inside the quadrilateral ABCD (farther than
-  // min_centre_distance_to_radius u from the five): the marker is five rings on a blank sheet,
-  // while a lattice of blobs holds many groups that are markers by every other rule.
+  // min_centre_distance_to_radius u from the five), checked first on the diagonal AC: the
+  // marker is five rings on a blank sheet, while a lattice of blobs holds many groups that
+  // are markers by every other rule.
   bool reject_interior_centres = false;
   int max_markers = 64;          // most markers reported per image, [1, inf)
   // More candidates than this: the best ones by quality are decoded, the rest counted in

@@ -48,10 +48,9 @@ std::optional<Eigen::Vector3d> ImageFitMean(const RingMeans& means, const ImageU
     for (auto* samples : {&outer_samples, &inner_samples}) {
       size_t kept = 0;
       for (const auto& smp : *samples) {
-        const auto n = camera.Unproject(smp.p, means.valid_radius);
-        if (!n) continue;
-        (*samples)[kept++] = {Eigen::Vector2d(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy),
-                              smp.value};
+        const auto ideal = camera.IdealFromPixel(smp.p, means.valid_radius);
+        if (!ideal) continue;
+        (*samples)[kept++] = {*ideal, smp.value};
       }
       samples->resize(kept);
     }
@@ -59,8 +58,7 @@ std::optional<Eigen::Vector3d> ImageFitMean(const RingMeans& means, const ImageU
   // Pixels from ideal pixels near the ring (distortion is smooth over one ring).
   Eigen::Matrix2d pixel_from_ideal = Eigen::Matrix2d::Identity();
   if (means.undistort) {
-    const Eigen::Vector2d n((means.outer_ideal.centre_px.x() - camera.cx) / camera.fx,
-                            (means.outer_ideal.centre_px.y() - camera.cy) / camera.fy);
+    const Eigen::Vector2d n = camera.NormalisedFromIdeal(means.outer_ideal.centre_px);
     const Eigen::Matrix2d f = Eigen::Vector2d(camera.fx, camera.fy).asDiagonal();
     const Eigen::Matrix2d f_inv = Eigen::Vector2d(1 / camera.fx, 1 / camera.fy).asDiagonal();
     pixel_from_ideal = f * camera.DistortJacobian(n) * f_inv;
@@ -117,9 +115,7 @@ std::optional<Eigen::Vector2d> PoseCorrectedCentre(const RingMeans& means,
   if (!(c.z() > 0)) return std::nullopt;
   const Eigen::Vector2d ideal = mean_ideal_px + (c.head<2>() / c.z() - mean);
   if (!camera.HasDistortion()) return ideal;
-  const Eigen::Vector2d n((ideal.x() - camera.cx) / camera.fx, (ideal.y() - camera.cy) / camera.fy);
-  const Eigen::Vector2d d = camera.Distort(n);
-  return Eigen::Vector2d(camera.fx * d.x() + camera.cx, camera.fy * d.y() + camera.cy);
+  return camera.PixelFromIdeal(ideal);
 }
 
 // Intersection of lines ab and cd; nullopt when parallel.
@@ -191,9 +187,9 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
     auto to_ideal = [&](std::vector<Eigen::Vector2d>& pts) {
       size_t kept = 0;
       for (const auto& p : pts) {
-        const auto n = camera.Unproject(p, valid_radius);
-        if (!n) continue;
-        pts[kept++] = Eigen::Vector2d(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy);
+        const auto ideal = camera.IdealFromPixel(p, valid_radius);
+        if (!ideal) continue;
+        pts[kept++] = *ideal;
       }
       pts.resize(kept);
     };
@@ -225,10 +221,7 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
   auto centre = ConcentricConicsCentre(*outer_conic, *inner_conic);
   if (!centre) return std::nullopt;
   if (undistort) {
-    const Eigen::Vector2d n((centre->x() - camera.cx) / camera.fx,
-                            (centre->y() - camera.cy) / camera.fy);
-    const Eigen::Vector2d d = camera.Distort(n);
-    centre = Eigen::Vector2d(camera.fx * d.x() + camera.cx, camera.fy * d.y() + camera.cy);
+    centre = camera.PixelFromIdeal(*centre);
   }
   return centre;
 }
@@ -301,8 +294,9 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.decode.min_centre_distance_to_radius = 0.5;
   // Bounded decode (ring_decode.h): A and C near E, F where the diagonals split plausibly, and
   // no foreign centre inside ABCD (a 20 x 16 lattice of annuli gave 57 markers without it).
-  o.decode.max_partner_distance_to_radius = 16;
-  o.decode.max_diagonal_split_ratio = 2.5;
+  o.decode.max_partner_distance_to_radius = 11;
+  o.decode.max_diagonal_split_ratio = 2;
+  o.decode.max_diagonal_ratio = 4.2;
   o.decode.reject_interior_centres = true;
   o.pose_method = PoseMethod::kIppeLm;
   o.small.enabled = true;

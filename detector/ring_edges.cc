@@ -62,6 +62,50 @@ bool EdgeSegmentationOptions::Check() const {
 
 namespace {
 
+// Open-addressing map from 64-bit keys to dense indices (linear probing, power-of-two table
+// grown at half load). std::unordered_map allocated a node per key: on noise, where nearly
+// every (region, curve) pair is new, that was most of the segmentation's time.
+class FlatKeyIndex {
+ public:
+  // The index stored for `key`, or `next` after storing it.
+  int FindOrInsert(uint64_t key, int next) {
+    if (2 * (size_ + 1) > slots_.size()) Grow();
+    size_t i = Hash(key) & (slots_.size() - 1);
+    while (true) {
+      Slot& s = slots_[i];
+      if (s.index < 0) {
+        s = {key, next};
+        ++size_;
+        return next;
+      }
+      if (s.key == key) return s.index;
+      i = (i + 1) & (slots_.size() - 1);
+    }
+  }
+
+ private:
+  struct Slot {
+    uint64_t key;
+    int index;
+  };
+  static size_t Hash(uint64_t k) {
+    k ^= k >> 33;
+    k *= 0xff51afd7ed558ccdULL;
+    k ^= k >> 33;
+    return static_cast<size_t>(k);
+  }
+  void Grow() {
+    std::vector<Slot> old = std::move(slots_);
+    slots_.assign(std::max<size_t>(64, 2 * old.size()), Slot{0, -1});
+    size_ = 0;
+    for (const Slot& s : old) {
+      if (s.index >= 0) FindOrInsert(s.key, s.index);
+    }
+  }
+  std::vector<Slot> slots_;
+  size_t size_ = 0;
+};
+
 // The 8-neighbourhood in cyclic order.
 constexpr int kRing[8][2] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {0, -1}, {1, -1}};
 // A gap is bridged towards an edge pixel within acos(this) of the end's away direction.
@@ -582,13 +626,16 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   // segments with an acceptable number of points are gathered into Raws afterwards: on text
   // and dense clutter most segments are a few points, and growing three vectors for each cost
   // more than the scan itself (digits.png: ~70 % of this step in malloc).
+  // 16 bytes a pair: the pixel, which of the four offsets, and its value; the point, edge
+  // pixel and g are derived again when the segments are gathered.
   struct PairPoint {
     int raw;
-    Eigen::Vector2i point, edge_pixel, g;
+    int x, y;
+    uint8_t offset, value;
   };
   std::vector<PairPoint> pair_points;
   int raw_count = 0;
-  std::unordered_map<uint64_t, int> index_of;
+  FlatKeyIndex index_of;
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
   // The keys of the last few pairs: a curve's pixels pair with the regions on both of its
   // sides in turn, so one remembered key still sends most pairs to the hash map.
@@ -640,18 +687,13 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
           if (recent_key[r] == key) index = recent_index[r];
         }
         if (index < 0) {
-          auto [it, inserted] = index_of.emplace(key, raw_count);
-          if (inserted) ++raw_count;
-          index = it->second;
+          index = index_of.FindOrInsert(key, raw_count);
+          if (index == raw_count) ++raw_count;
           recent_key[recent_next] = key;
           recent_index[recent_next] = index;
           recent_next = (recent_next + 1) % kRecentKeys;
         }
-        const int sign = (static_cast<int>(vn) - static_cast<int>(v)) / 255;  // eq. 3 / 255
-        pair_points.push_back({index,
-                               {2 * (x + origin.x()) + o[0], 2 * (y + origin.y()) + o[1]},
-                               {(v == 0 ? xn : x) + origin.x(), (v == 0 ? yn : y) + origin.y()},
-                               {o[0] * sign, o[1] * sign}});
+        pair_points.push_back({index, x, y, static_cast<uint8_t>(oi), v});
       }
     }
   }
@@ -684,10 +726,14 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   for (const PairPoint& p : pair_points) {
     if (raw_slot[p.raw] < 0) continue;
     Raw& raw = raws[raw_slot[p.raw]];
-    raw.points.push_back(p.point);
-    raw.edge_pixels.push_back(p.edge_pixel);
-    raw.g.push_back(p.g);
+    const auto& o = kOffsets[p.offset];
+    const int xn = p.x + o[0], yn = p.y + o[1];
+    const int sign = p.value == 0 ? 1 : -1;  // eq. 3 / 255: (neighbour - pixel) / 255
+    raw.points.emplace_back(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]);
+    raw.edge_pixels.emplace_back((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y());
+    raw.g.emplace_back(o[0] * sign, o[1] * sign);
   }
+  pair_points = std::vector<PairPoint>();
   std::vector<EdgeSegment> segments;
   // Parts of split segments are appended to `raws` and screened like the others (not split
   // again): index loop, since appending moves the elements.

@@ -117,5 +117,29 @@ TEST(CameraIntrinsics, CheckRejectsBadValues) {
   }
 }
 
+// Ideal pixels are OpenCV's undistortPoints with P = K; PixelFromIdeal is its inverse.
+TEST(CameraIntrinsics, IdealPixelsAreOpenCvUndistortPointsWithK) {
+  const CameraIntrinsics camera = DistortedCamera();
+  cv::Mat k = (cv::Mat_<double>(3, 3) << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1);
+  cv::Mat d(1, 5, CV_64F);
+  for (int i = 0; i < 5; ++i) d.at<double>(i) = camera.distortion[i];
+  Rng rng(11);
+  std::vector<cv::Point2d> pixels, ideal;
+  for (int i = 0; i < 200; ++i) {
+    pixels.emplace_back(rng.Uniform(0, camera.width - 1), rng.Uniform(0, camera.height - 1));
+  }
+  cv::undistortPoints(pixels, ideal, k, d, cv::noArray(), k,
+                      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 1000, 1e-15));
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const auto p = camera.IdealFromPixel({pixels[i].x, pixels[i].y}, camera.ValidRadius());
+    ASSERT_TRUE(p.has_value());
+    EXPECT_NEAR(p->x(), ideal[i].x, /*tol_px=*/1e-4);
+    EXPECT_NEAR(p->y(), ideal[i].y, /*tol_px=*/1e-4);
+    const Eigen::Vector2d back = camera.PixelFromIdeal(*p);
+    EXPECT_NEAR(back.x(), pixels[i].x, /*tol_px=*/1e-8);
+    EXPECT_NEAR(back.y(), pixels[i].y, /*tol_px=*/1e-8);
+  }
+}
+
 }  // namespace
 }  // namespace ringsim

@@ -1,8 +1,8 @@
 // The ring detector on images with no ring marker (issue 12): real photographs of the photo
 // set (tests/photos/manifest.yaml, from Debian packages; tests/photos/README.md) and two
-// synthetic clutter images made here, a grid of annuli and uniform noise. Both presets,
-// through the registry as `ringsim detect` creates them, must report no ring marker on any
-// of them. One test case per image and preset, so ctest names the image that fails or runs
+// synthetic clutter images made here, a grid of annuli and uniform noise. Both presets must
+// report no ring marker on any photograph, the default preset none on the synthetic images
+// either, with its decoder's work within budget. One test case per image and preset, so ctest names the image that fails or runs
 // long; each prints its size, count and CPU time (printed, never asserted: the machines are
 // shared; speed is `ringsim bench --manifest tests/photos/manifest.yaml`).
 #include <gtest/gtest.h>
@@ -19,6 +19,7 @@
 
 #include "core/rng.h"
 #include "detector/detector.h"
+#include "detector/ring_detector.h"
 #include "tests/test_util.h"
 #include "validate/photo_set.h"
 
@@ -120,15 +121,28 @@ TEST_P(RingPhotoTest, NoRingMarker) {
   const ImageU8 image = c.path == "synthetic:annuli" ? AnnuliGrid()
                         : c.path == "synthetic:noise" ? UniformNoise()
                                                       : ReadImageAsGrey(c.path);
-  DetectorRequest request;
-  request.name = "ring";
-  request.preset = c.preset;
-  const std::unique_ptr<Detector> detector = CreateDetector(request);
+  // The preset as the registry makes it (`ringsim detect --preset`), run with its stats.
+  const RingDetectorOptions options = RingDetectorOptions::Preset(c.preset);
   // A photograph has no calibration: the camera `ringsim bench --images` uses without one.
   const CameraIntrinsics camera = UncalibratedPinhole(image.width(), image.height());
+  RingDetectorStats stats;
   const double start_ms = ThreadCpuMs();
-  const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
+  const std::vector<MarkerDetection> detections = DetectRings(image, camera, options, &stats);
   const double cpu_ms = ThreadCpuMs() - start_ms;
+  // Work, not time: the decoder's tests stay within its budget and keep every candidate (the
+  // default preset; the paper's decoder has no size rules and may use its budget on dense
+  // clutter, which is printed).
+  std::printf("  decode: %d ring centres, %ld group tests of %ld, %d centres over the cap, budget %s; "
+              "retries %zu (skipped %d), small windows %d (skipped %d)\n",
+              stats.pairing.rings, stats.decode.group_tests, options.decode.max_group_tests,
+              stats.decode.centres_dropped, stats.decode.budget_exhausted ? "exhausted" : "kept",
+              stats.attempts.size() - 1, stats.retries_skipped, stats.small_windows, stats.small_skipped);
+  // The 20 x 16 lattice uses the whole budget (every lattice point is a candidate E with
+  // dozens of collinear pairs): that is the case the budget exists for, and it is reported.
+  if (c.preset == "default" && c.path != "synthetic:annuli") {
+    EXPECT_EQ(stats.decode.budget_exhausted, 0) << c.path;
+    EXPECT_EQ(stats.decode.centres_dropped, 0) << c.path;
+  }
   const double megapixels = 1e-6 * image.width() * image.height();
   int rings = 0;
   std::string found;
@@ -143,6 +157,13 @@ TEST_P(RingPhotoTest, NoRingMarker) {
   std::printf("%s (%s preset): %dx%d, %.2f MP, %d ring markers, %.0f ms CPU (%.0f ms/MP)\n",
               c.path.c_str(), c.preset.c_str(), image.width(), image.height(), megapixels, rings,
               cpu_ms, cpu_ms / megapixels);
+  if (c.preset == "paper" && c.path.rfind("synthetic:", 0) == 0) {
+    // The paper's pipeline as written has no rule against a lattice of its own rings (five
+    // lattice annuli can sit like A..E): its count there is printed, not asserted; the
+    // default preset's interior rule and gates are what reject it (tests/ring_verify_test).
+    if (rings > 0) std::printf("  paper preset on %s: %d markers (expected of the paper's rules)%s\n", c.path.c_str(), rings, found.c_str());
+    return;
+  }
   EXPECT_EQ(rings, 0) << c.path << " shows no ring marker; found:" << found;
 }
 
