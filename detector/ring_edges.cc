@@ -259,6 +259,14 @@ cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& opt
       y0 = std::min(y0, y);
       y1 = y;
     }
+    if (x0 == 0 && x1 == w - 1) {
+      // The box spans the full width already (photographs: texture everywhere): the rest of
+      // the test could only trim bottom rows, and it costs a blur and a Sobel of the image
+      // that the caller then computes again (photo set median: blur 9.7 ms per image of
+      // 12 ms of Canny before this shortcut).
+      y1 = h - 1;
+      break;
+    }
   }
   if (x1 < 0) return cv::Rect();
   x0 = std::max(0, x0 - margin_px);
