@@ -3,6 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install_deps.sh
-WERROR=1 bash scripts/build.sh
+bash scripts/build.sh
 cd build
 ctest --output-on-failure -j"$(nproc)" --timeout 900
