@@ -21,6 +21,7 @@ option(RINGSIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF
 option(RINGSIM_AVX2 "Compile with -mavx2 -mfma" OFF)
 option(RINGSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RINGSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(RINGSIM_BUILD_PYTHON "Build the Python module into build/python/ringsim" ON)
 
 # One INTERFACE target carries the warning flags; every ringsim target links it.
 add_library(ringsim_warnings INTERFACE)
@@ -52,7 +53,49 @@ add_subdirectory(scene)
 add_subdirectory(render)
 add_subdirectory(detector)
 add_subdirectory(validate)
+add_subdirectory(export)
+# The libraries go into shared objects (the Python module, a user's own shared library), so
+# they are position independent; executables stay as they are.
+set_target_properties(ringsim_core ringsim_scene ringsim_render ringsim_detector
+                      ringsim_validate ringsim_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
 add_subdirectory(tools)
+# Debian's interpreter: Debian's pybind11, numpy, pytest and cv2 belong to it (a python3
+# earlier on PATH, e.g. pyenv's, has none of them). The Python module and the Python-driven
+# tests use it.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+if(RINGSIM_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+
+# `cmake --install build --prefix P` installs the libraries, their headers (P/include/ringsim,
+# included as "core/camera.h"), the ringsim tool and ringsimConfig.cmake, so another project
+# can find_package(ringsim) (tests/install_consumer builds one against such an install).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(RINGSIM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/ringsim)
+# ringsim_warnings is exported only because static libraries carry their private links
+# ($<LINK_ONLY:...>); it adds no flags to a consumer.
+install(TARGETS ringsim_warnings ringsim_core ringsim_scene ringsim_render ringsim_detector
+                ringsim_validate ringsim_export
+        EXPORT ringsimTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ringsim)
+install(TARGETS ringsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir core scene render detector validate export)
+  install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ringsim/${dir}
+          FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(EXPORT ringsimTargets NAMESPACE ringsim:: DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
+configure_package_config_file(cmake/ringsimConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/ringsimConfig.cmake INSTALL_DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/ringsimConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/ringsimConfig.cmake
+              ${PROJECT_BINARY_DIR}/ringsimConfigVersion.cmake
+        DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
 if(RINGSIM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

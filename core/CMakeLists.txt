@@ -9,7 +9,10 @@ add_library(ringsim_core
   rigid3d.cc
   rng.cc
 )
-target_include_directories(ringsim_core PUBLIC ${PROJECT_SOURCE_DIR})
+# Headers are included as "core/camera.h": the source root in the build, include/ringsim
+# once installed.
+target_include_directories(ringsim_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+                                               $<INSTALL_INTERFACE:include/ringsim>)
 target_link_libraries(ringsim_core
   PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json
   PRIVATE ringsim_warnings)

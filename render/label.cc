@@ -1,6 +1,7 @@
 #include "render/label.h"
 
 #include <cmath>
+#include <cstdio>
 
 #include "core/camera_io.h"
 #include "core/error.h"
@@ -42,6 +43,26 @@ std::vector<double> VisibleFractions(const Scene& scene, int grid) {
   return fractions;
 }
 
+namespace {
+
+// The marker's code book under the scene file's own key, so that a label alone rebuilds the
+// marker (CreateMarkerModel of {family, id, size_mm, <key>}); "variant" holds it as text.
+void AddCodeBookKeys(const MarkerModel& model, nlohmann::json* marker) {
+  const std::string variant = model.variant();
+  (*marker)["variant"] = variant;
+  if (model.family() == "apriltag") (*marker)["tag_family"] = variant;
+  if (model.family() == "aruco") (*marker)["dictionary"] = variant;
+  if (model.family() == "checkerboard") {
+    int squares_x = 0, squares_y = 0;
+    // variant() is "<squares_x>x<squares_y>" (scene/marker_model.h).
+    if (std::sscanf(variant.c_str(), "%dx%d", &squares_x, &squares_y) == 2) {
+      (*marker)["squares"] = {squares_x, squares_y};
+    }
+  }
+}
+
+}  // namespace
+
 nlohmann::json MakeFrameLabel(const Scene& scene, const FrameLabelInfo& info) {
   RINGSIM_CHECK_EQ(info.visible_fraction.size(), scene.markers.size());
   const CameraIntrinsics& camera = scene.camera;
@@ -80,6 +101,7 @@ nlohmann::json MakeFrameLabel(const Scene& scene, const FrameLabelInfo& info) {
                        {"keypoints", keypoints},
                        {"visible_fraction", info.visible_fraction[m]},
                        {"sheet_half_extent_m", {h.x(), h.y()}}});
+    AddCodeBookKeys(*marker.model, &markers.back());
   }
   label["markers"] = markers;
   nlohmann::json background = {{"reflectance", scene.background.reflectance}};

@@ -270,7 +270,11 @@ std::string DefaultPresetsDir(const std::string& scene_path, const std::string& 
 }
 
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) {
-  const ConfigNode root = ConfigNode::LoadFile(path);
+  return LoadScene(ConfigNode::LoadFile(path), presets_dir_in);
+}
+
+Scene LoadScene(const ConfigNode& root, const std::string& presets_dir_in) {
+  const std::string& path = root.file();
   if (!root.IsMap()) throw Error(path, "", "expected a scene (YAML map with camera, markers, ...)");
   root.CheckKeys(SceneTopLevelKeys());
   const std::string presets_dir =

@@ -95,6 +95,9 @@ struct Scene {
 // Throws Error naming file and key on anything malformed, unknown or out of range.
 // An empty `presets_dir` means DefaultPresetsDir(path, "").
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir);
+// The same from a parsed YAML/JSON document (the Python module's scene dicts); its file()
+// names the source in messages and anchors relative paths.
+Scene LoadScene(const ConfigNode& root, const std::string& presets_dir);
 
 // Where a scene file's camera presets live: "<scene folder>/../cameras" when that folder
 // exists (a scene in configs/scenes/), else `fallback_dir` when not empty (a caller may pass

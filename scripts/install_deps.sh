@@ -11,6 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
   opencv-doc
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
+  chromium slurm-wlm munge
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -8,7 +8,7 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   add_executable(${name} ${source} test_util.cc)
   target_link_libraries(${name} PRIVATE
     ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate
-    ringsim_warnings GTest::gtest_main GTest::gmock
+    ringsim_export ringsim_warnings GTest::gtest_main GTest::gmock
     opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
     apriltag::apriltag Threads::Threads)
   target_compile_definitions(${name} PRIVATE
@@ -29,3 +29,28 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 600 LABELS ${ringsim_test_labels})
 endforeach()
+
+# The installed library from another project: cmake --install, then find_package(ringsim)
+# in tests/install_consumer (label `install`; about a minute, mostly the consumer's link).
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+                 -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer -DCCACHE=${RINGSIM_CCACHE}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
+
+# deploy/slurm_array.sh on a real one-node Slurm that the test starts and stops itself
+# (label `cluster`, tests/cluster/slurm_array_test.sh). Needs root and Debian's slurm-wlm and
+# munge (scripts/install_deps.sh); without them the test is not registered.
+find_program(RINGSIM_SLURMCTLD slurmctld PATHS /usr/sbin)
+find_program(RINGSIM_SLURMD slurmd PATHS /usr/sbin)
+find_program(RINGSIM_MUNGED munged PATHS /usr/sbin)
+find_program(RINGSIM_SBATCH sbatch)
+if(RINGSIM_SLURMCTLD AND RINGSIM_SLURMD AND RINGSIM_MUNGED AND RINGSIM_SBATCH AND Python3_EXECUTABLE)
+  add_test(NAME slurm_array
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cluster/slurm_array_test.sh $<TARGET_FILE:ringsim>
+                   ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/slurm_array_test ${Python3_EXECUTABLE})
+  set_tests_properties(slurm_array PROPERTIES LABELS cluster TIMEOUT 900)
+else()
+  message(STATUS "slurm-wlm / munge not found: the slurm_array test (label cluster) is left out")
+endif()

@@ -90,6 +90,18 @@ TEST(RenderCli, UnwritableOutputFolderFailsWithOneLineAndNoOutput) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(RenderCli, OutDashIsRefusedAndWritesNothing) {
+  const std::string dir = MakeTempDir("cli_dash");
+  const std::string scene = WriteSmallScene(dir);
+  const auto result = RunRingsim("render --scene " + scene + " --out -");
+  EXPECT_EQ(result.exit_code, 2);
+  EXPECT_EQ(CountLines(result.err), 1) << result.err;
+  EXPECT_NE(result.err.find("--out"), std::string::npos) << result.err;
+  EXPECT_TRUE(result.out.empty()) << result.out;
+  EXPECT_FALSE(std::filesystem::exists("-")) << "no folder named '-' in the working directory";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(RenderCli, MalformedSceneNamesFileAndKey) {
   const std::string dir = MakeTempDir("cli_bad_key");
   const std::string scene = dir + "/bad.yaml";

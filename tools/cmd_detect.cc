@@ -15,6 +15,7 @@
 #include "core/file_io.h"
 #include "core/image.h"
 #include "core/json_io.h"
+#include "detector/detection_json.h"
 #include "detector/detector.h"
 #include "tools/commands.h"
 
@@ -29,26 +30,6 @@ struct DetectOptions {
   std::string detector_config;
   std::vector<std::string> images;
 };
-
-nlohmann::json Vec2(const Eigen::Vector2d& v) { return nlohmann::json::array({v.x(), v.y()}); }
-
-nlohmann::json DetectionToJson(const MarkerDetection& d) {
-  nlohmann::json j;
-  j["family"] = d.family;
-  j["id"] = d.id;
-  j["center_px"] = Vec2(d.center_px);
-  nlohmann::json keypoints = nlohmann::json::array();
-  for (const auto& k : d.keypoints) keypoints.push_back({{"name", k.name}, {"image_px", Vec2(k.image_px)}});
-  j["keypoints"] = keypoints;
-  j["cam_from_marker"] = d.cam_from_marker ? RigidToJson(*d.cam_from_marker) : nlohmann::json();
-  j["reprojection_error_px"] = d.reprojection_error_px;
-  if (d.alternative_cam_from_marker) {
-    j["alternative_cam_from_marker"] = RigidToJson(*d.alternative_cam_from_marker);
-    j["alternative_reprojection_error_px"] = d.alternative_reprojection_error_px;
-  }
-  j["time_ms"] = d.time_ms;
-  return j;
-}
 
 ImageU8 ReadGrey(const std::string& path) {
   // The sensor's own orientation: an EXIF rotation would no longer match the calibration.

@@ -24,6 +24,10 @@ struct RenderArgs {
 
 void RunRender(const RenderArgs& args) {
   // Everything that can be checked is checked before the first file is written.
+  if (args.out == "-") {
+    // Frames are several files each (PNG, label, EXR): there is no single stream to print.
+    throw Error("", "--out", "must be a folder: '-' (stdout) is not supported");
+  }
   if (!FileExists(args.scene)) throw Error(args.scene, "", "scene file not found");
   const Scene scene = LoadSceneFile(args.scene, "");
   if (args.frames < 1) throw Error("", "--frames", "must be >= 1");

@@ -14,6 +14,7 @@ void AddArmCommand(CLI::App& app);
 void AddSweepCommand(CLI::App& app);
 void AddValidateCommand(CLI::App& app);
 void AddMergeCommand(CLI::App& app);
+void AddExportCommand(CLI::App& app);
 void AddTable11Command(CLI::App& app);  // in cmd_merge.cc
 
 }  // namespace ringsim::tools

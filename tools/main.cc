@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   ringsim::tools::AddSweepCommand(app);
   ringsim::tools::AddValidateCommand(app);
   ringsim::tools::AddMergeCommand(app);
+  ringsim::tools::AddExportCommand(app);
   ringsim::tools::AddTable11Command(app);
   try {
     app.parse(argc, argv);

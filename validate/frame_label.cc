@@ -88,6 +88,18 @@ FrameLabel FrameLabelFromJson(const nlohmann::json& j, const std::string& file) 
     if (m.contains("visible_fraction")) {
       truth.visible_fraction = NumberAt(m, "visible_fraction", file, path);
     }
+    if (m.contains("variant")) {
+      if (!m.at("variant").is_string()) throw Error(file, path + "variant", "expected a string");
+      truth.variant = m.at("variant").get<std::string>();
+    }
+    if (m.contains("sheet_half_extent_m")) {
+      const auto& h = m.at("sheet_half_extent_m");
+      if (!h.is_array() || h.size() != 2 || !h[0].is_number() || !h[1].is_number() ||
+          !(h[0].get<double>() > 0) || !(h[1].get<double>() > 0)) {
+        throw Error(file, path + "sheet_half_extent_m", "expected [hx, hy], both > 0 (m)");
+      }
+      truth.sheet_half_extent_m = Eigen::Vector2d(h[0].get<double>(), h[1].get<double>());
+    }
     if (m.contains("keypoints")) {
       const auto& kps = m.at("keypoints");
       if (!kps.is_array()) throw Error(file, path + "keypoints", "expected an array");

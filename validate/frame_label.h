@@ -5,7 +5,8 @@
 //  - marker "arm_cam_from_marker": the pose the arm reports (commanded pose plus the arm's own
 //    error model), so a detector can be scored the way a user with a real arm scores it;
 //  - frame "group": a string naming the repeatability / relative-move group of the frame;
-//  - frame "sweep": an object of sweep-axis values (distance_m, angle_deg, ...), numbers.
+//  - frame "sweep": an object of sweep-axis values (distance_m, angle_deg, ...), numbers;
+//  - marker "variant" (a string) and "sheet_half_extent_m" ([hx, hy], m).
 #pragma once
 
 #include <map>
@@ -34,6 +35,10 @@ struct TruthMarker {
   std::vector<TruthKeypoint> keypoints;
   double visible_fraction = 1.0;
   std::optional<Rigid3d> arm_cam_from_marker;  // arm-reported pose, when the label has one
+  // The code book ("variant": AprilTag family, ArUco dictionary, checkerboard "7x6"; "" for the
+  // ring or when the label predates the key) and the printed sheet's half extents, m.
+  std::string variant;
+  std::optional<Eigen::Vector2d> sheet_half_extent_m;
 };
 
 struct FrameLabel {

@@ -1,0 +1,86 @@
+"""ringsim from Python: render scenes to numpy, detect markers, run sweeps, read datasets.
+
+Built with the C++ tree into build/python/ringsim; use it with PYTHONPATH=build/python.
+Conventions are ringsim's (docs/design.md): pixel centres at integer coordinates, camera
+x right / y down / z forward, metres and radians, poses as {"rotation": 3x3 rows,
+"translation_m": [x, y, z]} (cam_from_marker).
+
+Bad input raises ringsim.Error (a ValueError) whose message is the command line's one line,
+`file:key: what is wrong`.
+"""
+
+import json
+import os
+
+from . import _ringsim
+
+Error = _ringsim.Error
+
+__all__ = ["Error", "render", "detect", "sweep", "load_dataset", "detector_names"]
+
+# configs/cameras of the source tree this module was built from: where {preset: NAME}
+# cameras of scene dicts are found (a scene file finds its own, beside it).
+from ._paths import PRESETS_DIR as _PRESETS_DIR
+
+
+def _text_or_path(value, what):
+    """(text, is_path) for a dict (serialised as JSON, which YAML reads) or a file path."""
+    if isinstance(value, dict):
+        return json.dumps(value), False
+    if isinstance(value, (str, os.PathLike)):
+        return os.fspath(value), True
+    raise TypeError(f"{what}: expected a dict or a file path, got {type(value).__name__}")
+
+
+def render(scene, seed=None):
+    """Renders frame 0 of a scene; returns (image, label).
+
+    scene: a dict with the keys of a scene file (camera, render, markers, ...) or the path of
+    a scene YAML. seed: the sweep seed, as `ringsim render --seed`; None takes the scene's.
+    The same scene and seed give the bytes `ringsim render` writes for frame 000000.
+    image: a 2-D numpy array, uint8 or uint16 as the scene's bit depth. label: the frame
+    label (schema ringsim.frame/1) as a dict.
+    """
+    text, is_path = _text_or_path(scene, "scene")
+    presets = "" if is_path else _PRESETS_DIR
+    image, label = _ringsim.render(text, is_path, -1 if seed is None else int(seed), presets)
+    return image, json.loads(label)
+
+
+def detect(image, camera, detector="ring", size_mm=90, preset=None, options=None):
+    """Detects markers in a grey image; returns the list of detection dicts `ringsim detect` prints.
+
+    image: any 2-D numpy array of uint8 or uint16 (16-bit is read as ringsim reads 16-bit PNGs).
+    camera: a dict (a label's "camera" block) or a camera file (preset YAML, OpenCV or ROS
+    calibration YAML, frame label JSON). detector: ring | apriltag | aruco | checkerboard.
+    size_mm: the marker size by its family's rule. preset: the ring detector's "paper" or
+    "default" (None: default). options: a dict of detector options or a --detector-config file.
+    """
+    camera_text, camera_is_path = _text_or_path(camera, "camera")
+    if options is None:
+        options_text, options_is_path = "", False
+    else:
+        options_text, options_is_path = _text_or_path(options, "options")
+    out = _ringsim.detect(image, camera_text, camera_is_path, detector, float(size_mm),
+                          preset or "default", options_text, options_is_path)
+    return json.loads(out)
+
+
+def sweep(config, out, threads=0):
+    """Runs an experiment YAML into folder `out` (as `ringsim sweep`); returns summary.json as a dict."""
+    return json.loads(_ringsim.sweep(os.fspath(config), os.fspath(out), int(threads)))
+
+
+def load_dataset(directory):
+    """A labelled dataset folder (NNNNNN.json + images) as a list of (image, label), in frame order."""
+    frames = []
+    for label_path in _ringsim.list_frame_labels(os.fspath(directory)):
+        with open(label_path) as f:
+            label = json.load(f)
+        image_path = os.path.join(os.path.dirname(label_path), label["image"])
+        frames.append((_ringsim.read_image(image_path), label))
+    return frames
+
+
+def detector_names():
+    return list(_ringsim.detector_names())
