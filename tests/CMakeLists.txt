@@ -39,6 +39,20 @@ add_test(NAME install_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
 
+# report.html in a real browser (label `browser`): a small sweep, then headless Chromium's
+# rendered DOM and a screenshot (tests/browser/check_report.py). Needs Debian's chromium
+# (scripts/install_deps.sh); without it the test is not registered.
+find_program(RINGSIM_CHROMIUM NAMES chromium chromium-browser)
+if(RINGSIM_CHROMIUM AND Python3_EXECUTABLE)
+  add_test(NAME report_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_report.py
+                   $<TARGET_FILE:ringsim> ${RINGSIM_CHROMIUM} ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR}/report_browser)
+  set_tests_properties(report_browser PROPERTIES LABELS browser TIMEOUT 900)
+else()
+  message(STATUS "chromium not found: the report_browser test (label browser) is left out")
+endif()
+
 # deploy/slurm_array.sh on a real one-node Slurm that the test starts and stops itself
 # (label `cluster`, tests/cluster/slurm_array_test.sh). Needs root and Debian's slurm-wlm and
 # munge (scripts/install_deps.sh); without them the test is not registered.

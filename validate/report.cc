@@ -10,6 +10,8 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/rng.h"
+#include "validate/frame_rows.h"
 #include "validate/svg_plot.h"
 
 namespace ringsim {
@@ -110,7 +112,8 @@ std::vector<PlotSeries> SeriesAlong(const nlohmann::json& summary, const std::st
   return out;
 }
 
-std::string MarkdownToHtml(const std::string& md) {
+// `svgs`: image path -> SVG text, drawn inline so the page is one self-contained file.
+std::string MarkdownToHtml(const std::string& md, const std::map<std::string, std::string>& svgs) {
   // Enough for what ReportMarkdown writes: headings, tables, images, paragraphs, lists.
   std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ringsim report</title>"
                      "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
@@ -185,7 +188,13 @@ std::string MarkdownToHtml(const std::string& md) {
       const size_t open = line.find("](");
       const std::string alt = line.substr(2, open - 2);
       const std::string src = line.substr(open + 2, line.size() - open - 3);
-      html += "<p><img src=\"" + esc(src) + "\" alt=\"" + esc(alt) + "\"></p>\n";
+      const auto svg = svgs.find(src);
+      if (svg != svgs.end()) {
+        html += "<figure class=\"plot\" data-src=\"" + esc(src) + "\">\n" + svg->second + "<figcaption>" +
+                esc(alt) + "</figcaption></figure>\n";
+      } else {
+        html += "<p><img src=\"" + esc(src) + "\" alt=\"" + esc(alt) + "\"></p>\n";
+      }
     } else if (line.rfind("- ", 0) == 0) {
       if (!in_list) {
         html += "<ul>\n";
@@ -452,6 +461,121 @@ std::string PaperMetric(const nlohmann::json& d, const std::string& metric, cons
   return "?";
 }
 
+namespace {
+
+// A row's nominal value of a sweep axis (frame_rows.h), NaN when the axis is not swept.
+double AxisValue(const FrameRow& row, const std::string& axis) {
+  const SweepValues& v = row.sweep;
+  const std::map<std::string, double> values = {
+      {"distance_m", v.distance_m},   {"yaw_deg", v.yaw_deg},         {"pitch_deg", v.pitch_deg},
+      {"roll_deg", v.roll_deg},       {"exposure_us", v.exposure_us}, {"size_mm", v.size_mm},
+      {"offset_x_mm", v.offset_x_mm}, {"offset_y_mm", v.offset_y_mm}, {"width_px", v.width_px}};
+  const auto it = values.find(axis);
+  return it == values.end() ? NAN : it->second;
+}
+
+}  // namespace
+
+std::string BootstrapTableMarkdown(const std::vector<FrameRow>& rows, const std::string& axis) {
+  // detector -> axis value -> translation errors of the posed rows.
+  std::map<std::string, std::map<double, std::vector<double>>> errors;
+  std::set<double> values;
+  for (const FrameRow& r : rows) {
+    const double x = AxisValue(r, axis);
+    if (r.marker < 0 || !std::isfinite(x)) continue;
+    values.insert(x);
+    auto& cell = errors[r.detector][x];
+    if (r.has_pose && std::isfinite(r.error.translation_norm_mm)) cell.push_back(r.error.translation_norm_mm);
+  }
+  if (values.empty()) return "";
+  std::string md = "## Translation error by " + axis + " (mean, 95 % bootstrap interval, n)\n\n";
+  md += "Percentile bootstrap of the mean over the posed frames of each cell (" +
+        std::to_string(kBootstrapResamples) + " resamples, seed " + std::to_string(kBootstrapSeed) +
+        "); mm.\n\n| detector |";
+  std::string rule = "|---|";
+  for (const double x : values) {
+    md += " " + axis + " = " + Fmt(x, 4) + " |";
+    rule += "---|";
+  }
+  md += "\n" + rule + "\n";
+  for (const auto& [detector, cells] : errors) {
+    md += "| " + detector + " |";
+    for (const double x : values) {
+      const auto it = cells.find(x);
+      const std::vector<double> e = it == cells.end() ? std::vector<double>() : it->second;
+      if (e.empty()) {
+        md += " - |";
+        continue;
+      }
+      const BootstrapInterval ci = BootstrapMeanInterval(e, kBootstrapResamples, kBootstrapSeed);
+      md += " " + Fmt(ci.mean) + (e.size() > 1 ? " [" + Fmt(ci.lo) + ", " + Fmt(ci.hi) + "]" : "") + " (" +
+            std::to_string(e.size()) + ") |";
+    }
+    md += "\n";
+  }
+  return md + "\n";
+}
+
+BootstrapInterval BootstrapMeanInterval(const std::vector<double>& values, int resamples, uint64_t seed) {
+  BootstrapInterval out;
+  if (values.empty()) return out;
+  double sum = 0;
+  for (const double v : values) sum += v;
+  out.mean = sum / values.size();
+  Rng rng(seed);
+  std::vector<double> means;
+  means.reserve(static_cast<size_t>(resamples));
+  const int n = static_cast<int>(values.size());
+  for (int b = 0; b < resamples; ++b) {
+    double s = 0;
+    for (int i = 0; i < n; ++i) s += values[static_cast<size_t>(rng.UniformInt(0, n - 1))];
+    means.push_back(s / n);
+  }
+  std::sort(means.begin(), means.end());
+  // Percentiles by the nearest rank.
+  const auto rank = [&](double q) {
+    return means[static_cast<size_t>(std::clamp(std::ceil(q * resamples) - 1, 0.0, resamples - 1.0))];
+  };
+  out.lo = rank(0.025);
+  out.hi = rank(0.975);
+  return out;
+}
+
+std::string RenderConditionsSentence(const std::string& experiment_file) {
+  if (experiment_file.empty()) {
+    return "Render conditions: not known here (a dataset given to ringsim validate; its labels record them).";
+  }
+  const ConfigNode experiment = ConfigNode::LoadFile(experiment_file);
+  const std::string scene_file = ResolvePath(experiment_file, experiment.String("scene"));
+  const ConfigNode scene = ConfigNode::LoadFile(scene_file);
+  std::vector<std::string> physics;
+  for (const char* key : {"light", "optics", "sensor", "exposure_us", "motion"}) {
+    if (scene.Has(key)) physics.push_back(key);
+  }
+  const bool lab = scene.Has("gltf") || scene.Has("arm") || experiment.Has("arm");
+  const bool arm_noise = experiment.Has("arm_repeatability") || experiment.Has("arm");
+  std::string s = "Render conditions: ";
+  if (physics.empty()) {
+    s += "an **ideal camera** (pinhole with exact lens distortion, supersampled pixels, paper and ink "
+         "mapped linearly to grey levels). Not simulated: lens blur, diffraction, vignetting, sensor "
+         "noise, exposure, motion blur, lighting";
+  } else {
+    std::string list;
+    for (const auto& k : physics) list += (list.empty() ? "" : ", ") + k;
+    s += "a **physical camera** (scene sections: " + list + "): ";
+    s += scene.Has("optics") ? "lens PSF, defocus and vignetting are simulated" : "no lens model (ideal optics)";
+    s += scene.Has("sensor") ? "; the EMVA 1288 sensor adds shot, read and fixed-pattern noise and quantises"
+                             : "; no sensor noise";
+    s += scene.Has("motion") ? "; motion blur is simulated" : "; no motion blur";
+    s += ". Not simulated: aberrations beyond the PSF model, colour, rolling-shutter wobble unless "
+         "configured, specular reflections";
+  }
+  s += lab ? "; the scene is the **lab** (meshes and/or the UR5e arm, which can occlude the marker)"
+           : "; markers float in front of a uniform background";
+  s += arm_noise ? "; the true pose scatters around the arm's commanded pose (repeatability)." : ".";
+  return s + " (Experiment " + experiment_file + ", scene " + scene_file + ".)";
+}
+
 std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& paper_tables,
                            const std::vector<int>& tables, const std::vector<std::string>& plots) {
   std::string md = "# ringsim report: " + summary.value("experiment", std::string("?")) + "\n\n";
@@ -601,6 +725,7 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
   }
   EnsureWritableDirectory(out_dir + "/plots");
   std::vector<std::string> plots;
+  std::map<std::string, std::string> svgs;  // plot path -> SVG, inlined in report.html
   auto plot = [&](const std::string& file, const std::string& axis, const std::string& x_label,
                   const std::string& title, const std::string& y_label,
                   const std::function<double(const nlohmann::json&)>& y) {
@@ -608,8 +733,12 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     o.title = title;
     o.x_label = x_label;
     o.y_label = y_label;
-    WriteFileAtomic(out_dir + "/plots/" + file, LinePlotSvg(SeriesAlong(summary, axis, y), o));
+    // Errors can span decades (a detector near its range limit); rates cannot.
+    if (y_label.find("error") != std::string::npos) o.log_y_min_decades = 2;
+    const std::string svg = LinePlotSvg(SeriesAlong(summary, axis, y), o);
+    WriteFileAtomic(out_dir + "/plots/" + file, svg);
     plots.push_back("plots/" + file);
+    svgs["plots/" + file] = svg;
   };
   if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
     plot("error_vs_distance.svg", "distance_m", "distance [m]", "Translation error vs distance",
@@ -655,7 +784,8 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
       o.x_label = "exposure [us]";
       o.y_label = "h (outer / inner semi-major axis)";
       o.y_from_zero = false;
-      WriteFileAtomic(out_dir + "/plots/h_vs_exposure.svg", LinePlotSvg(series, o));
+      svgs["plots/h_vs_exposure.svg"] = LinePlotSvg(series, o);
+      WriteFileAtomic(out_dir + "/plots/h_vs_exposure.svg", svgs["plots/h_vs_exposure.svg"]);
       plots.push_back("plots/h_vs_exposure.svg");
     }
     // Fig. 7: delta-phi against u/v (bins of 0.1), one series per detector.
@@ -674,7 +804,8 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     o.title = "Inclination difference delta-phi vs u/v (paper Fig. 7)";
     o.x_label = "u/v (outer ellipse semi-major / semi-minor axis)";
     o.y_label = "mean delta-phi [deg]";
-    WriteFileAtomic(out_dir + "/plots/delta_phi_vs_u_over_v.svg", LinePlotSvg(series, o));
+    svgs["plots/delta_phi_vs_u_over_v.svg"] = LinePlotSvg(series, o);
+    WriteFileAtomic(out_dir + "/plots/delta_phi_vs_u_over_v.svg", svgs["plots/delta_phi_vs_u_over_v.svg"]);
     plots.push_back("plots/delta_phi_vs_u_over_v.svg");
   }
   std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
@@ -686,8 +817,20 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
       md.insert(title_end + 1, "\n" + description + " (" + experiment_file + ")\n");
     }
   }
+  // The render conditions, then the error table with bootstrap intervals (from frames.csv).
+  const size_t first_section = md.find("\n## ");
+  if (first_section != std::string::npos) {
+    md.insert(first_section + 1, RenderConditionsSentence(experiment_file) + "\n\n");
+  }
+  const std::string frames_csv = out_dir + "/frames.csv";
+  const size_t per_point = md.find("## Per sweep point\n");
+  const std::string axis = VaryingAxis(summary, {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us",
+                                                 "size_mm", "offset_x_mm", "offset_y_mm", "width_px"});
+  if (FileExists(frames_csv) && per_point != std::string::npos && !axis.empty()) {
+    md.insert(per_point, BootstrapTableMarkdown(ReadFramesCsv(frames_csv), axis));
+  }
   WriteFileAtomic(out_dir + "/report.md", md);
-  WriteFileAtomic(out_dir + "/report.html", MarkdownToHtml(md));
+  WriteFileAtomic(out_dir + "/report.html", MarkdownToHtml(md, svgs));
 }
 
 }  // namespace ringsim

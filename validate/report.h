@@ -1,4 +1,5 @@
-// report.md and report.html (same content) from a summary.json: per detector the headline
+// report.md and report.html (same content; the HTML page is self-contained, its plots inline
+// SVG) from a summary.json: the render conditions in one sentence, per detector the headline
 // figures, per sweep point tables, SVG plots (plots/*.svg: error and recognition rate vs
 // distance, error vs angle, recognition rate vs exposure; one line per detector), and, when
 // the experiment names paper tables, the paper's figures (configs/experiments/paper_tables.yaml)
@@ -6,9 +7,13 @@
 #pragma once
 
 #include <nlohmann/json.hpp>
+#include <cmath>
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "validate/frame_rows.h"
 
 namespace ringsim {
 
@@ -26,6 +31,22 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
 // a plain list of the ratios that disagree (other side of 1, or more than a factor 2 apart).
 std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summaries,
                             const nlohmann::json& paper_tables);
+
+// The report's table of mean translation error per detector and value of the swept `axis`
+// (distance_m, yaw_deg, ...), each cell with its 95 % percentile-bootstrap interval and n.
+std::string BootstrapTableMarkdown(const std::vector<FrameRow>& rows, const std::string& axis);
+constexpr int kBootstrapResamples = 2000;
+constexpr uint64_t kBootstrapSeed = 1;
+
+struct BootstrapInterval {
+  double mean = NAN, lo = NAN, hi = NAN;  // the sample mean and the 2.5 / 97.5 % percentiles
+};
+// Percentile bootstrap of the mean: `resamples` draws with replacement from `values`, seeded.
+BootstrapInterval BootstrapMeanInterval(const std::vector<double>& values, int resamples, uint64_t seed);
+
+// One sentence for a marker designer: ideal, physical or lab camera, what is and is not
+// simulated (from the experiment's base scene sections); "" experiment: a dataset run.
+std::string RenderConditionsSentence(const std::string& experiment_file);
 
 // paper_tables.yaml as JSON (numbers where the YAML scalar is one).
 nlohmann::json LoadPaperTables(const std::string& path);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <limits>
 
@@ -25,9 +26,49 @@ std::string Fmt(double v) {
   return buf;
 }
 
-const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#17becf"};
+// Colour-blind-safe hues (Okabe-Ito), one per family; the rest for other names by hash.
+struct FamilyStyle {
+  const char* family;
+  const char* colour;
+  const char* shape;  // circle | square | triangle | diamond
+};
+constexpr FamilyStyle kFamilies[] = {{"ring", "#0072b2", "circle"},
+                                     {"apriltag", "#e69f00", "square"},
+                                     {"aruco", "#009e73", "triangle"},
+                                     {"checkerboard", "#d55e00", "diamond"}};
+constexpr const char* kOtherColours[] = {"#cc79a7", "#56b4e9", "#000000", "#8c564b", "#999933"};
+
+const FamilyStyle* FamilyOf(const std::string& name) {
+  for (const auto& f : kFamilies) {
+    if (name.rfind(f.family, 0) == 0) return &f;
+  }
+  return nullptr;
+}
+
+std::string MarkerShape(const std::string& shape, double x, double y, const std::string& colour) {
+  const std::string stroke = "\" fill=\"white\" stroke=\"" + colour + "\" stroke-width=\"1.5\"/>\n";
+  if (shape == "square") {
+    return "<rect x=\"" + Fmt(x - 3.5) + "\" y=\"" + Fmt(y - 3.5) + "\" width=\"7\" height=\"7" + stroke;
+  }
+  if (shape == "triangle") {
+    return "<path d=\"M" + Fmt(x) + " " + Fmt(y - 4.5) + " L" + Fmt(x + 4) + " " + Fmt(y + 3) + " L" +
+           Fmt(x - 4) + " " + Fmt(y + 3) + " Z" + stroke;
+  }
+  if (shape == "diamond") {
+    return "<path d=\"M" + Fmt(x) + " " + Fmt(y - 4.5) + " L" + Fmt(x + 4.5) + " " + Fmt(y) + " L" + Fmt(x) +
+           " " + Fmt(y + 4.5) + " L" + Fmt(x - 4.5) + " " + Fmt(y) + " Z" + stroke;
+  }
+  return "<circle cx=\"" + Fmt(x) + "\" cy=\"" + Fmt(y) + "\" r=\"3.5" + stroke;
+}
 
 }  // namespace
+
+std::string SeriesColour(const std::string& name) {
+  if (const FamilyStyle* f = FamilyOf(name)) return f->colour;
+  uint32_t hash = 2166136261u;  // FNV-1a: the same name, the same colour, in every report
+  for (const char c : name) hash = (hash ^ static_cast<uint8_t>(c)) * 16777619u;
+  return kOtherColours[hash % (sizeof(kOtherColours) / sizeof(kOtherColours[0]))];
+}
 
 std::vector<double> NiceTicks(double lo, double hi, int target) {
   if (!(hi > lo)) return {lo};
@@ -50,28 +91,46 @@ std::vector<double> NiceTicks(double lo, double hi, int target) {
 std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions& o) {
   const double left = 70, right = 150, top = 36, bottom = 50;
   const double w = o.width_px, h = o.height_px;
+  // Log axis: decide on the positive values, then plot log10(y) on a linear axis.
+  double pos_lo = std::numeric_limits<double>::infinity(), pos_hi = 0;
+  for (const auto& s : series) {
+    for (const double y : s.y) {
+      if (std::isfinite(y) && y > 0) pos_lo = std::min(pos_lo, y), pos_hi = std::max(pos_hi, y);
+    }
+  }
+  const bool log_y = o.log_y_min_decades > 0 && pos_hi > 0 &&
+                     std::log10(pos_hi / pos_lo) >= o.log_y_min_decades;
+  auto ty = [&](double y) { return log_y ? (y > 0 ? std::log10(y) : NAN) : y; };
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
   for (const auto& s : series) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
+      const double y = ty(s.y[i]);
+      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) continue;
       x_lo = std::min(x_lo, s.x[i]);
       x_hi = std::max(x_hi, s.x[i]);
-      y_lo = std::min(y_lo, s.y[i]);
-      y_hi = std::max(y_hi, s.y[i]);
+      y_lo = std::min(y_lo, y);
+      y_hi = std::max(y_hi, y);
     }
   }
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
-  if (o.y_from_zero) y_lo = std::min(0.0, y_lo);
+  if (o.y_from_zero && !log_y) y_lo = std::min(0.0, y_lo);
+  if (log_y) y_lo = std::floor(y_lo), y_hi = std::ceil(y_hi);  // whole decades
   if (x_hi <= x_lo) x_hi = x_lo + 1;
   if (y_hi <= y_lo) y_hi = y_lo + 1;
-  const auto xt = NiceTicks(x_lo, x_hi), yt = NiceTicks(y_lo, y_hi);
+  const auto xt = NiceTicks(x_lo, x_hi);
+  std::vector<double> yt;  // in plotted units (log10 for a log axis)
+  if (log_y) {
+    for (double d = y_lo; d <= y_hi + 1e-9; d += 1) yt.push_back(d);
+  } else {
+    yt = NiceTicks(y_lo, y_hi);
+  }
   x_lo = std::min(x_lo, xt.front());
   x_hi = std::max(x_hi, xt.back());
   y_lo = std::min(y_lo, yt.front());
   y_hi = std::max(y_hi, yt.back());
   auto px = [&](double x) { return left + (x - x_lo) / (x_hi - x_lo) * (w - left - right); };
   auto py = [&](double y) { return h - bottom - (y - y_lo) / (y_hi - y_lo) * (h - top - bottom); };
-  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + Fmt(w) + "\" height=\"" +
+  std::string svg = "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"ringsim-plot\" width=\"" + Fmt(w) + "\" height=\"" +
                     Fmt(h) + "\" viewBox=\"0 0 " + Fmt(w) + " " + Fmt(h) +
                     "\" font-family=\"sans-serif\" font-size=\"12\">\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
@@ -86,36 +145,45 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
   for (double t : yt) {
     svg += "<line x1=\"" + Fmt(left) + "\" y1=\"" + Fmt(py(t)) + "\" x2=\"" + Fmt(w - right) + "\" y2=\"" +
            Fmt(py(t)) + "\" stroke=\"#ddd\"/>\n";
-    svg += "<text x=\"" + Fmt(left - 6) + "\" y=\"" + Fmt(py(t) + 4) + "\" text-anchor=\"end\">" + Fmt(t) +
-           "</text>\n";
+    svg += "<text x=\"" + Fmt(left - 6) + "\" y=\"" + Fmt(py(t) + 4) + "\" text-anchor=\"end\">" +
+           Fmt(log_y ? std::pow(10.0, t) : t) + "</text>\n";
   }
   svg += "<rect x=\"" + Fmt(left) + "\" y=\"" + Fmt(top) + "\" width=\"" + Fmt(w - left - right) +
          "\" height=\"" + Fmt(h - top - bottom) + "\" fill=\"none\" stroke=\"black\"/>\n";
   svg += "<text x=\"" + Fmt((left + w - right) / 2) + "\" y=\"" + Fmt(h - 12) + "\" text-anchor=\"middle\">" +
          Escape(o.x_label) + "</text>\n";
   svg += "<text transform=\"translate(16," + Fmt((top + h - bottom) / 2) +
-         ") rotate(-90)\" text-anchor=\"middle\">" + Escape(o.y_label) + "</text>\n";
+         ") rotate(-90)\" text-anchor=\"middle\">" + Escape(o.y_label + (log_y ? " (log scale)" : "")) +
+         "</text>\n";
   for (size_t k = 0; k < series.size(); ++k) {
     const auto& s = series[k];
-    const std::string colour = kColours[k % (sizeof(kColours) / sizeof(kColours[0]))];
-    std::string path;
+    const FamilyStyle* family = FamilyOf(s.name);
+    const std::string colour = SeriesColour(s.name);
+    const std::string shape = family ? family->shape : "circle";
+    const bool dashed = !family || s.name != family->family;
+    const std::string dash = dashed ? "\" stroke-dasharray=\"6 3" : "";
+    std::string path, markers;
     bool pen = false;
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      const double y = ty(s.y[i]);
+      if (!std::isfinite(s.x[i]) || !std::isfinite(y)) {
         pen = false;
         continue;
       }
-      path += (pen ? " L" : " M") + Fmt(px(s.x[i])) + " " + Fmt(py(s.y[i]));
+      path += (pen ? " L" : " M") + Fmt(px(s.x[i])) + " " + Fmt(py(y));
       pen = true;
-      svg += "<circle cx=\"" + Fmt(px(s.x[i])) + "\" cy=\"" + Fmt(py(s.y[i])) + "\" r=\"3\" fill=\"" +
-             colour + "\"/>\n";
+      markers += MarkerShape(shape, px(s.x[i]), py(y), colour);
     }
     if (!path.empty()) {
-      svg += "<path d=\"" + path + "\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"1.5\"/>\n";
+      svg += "<path class=\"series\" data-name=\"" + Escape(s.name) + "\" d=\"" + path +
+             "\" fill=\"none\" stroke=\"" + colour + "\" stroke-opacity=\"0.85\" stroke-width=\"1.5" + dash +
+             "\"/>\n";
     }
+    svg += markers;
     const double ly = top + 14 + 18 * k;
     svg += "<line x1=\"" + Fmt(w - right + 10) + "\" y1=\"" + Fmt(ly - 4) + "\" x2=\"" + Fmt(w - right + 30) +
-           "\" y2=\"" + Fmt(ly - 4) + "\" stroke=\"" + colour + "\" stroke-width=\"2\"/>\n";
+           "\" y2=\"" + Fmt(ly - 4) + "\" stroke=\"" + colour + "\" stroke-width=\"2" + dash + "\"/>\n";
+    svg += MarkerShape(shape, w - right + 20, ly - 4, colour);
     svg += "<text x=\"" + Fmt(w - right + 35) + "\" y=\"" + Fmt(ly) + "\">" + Escape(s.name) + "</text>\n";
   }
   svg += "</svg>\n";
