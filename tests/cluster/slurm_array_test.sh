@@ -143,7 +143,7 @@ EOF
 }
 
 # Reference: one process.
-"$ringsim" sweep --config experiment.yaml --out single --progress none --threads 1 >/dev/null 2>log/single.err
+"$ringsim" sweep --config experiment.yaml --out single --progress none >/dev/null 2>log/single.err
 
 # 1. The whole array, then merge.
 job=$(submit 0-3 "$work/run1")
