@@ -58,14 +58,23 @@ def colour_pixels(image, rgb, tol=40):
 
 
 def main():
-    ringsim, browser, source, work = sys.argv[1:5]
+    ringsim, browser, _source, work = sys.argv[1:5]
     shutil.rmtree(work, ignore_errors=True)
     os.makedirs(work)
+    # A small ideal camera (640 x 512), so the sweep costs seconds, not a minute.
+    scene = os.path.join(work, "scene.yaml")
+    with open(scene, "w") as f:
+        f.write("camera: {width: 640, height: 512, fx: 1200, fy: 1200, cx: 319.5, cy: 255.5, "
+                "distortion: [0, 0, 0, 0, 0]}\n"
+                "render: {samples_per_pixel: 16}\n"
+                "markers: [{family: ring, id: 0, size_mm: 90, cam_from_marker: "
+                "{rvec_rad: [3.14159265358979, 0, 0], translation_m: [0, 0, 1]}}]\n"
+                "background: {reflectance: 0.5}\nseed: 1\n")
     config = os.path.join(work, "browser.yaml")
     with open(config, "w") as f:
         f.write("name: browser\n"
                 "description: ring and ArUco, 1-2 m, 0 and 30 deg (the browser test).\n"
-                f"scene: {os.path.join(source, 'configs', 'scenes', 'default.yaml')}\n"
+                "scene: scene.yaml\n"
                 "markers: [{family: ring, size_mm: 90}, {family: aruco, id: 1, size_mm: 90}]\n"
                 "detectors: [ring, aruco]\n"
                 "sweep: {distance_m: [1.0, 2.0], yaw_deg: [0, 30]}\n"

@@ -87,11 +87,11 @@ slurmd -D -f "$SLURM_CONF" >log/slurmd.out 2>&1 &
 pids+=($!)
 wait_for "sinfo -h -o %T 2>/dev/null | grep -q idle" 60 || fail "the node did not come up"
 
-# A small experiment: 4 distances x 10 frames of one ring, 40 frames, 10 per shard (64 spp, so
+# A small experiment: 4 distances x 10 frames of one ring, 40 frames, 10 per shard (36 spp, so
 # that a shard runs for seconds and can be cancelled between its first and last frame).
 cat > scene.yaml <<'EOF'
 camera: {width: 480, height: 360, fx: 900, fy: 900, cx: 239.5, cy: 179.5, distortion: [0, 0, 0, 0, 0]}
-render: {samples_per_pixel: 64}
+render: {samples_per_pixel: 36}
 markers:
   - {family: ring, id: 0, size_mm: 90, cam_from_marker: {rvec_rad: [3.14159265358979, 0, 0], translation_m: [0, 0, 1]}}
 background: {reflectance: 0.5}
