@@ -5,6 +5,7 @@
 
 #include "core/json_io.h"
 #include "core/rng.h"
+#include "render/camera_response.h"
 #include "render/lens.h"
 #include "render/optics.h"
 
@@ -96,7 +97,11 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
   CameraFrame out;
   if (!HasPhysics(scene)) {
     out.rendered = RenderFrame(scene, options, stats);
-    if (scene.render.bit_depth == 16) {
+    if (scene.camera_model) {
+      // An 8-bit camera fitted to photographs (scene/camera_model.h).
+      out.grey8 = ApplyCameraModel(out.rendered.radiance, scene.camera, *scene.camera_model,
+                                   DeriveSeed(options.sample_seed, 1));
+    } else if (scene.render.bit_depth == 16) {
       out.grey16 = IdealGrey16(out.rendered.radiance);
     } else {
       out.grey8 = IdealGrey8(out.rendered.radiance);
@@ -219,6 +224,9 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
 }
 
 void AddCameraPhysicsToLabel(const Scene& scene, const CameraFrame& frame, nlohmann::json* label) {
+  if (scene.camera_model) {
+    (*label)["camera_model"] = CameraModelToJson(*scene.camera_model);
+  }
   if (!HasPhysics(scene)) return;
   nlohmann::json& markers = (*label)["markers"];
   for (size_t i = 0; i < frame.marker_poses.size() && i < markers.size(); ++i) {

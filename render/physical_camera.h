@@ -8,6 +8,9 @@
 //   -> mean electrons           IrradianceToElectrons (QE, pixel area, exposure)
 //   -> digital numbers          ApplySensor (shot, dark, DSNU, PRNU, read noise, clip, ADC)
 //
+// A scene with a fitted `camera_model` (scene/camera_model.h) renders ideally and then goes
+// through ApplyCameraModel (render/camera_response.h).
+//
 // Which stages run follows the scene (every section optional, DESIGN §6):
 //  - no light/optics/sensor/motion/exposure section: the ideal renderer alone;
 //  - light absent: the default LightSettings (800 lx) when a later stage needs physical units;
@@ -92,7 +95,8 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
 // marker "cam_from_marker_open" / "cam_from_marker_close" (poses when the first row's shutter
 // opens and the last row's closes; "cam_from_marker" is the mid-exposure pose), and a
 // top-level "camera_physics" object with the light, optics, sensor and motion settings used,
-// the shutter times and the sensor's clipping counts. No-op for an ideal scene.
+// the shutter times and the sensor's clipping counts; a top-level "camera_model" object for a
+// scene with a fitted camera model. No-op for an ideal scene.
 void AddCameraPhysicsToLabel(const Scene& scene, const CameraFrame& frame, nlohmann::json* label);
 
 }  // namespace ringsim

@@ -243,6 +243,7 @@ const std::vector<std::string>& SceneTopLevelKeys() {
       "light", "optics", "sensor", "exposure_us", "motion",
       // gltf / arm: meshes in the world and the arm that carries a marker (scene.h).
       "gltf", "arm", "world_from_cam",
+      "camera_model",  // a fitted camera model file (scene/camera_model.h)
   };
   return kKeys;
 }
@@ -290,6 +291,20 @@ Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) 
           LoadCameraPresetPhysics(presets_dir + "/" + camera.String("preset") + ".yaml");
     }
     scene.physics = ParsePhysicsSections(root, preset_physics);
+  }
+  if (root.Has("camera_model")) {
+    for (const std::string& key : PhysicsSceneKeys()) {
+      if (root.Has(key)) {
+        throw root.MakeError("camera_model", "a fitted camera model replaces the physical "
+                                             "sections; remove `" + key + "` or `camera_model`");
+      }
+    }
+    const std::string path = SceneRelativePath(root, "camera_model");
+    try {
+      scene.camera_model = LoadCameraModelFile(path);
+    } catch (const Error& e) {
+      throw root.MakeError("camera_model", e.what());
+    }
   }
   scene.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
 

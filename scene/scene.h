@@ -33,6 +33,7 @@
 
 #include "core/camera.h"
 #include "core/rigid3d.h"
+#include "scene/camera_model.h"
 #include "scene/gltf_scene.h"
 #include "scene/marker_model.h"
 #include "scene/physics_config.h"
@@ -81,6 +82,10 @@ struct Scene {
   uint64_t seed = 0;
   // light / optics / sensor / exposure_us / motion (scene/physics_config.h); absent: ideal.
   PhysicsSettings physics;
+  // `camera_model: FILE` (scene/camera_model.h, relative to the scene file): a camera fitted
+  // to photographs, applied to the ideal render instead of the physical sections (a scene
+  // gives one or the other).
+  std::optional<CameraModel> camera_model;
   std::optional<ArmState> arm;  // set by an `arm:` section or by a sweep that moves an arm
   // Triangle meshes the renderer draws (render/embree_scene.h), vertices in the world frame:
   // one entry per `gltf:` file, plus the arm's posed links. Shared, so that copying a Scene

@@ -7,7 +7,7 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   get_filename_component(name ${source} NAME_WE)
   add_executable(${name} ${source} test_util.cc)
   target_link_libraries(${name} PRIVATE
-    ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate
+    ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate ringsim_calib
     ringsim_warnings GTest::gtest_main GTest::gmock
     opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
     apriltag::apriltag Threads::Threads)

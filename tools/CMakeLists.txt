@@ -1,7 +1,7 @@
 file(GLOB RINGSIM_TOOL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 add_executable(ringsim ${RINGSIM_TOOL_SOURCES})
 target_link_libraries(ringsim PRIVATE
-  ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate
+  ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate ringsim_calib
   ringsim_warnings CLI11::CLI11 opencv_core opencv_imgcodecs opencv_imgproc opencv_aruco
   apriltag::apriltag)
 # Users expect build/ringsim (DESIGN §6).

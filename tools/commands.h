@@ -15,5 +15,7 @@ void AddSweepCommand(CLI::App& app);
 void AddValidateCommand(CLI::App& app);
 void AddMergeCommand(CLI::App& app);
 void AddTable11Command(CLI::App& app);  // in cmd_merge.cc
+void AddCameraCommand(CLI::App& app);
+void AddTwinCommand(CLI::App& app);
 
 }  // namespace ringsim::tools

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   ringsim::tools::AddValidateCommand(app);
   ringsim::tools::AddMergeCommand(app);
   ringsim::tools::AddTable11Command(app);
+  ringsim::tools::AddCameraCommand(app);
+  ringsim::tools::AddTwinCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

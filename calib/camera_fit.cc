@@ -1,0 +1,419 @@
+#include "calib/camera_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "core/rng.h"
+#include "render/camera_response.h"
+
+namespace ringsim {
+namespace {
+
+constexpr double kGaussian1090 = 2.5631;  // 10-90 % rise of a Gaussian edge, in sigma
+constexpr double kBox1090Px = 0.8;        // 10-90 % rise of the pixel's box filter alone
+// Squares brighter than this are near the 8-bit ceiling: clipping takes their noise away and
+// bends their level, so photon transfer and the level fits leave them out.
+constexpr double kUnclippedMaxDn = 240;
+// The unclipped paper levels must span this much for the level line of step 3.
+constexpr double kMinLevelSpanDn = 15;
+
+double Phi(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+// sigma whose edge rises over `width_px` (step 7); at least 0.05 px.
+double SigmaForWidth(double width_px) {
+  return std::max(0.05, std::sqrt(std::max(0.0, width_px * width_px - kBox1090Px * kBox1090Px)) /
+                            kGaussian1090);
+}
+
+struct ToneFit {
+  double gamma = 1;
+  double rms = 0;
+};
+
+// Step 3 on the pooled profile, binned at 0.1 px (median p per bin).
+ToneFit FitTone(const std::vector<Eigen::Vector2d>& profile, double e_ink, double e_paper,
+                double window_px) {
+  constexpr double kBinPx = 0.1;
+  std::map<int, std::vector<double>> bins;
+  for (const auto& s : profile) bins[static_cast<int>(std::floor(s.x() / kBinPx))].push_back(s.y());
+  std::vector<double> d, p, w;
+  for (auto& [bin, values] : bins) {
+    if (values.size() < 5) continue;
+    d.push_back((bin + 0.5) * kBinPx);
+    w.push_back(static_cast<double>(values.size()));
+    p.push_back(MedianOf(values));
+  }
+  ToneFit best;
+  double best_cost = std::numeric_limits<double>::infinity();
+  double total_w = 0;
+  for (double wi : w) total_w += wi;
+  if (d.empty()) return best;
+  for (double gamma = 0.3; gamma <= 3.0 + 1e-9; gamma += 0.05) {
+    const double gi = std::pow(e_ink, 1 / gamma), gp = std::pow(e_paper, 1 / gamma);
+    for (double s = 0.2; s <= std::min(3.0, window_px / 2); s += 0.02) {
+      for (double d0 = -1.0; d0 <= 1.0 + 1e-9; d0 += 0.05) {
+        double cost = 0;
+        for (size_t i = 0; i < d.size(); ++i) {
+          const double e = e_ink + (e_paper - e_ink) * Phi((d[i] - d0) / s);
+          const double r = p[i] - (std::pow(e, 1 / gamma) - gi) / (gp - gi);
+          cost += w[i] * r * r;
+        }
+        if (cost < best_cost) {
+          best_cost = cost;
+          best.gamma = gamma;
+        }
+      }
+    }
+  }
+  best.rms = std::sqrt(best_cost / total_w);
+  return best;
+}
+
+// Black and white so that levels with effective exposures alpha_paper > alpha_ink (the
+// (E V)^(1/gamma) of each) come out at paper_dn and ink_dn; black >= 0.
+void SolveLevels(double paper_dn, double ink_dn, double alpha_paper, double alpha_ink,
+                 CameraModel* model) {
+  double span = (paper_dn - ink_dn) / std::max(1e-6, alpha_paper - alpha_ink);
+  double black = paper_dn - span * alpha_paper;
+  if (black < 0) {  // more ink light than the reflectances allow (flare): keep paper right
+    black = 0;
+    span = paper_dn / std::max(1e-6, alpha_paper);
+  }
+  model->black_level_dn = std::min(black, 254.0);
+  model->white_level_dn = std::clamp(model->black_level_dn + std::max(span, 1.0),
+                                     model->black_level_dn + 1, 4096.0);
+}
+
+// Variances `v_ink`, `v_paper` at levels ink_dn < paper_dn as read^2 + gain (level - black).
+void SolveNoise(double v_ink, double v_paper, double ink_dn, double paper_dn, CameraModel* model) {
+  double gain = (v_paper - v_ink) / std::max(1.0, paper_dn - ink_dn);
+  gain = std::clamp(gain, 0.0, 16.0);
+  const double read2 = std::max(0.0, v_ink - gain * std::max(0.0, ink_dn - model->black_level_dn));
+  model->shot_noise_gain_dn = gain;
+  model->read_noise_dn = std::min(64.0, std::sqrt(read2));
+}
+
+// Photon-transfer points: the median level and variance of the ink squares and of the
+// unclipped paper squares, each the median over photos (all paper photos when every one is
+// clipped).
+struct NoiseLevels {
+  double ink_dn = 0, v_ink = 0, paper_dn = 0, v_paper = 0;
+};
+NoiseLevels NoiseAtLevels(const std::vector<BoardImageStats>& stats) {
+  std::vector<double> ink, v_ink, paper, v_paper, paper_all, v_paper_all;
+  for (const auto& s : stats) {
+    if (std::isfinite(s.noise_ink_dn)) {
+      ink.push_back(s.ink_dn);
+      v_ink.push_back(s.noise_ink_dn * s.noise_ink_dn);
+    }
+    if (std::isfinite(s.noise_paper_dn)) {
+      paper_all.push_back(s.paper_dn);
+      v_paper_all.push_back(s.noise_paper_dn * s.noise_paper_dn);
+      if (s.paper_dn <= kUnclippedMaxDn) {
+        paper.push_back(s.paper_dn);
+        v_paper.push_back(s.noise_paper_dn * s.noise_paper_dn);
+      }
+    }
+  }
+  if (paper.empty()) {
+    paper = paper_all;
+    v_paper = v_paper_all;
+  }
+  return {MedianOf(ink), MedianOf(v_ink), MedianOf(paper), MedianOf(v_paper)};
+}
+
+// w = A + B r^2 over the edges; B = 0 unless r^2 spans >= 0.2.
+Eigen::Vector2d FitWidthField(const std::vector<BoardImageStats>& stats) {
+  std::vector<double> r2, width;
+  for (const auto& s : stats) {
+    for (const auto& e : s.edges) {
+      r2.push_back(e.radius * e.radius);
+      width.push_back(e.width_px);
+    }
+  }
+  if (r2.empty()) return {0, 0};
+  const auto [lo, hi] = std::minmax_element(r2.begin(), r2.end());
+  if (*hi - *lo < 0.2 || r2.size() < 10) return {MedianOf(width), 0};
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < r2.size(); ++i) {
+    const Eigen::Vector2d row(1, r2[i]);
+    ata += row * row.transpose();
+    atb += row * width[i];
+  }
+  return ata.ldlt().solve(atb);
+}
+
+std::vector<BoardImageStats> MeasureAll(const std::vector<BoardPhoto>& photos,
+                                        const std::vector<ImageU8>& images,
+                                        const CheckerboardLayout& layout,
+                                        const BoardStatsOptions& options) {
+  std::vector<BoardImageStats> out;
+  for (size_t i = 0; i < photos.size(); ++i) {
+    out.push_back(MeasureBoardImage(images[i], photos[i].view, layout, options));
+  }
+  return out;
+}
+
+}  // namespace
+
+void CameraFitOptions::Check() const {
+  RINGSIM_CHECK(iterations >= 0 && iterations <= 50);
+  stats.Check();
+}
+
+BoardStatsSummary Summarise(const std::vector<BoardImageStats>& stats) {
+  std::vector<double> paper, ink, noise_paper, noise_ink, width;
+  for (const auto& s : stats) {
+    paper.push_back(s.paper_dn);
+    ink.push_back(s.ink_dn);
+    noise_paper.push_back(s.noise_paper_dn);
+    noise_ink.push_back(s.noise_ink_dn);
+    width.push_back(s.edge_width_px);
+  }
+  return {MedianOf(paper), MedianOf(ink), MedianOf(noise_paper), MedianOf(noise_ink),
+          MedianOf(width)};
+}
+
+double MatchExposure(const BoardPhoto& photo, double photo_paper_dn, const CheckerboardLayout& layout,
+                     const CameraModel& model, uint64_t noise_seed, const BoardStatsOptions& options,
+                     int rounds) {
+  const double e_paper = photo.view.scene.render.paper_reflectance;
+  const double span = model.white_level_dn - model.black_level_dn;
+  // Analytic: the paper squares' median fall-off, the tone curve inverted.
+  const BoardImageStats ideal = MeasureBoardImage(photo.image, photo.view, layout, options);
+  std::vector<double> fall_off;
+  for (const auto& sq : ideal.squares) {
+    if (!sq.black) fall_off.push_back(CameraModelVignetting(model, sq.radius));
+  }
+  const double v = fall_off.empty() ? 1.0 : MedianOf(fall_off);
+  auto linear = [&](double dn) {
+    return std::pow(std::clamp((dn - model.black_level_dn) / span, 1e-4, 1.0), model.gamma);
+  };
+  double exposure = std::clamp(linear(photo_paper_dn) / (e_paper * v), 1e-3, 1e3);
+  for (int round = 0; round < rounds; ++round) {
+    const ImageU8 twin =
+        ApplyCameraModel(photo.view.reflectance, photo.view.scene.camera, model, noise_seed, exposure);
+    const double twin_paper = MeasureBoardImage(twin, photo.view, layout, options).paper_dn;
+    if (!std::isfinite(twin_paper)) break;
+    exposure = std::clamp(exposure * linear(photo_paper_dn) / linear(twin_paper), 1e-3, 1e3);
+  }
+  return exposure;
+}
+
+CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
+                                const CheckerboardLayout& layout, const CameraFitOptions& options) {
+  options.Check();
+  RINGSIM_CHECK(!photos.empty());
+  CameraFitSummary summary;
+  summary.photos = static_cast<int>(photos.size());
+  CameraModel& model = summary.model;
+  const CameraIntrinsics& camera = photos[0].view.scene.camera;
+  const double e_paper = photos[0].view.scene.render.paper_reflectance;
+  const double e_ink = photos[0].view.scene.render.ink_reflectance;
+
+  // Step 1.
+  std::vector<ImageU8> images;
+  for (const auto& p : photos) images.push_back(p.image);
+  const std::vector<BoardImageStats> measured = MeasureAll(photos, images, layout, options.stats);
+  summary.photo = Summarise(measured);
+
+  // Step 2.
+  std::map<int, int> votes;
+  for (const auto& p : photos) {
+    if (p.jpeg) ++votes[p.jpeg->quality];
+  }
+  if (!votes.empty()) {
+    model.jpeg_quality = std::max_element(votes.begin(), votes.end(), [](auto a, auto b) {
+                           return a.second < b.second;
+                         })->first;
+    for (const auto& p : photos) {
+      if (p.jpeg && p.jpeg->quality == model.jpeg_quality) summary.jpeg_table_error = p.jpeg->table_error;
+    }
+  }
+
+  // Step 3: the tone curve, from the levels when the photos' exposures differ, else from the
+  // edge profile.
+  std::vector<Eigen::Vector2d> profile;
+  for (const auto& s : measured) profile.insert(profile.end(), s.profile.begin(), s.profile.end());
+  const ToneFit tone = FitTone(profile, e_ink, e_paper, options.stats.edge_window_px);
+  summary.profile_gamma = tone.gamma;
+  summary.tone_rms = tone.rms;
+  model.gamma = tone.gamma;
+  const double ratio = e_ink / e_paper;
+  {
+    std::vector<std::pair<double, double>> levels;  // (paper, ink) of unclipped photos
+    for (const auto& s : measured) {
+      if (s.paper_dn <= kUnclippedMaxDn && std::isfinite(s.ink_dn)) levels.emplace_back(s.paper_dn, s.ink_dn);
+    }
+    double lo = 255, hi = 0;
+    for (const auto& [p, i] : levels) {
+      lo = std::min(lo, p);
+      hi = std::max(hi, p);
+    }
+    if (levels.size() >= 3 && hi - lo >= kMinLevelSpanDn) {
+      // ink = black + (paper - black) k, k = ratio^(1 / gamma): a line over the photos.
+      Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+      Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+      for (const auto& [p, i] : levels) {
+        const Eigen::Vector2d row(1, p);
+        ata += row * row.transpose();
+        atb += row * i;
+      }
+      const Eigen::Vector2d line = ata.ldlt().solve(atb);
+      double k = line[1], black = k < 1 ? line[0] / (1 - k) : -1;
+      if (!(black >= 0) || !(k > 0 && k < 1)) {  // through the origin: black 0
+        double num = 0, den = 0;
+        for (const auto& [p, i] : levels) {
+          num += p * i;
+          den += p * p;
+        }
+        k = std::clamp(num / den, 1e-3, 0.99);
+        black = 0;
+      }
+      model.gamma = std::clamp(std::log(ratio) / std::log(k), 0.2, 5.0);
+      model.black_level_dn = std::min(black, 200.0);
+      summary.levels_from_exposures = true;
+    }
+  }
+  if (!summary.levels_from_exposures) {
+    SolveLevels(summary.photo.paper_dn, summary.photo.ink_dn, std::pow(e_paper, 1 / model.gamma),
+                std::pow(e_ink, 1 / model.gamma), &model);
+  } else {
+    model.white_level_dn = model.black_level_dn +
+                           (summary.photo.paper_dn - model.black_level_dn) / std::pow(e_paper, 1 / model.gamma);
+  }
+
+  // Step 4, then white again at the squares' median fall-off (white refers to r = 0 and to the
+  // median photo's exposure).
+  {
+    struct Point {
+      size_t photo;
+      double r2, u;
+    };
+    std::vector<Point> points;
+    for (size_t i = 0; i < measured.size(); ++i) {
+      for (const auto& sq : measured[i].squares) {
+        if (sq.black || sq.median_dn > kUnclippedMaxDn) continue;
+        const double x = (sq.median_dn - model.black_level_dn) /
+                         (model.white_level_dn - model.black_level_dn);
+        if (x > 0) points.push_back({i, sq.radius * sq.radius, std::pow(x, model.gamma)});
+      }
+    }
+    double k2 = 0;
+    std::vector<double> c(measured.size(), 1.0);
+    double r2_lo = 1, r2_hi = 0;
+    for (const auto& p : points) {
+      r2_lo = std::min(r2_lo, p.r2);
+      r2_hi = std::max(r2_hi, p.r2);
+    }
+    if (points.size() >= 10 && r2_hi - r2_lo >= 0.05) {
+      for (int round = 0; round < 20; ++round) {  // alternate c_photo and k2 (bilinear)
+        std::vector<double> sum(measured.size(), 0), count(measured.size(), 0);
+        for (const auto& p : points) {
+          sum[p.photo] += p.u / (1 + k2 * p.r2);
+          count[p.photo] += 1;
+        }
+        for (size_t i = 0; i < c.size(); ++i) c[i] = count[i] > 0 ? sum[i] / count[i] : 1.0;
+        double num = 0, den = 0;
+        for (const auto& p : points) {
+          num += p.r2 * (p.u / c[p.photo] - 1);
+          den += p.r2 * p.r2;
+        }
+        k2 = std::clamp(num / den, -0.9, 0.5);
+      }
+    }
+    double ss = 0;
+    for (const auto& p : points) {
+      const double r = p.u / (c[p.photo] * (1 + k2 * p.r2)) - 1;
+      ss += r * r;
+    }
+    summary.vignetting_rms = points.empty() ? 0 : std::sqrt(ss / points.size());
+    model.vignetting_k2 = k2;
+    std::vector<double> fall_off;
+    for (const auto& p : points) fall_off.push_back(1 + k2 * p.r2);
+    const double v = fall_off.empty() ? 1.0 : MedianOf(fall_off);
+    model.white_level_dn = std::clamp(
+        model.black_level_dn + (summary.photo.paper_dn - model.black_level_dn) /
+                                   std::pow(e_paper * v, 1 / model.gamma),
+        model.black_level_dn + 1, 4096.0);
+  }
+
+  // Step 6.
+  const NoiseLevels photo_noise = NoiseAtLevels(measured);
+  SolveNoise(photo_noise.v_ink, photo_noise.v_paper, photo_noise.ink_dn, photo_noise.paper_dn, &model);
+
+  // Step 7.
+  const Eigen::Vector2d field = FitWidthField(measured);
+  summary.width_slope_px = field[1];
+  const double photo_w_centre = field[0], photo_w_corner = field[0] + field[1];
+  model.psf_sigma_px = SigmaForWidth(photo_w_centre);
+  model.psf_sigma_edge_px = SigmaForWidth(photo_w_corner);
+
+  // Step 8.
+  summary.exposures.assign(photos.size(), 1.0);
+  auto render_twins = [&] {
+    std::vector<ImageU8> twins;
+    for (size_t i = 0; i < photos.size(); ++i) {
+      const uint64_t seed = DeriveSeed(options.noise_seed, i);
+      summary.exposures[i] = MatchExposure(photos[i], measured[i].paper_dn, layout, model, seed,
+                                           options.stats, /*rounds=*/2);
+      twins.push_back(ApplyCameraModel(photos[i].view.reflectance, camera, model, seed,
+                                       summary.exposures[i]));
+    }
+    return MeasureAll(photos, twins, layout, options.stats);
+  };
+  for (int round = 0; round < options.iterations; ++round) {
+    const std::vector<BoardImageStats> twin = render_twins();
+    // Ink: the twins' paper matches by exposure; move black so that ink follows
+    // (ink = black + (paper - black) k, d ink / d black = 1 - k).
+    std::vector<double> ink_error;
+    for (size_t i = 0; i < twin.size(); ++i) ink_error.push_back(measured[i].ink_dn - twin[i].ink_dn);
+    const double k = std::pow(ratio, 1 / model.gamma);
+    const double old_black = model.black_level_dn;
+    const double new_black = old_black + MedianOf(ink_error) / (1 - k);
+    model.black_level_dn = std::clamp(new_black, 0.0, 200.0);
+    if (new_black < 0) {
+      // Black cannot go below 0: the rest of the ink error goes into the tone curve
+      // (d ink / d k = paper - black at black 0).
+      const double rest = -new_black * (1 - k);
+      const double k_new = std::clamp(k - rest / std::max(1.0, summary.photo.paper_dn), 1e-3, 0.99);
+      model.gamma = std::clamp(std::log(ratio) / std::log(k_new), 0.2, 5.0);
+    }
+    model.white_level_dn = std::max(model.white_level_dn, model.black_level_dn + 1);
+    // Noise: the model's variance at each level, scaled by photo / twin.
+    const NoiseLevels twin_noise = NoiseAtLevels(twin);
+    auto variance = [&](double level) {
+      return model.read_noise_dn * model.read_noise_dn +
+             model.shot_noise_gain_dn * std::max(0.0, level - model.black_level_dn);
+    };
+    // JPEG has a dead zone: noise below its quantisation step vanishes, so the twin's noise is
+    // steep in the model's near there; half steps (the square root of the ratio, at most 4x
+    // in variance) keep the rounds from overshooting.
+    auto step = [](double v_photo, double v_twin) {
+      return std::sqrt(std::clamp(v_photo / std::max(v_twin, 1e-6), 1.0 / 16, 16.0));
+    };
+    SolveNoise(variance(photo_noise.ink_dn) * step(photo_noise.v_ink, twin_noise.v_ink),
+               variance(photo_noise.paper_dn) * step(photo_noise.v_paper, twin_noise.v_paper),
+               photo_noise.ink_dn, photo_noise.paper_dn, &model);
+    // Blur: the twin's width is w_t^2 = (2.563 sigma)^2 + c^2, where c (the pixel, JPEG and
+    // the measurement) is what the twin shows beyond the Gaussian; keep c, solve for sigma.
+    const Eigen::Vector2d twin_field = FitWidthField(twin);
+    auto resolve = [](double sigma, double w_photo, double w_twin) {
+      const double g = kGaussian1090 * sigma;
+      const double c2 = std::max(0.01, w_twin * w_twin - g * g);
+      return std::clamp(std::sqrt(std::max(0.0, w_photo * w_photo - c2)) / kGaussian1090, 0.05, 10.0);
+    };
+    model.psf_sigma_px = resolve(model.psf_sigma_px, photo_w_centre, twin_field[0]);
+    model.psf_sigma_edge_px =
+        field[1] == 0 ? model.psf_sigma_px
+                      : resolve(model.psf_sigma_edge_px, photo_w_corner, twin_field[0] + twin_field[1]);
+  }
+  summary.twin = Summarise(render_twins());
+  model.Check();
+  return summary;
+}
+
+}  // namespace ringsim

@@ -1,0 +1,166 @@
+#include "calib/twin.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "render/camera_response.h"
+
+namespace ringsim {
+namespace {
+
+std::string Fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "-";
+  char buffer[64];
+  std::snprintf(buffer, sizeof(buffer), "%.*f", digits, v);
+  return buffer;
+}
+
+std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
+
+}  // namespace
+
+TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model,
+                    const CheckerboardLayout& layout, Detector& detector, uint64_t noise_seed,
+                    const BoardStatsOptions& options) {
+  TwinResult r;
+  r.photo_path = photo.path;
+  r.scene = photo.view.scene;
+  r.scene.camera_model = model;
+  r.photo_stats = MeasureBoardImage(photo.image, photo.view, layout, options);
+  r.relative_exposure =
+      MatchExposure(photo, r.photo_stats.paper_dn, layout, model, noise_seed, options, /*rounds=*/2);
+  r.twin = ApplyCameraModel(photo.view.reflectance, r.scene.camera, model, noise_seed,
+                            r.relative_exposure);
+  r.twin_stats = MeasureBoardImage(r.twin, photo.view, layout, options);
+  r.photo_corner_rms_px = photo.board.reprojection_error_px;
+  if (const auto found = FindBoard(r.twin, r.scene.camera, layout, detector)) {
+    r.twin_corner_rms_px = found->reprojection_error_px;
+  }
+  return r;
+}
+
+TwinJudgement JudgeTwins(const std::vector<TwinResult>& results) {
+  TwinJudgement j;
+  bool any_held_out = false;
+  for (const auto& r : results) any_held_out = any_held_out || !r.in_fit;
+  j.held_out = any_held_out;
+  std::vector<double> noise_paper, noise_ink, width, paper, ink, rms;
+  for (const auto& r : results) {
+    if (any_held_out && r.in_fit) continue;
+    ++j.photos;
+    const BoardImageStats &p = r.photo_stats, &t = r.twin_stats;
+    noise_paper.push_back(t.noise_paper_dn / p.noise_paper_dn);
+    noise_ink.push_back(t.noise_ink_dn / p.noise_ink_dn);
+    width.push_back(t.edge_width_px / p.edge_width_px);
+    paper.push_back(std::abs(t.paper_dn - p.paper_dn));
+    ink.push_back(std::abs(t.ink_dn - p.ink_dn));
+    // A twin whose board is not found counts as infinitely far off.
+    rms.push_back(r.twin_corner_rms_px ? *r.twin_corner_rms_px / r.photo_corner_rms_px
+                                       : std::numeric_limits<double>::infinity());
+  }
+  j.noise_paper_ratio = MedianOf(noise_paper);
+  j.noise_ink_ratio = MedianOf(noise_ink);
+  j.edge_width_ratio = MedianOf(width);
+  j.paper_level_diff_dn = MedianOf(paper);
+  j.ink_level_diff_dn = MedianOf(ink);
+  j.corner_rms_ratio = MedianOf(rms);
+  auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
+  j.noise_ok = in(j.noise_paper_ratio, 0.8, 1.25) && in(j.noise_ink_ratio, 0.8, 1.25);
+  j.width_ok = in(j.edge_width_ratio, 0.8, 1.25);
+  j.levels_ok = j.paper_level_diff_dn <= 10 && j.ink_level_diff_dn <= 10;
+  j.rms_ok = in(j.corner_rms_ratio, 0.5, 2.0);
+  return j;
+}
+
+std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const CameraModel& model,
+                               const std::string& model_path, const TwinJudgement& j) {
+  std::ostringstream out;
+  out << "# Digital twins of board photographs\n\n"
+      << "Camera model `" << model_path << "`: blur sigma " << Fixed(model.psf_sigma_px, 2)
+      << " px (corner " << Fixed(model.psf_sigma_edge_px, 2) << "), black "
+      << Fixed(model.black_level_dn, 1) << " DN, white " << Fixed(model.white_level_dn, 1)
+      << " DN, gamma " << Fixed(model.gamma, 2) << ", fall-off k2 " << Fixed(model.vignetting_k2, 3)
+      << ", read noise " << Fixed(model.read_noise_dn, 2) << " DN, shot gain "
+      << Fixed(model.shot_noise_gain_dn, 4) << " DN, JPEG quality " << model.jpeg_quality << ".\n\n"
+      << "Each cell is photo / twin. Levels and noise are medians over the squares' interiors "
+         "(noise: rms about a plane fitted to each square), edge width the median 10-90 % rise "
+         "over the edges between squares, corner RMS the reprojection error of the detected "
+         "corners at the pose solved from them.\n\n"
+      << "Light is the scene's: each twin is rendered at the exposure that puts its paper "
+         "squares at the photo's paper level (column `exposure`), so the paper level matches by "
+         "construction and the ink level, noise and edges are the model's predictions.\n\n"
+      << "| photo | in fit | exposure | paper DN | ink DN | noise paper DN | noise ink DN | edge 10-90 px | corner RMS px |\n"
+      << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : results) {
+    const BoardImageStats &p = r.photo_stats, &t = r.twin_stats;
+    out << "| " << Stem(r.photo_path) << " | " << (r.in_fit ? "yes" : "no") << " | "
+        << Fixed(r.relative_exposure, 3) << " | "
+        << Fixed(p.paper_dn, 1) << " / " << Fixed(t.paper_dn, 1) << " | " << Fixed(p.ink_dn, 1)
+        << " / " << Fixed(t.ink_dn, 1) << " | " << Fixed(p.noise_paper_dn, 2) << " / "
+        << Fixed(t.noise_paper_dn, 2) << " | " << Fixed(p.noise_ink_dn, 2) << " / "
+        << Fixed(t.noise_ink_dn, 2) << " | " << Fixed(p.edge_width_px, 2) << " / "
+        << Fixed(t.edge_width_px, 2) << " | " << Fixed(r.photo_corner_rms_px, 3) << " / "
+        << (r.twin_corner_rms_px ? Fixed(*r.twin_corner_rms_px, 3) : std::string("not found"))
+        << " |\n";
+  }
+  auto verdict = [](bool ok) { return ok ? "within" : "OUTSIDE"; };
+  out << "\n## Judgement over " << j.photos << (j.held_out ? " photos the fit did not see" : " photos (all were in the fit)")
+      << "\n\n"
+      << "| statistic | median | target | |\n|---|---|---|---|\n"
+      << "| noise twin/photo, paper | " << Fixed(j.noise_paper_ratio, 3) << " | 0.8-1.25 | "
+      << verdict(j.noise_ok) << " |\n"
+      << "| noise twin/photo, ink | " << Fixed(j.noise_ink_ratio, 3) << " | 0.8-1.25 | "
+      << verdict(j.noise_ok) << " |\n"
+      << "| edge width twin/photo | " << Fixed(j.edge_width_ratio, 3) << " | 0.8-1.25 | "
+      << verdict(j.width_ok) << " |\n"
+      << "| paper level abs(twin - photo), DN | " << Fixed(j.paper_level_diff_dn, 1) << " | <= 10 | "
+      << verdict(j.levels_ok) << " |\n"
+      << "| ink level abs(twin - photo), DN | " << Fixed(j.ink_level_diff_dn, 1) << " | <= 10 | "
+      << verdict(j.levels_ok) << " |\n"
+      << "| corner RMS twin/photo | " << Fixed(j.corner_rms_ratio, 3) << " | 0.5-2 | "
+      << verdict(j.rms_ok) << " |\n";
+  return out.str();
+}
+
+nlohmann::json TwinReportJson(const std::vector<TwinResult>& results, const TwinJudgement& j) {
+  auto stats = [](const BoardImageStats& s) {
+    return nlohmann::json{{"paper_dn", s.paper_dn},
+                          {"ink_dn", s.ink_dn},
+                          {"noise_paper_dn", s.noise_paper_dn},
+                          {"noise_ink_dn", s.noise_ink_dn},
+                          {"edge_width_px", s.edge_width_px},
+                          {"squares", s.squares.size()},
+                          {"edges", s.edges.size()}};
+  };
+  nlohmann::json photos = nlohmann::json::array();
+  for (const auto& r : results) {
+    photos.push_back({{"photo", r.photo_path},
+                      {"twin", Stem(r.photo_path) + ".png"},
+                      {"in_fit", r.in_fit},
+                      {"relative_exposure", r.relative_exposure},
+                      {"photo_stats", stats(r.photo_stats)},
+                      {"twin_stats", stats(r.twin_stats)},
+                      {"photo_corner_rms_px", r.photo_corner_rms_px},
+                      {"twin_corner_rms_px", r.twin_corner_rms_px ? nlohmann::json(*r.twin_corner_rms_px)
+                                                                  : nlohmann::json()}});
+  }
+  return {{"schema", "ringsim.twin/1"},
+          {"photos", photos},
+          {"judgement",
+           {{"photos", j.photos},
+            {"held_out", j.held_out},
+            {"noise_paper_ratio", j.noise_paper_ratio},
+            {"noise_ink_ratio", j.noise_ink_ratio},
+            {"edge_width_ratio", j.edge_width_ratio},
+            {"paper_level_diff_dn", j.paper_level_diff_dn},
+            {"ink_level_diff_dn", j.ink_level_diff_dn},
+            {"corner_rms_ratio", j.corner_rms_ratio},
+            {"noise_ok", j.noise_ok},
+            {"width_ok", j.width_ok},
+            {"levels_ok", j.levels_ok},
+            {"rms_ok", j.rms_ok}}}};
+}
+
+}  // namespace ringsim
