@@ -13,9 +13,16 @@ namespace {
 
 constexpr double kGaussian1090 = 2.5631;  // 10-90 % rise of a Gaussian edge, in sigma
 constexpr double kBox1090Px = 0.8;        // 10-90 % rise of the pixel's box filter alone
-// Squares brighter than this are near the 8-bit ceiling: clipping takes their noise away and
-// bends their level, so photon transfer and the level fits leave them out.
+// Squares brighter than this (or than 10 DN below saturation) are near the ceiling: clipping
+// takes their noise away and bends their level, so photon transfer and the level fits leave
+// them out.
 constexpr double kUnclippedMaxDn = 240;
+// A paper square is saturated when its noise is below this share of the darker paper
+// squares' (median over those more than kSaturatedBandDn below the brightest)...
+constexpr double kSaturatedNoiseShare = 0.35;
+// ... and its level within this of the brightest paper square's (a JPEG can smooth a square
+// that is not saturated; it cannot put it at the ceiling).
+constexpr double kSaturatedBandDn = 6;
 // The unclipped paper levels must span this much for the level line of step 3.
 constexpr double kMinLevelSpanDn = 15;
 
@@ -101,7 +108,7 @@ void SolveNoise(double v_ink, double v_paper, double ink_dn, double paper_dn, Ca
 struct NoiseLevels {
   double ink_dn = 0, v_ink = 0, paper_dn = 0, v_paper = 0;
 };
-NoiseLevels NoiseAtLevels(const std::vector<BoardImageStats>& stats) {
+NoiseLevels NoiseAtLevels(const std::vector<BoardImageStats>& stats, double unclipped_max_dn) {
   std::vector<double> ink, v_ink, paper, v_paper, paper_all, v_paper_all;
   for (const auto& s : stats) {
     if (std::isfinite(s.noise_ink_dn)) {
@@ -111,7 +118,7 @@ NoiseLevels NoiseAtLevels(const std::vector<BoardImageStats>& stats) {
     if (std::isfinite(s.noise_paper_dn)) {
       paper_all.push_back(s.paper_dn);
       v_paper_all.push_back(s.noise_paper_dn * s.noise_paper_dn);
-      if (s.paper_dn <= kUnclippedMaxDn) {
+      if (s.paper_dn <= unclipped_max_dn) {
         paper.push_back(s.paper_dn);
         v_paper.push_back(s.noise_paper_dn * s.noise_paper_dn);
       }
@@ -234,6 +241,37 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
     }
   }
 
+  // Step 5 first (the other fits need to know which squares are clipped): saturation.
+  {
+    double top = 0;  // saturation is a ceiling: saturated squares pile up at the top
+    for (const auto& s : measured) {
+      for (const auto& sq : s.squares) {
+        if (!sq.black) top = std::max(top, sq.median_dn);
+      }
+    }
+    std::vector<double> below_noise, near_top;
+    for (const auto& s : measured) {
+      for (const auto& sq : s.squares) {
+        if (sq.black) continue;
+        if (sq.median_dn < top - kSaturatedBandDn) below_noise.push_back(sq.noise_dn);
+      }
+    }
+    const double reference = MedianOf(below_noise);  // NaN without darker paper squares
+    for (const auto& s : measured) {
+      for (const auto& sq : s.squares) {
+        if (!sq.black && sq.median_dn >= top - kSaturatedBandDn &&
+            sq.noise_dn < kSaturatedNoiseShare * reference) {
+          near_top.push_back(sq.median_dn);
+        }
+      }
+    }
+    summary.saturated_squares = static_cast<int>(near_top.size());
+    if (below_noise.size() >= 3 && near_top.size() >= 3) {
+      model.saturation_dn = std::min(255.0, MedianOf(near_top));
+    }
+  }
+  const double unclipped_max_dn = std::min(kUnclippedMaxDn, model.saturation_dn - 10);
+
   // Step 3: the tone curve, from the levels when the photos' exposures differ, else from the
   // edge profile.
   std::vector<Eigen::Vector2d> profile;
@@ -246,7 +284,7 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
   {
     std::vector<std::pair<double, double>> levels;  // (paper, ink) of unclipped photos
     for (const auto& s : measured) {
-      if (s.paper_dn <= kUnclippedMaxDn && std::isfinite(s.ink_dn)) levels.emplace_back(s.paper_dn, s.ink_dn);
+      if (s.paper_dn <= unclipped_max_dn && std::isfinite(s.ink_dn)) levels.emplace_back(s.paper_dn, s.ink_dn);
     }
     double lo = 255, hi = 0;
     for (const auto& [p, i] : levels) {
@@ -296,7 +334,7 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
     std::vector<Point> points;
     for (size_t i = 0; i < measured.size(); ++i) {
       for (const auto& sq : measured[i].squares) {
-        if (sq.black || sq.median_dn > kUnclippedMaxDn) continue;
+        if (sq.black || sq.median_dn > unclipped_max_dn) continue;
         const double x = (sq.median_dn - model.black_level_dn) /
                          (model.white_level_dn - model.black_level_dn);
         if (x > 0) points.push_back({i, sq.radius * sq.radius, std::pow(x, model.gamma)});
@@ -342,8 +380,25 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
   }
 
   // Step 6.
-  const NoiseLevels photo_noise = NoiseAtLevels(measured);
+  const NoiseLevels photo_noise = NoiseAtLevels(measured, unclipped_max_dn);
   SolveNoise(photo_noise.v_ink, photo_noise.v_paper, photo_noise.ink_dn, photo_noise.paper_dn, &model);
+  {
+    // How well one line holds each photo's own (level, variance) points.
+    double ss = 0;
+    int n = 0;
+    auto add = [&](double level, double noise) {
+      if (!std::isfinite(noise)) return;
+      const double predicted = model.read_noise_dn * model.read_noise_dn +
+                               model.shot_noise_gain_dn * std::max(0.0, level - model.black_level_dn);
+      ss += std::pow(noise * noise - predicted, 2);
+      ++n;
+    };
+    for (const auto& s : measured) {
+      add(s.ink_dn, s.noise_ink_dn);
+      if (s.paper_dn <= unclipped_max_dn) add(s.paper_dn, s.noise_paper_dn);
+    }
+    summary.noise_rms_dn2 = n > 0 ? std::sqrt(ss / n) : 0;
+  }
 
   // Step 7.
   const Eigen::Vector2d field = FitWidthField(measured);
@@ -384,7 +439,7 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
     }
     model.white_level_dn = std::max(model.white_level_dn, model.black_level_dn + 1);
     // Noise: the model's variance at each level, scaled by photo / twin.
-    const NoiseLevels twin_noise = NoiseAtLevels(twin);
+    const NoiseLevels twin_noise = NoiseAtLevels(twin, unclipped_max_dn);
     auto variance = [&](double level) {
       return model.read_noise_dn * model.read_noise_dn +
              model.shot_noise_gain_dn * std::max(0.0, level - model.black_level_dn);

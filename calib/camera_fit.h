@@ -17,6 +17,12 @@
 //         curve, fitted by c_photo (1 + k2 r^2) (c_photo: each photo's light); k4 = 0, as
 //         photos rarely reach the corners. White: the median photo's paper level at the
 //         squares' median fall-off is exposure 1.
+// Step 5. Saturation (done before steps 3 and 4, which leave clipped squares out): a paper
+//         square is saturated when its level is within 6 DN of the brightest paper square's
+//         (saturation is a ceiling) and its noise below 0.35 x the median noise of the paper
+//         squares below that band (the full well leaves no noise); with >= 3 such squares
+//         and >= 3 below, saturation_dn is their median level, else 255. Strong JPEG on
+//         photos of different exposures can pass for saturation (docs/camera_model.md).
 // Step 6. Noise: photon transfer through two points, the median (over photos) ink level and
 //         variance and the same for unclipped paper: noise^2 = read^2 + gain (level - black),
 //         both terms >= 0.
@@ -25,11 +31,12 @@
 //         2.563 sigma; the pixel's box alone rises over 0.8 px).
 // Step 8. Refinement by simulation: render each fit photo's twin at its own exposure
 //         (MatchExposure), measure it like the photo, and correct black so that the ink
-//         levels follow (and gamma, for what black cannot take below 0), noise (variance scaled by the photo/twin ratio at each of the two
-//         levels, in half steps: the square root of the ratio) and blur (sigma solved again from step 7's relation with the twin's own
-//         excess over the Gaussian in place of 0.8 px). JPEG and noise change what the
-//         measurements see; this puts their effect into the model instead of guessing it.
-//         `iterations` rounds.
+//         levels follow (and gamma, for what black cannot take below 0), noise (the
+//         variance at each of the two levels scaled by the square root of the photo/twin
+//         ratio: half steps) and blur (sigma solved again from step 7's relation with the
+//         twin's own excess over the Gaussian in place of 0.8 px). JPEG and noise change what
+//         the measurements see; this puts their effect into the model instead of guessing
+//         it. `iterations` rounds.
 #pragma once
 
 #include <optional>
@@ -67,9 +74,11 @@ struct CameraFitSummary {
   double tone_rms = 0;             // rms of the profile fit of step 3, in p
   double profile_gamma = 1;        // gamma of the profile fit (the model's when not from levels)
   bool levels_from_exposures = false;  // gamma and black from the photos' (paper, ink) pairs
+  int saturated_squares = 0;       // paper squares step 5 found saturated
   std::vector<double> exposures;   // per photo, of its twin (MatchExposure) in the last round
   double vignetting_rms = 0;       // rms relative residual of step 4
-  double noise_rms_dn2 = 0;        // rms residual of step 6, DN^2
+  double noise_rms_dn2 = 0;        // rms of the photos' own noise^2 about step 6's line, DN^2
+                                   // (before refinement, which works on the twins)
   double width_slope_px = 0;       // B of step 7
   BoardStatsSummary photo;         // measured on the photographs
   BoardStatsSummary twin;          // on the fit's own twins after the last round

@@ -55,11 +55,11 @@ ImageU8 ApplyCameraModel(const ImageF& reflectance, const CameraIntrinsics& came
       const double s = model.black_level_dn + span_dn * std::pow(e, 1.0 / model.gamma);  // step 3
       const double variance = model.read_noise_dn * model.read_noise_dn +
                               model.shot_noise_gain_dn * std::max(0.0, s - model.black_level_dn);
-      const double v = s + std::sqrt(variance) * normal(rng);       // step 4
+      const double v = std::min(s + std::sqrt(variance) * normal(rng), model.saturation_dn);  // 4, 5
       out(x, y) = static_cast<uint8_t>(std::clamp(std::round(v), 0.0, 255.0));
     }
   }
-  return model.jpeg_quality > 0 ? JpegRoundTrip(out, model.jpeg_quality) : out;  // step 5
+  return model.jpeg_quality > 0 ? JpegRoundTrip(out, model.jpeg_quality) : out;  // step 6
 }
 
 nlohmann::json CameraModelToJson(const CameraModel& m) {
@@ -72,6 +72,7 @@ nlohmann::json CameraModelToJson(const CameraModel& m) {
           {"vignetting_k4", m.vignetting_k4},
           {"read_noise_dn", m.read_noise_dn},
           {"shot_noise_gain_dn", m.shot_noise_gain_dn},
+          {"saturation_dn", m.saturation_dn},
           {"jpeg_quality", m.jpeg_quality}};
 }
 

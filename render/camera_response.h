@@ -14,7 +14,7 @@
 
 namespace ringsim {
 
-// Steps 1-5 of scene/camera_model.h on `reflectance` (the ideal render's linear radiance,
+// Steps 1-6 of scene/camera_model.h on `reflectance` (the ideal render's linear radiance,
 // paper 0.9 by default). `camera` gives the principal point and the image size (r = 1 at the
 // half diagonal). The noise is drawn from `noise_seed` in raster order, so the bytes depend on
 // the seed only. `relative_exposure` (> 0) scales the light before step 2: the scene's

@@ -13,12 +13,15 @@
 //   3. tone:   S = black_level_dn + (white_level_dn - black_level_dn) E''^(1 / gamma)
 //   4. noise:  y = S + N(0, read_noise_dn^2 + shot_noise_gain_dn max(0, S - black_level_dn))
 //              (photon transfer in output DN: variance linear in the signal above black)
-//   5. output: clamp(round(y), 0, 255), then a JPEG round trip at jpeg_quality (0: none).
+//   5. clip:   y = min(y, saturation_dn)  (a saturated pixel: the full well, after the
+//              camera's levels; no noise is left there)
+//   6. output: clamp(round(y), 0, 255), then a JPEG round trip at jpeg_quality (0: none).
 //
 // File (YAML; `ringsim camera fit` writes it, with a `fit:` section the loader ignores):
 //   camera_model: {psf_sigma_px: 0.9, psf_sigma_edge_px: 1.1, black_level_dn: 12,
 //                  white_level_dn: 230, gamma: 1.6, vignetting_k2: -0.2, vignetting_k4: 0,
-//                  read_noise_dn: 1.2, shot_noise_gain_dn: 0.01, jpeg_quality: 75}
+//                  read_noise_dn: 1.2, shot_noise_gain_dn: 0.01, saturation_dn: 250,
+//                  jpeg_quality: 75}
 #pragma once
 
 #include <string>
@@ -38,6 +41,7 @@ struct CameraModel {
   double vignetting_k4 = 0;      // [-1, 1]; 1 + k2 + k4 must stay > 0 (light at the corner)
   double read_noise_dn = 0;      // temporal noise at black, DN rms, [0, 64]
   double shot_noise_gain_dn = 0; // variance added per DN of signal above black, DN, [0, 16]
+  double saturation_dn = 255;    // output of a saturated pixel, DN, (black_level_dn, 255]
   int jpeg_quality = 0;          // JPEG round trip at this IJG quality, [1, 100]; 0: none
 
   // Throws Error(file, "camera_model.<key>", ...) on a value out of range.

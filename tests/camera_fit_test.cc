@@ -117,7 +117,9 @@ TEST(CameraFit, RecoversAKnownModelFromItsImages) {
     truth.vignetting_k2 = -0.3 * u(rng);
     truth.read_noise_dn = 0.8 + 1.2 * u(rng);
     truth.shot_noise_gain_dn = 0.02 * u(rng);
-    truth.jpeg_quality = trial == 0 ? 0 : 50 + static_cast<int>(45 * u(rng));
+    // JPEG on the photos of one light only: with lights that differ, JPEG's smoothing of the
+    // brightest squares can pass for saturation (step 5; docs/camera_model.md, limitations).
+    truth.jpeg_quality = trial == 0 ? 50 + static_cast<int>(45 * u(rng)) : 0;
     // Trial 0: one light for all photos (gamma from the edge profile); then lights that differ
     // (gamma and black from the photos' paper/ink levels).
     const std::vector<BoardPhoto> photos =

@@ -85,6 +85,17 @@ TEST(CameraResponse, FallOffScalesLinearLightByRadius) {
   }
 }
 
+// Above saturation a pixel is the saturation level, without noise.
+TEST(CameraResponse, SaturatedPixelsCarryNoNoise) {
+  const CameraIntrinsics camera = FlatCamera(50, 50);
+  CameraModel model;
+  model.white_level_dn = 300;
+  model.read_noise_dn = 2;
+  model.saturation_dn = 246;
+  const ImageU8 out = ApplyCameraModel(ImageF(50, 50, 0.95f), camera, model, 1);  // S = 285 DN
+  for (uint8_t v : out.pixels()) ASSERT_EQ(v, 246);
+}
+
 TEST(CameraResponse, SameSeedSameBytes) {
   std::mt19937_64 rng(3);
   const CameraIntrinsics camera = FlatCamera(64, 48);
@@ -130,6 +141,7 @@ TEST(CameraModelFile, YamlRoundTripAndErrorsNameTheKey) {
   model.psf_sigma_edge_px = 1.1;
   model.vignetting_k2 = -0.3;
   model.jpeg_quality = 75;
+  model.saturation_dn = 250;
   const CameraModel back =
       ParseCameraModelSection(ConfigNode::FromString(CameraModelToYaml(model), "m.yaml").Child("camera_model"));
   EXPECT_EQ(back.psf_sigma_px, model.psf_sigma_px);
@@ -141,6 +153,7 @@ TEST(CameraModelFile, YamlRoundTripAndErrorsNameTheKey) {
   EXPECT_EQ(back.read_noise_dn, model.read_noise_dn);
   EXPECT_EQ(back.shot_noise_gain_dn, model.shot_noise_gain_dn);
   EXPECT_EQ(back.jpeg_quality, model.jpeg_quality);
+  EXPECT_EQ(back.saturation_dn, model.saturation_dn);
 
   auto error = [](const std::string& yaml) {
     return testing::ErrorOf([&] {

@@ -1,6 +1,6 @@
 // `ringsim camera fit` and `ringsim twin` end to end on real photographs: OpenCV's
 // left01-14.jpg (opencv-doc) with their own calibration (left_intrinsics.yml). The model is
-// fitted on five photos and judged on four it did not see, against issue 13's targets:
+// fitted on five photos and judged on the eight it did not see (bright and dark ones), against issue 13's targets:
 // median twin/photo ratios of noise and edge width in [0.8, 1.25], levels within 10 DN.
 // (The corner-RMS target is not met: see docs/camera_model.md.) Bad input gives one error
 // line and writes nothing.
@@ -54,7 +54,7 @@ TEST_F(TwinPhotoTest, TwinsOfPhotosTheFitDidNotSeeMatchThem) {
 
   const std::string out = dir_ + "/twins";
   const auto twin = RunRingsim("twin" + common_ + " --camera-model " + model + " --out " + out +
-                               Photos({1, 11, 12, 13, 14}));
+                               Photos({1, 4, 5, 7, 8, 11, 12, 13, 14}));
   ASSERT_EQ(twin.exit_code, 0) << twin.err;
   for (const char* stem : {"left01", "left11", "left14"}) {
     EXPECT_TRUE(std::filesystem::exists(out + "/" + stem + ".png")) << stem;
@@ -64,7 +64,7 @@ TEST_F(TwinPhotoTest, TwinsOfPhotosTheFitDidNotSeeMatchThem) {
   std::ifstream in(out + "/twin_stats.json");
   const nlohmann::json stats = nlohmann::json::parse(in);
   const nlohmann::json& j = stats["judgement"];
-  EXPECT_EQ(j["photos"], 4);  // left01 was in the fit and is not judged
+  EXPECT_EQ(j["photos"], 8);  // left01 was in the fit and is not judged
   EXPECT_TRUE(j["held_out"].get<bool>());
   EXPECT_TRUE(j["noise_ok"].get<bool>()) << j.dump();
   EXPECT_TRUE(j["width_ok"].get<bool>()) << j.dump();

@@ -69,6 +69,7 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
   fit_json["exposures"] = fit.exposures;
   fit_json["quality"] = {{"tone_rms", fit.tone_rms},
                          {"profile_gamma", fit.profile_gamma},
+                         {"saturated_squares", fit.saturated_squares},
                          {"levels_from_exposures", fit.levels_from_exposures},
                          {"vignetting_rms", fit.vignetting_rms},
                          {"noise_rms_dn2", fit.noise_rms_dn2},
@@ -89,6 +90,8 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
               m.black_level_dn, m.white_level_dn, m.gamma,
               fit.levels_from_exposures ? "the photos' paper/ink levels" : "the edge profile",
               fit.profile_gamma, fit.tone_rms);
+  std::printf("  saturation        %.1f DN (%d saturated paper squares)\n", m.saturation_dn,
+              fit.saturated_squares);
   std::printf("  light fall-off    k2 %.3f (rms %.3f of the paper squares' linear level)\n",
               m.vignetting_k2, fit.vignetting_rms);
   std::printf("  noise             read %.3f DN, shot gain %.4f DN (photon transfer rms %.3f DN^2)\n",
