@@ -52,6 +52,7 @@ add_subdirectory(core)
 add_subdirectory(scene)
 add_subdirectory(render)
 add_subdirectory(detector)
+add_subdirectory(calib)
 add_subdirectory(validate)
 add_subdirectory(export)
 # The libraries go into shared objects (the Python module, a user's own shared library), so
@@ -78,13 +79,13 @@ set(RINGSIM_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/ringsim)
 # ringsim_warnings is exported only because static libraries carry their private links
 # ($<LINK_ONLY:...>); it adds no flags to a consumer.
 install(TARGETS ringsim_warnings ringsim_core ringsim_scene ringsim_render ringsim_detector
-                ringsim_validate ringsim_export
+                ringsim_calib ringsim_validate ringsim_export
         EXPORT ringsimTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ringsim)
 install(TARGETS ringsim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-foreach(dir core scene render detector validate export)
+foreach(dir core scene render detector calib validate export)
   install(DIRECTORY ${dir}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ringsim/${dir}
           FILES_MATCHING PATTERN "*.h")
 endforeach()

@@ -16,5 +16,7 @@ void AddValidateCommand(CLI::App& app);
 void AddMergeCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddTable11Command(CLI::App& app);  // in cmd_merge.cc
+void AddCameraCommand(CLI::App& app);
+void AddTwinCommand(CLI::App& app);
 
 }  // namespace ringsim::tools
