@@ -4,6 +4,7 @@ add_library(ringsim_core
   config.cc
   error.cc
   file_io.cc
+  image_header.cc
   json_io.cc
   marker_geometry.cc
   rigid3d.cc

@@ -12,14 +12,26 @@ void CameraIntrinsics::Check(const std::string& file) const {
   auto fail = [&](const std::string& key, const std::string& what) {
     throw Error(file, "camera." + key, what);
   };
-  if (width <= 0) fail("width", "must be a positive number of pixels, got " + std::to_string(width));
-  if (height <= 0) fail("height", "must be a positive number of pixels, got " + std::to_string(height));
-  if (!(fx > 0) || !std::isfinite(fx)) fail("fx", "focal length must be > 0 px");
-  if (!(fy > 0) || !std::isfinite(fy)) fail("fy", "focal length must be > 0 px");
-  if (!std::isfinite(cx)) fail("cx", "must be finite");
-  if (!std::isfinite(cy)) fail("cy", "must be finite");
+  if (width <= 0 || width > kMaxSidePx) {
+    fail("width", "must be 1.." + std::to_string(kMaxSidePx) + " pixels, got " + std::to_string(width));
+  }
+  if (height <= 0 || height > kMaxSidePx) {
+    fail("height", "must be 1.." + std::to_string(kMaxSidePx) + " pixels, got " + std::to_string(height));
+  }
+  if (!(fx > 0) || !(fx <= kMaxFocalPx)) fail("fx", "focal length must be in (0, 1e7] px");
+  if (!(fy > 0) || !(fy <= kMaxFocalPx)) fail("fy", "focal length must be in (0, 1e7] px");
+  // A principal point far outside the image sees no ray of it (cx: 1e308 rendered an empty
+  // frame with rc 0, issue 16); a few image widths out still allows off-axis crops.
+  if (!(std::abs(cx - 0.5 * width) <= kMaxPrincipalOffset * width)) {
+    fail("cx", "must be within " + std::to_string(static_cast<int>(kMaxPrincipalOffset)) +
+                   " image widths of the image centre");
+  }
+  if (!(std::abs(cy - 0.5 * height) <= kMaxPrincipalOffset * height)) {
+    fail("cy", "must be within " + std::to_string(static_cast<int>(kMaxPrincipalOffset)) +
+                   " image heights of the image centre");
+  }
   for (double d : distortion) {
-    if (!std::isfinite(d)) fail("distortion", "coefficients must be finite");
+    if (!(std::abs(d) <= kMaxDistortion)) fail("distortion", "coefficients must be finite and within +-1e4");
   }
 }
 

@@ -19,13 +19,19 @@
 namespace ringsim {
 
 struct CameraIntrinsics {
-  int width = 0;   // px, > 0
-  int height = 0;  // px, > 0
-  double fx = 0;   // px, > 0
-  double fy = 0;   // px, > 0
-  double cx = 0;   // px, principal point, pixel-centre convention
-  double cy = 0;   // px
-  std::array<double, 5> distortion = {0, 0, 0, 0, 0};  // k1, k2, p1, p2, k3 (OpenCV order)
+  static constexpr int kMaxSidePx = 1 << 16;            // width and height limit
+  static constexpr double kMaxFocalPx = 1e7;            // fx, fy limit
+  static constexpr double kMaxPrincipalOffset = 4;      // |cx - width/2| <= this * width
+  static constexpr double kMaxDistortion = 1e4;         // |coefficient| limit
+
+  int width = 0;   // px, 1..kMaxSidePx
+  int height = 0;  // px, 1..kMaxSidePx
+  double fx = 0;   // px, (0, kMaxFocalPx]
+  double fy = 0;   // px, (0, kMaxFocalPx]
+  double cx = 0;   // px, principal point, pixel-centre convention; within 4 widths of the centre
+  double cy = 0;   // px; within 4 heights of the centre
+  // k1, k2, p1, p2, k3 (OpenCV order), each within +-kMaxDistortion
+  std::array<double, 5> distortion = {0, 0, 0, 0, 0};
 
   // Throws ringsim::Error naming `file` and the offending key when a value is out of range.
   void Check(const std::string& file = "") const;

@@ -1,10 +1,12 @@
 #include "core/camera_io.h"
 
 #include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/json_io.h"
 
 namespace ringsim {
@@ -103,11 +105,7 @@ CameraIntrinsics LoadCameraFile(const std::string& path) {
     }
     return CameraFromJson(label.at("camera"), path);
   }
-  std::ifstream in(path);
-  if (!in) throw Error(path, "", "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const ConfigNode root = ConfigNode::FromString(StripOpenCvDirective(buffer.str()), path);
+  const ConfigNode root = ConfigNode::FromString(StripOpenCvDirective(ReadFileBytes(path)), path);
   if (!root.IsMap()) throw Error(path, "", "expected a camera file (YAML map)");
   if (root.Has("camera_matrix")) return ParseCalibrationYaml(root);
   if (root.Has("camera")) {
@@ -133,6 +131,7 @@ nlohmann::json CameraToJson(const CameraIntrinsics& c) {
 }
 
 CameraIntrinsics CameraFromJson(const nlohmann::json& j, const std::string& file) {
+  if (!j.is_object()) throw Error(file, "camera", "expected an object");
   CameraIntrinsics c;
   auto number = [&](const char* key) {
     if (!j.contains(key) || !j.at(key).is_number()) {
@@ -140,8 +139,21 @@ CameraIntrinsics CameraFromJson(const nlohmann::json& j, const std::string& file
     }
     return j.at(key).get<double>();
   };
-  c.width = static_cast<int>(number("width"));
-  c.height = static_cast<int>(number("height"));
+  // A pixel count is a whole number in range: 1280.9 used to become 1280, and 1e12 became
+  // "got -2147483648" (issue 16).
+  auto side = [&](const char* key) {
+    const double v = number(key);
+    if (!(v >= 1 && v <= CameraIntrinsics::kMaxSidePx) || v != std::floor(v)) {
+      std::ostringstream got;
+      got << v;
+      throw Error(file, std::string("camera.") + key,
+                  "must be a whole number of pixels in 1.." + std::to_string(CameraIntrinsics::kMaxSidePx) +
+                      ", got " + got.str());
+    }
+    return static_cast<int>(v);
+  };
+  c.width = side("width");
+  c.height = side("height");
   c.fx = number("fx");
   c.fy = number("fy");
   c.cx = number("cx");
@@ -151,7 +163,12 @@ CameraIntrinsics CameraFromJson(const nlohmann::json& j, const std::string& file
     if (!d.is_array() || (d.size() != 4 && d.size() != 5)) {
       throw Error(file, "camera.distortion", "expected 4 or 5 numbers");
     }
-    for (size_t i = 0; i < d.size(); ++i) c.distortion[i] = d[i].get<double>();
+    for (size_t i = 0; i < d.size(); ++i) {
+      if (!d[i].is_number()) {
+        throw Error(file, "camera.distortion[" + std::to_string(i) + "]", "expected a number");
+      }
+      c.distortion[i] = d[i].get<double>();
+    }
   }
   if (j.contains("pixel_center") && j.at("pixel_center") != "integer") {
     throw Error(file, "camera.pixel_center", "only \"integer\" (OpenCV) is supported");

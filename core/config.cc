@@ -3,10 +3,44 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <set>
 #include <sstream>
+#include <yaml-cpp/depthguard.h>
+
+#include "core/file_io.h"
 
 namespace ringsim {
 namespace {
+
+// Deeper than any ringsim file needs; yaml-cpp's own guard (2000) is far above it, and a
+// file nested this deep is a mistake or an attack, not a config.
+constexpr int kMaxYamlDepth = 64;
+
+// Duplicate keys: yaml-cpp keeps both and a lookup returns the first, so `fx: 900` followed
+// by `fx: 1200` silently used 900 (issue 16). Refused anywhere in the file, with the key path.
+void CheckTree(const YAML::Node& node, const std::string& file, const std::string& key_path, int depth) {
+  if (depth > kMaxYamlDepth) {
+    throw Error(file, key_path, "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+  }
+  const auto child_path = [&](const std::string& key) {
+    return key_path.empty() ? key : key_path + "." + key;
+  };
+  if (node.IsMap()) {
+    std::set<std::string> seen;
+    for (const auto& kv : node) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
+      if (!kv.first.IsScalar()) throw Error(file, key_path, "map keys must be plain scalars");
+      if (!seen.insert(key).second) {
+        throw Error(file, child_path(key), "duplicate key (line " + std::to_string(kv.first.Mark().line + 1) + ")");
+      }
+      CheckTree(kv.second, file, child_path(key), depth + 1);
+    }
+  } else if (node.IsSequence()) {
+    for (size_t i = 0; i < node.size(); ++i) {
+      CheckTree(node[i], file, key_path + "[" + std::to_string(i) + "]", depth + 1);
+    }
+  }
+}
 
 std::string Describe(double v) {
   std::ostringstream out;
@@ -17,17 +51,17 @@ std::string Describe(double v) {
 }  // namespace
 
 ConfigNode ConfigNode::LoadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "", "cannot open file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return FromString(buffer.str(), path);
+  return FromString(ReadFileBytes(path), path);
 }
 
 ConfigNode ConfigNode::FromString(const std::string& yaml, const std::string& file_name) {
   try {
     YAML::Node root = YAML::Load(yaml);
+    CheckTree(root, file_name, "", 0);
     return ConfigNode(root, file_name, "");
+  } catch (const YAML::DeepRecursion& e) {
+    throw Error(file_name, "", "malformed YAML at line " + std::to_string(e.mark.line + 1) +
+                                   ": nested deeper than " + std::to_string(e.depth()) + " levels");
   } catch (const YAML::Exception& e) {
     std::ostringstream what;
     what << "malformed YAML at line " << e.mark.line + 1 << ", column " << e.mark.column + 1

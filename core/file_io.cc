@@ -1,5 +1,7 @@
 #include "core/file_io.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -7,11 +9,51 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 
 #include "core/error.h"
 
 namespace ringsim {
+namespace {
+thread_local FileReadRecorder* current_recorder = nullptr;
+}  // namespace
+
+FileReadRecorder::FileReadRecorder() : outer_(current_recorder) { current_recorder = this; }
+FileReadRecorder::~FileReadRecorder() { current_recorder = outer_; }
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "", "cannot open file");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw Error(path, "", "read error");
+  if (current_recorder) {
+    std::error_code ec;
+    const std::string key = std::filesystem::absolute(path, ec).lexically_normal().string();
+    for (FileReadRecorder* r = current_recorder; r; r = r->outer_) r->paths_.insert(key);
+  }
+  return bytes;
+}
+
+FolderLock::FolderLock(const std::string& dir) {
+  // The folder itself is locked (flock works on a directory's descriptor), so no lock file
+  // is left among the outputs.
+  fd_ = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (fd_ < 0) throw Error(dir, "", std::string("cannot open the folder to lock it: ") + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK) {
+      throw Error(dir, "", "another ringsim process is writing to this folder; wait for it or use another --out");
+    }
+    throw Error(dir, "", std::string("cannot lock: ") + std::strerror(err));
+  }
+}
+
+FolderLock::~FolderLock() {
+  if (fd_ >= 0) ::close(fd_);  // closing releases the flock
+}
 
 void WriteFileAtomic(const std::string& path, const std::string& bytes) {
   // A per-process suffix keeps two writers of the same path from sharing a temporary.

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/file_io.h"
 
 namespace ringsim {
 
@@ -40,10 +41,9 @@ Rigid3d RigidFromJson(const nlohmann::json& j, const std::string& file, const st
 }
 
 nlohmann::json LoadJsonFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path, "", "cannot open file");
+  const std::string text = ReadFileBytes(path);
   try {
-    return nlohmann::json::parse(in);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     throw Error(path, "", std::string("malformed JSON: ") + e.what());
   }

@@ -44,6 +44,12 @@ class CheckerboardDetector : public Detector {
   std::vector<MarkerDetection> Detect(const ImageU8& image,
                                       const CameraIntrinsics& camera) override {
     const auto start = std::chrono::steady_clock::now();
+    const int64_t pixels = static_cast<int64_t>(image.width()) * image.height();
+    if (pixels > options_.max_image_pixels) {
+      throw Error("", "checkerboard.max_image_pixels",
+                  "the image has " + std::to_string(pixels) + " pixels, above the limit of " +
+                      std::to_string(options_.max_image_pixels) + "; raise it to search such images");
+    }
     const cv::Mat input(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
     // OpenCV finds one board per call. For several boards, each found board is painted over
     // (its outline, one square beyond the outer inner corners, filled with its mean grey) in a
@@ -241,7 +247,9 @@ void CheckerboardDetectorOptions::Check(const std::string& file) const {
   if (subpix_half_window_px < 0 || subpix_half_window_px > 100) {
     fail("subpix_half_window_px", "must be in [0, 100] (0: automatic)");
   }
-  if (subpix_max_iterations < 1) fail("subpix_max_iterations", "must be >= 1");
+  if (subpix_max_iterations < 1 || subpix_max_iterations > 10000) fail("subpix_max_iterations", "must be in [1, 10000]");
+  if (max_image_pixels < 1) fail("max_image_pixels", "must be >= 1");
+  if (!(layout.square_m > 0) || !(layout.square_m <= 1e3)) fail("square_mm", "must be in (0, 10^6] mm");
   if (!(subpix_epsilon_px > 0)) fail("subpix_epsilon_px", "must be > 0");
   if (max_boards < 1 || max_boards > 64) fail("max_boards", "must be in [1, 64]");
 }
@@ -251,7 +259,7 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   node.CheckKeys({"squares", "inner_corners", "square_mm", "method", "adaptive_thresh",
                   "normalize_image", "filter_quads", "fast_check", "subpix_half_window_px",
                   "subpix_max_iterations", "subpix_epsilon_px", "sb_exhaustive", "sb_accuracy",
-                  "estimate_pose", "pose_method", "max_boards"});
+                  "estimate_pose", "pose_method", "max_boards", "max_image_pixels"});
   if (node.Has("squares") && node.Has("inner_corners")) {
     throw node.MakeError("inner_corners", "give either squares or inner_corners, not both");
   }
@@ -286,7 +294,8 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   o.filter_quads = node.Boolean("filter_quads", o.filter_quads);
   o.fast_check = node.Boolean("fast_check", o.fast_check);
   o.subpix_half_window_px = node.Integer("subpix_half_window_px", o.subpix_half_window_px, 0, 100);
-  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations, 1);
+  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations, 1, 10000);
+  o.max_image_pixels = node.Integer64("max_image_pixels", o.max_image_pixels, 1);
   o.subpix_epsilon_px = node.Number("subpix_epsilon_px", o.subpix_epsilon_px, 0, 10, true);
   o.sb_exhaustive = node.Boolean("sb_exhaustive", o.sb_exhaustive);
   o.sb_accuracy = node.Boolean("sb_accuracy", o.sb_accuracy);
@@ -307,7 +316,7 @@ std::unique_ptr<Detector> MakeCheckerboardDetector(const CheckerboardDetectorOpt
 
 std::unique_ptr<Detector> CreateCheckerboardDetector(const DetectorRequest& request) {
   CheckerboardDetectorOptions options;
-  if (!(request.size_m > 0)) throw Error("", "size_m", "must be > 0");
+  if (!(request.size_m > 0) || !std::isfinite(request.size_m)) throw Error("", "size_m", "must be finite and > 0");
   options.layout.square_m = request.size_m / options.layout.squares_x;
   if (request.options) options = ParseCheckerboardOptions(*request.options, options);
   return MakeCheckerboardDetector(options);

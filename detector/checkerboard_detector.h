@@ -54,6 +54,10 @@ struct CheckerboardDetectorOptions {
   // over and the search repeats). 1: OpenCV's own behaviour, one search.
   int max_boards = 1;
   PoseMethod pose_method = PoseMethod::kIppeLm;
+  // Largest image searched, width * height px, >= 1. 2^24 (4096^2): OpenCV's classic search
+  // took over 300 s on 20000^2 (issue 16); a larger image is refused with an Error naming
+  // this key, not searched for minutes.
+  int64_t max_image_pixels = int64_t{1} << 24;
 
   void Check(const std::string& file = "") const;  // throws Error(file, key, ...)
 };

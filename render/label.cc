@@ -13,6 +13,8 @@ std::vector<double> VisibleFractions(const Scene& scene, int grid) {
   RINGSIM_CHECK_GT(grid, 0);
   std::vector<double> fractions(scene.markers.size(), 0.0);
   if (scene.markers.empty()) return fractions;
+  const int64_t per_marker = kVisibleFractionRays / static_cast<int64_t>(scene.markers.size());
+  while (grid > 8 && static_cast<int64_t>(grid) * grid > per_marker) --grid;
   const EmbreeScene embree(scene);
   const CameraIntrinsics& camera = scene.camera;
   const double valid_radius = camera.ValidRadius();

@@ -32,6 +32,9 @@ namespace ringsim {
 // Rejected alternative: counting rendered marker-index pixels against the analytic
 // projected area, which needs the projected area of a sheet clipped by the image and the
 // lens model's valid radius, and is quantised by the pixels of small markers.
+// Work is bounded: with many markers the grid shrinks so that markers * grid^2 stays within
+// kVisibleFractionRays (never below 8 x 8), so a scene of 10^4 markers costs what 400 do.
+constexpr int64_t kVisibleFractionRays = int64_t{4} << 20;
 std::vector<double> VisibleFractions(const Scene& scene, int grid = 100);
 
 struct FrameLabelInfo {

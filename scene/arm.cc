@@ -15,6 +15,20 @@ Eigen::Vector3d ToVector3(const std::vector<double>& v) { return {v[0], v[1], v[
 
 }  // namespace
 
+Rigid3d CheckedPose(const ConfigNode& node, const std::string& rvec_key, const Eigen::Vector3d& rvec,
+                    const Eigen::Vector3d& translation_m) {
+  // Finite is not enough: rvec_rad [1e308, 0, 0] has an infinite norm and wrote a label
+  // with a null rotation (issue 16). Any rotation is within 2 pi; these bounds only keep
+  // the arithmetic finite and exact enough.
+  if (!(rvec.cwiseAbs().maxCoeff() <= kMaxRvecComponent)) {
+    throw node.MakeError(rvec_key, "components must be within +-1000 rad (57296 deg)");
+  }
+  if (!(translation_m.cwiseAbs().maxCoeff() <= kMaxTranslationM)) {
+    throw node.MakeError("translation_m", "components must be within +-1e6 m");
+  }
+  return Rigid3d::FromRvecTvec(rvec, translation_m);
+}
+
 Rigid3d ReadPoseConfig(const ConfigNode& node) {
   node.CheckKeys({"rvec_deg", "rvec_rad", "translation_m"});
   if (node.Has("rvec_deg") && node.Has("rvec_rad")) {
@@ -25,7 +39,7 @@ Rigid3d ReadPoseConfig(const ConfigNode& node) {
   if (node.Has("rvec_rad")) rvec_rad = ToVector3(node.Numbers("rvec_rad", 3));
   const Eigen::Vector3d translation_m =
       ToVector3(node.Numbers("translation_m", 3, std::vector<double>{0, 0, 0}));
-  return Rigid3d::FromRvecTvec(rvec_rad, translation_m);
+  return CheckedPose(node, node.Has("rvec_deg") ? "rvec_deg" : "rvec_rad", rvec_rad, translation_m);
 }
 
 const char* MountName(Mount mount) { return mount == Mount::kRail ? "rail" : "arm"; }

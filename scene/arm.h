@@ -68,6 +68,14 @@ ArmModel ParseArm(const ConfigNode& root);
 // (default 0). Throws Error naming file and key.
 Rigid3d ReadPoseConfig(const ConfigNode& node);
 
+// Rigid3d::FromRvecTvec after a range check naming `node`'s `rvec_key` or translation_m:
+// each rvec component within +-kMaxRvecComponent rad, each translation within
+// +-kMaxTranslationM. Every pose read from a config goes through it.
+constexpr double kMaxRvecComponent = 1000;  // rad
+constexpr double kMaxTranslationM = 1e6;    // m
+Rigid3d CheckedPose(const ConfigNode& node, const std::string& rvec_key, const Eigen::Vector3d& rvec_rad,
+                    const Eigen::Vector3d& translation_m);
+
 // How the marker is brought to a target: the arm alone (base fixed at rail position 0) or
 // the rail first (the carriage moves the base so that the target lies, along the rail axis,
 // where the marker is at home_joints), then the arm.

@@ -9,11 +9,16 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+#include <limits>
 #include <map>
 
 #include "core/error.h"
+#include "core/checked_math.h"
+#include "core/config.h"
 #include "core/file_io.h"
+#include "core/image_header.h"
 
 namespace ringsim {
 namespace {
@@ -63,6 +68,84 @@ Rigid3d RigidPart(const Eigen::Matrix4d& m) {
   return Rigid3d(Eigen::Matrix3d(u * v.transpose()), Eigen::Vector3d(m.topRightCorner<3, 1>()));
 }
 
+// tinygltf's file system, narrowed. Its default ExpandFilePath runs wordexp(3) on every uri
+// (expanding `~` and `$VAR`), and its reads go wherever a uri points; ours does no expansion
+// and, unless allowed, refuses a buffer or image that resolves outside the glTF file's folder
+// (issue 16: a buffer uri ../../../../etc/passwd rendered with rc 0). Symbolic links are
+// resolved before the test, so a link inside the folder cannot point out of it either.
+struct FsGuard {
+  std::filesystem::path root;  // canonical folder of the glTF file
+  bool allow_outside = false;
+  std::string refused;         // the first path refused, for the error message
+  std::string image_error;     // the first image refused by the header check
+  ImageLimits image_limits;
+  int images_seen = 0;
+};
+
+bool Inside(const FsGuard& guard, const std::string& path) {
+  if (guard.allow_outside) return true;
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::weakly_canonical(path, ec);
+  if (ec) return false;
+  const std::string root = guard.root.string();
+  const std::string s = p.string();
+  return s.size() > root.size() && s.compare(0, root.size(), root) == 0 &&
+         (root.back() == '/' || s[root.size()] == '/');
+}
+
+bool GuardedFileExists(const std::string& path, void* user) {
+  auto* guard = static_cast<FsGuard*>(user);
+  if (!Inside(*guard, path)) {
+    // tinygltf also tries a uri against the working folder; only a file that is there and
+    // refused is worth an error (a missing one keeps its "missing" message).
+    if (guard->refused.empty() && FileExists(path)) guard->refused = path;
+    return false;
+  }
+  return FileExists(path);
+}
+
+std::string NoExpansion(const std::string& path, void*) { return path; }
+
+bool GuardedReadWholeFile(std::vector<unsigned char>* out, std::string* err, const std::string& path,
+                          void* user) {
+  auto* guard = static_cast<FsGuard*>(user);
+  if (!Inside(*guard, path)) {
+    if (guard->refused.empty()) guard->refused = path;
+    if (err) *err += "refused " + path + "\n";
+    return false;
+  }
+  try {
+    const std::string bytes = ReadFileBytes(path);
+    out->assign(bytes.begin(), bytes.end());
+    return true;
+  } catch (const Error& e) {
+    if (err) *err += std::string(e.what()) + "\n";
+    return false;
+  }
+}
+
+bool RefuseWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "writing is not supported\n";
+  return false;
+}
+
+// Checks an image's header against the limits before stb_image allocates for it.
+bool GuardedLoadImage(tinygltf::Image* image, const int index, std::string* err, std::string* warn,
+                      int req_width, int req_height, const unsigned char* bytes, int size, void* user) {
+  auto* guard = static_cast<FsGuard*>(user);
+  ++guard->images_seen;
+  const std::string name = "images[" + std::to_string(index) + "]";
+  try {
+    const ImageHeader header = ReadImageHeader(bytes, size > 0 ? static_cast<size_t>(size) : 0, name);
+    CheckImageBytes(header, bytes, size > 0 ? static_cast<size_t>(size) : 0, guard->image_limits, name);
+  } catch (const Error& e) {
+    if (guard->image_error.empty()) guard->image_error = e.what();
+    if (err) *err += std::string(e.what()) + "\n";
+    return false;
+  }
+  return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
+}
+
 class Reader {
  public:
   Reader(const tinygltf::Model& model, const std::string& path) : model_(model), path_(path) {}
@@ -77,8 +160,8 @@ class Reader {
     if (tinygltf::GetNumComponentsInType(acc.type) != components) {
       Fail(key, "expected " + std::to_string(components) + " components per element");
     }
-    std::vector<double> out(acc.count * components);
-    const auto read = [&](const unsigned char* p, size_t k) -> double {
+    const Span span = SpanOf(acc, key);  // checks the bounds before anything is allocated
+    const auto read = [&](const unsigned char* p) -> double {
       switch (acc.componentType) {
         case TINYGLTF_COMPONENT_TYPE_FLOAT: {
           float f;
@@ -101,10 +184,14 @@ class Reader {
       Fail(key, "unsupported component type " + std::to_string(acc.componentType) +
                     " (expected float or normalised unsigned byte/short)");
     };
-    ForEach(acc, key, [&](const unsigned char* element, size_t i) {
-      const size_t size = tinygltf::GetComponentSizeInBytes(acc.componentType);
-      for (int k = 0; k < components; ++k) out[i * components + k] = read(element + k * size, k);
-    });
+    // count * components fits: count * element bytes fit in the buffer (SpanOf).
+    std::vector<double> out(span.count * components);
+    for (size_t i = 0; i < span.count; ++i) {
+      const unsigned char* element = span.first + i * span.stride;
+      for (int k = 0; k < components; ++k) {
+        out[i * components + k] = read(element + k * span.component_bytes);
+      }
+    }
     for (double v : out) {
       if (!std::isfinite(v)) Fail(key, "non-finite value");
     }
@@ -114,32 +201,27 @@ class Reader {
   std::vector<uint32_t> Indices(int index, const std::string& key) const {
     const tinygltf::Accessor& acc = AccessorAt(index, key);
     if (acc.type != TINYGLTF_TYPE_SCALAR) Fail(key, "indices must be scalars");
-    std::vector<uint32_t> out(acc.count);
-    ForEach(acc, key, [&](const unsigned char* p, size_t i) {
-      switch (acc.componentType) {
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
-          out[i] = p[0];
-          break;
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-          uint16_t v;
-          std::memcpy(&v, p, 2);
-          out[i] = v;
-          break;
-        }
-        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
-          uint32_t v;
-          std::memcpy(&v, p, 4);
-          out[i] = v;
-          break;
-        }
-        default:
-          Fail(key, "indices must be unsigned byte, short or int");
+    if (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+        acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+        acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+      Fail(key, "indices must be unsigned byte, short or int");
+    }
+    const Span span = SpanOf(acc, key);
+    std::vector<uint32_t> out(span.count);
+    for (size_t i = 0; i < span.count; ++i) {
+      const unsigned char* p = span.first + i * span.stride;
+      if (span.component_bytes == 1) {
+        out[i] = p[0];
+      } else if (span.component_bytes == 2) {
+        uint16_t v;
+        std::memcpy(&v, p, 2);
+        out[i] = v;
+      } else {
+        std::memcpy(&out[i], p, 4);
       }
-    });
+    }
     return out;
   }
-
-  size_t Count(int index, const std::string& key) const { return AccessorAt(index, key).count; }
 
  private:
   const tinygltf::Accessor& AccessorAt(int index, const std::string& key) const {
@@ -152,8 +234,15 @@ class Reader {
     return acc;
   }
 
-  void ForEach(const tinygltf::Accessor& acc, const std::string& key,
-               const std::function<void(const unsigned char*, size_t)>& f) const {
+  // Where an accessor's elements sit in memory, every bound checked in size_t arithmetic
+  // that cannot wrap (issue 16: count 6148914691236517206 wrapped `(count - 1) * stride`).
+  struct Span {
+    const unsigned char* first = nullptr;
+    size_t count = 0;
+    size_t stride = 0;           // bytes from one element to the next
+    size_t component_bytes = 0;  // bytes of one component
+  };
+  Span SpanOf(const tinygltf::Accessor& acc, const std::string& key) const {
     if (acc.bufferView >= static_cast<int>(model_.bufferViews.size())) {
       Fail(key, "bufferView " + std::to_string(acc.bufferView) + " does not exist");
     }
@@ -162,17 +251,32 @@ class Reader {
       Fail(key, "buffer " + std::to_string(view.buffer) + " does not exist");
     }
     const tinygltf::Buffer& buffer = model_.buffers[view.buffer];
-    const size_t element =
-        tinygltf::GetComponentSizeInBytes(acc.componentType) * tinygltf::GetNumComponentsInType(acc.type);
+    const int component_bytes = tinygltf::GetComponentSizeInBytes(acc.componentType);
+    const int components = tinygltf::GetNumComponentsInType(acc.type);
+    if (component_bytes <= 0) Fail(key, "unknown componentType " + std::to_string(acc.componentType));
+    if (components <= 0) Fail(key, "unknown type " + std::to_string(acc.type));
+    const size_t element = static_cast<size_t>(component_bytes) * components;
     const size_t stride = view.byteStride > 0 ? view.byteStride : element;
-    const size_t start = view.byteOffset + acc.byteOffset;
+    if (stride < element) Fail(key, "byteStride " + std::to_string(stride) + " is smaller than an element");
+    const auto past = [&] {
+      Fail(key, "accessor runs past the end of its buffer (buffer data missing or truncated?)");
+    };
+    const auto view_end = CheckedAdd(view.byteOffset, view.byteLength);
+    if (!view_end || *view_end > buffer.data.size()) past();
+    Span span;
+    span.count = acc.count;
+    span.stride = stride;
+    span.component_bytes = component_bytes;
+    const auto start = CheckedAdd(view.byteOffset, acc.byteOffset);
+    if (!start) past();
     if (acc.count > 0) {
-      const size_t end = start + (acc.count - 1) * stride + element;
-      if (end > view.byteOffset + view.byteLength || end > buffer.data.size()) {
-        Fail(key, "accessor runs past the end of its buffer (buffer data missing or truncated?)");
-      }
+      const auto last = CheckedMul(acc.count - 1, stride);
+      const auto end = last ? CheckedAdd(*start, *last) : std::nullopt;
+      const auto end_element = end ? CheckedAdd(*end, element) : std::nullopt;
+      if (!end_element || *end_element > *view_end) past();
+      span.first = buffer.data.data() + *start;
     }
-    for (size_t i = 0; i < acc.count; ++i) f(buffer.data.data() + start + i * stride, i);
+    return span;
   }
 
   const tinygltf::Model& model_;
@@ -240,12 +344,40 @@ GltfMesh TransformMesh(const GltfMesh& mesh, const Rigid3d& world_from_new) {
 
 GltfScene LoadGltfScene(const std::string& path, const GltfLoadOptions& options) {
   if (!FileExists(path)) throw Error(path, "", "glTF file not found");
+  return LoadGltfSceneFromBytes(ReadFileBytes(path), path, options);
+}
+
+GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& path,
+                                 const GltfLoadOptions& options) {
+  options.Check();
   tinygltf::TinyGLTF loader;
+  FsGuard guard;
+  guard.allow_outside = options.allow_outside_folder;
+  guard.image_limits = options.image_limits;
+  {
+    std::error_code ec;
+    const std::string dir = ParentDirectory(path);
+    guard.root = std::filesystem::weakly_canonical(dir.empty() ? "." : dir, ec);
+    if (ec) throw Error(path, "", "cannot resolve the glTF file's folder: " + ec.message());
+  }
+  loader.SetFsCallbacks({&GuardedFileExists, &NoExpansion, &GuardedReadWholeFile, &RefuseWrite, &guard});
+  loader.SetImageLoader(&GuardedLoadImage, &guard);
   tinygltf::Model model;
   std::string err, warn;
   const bool binary = EndsLower(path, 4) == ".glb";
-  const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                         : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  const std::string base_dir = ParentDirectory(path);
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw Error(path, "", "file larger than 4 GB");
+  const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data,
+                                                       static_cast<unsigned int>(bytes.size()), base_dir)
+                         : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(),
+                                                      static_cast<unsigned int>(bytes.size()), base_dir);
+  if (!guard.refused.empty()) {
+    throw Error(path, "uri", "'" + guard.refused +
+                                 "' is outside the glTF file's folder (refused by default; set "
+                                 "allow_outside_folder: true in the scene's entry to allow it)");
+  }
+  if (!guard.image_error.empty()) throw Error(path, "", guard.image_error);
   if (!ok) {
     std::string what = err.empty() ? warn : err;
     std::replace(what.begin(), what.end(), '\n', ' ');
@@ -272,15 +404,20 @@ GltfScene LoadGltfScene(const std::string& path, const GltfLoadOptions& options)
     out.name = !image.uri.empty() && image.uri.rfind("data:", 0) != 0 ? image.uri : image.name;
     if (image.image.empty() || image.width <= 0 || image.height <= 0) continue;
     if (image.bits != 8 && image.bits != 16) continue;
+    const int comp = image.component;
+    const int bytes_per_sample = image.bits / 8;
+    const auto pixels = CheckedMul(image.width, image.height);
+    const auto samples = pixels ? CheckedMul(*pixels, comp > 0 ? comp : 0, bytes_per_sample) : std::nullopt;
+    if (comp < 1 || comp > 4 || !samples || image.image.size() < *samples) {
+      reader.Fail("images[" + std::to_string(tex.source) + "]", "decoded size does not match its width, height and components");
+    }
     out.width = image.width;
     out.height = image.height;
-    out.rgba.assign(static_cast<size_t>(image.width) * image.height * 4, 255);
-    const int comp = image.component;
-    const int bytes = image.bits / 8;
-    for (size_t i = 0; i < static_cast<size_t>(image.width) * image.height; ++i) {
-      for (int c = 0; c < comp && c < 4; ++c) {
+    out.rgba.assign(*pixels * 4, 255);
+    for (size_t i = 0; i < *pixels; ++i) {
+      for (int c = 0; c < comp; ++c) {
         // 16-bit: keep the high byte (little-endian storage in tinygltf).
-        const uint8_t v = image.image[(i * comp + c) * bytes + (bytes - 1)];
+        const uint8_t v = image.image[(i * comp + c) * bytes_per_sample + (bytes_per_sample - 1)];
         if (comp <= 2 && c == 0) {
           out.rgba[i * 4 + 0] = out.rgba[i * 4 + 1] = out.rgba[i * 4 + 2] = v;  // grey
         } else if (comp == 2 && c == 1) {

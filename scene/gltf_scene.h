@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "core/image_header.h"
 #include "core/rigid3d.h"
 
 namespace ringsim {
@@ -79,6 +80,13 @@ struct GltfLoadOptions {
   // default scene. A name that no node has is an error.
   std::vector<std::string> node_names;
   int scene = -1;  // glTF scene index; -1: the file's default scene (or 0)
+  // Buffer and image uris must resolve (symbolic links followed) inside the glTF file's own
+  // folder; true lifts that rule (scene key `allow_outside_folder`). Default false: a scene
+  // from elsewhere must not read arbitrary files (docs/decisions.md).
+  bool allow_outside_folder = false;
+  // Texture images larger than this are refused from their header, before decoding.
+  ImageLimits image_limits;
+  void Check() const { image_limits.Check(); }
 };
 
 // Throws Error("<path>:<what>: ...") for a missing, malformed or unsupported file (no
@@ -86,6 +94,10 @@ struct GltfLoadOptions {
 // unknown node name. Non-rigid node scales are applied to the vertices; world_from_node
 // then keeps only the rotation and translation.
 GltfScene LoadGltfScene(const std::string& path, const GltfLoadOptions& options = {});
+// The same from the file's bytes; `path` names it in errors, says .glb or .gltf and gives the
+// folder that relative uris resolve against (for tests and the fuzz harness).
+GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& path,
+                                 const GltfLoadOptions& options = {});
 
 // The mesh moved rigidly: vertices_world <- world_from_new * world_from_node^-1 * v, and
 // world_from_node <- world_from_new.

@@ -16,7 +16,8 @@ namespace {
 
 RenderSettings ParseRender(const ConfigNode& node) {
   node.CheckKeys(
-      {"samples_per_pixel", "bit_depth", "paper_reflectance", "ink_reflectance", "threads"});
+      {"samples_per_pixel", "bit_depth", "paper_reflectance", "ink_reflectance", "threads",
+       "max_pixels", "max_markers"});
   RenderSettings r;
   r.samples_per_pixel = node.Integer("samples_per_pixel", r.samples_per_pixel, 1, 1024);
   const int root = static_cast<int>(std::lround(std::sqrt(r.samples_per_pixel)));
@@ -35,6 +36,8 @@ RenderSettings ParseRender(const ConfigNode& node) {
                                                 std::to_string(r.paper_reflectance) + ")");
   }
   r.threads = node.Integer("threads", r.threads, 0, 1024);
+  r.max_pixels = node.Integer64("max_pixels", r.max_pixels, 1);
+  r.max_markers = node.Integer("max_markers", r.max_markers, 1);
   return r;
 }
 
@@ -86,11 +89,12 @@ std::vector<std::string> StringList(const ConfigNode& node, const std::string& k
   return out;
 }
 
-// `gltf:` entry: {file, world_from_gltf, nodes: [names]}.
+// `gltf:` entry: {file, world_from_gltf, nodes: [names], allow_outside_folder}.
 std::shared_ptr<const GltfScene> ParseGltfEntry(const ConfigNode& node) {
   if (!node.IsMap()) throw node.MakeError("", "expected {file: X.gltf, world_from_gltf: {...}, nodes: [...]}");
-  node.CheckKeys({"file", "world_from_gltf", "nodes"});
+  node.CheckKeys({"file", "world_from_gltf", "nodes", "allow_outside_folder"});
   GltfLoadOptions options;
+  options.allow_outside_folder = node.Boolean("allow_outside_folder", false);
   if (node.Has("world_from_gltf")) options.world_from_gltf = ReadPoseConfig(node.Child("world_from_gltf"));
   if (node.Has("nodes")) options.node_names = StringList(node, "nodes");
   return std::make_shared<const GltfScene>(LoadGltfAt(node, "file", options));
@@ -192,7 +196,7 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
   // Links: glTF nodes posed at the commanded joints (the repeatability error is modelled at
   // the flange only; 0.03 mm does not move an occluding edge measurably).
   if (const auto links = node.FindChild("links")) {
-    links->CheckKeys({"file", "nodes"});
+    links->CheckKeys({"file", "nodes", "allow_outside_folder"});
     std::map<int, std::string> names;
     if (links->Has("nodes")) {
       const ConfigNode nodes = links->Child("nodes");
@@ -215,6 +219,7 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
       for (int i = 0; i <= kArmJoints; ++i) names[i] = "link" + std::to_string(i);
     }
     GltfLoadOptions options;
+    options.allow_outside_folder = links->Boolean("allow_outside_folder", false);
     for (const auto& kv : names) options.node_names.push_back(kv.second);
     GltfScene scene = LoadGltfAt(*links, "file", options);
     try {
@@ -254,8 +259,7 @@ Rigid3d ParsePose(const ConfigNode& node) {
   node.CheckKeys({"rvec_rad", "translation_m"});
   const auto r = node.Numbers("rvec_rad", 3);
   const auto t = node.Numbers("translation_m", 3);
-  return Rigid3d::FromRvecTvec(Eigen::Vector3d(r[0], r[1], r[2]),
-                               Eigen::Vector3d(t[0], t[1], t[2]));
+  return CheckedPose(node, "rvec_rad", Eigen::Vector3d(r[0], r[1], r[2]), Eigen::Vector3d(t[0], t[1], t[2]));
 }
 
 std::string DefaultPresetsDir(const std::string& scene_path, const std::string& fallback_dir) {
@@ -269,6 +273,16 @@ std::string DefaultPresetsDir(const std::string& scene_path, const std::string& 
   return beside;  // missing: the preset error then names this folder
 }
 
+void CheckRenderSize(const CameraIntrinsics& camera, const RenderSettings& render, const std::string& file,
+                     const std::string& key) {
+  const int64_t pixels = static_cast<int64_t>(camera.width) * camera.height;
+  if (pixels > render.max_pixels) {
+    throw Error(file, key, std::to_string(camera.width) + "x" + std::to_string(camera.height) + " = " +
+                               std::to_string(pixels) + " pixels is above render.max_pixels (" +
+                               std::to_string(render.max_pixels) + "); raise it in the scene to allow it");
+  }
+}
+
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   if (!root.IsMap()) throw Error(path, "", "expected a scene (YAML map with camera, markers, ...)");
@@ -280,6 +294,7 @@ Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) 
   scene.source_file = path;
   scene.camera = ParseCameraSection(root.Child("camera"), presets_dir);
   if (root.Has("render")) scene.render = ParseRender(root.Child("render"));
+  CheckRenderSize(scene.camera, scene.render, path, "camera");
   if (root.Has("background")) scene.background = ParseBackground(root.Child("background"));
   {
     // optics: a scene's optics/sensor sections start from the camera preset's (if any).
@@ -297,7 +312,12 @@ Scene LoadSceneFile(const std::string& path, const std::string& presets_dir_in) 
   std::optional<Rigid3d> world_from_cam;
   if (root.Has("world_from_cam")) world_from_cam = ReadPoseConfig(root.Child("world_from_cam"));
 
-  const std::vector<ConfigNode> markers = root.Child("markers").Elements();
+  const ConfigNode markers_node = root.Child("markers");
+  if (markers_node.IsSequence() && static_cast<int64_t>(markers_node.yaml().size()) > scene.render.max_markers) {
+    throw root.MakeError("markers", std::to_string(markers_node.yaml().size()) + " markers is above render.max_markers (" +
+                                        std::to_string(scene.render.max_markers) + "); raise it in the scene to allow it");
+  }
+  const std::vector<ConfigNode> markers = markers_node.Elements();
   std::optional<ParsedArm> arm;
   if (root.Has("arm")) {
     arm = ParseArmSection(root.Child("arm"), markers.size(), scene.seed, world_from_cam);

@@ -57,7 +57,18 @@ struct RenderSettings {
   double paper_reflectance = 0.9;  // white paper, [0, 1]
   double ink_reflectance = 0.05;   // black ink, [0, paper_reflectance)
   int threads = 0;               // 0: all cores
+  // Work and memory limits, checked when the scene is loaded (issue 16: a 30000^2 camera
+  // reached 7 GB before bad_alloc; 406k markers ran for minutes with no output). Raise them
+  // in the scene's `render:` section to go further.
+  // Largest camera width * height, px; >= 1. 2^26 (8192^2): the renderer keeps ~60 bytes
+  // per pixel of buffers, so about 4 GB.
+  int64_t max_pixels = int64_t{1} << 26;
+  int max_markers = 10000;  // largest number of markers in a scene, >= 1
 };
+
+// Throws Error(file, key, ...) when `camera` has more pixels than `render.max_pixels`.
+void CheckRenderSize(const CameraIntrinsics& camera, const RenderSettings& render, const std::string& file,
+                     const std::string& key);
 
 // What an arm did to reach this frame (scenes and sweeps with an arm): written to the
 // label's "arm" section (DESIGN §5; issue 6: joints, commanded and actual poses).

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <filesystem>
 #include <string>
 
@@ -145,6 +146,28 @@ TEST(DetectorOptions, EveryAprilTagFamilyAndArucoDictionaryOpens) {
     request.options = ConfigNode::FromString("dictionary: " + dictionary + "\n", "f.yaml");
     EXPECT_NO_THROW(CreateDetector(request)) << dictionary;
   }
+}
+
+// Issue 16, item 7: OpenCV's search ran over 300 s on a 20000^2 image. The wrapper refuses
+// images above its stated limit (a key the config can raise) before searching.
+TEST(BaselineOptions, CheckerboardRefusesImagesAboveItsPixelLimit) {
+  DetectorRequest request;
+  request.name = "checkerboard";
+  request.options = ConfigNode::FromString("max_image_pixels: 400\n", "board.yaml");
+  std::unique_ptr<Detector> detector = CreateDetector(request);
+  CameraIntrinsics camera;
+  camera.width = 21;
+  camera.height = 20;
+  camera.fx = camera.fy = 30;
+  camera.cx = 10;
+  camera.cy = 9.5;
+  const std::string error = testing::ErrorOf([&] { detector->Detect(ImageU8(21, 20, 128), camera); });
+  EXPECT_NE(error.find("checkerboard.max_image_pixels"), std::string::npos) << error;
+  camera.width = 20;
+  camera.cx = 9.5;
+  EXPECT_TRUE(detector->Detect(ImageU8(20, 20, 128), camera).empty());
+  // The default is 2^24 pixels.
+  EXPECT_EQ(CheckerboardDetectorOptions().max_image_pixels, int64_t{1} << 24);
 }
 
 }  // namespace

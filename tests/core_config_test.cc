@@ -3,11 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <set>
+#include <tuple>
 #include <opencv2/core.hpp>
 
 #include "core/camera_io.h"
 #include "core/config.h"
 #include "core/file_io.h"
+#include "core/json_io.h"
 #include "tests/test_util.h"
 
 namespace ringsim {
@@ -118,6 +121,70 @@ TEST(FileIo, AtomicWriteLeavesNothingOnFailure) {
               HasSubstr("cannot create output folder"));
   WriteFileAtomic(dir + "/ok.json", "{}");
   EXPECT_EQ(testing::CountFiles(dir), 2);  // plain and ok.json, no temporaries
+}
+
+// Issue 16, items 6 and 8: duplicate keys were accepted (the first won); deep nesting gave
+// yaml-cpp's "bad file".
+TEST(ConfigNode, DuplicateKeysAndDeepNestingAreRefusedWithTheirKey) {
+  EXPECT_THAT(ErrorOf([] { ConfigNode::FromString("fx: 900\nfy: 900\nfx: 1200\n", "cam.yaml"); }),
+              HasSubstr("cam.yaml:fx: duplicate key (line 3)"));
+  EXPECT_THAT(ErrorOf([] { ConfigNode::FromString("a:\n  - {b: 1, b: 2}\n", "x.yaml"); }),
+              HasSubstr("x.yaml:a[0].b: duplicate key"));
+  // Nested 100 deep: our limit; 5000 deep: yaml-cpp's guard. Both one clear line.
+  for (int depth : {100, 5000}) {
+    const std::string yaml = std::string(depth, '[') + std::string(depth, ']');
+    const std::string error = ErrorOf([&] { ConfigNode::FromString(yaml, "deep.yaml"); });
+    EXPECT_THAT(error, HasSubstr("deep.yaml"));
+    EXPECT_THAT(error, HasSubstr("nested deeper than"));
+    EXPECT_EQ(error.find('\n'), std::string::npos);
+  }
+  EXPECT_EQ(ConfigNode::FromString("a: {b: {c: 1}}\nd: [1, 2]\n", "ok.yaml").Keys().size(), 2u);
+}
+
+// Issue 16, items 6 and 8: a label's camera width 1280.9 was truncated, 1e12 gave "got
+// -2147483648", a string inside distortion was an internal error (rc 3), and cx 1e308 or a
+// distortion of 1e308 rendered no rays with rc 0.
+TEST(CameraIo, LabelCameraValuesOutOfRangeAreRefused) {
+  const std::string dir = testing::MakeTempDir("camio");
+  const nlohmann::json good = {{"width", 1280}, {"height", 1024}, {"fx", 1000}, {"fy", 1000},
+                               {"cx", 639.5}, {"cy", 511.5}, {"distortion", {0, 0, 0, 0, 0}}};
+  EXPECT_EQ(CameraFromJson(good, "l.json").width, 1280);
+  const std::vector<std::tuple<std::string, nlohmann::json, std::string>> cases = {
+      {"width", 1280.9, "camera.width: must be a whole number"},
+      {"width", 1e12, "camera.width: must be a whole number of pixels in 1..65536, got 1e+12"},
+      {"height", -3, "camera.height: must be a whole number"},
+      {"distortion", {0, "x", 0, 0, 0}, "camera.distortion[1]: expected a number"},
+      {"cx", 1e308, "camera.cx: must be within"},
+      {"cy", -1e9, "camera.cy: must be within"},
+      {"distortion", {1e308, 0, 0, 0, 0}, "camera.distortion: coefficients must be finite"},
+      {"fx", 1e300, "camera.fx: focal length must be in"},
+  };
+  for (const auto& [key, value, message] : cases) {
+    nlohmann::json camera = good;
+    camera[key] = value;
+    WriteFileAtomic(dir + "/000000.json", nlohmann::json{{"camera", camera}}.dump());
+    EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/000000.json"); }), HasSubstr("000000.json:" + message))
+        << key;
+  }
+  // The YAML side goes through the same Check().
+  std::ofstream(dir + "/far.yaml") << "camera: {width: 10, height: 10, fx: 10, fy: 10, cx: 1e308}\n";
+  EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/far.yaml"); }), HasSubstr("far.yaml:camera.cx: must be within"));
+}
+
+TEST(FileIo, ReadRecorderSeesEveryFileReadAndFolderLockIsExclusive) {
+  const std::string dir = testing::MakeTempDir("fileio");
+  WriteFileAtomic(dir + "/a.yaml", "x: 1\n");
+  WriteFileAtomic(dir + "/b.json", "{}");
+  {
+    const FileReadRecorder recorder;
+    ConfigNode::LoadFile(dir + "/a.yaml");
+    LoadJsonFile(dir + "/b.json");
+    EXPECT_EQ(recorder.paths(), (std::set<std::string>{dir + "/a.yaml", dir + "/b.json"}));
+  }
+  const FolderLock lock(dir);
+  // flock locks belong to the open file: a second open in this process conflicts as another
+  // process's would.
+  EXPECT_THAT(ErrorOf([&] { FolderLock again(dir); }), HasSubstr("another ringsim process is writing to this folder"));
 }
 
 }  // namespace

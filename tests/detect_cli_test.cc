@@ -4,6 +4,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -173,6 +174,39 @@ TEST_F(DetectCliTest, BadInputNamesFileAndKey) {
     ExpectFailure("--detector aruco --camera " + dir_ + "/small.yaml " + kSample,
                   {"left01.jpg", "640x480"});
   }
+}
+
+// Issue 16, items 6-8: a truncated JPEG was scored "no marker" with rc 0; a PNG header
+// claiming 100000^2 pixels hit OpenCV's assertion (rc 3); a cut PNG printed libpng's line
+// before ours; the first image's line was printed before the second failed; --size-mm inf
+// gave `cam_from_marker: null`. Each is now one line, rc 2, and nothing on stdout.
+TEST_F(DetectCliTest, BadImagesFailBeforeAnyOutput) {
+  if (!std::filesystem::exists(kSample)) GTEST_SKIP() << kSample << " missing (opencv-doc)";
+  const std::string jpeg = [] {
+    std::ifstream in(kSample, std::ios::binary);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  }();
+  Write("cut.jpg", jpeg.substr(0, jpeg.size() * 2 / 3));
+  const std::string detect = "--detector aruco --camera " + camera_ + " ";
+  ExpectFailure(detect + kSample + " " + dir_ + "/cut.jpg", {"cut.jpg", "truncated JPEG"});
+  std::vector<uint8_t> png;
+  cv::imencode(".png", cv::imread(kSample, cv::IMREAD_GRAYSCALE), png);
+  std::string png_bytes(png.begin(), png.end());
+  Write("cut.png", png_bytes.substr(0, png_bytes.size() / 2));
+  ExpectFailure(detect + kSample + " " + dir_ + "/cut.png", {"cut.png", "truncated PNG"});
+  for (int offset : {16, 20}) {  // IHDR: 100000 x 100000
+    png_bytes[offset] = 0;
+    png_bytes[offset + 1] = 0x01;
+    png_bytes[offset + 2] = static_cast<char>(0x86);
+    png_bytes[offset + 3] = static_cast<char>(0xA0);
+  }
+  Write("huge.png", png_bytes);
+  ExpectFailure(detect + dir_ + "/huge.png", {"huge.png", "100000x100000", "above the limit"});
+  for (const std::string size : {"inf", "nan", "1e300"}) {
+    ExpectFailure("--detector aruco --size-mm " + size + " --camera " + camera_ + " " + kSample, {"--size-mm"});
+  }
+  const auto r = RunRingsim("detect " + detect + kSample + " " + dir_ + "/cut.jpg");
+  EXPECT_EQ(r.exit_code, 2);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -271,6 +272,81 @@ TEST(GltfScene, LabSceneLoadsAndItsArmLinksFollowTheKinematics) {
   for (const Eigen::Vector3d& v : scene.meshes[scene.FindMesh("table")].vertices_world) {
     EXPECT_LT(v.z(), cam.z());
   }
+}
+
+// Issue 16, item 1: a count whose product with the element size wraps size_t passed the
+// bounds check and overflowed the heap (SIGSEGV); 2^62 gave "internal error". Every count
+// that does not fit its buffer must be refused with a one-line error, for each accessor kind.
+TEST(GltfScene, AccessorCountsThatWrapSizeArithmeticAreRefused) {
+  const std::string dir = testing::MakeTempDir("gltf");
+  const uint64_t kWrapping[] = {6148914691236517206ull, uint64_t{1} << 62, ~uint64_t{0},
+                                (~uint64_t{0}) / 12 + 2, (~uint64_t{0}) / 2 + 1};
+  for (const uint64_t count : kWrapping) {
+    for (int accessor = 0; accessor < 3; ++accessor) {  // POSITION, TEXCOORD_0, indices
+      nlohmann::json j = TinyGltf(EmbeddedPngUri());
+      j["accessors"][accessor]["count"] = count;
+      const std::string path = Write(dir, "wrap.gltf", j.dump());
+      const std::string error = ErrorOf([&] { LoadGltfScene(path); });
+      EXPECT_THAT(error, HasSubstr(path)) << count << " " << accessor;
+      EXPECT_EQ(error.find('\n'), std::string::npos) << error;
+    }
+    // A byteStride and a byteOffset near the top of size_t too.
+    nlohmann::json j = TinyGltf(EmbeddedPngUri());
+    j["accessors"][0]["byteOffset"] = count;
+    const std::string path = Write(dir, "offset.gltf", j.dump());
+    EXPECT_THAT(ErrorOf([&] { LoadGltfScene(path); }), HasSubstr(path)) << count;
+  }
+}
+
+// Issue 16, item 2: buffer and image uris may not leave the glTF file's folder unless the
+// scene allows it; a link inside the folder that points out is refused as well.
+TEST(GltfScene, UrisOutsideTheFileFolderAreRefusedUnlessAllowed) {
+  const std::string root = testing::MakeTempDir("gltf_outside");
+  const std::string dir = root + "/model";
+  std::filesystem::create_directories(dir);
+  std::string bytes;
+  Append(bytes, kPositions);
+  Append(bytes, kUv);
+  Append(bytes, kIndices);
+  Write(root, "secret.bin", bytes);   // beside the folder, not in it
+  Write(dir, "inside.bin", bytes);
+  std::filesystem::create_symlink(root + "/secret.bin", dir + "/link.bin");
+  const auto with_buffer = [&](const std::string& name, const std::string& uri) {
+    nlohmann::json j = TinyGltf(EmbeddedPngUri());
+    j["buffers"][0]["uri"] = uri;
+    return Write(dir, name, j.dump());
+  };
+  EXPECT_EQ(LoadGltfScene(with_buffer("inside.gltf", "inside.bin")).meshes.size(), 1u);
+  for (const std::string uri : {"../secret.bin", "link.bin", "./../model/../secret.bin"}) {
+    const std::string path = with_buffer("outside.gltf", uri);
+    const std::string error = ErrorOf([&] { LoadGltfScene(path); });
+    EXPECT_THAT(error, HasSubstr("outside the glTF file's folder")) << uri;
+    EXPECT_THAT(error, HasSubstr("allow_outside_folder")) << uri;
+  }
+  GltfLoadOptions allow;
+  allow.allow_outside_folder = true;
+  EXPECT_EQ(LoadGltfScene(with_buffer("outside.gltf", "../secret.bin"), allow).meshes.size(), 1u);
+
+  // An image uri is held to the same rule.
+  Write(root, "texture.png", TexturePng());
+  const std::string image_out = Write(dir, "image_out.gltf", TinyGltf("../texture.png").dump());
+  EXPECT_THAT(ErrorOf([&] { LoadGltfScene(image_out); }), HasSubstr("outside the glTF file's folder"));
+  EXPECT_EQ(LoadGltfScene(image_out, allow).textures.at(0).width, 2);
+}
+
+// Issue 16, item 7: a texture whose header claims a huge size is refused before decoding.
+TEST(GltfScene, TextureHeaderAboveTheLimitIsRefusedBeforeDecoding) {
+  const std::string dir = testing::MakeTempDir("gltf");
+  std::string png = TexturePng();
+  // IHDR width and height (big-endian at bytes 16 and 20): 100000 x 100000.
+  for (int offset : {16, 20}) {
+    png[offset] = 0;
+    png[offset + 1] = 0x01;
+    png[offset + 2] = static_cast<char>(0x86);
+    png[offset + 3] = static_cast<char>(0xA0);
+  }
+  const std::string path = Write(dir, "huge.gltf", TinyGltf("data:image/png;base64," + Base64(png)).dump());
+  EXPECT_THAT(ErrorOf([&] { LoadGltfScene(path); }), HasSubstr("100000x100000 pixels, above the limit"));
 }
 
 }  // namespace

@@ -289,6 +289,29 @@ TEST_F(SceneFileTest, BadCamera) {
               "camera.distortion");
 }
 
+// Issue 16, items 6-7: values that are finite but absurd rendered nothing or a null
+// rotation with rc 0, and sizes beyond the limits ran for minutes or exhausted memory.
+TEST_F(SceneFileTest, AbsurdValuesAndSizesBeyondTheLimitsAreRefused) {
+  ExpectError(Scene(kCam, "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [1e308, 0, 0], "
+                          "translation_m: [0, 0, 2]}}"),
+              "markers[0].cam_from_marker.rvec_rad", "within");
+  ExpectError(Scene(kCam, "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [3, 0, 0], "
+                          "translation_m: [0, 0, 1e300]}}"),
+              "markers[0].cam_from_marker.translation_m", "within");
+  ExpectError(Scene("{width: 640, height: 480, fx: 800, fy: 800, cx: 1e308}", Ring()), "camera.cx", "within");
+  ExpectError(Scene("{width: 640, height: 480, fx: 800, fy: 800, distortion: [1e308, 0, 0, 0]}", Ring()),
+              "camera.distortion", "within");
+  ExpectError(Scene("{width: 30000, height: 30000, fx: 800, fy: 800}", Ring()), "camera",
+              "above render.max_pixels");
+  // The limits are the scene's to raise.
+  const std::string big = Write("big.yaml", Scene("{width: 30000, height: 30000, fx: 800, fy: 800}", Ring(),
+                                                  "render: {max_pixels: 1000000000}\n"));
+  EXPECT_EQ(LoadSceneFile(big, PresetsDir()).camera.width, 30000);
+  std::string many = "camera: " + std::string(kCam) + "\nrender: {max_markers: 3}\nmarkers:\n";
+  for (int i = 0; i < 4; ++i) many += "  - " + Ring() + "\n";
+  ExpectError(many, "markers", "above render.max_markers");
+}
+
 TEST_F(SceneFileTest, BadMarkers) {
   ExpectError(Scene(kCam, std::string("{family: hexagon, size_mm: 90, ") + kPose + "}"),
               "markers[0].family", "unknown marker family");

@@ -2,6 +2,9 @@
 // two validate shards gives the summary of one unsharded run (all but timings).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <fstream>
+
 #include "core/file_io.h"
 #include "core/json_io.h"
 #include "tests/test_util.h"
@@ -61,6 +64,25 @@ TEST(ValidateCli, BadArgumentsFailWithOneLine) {
   r = testing::RunRingsim("merge " + dir + "/missing --out " + dir + "/m");
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.err.find("sweep.json"), std::string::npos) << r.err;
+}
+
+// Issue 16, item 8: a bad label mid-dataset failed after frames.csv and sweep.json were
+// written. Every label and image is checked first; the folder stays empty.
+TEST(ValidateCli, BadLabelLeavesNoOutput) {
+  const std::string dir = testing::MakeTempDir("vcli_label");
+  const std::string data = dir + "/data";
+  auto r = testing::RunRingsim("render --scene " + testing::SourcePath("configs/scenes/default.yaml") +
+                               " --out " + data + " --frames 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  nlohmann::json label = LoadJsonFile(data + "/000001.json");
+  label["camera"]["distortion"] = {0, "x", 0, 0, 0};
+  std::ofstream(data + "/000001.json") << label.dump();
+  r = testing::RunRingsim("validate --dataset " + data + " --detector ring --threads 1 --out " + dir + "/o");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("000001.json:camera.distortion[1]"), std::string::npos) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_FALSE(FileExists(dir + "/o/frames.csv"));
+  EXPECT_FALSE(FileExists(dir + "/o/sweep.json"));
 }
 
 }  // namespace

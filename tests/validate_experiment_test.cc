@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -85,6 +87,43 @@ TEST(Experiment, DetectorConfigFilesInEntries) {
   ExpectConfigError(head + "detectors: [{name: aruco, config: " + dir + "/aruco.yaml, options: {}}]\n", "config");
   std::ofstream(dir + "/bad.yaml") << "detector: apriltag\ntag_family: tag99h99\n";
   ExpectConfigError(head + "detectors: [{config: " + dir + "/bad.yaml}]\n", "detectors");
+}
+
+// Issue 16, item 5: the fingerprint left out detector `config:` files and camera presets, so
+// shards judged by different options merged with rc 0. Every file read while loading counts;
+// where the tree sits does not (shards run on other machines).
+TEST(Experiment, FingerprintCoversEveryFileReadAndNotWhereTheyAre) {
+  namespace fs = std::filesystem;
+  const auto make_tree = [](const std::string& root) {
+    fs::create_directories(root + "/experiments");
+    fs::copy(testing::SourcePath("configs/cameras"), root + "/cameras");
+    fs::copy(testing::SourcePath("configs/experiments/scenes"), root + "/scenes");
+    std::ofstream(root + "/experiments/ring.yaml") << "detector: aruco\ndictionary: DICT_6X6_250\n";
+    std::ofstream(root + "/experiments/exp.yaml")
+        << "name: t\nscene: ../scenes/jhsm_640.yaml\nmarkers: [{family: aruco, id: 1, size_mm: 90}]\n"
+           "detectors: [{config: ring.yaml}]\nsweep: {distance_m: [1, 2], camera: [jhsm130bs_1280x1024]}\n";
+    return root + "/experiments/exp.yaml";
+  };
+  const std::string a = make_tree(testing::MakeTempDir("fp_a") + "/tree");
+  const std::string b = make_tree(testing::MakeTempDir("fp_b") + "/elsewhere");
+  const std::string fingerprint = LoadExperiment(a).fingerprint;
+  EXPECT_EQ(LoadExperiment(b).fingerprint, fingerprint);
+  const std::string root = fs::path(a).parent_path().parent_path().string();
+  const std::vector<std::pair<std::string, std::string>> edits = {
+      {"/experiments/ring.yaml", "detector: aruco\ndictionary: DICT_4X4_50\n"},
+      {"/cameras/jhsm130bs_640x480.yaml", "\n# edited\n"},          // the scene's preset
+      {"/cameras/jhsm130bs_1280x1024.yaml", "\n# edited\n"},        // the sweep axis's preset
+      {"/scenes/jhsm_640.yaml", "\n# edited\n"}};
+  for (const auto& [file, text] : edits) {
+    const std::string before = [&] {
+      std::ifstream in(root + file);
+      return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    }();
+    std::ofstream(root + file, file.find("ring.yaml") != std::string::npos ? std::ios::trunc : std::ios::app) << text;
+    EXPECT_NE(LoadExperiment(a).fingerprint, fingerprint) << file;
+    std::ofstream(root + file, std::ios::trunc) << before;
+    EXPECT_EQ(LoadExperiment(a).fingerprint, fingerprint) << file;
+  }
 }
 
 TEST(Experiment, CliRejectsBadConfigBeforeRendering) {

@@ -13,6 +13,7 @@
 #include "render/frame_job.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
+#include "validate/image_read.h"
 #include "validate/pipeline.h"
 
 namespace ringsim {
@@ -65,7 +66,7 @@ void ExpectSameBothWays(const std::string& extra, int expected_cv_type) {
 
   // The 8-bit view the detectors get equals what the validator reads back from the PNG.
   const ImageU8 grey = GreyU8(memory);
-  const ImageU8 read_back = ReadGreyImage(files.image_path);
+  const ImageU8 read_back = ReadGreyImageFile(files.image_path);
   ASSERT_EQ(grey.width(), read_back.width());
   int grey_differing = 0;
   for (size_t i = 0; i < grey.size(); ++i) grey_differing += grey.data()[i] != read_back.data()[i];
@@ -127,6 +128,7 @@ TEST(FrameMemory, SweepWritesImagesOnlyWhenAsked) {
     for (FrameRow r : rows) {
       if (r.marker < 0) continue;
       r.time_ms = 0;
+      r.frame_rows = 0;  // the record's size counts the rows left out above
       lines.push_back(FormatRowLine(r));
     }
     return lines;

@@ -1,17 +1,21 @@
 // Sharding, merging and resuming of sweeps (validate/sweep_runner.h) on a synthetic frame
 // processor: no rendering, so the properties are checked on hundreds of frames in a second.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <thread>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/rng.h"
 #include "tests/test_util.h"
 #include "validate/summary.h"
@@ -186,6 +190,101 @@ TEST(Runner, ResumeAfterKillLosesNothingAndDuplicatesNothing) {
   EXPECT_EQ(static_cast<int64_t>(count.size()), 2 * kFrames);
   for (const auto& [key, n] : count) EXPECT_EQ(n, 1) << "frame " << std::get<0>(key) << " duplicated";
   EXPECT_EQ(WithoutTimings(SummaryOf(dir)).dump(), WithoutTimings(SummaryOf(reference)).dump());
+}
+
+// Issue 16, item 3: a record cut at a line boundary (here: its last row deleted, as a short
+// write could leave it) used to count its frame as done, and the missing row was never
+// written. The frame must be redone; a row deleted mid-file is caught the same way.
+TEST(Runner, FrameRecordCutAtALineBoundaryIsRedone) {
+  for (const bool middle : {false, true}) {
+    const std::string dir = testing::MakeTempDir("cut_record");
+    RunOptions o = Options(dir);
+    o.stop_after_frames = 36;
+    RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, o);
+    std::vector<std::string> lines;
+    {
+      std::ifstream in(FramesCsvPath(dir));
+      for (std::string l; std::getline(in, l);) lines.push_back(l);
+    }
+    ASSERT_EQ(lines.size(), 1u + 2 * 36);
+    lines.erase(middle ? lines.begin() + 20 : lines.end() - 1);
+    {
+      std::ofstream out(FramesCsvPath(dir), std::ios::trunc);
+      for (const auto& l : lines) out << l << "\n";
+    }
+    const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+    EXPECT_EQ(s.resumed_frames, 35) << middle;
+    EXPECT_EQ(s.dropped_rows, 1u) << middle;
+    std::map<std::tuple<int64_t, std::string, int>, int> count;
+    for (const auto& r : ReadFramesCsv(FramesCsvPath(dir))) ++count[{r.frame, r.detector, r.marker}];
+    EXPECT_EQ(static_cast<int64_t>(count.size()), 2 * kFrames) << middle;
+    for (const auto& [key, n] : count) EXPECT_EQ(n, 1) << "frame " << std::get<0>(key);
+  }
+}
+
+// Issue 16, item 3: a write cut short by the disk (here RLIMIT_FSIZE: EFBIG) leaves no part of
+// the frame behind and the error names the real cause (it showed a stale errno).
+TEST(Runner, ShortWriteLeavesNoPartialRecordAndNamesTheCause) {
+  const std::string dir = testing::MakeTempDir("short_write");
+  const std::string message_file = dir + "/../short_write_message.txt";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    signal(SIGXFSZ, SIG_IGN);
+    const rlimit limit{20000, RLIM_INFINITY};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    try {
+      RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+    } catch (const Error& e) {
+      std::ofstream(message_file) << e.what();
+      _exit(2);
+    }
+    _exit(0);
+  }
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 2) << "the sweep did not fail on the file size limit";
+  std::ifstream in(message_file);
+  const std::string message((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(message.find("File too large"), std::string::npos) << message;
+  size_t tail = 99;
+  const auto rows = ReadFramesCsv(FramesCsvPath(dir), &tail);
+  EXPECT_EQ(tail, 0u);
+  EXPECT_GT(rows.size(), 0u);
+  EXPECT_EQ(WholeFrames(rows).size() * 2, rows.size());  // every frame there is whole
+  const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+  EXPECT_EQ(s.dropped_rows, 0u);
+  EXPECT_EQ(s.resumed_frames + s.new_frames, kFrames);
+  EXPECT_EQ(SummaryOf(dir)["rows"], 2 * kFrames);
+}
+
+// Issue 16, item 4: two sweeps into one folder both ran and wrote every row twice.
+TEST(Runner, SecondWriterOfAFolderIsRefused) {
+  const std::string dir = testing::MakeTempDir("locked");
+  {
+    const FolderLock held(dir);  // as a running sweep holds it (flock: per open file)
+    EXPECT_THAT(testing::ErrorOf([&] { RunFrames(10, [](int) { return SyntheticProcessor(0); }, Options(dir)); }),
+                ::testing::HasSubstr("another ringsim process is writing to this folder"));
+  }
+  EXPECT_EQ(RunFrames(10, [](int) { return SyntheticProcessor(0); }, Options(dir)).new_frames, 10);
+}
+
+TEST(Runner, MergeRefusesAShardWithACutRecord) {
+  const std::string a = testing::MakeTempDir("cut_a");
+  RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(a));
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(FramesCsvPath(a));
+    for (std::string l; std::getline(in, l);) lines.push_back(l);
+  }
+  lines.pop_back();
+  {
+    std::ofstream out(FramesCsvPath(a), std::ios::trunc);
+    for (const auto& l : lines) out << l << "\n";
+  }
+  EXPECT_THAT(testing::ErrorOf([&] { MergeShardFolders({a}, testing::MakeTempDir("cut_m"), nullptr, nullptr); }),
+              ::testing::HasSubstr("its record is cut"));
 }
 
 TEST(Runner, ParseShard) {

@@ -1,11 +1,11 @@
 // `ringsim detect`: run one detector over images, one JSON object per image on stdout
 // (DESIGN §6). Everything is checked before the first line is printed: the detector and its
-// options, the camera file, and that every image exists and has a known image format.
+// options, the camera file, every image's header, size and completeness; and the lines are
+// printed only when every image has been detected.
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
@@ -17,6 +17,7 @@
 #include "core/json_io.h"
 #include "detector/detector.h"
 #include "tools/commands.h"
+#include "validate/image_read.h"
 
 namespace ringsim::tools {
 namespace {
@@ -50,32 +51,11 @@ nlohmann::json DetectionToJson(const MarkerDetection& d) {
   return j;
 }
 
-ImageU8 ReadGrey(const std::string& path) {
-  // The sensor's own orientation: an EXIF rotation would no longer match the calibration.
-  // Any depth: a 16-bit frame goes to 8 bits by Grey16To8, as the sweep and the validator
-  // convert it (OpenCV's own 16-to-8 is a shift, 1 DN off for ~half the values).
-  const cv::Mat grey =
-      cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH | cv::IMREAD_IGNORE_ORIENTATION);
-  if (grey.empty()) throw Error(path, "", "cannot read the image (not a readable PNG/JPEG?)");
-  if (grey.type() == CV_16UC1) {
-    ImageU16 grey16(grey.cols, grey.rows);
-    for (int y = 0; y < grey.rows; ++y) {
-      std::copy(grey.ptr<uint16_t>(y), grey.ptr<uint16_t>(y) + grey.cols, grey16.row(y));
-    }
-    return Grey16To8(grey16);
-  }
-  if (grey.type() != CV_8UC1) throw Error(path, "", "unsupported pixel format (8- or 16-bit expected)");
-  ImageU8 image(grey.cols, grey.rows);
-  for (int y = 0; y < grey.rows; ++y) {
-    std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, image.row(y));
-  }
-  return image;
-}
-
 void RunDetect(const DetectOptions& options) {
   // Check everything before the first line of output.
-  if (!(options.size_mm > 0)) {
-    throw Error("", "--size-mm", "must be > 0, got " + std::to_string(options.size_mm));
+  // Finite too: --size-mm inf gave detections with `cam_from_marker: null` and rc 0.
+  if (!(options.size_mm > 0) || !(options.size_mm <= 1e5)) {
+    throw Error("", "--size-mm", "must be in (0, 100000] mm, got " + std::to_string(options.size_mm));
   }
   if (options.preset != "paper" && options.preset != "default") {
     throw Error("", "--preset", "expected paper or default, got '" + options.preset + "'");
@@ -111,19 +91,16 @@ void RunDetect(const DetectOptions& options) {
   std::unique_ptr<Detector> detector = CreateDetector(request);
   const CameraIntrinsics camera = LoadCameraFile(options.camera);
   camera.Check(options.camera);
+  // Every image's header, size and completeness before the first decode.
   for (const auto& path : options.images) {
-    if (!FileExists(path)) throw Error(path, "", "image file not found");
-    if (!cv::haveImageReader(path)) throw Error(path, "", "not an image format OpenCV can read");
+    CheckImageSize(CheckImageFile(path), camera.width, camera.height, path, options.camera);
   }
 
+  // The lines are printed once every image has been decoded and detected, so a failure on
+  // the second image leaves no first line behind (one JSON line per image is small).
+  std::string output;
   for (const auto& path : options.images) {
-    const ImageU8 image = ReadGrey(path);
-    if (image.width() != camera.width || image.height() != camera.height) {
-      throw Error(path, "", "image is " + std::to_string(image.width()) + "x" +
-                                std::to_string(image.height()) + " but the camera (" +
-                                options.camera + ") is " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height));
-    }
+    const ImageU8 image = ReadGreyImageFile(path);
     const auto start = std::chrono::steady_clock::now();
     const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
     const double ms =
@@ -135,9 +112,10 @@ void RunDetect(const DetectOptions& options) {
     for (const auto& d : detections) list.push_back(DetectionToJson(d));
     line["detections"] = list;
     line["time_ms"] = ms;
-    std::fputs((line.dump() + "\n").c_str(), stdout);
-    std::fflush(stdout);
+    output += line.dump() + "\n";
   }
+  std::fputs(output.c_str(), stdout);
+  std::fflush(stdout);
 }
 
 }  // namespace

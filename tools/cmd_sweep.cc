@@ -33,6 +33,10 @@ void AddSweepCommand(CLI::App& app) {
     // Everything in the config is checked here, before any frame is rendered.
     const Experiment experiment = LoadExperiment(args->config);
     const RunStats stats = RunExperiment(experiment, args->out, options);
+    if (stats.dropped_rows > 0) {
+      std::fprintf(stderr, "ringsim sweep: dropped %zu rows of cut frame records from frames.csv; those frames were redone\n",
+                   stats.dropped_rows);
+    }
     std::fprintf(stderr, "ringsim sweep: %s: %lld frames in this shard (%lld resumed, %lld new) in %.1f s; %s\n",
                  experiment.name.c_str(), static_cast<long long>(stats.shard_frames),
                  static_cast<long long>(stats.resumed_frames), static_cast<long long>(stats.new_frames),

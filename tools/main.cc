@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <new>
 
 #include "core/error.h"
 #include "tools/commands.h"
@@ -26,6 +27,11 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const ringsim::Error& e) {
     std::fprintf(stderr, "ringsim: error: %s\n", e.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    // An input that asks for more memory than there is: bad input, not a bug. The size
+    // limits (docs/decisions.md) should refuse it earlier; this keeps the message one line.
+    std::fprintf(stderr, "ringsim: error: out of memory (the input asks for more than this machine has)\n");
     return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ringsim: internal error: %s\n", e.what());

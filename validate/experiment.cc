@@ -16,13 +16,6 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
-std::string ReadBytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 uint64_t Fnv1a(const std::string& bytes, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : bytes) {
     h ^= c;
@@ -81,6 +74,9 @@ int64_t Experiment::NumFrames() const {
 }
 
 Experiment LoadExperiment(const std::string& path) {
+  // Every file read from here on (scene, camera presets, detector `config:` files, arm,
+  // trajectory, glTF files and their buffers and images) goes into the fingerprint.
+  const FileReadRecorder recorder;
   const ConfigNode root = ConfigNode::LoadFile(path);
   root.CheckKeys({"name", "description", "paper", "scene", "markers", "layout", "detectors",
                   "sweep", "frames_per_point", "seed", "save_images", "groups",
@@ -213,6 +209,7 @@ Experiment LoadExperiment(const std::string& path) {
           } catch (const Error& err) {
             throw Error(path, c.key_path(), std::string("camera preset '") + name + "': " + err.what());
           }
+          CheckRenderSize(e.camera_values.back(), e.base_scene.render, path, c.key_path());
           axis.values.push_back(static_cast<double>(e.camera_presets.size()));
           e.camera_presets.push_back(name);
         }
@@ -223,12 +220,10 @@ Experiment LoadExperiment(const std::string& path) {
       e.axes.push_back(axis);
     }
   }
-  std::string extra_bytes;  // trajectory and arm files, for the fingerprint
   if (root.Has("trajectory")) {
     const std::string file = ResolvePath(path, root.String("trajectory"));
     if (!FileExists(file)) throw root.MakeError("trajectory", "no such file: " + file);
     e.trajectory = LoadTrajectoryFile(file);
-    extra_bytes += ReadBytes(file);
     for (const auto& a : e.axes) {
       if (a.name != "exposure_us" && a.name != "size_mm" && a.name != "camera") {
         throw Error(path, "sweep." + a.name,
@@ -286,7 +281,6 @@ Experiment LoadExperiment(const std::string& path) {
     const std::string file = ResolvePath(path, arm->String("file"));
     if (!FileExists(file)) throw arm->MakeError("file", "no such file: " + file);
     e.arm = LoadArmFile(file);
-    extra_bytes += ReadBytes(file);
     if (arm->Has("mount")) {
       e.arm_mount = arm->Choice("mount", {"arm", "rail"}) == "rail" ? Mount::kRail : Mount::kArm;
     }
@@ -300,7 +294,16 @@ Experiment LoadExperiment(const std::string& path) {
       throw arm->MakeError("mount", "'rail' but " + file + " has no rail");
     }
   }
-  if (e.NumFrames() > 10000000) throw root.MakeError("sweep", "more than 10^7 frames");
+  {
+    // In double first: the axes' product can overflow int64 (nine axes of 10^5 values).
+    double frames = (e.trajectory ? static_cast<double>(e.trajectory->poses.size()) : 1.0) *
+                    (e.together ? 1.0 : static_cast<double>(e.markers.size())) * e.frames_per_point;
+    for (const auto& a : e.axes) frames *= static_cast<double>(a.values.size());
+    if (frames > 1e7) throw root.MakeError("sweep", "more than 10^7 frames");
+  }
+  if (static_cast<int64_t>(e.markers.size()) > e.base_scene.render.max_markers) {
+    throw root.MakeError("markers", "more markers than the scene's render.max_markers");
+  }
   // Every arm target must be reachable: checked here, before any frame is rendered.
   if (e.arm) {
     const int64_t per_pose = e.NumPoints() / (e.trajectory ? static_cast<int64_t>(e.trajectory->poses.size()) : 1);
@@ -325,14 +328,21 @@ Experiment LoadExperiment(const std::string& path) {
       }
     }
   }
-  char hex[32];
-  uint64_t h = Fnv1a(ReadBytes(path));
-  h = Fnv1a(extra_bytes, h);
-  h = Fnv1a(ReadBytes(e.scene_file), h);
-  h = Fnv1a(std::to_string(e.seed), h);
-  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
-  e.fingerprint = hex;
+  e.fingerprint = FingerprintFiles(recorder.paths(), std::to_string(e.seed));
   return e;
+}
+
+std::string FingerprintFiles(const std::set<std::string>& paths, const std::string& extra) {
+  // Each file's hash, sorted: the same files on another machine (another absolute path, so
+  // another order) give the same fingerprint, and shards from there still merge.
+  std::vector<uint64_t> hashes;
+  for (const std::string& p : paths) hashes.push_back(Fnv1a(ReadFileBytes(p)));
+  std::sort(hashes.begin(), hashes.end());
+  uint64_t h = Fnv1a(extra);
+  for (uint64_t file_hash : hashes) h = Fnv1a(std::to_string(file_hash), h);
+  char hex[32];
+  std::snprintf(hex, sizeof(hex), "%016llx", static_cast<unsigned long long>(h));
+  return hex;
 }
 
 FramePlan PlanFrame(const Experiment& e, int64_t frame) {

@@ -56,6 +56,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -113,7 +114,9 @@ struct Experiment {
   std::optional<Trajectory> trajectory;  // `trajectory:`; the poses are its poses
   std::optional<ArmModel> arm;           // `arm:`
   std::optional<Mount> arm_mount;        // `arm: mount:`; nullopt: the pose's own mount
-  std::string fingerprint;  // FNV-1a of the experiment and scene files' bytes and the seed
+  // FNV-1a of every file read while loading (FileReadRecorder: experiment, scene, camera
+  // presets, detector configs, arm, trajectory, glTF and its buffers) and the seed.
+  std::string fingerprint;
 
   int64_t NumPoints() const;
   int64_t NumFrames() const;
@@ -124,6 +127,10 @@ struct Experiment {
 // Loads and checks an experiment (including the base scene, every marker, every detector name
 // and camera preset). `source_dir` is the repository root used for configs/cameras.
 Experiment LoadExperiment(const std::string& path);
+
+// Hex FNV-1a over the bytes of `paths` (in an order that does not depend on their names)
+// and `extra`.
+std::string FingerprintFiles(const std::set<std::string>& paths, const std::string& extra);
 
 // What frame i is.
 struct FramePlan {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "core/error.h"
@@ -25,7 +26,7 @@ const std::vector<std::string>& Columns() {
       "keypoint_err_px", "reprojection_px", "visible_fraction", "time_ms",
       "ring_h_A", "ring_h_B", "ring_h_C", "ring_h_D", "ring_h_E",
       "ring_dphi_A_deg", "ring_dphi_B_deg", "ring_dphi_C_deg", "ring_dphi_D_deg", "ring_dphi_E_deg",
-      "ring_uv_A", "ring_uv_B", "ring_uv_C", "ring_uv_D", "ring_uv_E"};
+      "ring_uv_A", "ring_uv_B", "ring_uv_C", "ring_uv_D", "ring_uv_E", "frame_rows"};
   return columns;
 }
 
@@ -180,6 +181,7 @@ std::string FormatRowLine(const FrameRow& r) {
   for (const auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
     for (double v : *a) f.push_back(Num(v));
   }
+  f.push_back(std::to_string(r.frame_rows));
   RINGSIM_CHECK_EQ(f.size(), Columns().size());
   std::string line;
   for (size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
@@ -292,10 +294,14 @@ FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int l
   for (auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
     for (double& v : *a) v = num();
   }
+  const int64_t frame_rows = integer();
+  if (frame_rows < 0 || frame_rows > 1000000) throw Error(file, key + " frame_rows", "out of range");
+  r.frame_rows = static_cast<int>(frame_rows);
   return r;
 }
 
-std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tail_bytes) {
+std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tail_bytes,
+                                    std::vector<std::string>* row_lines) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "", "cannot open file");
   std::stringstream buffer;
@@ -322,9 +328,24 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tai
     }
     if (line.empty()) continue;
     rows.push_back(ParseRowLine(line, path, line_number));
+    if (row_lines) row_lines->push_back(line + "\n");
   }
   if (line_number == 0 && text.empty()) throw Error(path, "", "empty file");
   return rows;
+}
+
+std::set<int64_t> WholeFrames(const std::vector<FrameRow>& rows) {
+  std::map<int64_t, std::pair<int64_t, int>> count;  // frame -> rows seen, frame_rows stated
+  for (const FrameRow& r : rows) {
+    auto& c = count[r.frame];
+    ++c.first;
+    c.second = std::max(c.second, r.frame_rows);
+  }
+  std::set<int64_t> whole;
+  for (const auto& [frame, c] : count) {
+    if (c.second == 0 || c.first == c.second) whole.insert(frame);
+  }
+  return whole;
 }
 
 void SortRows(std::vector<FrameRow>* rows) {

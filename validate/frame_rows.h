@@ -62,6 +62,10 @@ struct FrameRow {
   std::array<double, 5> ring_h{NAN, NAN, NAN, NAN, NAN};
   std::array<double, 5> ring_delta_phi_deg{NAN, NAN, NAN, NAN, NAN};
   std::array<double, 5> ring_u_over_v{NAN, NAN, NAN, NAN, NAN};
+  // How many rows the frame's record holds in all, the same on each of its rows, so a reader
+  // can tell a whole record from one cut at a line boundary (issue 16); 0: not known (rows
+  // not written by a sweep), taken as whole.
+  int frame_rows = 0;
 
   double distance_m() const { return truth.translation.norm(); }
 };
@@ -86,7 +90,14 @@ FrameRow ParseRowLine(const std::string& line, const std::string& file, int line
 
 // Reads a frames.csv. A last line without '\n' (a write cut short by a kill) is dropped and
 // reported through `partial_tail_bytes` (its length, 0 when the file ends cleanly).
-std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tail_bytes = nullptr);
+// `row_lines`, when given, receives each returned row's line as it is in the file (with its
+// newline), so a resume can rewrite the file keeping the bytes of the rows it keeps.
+std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tail_bytes = nullptr,
+                                    std::vector<std::string>* row_lines = nullptr);
+
+// Frames whose record in `rows` is whole: every frame whose number of rows equals their
+// frame_rows (or whose frame_rows is 0).
+std::set<int64_t> WholeFrames(const std::vector<FrameRow>& rows);
 
 // Rows ordered by (frame, detector, marker): the canonical order summaries are computed in.
 void SortRows(std::vector<FrameRow>* rows);

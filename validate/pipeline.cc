@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
@@ -13,6 +14,7 @@
 #include "core/json_io.h"
 #include "detector/detector.h"
 #include "render/frame_job.h"
+#include "validate/image_read.h"
 #include "validate/report.h"
 #include "validate/summary.h"
 
@@ -103,24 +105,6 @@ void AddSweepKeysToLabel(const Experiment& e, const FramePlan& plan,
   }
 }
 
-ImageU8 ReadGreyImage(const std::string& path) {
-  const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (m.empty()) throw Error(path, "", "cannot read image");
-  if (m.channels() != 1) throw Error(path, "", "expected a grey image");
-  if (m.depth() == CV_16U) {
-    ImageU16 grey16(m.cols, m.rows);
-    for (int y = 0; y < m.rows; ++y) {
-      for (int x = 0; x < m.cols; ++x) grey16(x, y) = m.at<uint16_t>(y, x);
-    }
-    return Grey16To8(grey16);
-  }
-  ImageU8 out(m.cols, m.rows);
-  for (int y = 0; y < m.rows; ++y) {
-    for (int x = 0; x < m.cols; ++x) out(x, y) = m.at<uint8_t>(y, x);
-  }
-  return out;
-}
-
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
                   const std::string& experiment_file) {
   const auto rows = ReadFramesCsv(FramesCsvPath(out_dir));
@@ -192,13 +176,32 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
     CreateDetector(request);
     detectors.push_back(d);
   }
-  // Frame index from the label's name; the dataset's labels must be distinct numbers.
+  // Frame index from the label's name; the dataset's labels must be distinct numbers, and the
+  // numbering may not leave so wide a gap that the gap rows dwarf the frames.
   std::vector<int64_t> frames;
   for (const auto& l : labels) {
     const std::string stem = std::filesystem::path(l).stem().string();
+    if (stem.size() > 9) throw Error(l, "", "frame number above 999999999");
     frames.push_back(std::stoll(stem));
   }
   const int64_t num_frames = frames.empty() ? 0 : *std::max_element(frames.begin(), frames.end()) + 1;
+  if (num_frames > 10 * static_cast<int64_t>(labels.size()) + 1000) {
+    throw Error(dataset_dir, "", "frame numbers reach " + std::to_string(num_frames - 1) + " for " +
+                                     std::to_string(labels.size()) + " labels: renumber the frames");
+  }
+  // Every label and every image header is checked before frames.csv or sweep.json is
+  // written (issue 16: a bad label used to fail mid-run and leave both behind). The labels'
+  // bytes go into the fingerprint, so an edited label is not resumed as if unchanged.
+  std::set<std::string> label_files;
+  {
+    const FileReadRecorder recorder;
+    for (const auto& l : labels) {
+      const FrameLabel label = LoadFrameLabel(l);
+      const std::string image_path = (std::filesystem::path(l).parent_path() / label.image).string();
+      CheckImageSize(CheckImageFile(image_path), label.camera.width, label.camera.height, image_path, l);
+    }
+    label_files = recorder.paths();
+  }
   std::map<int64_t, std::string> label_of;
   for (size_t i = 0; i < labels.size(); ++i) label_of[frames[i]] = labels[i];
 
@@ -212,7 +215,8 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   for (const auto& n : names) detector_list += n + ",";
   run.fingerprint = {{"dataset", std::filesystem::absolute(dataset_dir).lexically_normal().string()},
                      {"detectors", detector_list},
-                     {"labels", labels.size()}};
+                     {"labels", labels.size()},
+                     {"hash", FingerprintFiles(label_files, detector_list)}};
   RowOptions row_options;
   auto factory = [&](int) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>();
@@ -236,7 +240,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
       }
       const FrameLabel label = LoadFrameLabel(it->second);
       const std::string image_path = (std::filesystem::path(it->second).parent_path() / label.image).string();
-      const ImageU8 image = ReadGreyImage(image_path);
+      const ImageU8 image = ReadGreyImageFile(image_path);
       SweepValues v;
       auto get = [&](const char* k) {
         auto f = label.sweep.find(k);

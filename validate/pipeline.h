@@ -38,7 +38,4 @@ void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool writ
 void AddSweepKeysToLabel(const Experiment& experiment, const FramePlan& plan,
                          const std::vector<Rigid3d>& commanded, nlohmann::json* label);
 
-// Grey image of a dataset frame (8-bit PNG as is; 16-bit scaled by 1/257). Throws Error.
-ImageU8 ReadGreyImage(const std::string& path);
-
 }  // namespace ringsim

@@ -87,7 +87,9 @@ class Progress {
   Clock::time_point start_, last_line_;
 };
 
-// Appends whole frames to frames.csv with one write(2) each.
+// Appends whole frame records to frames.csv. A record that cannot be written whole is cut
+// back off the file, so a record is either all there or absent; each row also states its
+// record's size (FrameRow::frame_rows) for the case a crash cuts one anyway.
 class Appender {
  public:
   explicit Appender(const std::string& path) : path_(path) {
@@ -98,9 +100,22 @@ class Appender {
     if (fd_ >= 0) ::close(fd_);
   }
   void Append(const std::string& bytes) {
-    const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
-    if (n != static_cast<ssize_t>(bytes.size())) {
-      throw Error(path_, "", std::string("short write: ") + std::strerror(errno));
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) throw Error(path_, "", std::string("cannot stat: ") + std::strerror(errno));
+    size_t written = 0;
+    while (written < bytes.size()) {
+      const ssize_t n = ::write(fd_, bytes.data() + written, bytes.size() - written);
+      if (n > 0) {
+        written += static_cast<size_t>(n);
+        continue;
+      }
+      if (n < 0 && errno == EINTR) continue;
+      // The reason, then the cut record off again (the message used to show a stale errno).
+      const std::string reason = n < 0 ? std::strerror(errno) : "write(2) wrote nothing";
+      const bool cut_back = ::ftruncate(fd_, st.st_size) == 0;
+      throw Error(path_, "", "cannot append a frame (" + std::to_string(written) + " of " +
+                                 std::to_string(bytes.size()) + " bytes written): " + reason +
+                                 (cut_back ? "" : "; the cut record stays and is redone on resume"));
     }
   }
 
@@ -145,6 +160,8 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
   const auto start = Clock::now();
   RunStats stats;
   EnsureWritableDirectory(options.out_dir);
+  // Two sweeps into one folder would each write every row (issue 16): one at a time.
+  const FolderLock lock(options.out_dir);
 
   // The manifest: refuse to mix two different sweeps in one folder.
   const nlohmann::json manifest = {{"schema", "ringsim.sweep/1"},
@@ -165,7 +182,8 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
     WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
   }
 
-  // Resume: frames already in frames.csv are done.
+  // Resume: frames whose record in frames.csv is whole are done. Rows of a cut record (a
+  // crash, a short write, an edited file) are dropped and the frame is redone.
   const std::string csv = FramesCsvPath(options.out_dir);
   std::set<int64_t> done;
   if (FileExists(csv)) {
@@ -175,9 +193,20 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
     if (st.st_size == 0) {
       WriteFileAtomic(csv, FramesCsvHeader());
     } else {
-      const auto rows = ReadFramesCsv(csv, &tail);
-      for (const auto& r : rows) done.insert(r.frame);
-      if (tail > 0) {
+      std::vector<std::string> lines;
+      const auto rows = ReadFramesCsv(csv, &tail, &lines);
+      done = WholeFrames(rows);
+      size_t kept = 0;
+      for (const auto& r : rows) kept += done.count(r.frame);
+      if (kept < rows.size()) {
+        std::string text = FramesCsvHeader();
+        for (size_t i = 0; i < rows.size(); ++i) {
+          if (done.count(rows[i].frame)) text += lines[i];
+        }
+        WriteFileAtomic(csv, text);
+        stats.dropped_rows = rows.size() - kept;
+        stats.truncated_bytes = tail;
+      } else if (tail > 0) {
         TruncateTo(csv, static_cast<size_t>(st.st_size) - tail);
         stats.truncated_bytes = tail;
       }
@@ -222,8 +251,9 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
         const std::vector<FrameRow> rows = process(pending[k]);
         RINGSIM_CHECK(!rows.empty());
         std::string bytes;
-        for (const auto& r : rows) {
+        for (FrameRow r : rows) {
           RINGSIM_CHECK_EQ(r.frame, pending[k]);
+          r.frame_rows = static_cast<int>(rows.size());
           bytes += FormatRowLine(r);
         }
         std::lock_guard<std::mutex> lock(mutex);
@@ -275,7 +305,15 @@ std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
     const std::string shard = m.value("shard", std::string("0/1"));
     if (!shards.insert(shard).second) throw Error(mpath, "shard", "shard " + shard + " given twice");
     shard_counts.insert(ParseShard(shard, mpath + ":shard").count);
-    for (const auto& row : ReadFramesCsv(FramesCsvPath(dir))) {
+    const std::vector<FrameRow> rows = ReadFramesCsv(FramesCsvPath(dir));
+    const std::set<int64_t> whole = WholeFrames(rows);
+    for (const auto& row : rows) {
+      if (!whole.count(row.frame)) {
+        throw Error(FramesCsvPath(dir), "frame " + std::to_string(row.frame),
+                    "its record is cut (fewer rows than frame_rows); rerun that shard's sweep to redo it");
+      }
+    }
+    for (const auto& row : rows) {
       const auto key = std::make_tuple(row.frame, row.detector, row.marker);
       std::string line = FormatRowLine(row);
       auto it = seen.find(key);

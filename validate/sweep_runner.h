@@ -56,6 +56,7 @@ struct RunStats {
   int64_t resumed_frames = 0; // already in frames.csv at start
   int64_t new_frames = 0;     // processed now
   size_t truncated_bytes = 0; // cut tail removed at start
+  size_t dropped_rows = 0;    // rows of cut frame records dropped at start (those frames are redone)
   double seconds = 0;
 };
 
