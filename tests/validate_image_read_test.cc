@@ -44,10 +44,59 @@ TEST(ImageRead, HeaderSizeAgreesWithTheDecoderOnRandomImages) {
       EXPECT_EQ(header.width, width) << ext;
       EXPECT_EQ(header.height, height) << ext;
       const ImageU8 grey = DecodeGreyImage(bytes, "x" + ext);
-      EXPECT_EQ(grey.width(), width);
-      EXPECT_EQ(grey.height(), height);
+      ASSERT_EQ(grey.width(), width);
+      ASSERT_EQ(grey.height(), height);
+      // Our PNG decoder (libpng with our error handlers) against OpenCV's on the same bytes.
+      const cv::Mat cv_grey = cv::imdecode(std::vector<uint8_t>(bytes.begin(), bytes.end()),
+                                           cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH);
+      int differing = 0;
+      for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+          const int expected = sixteen ? Grey16To8(ImageU16(1, 1, cv_grey.at<uint16_t>(y, x)))(0, 0)
+                                       : cv_grey.at<uint8_t>(y, x);
+          differing += grey(x, y) != expected;
+        }
+      }
+      EXPECT_EQ(differing, 0) << ext << " " << width << "x" << height;
     }
   }
+  // Colour PNGs go to grey by OpenCV's weights, as cv::imread(IMREAD_GRAYSCALE) does.
+  cv::Mat colour(37, 53, CV_8UC3);
+  cv::randu(colour, 0, 255);
+  const std::string bytes = Encode(colour, ".png");
+  const ImageU8 grey = DecodeGreyImage(bytes, "colour.png");
+  const cv::Mat cv_grey = cv::imdecode(std::vector<uint8_t>(bytes.begin(), bytes.end()), cv::IMREAD_GRAYSCALE);
+  int differing = 0;
+  for (int y = 0; y < colour.rows; ++y) {
+    for (int x = 0; x < colour.cols; ++x) differing += std::abs(grey(x, y) - cv_grey.at<uint8_t>(y, x)) > 1;
+  }
+  EXPECT_EQ(differing, 0);
+}
+
+// A PNG whose chunks are whole but whose compressed data is corrupt: our error, and nothing
+// from libpng on stderr (it used to print its own line before ours).
+TEST(ImageRead, CorruptPngDataGivesOnlyOurError) {
+  cv::Mat image(40, 50, CV_8UC1);
+  cv::randu(image, 0, 255);
+  std::string png = Encode(image, ".png");
+  const size_t idat = png.find("IDAT");
+  ASSERT_NE(idat, std::string::npos);
+  for (size_t i = idat + 6; i < idat + 16; ++i) png[i] = static_cast<char>(0xFF);
+  // Fix the chunk's CRC, so that only the deflate data is wrong.
+  const uint32_t length = (uint8_t(png[idat - 4]) << 24) | (uint8_t(png[idat - 3]) << 16) |
+                          (uint8_t(png[idat - 2]) << 8) | uint8_t(png[idat - 1]);
+  uint32_t crc = 0xFFFFFFFFu;
+  for (size_t i = idat; i < idat + 4 + length; ++i) {
+    crc ^= uint8_t(png[i]);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xEDB88320u & (0u - (crc & 1)));
+  }
+  crc ^= 0xFFFFFFFFu;
+  for (int k = 0; k < 4; ++k) png[idat + 4 + length + k] = static_cast<char>(crc >> (24 - 8 * k));
+  ::testing::internal::CaptureStderr();
+  const std::string error = ErrorOf([&] { DecodeGreyImage(png, "corrupt.png"); });
+  const std::string printed = ::testing::internal::GetCapturedStderr();
+  EXPECT_THAT(error, HasSubstr("corrupt.png: cannot decode the PNG"));
+  EXPECT_EQ(printed, "");
 }
 
 TEST(ImageRead, TruncatedAndOversizedImagesAreRefusedBeforeDecoding) {
