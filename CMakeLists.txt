@@ -21,6 +21,21 @@ option(RINGSIM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF
 option(RINGSIM_AVX2 "Compile with -mavx2 -mfma" OFF)
 option(RINGSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RINGSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
+# A clang build of the libraries and the libFuzzer harnesses only (fuzz/README.md):
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DRINGSIM_FUZZ=ON
+option(RINGSIM_FUZZ "Build fuzz/ with libFuzzer, ASan and UBSan (clang); no tools, tests or benchmarks" OFF)
+if(RINGSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RINGSIM_FUZZ needs clang (CC=clang CXX=clang++)")
+  endif()
+  # Coverage for libFuzzer and both sanitizers on every ringsim object; -O1 keeps ASan's
+  # reports readable and the build short.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+  set(RINGSIM_BUILD_TESTS OFF)
+  set(RINGSIM_BUILD_BENCH OFF)
+endif()
 
 # One INTERFACE target carries the warning flags; every ringsim target links it.
 add_library(ringsim_warnings INTERFACE)
@@ -52,7 +67,10 @@ add_subdirectory(scene)
 add_subdirectory(render)
 add_subdirectory(detector)
 add_subdirectory(validate)
-add_subdirectory(tools)
+if(NOT RINGSIM_FUZZ)
+  add_subdirectory(tools)
+endif()
+add_subdirectory(fuzz)
 if(RINGSIM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

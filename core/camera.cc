@@ -20,16 +20,11 @@ void CameraIntrinsics::Check(const std::string& file) const {
   }
   if (!(fx > 0) || !(fx <= kMaxFocalPx)) fail("fx", "focal length must be in (0, 1e7] px");
   if (!(fy > 0) || !(fy <= kMaxFocalPx)) fail("fy", "focal length must be in (0, 1e7] px");
-  // A principal point far outside the image sees no ray of it (cx: 1e308 rendered an empty
-  // frame with rc 0, issue 16); a few image widths out still allows off-axis crops.
-  if (!(std::abs(cx - 0.5 * width) <= kMaxPrincipalOffset * width)) {
-    fail("cx", "must be within " + std::to_string(static_cast<int>(kMaxPrincipalOffset)) +
-                   " image widths of the image centre");
-  }
-  if (!(std::abs(cy - 0.5 * height) <= kMaxPrincipalOffset * height)) {
-    fail("cy", "must be within " + std::to_string(static_cast<int>(kMaxPrincipalOffset)) +
-                   " image heights of the image centre");
-  }
+  // A principal point absurdly far away sees no ray of the image (cx: 1e308 rendered an
+  // empty frame with rc 0, issue 16). Crops of a sensor keep its principal point, far
+  // outside a small crop, so the bound is on the largest sensor, not on this image.
+  if (!(std::abs(cx) <= kMaxPrincipalOffset * kMaxSidePx)) fail("cx", "must be within +-262144 px");
+  if (!(std::abs(cy) <= kMaxPrincipalOffset * kMaxSidePx)) fail("cy", "must be within +-262144 px");
   for (double d : distortion) {
     if (!(std::abs(d) <= kMaxDistortion)) fail("distortion", "coefficients must be finite and within +-1e4");
   }

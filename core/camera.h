@@ -21,15 +21,15 @@ namespace ringsim {
 struct CameraIntrinsics {
   static constexpr int kMaxSidePx = 1 << 16;            // width and height limit
   static constexpr double kMaxFocalPx = 1e7;            // fx, fy limit
-  static constexpr double kMaxPrincipalOffset = 4;      // |cx - width/2| <= this * width
+  static constexpr double kMaxPrincipalOffset = 4;      // |cx|, |cy| <= this * kMaxSidePx
   static constexpr double kMaxDistortion = 1e4;         // |coefficient| limit
 
   int width = 0;   // px, 1..kMaxSidePx
   int height = 0;  // px, 1..kMaxSidePx
   double fx = 0;   // px, (0, kMaxFocalPx]
   double fy = 0;   // px, (0, kMaxFocalPx]
-  double cx = 0;   // px, principal point, pixel-centre convention; within 4 widths of the centre
-  double cy = 0;   // px; within 4 heights of the centre
+  double cx = 0;   // px, principal point, pixel-centre convention; |cx| <= 4 * kMaxSidePx
+  double cy = 0;   // px; |cy| <= 4 * kMaxSidePx
   // k1, k2, p1, p2, k3 (OpenCV order), each within +-kMaxDistortion
   std::array<double, 5> distortion = {0, 0, 0, 0, 0};
 

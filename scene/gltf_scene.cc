@@ -567,7 +567,11 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
     }
     for (int c : node.children) visit(c, world_from_node * LocalMatrix(model.nodes[c]), depth + 1);
   };
-  for (int root : roots) visit(root, global_of(root), 0);
+  for (int root : roots) {
+    // Checked here too: global_of reads the node before visit could check it (fuzz_gltf).
+    if (root < 0 || root >= num_nodes) reader.Fail("scenes", "bad node index " + std::to_string(root));
+    visit(root, global_of(root), 0);
+  }
   return scene;
 }
 

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian 12 package ringsim needs to build, test and run.
+# Installs every Debian 12 package ringsim needs to build, test and run (clang and libFuzzer:
+# the fuzz harnesses, scripts/fuzz.sh).
 # Run as root (or with sudo). Safe to run again.
 set -euo pipefail
 SUDO=""
@@ -13,4 +14,5 @@ $SUDO apt-get install -y --no-install-recommends \
   libeigen3-dev libceres-dev libtinygltf-dev libapriltag-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev \
-  opencv-doc
+  opencv-doc \
+  clang libfuzzer-14-dev libclang-rt-14-dev
