@@ -79,7 +79,6 @@ struct FsGuard {
   std::string refused;         // the first path refused, for the error message
   std::string image_error;     // the first image refused by the header check
   ImageLimits image_limits;
-  int images_seen = 0;
 };
 
 bool Inside(const FsGuard& guard, const std::string& path) {
@@ -133,7 +132,6 @@ bool RefuseWrite(std::string* err, const std::string&, const std::vector<unsigne
 bool GuardedLoadImage(tinygltf::Image* image, const int index, std::string* err, std::string* warn,
                       int req_width, int req_height, const unsigned char* bytes, int size, void* user) {
   auto* guard = static_cast<FsGuard*>(user);
-  ++guard->images_seen;
   const std::string name = "images[" + std::to_string(index) + "]";
   try {
     const ImageHeader header = ReadImageHeader(bytes, size > 0 ? static_cast<size_t>(size) : 0, name);
