@@ -150,6 +150,26 @@ void AprilTagDetectorOptions::Check(const std::string& file) const {
   if (nthreads < 1 || nthreads > 64) fail("nthreads", "must be in [1, 64]");
   if (!(decode_sharpening >= 0) || !std::isfinite(decode_sharpening)) fail("decode_sharpening", "must be >= 0");
   if (max_hamming < 0 || max_hamming > 3) fail("max_hamming", "must be in [0, 3]");
+  if (max_decode_table_mb < 1) fail("max_decode_table_mb", "must be >= 1");
+  {
+    const FamilyEntry* entry = FindFamily(tag_family);
+    apriltag_family_t* family = entry->create();
+    const double codes = family->ncodes, bits = family->nbits;
+    entry->destroy(family);
+    // libapriltag 3.3 quick_decode_init: capacity = codes * (1 + n + n(n-1) + n(n-1)(n-2))
+    // up to max_hamming terms (ordered bit tuples), 3 slots per entry, 16 bytes a slot.
+    double variants = 0, term = 1;
+    for (int k = 0; k <= max_hamming; ++k) {
+      variants += term;
+      term *= bits - k;
+    }
+    const double table_mb = codes * variants * 3 * 16 / (1024.0 * 1024.0);
+    if (table_mb > max_decode_table_mb) {
+      fail("max_hamming", "with " + tag_family + " builds a decode table of about " +
+                              std::to_string(static_cast<long>(table_mb)) + " MB, above max_decode_table_mb (" +
+                              std::to_string(max_decode_table_mb) + "); lower max_hamming or raise the limit");
+    }
+  }
   if (min_cluster_pixels < 0) fail("min_cluster_pixels", "must be >= 0");
   if (max_nmaxima < 1) fail("max_nmaxima", "must be >= 1");
   if (!(critical_angle_deg >= 0 && critical_angle_deg < 90)) fail("critical_angle_deg", "must be in [0, 90)");
@@ -167,7 +187,7 @@ AprilTagDetectorOptions ParseAprilTagOptions(const ConfigNode& node,
   node.CheckKeys({"tag_family", "quad_decimate", "quad_sigma", "refine_edges", "nthreads",
                   "decode_sharpening", "max_hamming", "min_cluster_pixels", "max_nmaxima",
                   "critical_angle_deg", "max_line_fit_mse", "min_white_black_diff", "deglitch",
-                  "min_decision_margin", "estimate_pose", "pose_method"});
+                  "min_decision_margin", "estimate_pose", "pose_method", "max_decode_table_mb"});
   o.tag_family = node.String("tag_family", o.tag_family);
   if (!FindFamily(o.tag_family)) {
     std::string list;
@@ -189,6 +209,7 @@ AprilTagDetectorOptions ParseAprilTagOptions(const ConfigNode& node,
   o.min_white_black_diff = node.Integer("min_white_black_diff", o.min_white_black_diff, 0, 255);
   o.deglitch = node.Boolean("deglitch", o.deglitch);
   o.min_decision_margin = node.Number("min_decision_margin", o.min_decision_margin, 0);
+  o.max_decode_table_mb = node.Integer("max_decode_table_mb", o.max_decode_table_mb, 1);
   o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
   if (node.Has("pose_method")) {
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),

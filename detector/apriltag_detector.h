@@ -38,6 +38,11 @@ struct AprilTagDetectorOptions {
   int nthreads = 1;                     // [1, 64]
   double decode_sharpening = 0.25;      // >= 0
   int max_hamming = 2;                  // bits corrected, [0, 3]
+  // libapriltag's decode table for max_hamming h holds codes * (1 + n + n(n-1) + ...) entries
+  // (h + 1 terms, n bits; 3 slots of 16 bytes each): tag36h11 is 36 MB at 2 and 1.2 GB at 3
+  // (measured: 1.2 GB RSS), tagStandard52h13 6 GB at 2. A table estimated above this many
+  // MB is refused (issue 16, found by fuzz_detector_config); >= 1.
+  int max_decode_table_mb = 1024;
   // quad threshold parameters (apriltag_quad_thresh_params)
   int min_cluster_pixels = 5;           // >= 0
   int max_nmaxima = 10;                 // >= 1

@@ -170,5 +170,30 @@ TEST(BaselineOptions, CheckerboardRefusesImagesAboveItsPixelLimit) {
   EXPECT_EQ(CheckerboardDetectorOptions().max_image_pixels, int64_t{1} << 24);
 }
 
+// Found by fuzz_detector_config: max_hamming 3 (or 2 with the big families) made libapriltag
+// build a decode table of gigabytes. Its size is estimated from the family and refused
+// above max_decode_table_mb; only Check() runs here, so no table is built.
+TEST(BaselineOptions, AprilTagDecodeTablesAboveTheLimitAreRefused) {
+  AprilTagDetectorOptions o;
+  o.tag_family = "tagStandard52h13";  // 48714 codes of 52 bits: about 6 GB at max_hamming 2
+  o.max_hamming = 2;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("t.yaml:max_hamming: with tagStandard52h13"),
+            std::string::npos);
+  o.max_decode_table_mb = 8192;
+  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  o.max_decode_table_mb = 1024;
+  o.max_hamming = 1;
+  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  o.tag_family = "tag36h11";  // the default family: 36 MB at 2, 1.2 GB at 3
+  for (int h = 0; h <= 2; ++h) {
+    o.max_hamming = h;
+    EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>") << h;
+  }
+  o.max_hamming = 3;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("max_decode_table_mb"), std::string::npos);
+  o.max_decode_table_mb = 1300;
+  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+}
+
 }  // namespace
 }  // namespace ringsim
