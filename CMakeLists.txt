@@ -22,6 +22,21 @@ option(RINGSIM_AVX2 "Compile with -mavx2 -mfma" OFF)
 option(RINGSIM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(RINGSIM_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(RINGSIM_BUILD_PYTHON "Build the Python module into build/python/ringsim" ON)
+# A clang build of the libraries and the libFuzzer harnesses only (fuzz/README.md):
+#   CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DRINGSIM_FUZZ=ON
+option(RINGSIM_FUZZ "Build fuzz/ with libFuzzer, ASan and UBSan (clang); no tools, tests or benchmarks" OFF)
+if(RINGSIM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "RINGSIM_FUZZ needs clang (CC=clang CXX=clang++)")
+  endif()
+  # Coverage for libFuzzer and both sanitizers on every ringsim object; -O1 keeps ASan's
+  # reports readable and the build short.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g -O1)
+  add_link_options(-fsanitize=address,undefined)
+  set(RINGSIM_BUILD_TESTS OFF)
+  set(RINGSIM_BUILD_BENCH OFF)
+endif()
 
 # One INTERFACE target carries the warning flags; every ringsim target links it.
 add_library(ringsim_warnings INTERFACE)
@@ -57,8 +72,11 @@ add_subdirectory(validate)
 add_subdirectory(export)
 # The libraries go into shared objects (the Python module, a user's own shared library), so
 # they are position independent; executables stay as they are.
-set_target_properties(ringsim_core ringsim_scene ringsim_render ringsim_detector
+set_target_properties(ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_calib
                       ringsim_validate ringsim_export PROPERTIES POSITION_INDEPENDENT_CODE ON)
+add_subdirectory(fuzz)
+# The fuzz build (RINGSIM_FUZZ) has the libraries and harnesses only: no tool, module or install.
+if(NOT RINGSIM_FUZZ)
 add_subdirectory(tools)
 # Debian's interpreter: Debian's pybind11, numpy, pytest and cv2 belong to it (a python3
 # earlier on PATH, e.g. pyenv's, has none of them). The Python module and the Python-driven
@@ -97,6 +115,7 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/ringsimConfigVersion.cmak
 install(FILES ${PROJECT_BINARY_DIR}/ringsimConfig.cmake
               ${PROJECT_BINARY_DIR}/ringsimConfigVersion.cmake
         DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
+endif()
 if(RINGSIM_BUILD_TESTS)
   add_subdirectory(tests)
 endif()

@@ -12,14 +12,21 @@ void CameraIntrinsics::Check(const std::string& file) const {
   auto fail = [&](const std::string& key, const std::string& what) {
     throw Error(file, "camera." + key, what);
   };
-  if (width <= 0) fail("width", "must be a positive number of pixels, got " + std::to_string(width));
-  if (height <= 0) fail("height", "must be a positive number of pixels, got " + std::to_string(height));
-  if (!(fx > 0) || !std::isfinite(fx)) fail("fx", "focal length must be > 0 px");
-  if (!(fy > 0) || !std::isfinite(fy)) fail("fy", "focal length must be > 0 px");
-  if (!std::isfinite(cx)) fail("cx", "must be finite");
-  if (!std::isfinite(cy)) fail("cy", "must be finite");
+  if (width <= 0 || width > kMaxSidePx) {
+    fail("width", "must be 1.." + std::to_string(kMaxSidePx) + " pixels, got " + std::to_string(width));
+  }
+  if (height <= 0 || height > kMaxSidePx) {
+    fail("height", "must be 1.." + std::to_string(kMaxSidePx) + " pixels, got " + std::to_string(height));
+  }
+  if (!(fx > 0) || !(fx <= kMaxFocalPx)) fail("fx", "focal length must be in (0, 1e7] px");
+  if (!(fy > 0) || !(fy <= kMaxFocalPx)) fail("fy", "focal length must be in (0, 1e7] px");
+  // A principal point absurdly far away sees no ray of the image (cx: 1e308 rendered an
+  // empty frame with rc 0, issue 16). Crops of a sensor keep its principal point, far
+  // outside a small crop, so the bound is on the largest sensor, not on this image.
+  if (!(std::abs(cx) <= kMaxPrincipalOffset * kMaxSidePx)) fail("cx", "must be within +-262144 px");
+  if (!(std::abs(cy) <= kMaxPrincipalOffset * kMaxSidePx)) fail("cy", "must be within +-262144 px");
   for (double d : distortion) {
-    if (!std::isfinite(d)) fail("distortion", "coefficients must be finite");
+    if (!(std::abs(d) <= kMaxDistortion)) fail("distortion", "coefficients must be finite and within +-1e4");
   }
 }
 

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <memory>
 #include <filesystem>
 #include <string>
 
@@ -145,6 +146,53 @@ TEST(DetectorOptions, EveryAprilTagFamilyAndArucoDictionaryOpens) {
     request.options = ConfigNode::FromString("dictionary: " + dictionary + "\n", "f.yaml");
     EXPECT_NO_THROW(CreateDetector(request)) << dictionary;
   }
+}
+
+// Issue 16, item 7: OpenCV's search ran over 300 s on a 20000^2 image. The wrapper refuses
+// images above its stated limit (a key the config can raise) before searching.
+TEST(BaselineOptions, CheckerboardRefusesImagesAboveItsPixelLimit) {
+  DetectorRequest request;
+  request.name = "checkerboard";
+  request.options = ConfigNode::FromString("max_image_pixels: 400\n", "board.yaml");
+  std::unique_ptr<Detector> detector = CreateDetector(request);
+  CameraIntrinsics camera;
+  camera.width = 21;
+  camera.height = 20;
+  camera.fx = camera.fy = 30;
+  camera.cx = 10;
+  camera.cy = 9.5;
+  const std::string error = testing::ErrorOf([&] { detector->Detect(ImageU8(21, 20, 128), camera); });
+  EXPECT_NE(error.find("checkerboard.max_image_pixels"), std::string::npos) << error;
+  camera.width = 20;
+  camera.cx = 9.5;
+  EXPECT_TRUE(detector->Detect(ImageU8(20, 20, 128), camera).empty());
+  // The default is 2^24 pixels.
+  EXPECT_EQ(CheckerboardDetectorOptions().max_image_pixels, int64_t{1} << 24);
+}
+
+// Found by fuzz_detector_config: max_hamming 3 (or 2 with the big families) made libapriltag
+// build a decode table of gigabytes. Its size is estimated from the family and refused
+// above max_decode_table_mb; only Check() runs here, so no table is built.
+TEST(BaselineOptions, AprilTagDecodeTablesAboveTheLimitAreRefused) {
+  AprilTagDetectorOptions o;
+  o.tag_family = "tagStandard52h13";  // 48714 codes of 52 bits: about 6 GB at max_hamming 2
+  o.max_hamming = 2;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("t.yaml:max_hamming: with tagStandard52h13"),
+            std::string::npos);
+  o.max_decode_table_mb = 8192;
+  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  o.max_decode_table_mb = 1024;
+  o.max_hamming = 1;
+  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  o.tag_family = "tag36h11";  // the default family: 36 MB at 2, 1.2 GB at 3
+  for (int h = 0; h <= 2; ++h) {
+    o.max_hamming = h;
+    EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>") << h;
+  }
+  o.max_hamming = 3;
+  EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("max_decode_table_mb"), std::string::npos);
+  o.max_decode_table_mb = 1300;
+  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
 }
 
 }  // namespace

@@ -1,11 +1,11 @@
 // `ringsim detect`: run one detector over images, one JSON object per image on stdout
 // (DESIGN §6). Everything is checked before the first line is printed: the detector and its
-// options, the camera file, and that every image exists and has a known image format.
+// options, the camera file, every image's header, size and completeness; and the lines are
+// printed only when every image has been detected.
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
@@ -18,7 +18,7 @@
 #include "detector/detection_json.h"
 #include "detector/detector.h"
 #include "tools/commands.h"
-#include "validate/photo_set.h"
+#include "validate/image_read.h"
 
 namespace ringsim::tools {
 namespace {
@@ -34,8 +34,9 @@ struct DetectOptions {
 
 void RunDetect(const DetectOptions& options) {
   // Check everything before the first line of output.
-  if (!(options.size_mm > 0)) {
-    throw Error("", "--size-mm", "must be > 0, got " + std::to_string(options.size_mm));
+  // Finite too: --size-mm inf gave detections with `cam_from_marker: null` and rc 0.
+  if (!(options.size_mm > 0) || !(options.size_mm <= 1e5)) {
+    throw Error("", "--size-mm", "must be in (0, 100000] mm, got " + std::to_string(options.size_mm));
   }
   if (options.preset != "paper" && options.preset != "default") {
     throw Error("", "--preset", "expected paper or default, got '" + options.preset + "'");
@@ -71,19 +72,16 @@ void RunDetect(const DetectOptions& options) {
   std::unique_ptr<Detector> detector = CreateDetector(request);
   const CameraIntrinsics camera = LoadCameraFile(options.camera);
   camera.Check(options.camera);
+  // Every image's header, size and completeness before the first decode.
   for (const auto& path : options.images) {
-    if (!FileExists(path)) throw Error(path, "", "image file not found");
-    if (!cv::haveImageReader(path)) throw Error(path, "", "not an image format OpenCV can read");
+    CheckImageSize(CheckImageFile(path), camera.width, camera.height, path, options.camera);
   }
 
+  // The lines are printed once every image has been decoded and detected, so a failure on
+  // the second image leaves no first line behind (one JSON line per image is small).
+  std::string output;
   for (const auto& path : options.images) {
-    const ImageU8 image = ReadImageAsGrey(path);  // validate/photo_set.h
-    if (image.width() != camera.width || image.height() != camera.height) {
-      throw Error(path, "", "image is " + std::to_string(image.width()) + "x" +
-                                std::to_string(image.height()) + " but the camera (" +
-                                options.camera + ") is " + std::to_string(camera.width) + "x" +
-                                std::to_string(camera.height));
-    }
+    const ImageU8 image = ReadGreyImageFile(path);
     const auto start = std::chrono::steady_clock::now();
     const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
     const double ms =
@@ -103,9 +101,10 @@ void RunDetect(const DetectOptions& options) {
       for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
       line["steps_ms"] = steps_ms;
     }
-    std::fputs((line.dump() + "\n").c_str(), stdout);
-    std::fflush(stdout);
+    output += line.dump() + "\n";
   }
+  std::fputs(output.c_str(), stdout);
+  std::fflush(stdout);
 }
 
 }  // namespace

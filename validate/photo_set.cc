@@ -1,5 +1,7 @@
 #include "validate/photo_set.h"
 
+#include "validate/image_read.h"
+
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
@@ -14,24 +16,7 @@ namespace ringsim {
 namespace fs = std::filesystem;
 
 ImageU8 ReadImageAsGrey(const std::string& path) {
-  const cv::Mat grey =
-      cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_ANYDEPTH | cv::IMREAD_IGNORE_ORIENTATION);
-  if (grey.empty()) throw Error(path, "", "cannot read the image (not a readable PNG/JPEG?)");
-  if (grey.type() == CV_16UC1) {
-    // OpenCV's own 16-to-8 is a shift, 1 DN off Grey16To8 (the sweep's and the validator's
-    // conversion) for about half the values.
-    ImageU16 grey16(grey.cols, grey.rows);
-    for (int y = 0; y < grey.rows; ++y) {
-      std::copy(grey.ptr<uint16_t>(y), grey.ptr<uint16_t>(y) + grey.cols, grey16.row(y));
-    }
-    return Grey16To8(grey16);
-  }
-  if (grey.type() != CV_8UC1) throw Error(path, "", "unsupported pixel format (8- or 16-bit expected)");
-  ImageU8 image(grey.cols, grey.rows);
-  for (int y = 0; y < grey.rows; ++y) {
-    std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, image.row(y));
-  }
-  return image;
+  return ReadGreyImageFile(path);  // validate/image_read.h: headers checked before decoding
 }
 
 CameraIntrinsics UncalibratedPinhole(int width, int height) {
