@@ -408,7 +408,9 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
           }
         }
         // Each way round: A at the origin of the line, C at distance diag, F between E and C.
-        for (const auto& [ia, ic] : {std::pair<int, int>{i1, i2}, std::pair<int, int>{i2, i1}}) {
+        for (const std::pair<int, int>& a_and_c : {std::pair<int, int>{i1, i2}, std::pair<int, int>{i2, i1}}) {
+          // Plain ints, not a structured binding: C++17 lambdas (clang) cannot capture those.
+          const int ia = a_and_c.first, ic = a_and_c.second;
           const Eigen::Vector2d& a = centres[ia].centre_px;
           const Eigen::Vector2d axis = (centres[ic].centre_px - a) / diag;
           const double s_e = (e - a).dot(axis);
