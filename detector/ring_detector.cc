@@ -242,6 +242,9 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.preprocess.flood_from_origin_only = false;
   o.preprocess.skip_flat_regions = true;
   o.preprocess.skip_flat_gradient = true;  // sensor-noise frames: only the markers' box is processed
+  // Texture gate (RingPreprocessOptions): twice the densest 32 px window of edges measured on
+  // markers (0.17, tests/ring_texture_test.cc).
+  o.preprocess.max_tile_edge_density = 0.34;
   // Eight 45-degree sectors (full coverage, no gap wider than 45 deg): at the 5 px outer
   // radius we must find, the inner curve has ~20 edge points and 10-degree sectors (0.5 px of
   // arc) are often empty.

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -35,6 +36,9 @@ void RingPreprocessOptions::CheckInto(OptionCheck* c) const {
   c->AtLeast("canny_high", canny_high, canny_low);
   c->AtMost("canny_high", canny_high, 1000.0);
   c->Within("flat_tile_px", flat_tile_px, 4, 256);
+  c->Above("max_tile_edge_density", max_tile_edge_density, 0.0);
+  c->AtMost("max_tile_edge_density", max_tile_edge_density, 1.0);
+  c->Within("texture_tile_px", texture_tile_px, 8, 256);
 }
 
 bool RingPreprocessOptions::Check() const {
@@ -278,6 +282,37 @@ cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& opt
 
 }  // namespace
 
+int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cleared_pixels) {
+  if (cleared_pixels) *cleared_pixels = 0;
+  if (max_density >= 1.0 || edges.empty()) return 0;
+  const int w = edges.width(), h = edges.height();
+  const int tiles_x = (w + tile_px - 1) / tile_px;
+  std::vector<int> count(tiles_x);
+  int tiles = 0;
+  for (int ty = 0; ty * tile_px < h; ++ty) {
+    const int ya = ty * tile_px, yb = std::min(h, ya + tile_px);
+    std::fill(count.begin(), count.end(), 0);
+    for (int y = ya; y < yb; ++y) {
+      const uint8_t* row = edges.row(y);
+      // Edge pixels are 255, the rest 0: the sum / 255 is the count (vectorises).
+      for (int tx = 0; tx < tiles_x; ++tx) {
+        const int xa = tx * tile_px, xb = std::min(w, xa + tile_px);
+        int sum = 0;
+        for (int x = xa; x < xb; ++x) sum += row[x];
+        count[tx] += sum / kEdge;
+      }
+    }
+    for (int tx = 0; tx < tiles_x; ++tx) {
+      const int xa = tx * tile_px, xb = std::min(w, xa + tile_px);
+      if (count[tx] <= max_density * (xb - xa) * (yb - ya)) continue;
+      ++tiles;
+      if (cleared_pixels) *cleared_pixels += count[tx];
+      for (int y = ya; y < yb; ++y) std::memset(edges.row(y) + xa, 0, static_cast<size_t>(xb - xa));
+    }
+  }
+  return tiles;
+}
+
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
                                         RingPreprocessStats* stats) {
   RINGSIM_CHECK(options.Check());
@@ -387,6 +422,15 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
     cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
   }
   cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
+  {
+    int cleared = 0;
+    const int tiles = ClearTexturedTiles(result.floodfill, options.texture_tile_px,
+                                         options.max_tile_edge_density, &cleared);
+    if (stats) {
+      stats->textured_tiles = tiles;
+      stats->textured_edge_pixels = cleared;
+    }
+  }
   if (stats) {
     stats->canny_ms = MsSince(start);
     stats->edge_pixels = cv::countNonZero(edges);
@@ -625,15 +669,10 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   if (stats) stats->union_find_ms = MsSince(start);
 
   start = std::chrono::steady_clock::now();
-  struct Raw {
-    std::vector<Eigen::Vector2i> points;
-    std::vector<Eigen::Vector2i> edge_pixels;
-    std::vector<Eigen::Vector2i> g;  // (g_x, g_y) of eq. 3 before the clamp, / 255
-  };
-  // Every pair's point goes to flat arrays first (with its segment's index), and only the
-  // segments with an acceptable number of points are gathered into Raws afterwards: on text
-  // and dense clutter most segments are a few points, and growing three vectors for each cost
-  // more than the scan itself (digits.png: ~70 % of this step in malloc).
+  // Every pair's point goes to a flat array first (with its segment's index); only the
+  // segments with an acceptable number of points are gathered afterwards, by a stable counting
+  // sort into one array: on text and dense clutter most segments are a few points, and growing
+  // vectors for each cost more than the scan itself (digits.png: ~70 % of this step in malloc).
   // 16 bytes a pair: the pixel, which of the four offsets, and its value; the point, edge
   // pixel and g are derived again when the segments are gathered.
   struct PairPoint {
@@ -666,11 +705,28 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     const uint8_t* next = y + 1 < h ? f.row(y + 1) : nullptr;
     std::swap(edge_x_this, edge_x_next);
     edge_columns(y + 1, edge_x_next);
+    // Candidates: [x - 1, x] around this row's edge columns and [x - 1, x + 1] around the next
+    // row's, sorted and without repeats. Both column lists are sorted, so a merge of the two
+    // interval lists gives them in one pass (a sort per row was 7 % of digits.png).
     candidates.clear();
-    for (int x : edge_x_this) candidates.insert(candidates.end(), {x - 1, x});
-    for (int x : edge_x_next) candidates.insert(candidates.end(), {x - 1, x, x + 1});
-    std::sort(candidates.begin(), candidates.end());
-    candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+    {
+      size_t i = 0, j = 0;
+      int last = std::numeric_limits<int>::min();
+      while (i < edge_x_this.size() || j < edge_x_next.size()) {
+        int lo, hi;
+        if (j >= edge_x_next.size() || (i < edge_x_this.size() && edge_x_this[i] - 1 <= edge_x_next[j] - 1)) {
+          lo = edge_x_this[i] - 1;
+          hi = edge_x_this[i];
+          ++i;
+        } else {
+          lo = edge_x_next[j] - 1;
+          hi = edge_x_next[j] + 1;
+          ++j;
+        }
+        for (int x = std::max(lo, last + 1); x <= hi; ++x) candidates.push_back(x);
+        last = std::max(last, hi);
+      }
+    }
     for (int x : candidates) {
       if (x < 0 || x >= w) continue;
       const uint8_t v = row[x];
@@ -710,12 +766,18 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   const size_t max_points =
       static_cast<size_t>(options.max_points_ratio * 2.0 *
                           (static_cast<double>(image_width) + image_height));
-  // Gather the points of each segment in scan order; segments outside [min_points,
-  // max_points) are counted here and never built.
+  // Segments outside [min_points, max_points) are counted here and never gathered; the others
+  // get consecutive slots of `points`, in segment order, each in scan order.
+  struct SegmentPoint {
+    Eigen::Vector2i point;       // doubled midpoint (X, Y)
+    Eigen::Vector2i edge_pixel;  // the 255-pixel of the pair
+    Eigen::Vector2i g;           // (g_x, g_y) of eq. 3 before the clamp, / 255
+  };
   std::vector<int> raw_size(raw_count, 0);
   for (const PairPoint& p : pair_points) ++raw_size[p.raw];
-  std::vector<int> raw_slot(raw_count, -1);
-  std::vector<Raw> raws;
+  std::vector<int> raw_slot(raw_count, -1);  // write position of each kept segment's next point
+  std::vector<std::pair<int, int>> kept;     // [begin, end) in `points`
+  int total = 0;
   for (int r = 0; r < raw_count; ++r) {
     if (raw_size[r] < options.min_points) {
       if (stats) ++stats->rejected_too_few;
@@ -725,76 +787,70 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       if (stats) ++stats->rejected_too_many;
       continue;
     }
-    raw_slot[r] = static_cast<int>(raws.size());
-    raws.emplace_back();
-    raws.back().points.reserve(raw_size[r]);
-    raws.back().edge_pixels.reserve(raw_size[r]);
-    raws.back().g.reserve(raw_size[r]);
+    raw_slot[r] = total;
+    kept.emplace_back(total, total + raw_size[r]);
+    total += raw_size[r];
   }
+  std::vector<SegmentPoint> points(static_cast<size_t>(total));
   for (const PairPoint& p : pair_points) {
     if (raw_slot[p.raw] < 0) continue;
-    Raw& raw = raws[raw_slot[p.raw]];
+    SegmentPoint& sp = points[raw_slot[p.raw]++];
     const auto& o = kOffsets[p.offset];
     const int xn = p.x + o[0], yn = p.y + o[1];
     const int sign = p.value == 0 ? 1 : -1;  // eq. 3 / 255: (neighbour - pixel) / 255
-    raw.points.emplace_back(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]);
-    raw.edge_pixels.emplace_back((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y());
-    raw.g.emplace_back(o[0] * sign, o[1] * sign);
+    sp.point = Eigen::Vector2i(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]);
+    sp.edge_pixel = Eigen::Vector2i((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y());
+    sp.g = Eigen::Vector2i(o[0] * sign, o[1] * sign);
   }
   pair_points = std::vector<PairPoint>();
   std::vector<EdgeSegment> segments;
-  // Parts of split segments are appended to `raws` and screened like the others (not split
-  // again): index loop, since appending moves the elements.
-  const size_t unsplit_count = raws.size();
-  for (size_t ri = 0; ri < raws.size(); ++ri) {
-    Raw& raw = raws[ri];
-    if (static_cast<int>(raw.points.size()) < options.min_points) {
+  // Parts of split segments are screened after all the others (not split again), in the
+  // order they were split.
+  std::vector<std::vector<SegmentPoint>> split_parts;
+  auto screen = [&](const SegmentPoint* pts, size_t n, bool may_split) {
+    if (static_cast<int>(n) < options.min_points) {
       if (stats) ++stats->rejected_too_few;
-      continue;
+      return;
     }
-    if (raw.points.size() >= max_points) {
+    if (n >= max_points) {
       if (stats) ++stats->rejected_too_many;
-      continue;
+      return;
     }
-    int x_min = raw.points[0].x(), x_max = x_min, y_min = raw.points[0].y(), y_max = y_min;
-    for (const auto& p : raw.points) {
-      x_min = std::min(x_min, p.x());
-      x_max = std::max(x_max, p.x());
-      y_min = std::min(y_min, p.y());
-      y_max = std::max(y_max, p.y());
+    int x_min = pts[0].point.x(), x_max = x_min, y_min = pts[0].point.y(), y_max = y_min;
+    for (size_t k = 0; k < n; ++k) {
+      x_min = std::min(x_min, pts[k].point.x());
+      x_max = std::max(x_max, pts[k].point.x());
+      y_min = std::min(y_min, pts[k].point.y());
+      y_max = std::max(y_max, pts[k].point.y());
     }
     const double cx = 0.5 * (x_max + x_min) + options.centre_offset_x;
     const double cy = 0.5 * (y_max + y_min) + options.centre_offset_y;
-    if (options.split_two_sided && ri < unsplit_count) {
+    auto positive_term = [&](const SegmentPoint& p) {
+      return (p.point.x() - cx) * p.g.x() + (p.point.y() - cy) * p.g.y() > 0;
+    };
+    if (options.split_two_sided && may_split) {
       // Both sides of one curve (see EdgeSegmentationOptions::split_two_sided): split by the
       // sign of each point's unclamped G term.
       size_t positive = 0;
-      for (size_t k = 0; k < raw.points.size(); ++k) {
-        positive += (raw.points[k].x() - cx) * raw.g[k].x() + (raw.points[k].y() - cy) * raw.g[k].y() > 0;
-      }
-      const size_t minority = std::min(positive, raw.points.size() - positive);
-      if (minority >= options.split_min_fraction * raw.points.size() &&
-          static_cast<int>(minority) >= options.min_points) {
-        Raw parts[2];
-        for (size_t k = 0; k < raw.points.size(); ++k) {
-          const bool pos = (raw.points[k].x() - cx) * raw.g[k].x() + (raw.points[k].y() - cy) * raw.g[k].y() > 0;
-          Raw& part = parts[pos ? 0 : 1];
-          part.points.push_back(raw.points[k]);
-          part.edge_pixels.push_back(raw.edge_pixels[k]);
-          part.g.push_back(raw.g[k]);
-        }
+      for (size_t k = 0; k < n; ++k) positive += positive_term(pts[k]);
+      const size_t minority = std::min(positive, n - positive);
+      if (minority >= options.split_min_fraction * n && static_cast<int>(minority) >= options.min_points) {
+        std::vector<SegmentPoint> parts[2];
+        parts[0].reserve(positive);
+        parts[1].reserve(n - positive);
+        for (size_t k = 0; k < n; ++k) parts[positive_term(pts[k]) ? 0 : 1].push_back(pts[k]);
         if (stats) ++stats->split_two_sided;
-        raws.push_back(std::move(parts[0]));
-        raws.push_back(std::move(parts[1]));
-        continue;
+        split_parts.push_back(std::move(parts[0]));
+        split_parts.push_back(std::move(parts[1]));
+        return;
       }
     }
     // Continuity: a point in each of the eight sectors [45 k, 45 k + width) deg.
     unsigned sectors = 0;
     double g = 0;
-    for (size_t k = 0; k < raw.points.size(); ++k) {
-      const double dx = raw.points[k].x() - cx, dy = raw.points[k].y() - cy;
-      double gx = raw.g[k].x(), gy = raw.g[k].y();
+    for (size_t k = 0; k < n; ++k) {
+      const double dx = pts[k].point.x() - cx, dy = pts[k].point.y() - cy;
+      double gx = pts[k].g.x(), gy = pts[k].g.y();
       if (options.clamp_negative_gradient) {
         gx = std::max(0.0, gx);
         gy = std::max(0.0, gy);
@@ -822,15 +878,21 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     }
     if (sectors != 0xFFu) {
       if (stats) ++stats->rejected_discontinuous;
-      continue;
+      return;
     }
     EdgeSegment segment;
-    segment.doubled_points = std::move(raw.points);
-    segment.edge_pixels = std::move(raw.edge_pixels);
+    segment.doubled_points.resize(n);
+    segment.edge_pixels.resize(n);
+    for (size_t k = 0; k < n; ++k) {
+      segment.doubled_points[k] = pts[k].point;
+      segment.edge_pixels[k] = pts[k].edge_pixel;
+    }
     segment.g = g;
     segment.centre_doubled = Eigen::Vector2d(cx, cy);
     segments.push_back(std::move(segment));
-  }
+  };
+  for (const auto& [b, e] : kept) screen(points.data() + b, static_cast<size_t>(e - b), true);
+  for (const auto& part : split_parts) screen(part.data(), part.size(), false);
   if (stats) {
     stats->accepted = static_cast<int>(segments.size());
     stats->cluster_ms = MsSince(start);

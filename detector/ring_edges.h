@@ -67,6 +67,16 @@ struct RingPreprocessOptions {
   // ring seen at 70+ deg: the ring detector uses it only for a retry (ring_detector.cc).
   bool close_gaps = false;
   bool close_gaps_to_sides = false;
+  // Texture gate: the Canny edges of a tile of texture_tile_px (aligned to the processed
+  // window) are cleared when they are more than max_tile_edge_density of its pixels. A ring
+  // marker's thin Canny curves never fill a tile like that: the worst 32 px window over a
+  // marker of r_o 5-20 px, tilt 0-76 deg, noise 0-8 DN and blur 0-4 px holds 17 % edge
+  // pixels (tests/ring_texture_test.cc measures it on renders and synthetic markers), while
+  // random noise, foliage and fabric hold 30-50 %, and each of their edge pixels costs the
+  // flood fill, the segmentation and the ellipse fits (4000 x 3000 noise: 15 s without the
+  // gate). 1 turns the gate off (the paper has none). (0, 1].
+  double max_tile_edge_density = 1.0;
+  int texture_tile_px = 32;  // [8, 256]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
@@ -77,7 +87,14 @@ struct RingPreprocessStats {
   double flood_ms = 0;
   int edge_pixels = 0;
   int gaps_closed = 0;  // pixels set by close_gaps
+  int textured_tiles = 0;         // tiles whose edges the texture gate cleared
+  int textured_edge_pixels = 0;   // edge pixels it cleared (not in edge_pixels)
 };
+
+// RingPreprocessOptions' texture gate on a Canny image (255 edge, 0 else): clears the edges of
+// every tile_px tile whose edge pixels exceed max_density of its pixels (edge tiles: of the
+// pixels inside the image). Returns the tiles cleared; *cleared_pixels gets the pixels.
+int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cleared_pixels = nullptr);
 
 struct RingPreprocessResult {
   // Both images cover the processed window [origin, origin + size) of the input (the whole

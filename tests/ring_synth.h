@@ -181,6 +181,29 @@ inline CameraIntrinsics PaperCameraCrop(int x0, int y0, int width, int height) {
   return c;
 }
 
+// `camera` cropped to the box of the ring marker's 0.12 m square (its quiet zone) at `pose`,
+// grown by margin_px and clipped to the sensor: the image is the marker plus a quiet margin.
+inline CameraIntrinsics MarkerCrop(const CameraIntrinsics& camera, const Rigid3d& pose, int margin_px = 12) {
+  double xmin = 1e9, ymin = 1e9, xmax = -1e9, ymax = -1e9;
+  for (double sx : {-0.06, 0.06}) {
+    for (double sy : {-0.06, 0.06}) {
+      const auto p = camera.Project(pose * Eigen::Vector3d(sx, sy, 0));
+      if (!p) continue;
+      xmin = std::min(xmin, p->x()), xmax = std::max(xmax, p->x());
+      ymin = std::min(ymin, p->y()), ymax = std::max(ymax, p->y());
+    }
+  }
+  const int x0 = std::max(0, static_cast<int>(xmin) - margin_px), y0 = std::max(0, static_cast<int>(ymin) - margin_px);
+  const int x1 = std::min(camera.width, static_cast<int>(xmax) + margin_px);
+  const int y1 = std::min(camera.height, static_cast<int>(ymax) + margin_px);
+  CameraIntrinsics crop = camera;
+  crop.width = x1 - x0;
+  crop.height = y1 - y0;
+  crop.cx -= x0;
+  crop.cy -= y0;
+  return crop;
+}
+
 // A pose facing the camera at distance `distance_m`, tilted by `tilt_rad` about an axis in
 // the marker plane at angle `tilt_axis_rad`, rolled by `roll_rad` about the marker normal,
 // the marker centre at camera-frame offset (x_m, y_m, distance_m).

@@ -79,23 +79,7 @@ TEST(RingVerify, GatesPassEveryRenderedMarker) {
                                     rng.Uniform(0, 2 * M_PI));
     CameraIntrinsics camera = testing::PaperCameraCrop(0, 0, 2048, 2048);
     if (trial % 3 == 2) camera.distortion = {-0.12, 0.05, 0.0004, -0.0003, 0};
-    // A crop around the marker: the image is the marker plus a quiet margin.
-    double xmin = 1e9, ymin = 1e9, xmax = -1e9, ymax = -1e9;
-    for (double sx : {-0.06, 0.06}) {
-      for (double sy : {-0.06, 0.06}) {
-        const auto p = camera.Project(pose * Eigen::Vector3d(sx, sy, 0));
-        ASSERT_TRUE(p.has_value());
-        xmin = std::min(xmin, p->x()), xmax = std::max(xmax, p->x());
-        ymin = std::min(ymin, p->y()), ymax = std::max(ymax, p->y());
-      }
-    }
-    const int x0 = std::max(0, static_cast<int>(xmin) - 12), y0 = std::max(0, static_cast<int>(ymin) - 12);
-    const int x1 = std::min(2048, static_cast<int>(xmax) + 12), y1 = std::min(2048, static_cast<int>(ymax) + 12);
-    CameraIntrinsics crop = camera;
-    crop.width = x1 - x0;
-    crop.height = y1 - y0;
-    crop.cx -= x0;
-    crop.cy -= y0;
+    const CameraIntrinsics crop = testing::MarkerCrop(camera, pose);
     SynthOptions synth;
     synth.samples_per_side = 3;
     synth.noise_sigma_dn = rng.Uniform(0, 4);
