@@ -76,6 +76,75 @@ CameraIntrinsics ParseCalibrationYaml(const ConfigNode& root) {
   return camera;
 }
 
+
+// A sensor_msgs/msg/CameraInfo message as YAML (`ros2 topic echo --once /camera_info`); ROS 1's
+// `rostopic echo` spells the same fields K, D, R, P. k and d are the raw (distorted) image's
+// intrinsics, which is what the detectors are given.
+CameraIntrinsics ParseCameraInfoMessage(const ConfigNode& root) {
+  const bool upper = root.Has("K");
+  const std::string k_key = upper ? "K" : "k", d_key = upper ? "D" : "d",
+                    r_key = upper ? "R" : "r", p_key = upper ? "P" : "p";
+  root.CheckKeys({"header", "height", "width", "distortion_model", d_key, k_key, r_key, p_key,
+                  "binning_x", "binning_y", "roi"});
+  CameraIntrinsics camera;
+  camera.width = root.Integer("width", std::nullopt, 1, CameraIntrinsics::kMaxSidePx);
+  camera.height = root.Integer("height", std::nullopt, 1, CameraIntrinsics::kMaxSidePx);
+  const std::vector<double> k = root.Numbers(k_key, 9);
+  if (std::all_of(k.begin(), k.end(), [](double v) { return v == 0; })) {
+    throw root.MakeError(k_key, "all zero: the camera is not calibrated");
+  }
+  if (k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) {
+    throw root.MakeError(k_key, "expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] (no skew)");
+  }
+  camera.fx = k[0];
+  camera.cx = k[2];
+  camera.fy = k[4];
+  camera.cy = k[5];
+  if (!(camera.fx > 0) || !(camera.fy > 0)) {
+    throw root.MakeError(k_key, "fx (k[0]) and fy (k[4]) must be > 0");
+  }
+  const std::vector<double> d = root.Numbers(d_key, -1, std::vector<double>{});
+  const bool any_d = std::any_of(d.begin(), d.end(), [](double v) { return v != 0; });
+  const std::string model = root.String("distortion_model", std::string(""));
+  if (model == "plumb_bob") {
+    if (d.size() != 5 && !d.empty()) {
+      throw root.MakeError(d_key, "plumb_bob has 5 coefficients [k1, k2, t1, t2, k3], got " +
+                                      std::to_string(d.size()));
+    }
+  } else if (model == "rational_polynomial") {
+    if (d.size() != 8 && !d.empty()) {
+      throw root.MakeError(d_key, "rational_polynomial has 8 coefficients, got " +
+                                      std::to_string(d.size()));
+    }
+    if (std::any_of(d.begin() + std::min<size_t>(5, d.size()), d.end(), [](double v) { return v != 0; })) {
+      throw root.MakeError(d_key, "only the 5-term model [k1, k2, t1, t2, k3] is supported "
+                                  "(k4, k5, k6 must be 0)");
+    }
+  } else if (!(model.empty() && !any_d)) {
+    throw root.MakeError("distortion_model", "unsupported '" + model +
+                                                 "' (expected plumb_bob or rational_polynomial)");
+  }
+  for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) camera.distortion[i] = d[i];
+  if (root.Has(r_key)) root.Numbers(r_key, 9);
+  if (root.Has(p_key)) root.Numbers(p_key, 12);
+  for (const char* key : {"binning_x", "binning_y"}) {
+    const int b = root.Integer(key, 0, 0);
+    if (b > 1) {
+      throw root.MakeError(key, std::to_string(b) + ": binned images are not supported (k and the "
+                                "size are those of the full sensor; give the unbinned image)");
+    }
+  }
+  if (const auto roi = root.FindChild("roi")) {
+    roi->CheckKeys({"x_offset", "y_offset", "height", "width", "do_rectify"});
+    const int x = roi->Integer("x_offset", 0, 0), y = roi->Integer("y_offset", 0, 0);
+    const int w = roi->Integer("width", 0, 0), h = roi->Integer("height", 0, 0);
+    const bool full = x == 0 && y == 0 && ((w == 0 && h == 0) || (w == camera.width && h == camera.height));
+    if (!full) throw root.MakeError("roi", "a region of interest is not supported (give the full image)");
+  }
+  camera.Check(root.file());
+  return camera;
+}
+
 }  // namespace
 
 CameraIntrinsics ParseCameraSection(const ConfigNode& node, const std::string& presets_dir) {
@@ -83,7 +152,7 @@ CameraIntrinsics ParseCameraSection(const ConfigNode& node, const std::string& p
   if (node.Has("preset")) {
     node.CheckKeys({"preset"});
     const std::string name = node.String("preset");
-    const std::string path = presets_dir + "/" + name + ".yaml";
+    const std::string path = ResolveCameraPreset(name, presets_dir, node.file());
     std::ifstream probe(path);
     if (!probe) throw node.MakeError("preset", "unknown camera preset '" + name + "' (no " + path + ")");
     const ConfigNode preset = ConfigNode::LoadFile(path);
@@ -94,6 +163,20 @@ CameraIntrinsics ParseCameraSection(const ConfigNode& node, const std::string& p
   CameraIntrinsics camera = ParseExplicit(node);
   camera.Check(node.file());
   return camera;
+}
+
+std::string ResolveCameraPreset(const std::string& name_or_path, const std::string& presets_dir,
+                                const std::string& referring_file) {
+  auto ends_with = [&](const std::string& tail) {
+    return name_or_path.size() >= tail.size() &&
+           name_or_path.compare(name_or_path.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  const bool is_path = name_or_path.find('/') != std::string::npos || ends_with(".yaml") ||
+                       ends_with(".yml");
+  if (!is_path) return presets_dir + "/" + name_or_path + ".yaml";
+  // "<scene>", "<camera>": a document without a folder; its paths are the working folder's.
+  const bool has_folder = !referring_file.empty() && referring_file[0] != '<';
+  return has_folder ? ResolvePath(referring_file, name_or_path) : name_or_path;
 }
 
 CameraIntrinsics LoadCameraFile(const std::string& path) {
@@ -108,14 +191,15 @@ CameraIntrinsics LoadCameraFile(const std::string& path) {
   const ConfigNode root = ConfigNode::FromString(StripOpenCvDirective(ReadFileBytes(path)), path);
   if (!root.IsMap()) throw Error(path, "", "expected a camera file (YAML map)");
   if (root.Has("camera_matrix")) return ParseCalibrationYaml(root);
+  if (root.Has("k") || root.Has("K")) return ParseCameraInfoMessage(root);
   if (root.Has("camera")) {
     CameraIntrinsics camera = ParseExplicit(root.Child("camera"));
     camera.Check(path);
     return camera;
   }
   throw Error(path, "camera_matrix",
-              "missing: expected an OpenCV or ROS calibration YAML, a ringsim camera preset, "
-              "or a frame label");
+              "missing: expected an OpenCV or ROS calibration YAML, a ROS 2 camera_info "
+              "message (k, d), a ringsim camera preset, or a frame label");
 }
 
 nlohmann::json CameraToJson(const CameraIntrinsics& c) {

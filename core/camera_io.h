@@ -4,7 +4,12 @@
 //  - a ringsim camera preset (configs/cameras/*.yaml) with a `camera:` section;
 //  - the YAML that OpenCV's calibration writes (cv::FileStorage: image_width, image_height,
 //    camera_matrix, distortion_coefficients, as !!opencv-matrix);
-//  - a ROS camera_info YAML (image_width, image_height, camera_matrix.data, ...);
+//  - a ROS 1 camera_info YAML (camera_calibration_parsers: image_width, image_height,
+//    camera_matrix.data, distortion_model, distortion_coefficients.data, ...);
+//  - a ROS 2 sensor_msgs/msg/CameraInfo as YAML (`ros2 topic echo --once`: width, height,
+//    distortion_model, d, k, r, p, binning_x/y, roi); k and d describe the raw image, p the
+//    rectified one and is only checked (12 numbers); binning above 1 or a partial roi is
+//    refused rather than rescaled;
 //  - a ringsim frame label (.json, schema ringsim.frame/1), whose "camera" object is used.
 #pragma once
 
@@ -16,9 +21,16 @@
 
 namespace ringsim {
 
-// A scene's `camera:` section: explicit intrinsics, or {preset: NAME} resolved in
-// `presets_dir` (NAME.yaml). Throws Error on bad values or unknown keys.
+// A scene's `camera:` section: explicit intrinsics, or {preset: NAME | PATH} (see
+// ResolveCameraPreset). Throws Error on bad values or unknown keys.
 CameraIntrinsics ParseCameraSection(const ConfigNode& node, const std::string& presets_dir);
+
+// The file of a camera preset named in `referring_file` (a scene, an experiment; "" or a
+// name in <...> for the command line or Python, whose paths are relative to the working
+// folder). A bare name (no '/', no .yaml/.yml ending) is `presets_dir`/NAME.yaml; anything
+// else is a path, relative to the folder of `referring_file`. Does not check that it exists.
+std::string ResolveCameraPreset(const std::string& name_or_path, const std::string& presets_dir,
+                                const std::string& referring_file);
 
 // Any of the formats above, by content.
 CameraIntrinsics LoadCameraFile(const std::string& path);

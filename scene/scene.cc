@@ -306,8 +306,8 @@ Scene LoadScene(const ConfigNode& root, const std::string& presets_dir_in) {
     PhysicsSettings preset_physics;
     const ConfigNode camera = root.Child("camera");
     if (camera.Has("preset")) {
-      preset_physics =
-          LoadCameraPresetPhysics(presets_dir + "/" + camera.String("preset") + ".yaml");
+      preset_physics = LoadCameraPresetPhysics(
+          ResolveCameraPreset(camera.String("preset"), presets_dir, camera.file()));
     }
     scene.physics = ParsePhysicsSections(root, preset_physics);
   }

@@ -106,8 +106,9 @@ struct Scene {
   Rigid3d cam_from_world;  // where the world sits in the camera frame; identity: camera = world
 };
 
-// Loads a scene YAML (DESIGN §6). Camera presets are looked up in `presets_dir`
-// (configs/cameras by default, relative to the scene file's repository).
+// Loads a scene YAML (DESIGN §6). `camera: {preset: NAME}` is looked up in `presets_dir`
+// (configs/cameras by default, relative to the scene file's repository); `{preset: PATH}`
+// (a '/' or a .yaml ending) is a file relative to the scene (ResolveCameraPreset).
 // Throws Error naming file and key on anything malformed, unknown or out of range.
 // An empty `presets_dir` means DefaultPresetsDir(path, "").
 Scene LoadSceneFile(const std::string& path, const std::string& presets_dir);

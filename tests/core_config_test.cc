@@ -2,6 +2,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <array>
 #include <fstream>
 #include <set>
 #include <tuple>
@@ -83,6 +84,78 @@ TEST(CameraIo, ReadsRosCameraInfoYaml) {
   EXPECT_DOUBLE_EQ(c.fy, 501);
   EXPECT_DOUBLE_EQ(c.cy, 239.5);
   EXPECT_DOUBLE_EQ(c.distortion[1], -0.2);
+}
+
+// A sensor_msgs/msg/CameraInfo as `ros2 topic echo --once /camera_info` prints it (block
+// sequences, a header, roi, and the document end marker), read as the same camera as the
+// OpenCV file of the same numbers.
+const char* const kRos2CameraInfo =
+    "header:\n  stamp:\n    sec: 1700000000\n    nanosec: 5\n  frame_id: camera_optical\n"
+    "height: 480\nwidth: 640\ndistortion_model: plumb_bob\n"
+    "d:\n- 0.1\n- -0.2\n- 0.001\n- -0.002\n- 0.003\n"
+    "k:\n- 500.0\n- 0.0\n- 319.25\n- 0.0\n- 501.0\n- 239.75\n- 0.0\n- 0.0\n- 1.0\n"
+    "r:\n- 1.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n"
+    "p:\n- 490.0\n- 0.0\n- 318.0\n- 0.0\n- 0.0\n- 491.0\n- 238.0\n- 0.0\n- 0.0\n- 0.0\n- 1.0\n- 0.0\n"
+    "binning_x: 0\nbinning_y: 0\n"
+    "roi:\n  x_offset: 0\n  y_offset: 0\n  height: 0\n  width: 0\n  do_rectify: false\n---\n";
+
+TEST(CameraIo, ReadsRos2CameraInfoMessage) {
+  const std::string dir = testing::MakeTempDir("camio");
+  const std::string path = dir + "/ros2.yaml";
+  std::ofstream(path) << kRos2CameraInfo;
+  const CameraIntrinsics c = LoadCameraFile(path);
+  EXPECT_EQ(c.width, 640);
+  EXPECT_EQ(c.height, 480);
+  EXPECT_DOUBLE_EQ(c.fx, 500);   // k, not p: the detectors see the raw image
+  EXPECT_DOUBLE_EQ(c.fy, 501);
+  EXPECT_DOUBLE_EQ(c.cx, 319.25);
+  EXPECT_DOUBLE_EQ(c.cy, 239.75);
+  const std::array<double, 5> d = {0.1, -0.2, 0.001, -0.002, 0.003};
+  for (int i = 0; i < 5; ++i) EXPECT_DOUBLE_EQ(c.distortion[i], d[i]) << i;
+  {
+    const std::string opencv = dir + "/opencv.yaml";
+    cv::FileStorage fs(opencv, cv::FileStorage::WRITE);
+    fs << "image_width" << 640 << "image_height" << 480;
+    fs << "camera_matrix" << (cv::Mat_<double>(3, 3) << 500, 0, 319.25, 0, 501, 239.75, 0, 0, 1);
+    fs << "distortion_coefficients" << (cv::Mat_<double>(1, 5) << 0.1, -0.2, 0.001, -0.002, 0.003);
+    fs.release();
+    const CameraIntrinsics o = LoadCameraFile(opencv);
+    EXPECT_EQ(CameraToJson(o), CameraToJson(c));
+  }
+  // ROS 1's `rostopic echo` spells the fields K, D, R, P; rational_polynomial with k4..k6 = 0
+  // is the 5-term model.
+  std::ofstream(dir + "/ros1_msg.yaml")
+      << "height: 480\nwidth: 640\ndistortion_model: rational_polynomial\n"
+         "D: [0.1, -0.2, 0.001, -0.002, 0.003, 0, 0, 0]\n"
+         "K: [500, 0, 319.25, 0, 501, 239.75, 0, 0, 1]\n";
+  EXPECT_EQ(CameraToJson(LoadCameraFile(dir + "/ros1_msg.yaml")), CameraToJson(c));
+  // No distortion at all: an empty d and no model.
+  std::ofstream(dir + "/plain.yaml") << "height: 480\nwidth: 640\nd: []\nk: [500, 0, 320, 0, 500, 240, 0, 0, 1]\n";
+  EXPECT_EQ(LoadCameraFile(dir + "/plain.yaml").distortion, (std::array<double, 5>{0, 0, 0, 0, 0}));
+
+  // Bad input names the file and the key, one line.
+  auto edited = [&](const std::string& from, const std::string& to) {
+    std::string text = kRos2CameraInfo;
+    const size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+    const std::string bad = dir + "/bad.yaml";
+    std::ofstream(bad) << text;
+    const std::string what = ErrorOf([&] { LoadCameraFile(bad); });
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+    return what;
+  };
+  EXPECT_THAT(edited("- 1.0\nr:", "r:"), HasSubstr("bad.yaml:k: expected 9 numbers"));
+  EXPECT_THAT(edited("k:\n- 500.0\n- 0.0", "k:\n- 500.0\n- 0.5"), HasSubstr("bad.yaml:k: expected [fx, 0, cx"));
+  EXPECT_THAT(edited("plumb_bob", "equidistant"), HasSubstr("bad.yaml:distortion_model: unsupported 'equidistant'"));
+  EXPECT_THAT(edited("d:\n- 0.1\n", "d:\n"), HasSubstr("bad.yaml:d: plumb_bob has 5 coefficients"));
+  EXPECT_THAT(edited("binning_x: 0", "binning_x: 2"), HasSubstr("bad.yaml:binning_x: 2: binned"));
+  EXPECT_THAT(edited("x_offset: 0", "x_offset: 8"), HasSubstr("bad.yaml:roi: a region of interest"));
+  EXPECT_THAT(edited("width: 640", "width: 0"), HasSubstr("bad.yaml:width:"));
+  EXPECT_THAT(edited("binning_y: 0\n", "binning_y: 0\nbinnig_z: 0\n"), HasSubstr("bad.yaml:binnig_z"));
+  std::ofstream(dir + "/zero.yaml") << "height: 480\nwidth: 640\nd: []\nk: [0, 0, 0, 0, 0, 0, 0, 0, 0]\n";
+  EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/zero.yaml"); }),
+              HasSubstr("zero.yaml:k: all zero: the camera is not calibrated"));
 }
 
 TEST(CameraIo, LabelRoundTripAndBadCameraFiles) {

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "core/camera_io.h"
 #include "core/error.h"
@@ -211,6 +212,46 @@ TEST(SceneFiles, PresetsFolderIsFoundBesideTheScenesFolder) {
   const Scene loaded = LoadSceneFile(dir + "/s.yaml", "");
   std::filesystem::current_path(cwd);
   EXPECT_EQ(loaded.camera.width, 640);
+  std::filesystem::remove_all(dir);
+}
+
+// Issue 15: a camera preset by path as well as by name. A path (a '/' or a .yaml ending) is
+// relative to the scene that names it, and brings the preset's optics and sensor as a name
+// does; a bare name is still looked up in the presets folder.
+TEST(SceneFiles, CameraPresetByPathIsRelativeToTheScene) {
+  const std::string dir = testing::MakeTempDir("preset_path");
+  std::filesystem::create_directories(dir + "/scenes");
+  std::filesystem::create_directories(dir + "/my_cameras");
+  // A copy of a preset under another name and folder, with its width changed so that the
+  // test can tell which file was read.
+  std::ifstream in(testing::SourcePath("configs/cameras/jhsm130bs_640x480.yaml"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = text.find("width: 640");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 10, "width: 600");
+  std::ofstream(dir + "/my_cameras/cam.yaml") << text;
+  const std::string body = "\nmarkers: []\nsensor: {}\n";
+  std::ofstream(dir + "/scenes/relative.yaml") << "camera: {preset: ../my_cameras/cam.yaml}" << body;
+  std::ofstream(dir + "/scenes/absolute.yaml") << "camera: {preset: " << dir << "/my_cameras/cam.yaml}" << body;
+  std::ofstream(dir + "/scenes/by_name.yaml") << "camera: {preset: jhsm130bs_640x480}" << body;
+  const std::string presets = testing::SourcePath("configs/cameras");
+  const Scene by_name = LoadSceneFile(dir + "/scenes/by_name.yaml", presets);
+  EXPECT_EQ(by_name.camera.width, 640);
+  for (const char* name : {"relative.yaml", "absolute.yaml"}) {
+    const Scene s = LoadSceneFile(dir + "/scenes/" + name, presets);
+    EXPECT_EQ(s.camera.width, 600) << name;
+    EXPECT_DOUBLE_EQ(s.camera.fx, by_name.camera.fx) << name;
+    // `sensor: {}` is the preset's sensor, read from the same file as the intrinsics.
+    ASSERT_TRUE(s.physics.sensor.has_value()) << name;
+    EXPECT_EQ(s.physics.sensor->full_well_e, by_name.physics.sensor->full_well_e) << name;
+  }
+  std::ofstream(dir + "/scenes/missing.yaml") << "camera: {preset: ../my_cameras/nope.yaml}" << body;
+  EXPECT_THAT(testing::ErrorOf([&] { LoadSceneFile(dir + "/scenes/missing.yaml", presets); }),
+              HasSubstr("missing.yaml:camera.preset: unknown camera preset '../my_cameras/nope.yaml' (no " +
+                        dir + "/scenes/../my_cameras/nope.yaml)"));
+  EXPECT_EQ(ResolveCameraPreset("x", "/p", "/a/b.yaml"), "/p/x.yaml");
+  EXPECT_EQ(ResolveCameraPreset("x.yaml", "/p", "/a/b.yaml"), "/a/x.yaml");
+  EXPECT_EQ(ResolveCameraPreset("c/x", "/p", "<scene>"), "c/x");  // the working folder
   std::filesystem::remove_all(dir);
 }
 
