@@ -33,7 +33,7 @@ const std::string kPreset = std::string(RINGSIM_SOURCE_DIR) + "/configs/cameras/
 
 const std::vector<bench::BenchDetector>& Detectors() {
   static const auto* detectors = new std::vector<bench::BenchDetector>(bench::MakeBenchDetectors(
-      {"ring", "apriltag", "aruco", "checkerboard"}, {}, 0.09, "default"));
+      ParseDetectorList("ring,apriltag,aruco,checkerboard", "", "", nullptr), {}, 0.09));
   return *detectors;
 }
 

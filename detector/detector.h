@@ -38,12 +38,34 @@ struct DetectorRequest {
 std::unique_ptr<Detector> CreateDetector(const DetectorRequest& request);
 std::vector<std::string> DetectorNames();
 
+// One entry of a detector list: `--detector` of detect, validate and bench, an experiment's
+// `detectors:` (DESIGN §6). An entry is spelt as its frames.csv label: a registry name, or
+// the name and a non-default ring preset joined by `_`:
+//   ring, ring_paper, apriltag, aruco, checkerboard
+// Older spellings are still read, each adding one line to `warnings` that names the new one:
+// `ring-paper` (ringsim bench before issue 15) and `NAME:PRESET` (ringsim validate).
+struct DetectorSpec {
+  std::string label;             // the entry's one spelling, e.g. "ring_paper"
+  std::string name;              // registry name, e.g. "ring"
+  std::string preset = "default";  // ring preset: "paper" | "default"
+};
+// Throws Error(file, key, ...) naming the entry and the known spellings when it is none of them.
+DetectorSpec ParseDetectorSpec(const std::string& text, const std::string& file,
+                               const std::string& key, std::vector<std::string>* warnings);
+// A comma-separated list (spaces around entries ignored); throws Error(file, key, ...) on an
+// empty list or entry, an unknown entry, or one named twice (after old spellings are read).
+std::vector<DetectorSpec> ParseDetectorList(const std::string& text, const std::string& file,
+                                            const std::string& key,
+                                            std::vector<std::string>* warnings);
+// The spellings ParseDetectorSpec accepts without a warning, in the order above.
+std::vector<std::string> DetectorLabels();
+
 // A --detector-config file (`ringsim detect`, `ringsim bench`; configs/detectors/): a YAML
 // map of one detector's options, as its factory reads them, plus an optional key
 //   detector: NAME        # ring | apriltag | aruco | checkerboard
 // naming the detector the file is for. `ringsim detect` checks it against --detector (or
 // takes it when --detector is not given); `ringsim bench` needs it to know which row the
-// file configures (a `ring` file configures both ring and ring-paper). The key is removed
+// file configures (a `ring` file configures both ring and ring_paper). The key is removed
 // from `options`, so the detectors never see it. An empty file means the defaults.
 struct DetectorConfigFile {
   std::string path;

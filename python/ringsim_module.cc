@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera_io.h"
@@ -101,13 +102,18 @@ std::string Detect(const py::array& array, const std::string& camera_text, bool 
                                      std::to_string(camera.width) + "x" + std::to_string(camera.height));
   }
   if (!(size_mm > 0)) throw Error("", "size_mm", "must be > 0, got " + std::to_string(size_mm));
+  // "ring_paper" as `--detector` spells it; the preset argument then agrees or is the default.
+  const DetectorSpec spec = ParseDetectorSpec(detector, "", "detector", nullptr);
+  if (spec.preset != "default" && preset != "default" && preset != spec.preset) {
+    throw Error("", "preset", "'" + preset + "' contradicts detector '" + spec.label + "'");
+  }
   DetectorRequest request;
-  request.name = detector;
+  request.name = spec.name;
   request.size_m = size_mm * 1e-3;
-  request.preset = preset;
+  request.preset = spec.preset != "default" ? spec.preset : preset;
   if (options_is_path) {
     const DetectorConfigFile file = LoadDetectorConfigFile(options_text);
-    if (!file.detector.empty() && file.detector != detector) {
+    if (!file.detector.empty() && file.detector != spec.name) {
       throw Error(options_text, "detector", "the file is for '" + file.detector + "' but detector is '" + detector + "'");
     }
     request.options = file.options;
@@ -124,15 +130,17 @@ std::string Detect(const py::array& array, const std::string& camera_text, bool 
   return list.dump();
 }
 
-// Runs an experiment into out_dir (as `ringsim sweep`) and returns summary.json's text.
-std::string Sweep(const std::string& config, const std::string& out_dir, int threads) {
+// Runs an experiment into out_dir (as `ringsim sweep`) and returns summary.json's text and
+// the experiment's warnings (Experiment::warnings; the package passes them to warnings.warn).
+std::pair<std::string, std::vector<std::string>> Sweep(const std::string& config,
+                                                       const std::string& out_dir, int threads) {
   py::gil_scoped_release release;
   const Experiment experiment = LoadExperiment(config);
   PipelineOptions options;
   options.threads = threads;
   options.progress = ProgressMode::kNone;
   RunExperiment(experiment, out_dir, options);
-  return LoadJsonFile(SummaryPath(out_dir)).dump();
+  return {LoadJsonFile(SummaryPath(out_dir)).dump(), experiment.warnings};
 }
 
 // An image file as stored: 8- or 16-bit grey.

@@ -58,7 +58,7 @@ class BenchCliTest : public ::testing::Test {
 };
 
 TEST_F(BenchCliTest, EveryDetectorFindsItsMarkerOnCleanAndSensorFrames) {
-  const auto j = RunJson("--detectors ring,apriltag,aruco,checkerboard --noise clean,sensor");
+  const auto j = RunJson("--detector ring,apriltag,aruco,checkerboard --noise clean,sensor");
   ASSERT_TRUE(j.contains("rows"));
   ASSERT_EQ(j["rows"].size(), 8u);  // 1 resolution x 2 noise x 4 detectors
   for (const auto& row : j["rows"]) {
@@ -83,7 +83,7 @@ TEST_F(BenchCliTest, EveryDetectorFindsItsMarkerOnCleanAndSensorFrames) {
 // --frame-markers ring: frames of the ring marker alone (the issue's "frames of one marker"):
 // the ring is found on every frame, the other detectors find nothing.
 TEST_F(BenchCliTest, FrameMarkersChooseWhatTheFramesShow) {
-  const auto alone = RunJson("--detectors ring,aruco,apriltag --frame-markers ring");
+  const auto alone = RunJson("--detector ring,aruco,apriltag --frame-markers ring");
   ASSERT_EQ(alone["rows"].size(), 3u);
   EXPECT_EQ(alone["frame_markers"], nlohmann::json({"ring"}));
   for (const auto& row : alone["rows"]) {
@@ -102,7 +102,7 @@ TEST_F(BenchCliTest, ConfigsChooseTheDetectorsOptionsAndTheMarkersShown) {
                                                 "corner_refinement: CONTOUR\n");
   const std::string board = Write("board.yaml", "detector: checkerboard\ninner_corners: [5, 4]\n"
                                                 "square_mm: 16\nmethod: sb\n");
-  const auto j = RunJson("--detectors apriltag,aruco,checkerboard --detector-config " + april +
+  const auto j = RunJson("--detector apriltag,aruco,checkerboard --detector-config " + april +
                          " --detector-config " + aruco + " --detector-config " + board);
   ASSERT_EQ(j["rows"].size(), 3u);
   for (const auto& row : j["rows"]) {
@@ -133,7 +133,7 @@ double BackgroundNoise(const std::string& png) {
 }
 
 TEST_F(BenchCliTest, SensorNoiseIsThereAndGrowsWithTheGainFactor) {
-  const auto r = RunRingsim("bench" + small_ + " --detectors apriltag --noise clean,sensor,sensor:16"
+  const auto r = RunRingsim("bench" + small_ + " --detector apriltag --noise clean,sensor,sensor:16"
                             " --save-frames " + dir_);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const double clean = BackgroundNoise(dir_ + "/bench_480x480_clean.png");
@@ -149,22 +149,22 @@ TEST_F(BenchCliTest, SensorNoiseIsThereAndGrowsWithTheGainFactor) {
 }
 
 TEST_F(BenchCliTest, BadInputFailsBeforeOutput) {
-  ExpectFailure("--detectors ring,qr", {"--detectors", "qr"});
-  ExpectFailure("--detectors ring,ring", {"--detectors", "twice"});
+  ExpectFailure("--detector ring,qr", {"--detector", "qr"});
+  ExpectFailure("--detector ring,ring", {"--detector", "twice"});
   ExpectFailure("--noise clean,foggy", {"--noise", "foggy"});
   ExpectFailure("--noise sensor:0.5", {"--noise", "sensor:0.5"});
   ExpectFailure("--resolution 640x480,12x12", {"--resolution", "12x12"}, false);
   const std::string unnamed = Write("unnamed.yaml", "quad_decimate: 1\n");
-  ExpectFailure("--detectors apriltag --detector-config " + unnamed, {"unnamed.yaml", "detector"});
+  ExpectFailure("--detector apriltag --detector-config " + unnamed, {"unnamed.yaml", "detector"});
   const std::string a1 = Write("a1.yaml", "detector: apriltag\n");
   const std::string a2 = Write("a2.yaml", "detector: apriltag\nquad_decimate: 1\n");
-  ExpectFailure("--detectors apriltag --detector-config " + a1 + " --detector-config " + a2,
+  ExpectFailure("--detector apriltag --detector-config " + a1 + " --detector-config " + a2,
                 {"a2.yaml", "second config"});
-  ExpectFailure("--detectors ring --detector-config " + a1, {"a1.yaml", "not in --detectors"});
+  ExpectFailure("--detector ring --detector-config " + a1, {"a1.yaml", "not in --detector"});
   const std::string threads = Write("threads.yaml", "detector: apriltag\nnthreads: 2\n");
-  ExpectFailure("--detectors apriltag --detector-config " + threads, {"threads.yaml", "nthreads"});
+  ExpectFailure("--detector apriltag --detector-config " + threads, {"threads.yaml", "nthreads"});
   const std::string bad = Write("bad.yaml", "detector: aruco\ndictionary: DICT_9X9_7\n");
-  ExpectFailure("--detectors aruco --detector-config " + bad, {"bad.yaml", "dictionary"});
+  ExpectFailure("--detector aruco --detector-config " + bad, {"bad.yaml", "dictionary"});
   const std::string nosensor = Write("nosensor.yaml", "camera: {width: 640, height: 480, fx: 800, "
                                                       "fy: 800, cx: 319.5, cy: 239.5}\n");
   const auto r = RunRingsim("bench --resolution 480x480 --frames 1 --noise sensor --camera-preset " +
@@ -274,7 +274,7 @@ void ExpectSummariesFromImages(const nlohmann::json& j) {
 
 TEST_F(BenchImagesTest, FoldersFilesCountsAndRatiosFromOneRun) {
   const auto j = RunImages("--images " + dir_ + "/folder " + aruco_ +
-                           " --detectors ring,aruco,apriltag --no-markers");
+                           " --detector ring,aruco,apriltag --no-markers");
   ASSERT_EQ(j["mode"], "images");
   ASSERT_EQ(j["rows"].size(), 3u);
   ASSERT_EQ(j["images"].size(), 3u);  // the folder's two images, sorted, then the file
@@ -310,7 +310,7 @@ TEST_F(BenchImagesTest, ManifestSaysWhatEachImageShows) {
                                      "  - path: folder\n    shows: []\n"
                                      "  - path: aruco.png\n    package: test\n    shows: [aruco]\n"
                                      "  - path: /nonexistent/x.png\n    package: nopkg\n    shows: []\n");
-  const auto r = RunRingsim("bench --json --manifest " + manifest + " --detectors aruco,apriltag");
+  const auto r = RunRingsim("bench --json --manifest " + manifest + " --detector aruco,apriltag");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("/nonexistent/x.png not installed (Debian package nopkg)"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -326,7 +326,7 @@ TEST_F(BenchImagesTest, ManifestSaysWhatEachImageShows) {
   ExpectSummariesFromImages(j);
 
   // Without a manifest or --no-markers nothing is judged; ratios are null without a ring row.
-  const auto unjudged = RunImages("--images " + aruco_ + " --detectors aruco");
+  const auto unjudged = RunImages("--images " + aruco_ + " --detector aruco");
   ASSERT_EQ(unjudged["rows"].size(), 1u);
   EXPECT_EQ(unjudged["rows"][0]["judged_images"], 0);
   EXPECT_TRUE(unjudged["images"][0]["results"]["aruco"]["false_markers"].is_null());
@@ -339,7 +339,7 @@ TEST_F(BenchImagesTest, EveryDetectorByDefaultAndATableWithOneRowEach) {
   // A progress line per image and detector, naming the image.
   EXPECT_NE(r.err.find("[2/2] " + dir_ + "/folder/b_noise.jpg 320x240 checkerboard ..."),
             std::string::npos) << r.err;
-  for (const char* label : {"ring", "ring-paper", "apriltag", "aruco", "checkerboard"}) {
+  for (const char* label : {"ring", "ring_paper", "apriltag", "aruco", "checkerboard"}) {
     int rows = 0;
     std::istringstream lines(r.out);
     for (std::string line; std::getline(lines, line);) {
@@ -359,7 +359,7 @@ TEST_F(BenchImagesTest, ATimeoutStopsTheCallAndIsReported) {
     for (int x = 0; x < noise.cols; ++x) noise.at<uint8_t>(y, x) = static_cast<uint8_t>(rng.UniformInt(0, 255));
   }
   ASSERT_TRUE(cv::imwrite(dir_ + "/noise.png", noise));
-  const auto j = RunImages("--images " + dir_ + "/noise.png --detectors ring --timeout-s 0.001");
+  const auto j = RunImages("--images " + dir_ + "/noise.png --detector ring --timeout-s 0.001");
   ASSERT_EQ(j["images"].size(), 1u);
   const auto& r = j["images"][0]["results"]["ring"];
   EXPECT_TRUE(r["timed_out"].get<bool>());
@@ -375,7 +375,7 @@ TEST_F(BenchImagesTest, BadInputFailsBeforeOutput) {
   ExpectImagesFailure("--images " + aruco_ + " --resolution 640x480", {"--resolution", "--images"});
   ExpectImagesFailure("--images " + aruco_ + " --timeout-s -1", {"--timeout-s"});
   ExpectImagesFailure("--images " + aruco_ + " --budget-ms-per-mp 0", {"--budget-ms-per-mp"});
-  ExpectImagesFailure("--images " + aruco_ + " --detectors ring,qr", {"--detectors", "qr"});
+  ExpectImagesFailure("--images " + aruco_ + " --detector ring,qr", {"--detector", "qr"});
   ExpectImagesFailure("--no-markers", {"--no-markers", "--images"});
   const std::string camera = Write("camera.yaml", "camera: {width: 640, height: 480, fx: 800, "
                                                   "fy: 800, cx: 319.5, cy: 239.5}\n");
@@ -387,9 +387,50 @@ TEST_F(BenchImagesTest, BadInputFailsBeforeOutput) {
   // A camera of the images' size is taken.
   const std::string fits = Write("fits.yaml", "camera: {width: 400, height: 300, fx: 500, "
                                               "fy: 500, cx: 199.5, cy: 149.5}\n");
-  const auto j = RunImages("--images " + aruco_ + " --detectors aruco --camera " + fits);
+  const auto j = RunImages("--images " + aruco_ + " --detector aruco --camera " + fits);
   EXPECT_EQ(j["camera"], fits);
   EXPECT_EQ(j["images"][0]["results"]["aruco"]["detections"], 1);
+}
+
+// Issue 15: `--detector` is bench's list too, spelt as the other commands spell detectors;
+// the old `--detectors`, `ring-paper` and `--preset paper` still work, each with one warning
+// line, and give the same rows.
+TEST_F(BenchImagesTest, OldSpellingsOfTheDetectorListWarnAndGiveTheSameRows) {
+  auto rows = [](const nlohmann::json& j) {
+    std::vector<std::string> out;
+    for (const auto& row : j["rows"]) out.push_back(row["detector"]);
+    return out;
+  };
+  const auto now = RunRingsim("bench --json --images " + aruco_ + " --detector ring_paper,aruco");
+  ASSERT_EQ(now.exit_code, 0) << now.err;
+  EXPECT_EQ(now.err.find("warning"), std::string::npos) << now.err;
+  const std::vector<std::string> expected = {"ring_paper", "aruco"};
+  EXPECT_EQ(rows(nlohmann::json::parse(now.out)), expected);
+  const std::vector<std::pair<std::string, size_t>> old = {
+      {"--detectors ring_paper,aruco", 1}, {"--detectors ring-paper,aruco", 2},
+      {"--detector ring,aruco --preset paper", 1}, {"--detector ring:paper,aruco", 1}};
+  for (const auto& [args, warnings] : old) {
+    const auto r = RunRingsim("bench --json --images " + aruco_ + " " + args);
+    ASSERT_EQ(r.exit_code, 0) << args << "\n" << r.err;
+    size_t n = 0;
+    for (size_t at = r.err.find("ringsim bench: warning: "); at != std::string::npos;
+         at = r.err.find("ringsim bench: warning: ", at + 1)) {
+      ++n;
+    }
+    EXPECT_EQ(n, warnings) << args << "\n" << r.err;
+    EXPECT_NE(r.err.find("old spelling of"), std::string::npos) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(rows(j), expected) << args;
+    EXPECT_EQ(j["images"][0]["results"]["aruco"]["detections"], 1) << args;
+  }
+  ExpectImagesFailure("--images " + aruco_ + " --detector aruco --detectors ring", {"--detectors", "--detector only"});
+}
+
+// Issue 15: --camera-preset takes a preset's name (configs/cameras/NAME.yaml under the
+// working folder) as well as its path.
+TEST_F(BenchCliTest, CameraPresetByName) {
+  ExpectFailure("--resolution 480x480 --frames 1 --camera-preset no_such_camera",
+                {"configs/cameras/no_such_camera.yaml", "camera preset not found"}, false);
 }
 
 }  // namespace

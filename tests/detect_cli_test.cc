@@ -209,5 +209,144 @@ TEST_F(DetectCliTest, BadImagesFailBeforeAnyOutput) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// Frame 000000 of a scene: a 480 x 360 camera (f = 1000 px) and ring markers facing it at
+// 1 m, `markers` the scene's marker entries. Returns the label's path (the PNG is beside it).
+std::string RenderRings(const std::string& dir, const std::string& name, const std::string& markers) {
+  const std::string scene = dir + "/" + name + ".yaml";
+  std::ofstream(scene) << "camera: {width: 480, height: 360, fx: 1000, fy: 1000, cx: 239.5, cy: 179.5}\n"
+                          "render: {samples_per_pixel: 4}\nmarkers:\n"
+                       << markers;
+  const auto r = RunRingsim("render --scene " + scene + " --out " + dir + "/" + name);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return dir + "/" + name + "/000000.json";
+}
+
+std::string Ring(int id, double size_mm, double x_m) {
+  return "  - {family: ring, id: " + std::to_string(id) + ", size_mm: " + std::to_string(size_mm) +
+         ", cam_from_marker: {rvec_rad: [3.14159265, 0, 0], translation_m: [" + std::to_string(x_m) +
+         ", 0, 1.0]}}\n";
+}
+
+std::vector<nlohmann::json> Lines(const std::string& out) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+size_t CountOf(const std::string& text, const std::string& needle) {
+  size_t n = 0;
+  for (size_t at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+double DistanceM(const nlohmann::json& line) {
+  EXPECT_EQ(line.at("detections").size(), 1u) << line.dump();
+  if (line.at("detections").empty()) return 0;
+  return line.at("detections")[0].at("cam_from_marker").at("translation_m")[2].get<double>();
+}
+
+// Issue 15: a frame label given as --camera also gives the marker size (its markers' size_m),
+// so the pose comes out at the right distance without --size-mm; a --size-mm that disagrees
+// is used, with a warning naming the label's key; a label with two sizes of the family needs
+// --size-mm. The 120 mm marker at 1 m would read 0.75 m with the 90 mm default.
+TEST_F(DetectCliTest, LabelAsCameraGivesTheMarkerSize) {
+  const std::string label = RenderRings(dir_, "one", Ring(0, 120, 0));
+  const std::string image = dir_ + "/one/000000.png";
+  constexpr double kDistanceTolM = 0.01;  // 1 % at 1 m: the pose of a clean 120 px marker
+  auto r = RunRingsim("detect --detector ring --camera " + label + " " + image);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  EXPECT_NEAR(DistanceM(Lines(r.out).at(0)), 1.0, kDistanceTolM);
+  r = RunRingsim("detect --detector ring --size-mm 120 --camera " + label + " " + image);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  r = RunRingsim("detect --detector ring --size-mm 90 --camera " + label + " " + image);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(CountOf(r.err, "\n"), 1u) << r.err;
+  EXPECT_NE(r.err.find("ringsim detect: warning: " + label + ":markers[0].size_m: the label's ring marker is 120 mm "
+                       "but --size-mm is 90 mm; using --size-mm"), std::string::npos) << r.err;
+  EXPECT_NEAR(DistanceM(Lines(r.out).at(0)), 0.75, 0.75 * kDistanceTolM);
+
+  const std::string two = RenderRings(dir_, "two", Ring(0, 120, -0.1) + Ring(1, 90, 0.11));
+  ExpectFailure("--detector ring --camera " + two + " " + dir_ + "/two/000000.png",
+                {two + ":markers[1].size_m:", "120 and 90 mm", "give --size-mm"});
+  r = RunRingsim("detect --detector ring --size-mm 90 --camera " + two + " " + dir_ + "/two/000000.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // 90 mm is one of the label's sizes
+  // No marker of the family in the label: --size-mm or 90, silently.
+  r = RunRingsim("detect --detector aruco --camera " + two + " " + dir_ + "/two/000000.png");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+}
+
+// Issue 15: the same camera as a ROS 2 camera_info message gives the same detections as the
+// label's camera block.
+TEST_F(DetectCliTest, Ros2CameraInfoIsACameraFile) {
+  const std::string label = RenderRings(dir_, "one", Ring(0, 120, 0));
+  const std::string image = dir_ + "/one/000000.png";
+  Write("info.yaml", "header:\n  frame_id: cam\nheight: 360\nwidth: 480\ndistortion_model: plumb_bob\n"
+                     "d: [0.0, 0.0, 0.0, 0.0, 0.0]\nk: [1000.0, 0.0, 239.5, 0.0, 1000.0, 179.5, 0.0, 0.0, 1.0]\n"
+                     "r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]\n"
+                     "p: [1000.0, 0.0, 239.5, 0.0, 0.0, 1000.0, 179.5, 0.0, 0.0, 0.0, 1.0, 0.0]\n"
+                     "binning_x: 0\nbinning_y: 0\n");
+  const auto a = RunRingsim("detect --detector ring --size-mm 120 --camera " + label + " " + image);
+  const auto b = RunRingsim("detect --detector ring --size-mm 120 --camera " + dir_ + "/info.yaml " + image);
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const auto ja = Lines(a.out).at(0), jb = Lines(b.out).at(0);
+  ASSERT_EQ(ja.at("detections").size(), 1u);
+  EXPECT_EQ(ja.at("detections")[0].at("keypoints"), jb.at("detections")[0].at("keypoints"));
+  EXPECT_EQ(ja.at("detections")[0].at("cam_from_marker"), jb.at("detections")[0].at("cam_from_marker"));
+  Write("bad_info.yaml", "height: 360\nwidth: 480\ndistortion_model: fisheye\nd: [0.1, 0, 0, 0]\n"
+                         "k: [1000.0, 0.0, 239.5, 0.0, 1000.0, 179.5, 0.0, 0.0, 1.0]\n");
+  ExpectFailure("--detector ring --camera " + dir_ + "/bad_info.yaml " + image,
+                {"bad_info.yaml:distortion_model:", "fisheye"});
+}
+
+// Issue 15: --detector takes a comma list (one line per image and detector, in the order
+// given), spelt as frames.csv labels; the old spellings of the paper preset still work, each
+// with one warning line naming the new spelling, and give the same detections.
+TEST_F(DetectCliTest, DetectorListAndOldSpellingsOfThePaperPreset) {
+  const std::string label = RenderRings(dir_, "one", Ring(0, 120, 0));
+  const std::string image = dir_ + "/one/000000.png";
+  const std::string camera = " --camera " + label + " ";
+  auto r = RunRingsim("detect --detector ring,ring_paper,aruco" + camera + image + " " + image);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(r.err.empty()) << r.err;
+  const auto lines = Lines(r.out);
+  ASSERT_EQ(lines.size(), 6u);
+  const std::vector<std::string> order = {"ring", "ring_paper", "aruco"};
+  for (size_t i = 0; i < lines.size(); ++i) {
+    EXPECT_EQ(lines[i].at("detector"), order[i % 3]) << i;
+    EXPECT_EQ(lines[i].at("image"), image);
+    EXPECT_EQ(lines[i].at("detections").size(), order[i % 3] == "aruco" ? 0u : 1u) << lines[i].dump();
+  }
+  // The paper preset is another detector than the default one (EPnP against IPPE), so the
+  // comparisons below can tell which one ran.
+  EXPECT_NE(lines[0].at("detections")[0].at("cam_from_marker"), lines[1].at("detections")[0].at("cam_from_marker"));
+  for (const std::string old : {"--detector ring --preset paper", "--detector ring:paper",
+                                "--detector ring-paper"}) {
+    r = RunRingsim("detect " + old + camera + image);
+    ASSERT_EQ(r.exit_code, 0) << old << ": " << r.err;
+    EXPECT_EQ(CountOf(r.err, "\n"), 1u) << old << ": " << r.err;
+    EXPECT_NE(r.err.find("ringsim detect: warning: "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("old spelling of"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("ring_paper"), std::string::npos) << r.err;
+    const auto j = Lines(r.out).at(0);
+    EXPECT_EQ(j.at("detector"), "ring_paper") << old;
+    ASSERT_EQ(j.at("detections").size(), 1u) << old;
+    EXPECT_EQ(j.at("detections")[0].at("keypoints"), lines[1].at("detections")[0].at("keypoints")) << old;
+    EXPECT_EQ(j.at("detections")[0].at("cam_from_marker"), lines[1].at("detections")[0].at("cam_from_marker")) << old;
+  }
+  ExpectFailure("--detector ring,,aruco" + camera + image, {"--detector", "empty entry"});
+  ExpectFailure("--detector ring,ring_paper,ring:paper" + camera + image, {"--detector", "'ring_paper' given twice"});
+  ExpectFailure("--detector ring_papr" + camera + image, {"--detector", "ring_papr", "ring_paper"});
+  ExpectFailure("--detector ring --preset papr" + camera + image, {"--preset", "papr"});
+  Write("nameless.yaml", "quad_decimate: 1\n");
+  ExpectFailure("--detector ring,apriltag --detector-config " + dir_ + "/nameless.yaml" + camera + image,
+                {"nameless.yaml:detector: missing"});
+}
+
 }  // namespace
 }  // namespace ringsim

@@ -2,6 +2,7 @@
 // planning is deterministic and independent of sharding; frame scenes are posed as configured.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/rng.h"
+#include "render/frame_job.h"
 #include "tests/test_util.h"
 #include "validate/experiment.h"
 
@@ -290,6 +292,126 @@ TEST(Experiment, TrajectoryAndArmErrorsBeforeAnyFrame) {
   // marker to 2 m: named before rendering.
   ExpectConfigError(ArmBase("paper_xy.yaml", ", mount: arm"), "trajectory");
   ExpectConfigError(Base() + "sweep: {distance_m: [2]}\ngroups: trajectory\n", "groups");
+}
+
+// Issue 15: one spelling of the paper preset. An experiment names detectors as `--detector`
+// and frames.csv do (ring_paper); the map form and the old spellings still load, the old ones
+// with a warning naming the new spelling.
+TEST(Experiment, DetectorsAreSpeltAsTheirLabels) {
+  const std::string dir = testing::MakeTempDir("exp_names");
+  const std::string markers = "name: t\nscene: " +
+                              testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+                              "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\n"
+                              "sweep: {distance_m: [2]}\n";
+  auto load = [&](const std::string& detectors) {
+    return LoadExperiment(Write(dir, markers + "detectors: " + detectors + "\n"));
+  };
+  auto labels = [](const Experiment& e) {
+    std::vector<std::string> out;
+    for (const auto& d : e.detectors) out.push_back(d.label + "=" + d.name + ":" + d.preset);
+    return out;
+  };
+  const std::vector<std::string> expected = {"ring=ring:default", "ring_paper=ring:paper"};
+  const Experiment now = load("[ring, ring_paper]");
+  EXPECT_EQ(labels(now), expected);
+  EXPECT_TRUE(now.warnings.empty());
+  const Experiment map = load("[ring, {name: ring, preset: paper}]");
+  EXPECT_EQ(labels(map), expected);
+  EXPECT_TRUE(map.warnings.empty());
+  for (const std::string old : {"ring-paper", "'ring:paper'"}) {
+    const Experiment e = load("[ring, " + old + "]");
+    EXPECT_EQ(labels(e), expected) << old;
+    ASSERT_EQ(e.warnings.size(), 1u) << old;
+    EXPECT_NE(e.warnings[0].find(dir + "/exp.yaml:detectors[1]: '"), std::string::npos) << e.warnings[0];
+    EXPECT_NE(e.warnings[0].find("old spelling of 'ring_paper'"), std::string::npos) << e.warnings[0];
+  }
+  ExpectConfigError(markers + "detectors: [ring, ring_paper, ring-paper]\n", "detectors[2]");
+  ExpectConfigError(markers + "detectors: [{name: ring_paper, preset: default}]\n", "detectors[0].preset");
+  ExpectConfigError(markers + "detectors: [ring_papr]\n", "detectors[0]");
+}
+
+// Issue 15: a sweep axis that changes nothing is a warning when the experiment is loaded. On
+// an ideal camera (no sensor) the exposure reaches no pixel, which the renders confirm: two
+// exposures give the same bytes there and different bytes on the same camera with its sensor.
+TEST(Experiment, AnExposureAxisThatChangesNoImageIsAWarning) {
+  const std::string dir = testing::MakeTempDir("exp_exposure");
+  const std::string preset = testing::SourcePath("configs/cameras/jhsm130bs_640x480.yaml");
+  auto scene = [&](const std::string& name, const std::string& extra) {
+    const std::string path = dir + "/" + name + ".yaml";
+    std::ofstream(path) << "camera: {preset: " << preset << "}\nrender: {samples_per_pixel: 1}\n"
+                        << "markers: []\n" << extra;
+    return path;
+  };
+  auto experiment = [&](const std::string& scene_path) {
+    return LoadExperiment(Write(dir, "name: t\nscene: " + scene_path +
+                                         "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\n"
+                                         "detectors: [ring]\n"
+                                         "sweep: {distance_m: [2], exposure_us: [500, 4000]}\n"));
+  };
+  // Frames 0 and 1 are the two exposures of one pose; the same seed for both, so that only
+  // the exposure can differ.
+  auto same_image = [](const Experiment& e) {
+    const FramePlan a = PlanFrame(e, 0);
+    FramePlan b = PlanFrame(e, 1);
+    EXPECT_NE(a.values.exposure_us, b.values.exposure_us);
+    b.seed = a.seed;
+    const FrameInMemory fa = RenderFrameToMemory(BuildFrameScene(e, a, nullptr), 0, a.seed, FrameJobOptions{});
+    const FrameInMemory fb = RenderFrameToMemory(BuildFrameScene(e, b, nullptr), 0, b.seed, FrameJobOptions{});
+    const ImageU8 ia = GreyU8(fa), ib = GreyU8(fb);
+    return std::equal(ia.data(), ia.data() + ia.size(), ib.data());
+  };
+  const Experiment ideal = experiment(scene("ideal", ""));
+  ASSERT_EQ(ideal.warnings.size(), 1u);
+  EXPECT_NE(ideal.warnings[0].find(dir + "/exp.yaml:sweep.exposure_us: changes nothing"), std::string::npos)
+      << ideal.warnings[0];
+  EXPECT_NE(ideal.warnings[0].find("no sensor section"), std::string::npos) << ideal.warnings[0];
+  EXPECT_TRUE(same_image(ideal));
+  const Experiment sensor = experiment(scene("sensor", "sensor: {}\n"));
+  EXPECT_TRUE(sensor.warnings.empty()) << sensor.warnings[0];
+  EXPECT_FALSE(same_image(sensor));
+  // With motion blur and no fixed shutter, the exposure is the shutter time: no warning; a
+  // fixed shutter_us takes that away again.
+  EXPECT_TRUE(experiment(scene("moving", "motion: {velocity_m_per_s: [0.5, 0, 0]}\n")).warnings.empty());
+  EXPECT_EQ(experiment(scene("shutter", "motion: {velocity_m_per_s: [0.5, 0, 0], shutter_us: 5000}\n"))
+                .warnings.size(), 1u);
+
+  // `ringsim sweep` prints it as one warning line and runs.
+  EXPECT_EQ(experiment(scene("ideal", "")).warnings.size(), 1u);  // exp.yaml on the ideal scene again
+  const auto r = testing::RunRingsim("sweep --threads 1 --progress none --config " + dir + "/exp.yaml --out " + dir + "/out");
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("ringsim sweep: warning: " + dir + "/exp.yaml:sweep.exposure_us: changes nothing"),
+            std::string::npos) << r.err;
+  size_t warnings = 0;
+  for (size_t at = r.err.find("warning:"); at != std::string::npos; at = r.err.find("warning:", at + 1)) ++warnings;
+  EXPECT_EQ(warnings, 1u) << r.err;
+}
+
+// Every shipped experiment loads without a warning (no old spelling, no idle axis).
+TEST(Experiment, ShippedExperimentsLoadWithoutWarnings) {
+  int loaded = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(testing::SourcePath("configs/experiments"))) {
+    const std::string path = entry.path().string();
+    if (entry.path().extension() != ".yaml" || entry.path().filename() == "paper_tables.yaml") continue;
+    const Experiment e = LoadExperiment(path);
+    EXPECT_TRUE(e.warnings.empty()) << path << ": " << e.warnings[0];
+    ++loaded;
+  }
+  EXPECT_GE(loaded, 15);
+}
+
+// Issue 15: the camera axis takes presets by path (relative to the experiment) as well as by
+// name.
+TEST(Experiment, CameraAxisTakesPresetNamesAndPaths) {
+  const std::string dir = testing::MakeTempDir("exp_cams");
+  std::filesystem::create_directories(dir + "/cams");
+  std::ofstream(dir + "/cams/small.yaml") << "camera: {width: 320, height: 240, fx: 1200, fy: 1200}\n";
+  const Experiment e = LoadExperiment(Write(
+      dir, Base() + "sweep: {distance_m: [2], camera: [jhsm130bs_640x480, cams/small.yaml]}\n"));
+  ASSERT_EQ(e.camera_values.size(), 2u);
+  EXPECT_EQ(e.camera_values[0].width, 640);
+  EXPECT_EQ(e.camera_values[1].width, 320);
+  EXPECT_EQ(e.camera_presets[1], "cams/small.yaml");
+  ExpectConfigError(Base() + "sweep: {distance_m: [2], camera: [cams/none.yaml]}\n", "sweep.camera[0]");
 }
 
 }  // namespace

@@ -49,15 +49,7 @@ void ParseResolution(const std::string& text, int* width, int* height) {
   }
 }
 
-std::vector<std::string> BenchDetectorLabels() {
-  return {"ring", "ring-paper", "apriltag", "aruco", "checkerboard"};
-}
-
 namespace {
-
-std::string RegistryName(const std::string& label) {
-  return label == "ring-paper" ? "ring" : label;
-}
 
 MarkerSpec DefaultMarker(const std::string& family, double size_m) {
   MarkerSpec spec;
@@ -108,26 +100,20 @@ Rigid3d TiltedPose(Rng& rng, const Eigen::Vector3d& centre_m) {
 
 }  // namespace
 
-std::vector<BenchDetector> MakeBenchDetectors(const std::vector<std::string>& labels,
+std::vector<BenchDetector> MakeBenchDetectors(const std::vector<DetectorSpec>& specs,
                                               const std::vector<std::string>& config_files,
-                                              double size_m, const std::string& ring_preset) {
-  if (labels.empty()) throw Error("", "--detectors", "no detector given");
-  const std::vector<std::string> known = BenchDetectorLabels();
+                                              double size_m) {
+  if (specs.empty()) throw Error("", "--detector", "no detector given");
   std::vector<BenchDetector> out;
-  for (const auto& label : labels) {
-    if (std::find(known.begin(), known.end(), label) == known.end()) {
-      throw Error("", "--detectors", "unknown detector '" + label +
-                                         "' (expected ring, ring-paper, apriltag, aruco, "
-                                         "checkerboard)");
-    }
+  for (const auto& spec : specs) {
     for (const auto& d : out) {
-      if (d.label == label) throw Error("", "--detectors", "'" + label + "' given twice");
+      if (d.label == spec.label) throw Error("", "--detector", "'" + spec.label + "' given twice");
     }
     BenchDetector d;
-    d.label = label;
-    d.request.name = RegistryName(label);
+    d.label = spec.label;
+    d.request.name = spec.name;
     d.request.size_m = size_m;
-    d.request.preset = label == "ring-paper" ? "paper" : ring_preset;
+    d.request.preset = spec.preset;
     out.push_back(std::move(d));
   }
   std::map<std::string, std::string> file_of_detector;
@@ -152,7 +138,7 @@ std::vector<BenchDetector> MakeBenchDetectors(const std::vector<std::string>& la
     }
     if (!used) {
       throw Error(path, "detector", "configures '" + file.detector +
-                                        "', which is not in --detectors");
+                                        "', which is not in --detector");
     }
   }
   for (auto& d : out) {

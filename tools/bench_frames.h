@@ -52,22 +52,21 @@ void ParseResolution(const std::string& text, int* width, int* height);
 
 // One row of the table: a registry detector and the marker it should find.
 struct BenchDetector {
-  std::string label;       // ring | ring-paper | apriltag | aruco | checkerboard
+  std::string label;       // ring | ring_paper | apriltag | aruco | checkerboard
   DetectorRequest request;
   std::string config_file;  // the --detector-config that set its options ("" for defaults)
   MarkerSpec marker;        // what the frames show for this detector's family
 };
 
-// `labels` from BenchDetectorLabels(). Each config file (LoadDetectorConfigFile, the format of
-// `ringsim detect --detector-config`) must name its detector with the `detector:` key; a
-// `ring` file configures both ring and ring-paper. Throws Error for an unknown or repeated
-// label, a file without the key, two files for one detector, a file for a detector not in
-// `labels`, an apriltag file with nthreads != 1 (the bench times one thread) and any bad
+// `specs` from ParseDetectorList (distinct labels). Each config file (LoadDetectorConfigFile,
+// the format of `ringsim detect --detector-config`) must name its detector with the
+// `detector:` key; a `ring` file configures both ring and ring_paper. Throws Error for an
+// empty list, a file without the key, two files for one detector, a file for a detector not in
+// `specs`, an apriltag file with nthreads != 1 (the bench times one thread) and any bad
 // option (each detector is created once here, before any frame is rendered).
-std::vector<BenchDetector> MakeBenchDetectors(const std::vector<std::string>& labels,
+std::vector<BenchDetector> MakeBenchDetectors(const std::vector<DetectorSpec>& specs,
                                               const std::vector<std::string>& config_files,
-                                              double size_m, const std::string& ring_preset);
-std::vector<std::string> BenchDetectorLabels();  // ring, ring-paper, apriltag, aruco, checkerboard
+                                              double size_m);
 
 struct FrameSetOptions {
   int width = 2048;
@@ -98,7 +97,7 @@ struct FrameSet {
 };
 
 // The markers the frames show: one per family; a detector's own marker spec replaces the
-// family's default (ring-paper and ring share the ring).
+// family's default (ring_paper and ring share the ring).
 std::vector<MarkerSpec> BenchMarkers(const std::vector<BenchDetector>& detectors, double size_m);
 
 FrameSet RenderFrameSet(const FrameSetOptions& options, const std::vector<MarkerSpec>& markers);

@@ -9,7 +9,7 @@
 // not wall clock: the machines are shared. OpenCV's threads are off and libapriltag runs
 // with nthreads 1.
 //
-//   ringsim bench --detectors ring,ring-paper,apriltag,aruco,checkerboard
+//   ringsim bench --detector ring,ring_paper,apriltag,aruco,checkerboard
 //     --resolution 640x480,1280x1024,2048x2048 --noise clean,sensor --frames 20 [--json]
 //
 // With `--images FILE|DIR...` and/or `--manifest FILE` it times the detectors on real image
@@ -36,6 +36,7 @@
 #include "scene/physics_config.h"
 #include "tools/bench_frames.h"
 #include "tools/bench_images.h"
+#include "tools/cli_args.h"
 #include "validate/photo_set.h"
 #include "tools/commands.h"
 
@@ -43,7 +44,8 @@ namespace ringsim::tools {
 namespace {
 
 struct BenchOptions {
-  std::string detectors = "ring,apriltag,aruco,checkerboard";
+  std::string detectors = "ring,apriltag,aruco,checkerboard";  // --detector
+  std::string old_detectors;  // --detectors, the old spelling of --detector
   std::vector<std::string> detector_configs;
   std::string resolution = "2048x2048";
   std::string noise = "clean";
@@ -53,7 +55,7 @@ struct BenchOptions {
   double distance_min_m = 2;
   double distance_max_m = 4;
   int samples_per_pixel = 4;
-  std::string preset = "default";
+  std::string preset;  // old: --preset paper is ring_paper in --detector; "" when not given
   std::string camera_preset = "configs/cameras/ts4mcl_180m_25mm.yaml";
   double exposure_us = 6000;
   bool json = false;
@@ -69,7 +71,7 @@ struct BenchOptions {
 };
 
 // Every detector, when --images is given without --detectors.
-const char* const kImageDetectors = "ring,ring-paper,apriltag,aruco,checkerboard";
+const char* const kImageDetectors = "ring,ring_paper,apriltag,aruco,checkerboard";
 // Options that only one of the two modes reads; giving one to the other mode is an error
 // rather than silently ignored.
 const std::vector<std::string> kFrameOnlyOptions = {
@@ -90,7 +92,7 @@ std::vector<std::string> SplitComma(const std::string& s) {
   return out;
 }
 
-void RunBench(const BenchOptions& o) {
+void RunBench(const BenchOptions& o, std::vector<std::string>* warnings) {
   // Everything is checked before the first frame is rendered.
   if (!(o.size_mm > 0)) throw Error("", "--size-mm", "must be > 0");
   if (o.frames < 1) throw Error("", "--frames", "must be >= 1");
@@ -99,12 +101,9 @@ void RunBench(const BenchOptions& o) {
   if (!(o.distance_min_m > 0) || o.distance_max_m < o.distance_min_m) {
     throw Error("", "--distance-min-m", "need 0 < min <= max");
   }
-  if (o.preset != "paper" && o.preset != "default") {
-    throw Error("", "--preset", "expected paper or default, got '" + o.preset + "'");
-  }
   const double size_m = o.size_mm * 1e-3;
-  const std::vector<bench::BenchDetector> detectors =
-      bench::MakeBenchDetectors(SplitComma(o.detectors), o.detector_configs, size_m, o.preset);
+  const std::vector<bench::BenchDetector> detectors = bench::MakeBenchDetectors(
+      ParseDetectorOption(o.detectors, o.preset, warnings), o.detector_configs, size_m);
   std::vector<std::pair<int, int>> resolutions;
   for (const auto& r : SplitComma(o.resolution)) {
     int w = 0, h = 0;
@@ -118,18 +117,20 @@ void RunBench(const BenchOptions& o) {
     any_sensor = any_sensor || noises.back().sensor;
   }
   if (!o.save_frames.empty()) EnsureWritableDirectory(o.save_frames);
-  if (!FileExists(o.camera_preset)) {
-    throw Error(o.camera_preset, "", "camera preset not found (--camera-preset; run from the "
-                                     "repository root or give the path)");
+  // A preset by name (configs/cameras/NAME.yaml under the working folder) or by path.
+  const std::string preset_file = ResolveCameraPreset(o.camera_preset, "configs/cameras", "");
+  if (!FileExists(preset_file)) {
+    throw Error(preset_file, "", "camera preset not found (--camera-preset; run from the "
+                                 "repository root or give the path)");
   }
   bench::FrameSetOptions frame_options;
-  frame_options.preset_camera = LoadCameraFile(o.camera_preset);
-  frame_options.preset_camera.Check(o.camera_preset);
+  frame_options.preset_camera = LoadCameraFile(preset_file);
+  frame_options.preset_camera.Check(preset_file);
   if (any_sensor) {
-    frame_options.preset_physics = LoadCameraPresetPhysics(o.camera_preset);
+    frame_options.preset_physics = LoadCameraPresetPhysics(preset_file);
     if (!frame_options.preset_physics.sensor) {
-      throw Error(o.camera_preset, "sensor", "the camera preset has no sensor: section, which "
-                                             "--noise sensor needs");
+      throw Error(preset_file, "sensor", "the camera preset has no sensor: section, which "
+                                         "--noise sensor needs");
     }
   }
   frame_options.frames = o.frames;
@@ -140,6 +141,7 @@ void RunBench(const BenchOptions& o) {
   frame_options.exposure_us = o.exposure_us;
   frame_options.families = bench::ParseFrameFamilies(SplitComma(o.frame_markers));
   const std::vector<MarkerSpec> markers = bench::BenchMarkers(detectors, size_m);
+  PrintWarnings("bench", *warnings);  // every check has passed
 
   nlohmann::json json_rows = nlohmann::json::array();
   if (!o.json) {
@@ -154,7 +156,7 @@ void RunBench(const BenchOptions& o) {
     }
     if (any_sensor) {
       std::printf("# sensor: %s, exposure %.0f us (sensor:G: gain x G, exposure / G)\n",
-                  o.camera_preset.c_str(), o.exposure_us);
+                  preset_file.c_str(), o.exposure_us);
     }
     std::printf("%-10s %-10s %-13s %10s %9s %9s %8s %6s %10s %11s\n", "resolution", "noise",
                 "detector", "median_ms", "min_ms", "max_ms", "found", "other", "ms/ring",
@@ -241,7 +243,7 @@ void RunBench(const BenchOptions& o) {
                           {"size_mm", o.size_mm},
                           {"distance_m", {o.distance_min_m, o.distance_max_m}},
                           {"samples_per_pixel", o.samples_per_pixel},
-                          {"camera_preset", o.camera_preset},
+                          {"camera_preset", preset_file},
                           {"exposure_us", o.exposure_us},
                           {"frame_markers", frame_options.families},
                           {"time", "thread CPU time, one thread"},
@@ -310,19 +312,17 @@ ImageSummary Summarise(const std::string& label, size_t k, const std::vector<ben
   return s;
 }
 
-void RunImageBench(const BenchOptions& o, const std::string& detector_list) {
+void RunImageBench(const BenchOptions& o, const std::string& detector_list,
+                   std::vector<std::string>* warnings) {
   // Everything is checked before the first image is read.
   if (!(o.size_mm > 0)) throw Error("", "--size-mm", "must be > 0");
-  if (o.preset != "paper" && o.preset != "default") {
-    throw Error("", "--preset", "expected paper or default, got '" + o.preset + "'");
-  }
   bench::ImageBenchOptions image_options;
   image_options.timeout_s = o.timeout_s;
   image_options.budget_ms_per_mp = o.budget_ms_per_mp;
   image_options.progress = true;
   image_options.Check();
   const std::vector<bench::BenchDetector> detectors = bench::MakeBenchDetectors(
-      SplitComma(detector_list), o.detector_configs, o.size_mm * 1e-3, o.preset);
+      ParseDetectorOption(detector_list, o.preset, warnings), o.detector_configs, o.size_mm * 1e-3);
   if (!o.camera.empty()) {
     image_options.camera = LoadCameraFile(o.camera);
     image_options.camera->Check(o.camera);
@@ -337,6 +337,7 @@ void RunImageBench(const BenchOptions& o, const std::string& detector_list) {
                  m.package.empty() ? "" : (" (Debian package " + m.package + ")").c_str());
   }
 
+  PrintWarnings("bench", *warnings);  // every check has passed
   const std::vector<bench::ImageRow> rows = bench::BenchImages(detectors, set, image_options);
 
   std::vector<ImageSummary> summaries;
@@ -493,9 +494,10 @@ void AddBenchCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "bench", "Time every detector (through the registry) on identical rendered frames, or on "
              "image files (--images)");
-  cmd->add_option("--detectors", options->detectors,
-                  "Comma-separated: ring, ring-paper, apriltag, aruco, checkerboard")
+  cmd->add_option("--detector", options->detectors,
+                  "Comma list: ring, ring_paper, apriltag, aruco, checkerboard")
       ->capture_default_str();
+  cmd->add_option("--detectors", options->old_detectors, "Old spelling of --detector");
   cmd->add_option("--detector-config", options->detector_configs,
                   "YAML options of one detector, naming it with `detector: NAME` "
                   "(configs/detectors/); repeatable")
@@ -522,11 +524,11 @@ void AddBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--spp", options->samples_per_pixel, "Samples per pixel of the renders")
       ->capture_default_str();
-  cmd->add_option("--preset", options->preset, "Ring preset of the `ring` row: paper | default")
-      ->capture_default_str();
+  cmd->add_option("--preset", options->preset,
+                  "Old spelling: --preset paper makes the `ring` row ring_paper");
   cmd->add_option("--camera-preset", options->camera_preset,
-                  "Camera preset YAML: intrinsics (scaled to each resolution) and, for sensor "
-                  "noise, its optics and sensor sections")
+                  "Camera preset, by path or by name in configs/cameras/: intrinsics (scaled to "
+                  "each resolution) and, for sensor noise, its optics and sensor sections")
       ->capture_default_str();
   cmd->add_option("--exposure-us", options->exposure_us, "Exposure of the sensor frames")
       ->capture_default_str();
@@ -560,11 +562,20 @@ void AddBenchCommand(CLI::App& app) {
                                      : "needs --images or --manifest");
       }
     }
-    if (!images) {
-      RunBench(*options);
-      return;
+    std::vector<std::string> warnings;
+    if (cmd->count("--detectors") > 0) {
+      if (cmd->count("--detector") > 0) throw Error("", "--detectors", "give --detector only");
+      options->detectors = options->old_detectors;
+      warnings.push_back("--detectors is the old spelling of --detector; it still works");
     }
-    RunImageBench(*options, cmd->count("--detectors") > 0 ? options->detectors : kImageDetectors);
+    const bool listed = cmd->count("--detector") + cmd->count("--detectors") > 0;
+    // The warnings go out before the frames are rendered (which takes a while), once the
+    // detector list has been read.
+    if (!images) {
+      RunBench(*options, &warnings);
+    } else {
+      RunImageBench(*options, listed ? options->detectors : kImageDetectors, &warnings);
+    }
   });
 }
 

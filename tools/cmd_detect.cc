@@ -1,10 +1,13 @@
-// `ringsim detect`: run one detector over images, one JSON object per image on stdout
-// (DESIGN §6). Everything is checked before the first line is printed: the detector and its
-// options, the camera file, every image's header, size and completeness; and the lines are
-// printed only when every image has been detected.
+// `ringsim detect`: run detectors over images, one JSON object per image and detector on
+// stdout (DESIGN §6). Everything is checked before the first line is printed: the detectors
+// and their options, the camera file (and, for a frame label, its markers' sizes), every
+// image's header, size and completeness; and the lines are printed only when every image has
+// been detected.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,91 +20,162 @@
 #include "core/json_io.h"
 #include "detector/detection_json.h"
 #include "detector/detector.h"
+#include "tools/cli_args.h"
 #include "tools/commands.h"
+#include "validate/frame_label.h"
 #include "validate/image_read.h"
 
 namespace ringsim::tools {
 namespace {
 
 struct DetectOptions {
-  std::string detector;
+  std::string detector;  // comma list (ParseDetectorList)
   std::string camera;
   double size_mm = 90;
-  std::string preset = "default";
+  bool size_given = false;  // --size-mm on the command line (else a label's size, else 90)
+  std::string preset;       // old --preset; "" when not given
   std::string detector_config;
   std::vector<std::string> images;
 };
 
+bool EndsWith(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+std::string Mm(double size_m) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.6g", size_m * 1e3);
+  return text;
+}
+
+// The marker size, m, for a detector of `family`: --size-mm when given (with a warning when a
+// label given as --camera shows that family at another size), else the label's one size of
+// that family, else 90 mm. A label showing the family at several sizes needs --size-mm.
+double MarkerSizeM(const DetectOptions& options, const std::optional<FrameLabel>& label,
+                   const std::string& family, std::vector<std::string>* warnings) {
+  std::vector<std::pair<double, size_t>> sizes;  // (size_m, first marker index)
+  if (label) {
+    for (size_t i = 0; i < label->markers.size(); ++i) {
+      const TruthMarker& m = label->markers[i];
+      if (m.family != family) continue;
+      bool seen = false;
+      for (const auto& s : sizes) seen = seen || std::abs(s.first - m.size_m) <= 1e-9 * s.first;
+      if (!seen) sizes.push_back({m.size_m, i});
+    }
+  }
+  auto key = [](size_t i) { return "markers[" + std::to_string(i) + "].size_m"; };
+  if (options.size_given) {
+    const double size_m = options.size_mm * 1e-3;
+    bool agrees = sizes.empty();
+    for (const auto& s : sizes) agrees = agrees || std::abs(s.first - size_m) <= 1e-6 * s.first;
+    if (!agrees) {
+      warnings->push_back(Error::Format(
+          options.camera, key(sizes[0].second),
+          "the label's " + family + " marker is " + Mm(sizes[0].first) + " mm but --size-mm is " +
+              Mm(size_m) + " mm; using --size-mm"));
+    }
+    return size_m;
+  }
+  if (sizes.size() > 1) {
+    throw Error(options.camera, key(sizes[1].second),
+                "the label's " + family + " markers are " + Mm(sizes[0].first) + " and " +
+                    Mm(sizes[1].first) + " mm; give --size-mm");
+  }
+  return sizes.empty() ? options.size_mm * 1e-3 : sizes[0].first;
+}
+
 void RunDetect(const DetectOptions& options) {
-  // Check everything before the first line of output.
+  // Check everything before the first line of output; warnings are printed once every check
+  // has passed, so bad input still gives exactly one line.
   // Finite too: --size-mm inf gave detections with `cam_from_marker: null` and rc 0.
   if (!(options.size_mm > 0) || !(options.size_mm <= 1e5)) {
     throw Error("", "--size-mm", "must be in (0, 100000] mm, got " + std::to_string(options.size_mm));
   }
-  if (options.preset != "paper" && options.preset != "default") {
-    throw Error("", "--preset", "expected paper or default, got '" + options.preset + "'");
-  }
-  DetectorRequest request;
-  request.name = options.detector;
-  request.size_m = options.size_mm * 1e-3;
-  request.preset = options.preset;
-  if (!options.detector_config.empty()) {
-    // A file may name its detector (`detector: NAME`, detector/detector.h), as `ringsim bench`
-    // needs; it must then agree with --detector, or stands in for it.
-    const DetectorConfigFile file = LoadDetectorConfigFile(options.detector_config);
-    if (!file.detector.empty()) {
-      if (request.name.empty()) {
-        request.name = file.detector;
-      } else if (request.name != file.detector) {
-        throw Error(options.detector_config, "detector",
-                    "the file is for '" + file.detector + "' but --detector is '" +
-                        request.name + "'");
-      }
-    }
-    request.options = file.options;
-  }
-  if (request.name.empty()) {
+  std::vector<std::string> warnings;
+  std::optional<DetectorConfigFile> file;
+  if (!options.detector_config.empty()) file = LoadDetectorConfigFile(options.detector_config);
+  std::vector<DetectorSpec> specs;
+  if (!options.detector.empty()) {
+    specs = ParseDetectorOption(options.detector, options.preset, &warnings);
+  } else if (file && !file->detector.empty()) {
+    // A file may name its detector (`detector: NAME`, detector/detector.h) and stand in for it.
+    specs = ParseDetectorOption(file->detector, options.preset, &warnings);
+  } else {
     throw Error("", "--detector", "required (or a --detector-config file with `detector: NAME`)");
   }
-  bool known = false;
-  for (const auto& n : DetectorNames()) known = known || n == request.name;
-  if (!known) {
-    throw Error("", "--detector", "unknown detector '" + request.name +
-                                      "' (expected one of: ring, apriltag, aruco, checkerboard)");
+  if (file) {
+    // The file configures the detectors it names (a `ring` file: ring and ring_paper); a file
+    // without `detector:` is for a list of one detector.
+    bool used = false;
+    for (const auto& spec : specs) used = used || spec.name == file->detector;
+    if (file->detector.empty()) {
+      for (const auto& spec : specs) {
+        if (spec.name != specs[0].name) {
+          throw Error(options.detector_config, "detector",
+                      "missing: --detector lists several detectors, so the file must say which "
+                      "one it configures");
+        }
+      }
+    } else if (!used) {
+      throw Error(options.detector_config, "detector",
+                  "the file is for '" + file->detector + "' but --detector is '" +
+                      options.detector + "'");
+    }
   }
-  std::unique_ptr<Detector> detector = CreateDetector(request);
+
   const CameraIntrinsics camera = LoadCameraFile(options.camera);
   camera.Check(options.camera);
+  // A frame label as --camera also says how big its markers are (DESIGN §5, size_m).
+  std::optional<FrameLabel> label;
+  if (EndsWith(options.camera, ".json")) {
+    const nlohmann::json j = LoadJsonFile(options.camera);
+    if (j.contains("markers")) label = FrameLabelFromJson(j, options.camera);
+  }
+
+  std::vector<std::unique_ptr<Detector>> detectors;
+  for (const auto& spec : specs) {
+    DetectorRequest request;
+    request.name = spec.name;
+    request.preset = spec.preset;
+    request.size_m = MarkerSizeM(options, label, spec.name, &warnings);
+    if (file && (file->detector.empty() || file->detector == spec.name)) request.options = file->options;
+    detectors.push_back(CreateDetector(request));
+  }
   // Every image's header, size and completeness before the first decode.
   for (const auto& path : options.images) {
     CheckImageSize(CheckImageFile(path), camera.width, camera.height, path, options.camera);
   }
+  PrintWarnings("detect", warnings);
 
   // The lines are printed once every image has been decoded and detected, so a failure on
-  // the second image leaves no first line behind (one JSON line per image is small).
+  // the second image leaves no first line behind (one JSON line per image is small). One line
+  // per image and detector, images in the order given, detectors in --detector's order.
   std::string output;
   for (const auto& path : options.images) {
     const ImageU8 image = ReadGreyImageFile(path);
-    const auto start = std::chrono::steady_clock::now();
-    const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
-    const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    nlohmann::json line;
-    line["image"] = path;
-    line["detector"] = detector->name();
-    nlohmann::json list = nlohmann::json::array();
-    for (const auto& d : detections) list.push_back(DetectionToJson(d));
-    line["detections"] = list;
-    line["time_ms"] = ms;
-    // Per-step times of detectors that time their steps (the ring detector's steps, retries
-    // and small-marker pass), so a slow image shows where its time went.
-    const auto steps = detector->LastStepMs();
-    if (!steps.empty()) {
-      nlohmann::json steps_ms = nlohmann::json::object();
-      for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
-      line["steps_ms"] = steps_ms;
+    for (size_t k = 0; k < detectors.size(); ++k) {
+      Detector& detector = *detectors[k];
+      const auto start = std::chrono::steady_clock::now();
+      const std::vector<MarkerDetection> detections = detector.Detect(image, camera);
+      const double ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      nlohmann::json line;
+      line["image"] = path;
+      line["detector"] = specs[k].label;
+      nlohmann::json list = nlohmann::json::array();
+      for (const auto& d : detections) list.push_back(DetectionToJson(d));
+      line["detections"] = list;
+      line["time_ms"] = ms;
+      // Per-step times of detectors that time their steps (the ring detector's steps, retries
+      // and small-marker pass), so a slow image shows where its time went.
+      const auto steps = detector.LastStepMs();
+      if (!steps.empty()) {
+        nlohmann::json steps_ms = nlohmann::json::object();
+        for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
+        line["steps_ms"] = steps_ms;
+      }
+      output += line.dump() + "\n";
     }
-    output += line.dump() + "\n";
   }
   std::fputs(output.c_str(), stdout);
   std::fflush(stdout);
@@ -112,23 +186,28 @@ void RunDetect(const DetectOptions& options) {
 void AddDetectCommand(CLI::App& app) {
   auto options = std::make_shared<DetectOptions>();
   CLI::App* command = app.add_subcommand(
-      "detect", "Detect markers in images; one JSON object per image on stdout");
+      "detect", "Detect markers in images; one JSON object per image and detector on stdout");
   command->add_option("--detector", options->detector,
-                      "ring | apriltag | aruco | checkerboard (optional when the "
-                      "--detector-config file names it with `detector:`)");
+                      "Comma list: ring, ring_paper, apriltag, aruco, checkerboard (optional "
+                      "when the --detector-config file names it with `detector:`)");
   command->add_option("--camera", options->camera,
                       "Camera: ringsim preset YAML, OpenCV calibration YAML, ROS camera_info "
-                      "YAML, or a frame label (.json)")
+                      "YAML (ROS 1 file or ROS 2 message), or a frame label (.json), which also "
+                      "gives the marker size")
       ->required();
-  command->add_option("--size-mm", options->size_mm, "Marker size in mm (family size rule)")
-      ->capture_default_str();
-  command->add_option("--preset", options->preset, "ring detector preset: paper | default")
-      ->capture_default_str();
+  command->add_option("--size-mm", options->size_mm,
+                      "Marker size in mm (family size rule); default: the size of the label "
+                      "given as --camera, else 90");
+  command->add_option("--preset", options->preset,
+                      "Old spelling: --preset paper is --detector ring_paper");
   command->add_option("--detector-config", options->detector_config,
                       "YAML map of detector options, optionally naming the detector with "
                       "`detector: NAME` (configs/detectors/)");
   command->add_option("images", options->images, "PNG or JPEG images")->required();
-  command->callback([options] { RunDetect(*options); });
+  command->callback([options, command] {
+    options->size_given = command->count("--size-mm") > 0;
+    RunDetect(*options);
+  });
 }
 
 }  // namespace ringsim::tools

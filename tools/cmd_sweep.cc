@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <string>
 
+#include "tools/cli_args.h"
 #include "tools/commands.h"
 #include "validate/experiment.h"
 #include "validate/pipeline.h"
@@ -32,6 +33,7 @@ void AddSweepCommand(CLI::App& app) {
                                                    : ProgressMode::kAuto;
     // Everything in the config is checked here, before any frame is rendered.
     const Experiment experiment = LoadExperiment(args->config);
+    PrintWarnings("sweep", experiment.warnings);
     const RunStats stats = RunExperiment(experiment, args->out, options);
     if (stats.dropped_rows > 0) {
       std::fprintf(stderr, "ringsim sweep: dropped %zu rows of cut frame records from frames.csv; those frames were redone\n",

@@ -1,10 +1,10 @@
 // `ringsim validate --dataset DIR --detector NAME[,NAME...] --out DIR`: score detectors on a
 // labelled dataset (as `ringsim render` or `ringsim sweep` with save_images writes it).
 #include <cstdio>
-#include <sstream>
 #include <string>
+#include <vector>
 
-#include "core/error.h"
+#include "tools/cli_args.h"
 #include "tools/commands.h"
 #include "validate/pipeline.h"
 
@@ -18,18 +18,17 @@ void AddValidateCommand(CLI::App& app) {
   auto args = std::make_shared<Args>();
   CLI::App* cmd = app.add_subcommand("validate", "Score detectors on a labelled dataset");
   cmd->add_option("--dataset", args->dataset, "Folder of NNNNNN.json labels and their images")->required();
-  cmd->add_option("--detector", args->detectors, "NAME[:PRESET][,NAME...]")->required();
+  cmd->add_option("--detector", args->detectors, "Comma list: ring, ring_paper, apriltag, aruco, checkerboard")->required();
   cmd->add_option("--out", args->out, "Output folder")->required();
   cmd->add_option("--shard", args->shard, "K/N");
   cmd->add_option("--threads", args->threads, "Frame workers (0: all cores)")->check(CLI::Range(0, 256));
   cmd->callback([args]() {
+    std::vector<std::string> warnings;
     std::vector<std::string> names;
-    std::stringstream ss(args->detectors);
-    std::string name;
-    while (std::getline(ss, name, ',')) {
-      if (!name.empty()) names.push_back(name);
+    for (const DetectorSpec& spec : ParseDetectorOption(args->detectors, "", &warnings)) {
+      names.push_back(spec.label);
     }
-    if (names.empty()) throw Error("", "--detector", "no detector named");
+    PrintWarnings("validate", warnings);
     PipelineOptions options;
     options.shard = ParseShard(args->shard);
     options.threads = args->threads;

@@ -144,7 +144,10 @@ Experiment LoadExperiment(const std::string& path) {
   for (const ConfigNode& d : detectors.Elements()) {
     ExperimentDetector ed;
     if (d.IsScalar()) {
-      ed.name = d.yaml().as<std::string>();
+      // `ring_paper` as `--detector` spells it; old spellings (ring-paper, ring:paper) warn.
+      const DetectorSpec spec = ParseDetectorSpec(d.yaml().as<std::string>(), d.file(), d.key_path(), &e.warnings);
+      ed.name = spec.name;
+      ed.preset = spec.preset;
     } else {
       d.CheckKeys({"name", "preset", "label", "options", "config"});
       ed.preset = d.String("preset", "default");
@@ -167,7 +170,14 @@ Experiment LoadExperiment(const std::string& path) {
           throw d.MakeError("config", "the file is for detector '" + config.detector + "', not '" + ed.name + "'");
         }
       } else {
-        ed.name = d.String("name");
+        const DetectorSpec spec = ParseDetectorSpec(d.String("name"), d.file(), d.KeyPath("name"), &e.warnings);
+        ed.name = spec.name;
+        if (spec.preset != "default") {
+          if (d.Has("preset") && ed.preset != spec.preset) {
+            throw d.MakeError("preset", "'" + ed.preset + "' contradicts name '" + spec.label + "'");
+          }
+          ed.preset = spec.preset;
+        }
       }
     }
     if (std::find(names.begin(), names.end(), ed.name) == names.end()) {
@@ -203,7 +213,10 @@ Experiment LoadExperiment(const std::string& path) {
         }
         for (const ConfigNode& c : cams.Elements()) {
           const std::string name = c.yaml().as<std::string>();
-          const ConfigNode section = ConfigNode::FromString("{preset: " + name + "}", path);
+          // A name in configs/cameras/ or a path relative to this file (ResolveCameraPreset).
+          YAML::Node preset_node;
+          preset_node["preset"] = name;
+          const ConfigNode section(preset_node, path, c.key_path());
           try {
             e.camera_values.push_back(ParseCameraSection(section, presets_dir));
           } catch (const Error& err) {
@@ -235,6 +248,21 @@ Experiment LoadExperiment(const std::string& path) {
     bool has_distance = false;
     for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
     if (!has_distance) throw root.MakeError("sweep", "needs a distance_m axis (or a trajectory)");
+  }
+  // An axis that changes no image is allowed (a config may be shared between cameras) but is
+  // almost always a mistake: the sweep would repeat the same frames and report noise as a
+  // trend. Exposure reaches the image only through the sensor (electrons) and, with motion
+  // blur, through the shutter when motion.shutter_us does not fix it (render/physical_camera.cc).
+  for (const auto& a : e.axes) {
+    if (a.name != "exposure_us" || a.values.size() < 2) continue;
+    const PhysicsSettings& physics = e.base_scene.physics;
+    const bool through_shutter = physics.motion && !physics.motion->IsStatic() && !physics.motion->shutter_us;
+    if (!physics.sensor && !through_shutter) {
+      e.warnings.push_back(Error::Format(
+          path, "sweep.exposure_us",
+          "changes nothing: the scene " + e.scene_file + " has no sensor section (an ideal camera), "
+          "so every exposure gives the same image; add `sensor:` to the scene or drop the axis"));
+    }
   }
 
   if (e.trajectory && !root.Has("frames_per_point")) {

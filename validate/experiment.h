@@ -10,7 +10,10 @@
 //                                       # or [x, y, z] (z: along the board normal, toward
 //                                       # the camera)
 //   layout: separate                    # separate: one marker per frame; together: all
-//   detectors: [ring, {name: ring, preset: paper, label: ring_paper}, apriltag]
+//   detectors: [ring, ring_paper, {name: apriltag, label: tag, options: {...}}]
+//                                       # names as `--detector` spells them (ring_paper: the
+//                                       # ring with the paper preset); a map entry may give
+//                                       # {name, preset, label} instead
 //                                       # an entry may hold options: {...} inline or
 //                                       # config: ../detectors/apriltag.yaml (a --detector-config
 //                                       # file, relative to this file; its detector: key names it)
@@ -19,7 +22,10 @@
 //     yaw_deg: [0, 30]                  # rotation about the camera's y axis (and pitch_deg: x,
 //                                       # roll_deg: z), applied to a marker facing the camera
 //     exposure_us: [1000]  size_mm: [90]  offset_x_mm / offset_y_mm: [0]
-//     camera: [jhsm130bs_640x480]       # camera presets (resolution), configs/cameras/
+//     camera: [jhsm130bs_640x480]       # camera presets (resolution): names in
+//                                       # configs/cameras/ or paths relative to this file
+//   A sweep axis that changes no image (exposure_us without a sensor, or with motion whose
+//   shutter_us is fixed) is not an error; Experiment::warnings says so.
 //   frames_per_point: 3                 # >= 1
 //   seed: 1                             # the sweep seed; frame i renders with DeriveSeed(seed, i)
 //   save_images: false                  # true: the output holds a labelled dataset (images/)
@@ -117,6 +123,10 @@ struct Experiment {
   // FNV-1a of every file read while loading (FileReadRecorder: experiment, scene, camera
   // presets, detector configs, arm, trajectory, glTF and its buffers) and the seed.
   std::string fingerprint;
+  // Things that are not errors but are probably not what the author meant, one line each as
+  // `file:key: what` (an old spelling of a detector; a sweep axis that changes no image, e.g.
+  // exposure_us on an ideal camera). `ringsim sweep` prints them as warnings.
+  std::vector<std::string> warnings;
 
   int64_t NumPoints() const;
   int64_t NumFrames() const;

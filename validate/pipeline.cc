@@ -160,15 +160,15 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
                               const std::string& out_dir, const PipelineOptions& options) {
   const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
   std::vector<ExperimentDetector> detectors;
-  const auto known = DetectorNames();
   for (const auto& n : names) {
     ExperimentDetector d;
-    const size_t colon = n.find(':');
-    d.name = n.substr(0, colon);
-    if (colon != std::string::npos) d.preset = n.substr(colon + 1);
-    d.label = d.preset == "default" ? d.name : d.name + "_" + d.preset;
-    if (std::find(known.begin(), known.end(), d.name) == known.end()) {
-      throw Error("", "--detector", "unknown detector '" + d.name + "'");
+    // `ringsim validate` has read the list (and warned of old spellings) already.
+    const DetectorSpec spec = ParseDetectorSpec(n, "", "--detector", nullptr);
+    d.name = spec.name;
+    d.preset = spec.preset;
+    d.label = spec.label;
+    for (const auto& other : detectors) {
+      if (other.label == d.label) throw Error("", "--detector", "'" + d.label + "' given twice");
     }
     DetectorRequest request;
     request.name = d.name;

@@ -24,7 +24,8 @@ struct PipelineOptions {
 RunStats RunExperiment(const Experiment& experiment, const std::string& out_dir,
                        const PipelineOptions& options);
 
-// `detectors`: names as in the registry, or NAME:PRESET. Frame index = the label's NNNNNN.
+// `detectors`: labels as ParseDetectorSpec reads them (ring, ring_paper, ...). Frame index = the
+// label's NNNNNN.
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& detectors,
                               const std::string& out_dir, const PipelineOptions& options);
 

@@ -9,7 +9,7 @@ description: Ring marker, 2 m, 3000 lx, exposure 700-6100 us in 600 us steps, 2 
 paper: {section: "5.1"}
 scene: scenes/paper_2048_physical.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
-detectors: [ring, {name: ring, preset: paper}]
+detectors: [ring, ring_paper]   # ring_paper: the ring detector with the paper's preset
 sweep:
   distance_m: [2.0]
   exposure_us: {from: 700, to: 6100, step: 600}

@@ -7,7 +7,7 @@ description: Ring marker turned 0-45 deg about camera x, y and z at 2 and 4 m by
 paper: {section: "5.6"}
 scene: scenes/paper_2048.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
-detectors: [ring, {name: ring, preset: paper}]
+detectors: [ring, ring_paper]   # ring_paper: the ring detector with the paper's preset
 trajectory: ../trajectories/paper_rotation.yaml
 arm: {file: ../arms/ur5e.yaml}
 frames_per_point: 1

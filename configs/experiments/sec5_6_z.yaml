@@ -7,7 +7,7 @@ description: Ring marker moved along the optical axis 2-4 m every 0.1 m by the a
 paper: {section: "5.6", tables: [14]}
 scene: scenes/paper_2048.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
-detectors: [ring, {name: ring, preset: paper}]
+detectors: [ring, ring_paper]   # ring_paper: the ring detector with the paper's preset
 trajectory: ../trajectories/paper_z.yaml
 arm: {file: ../arms/ur5e.yaml}
 frames_per_point: 2

@@ -11,6 +11,7 @@ Bad input raises ringsim.Error (a ValueError) whose message is the command line'
 
 import json
 import os
+import warnings
 
 from . import _ringsim
 
@@ -52,9 +53,10 @@ def detect(image, camera, detector="ring", size_mm=90, preset=None, options=None
 
     image: any 2-D numpy array of uint8 or uint16 (16-bit is read as ringsim reads 16-bit PNGs).
     camera: a dict (a label's "camera" block) or a camera file (preset YAML, OpenCV or ROS
-    calibration YAML, frame label JSON). detector: ring | apriltag | aruco | checkerboard.
+    calibration YAML, ROS 2 camera_info YAML, frame label JSON). detector: ring | ring_paper |
+    apriltag | aruco | checkerboard (ring_paper: the ring detector with the paper's preset).
     size_mm: the marker size by its family's rule. preset: the ring detector's "paper" or
-    "default" (None: default). options: a dict of detector options or a --detector-config file.
+    "default" (None: default; detector="ring_paper" says the same). options: a dict of detector options or a --detector-config file.
     """
     camera_text, camera_is_path = _text_or_path(camera, "camera")
     if options is None:
@@ -67,8 +69,15 @@ def detect(image, camera, detector="ring", size_mm=90, preset=None, options=None
 
 
 def sweep(config, out, threads=0):
-    """Runs an experiment YAML into folder `out` (as `ringsim sweep`); returns summary.json as a dict."""
-    return json.loads(_ringsim.sweep(os.fspath(config), os.fspath(out), int(threads)))
+    """Runs an experiment YAML into folder `out` (as `ringsim sweep`); returns summary.json as a dict.
+
+    What `ringsim sweep` prints as warnings (an old detector spelling, a sweep axis that changes
+    no image) is passed to warnings.warn, one call each.
+    """
+    summary, notes = _ringsim.sweep(os.fspath(config), os.fspath(out), int(threads))
+    for note in notes:
+        warnings.warn(note, stacklevel=2)
+    return json.loads(summary)
 
 
 def load_dataset(directory):

@@ -128,3 +128,27 @@ def test_sweep_and_load_dataset(tmp_path):
         assert label["markers"][0]["family"] == "ring"
     distances = sorted(f[1]["markers"][0]["cam_from_marker"]["translation_m"][2] for f in frames)
     assert distances == pytest.approx([1.0, 1.5], abs=1e-9)
+
+
+def test_ring_paper_is_the_paper_preset_and_sweep_warnings_reach_python(tmp_path):
+    # Issue 15: detector="ring_paper" is detector="ring", preset="paper".
+    image, label = ringsim.render(ring_scene(), seed=5)
+    by_name = ringsim.detect(image, label["camera"], detector="ring_paper", size_mm=90)
+    by_preset = ringsim.detect(image, label["camera"], detector="ring", preset="paper", size_mm=90)
+    default = ringsim.detect(image, label["camera"], detector="ring", size_mm=90)
+    assert len(by_name) == 1
+    assert by_name[0]["cam_from_marker"] == by_preset[0]["cam_from_marker"]
+    assert by_name[0]["cam_from_marker"] != default[0]["cam_from_marker"]  # EPnP, not IPPE
+    with pytest.raises(ringsim.Error, match="contradicts"):
+        ringsim.detect(image, label["camera"], detector="ring_paper", preset="default_x")
+    # An exposure axis on the ideal default scene changes no image: a Python warning.
+    config = tmp_path / "idle.yaml"
+    config.write_text(
+        "name: idle\n"
+        f"scene: {os.path.join(SOURCE_DIR, 'configs', 'scenes', 'default.yaml')}\n"
+        "markers: [{family: ring, size_mm: 90}]\n"
+        "detectors: [ring_paper]\n"
+        "sweep: {distance_m: [1.0], exposure_us: [500, 1000]}\n")
+    with pytest.warns(UserWarning, match="sweep.exposure_us: changes nothing"):
+        summary = ringsim.sweep(config, tmp_path / "out", threads=1)
+    assert list(summary["detectors"]) == ["ring_paper"]
