@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <unordered_map>
@@ -695,6 +696,17 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   // row or the next can start one: those are visited, in raster order (the order of a full
   // scan, so segments and their points come out the same). Edge pixels are ~2 % of a window.
   std::vector<int> edge_x_this, edge_x_next, candidates;
+  // Room for three pairs an edge pixel (digits.png: 2.6; an edge pixel has eight neighbours),
+  // so that the array rarely grows: copying it as it doubled was 5 % of digits.png. Pages
+  // reserved and never written cost nothing.
+  {
+    size_t edge_count = 0;
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* row = f.row(y);
+      for (int x = 0; x < w; ++x) edge_count += row[x] == kEdge;
+    }
+    pair_points.reserve(3 * edge_count);
+  }
   auto edge_columns = [&](int y, std::vector<int>& out) {
     out.clear();
     if (y < h) AppendEdgeColumns(f.row(y), w, out);
@@ -767,16 +779,27 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       static_cast<size_t>(options.max_points_ratio * 2.0 *
                           (static_cast<double>(image_width) + image_height));
   // Segments outside [min_points, max_points) are counted here and never gathered; the others
-  // get consecutive slots of `points`, in segment order, each in scan order.
+  // get consecutive slots of `order` (indices into pair_points: 4 bytes a point, where the
+  // derived point, pixel and g are 24, and writing fresh pages is most of this step's cost),
+  // in segment order, each in scan order: a stable counting sort.
   struct SegmentPoint {
     Eigen::Vector2i point;       // doubled midpoint (X, Y)
     Eigen::Vector2i edge_pixel;  // the 255-pixel of the pair
     Eigen::Vector2i g;           // (g_x, g_y) of eq. 3 before the clamp, / 255
   };
+  auto segment_point = [&](const PairPoint& p) {
+    const auto& o = kOffsets[p.offset];
+    const int xn = p.x + o[0], yn = p.y + o[1];
+    const int sign = p.value == 0 ? 1 : -1;  // eq. 3 / 255: (neighbour - pixel) / 255
+    return SegmentPoint{
+        Eigen::Vector2i(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]),
+        Eigen::Vector2i((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y()),
+        Eigen::Vector2i(o[0] * sign, o[1] * sign)};
+  };
   std::vector<int> raw_size(raw_count, 0);
   for (const PairPoint& p : pair_points) ++raw_size[p.raw];
   std::vector<int> raw_slot(raw_count, -1);  // write position of each kept segment's next point
-  std::vector<std::pair<int, int>> kept;     // [begin, end) in `points`
+  std::vector<std::pair<int, int>> kept;     // [begin, end) in `order`
   int total = 0;
   for (int r = 0; r < raw_count; ++r) {
     if (raw_size[r] < options.min_points) {
@@ -791,23 +814,19 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     kept.emplace_back(total, total + raw_size[r]);
     total += raw_size[r];
   }
-  std::vector<SegmentPoint> points(static_cast<size_t>(total));
-  for (const PairPoint& p : pair_points) {
-    if (raw_slot[p.raw] < 0) continue;
-    SegmentPoint& sp = points[raw_slot[p.raw]++];
-    const auto& o = kOffsets[p.offset];
-    const int xn = p.x + o[0], yn = p.y + o[1];
-    const int sign = p.value == 0 ? 1 : -1;  // eq. 3 / 255: (neighbour - pixel) / 255
-    sp.point = Eigen::Vector2i(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]);
-    sp.edge_pixel = Eigen::Vector2i((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y());
-    sp.g = Eigen::Vector2i(o[0] * sign, o[1] * sign);
+  std::unique_ptr<int[]> order(new int[static_cast<size_t>(total)]);  // uninitialised: all written
+  for (size_t i = 0; i < pair_points.size(); ++i) {
+    const int slot = raw_slot[pair_points[i].raw];
+    if (slot < 0) continue;
+    order[slot] = static_cast<int>(i);
+    ++raw_slot[pair_points[i].raw];
   }
-  pair_points = std::vector<PairPoint>();
   std::vector<EdgeSegment> segments;
   // Parts of split segments are screened after all the others (not split again), in the
   // order they were split.
   std::vector<std::vector<SegmentPoint>> split_parts;
-  auto screen = [&](const SegmentPoint* pts, size_t n, bool may_split) {
+  // One segment's points: n of them, the k-th is point_at(k).
+  auto screen = [&](size_t n, const auto& point_at, bool may_split) {
     if (static_cast<int>(n) < options.min_points) {
       if (stats) ++stats->rejected_too_few;
       return;
@@ -816,12 +835,13 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       if (stats) ++stats->rejected_too_many;
       return;
     }
-    int x_min = pts[0].point.x(), x_max = x_min, y_min = pts[0].point.y(), y_max = y_min;
+    int x_min = point_at(0).point.x(), x_max = x_min, y_min = point_at(0).point.y(), y_max = y_min;
     for (size_t k = 0; k < n; ++k) {
-      x_min = std::min(x_min, pts[k].point.x());
-      x_max = std::max(x_max, pts[k].point.x());
-      y_min = std::min(y_min, pts[k].point.y());
-      y_max = std::max(y_max, pts[k].point.y());
+      const Eigen::Vector2i q = point_at(k).point;
+      x_min = std::min(x_min, q.x());
+      x_max = std::max(x_max, q.x());
+      y_min = std::min(y_min, q.y());
+      y_max = std::max(y_max, q.y());
     }
     const double cx = 0.5 * (x_max + x_min) + options.centre_offset_x;
     const double cy = 0.5 * (y_max + y_min) + options.centre_offset_y;
@@ -832,13 +852,13 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       // Both sides of one curve (see EdgeSegmentationOptions::split_two_sided): split by the
       // sign of each point's unclamped G term.
       size_t positive = 0;
-      for (size_t k = 0; k < n; ++k) positive += positive_term(pts[k]);
+      for (size_t k = 0; k < n; ++k) positive += positive_term(point_at(k));
       const size_t minority = std::min(positive, n - positive);
       if (minority >= options.split_min_fraction * n && static_cast<int>(minority) >= options.min_points) {
         std::vector<SegmentPoint> parts[2];
         parts[0].reserve(positive);
         parts[1].reserve(n - positive);
-        for (size_t k = 0; k < n; ++k) parts[positive_term(pts[k]) ? 0 : 1].push_back(pts[k]);
+        for (size_t k = 0; k < n; ++k) parts[positive_term(point_at(k)) ? 0 : 1].push_back(point_at(k));
         if (stats) ++stats->split_two_sided;
         split_parts.push_back(std::move(parts[0]));
         split_parts.push_back(std::move(parts[1]));
@@ -849,8 +869,9 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     unsigned sectors = 0;
     double g = 0;
     for (size_t k = 0; k < n; ++k) {
-      const double dx = pts[k].point.x() - cx, dy = pts[k].point.y() - cy;
-      double gx = pts[k].g.x(), gy = pts[k].g.y();
+      const SegmentPoint pk = point_at(k);
+      const double dx = pk.point.x() - cx, dy = pk.point.y() - cy;
+      double gx = pk.g.x(), gy = pk.g.y();
       if (options.clamp_negative_gradient) {
         gx = std::max(0.0, gx);
         gy = std::max(0.0, gy);
@@ -884,15 +905,22 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     segment.doubled_points.resize(n);
     segment.edge_pixels.resize(n);
     for (size_t k = 0; k < n; ++k) {
-      segment.doubled_points[k] = pts[k].point;
-      segment.edge_pixels[k] = pts[k].edge_pixel;
+      const SegmentPoint pk = point_at(k);
+      segment.doubled_points[k] = pk.point;
+      segment.edge_pixels[k] = pk.edge_pixel;
     }
     segment.g = g;
     segment.centre_doubled = Eigen::Vector2d(cx, cy);
     segments.push_back(std::move(segment));
   };
-  for (const auto& [b, e] : kept) screen(points.data() + b, static_cast<size_t>(e - b), true);
-  for (const auto& part : split_parts) screen(part.data(), part.size(), false);
+  for (const std::pair<int, int>& span : kept) {
+    const int* first = order.get() + span.first;
+    screen(static_cast<size_t>(span.second - span.first),
+           [&](size_t k) { return segment_point(pair_points[first[k]]); }, true);
+  }
+  for (const auto& part : split_parts) {
+    screen(part.size(), [&](size_t k) { return part[k]; }, false);
+  }
   if (stats) {
     stats->accepted = static_cast<int>(segments.size());
     stats->cluster_ms = MsSince(start);
