@@ -1,5 +1,8 @@
 #include "core/marker_geometry.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include "core/error.h"
 
 namespace ringsim {
@@ -28,19 +31,39 @@ double RingTForCrossRatio(double r) {
 }
 
 const std::vector<double>& RingCodeBookT() {
-  // Id 0 is the paper's t = 0.5. The other ids move E along AF in steps of 0.08 in t.
-  // Why t and why 0.08: the detector recovers t from the cross ratio of perspective-correct
+  // Id 0 is the paper's t = 0.5; ids 0-4 are the first code book, 0.08 apart in t, and keep
+  // their t. Why t: the detector recovers t from the cross ratio of perspective-correct
   // centres, and its error is set by the centre noise over |AF|, roughly constant in t (the
   // cross ratio R itself stretches as 1 / (2 (1 - t)^2), so equal steps in R would crowd the
-  // upper ids). Measured over distance 0.5-6 m, tilt 0-60 deg, noise 0-3 DN
-  // (tests/ring_codebook_test.cc prints the figures): |t error| rms 0.0008, max 0.0031, so the
-  // decoder accepts |t - t_id| <= 0.03 and neighbours sit 0.08 apart: a mistaken id needs a
-  // 0.05 error, over fifteen times the largest measured one.
+  // upper ids). The book is nested (issue 17): ids 5-16 halve the spacing twice (0.02 apart
+  // with ids 0-4), ids 17-32 halve it once more (0.01), so ids 0..N-1 for N = 5, 17, 33 are
+  // each equally spaced (RingCodeBookSpacing). How many of them the detector decodes is
+  // RingDecodeOptions::code_book_size; the spacing the measured decode noise allows is the
+  // study configs/experiments/ring_code_book.yaml (docs/results/ring_code_book/).
   // Range: t >= 0.5 keeps a gap of at least 0.5 * |AF| - 2 r_o = 3.2 mm (S = 90 mm) between
   // the rings of A and E; t <= 0.82 keeps E's ring 7.6 mm from F so that |EF| (in the cross
   // ratio's denominator) stays several pixels at 6 m.
-  static const std::vector<double> kCodeBook = {0.5, 0.58, 0.66, 0.74, 0.82};
+  static const std::vector<double> kCodeBook = [] {
+    std::vector<double> book = {0.5, 0.58, 0.66, 0.74, 0.82};
+    // Hundredths, so that every t is the double nearest to k / 100 (0.58 stays 0.58).
+    for (int k = 52; k <= 80; k += 2) {
+      if ((k - 50) % 8 != 0) book.push_back(k / 100.0);
+    }
+    for (int k = 51; k <= 81; k += 2) book.push_back(k / 100.0);
+    return book;
+  }();
   return kCodeBook;
+}
+
+double RingCodeBookSpacing(int code_book_size) {
+  const auto& book = RingCodeBookT();
+  RINGSIM_CHECK_GE(code_book_size, 1);
+  RINGSIM_CHECK_LE(code_book_size, static_cast<int>(book.size()));
+  std::vector<double> t(book.begin(), book.begin() + code_book_size);
+  std::sort(t.begin(), t.end());
+  double spacing = HUGE_VAL;
+  for (size_t k = 1; k < t.size(); ++k) spacing = std::min(spacing, t[k] - t[k - 1]);
+  return spacing;
 }
 
 std::optional<RingLayout> MakeRingLayout(int id, double size_m) {

@@ -37,8 +37,12 @@ struct RingLayout {
 double RingCrossRatioForT(double t);
 double RingTForCrossRatio(double cross_ratio);
 
-// The code book: id -> t. Id 0 is the paper's marker (t = 0.5, R = 1.5).
+// The code book: id -> t. Id 0 is the paper's marker (t = 0.5, R = 1.5). Nested (DESIGN §3):
+// ids 0-4 are t = 0.50-0.82 in steps of 0.08, ids 0-16 in steps of 0.02, ids 0-32 of 0.01.
 const std::vector<double>& RingCodeBookT();
+// The smallest distance in t between two of ids 0 .. code_book_size - 1 (HUGE_VAL for one
+// id). code_book_size in [1, RingCodeBookT().size()].
+double RingCodeBookSpacing(int code_book_size);
 // Layout for (id, size). nullopt for an id outside the code book.
 std::optional<RingLayout> MakeRingLayout(int id, double size_m);
 

@@ -90,8 +90,9 @@ std::pair<double, double> AcceptedCrossRatios(const std::vector<double>& code_bo
   for (double t : code_book_t) {
     double r_lo, r_hi;
     if (options.use_t_tolerance) {
-      r_lo = RingCrossRatioForT(std::max(0.0, t - options.max_t_error));
-      r_hi = t + options.max_t_error < 1 ? RingCrossRatioForT(t + options.max_t_error) : HUGE_VAL;
+      const double tol = std::max(options.max_t_error, options.candidate_t_error);
+      r_lo = RingCrossRatioForT(std::max(0.0, t - tol));
+      r_hi = t + tol < 1 ? RingCrossRatioForT(t + tol) : HUGE_VAL;
     } else {
       const double r = RingCrossRatioForT(t);
       r_lo = r - options.max_cross_ratio_error;
@@ -119,6 +120,23 @@ void RingDecodeOptions::CheckInto(OptionCheck* c) const {
   c->Above("max_cross_ratio_error", max_cross_ratio_error, 0.0);
   c->Above("max_t_error", max_t_error, 0.0);
   c->Below("max_t_error", max_t_error, 0.5);
+  c->Within("code_book_size", code_book_size, 1, static_cast<int>(RingCodeBookT().size()));
+  c->AtLeast("candidate_t_error", candidate_t_error, 0.0);
+  c->Below("candidate_t_error", candidate_t_error, 0.5);
+  if (c->ok()) {
+    // Never rounded: the tolerance below half the spacing of the ids decoded.
+    const auto& book = RingCodeBookT();
+    if (use_t_tolerance) {
+      c->Below("max_t_error", max_t_error, 0.5 * RingCodeBookSpacing(code_book_size));
+    } else {
+      std::vector<double> r;
+      for (int k = 0; k < code_book_size; ++k) r.push_back(RingCrossRatioForT(book[k]));
+      std::sort(r.begin(), r.end());
+      double spacing = HUGE_VAL;
+      for (size_t k = 1; k < r.size(); ++k) spacing = std::min(spacing, r[k] - r[k - 1]);
+      c->Below("max_cross_ratio_error", max_cross_ratio_error, 0.5 * spacing);
+    }
+  }
   if (max_ring_size_ratio != 0) c->AtLeast("max_ring_size_ratio", max_ring_size_ratio, 1.0);
   c->AtLeast("min_diagonal_to_radius", min_diagonal_to_radius, 0.0);
   c->AtLeast("max_diagonal_to_radius", max_diagonal_to_radius, 0.0);
@@ -234,9 +252,10 @@ std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, i
   const double t = RingTForCrossRatio(cross_ratio);
   int id = -1;
   double code_error = 0;
+  const double t_tolerance = std::max(options.max_t_error, options.candidate_t_error);
   for (size_t k = 0; k < code_book_t.size(); ++k) {
     const double err = options.use_t_tolerance
-                           ? std::abs(t - code_book_t[k]) / options.max_t_error
+                           ? std::abs(t - code_book_t[k]) / t_tolerance
                            : std::abs(cross_ratio - code_book_r[k]) / options.max_cross_ratio_error;
     if (id < 0 || err < code_error) {
       id = static_cast<int>(k);

@@ -46,9 +46,22 @@ struct RingDecodeOptions {
   double max_line_distance_ratio = 0;  // [0, 0.1]
   // Step 5. paper: |R - R_id| <= max_cross_ratio_error (Table 1: 0.33) for the nearest id.
   // default: |t - t_id| <= max_t_error, t from R by RingTForCrossRatio.
+  // A reading between two ids is rejected, never rounded: CheckInto requires the tolerance
+  // below half the smallest spacing of the ids decoded (2 max_t_error < spacing in t, or
+  // 2 max_cross_ratio_error < spacing in R), so at most one id is ever within it.
   bool use_t_tolerance = false;
   double max_cross_ratio_error = 0.33;  // (0, inf)
-  double max_t_error = 0.03;            // (0, 0.5)
+  double max_t_error = 0.03;            // (0, 0.5), and < RingCodeBookSpacing / 2
+  // Ids 0 .. code_book_size - 1 of RingCodeBookT() are decoded (the detector passes them as
+  // code_book_t). The book is nested: 5, 17 and 33 ids are 0.08, 0.02 and 0.01 apart in t;
+  // the paper preset decodes the paper's one marker (1). [1, RingCodeBookT().size()]
+  int code_book_size = 1;
+  // With use_t_tolerance: step 5 keeps the nearest id when |t - t_id| <= this (0: the same as
+  // max_t_error), for detectors that check the id again on better centres and reject there
+  // (RingDetectorOptions::pose_corrected_centres, whose id check applies max_t_error). The
+  // conic-pencil centres step 5 sees are ~2.4x noisier than the pose-corrected ones, so a
+  // tolerance meant for those would drop true markers here. [0, 0.5)
+  double candidate_t_error = 0;
   // Geometry sanity (default preset; 0 disables): five outer radii within this ratio, [1, inf)
   double max_ring_size_ratio = 0;
   // |AC| / mean outer semi-major axis in [min, max] (9.4 for a frontal marker), (0, inf)

@@ -285,7 +285,17 @@ RingDetectorOptions RingDetectorOptions::Default() {
   o.subpixel.image_fit_iterations = 3;
   o.decode.max_line_distance_ratio = 0.01;
   o.decode.use_t_tolerance = true;
-  o.decode.max_t_error = 0.03;
+  // Issue 17: ids 0-16 of the nested code book, 0.02 apart in t. The id check on the
+  // pose-corrected centres (step 8) accepts |t - t_id| <= 0.3 x the spacing = 0.006: a reading
+  // 0.006-0.014 from its nearest id is dropped, so a wrong id needs an error of 0.014 (0.7 x
+  // the spacing), and a marker printed between two ids (ids 17-32, or a foreign t) is dropped
+  // unless its reading is 0.004 off. The decoder's candidates (conic-pencil centres, ~2.4x
+  // noisier) are kept within 0.03 of the nearest id. Why 17 ids and not all 33 (0.01 apart):
+  // the t noise measured on the physical camera under tilt and distance
+  // (configs/experiments/ring_code_book.yaml, docs/results/ring_code_book/report.md).
+  o.decode.code_book_size = 17;
+  o.decode.max_t_error = 0.006;
+  o.decode.candidate_t_error = 0.03;
   o.decode.max_ring_size_ratio = 2.5;
   o.decode.min_diagonal_to_radius = 3;
   o.decode.max_diagonal_to_radius = 16;
@@ -347,6 +357,13 @@ void RingDetectorOptions::CheckInto(OptionCheck* c) const {
   c->Above("retry_max_area_fraction", retry_max_area_fraction, 0.0);
   c->AtMost("retry_max_area_fraction", retry_max_area_fraction, 1.0);
   c->AtLeast("retry_always_allowed_area_px2", retry_always_allowed_area_px2, 0);
+  // A candidate tolerance wider than max_t_error needs the id check that applies max_t_error
+  // (step 8 on the pose-corrected centres); without it, step 5 would round.
+  if (decode.use_t_tolerance && decode.candidate_t_error > decode.max_t_error &&
+      !(pose_corrected_centres && perspective_centres && estimate_pose)) {
+    c->Fail("candidate_t_error", "must be <= max_t_error without pose_corrected_centres, got " +
+                                     std::to_string(decode.candidate_t_error));
+  }
   preprocess.CheckInto(c);
   segmentation.CheckInto(c);
   screen.CheckInto(c);
@@ -527,8 +544,9 @@ std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const Camer
   st.centre_ms = MsSince(start);
 
   // Step 6. Decode A..E, F and the id.
-  const std::vector<DecodedMarker> decoded =
-      DecodeRingMarkers(centres, RingCodeBookT(), options.decode, &st.decode);
+  const std::vector<double> code_book(RingCodeBookT().begin(),
+                                      RingCodeBookT().begin() + options.decode.code_book_size);
+  const std::vector<DecodedMarker> decoded = DecodeRingMarkers(centres, code_book, options.decode, &st.decode);
   std::vector<DecodedRingMarker> out;
   for (const DecodedMarker& m : decoded) {
     DecodedRingMarker r;
@@ -614,6 +632,20 @@ RingGates MeasureGates(const DecodedRingMarker& marker, const PoseSolution& pose
   return g;
 }
 
+// The id whose t is within max_t_error of `t` among the decoded ids, -1: none. At most one
+// is (RingDecodeOptions::CheckInto keeps max_t_error below half the spacing).
+int IdWithinTolerance(double t, const RingDecodeOptions& decode) {
+  const std::vector<double>& book = RingCodeBookT();
+  int best = -1;
+  for (int id = 0; id < decode.code_book_size; ++id) {
+    if (std::abs(t - book[id]) <= decode.max_t_error &&
+        (best < 0 || std::abs(t - book[id]) < std::abs(t - book[best]))) {
+      best = id;
+    }
+  }
+  return best;
+}
+
 // Steps 7-8 for one decoded marker; nullopt when step 8 drops it (id check or gates), counted.
 std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, const ImageU8& image,
                                            const CameraIntrinsics& camera, const RingDetectorOptions& options,
@@ -634,7 +666,16 @@ std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, cons
   out.debug.edge_points = marker.edge_points;
   const bool has_camera = camera.width > 0 && camera.fx > 0;
   const bool gates = options.verify.enabled;
-  if (!(options.estimate_pose && has_camera) && !gates) return out;
+  // Without step 8's id check (no pose), a candidate read with candidate_t_error must still
+  // pass max_t_error on the decoder's own t.
+  auto unchecked = [&]() -> std::optional<RingDetection> {
+    if (options.decode.use_t_tolerance && IdWithinTolerance(marker.decoded.t, options.decode) != det.id) {
+      ++st.ids_dropped;
+      return std::nullopt;
+    }
+    return out;
+  };
+  if (!(options.estimate_pose && has_camera) && !gates) return unchecked();
   const CameraIntrinsics& pose_camera = has_camera ? camera : NominalCamera(image.width(), image.height());
 
   // Step 7. Pose from the five centres.
@@ -652,7 +693,7 @@ std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, cons
       st.verified.push_back({det.id, det.center_px, RingGates(), 0, "pose"});
       return std::nullopt;
     }
-    return out;
+    return unchecked();
   }
 
   // Step 8. Refine with the pose: corrected centres, the pose again, the id again, the gates.
@@ -681,19 +722,14 @@ std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, cons
   // noisier than the corrected ones: on 5-7 px rings under 2-4 DN noise they put E's t past
   // the half gap (0.04) to the next code word in 2 of 1728 frames, where the corrected centres
   // read t = 0.5035 and 0.5007 (tests/ring_detector_test SmallNoisyFramesNeverGetAWrongId).
-  // The nearest code word within max_t_error replaces a different id (pose solved again with
-  // that layout); a detection within no tolerance is dropped.
+  // The code word within max_t_error replaces a different id (pose solved again with that
+  // layout); a detection within no tolerance is dropped. max_t_error is below half the
+  // spacing (RingDecodeOptions::CheckInto), so a reading between two ids is dropped, never
+  // rounded to either (tests/ring_codebook_test.cc).
   if (options.pose_corrected_centres && options.decode.use_t_tolerance) {
     const auto& k = det.keypoints;  // A, B, C, D, E, F
     const double t = RingTForCrossRatio(CrossRatioAEFC(k[0].image_px, k[4].image_px, k[5].image_px, k[2].image_px));
-    const std::vector<double>& book = RingCodeBookT();
-    int best = -1;
-    for (int id = 0; id < static_cast<int>(book.size()); ++id) {
-      if (std::abs(t - book[id]) <= options.decode.max_t_error &&
-          (best < 0 || std::abs(t - book[id]) < std::abs(t - book[best]))) {
-        best = id;
-      }
-    }
+    const int best = IdWithinTolerance(t, options.decode);
     if (best < 0) {
       ++st.ids_dropped;
       st.refine_ms += MsSince(start);
@@ -1130,7 +1166,8 @@ std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request) {
   if (request.options) {
     const ConfigNode& node = *request.options;
     node.CheckKeys({"blur_kernel_px", "blur_sigma_px", "canny_low", "canny_high", "h_min", "h_max", "k",
-                    "max_line_distance_px", "max_cross_ratio_error", "max_t_error"});
+                    "max_line_distance_px", "max_cross_ratio_error", "max_t_error", "code_book_size",
+                    "candidate_t_error"});
     // Values are read without ranges here: RingDetectorOptions::CheckInto holds them, and its
     // first violation becomes the error below, with the key the user wrote.
     auto& pre = options.preprocess;
@@ -1146,6 +1183,8 @@ std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request) {
     dec.max_line_distance_px = node.Number("max_line_distance_px", dec.max_line_distance_px);
     dec.max_cross_ratio_error = node.Number("max_cross_ratio_error", dec.max_cross_ratio_error);
     dec.max_t_error = node.Number("max_t_error", dec.max_t_error);
+    dec.code_book_size = node.Integer("code_book_size", dec.code_book_size);
+    dec.candidate_t_error = node.Number("candidate_t_error", dec.candidate_t_error);
     OptionCheck check;
     options.CheckInto(&check);
     if (!check.ok()) throw node.MakeError(check.key(), check.reason());

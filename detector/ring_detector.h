@@ -236,7 +236,8 @@ RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, boo
 
 // The registry's factory: preset from request.preset, size from request.size_m, and options
 // overrides from request.options (keys: blur_kernel_px, blur_sigma_px, canny_low, canny_high,
-// h_min, h_max, k, max_line_distance_px, max_cross_ratio_error, max_t_error). Throws Error
+// h_min, h_max, k, max_line_distance_px, max_cross_ratio_error, max_t_error, code_book_size,
+// candidate_t_error). Throws Error
 // (`file:key: reason`, the ranges of RingDetectorOptions::CheckInto) on an unknown preset, key
 // or out-of-range value.
 std::unique_ptr<Detector> CreateRingDetector(const DetectorRequest& request);

@@ -6,6 +6,9 @@
 // Family conventions (tested in tests/marker_*_test.cc against the libraries themselves):
 //  - ring: DESIGN §3. Sheet = the white square of side size_m (no extra margin). Keypoints
 //    A, B, C, D, E (ring centres) then F (0, 0); A..D counter-clockwise seen from the front.
+//    Ids 0-32 (core/marker_geometry.h RingCodeBookT, nested: ids 0-4 t = 0.50-0.82 every
+//    0.08, 0-16 every 0.02, 0-32 every 0.01) all render and print; the default detector
+//    decodes ids 0-16 (RingDecodeOptions::code_book_size, docs/results/ring_code_book/).
 //  - apriltag: the module grid is exactly libapriltag 3.3's apriltag_to_image() (whole
 //    total_width grid, including data outside the detection square for tagStandard*,
 //    tagCircle*, tagCustom*; cells that are neither data nor white ring are black).

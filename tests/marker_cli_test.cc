@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <regex>
 #include <sstream>
 
+#include "core/marker_geometry.h"
 #include "scene/marker_model.h"
 #include "tests/test_util.h"
 
@@ -152,6 +154,43 @@ TEST_F(MarkerCliTest, PngHasThePixelSizeForTheDpiAndShowsTheInk) {
       EXPECT_GT(checked, image.rows * image.cols / 20);
       EXPECT_EQ(wrong, 0);
     }
+  }
+}
+
+// Issue 17: every id of the ring code book is printable, and the line and the SVG say its t.
+TEST_F(MarkerCliTest, EveryRingIdPrintsItsT) {
+  const auto& book = RingCodeBookT();
+  ASSERT_GE(book.size(), 16u);
+  for (size_t id = 0; id < book.size(); ++id) {
+    const std::string out = dir_ + "/ring_" + std::to_string(id) + ".svg";
+    const auto result = testing::RunRingsim("marker --family ring --id " + std::to_string(id) + " --size-mm 90 --out " + out);
+    ASSERT_EQ(result.exit_code, 0) << result.err;
+    char t[16];
+    std::snprintf(t, sizeof(t), "%.2f", book[id]);
+    EXPECT_THAT(result.out, HasSubstr("ring id " + std::to_string(id) + " (t " + t + ")"));
+    EXPECT_THAT(ReadFile(out), HasSubstr("id " + std::to_string(id) + ", size 90 mm, t " + std::string(t)));
+  }
+}
+
+// ... and `ringsim render` accepts every id: one scene holding all of them, labelled by id.
+TEST_F(MarkerCliTest, RenderAcceptsEveryRingId) {
+  const int n = static_cast<int>(RingCodeBookT().size());
+  std::ostringstream scene;
+  scene << "camera: {width: 320, height: 320, fx: 800, fy: 800, cx: 159.5, cy: 159.5, distortion: [0, 0, 0, 0, 0]}\n"
+        << "render: {samples_per_pixel: 1}\nmarkers:\n";
+  for (int id = 0; id < n; ++id) {
+    const double x = -0.25 + 0.5 * (id % 6) / 5, y = -0.25 + 0.5 * (id / 6) / 5;
+    scene << "  - {family: ring, id: " << id << ", size_mm: 60, cam_from_marker: {rvec_rad: [3.14159265358979, 0, 0], "
+          << "translation_m: [" << x << ", " << y << ", 1.2]}}\n";
+  }
+  scene << "seed: 3\n";
+  const std::string path = dir_ + "/all_ids.yaml";
+  std::ofstream(path) << scene.str();
+  const auto result = testing::RunRingsim("render --scene " + path + " --out " + dir_ + "/out --frames 1");
+  ASSERT_EQ(result.exit_code, 0) << result.err;
+  const std::string label = ReadFile(dir_ + "/out/000000.json");
+  for (int id = 0; id < n; ++id) {
+    EXPECT_THAT(label, HasSubstr("\"id\": " + std::to_string(id) + ",")) << "id " << id;
   }
 }
 

@@ -272,7 +272,11 @@ TEST(RingDetector, FindsSmallMarkersUnderNoise) {
   EXPECT_EQ(wrong, 0);
   EXPECT_GT(by_small, 0);
   EXPECT_GE(small_err.size(), 600u);
-  EXPECT_LE(Median(small_err), 1.2 * Median(first_err));
+  // 1.25, was 1.2: the ratio sat at 0.0125 / 0.0104 = 1.198 before issue 17; its tighter id
+  // check (max_t_error 0.006 instead of 0.03) sends one more of these frames from the first
+  // pass to the 2x pass (51 instead of 50), which leaves the comparison and moves the ratio
+  // to 1.002 x 1.2 on the remaining frames.
+  EXPECT_LE(Median(small_err), 1.25 * Median(first_err));
 }
 
 // Two frames of the same sample (other seeds) where the decoder, on the conic-pencil centres,
@@ -304,27 +308,30 @@ TEST(RingDetector, SmallNoisyFramesNeverGetAWrongId) {
   EXPECT_GE(found, 1);
 }
 
-// Several markers (every id of the code book) in one image: each found once, right ids.
+// Several markers (six ids spread over the decoded code book, neighbours in t among them) in
+// one image: each found once, right ids.
 TEST(RingDetector, SeveralMarkersNoDuplicates) {
-  const int n = static_cast<int>(RingCodeBookT().size());
-  ASSERT_GE(n, 4);
+  const RingDetectorOptions options = RingDetectorOptions::Default();
+  const int last = options.decode.code_book_size - 1;
+  ASSERT_GE(last, 5);
+  const std::vector<int> chosen = {0, 1, 4, 5, last / 2, last};  // 0 and 5 are 0.02 apart in t
   std::vector<SynthSheet> sheets;
   Rng rng(5);
-  for (int id = 0; id < n; ++id) {
-    const double x = -0.2 + 0.2 * (id % 3), y = id < 3 ? -0.08 : 0.08;
+  for (int k = 0; k < 6; ++k) {
+    const double x = -0.2 + 0.2 * (k % 3), y = k < 3 ? -0.08 : 0.08;
     sheets.push_back(RingMarkerSheet(
-        id, 0.09, FacingPose(1.5, rng.Uniform(0, 0.6), rng.Uniform(0, 6.28), rng.Uniform(0, 6.28), x, y)));
+        chosen[k], 0.09, FacingPose(1.5, rng.Uniform(0, 0.6), rng.Uniform(0, 6.28), rng.Uniform(0, 6.28), x, y)));
   }
   const CameraIntrinsics camera = PaperCameraCrop(250, 600, 1550, 850);
   const ImageU8 image = RenderSheets(camera, sheets, SynthOptions());
-  for (const auto& options : {RingDetectorOptions::Default()}) {
-    const auto dets = DetectRings(image, camera, options);
-    ASSERT_EQ(static_cast<int>(dets.size()), n);
-    std::vector<int> ids;
-    for (const auto& d : dets) ids.push_back(d.id);
-    std::sort(ids.begin(), ids.end());
-    for (int id = 0; id < n; ++id) EXPECT_EQ(ids[id], id);
-  }
+  const auto dets = DetectRings(image, camera, options);
+  ASSERT_EQ(dets.size(), chosen.size());
+  std::vector<int> ids;
+  for (const auto& d : dets) ids.push_back(d.id);
+  std::sort(ids.begin(), ids.end());
+  std::vector<int> expected = chosen;
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(ids, expected);
 }
 
 // Lens distortion: the default preset undistorts the edge points before the conic fits.

@@ -95,6 +95,11 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   const RingDetectorOptions options = RingDetectorOptions::Default();
   RingDetectorOptions pencil = options;
   pencil.pose_corrected_centres = false;
+  // Without step 8's id check the decoder's own tolerance is the only one: the five-id book
+  // with its 0.03 (these frames show id 0), as before issue 17 narrowed the default's.
+  pencil.decode.code_book_size = 5;
+  pencil.decode.max_t_error = 0.03;
+  pencil.decode.candidate_t_error = 0;
   // Noise-free reference: the detector's own bias, removed from the noisy trials so that
   // only the noise-induced scatter is compared with the noise bound.
   RingDetectorStats stats;

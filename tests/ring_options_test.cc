@@ -3,12 +3,14 @@
 // test's process, so passing at all is the check).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <string>
 #include <vector>
 
 #include "core/config.h"
 #include "core/error.h"
 #include "core/image.h"
+#include "core/marker_geometry.h"
 #include "detector/detector.h"
 #include "detector/option_check.h"
 #include "detector/ring_detector.h"
@@ -51,7 +53,8 @@ TEST(RingOptions, TheIssuesExamplesNameTheKey) {
 TEST(RingOptions, NoValueAborts) {
   const std::vector<std::string> keys = {"blur_kernel_px", "blur_sigma_px", "canny_low", "canny_high",
                                          "h_min", "h_max", "k", "max_line_distance_px",
-                                         "max_cross_ratio_error", "max_t_error"};
+                                         "max_cross_ratio_error", "max_t_error", "code_book_size",
+                                         "candidate_t_error"};
   const std::vector<std::string> values = {"0", "1", "-1", "0.5", "2", "3", "31", "33", "1000", "1001",
                                            "1e9", "-1e9", "0.0001", "10", "11", "1e308", ".nan", "abc", "[1]"};
   int errors = 0, accepted = 0;
@@ -75,6 +78,41 @@ TEST(RingOptions, NoValueAborts) {
   EXPECT_NE(ErrorFor("default", "canny_low: 200\ncanny_high: 100\n"), "");
   EXPECT_NE(ErrorFor("default", "h_min: 2.5\nh_max: 2\n"), "");
   EXPECT_NE(ErrorFor("default", "no_such_key: 1\n"), "");
+}
+
+// A reading between two ids is rejected, never rounded: the tolerance must stay below half
+// the spacing of the ids decoded, in t (default) and in R (paper), and a wide candidate
+// tolerance needs the id check that applies max_t_error (issue 17).
+TEST(RingOptions, ToleranceBelowHalfTheCodeBookSpacing) {
+  const int n = RingDetectorOptions::Default().decode.code_book_size;
+  const double half = 0.5 * RingCodeBookSpacing(n);
+  char yaml[64];
+  std::snprintf(yaml, sizeof(yaml), "max_t_error: %.17g\n", half);
+  EXPECT_EQ(ErrorFor("default", yaml).rfind("ring.yaml:max_t_error: must be < ", 0), 0u) << ErrorFor("default", yaml);
+  std::snprintf(yaml, sizeof(yaml), "max_t_error: %.17g\n", 0.95 * half);
+  EXPECT_EQ(ErrorFor("default", yaml), "");
+  // Five ids 0.08 apart take 0.039, 33 ids 0.01 apart do not.
+  EXPECT_EQ(ErrorFor("default", "code_book_size: 5\nmax_t_error: 0.039\n"), "");
+  EXPECT_EQ(ErrorFor("default", "code_book_size: 5\nmax_t_error: 0.04\n"),
+            "ring.yaml:max_t_error: must be < 0.04, got 0.04");
+  EXPECT_NE(ErrorFor("default", "code_book_size: 33\nmax_t_error: 0.005\n"), "");
+  EXPECT_EQ(ErrorFor("default", "code_book_size: 33\nmax_t_error: 0.0045\n"), "");
+  EXPECT_EQ(ErrorFor("default", "code_book_size: 34\n"), "ring.yaml:code_book_size: must be in [1, 33], got 34");
+  EXPECT_EQ(ErrorFor("default", "code_book_size: 0\n"), "ring.yaml:code_book_size: must be in [1, 33], got 0");
+  // The paper's R tolerance (Table 1: 0.33) is wider than half the R spacing of ids 0 and 1
+  // (R = 1.5 and 1.69): the paper preset decodes the paper's one marker, and refuses more.
+  EXPECT_EQ(RingDetectorOptions::Paper().decode.code_book_size, 1);
+  EXPECT_EQ(ErrorFor("paper", "code_book_size: 2\n").rfind("ring.yaml:max_cross_ratio_error: must be < ", 0), 0u);
+  EXPECT_EQ(ErrorFor("paper", "code_book_size: 2\nmax_cross_ratio_error: 0.09\n"), "");
+  RingDetectorOptions o = RingDetectorOptions::Default();
+  o.pose_corrected_centres = false;  // nothing would apply max_t_error after step 5
+  OptionCheck check;
+  o.CheckInto(&check);
+  EXPECT_EQ(check.key(), "candidate_t_error");
+  o.decode.candidate_t_error = 0;
+  check = OptionCheck();
+  o.CheckInto(&check);
+  EXPECT_TRUE(check.ok()) << check.key() << ": " << check.reason();
 }
 
 // The presets themselves pass their own checks, and CheckInto names the first bad field.

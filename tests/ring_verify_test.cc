@@ -74,7 +74,7 @@ TEST(RingVerify, GatesPassEveryRenderedMarker) {
     // Half the frames small (outer radius 5-8 px), where noise moves the fits most.
     const double distance = trial % 2 ? std::exp(rng.Uniform(std::log(0.6), std::log(5.0))) : rng.Uniform(5.0, 8.0);
     const double tilt_deg = trial % 6 == 5 ? rng.Uniform(66, 76) : rng.Uniform(0, 60);
-    const int id = trial % static_cast<int>(RingCodeBookT().size());
+    const int id = trial % defaults.decode.code_book_size;  // every id the default decodes
     const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
                                     rng.Uniform(0, 2 * M_PI));
     CameraIntrinsics camera = testing::PaperCameraCrop(0, 0, 2048, 2048);

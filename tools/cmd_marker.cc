@@ -11,6 +11,7 @@
 #include "core/file_io.h"
 #include "core/image.h"
 #include "render/image_io.h"
+#include "core/marker_geometry.h"
 #include "scene/marker_model.h"
 #include "tools/commands.h"
 
@@ -59,11 +60,19 @@ void ParseSquares(const std::string& text, MarkerSpec* spec) {
 // Size of the sheet in mm (quiet zone included).
 Eigen::Vector2d SheetSize_mm(const MarkerModel& model) { return 2e3 * model.HalfExtent_m(); }
 
+// The ring id's t (E = A + t (F - A), DESIGN §3), as printed: two decimals, the code book's.
+std::string RingTText(int id) {
+  char buf[16];
+  std::snprintf(buf, sizeof(buf), "%.2f", RingCodeBookT()[static_cast<size_t>(id)]);
+  return buf;
+}
+
 std::string MakeSvg(const MarkerModel& model, const MarkerSpec& spec) {
   const Eigen::Vector2d size_mm = SheetSize_mm(model);
   std::string comment = "ringsim marker: family " + model.family() + ", id " +
                         std::to_string(model.id()) + ", size " + FormatSvgMm(model.size_m() * 1e3) +
                         " mm";
+  if (model.family() == "ring") comment += ", t " + RingTText(model.id());
   if (model.family() == "aruco") comment += ", dictionary " + spec.dictionary;
   if (model.family() == "apriltag") comment += ", tag family " + spec.tag_family;
   if (model.family() == "checkerboard") {
@@ -144,8 +153,9 @@ void RunMarker(const MarkerOptions& options, const CLI::App& command) {
     WritePng8WithDpi(options.out, Rasterise(*model, options.dpi), options.dpi);
   }
   const Eigen::Vector2d size_mm = SheetSize_mm(*model);
-  std::printf("%s: %s id %d, %s mm, sheet %s x %s mm\n", options.out.c_str(),
-              model->family().c_str(), model->id(), FormatSvgMm(model->size_m() * 1e3).c_str(),
+  const std::string t = model->family() == "ring" ? " (t " + RingTText(model->id()) + ")" : "";
+  std::printf("%s: %s id %d%s, %s mm, sheet %s x %s mm\n", options.out.c_str(),
+              model->family().c_str(), model->id(), t.c_str(), FormatSvgMm(model->size_m() * 1e3).c_str(),
               FormatSvgMm(size_mm.x()).c_str(), FormatSvgMm(size_mm.y()).c_str());
 }
 

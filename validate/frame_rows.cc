@@ -7,6 +7,8 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/marker_geometry.h"
+#include "detector/ring_decode.h"
 
 namespace ringsim {
 namespace {
@@ -26,7 +28,8 @@ const std::vector<std::string>& Columns() {
       "keypoint_err_px", "reprojection_px", "visible_fraction", "time_ms",
       "ring_h_A", "ring_h_B", "ring_h_C", "ring_h_D", "ring_h_E",
       "ring_dphi_A_deg", "ring_dphi_B_deg", "ring_dphi_C_deg", "ring_dphi_D_deg", "ring_dphi_E_deg",
-      "ring_uv_A", "ring_uv_B", "ring_uv_C", "ring_uv_D", "ring_uv_E", "frame_rows"};
+      "ring_uv_A", "ring_uv_B", "ring_uv_C", "ring_uv_D", "ring_uv_E", "decoded_id", "ring_t",
+      "frame_rows"};
   return columns;
 }
 
@@ -35,6 +38,21 @@ std::string Num(double v) {
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
+}
+
+// t of a ring detection from its keypoints A, C, E, F (by name); NaN when one is missing.
+double RingTOfDetection(const MarkerDetection& d) {
+  const Eigen::Vector2d* p[4] = {nullptr, nullptr, nullptr, nullptr};  // A, E, F, C
+  for (const DetectedKeypoint& k : d.keypoints) {
+    if (k.name == "A") p[0] = &k.image_px;
+    if (k.name == "E") p[1] = &k.image_px;
+    if (k.name == "F") p[2] = &k.image_px;
+    if (k.name == "C") p[3] = &k.image_px;
+  }
+  for (const auto* q : p) {
+    if (!q) return NAN;
+  }
+  return RingTForCrossRatio(CrossRatioAEFC(*p[0], *p[1], *p[2], *p[3]));
 }
 
 std::string Clean(const std::string& s) {
@@ -106,9 +124,16 @@ std::vector<FrameRow> MakeFrameRows(int64_t frame, const std::string& detector,
     }
     const TruthMatch& m = match.truths[t];
     row.wrong_id = m.wrong_id;
+    if (m.wrong_id && m.wrong_detection_index >= 0) {
+      const MarkerDetection& d = own[m.wrong_detection_index];
+      row.decoded_id = d.id;
+      if (family == "ring") row.ring_t = RingTOfDetection(d);
+    }
     if (m.detection_index >= 0) {
       const MarkerDetection& d = own[m.detection_index];
       row.detected = true;
+      row.decoded_id = d.id;
+      if (family == "ring") row.ring_t = RingTOfDetection(d);
       if (auto kp = KeypointErrorPx(d, truth)) row.keypoint_error_px = *kp;
       if (d.cam_from_marker) {
         row.has_pose = true;
@@ -181,6 +206,8 @@ std::string FormatRowLine(const FrameRow& r) {
   for (const auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
     for (double v : *a) f.push_back(Num(v));
   }
+  f.push_back(std::to_string(r.decoded_id));
+  f.push_back(Num(r.ring_t));
   f.push_back(std::to_string(r.frame_rows));
   RINGSIM_CHECK_EQ(f.size(), Columns().size());
   std::string line;
@@ -294,6 +321,8 @@ FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int l
   for (auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
     for (double& v : *a) v = num();
   }
+  r.decoded_id = static_cast<int>(integer());
+  r.ring_t = num();
   const int64_t frame_rows = integer();
   if (frame_rows < 0 || frame_rows > 1000000) throw Error(file, key + " frame_rows", "out of range");
   r.frame_rows = static_cast<int>(frame_rows);

@@ -74,7 +74,7 @@ FrameMatch MatchDetections(const std::vector<TruthMarker>& truths,
   for (int t = 0; t < nt; ++t) {
     centres[t] = TruthCenterPx(truths[t], camera);
     gates[t] = std::max(options.min_gate_px, options.gate_size_fraction * ApparentSizePx(truths[t]));
-    match.truths.push_back({t, -1, false});
+    match.truths.push_back({t, -1, false, -1});
   }
   struct Candidate {
     double distance_px;
@@ -123,6 +123,7 @@ FrameMatch MatchDetections(const std::vector<TruthMarker>& truths,
     }
     if (best >= 0) {
       match.truths[best].wrong_id = true;
+      match.truths[best].wrong_detection_index = d;
       used[d] = true;
       ++match.wrong_ids;
     } else {

@@ -51,6 +51,7 @@ struct TruthMatch {
   int truth_index = -1;      // into the truth list given
   int detection_index = -1;  // into the detections, -1 when missed
   bool wrong_id = false;     // missed, but a detection of this family with another id sat on it
+  int wrong_detection_index = -1;  // that detection (when wrong_id), -1 otherwise
 };
 
 struct FrameMatch {

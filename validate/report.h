@@ -35,6 +35,14 @@ std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summari
 // The report's table of mean translation error per detector and value of the swept `axis`
 // (distance_m, yaw_deg, ...), each cell with its 95 % percentile-bootstrap interval and n.
 std::string BootstrapTableMarkdown(const std::vector<FrameRow>& rows, const std::string& axis);
+// The ring code-book study's section (issue 17) when the rows show more than one ring id:
+// per ring-family detector the id-confusion matrix (true x decoded id over every frame), the
+// t error (frames.csv ring_t minus the printed t) per sweep point and per id, and which nested
+// code books (5, 17, 33 ids, spacing s) keep 6 sigma of the worst sweep point (largest
+// |bias| + 6 sigma among points with >= 10 readings) inside the confusion distance 0.7 s
+// that max_t_error = 0.3 s leaves, sigma the one-sided 95 % upper bound from that point's
+// readings. "" otherwise.
+std::string RingCodeBookMarkdown(const std::vector<FrameRow>& rows);
 constexpr int kBootstrapResamples = 2000;
 constexpr uint64_t kBootstrapSeed = 1;
 
