@@ -159,7 +159,7 @@ def row(frame, detector, frame_rows):
         values.append({"frame": str(frame), "detector": detector, "marker": "0", "family": "ring", "id": "3",
                        "group": "p0", "seed": "12345", "point": "0", "detected": "1", "wrong_id": "0",
                        "has_pose": "1", "false_positives": "0", "flip": "0", "has_arm": "0",
-                       "frame_rows": str(frame_rows), "truth_qw": "1", "est_qw": "1", "arm_qw": "1"}.get(c, "0.25"))
+                       "frame_rows": str(frame_rows), "decoded_id": "3", "truth_qw": "1", "est_qw": "1", "arm_qw": "1"}.get(c, "0.25"))
     return ",".join(values) + "\n"
 header = ",".join(columns) + "\n"
 put("frames_csv", "two_frames.csv", (header + row(0, "ring", 2) + row(0, "aruco", 2) + row(1, "ring", 2) + row(1, "aruco", 2)).encode())

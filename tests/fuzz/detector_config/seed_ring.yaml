@@ -13,7 +13,12 @@
 #   k                      0.06    0.1       rule (7): centre difference < k * u, per axis
 #   max_line_distance_px   1.13    1.13      step 2: L, distance of E from line AC, px
 #   max_cross_ratio_error  0.33    0.33      step 5 (paper): |R - R_id| tolerance
-#   max_t_error            0.03    0.03      step 5 (default): |t - t_id| tolerance
+#   max_t_error            0.03    0.006     step 5/8 (default): |t - t_id| tolerance, below half
+#                                            the spacing of the ids decoded (never rounded)
+#   code_book_size         1       17        ids 0..N-1 decoded (DESIGN §3): 5, 17, 33 are
+#                                            0.08, 0.02, 0.01 apart in t (paper: id 0 only)
+#   candidate_t_error      0       0.03      step 5's looser tolerance on the decoder's centres
+#                                            (default; step 8 then applies max_t_error)
 #
 # Not configurable here (fixed per preset, measured in tests/ring_*_test.cc): the default
 # preset's sub-pixel edges, pose-corrected centres, small-marker pass (2x upsampled windows)
