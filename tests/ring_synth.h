@@ -15,6 +15,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <opencv2/imgproc.hpp>
 
 #include "core/camera.h"
 #include "core/image.h"
@@ -202,6 +203,13 @@ inline CameraIntrinsics MarkerCrop(const CameraIntrinsics& camera, const Rigid3d
   crop.cx -= x0;
   crop.cy -= y0;
   return crop;
+}
+
+// Defocus-like blur of a rendered image (OpenCV's Gaussian, sigma in px; 0 leaves it as it is).
+inline void GaussianBlurInPlace(ImageU8* image, double sigma_px) {
+  if (sigma_px <= 0) return;
+  cv::Mat m(image->height(), image->width(), CV_8UC1, image->data());
+  cv::GaussianBlur(m, m, cv::Size(0, 0), sigma_px);
 }
 
 // A pose facing the camera at distance `distance_m`, tilted by `tilt_rad` about an axis in

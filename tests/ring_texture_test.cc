@@ -89,12 +89,6 @@ double DensestWindow(const ImageU8& floodfill, int tile_px) {
   return best / static_cast<double>(tile_px * tile_px);
 }
 
-void GaussianBlurInPlace(ImageU8* image, double sigma_px) {
-  if (sigma_px <= 0) return;
-  cv::Mat m(image->height(), image->width(), CV_8UC1, image->data());
-  cv::GaussianBlur(m, m, cv::Size(0, 0), sigma_px);
-}
-
 // The measurement behind the threshold: markers at 0.6-8 m on the paper's camera (outer
 // radius ~5-70 px), tilt 0-76 deg, noise 0-8 DN, blur sigma 0-4 px, lens distortion on a third.
 // The densest window of the default preset's Canny edges stays below the threshold with a
@@ -115,7 +109,7 @@ TEST(TextureGate, MarkersStayWellBelowTheThresholdAndKeepTheirDetections) {
   for (int trial = 0; trial < 96; ++trial) {
     const double distance = trial % 2 ? std::exp(rng.Uniform(std::log(0.6), std::log(5.0))) : rng.Uniform(5.0, 8.0);
     const double tilt_deg = trial % 6 == 5 ? rng.Uniform(66, 76) : rng.Uniform(0, 60);
-    const int id = trial % static_cast<int>(RingCodeBookT().size());
+    const int id = trial % gated.decode.code_book_size;  // every id the default decodes
     const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
                                     rng.Uniform(0, 2 * M_PI));
     CameraIntrinsics camera = testing::PaperCameraCrop(0, 0, 2048, 2048);
@@ -127,7 +121,7 @@ TEST(TextureGate, MarkersStayWellBelowTheThresholdAndKeepTheirDetections) {
     synth.seed = 700 + trial;
     ImageU8 image = RenderSheets(crop, {RingMarkerSheet(id, 0.09, pose)}, synth);
     const double blur = trial % 4 == 3 ? rng.Uniform(0.5, 4.0) : 0;
-    GaussianBlurInPlace(&image, blur);
+    testing::GaussianBlurInPlace(&image, blur);
     ++frames;
     const double density = DensestWindow(PreprocessForRings(image, measure).floodfill, tile);
     worst = std::max(worst, density);

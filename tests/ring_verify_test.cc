@@ -55,12 +55,6 @@ struct GateSamples {
   }
 };
 
-void GaussianBlurInPlace(ImageU8* image, double sigma_px) {
-  if (sigma_px <= 0) return;
-  cv::Mat m(image->height(), image->width(), CV_8UC1, image->data());
-  cv::GaussianBlur(m, m, cv::Size(0, 0), sigma_px);
-}
-
 // Distance 0.6-8 m on the paper's camera (outer radius ~5-70 px), tilt 0-76 deg, noise 0-4 DN,
 // blur sigma 0-1.2 px, with and without lens distortion: every marker found with the gates
 // measuring only is found with the default thresholds, with the same id.
@@ -85,7 +79,7 @@ TEST(RingVerify, GatesPassEveryRenderedMarker) {
     synth.noise_sigma_dn = rng.Uniform(0, 4);
     synth.seed = 500 + trial;
     ImageU8 image = RenderSheets(crop, {RingMarkerSheet(id, 0.09, pose)}, synth);
-    GaussianBlurInPlace(&image, trial % 4 == 3 ? rng.Uniform(0.5, 1.2) : 0);
+    testing::GaussianBlurInPlace(&image, trial % 4 == 3 ? rng.Uniform(0.5, 1.2) : 0);
     ++frames;
     const auto measured = DetectRings(image, crop, measuring);
     const auto kept = DetectRings(image, crop, defaults);
