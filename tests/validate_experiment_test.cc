@@ -55,6 +55,9 @@ TEST(Experiment, MalformedConfigsNameFileAndKey) {
   ExpectConfigError(Base() + "sweep: {distance_m: [1], camera: [no_such_camera]}\n", "camera");
   ExpectConfigError(Base() + sweep + "groups: [size_mm]\n", "groups");
   ExpectConfigError(Base() + sweep + "layout: mixed\n", "layout");
+  // Table numbers are checked before they become ints (the fuzzer's 6.7e13 overflowed).
+  ExpectConfigError(Base() + sweep + "paper: {section: '5.2', tables: [66666666666662]}\n", "tables");
+  ExpectConfigError(Base() + sweep + "paper: {section: '5.2', tables: [2.5]}\n", "tables");
   ExpectConfigError("name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
                         "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\ndetectors: [ring, sonar]\n" + sweep,
                     "detectors");
