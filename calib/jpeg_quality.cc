@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "core/file_io.h"
 
 namespace ringsim {
 namespace {
@@ -88,10 +89,8 @@ std::optional<JpegQualityEstimate> JpegQualityFromBytes(const std::vector<uint8_
 }
 
 std::optional<JpegQualityEstimate> JpegQualityFromFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "", "cannot open file");
-  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return JpegQualityFromBytes(bytes);
+  const std::string text = ReadFileBytes(path);  // folders and read errors as one-line Errors
+  return JpegQualityFromBytes(std::vector<uint8_t>(text.begin(), text.end()));
 }
 
 }  // namespace ringsim

@@ -23,12 +23,20 @@ FileReadRecorder::FileReadRecorder() : outer_(current_recorder) { current_record
 FileReadRecorder::~FileReadRecorder() { current_recorder = outer_; }
 
 std::string ReadFileBytes(const std::string& path) {
+  // A folder opens as an ifstream on Linux and then fails in read(), which libstdc++'s filebuf
+  // reports by throwing std::ios_base::failure through the iterator (a fuzzed scene path).
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "", "is a folder, not a file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "", "cannot open file");
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure& e) {
+    throw Error(path, "", std::string("read error: ") + e.what());
+  }
   if (in.bad()) throw Error(path, "", "read error");
   if (current_recorder) {
-    std::error_code ec;
     const std::string key = std::filesystem::absolute(path, ec).lexically_normal().string();
     for (FileReadRecorder* r = current_recorder; r; r = r->outer_) r->paths_.insert(key);
   }

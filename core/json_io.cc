@@ -44,7 +44,8 @@ nlohmann::json LoadJsonFile(const std::string& path) {
   const std::string text = ReadFileBytes(path);
   try {
     return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and out_of_range for a number beyond double (a fuzzed -1.2e373).
     throw Error(path, "", std::string("malformed JSON: ") + e.what());
   }
 }

@@ -52,6 +52,18 @@ TEST(ConfigNode, MalformedAndMissingFiles) {
               HasSubstr("/nonexistent/x.yaml: cannot open file"));
 }
 
+// Found by the fuzzers in CI: a folder where a file is expected (its read() fails, and
+// libstdc++ throws through the iterator), and a JSON number beyond double. Both are one-line
+// Errors naming the file.
+TEST(ConfigNode, FoldersAndOutOfRangeJsonNumbersAreErrors) {
+  const std::string dir = testing::MakeTempDir("folder_as_file");
+  EXPECT_THAT(ErrorOf([&] { ReadFileBytes(dir); }), HasSubstr(dir + ": is a folder, not a file"));
+  EXPECT_THAT(ErrorOf([&] { ConfigNode::LoadFile(dir); }), HasSubstr(dir));
+  const std::string json = dir + "/big.json";
+  std::ofstream(json) << "{\"fx\": -1.2246467994215e373}";
+  EXPECT_THAT(ErrorOf([&] { LoadJsonFile(json); }), HasSubstr(json + ": malformed JSON"));
+}
+
 TEST(CameraIo, ReadsTheYamlThatOpenCvWrites) {
   const std::string dir = testing::MakeTempDir("camio");
   const std::string path = dir + "/calib.yaml";
