@@ -607,6 +607,7 @@ class RunLabels {
     RINGSIM_CHECK(c.index < last && runs_[c.index].a <= x && x <= runs_[c.index].b);
     return run_root_[c.index];
   }
+  size_t EdgePixels() const { return edge_x_.size(); }
   int EdgeId(int x, int y, Cursor& c) const {
     const int first = edge_start_[y], last = edge_start_[y + 1];
     if (c.row != y) c = {y, first};
@@ -699,14 +700,17 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   // Room for three pairs an edge pixel (digits.png: 2.6; an edge pixel has eight neighbours),
   // so that the array rarely grows: copying it as it doubled was 5 % of digits.png. Pages
   // reserved and never written cost nothing.
-  {
-    size_t edge_count = 0;
+  // The run labels hold every edge column already; the other labellings count them here.
+  size_t edge_count = 0;
+  if (runs) {
+    edge_count = runs->EdgePixels();
+  } else {
     for (int y = 0; y < h; ++y) {
       const uint8_t* row = f.row(y);
       for (int x = 0; x < w; ++x) edge_count += row[x] == kEdge;
     }
-    pair_points.reserve(3 * edge_count);
   }
+  pair_points.reserve(3 * edge_count);
   auto edge_columns = [&](int y, std::vector<int>& out) {
     out.clear();
     if (y < h) AppendEdgeColumns(f.row(y), w, out);
@@ -726,7 +730,7 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       int last = std::numeric_limits<int>::min();
       while (i < edge_x_this.size() || j < edge_x_next.size()) {
         int lo, hi;
-        if (j >= edge_x_next.size() || (i < edge_x_this.size() && edge_x_this[i] - 1 <= edge_x_next[j] - 1)) {
+        if (j >= edge_x_next.size() || (i < edge_x_this.size() && edge_x_this[i] <= edge_x_next[j])) {
           lo = edge_x_this[i] - 1;
           hi = edge_x_this[i];
           ++i;

@@ -227,4 +227,26 @@ inline Rigid3d FacingPose(double distance_m, double tilt_rad, double tilt_axis_r
   return Rigid3d(r, Vector3d(x_m, y_m, distance_m));
 }
 
+// One trial of the seeded marker sample that the detector's measurement tests share
+// (ring_verify_test, ring_texture_test), on the paper's camera: odd trials at 0.6-5 m
+// (log-uniform), even ones at 5-8 m (outer radius 5-8 px), every sixth tilted 66-76 deg (the
+// others 0-60), every third with lens distortion; id trial % ids; the camera cropped to the
+// marker. Draws four numbers from rng.
+struct MarkerTrial {
+  double distance_m;
+  double tilt_deg;
+  int id;
+  Rigid3d pose;
+  CameraIntrinsics camera;
+};
+inline MarkerTrial RandomMarkerTrial(Rng& rng, int trial, int ids) {
+  const double distance = trial % 2 ? std::exp(rng.Uniform(std::log(0.6), std::log(5.0))) : rng.Uniform(5.0, 8.0);
+  const double tilt_deg = trial % 6 == 5 ? rng.Uniform(66, 76) : rng.Uniform(0, 60);
+  const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
+                                  rng.Uniform(0, 2 * M_PI));
+  CameraIntrinsics camera = PaperCameraCrop(0, 0, 2048, 2048);
+  if (trial % 3 == 2) camera.distortion = {-0.12, 0.05, 0.0004, -0.0003, 0};
+  return {distance, tilt_deg, trial % ids, pose, MarkerCrop(camera, pose)};
+}
+
 }  // namespace ringsim::testing

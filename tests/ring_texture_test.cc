@@ -19,7 +19,6 @@
 namespace ringsim {
 namespace {
 
-using testing::FacingPose;
 using testing::RenderSheets;
 using testing::RingMarkerSheet;
 using testing::SynthOptions;
@@ -107,14 +106,12 @@ TEST(TextureGate, MarkersStayWellBelowTheThresholdAndKeepTheirDetections) {
   double worst = 0;
   int found = 0, frames = 0;
   for (int trial = 0; trial < 96; ++trial) {
-    const double distance = trial % 2 ? std::exp(rng.Uniform(std::log(0.6), std::log(5.0))) : rng.Uniform(5.0, 8.0);
-    const double tilt_deg = trial % 6 == 5 ? rng.Uniform(66, 76) : rng.Uniform(0, 60);
-    const int id = trial % gated.decode.code_book_size;  // every id the default decodes
-    const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
-                                    rng.Uniform(0, 2 * M_PI));
-    CameraIntrinsics camera = testing::PaperCameraCrop(0, 0, 2048, 2048);
-    if (trial % 3 == 2) camera.distortion = {-0.12, 0.05, 0.0004, -0.0003, 0};
-    const CameraIntrinsics crop = testing::MarkerCrop(camera, pose);
+    // Every id the default decodes.
+    const testing::MarkerTrial t = testing::RandomMarkerTrial(rng, trial, gated.decode.code_book_size);
+    const double distance = t.distance_m, tilt_deg = t.tilt_deg;
+    const int id = t.id;
+    const Rigid3d& pose = t.pose;
+    const CameraIntrinsics& crop = t.camera;
     SynthOptions synth;
     synth.samples_per_side = 3;
     synth.noise_sigma_dn = rng.Uniform(0, 8);

@@ -65,15 +65,13 @@ TEST(RingVerify, GatesPassEveryRenderedMarker) {
   const RingDetectorOptions measuring = MeasuringOptions();
   const RingDetectorOptions defaults = RingDetectorOptions::Default();
   for (int trial = 0; trial < 144; ++trial) {
-    // Half the frames small (outer radius 5-8 px), where noise moves the fits most.
-    const double distance = trial % 2 ? std::exp(rng.Uniform(std::log(0.6), std::log(5.0))) : rng.Uniform(5.0, 8.0);
-    const double tilt_deg = trial % 6 == 5 ? rng.Uniform(66, 76) : rng.Uniform(0, 60);
-    const int id = trial % defaults.decode.code_book_size;  // every id the default decodes
-    const Rigid3d pose = FacingPose(distance, tilt_deg * M_PI / 180, rng.Uniform(0, 2 * M_PI),
-                                    rng.Uniform(0, 2 * M_PI));
-    CameraIntrinsics camera = testing::PaperCameraCrop(0, 0, 2048, 2048);
-    if (trial % 3 == 2) camera.distortion = {-0.12, 0.05, 0.0004, -0.0003, 0};
-    const CameraIntrinsics crop = testing::MarkerCrop(camera, pose);
+    // Half the frames small (outer radius 5-8 px), where noise moves the fits most; every id
+    // the default decodes.
+    const testing::MarkerTrial t = testing::RandomMarkerTrial(rng, trial, defaults.decode.code_book_size);
+    const double distance = t.distance_m, tilt_deg = t.tilt_deg;
+    const int id = t.id;
+    const Rigid3d& pose = t.pose;
+    const CameraIntrinsics& crop = t.camera;
     SynthOptions synth;
     synth.samples_per_side = 3;
     synth.noise_sigma_dn = rng.Uniform(0, 4);
