@@ -11,6 +11,7 @@
 #include <apriltag/tagStandard41h12.h>
 #include <apriltag/tagStandard52h13.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -76,9 +77,32 @@ class AprilTagDetector : public Detector {
 
   std::string name() const override { return "apriltag"; }
 
+  // libapriltag 3.3 reads out of bounds (SIGSEGV in apriltag_quad_thresh) when the image it
+  // thresholds, the input decimated by quad_decimate, is 2 px high or has no column
+  // (BaselineOptions.EveryDetectorTakesTinyImages found it at 1..4 rows with the default
+  // decimation 2). Such an image holds no tag: one needs total_width cells, at least a pixel
+  // each, and the quad search one 4 x 4 threshold tile. Below that there is nothing to find.
+  bool LibraryCanSearch(int width, int height) const {
+    const int min_side = std::max(4, family_->total_width);
+    if (width < min_side || height < min_side) return false;
+    // The decimated size as image_u8_decimate computes it (1.5 has its own 3-to-2 path).
+    const float f = td_->quad_decimate;
+    int w = width, h = height;
+    if (f == 1.5f) {
+      w = width / 3 * 2;
+      h = height / 3 * 2;
+    } else if (f > 1) {
+      const int factor = static_cast<int>(f);
+      w = 1 + (width - 1) / factor;
+      h = 1 + (height - 1) / factor;
+    }
+    return w >= 4 && h >= 4;
+  }
+
   std::vector<MarkerDetection> Detect(const ImageU8& image,
                                       const CameraIntrinsics& camera) override {
     const auto start = std::chrono::steady_clock::now();
+    if (!LibraryCanSearch(image.width(), image.height())) return {};
     // libapriltag reads the image only; wrapping avoids a copy.
     image_u8_t im{image.width(), image.height(), image.width(),
                   const_cast<uint8_t*>(image.data())};

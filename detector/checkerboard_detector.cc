@@ -34,6 +34,9 @@ double MeanGrey(const cv::Mat& grey, const Eigen::Vector2d& p, double radius_px)
   return n > 0 ? sum / n : 0;
 }
 
+// The smallest image side either OpenCV search is given (see Detect).
+constexpr int kMinSearchSidePx = 15;
+
 class CheckerboardDetector : public Detector {
  public:
   explicit CheckerboardDetector(const CheckerboardDetectorOptions& options)
@@ -50,6 +53,12 @@ class CheckerboardDetector : public Detector {
                   "the image has " + std::to_string(pixels) + " pixels, above the limit of " +
                       std::to_string(options_.max_image_pixels) + "; raise it to search such images");
     }
+    // OpenCV 4.6's findChessboardCorners sizes its adaptive-threshold block from the image's
+    // short side (calibinit.cpp: cvRound(min side * 0.1) | 1) and asserts when that rounds to
+    // 1, i.e. below 15 px (found by fuzz_detectors_image on an 8 x 8 image). A board of 3 x 3
+    // inner corners needs 4 squares of at least 2 px on each side plus a border, so an image
+    // that small holds no board for either method.
+    if (std::min(image.width(), image.height()) < kMinSearchSidePx) return {};
     const cv::Mat input(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
     // OpenCV finds one board per call. For several boards, each found board is painted over
     // (its outline, one square beyond the outer inner corners, filled with its mean grey) in a

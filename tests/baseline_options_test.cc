@@ -3,7 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <memory>
+#include <random>
+#include <utility>
+#include <vector>
 #include <filesystem>
 #include <string>
 
@@ -193,6 +197,56 @@ TEST(BaselineOptions, AprilTagDecodeTablesAboveTheLimitAreRefused) {
   EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("max_decode_table_mb"), std::string::npos);
   o.max_decode_table_mb = 1300;
   EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+}
+
+// Found by fuzz_detectors_image (a 100 s run, seed 7): the checkerboard detector on an 8 x 8
+// image let OpenCV's adaptiveThreshold assertion (its block size rounds to 1) escape as a
+// cv::Exception, which the command line reports as rc 3. Every detector on every small
+// image, with flat, random and board-like pixels, either finds nothing or finds something:
+// it never throws.
+TEST(BaselineOptions, EveryDetectorTakesTinyImages) {
+  // name, preset, options; AprilTag at each decimation path of libapriltag (none, 1.5, integer).
+  const std::vector<std::array<std::string, 3>> detectors = {
+      {"apriltag", "default", ""},
+      {"apriltag", "default", "quad_decimate: 1\n"},
+      {"apriltag", "default", "quad_decimate: 1.5\n"},
+      {"apriltag", "default", "quad_decimate: 4\n"},
+      {"apriltag", "default", "tag_family: tag16h5\n"},
+      {"aruco", "default", ""},
+      {"checkerboard", "default", ""},
+      {"checkerboard", "default", "method: sb\n"},
+      {"ring", "default", ""},
+      {"ring", "paper", ""}};
+  std::mt19937 rng(16);
+  for (const auto& [name, preset, yaml] : detectors) {
+    DetectorRequest request;
+    request.name = name;
+    request.preset = preset;
+    if (!yaml.empty()) request.options = ConfigNode::FromString(yaml, "board.yaml");
+    std::unique_ptr<Detector> detector = CreateDetector(request);
+    for (int height = 1; height <= 40; height += (height < 20 ? 1 : 3)) {
+      for (int width = 1; width <= 40; width += (width < 20 ? 1 : 3)) {
+        CameraIntrinsics camera;
+        camera.width = width;
+        camera.height = height;
+        camera.fx = camera.fy = 1.2 * width;
+        camera.cx = (width - 1) / 2.0;
+        camera.cy = (height - 1) / 2.0;
+        for (int content = 0; content < 3; ++content) {
+          ImageU8 image(width, height, 128);
+          for (int y = 0; y < height; ++y) {
+            for (int x = 0; x < width; ++x) {
+              uint8_t& v = image.data()[y * width + x];
+              if (content == 1) v = static_cast<uint8_t>(rng() & 255);
+              if (content == 2) v = ((x / 3 + y / 3) % 2) ? 230 : 20;
+            }
+          }
+          EXPECT_NO_THROW(detector->Detect(image, camera))
+              << name << " " << preset << " " << yaml << " " << width << " x " << height << " content " << content;
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
