@@ -43,52 +43,63 @@ struct RingDecodeOptions {
   double max_line_distance_px = 1.13;  // step 2: L, distance of E from line AC, px, (0, inf)
   // Step 2 in the default preset also accepts max_line_distance_ratio * |AC| (perspective-
   // correct centres are collinear to noise level; the ratio keeps big markers findable).
-  double max_line_distance_ratio = 0;  // [0, 0.1]
+  double max_line_distance_ratio = 0.01;  // [0, 0.1]; paper preset: 0
   // Step 5. paper: |R - R_id| <= max_cross_ratio_error (Table 1: 0.33) for the nearest id.
   // default: |t - t_id| <= max_t_error, t from R by RingTForCrossRatio.
   // A reading between two ids is rejected, never rounded: CheckInto requires the tolerance
   // below half the smallest spacing of the ids decoded (2 max_t_error < spacing in t, or
   // 2 max_cross_ratio_error < spacing in R), so at most one id is ever within it.
-  bool use_t_tolerance = false;
+  bool use_t_tolerance = true;  // paper preset: false
   double max_cross_ratio_error = 0.33;  // (0, inf)
-  double max_t_error = 0.03;            // (0, 0.5), and < RingCodeBookSpacing / 2
+  double max_t_error = 0.006;           // (0, 0.5), < RingCodeBookSpacing / 2; paper: 0.03
   // Ids 0 .. code_book_size - 1 of RingCodeBookT() are decoded (the detector passes them as
   // code_book_t). The book is nested: 5, 17 and 33 ids are 0.08, 0.02 and 0.01 apart in t;
   // the paper preset decodes the paper's one marker (1). [1, RingCodeBookT().size()]
-  int code_book_size = 1;
+  // The default (issue 17): ids 0-16 of the nested code book, 0.02 apart in t. The id check on the
+  // pose-corrected centres (step 8) accepts |t - t_id| <= 0.3 x the spacing = 0.006: a reading
+  // 0.006-0.014 from its nearest id is dropped, so a wrong id needs an error of 0.014 (0.7 x
+  // the spacing), and a marker printed between two ids (ids 17-32, or a foreign t) is dropped
+  // unless its reading is 0.004 off. The decoder's candidates (conic-pencil centres, ~2.4x
+  // noisier) are kept within 0.03 of the nearest id. Why 17 ids and not all 33 (0.01 apart):
+  // the t noise measured on the physical camera under tilt and distance
+  // (configs/experiments/ring_code_book.yaml, docs/results/ring_code_book/report.md).
+  int code_book_size = 17;  // paper preset: 1
   // With use_t_tolerance: step 5 keeps the nearest id when |t - t_id| <= this (0: the same as
   // max_t_error), for detectors that check the id again on better centres and reject there
   // (RingDetectorOptions::pose_corrected_centres, whose id check applies max_t_error). The
   // conic-pencil centres step 5 sees are ~2.4x noisier than the pose-corrected ones, so a
   // tolerance meant for those would drop true markers here. [0, 0.5)
-  double candidate_t_error = 0;
+  double candidate_t_error = 0.03;  // paper preset: 0
   // Geometry sanity (default preset; 0 disables): five outer radii within this ratio, [1, inf)
-  double max_ring_size_ratio = 0;
+  double max_ring_size_ratio = 2.5;  // paper preset: 0
   // |AC| / mean outer semi-major axis in [min, max] (9.4 for a frontal marker), (0, inf)
-  double min_diagonal_to_radius = 0;
-  double max_diagonal_to_radius = 0;
+  double min_diagonal_to_radius = 3;  // paper preset: 0
+  double max_diagonal_to_radius = 16;  // paper preset: 0
   // The five rings are disjoint circles on the sheet, the nearest two (E and A at t = 0.5)
   // 2.36 outer radii apart: any two centres must be at least this times the mean outer
   // semi-major axis apart ([0, 2]; 0.5 keeps tilts up to ~75 deg along that pair). Rejects
   // groups that squeeze three points together, where the cross ratio says anything.
-  double min_centre_distance_to_radius = 0;
+  // (Three centres squeezed together, one square tag's nested outlines taken for A and E,
+  // decoded as a marker in the 5.7.4 frames: sec5_7_4_vertical, frame 14; ring_stages_test.)
+  double min_centre_distance_to_radius = 0.5;  // paper preset: 0
   // Default preset (0 disables): A and C within this times E's outer u of E. Frontal
   // |EC| = (1 - t / 2) 9.4 r_o <= 7.05 r_o; tilt only shortens it; perspective (C up to 1.3x
   // nearer than E) and the pixel-level u (0.5 px short at 5 px) lengthen it to < 10 u. [0, inf)
-  double max_partner_distance_to_radius = 0;
+  double max_partner_distance_to_radius = 11;  // paper preset: 0
   // Default preset (0 disables): F splits both diagonals in ratios |AF| / |FC| and
   // |BF| / |FD| within [1 / this, this]; D is then looked up only where B and F put it. A
   // 90 mm marker at 0.3 m tilted 76 deg: 1.5. [0, inf), else >= 1.
-  double max_diagonal_split_ratio = 0;
+  double max_diagonal_split_ratio = 2;  // paper preset: 0
   // Default preset (0 disables): |BD| / |AC| and |AC| / |BD| at most this. The diagonals of
   // the square are equal; a tilt of 76 deg along one shortens it to cos 76 deg = 0.24 of the
   // other (ratio 4.1). B is then looked up only that near F. [0, inf), else >= 1.
-  double max_diagonal_ratio = 0;
+  double max_diagonal_ratio = 4.2;  // paper preset: 0
   // Default preset: no other ring centre may lie inside the quadrilateral ABCD (farther than
   // min_centre_distance_to_radius u from the five), checked first on the diagonal AC: the
   // marker is five rings on a blank sheet, while a lattice of blobs holds many groups that
-  // are markers by every other rule.
-  bool reject_interior_centres = false;
+  // are markers by every other rule (a 20 x 16 lattice of annuli gave 57 markers without this
+  // and the bounds above).
+  bool reject_interior_centres = true;  // paper preset: false
   int max_markers = 64;          // most markers reported per image, [1, inf)
   // More candidates than this: the best ones by quality are decoded, the rest counted in
   // RingDecodeStats::centres_dropped. [5, inf)

@@ -230,93 +230,54 @@ std::optional<Eigen::Vector2d> PerspectiveRingCentre(const ImageU8& blurred,
 }  // namespace
 
 RingDetectorOptions RingDetectorOptions::Paper() {
-  RingDetectorOptions o;  // the in-class defaults are the paper's values
+  // Section 4 as written, Table 1's parameters: the recommended options (the in-class
+  // defaults) with every value the paper's pipeline does differently set back.
+  RingDetectorOptions o;
+  o.preprocess.flood_from_origin_only = true;
+  o.preprocess.skip_flat_regions = false;
+  o.preprocess.skip_flat_gradient = false;
+  o.preprocess.max_tile_edge_density = 1.0;
+  o.segmentation.sector_width_deg = 10;
+  o.segmentation.clamp_negative_gradient = true;
+  o.segmentation.run_labelling = false;
+  o.segmentation.split_two_sided = false;
+  o.preprocess.close_gaps = false;
+  o.gap_retry = false;
+  o.median_retry = false;
+  o.screen.min_semi_axis_px = 2;
+  o.screen.min_area_px2 = 12;
+  o.pairing.h_min = 1.55;
+  o.pairing.h_max = 2.0;
+  o.pairing.k = 0.06;
+  o.pairing.delta_phi_allowance_px = 0;
+  o.preprocess.blur_kernel_px = 5;
+  o.preprocess.blur_sigma_px = 1.0;
   o.perspective_centres = false;
+  o.subpixel.image_fit = false;
+  o.subpixel.image_fit_iterations = 4;
+  o.decode.max_line_distance_ratio = 0;
+  o.decode.use_t_tolerance = false;
+  o.decode.code_book_size = 1;
+  o.decode.max_t_error = 0.03;
+  o.decode.candidate_t_error = 0;
+  o.decode.max_ring_size_ratio = 0;
+  o.decode.min_diagonal_to_radius = 0;
+  o.decode.max_diagonal_to_radius = 0;
+  o.decode.min_centre_distance_to_radius = 0;
+  o.decode.max_partner_distance_to_radius = 0;
+  o.decode.max_diagonal_split_ratio = 0;
+  o.decode.max_diagonal_ratio = 0;
+  o.decode.reject_interior_centres = false;
+  o.small.enabled = false;
+  o.small.seed_lone_outer = false;
+  o.pose_corrected_centres = false;
+  o.verify.enabled = false;
   o.pose_method = PoseMethod::kEpnpLm;
   return o;
 }
 
 RingDetectorOptions RingDetectorOptions::Default() {
-  RingDetectorOptions o;
-  // Flood from the whole border: a closed edge through (0, 0) must not enclose the image.
-  o.preprocess.flood_from_origin_only = false;
-  o.preprocess.skip_flat_regions = true;
-  o.preprocess.skip_flat_gradient = true;  // sensor-noise frames: only the markers' box is processed
-  // Texture gate (RingPreprocessOptions): twice the densest 32 px window of edges measured on
-  // markers (0.17, tests/ring_texture_test.cc).
-  o.preprocess.max_tile_edge_density = 0.34;
-  // Eight 45-degree sectors (full coverage, no gap wider than 45 deg): at the 5 px outer
-  // radius we must find, the inner curve has ~20 edge points and 10-degree sectors (0.5 px of
-  // arc) are often empty.
-  o.segmentation.sector_width_deg = 45;
-  o.segmentation.clamp_negative_gradient = false;
-  // Same segments as the union-find over pixels; union-finds over runs and edge pixels only
-  // (EdgeSegmentationOptions::run_labelling).
-  o.segmentation.run_labelling = true;
-  // Split segments holding both sides of a Canny curve with a gap: noisy edges of the
-  // physical-camera frames (section 5.1 sweeps: missed at 8, 12, 76 deg without it).
-  o.segmentation.split_two_sided = true;
-  // Close one-pixel gaps between facing curve ends (same frames: 56, 64, 68 deg, 1300 us,
-  // where a gap let the flood fill into ring C's annulus).
-  o.preprocess.close_gaps = true;
-  o.gap_retry = true;
-  o.median_retry = true;
-  // At r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h drops to
-  // 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
-  // Rule (3) in pixels: at 5 px and 60 deg the inner edge's semi-minor axis is ~1.7 px.
-  o.screen.min_semi_axis_px = 1.0;
-  o.screen.min_area_px2 = 5;
-  o.pairing.h_min = 1.3;
-  o.pairing.h_max = 2.3;
-  o.pairing.k = 0.1;
-  o.pairing.delta_phi_allowance_px = 0.5;
-  // Less blur: at 5 px outer radius and 60 deg tilt the white disc inside a ring is 2.5 px
-  // across its minor axis, which a 5x5 sigma-1 blur all but erases.
-  o.preprocess.blur_kernel_px = 3;
-  o.preprocess.blur_sigma_px = 0.8;
-  o.perspective_centres = true;
-  // The keypoints' ellipses from the image-domain fit (FitEllipseToImage on the unblurred
-  // pixels, tests/ring_noise_test.cc): centre noise 0.89-1.13x the bound 2 sigma_edge / sqrt(L)
-  // (was 1.20-1.59x with one centroid pass and no image fit), noise-free median 0.0021 /
-  // 0.0023 px on real renders with 1 / 0 centroid passes (was 0.0041 px). The sub-pixel points
-  // now only start the fit, decode and give the first pose, so no centroid pass: it saves
-  // ~1.4 ms of the "centres" step on the 2048 x 2048 bench frames, which the five rings' image
-  // fits (in the "pose" step) spend again. 3 Gauss-Newton steps: 1.02 / 1.01 / 1.01x the bound
-  // with 2 / 3 / 4.
-  o.subpixel.centroid_passes = 0;
-  o.subpixel.image_fit = true;
-  o.subpixel.image_fit_iterations = 3;
-  o.decode.max_line_distance_ratio = 0.01;
-  o.decode.use_t_tolerance = true;
-  // Issue 17: ids 0-16 of the nested code book, 0.02 apart in t. The id check on the
-  // pose-corrected centres (step 8) accepts |t - t_id| <= 0.3 x the spacing = 0.006: a reading
-  // 0.006-0.014 from its nearest id is dropped, so a wrong id needs an error of 0.014 (0.7 x
-  // the spacing), and a marker printed between two ids (ids 17-32, or a foreign t) is dropped
-  // unless its reading is 0.004 off. The decoder's candidates (conic-pencil centres, ~2.4x
-  // noisier) are kept within 0.03 of the nearest id. Why 17 ids and not all 33 (0.01 apart):
-  // the t noise measured on the physical camera under tilt and distance
-  // (configs/experiments/ring_code_book.yaml, docs/results/ring_code_book/report.md).
-  o.decode.code_book_size = 17;
-  o.decode.max_t_error = 0.006;
-  o.decode.candidate_t_error = 0.03;
-  o.decode.max_ring_size_ratio = 2.5;
-  o.decode.min_diagonal_to_radius = 3;
-  o.decode.max_diagonal_to_radius = 16;
-  // Three centres squeezed together (one square tag's nested outlines taken for A and E)
-  // decoded as a marker in the 5.7.4 frames (sec5_7_4_vertical, frame 14); tests/ring_stages_test.
-  o.decode.min_centre_distance_to_radius = 0.5;
-  // Bounded decode (ring_decode.h): A and C near E, F where the diagonals split plausibly, and
-  // no foreign centre inside ABCD (a 20 x 16 lattice of annuli gave 57 markers without it).
-  o.decode.max_partner_distance_to_radius = 11;
-  o.decode.max_diagonal_split_ratio = 2;
-  o.decode.max_diagonal_ratio = 4.2;
-  o.decode.reject_interior_centres = true;
-  o.pose_method = PoseMethod::kIppeLm;
-  o.small.enabled = true;
-  o.small.seed_lone_outer = true;
-  o.pose_corrected_centres = true;
-  o.verify.enabled = true;
-  return o;
+  return RingDetectorOptions();  // the in-class defaults (detector/ring_*.h say why each)
 }
 
 RingDetectorOptions RingDetectorOptions::Preset(const std::string& name) {

@@ -18,8 +18,11 @@
 // the image shows rings but no marker: the gap retry, the 3 x 3 and 5 x 5 medians) and the
 // small-marker pass (upsampled windows). Every attempt keeps its own timed stats.
 //
-// Presets: RingDetectorOptions::Paper() is section 4 with Table 1's parameters; Default()
-// changes only what was measured to be better (see each field and tests/ring_*_test.cc).
+// Presets: the in-class defaults of every options struct are the recommended preset
+// (Default()); each field whose value the paper's pipeline sets otherwise says so
+// ("paper preset: ..."), and RingDetectorOptions::Paper() lists those overrides: section 4
+// with Table 1's parameters. The default departs from the paper only where it was measured
+// to be better (see each field and tests/ring_*_test.cc).
 #pragma once
 
 #include <array>
@@ -43,7 +46,7 @@ namespace ringsim {
 // The second pass for small markers (default preset): where the first pass left small ellipses
 // that no detection covers, the windows around them are upsampled 2x and detected again.
 struct SmallMarkerOptions {
-  bool enabled = false;
+  bool enabled = true;  // paper preset: false
   int scale = 2;                     // upsampling factor, [2, 4]
   // Seeds: rings with an outer u <= this and lone ellipses with u <= half of it (their inner
   // curves), px, (0, inf). The first pass finds r_o >= 7 px at every tilt measured.
@@ -52,7 +55,7 @@ struct SmallMarkerOptions {
   // whose inner curve was lost: at r_o 5-6 px and 60 deg under noise the white disc inside a ring
   // (~1.5 px across its minor axis) can vanish, and with it every inner curve of the marker.
   // Only when the first pass found no marker: other families' squares fit such ellipses too.
-  bool seed_lone_outer = false;
+  bool seed_lone_outer = true;  // paper preset: false
   double window_radius_per_r_o = 10.5;  // window half side = this * r_o + 4 px, (0, inf)
   int max_windows = 16;              // more (merged) windows: the pass is skipped, [1, inf)
   // Total window area above max(max_area_fraction * image area, always_allowed_area_px2):
@@ -73,7 +76,7 @@ struct SmallMarkerOptions {
 // rendered frames (ideal and physical camera, noise, blur, tilt to 76 deg) and on photographs
 // without markers: docs/decisions.md "Ring verification gates", tests/ring_verify_test.cc.
 struct RingVerifyOptions {
-  bool enabled = false;
+  bool enabled = true;  // paper preset: false
   // RMS reprojection error of the five final centres / mean u, (0, inf)
   double max_centre_rms_to_radius = 0.05;
   // Worst ring: RMS distance of points on its two fitted ellipses from the pose's images of
@@ -113,7 +116,7 @@ struct RingDetectorOptions {
   RingPairOptions pairing;
   // Step 5. false: the paper's mean of the two ellipse centres (pixel-level edge points);
   // true: sub-pixel edge points, direct fits, the conic-pencil centre.
-  bool perspective_centres = false;
+  bool perspective_centres = true;  // paper preset: false
   SubpixelEdgeOptions subpixel;
   // With perspective_centres and a distorted camera: undistort edge points before fitting, so
   // the conics are images of circles (distortion bends them otherwise).
@@ -125,15 +128,15 @@ struct RingDetectorOptions {
   // With perspective_centres and a pose: replace each conic-pencil centre by the mean of its
   // two ellipse centres plus the perspective offset the first pose predicts, then solve the
   // pose again (same point, ~2.4x less noise; see ring_detector.cc PoseCorrectedCentre).
-  bool pose_corrected_centres = false;
+  bool pose_corrected_centres = true;  // paper preset: false
   // With preprocess.close_gaps: when the image gives rings (>= 2) but no marker, detect again
   // with preprocess.close_gaps_to_sides (physical-camera 5.1 frames at 64 deg and 1300 us).
-  bool gap_retry = false;
+  bool gap_retry = true;  // paper preset: false
   // When the image (after gap_retry) still gives rings (>= 2) but no marker, detect again on its
   // 3 x 3 median, then its 5 x 5 median: on the physical camera at 72-76 deg tilt the sensor's
   // dark outliers on the ink (the band is ~2-3 px wide along the minor axis there) break one
   // ring's inner curve or join it to the outer one.
-  bool median_retry = false;
+  bool median_retry = true;  // paper preset: false
   // The retries run in windows around the first attempt's rings that have another ring of a
   // compatible size (ratio <= 2.5) within a marker's reach (small.window_radius_per_r_o r_o):
   // a lone ring is no part of a marker that lost one ring. When the windows exceed
@@ -144,8 +147,8 @@ struct RingDetectorOptions {
   int retry_always_allowed_area_px2 = 512 * 512;  // [0, inf)
   RingVerifyOptions verify;  // step 8's gates; off in the paper preset
 
-  static RingDetectorOptions Paper();
-  static RingDetectorOptions Default();
+  static RingDetectorOptions Paper();    // the in-class defaults with the paper's overrides
+  static RingDetectorOptions Default();  // the in-class defaults
   // Preset by name ("paper" | "default"); throws Error for anything else.
   static RingDetectorOptions Preset(const std::string& name);
   // The first out-of-range value as (key, reason): keys are the field names (as the factory's

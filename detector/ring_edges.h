@@ -33,20 +33,23 @@ namespace ringsim {
 class OptionCheck;
 
 struct RingPreprocessOptions {
-  int blur_kernel_px = 5;       // Gaussian kernel side, odd, [1, 31]; 1 disables the blur
-  double blur_sigma_px = 1.0;   // Gaussian sigma, px, (0, 10]
+  // Gaussian kernel side, odd, [1, 31] (1 disables the blur), and sigma, px, (0, 10]. Less
+  // blur than the paper's 5 x 5, sigma 1: at 5 px outer radius and 60 deg tilt the white disc
+  // inside a ring is 2.5 px across its minor axis, which the paper's blur all but erases.
+  int blur_kernel_px = 3;      // paper preset: 5
+  double blur_sigma_px = 0.8;  // paper preset: 1.0
   double canny_low = 40;        // Canny hysteresis low threshold (Sobel 3x3 units), (0, 1000]
   double canny_high = 100;      // Canny high threshold, [canny_low, 1000]
   // true: flood fill from pixel (0, 0) only (the paper); false: from every non-edge pixel
   // on the image border, so a corner edge pixel or a closed curve touching (0, 0) does not
   // leave the whole background enclosed.
-  bool flood_from_origin_only = true;
+  bool flood_from_origin_only = false;  // paper preset: true
   // Skip flat regions (needs flood_from_origin_only = false): tiles of flat_tile_px whose raw
   // grey range R over the tile grown by the blur radius + 1 has 8 R < canny_low cannot hold
   // a Canny edge (the 3x3 Sobel L1 magnitude is at most 8 R), so blur, Canny, flood fill and
   // union-find run on the bounding box of the other tiles only. Exact, not a heuristic: the
   // edge image is the same as the whole-image one.
-  bool skip_flat_regions = false;
+  bool skip_flat_regions = true;  // paper preset: false
   int flat_tile_px = 16;  // [4, 256]
   // With skip_flat_regions, a second exact test on what the range test keeps: tiles whose
   // largest Canny magnitude |g_x| + |g_y| (3x3 Sobel of the blurred window, the values Canny
@@ -54,7 +57,7 @@ struct RingPreprocessOptions {
   // bounding box of the other tiles from those same derivatives. Sensor noise of 2 DN makes
   // every tile fail the range test (8 R >= canny_low) while the Sobel magnitude of the
   // blurred background stays near 20: without this the whole frame is processed.
-  bool skip_flat_gradient = false;
+  bool skip_flat_gradient = true;  // paper preset: false
   // Close one-pixel gaps in Canny curves: a curve end (an edge pixel whose 1-3 edge
   // neighbours form one group) with another end 2 px (Chebyshev) ahead of it, within 66 deg
   // of the direction away from its neighbours and facing back, gets the pixel between them
@@ -65,7 +68,9 @@ struct RingPreprocessOptions {
   // close_gaps_to_sides: the pixel ahead may also be the side of a curve (the branch a noisy
   // edge split from). Closes more gaps, but a spur can then bridge the 2-3 px annulus of a
   // ring seen at 70+ deg: the ring detector uses it only for a retry (ring_detector.cc).
-  bool close_gaps = false;
+  // On by default: the same frames missed markers at 56, 64, 68 deg and 1300 us, where a gap
+  // let the flood fill into ring C's annulus.
+  bool close_gaps = true;  // paper preset: false
   bool close_gaps_to_sides = false;
   // Texture gate: the Canny edges of a tile of texture_tile_px (aligned to the processed
   // window) are cleared when they are more than max_tile_edge_density of its pixels. A ring
@@ -75,7 +80,8 @@ struct RingPreprocessOptions {
   // random noise, foliage and fabric hold 30-50 %, and each of their edge pixels costs the
   // flood fill, the segmentation and the ellipse fits (4000 x 3000 noise: 15 s without the
   // gate). 1 turns the gate off (the paper has none). (0, 1].
-  double max_tile_edge_density = 1.0;
+  // The default is twice the densest window measured on markers (0.17).
+  double max_tile_edge_density = 0.34;  // paper preset: 1.0
   int texture_tile_px = 32;  // [8, 256]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
@@ -140,12 +146,16 @@ struct EdgeSegmentationOptions {
   int min_points = 7;                // rule (1): more than six points, [1, inf)
   // rule (2): fewer points than max_points_ratio * image perimeter 2 (W + H), (0, inf).
   double max_points_ratio = 1.0;
-  bool clamp_negative_gradient = true;  // eq. 3 as written (see the header comment)
+  // true: eq. 3 as written (see the header comment).
+  bool clamp_negative_gradient = false;  // paper preset: true
   double centre_offset_x = 0.0511;      // delta-x of eq. 4, doubled px, |.| < 1
   double centre_offset_y = -0.0285;     // delta-y of eq. 4, doubled px, |.| < 1
   // Continuity (eq. 5): eight sectors starting at k * 45 deg, each sector_width_deg wide,
   // must each hold an edge point. (0, 45].
-  double sector_width_deg = 10;
+  // The default, eight 45-degree sectors, covers the whole circle (no gap wider than 45 deg):
+  // at the 5 px outer radius we must find, the inner curve has ~20 edge points and the
+  // paper's 10-degree sectors (0.5 px of arc) are often empty.
+  double sector_width_deg = 45;  // paper preset: 10
   // false: the union-find below (the paper's step); true: cv::connectedComponents for the same
   // labelling (identical segments, faster on big enclosed regions such as other markers' cells,
   // slower where most pixels are flooded, which the union-find skips). No preset uses it now:
@@ -156,7 +166,7 @@ struct EdgeSegmentationOptions {
   // share a column), edge pixels through per-row lists of their columns; both are union-finds
   // over a few thousand elements instead of one over every pixel of the window (two w x h
   // int32 arrays, whose fresh pages alone cost ~1 ms per 2048 x 2048 frame here).
-  bool run_labelling = false;
+  bool run_labelling = true;  // paper preset: false
   // A Canny curve with a gap (one missing pixel on a noisy edge is enough) no longer separates
   // the regions on its two sides, so one (region, curve) pair holds the points of both sides:
   // two concentric sheets about 1 px apart whose G terms have opposite signs, fitted as one
@@ -164,7 +174,7 @@ struct EdgeSegmentationOptions {
   // minority sign holds at least split_min_fraction of its points, is split by the sign of
   // each point's term (X - Xbar) g_x + (Y - Ybar) g_y into the two sides, each screened
   // alone. (Seen on the physical-camera frames of the section 5.1 sweeps: 8, 12 and 76 deg.)
-  bool split_two_sided = false;
+  bool split_two_sided = true;  // paper preset: false
   double split_min_fraction = 0.25;  // (0, 0.5]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;

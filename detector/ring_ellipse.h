@@ -54,8 +54,11 @@ std::vector<Eigen::Vector2d> SampleEllipse(const Ellipse& ellipse, int count);
 
 struct EllipseScreenOptions {
   double max_axis_image_ratio = 1.0 / 3.0;  // rule (1): 2u <= ratio * min(W, H), (0, 1]
-  double min_semi_axis_px = 2;              // rule (3): u, v >= this, px, [0, inf)
-  double min_area_px2 = 12;                 // rule (3): pi u v > this, px^2, [0, inf)
+  // Rule (3): u, v >= min_semi_axis_px, px, [0, inf), and pi u v > min_area_px2, px^2,
+  // [0, inf). Below the paper's: at 5 px outer radius and 60 deg the inner edge's semi-minor
+  // axis is ~1.7 px.
+  double min_semi_axis_px = 1.0;  // paper preset: 2
+  double min_area_px2 = 5;        // paper preset: 12
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
@@ -83,15 +86,18 @@ std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& seg
                                              EllipseFitStats* stats = nullptr);
 
 struct RingPairOptions {
-  double h_min = 1.55;          // rule (4): u_outer / u_inner >= h_min, (1, h_max]
-  double h_max = 2.0;           // rule (4): u_outer / u_inner <= h_max
-  double k = 0.06;              // rule (7): |centre difference| < k max(u), per axis, (0, 1)
+  // Rule (4): h_min <= u_outer / u_inner <= h_max, h_min in (1, h_max]. Wider than the
+  // paper's: at r_o = 5 px the pixel-level edge points sit at r_o - 0.5 and r_i + 0.5, so h
+  // drops to 1.5; blur and exposure move it further. The polarity rules keep the pairs honest.
+  double h_min = 1.3;  // paper preset: 1.55
+  double h_max = 2.3;  // paper preset: 2.0
+  double k = 0.1;      // rule (7): |centre difference| < k max(u), per axis, (0, 1); paper: 0.06
   double uv_ratio_for_phi = 1.2;  // section 5.1: when the outer u/v exceeds this, ...
   double max_delta_phi_deg = 3;   // ... the inclinations must agree within this, deg, (0, 90]
   // Extra delta-phi tolerance atan(allowance / (u - v)) of the inner ellipse: the
   // inclination of a nearly round ellipse of a few pixels is noise (a 0.3 px error on a
   // 5 x 4 px ellipse turns it by 15 deg). px, [0, inf); 0 is the paper's fixed rule.
-  double delta_phi_allowance_px = 0;
+  double delta_phi_allowance_px = 0.5;  // paper preset: 0
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
@@ -131,8 +137,15 @@ struct SubpixelEdgeOptions {
   // true: the ring centre's ellipses come from FitEllipseToImage on the pixels within
   // centroid_half_width_px + 1 px of each curve (the span scales with the small-marker pass's
   // upsampling like the centroid's), started from the direct fit of the sub-pixel points.
-  bool image_fit = false;
-  int image_fit_iterations = 4;  // Gauss-Newton steps, [1, 20]
+  // On by default (tests/ring_noise_test.cc): centre noise 0.89-1.13x the bound
+  // 2 sigma_edge / sqrt(L) (1.20-1.59x with one centroid pass and no image fit), noise-free
+  // median 0.0021 / 0.0023 px on real renders with 1 / 0 centroid passes (0.0041 px without).
+  // The sub-pixel points then only start the fit, decode and give the first pose, so the
+  // default has no centroid pass: it saves ~1.4 ms of the "centres" step on the 2048 x 2048
+  // bench frames, which the five rings' image fits (in the "pose" step) spend again.
+  // 3 Gauss-Newton steps: 1.02 / 1.01 / 1.01x the bound with 2 / 3 / 4.
+  bool image_fit = true;          // paper preset: false
+  int image_fit_iterations = 3;   // Gauss-Newton steps, [1, 20]; paper preset: 4
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };

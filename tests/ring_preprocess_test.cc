@@ -208,6 +208,7 @@ TEST(RingPreprocess, SegmentsEqualTheFullScan) {
     EdgeSegmentationOptions options;
     options.min_points = 1;
     options.sector_width_deg = 45;
+    options.split_two_sided = false;  // the full scan keeps both sides of a curve as one group
     options.opencv_labelling = trial % 3 == 1;
     options.run_labelling = trial % 3 == 2;
     const auto segments = SegmentEdges(f, options);

@@ -14,6 +14,7 @@
 #include "core/rng.h"
 #include "detector/ring_conic_centre.h"
 #include "detector/ring_decode.h"
+#include "detector/ring_detector.h"
 #include "detector/ring_edges.h"
 #include "detector/ring_ellipse.h"
 #include "tests/ring_synth.h"
@@ -381,7 +382,8 @@ TEST(RingDecode, LabelsAndIdsUnderAllRotations) {
     std::vector<RingCentre> shuffled(centres.size());
     for (size_t k = 0; k < perm.size(); ++k) shuffled[perm[k]] = centres[k];
     for (bool paper : {true, false}) {
-      RingDecodeOptions options;
+      // The paper's decoder, and the same with the default's tolerance in t and spacing rule.
+      RingDecodeOptions options = RingDetectorOptions::Paper().decode;
       options.use_t_tolerance = !paper;
       if (paper) options.max_cross_ratio_error = 0.01;  // noise-free: any id must be exact
       if (!paper) options.min_centre_distance_to_radius = 0.5;  // the default's spacing rule
@@ -409,7 +411,7 @@ TEST(RingDecode, SqueezedGroupRejectedBySpacing) {
   const Eigen::Vector2d a(0, 0), e(map(t), 0), f(map(1), 0), c(map(2), 0);
   std::vector<RingCentre> centres = {{a, 30}, {f + Eigen::Vector2d(0, -150), 30}, {c, 30},
                                      {f + Eigen::Vector2d(0, 150), 30}, {e, 30}};
-  RingDecodeOptions options;
+  RingDecodeOptions options = RingDetectorOptions::Paper().decode;  // then the rules under test
   options.use_t_tolerance = true;
   options.max_ring_size_ratio = 2.5;
   options.min_diagonal_to_radius = 3;
