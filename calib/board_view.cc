@@ -22,7 +22,8 @@ std::optional<MarkerDetection> FindBoard(const ImageU8& image, const CameraIntri
 }
 
 Scene BoardScene(const CameraIntrinsics& camera, const CheckerboardLayout& layout,
-                 const Rigid3d& cam_from_board, const BoardViewOptions& options) {
+                 const Rigid3d& cam_from_board, const BoardViewOptions& options,
+                 const BoardShape& shape) {
   options.Check();
   MarkerSpec spec;
   spec.family = "checkerboard";
@@ -35,15 +36,17 @@ Scene BoardScene(const CameraIntrinsics& camera, const CheckerboardLayout& layou
   scene.render.samples_per_pixel = options.samples_per_pixel;
   scene.render.threads = options.threads;
   scene.background.reflectance = options.background_reflectance;
-  scene.markers.push_back({CreateMarkerModel(spec, "(board view)"), cam_from_board});
+  scene.markers.push_back({MakeShapedMarker(CreateMarkerModel(spec, "(board view)"), shape,
+                                            cam_from_board.Inverse().translation),
+                           cam_from_board});
   return scene;
 }
 
 BoardView RenderBoardView(const CameraIntrinsics& camera, const CheckerboardLayout& layout,
                           const Rigid3d& cam_from_board, uint64_t seed,
-                          const BoardViewOptions& options) {
+                          const BoardViewOptions& options, const BoardShape& shape) {
   BoardView view;
-  view.scene = BoardScene(camera, layout, cam_from_board, options);
+  view.scene = BoardScene(camera, layout, cam_from_board, options, shape);
   RenderOptions render = RenderOptionsFromScene(view.scene);
   render.edge_samples_per_pixel = options.edge_samples_per_pixel;
   render.sample_seed = seed;

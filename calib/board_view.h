@@ -17,6 +17,7 @@
 #include "core/rigid3d.h"
 #include "detector/detection.h"
 #include "detector/detector.h"
+#include "scene/board_shape.h"
 #include "scene/scene.h"
 
 namespace ringsim {
@@ -50,12 +51,14 @@ struct BoardView {
   ImageF u_m, v_m;       // board-plane coordinates of each pixel centre, m; NaN off the sheet
 };
 
-// The twin's scene of `layout` at `cam_from_board`.
+// The twin's scene of `layout` at `cam_from_board`, printed with `shape` (scene/board_shape.h;
+// the default: the nominal flat board).
 Scene BoardScene(const CameraIntrinsics& camera, const CheckerboardLayout& layout,
-                 const Rigid3d& cam_from_board, const BoardViewOptions& options);
+                 const Rigid3d& cam_from_board, const BoardViewOptions& options,
+                 const BoardShape& shape = {});
 // Renders BoardScene (sample seed `seed`).
 BoardView RenderBoardView(const CameraIntrinsics& camera, const CheckerboardLayout& layout,
                           const Rigid3d& cam_from_board, uint64_t seed,
-                          const BoardViewOptions& options);
+                          const BoardViewOptions& options, const BoardShape& shape = {});
 
 }  // namespace ringsim

@@ -86,8 +86,9 @@ CameraModel ParseCameraModelSection(const ConfigNode& node, const CameraModel& b
 CameraModel LoadCameraModelFile(const std::string& path) {
   const ConfigNode root = ConfigNode::LoadFile(path);
   if (!root.IsMap()) throw Error(path, "", "expected a map with a camera_model section");
-  // `fit:` is what `ringsim camera fit` measured (provenance for people, not read back).
-  root.CheckKeys({"camera_model", "fit"});
+  // `fit:` is what `ringsim camera fit` measured (provenance for people, not read back);
+  // `board_shape:` is the photographed board's (scene/board_shape.h), read by `ringsim twin`.
+  root.CheckKeys({"camera_model", "board_shape", "fit"});
   return ParseCameraModelSection(root.Child("camera_model"));
 }
 

@@ -22,6 +22,9 @@
 //                  white_level_dn: 230, gamma: 1.6, vignetting_k2: -0.2, vignetting_k4: 0,
 //                  read_noise_dn: 1.2, shot_noise_gain_dn: 0.01, saturation_dn: 250,
 //                  jpeg_quality: 75}
+//   board_shape: {...}   # optional: the photographed board's shape (scene/board_shape.h),
+//                        # fitted from the photos' corners; `ringsim twin` renders the board
+//                        # with it. Scenes that name the file take camera_model: only.
 #pragma once
 
 #include <string>
