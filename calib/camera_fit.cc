@@ -169,6 +169,7 @@ std::vector<BoardImageStats> MeasureAll(const std::vector<BoardPhoto>& photos,
 void CameraFitOptions::Check() const {
   RINGSIM_CHECK(iterations >= 0 && iterations <= 50);
   stats.Check();
+  board_shape.Check();
 }
 
 BoardStatsSummary Summarise(const std::vector<BoardImageStats>& stats) {
@@ -468,6 +469,14 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
   }
   summary.twin = Summarise(render_twins());
   model.Check();
+
+  // Step 9.
+  summary.board.shape.half_extent_m = CornerGridHalfWidth(layout);
+  if (options.fit_board_shape) {
+    std::vector<BoardCornerView> corners;
+    for (const auto& p : photos) corners.push_back(CornerViewOf(p.board, layout));
+    summary.board = FitBoardShape(corners, camera, CornerGridHalfWidth(layout), options.board_shape);
+  }
   return summary;
 }
 

@@ -37,6 +37,10 @@
 //         twin's own excess over the Gaussian in place of 0.8 px). JPEG and noise change what
 //         the measurements see; this puts their effect into the model instead of guessing
 //         it. `iterations` rounds.
+// Step 9. Board shape (calib/board_shape_fit.h): the photographed board's height and in-plane
+//         departure from the nominal flat grid, from the photos' detected corners through the
+//         (fixed) calibration, degrees by leave-one-photo-out cross-validation. Written to the
+//         model file as `board_shape:` (scene/board_shape.h); the twins render it.
 #pragma once
 
 #include <optional>
@@ -44,6 +48,7 @@
 #include <vector>
 
 #include "calib/board_photo.h"
+#include "calib/board_shape_fit.h"
 #include "calib/board_stats.h"
 #include "calib/board_view.h"
 #include "calib/jpeg_quality.h"
@@ -54,7 +59,9 @@ namespace ringsim {
 struct CameraFitOptions {
   int iterations = 8;        // refinement rounds (step 8), [0, 50]
   uint64_t noise_seed = 1;   // noise of the fit's twins (photo i: DeriveSeed(seed, i))
+  bool fit_board_shape = true;  // step 9; false: the nominal flat board
   BoardStatsOptions stats;
+  BoardShapeFitOptions board_shape;
 
   void Check() const;
 };
@@ -82,6 +89,7 @@ struct CameraFitSummary {
   double width_slope_px = 0;       // B of step 7
   BoardStatsSummary photo;         // measured on the photographs
   BoardStatsSummary twin;          // on the fit's own twins after the last round
+  BoardShapeFitSummary board;      // step 9 (flat, no candidates, when not fitted)
 };
 
 // The light of a photo relative to the model's reference: the exposure at which its twin's

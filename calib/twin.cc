@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "core/rng.h"
 #include "render/camera_response.h"
 
 namespace ringsim {
@@ -19,22 +20,63 @@ std::string Fixed(double v, int digits) {
 
 std::string Stem(const std::string& path) { return std::filesystem::path(path).stem().string(); }
 
+std::string List(const std::vector<double>& values, int digits) {
+  std::string out = "[";
+  for (size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + Fixed(values[i], digits);
+  return out + "]";
+}
+
+std::string BoardShapeSentence(const BoardShape& shape) {
+  if (shape.IsFlat()) return "Board: the nominal flat board (the model file has no `board_shape`).";
+  // The shape's reach over the corner grid: the largest height and in-plane shift.
+  double max_h = 0, max_d = 0;
+  for (int i = -10; i <= 10; ++i) {
+    for (int k = -10; k <= 10; ++k) {
+      const Eigen::Vector2d p(0.1 * i * shape.half_extent_m, 0.1 * k * shape.half_extent_m);
+      const Eigen::Vector3d q = BoardShapePoint(shape, p);
+      max_h = std::max(max_h, std::abs(q.z()));
+      max_d = std::max(max_d, (q.head<2>() - p).norm());
+    }
+  }
+  return "Board shape `board_shape` (fitted on the fit's photos' corners): height degree " +
+         std::to_string(shape.height_degree) + " " + List(shape.height_mm, 3) +
+         " mm, in-plane degree " + std::to_string(shape.inplane_degree) + " " +
+         List(shape.inplane_mm, 3) + " mm; over the square of half width " +
+         Fixed(shape.half_extent_m * 1e3, 1) + " mm the sheet departs from the flat board by up to " +
+         Fixed(max_h * 1e3, 3) + " mm in height and " + Fixed(max_d * 1e3, 3) + " mm in the plane.";
+}
+
 }  // namespace
 
-TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model,
+TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model, const BoardShape& shape,
                     const CheckerboardLayout& layout, Detector& detector, uint64_t noise_seed,
                     const BoardStatsOptions& options) {
   TwinResult r;
   r.photo_path = photo.path;
-  r.scene = photo.view.scene;
-  r.scene.camera_model = model;
-  r.photo_stats = MeasureBoardImage(photo.image, photo.view, layout, options);
-  r.relative_exposure =
-      MatchExposure(photo, r.photo_stats.paper_dn, layout, model, noise_seed, options, /*rounds=*/2);
-  r.twin = ApplyCameraModel(photo.view.reflectance, r.scene.camera, model, noise_seed,
-                            r.relative_exposure);
-  r.twin_stats = MeasureBoardImage(r.twin, photo.view, layout, options);
   r.photo_corner_rms_px = photo.board.reprojection_error_px;
+  r.photo_corner_rms_on_shape_px = r.photo_corner_rms_px;
+  // The twin's view: the photo's own, or the shaped board at the photo's pose on that shape.
+  BoardPhoto seen = photo;
+  if (!shape.IsFlat()) {
+    r.shaped = true;
+    const BoardCornerView corners = CornerViewOf(photo.board, layout);
+    const Rigid3d cam_from_board =
+        SolveShapedBoardPose(corners, shape, photo.view.scene.camera, &r.photo_corner_rms_on_shape_px);
+    BoardViewOptions view_options;
+    view_options.samples_per_pixel = photo.view.scene.render.samples_per_pixel;
+    view_options.threads = photo.view.scene.render.threads;
+    view_options.background_reflectance = photo.view.scene.background.reflectance;
+    seen.view = RenderBoardView(photo.view.scene.camera, layout, cam_from_board,
+                                DeriveSeed(noise_seed, 0x766965ull), view_options, shape);  // "vie"
+  }
+  r.scene = seen.view.scene;
+  r.scene.camera_model = model;
+  r.photo_stats = MeasureBoardImage(photo.image, seen.view, layout, options);
+  r.relative_exposure =
+      MatchExposure(seen, r.photo_stats.paper_dn, layout, model, noise_seed, options, /*rounds=*/2);
+  r.twin = ApplyCameraModel(seen.view.reflectance, r.scene.camera, model, noise_seed,
+                            r.relative_exposure);
+  r.twin_stats = MeasureBoardImage(r.twin, seen.view, layout, options);
   if (const auto found = FindBoard(r.twin, r.scene.camera, layout, detector)) {
     r.twin_corner_rms_px = found->reprojection_error_px;
   }
@@ -75,7 +117,8 @@ TwinJudgement JudgeTwins(const std::vector<TwinResult>& results) {
 }
 
 std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const CameraModel& model,
-                               const std::string& model_path, const TwinJudgement& j) {
+                               const BoardShape& shape, const std::string& model_path,
+                               const TwinJudgement& j) {
   std::ostringstream out;
   out << "# Digital twins of board photographs\n\n"
       << "Camera model `" << model_path << "`: blur sigma " << Fixed(model.psf_sigma_px, 2)
@@ -84,15 +127,17 @@ std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const Cam
       << " DN, gamma " << Fixed(model.gamma, 2) << ", fall-off k2 " << Fixed(model.vignetting_k2, 3)
       << ", read noise " << Fixed(model.read_noise_dn, 2) << " DN, shot gain "
       << Fixed(model.shot_noise_gain_dn, 4) << " DN, JPEG quality " << model.jpeg_quality << ".\n\n"
+      << BoardShapeSentence(shape) << "\n\n"
       << "Each cell is photo / twin. Levels and noise are medians over the squares' interiors "
          "(noise: rms about a plane fitted to each square), edge width the median 10-90 % rise "
          "over the edges between squares, corner RMS the reprojection error of the detected "
-         "corners at the pose solved from them.\n\n"
+         "corners at the pose solved from them on the nominal flat board (both photo and twin); "
+         "`photo on shape` is the photo's corner RMS at its pose on the fitted board shape.\n\n"
       << "Light is the scene's: each twin is rendered at the exposure that puts its paper "
          "squares at the photo's paper level (column `exposure`), so the paper level matches by "
          "construction and the ink level, noise and edges are the model's predictions.\n\n"
-      << "| photo | in fit | exposure | paper DN | ink DN | noise paper DN | noise ink DN | edge 10-90 px | corner RMS px |\n"
-      << "|---|---|---|---|---|---|---|---|---|\n";
+      << "| photo | in fit | exposure | paper DN | ink DN | noise paper DN | noise ink DN | edge 10-90 px | corner RMS px | photo on shape px |\n"
+      << "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : results) {
     const BoardImageStats &p = r.photo_stats, &t = r.twin_stats;
     out << "| " << Stem(r.photo_path) << " | " << (r.in_fit ? "yes" : "no") << " | "
@@ -103,7 +148,7 @@ std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const Cam
         << Fixed(t.noise_ink_dn, 2) << " | " << Fixed(p.edge_width_px, 2) << " / "
         << Fixed(t.edge_width_px, 2) << " | " << Fixed(r.photo_corner_rms_px, 3) << " / "
         << (r.twin_corner_rms_px ? Fixed(*r.twin_corner_rms_px, 3) : std::string("not found"))
-        << " |\n";
+        << " | " << (r.shaped ? Fixed(r.photo_corner_rms_on_shape_px, 3) : std::string("flat")) << " |\n";
   }
   auto verdict = [](bool ok) { return ok ? "within" : "OUTSIDE"; };
   out << "\n## Judgement over " << j.photos << (j.held_out ? " photos the fit did not see" : " photos (all were in the fit)")
@@ -143,6 +188,8 @@ nlohmann::json TwinReportJson(const std::vector<TwinResult>& results, const Twin
                       {"photo_stats", stats(r.photo_stats)},
                       {"twin_stats", stats(r.twin_stats)},
                       {"photo_corner_rms_px", r.photo_corner_rms_px},
+                      {"shaped", r.shaped},
+                      {"photo_corner_rms_on_shape_px", r.photo_corner_rms_on_shape_px},
                       {"twin_corner_rms_px", r.twin_corner_rms_px ? nlohmann::json(*r.twin_corner_rms_px)
                                                                   : nlohmann::json()}});
   }

@@ -2,16 +2,19 @@
 // rendered through a fitted camera model) and the statistics of photo and twin side by side.
 //
 // The corner reprojection RMS is measured the same way on both: the checkerboard detector
-// finds the corners, the pose is solved from them with the calibration, and the RMS is over
-// the 54 (or however many) corners at that pose. The twin is rendered with that calibration
-// exactly, so its RMS is the detector's noise alone; the photo's also holds what the
-// calibration's lens model does not capture.
+// finds the corners, the pose is solved from them with the calibration on the nominal flat
+// board, and the RMS is over the 54 (or however many) corners at that pose. The twin is
+// rendered with that calibration exactly and with the board shape the fit estimated
+// (scene/board_shape.h; flat when the model file has none), at the photo's pose solved on
+// that shape, so its RMS is the detector's noise plus what the shape leaves at a flat-board
+// pose; the photo's also holds whatever else the nominal board and the calibration miss.
 #pragma once
 
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "calib/board_shape_fit.h"
 #include "calib/board_stats.h"
 #include "calib/camera_fit.h"
 #include "detector/detector.h"
@@ -28,11 +31,16 @@ struct TwinResult {
   BoardImageStats photo_stats, twin_stats;
   double photo_corner_rms_px = 0;
   std::optional<double> twin_corner_rms_px;  // nullopt: the detector found no board in the twin
+  bool shaped = false;                       // the twin's board has a (non-flat) shape
+  // The photo's corner RMS at its pose on the fitted shape (= photo_corner_rms_px up to the
+  // solver when flat): how much of the photo's RMS the shape explains.
+  double photo_corner_rms_on_shape_px = 0;
 };
 
-// The twin of `photo`: its ideal view through `model` at the photo's exposure (MatchExposure),
-// noise from `noise_seed`; both measured.
-TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model,
+// The twin of `photo`: its ideal view, printed with `shape` at the photo's pose solved on that
+// shape (the photo's own view when flat), through `model` at the photo's exposure
+// (MatchExposure), noise from `noise_seed`; photo and twin measured over that view.
+TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model, const BoardShape& shape,
                     const CheckerboardLayout& layout, Detector& detector, uint64_t noise_seed,
                     const BoardStatsOptions& options = {});
 
@@ -52,7 +60,8 @@ TwinJudgement JudgeTwins(const std::vector<TwinResult>& results);
 
 // report.md: the model, one row per photo (photo | twin for each statistic), the judgement.
 std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const CameraModel& model,
-                               const std::string& model_path, const TwinJudgement& judgement);
+                               const BoardShape& shape, const std::string& model_path,
+                               const TwinJudgement& judgement);
 // twin_stats.json: the same numbers.
 nlohmann::json TwinReportJson(const std::vector<TwinResult>& results, const TwinJudgement& judgement);
 

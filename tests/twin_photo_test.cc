@@ -1,11 +1,12 @@
 // `ringsim camera fit` and `ringsim twin` end to end on real photographs: OpenCV's
 // left01-14.jpg (opencv-doc) with their own calibration (left_intrinsics.yml). The model is
 // fitted on five photos and judged on the eight it did not see (bright and dark ones), against issue 13's targets:
-// median twin/photo ratios of noise and edge width in [0.8, 1.25], levels within 10 DN.
-// (The corner-RMS target is not met: see docs/camera_model.md.) Bad input gives one error
-// line and writes nothing.
+// median twin/photo ratios of noise and edge width in [0.8, 1.25], levels within 10 DN, corner
+// reprojection RMS within 2x (the board shape of step 9 fitted on the five, rendered in the
+// twins). Bad input gives one error line and writes nothing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -69,6 +70,21 @@ TEST_F(TwinPhotoTest, TwinsOfPhotosTheFitDidNotSeeMatchThem) {
   EXPECT_TRUE(j["noise_ok"].get<bool>()) << j.dump();
   EXPECT_TRUE(j["width_ok"].get<bool>()) << j.dump();
   EXPECT_TRUE(j["levels_ok"].get<bool>()) << j.dump();
+  EXPECT_TRUE(j["rms_ok"].get<bool>()) << j.dump();
+  // The shape fitted on five photos explains part of the other photos' corner RMS: their
+  // corners sit closer to the fitted board than to the nominal flat one.
+  std::vector<double> flat, shaped;
+  for (const auto& photo : stats["photos"]) {
+    if (photo["in_fit"].get<bool>()) continue;
+    EXPECT_TRUE(photo["shaped"].get<bool>()) << photo["photo"];
+    flat.push_back(photo["photo_corner_rms_px"].get<double>());
+    shaped.push_back(photo["photo_corner_rms_on_shape_px"].get<double>());
+  }
+  std::sort(flat.begin(), flat.end());
+  std::sort(shaped.begin(), shaped.end());
+  ASSERT_EQ(flat.size(), 8u);
+  EXPECT_LT(shaped[4], /*explained_share=*/0.9 * flat[4]);
+  EXPECT_GE(stats["board_shape"]["height_degree"].get<int>() + stats["board_shape"]["inplane_degree"].get<int>(), 1);
   for (const auto& photo : stats["photos"]) {
     EXPECT_FALSE(photo["twin_corner_rms_px"].is_null()) << photo["photo"] << ": no board in the twin";
   }

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/rng.h"
+#include "scene/board_shape.h"
 #include "scene/camera_model.h"
 #include "tools/commands.h"
 
@@ -24,6 +25,7 @@ struct CameraFitCliOptions {
   std::string out;
   int iterations = CameraFitOptions().iterations;
   uint64_t seed = 1;
+  bool flat_board = false;
   std::vector<std::string> images;
 };
 
@@ -56,6 +58,7 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
   CameraFitOptions options;
   options.iterations = cli.iterations;
   options.noise_seed = cli.seed;
+  options.fit_board_shape = !cli.flat_board;
   const CameraFitSummary fit = FitCameraModel(photos, board.layout, options);
 
   nlohmann::json fit_json;
@@ -75,10 +78,24 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
                          {"noise_rms_dn2", fit.noise_rms_dn2},
                          {"width_slope_px", fit.width_slope_px},
                          {"jpeg_table_error", fit.jpeg_table_error}};
+  nlohmann::json candidates = nlohmann::json::array();
+  for (const auto& c : fit.board.candidates) {
+    candidates.push_back({{"height_degree", c.height_degree},
+                          {"inplane_degree", c.inplane_degree},
+                          {"terms", c.terms},
+                          {"cv_rms_px", c.cv_rms_px}});
+  }
+  fit_json["board_shape"] = {{"fitted", options.fit_board_shape},
+                             {"flat_cv_rms_px", fit.board.flat_cv_rms_px},
+                             {"cv_rms_px", fit.board.cv_rms_px},
+                             {"flat_rms_px", fit.board.flat_rms_px},
+                             {"shaped_rms_px", fit.board.shaped_rms_px},
+                             {"candidates", candidates}};
   // JSON is YAML: the `fit:` section is one flow mapping the loader skips.
   const std::string text = "# ringsim camera fit: a camera model for scenes (`camera_model: " +
                            cli.out + "`), scene/camera_model.h\n" +
-                           CameraModelToYaml(fit.model) + "fit: " + fit_json.dump() + "\n";
+                           CameraModelToYaml(fit.model) + BoardShapeToYaml(fit.board.shape) +
+                           "fit: " + fit_json.dump() + "\n";
   WriteFileAtomic(cli.out, text);
 
   const CameraModel& m = fit.model;
@@ -101,6 +118,21 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
                 fit.jpeg_table_error);
   } else {
     std::printf("  JPEG              none (lossless input)\n");
+  }
+  if (!options.fit_board_shape) {
+    std::printf("  board shape       the nominal flat board (--flat-board)\n");
+  } else if (fit.board.candidates.empty()) {
+    std::printf("  board shape       the nominal flat board (%d photos: cross-validation needs %d)\n",
+                fit.photos, options.board_shape.min_views);
+  } else {
+    std::vector<double> flat = fit.board.flat_rms_px, shaped = fit.board.shaped_rms_px;
+    std::printf("  board shape       height degree %d, in-plane degree %d (%d terms) by leave-one-photo-out "
+                "cross-validation: corner RMS of the left-out photo %.3f px flat -> %.3f px; in sample "
+                "median %.3f -> %.3f px\n",
+                fit.board.shape.height_degree, fit.board.shape.inplane_degree,
+                BoardShapeHeightTerms(fit.board.shape.height_degree) +
+                    BoardShapeInplaneTerms(fit.board.shape.inplane_degree),
+                fit.board.flat_cv_rms_px, fit.board.cv_rms_px, MedianOf(flat), MedianOf(shaped));
   }
   std::printf("fit quality: medians over the photos and over their twins (each at its photo's "
               "exposure, so paper matches by construction) after %d rounds\n",
@@ -131,6 +163,8 @@ void AddCameraCommand(CLI::App& app) {
   fit->add_option("--iterations", options->iterations, "Refinement rounds by simulation")
       ->capture_default_str();
   fit->add_option("--seed", options->seed, "Seed of the twins' noise")->capture_default_str();
+  fit->add_flag("--flat-board", options->flat_board,
+                "Do not fit the board's shape (step 9): the nominal flat board");
   fit->add_option("images", options->images, "Photographs of the board (PNG or JPEG)")->required();
   fit->callback([options] { RunCameraFit(*options); });
 }

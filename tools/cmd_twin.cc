@@ -17,6 +17,7 @@
 #include "render/camera_response.h"
 #include "render/image_io.h"
 #include "render/label.h"
+#include "scene/board_shape.h"
 #include "scene/camera_model.h"
 #include "tools/commands.h"
 
@@ -50,6 +51,7 @@ void RunTwin(const TwinCliOptions& cli) {
   const CameraIntrinsics camera = LoadCameraFile(cli.camera);
   camera.Check(cli.camera);
   const CameraModel model = LoadCameraModelFile(cli.camera_model);
+  const BoardShape shape = LoadBoardShapeFile(cli.camera_model);
   const std::set<std::string> fit_names = FitPhotoNames(cli.camera_model);
   BoardDetector board = LoadBoardDetector(cli.detector_config);
   std::set<std::string> stems;
@@ -67,7 +69,7 @@ void RunTwin(const TwinCliOptions& cli) {
     const std::string& path = cli.images[i];
     const BoardPhoto photo = LoadBoardPhoto(path, camera, board.layout, *board.detector,
                                             DeriveSeed(cli.seed, 1000 + i));
-    TwinResult r = MakeTwin(photo, model, board.layout, *board.detector, DeriveSeed(cli.seed, i));
+    TwinResult r = MakeTwin(photo, model, shape, board.layout, *board.detector, DeriveSeed(cli.seed, i));
     r.in_fit = fit_names.count(FileName(path)) > 0;
     const std::string stem = std::filesystem::path(path).stem().string();
     FrameLabelInfo info;
@@ -79,6 +81,7 @@ void RunTwin(const TwinCliOptions& cli) {
     label["camera_model"] = CameraModelToJson(model);
     label["twin_of"] = path;
     label["relative_exposure"] = r.relative_exposure;
+    if (r.shaped) label["board_shape_of"] = cli.camera_model;
     const std::string label_text = label.dump(2) + "\n";
     WritePng8(cli.out + "/" + stem + ".png", r.twin, {{"ringsim.label", label.dump()}});
     WriteFileAtomic(cli.out + "/" + stem + ".json", label_text);
@@ -90,8 +93,14 @@ void RunTwin(const TwinCliOptions& cli) {
   }
   const TwinJudgement judgement = JudgeTwins(results);
   WriteFileAtomic(cli.out + "/report.md",
-                  TwinReportMarkdown(results, model, cli.camera_model, judgement));
-  WriteFileAtomic(cli.out + "/twin_stats.json", TwinReportJson(results, judgement).dump(2) + "\n");
+                  TwinReportMarkdown(results, model, shape, cli.camera_model, judgement));
+  nlohmann::json stats = TwinReportJson(results, judgement);
+  stats["board_shape"] = {{"half_extent_m", shape.half_extent_m},
+                          {"height_degree", shape.height_degree},
+                          {"inplane_degree", shape.inplane_degree},
+                          {"height_mm", shape.height_mm},
+                          {"inplane_mm", shape.inplane_mm}};
+  WriteFileAtomic(cli.out + "/twin_stats.json", stats.dump(2) + "\n");
   std::printf("judged on %d photos%s: noise twin/photo %.3f (paper) %.3f (ink), edge width %.3f, "
               "levels |diff| %.1f / %.1f DN, corner RMS %.3f -> %s/report.md\n",
               judgement.photos, judgement.held_out ? " the fit did not see" : " (all in the fit)",
