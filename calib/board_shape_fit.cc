@@ -239,8 +239,17 @@ BoardShapeFitSummary FitBoardShape(const std::vector<BoardCornerView>& views,
   std::vector<const BoardCornerView*> all;
   for (const auto& v : views) all.push_back(&v);
   std::vector<PoseParams> poses;
-  out.shape = MakeShape(layout, half_extent_m, FitShapeCoefficients(all, camera, half_extent_m, layout, &poses));
-  out.shape.Check();
+  const BoardShape fitted =
+      MakeShape(layout, half_extent_m, FitShapeCoefficients(all, camera, half_extent_m, layout, &poses));
+  bool usable = true;  // a degenerate fit (coefficients out of BoardShape's range) keeps the flat board
+  for (const auto* list : {&fitted.height_mm, &fitted.inplane_mm}) {
+    for (double c : *list) usable = usable && std::isfinite(c) && std::abs(c) <= 50;
+  }
+  if (!usable) {
+    out.cv_rms_px = out.flat_cv_rms_px;
+    return out;
+  }
+  out.shape = fitted;
   for (size_t j = 0; j < views.size(); ++j) {
     SolveShapedBoardPose(views[j], out.shape, camera, &out.shaped_rms_px[j]);
   }

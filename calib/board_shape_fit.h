@@ -14,7 +14,10 @@
 // degree pair, the shape fitted on all photos but one, the left-out photo's pose solved on
 // it, its corners' residuals pooled; the pair of fewest terms whose cross-validated RMS is
 // within `parsimony` of the lowest wins (the flat board is the pair (0, 0)). The chosen shape is
-// then fitted on every photo.
+// then fitted on every photo (a degenerate fit, coefficients beyond +-50 mm, keeps the flat
+// board). Corners are matched by name: a board symmetric under a half turn (squares_x +
+// squares_y even) can be found turned in some photos, and the fit would then mix the two
+// orientations; use an asymmetric board (OpenCV's 10 x 7 is).
 #pragma once
 
 #include <Eigen/Core>
