@@ -57,12 +57,16 @@ class CheckerboardDetector : public Detector {
     // on the image with boards 0..k-1 painted out, which leaves board k's own pixels untouched.
     cv::Mat grey = input;
     std::vector<MarkerDetection> detections;
+    over_budget_ = false;
+    start_ = start;
     for (int board = 0; board < options_.max_boards; ++board) {
       std::vector<Eigen::Vector2d> grid;
       std::optional<MarkerDetection> det = DetectOne(grey, camera, &grid);
+      if (BudgetUsed()) over_budget_ = true;
       if (!det) break;
       det->time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
       detections.push_back(std::move(*det));
+      if (over_budget_) break;  // no further board
       if (board + 1 < options_.max_boards) {
         if (grey.data == input.data) grey = input.clone();
         PaintOver(grid, &grey);
@@ -71,9 +75,47 @@ class CheckerboardDetector : public Detector {
     return detections;
   }
 
+  bool LastOverBudget() const override { return over_budget_; }
+
  private:
+  bool BudgetUsed() const {
+    return options_.time_budget_ms > 0 &&
+           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count() >=
+               options_.time_budget_ms;
+  }
+
+  int ClassicFlags() const {
+    int flags = 0;
+    if (options_.adaptive_thresh) flags |= cv::CALIB_CB_ADAPTIVE_THRESH;
+    if (options_.normalize_image) flags |= cv::CALIB_CB_NORMALIZE_IMAGE;
+    if (options_.filter_quads) flags |= cv::CALIB_CB_FILTER_QUADS;
+    if (options_.fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
+    return flags;
+  }
+
+  // The classic search, bounded by search_max_side_px (see the option): on a shrunk copy
+  // first, corners mapped back to full-image pixels (OpenCV's pixel centres are integers at
+  // both scales); the full image when that finds nothing and the budget allows.
+  bool FindClassic(const cv::Mat& grey, const cv::Size& pattern, std::vector<cv::Point2f>* found) {
+    const int side = std::max(grey.cols, grey.rows);
+    if (options_.search_max_side_px > 0 && side > options_.search_max_side_px) {
+      const double f = static_cast<double>(options_.search_max_side_px) / side;
+      cv::Mat small;
+      cv::resize(grey, small, cv::Size(), f, f, cv::INTER_AREA);
+      const double sx = static_cast<double>(grey.cols) / small.cols, sy = static_cast<double>(grey.rows) / small.rows;
+      if (cv::findChessboardCorners(small, pattern, *found, ClassicFlags())) {
+        for (cv::Point2f& p : *found) {
+          p = cv::Point2f(static_cast<float>((p.x + 0.5) * sx - 0.5), static_cast<float>((p.y + 0.5) * sy - 0.5));
+        }
+        return true;
+      }
+      if (BudgetUsed()) return false;
+    }
+    return cv::findChessboardCorners(grey, pattern, *found, ClassicFlags());
+  }
+
   std::optional<MarkerDetection> DetectOne(const cv::Mat& grey, const CameraIntrinsics& camera,
-                                           std::vector<Eigen::Vector2d>* grid_out) const {
+                                           std::vector<Eigen::Vector2d>* grid_out) {
     const int cols = options_.layout.squares_x - 1, rows = options_.layout.squares_y - 1;
     const cv::Size pattern(cols, rows);
     std::vector<cv::Point2f> found;
@@ -86,12 +128,7 @@ class CheckerboardDetector : public Detector {
       if (options_.sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
       ok = cv::findChessboardCornersSB(grey, pattern, found, flags);
     } else {
-      int flags = 0;
-      if (options_.adaptive_thresh) flags |= cv::CALIB_CB_ADAPTIVE_THRESH;
-      if (options_.normalize_image) flags |= cv::CALIB_CB_NORMALIZE_IMAGE;
-      if (options_.filter_quads) flags |= cv::CALIB_CB_FILTER_QUADS;
-      if (options_.fast_check) flags |= cv::CALIB_CB_FAST_CHECK;
-      ok = cv::findChessboardCorners(grey, pattern, found, flags);
+      ok = FindClassic(grey, pattern, &found);
       // Step 2. Sub-pixel refinement (the paper's cornerSubPix).
       if (ok) {
         int half = options_.subpix_half_window_px;
@@ -225,6 +262,8 @@ class CheckerboardDetector : public Detector {
 
   CheckerboardDetectorOptions options_;
   std::vector<NamedPoint3d> corners_m_;
+  std::chrono::steady_clock::time_point start_;
+  bool over_budget_ = false;
 };
 
 }  // namespace
@@ -252,6 +291,10 @@ void CheckerboardDetectorOptions::Check(const std::string& file) const {
   if (!(layout.square_m > 0) || !(layout.square_m <= 1e3)) fail("square_mm", "must be in (0, 10^6] mm");
   if (!(subpix_epsilon_px > 0)) fail("subpix_epsilon_px", "must be > 0");
   if (max_boards < 1 || max_boards > 64) fail("max_boards", "must be in [1, 64]");
+  if (!(time_budget_ms >= 0) || !std::isfinite(time_budget_ms)) fail("time_budget_ms", "must be finite and >= 0 (0: none)");
+  if (search_max_side_px != 0 && (search_max_side_px < 64 || search_max_side_px > 65536)) {
+    fail("search_max_side_px", "must be 0 (off) or in [64, 65536]");
+  }
 }
 
 CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
@@ -259,7 +302,8 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   node.CheckKeys({"squares", "inner_corners", "square_mm", "method", "adaptive_thresh",
                   "normalize_image", "filter_quads", "fast_check", "subpix_half_window_px",
                   "subpix_max_iterations", "subpix_epsilon_px", "sb_exhaustive", "sb_accuracy",
-                  "estimate_pose", "pose_method", "max_boards", "max_image_pixels"});
+                  "estimate_pose", "pose_method", "max_boards", "max_image_pixels",
+                  "time_budget_ms", "search_max_side_px"});
   if (node.Has("squares") && node.Has("inner_corners")) {
     throw node.MakeError("inner_corners", "give either squares or inner_corners, not both");
   }
@@ -301,6 +345,10 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   o.sb_accuracy = node.Boolean("sb_accuracy", o.sb_accuracy);
   o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
   o.max_boards = node.Integer("max_boards", o.max_boards, 1, 64);
+  o.time_budget_ms = node.Number("time_budget_ms", o.time_budget_ms, 0, 1e9, false);
+  if (node.Has("search_max_side_px")) {
+    o.search_max_side_px = node.Integer("search_max_side_px", o.search_max_side_px, 0, 65536);
+  }
   if (node.Has("pose_method")) {
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
                                     node.KeyPath("pose_method"));

@@ -58,6 +58,19 @@ struct CheckerboardDetectorOptions {
   // took over 300 s on 20000^2 (issue 16); a larger image is refused with an Error naming
   // this key, not searched for minutes.
   int64_t max_image_pixels = int64_t{1} << 24;
+  // Time budget of one Detect call, ms of wall time, >= 0 (0: none). Default 10000. OpenCV's
+  // search cannot be interrupted, so the budget is checked between its calls: a call that
+  // has used it up searches no further board (max_boards > 1) and no full-resolution retry
+  // (search_max_side_px), and reports it (Detector::LastOverBudget: `ringsim detect` prints
+  // "over_budget": true, `ringsim bench` counts the frames).
+  double time_budget_ms = 10000;
+  // Bounded search (classic method), px, 0 or >= 64 (0: off, the default, the paper's
+  // search at full resolution). When the image's longer side exceeds it, the corners are
+  // found on a copy shrunk (area average) to that side, then refined by cornerSubPix on the
+  // full image; the search's cost then no longer grows with the image (OpenCV's classic
+  // search took 58-400 s on 2048 x 2048 physical frames, issue 14). When the shrunk search
+  // finds no board, the full image is searched while the time budget lasts.
+  int search_max_side_px = 0;
 
   void Check(const std::string& file = "") const;  // throws Error(file, key, ...)
 };

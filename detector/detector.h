@@ -25,6 +25,9 @@ class Detector {
   // Per-step times of the last Detect call, ms, in step order (`ringsim bench` prints their
   // medians); empty for a detector that does not time its steps.
   virtual std::vector<std::pair<std::string, double>> LastStepMs() const { return {}; }
+  // True when the last Detect call used up the detector's time budget (an option of the
+  // detectors that have one: checkerboard `time_budget_ms`), so it stopped searching early.
+  virtual bool LastOverBudget() const { return false; }
 };
 
 struct DetectorRequest {

@@ -61,6 +61,8 @@ TEST(DetectorOptions, BadOptionsNameFileAndKey) {
   ExpectError("checkerboard", "method: magic\n", "method");
   ExpectError("checkerboard", "square_mm: -3\n", "square_mm");
   ExpectError("checkerboard", "pose_method: dlt\n", "pose_method");
+  ExpectError("checkerboard", "time_budget_ms: -1\n", "time_budget_ms");
+  ExpectError("checkerboard", "search_max_side_px: 10\n", "search_max_side_px");
 }
 
 TEST(DetectorOptions, UnknownDetectorName) {

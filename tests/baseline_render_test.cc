@@ -16,6 +16,7 @@
 #include "core/config.h"
 #include "core/json_io.h"
 #include "core/rng.h"
+#include "detector/checkerboard_detector.h"
 #include "detector/detector.h"
 #include "render/label.h"
 #include "render/renderer.h"
@@ -275,6 +276,84 @@ TEST(CheckerboardBoards, EveryBoardOnceWhenAsked) {
     }
     for (int b = 0; b < 3; ++b) EXPECT_EQ(matched[b], 1) << yaml << " board " << b;
   }
+}
+
+// Issue 14: the checkerboard's time budget and bounded search. A budget used up by the first
+// search stops the search for further boards and is reported (Detector::LastOverBudget); the
+// first board is still searched whole. The bounded search (search_max_side_px) finds the
+// corners on a shrunk copy and refines them on the full image: within 0.05 px of the
+// full-resolution search.
+TEST(CheckerboardBudget, BudgetStopsFurtherBoardsAndIsReported) {
+  const auto model = CreateMarkerModel(Spec("checkerboard", 0.09), "test");
+  Scene scene;
+  scene.source_file = "baseline_render_test";
+  scene.camera = SmallCamera();
+  for (const double x : {-0.1, 0.1}) {
+    const Rigid3d pose = FacingPose(10, 20, 5, 0.7, {0, 0});
+    scene.markers.push_back({model, Rigid3d(pose.rotation, pose.translation + Eigen::Vector3d(x, 0, 0))});
+  }
+  scene.background.reflectance = 0.5;
+  RenderOptions options;
+  options.samples_per_pixel = 16;
+  options.sample_seed = 5;
+  options.auxiliary = false;
+  const ImageU8 image = IdealGrey8(RenderFrame(scene, options).radiance);
+  auto detector = [&](const std::string& yaml) {
+    DetectorRequest request;
+    request.name = "checkerboard";
+    request.size_m = 0.09;
+    request.options = ConfigNode::FromString(yaml, "budget.yaml");
+    return CreateDetector(request);
+  };
+  auto within = detector("max_boards: 2\n");
+  EXPECT_EQ(within->Detect(image, SmallCamera()).size(), 2u);
+  EXPECT_FALSE(within->LastOverBudget());
+  auto spent = detector("max_boards: 2\ntime_budget_ms: 0.000001\n");
+  EXPECT_EQ(spent->Detect(image, SmallCamera()).size(), 1u);
+  EXPECT_TRUE(spent->LastOverBudget());
+  // The default budget, 10 s; 0 turns it off.
+  EXPECT_EQ(CheckerboardDetectorOptions().time_budget_ms, 10000);
+  auto unlimited = detector("max_boards: 2\ntime_budget_ms: 0\n");
+  EXPECT_EQ(unlimited->Detect(image, SmallCamera()).size(), 2u);
+  EXPECT_FALSE(unlimited->LastOverBudget());
+}
+
+TEST(CheckerboardBudget, BoundedSearchKeepsTheCorners) {
+  const auto model = CreateMarkerModel(Spec("checkerboard", 0.09), "test");
+  Rng rng(8);
+  int compared = 0;
+  for (int view = 0; view < 4; ++view) {
+    Scene scene;
+    scene.source_file = "baseline_render_test";
+    scene.camera = SmallCamera();
+    scene.markers.push_back({model, FacingPose(rng.Uniform(0, 30), rng.Uniform(0, 360), rng.Uniform(-20, 20), 0.45, {0, 0})});
+    scene.background.reflectance = 0.5;
+    RenderOptions options;
+    options.samples_per_pixel = 16;
+    options.sample_seed = 5;
+    options.auxiliary = false;
+    const ImageU8 image = IdealGrey8(RenderFrame(scene, options).radiance);
+    auto detect = [&](const std::string& yaml) {
+      DetectorRequest request;
+      request.name = "checkerboard";
+      request.size_m = 0.09;
+      if (!yaml.empty()) request.options = ConfigNode::FromString(yaml, "bounded.yaml");
+      return CreateDetector(request)->Detect(image, SmallCamera());
+    };
+    const auto full = detect("");
+    const auto bounded = detect("search_max_side_px: 320\n");
+    ASSERT_EQ(full.size(), 1u) << "view " << view;
+    ASSERT_EQ(bounded.size(), 1u) << "view " << view;
+    ASSERT_EQ(full[0].keypoints.size(), bounded[0].keypoints.size());
+    double worst = 0;
+    for (size_t k = 0; k < full[0].keypoints.size(); ++k) {
+      ASSERT_EQ(full[0].keypoints[k].name, bounded[0].keypoints[k].name);
+      worst = std::max(worst, (full[0].keypoints[k].image_px - bounded[0].keypoints[k].image_px).norm());
+    }
+    EXPECT_LT(worst, 0.05) << "view " << view;
+    ++compared;
+  }
+  EXPECT_EQ(compared, 4);
 }
 
 }  // namespace

@@ -166,6 +166,8 @@ void RunDetect(const DetectOptions& options) {
       for (const auto& d : detections) list.push_back(DetectionToJson(d));
       line["detections"] = list;
       line["time_ms"] = ms;
+      // The detector stopped early on its time budget (checkerboard time_budget_ms).
+      if (detector.LastOverBudget()) line["over_budget"] = true;
       // Per-step times of detectors that time their steps (the ring detector's steps, retries
       // and small-marker pass), so a slow image shows where its time went.
       const auto steps = detector.LastStepMs();
