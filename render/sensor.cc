@@ -6,6 +6,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <vector>
 
 #include "core/rng.h"
 #include "render/optics.h"
@@ -42,12 +43,67 @@ double StandardNormal(PixelRng& rng) {
   return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
 }
 
+// Standard normal by the ziggurat method (Marsaglia and Tsang 2000, in Doornik's 2005 form
+// ZIGNOR: 128 layers, R = 3.442619855899, V = 9.91256303526217e-3), exact in distribution
+// like Box-Muller: one 64-bit draw (7 bits pick the layer, 53 the abscissa) is accepted in
+// about 98.8 % of calls with no log, sqrt or cos; the wedges take one exp, the tail two logs.
+// The temporal noise uses it (Box-Muller cost a third of the sweep's sensor stage).
+class Ziggurat {
+ public:
+  static const Ziggurat& Get() {
+    static const Ziggurat table;
+    return table;
+  }
+  double Draw(PixelRng& rng) const {
+    for (;;) {
+      const uint64_t bits = rng();
+      const int i = static_cast<int>(bits & 0x7f);
+      const double u = static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0;  // [-1, 1)
+      if (std::abs(u) < ratio_[i]) return u * x_[i];  // inside the layer's rectangle
+      if (i == 0) return Tail(rng, u < 0);
+      const double x = u * x_[i];
+      if (f_[i + 1] + Uniform(rng) * (f_[i] - f_[i + 1]) < std::exp(-0.5 * x * x)) return x;
+    }
+  }
+
+ private:
+  static constexpr int kLayers = 128;
+  static constexpr double kR = 3.442619855899;
+  static constexpr double kV = 9.91256303526217e-3;
+  Ziggurat() {
+    double f = std::exp(-0.5 * kR * kR);
+    x_[0] = kV / f;  // the base layer (rectangle and tail) as a rectangle of area V
+    x_[1] = kR;
+    x_[kLayers] = 0;
+    for (int i = 2; i < kLayers; ++i) {
+      x_[i] = std::sqrt(-2 * std::log(kV / x_[i - 1] + f));
+      f = std::exp(-0.5 * x_[i] * x_[i]);
+    }
+    for (int i = 0; i < kLayers; ++i) ratio_[i] = x_[i + 1] / x_[i];
+    for (int i = 0; i <= kLayers; ++i) f_[i] = std::exp(-0.5 * x_[i] * x_[i]);
+  }
+  static double Uniform(PixelRng& rng) { return (static_cast<double>(rng() >> 11) + 0.5) * 0x1.0p-53; }  // (0, 1)
+  static double Tail(PixelRng& rng, bool negative) {  // |x| > R (Marsaglia 1964)
+    double x, y;
+    do {
+      x = std::log(Uniform(rng)) / kR;
+      y = std::log(Uniform(rng));
+    } while (-2 * y < x * x);
+    return negative ? x - kR : kR - x;
+  }
+  double x_[kLayers + 1];
+  double ratio_[kLayers];
+  double f_[kLayers + 1];
+};
+
+double TemporalNormal(PixelRng& rng) { return Ziggurat::Get().Draw(rng); }
+
 double PoissonDraw(double mean, PixelRng& rng) {
   if (mean <= 0) return 0;
   if (mean <= kExactPoissonMaxMean) {
     return static_cast<double>(std::poisson_distribution<int64_t>(mean)(rng));
   }
-  return std::max(0.0, std::round(mean + std::sqrt(mean) * StandardNormal(rng)));
+  return std::max(0.0, std::round(mean + std::sqrt(mean) * TemporalNormal(rng)));
 }
 
 // Separate streams for the two patterns and the temporal noise.
@@ -94,6 +150,13 @@ std::shared_ptr<const PatternPair> CachedPatterns(int width, int height, uint64_
 
 }  // namespace
 
+std::vector<double> TemporalNoiseNormals(uint64_t seed, size_t count) {
+  PixelRng rng(seed);
+  std::vector<double> out(count);
+  for (double& v : out) v = TemporalNormal(rng);
+  return out;
+}
+
 ImageF FixedPattern(int width, int height, uint64_t fixed_pattern_seed, int which) {
   RINGSIM_CHECK(which == 0 || which == 1);
   const uint64_t stream = which == 0 ? kPrnuStream : kDsnuStream;
@@ -139,7 +202,7 @@ SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sen
           n = sensor.full_well_e;
           ++local_saturated;
         }
-        double v = n + sensor.read_noise_e * StandardNormal(rng);
+        double v = n + sensor.read_noise_e * TemporalNormal(rng);
         if (use_dsnu) v += sensor.dsnu_e * patterns->dsnu(x, y);
         double dn = std::round(sensor.black_level_dn + sensor.gain_dn_per_e * v);
         if (dn < 0 || dn > max_dn) {
@@ -164,25 +227,27 @@ SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sen
   return out;
 }
 
-ImageU8 ScaleDnTo8(const ImageU16& raw_dn, int bit_depth) {
+namespace {
+// out = min(full, round(dn * full / (2^bit_depth - 1))) for every dn by one table of the same
+// expression (the same values as computing it per pixel, at a fraction of the cost).
+template <typename T>
+Image<T> ScaleDn(const ImageU16& raw_dn, int bit_depth, double full) {
   RINGSIM_CHECK(bit_depth >= 1 && bit_depth <= 16);
-  const double scale = 255.0 / (std::ldexp(1.0, bit_depth) - 1);
-  ImageU8 out(raw_dn.width(), raw_dn.height());
-  for (size_t i = 0; i < raw_dn.size(); ++i) {
-    out.data()[i] = static_cast<uint8_t>(std::min(255.0, std::round(raw_dn.data()[i] * scale)));
+  const double scale = full / (std::ldexp(1.0, bit_depth) - 1);
+  std::vector<T> table(65536);
+  for (size_t v = 0; v < table.size(); ++v) {
+    table[v] = static_cast<T>(std::min(full, std::round(static_cast<double>(v) * scale)));
   }
+  Image<T> out(raw_dn.width(), raw_dn.height());
+  for (size_t i = 0; i < raw_dn.size(); ++i) out.data()[i] = table[raw_dn.data()[i]];
   return out;
 }
+}  // namespace
+
+ImageU8 ScaleDnTo8(const ImageU16& raw_dn, int bit_depth) { return ScaleDn<uint8_t>(raw_dn, bit_depth, 255.0); }
 
 ImageU16 ScaleDnTo16(const ImageU16& raw_dn, int bit_depth) {
-  RINGSIM_CHECK(bit_depth >= 1 && bit_depth <= 16);
-  const double scale = 65535.0 / (std::ldexp(1.0, bit_depth) - 1);
-  ImageU16 out(raw_dn.width(), raw_dn.height());
-  for (size_t i = 0; i < raw_dn.size(); ++i) {
-    out.data()[i] =
-        static_cast<uint16_t>(std::min(65535.0, std::round(raw_dn.data()[i] * scale)));
-  }
-  return out;
+  return ScaleDn<uint16_t>(raw_dn, bit_depth, 65535.0);
 }
 
 }  // namespace ringsim

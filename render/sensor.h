@@ -16,10 +16,16 @@
 // with DeriveSeed(frame_seed, i), so the bytes do not depend on the thread count or on how
 // the image is split. Poisson draws are exact (std::poisson_distribution) up to a mean of
 // kExactPoissonMaxMean electrons, a rounded normal N(mu, mu) above (its error in any moment
-// the tests measure is far below the shot noise itself).
+// the tests measure is far below the shot noise itself). The temporal noise's normals come
+// from a ziggurat generator (exact in distribution); before issue 14 they came from
+// Box-Muller on the same per-pixel streams, so frames (and every result published before
+// then) differ from today's in their noise values, not in their statistics. The fixed
+// patterns still use Box-Muller: a camera unit keeps its P and D.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "core/image.h"
 #include "scene/physics_config.h"
@@ -49,6 +55,11 @@ SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sen
 // Step 6 alone: ADC counts at `bit_depth` scaled to 8 or 16 bit full scale.
 ImageU8 ScaleDnTo8(const ImageU16& raw_dn, int bit_depth);
 ImageU16 ScaleDnTo16(const ImageU16& raw_dn, int bit_depth);
+
+// `count` draws of the temporal noise's standard normal generator from the stream seeded
+// with `seed` (the per-pixel streams are seeded with DeriveSeed(frame_seed, i)): for tests
+// of its distribution.
+std::vector<double> TemporalNoiseNormals(uint64_t seed, size_t count);
 
 // The fixed patterns (P for PRNU, D for DSNU) of a width x height sensor, N(0, 1) per pixel.
 ImageF FixedPattern(int width, int height, uint64_t fixed_pattern_seed, int which /*0: P, 1: D*/);
