@@ -1,9 +1,9 @@
 #include "calib/board_photo.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/image_header.h"
+#include "render/image_codec.h"
 #include "detector/checkerboard_detector.h"
 
 namespace ringsim {
@@ -30,21 +30,19 @@ BoardPhoto LoadBoardPhoto(const std::string& path, const CameraIntrinsics& camer
                           const CheckerboardLayout& layout, Detector& detector, uint64_t seed,
                           const BoardViewOptions& options) {
   if (!FileExists(path)) throw Error(path, "", "image file not found");
-  // No EXIF rotation: the calibration belongs to the sensor's own orientation.
-  const cv::Mat grey = cv::imread(path, cv::IMREAD_GRAYSCALE | cv::IMREAD_IGNORE_ORIENTATION);
-  if (grey.empty() || grey.type() != CV_8UC1) {
-    throw Error(path, "", "cannot read an 8-bit image (the camera model is fitted in 8-bit DN)");
-  }
-  if (grey.cols != camera.width || grey.rows != camera.height) {
-    throw Error(path, "", "image is " + std::to_string(grey.cols) + "x" + std::to_string(grey.rows) +
-                              " but the camera is " + std::to_string(camera.width) + "x" +
-                              std::to_string(camera.height));
-  }
+  // No EXIF rotation: the calibration belongs to the sensor's own orientation. PNG or JPEG
+  // (render/image_codec.h); a 16-bit PNG keeps its high bytes, as cv::imread did.
+  const std::string bytes = ReadFileBytes(path);
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
   BoardPhoto photo;
   photo.path = path;
-  photo.image = ImageU8(grey.cols, grey.rows);
-  for (int y = 0; y < grey.rows; ++y) {
-    std::copy(grey.ptr<uint8_t>(y), grey.ptr<uint8_t>(y) + grey.cols, photo.image.row(y));
+  const ImageHeader header = ReadImageHeader(data, bytes.size(), path);
+  CheckImageBytes(header, data, bytes.size(), ImageLimits(), path);  // one-line errors (issue 16)
+  photo.image = DecodeGreyPngOrJpeg(data, bytes.size(), header, path, /*keep_16bit=*/false).grey8;
+  if (photo.image.width() != camera.width || photo.image.height() != camera.height) {
+    throw Error(path, "", "image is " + std::to_string(photo.image.width()) + "x" +
+                              std::to_string(photo.image.height()) + " but the camera is " +
+                              std::to_string(camera.width) + "x" + std::to_string(camera.height));
   }
   const auto board = FindBoard(photo.image, camera, layout, detector);
   if (!board) {

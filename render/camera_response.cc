@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <random>
 
+#include "render/image_codec.h"
 #include "render/optics.h"
 
 namespace ringsim {
@@ -78,18 +78,11 @@ nlohmann::json CameraModelToJson(const CameraModel& m) {
 
 std::vector<uint8_t> EncodeJpeg(const ImageU8& image, int quality) {
   RINGSIM_CHECK(quality >= 1 && quality <= 100);
-  const cv::Mat mat(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
-  std::vector<uint8_t> bytes;
-  RINGSIM_CHECK(cv::imencode(".jpg", mat, bytes, {cv::IMWRITE_JPEG_QUALITY, quality}));
-  return bytes;
+  return EncodeGreyJpeg(image, quality);
 }
 
 ImageU8 DecodeJpeg(const std::vector<uint8_t>& bytes) {
-  const cv::Mat mat = cv::imdecode(bytes, cv::IMREAD_GRAYSCALE);
-  RINGSIM_CHECK(!mat.empty());
-  ImageU8 out(mat.cols, mat.rows);
-  for (int y = 0; y < mat.rows; ++y) std::copy(mat.ptr<uint8_t>(y), mat.ptr<uint8_t>(y) + mat.cols, out.row(y));
-  return out;
+  return DecodeGreyJpeg(bytes.data(), bytes.size(), "JPEG round trip");
 }
 
 ImageU8 JpegRoundTrip(const ImageU8& image, int quality) {

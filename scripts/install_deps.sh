@@ -5,7 +5,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
-  libembree-dev libopenexr-dev libglm-dev libpng-dev
+  libembree-dev libopenexr-dev libglm-dev libpng-dev libjpeg62-turbo-dev
   libopencv-dev libopencv-contrib-dev
   libeigen3-dev libceres-dev libtinygltf-dev libapriltag-dev
   libgtest-dev libgmock-dev libbenchmark-dev

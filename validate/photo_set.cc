@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cctype>
 #include <filesystem>
-#include <opencv2/imgcodecs.hpp>
+#include <fstream>
 #include <set>
 
 #include "core/config.h"
@@ -39,6 +39,18 @@ bool IsPngOrJpegName(const std::string& path) {
 
 namespace {
 
+// The file's first bytes are a PNG signature or a JPEG start of image (the only formats
+// DecodeGreyImage reads; cv::haveImageReader asked the same of OpenCV's decoders).
+bool StartsLikePngOrJpeg(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[8] = {};
+  in.read(reinterpret_cast<char*>(b), sizeof b);
+  const std::streamsize n = in.gcount();
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (n == 8 && std::equal(b, b + 8, kPng)) return true;
+  return n >= 3 && b[0] == 0xFF && b[1] == 0xD8 && b[2] == 0xFF;
+}
+
 // The PNG/JPEG files of a folder, sorted by name.
 std::vector<std::string> FolderImages(const std::string& folder) {
   std::vector<std::string> out;
@@ -67,7 +79,7 @@ std::vector<std::string> ExpandImagePaths(const std::vector<std::string>& files_
       if (files.empty()) throw Error(path, "", "folder has no PNG or JPEG file");
       out.insert(out.end(), files.begin(), files.end());
     } else if (fs::exists(path)) {
-      if (!cv::haveImageReader(path)) throw Error(path, "", "not an image format OpenCV can read");
+      if (!StartsLikePngOrJpeg(path)) throw Error(path, "", "not a PNG or JPEG image");
       out.push_back(path);
     } else {
       throw Error(path, "", "image file or folder not found");

@@ -7,7 +7,6 @@
 #include <filesystem>
 #include <map>
 #include <set>
-#include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
 #include "core/file_io.h"
