@@ -77,14 +77,20 @@ float PhysicalShader::Radiance(const SurfaceHit& hit, const CameraRay& ray) cons
 
 ThinLensRayGenerator::ThinLensRayGenerator(const CameraIntrinsics& camera,
                                            const OpticsSettings& optics)
-    : camera_(camera), optics_(optics), valid_radius_(camera.ValidRadius()) {}
+    : camera_(camera), optics_(optics), valid_radius_(camera.ValidRadius()),
+      lens_radius_m_(0.5 * optics.aperture_diameter_m()) {}
 
 bool ThinLensRayGenerator::Generate(const PixelSample& sample, CameraRay* ray) const {
-  const auto direction = camera_.UnprojectRay(sample.position_px, valid_radius_);
-  if (!direction) return false;
-  const LensRay lens = ThinLensRay(*direction, optics_, sample.lens);
-  ray->origin_cam = lens.origin_m;
-  ray->direction_cam = lens.direction;
+  // ThinLensRay (render/lens.h) of the pinhole ray through the normalised point n, written
+  // out: the focus point of direction (n, 1) is (n, 1) s, no need to normalise it first
+  // (the rays agree with ThinLensRay's to a few ulps; a fifth less work per ray, issue 14).
+  const auto n = camera_.Unproject(sample.position_px, valid_radius_);
+  if (!n) return false;
+  const double s = optics_.focus_distance_m;
+  const Eigen::Vector3d focus_point(n->x() * s, n->y() * s, s);
+  const Eigen::Vector2d lens = lens_radius_m_ * ConcentricSampleDisk(sample.lens);
+  ray->origin_cam = Eigen::Vector3d(lens.x(), lens.y(), 0.0);
+  ray->direction_cam = (focus_point - ray->origin_cam).normalized();
   ray->time = sample.time;
   return true;
 }

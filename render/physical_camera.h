@@ -72,6 +72,7 @@ class ThinLensRayGenerator : public RayGenerator {
   CameraIntrinsics camera_;
   OpticsSettings optics_;
   double valid_radius_;
+  double lens_radius_m_;  // 0.5 * optics_.aperture_diameter_m()
 };
 
 struct CameraFrame {
