@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -415,6 +416,37 @@ TEST(Experiment, CameraAxisTakesPresetNamesAndPaths) {
   EXPECT_EQ(e.camera_values[1].width, 320);
   EXPECT_EQ(e.camera_presets[1], "cams/small.yaml");
   ExpectConfigError(Base() + "sweep: {distance_m: [2], camera: [cams/none.yaml]}\n", "sweep.camera[0]");
+}
+
+
+// Issue 14 item 3: two presets of one resolution with different lenses are two cameras. The
+// frame plan carries the camera's index; finding the camera again by its size picked the
+// last preset of that size for every frame.
+TEST(Experiment, CameraAxisKeepsPresetsOfOneSizeApart) {
+  const std::string dir = testing::MakeTempDir("exp_same_size");
+  std::filesystem::create_directories(dir + "/cams");
+  std::ofstream(dir + "/cams/wide.yaml") << "camera: {width: 640, height: 480, fx: 800, fy: 800}\n";
+  std::ofstream(dir + "/cams/tele.yaml") << "camera: {width: 640, height: 480, fx: 3200, fy: 3200}\n";
+  const Experiment e = LoadExperiment(Write(
+      dir, Base() + "sweep: {camera: [cams/wide.yaml, cams/tele.yaml], distance_m: [2]}\n"));
+  ASSERT_EQ(e.camera_values.size(), 2u);
+  std::set<double> seen_fx;
+  for (int64_t i = 0; i < e.NumFrames(); ++i) {
+    const FramePlan p = PlanFrame(e, i);
+    ASSERT_GE(p.camera, 0);
+    const double expected_fx = p.point == 0 ? 800 : 3200;  // the camera axis is the slowest here
+    EXPECT_EQ(e.camera_values[static_cast<size_t>(p.camera)].fx, expected_fx) << "frame " << i;
+    const Scene s = BuildFrameScene(e, p, nullptr);
+    EXPECT_EQ(s.camera.fx, expected_fx) << "frame " << i;
+    EXPECT_EQ(s.camera.width, 640);
+    seen_fx.insert(s.camera.fx);
+  }
+  EXPECT_EQ(seen_fx, (std::set<double>{800, 3200}));
+  // Without a camera axis the frame keeps the base scene's camera.
+  const Experiment plain = LoadExperiment(Write(dir, Base() + "sweep: {distance_m: [2]}\n"));
+  const FramePlan p = PlanFrame(plain, 0);
+  EXPECT_EQ(p.camera, -1);
+  EXPECT_EQ(BuildFrameScene(plain, p, nullptr).camera.fx, plain.base_scene.camera.fx);
 }
 
 }  // namespace

@@ -489,8 +489,8 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
     p.values.pitch_deg = round(best[1] / kDegToRad);
     p.values.roll_deg = round(best[2] / kDegToRad);
   }
-  const CameraIntrinsics& cam =
-      value.count("camera") ? e.camera_values[static_cast<size_t>(value["camera"])] : e.base_scene.camera;
+  if (value.count("camera")) p.camera = static_cast<int>(value["camera"]);
+  const CameraIntrinsics& cam = FrameCamera(e, p);
   p.values.width_px = cam.width;
   p.values.height_px = cam.height;
   if (std::isnan(p.values.exposure_us) && e.base_scene.physics.exposure_us) {
@@ -512,6 +512,12 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   return p;
 }
 
+const CameraIntrinsics& FrameCamera(const Experiment& e, const FramePlan& plan) {
+  if (plan.camera < 0) return e.base_scene.camera;
+  RINGSIM_CHECK_LT(static_cast<size_t>(plan.camera), e.camera_values.size());
+  return e.camera_values[static_cast<size_t>(plan.camera)];
+}
+
 Rigid3d TargetCamFromBoard(const Experiment& e, const FramePlan& plan) {
   if (plan.pose >= 0) return e.trajectory->poses[plan.pose].cam_from_marker;
   auto or0 = [](double v) { return std::isnan(v) ? 0.0 : v; };
@@ -531,16 +537,7 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
   scene.lab_illumination = lab.illumination;
   scene.lab_vignetting = lab.vignetting;
   const Rigid3d hand_eye_error = lab.hand_eye ? HandEyeError(*lab.hand_eye) : Rigid3d();
-  if (!std::isnan(plan.values.width_px)) {
-    for (size_t i = 0; i < e.axes.size(); ++i) {
-      if (e.axes[i].name == "camera") {
-        // Same decode as PlanFrame: find the camera whose size matches this point's.
-        for (const auto& c : e.camera_values) {
-          if (c.width == plan.values.width_px && c.height == plan.values.height_px) scene.camera = c;
-        }
-      }
-    }
-  }
+  scene.camera = FrameCamera(e, plan);
   if (!std::isnan(plan.values.exposure_us)) scene.physics.exposure_us = plan.values.exposure_us;
   const Rigid3d cam_from_board = TargetCamFromBoard(e, plan);
   scene.markers.clear();

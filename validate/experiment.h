@@ -187,10 +187,18 @@ struct FramePlan {
   std::string group;
   int pose = -1;  // index into trajectory->poses, -1 without a trajectory
   int condition = 0;  // index into conditions (the error budget's), 0 without one
+  // Index into camera_values (the `camera` axis), -1: the base scene's camera. The camera is
+  // carried by index, not found again by its resolution: two presets of one size with
+  // different lenses are two cameras.
+  int camera = -1;
 };
 FramePlan PlanFrame(const Experiment& experiment, int64_t frame);
 
-// The scene of a frame: base scene, the frame's camera and exposure, its markers posed.
+// The camera of a frame: camera_values[plan.camera], or the base scene's camera.
+const CameraIntrinsics& FrameCamera(const Experiment& experiment, const FramePlan& plan);
+
+// The scene of a frame: base scene, the frame's camera (plan.camera) and exposure, its markers
+// posed.
 // `commanded` receives the commanded (arm-reported) cam_from_marker of each marker. With an
 // arm, the scene's `arm` holds the joints and both poses of the (first) carried marker.
 Scene BuildFrameScene(const Experiment& experiment, const FramePlan& plan,

@@ -88,8 +88,9 @@ std::vector<FrameRow> DetectAll(int64_t frame, const FrameLabel& label, const Im
   return rows;
 }
 
-// The lab's calibrated camera of each camera of the sweep, by (width, height).
-using LabCalibrations = std::map<std::pair<int, int>, LabCalibrationResult>;
+// The lab's calibrated camera of each camera of the sweep, by FramePlan::camera (-1: the
+// base scene's camera).
+using LabCalibrations = std::map<int, LabCalibrationResult>;
 
 // Calibrates every camera of the sweep once (when a condition has lab.calibration) and writes
 // DIR/lab.json: the conditions and each calibration against the truth.
@@ -105,15 +106,16 @@ LabCalibrations CalibrateLab(const Experiment& e, const std::string& out_dir) {
                                {"lab", LabToJson(e.LabOf(c))}});
   }
   if (e.lab.calibration) {
-    std::vector<CameraIntrinsics> cameras = e.camera_values;
-    if (cameras.empty()) cameras.push_back(e.base_scene.camera);
-    for (const CameraIntrinsics& camera : cameras) {
-      const std::pair<int, int> key(camera.width, camera.height);
-      if (calibrations.count(key)) continue;
+    // Each camera of the camera axis once, by its index (two presets of one size are two
+    // cameras); the base scene's camera without the axis.
+    const int num_cameras = static_cast<int>(e.camera_values.size());
+    for (int index = num_cameras > 0 ? 0 : -1; index < num_cameras; ++index) {
+      FramePlan plan;
+      plan.camera = index;
       Scene scene = e.base_scene;
-      scene.camera = camera;
-      calibrations[key] = CalibrateLabCamera(scene, *e.lab.calibration, e.file);
-      j["calibration"].push_back(LabCalibrationToJson(calibrations[key], camera));
+      scene.camera = FrameCamera(e, plan);
+      calibrations[index] = CalibrateLabCamera(scene, *e.lab.calibration, e.file);
+      j["calibration"].push_back(LabCalibrationToJson(calibrations[index], scene.camera));
     }
   }
   WriteFileAtomic(out_dir + "/lab.json", j.dump(2) + "\n");
@@ -199,7 +201,7 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
       if (e.save_images) WriteFrameFiles(rendered, images_dir, job, &label_json);
       const ImageU8 image = GreyU8(rendered);
       DetectorInputs inputs;
-      if (lab.calibration) inputs.camera = &calibrations.at({scene.camera.width, scene.camera.height}).calibrated;
+      if (lab.calibration) inputs.camera = &calibrations.at(plan.camera).calibrated;
       if (lab.print_scale) inputs.size_factor = 1 / (1 + lab.print_scale->error);
       return DetectAll(frame, label, image, e.detectors, plan.values, row_options, cache.get(),
                        /*only_present_families=*/true, inputs);
