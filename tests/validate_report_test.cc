@@ -158,6 +158,44 @@ TEST(Table11, RatiosToTheRingAndPlainDisagreements) {
   EXPECT_NE(md.find("No summary was found for: exp_missing"), std::string::npos) << md;
 }
 
+// Issue 14 item 3: a ratio is computed from PaperMetric's numbers. Through the metrics'
+// printed 3 digits (0.179 / 0.123 = 1.455) this ratio of 1.449 used to print as 1.5.
+TEST(Table11, RatiosComeFromTheNumbersNotFromTheirPrintedDigits) {
+  const nlohmann::json paper = nlohmann::json::parse(R"({"tables": [{"id": 11, "rows": [
+      {"label": "cond A", "experiment": "exp_a", "metric": "translation_mean_mm",
+       "paper": {"ring": 1, "apriltag": 1.4}}]}]})");
+  std::map<std::string, nlohmann::json> summaries;
+  summaries["exp_a"] = SummaryWith({{"ring", 0.12349}, {"apriltag", 0.12349 * 1.449}});
+  const std::string md = Table11Markdown(summaries, paper);
+  EXPECT_NE(md.find("| cond A | exp_a | translation_mean_mm | 1 | 1 | 1.4 | 1.4 |"), std::string::npos) << md;
+}
+
+TEST(PaperMetric, NumbersAreFormattedInOnePlace) {
+  nlohmann::json d;
+  d["points"] = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) {
+    nlohmann::json p;
+    p["values"] = {{"point", i}, {"distance_m", 1.5 + i}, {"exposure_us", 100.0 * (i + 1)}};
+    p["detection_rate"] = i < 2 ? 1.0 : 0.5;
+    p["translation_mm"] = {{"mean", 0.123456 * (i + 1)}};
+    d["points"].push_back(p);
+  }
+  const PaperMetricValue mean = PaperMetric(d, "translation_mean_mm", nlohmann::json::object());
+  ASSERT_TRUE(mean.IsNumber());
+  EXPECT_DOUBLE_EQ(mean.value, 0.123456 * 2);  // the mean over the points, not its print
+  EXPECT_EQ(FormatPaperMetric("translation_mean_mm", mean), "0.247");
+  const PaperMetricValue range = PaperMetric(d, "detection_range_m", nlohmann::json::object());
+  EXPECT_EQ(range.kind, PaperMetricValue::Kind::kRange);
+  EXPECT_EQ(range.low, 1.5);
+  EXPECT_EQ(range.high, 2.5);
+  EXPECT_FALSE(range.IsNumber());
+  EXPECT_EQ(FormatPaperMetric("detection_range_m", range), "1.5–2.5");
+  EXPECT_EQ(PaperMetric(d, "exposure_high_us", nlohmann::json::object()).value, 200);
+  EXPECT_EQ(FormatPaperMetric("exposure_high_us", {PaperMetricValue::Kind::kNumber, 1234.6, NAN, NAN}), "1235");
+  EXPECT_EQ(FormatPaperMetric("x", PaperMetric(d, "no_such_metric", nlohmann::json::object())), "?");
+  EXPECT_EQ(FormatPaperMetric("x", PaperMetric(d, "translation_mean_mm", {{"distance_m", 9}})), "-");
+}
+
 TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
   nlohmann::json d;
   d["points"] = nlohmann::json::array();
@@ -171,11 +209,11 @@ TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
     d["points"].push_back(p);
   }
   const nlohmann::json at2 = {{"distance_m", 2}};
-  EXPECT_EQ(PaperMetric(d, "relative_tx_max_mm", at2), "0.4");
-  EXPECT_EQ(PaperMetric(d, "relative_ty_max_mm", at2), "0.2");
-  EXPECT_EQ(PaperMetric(d, "relative_rz_max_deg", at2), "0.4");
-  EXPECT_EQ(PaperMetric(d, "relative_tz_max_mm", nlohmann::json::object()), "9");
-  EXPECT_EQ(PaperMetric(d, "relative_tx_max_mm", {{"distance_m", 3}}), "-");
+  EXPECT_EQ(FormatPaperMetric("relative_tx_max_mm", PaperMetric(d, "relative_tx_max_mm", at2)), "0.4");
+  EXPECT_EQ(FormatPaperMetric("relative_ty_max_mm", PaperMetric(d, "relative_ty_max_mm", at2)), "0.2");
+  EXPECT_EQ(FormatPaperMetric("relative_rz_max_deg", PaperMetric(d, "relative_rz_max_deg", at2)), "0.4");
+  EXPECT_EQ(FormatPaperMetric("relative_tz_max_mm", PaperMetric(d, "relative_tz_max_mm", nlohmann::json::object())), "9");
+  EXPECT_EQ(FormatPaperMetric("relative_tx_max_mm", PaperMetric(d, "relative_tx_max_mm", {{"distance_m", 3}})), "-");
 }
 
 // A table shared by several experiments (Table 9) shows each experiment only its own rows.

@@ -345,10 +345,8 @@ std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summari
     double ring_value = NAN;
     if (it != summaries.end()) {
       if (const auto* ring = DetectorOfFamily(it->second, "ring")) {
-        const std::string v = PaperMetric(*ring, metric, select);
-        char* end = nullptr;
-        const double x = std::strtod(v.c_str(), &end);
-        if (end && *end == '\0' && v != "-") ring_value = x;
+        const PaperMetricValue v = PaperMetric(*ring, metric, select);
+        if (v.IsNumber()) ring_value = v.value;
       }
     } else {
       missing.push_back(experiment);
@@ -358,10 +356,8 @@ std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summari
       double ours = NAN;
       if (it != summaries.end() && std::isfinite(ring_value) && ring_value > 0) {
         if (const auto* det = DetectorOfFamily(it->second, family)) {
-          const std::string v = PaperMetric(*det, metric, select);
-          char* end = nullptr;
-          const double x = std::strtod(v.c_str(), &end);
-          if (end && *end == '\0' && v != "-") ours = x / ring_value;
+          const PaperMetricValue v = PaperMetric(*det, metric, select);
+          if (v.IsNumber()) ours = v.value / ring_value;
         }
       }
       md += " " + Fmt(paper, 2) + " | " + Fmt(ours, 2) + " |";
@@ -396,12 +392,14 @@ std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summari
   return md;
 }
 
-std::string PaperMetric(const nlohmann::json& d, const std::string& metric, const nlohmann::json& select) {
+PaperMetricValue PaperMetric(const nlohmann::json& d, const std::string& metric, const nlohmann::json& select) {
+  using Kind = PaperMetricValue::Kind;
+  auto number = [](double v) { return PaperMetricValue{Kind::kNumber, v, NAN, NAN}; };
   std::vector<const nlohmann::json*> points;
   for (const auto& p : d["points"]) {
     if (Matches(p, select)) points.push_back(&p);
   }
-  if (points.empty()) return "-";
+  if (points.empty()) return PaperMetricValue{Kind::kNoPoints, NAN, NAN, NAN};
   auto over = [&](std::initializer_list<const char*> path, bool max) {
     double acc = max ? -INFINITY : 0;
     int n = 0;
@@ -427,20 +425,19 @@ std::string PaperMetric(const nlohmann::json& d, const std::string& metric, cons
   };
   if (metric == "detection_range_m") {
     const double lo = range_of("distance_m", true), hi = range_of("distance_m", false);
-    if (!std::isfinite(lo)) return "none";
-    return Fmt(lo) + "–" + Fmt(hi);
+    return PaperMetricValue{Kind::kRange, NAN, lo, hi};  // infinite: no point reaches 0.9
   }
-  if (metric == "exposure_low_us") return Fmt(range_of("exposure_us", true), 4);
-  if (metric == "exposure_high_us") return Fmt(range_of("exposure_us", false), 4);
-  if (metric == "time_s") return Fmt(over({"time_ms", "mean"}, false) / 1000.0);
-  if (metric == "eq17_translation_max_mm") return Fmt(over({"relative", "eq17_translation_mm"}, true));
-  if (metric == "eq17_rotation_max_deg") return Fmt(over({"relative", "eq17_rotation_deg"}, true));
-  if (metric == "relative_pct_avg") return Fmt(over({"relative_error_pct", "mean"}, false));
-  if (metric == "relative_pct_max") return Fmt(over({"relative_error_pct", "max"}, true));
-  if (metric == "translation_mean_mm") return Fmt(over({"translation_mm", "mean"}, false));
-  if (metric == "translation_max_mm") return Fmt(over({"translation_mm", "max"}, true));
-  if (metric == "rotation_mean_deg") return Fmt(over({"rotation_deg", "mean"}, false));
-  if (metric == "rotation_max_deg") return Fmt(over({"rotation_deg", "max"}, true));
+  if (metric == "exposure_low_us") return number(range_of("exposure_us", true));
+  if (metric == "exposure_high_us") return number(range_of("exposure_us", false));
+  if (metric == "time_s") return number(over({"time_ms", "mean"}, false) / 1000.0);
+  if (metric == "eq17_translation_max_mm") return number(over({"relative", "eq17_translation_mm"}, true));
+  if (metric == "eq17_rotation_max_deg") return number(over({"relative", "eq17_rotation_deg"}, true));
+  if (metric == "relative_pct_avg") return number(over({"relative_error_pct", "mean"}, false));
+  if (metric == "relative_pct_max") return number(over({"relative_error_pct", "max"}, true));
+  if (metric == "translation_mean_mm") return number(over({"translation_mm", "mean"}, false));
+  if (metric == "translation_max_mm") return number(over({"translation_mm", "max"}, true));
+  if (metric == "rotation_mean_deg") return number(over({"rotation_deg", "mean"}, false));
+  if (metric == "rotation_max_deg") return number(over({"rotation_deg", "max"}, true));
   // Per-axis relative deviations (mean |.| per point, max over points): paper Figs. 13-14.
   for (int axis = 0; axis < 3; ++axis) {
     const std::string xyz(1, "xyz"[axis]);
@@ -452,15 +449,33 @@ std::string PaperMetric(const nlohmann::json& d, const std::string& metric, cons
       }
       return std::isfinite(best) ? best : static_cast<double>(NAN);
     };
-    if (metric == "relative_t" + xyz + "_max_mm") return Fmt(axis_max("translation_axes_mm"));
-    if (metric == "relative_r" + xyz + "_max_deg") return Fmt(axis_max("rotation_axes_deg"));
+    if (metric == "relative_t" + xyz + "_max_mm") return number(axis_max("translation_axes_mm"));
+    if (metric == "relative_r" + xyz + "_max_deg") return number(axis_max("rotation_axes_deg"));
   }
-  if (metric == "relative_rotation_mean_deg") return Fmt(over({"relative", "rotation_deg", "mean"}, false));
-  if (metric == "ring_h_mean") return Fmt(over({"ring_shapes", "h", "mean"}, false));
-  if (metric == "relative_translation_mean_mm") return Fmt(over({"relative", "translation_mm", "mean"}, false));
-  if (metric == "relative_translation_pct_avg") return Fmt(over({"relative", "translation_pct", "mean"}, false));
-  if (metric == "relative_translation_pct_max") return Fmt(over({"relative", "translation_pct", "max"}, true));
-  return "?";
+  if (metric == "relative_rotation_mean_deg") return number(over({"relative", "rotation_deg", "mean"}, false));
+  if (metric == "ring_h_mean") return number(over({"ring_shapes", "h", "mean"}, false));
+  if (metric == "relative_translation_mean_mm") return number(over({"relative", "translation_mm", "mean"}, false));
+  if (metric == "relative_translation_pct_avg") return number(over({"relative", "translation_pct", "mean"}, false));
+  if (metric == "relative_translation_pct_max") return number(over({"relative", "translation_pct", "max"}, true));
+  return PaperMetricValue{Kind::kUnknown, NAN, NAN, NAN};
+}
+
+std::string FormatPaperMetric(const std::string& metric, const PaperMetricValue& v) {
+  using Kind = PaperMetricValue::Kind;
+  switch (v.kind) {
+    case Kind::kNoPoints:
+      return "-";
+    case Kind::kUnknown:
+      return "?";
+    case Kind::kRange:
+      if (!std::isfinite(v.low)) return "none";
+      return Fmt(v.low) + "–" + Fmt(v.high);
+    case Kind::kNumber:
+      break;
+  }
+  // Exposures are whole microseconds up to 6600 (paper Table 4): four digits keep them.
+  const bool exposure = metric == "exposure_low_us" || metric == "exposure_high_us";
+  return Fmt(v.value, exposure ? 4 : 3);
 }
 
 namespace {
@@ -871,18 +886,20 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
         }
         // ringsim's figure: the detector whose family matches and whose label is the family name
         // (default preset); else the first detector of that family.
-        std::string ours = "-";
+        PaperMetricValue value;  // kNoPoints: "-"
         const nlohmann::json* det = nullptr;
         for (const auto& [name, d] : summary["detectors"].items()) {
           if (d.value("family", std::string()) == family && (!det || name == family)) det = &d;
         }
-        if (det) ours = PaperMetric(*det, metric, row.value("select", nlohmann::json::object()));
+        if (det) value = PaperMetric(*det, metric, row.value("select", nlohmann::json::object()));
+        const std::string ours = FormatPaperMetric(metric, value);
         md += " " + paper + " | " + ours + " |";
+        // The paper's figure is text in paper_tables.yaml (a number or a range such as "1.7-5.8").
         char* end = nullptr;
         const double a = std::strtod(paper.c_str(), &end);
         const bool paper_numeric = end && *end == '\0' && paper != "-";
-        const double b = std::strtod(ours.c_str(), &end);
-        const bool ours_numeric = end && *end == '\0' && ours != "-";
+        const double b = value.value;
+        const bool ours_numeric = value.IsNumber();
         if ((paper_numeric && ours_numeric) || (paper != "-" && ours != "-")) ++compared;
         if (paper_numeric && ours_numeric && a > 0 && b > 0 && (b / a > 2 || a / b > 2)) {
           disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +

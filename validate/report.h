@@ -60,15 +60,34 @@ std::string RenderConditionsSentence(const std::string& experiment_file, const s
 // paper_tables.yaml as JSON (numbers where the YAML scalar is one).
 nlohmann::json LoadPaperTables(const std::string& path);
 
+// A paper-table comparison metric's value: numbers, printed only by FormatPaperMetric.
+struct PaperMetricValue {
+  enum class Kind {
+    kNoPoints,  // no sweep point matches the selection
+    kNumber,    // `value`; NaN when the matching points hold no finite value
+    kRange,     // detection_range_m: [low, high], m; infinite when no point reaches the rate
+    kUnknown,   // a metric name PaperMetric does not know
+  };
+  Kind kind = Kind::kNoPoints;
+  double value = NAN;
+  double low = NAN, high = NAN;
+  bool IsNumber() const { return kind == Kind::kNumber && std::isfinite(value); }
+};
+
 // Paper table comparison metric on a summary's detector entry, over the points whose values
-// match `select` (an object of axis -> value); NaN when nothing matches. Metrics:
-// detection_range_m (returns min and max distance with detection rate >= 0.9 as a string),
+// match `select` (an object of axis -> value). Metrics:
+// detection_range_m (the min and max distance with detection rate >= 0.9, a kRange),
 // exposure_low_us / exposure_high_us, time_s, eq17_translation_max_mm, eq17_rotation_max_deg,
 // relative_pct_avg / relative_pct_max, translation_mean_mm / translation_max_mm,
 // rotation_mean_deg / rotation_max_deg, relative_translation_mean_mm,
 // relative_rotation_mean_deg, ring_h_mean, relative_t{x,y,z}_max_mm / relative_r{x,y,z}_max_deg
 // (the largest per-point mean |deviation| of one axis from the group reference).
-std::string PaperMetric(const nlohmann::json& detector, const std::string& metric,
-                        const nlohmann::json& select);
+PaperMetricValue PaperMetric(const nlohmann::json& detector, const std::string& metric,
+                             const nlohmann::json& select);
+
+// The one place a metric is printed (the report's paper tables, tests): 3 significant digits,
+// exposures 4; a range "low–high" or "none"; "-" for no matching point or no value; "?" for
+// an unknown metric. Table 11's ratios are computed from the numbers, never from this text.
+std::string FormatPaperMetric(const std::string& metric, const PaperMetricValue& value);
 
 }  // namespace ringsim
