@@ -39,9 +39,9 @@ ObjectKey KeyOf(const TruthMarker& m) { return {m.family, m.variant, m.id, m.siz
 
 class MarkerObjects {
  public:
-  explicit MarkerObjects(const std::vector<FrameLabel>& labels) {
+  explicit MarkerObjects(const std::vector<FrameTruth>& labels) {
     std::map<ObjectKey, MarkerObject> by_key;  // sorted: obj_ids do not depend on frame order
-    for (const FrameLabel& label : labels) {
+    for (const FrameTruth& label : labels) {
       for (const TruthMarker& m : label.markers) {
         MarkerObject o;
         o.family = m.family;
@@ -91,7 +91,7 @@ MaskBox WholeSilhouette(const CameraIntrinsics& camera, const TruthMarker& marke
                                                 Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1)};
   for (int i = 0; i < 4; ++i) {
     const Eigen::Vector3d p_cam =
-        marker.cam_from_marker * Eigen::Vector3d(signs[i].x() * h.x(), signs[i].y() * h.y(), 0);
+        marker.cam_from_marker.ToRigid() * Eigen::Vector3d(signs[i].x() * h.x(), signs[i].y() * h.y(), 0);
     if (!(p_cam.z() > 0)) return BoxOfMask(sheet_mask);
     corners[i] = Eigen::Vector2d(camera.fx * p_cam.x() / p_cam.z() + camera.cx,
                                  camera.fy * p_cam.y() / p_cam.z() + camera.cy);
@@ -202,9 +202,9 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
   options.Check();
   const std::vector<std::string> label_paths = ListFrameLabels(dataset_dir);
   // Pass 1, labels only: refuse distortion before anything is written, and number the objects.
-  std::vector<FrameLabel> labels;
+  std::vector<FrameTruth> labels;
   for (const std::string& path : label_paths) {
-    labels.push_back(LoadFrameLabel(path));
+    labels.push_back(LoadFrameTruth(path));
     if (labels.back().camera.HasDistortion()) {
       throw Error(path, "camera.distortion",
                   "BOP has no distortion model (cam_K only); export an undistorted dataset");
@@ -254,8 +254,8 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
       for (size_t i = 0; i < sheets[m].size(); ++i) {
         if (sheets[m].data()[i] && frame.depth_m.data()[i] > 0) ++valid;
       }
-      const Eigen::Vector3d t_mm = marker.cam_from_marker.translation * 1000.0;
-      gt.push_back({{"cam_R_m2c", RowMajor(marker.cam_from_marker.RotationMatrix())},
+      const Eigen::Vector3d t_mm = marker.cam_from_marker.translation_m * 1000.0;
+      gt.push_back({{"cam_R_m2c", RowMajor(marker.cam_from_marker.ToRigid().RotationMatrix())},
                     {"cam_t_m2c", {t_mm.x(), t_mm.y(), t_mm.z()}},
                     {"obj_id", objects.ObjId(marker)}});
       info.push_back({{"bbox_obj", Bbox(whole)},

@@ -73,7 +73,7 @@ CocoExportStats ExportCoco(const std::string& dataset_dir, const std::string& ou
   // Categories first (labels only), so their ids do not depend on which frame shows them.
   std::map<std::string, TruthMarker> category_markers;  // name -> a marker of that layout
   for (const std::string& path : label_paths) {
-    for (const TruthMarker& m : LoadFrameLabel(path).markers) {
+    for (const TruthMarker& m : LoadFrameTruth(path).markers) {
       auto [it, inserted] = category_markers.emplace(CategoryName(m), m);
       std::vector<std::string> a, b;
       for (const auto& k : it->second.keypoints) a.push_back(k.name);

@@ -15,7 +15,7 @@ namespace fs = std::filesystem;
 ExportFrame LoadExportFrame(const std::string& label_path) {
   ExportFrame frame;
   frame.label_path = label_path;
-  frame.label = LoadFrameLabel(label_path);
+  frame.label = LoadFrameTruth(label_path);
   const fs::path path(label_path);
   frame.image_id = std::stoi(path.stem().string());  // ListFrameLabels: digits only
   frame.image_path = (path.parent_path() / frame.label.image).string();
@@ -73,7 +73,7 @@ std::vector<ImageU8> SheetMasks(const ExportFrame& frame) {
   std::vector<ImageU8> masks;
   for (const TruthMarker& marker : frame.label.markers) {
     const Eigen::Vector2d h = *marker.sheet_half_extent_m;
-    const Rigid3d marker_from_cam = marker.cam_from_marker.Inverse();
+    const Rigid3d marker_from_cam = marker.cam_from_marker.ToRigid().Inverse();
     const Eigen::Matrix3d rotation = marker_from_cam.RotationMatrix();
     const Eigen::Vector3d centre = marker_from_cam.translation;  // the camera, marker frame
     ImageU8 mask(camera.width, camera.height, 0);

@@ -19,7 +19,7 @@ struct ExportFrame {
   int image_id = 0;         // the label's file name as a number (000042.json -> 42)
   std::string label_path;
   std::string image_path;   // the label's "image", beside the label
-  FrameLabel label;
+  FrameTruth label;
   ImageF marker_index;      // EXR "marker_index": index into label.markers, -1: none
   ImageF depth_m;           // EXR "Z": camera-frame z of the pixel-centre hit, m; 0: none
 };

@@ -10,7 +10,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string path = ringsim::fuzz::WriteScratch(kind == 0 ? "camera.yaml" : "000000.json", data + 1, size - 1);
   ringsim::fuzz::ExpectOnlyErrors([&] {
     if (kind == 2) {
-      ringsim::LoadFrameLabel(path);
+      ringsim::LoadFrameTruth(path);
     } else {
       ringsim::LoadCameraFile(path);
     }

@@ -84,7 +84,7 @@ py::tuple Render(const std::string& scene_text, bool is_path, int64_t seed, cons
   }
   py::object image = frame.sixteen_bit() ? py::object(ToNumpy(frame.camera.grey16))
                                          : py::object(ToNumpy(frame.camera.grey8));
-  return py::make_tuple(image, frame.label.dump());
+  return py::make_tuple(image, FrameTruthToJson(frame.truth).dump());
 }
 
 std::string Detect(const py::array& array, const std::string& camera_text, bool camera_is_path,

@@ -36,8 +36,8 @@ FrameInMemory RenderFrameToMemory(const Scene& scene_in, int frame_index, uint64
   info.visible_fraction = VisibleFractions(scene);
   info.render = render;
   info.exposure_us = scene.physics.exposure_us;  // optics
-  out.label = MakeFrameLabel(scene, info);
-  AddCameraPhysicsToLabel(scene, out.camera, &out.label);  // optics: shutter poses, settings
+  out.truth = MakeFrameTruth(scene, info);
+  AddCameraPhysicsToTruth(scene, out.camera, &out.truth);  // optics: shutter poses, settings
   return out;
 }
 
@@ -46,14 +46,15 @@ ImageU8 GreyU8(const FrameInMemory& frame) {
 }
 
 FrameJobResult WriteFrameFiles(const FrameInMemory& in, const std::string& out_dir,
-                               const FrameJobOptions& options, const nlohmann::json* label_override) {
+                               const FrameJobOptions& options, const FrameTruth* truth_override) {
   FrameJobResult result;
   result.stats = in.stats;
   const std::string prefix = out_dir.empty() ? in.stem : out_dir + "/" + in.stem;
   result.image_path = prefix + ".png";
   result.label_path = prefix + ".json";
   if (options.write_exr) result.exr_path = prefix + ".exr";
-  const nlohmann::json& label = label_override ? *label_override : in.label;
+  // The file edge: the only place a rendered frame's truth becomes JSON.
+  const nlohmann::json label = FrameTruthToJson(truth_override ? *truth_override : in.truth);
   const std::string label_text = label.dump(2) + "\n";
   const ImageMetadata metadata = {{"ringsim.label", label.dump()}, {"Software", "ringsim"}};
   const CameraFrame& camera_frame = in.camera;

@@ -18,8 +18,7 @@
 #include <cstdint>
 #include <string>
 
-#include <nlohmann/json.hpp>
-
+#include "render/frame_truth.h"
 #include "render/physical_camera.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -46,7 +45,7 @@ struct FrameJobResult {
 struct FrameInMemory {
   std::string stem;        // FrameStem(frame_index)
   CameraFrame camera;      // grey8 or grey16 (the PNG's pixels, one of the two), the EXR's buffers
-  nlohmann::json label;    // the label (the .json file holds label.dump(2) + "\n")
+  FrameTruth truth;        // the label (the .json file holds FrameTruthToJson(truth).dump(2) + "\n")
   RenderStats stats;
   bool sixteen_bit() const { return !camera.grey16.empty(); }
 };
@@ -57,9 +56,9 @@ FrameInMemory RenderFrameToMemory(const Scene& scene, int frame_index, uint64_t 
                                   const FrameJobOptions& options);
 
 // Writes a frame rendered to memory as RenderFrameToFiles does (PNG, optional EXR, then the
-// label). `label` replaces frame.label when given (callers that add keys beyond the contract).
+// label). `truth` replaces frame.truth when given (callers that add keys beyond the contract).
 FrameJobResult WriteFrameFiles(const FrameInMemory& frame, const std::string& out_dir,
-                               const FrameJobOptions& options, const nlohmann::json* label = nullptr);
+                               const FrameJobOptions& options, const FrameTruth* truth = nullptr);
 
 // The frame's image as 8-bit grey, as a reader of the PNG sees it: 8-bit as is, 16-bit
 // through Grey16To8 (core/image.h).

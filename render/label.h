@@ -1,15 +1,14 @@
-// Ground truth of a rendered frame: the frame label of DESIGN §5 (schema ringsim.frame/1).
+// Ground truth of a rendered frame: MakeFrameTruth builds the typed FrameTruth
+// (render/frame_truth.h) from the scene; FrameTruthToJson writes it as the frame label of
+// DESIGN §5 (schema ringsim.frame/1).
 //
-// image_px of every keypoint is the exact projection (CameraIntrinsics::Project, with
-// distortion) of its 3D point, not an ellipse or blob centre. Points behind the camera or
-// beyond the lens model's valid radius have "image_px": null. Extra keys (never renamed):
-// per keypoint "in_image" (inside [-0.5, width-0.5) x [-0.5, height-0.5)); per marker
-// "sheet_half_extent_m"; top level "render", "background", "scene_file". With Scene::arm:
-// top level "arm": {"name", "file", "marker_index", "joints_deg" (commanded),
-// "noise_seed", "commanded": {"cam_from_marker"}, "actual": {"cam_from_marker"}} (poses as
-// the markers'; the marker's own cam_from_marker is the actual one), and the carried marker
-// gets "arm_cam_from_marker" (the commanded pose, what the arm reports). With meshes: top
-// level "meshes" ([{"file", "meshes"}]) and "cam_from_world".
+// Beyond the contract (never renamed): per keypoint "in_image"; per marker
+// "sheet_half_extent_m"; top level "render", "background", "scene_file". With Scene::arm: top
+// level "arm": {"name", "file", "marker_index", "joints_deg" (commanded), "noise_seed",
+// "commanded": {"cam_from_marker"}, "actual": {"cam_from_marker"}} (poses as the markers'; the
+// marker's own cam_from_marker is the actual one), and the carried marker gets
+// "arm_cam_from_marker" (the commanded pose, what the arm reports). With meshes: top level
+// "meshes" ([{"file", "meshes"}]) and "cam_from_world".
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -18,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "render/frame_truth.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
 
@@ -45,6 +45,8 @@ struct FrameLabelInfo {
   RenderOptions render;                // recorded under "render"
 };
 
+FrameTruth MakeFrameTruth(const Scene& scene, const FrameLabelInfo& info);
+// FrameTruthToJson(MakeFrameTruth(scene, info)): the label file's JSON (tests, benchmarks).
 nlohmann::json MakeFrameLabel(const Scene& scene, const FrameLabelInfo& info);
 
 }  // namespace ringsim

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/json_io.h"
 #include "core/rng.h"
 #include "render/camera_response.h"
 #include "render/lens.h"
@@ -234,72 +233,30 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
   return out;
 }
 
-void AddCameraPhysicsToLabel(const Scene& scene, const CameraFrame& frame, nlohmann::json* label) {
-  if (scene.camera_model) {
-    (*label)["camera_model"] = CameraModelToJson(*scene.camera_model);
-  }
+void AddCameraPhysicsToTruth(const Scene& scene, const CameraFrame& frame, FrameTruth* truth) {
+  if (scene.camera_model) truth->record.camera_model = scene.camera_model;
   if (!HasPhysics(scene)) return;
-  nlohmann::json& markers = (*label)["markers"];
-  for (size_t i = 0; i < frame.marker_poses.size() && i < markers.size(); ++i) {
-    markers[i]["cam_from_marker_open"] = RigidToJson(frame.marker_poses[i].open);
-    markers[i]["cam_from_marker_close"] = RigidToJson(frame.marker_poses[i].close);
+  for (size_t i = 0; i < frame.marker_poses.size() && i < truth->markers.size(); ++i) {
+    truth->markers[i].cam_from_marker_open = frame.marker_poses[i].open;
+    truth->markers[i].cam_from_marker_close = frame.marker_poses[i].close;
   }
   const PhysicsSettings& p = scene.physics;
-  const LightSettings light = EffectiveLight(scene);
-  const OpticsSettings optics = EffectiveOptics(scene);
-  const char* psf_names[] = {"none", "diffraction", "gaussian"};
-  nlohmann::json j;
-  j["exposure_us"] = p.exposure_or_default_us();
-  j["light"] = {{"illuminance_lux", light.illuminance_lux},
-                {"ambient_fraction", light.ambient_fraction},
-                {"photons_per_lm_s", light.photons_per_lm_s},
-                {"point_lights", light.point_lights.size()},
-                {"from_scene", p.light.has_value()}};
-  j["optics"] = {{"focal_length_mm", optics.focal_length_mm},
-                 {"f_number", optics.f_number},
-                 {"working_f_number", optics.working_f_number()},
-                 {"focus_distance_m", optics.focus_distance_m},
-                 {"pixel_pitch_um", optics.pixel_pitch_um},
-                 {"psf", psf_names[static_cast<int>(optics.psf)]},
-                 {"wavelength_nm", optics.wavelength_nm},
-                 {"psf_sigma_px", optics.psf_sigma_px},
-                 {"psf_radius_px", optics.psf_radius_px},
-                 {"vignetting", optics.vignetting == VignettingModel::kCos4 ? "cos4" : "none"},
-                 {"transmittance", optics.transmittance},
-                 {"defocus", optics.defocus},
-                 {"from_scene", p.optics.has_value()}};
-  if (p.sensor) {
-    const SensorSettings& s = *p.sensor;
-    j["sensor"] = {{"quantum_efficiency", s.quantum_efficiency},
-                   {"full_well_e", s.full_well_e},
-                   {"read_noise_e", s.read_noise_e},
-                   {"dark_current_e_per_s", s.dark_current_e_per_s},
-                   {"dsnu_e", s.dsnu_e},
-                   {"prnu", s.prnu},
-                   {"gain_dn_per_e", s.gain_dn_per_e},
-                   {"black_level_dn", s.black_level_dn},
-                   {"bit_depth", s.bit_depth},
-                   {"output_bit_depth", s.output_bit_depth},
-                   {"fixed_pattern_seed", s.fixed_pattern_seed},
-                   {"saturated_pixels", frame.sensor_stats.saturated_pixels},
-                   {"adc_clipped_pixels", frame.sensor_stats.adc_clipped_pixels}};
-  } else {
-    j["sensor"] = nullptr;
-  }
-  const MotionSettings motion = p.motion.value_or(MotionSettings());
-  j["motion"] = {{"shutter_us", frame.shutter_us},
-                 {"time_samples", p.motion ? motion.time_samples : 1},
-                 {"rolling_shutter_line_us", motion.rolling_shutter_line_us},
-                 {"velocity_m_per_s", {motion.velocity_m_per_s.x(), motion.velocity_m_per_s.y(),
-                                       motion.velocity_m_per_s.z()}},
-                 {"angular_velocity_deg_per_s",
-                  {motion.angular_velocity_deg_per_s.x(), motion.angular_velocity_deg_per_s.y(),
-                   motion.angular_velocity_deg_per_s.z()}}};
+  CameraPhysicsRecord record;
+  record.exposure_us = p.exposure_or_default_us();
+  record.light = EffectiveLight(scene);
+  record.light_from_scene = p.light.has_value();
+  record.optics = EffectiveOptics(scene);
+  record.optics_from_scene = p.optics.has_value();
+  record.sensor = p.sensor;
+  record.sensor_stats = frame.sensor_stats;
+  record.motion = p.motion.value_or(MotionSettings());
+  record.time_samples = p.motion ? record.motion.time_samples : 1;
+  record.shutter_us = frame.shutter_us;
   if (!frame.marker_poses.empty()) {
-    j["motion"]["open_s"] = frame.marker_poses[0].open_s;   // relative to mid-exposure
-    j["motion"]["close_s"] = frame.marker_poses[0].close_s;
+    record.open_s = frame.marker_poses[0].open_s;  // relative to mid-exposure
+    record.close_s = frame.marker_poses[0].close_s;
   }
-  (*label)["camera_physics"] = j;
+  truth->record.camera_physics = record;
 }
 
 }  // namespace ringsim

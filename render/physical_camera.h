@@ -31,9 +31,9 @@
 // stratum (T / K), so the time error of a row is below half a stratum.
 #pragma once
 
-#include <nlohmann/json.hpp>
 #include <optional>
 
+#include "render/frame_truth.h"
 #include "render/motion.h"
 #include "render/renderer.h"
 #include "render/sensor.h"
@@ -93,12 +93,11 @@ struct CameraFrame {
 CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
                               RenderStats* stats = nullptr);
 
-// Adds what the physical camera did to a frame label (DESIGN §5, extra keys only): per
-// marker "cam_from_marker_open" / "cam_from_marker_close" (poses when the first row's shutter
-// opens and the last row's closes; "cam_from_marker" is the mid-exposure pose), and a
-// top-level "camera_physics" object with the light, optics, sensor and motion settings used,
-// the shutter times and the sensor's clipping counts; a top-level "camera_model" object for a
-// scene with a fitted camera model. No-op for an ideal scene.
-void AddCameraPhysicsToLabel(const Scene& scene, const CameraFrame& frame, nlohmann::json* label);
+// Adds what the physical camera did to a frame's truth (DESIGN §5, extra keys only): per
+// marker cam_from_marker_open / _close (poses when the first row's shutter opens and the last
+// row's closes; cam_from_marker is the mid-exposure pose), and record.camera_physics with the
+// light, optics, sensor and motion settings used, the shutter times and the sensor's clipping
+// counts; record.camera_model for a scene with a fitted camera model. No-op for an ideal scene.
+void AddCameraPhysicsToTruth(const Scene& scene, const CameraFrame& frame, FrameTruth* truth);
 
 }  // namespace ringsim

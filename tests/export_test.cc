@@ -124,7 +124,7 @@ TEST(ExportBop, ReprojectsEveryLabelKeypointAndMasksCoverTheMarker) {
   const nlohmann::json objects = LoadJsonFile(out + "/objects.json");
   ASSERT_EQ(objects.size(), 4u);
   for (int i = 0; i < kFrames; ++i) {
-    const FrameLabel label = LoadFrameLabel(dataset + "/" + FrameStem(i) + ".json");
+    const FrameTruth label = LoadFrameTruth(dataset + "/" + FrameStem(i) + ".json");
     const std::string key = std::to_string(i), im = FrameStem(i);
     const nlohmann::json& cam_k = cameras.at(key).at("cam_K");
     ASSERT_EQ(gts.at(key).size(), label.markers.size());
@@ -143,7 +143,7 @@ TEST(ExportBop, ReprojectsEveryLabelKeypointAndMasksCoverTheMarker) {
       EXPECT_EQ(object.at("variant"), marker.variant);
       // Origin and every keypoint reproject onto the label.
       const Eigen::Vector2d origin = BopProject(cam_k, gt.at("cam_R_m2c"), gt.at("cam_t_m2c"), Eigen::Vector3d::Zero());
-      const Eigen::Vector2d origin_label = *label.camera.Project(marker.cam_from_marker.translation);
+      const Eigen::Vector2d origin_label = *label.camera.Project(marker.cam_from_marker.translation_m);
       EXPECT_LT((origin - origin_label).norm(), /*reprojection_tol_px=*/1e-3);
       const cv::Mat mask = ReadMask(scene_dir + "/mask/" + im + "_" + FrameStem(static_cast<int>(m)) + ".png");
       const cv::Mat visib = ReadMask(scene_dir + "/mask_visib/" + im + "_" + FrameStem(static_cast<int>(m)) + ".png");
@@ -159,7 +159,7 @@ TEST(ExportBop, ReprojectsEveryLabelKeypointAndMasksCoverTheMarker) {
           const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
           if (visib.at<uint8_t>(y, x)) {
             const double depth_mm = depth.at<uint16_t>(y, x) * depth_scale;
-            EXPECT_NEAR(depth_mm, marker.cam_from_marker.translation.z() * 1000, depth_scale + 1.0);
+            EXPECT_NEAR(depth_mm, marker.cam_from_marker.translation_m.z() * 1000, depth_scale + 1.0);
           }
         }
       }
@@ -269,7 +269,7 @@ TEST(ExportCoco, KeypointsArePixelCornerAndVisibilityFollowsOcclusion) {
   for (const auto& a : coco.at("annotations")) {
     const int image_id = a.at("image_id").get<int>();
     const int m = a.at("ringsim_marker").at("label_index").get<int>();
-    const FrameLabel label = LoadFrameLabel(dataset + "/" + FrameStem(image_id) + ".json");
+    const FrameTruth label = LoadFrameTruth(dataset + "/" + FrameStem(image_id) + ".json");
     const TruthMarker& marker = label.markers[static_cast<size_t>(m)];
     SCOPED_TRACE(marker.family + " frame " + std::to_string(image_id));
     const nlohmann::json& category = categories.at(a.at("category_id").get<int>());
@@ -278,7 +278,7 @@ TEST(ExportCoco, KeypointsArePixelCornerAndVisibilityFollowsOcclusion) {
     const TruthMarker& aruco = label.markers[1];
     std::vector<Eigen::Vector2d> occluder;
     for (const auto& s : {Eigen::Vector2d(-1, -1), Eigen::Vector2d(1, -1), Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1)}) {
-      occluder.push_back(*label.camera.Project(aruco.cam_from_marker *
+      occluder.push_back(*label.camera.Project(aruco.cam_from_marker.ToRigid() *
           Eigen::Vector3d(s.x() * aruco.sheet_half_extent_m->x(), s.y() * aruco.sheet_half_extent_m->y(), 0)));
     }
     const nlohmann::json& kps = a.at("keypoints");
@@ -329,7 +329,7 @@ TEST(ExportCoco, KeypointsArePixelCornerAndVisibilityFollowsOcclusion) {
   EXPECT_GT(occluded_keypoints, 0);  // the scene does hide some ring keypoints
 }
 
-TEST(FrameLabel, RecordsTheCodeBookSoALabelAloneRebuildsTheMarker) {
+TEST(FrameTruth, RecordsTheCodeBookSoALabelAloneRebuildsTheMarker) {
   const std::string dataset = RenderDataset("export_label", 1);
   const nlohmann::json label = LoadJsonFile(dataset + "/000000.json");
   const Scene scene = DatasetScene(0, false);

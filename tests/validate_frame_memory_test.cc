@@ -74,8 +74,9 @@ void ExpectSameBothWays(const std::string& extra, int expected_cv_type) {
 
   // The label: the file's JSON parses to exactly the in-memory object (doubles included).
   const nlohmann::json file_label = LoadJsonFile(files.label_path);
-  EXPECT_EQ(file_label, memory.label) << file_label.dump(1) << "\n" << memory.label.dump(1);
-  EXPECT_EQ(memory.label.value("image", std::string()), "000007.png");
+  const nlohmann::json memory_label = FrameTruthToJson(memory.truth);
+  EXPECT_EQ(file_label, memory_label) << file_label.dump(1) << "\n" << memory_label.dump(1);
+  EXPECT_EQ(memory.truth.image, "000007.png");
 }
 
 TEST(FrameMemory, IdealEightBitFrameEqualsItsFiles) { ExpectSameBothWays("", CV_8UC1); }

@@ -13,8 +13,8 @@
 namespace ringsim {
 namespace {
 
-FrameLabel OneRingLabel() {
-  FrameLabel label;
+FrameTruth OneRingLabel() {
+  FrameTruth label;
   label.camera.width = 640;
   label.camera.height = 480;
   label.camera.fx = label.camera.fy = 1000;
@@ -49,7 +49,7 @@ MarkerDetection RingDetection(double h_base, double dphi, double uv) {
 }
 
 TEST(RingShapes, RowsCarryThemAndTheCsvRoundTripIsExact) {
-  const FrameLabel label = OneRingLabel();
+  const FrameTruth label = OneRingLabel();
   RowOptions options;
   const auto rows = MakeFrameRows(3, "ring", "ring", label, {RingDetection(1.9, 0.5, 1.3)}, 1.0, SweepValues(), options);
   ASSERT_EQ(rows.size(), 1u);
@@ -73,7 +73,7 @@ TEST(RingShapes, RowsCarryThemAndTheCsvRoundTripIsExact) {
 }
 
 TEST(RingShapes, SummaryAggregatesHPerExposureAndDeltaPhiAgainstUv) {
-  const FrameLabel label = OneRingLabel();
+  const FrameTruth label = OneRingLabel();
   RowOptions options;
   std::vector<FrameRow> rows;
   // Point 0 (exposure 1000): h_A = 1.9, 2.0 -> mean 1.95. Point 1 (exposure 5000): h_A = 1.6.

@@ -51,7 +51,7 @@ std::string Mm(double size_m) {
 // The marker size, m, for a detector of `family`: --size-mm when given (with a warning when a
 // label given as --camera shows that family at another size), else the label's one size of
 // that family, else 90 mm. A label showing the family at several sizes needs --size-mm.
-double MarkerSizeM(const DetectOptions& options, const std::optional<FrameLabel>& label,
+double MarkerSizeM(const DetectOptions& options, const std::optional<FrameTruth>& label,
                    const std::string& family, std::vector<std::string>* warnings) {
   std::vector<std::pair<double, size_t>> sizes;  // (size_m, first marker index)
   if (label) {
@@ -126,10 +126,10 @@ void RunDetect(const DetectOptions& options) {
   const CameraIntrinsics camera = LoadCameraFile(options.camera);
   camera.Check(options.camera);
   // A frame label as --camera also says how big its markers are (DESIGN §5, size_m).
-  std::optional<FrameLabel> label;
+  std::optional<FrameTruth> label;
   if (EndsWith(options.camera, ".json")) {
     const nlohmann::json j = LoadJsonFile(options.camera);
-    if (j.contains("markers")) label = FrameLabelFromJson(j, options.camera);
+    if (j.contains("markers")) label = FrameTruthFromJson(j, options.camera);
   }
 
   std::vector<std::unique_ptr<Detector>> detectors;

@@ -76,7 +76,7 @@ void AppendPose(const Rigid3d& p, std::vector<std::string>* f) {
 }  // namespace
 
 std::vector<FrameRow> MakeFrameRows(int64_t frame, const std::string& detector,
-                                    const std::string& family, const FrameLabel& label,
+                                    const std::string& family, const FrameTruth& label,
                                     const std::vector<MarkerDetection>& detections,
                                     double detect_time_ms, const SweepValues& sweep,
                                     const RowOptions& options) {
@@ -116,11 +116,11 @@ std::vector<FrameRow> MakeFrameRows(int64_t frame, const std::string& detector,
     const TruthMarker& truth = truths[t];
     row.marker = truth_indices[t];
     row.id = truth.id;
-    row.truth = truth.cam_from_marker;
+    row.truth = truth.cam_from_marker.ToRigid();
     row.visible_fraction = truth.visible_fraction;
     if (truth.arm_cam_from_marker) {
       row.has_arm = true;
-      row.arm = *truth.arm_cam_from_marker;
+      row.arm = truth.arm_cam_from_marker->ToRigid();
     }
     const TruthMatch& m = match.truths[t];
     row.wrong_id = m.wrong_id;

@@ -84,7 +84,7 @@ struct RowOptions {
 
 // Rows of one (frame, detector): matches `detections` to the label's markers of `family`.
 std::vector<FrameRow> MakeFrameRows(int64_t frame, const std::string& detector,
-                                    const std::string& family, const FrameLabel& label,
+                                    const std::string& family, const FrameTruth& label,
                                     const std::vector<MarkerDetection>& detections,
                                     double detect_time_ms, const SweepValues& sweep,
                                     const RowOptions& options);

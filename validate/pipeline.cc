@@ -48,7 +48,7 @@ class DetectorCache {
   std::map<std::pair<std::string, double>, std::unique_ptr<Detector>> cache_;
 };
 
-double SizeOfFamily(const FrameLabel& label, const std::string& family, bool* found) {
+double SizeOfFamily(const FrameTruth& label, const std::string& family, bool* found) {
   for (const auto& m : label.markers) {
     if (m.family == family) {
       *found = true;
@@ -66,7 +66,7 @@ struct DetectorInputs {
   double size_factor = 1;                    // told size = the label's (printed) size * this
 };
 
-std::vector<FrameRow> DetectAll(int64_t frame, const FrameLabel& label, const ImageU8& image,
+std::vector<FrameRow> DetectAll(int64_t frame, const FrameTruth& label, const ImageU8& image,
                                 const std::vector<ExperimentDetector>& detectors,
                                 const SweepValues& values, const RowOptions& row_options,
                                 DetectorCache* cache, bool only_present_families,
@@ -124,14 +124,14 @@ LabCalibrations CalibrateLab(const Experiment& e, const std::string& out_dir) {
 
 }  // namespace
 
-void AddSweepKeysToLabel(const Experiment& e, const FramePlan& plan,
-                         const std::vector<Rigid3d>& commanded, nlohmann::json* label_json) {
-  nlohmann::json& label = *label_json;
-  // Keys beyond the contract, so the dataset validates the same way later (frame_label.h).
-  label["group"] = plan.group;
-  nlohmann::json sweep = {{"point", plan.point}};
+void AddSweepKeys(const Experiment& e, const FramePlan& plan, const std::vector<Rigid3d>& commanded,
+                  FrameTruth* truth) {
+  // Keys beyond the contract, so the dataset validates the same way later (render/frame_truth.h).
+  truth->experiment = e.name;
+  truth->group = plan.group;
+  truth->sweep = {{"point", static_cast<double>(plan.point)}};
   auto put = [&](const char* k, double v) {
-    if (!std::isnan(v)) sweep[k] = v;
+    if (!std::isnan(v)) truth->sweep[k] = v;
   };
   put("distance_m", plan.values.distance_m);
   put("yaw_deg", plan.values.yaw_deg);
@@ -141,14 +141,12 @@ void AddSweepKeysToLabel(const Experiment& e, const FramePlan& plan,
   put("size_mm", plan.values.size_mm);
   put("offset_x_mm", plan.values.offset_x_mm);
   put("offset_y_mm", plan.values.offset_y_mm);
-  label["sweep"] = sweep;
-  label["experiment"] = e.name;
   const LabOptions& lab = e.LabOf(plan.condition);
-  if (e.error_budget) label["lab_condition"] = e.conditions[static_cast<size_t>(plan.condition)].name;
-  if (lab.Any()) label["lab"] = LabToJson(lab);
+  if (e.error_budget) truth->lab_condition = e.conditions[static_cast<size_t>(plan.condition)].name;
+  if (lab.Any()) truth->record.lab = lab;
   if (e.HasArm()) {
-    for (size_t m = 0; m < commanded.size() && m < label["markers"].size(); ++m) {
-      label["markers"][m]["arm_cam_from_marker"] = RigidToJson(commanded[m]);
+    for (size_t m = 0; m < commanded.size() && m < truth->markers.size(); ++m) {
+      truth->markers[m].arm_cam_from_marker = commanded[m];
     }
   }
 }
@@ -195,10 +193,10 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
         rendered.camera.grey8 = JpegRoundTrip(GreyU8(rendered), lab.jpeg->quality);
         rendered.camera.grey16 = ImageU16();
       }
-      nlohmann::json label_json = rendered.label;
-      AddSweepKeysToLabel(e, plan, commanded, &label_json);
-      const FrameLabel label = FrameLabelFromJson(label_json, rendered.stem + ".json");
-      if (e.save_images) WriteFrameFiles(rendered, images_dir, job, &label_json);
+      AddSweepKeys(e, plan, commanded, &rendered.truth);
+      rendered.truth.file = rendered.stem + ".json";
+      const FrameTruth& label = rendered.truth;
+      if (e.save_images) WriteFrameFiles(rendered, images_dir, job);
       const ImageU8 image = GreyU8(rendered);
       DetectorInputs inputs;
       if (lab.calibration) inputs.camera = &calibrations.at(plan.camera).calibrated;
@@ -255,7 +253,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   {
     const FileReadRecorder recorder;
     for (const auto& l : labels) {
-      const FrameLabel label = LoadFrameLabel(l);
+      const FrameTruth label = LoadFrameTruth(l);
       const std::string image_path = (std::filesystem::path(l).parent_path() / label.image).string();
       CheckImageSize(CheckImageFile(image_path), label.camera.width, label.camera.height, image_path, l);
     }
@@ -283,7 +281,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
       auto it = label_of.find(frame);
       if (it == label_of.end()) {
         // A gap in the numbering: record it as a frame with no rows of its own detectors.
-        FrameLabel empty;
+        FrameTruth empty;
         SweepValues v;
         std::vector<FrameRow> rows;
         for (const auto& d : detectors) {
@@ -297,7 +295,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
         }
         return rows;
       }
-      const FrameLabel label = LoadFrameLabel(it->second);
+      const FrameTruth label = LoadFrameTruth(it->second);
       const std::string image_path = (std::filesystem::path(it->second).parent_path() / label.image).string();
       const ImageU8 image = ReadGreyImageFile(image_path);
       SweepValues v;
@@ -310,7 +308,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
       v.yaw_deg = get("yaw_deg");
       v.pitch_deg = get("pitch_deg");
       v.roll_deg = get("roll_deg");
-      v.exposure_us = label.exposure_us > 0 ? label.exposure_us : get("exposure_us");
+      v.exposure_us = label.exposure_us && *label.exposure_us > 0 ? *label.exposure_us : get("exposure_us");
       v.size_mm = get("size_mm");
       v.offset_x_mm = get("offset_x_mm");
       v.offset_y_mm = get("offset_y_mm");

@@ -33,10 +33,10 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
                   const std::string& experiment_file);
 
-// The keys a sweep adds to a frame's label beyond the contract (frame_label.h): "group",
-// "sweep" (axis values), "experiment" and, with an arm, each marker's "arm_cam_from_marker"
-// (the commanded pose).
-void AddSweepKeysToLabel(const Experiment& experiment, const FramePlan& plan,
-                         const std::vector<Rigid3d>& commanded, nlohmann::json* label);
+// The keys a sweep adds to a frame's truth beyond the contract (render/frame_truth.h):
+// experiment, group, sweep (point and axis values), lab_condition, the lab's sources and,
+// with an arm, each marker's arm_cam_from_marker (the commanded pose).
+void AddSweepKeys(const Experiment& experiment, const FramePlan& plan,
+                  const std::vector<Rigid3d>& commanded, FrameTruth* truth);
 
 }  // namespace ringsim

@@ -68,7 +68,7 @@ for path in sorted(glob.glob(os.path.join(ROOT, "configs", "detectors", "*.yaml"
     which = next(v for k, v in selector.items() if base.startswith(k))
     put("detector_config", base, bytes([which]) + read(path))
 
-# Camera files: selector 0 YAML (preset, OpenCV, ROS), 1 label via LoadCameraFile, 2 label via LoadFrameLabel.
+# Camera files: selector 0 YAML (preset, OpenCV, ROS), 1 label via LoadCameraFile, 2 label via LoadFrameTruth.
 for path in sorted(glob.glob(os.path.join(ROOT, "configs", "cameras", "*.yaml"))):
     put("camera_file", os.path.basename(path), b"\0" + read(path))
 put("camera_file", "opencv.yaml", b"\0" + b"""%YAML:1.0

@@ -1,0 +1,311 @@
+#include "render/frame_truth.h"
+
+#include <cstdio>
+
+#include "core/camera_io.h"
+#include "core/error.h"
+#include "core/json_io.h"
+#include "render/camera_response.h"
+
+namespace ringsim {
+namespace {
+
+nlohmann::json Vec2(const Eigen::Vector2d& v) { return {v.x(), v.y()}; }
+nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json PoseToJson(const TruthPose& pose) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (int i = 0; i < 3; ++i) rows.push_back({pose.rotation(i, 0), pose.rotation(i, 1), pose.rotation(i, 2)});
+  return {{"rotation", rows}, {"translation_m", Vec3(pose.translation_m)}};
+}
+
+// The marker's code book under the scene file's own key, so that a label alone rebuilds the
+// marker (CreateMarkerModel of {family, id, size_mm, <key>}); "variant" holds it as text.
+void AddCodeBookKeys(const TruthMarker& marker, nlohmann::json* j) {
+  (*j)["variant"] = marker.variant;
+  if (marker.family == "apriltag") (*j)["tag_family"] = marker.variant;
+  if (marker.family == "aruco") (*j)["dictionary"] = marker.variant;
+  if (marker.family == "checkerboard") {
+    int squares_x = 0, squares_y = 0;
+    // The variant is "<squares_x>x<squares_y>" (scene/marker_model.h).
+    if (std::sscanf(marker.variant.c_str(), "%dx%d", &squares_x, &squares_y) == 2) {
+      (*j)["squares"] = {squares_x, squares_y};
+    }
+  }
+}
+
+nlohmann::json CameraPhysicsToJson(const CameraPhysicsRecord& p) {
+  const LightSettings& light = p.light;
+  const OpticsSettings& optics = p.optics;
+  const char* psf_names[] = {"none", "diffraction", "gaussian"};
+  nlohmann::json j;
+  j["exposure_us"] = p.exposure_us;
+  j["light"] = {{"illuminance_lux", light.illuminance_lux},
+                {"ambient_fraction", light.ambient_fraction},
+                {"photons_per_lm_s", light.photons_per_lm_s},
+                {"point_lights", light.point_lights.size()},
+                {"from_scene", p.light_from_scene}};
+  j["optics"] = {{"focal_length_mm", optics.focal_length_mm},
+                 {"f_number", optics.f_number},
+                 {"working_f_number", optics.working_f_number()},
+                 {"focus_distance_m", optics.focus_distance_m},
+                 {"pixel_pitch_um", optics.pixel_pitch_um},
+                 {"psf", psf_names[static_cast<int>(optics.psf)]},
+                 {"wavelength_nm", optics.wavelength_nm},
+                 {"psf_sigma_px", optics.psf_sigma_px},
+                 {"psf_radius_px", optics.psf_radius_px},
+                 {"vignetting", optics.vignetting == VignettingModel::kCos4 ? "cos4" : "none"},
+                 {"transmittance", optics.transmittance},
+                 {"defocus", optics.defocus},
+                 {"from_scene", p.optics_from_scene}};
+  if (p.sensor) {
+    const SensorSettings& s = *p.sensor;
+    j["sensor"] = {{"quantum_efficiency", s.quantum_efficiency},
+                   {"full_well_e", s.full_well_e},
+                   {"read_noise_e", s.read_noise_e},
+                   {"dark_current_e_per_s", s.dark_current_e_per_s},
+                   {"dsnu_e", s.dsnu_e},
+                   {"prnu", s.prnu},
+                   {"gain_dn_per_e", s.gain_dn_per_e},
+                   {"black_level_dn", s.black_level_dn},
+                   {"bit_depth", s.bit_depth},
+                   {"output_bit_depth", s.output_bit_depth},
+                   {"fixed_pattern_seed", s.fixed_pattern_seed},
+                   {"saturated_pixels", p.sensor_stats.saturated_pixels},
+                   {"adc_clipped_pixels", p.sensor_stats.adc_clipped_pixels}};
+  } else {
+    j["sensor"] = nullptr;
+  }
+  const MotionSettings& motion = p.motion;
+  j["motion"] = {{"shutter_us", p.shutter_us},
+                 {"time_samples", p.time_samples},
+                 {"rolling_shutter_line_us", motion.rolling_shutter_line_us},
+                 {"velocity_m_per_s", Vec3(motion.velocity_m_per_s)},
+                 {"angular_velocity_deg_per_s", Vec3(motion.angular_velocity_deg_per_s)}};
+  if (p.open_s) j["motion"]["open_s"] = *p.open_s;  // relative to mid-exposure
+  if (p.close_s) j["motion"]["close_s"] = *p.close_s;
+  return j;
+}
+
+// ---- reading -------------------------------------------------------------------------------
+
+const nlohmann::json& At(const nlohmann::json& j, const std::string& key, const std::string& file,
+                         const std::string& path) {
+  if (!j.is_object() || !j.contains(key)) throw Error(file, path + key, "missing");
+  return j.at(key);
+}
+
+double NumberAt(const nlohmann::json& j, const std::string& key, const std::string& file,
+                const std::string& path) {
+  const auto& v = At(j, key, file, path);
+  if (!v.is_number()) throw Error(file, path + key, "expected a number");
+  return v.get<double>();
+}
+
+std::string StringAt(const nlohmann::json& j, const std::string& key, const std::string& file,
+                     const std::string& path) {
+  const auto& v = At(j, key, file, path);
+  if (!v.is_string()) throw Error(file, path + key, "expected a string");
+  return v.get<std::string>();
+}
+
+Eigen::Vector3d Vector3At(const nlohmann::json& j, const std::string& key, const std::string& file,
+                          const std::string& path) {
+  const auto& v = At(j, key, file, path);
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+      !v[2].is_number()) {
+    throw Error(file, path + key, "expected [x, y, z]");
+  }
+  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+}
+
+// The pose's matrix and translation as the file holds them, after RigidFromJson's checks.
+TruthPose PoseAt(const nlohmann::json& j, const std::string& file, const std::string& key) {
+  RigidFromJson(j, file, key);  // throws Error(file, key, ...) on a malformed pose
+  TruthPose pose;
+  for (int i = 0; i < 3; ++i) {
+    for (int c = 0; c < 3; ++c) pose.rotation(i, c) = j.at("rotation")[i][c].get<double>();
+    pose.translation_m[i] = j.at("translation_m")[i].get<double>();
+  }
+  return pose;
+}
+
+std::optional<TruthPose> OptionalPoseAt(const nlohmann::json& m, const std::string& key,
+                                        const std::string& file, const std::string& path) {
+  if (!m.contains(key)) return std::nullopt;
+  return PoseAt(m.at(key), file, path + key);
+}
+
+}  // namespace
+
+nlohmann::json FrameTruthToJson(const FrameTruth& truth) {
+  nlohmann::json label;
+  label["schema"] = "ringsim.frame/1";
+  label["image"] = truth.image;
+  label["seed"] = truth.seed;
+  label["camera"] = CameraToJson(truth.camera);
+  label["exposure_us"] = truth.exposure_us ? nlohmann::json(*truth.exposure_us) : nlohmann::json(nullptr);
+  nlohmann::json markers = nlohmann::json::array();
+  for (const TruthMarker& marker : truth.markers) {
+    nlohmann::json keypoints = nlohmann::json::array();
+    for (const TruthKeypoint& point : marker.keypoints) {
+      nlohmann::json k;
+      k["name"] = point.name;
+      k["marker_m"] = Vec3(point.marker_m);
+      k["image_px"] = point.image_px ? Vec2(*point.image_px) : nlohmann::json(nullptr);
+      k["in_image"] = point.in_image;
+      keypoints.push_back(k);
+    }
+    nlohmann::json m = {{"family", marker.family},
+                        {"id", marker.id},
+                        {"size_m", marker.size_m},
+                        {"cam_from_marker", PoseToJson(marker.cam_from_marker)},
+                        {"keypoints", keypoints},
+                        {"visible_fraction", marker.visible_fraction}};
+    if (marker.sheet_half_extent_m) m["sheet_half_extent_m"] = Vec2(*marker.sheet_half_extent_m);
+    AddCodeBookKeys(marker, &m);
+    if (marker.cam_from_marker_open) m["cam_from_marker_open"] = PoseToJson(*marker.cam_from_marker_open);
+    if (marker.cam_from_marker_close) m["cam_from_marker_close"] = PoseToJson(*marker.cam_from_marker_close);
+    if (marker.arm_cam_from_marker) m["arm_cam_from_marker"] = PoseToJson(*marker.arm_cam_from_marker);
+    markers.push_back(std::move(m));
+  }
+  label["markers"] = markers;
+  const FrameRecord& record = truth.record;
+  label["background"] = {{"reflectance", record.background.reflectance},
+                         {"cam_from_plane", record.background.cam_from_plane
+                                                ? RigidToJson(*record.background.cam_from_plane)
+                                                : nlohmann::json(nullptr)}};
+  label["render"] = {{"samples_per_pixel", record.render.samples_per_pixel},
+                     {"edge_samples_per_pixel", record.render.edge_samples_per_pixel},
+                     {"jitter", record.render.jitter},
+                     {"paper_reflectance", record.render.paper_reflectance},
+                     {"ink_reflectance", record.render.ink_reflectance},
+                     {"grey_mapping", "ideal: round(radiance * full_scale)"}};
+  label["scene_file"] = record.scene_file;
+  if (record.arm) {
+    const ArmRecord& arm = *record.arm;
+    label["arm"] = {{"name", arm.name},
+                    {"file", arm.file},
+                    {"marker_index", arm.marker_index},
+                    {"joints_deg", arm.joints_deg},
+                    {"noise_seed", arm.noise_seed},
+                    {"commanded", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_commanded)}}},
+                    {"actual", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_actual)}}}};
+  }
+  if (!record.meshes.empty()) {
+    nlohmann::json meshes = nlohmann::json::array();
+    for (const MeshRecord& mesh : record.meshes) meshes.push_back({{"file", mesh.file}, {"meshes", mesh.meshes}});
+    label["meshes"] = meshes;
+    label["cam_from_world"] = RigidToJson(record.cam_from_world);
+  }
+  if (record.camera_model) label["camera_model"] = CameraModelToJson(*record.camera_model);
+  if (record.camera_physics) label["camera_physics"] = CameraPhysicsToJson(*record.camera_physics);
+  if (!truth.experiment.empty()) {
+    // Keys beyond the contract, so the dataset validates the same way later.
+    label["experiment"] = truth.experiment;
+    label["group"] = truth.group;
+    nlohmann::json sweep = nlohmann::json::object();
+    for (const auto& [key, value] : truth.sweep) {
+      sweep[key] = key == "point" ? nlohmann::json(static_cast<int>(value)) : nlohmann::json(value);
+    }
+    label["sweep"] = sweep;
+    if (!truth.lab_condition.empty()) label["lab_condition"] = truth.lab_condition;
+  }
+  if (record.lab) label["lab"] = LabToJson(*record.lab);
+  return label;
+}
+
+FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) {
+  FrameTruth label;
+  label.file = file;
+  if (!j.is_object()) throw Error(file, "", "expected a JSON object");
+  const auto& schema = At(j, "schema", file, "");
+  if (!schema.is_string() || schema.get<std::string>() != "ringsim.frame/1") {
+    throw Error(file, "schema", "expected \"ringsim.frame/1\"");
+  }
+  const auto& image = At(j, "image", file, "");
+  if (!image.is_string()) throw Error(file, "image", "expected a file name");
+  label.image = image.get<std::string>();
+  if (j.contains("seed")) {
+    if (!j.at("seed").is_number_integer()) throw Error(file, "seed", "expected an integer");
+    label.seed = j.at("seed").get<uint64_t>();
+  }
+  label.camera = CameraFromJson(At(j, "camera", file, ""), file);
+  if (j.contains("exposure_us") && !j.at("exposure_us").is_null()) {
+    label.exposure_us = NumberAt(j, "exposure_us", file, "");  // null: the ideal render
+  }
+  // Provenance keys beyond the contract: read when they hold text (older readers ignored them).
+  if (j.contains("experiment") && j.at("experiment").is_string()) label.experiment = j.at("experiment").get<std::string>();
+  if (j.contains("lab_condition") && j.at("lab_condition").is_string()) {
+    label.lab_condition = j.at("lab_condition").get<std::string>();
+  }
+  if (j.contains("group")) {
+    const auto& g = j.at("group");
+    label.group = g.is_string() ? g.get<std::string>() : g.dump();
+  }
+  if (j.contains("sweep")) {
+    const auto& s = j.at("sweep");
+    if (!s.is_object()) throw Error(file, "sweep", "expected an object of numbers");
+    for (auto it = s.begin(); it != s.end(); ++it) {
+      if (!it.value().is_number()) throw Error(file, "sweep." + it.key(), "expected a number");
+      label.sweep[it.key()] = it.value().get<double>();
+    }
+  }
+  const auto& markers = At(j, "markers", file, "");
+  if (!markers.is_array()) throw Error(file, "markers", "expected an array");
+  for (size_t i = 0; i < markers.size(); ++i) {
+    const std::string path = "markers[" + std::to_string(i) + "].";
+    const auto& m = markers[i];
+    TruthMarker truth;
+    truth.family = StringAt(m, "family", file, path);
+    const auto& id = At(m, "id", file, path);
+    if (!id.is_number_integer()) throw Error(file, path + "id", "expected an integer");
+    truth.id = id.get<int>();
+    truth.size_m = NumberAt(m, "size_m", file, path);
+    truth.cam_from_marker = PoseAt(At(m, "cam_from_marker", file, path), file, path + "cam_from_marker");
+    truth.cam_from_marker_open = OptionalPoseAt(m, "cam_from_marker_open", file, path);
+    truth.cam_from_marker_close = OptionalPoseAt(m, "cam_from_marker_close", file, path);
+    truth.arm_cam_from_marker = OptionalPoseAt(m, "arm_cam_from_marker", file, path);
+    if (m.contains("visible_fraction")) {
+      truth.visible_fraction = NumberAt(m, "visible_fraction", file, path);
+    }
+    if (m.contains("variant")) truth.variant = StringAt(m, "variant", file, path);
+    if (m.contains("sheet_half_extent_m")) {
+      const auto& h = m.at("sheet_half_extent_m");
+      if (!h.is_array() || h.size() != 2 || !h[0].is_number() || !h[1].is_number() ||
+          !(h[0].get<double>() > 0) || !(h[1].get<double>() > 0)) {
+        throw Error(file, path + "sheet_half_extent_m", "expected [hx, hy], both > 0 (m)");
+      }
+      truth.sheet_half_extent_m = Eigen::Vector2d(h[0].get<double>(), h[1].get<double>());
+    }
+    if (m.contains("keypoints")) {
+      const auto& kps = m.at("keypoints");
+      if (!kps.is_array()) throw Error(file, path + "keypoints", "expected an array");
+      for (size_t k = 0; k < kps.size(); ++k) {
+        const std::string kpath = path + "keypoints[" + std::to_string(k) + "].";
+        TruthKeypoint kp;
+        kp.name = StringAt(kps[k], "name", file, kpath);
+        kp.marker_m = Vector3At(kps[k], "marker_m", file, kpath);
+        if (kps[k].contains("image_px") && !kps[k].at("image_px").is_null()) {
+          const auto& px = kps[k].at("image_px");
+          if (!px.is_array() || px.size() != 2 || !px[0].is_number() || !px[1].is_number()) {
+            throw Error(file, kpath + "image_px", "expected [x, y]");
+          }
+          kp.image_px = Eigen::Vector2d(px[0].get<double>(), px[1].get<double>());
+        }
+        if (kps[k].contains("in_image") && kps[k].at("in_image").is_boolean()) {
+          kp.in_image = kps[k].at("in_image").get<bool>();
+        }
+        truth.keypoints.push_back(kp);
+      }
+    }
+    label.markers.push_back(std::move(truth));
+  }
+  return label;
+}
+
+FrameTruth LoadFrameTruth(const std::string& path) {
+  return FrameTruthFromJson(LoadJsonFile(path), path);
+}
+
+}  // namespace ringsim
