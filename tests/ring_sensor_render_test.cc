@@ -96,10 +96,8 @@ TEST(RingSensorRender, FindsMarkerOverDistanceAndTiltWithSensorModel) {
       ++frames;
       const ImageU8 image = GreyU8(frame);
       std::map<std::string, Eigen::Vector2d> label;
-      for (const auto& k : frame.label.at("markers").at(0).at("keypoints")) {
-        if (k.at("image_px").is_null()) continue;
-        label[k.at("name").get<std::string>()] = {k.at("image_px")[0].get<double>(),
-                                                  k.at("image_px")[1].get<double>()};
+      for (const TruthKeypoint& k : frame.truth.markers.at(0).keypoints) {
+        if (k.image_px) label[k.name] = *k.image_px;
       }
       RingDetectorStats stats;
       const auto dets = DetectRings(image, scene.camera, RingDetectorOptions::Default(), &stats);

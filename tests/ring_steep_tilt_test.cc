@@ -44,9 +44,8 @@ SteepFrame RenderSteep(const Scene& base, double yaw_deg, int index, uint64_t se
   job.threads = 1;
   const FrameInMemory frame = RenderFrameToMemory(scene, index, seed, job);
   SteepFrame f{GreyU8(frame), scene.camera, {}};
-  for (const auto& k : frame.label.at("markers").at(0).at("keypoints")) {
-    if (k.at("image_px").is_null()) continue;
-    f.truth[k.at("name").get<std::string>()] = {k.at("image_px")[0].get<double>(), k.at("image_px")[1].get<double>()};
+  for (const TruthKeypoint& k : frame.truth.markers.at(0).keypoints) {
+    if (k.image_px) f.truth[k.name] = *k.image_px;
   }
   return f;
 }
