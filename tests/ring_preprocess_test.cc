@@ -64,7 +64,8 @@ TEST(RingPreprocess, SkippedRegionsGiveTheWholeImageEdges) {
     const double noise_dn = std::vector<double>{0, 0.7, 2, 4, 8}[seed % 5];
     const ImageU8 image = RandomFrame(seed, noise_dn, camera);
     for (int variant = 0; variant < 4; ++variant) {
-      RingPreprocessOptions whole_options;
+      // The paper's preprocessing (no skipping, no texture gate), flooded from the border.
+      RingPreprocessOptions whole_options = RingDetectorOptions::Paper().preprocess;
       whole_options.flood_from_origin_only = false;
       whole_options.blur_kernel_px = variant % 2 ? 5 : 3;
       whole_options.blur_sigma_px = variant % 2 ? 1.0 : 0.8;
@@ -205,10 +206,10 @@ TEST(RingPreprocess, SegmentsEqualTheFullScan) {
         }
       }
     }
-    EdgeSegmentationOptions options;
+    // The paper's segmentation: the full scan keeps both sides of a curve as one group.
+    EdgeSegmentationOptions options = RingDetectorOptions::Paper().segmentation;
     options.min_points = 1;
     options.sector_width_deg = 45;
-    options.split_two_sided = false;  // the full scan keeps both sides of a curve as one group
     options.opencv_labelling = trial % 3 == 1;
     options.run_labelling = trial % 3 == 2;
     const auto segments = SegmentEdges(f, options);

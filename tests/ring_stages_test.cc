@@ -86,7 +86,7 @@ TEST(RingSegmentation, OpenCvLabellingEqualsUnionFind) {
     const int w = rng.UniformInt(8, 60), h = rng.UniformInt(8, 50);
     const double p_edge = rng.Uniform(0.1, 0.5), p_flood = rng.Uniform(0.0, 0.3);
     const ImageU8 f = testing::RandomFloodfill(rng, w, h, p_edge, p_flood);
-    EdgeSegmentationOptions a;
+    EdgeSegmentationOptions a = RingDetectorOptions::Paper().segmentation;  // the union-find
     a.min_points = 1;
     a.sector_width_deg = 45;
     EdgeSegmentationOptions b = a;
@@ -133,7 +133,7 @@ TEST(RingSegmentation, RingGivesOppositePolarityEdges) {
         }
       }
     }
-    EdgeSegmentationOptions options;
+    EdgeSegmentationOptions options = RingDetectorOptions::Paper().segmentation;
     options.clamp_negative_gradient = clamp;
     EdgeSegmentationStats stats;
     const auto segments = SegmentEdges(edges, options, &stats);
@@ -180,7 +180,7 @@ TEST(RingSegmentation, ArcFailsContinuity) {
     if (edges(x, y) == 127) edges(x, y) = 0;
   }
   EdgeSegmentationStats stats;
-  EdgeSegmentationOptions options;
+  EdgeSegmentationOptions options = RingDetectorOptions::Paper().segmentation;
   options.sector_width_deg = 45;  // even the widest sectors see the gap
   const auto segments = SegmentEdges(edges, options, &stats);
   EXPECT_TRUE(segments.empty());
