@@ -1,7 +1,5 @@
 // Each detector on arbitrary images. Bytes: detector (1), width and height (1 each, 8..263
-// px), then the pixels (repeated to fill the image). The ring detector runs only with
-// RINGSIM_FUZZ_RING set (it is being rewritten; see fuzz_detector_config.cc).
-#include <cstdlib>
+// px), then the pixels (repeated to fill the image).
 #include <memory>
 
 #include "core/camera.h"
@@ -11,10 +9,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size < 4) return 0;
-  static const bool with_ring = std::getenv("RINGSIM_FUZZ_RING") != nullptr;
   static std::unique_ptr<ringsim::Detector> detectors[4];
   const char* names[] = {"apriltag", "aruco", "checkerboard", "ring"};
-  const int choice = data[0] % (with_ring ? 4 : 3);
+  const int choice = data[0] % 4;
   if (!detectors[choice]) {
     ringsim::DetectorRequest request;
     request.name = names[choice];
