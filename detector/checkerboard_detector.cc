@@ -34,8 +34,14 @@ double MeanGrey(const cv::Mat& grey, const Eigen::Vector2d& p, double radius_px)
   return n > 0 ? sum / n : 0;
 }
 
-// The smallest image side either OpenCV search is given (see Detect).
+// OpenCV 4.6's findChessboardCorners sizes its adaptive-threshold block from the image's
+// short side (calibinit.cpp: cvRound(min side * 0.1) | 1) and asserts when that rounds to 1,
+// i.e. below 15 px (found by fuzz_detectors_image on an 8 x 8 image; a shrunk copy of a long
+// thin image gets there too). A board of 3 x 3 inner corners needs 4 squares of at least 2 px
+// on each side plus a border, so an image that small holds no board for either method, and
+// no OpenCV search is given one.
 constexpr int kMinSearchSidePx = 15;
+bool Searchable(const cv::Mat& grey) { return std::min(grey.cols, grey.rows) >= kMinSearchSidePx; }
 
 class CheckerboardDetector : public Detector {
  public:
@@ -53,12 +59,6 @@ class CheckerboardDetector : public Detector {
                   "the image has " + std::to_string(pixels) + " pixels, above the limit of " +
                       std::to_string(options_.max_image_pixels) + "; raise it to search such images");
     }
-    // OpenCV 4.6's findChessboardCorners sizes its adaptive-threshold block from the image's
-    // short side (calibinit.cpp: cvRound(min side * 0.1) | 1) and asserts when that rounds to
-    // 1, i.e. below 15 px (found by fuzz_detectors_image on an 8 x 8 image). A board of 3 x 3
-    // inner corners needs 4 squares of at least 2 px on each side plus a border, so an image
-    // that small holds no board for either method.
-    if (std::min(image.width(), image.height()) < kMinSearchSidePx) return {};
     const cv::Mat input(image.height(), image.width(), CV_8UC1, const_cast<uint8_t*>(image.data()));
     // OpenCV finds one board per call. For several boards, each found board is painted over
     // (its outline, one square beyond the outer inner corners, filled with its mean grey) in a
@@ -112,7 +112,7 @@ class CheckerboardDetector : public Detector {
       cv::Mat small;
       cv::resize(grey, small, cv::Size(), f, f, cv::INTER_AREA);
       const double sx = static_cast<double>(grey.cols) / small.cols, sy = static_cast<double>(grey.rows) / small.rows;
-      if (cv::findChessboardCorners(small, pattern, *found, ClassicFlags())) {
+      if (Searchable(small) && cv::findChessboardCorners(small, pattern, *found, ClassicFlags())) {
         for (cv::Point2f& p : *found) {
           p = cv::Point2f(static_cast<float>((p.x + 0.5) * sx - 0.5), static_cast<float>((p.y + 0.5) * sy - 0.5));
         }
@@ -120,7 +120,7 @@ class CheckerboardDetector : public Detector {
       }
       if (BudgetUsed()) return false;
     }
-    return cv::findChessboardCorners(grey, pattern, *found, ClassicFlags());
+    return Searchable(grey) && cv::findChessboardCorners(grey, pattern, *found, ClassicFlags());
   }
 
   std::optional<MarkerDetection> DetectOne(const cv::Mat& grey, const CameraIntrinsics& camera,
@@ -135,7 +135,7 @@ class CheckerboardDetector : public Detector {
       if (options_.normalize_image) flags |= cv::CALIB_CB_NORMALIZE_IMAGE;
       if (options_.sb_exhaustive) flags |= cv::CALIB_CB_EXHAUSTIVE;
       if (options_.sb_accuracy) flags |= cv::CALIB_CB_ACCURACY;
-      ok = cv::findChessboardCornersSB(grey, pattern, found, flags);
+      ok = Searchable(grey) && cv::findChessboardCornersSB(grey, pattern, found, flags);
     } else {
       ok = FindClassic(grey, pattern, &found);
       // Step 2. Sub-pixel refinement (the paper's cornerSubPix).

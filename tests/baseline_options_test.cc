@@ -251,5 +251,27 @@ TEST(BaselineOptions, EveryDetectorTakesTinyImages) {
   }
 }
 
+// The classic search on a shrunk copy (search_max_side_px) must not hand OpenCV a copy
+// below its smallest side either: a long thin image shrinks to a few rows.
+TEST(BaselineOptions, CheckerboardShrunkSearchTakesThinImages) {
+  DetectorRequest request;
+  request.name = "checkerboard";
+  request.options = ConfigNode::FromString("search_max_side_px: 64\n", "board.yaml");
+  std::unique_ptr<Detector> detector = CreateDetector(request);
+  for (const auto& [width, height] : {std::pair{1000, 40}, std::pair{40, 1000}, std::pair{300, 15}}) {
+    CameraIntrinsics camera;
+    camera.width = width;
+    camera.height = height;
+    camera.fx = camera.fy = 1.2 * width;
+    camera.cx = (width - 1) / 2.0;
+    camera.cy = (height - 1) / 2.0;
+    ImageU8 image(width, height);
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) image.data()[y * width + x] = ((x / 3 + y / 3) % 2) ? 230 : 20;
+    }
+    EXPECT_NO_THROW(detector->Detect(image, camera)) << width << " x " << height;
+  }
+}
+
 }  // namespace
 }  // namespace ringsim
