@@ -151,6 +151,15 @@ class FrameRenderer {
 
   // Stage 3-5 for one traced lane: exact hit, material, radiance; *key and *aux filled.
   float ShadeLane(const Batch& batch, int lane, int* key, AuxSample* aux) const;
+  // Pixel (x, y) of the auxiliary buffers from its chief ray's sample.
+  void WriteAux(const AuxSample& a, int x, int y, RenderedFrame* frame) const {
+    frame->depth_m(x, y) = a.depth_m;
+    frame->marker_index(x, y) = a.marker_index;
+    frame->marker_id(x, y) =
+        a.marker_index >= 0 ? scene_.markers[static_cast<size_t>(a.marker_index)].model->id() : -1;
+    frame->u_m(x, y) = a.u_m;
+    frame->v_m(x, y) = a.v_m;
+  }
 
   // Generates `count` samples of pixel (x, y) for `pass` and pushes them for tile-local
   // pixel `local`; samples the lens model cannot map are counted and add a black sample.
@@ -398,14 +407,7 @@ bool FrameRenderer::FlatPass(int x0, int y0, int x1, int y1, std::vector<double>
                             ? static_cast<float>(ray_generator_.BlurDiameterPx(a.depth_m))
                             : -1.0f;
       frame->radiance(x, y) = radiance[local];
-      if (options_.auxiliary) {
-        frame->depth_m(x, y) = a.depth_m;
-        frame->marker_index(x, y) = a.marker_index;
-        frame->marker_id(x, y) =
-            a.marker_index >= 0 ? scene_.markers[static_cast<size_t>(a.marker_index)].model->id() : -1;
-        frame->u_m(x, y) = a.u_m;
-        frame->v_m(x, y) = a.v_m;
-      }
+      if (options_.auxiliary) WriteAux(a, x, y, frame);
     }
   }
   stats->primary_rays += embree_.background().present ? static_cast<int64_t>(n)
@@ -492,13 +494,7 @@ void FrameRenderer::FinishTile(int x0, int y0, int x1, int y1, const std::vector
   Flush(batch, deliver_aux);
   for (int local = 0; local < tile_w * tile_h; ++local) {
     const int x = x0 + local % tile_w, y = y0 + local / tile_w;
-    const AuxSample& a = aux[static_cast<size_t>(local)];
-    frame->depth_m(x, y) = a.depth_m;
-    frame->marker_index(x, y) = a.marker_index;
-    frame->marker_id(x, y) =
-        a.marker_index >= 0 ? scene_.markers[static_cast<size_t>(a.marker_index)].model->id() : -1;
-    frame->u_m(x, y) = a.u_m;
-    frame->v_m(x, y) = a.v_m;
+    WriteAux(aux[static_cast<size_t>(local)], x, y, frame);
   }
 }
 
