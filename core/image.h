@@ -22,6 +22,17 @@ class Image {
     RINGSIM_CHECK_GE(height, 0);
   }
 
+  // Makes the image width x height for a caller that writes every pixel next: the storage is
+  // kept when it is large enough (pixel values are then unspecified), so a buffer reused from
+  // call to call is not paged in again (RingScratch, detector/ring_edges.h).
+  void Reshape(int width, int height) {
+    RINGSIM_CHECK_GE(width, 0);
+    RINGSIM_CHECK_GE(height, 0);
+    width_ = width;
+    height_ = height;
+    data_.resize(static_cast<size_t>(width) * static_cast<size_t>(height));
+  }
+
   int width() const { return width_; }
   int height() const { return height_; }
   bool empty() const { return data_.empty(); }

@@ -426,16 +426,18 @@ double ForeignEdgeDensity(const RingPreprocessResult& pre, const std::array<Eige
 std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const CameraIntrinsics& camera,
                                                const RingDetectorOptions& options, RingPassStats& st,
                                                std::vector<SmallSeed>* small_seeds,
-                                               std::vector<RingCentre>* rings_out) {
+                                               std::vector<RingCentre>* rings_out, RingBuffers* buffers) {
   if (image.width() < 3 || image.height() < 3) return {};
 
   // Step 1. Gaussian blur, Canny, flood fill.
-  const RingPreprocessResult pre = PreprocessForRings(image, options.preprocess, &st.preprocess);
+  RingPreprocessResult local_pre;
+  RingPreprocessResult& pre = buffers ? buffers->pre : local_pre;
+  PreprocessForRingsInto(image, options.preprocess, pre, &st.preprocess, buffers ? &buffers->scratch : nullptr);
 
   // Step 2. Union-find segmentation, characteristic value G, continuity.
   const std::vector<EdgeSegment> segments =
       SegmentEdges(pre.floodfill, pre.origin, image.width(), image.height(), options.segmentation,
-                   &st.segmentation);
+                   &st.segmentation, pre.has_enclosed_runs ? &pre.enclosed_runs : nullptr);
 
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =
@@ -746,8 +748,10 @@ std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, cons
 // Steps 1-8 over one image.
 std::vector<RingDetection> DetectInImage(const ImageU8& image, const CameraIntrinsics& camera,
                                          const RingDetectorOptions& options, RingPassStats& st,
-                                         std::vector<SmallSeed>* small_seeds, std::vector<RingCentre>* rings) {
-  const std::vector<DecodedRingMarker> decoded = FindRingMarkers(image, camera, options, st, small_seeds, rings);
+                                         std::vector<SmallSeed>* small_seeds, std::vector<RingCentre>* rings,
+                                         RingBuffers* buffers) {
+  const std::vector<DecodedRingMarker> decoded =
+      FindRingMarkers(image, camera, options, st, small_seeds, rings, buffers);
   std::vector<RingDetection> out;
   for (const DecodedRingMarker& m : decoded) {
     auto d = PoseAndRefine(m, image, camera, options, st);
@@ -851,7 +855,7 @@ void MapFromWindow(const Window& b, int scale, RingDetection* d) {
 // 1.8-3.6 px, and Canny keeps the two outer curves apart.
 void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const RingDetectorOptions& options,
                      const std::vector<SmallSeed>& seeds, std::vector<RingDetection>& detections,
-                     RingDetectorStats& st) {
+                     RingDetectorStats& st, RingBuffers* buffers) {
   const auto start = Clock::now();
   const SmallMarkerOptions& so = options.small;
   std::vector<Window> boxes;
@@ -895,12 +899,12 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const
     const ImageU8 up = WindowImage(image, b, ImageTransform::kNone, scale);
     const CameraIntrinsics window_camera = WindowCamera(camera, b, scale);
     RingPassStats sub_stats;
-    std::vector<RingDetection> found = DetectInImage(up, window_camera, sub, sub_stats, nullptr, nullptr);
+    std::vector<RingDetection> found = DetectInImage(up, window_camera, sub, sub_stats, nullptr, nullptr, buffers);
     // Again with the first pass's blur only where the window shows rings but no marker.
     if (found.empty() && sub_stats.pairing.rings >= 2) {
       ++st.small_retries;
       sub_stats = RingPassStats();
-      found = DetectInImage(up, window_camera, retry, sub_stats, nullptr, nullptr);
+      found = DetectInImage(up, window_camera, retry, sub_stats, nullptr, nullptr, buffers);
     }
     st.centre_failed += sub_stats.centre_failed;
     st.pose_failed += sub_stats.pose_failed;
@@ -1015,7 +1019,8 @@ RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, boo
 }
 
 std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const CameraIntrinsics& camera,
-                                                const RingDetectorOptions& options, RingDetectorStats* stats) {
+                                                const RingDetectorOptions& options, RingDetectorStats* stats,
+                                                RingBuffers* buffers) {
   RINGSIM_CHECK(options.Check());  // user values are checked by the factory (CheckInto)
   RingDetectorStats local;
   RingDetectorStats& st = stats ? *stats : local;
@@ -1035,7 +1040,8 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
     std::vector<SmallSeed> attempt_seeds;
     std::vector<RingDetection> found;
     if (first) {
-      found = DetectInImage(image, camera, again, a.pass, options.small.enabled ? &seeds : nullptr, &rings);
+      found = DetectInImage(image, camera, again, a.pass, options.small.enabled ? &seeds : nullptr, &rings,
+                            buffers);
     } else {
       const auto boxes = RetryWindows(rings, options, image.width(), image.height());
       if (!boxes) {
@@ -1048,7 +1054,7 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
         std::vector<SmallSeed> window_seeds;
         std::vector<RingDetection> in_window =
             DetectInImage(WindowImage(image, b, attempt.transform, 1), WindowCamera(camera, b, 1), again, pass,
-                          options.small.enabled ? &window_seeds : nullptr, nullptr);
+                          options.small.enabled ? &window_seeds : nullptr, nullptr, buffers);
         for (RingDetection& d : in_window) {
           MapFromWindow(b, 1, &d);
           d.debug.attempt = attempt.name;
@@ -1079,7 +1085,7 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
     seeds.erase(std::remove_if(seeds.begin(), seeds.end(), [](const SmallSeed& s) { return s.lone_outer; }),
                 seeds.end());
   }
-  if (options.small.enabled && !seeds.empty()) SmallMarkerPass(image, camera, options, seeds, detections, st);
+  if (options.small.enabled && !seeds.empty()) SmallMarkerPass(image, camera, options, seeds, detections, st, buffers);
   st.total_ms = MsSince(start_all);
   st.markers = static_cast<int>(detections.size());
   for (auto& d : detections) d.detection.time_ms = st.total_ms;
@@ -1087,9 +1093,12 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
 }
 
 std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
-                                         const RingDetectorOptions& options, RingDetectorStats* stats) {
+                                         const RingDetectorOptions& options, RingDetectorStats* stats,
+                                         RingBuffers* buffers) {
   std::vector<MarkerDetection> out;
-  for (RingDetection& d : DetectRingsWithDebug(image, camera, options, stats)) out.push_back(std::move(d.detection));
+  for (RingDetection& d : DetectRingsWithDebug(image, camera, options, stats, buffers)) {
+    out.push_back(std::move(d.detection));
+  }
   return out;
 }
 
@@ -1100,7 +1109,7 @@ class RingDetector final : public Detector {
   explicit RingDetector(RingDetectorOptions options) : options_(std::move(options)) {}
   std::string name() const override { return "ring"; }
   std::vector<MarkerDetection> Detect(const ImageU8& image, const CameraIntrinsics& camera) override {
-    return DetectRings(image, camera, options_, &stats_);
+    return DetectRings(image, camera, options_, &stats_, &buffers_);
   }
   std::vector<std::pair<std::string, double>> LastStepMs() const override {
     double retries_ms = 0;
@@ -1117,6 +1126,7 @@ class RingDetector final : public Detector {
  private:
   RingDetectorOptions options_;
   RingDetectorStats stats_;
+  RingBuffers buffers_;  // reused by every call
 };
 
 }  // namespace

@@ -223,14 +223,23 @@ struct RingDetection {
   RingDetectionDebug debug;
 };
 
+// Buffers one call leaves for the next (see RingScratch): a caller that detects frame after
+// frame passes the same one each time. Not for two threads at once.
+struct RingBuffers {
+  RingPreprocessResult pre;
+  RingScratch scratch;
+};
+
 // Grey image in, ring markers out (keypoints A..F, id, pose when the camera allows it).
+// `buffers` (may be null) is reused storage only: results do not depend on it.
 std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
                                          const RingDetectorOptions& options,
-                                         RingDetectorStats* stats = nullptr);
+                                         RingDetectorStats* stats = nullptr, RingBuffers* buffers = nullptr);
 // The same, each detection with its debug data.
 std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const CameraIntrinsics& camera,
                                                 const RingDetectorOptions& options,
-                                                RingDetectorStats* stats = nullptr);
+                                                RingDetectorStats* stats = nullptr,
+                                                RingBuffers* buffers = nullptr);
 
 // The options the small-marker pass runs on its upsampled windows (no nested pass): pixel
 // lengths (blur, centroid span) scaled with the window; `retry` (for windows where that

@@ -11,7 +11,6 @@
 #include <memory>
 #include <numeric>
 #include <optional>
-#include <unordered_map>
 
 #include <opencv2/imgproc.hpp>
 
@@ -174,12 +173,19 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
       if (shape.end) ends.push_back({x, y, shape.ax, shape.ay});
     }
   }
-  std::unordered_map<uint64_t, int> end_index;  // ends only: partners must be ends too
+  // Ends only: partners must be ends too. The ends were found in raster order, so their keys
+  // are sorted and a binary search finds one (a hash map's nodes cost more than the search).
   auto key = [](int x, int y) { return (static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x); };
+  std::vector<uint64_t> end_keys;
   if (!to_sides) {
-    end_index.reserve(2 * ends.size());
-    for (size_t i = 0; i < ends.size(); ++i) end_index.emplace(key(ends[i].x, ends[i].y), static_cast<int>(i));
+    end_keys.reserve(ends.size());
+    for (const End& e : ends) end_keys.push_back(key(e.x, e.y));
   }
+  auto find_end = [&](int x, int y) -> const End* {
+    const uint64_t k = key(x, y);
+    const auto it = std::lower_bound(end_keys.begin(), end_keys.end(), k);
+    return it != end_keys.end() && *it == k ? &ends[static_cast<size_t>(it - end_keys.begin())] : nullptr;
+  };
   std::vector<Eigen::Vector2i> fill;
   for (const End& e : ends) {
     // The edge pixel 2 px away (Chebyshev) most nearly ahead of the end, within ~66 deg of
@@ -194,10 +200,8 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
         if (edges(e.x + dx, e.y + dy) != kEdge) continue;
         if (!to_sides) {
           // Another end, facing back.
-          const auto it = end_index.find(key(e.x + dx, e.y + dy));
-          if (it == end_index.end()) continue;
-          const End& f = ends[it->second];
-          if (!(f.ax * -dx + f.ay * -dy > 0)) continue;
+          const End* f = find_end(e.x + dx, e.y + dy);
+          if (!f || !(f->ax * -dx + f->ay * -dy > 0)) continue;
         }
         const double c = (e.ax * dx + e.ay * dy) / (norm * std::hypot(dx, dy));
         if (c > best) {
@@ -341,13 +345,42 @@ int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cle
 
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
                                         RingPreprocessStats* stats) {
+  RingPreprocessResult result;
+  PreprocessForRingsInto(image, options, result, stats, nullptr);
+  return result;
+}
+
+namespace {
+
+// A cv::Mat header over `buffer` made width x height (its storage reused when large enough), so
+// that OpenCV writes into it instead of allocating.
+template <typename T>
+cv::Mat MatOver(Image<T>& buffer, int width, int height, int type) {
+  buffer.Reshape(width, height);
+  return cv::Mat(height, width, type, buffer.data());
+}
+
+// The empty result (nothing to process), keeping the images' storage for the next call.
+void ClearKeepingStorage(RingPreprocessResult& result) {
+  result.origin = Eigen::Vector2i::Zero();
+  result.blurred.Reshape(0, 0);
+  result.floodfill.Reshape(0, 0);
+  result.has_enclosed_runs = false;
+}
+
+}  // namespace
+
+void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& options,
+                            RingPreprocessResult& result, RingPreprocessStats* stats, RingScratch* scratch) {
   RINGSIM_CHECK(options.Check());
   RINGSIM_CHECK(!image.empty());
-  RingPreprocessResult result;
+  RingScratch local;
+  RingScratch& buffers = scratch ? *scratch : local;
+  result.origin = Eigen::Vector2i::Zero();
+  result.has_enclosed_runs = false;
   int w = image.width(), h = image.height();
   // cv::Mat headers over our buffers: no copies.
   cv::Mat input(h, w, CV_8UC1, const_cast<uint8_t*>(image.data()));
-  cv::Mat window_copy;
   if (options.skip_flat_regions && !options.flood_from_origin_only) {
     const auto start_tiles = std::chrono::steady_clock::now();
     const int t = options.flat_tile_px;
@@ -388,7 +421,10 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
       }
     }
     if (stats) stats->blur_ms += MsSince(start_tiles);
-    if (x1 < 0) return result;  // all flat: no edge anywhere
+    if (x1 < 0) {  // all flat: no edge anywhere
+      ClearKeepingStorage(result);
+      return;
+    }
     // Margin of flat pixels around the active tiles, so the window's border sees no edge.
     const int margin = grow + 2;
     x0 = std::max(0, x0 - margin);
@@ -400,6 +436,7 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
     // but then differs from the whole-image blur by 1 DN at ~0.3 % of interior pixels
     // (OpenCV 4.6); on a copy the interior matches exactly (tests/ring_preprocess_test.cc).
     if (x1 - x0 < w || y1 - y0 < h) {
+      cv::Mat window_copy = MatOver(buffers.window_copy, x1 - x0, y1 - y0, CV_8UC1);
       input(cv::Rect(x0, y0, x1 - x0, y1 - y0)).copyTo(window_copy);
       input = window_copy;
     }
@@ -415,7 +452,10 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
       static_cast<double>(w) * h > kGradientTestMinFraction * image.width() * image.height()) {
     const cv::Rect box = EdgeCandidateBox(input, options, kGradientBoxMarginPx);
     if (stats) stats->blur_ms += MsSince(start);
-    if (box.empty()) return RingPreprocessResult();  // no pixel can be an edge
+    if (box.empty()) {  // no pixel can be an edge
+      ClearKeepingStorage(result);
+      return;
+    }
     // Blur and derivatives of the box grown by the blur radius + 1, from a contiguous copy
     // (exact inside, see the window copy above); Canny on the box from those derivatives.
     start = std::chrono::steady_clock::now();
@@ -423,35 +463,33 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
     const cv::Rect grown = cv::Rect(box.x - g, box.y - g, box.width + 2 * g, box.height + 2 * g) &
                            cv::Rect(0, 0, w, h);
     const cv::Rect inner(box.x - grown.x, box.y - grown.y, box.width, box.height);
-    cv::Mat grown_in, grown_blurred, dx, dy;
+    cv::Mat grown_in;
     result.origin += Eigen::Vector2i(box.x, box.y);
     w = box.width;
     h = box.height;
-    result.blurred = ImageU8(w, h);
+    cv::Mat grown_blurred = MatOver(buffers.grown_blurred, grown.width, grown.height, CV_8UC1);
     if (grown == cv::Rect(0, 0, input.cols, input.rows)) {
-      // The box is (nearly) the whole window, as on photographs: blur straight into the
-      // result, no copies. `inner` is then the box itself in window coordinates.
-      grown_blurred = cv::Mat(input.rows, input.cols, CV_8UC1);
+      // The box is (nearly) the whole window, as on photographs: no copy of the input.
       BlurForCanny(input, grown_blurred, options);
     } else {
       input(grown).copyTo(grown_in);
       BlurForCanny(grown_in, grown_blurred, options);
     }
-    grown_blurred(inner).copyTo(cv::Mat(h, w, CV_8UC1, result.blurred.data()));
+    grown_blurred(inner).copyTo(MatOver(result.blurred, w, h, CV_8UC1));
     if (stats) stats->blur_ms += MsSince(start);
     start = std::chrono::steady_clock::now();
+    cv::Mat dx = MatOver(buffers.dx, grown.width, grown.height, CV_16SC1);
+    cv::Mat dy = MatOver(buffers.dy, grown.width, grown.height, CV_16SC1);
     cv::spatialGradient(grown_blurred, dx, dy, 3, cv::BORDER_REPLICATE);
-    result.floodfill = ImageU8(w, h);
-    cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
+    // Canny writes every pixel of its output.
+    cv::Mat edges = MatOver(result.floodfill, w, h, CV_8UC1);
     cv::Canny(dx(inner), dy(inner), edges, options.canny_low, options.canny_high, /*L2gradient=*/false);
   } else {
-    result.blurred = ImageU8(w, h);
-    cv::Mat blurred(h, w, CV_8UC1, result.blurred.data());
+    cv::Mat blurred = MatOver(result.blurred, w, h, CV_8UC1);
     BlurForCanny(input, blurred, options);
     if (stats) stats->blur_ms += MsSince(start);
     start = std::chrono::steady_clock::now();
-    result.floodfill = ImageU8(w, h);
-    cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
+    cv::Mat edges = MatOver(result.floodfill, w, h, CV_8UC1);
     cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
   }
   cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
@@ -489,10 +527,10 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
   } else {
     // What cv::floodFill from every border pixel gives (tests/ring_preprocess_test.cc), over
     // row runs: its pixel-by-pixel fill was 10 % of the detector's time on photographs.
-    FloodFromBorder(result.floodfill);
+    FloodFromBorder(result.floodfill, &result.enclosed_runs);
   }
+  result.has_enclosed_runs = !options.flood_from_origin_only;
   if (stats) stats->flood_ms = MsSince(start);
-  return result;
 }
 
 UnionFind::UnionFind(int size) : parent_(size), size_(size, 1) {
@@ -568,8 +606,9 @@ void AppendEdgeColumns(const uint8_t* row, int width, std::vector<int>& out) {
 
 }  // namespace
 
-ZeroRuns::ZeroRuns(const ImageU8& f) {
+void ZeroRuns::Build(const ImageU8& f) {
   const int w = f.width(), h = f.height();
+  Clear();
   row_start.reserve(static_cast<size_t>(h) + 1);
   for (int y = 0; y < h; ++y) {
     row_start.push_back(static_cast<int>(runs.size()));
@@ -599,9 +638,13 @@ ZeroRuns::ZeroRuns(const ImageU8& f) {
   for (size_t i = 0; i < runs.size(); ++i) root[i] = uf.Find(static_cast<int>(i));
 }
 
-void FloodFromBorder(ImageU8& f) {
+void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed) {
   const int w = f.width(), h = f.height();
-  if (f.empty()) return;
+  if (enclosed) enclosed->Clear();
+  if (f.empty()) {
+    if (enclosed) enclosed->Build(f);
+    return;
+  }
   const ZeroRuns zero(f);
   std::vector<uint8_t> touches(zero.runs.size(), 0);  // by root
   for (int y = 0; y < h; ++y) {
@@ -617,6 +660,19 @@ void FloodFromBorder(ImageU8& f) {
       if (touches[zero.root[i]]) std::memset(row + r.a, kFlooded, static_cast<size_t>(r.b - r.a + 1));
     }
   }
+  if (!enclosed) return;
+  // The untouched runs, row by row: a run of the flooded image is a whole run of the image
+  // (two 0-pixels side by side are one component), and so is its component.
+  enclosed->row_start.reserve(static_cast<size_t>(h) + 1);
+  for (int y = 0; y < h; ++y) {
+    enclosed->row_start.push_back(static_cast<int>(enclosed->runs.size()));
+    for (int i = zero.row_start[y]; i < zero.row_start[y + 1]; ++i) {
+      if (touches[zero.root[i]]) continue;
+      enclosed->runs.push_back(zero.runs[i]);
+      enclosed->root.push_back(zero.root[i]);
+    }
+  }
+  enclosed->row_start.push_back(static_cast<int>(enclosed->runs.size()));
 }
 
 namespace {
@@ -626,7 +682,10 @@ namespace {
 // LabelFloodfillComponents (tests/ring_preprocess_test.cc compares them).
 class RunLabels {
  public:
-  explicit RunLabels(const ImageU8& f) : w_(f.width()), h_(f.height()), zero_(f) {
+  // `zero`: ZeroRuns(f) if the caller has them, else null.
+  RunLabels(const ImageU8& f, const ZeroRuns* zero) : w_(f.width()), h_(f.height()) {
+    if (!zero) own_zero_.Build(f);
+    zero_ = zero ? zero : &own_zero_;
     edge_start_.reserve(h_ + 1);
     for (int y = 0; y < h_; ++y) {
       edge_start_.push_back(static_cast<int>(edge_x_.size()));
@@ -660,13 +719,13 @@ class RunLabels {
 
   // Ids of the 0-pixel / edge pixel at (x, y) (which must be one).
   int ZeroId(int x, int y, Cursor& c) const {
-    const auto& runs = zero_.runs;
-    const int first = zero_.row_start[y], last = zero_.row_start[y + 1];
+    const auto& runs = zero_->runs;
+    const int first = zero_->row_start[y], last = zero_->row_start[y + 1];
     if (c.row != y) c = {y, first};
     while (c.index > first && runs[c.index].a > x) --c.index;
     while (c.index + 1 < last && runs[c.index].b < x) ++c.index;
     RINGSIM_CHECK(c.index < last && runs[c.index].a <= x && x <= runs[c.index].b);
-    return zero_.root[c.index];
+    return zero_->root[c.index];
   }
   size_t EdgePixels() const { return edge_x_.size(); }
   int EdgeId(int x, int y, Cursor& c) const {
@@ -680,7 +739,8 @@ class RunLabels {
 
  private:
   int w_, h_;
-  ZeroRuns zero_;
+  ZeroRuns own_zero_;
+  const ZeroRuns* zero_;
   std::vector<int> edge_x_, edge_start_;  // edge columns, row by row; row y's start
   std::vector<int> edge_root_;            // union-find root of each edge pixel
 };
@@ -695,7 +755,7 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOp
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& origin,
                                       int image_width, int image_height,
                                       const EdgeSegmentationOptions& options,
-                                      EdgeSegmentationStats* stats) {
+                                      EdgeSegmentationStats* stats, const ZeroRuns* enclosed_runs) {
   RINGSIM_CHECK(options.Check());
   const int w = f.width(), h = f.height();
   if (f.empty()) return {};
@@ -707,7 +767,8 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   std::optional<RunLabels> runs;
   cv::Mat zero_labels, edge_labels;
   if (options.run_labelling) {
-    runs.emplace(f);
+    if (enclosed_runs) RINGSIM_CHECK_EQ(enclosed_runs->row_start.size(), static_cast<size_t>(h) + 1);
+    runs.emplace(f, enclosed_runs);
   } else if (options.opencv_labelling) {
     const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));
     cv::connectedComponents(fm == 0, zero_labels, 4, CV_32S);

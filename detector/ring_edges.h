@@ -102,18 +102,17 @@ struct RingPreprocessStats {
 // pixels inside the image). Returns the tiles cleared; *cleared_pixels gets the pixels.
 int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cleared_pixels = nullptr);
 
-struct RingPreprocessResult {
-  // Both images cover the processed window [origin, origin + size) of the input (the whole
-  // image unless skip_flat_regions found flat margins; empty when everything is flat).
-  Eigen::Vector2i origin = Eigen::Vector2i::Zero();
-  ImageU8 blurred;    // the Gaussian-blurred input (kept for sub-pixel edge refinement)
-  ImageU8 floodfill;  // 255 edge, 127 flooded (removed), 0 enclosed
-};
-
 // The 0-pixels of an image as runs along rows, and their 4-connected components: the runs
 // of consecutive rows that share a column are one component.
 struct ZeroRuns {
-  explicit ZeroRuns(const ImageU8& f);
+  ZeroRuns() = default;
+  explicit ZeroRuns(const ImageU8& f) { Build(f); }
+  void Build(const ImageU8& f);  // the runs of f (storage kept from an earlier Build)
+  void Clear() {                 // no rows (storage kept)
+    runs.clear();
+    row_start.clear();
+    root.clear();
+  }
   struct Run {
     int a, b;  // columns [a, b] of a row
   };
@@ -122,17 +121,48 @@ struct ZeroRuns {
   std::vector<int> root;       // a component id of each run (a run index)
 };
 
+struct RingPreprocessResult {
+  // Both images cover the processed window [origin, origin + size) of the input (the whole
+  // image unless skip_flat_regions found flat margins; empty when everything is flat).
+  Eigen::Vector2i origin = Eigen::Vector2i::Zero();
+  ImageU8 blurred;    // the Gaussian-blurred input (kept for sub-pixel edge refinement)
+  ImageU8 floodfill;  // 255 edge, 127 flooded (removed), 0 enclosed
+  // With flood_from_origin_only = false: the 0-runs of floodfill (FloodFromBorder's `enclosed`),
+  // for SegmentEdges; empty otherwise.
+  bool has_enclosed_runs = false;
+  ZeroRuns enclosed_runs;
+};
+
 // Sets every 0-pixel that is 4-connected to the image's border to 127 (flooded): what
 // cv::floodFill with value 127, 4-connectivity and zero tolerance gives from every 0-pixel of
-// the border (RingPreprocessOptions::flood_from_origin_only = false).
-void FloodFromBorder(ImageU8& f);
+// the border (RingPreprocessOptions::flood_from_origin_only = false). `enclosed` (may be null)
+// gets the 0-runs left, which are ZeroRuns of the flooded image (the same runs, the same
+// components; ids are the runs' ids before the flood), so that SegmentEdges need not scan the
+// image for them again.
+void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed = nullptr);
 
 // RingPreprocessOptions::close_gaps (to_sides: close_gaps_to_sides) on a Canny image (255 edge,
 // 0 else); returns the pixels set.
 int CloseCurveGaps(ImageU8& edges, bool to_sides);
 
+// Buffers that the preprocessing reuses from one call to the next: a detector that runs frame
+// after frame keeps one (the registry's ring detector does, and DetectRings takes one). Fresh
+// derivative images, blurred windows and edge maps were paged in on every call, and those page
+// faults were about a third of a warm call's time on photographs (docs/decisions.md, "Ring
+// detector: buffers reused between calls"). Any size works; contents between calls are
+// unspecified.
+struct RingScratch {
+  Image<int16_t> dx, dy;   // 3x3 Sobel of the blurred window (grown by the blur radius + 1)
+  ImageU8 grown_blurred;   // that blurred window
+  ImageU8 window_copy;     // the contiguous copy of the window of non-flat tiles
+};
+
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
                                         RingPreprocessStats* stats = nullptr);
+// The same into `result`, reusing its images' storage and `scratch`'s buffers (either may hold
+// anything from an earlier call, of any size); scratch may be null.
+void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& options,
+                            RingPreprocessResult& result, RingPreprocessStats* stats, RingScratch* scratch);
 
 // One edge: points of one (enclosed region, edge curve) pair.
 struct EdgeSegment {
@@ -196,10 +226,13 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill,
                                       EdgeSegmentationStats* stats = nullptr);
 // Same on a window of an image_width x image_height image whose top-left pixel is `origin`:
 // points come out in whole-image coordinates, rule (2) uses the whole image's perimeter.
+// `enclosed_runs` (may be null): ZeroRuns(floodfill), when the caller has them already
+// (RingPreprocessResult::enclosed_runs); run_labelling then uses them instead of a new scan.
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill, const Eigen::Vector2i& origin,
                                       int image_width, int image_height,
                                       const EdgeSegmentationOptions& options,
-                                      EdgeSegmentationStats* stats = nullptr);
+                                      EdgeSegmentationStats* stats = nullptr,
+                                      const ZeroRuns* enclosed_runs = nullptr);
 
 // Union-find over pixel indices with path halving and union by size. Public so that the
 // test can compare it with a brute-force labelling.

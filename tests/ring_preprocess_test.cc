@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -254,8 +255,23 @@ TEST(RingPreprocess, BorderFloodEqualsOpenCvFloodFill) {
       fill_from(0, y);
       fill_from(w - 1, y);
     }
-    FloodFromBorder(ours);
+    ZeroRuns left;
+    FloodFromBorder(ours, &left);
     ASSERT_EQ(ours.pixels(), expected.pixels()) << "trial " << trial << " " << w << "x" << h;
+    // The runs it leaves are those of the flooded image, with the same components (ids may
+    // differ: compare the partitions through a map both ways).
+    const ZeroRuns scanned(ours);
+    ASSERT_EQ(left.row_start, scanned.row_start) << "trial " << trial;
+    ASSERT_EQ(left.runs.size(), scanned.runs.size());
+    std::map<int, int> left_to_scanned, scanned_to_left;
+    for (size_t i = 0; i < left.runs.size(); ++i) {
+      ASSERT_EQ(left.runs[i].a, scanned.runs[i].a);
+      ASSERT_EQ(left.runs[i].b, scanned.runs[i].b);
+      const auto a = left_to_scanned.emplace(left.root[i], scanned.root[i]).first;
+      const auto b = scanned_to_left.emplace(scanned.root[i], left.root[i]).first;
+      ASSERT_EQ(a->second, scanned.root[i]) << "trial " << trial << " run " << i;
+      ASSERT_EQ(b->second, left.root[i]) << "trial " << trial << " run " << i;
+    }
     for (uint8_t v : ours.pixels()) {
       flooded += v == 127;
       enclosed += v == 0;
