@@ -32,6 +32,7 @@ namespace ringsim {
 struct RingCentre {
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
   double outer_u_px = 0;  // semi-major axis of the outer ellipse
+  double outer_v_px = 0;  // its semi-minor axis
   // Smaller is better (the ring pairing's centre distance over u): which candidates are kept
   // over max_ring_centres and which E are tried first.
   double quality = 0;

@@ -321,6 +321,10 @@ void RingDetectorOptions::CheckInto(OptionCheck* c) const {
   c->Above("retry_max_area_fraction", retry_max_area_fraction, 0.0);
   c->AtMost("retry_max_area_fraction", retry_max_area_fraction, 1.0);
   c->AtLeast("retry_always_allowed_area_px2", retry_always_allowed_area_px2, 0);
+  c->AtLeast("gap_retry_min_tilt_deg", gap_retry_min_tilt_deg, 0.0);
+  c->Below("gap_retry_min_tilt_deg", gap_retry_min_tilt_deg, 90.0);
+  c->AtLeast("median_retry_min_tilt_deg", median_retry_min_tilt_deg, 0.0);
+  c->Below("median_retry_min_tilt_deg", median_retry_min_tilt_deg, 90.0);
   // A candidate tolerance wider than max_t_error needs the id check that applies max_t_error
   // (step 8 on the pose-corrected centres); without it, step 5 would round.
   if (decode.use_t_tolerance && decode.candidate_t_error > decode.max_t_error &&
@@ -480,6 +484,7 @@ std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const Camer
     int edge_points = 0;
     c.centre_px = ring.centre_px;
     c.outer_u_px = fitted[ring.outer].ellipse.u_px;
+    c.outer_v_px = fitted[ring.outer].ellipse.v_px;
     c.quality = (fitted[ring.outer].ellipse.centre_px - fitted[ring.inner].ellipse.centre_px).norm() /
                 c.outer_u_px;
     if (rings_out) rings_out->push_back(c);
@@ -930,11 +935,15 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const
 }
 
 // The retries' windows (RingDetectorOptions::retry_max_area_fraction): around each ring with
-// another ring of a compatible size within a marker's reach, merged (empty when there is no
-// such ring); nullopt when the windows are too large.
+// an outer axis ratio v / u <= max_axis_ratio that has another such ring of a compatible size
+// within a marker's reach, merged (empty when there is no such ring); nullopt when the windows
+// are too large.
 std::optional<std::vector<Window>> RetryWindows(const std::vector<RingCentre>& rings, const RingDetectorOptions& options,
-                                 int width, int height) {
-  std::vector<RingCentre> by_x = rings;
+                                                double max_axis_ratio, int width, int height) {
+  std::vector<RingCentre> by_x;
+  for (const RingCentre& r : rings) {
+    if (r.outer_v_px <= max_axis_ratio * r.outer_u_px) by_x.push_back(r);
+  }
   std::sort(by_x.begin(), by_x.end(),
             [](const RingCentre& a, const RingCentre& b) { return a.centre_px.x() < b.centre_px.x(); });
   constexpr double kSizeRatio = 2.5;  // RingDecodeOptions::max_ring_size_ratio of the default preset
@@ -977,7 +986,9 @@ struct RingAttempt {
 
 // The attempts the options ask for, in order. Retries run only while no marker is found and
 // the first attempt found at least two rings, and only in windows around those rings (a
-// marker's reach of them, merged), so their cost follows the rings, not the image:
+// marker's reach of them, merged) that are seen steeply enough for the retry to help
+// (gap_retry_min_tilt_deg, median_retry_min_tilt_deg), so their cost follows the rings, not the
+// image:
 //  - gap_retry: gaps closed towards curve sides too (RingPreprocessOptions::close_gaps_to_sides);
 //  - median3, median5 (median_retry): physical-camera frames of tests/ring_steep_tilt_test at
 //    74 and 76 deg, 8 seeds each: 0 of 16 found without, 3 with the 3 x 3, 8 with both (a 7 x 7
@@ -1043,7 +1054,10 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
       found = DetectInImage(image, camera, again, a.pass, options.small.enabled ? &seeds : nullptr, &rings,
                             buffers);
     } else {
-      const auto boxes = RetryWindows(rings, options, image.width(), image.height());
+      const double min_tilt_deg = attempt.transform == ImageTransform::kNone ? options.gap_retry_min_tilt_deg
+                                                                             : options.median_retry_min_tilt_deg;
+      const double max_axis_ratio = std::cos(min_tilt_deg * M_PI / 180);
+      const auto boxes = RetryWindows(rings, options, max_axis_ratio, image.width(), image.height());
       if (!boxes) {
         ++st.retries_skipped;
         break;

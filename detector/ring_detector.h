@@ -132,11 +132,22 @@ struct RingDetectorOptions {
   // With preprocess.close_gaps: when the image gives rings (>= 2) but no marker, detect again
   // with preprocess.close_gaps_to_sides (physical-camera 5.1 frames at 64 deg and 1300 us).
   bool gap_retry = true;  // paper preset: false
+  // It runs only around rings seen at least this steeply (outer minor / major axis <= cos of
+  // it): the frames it was added for are 56-68 deg, and on rounder rings the 2-3x wider ink band
+  // keeps its curves apart, so the first attempt's gap closing suffices there. On photographs
+  // (text, blobs: round "rings" everywhere) this saves a pass over most of the image.
+  // [0, 90) deg; 0: around every ring.
+  double gap_retry_min_tilt_deg = 45;
   // When the image (after gap_retry) still gives rings (>= 2) but no marker, detect again on its
   // 3 x 3 median, then its 5 x 5 median: on the physical camera at 72-76 deg tilt the sensor's
   // dark outliers on the ink (the band is ~2-3 px wide along the minor axis there) break one
   // ring's inner curve or join it to the outer one.
   bool median_retry = true;  // paper preset: false
+  // The medians run only around rings seen at least this steeply (outer minor / major axis <=
+  // cos of it), the case they were measured on (72-76 deg above); below ~60 deg the ink band is
+  // 2x wider than there and a dark outlier no longer cuts it. Rounder rings (text, blobs on
+  // photographs) then cost one retry, not three. [0, 90) deg; 0: around every ring.
+  double median_retry_min_tilt_deg = 60;
   // The retries run in windows around the first attempt's rings that have another ring of a
   // compatible size (ratio <= 2.5) within a marker's reach (small.window_radius_per_r_o r_o):
   // a lone ring is no part of a marker that lost one ring. When the windows exceed
