@@ -288,21 +288,23 @@ TEST(ErrorBudget, SourcesAddTheirVarianceShares) {
   for (const auto& c : conditions) {
     for (int k = 0; k < 3; ++k) rows.push_back(BudgetRow(frame++, c.first, c.second, 0.1 * c.second));
   }
-  const nlohmann::json budget = ComputeErrorBudget(rows);
-  ASSERT_FALSE(budget.is_null());
-  EXPECT_EQ(budget["reference"], "truth");
-  EXPECT_EQ(budget["sources"], nlohmann::json({"a", "b"}));
-  const nlohmann::json& ring = budget["detectors"]["ring"];
-  ASSERT_EQ(ring["sources"].size(), 2u);
-  EXPECT_NEAR(ring["sources"][0]["translation_mm"]["share"].get<double>(), 0.75, 1e-12);
-  EXPECT_NEAR(ring["sources"][1]["translation_mm"]["share"].get<double>(), 0.25, 1e-12);
-  EXPECT_NEAR(ring["sources"][0]["translation_mm"]["alone"].get<double>(), 1.0, 1e-12);
-  EXPECT_NEAR(ring["sources"][0]["translation_mm"]["marginal"].get<double>(), std::sqrt(5.0) - std::sqrt(2.0), 1e-12);
-  EXPECT_NEAR(ring["sources"][1]["rotation_deg"]["share"].get<double>(), 0.25, 1e-12);
-  EXPECT_NEAR(ring["total"]["translation_mm"]["interaction"].get<double>(), 0, 1e-12);
+  const std::optional<ErrorBudget> budget = ComputeErrorBudget(rows);
+  ASSERT_TRUE(budget.has_value());
+  EXPECT_EQ(budget->reference, "truth");
+  EXPECT_EQ(budget->sources, (std::vector<std::string>{"a", "b"}));
+  const ErrorBudgetDetector& ring = budget->detectors.at("ring");
+  ASSERT_EQ(ring.sources.size(), 2u);
+  EXPECT_NEAR(ring.sources[0].translation_mm.share, 0.75, 1e-12);
+  EXPECT_NEAR(ring.sources[1].translation_mm.share, 0.25, 1e-12);
+  EXPECT_NEAR(ring.sources[0].translation_mm.alone, 1.0, 1e-12);
+  EXPECT_NEAR(ring.sources[0].translation_mm.marginal, std::sqrt(5.0) - std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(ring.sources[1].rotation_deg.share, 0.25, 1e-12);
+  EXPECT_NEAR(ring.total_translation_mm.interaction, 0, 1e-12);
+  // Only the conditions the rows hold.
+  EXPECT_EQ(ring.conditions.size(), conditions.size());
   // Rows without conditions have no budget.
   for (FrameRow& r : rows) r.group = "p0";
-  EXPECT_TRUE(ComputeErrorBudget(rows).is_null());
+  EXPECT_FALSE(ComputeErrorBudget(rows).has_value());
 }
 
 TEST(ErrorBudget, TheReportHasATableAndAPlot) {
@@ -312,8 +314,8 @@ TEST(ErrorBudget, TheReportHasATableAndAPlot) {
     for (int k = 0; k < 2; ++k, ++frame) rows.push_back(BudgetRow(frame, condition, 2.0 + frame, 0.1));
   }
   const std::string dir = testing::MakeTempDir("budget_report");
-  const nlohmann::json summary = ComputeSummary(rows, SummaryInfo{"t", "", 1, frame});
-  ASSERT_TRUE(summary.contains("error_budget"));
+  const Summary summary = ComputeSummary(rows, SummaryInfo{"t", "", 1, frame});
+  ASSERT_TRUE(summary.error_budget.has_value());
   WriteReport(dir, summary, "");
   const std::string md = ReadFileBytes(dir + "/report.md");
   EXPECT_NE(md.find("## Error budget"), std::string::npos);

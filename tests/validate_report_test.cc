@@ -95,27 +95,30 @@ TEST(RingShapes, SummaryAggregatesHPerExposureAndDeltaPhiAgainstUv) {
   // Another detector without shapes: its summary has no ring_shapes at all.
   auto other = MakeFrameRows(0, "apriltag", "apriltag", label, {}, 1.0, SweepValues(), options);
   rows.insert(rows.end(), other.begin(), other.end());
-  const nlohmann::json s = ComputeSummary(rows, SummaryInfo{"t", "", 1, 3});
-  const auto& ring = s["detectors"]["ring"];
-  EXPECT_FALSE(s["detectors"]["apriltag"]["overall"].contains("ring_shapes"));
-  const auto& p0 = ring["points"][0]["ring_shapes"];
-  const auto& p1 = ring["points"][1]["ring_shapes"];
-  EXPECT_NEAR(p0["rings"]["A"]["h"]["mean"].get<double>(), 1.95, 1e-12);
-  EXPECT_NEAR(p0["rings"]["E"]["h"]["mean"].get<double>(), 1.99, 1e-12);
-  EXPECT_NEAR(p1["rings"]["A"]["h"]["mean"].get<double>(), 1.6, 1e-12);
-  EXPECT_EQ(p0["rings"]["C"]["h"]["n"].get<int>(), 2);
-  const auto& o = ring["overall"]["ring_shapes"];
-  EXPECT_NEAR(o["h"]["min"].get<double>(), 1.6, 1e-12);
-  EXPECT_NEAR(o["h"]["max"].get<double>(), 2.04, 1e-12);
-  const auto& bins = o["delta_phi_by_u_over_v"];
+  const Summary s = ComputeSummary(rows, SummaryInfo{"t", "", 1, 3});
+  const DetectorSummary& ring = s.detectors.at("ring");
+  EXPECT_FALSE(s.detectors.at("apriltag").overall.ring_shapes.has_value());
+  ASSERT_EQ(ring.points.size(), 2u);
+  ASSERT_TRUE(ring.points[0].stats.ring_shapes && ring.points[1].stats.ring_shapes);
+  const RingShapesSummary& p0 = *ring.points[0].stats.ring_shapes;
+  const RingShapesSummary& p1 = *ring.points[1].stats.ring_shapes;
+  EXPECT_NEAR(p0.rings[0].h.mean, 1.95, 1e-12);
+  EXPECT_NEAR(p0.rings[4].h.mean, 1.99, 1e-12);
+  EXPECT_NEAR(p1.rings[0].h.mean, 1.6, 1e-12);
+  EXPECT_EQ(p0.rings[2].h.n, 2);
+  ASSERT_TRUE(ring.overall.ring_shapes);
+  const RingShapesSummary& o = *ring.overall.ring_shapes;
+  EXPECT_NEAR(o.h.min, 1.6, 1e-12);
+  EXPECT_NEAR(o.h.max, 2.04, 1e-12);
+  const auto& bins = o.delta_phi_by_u_over_v;
   ASSERT_EQ(bins.size(), 2u);
-  EXPECT_NEAR(bins[0]["u_over_v_from"].get<double>(), 1.0, 1e-12);
-  EXPECT_EQ(bins[0]["n"].get<int>(), 10);
-  EXPECT_NEAR(bins[0]["delta_phi_mean_deg"].get<double>(), 2.5, 1e-12);
-  EXPECT_NEAR(bins[1]["u_over_v_from"].get<double>(), 1.3, 1e-12);
-  EXPECT_EQ(bins[1]["n"].get<int>(), 5);
-  EXPECT_EQ(o["rule_u_over_v_above_1_2"]["n"].get<int>(), 5);
-  EXPECT_EQ(o["rule_u_over_v_above_1_2"]["delta_phi_below_3_deg"].get<int>(), 3);
+  EXPECT_NEAR(bins[0].u_over_v_from, 1.0, 1e-12);
+  EXPECT_EQ(bins[0].n, 10);
+  EXPECT_NEAR(bins[0].delta_phi_mean_deg, 2.5, 1e-12);
+  EXPECT_NEAR(bins[1].u_over_v_from, 1.3, 1e-12);
+  EXPECT_EQ(bins[1].n, 5);
+  EXPECT_EQ(o.rule_n, 5);
+  EXPECT_EQ(o.rule_delta_phi_below_3_deg, 3);
   // The report shows the table and flags the rule: 60 % is below the paper's claim.
   const std::string md = ReportMarkdown(s, nlohmann::json::object(), {}, {});
   EXPECT_NE(md.find("Ring shapes"), std::string::npos);
@@ -124,14 +127,13 @@ TEST(RingShapes, SummaryAggregatesHPerExposureAndDeltaPhiAgainstUv) {
 }
 
 // A summary whose detectors have the given mean translation errors (one point, yaw 0).
-nlohmann::json SummaryWith(const std::map<std::string, double>& mean_mm) {
-  nlohmann::json s;
-  s["detectors"] = nlohmann::json::object();
+Summary SummaryWith(const std::map<std::string, double>& mean_mm) {
+  Summary s;
   for (const auto& [family, mean] : mean_mm) {
-    nlohmann::json point;
-    point["values"] = {{"point", 0}, {"yaw_deg", 0.0}};
-    point["translation_mm"] = {{"mean", mean}};
-    s["detectors"][family] = {{"family", family}, {"points", nlohmann::json::array({point})}};
+    SummaryPoint point;
+    point.values.yaw_deg = 0;
+    point.stats.translation_mm.mean = mean;
+    s.detectors[family] = {family, SummaryBucket(), {point}};
   }
   return s;
 }
@@ -142,7 +144,7 @@ TEST(Table11, RatiosToTheRingAndPlainDisagreements) {
        "paper": {"ring": 1, "apriltag": 3.4, "aruco": 4.8, "checkerboard": 1.1}},
       {"label": "cond B", "experiment": "exp_missing", "metric": "translation_mean_mm",
        "paper": {"ring": 1, "apriltag": 2, "aruco": 2, "checkerboard": 2}}]}]})");
-  std::map<std::string, nlohmann::json> summaries;
+  std::map<std::string, Summary> summaries;
   summaries["exp_a"] = SummaryWith({{"ring", 0.5}, {"apriltag", 1.5}, {"aruco", 0.25}, {"checkerboard", 2.0}});
   const std::string md = Table11Markdown(summaries, paper);
   // ring 1, apriltag 3.0 (paper 3.4: agrees), aruco 0.5 (paper 4.8: other side of 1),
@@ -164,21 +166,22 @@ TEST(Table11, RatiosComeFromTheNumbersNotFromTheirPrintedDigits) {
   const nlohmann::json paper = nlohmann::json::parse(R"({"tables": [{"id": 11, "rows": [
       {"label": "cond A", "experiment": "exp_a", "metric": "translation_mean_mm",
        "paper": {"ring": 1, "apriltag": 1.4}}]}]})");
-  std::map<std::string, nlohmann::json> summaries;
+  std::map<std::string, Summary> summaries;
   summaries["exp_a"] = SummaryWith({{"ring", 0.12349}, {"apriltag", 0.12349 * 1.449}});
   const std::string md = Table11Markdown(summaries, paper);
   EXPECT_NE(md.find("| cond A | exp_a | translation_mean_mm | 1 | 1 | 1.4 | 1.4 |"), std::string::npos) << md;
 }
 
 TEST(PaperMetric, NumbersAreFormattedInOnePlace) {
-  nlohmann::json d;
-  d["points"] = nlohmann::json::array();
+  DetectorSummary d;
   for (int i = 0; i < 3; ++i) {
-    nlohmann::json p;
-    p["values"] = {{"point", i}, {"distance_m", 1.5 + i}, {"exposure_us", 100.0 * (i + 1)}};
-    p["detection_rate"] = i < 2 ? 1.0 : 0.5;
-    p["translation_mm"] = {{"mean", 0.123456 * (i + 1)}};
-    d["points"].push_back(p);
+    SummaryPoint p;
+    p.values.point = i;
+    p.values.distance_m = 1.5 + i;
+    p.values.exposure_us = 100.0 * (i + 1);
+    p.stats.detection_rate = i < 2 ? 1.0 : 0.5;
+    p.stats.translation_mm.mean = 0.123456 * (i + 1);
+    d.points.push_back(p);
   }
   const PaperMetricValue mean = PaperMetric(d, "translation_mean_mm", nlohmann::json::object());
   ASSERT_TRUE(mean.IsNumber());
@@ -197,16 +200,16 @@ TEST(PaperMetric, NumbersAreFormattedInOnePlace) {
 }
 
 TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
-  nlohmann::json d;
-  d["points"] = nlohmann::json::array();
+  DetectorSummary d;
   const double values[3][3] = {{0.1, 0.2, 0.3}, {0.4, 0.05, 0.6}, {9, 9, 9}};
   const double distances[3] = {2, 2, 4};
   for (int i = 0; i < 3; ++i) {
-    nlohmann::json p;
-    p["values"] = {{"point", i}, {"distance_m", distances[i]}};
-    p["relative"]["translation_axes_mm"]["mean_abs"] = {values[i][0], values[i][1], values[i][2]};
-    p["relative"]["rotation_axes_deg"]["mean_abs"] = {values[i][2], values[i][1], values[i][0]};
-    d["points"].push_back(p);
+    SummaryPoint p;
+    p.values.point = i;
+    p.values.distance_m = distances[i];
+    p.stats.relative.translation_axes_mm.mean_abs = Eigen::Vector3d(values[i][0], values[i][1], values[i][2]);
+    p.stats.relative.rotation_axes_deg.mean_abs = Eigen::Vector3d(values[i][2], values[i][1], values[i][0]);
+    d.points.push_back(p);
   }
   const nlohmann::json at2 = {{"distance_m", 2}};
   EXPECT_EQ(FormatPaperMetric("relative_tx_max_mm", PaperMetric(d, "relative_tx_max_mm", at2)), "0.4");
@@ -218,7 +221,8 @@ TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
 
 // A table shared by several experiments (Table 9) shows each experiment only its own rows.
 TEST(Report, TableRowsOfAnotherExperimentAreLeftOut) {
-  const nlohmann::json summary = {{"experiment", "sec5_7_4_vertical"}, {"detectors", nlohmann::json::object()}};
+  Summary summary;
+  summary.experiment = "sec5_7_4_vertical";
   const nlohmann::json tables = {
       {"tables",
        {{{"id", 9},

@@ -9,6 +9,7 @@
 #include "tools/commands.h"
 #include "validate/pipeline.h"
 #include "validate/report.h"
+#include "validate/summary.h"
 
 #include <filesystem>
 #include <map>
@@ -35,10 +36,10 @@ void AddMergeCommand(CLI::App& app) {
     std::string experiment_file;
     const std::string first_summary = SummaryPath(args->dirs.front());
     if (FileExists(first_summary)) {
-      const nlohmann::json s = LoadJsonFile(first_summary);
-      info.experiment = s.value("experiment", std::string());
-      info.config = s.value("config", std::string());
-      info.seed = s.value("seed", uint64_t{0});
+      const Summary s = LoadSummaryFile(first_summary);
+      info.experiment = s.experiment;
+      info.config = s.config;
+      info.seed = s.seed;
       experiment_file = info.config;
     }
     if (!experiment_file.empty() && !FileExists(experiment_file)) experiment_file.clear();
@@ -70,7 +71,7 @@ void AddTable11Command(CLI::App& app) {
     if (!std::filesystem::is_directory(args->results, ec)) {
       throw Error("", "--results", "not a folder: " + args->results);
     }
-    std::map<std::string, nlohmann::json> summaries;
+    std::map<std::string, Summary> summaries;
     std::vector<std::string> folders;
     for (const auto& entry : std::filesystem::directory_iterator(args->results)) {
       if (entry.is_directory()) folders.push_back(entry.path().string());
@@ -79,8 +80,9 @@ void AddTable11Command(CLI::App& app) {
     for (const auto& folder : folders) {
       const std::string path = SummaryPath(folder);
       if (!FileExists(path)) continue;
-      const nlohmann::json s = LoadJsonFile(path);
-      summaries[s.value("experiment", std::filesystem::path(folder).filename().string())] = s;
+      Summary s = LoadSummaryFile(path);
+      const std::string name = s.experiment;
+      summaries[name] = std::move(s);
     }
     const std::string md = Table11Markdown(summaries, LoadPaperTables(args->paper_tables));
     if (args->out.empty()) {

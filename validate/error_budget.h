@@ -12,9 +12,13 @@
 //   share    = (rms_e(only_s)^2 - rms_e(ideal)^2) / (rms_e(lab)^2 - rms_e(ideal)^2)
 //              s's part of the lab's excess variance (independent sources' variances add, so
 //              the shares sum to 1 but for interactions; `interaction` is 1 - their sum)
+// summary.json's "error_budget" holds these under the same names (validate/summary.h writes
+// and reads it).
 #pragma once
 
-#include <nlohmann/json.hpp>
+#include <cmath>
+#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,10 +26,50 @@
 
 namespace ringsim {
 
+struct ErrorBudgetMeanRms {
+  double mean = NAN, rms = NAN;
+};
+
+// One condition's rows ("ideal", "lab", "only_<source>", "without_<source>").
+struct ErrorBudgetCondition {
+  int truths = 0, detected = 0;
+  double detection_rate = NAN;
+  int posed = 0, flips = 0;
+  ErrorBudgetMeanRms translation_mm, rotation_deg;  // over posed rows that are not flips
+};
+
+// One source's figures for one error kind (mm or deg).
+struct ErrorBudgetShare {
+  double only_mean = NAN, without_mean = NAN;
+  double alone = NAN, marginal = NAN, share = NAN;  // see above; share NaN when the lab adds no variance
+};
+
+struct ErrorBudgetSource {
+  std::string source;
+  ErrorBudgetShare translation_mm, rotation_deg;
+};
+
+struct ErrorBudgetTotal {
+  double ideal_mean = NAN, lab_mean = NAN, excess = NAN;
+  double interaction = NAN;  // 1 - the sum of the sources' finite shares
+};
+
+struct ErrorBudgetDetector {
+  std::map<std::string, ErrorBudgetCondition> conditions;  // the conditions the rows hold
+  std::vector<ErrorBudgetSource> sources;                  // in ErrorBudget::sources' order
+  ErrorBudgetTotal total_translation_mm, total_rotation_deg;
+};
+
+struct ErrorBudget {
+  std::string reference;             // "arm" (some row has the arm-reported pose) or "truth"
+  std::vector<std::string> sources;  // in the order their only_ conditions first appear
+  std::map<std::string, ErrorBudgetDetector> detectors;
+};
+
 // The condition of a row's group ("budget=lab/p3/m0" -> "lab"), "" when it has none.
 std::string BudgetCondition(const std::string& group);
 
-// summary.json's error_budget; null when no row carries a condition.
-nlohmann::json ComputeErrorBudget(const std::vector<FrameRow>& rows);
+// The budget; nullopt when no row carries a condition.
+std::optional<ErrorBudget> ComputeErrorBudget(const std::vector<FrameRow>& rows);
 
 }  // namespace ringsim

@@ -153,8 +153,8 @@ void AddSweepKeys(const Experiment& e, const FramePlan& plan, const std::vector<
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
                   const std::string& experiment_file) {
   const auto rows = ReadFramesCsv(FramesCsvPath(out_dir));
-  const nlohmann::json summary = ComputeSummary(rows, info);
-  WriteFileAtomic(SummaryPath(out_dir), summary.dump(2) + "\n");
+  const Summary summary = ComputeSummary(rows, info);
+  WriteFileAtomic(SummaryPath(out_dir), SummaryJsonText(summary));
   if (write_report) WriteReport(out_dir, summary, experiment_file);
 }
 

@@ -14,6 +14,7 @@
 #include "core/marker_geometry.h"
 #include "core/rng.h"
 #include "validate/frame_rows.h"
+#include "validate/summary.h"
 #include "validate/svg_plot.h"
 
 namespace ringsim {
@@ -39,10 +40,10 @@ double Get(const nlohmann::json& j, std::initializer_list<const char*> path) {
   return Num(*p);
 }
 
-bool Matches(const nlohmann::json& point, const nlohmann::json& select) {
+bool Matches(const SweepValues& values, const nlohmann::json& select) {
   if (!select.is_object()) return true;
   for (auto it = select.begin(); it != select.end(); ++it) {
-    const double v = Get(point, {"values", it.key().c_str()});
+    const double v = SweepAxisValue(values, it.key());
     if (!it.value().is_number() || !(std::abs(v - it.value().get<double>()) < 1e-9)) return false;
   }
   return true;
@@ -73,12 +74,12 @@ nlohmann::json YamlToJson(const YAML::Node& n) {
 }
 
 // The axis a plot runs along: the first of these that varies over the points.
-std::string VaryingAxis(const nlohmann::json& summary, const std::vector<std::string>& axes) {
+std::string VaryingAxis(const Summary& summary, const std::vector<std::string>& axes) {
   for (const auto& axis : axes) {
     std::set<double> values;
-    for (const auto& [name, d] : summary["detectors"].items()) {
-      for (const auto& p : d["points"]) {
-        const double v = Get(p, {"values", axis.c_str()});
+    for (const auto& [name, d] : summary.detectors) {
+      for (const SummaryPoint& p : d.points) {
+        const double v = SweepAxisValue(p.values, axis);
         if (std::isfinite(v)) values.insert(v);
       }
     }
@@ -88,14 +89,15 @@ std::string VaryingAxis(const nlohmann::json& summary, const std::vector<std::st
 }
 
 // One series per detector: y(point) averaged over the points sharing the x value.
-std::vector<PlotSeries> SeriesAlong(const nlohmann::json& summary, const std::string& axis,
-                                    const std::function<double(const nlohmann::json&)>& y) {
+using PointFigure = std::function<double(const SummaryBucket&)>;
+std::vector<PlotSeries> SeriesAlong(const std::map<std::string, DetectorSummary>& detectors, const std::string& axis,
+                                    const PointFigure& y) {
   std::vector<PlotSeries> out;
-  for (const auto& [name, d] : summary["detectors"].items()) {
+  for (const auto& [name, d] : detectors) {
     std::map<double, std::pair<double, int>> acc;
-    for (const auto& p : d["points"]) {
-      const double x = Get(p, {"values", axis.c_str()});
-      const double v = y(p);
+    for (const SummaryPoint& p : d.points) {
+      const double x = SweepAxisValue(p.values, axis);
+      const double v = y(p.stats);
       if (!std::isfinite(x)) continue;
       auto& a = acc[x];
       if (std::isfinite(v)) {
@@ -212,94 +214,80 @@ std::string MarkdownToHtml(const std::string& md, const std::map<std::string, st
   return html + "</body></html>\n";
 }
 
-// The detector of a family whose figures stand for it: label == family (default preset),
-// else the first detector of that family; nullptr when none.
-const nlohmann::json* DetectorOfFamily(const nlohmann::json& summary, const std::string& family) {
-  const nlohmann::json* det = nullptr;
-  if (!summary.contains("detectors")) return nullptr;
-  for (const auto& [name, d] : summary["detectors"].items()) {
-    if (d.value("family", std::string()) == family && (!det || name == family)) det = &d;
-  }
-  return det;
-}
-
-bool HasRingShapes(const nlohmann::json& summary) {
-  for (const auto& [name, d] : summary["detectors"].items()) {
-    if (d["overall"].contains("ring_shapes")) return true;
+bool HasRingShapes(const Summary& summary) {
+  for (const auto& [name, d] : summary.detectors) {
+    if (d.overall.ring_shapes) return true;
   }
   return false;
 }
 
-bool HasRingDetector(const nlohmann::json& summary) {
-  for (const auto& [name, d] : summary["detectors"].items()) {
-    if (d.value("family", std::string()) == "ring") return true;
+bool HasRingDetector(const Summary& summary) {
+  for (const auto& [name, d] : summary.detectors) {
+    if (d.family == "ring") return true;
   }
   return false;
 }
 
 // Paper 5.1: h per ring and delta-phi against u/v, from the summary's ring_shapes.
-std::string RingShapesMarkdown(const nlohmann::json& summary) {
+std::string RingShapesMarkdown(const Summary& summary) {
   if (!HasRingDetector(summary)) return "";
   std::string md = "## Ring shapes (paper section 5.1, Figs. 6 and 7)\n\n";
   if (!HasRingShapes(summary)) {
     return md + "The ring detector reported no ring shapes (MarkerDetection::ring_shapes was empty on "
                 "every frame), so h and delta-phi are not shown.\n\n";
   }
-  for (const auto& [name, d] : summary["detectors"].items()) {
-    const auto& o = d["overall"];
-    if (!o.contains("ring_shapes")) continue;
-    const auto& rs = o["ring_shapes"];
+  for (const auto& [name, d] : summary.detectors) {
+    if (!d.overall.ring_shapes) continue;
+    const RingShapesSummary& rs = *d.overall.ring_shapes;
     md += "### " + name + "\n\n";
     md += "| ring | h mean | h min | h max | delta-phi mean [deg] | delta-phi p95 | u/v mean |\n|---|---|---|---|---|---|---|\n";
-    for (const auto& [ring, v] : rs["rings"].items()) {
-      md += "| " + ring + " | " + Fmt(Get(v, {"h", "mean"}), 4) + " | " + Fmt(Get(v, {"h", "min"}), 4) + " | " +
-            Fmt(Get(v, {"h", "max"}), 4) + " | " + Fmt(Get(v, {"delta_phi_deg", "mean"})) + " | " +
-            Fmt(Get(v, {"delta_phi_deg", "p95"})) + " | " + Fmt(Get(v, {"u_over_v", "mean"}), 4) + " |\n";
+    for (size_t k = 0; k < rs.rings.size(); ++k) {
+      const RingShapeStats& v = rs.rings[k];
+      md += "| " + std::string(1, static_cast<char>('A' + k)) + " | " + Fmt(v.h.mean, 4) + " | " + Fmt(v.h.min, 4) +
+            " | " + Fmt(v.h.max, 4) + " | " + Fmt(v.delta_phi_deg.mean) + " | " + Fmt(v.delta_phi_deg.p95) + " | " +
+            Fmt(v.u_over_v.mean, 4) + " |\n";
     }
-    const double h_min = Get(rs, {"h", "min"}), h_max = Get(rs, {"h", "max"});
+    const double h_min = rs.h.min, h_max = rs.h.max;
     md += "\nAll rings: h from " + Fmt(h_min, 4) + " to " + Fmt(h_max, 4) +
           " (the paper limits h to 1.55-2 for a valid detection; theoretical value 2).";
     if (std::isfinite(h_min) && (h_min < 1.55 || h_max > 2.0)) {
       md += " **ringsim measures h outside the paper's 1.55-2 band.**";
     }
-    const auto& rule = rs["rule_u_over_v_above_1_2"];
-    const double fraction = Get(rule, {"fraction"});
+    const double fraction = rs.rule_fraction;
     if (std::isfinite(fraction)) {
       md += " Paper rule \"u/v > 1.2 implies delta-phi < 3 deg\": holds for " +
-            std::to_string(rule.value("delta_phi_below_3_deg", 0)) + " of " + std::to_string(rule.value("n", 0)) +
-            " rings (" + Fmt(100 * fraction) + " %).";
+            std::to_string(rs.rule_delta_phi_below_3_deg) + " of " + std::to_string(rs.rule_n) + " rings (" +
+            Fmt(100 * fraction) + " %).";
       if (fraction < 0.95) md += " **This disagrees with the paper's rule.**";
     }
     md += "\n\n";
     // Per sweep point (exposure for Fig. 6, tilt for Fig. 7): the mean over rings A..E.
     md += "| point | values | rings measured | h mean | h A | h E | u/v mean | delta-phi mean [deg] |\n|---|---|---|---|---|---|---|---|\n";
-    for (const auto& p : d["points"]) {
-      if (!p.contains("ring_shapes")) continue;
-      const auto& ps = p["ring_shapes"];
+    for (const SummaryPoint& p : d.points) {
+      if (!p.stats.ring_shapes) continue;
+      const RingShapesSummary& ps = *p.stats.ring_shapes;
       std::string values;
-      for (const auto& [k, v] : p["values"].items()) {
-        if (k == "point" || k == "width_px" || k == "height_px") continue;
-        values += (values.empty() ? "" : " ") + k + "=" + Fmt(Num(v), 4);
+      for (const auto& [k, v] : SweptAxes(p.values)) {
+        if (k == "width_px" || k == "height_px") continue;
+        values += (values.empty() ? "" : " ") + k + "=" + Fmt(v, 4);
       }
       double uv = 0, dphi = 0;
       int n_uv = 0, n_dphi = 0;
-      for (const auto& [ring, v] : ps["rings"].items()) {
-        const double a = Get(v, {"u_over_v", "mean"}), b = Get(v, {"delta_phi_deg", "mean"});
+      for (const RingShapeStats& v : ps.rings) {
+        const double a = v.u_over_v.mean, b = v.delta_phi_deg.mean;
         if (std::isfinite(a)) uv += a, ++n_uv;
         if (std::isfinite(b)) dphi += b, ++n_dphi;
       }
-      md += "| " + std::to_string(p["values"].value("point", 0)) + " | " + values + " | " +
-            std::to_string(static_cast<int>(Get(ps, {"h", "n"}))) + " | " + Fmt(Get(ps, {"h", "mean"}), 4) + " | " +
-            Fmt(Get(ps, {"rings", "A", "h", "mean"}), 4) + " | " + Fmt(Get(ps, {"rings", "E", "h", "mean"}), 4) + " | " +
+      md += "| " + std::to_string(p.values.point) + " | " + values + " | " + std::to_string(ps.h.n) + " | " +
+            Fmt(ps.h.mean, 4) + " | " + Fmt(ps.rings[0].h.mean, 4) + " | " + Fmt(ps.rings[4].h.mean, 4) + " | " +
             Fmt(n_uv ? uv / n_uv : NAN, 4) + " | " + Fmt(n_dphi ? dphi / n_dphi : NAN) + " |\n";
     }
     md += "\n";
-    if (!rs["delta_phi_by_u_over_v"].empty()) {
+    if (!rs.delta_phi_by_u_over_v.empty()) {
       md += "| u/v | rings | delta-phi mean [deg] | delta-phi max [deg] |\n|---|---|---|---|\n";
-      for (const auto& b : rs["delta_phi_by_u_over_v"]) {
-        md += "| " + Fmt(Num(b["u_over_v_from"]), 3) + "-" + Fmt(Num(b["u_over_v_to"]), 3) + " | " +
-              std::to_string(b.value("n", 0)) + " | " + Fmt(Num(b["delta_phi_mean_deg"])) + " | " +
-              Fmt(Num(b["delta_phi_max_deg"])) + " |\n";
+      for (const DeltaPhiBin& b : rs.delta_phi_by_u_over_v) {
+        md += "| " + Fmt(b.u_over_v_from, 3) + "-" + Fmt(b.u_over_v_to, 3) + " | " + std::to_string(b.n) + " | " +
+              Fmt(b.delta_phi_mean_deg) + " | " + Fmt(b.delta_phi_max_deg) + " |\n";
       }
       md += "\n";
     }
@@ -313,7 +301,7 @@ nlohmann::json LoadPaperTables(const std::string& path) {
   return YamlToJson(ConfigNode::LoadFile(path).yaml());
 }
 
-std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summaries,
+std::string Table11Markdown(const std::map<std::string, Summary>& summaries,
                             const nlohmann::json& paper_tables) {
   const nlohmann::json* table = nullptr;
   if (paper_tables.contains("tables")) {
@@ -392,19 +380,20 @@ std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summari
   return md;
 }
 
-PaperMetricValue PaperMetric(const nlohmann::json& d, const std::string& metric, const nlohmann::json& select) {
+PaperMetricValue PaperMetric(const DetectorSummary& d, const std::string& metric, const nlohmann::json& select) {
   using Kind = PaperMetricValue::Kind;
   auto number = [](double v) { return PaperMetricValue{Kind::kNumber, v, NAN, NAN}; };
-  std::vector<const nlohmann::json*> points;
-  for (const auto& p : d["points"]) {
-    if (Matches(p, select)) points.push_back(&p);
+  std::vector<const SummaryPoint*> points;
+  for (const SummaryPoint& p : d.points) {
+    if (Matches(p.values, select)) points.push_back(&p);
   }
   if (points.empty()) return PaperMetricValue{Kind::kNoPoints, NAN, NAN, NAN};
-  auto over = [&](std::initializer_list<const char*> path, bool max) {
+  // The mean (or the largest) of one figure over the matching points that have it.
+  auto over = [&](const PointFigure& figure, bool max) {
     double acc = max ? -INFINITY : 0;
     int n = 0;
     for (const auto* p : points) {
-      const double v = Get(*p, path);
+      const double v = figure(p->stats);
       if (!std::isfinite(v)) continue;
       acc = max ? std::max(acc, v) : acc + v;
       ++n;
@@ -415,48 +404,48 @@ PaperMetricValue PaperMetric(const nlohmann::json& d, const std::string& metric,
   auto range_of = [&](const char* axis, bool want_low) {
     double lo = INFINITY, hi = -INFINITY;
     for (const auto* p : points) {
-      if (Get(*p, {"detection_rate"}) >= 0.9) {
-        const double v = Get(*p, {"values", axis});
+      if (p->stats.detection_rate >= 0.9) {
+        const double v = SweepAxisValue(p->values, axis);
         lo = std::min(lo, v);
         hi = std::max(hi, v);
       }
     }
     return want_low ? lo : hi;
   };
+  using B = SummaryBucket;
   if (metric == "detection_range_m") {
     const double lo = range_of("distance_m", true), hi = range_of("distance_m", false);
     return PaperMetricValue{Kind::kRange, NAN, lo, hi};  // infinite: no point reaches 0.9
   }
   if (metric == "exposure_low_us") return number(range_of("exposure_us", true));
   if (metric == "exposure_high_us") return number(range_of("exposure_us", false));
-  if (metric == "time_s") return number(over({"time_ms", "mean"}, false) / 1000.0);
-  if (metric == "eq17_translation_max_mm") return number(over({"relative", "eq17_translation_mm"}, true));
-  if (metric == "eq17_rotation_max_deg") return number(over({"relative", "eq17_rotation_deg"}, true));
-  if (metric == "relative_pct_avg") return number(over({"relative_error_pct", "mean"}, false));
-  if (metric == "relative_pct_max") return number(over({"relative_error_pct", "max"}, true));
-  if (metric == "translation_mean_mm") return number(over({"translation_mm", "mean"}, false));
-  if (metric == "translation_max_mm") return number(over({"translation_mm", "max"}, true));
-  if (metric == "rotation_mean_deg") return number(over({"rotation_deg", "mean"}, false));
-  if (metric == "rotation_max_deg") return number(over({"rotation_deg", "max"}, true));
+  if (metric == "time_s") return number(over([](const B& b) { return b.time_ms.mean; }, false) / 1000.0);
+  if (metric == "eq17_translation_max_mm") return number(over([](const B& b) { return b.relative.eq17_translation_mm; }, true));
+  if (metric == "eq17_rotation_max_deg") return number(over([](const B& b) { return b.relative.eq17_rotation_deg; }, true));
+  if (metric == "relative_pct_avg") return number(over([](const B& b) { return b.relative_error_pct.mean; }, false));
+  if (metric == "relative_pct_max") return number(over([](const B& b) { return b.relative_error_pct.max; }, true));
+  if (metric == "translation_mean_mm") return number(over([](const B& b) { return b.translation_mm.mean; }, false));
+  if (metric == "translation_max_mm") return number(over([](const B& b) { return b.translation_mm.max; }, true));
+  if (metric == "rotation_mean_deg") return number(over([](const B& b) { return b.rotation_deg.mean; }, false));
+  if (metric == "rotation_max_deg") return number(over([](const B& b) { return b.rotation_deg.max; }, true));
   // Per-axis relative deviations (mean |.| per point, max over points): paper Figs. 13-14.
   for (int axis = 0; axis < 3; ++axis) {
     const std::string xyz(1, "xyz"[axis]);
-    auto axis_max = [&](const char* field) {
+    auto axis_max = [&](const BiasSpread RelativeSummary::*field) {
       double best = -INFINITY;
-      for (const auto* p : points) {
-        const auto& v = (*p)["relative"][field]["mean_abs"];
-        if (v.is_array() && v.size() == 3 && v[axis].is_number()) best = std::max(best, v[axis].get<double>());
-      }
+      for (const auto* p : points) best = std::max(best, (p->stats.relative.*field).mean_abs[axis]);
       return std::isfinite(best) ? best : static_cast<double>(NAN);
     };
-    if (metric == "relative_t" + xyz + "_max_mm") return number(axis_max("translation_axes_mm"));
-    if (metric == "relative_r" + xyz + "_max_deg") return number(axis_max("rotation_axes_deg"));
+    if (metric == "relative_t" + xyz + "_max_mm") return number(axis_max(&RelativeSummary::translation_axes_mm));
+    if (metric == "relative_r" + xyz + "_max_deg") return number(axis_max(&RelativeSummary::rotation_axes_deg));
   }
-  if (metric == "relative_rotation_mean_deg") return number(over({"relative", "rotation_deg", "mean"}, false));
-  if (metric == "ring_h_mean") return number(over({"ring_shapes", "h", "mean"}, false));
-  if (metric == "relative_translation_mean_mm") return number(over({"relative", "translation_mm", "mean"}, false));
-  if (metric == "relative_translation_pct_avg") return number(over({"relative", "translation_pct", "mean"}, false));
-  if (metric == "relative_translation_pct_max") return number(over({"relative", "translation_pct", "max"}, true));
+  if (metric == "relative_rotation_mean_deg") return number(over([](const B& b) { return b.relative.rotation_deg.mean; }, false));
+  if (metric == "ring_h_mean") {
+    return number(over([](const B& b) { return b.ring_shapes ? b.ring_shapes->h.mean : NAN; }, false));
+  }
+  if (metric == "relative_translation_mean_mm") return number(over([](const B& b) { return b.relative.translation_mm.mean; }, false));
+  if (metric == "relative_translation_pct_avg") return number(over([](const B& b) { return b.relative.translation_pct.mean; }, false));
+  if (metric == "relative_translation_pct_max") return number(over([](const B& b) { return b.relative.translation_pct.max; }, true));
   return PaperMetricValue{Kind::kUnknown, NAN, NAN, NAN};
 }
 
@@ -481,16 +470,10 @@ std::string FormatPaperMetric(const std::string& metric, const PaperMetricValue&
 namespace {
 
 // A row's nominal value of a sweep axis (frame_rows.h), NaN when the axis is not swept.
+// (height_px is not an axis of the report's tables.)
 double AxisValue(const FrameRow& row, const std::string& axis) {
-  const SweepValues& v = row.sweep;
-  const std::map<std::string, double> values = {
-      {"distance_m", v.distance_m},   {"yaw_deg", v.yaw_deg},         {"pitch_deg", v.pitch_deg},
-      {"roll_deg", v.roll_deg},       {"exposure_us", v.exposure_us}, {"size_mm", v.size_mm},
-      {"offset_x_mm", v.offset_x_mm}, {"offset_y_mm", v.offset_y_mm}, {"width_px", v.width_px}};
-  const auto it = values.find(axis);
-  return it == values.end() ? NAN : it->second;
+  return axis == "height_px" ? NAN : SweepAxisValue(row.sweep, axis);
 }
-
 
 double SigmaUpperBound95(double sigma, int n) {
   if (n < 2) return NAN;
@@ -736,34 +719,32 @@ BootstrapInterval BootstrapMeanInterval(const std::vector<double>& values, int r
   return out;
 }
 
-// summary.json's error_budget (validate/error_budget.h): per detector, one line per source.
-std::string ErrorBudgetMarkdown(const nlohmann::json& budget) {
+// The summary's error budget (validate/error_budget.h): per detector, one line per source.
+std::string ErrorBudgetMarkdown(const ErrorBudget& budget) {
   std::string md = "## Error budget\n\n";
-  md += "Errors against the " + std::string(budget.value("reference", "") == "arm" ? "arm-reported pose" : "true pose") +
+  md += "Errors against the " + std::string(budget.reference == "arm" ? "arm-reported pose" : "true pose") +
         " (flips left out). *alone*: mean error with only this source on minus the ideal lab's; "
         "*marginal*: the whole lab's minus the lab without this source; *share*: this source's part of the lab's "
         "excess variance (rms² of only-this minus ideal, over rms² of the lab minus ideal).\n\n";
-  for (const auto& [name, d] : budget["detectors"].items()) {
+  for (const auto& [name, d] : budget.detectors) {
     md += "### " + name + "\n\n";
     md += "| source | alone t [mm] | marginal t [mm] | share t | alone r [deg] | marginal r [deg] | share r |\n";
     md += "|---|---|---|---|---|---|---|\n";
-    for (const auto& s : d["sources"]) {
-      const nlohmann::json& t = s["translation_mm"];
-      const nlohmann::json& r = s["rotation_deg"];
-      md += "| " + s.value("source", std::string()) + " | " + Fmt(Num(t["alone"])) + " | " + Fmt(Num(t["marginal"])) +
-            " | " + Fmt(Num(t["share"]), 2) + " | " + Fmt(Num(r["alone"])) + " | " + Fmt(Num(r["marginal"])) + " | " +
-            Fmt(Num(r["share"]), 2) + " |\n";
+    for (const ErrorBudgetSource& s : d.sources) {
+      const ErrorBudgetShare& t = s.translation_mm;
+      const ErrorBudgetShare& r = s.rotation_deg;
+      md += "| " + s.source + " | " + Fmt(t.alone) + " | " + Fmt(t.marginal) + " | " + Fmt(t.share, 2) + " | " +
+            Fmt(r.alone) + " | " + Fmt(r.marginal) + " | " + Fmt(r.share, 2) + " |\n";
     }
-    const nlohmann::json& tt = d["total"]["translation_mm"];
-    const nlohmann::json& tr = d["total"]["rotation_deg"];
-    md += "| **ideal -> lab** | " + Fmt(Get(tt, {"ideal_mean"})) + " -> " + Fmt(Get(tt, {"lab_mean"})) + " | | " +
-          "interaction " + Fmt(Get(tt, {"interaction"}), 2) + " | " + Fmt(Get(tr, {"ideal_mean"})) + " -> " +
-          Fmt(Get(tr, {"lab_mean"})) + " | | interaction " + Fmt(Get(tr, {"interaction"}), 2) + " |\n\n";
+    const ErrorBudgetTotal& tt = d.total_translation_mm;
+    const ErrorBudgetTotal& tr = d.total_rotation_deg;
+    md += "| **ideal -> lab** | " + Fmt(tt.ideal_mean) + " -> " + Fmt(tt.lab_mean) + " | | " + "interaction " +
+          Fmt(tt.interaction, 2) + " | " + Fmt(tr.ideal_mean) + " -> " + Fmt(tr.lab_mean) + " | | interaction " +
+          Fmt(tr.interaction, 2) + " |\n\n";
     md += "| condition | detection rate | posed | flips | mean t [mm] | mean r [deg] |\n|---|---|---|---|---|---|\n";
-    for (const auto& [condition, c] : d["conditions"].items()) {
-      md += "| " + condition + " | " + Fmt(Get(c, {"detection_rate"})) + " | " + Fmt(Get(c, {"posed"})) + " | " +
-            Fmt(Get(c, {"flips"})) + " | " + Fmt(Get(c, {"translation_mm", "mean"})) + " | " +
-            Fmt(Get(c, {"rotation_deg", "mean"})) + " |\n";
+    for (const auto& [condition, c] : d.conditions) {
+      md += "| " + condition + " | " + Fmt(c.detection_rate) + " | " + Fmt(c.posed) + " | " + Fmt(c.flips) + " | " +
+            Fmt(c.translation_mm.mean) + " | " + Fmt(c.rotation_deg.mean) + " |\n";
     }
     md += "\n";
   }
@@ -820,34 +801,35 @@ std::string RenderConditionsSentence(const std::string& experiment_file, const s
   return s + ". (Experiment " + experiment_file + ", scene " + scene_file + ".)";
 }
 
-std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& paper_tables,
+std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_tables,
                            const std::vector<int>& tables, const std::vector<std::string>& plots) {
-  std::string md = "# ringsim report: " + summary.value("experiment", std::string("?")) + "\n\n";
-  md += "Frames: " + std::to_string(summary.value("frames", 0)) + " of " +
-        std::to_string(summary.value("planned_frames", 0)) + " planned; seed " +
-        std::to_string(summary.value("seed", uint64_t{0})) + ". Errors are estimate minus truth in the "
+  std::string md = "# ringsim report: " + summary.experiment + "\n\n";
+  md += "Frames: " + std::to_string(summary.frames) + " of " + std::to_string(summary.planned_frames) +
+        " planned; seed " + std::to_string(summary.seed) + ". Errors are estimate minus truth in the "
         "camera frame (x right, y down, z forward); rotation errors are the rotation vector of "
         "R_est R_true^T.\n\n";
   md += "## Per detector\n\n";
   md += "| detector | frames | detection rate | wrong ids | false pos. | flips | t err mean [mm] | t err median | "
         "t err p95 | r err mean [deg] | r err p95 | t bias x/y/z [mm] | t std x/y/z [mm] | keypoint [px] | time [ms] |\n";
   md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const auto& [name, d] : summary["detectors"].items()) {
-    const auto& o = d["overall"];
-    auto vec = [&](const char* a, const char* b) {
-      const auto& v = o[a][b];
-      if (!v.is_array()) return std::string("-");
-      return Fmt(Num(v[0]), 2) + " / " + Fmt(Num(v[1]), 2) + " / " + Fmt(Num(v[2]), 2);
-    };
-    md += "| " + name + " | " + std::to_string(o.value("frames", 0)) + " | " + Fmt(Num(o["detection_rate"])) +
-          " | " + std::to_string(o.value("wrong_ids", 0)) + " | " + std::to_string(o.value("false_positives", 0)) +
-          " | " + std::to_string(o.value("flips", 0)) + " | " + Fmt(Get(o, {"translation_mm", "mean"})) + " | " +
-          Fmt(Get(o, {"translation_mm", "median"})) + " | " + Fmt(Get(o, {"translation_mm", "p95"})) + " | " +
-          Fmt(Get(o, {"rotation_deg", "mean"})) + " | " + Fmt(Get(o, {"rotation_deg", "p95"})) + " | " +
-          vec("translation_axes_mm", "bias") + " | " + vec("translation_axes_mm", "std") + " | " +
-          Fmt(Get(o, {"keypoint_px", "mean"})) + " | " + Fmt(Get(o, {"time_ms", "mean"})) + " |\n";
+  std::string over_budget;  // detectors that used up their time budget on some frame
+  for (const auto& [name, d] : summary.detectors) {
+    const SummaryBucket& o = d.overall;
+    auto vec = [](const Eigen::Vector3d& v) { return Fmt(v.x(), 2) + " / " + Fmt(v.y(), 2) + " / " + Fmt(v.z(), 2); };
+    md += "| " + name + " | " + std::to_string(o.frames) + " | " + Fmt(o.detection_rate) + " | " +
+          std::to_string(o.wrong_ids) + " | " + std::to_string(o.false_positives) + " | " + std::to_string(o.flips) +
+          " | " + Fmt(o.translation_mm.mean) + " | " + Fmt(o.translation_mm.median) + " | " + Fmt(o.translation_mm.p95) +
+          " | " + Fmt(o.rotation_deg.mean) + " | " + Fmt(o.rotation_deg.p95) + " | " + vec(o.translation_axes_mm.bias) +
+          " | " + vec(o.translation_axes_mm.std) + " | " + Fmt(o.keypoint_px.mean) + " | " + Fmt(o.time_ms.mean) + " |\n";
+    if (o.over_budget.value_or(0) > 0) {
+      over_budget += (over_budget.empty() ? "" : ", ") + name + " on " + std::to_string(*o.over_budget) + " of " +
+                     std::to_string(o.frames) + " frames";
+    }
   }
   md += "\n";
+  if (!over_budget.empty()) {
+    md += "Over its time budget (the search stopped early, frames.csv `over_budget`): " + over_budget + ".\n\n";
+  }
   // Paper tables side by side.
   const std::vector<std::pair<std::string, std::string>> families = {
       {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
@@ -875,7 +857,7 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
     for (const auto& row : (*t)["rows"]) {
       // A row may belong to one experiment of several that share the table (Table 9:
       // horizontal pairs in sec5_7_4_distances, vertical ones in sec5_7_4_vertical).
-      if (row.contains("experiment") && row["experiment"] != summary.value("experiment", std::string())) continue;
+      if (row.contains("experiment") && row["experiment"] != summary.experiment) continue;
       const std::string metric = row.value("metric", std::string());
       md += "| " + row.value("label", std::string()) + " | " + metric + " |";
       for (const auto& [family, title] : families) {
@@ -887,10 +869,7 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
         // ringsim's figure: the detector whose family matches and whose label is the family name
         // (default preset); else the first detector of that family.
         PaperMetricValue value;  // kNoPoints: "-"
-        const nlohmann::json* det = nullptr;
-        for (const auto& [name, d] : summary["detectors"].items()) {
-          if (d.value("family", std::string()) == family && (!det || name == family)) det = &d;
-        }
+        const DetectorSummary* det = DetectorOfFamily(summary, family);
         if (det) value = PaperMetric(*det, metric, row.value("select", nlohmann::json::object()));
         const std::string ours = FormatPaperMetric(metric, value);
         md += " " + paper + " | " + ours + " |";
@@ -928,23 +907,19 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
   }
   // Per-point tables.
   md += "## Per sweep point\n\n";
-  for (const auto& [name, d] : summary["detectors"].items()) {
+  for (const auto& [name, d] : summary.detectors) {
     md += "### " + name + "\n\n";
     md += "| point | group | values | rate | t err mean [mm] | t err max | rel. err [%] | r err mean [deg] | Δt eq.17 [mm] | Δr eq.17 [deg] | rel. Δt mean [mm] | arm t [mm] |\n";
     md += "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& p : d["points"]) {
+    for (const SummaryPoint& point : d.points) {
+      const SummaryBucket& p = point.stats;
       std::string values;
-      for (const auto& [k, v] : p["values"].items()) {
-        if (k == "point") continue;
-        values += (values.empty() ? "" : " ") + k + "=" + Fmt(Num(v), 4);
-      }
-      md += "| " + std::to_string(p["values"].value("point", 0)) + " | " + p.value("group", std::string()) + " | " + values + " | " +
-            Fmt(Num(p["detection_rate"])) + " | " + Fmt(Get(p, {"translation_mm", "mean"})) + " | " +
-            Fmt(Get(p, {"translation_mm", "max"})) + " | " + Fmt(Get(p, {"relative_error_pct", "mean"})) + " | " +
-            Fmt(Get(p, {"rotation_deg", "mean"})) + " | " + Fmt(Get(p, {"relative", "eq17_translation_mm"})) +
-            " | " + Fmt(Get(p, {"relative", "eq17_rotation_deg"})) + " | " + Fmt(Get(p, {"relative", "translation_mm", "mean"})) +
-            " | " + Fmt(Get(p, {"arm", "translation_mm", "mean"})) +
-            " |\n";
+      for (const auto& [k, v] : SweptAxes(point.values)) values += (values.empty() ? "" : " ") + k + "=" + Fmt(v, 4);
+      md += "| " + std::to_string(point.values.point) + " | " + point.group + " | " + values + " | " +
+            Fmt(p.detection_rate) + " | " + Fmt(p.translation_mm.mean) + " | " + Fmt(p.translation_mm.max) + " | " +
+            Fmt(p.relative_error_pct.mean) + " | " + Fmt(p.rotation_deg.mean) + " | " +
+            Fmt(p.relative.eq17_translation_mm) + " | " + Fmt(p.relative.eq17_rotation_deg) + " | " +
+            Fmt(p.relative.translation_mm.mean) + " | " + Fmt(p.arm.translation_mm.mean) + " |\n";
     }
     md += "\n";
   }
@@ -956,7 +931,7 @@ std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& 
   return md;
 }
 
-void WriteReport(const std::string& out_dir, const nlohmann::json& summary, const std::string& experiment_file) {
+void WriteReport(const std::string& out_dir, const Summary& summary, const std::string& experiment_file) {
   std::vector<int> tables;
   nlohmann::json paper_tables = nlohmann::json::object();
   if (!experiment_file.empty()) {
@@ -974,53 +949,52 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
   std::map<std::string, std::string> svgs;  // plot path -> SVG, inlined in report.html
   auto plot = [&](const std::string& file, const std::string& axis, const std::string& x_label,
                   const std::string& title, const std::string& y_label,
-                  const std::function<double(const nlohmann::json&)>& y) {
+                  const PointFigure& y) {
     PlotOptions o;
     o.title = title;
     o.x_label = x_label;
     o.y_label = y_label;
     // Errors can span decades (a detector near its range limit); rates cannot.
     if (y_label.find("error") != std::string::npos) o.log_y_min_decades = 2;
-    const std::string svg = LinePlotSvg(SeriesAlong(summary, axis, y), o);
+    const std::string svg = LinePlotSvg(SeriesAlong(summary.detectors, axis, y), o);
     WriteFileAtomic(out_dir + "/plots/" + file, svg);
     plots.push_back("plots/" + file);
     svgs["plots/" + file] = svg;
   };
   if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
     plot("error_vs_distance.svg", "distance_m", "distance [m]", "Translation error vs distance",
-         "mean translation error [mm]", [](const nlohmann::json& p) { return Get(p, {"translation_mm", "mean"}); });
+         "mean translation error [mm]", [](const SummaryBucket& p) { return p.translation_mm.mean; });
     plot("recognition_vs_distance.svg", "distance_m", "distance [m]", "Recognition rate vs distance",
-         "detection rate", [](const nlohmann::json& p) { return Get(p, {"detection_rate"}); });
+         "detection rate", [](const SummaryBucket& p) { return p.detection_rate; });
   }
   const std::string angle = VaryingAxis(summary, {"yaw_deg", "pitch_deg", "roll_deg"});
   if (!angle.empty()) {
     plot("error_vs_angle.svg", angle, angle, "Rotation error vs angle", "mean rotation error [deg]",
-         [](const nlohmann::json& p) { return Get(p, {"rotation_deg", "mean"}); });
+         [](const SummaryBucket& p) { return p.rotation_deg.mean; });
   }
   // The relative protocols (5.5-5.7): the deviation of each move from its group's first pose.
   bool has_relative = false;
-  for (const auto& [name, d] : summary["detectors"].items()) has_relative |= Get(d["overall"], {"relative", "n"}) > 0;
+  for (const auto& [name, d] : summary.detectors) has_relative |= d.overall.relative.n > 0;
   const std::string moved = VaryingAxis(summary, {"offset_x_mm", "offset_y_mm", "yaw_deg", "pitch_deg", "roll_deg", "distance_m"});
   if (has_relative && !moved.empty()) {
     plot("relative_error_vs_" + moved + ".svg", moved, moved, "Relative translation error (against the group's first pose)",
          "mean relative translation error [mm]",
-         [](const nlohmann::json& p) { return Get(p, {"relative", "translation_mm", "mean"}); });
+         [](const SummaryBucket& p) { return p.relative.translation_mm.mean; });
   }
   if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
     plot("recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
-         "detection rate", [](const nlohmann::json& p) { return Get(p, {"detection_rate"}); });
+         "detection rate", [](const SummaryBucket& p) { return p.detection_rate; });
   }
   if (HasRingShapes(summary)) {
     // Fig. 6: h per ring against exposure (one series per ring-family detector and ring).
     if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
       std::vector<PlotSeries> series;
-      for (const auto& [name, d] : summary["detectors"].items()) {
-        if (!d["overall"].contains("ring_shapes")) continue;
-        for (const char* ring : {"A", "B", "C", "D", "E"}) {
-          nlohmann::json one;
-          one["detectors"][name + " " + ring] = d;
-          auto s = SeriesAlong(one, "exposure_us", [ring](const nlohmann::json& p) {
-            return Get(p, {"ring_shapes", "rings", ring, "h", "mean"});
+      for (const auto& [name, d] : summary.detectors) {
+        if (!d.overall.ring_shapes) continue;
+        for (size_t ring = 0; ring < 5; ++ring) {
+          const std::map<std::string, DetectorSummary> one = {{name + " " + static_cast<char>('A' + ring), d}};
+          auto s = SeriesAlong(one, "exposure_us", [ring](const SummaryBucket& p) {
+            return p.ring_shapes ? p.ring_shapes->rings[ring].h.mean : NAN;
           });
           series.insert(series.end(), s.begin(), s.end());
         }
@@ -1036,13 +1010,13 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     }
     // Fig. 7: delta-phi against u/v (bins of 0.1), one series per detector.
     std::vector<PlotSeries> series;
-    for (const auto& [name, d] : summary["detectors"].items()) {
-      if (!d["overall"].contains("ring_shapes")) continue;
+    for (const auto& [name, d] : summary.detectors) {
+      if (!d.overall.ring_shapes) continue;
       PlotSeries s;
       s.name = name;
-      for (const auto& b : d["overall"]["ring_shapes"]["delta_phi_by_u_over_v"]) {
-        s.x.push_back(0.5 * (Num(b["u_over_v_from"]) + Num(b["u_over_v_to"])));
-        s.y.push_back(Num(b["delta_phi_mean_deg"]));
+      for (const DeltaPhiBin& b : d.overall.ring_shapes->delta_phi_by_u_over_v) {
+        s.x.push_back(0.5 * (b.u_over_v_from + b.u_over_v_to));
+        s.y.push_back(b.delta_phi_mean_deg);
       }
       series.push_back(s);
     }
@@ -1054,16 +1028,15 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     WriteFileAtomic(out_dir + "/plots/delta_phi_vs_u_over_v.svg", svgs["plots/delta_phi_vs_u_over_v.svg"]);
     plots.push_back("plots/delta_phi_vs_u_over_v.svg");
   }
-  if (summary.contains("error_budget")) {
+  if (summary.error_budget) {
     // One bar per detector and source: what the source alone adds to the mean error.
-    const nlohmann::json& budget = summary["error_budget"];
-    std::vector<std::string> sources;
-    for (const auto& s : budget["sources"]) sources.push_back(s.get<std::string>());
+    const ErrorBudget& budget = *summary.error_budget;
+    const std::vector<std::string>& sources = budget.sources;
     std::vector<PlotSeries> series;
-    for (const auto& [name, d] : budget["detectors"].items()) {
+    for (const auto& [name, d] : budget.detectors) {
       PlotSeries s;
       s.name = name;
-      for (const auto& entry : d["sources"]) s.y.push_back(Get(entry, {"translation_mm", "alone"}));
+      for (const ErrorBudgetSource& entry : d.sources) s.y.push_back(entry.translation_mm.alone);
       series.push_back(s);
     }
     PlotOptions o;
@@ -1075,9 +1048,9 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
     plots.push_back("plots/error_budget.svg");
   }
   std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
-  if (summary.contains("error_budget")) {
+  if (summary.error_budget) {
     const size_t at = md.find("## Per sweep point\n");
-    md.insert(at == std::string::npos ? md.size() : at, ErrorBudgetMarkdown(summary["error_budget"]));
+    md.insert(at == std::string::npos ? md.size() : at, ErrorBudgetMarkdown(*summary.error_budget));
   }
   if (!experiment_file.empty()) {
     // The experiment's own description (what was run, and how it departs from the paper).

@@ -1,5 +1,5 @@
 // report.md and report.html (same content; the HTML page is self-contained, its plots inline
-// SVG) from a summary.json: the render conditions in one sentence, per detector the headline
+// SVG) from a run's Summary (validate/summary.h): the render conditions in one sentence, per detector the headline
 // figures, per sweep point tables, SVG plots (plots/*.svg: error and recognition rate vs
 // distance, error vs angle, recognition rate vs exposure; one line per detector), and, when
 // the experiment names paper tables, the paper's figures (configs/experiments/paper_tables.yaml)
@@ -14,22 +14,23 @@
 #include <vector>
 
 #include "validate/frame_rows.h"
+#include "validate/summary.h"
 
 namespace ringsim {
 
 // `experiment_file`: the experiment YAML (for its paper tables), "" for a dataset run.
-void WriteReport(const std::string& out_dir, const nlohmann::json& summary,
+void WriteReport(const std::string& out_dir, const Summary& summary,
                  const std::string& experiment_file);
 
 // The markdown of the report (WriteReport also writes plots and the HTML page).
-std::string ReportMarkdown(const nlohmann::json& summary, const nlohmann::json& paper_tables,
+std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_tables,
                            const std::vector<int>& tables, const std::vector<std::string>& plots);
 
 // Table 11 of the paper (each marker's mean error over the ring's, per condition) from the
 // summaries of several experiments, keyed by experiment name; the rows (condition,
 // experiment, metric, select, paper ratios) are paper_tables.yaml's table 11. Markdown, with
 // a plain list of the ratios that disagree (other side of 1, or more than a factor 2 apart).
-std::string Table11Markdown(const std::map<std::string, nlohmann::json>& summaries,
+std::string Table11Markdown(const std::map<std::string, Summary>& summaries,
                             const nlohmann::json& paper_tables);
 
 // The report's table of mean translation error per detector and value of the swept `axis`
@@ -74,7 +75,7 @@ struct PaperMetricValue {
   bool IsNumber() const { return kind == Kind::kNumber && std::isfinite(value); }
 };
 
-// Paper table comparison metric on a summary's detector entry, over the points whose values
+// Paper table comparison metric on a summary's detector, over the points whose values
 // match `select` (an object of axis -> value). Metrics:
 // detection_range_m (the min and max distance with detection rate >= 0.9, a kRange),
 // exposure_low_us / exposure_high_us, time_s, eq17_translation_max_mm, eq17_rotation_max_deg,
@@ -82,7 +83,7 @@ struct PaperMetricValue {
 // rotation_mean_deg / rotation_max_deg, relative_translation_mean_mm,
 // relative_rotation_mean_deg, ring_h_mean, relative_t{x,y,z}_max_mm / relative_r{x,y,z}_max_deg
 // (the largest per-point mean |deviation| of one axis from the group reference).
-PaperMetricValue PaperMetric(const nlohmann::json& detector, const std::string& metric,
+PaperMetricValue PaperMetric(const DetectorSummary& detector, const std::string& metric,
                              const nlohmann::json& select);
 
 // The one place a metric is printed (the report's paper tables, tests): 3 significant digits,

@@ -4,35 +4,13 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <tuple>
 
-#include "validate/error_budget.h"
+#include "core/error.h"
+#include "core/json_io.h"
 
 namespace ringsim {
 namespace {
-
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json BiasSpreadToJson(const BiasSpread& b) {
-  return {{"n", b.n}, {"bias", Vec(b.bias)}, {"std", Vec(b.std)}, {"mean_abs", Vec(b.mean_abs)}};
-}
-
-nlohmann::json SweepValuesToJson(const SweepValues& s) {
-  nlohmann::json j = {{"point", s.point}};
-  auto put = [&](const char* key, double v) {
-    if (!std::isnan(v)) j[key] = v;
-  };
-  put("distance_m", s.distance_m);
-  put("yaw_deg", s.yaw_deg);
-  put("pitch_deg", s.pitch_deg);
-  put("roll_deg", s.roll_deg);
-  put("exposure_us", s.exposure_us);
-  put("size_mm", s.size_mm);
-  put("offset_x_mm", s.offset_x_mm);
-  put("offset_y_mm", s.offset_y_mm);
-  put("width_px", s.width_px);
-  put("height_px", s.height_px);
-  return j;
-}
 
 // Relative deviations of every posed row from its group's reference (the first posed row of
 // the group in (frame, marker) order), keyed by the row's position in `rows`.
@@ -54,8 +32,8 @@ std::map<size_t, PoseError> RelativeDeviations(const std::vector<FrameRow>& rows
   return out;
 }
 
-nlohmann::json Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t>& indices,
-                      const std::map<size_t, PoseError>& relative) {
+SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t>& indices,
+                     const std::map<size_t, PoseError>& relative) {
   std::set<int64_t> frames;
   int truths = 0, detected = 0, wrong_ids = 0, false_positives = 0, flips = 0, posed = 0;
   std::vector<double> t_err, r_err, kp_err, rel_pct, times, arm_t, arm_r;
@@ -110,72 +88,554 @@ nlohmann::json Bucket(const std::vector<FrameRow>& rows, const std::vector<size_
       rel_t_pct.push_back(it->second.translation_norm_mm / (r.distance_m() * 1e3) * 100.0);
     }
   }
-  nlohmann::json j;
-  j["frames"] = frames.size();
-  j["truths"] = truths;
-  j["detected"] = detected;
-  j["detection_rate"] = truths ? static_cast<double>(detected) / truths : NAN;
-  j["posed"] = posed;
-  j["wrong_ids"] = wrong_ids;
-  j["false_positives"] = false_positives;
-  j["flips"] = flips;
-  j["flip_rate"] = posed ? static_cast<double>(flips) / posed : NAN;
-  j["translation_mm"] = StatsToJson(ComputeStats(t_err));
-  j["rotation_deg"] = StatsToJson(ComputeStats(r_err));
-  j["translation_axes_mm"] = BiasSpreadToJson(ComputeBiasSpread(t_axes));
-  j["rotation_axes_deg"] = BiasSpreadToJson(ComputeBiasSpread(r_axes));
-  j["keypoint_px"] = StatsToJson(ComputeStats(kp_err));
-  j["relative_error_pct"] = StatsToJson(ComputeStats(rel_pct));
-  const BiasSpread rel_tb = ComputeBiasSpread(rel_t_axes);
-  const BiasSpread rel_rb = ComputeBiasSpread(rel_r_axes);
-  j["relative"] = {{"n", rel_t.size()},
-                   {"translation_axes_mm", BiasSpreadToJson(rel_tb)},
-                   {"rotation_axes_deg", BiasSpreadToJson(rel_rb)},
-                   {"eq17_translation_mm", rel_t.empty() ? NAN : Eq17Euclidean(rel_tb.mean_abs)},
-                   {"eq17_rotation_deg", rel_r.empty() ? NAN : Eq17Euclidean(rel_rb.mean_abs)},
-                   {"translation_mm", StatsToJson(ComputeStats(rel_t))},
-                   {"rotation_deg", StatsToJson(ComputeStats(rel_r))},
-                   {"translation_pct", StatsToJson(ComputeStats(rel_t_pct))}};
-  j["arm"] = {{"translation_mm", StatsToJson(ComputeStats(arm_t))},
-              {"rotation_deg", StatsToJson(ComputeStats(arm_r))}};
-  j["time_ms"] = StatsToJson(ComputeStats(times));
+  SummaryBucket b;
+  b.frames = static_cast<int64_t>(frames.size());
+  b.truths = truths;
+  b.detected = detected;
+  b.detection_rate = truths ? static_cast<double>(detected) / truths : NAN;
+  b.posed = posed;
+  b.wrong_ids = wrong_ids;
+  b.false_positives = false_positives;
+  b.flips = flips;
+  b.flip_rate = posed ? static_cast<double>(flips) / posed : NAN;
+  b.translation_mm = ComputeStats(t_err);
+  b.rotation_deg = ComputeStats(r_err);
+  b.translation_axes_mm = ComputeBiasSpread(t_axes);
+  b.rotation_axes_deg = ComputeBiasSpread(r_axes);
+  b.keypoint_px = ComputeStats(kp_err);
+  b.relative_error_pct = ComputeStats(rel_pct);
+  RelativeSummary& rel = b.relative;
+  rel.n = static_cast<int>(rel_t.size());
+  rel.translation_axes_mm = ComputeBiasSpread(rel_t_axes);
+  rel.rotation_axes_deg = ComputeBiasSpread(rel_r_axes);
+  rel.eq17_translation_mm = rel_t.empty() ? NAN : Eq17Euclidean(rel.translation_axes_mm.mean_abs);
+  rel.eq17_rotation_deg = rel_r.empty() ? NAN : Eq17Euclidean(rel.rotation_axes_deg.mean_abs);
+  rel.translation_mm = ComputeStats(rel_t);
+  rel.rotation_deg = ComputeStats(rel_r);
+  rel.translation_pct = ComputeStats(rel_t_pct);
+  b.arm.translation_mm = ComputeStats(arm_t);
+  b.arm.rotation_deg = ComputeStats(arm_r);
+  b.time_ms = ComputeStats(times);
   // Paper 5.1 (Figs. 6, 7): the ring detector's ring shapes, only when it measured them.
   bool any_shape = false;
   for (size_t k = 0; k < 5; ++k) any_shape |= !ring_h[k].empty() || !ring_dphi[k].empty();
   if (any_shape) {
-    nlohmann::json shapes = nlohmann::json::object();
+    RingShapesSummary shapes;
     std::vector<double> all_h;
     for (size_t k = 0; k < 5; ++k) {
-      const std::string name(1, static_cast<char>('A' + k));
-      shapes[name] = {{"h", StatsToJson(ComputeStats(ring_h[k]))},
-                      {"delta_phi_deg", StatsToJson(ComputeStats(ring_dphi[k]))},
-                      {"u_over_v", StatsToJson(ComputeStats(ring_uv[k]))}};
+      shapes.rings[k] = {ComputeStats(ring_h[k]), ComputeStats(ring_dphi[k]), ComputeStats(ring_uv[k])};
       all_h.insert(all_h.end(), ring_h[k].begin(), ring_h[k].end());
     }
-    nlohmann::json bins = nlohmann::json::array();
     for (const auto& [bin, values] : dphi_by_uv_bin) {
       const Stats st = ComputeStats(values);
-      bins.push_back({{"u_over_v_from", 1.0 + 0.1 * bin}, {"u_over_v_to", 1.0 + 0.1 * (bin + 1)},
-                      {"n", st.n}, {"delta_phi_mean_deg", st.mean}, {"delta_phi_max_deg", st.max}});
+      shapes.delta_phi_by_u_over_v.push_back({1.0 + 0.1 * bin, 1.0 + 0.1 * (bin + 1), st.n, st.mean, st.max});
     }
-    j["ring_shapes"] = {{"rings", shapes},
-                        {"h", StatsToJson(ComputeStats(all_h))},
-                        {"delta_phi_by_u_over_v", bins},
-                        {"rule_u_over_v_above_1_2", {{"n", rule_n},
-                                                     {"delta_phi_below_3_deg", rule_ok},
-                                                     {"fraction", rule_n ? static_cast<double>(rule_ok) / rule_n : NAN}}}};
+    shapes.h = ComputeStats(all_h);
+    shapes.rule_n = rule_n;
+    shapes.rule_delta_phi_below_3_deg = rule_ok;
+    shapes.rule_fraction = rule_n ? static_cast<double>(rule_ok) / rule_n : NAN;
+    b.ring_shapes = std::move(shapes);
+  }
+  return b;
+}
+
+// ---- JSON writer ---------------------------------------------------------------------------
+
+nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json BiasSpreadToJson(const BiasSpread& b) {
+  return {{"n", b.n}, {"bias", Vec(b.bias)}, {"std", Vec(b.std)}, {"mean_abs", Vec(b.mean_abs)}};
+}
+
+nlohmann::json SweepValuesToJson(const SweepValues& s) {
+  nlohmann::json j = {{"point", s.point}};
+  for (const auto& [key, v] : SweptAxes(s)) j[key] = v;
+  return j;
+}
+
+nlohmann::json RingShapesToJson(const RingShapesSummary& s) {
+  nlohmann::json rings = nlohmann::json::object();
+  for (size_t k = 0; k < 5; ++k) {
+    const std::string name(1, static_cast<char>('A' + k));
+    rings[name] = {{"h", StatsToJson(s.rings[k].h)},
+                   {"delta_phi_deg", StatsToJson(s.rings[k].delta_phi_deg)},
+                   {"u_over_v", StatsToJson(s.rings[k].u_over_v)}};
+  }
+  nlohmann::json bins = nlohmann::json::array();
+  for (const DeltaPhiBin& b : s.delta_phi_by_u_over_v) {
+    bins.push_back({{"u_over_v_from", b.u_over_v_from}, {"u_over_v_to", b.u_over_v_to}, {"n", b.n},
+                    {"delta_phi_mean_deg", b.delta_phi_mean_deg}, {"delta_phi_max_deg", b.delta_phi_max_deg}});
+  }
+  return {{"rings", rings},
+          {"h", StatsToJson(s.h)},
+          {"delta_phi_by_u_over_v", bins},
+          {"rule_u_over_v_above_1_2",
+           {{"n", s.rule_n}, {"delta_phi_below_3_deg", s.rule_delta_phi_below_3_deg}, {"fraction", s.rule_fraction}}}};
+}
+
+nlohmann::json BucketToJson(const SummaryBucket& b) {
+  nlohmann::json j;
+  j["frames"] = b.frames;
+  j["truths"] = b.truths;
+  j["detected"] = b.detected;
+  j["detection_rate"] = b.detection_rate;
+  j["posed"] = b.posed;
+  j["wrong_ids"] = b.wrong_ids;
+  j["false_positives"] = b.false_positives;
+  j["flips"] = b.flips;
+  j["flip_rate"] = b.flip_rate;
+  j["translation_mm"] = StatsToJson(b.translation_mm);
+  j["rotation_deg"] = StatsToJson(b.rotation_deg);
+  j["translation_axes_mm"] = BiasSpreadToJson(b.translation_axes_mm);
+  j["rotation_axes_deg"] = BiasSpreadToJson(b.rotation_axes_deg);
+  j["keypoint_px"] = StatsToJson(b.keypoint_px);
+  j["relative_error_pct"] = StatsToJson(b.relative_error_pct);
+  const RelativeSummary& r = b.relative;
+  j["relative"] = {{"n", r.n},
+                   {"translation_axes_mm", BiasSpreadToJson(r.translation_axes_mm)},
+                   {"rotation_axes_deg", BiasSpreadToJson(r.rotation_axes_deg)},
+                   {"eq17_translation_mm", r.eq17_translation_mm},
+                   {"eq17_rotation_deg", r.eq17_rotation_deg},
+                   {"translation_mm", StatsToJson(r.translation_mm)},
+                   {"rotation_deg", StatsToJson(r.rotation_deg)},
+                   {"translation_pct", StatsToJson(r.translation_pct)}};
+  j["arm"] = {{"translation_mm", StatsToJson(b.arm.translation_mm)}, {"rotation_deg", StatsToJson(b.arm.rotation_deg)}};
+  j["time_ms"] = StatsToJson(b.time_ms);
+  if (b.over_budget) j["over_budget"] = *b.over_budget;
+  if (b.ring_shapes) j["ring_shapes"] = RingShapesToJson(*b.ring_shapes);
+  return j;
+}
+
+// ---- JSON reader ---------------------------------------------------------------------------
+
+// A position in the document being read: the value and its key path for errors
+// ("detectors.ring.points[2].translation_mm.mean").
+class In {
+ public:
+  In(const nlohmann::json& j, const std::string& file, std::string path = "")
+      : j_(j), file_(file), path_(std::move(path)) {}
+
+  In operator[](const std::string& key) const {
+    if (!j_.is_object()) throw Error(file_, path_, "expected an object");
+    const auto it = j_.find(key);
+    if (it == j_.end()) throw Error(file_, Key(key), "missing");
+    return In(*it, file_, Key(key));
+  }
+  In operator[](size_t i) const { return In(j_[i], file_, path_ + "[" + std::to_string(i) + "]"); }
+  bool Has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
+  [[noreturn]] void Fail(const std::string& what) const { throw Error(file_, path_, what); }
+
+  // A number; null is NaN (summary.json writes NaN as null).
+  double Number() const {
+    if (j_.is_null()) return NAN;
+    if (!j_.is_number()) throw Error(file_, path_, "expected a number or null");
+    return j_.get<double>();
+  }
+  int64_t Integer() const {
+    if (!j_.is_number_integer()) throw Error(file_, path_, "expected an integer");
+    return j_.get<int64_t>();
+  }
+  int Int() const {
+    const int64_t v = Integer();
+    if (v < INT32_MIN || v > INT32_MAX) throw Error(file_, path_, "out of range");
+    return static_cast<int>(v);
+  }
+  uint64_t Unsigned() const {
+    if (!j_.is_number_unsigned()) throw Error(file_, path_, "expected a non-negative integer");
+    return j_.get<uint64_t>();
+  }
+  std::string String() const {
+    if (!j_.is_string()) throw Error(file_, path_, "expected a string");
+    return j_.get<std::string>();
+  }
+  size_t ArraySize() const {
+    if (!j_.is_array()) throw Error(file_, path_, "expected an array");
+    return j_.size();
+  }
+  std::vector<std::string> Keys() const {
+    if (!j_.is_object()) throw Error(file_, path_, "expected an object");
+    std::vector<std::string> keys;
+    for (auto it = j_.begin(); it != j_.end(); ++it) keys.push_back(it.key());
+    return keys;
+  }
+  Eigen::Vector3d Vector3() const {
+    if (ArraySize() != 3) throw Error(file_, path_, "expected [x, y, z]");
+    return {(*this)[0].Number(), (*this)[1].Number(), (*this)[2].Number()};
+  }
+
+ private:
+  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  const nlohmann::json& j_;
+  const std::string& file_;
+  std::string path_;
+};
+
+Stats StatsFrom(const In& j) {
+  Stats s;
+  s.n = j["n"].Int();
+  s.mean = j["mean"].Number();
+  s.median = j["median"].Number();
+  s.rms = j["rms"].Number();
+  s.p95 = j["p95"].Number();
+  s.min = j["min"].Number();
+  s.max = j["max"].Number();
+  s.std = j["std"].Number();
+  return s;
+}
+
+BiasSpread BiasSpreadFrom(const In& j) {
+  BiasSpread b;
+  b.n = j["n"].Int();
+  b.bias = j["bias"].Vector3();
+  b.std = j["std"].Vector3();
+  b.mean_abs = j["mean_abs"].Vector3();
+  return b;
+}
+
+SweepValues SweepValuesFrom(const In& j) {
+  SweepValues s;
+  s.point = j["point"].Int();
+  for (const std::string& key : j.Keys()) {
+    if (key == "point") continue;
+    double* field = nullptr;
+    for (auto [name, p] : std::initializer_list<std::pair<const char*, double*>>{
+             {"distance_m", &s.distance_m},   {"yaw_deg", &s.yaw_deg},         {"pitch_deg", &s.pitch_deg},
+             {"roll_deg", &s.roll_deg},       {"exposure_us", &s.exposure_us}, {"size_mm", &s.size_mm},
+             {"offset_x_mm", &s.offset_x_mm}, {"offset_y_mm", &s.offset_y_mm}, {"width_px", &s.width_px},
+             {"height_px", &s.height_px}}) {
+      if (key == name) field = p;
+    }
+    if (!field) j[key].Fail("not a sweep axis");
+    *field = j[key].Number();
+  }
+  return s;
+}
+
+RingShapesSummary RingShapesFrom(const In& j) {
+  RingShapesSummary s;
+  for (size_t k = 0; k < 5; ++k) {
+    const In ring = j["rings"][std::string(1, static_cast<char>('A' + k))];
+    s.rings[k] = {StatsFrom(ring["h"]), StatsFrom(ring["delta_phi_deg"]), StatsFrom(ring["u_over_v"])};
+  }
+  s.h = StatsFrom(j["h"]);
+  const In bins = j["delta_phi_by_u_over_v"];
+  for (size_t i = 0; i < bins.ArraySize(); ++i) {
+    const In b = bins[i];
+    s.delta_phi_by_u_over_v.push_back({b["u_over_v_from"].Number(), b["u_over_v_to"].Number(), b["n"].Int(),
+                                       b["delta_phi_mean_deg"].Number(), b["delta_phi_max_deg"].Number()});
+  }
+  const In rule = j["rule_u_over_v_above_1_2"];
+  s.rule_n = rule["n"].Int();
+  s.rule_delta_phi_below_3_deg = rule["delta_phi_below_3_deg"].Int();
+  s.rule_fraction = rule["fraction"].Number();
+  return s;
+}
+
+SummaryBucket BucketFrom(const In& j) {
+  SummaryBucket b;
+  b.frames = j["frames"].Integer();
+  b.truths = j["truths"].Int();
+  b.detected = j["detected"].Int();
+  b.detection_rate = j["detection_rate"].Number();
+  b.posed = j["posed"].Int();
+  b.wrong_ids = j["wrong_ids"].Int();
+  b.false_positives = j["false_positives"].Int();
+  b.flips = j["flips"].Int();
+  b.flip_rate = j["flip_rate"].Number();
+  b.translation_mm = StatsFrom(j["translation_mm"]);
+  b.rotation_deg = StatsFrom(j["rotation_deg"]);
+  b.translation_axes_mm = BiasSpreadFrom(j["translation_axes_mm"]);
+  b.rotation_axes_deg = BiasSpreadFrom(j["rotation_axes_deg"]);
+  b.keypoint_px = StatsFrom(j["keypoint_px"]);
+  b.relative_error_pct = StatsFrom(j["relative_error_pct"]);
+  const In rel = j["relative"];
+  b.relative.n = rel["n"].Int();
+  b.relative.translation_axes_mm = BiasSpreadFrom(rel["translation_axes_mm"]);
+  b.relative.rotation_axes_deg = BiasSpreadFrom(rel["rotation_axes_deg"]);
+  b.relative.eq17_translation_mm = rel["eq17_translation_mm"].Number();
+  b.relative.eq17_rotation_deg = rel["eq17_rotation_deg"].Number();
+  b.relative.translation_mm = StatsFrom(rel["translation_mm"]);
+  b.relative.rotation_deg = StatsFrom(rel["rotation_deg"]);
+  b.relative.translation_pct = StatsFrom(rel["translation_pct"]);
+  b.arm.translation_mm = StatsFrom(j["arm"]["translation_mm"]);
+  b.arm.rotation_deg = StatsFrom(j["arm"]["rotation_deg"]);
+  b.time_ms = StatsFrom(j["time_ms"]);
+  if (j.Has("over_budget")) b.over_budget = j["over_budget"].Int();
+  if (j.Has("ring_shapes")) b.ring_shapes = RingShapesFrom(j["ring_shapes"]);
+  return b;
+}
+
+// ---- The error budget (validate/error_budget.h) --------------------------------------------
+
+nlohmann::json MeanRmsToJson(const ErrorBudgetMeanRms& m) { return {{"mean", m.mean}, {"rms", m.rms}}; }
+nlohmann::json ShareToJson(const ErrorBudgetShare& s) {
+  return {{"only_mean", s.only_mean}, {"without_mean", s.without_mean}, {"alone", s.alone},
+          {"marginal", s.marginal}, {"share", s.share}};
+}
+nlohmann::json TotalToJson(const ErrorBudgetTotal& t) {
+  return {{"ideal_mean", t.ideal_mean}, {"lab_mean", t.lab_mean}, {"excess", t.excess}, {"interaction", t.interaction}};
+}
+
+nlohmann::json ErrorBudgetToJson(const ErrorBudget& budget) {
+  nlohmann::json j;
+  j["reference"] = budget.reference;
+  j["sources"] = budget.sources;
+  j["detectors"] = nlohmann::json::object();
+  for (const auto& [name, d] : budget.detectors) {
+    nlohmann::json dj;
+    dj["conditions"] = nlohmann::json::object();
+    for (const auto& [condition, c] : d.conditions) {
+      dj["conditions"][condition] = {{"truths", c.truths}, {"detected", c.detected},
+                                     {"detection_rate", c.detection_rate}, {"posed", c.posed}, {"flips", c.flips},
+                                     {"translation_mm", MeanRmsToJson(c.translation_mm)},
+                                     {"rotation_deg", MeanRmsToJson(c.rotation_deg)}};
+    }
+    nlohmann::json list = nlohmann::json::array();
+    for (const ErrorBudgetSource& source : d.sources) {
+      list.push_back({{"source", source.source},
+                      {"translation_mm", ShareToJson(source.translation_mm)},
+                      {"rotation_deg", ShareToJson(source.rotation_deg)}});
+    }
+    dj["sources"] = list;
+    dj["total"] = {{"translation_mm", TotalToJson(d.total_translation_mm)},
+                   {"rotation_deg", TotalToJson(d.total_rotation_deg)}};
+    j["detectors"][name] = dj;
   }
   return j;
 }
 
+ErrorBudgetMeanRms MeanRmsFrom(const In& j) { return {j["mean"].Number(), j["rms"].Number()}; }
+ErrorBudgetShare ShareFrom(const In& j) {
+  return {j["only_mean"].Number(), j["without_mean"].Number(), j["alone"].Number(), j["marginal"].Number(),
+          j["share"].Number()};
+}
+ErrorBudgetTotal TotalFrom(const In& j) {
+  return {j["ideal_mean"].Number(), j["lab_mean"].Number(), j["excess"].Number(), j["interaction"].Number()};
+}
+
+ErrorBudget ErrorBudgetFrom(const In& j) {
+  ErrorBudget budget;
+  budget.reference = j["reference"].String();
+  const In sources = j["sources"];
+  for (size_t i = 0; i < sources.ArraySize(); ++i) budget.sources.push_back(sources[i].String());
+  const In detectors = j["detectors"];
+  for (const std::string& name : detectors.Keys()) {
+    const In dj = detectors[name];
+    ErrorBudgetDetector& d = budget.detectors[name];
+    const In conditions = dj["conditions"];
+    for (const std::string& condition : conditions.Keys()) {
+      const In c = conditions[condition];
+      ErrorBudgetCondition& out = d.conditions[condition];
+      out.truths = c["truths"].Int();
+      out.detected = c["detected"].Int();
+      out.detection_rate = c["detection_rate"].Number();
+      out.posed = c["posed"].Int();
+      out.flips = c["flips"].Int();
+      out.translation_mm = MeanRmsFrom(c["translation_mm"]);
+      out.rotation_deg = MeanRmsFrom(c["rotation_deg"]);
+    }
+    const In list = dj["sources"];
+    for (size_t i = 0; i < list.ArraySize(); ++i) {
+      const In e = list[i];
+      d.sources.push_back({e["source"].String(), ShareFrom(e["translation_mm"]), ShareFrom(e["rotation_deg"])});
+    }
+    d.total_translation_mm = TotalFrom(dj["total"]["translation_mm"]);
+    d.total_rotation_deg = TotalFrom(dj["total"]["rotation_deg"]);
+  }
+  return budget;
+}
+
+// ---- Equality (NaN equals NaN: a summary's "no value") -------------------------------------
+
+bool Eq(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+bool Eq(int a, int b) { return a == b; }
+bool Eq(int64_t a, int64_t b) { return a == b; }
+bool Eq(uint64_t a, uint64_t b) { return a == b; }
+bool Eq(const std::string& a, const std::string& b) { return a == b; }
+bool Eq(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return Eq(a.x(), b.x()) && Eq(a.y(), b.y()) && Eq(a.z(), b.z());
+}
+// Every overload is declared before the templates that call them (unqualified calls in a
+// template find functions of this unnamed namespace only if declared before it).
+bool Eq(const Stats& a, const Stats& b);
+bool Eq(const BiasSpread& a, const BiasSpread& b);
+bool Eq(const SweepValues& a, const SweepValues& b);
+bool Eq(const RingShapeStats& a, const RingShapeStats& b);
+bool Eq(const DeltaPhiBin& a, const DeltaPhiBin& b);
+bool Eq(const RingShapesSummary& a, const RingShapesSummary& b);
+bool Eq(const RelativeSummary& a, const RelativeSummary& b);
+bool Eq(const ArmSummary& a, const ArmSummary& b);
+bool Eq(const SummaryBucket& a, const SummaryBucket& b);
+bool Eq(const SummaryPoint& a, const SummaryPoint& b);
+bool Eq(const DetectorSummary& a, const DetectorSummary& b);
+bool Eq(const ErrorBudgetMeanRms& a, const ErrorBudgetMeanRms& b);
+bool Eq(const ErrorBudgetCondition& a, const ErrorBudgetCondition& b);
+bool Eq(const ErrorBudgetShare& a, const ErrorBudgetShare& b);
+bool Eq(const ErrorBudgetSource& a, const ErrorBudgetSource& b);
+bool Eq(const ErrorBudgetTotal& a, const ErrorBudgetTotal& b);
+bool Eq(const ErrorBudgetDetector& a, const ErrorBudgetDetector& b);
+bool Eq(const ErrorBudget& a, const ErrorBudget& b);
+template <typename T>
+bool Eq(const std::optional<T>& a, const std::optional<T>& b);
+template <typename T>
+bool Eq(const std::vector<T>& a, const std::vector<T>& b);
+template <typename T, size_t N>
+bool Eq(const std::array<T, N>& a, const std::array<T, N>& b);
+template <typename K, typename V>
+bool Eq(const std::map<K, V>& a, const std::map<K, V>& b);
+template <typename... T, size_t... I>
+bool EqTuple(const std::tuple<const T&...>& a, const std::tuple<const T&...>& b, std::index_sequence<I...>) {
+  return (Eq(std::get<I>(a), std::get<I>(b)) && ...);
+}
+template <typename... T>
+bool EqTuple(const std::tuple<const T&...>& a, const std::tuple<const T&...>& b) {
+  return EqTuple(a, b, std::index_sequence_for<T...>());
+}
+bool Eq(const Stats& a, const Stats& b) {
+  auto f = [](const Stats& s) { return std::tie(s.n, s.mean, s.median, s.rms, s.p95, s.min, s.max, s.std); };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const BiasSpread& a, const BiasSpread& b) {
+  auto f = [](const BiasSpread& s) { return std::tie(s.n, s.bias, s.std, s.mean_abs); };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const SweepValues& a, const SweepValues& b) {
+  auto f = [](const SweepValues& s) {
+    return std::tie(s.point, s.distance_m, s.yaw_deg, s.pitch_deg, s.roll_deg, s.exposure_us, s.size_mm,
+                    s.offset_x_mm, s.offset_y_mm, s.width_px, s.height_px);
+  };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const RingShapeStats& a, const RingShapeStats& b) {
+  return Eq(a.h, b.h) && Eq(a.delta_phi_deg, b.delta_phi_deg) && Eq(a.u_over_v, b.u_over_v);
+}
+bool Eq(const DeltaPhiBin& a, const DeltaPhiBin& b) {
+  auto f = [](const DeltaPhiBin& s) {
+    return std::tie(s.u_over_v_from, s.u_over_v_to, s.n, s.delta_phi_mean_deg, s.delta_phi_max_deg);
+  };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const RingShapesSummary& a, const RingShapesSummary& b) {
+  auto f = [](const RingShapesSummary& s) {
+    return std::tie(s.rings, s.h, s.delta_phi_by_u_over_v, s.rule_n, s.rule_delta_phi_below_3_deg, s.rule_fraction);
+  };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const RelativeSummary& a, const RelativeSummary& b) {
+  auto f = [](const RelativeSummary& s) {
+    return std::tie(s.n, s.translation_axes_mm, s.rotation_axes_deg, s.eq17_translation_mm, s.eq17_rotation_deg,
+                    s.translation_mm, s.rotation_deg, s.translation_pct);
+  };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const ArmSummary& a, const ArmSummary& b) {
+  return Eq(a.translation_mm, b.translation_mm) && Eq(a.rotation_deg, b.rotation_deg);
+}
+bool Eq(const SummaryBucket& a, const SummaryBucket& b) {
+  auto f = [](const SummaryBucket& s) {
+    return std::tie(s.frames, s.truths, s.detected, s.detection_rate, s.posed, s.wrong_ids, s.false_positives,
+                    s.flips, s.flip_rate, s.translation_mm, s.rotation_deg, s.translation_axes_mm,
+                    s.rotation_axes_deg, s.keypoint_px, s.relative_error_pct, s.relative, s.arm, s.time_ms,
+                    s.over_budget, s.ring_shapes);
+  };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const SummaryPoint& a, const SummaryPoint& b) {
+  return Eq(a.stats, b.stats) && Eq(a.values, b.values) && a.group == b.group;
+}
+bool Eq(const DetectorSummary& a, const DetectorSummary& b) {
+  return a.family == b.family && Eq(a.overall, b.overall) && Eq(a.points, b.points);
+}
+bool Eq(const ErrorBudgetMeanRms& a, const ErrorBudgetMeanRms& b) { return Eq(a.mean, b.mean) && Eq(a.rms, b.rms); }
+bool Eq(const ErrorBudgetCondition& a, const ErrorBudgetCondition& b) {
+  auto f = [](const ErrorBudgetCondition& s) {
+    return std::tie(s.truths, s.detected, s.detection_rate, s.posed, s.flips, s.translation_mm, s.rotation_deg);
+  };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const ErrorBudgetShare& a, const ErrorBudgetShare& b) {
+  auto f = [](const ErrorBudgetShare& s) { return std::tie(s.only_mean, s.without_mean, s.alone, s.marginal, s.share); };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const ErrorBudgetSource& a, const ErrorBudgetSource& b) {
+  return a.source == b.source && Eq(a.translation_mm, b.translation_mm) && Eq(a.rotation_deg, b.rotation_deg);
+}
+bool Eq(const ErrorBudgetTotal& a, const ErrorBudgetTotal& b) {
+  auto f = [](const ErrorBudgetTotal& s) { return std::tie(s.ideal_mean, s.lab_mean, s.excess, s.interaction); };
+  return EqTuple(f(a), f(b));
+}
+bool Eq(const ErrorBudgetDetector& a, const ErrorBudgetDetector& b) {
+  return Eq(a.conditions, b.conditions) && Eq(a.sources, b.sources) && Eq(a.total_translation_mm, b.total_translation_mm) &&
+         Eq(a.total_rotation_deg, b.total_rotation_deg);
+}
+bool Eq(const ErrorBudget& a, const ErrorBudget& b) {
+  return a.reference == b.reference && a.sources == b.sources && Eq(a.detectors, b.detectors);
+}
+template <typename T>
+bool Eq(const std::optional<T>& a, const std::optional<T>& b) {
+  return a.has_value() == b.has_value() && (!a || Eq(*a, *b));
+}
+template <typename T>
+bool Eq(const std::vector<T>& a, const std::vector<T>& b) {
+  if (a.size() != b.size()) return false;
+  for (size_t i = 0; i < a.size(); ++i) {
+    if (!Eq(a[i], b[i])) return false;
+  }
+  return true;
+}
+template <typename T, size_t N>
+bool Eq(const std::array<T, N>& a, const std::array<T, N>& b) {
+  for (size_t i = 0; i < N; ++i) {
+    if (!Eq(a[i], b[i])) return false;
+  }
+  return true;
+}
+template <typename K, typename V>
+bool Eq(const std::map<K, V>& a, const std::map<K, V>& b) {
+  if (a.size() != b.size()) return false;
+  for (auto ia = a.begin(), ib = b.begin(); ia != a.end(); ++ia, ++ib) {
+    if (ia->first != ib->first || !Eq(ia->second, ib->second)) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+double SweepAxisValue(const SweepValues& v, const std::string& axis) {
+  for (const auto& [key, value] : SweptAxes(v)) {
+    if (key == axis) return value;
+  }
+  return NAN;
+}
+
+std::vector<std::pair<std::string, double>> SweptAxes(const SweepValues& v) {
+  // summary.json's key order (nlohmann::json objects are sorted by key).
+  const std::pair<const char*, double> all[] = {
+      {"distance_m", v.distance_m},   {"exposure_us", v.exposure_us}, {"height_px", v.height_px},
+      {"offset_x_mm", v.offset_x_mm}, {"offset_y_mm", v.offset_y_mm}, {"pitch_deg", v.pitch_deg},
+      {"roll_deg", v.roll_deg},       {"size_mm", v.size_mm},         {"width_px", v.width_px},
+      {"yaw_deg", v.yaw_deg}};
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& [key, value] : all) {
+    if (!std::isnan(value)) out.emplace_back(key, value);
+  }
+  return out;
+}
+
+const DetectorSummary* DetectorOfFamily(const Summary& summary, const std::string& family) {
+  const DetectorSummary* det = nullptr;
+  for (const auto& [name, d] : summary.detectors) {
+    if (d.family == family && (!det || name == family)) det = &d;
+  }
+  return det;
+}
 
 nlohmann::json StatsToJson(const Stats& s) {
   return {{"n", s.n},       {"mean", s.mean}, {"median", s.median}, {"rms", s.rms},
           {"p95", s.p95},   {"min", s.min},   {"max", s.max},       {"std", s.std}};
 }
 
-nlohmann::json ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& info) {
+Summary ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& info) {
   SortRows(&rows);
   const auto relative = RelativeDeviations(rows);
   std::map<std::string, std::vector<size_t>> by_detector;
@@ -186,32 +646,90 @@ nlohmann::json ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& inf
     by_point[rows[i].detector][rows[i].sweep.point].push_back(i);
     frames.insert(rows[i].frame);
   }
-  nlohmann::json j;
-  j["schema"] = "ringsim.summary/1";
-  j["experiment"] = info.experiment;
-  j["config"] = info.config;
-  j["seed"] = info.seed;
-  j["planned_frames"] = info.planned_frames;
-  j["frames"] = frames.size();
-  j["rows"] = rows.size();
-  j["detectors"] = nlohmann::json::object();
+  Summary s;
+  s.experiment = info.experiment;
+  s.config = info.config;
+  s.seed = info.seed;
+  s.planned_frames = info.planned_frames;
+  s.frames = static_cast<int64_t>(frames.size());
+  s.rows = static_cast<int64_t>(rows.size());
   for (const auto& [detector, indices] : by_detector) {
-    nlohmann::json d;
-    d["family"] = rows[indices.front()].family;
-    d["overall"] = Bucket(rows, indices, relative);
-    d["points"] = nlohmann::json::array();
+    DetectorSummary& d = s.detectors[detector];
+    d.family = rows[indices.front()].family;
+    d.overall = Bucket(rows, indices, relative);
     for (const auto& [point, point_indices] : by_point[detector]) {
-      nlohmann::json p = Bucket(rows, point_indices, relative);
-      p["values"] = SweepValuesToJson(rows[point_indices.front()].sweep);
-      p["group"] = rows[point_indices.front()].group;
-      d["points"].push_back(p);
+      const FrameRow& first = rows[point_indices.front()];
+      d.points.push_back({Bucket(rows, point_indices, relative), first.sweep, first.group});
     }
-    j["detectors"][detector] = d;
   }
   // Sweeps with `error_budget: true` (validate/error_budget.h).
-  nlohmann::json budget = ComputeErrorBudget(rows);
-  if (!budget.is_null()) j["error_budget"] = std::move(budget);
+  s.error_budget = ComputeErrorBudget(rows);
+  return s;
+}
+
+nlohmann::json SummaryToJson(const Summary& s) {
+  nlohmann::json j;
+  j["schema"] = s.schema;
+  j["experiment"] = s.experiment;
+  j["config"] = s.config;
+  j["seed"] = s.seed;
+  j["planned_frames"] = s.planned_frames;
+  j["frames"] = s.frames;
+  j["rows"] = s.rows;
+  j["detectors"] = nlohmann::json::object();
+  for (const auto& [name, d] : s.detectors) {
+    nlohmann::json dj;
+    dj["family"] = d.family;
+    dj["overall"] = BucketToJson(d.overall);
+    dj["points"] = nlohmann::json::array();
+    for (const SummaryPoint& p : d.points) {
+      nlohmann::json pj = BucketToJson(p.stats);
+      pj["values"] = SweepValuesToJson(p.values);
+      pj["group"] = p.group;
+      dj["points"].push_back(pj);
+    }
+    j["detectors"][name] = dj;
+  }
+  if (s.error_budget) j["error_budget"] = ErrorBudgetToJson(*s.error_budget);
   return j;
+}
+
+std::string SummaryJsonText(const Summary& summary) { return SummaryToJson(summary).dump(2) + "\n"; }
+
+Summary SummaryFromJson(const nlohmann::json& json, const std::string& file) {
+  const In j(json, file);
+  Summary s;
+  s.schema = j["schema"].String();
+  if (s.schema != "ringsim.summary/1") throw Error(file, "schema", "expected \"ringsim.summary/1\", got \"" + s.schema + "\"");
+  s.experiment = j["experiment"].String();
+  s.config = j["config"].String();
+  s.seed = j["seed"].Unsigned();
+  s.planned_frames = j["planned_frames"].Integer();
+  s.frames = j["frames"].Integer();
+  s.rows = j["rows"].Integer();
+  const In detectors = j["detectors"];
+  for (const std::string& name : detectors.Keys()) {
+    const In dj = detectors[name];
+    DetectorSummary& d = s.detectors[name];
+    d.family = dj["family"].String();
+    d.overall = BucketFrom(dj["overall"]);
+    const In points = dj["points"];
+    for (size_t i = 0; i < points.ArraySize(); ++i) {
+      const In p = points[i];
+      d.points.push_back({BucketFrom(p), SweepValuesFrom(p["values"]), p["group"].String()});
+    }
+  }
+  if (j.Has("error_budget")) s.error_budget = ErrorBudgetFrom(j["error_budget"]);
+  return s;
+}
+
+Summary LoadSummaryFile(const std::string& path) { return SummaryFromJson(LoadJsonFile(path), path); }
+
+bool operator==(const Summary& a, const Summary& b) {
+  auto f = [](const Summary& s) {
+    return std::tie(s.schema, s.experiment, s.config, s.seed, s.planned_frames, s.frames, s.rows);
+  };
+  return EqTuple(f(a), f(b)) && Eq(a.detectors, b.detectors) && Eq(a.error_budget, b.error_budget);
 }
 
 }  // namespace ringsim
