@@ -113,6 +113,19 @@ TEST_F(BenchCliTest, ConfigsChooseTheDetectorsOptionsAndTheMarkersShown) {
   EXPECT_EQ(j["detector_configs"]["checkerboard"], board);
 }
 
+// Issue 14: a bench row counts the frames on which the detector used up its own time budget
+// (Detector::LastOverBudget): all of them with a budget of 1 us, none with the default.
+TEST_F(BenchCliTest, RowsCountFramesOverTheDetectorsTimeBudget) {
+  const std::string tiny = Write("tiny.yaml", "detector: checkerboard\ntime_budget_ms: 0.001\n");
+  const auto spent = RunJson("--detector checkerboard --detector-config " + tiny);
+  ASSERT_EQ(spent["rows"].size(), 1u);
+  EXPECT_EQ(spent["rows"][0]["found"], 2);  // the search under way is finished, and finds the board
+  EXPECT_EQ(spent["rows"][0]["over_budget"], spent["rows"][0]["frames"]);
+  const auto within = RunJson("--detector checkerboard");
+  ASSERT_EQ(within["rows"].size(), 1u);
+  EXPECT_EQ(within["rows"][0]["over_budget"], 0);
+}
+
 // Standard deviation of horizontal neighbour differences / sqrt(2) over the top-left
 // 64 x 64 pixels, which see only the uniform background: the temporal + fixed-pattern noise.
 double BackgroundNoise(const std::string& png) {

@@ -277,6 +277,7 @@ TimingRow TimeDetector(const BenchDetector& d, const FrameSet& set) {
       }
     }
     row.found += found ? 1 : 0;
+    row.over_budget += detector->LastOverBudget() ? 1 : 0;
     ++row.frames;
     const auto steps = detector->LastStepMs();
     if (!steps.empty()) row.step_ms.push_back(steps);

@@ -108,6 +108,7 @@ struct TimingRow {
   int found = 0;           // frames in which the detector reported its marker (family and id)
   int other = 0;           // detections of anything else (wrong id or family), over all frames
   int frames = 0;
+  int over_budget = 0;     // frames on which the detector used up its time budget (LastOverBudget)
   std::vector<std::vector<std::pair<std::string, double>>> step_ms;  // Detector::LastStepMs()
 };
 

@@ -103,6 +103,7 @@ class Reader {
     w.String(name);
     w.Double(step_ms);
   }
+  w.Size(detector.LastOverBudget() ? 1 : 0);
   const std::string& bytes = w.bytes();
   size_t done = 0;
   while (done < bytes.size()) {
@@ -176,6 +177,7 @@ ImageCall DetectInChild(Detector& detector, const ImageU8& image, const CameraIn
       const double ms = r.Double();
       call.step_ms.emplace_back(std::move(name), ms);
     }
+    call.over_time_budget = r.Size() != 0;
   }
   if (call.timed_out) {
     call.cpu_ms = call.first_call_cpu_ms = child_cpu_ms;

@@ -32,6 +32,9 @@ struct ImageCall {
   std::string failure;                // "" or what ended the call (an exception, a signal)
   std::vector<std::string> families;  // of each detection, in order
   std::vector<std::pair<std::string, double>> step_ms;  // Detector::LastStepMs()
+  // The timed call used up the detector's own time budget (Detector::LastOverBudget, e.g.
+  // the checkerboard's time_budget_ms); not the same as ImageResult::over_budget.
+  bool over_time_budget = false;
 };
 // `timeout_s`: wall-clock limit of all the child's calls, s, >= 0; 0 = none. `warmup_calls`
 // (>= 0) untimed calls run before the timed one. OpenCV's threads must be off

@@ -159,9 +159,9 @@ void RunBench(const BenchOptions& o, std::vector<std::string>* warnings) {
       std::printf("# sensor: %s, exposure %.0f us (sensor:G: gain x G, exposure / G)\n",
                   preset_file.c_str(), o.exposure_us);
     }
-    std::printf("%-10s %-10s %-13s %10s %9s %9s %8s %6s %10s %11s\n", "resolution", "noise",
+    std::printf("%-10s %-10s %-13s %10s %9s %9s %8s %6s %10s %11s %11s\n", "resolution", "noise",
                 "detector", "median_ms", "min_ms", "max_ms", "found", "other", "ms/ring",
-                "found/ring");
+                "found/ring", "over_budget");
   }
   for (const auto& [width, height] : resolutions) {
     for (const auto& noise : noises) {
@@ -192,7 +192,8 @@ void RunBench(const BenchOptions& o, std::vector<std::string>* warnings) {
                             {"detector", r.detector}, {"median_ms", med},
                             {"min_ms", lo},           {"max_ms", hi},
                             {"found", r.found},       {"frames", r.frames},
-                            {"other_detections", r.other}, {"mean_grey", frames.mean_grey}};
+                            {"other_detections", r.other}, {"mean_grey", frames.mean_grey},
+                            {"over_budget", r.over_budget}};
         j["ms_ratio_to_ring"] = ring_ms > 0 ? nlohmann::json(med / ring_ms) : nlohmann::json();
         j["found_ratio_to_ring"] =
             ring && ring->found > 0 ? nlohmann::json(static_cast<double>(r.found) / ring->found)
@@ -218,9 +219,9 @@ void RunBench(const BenchOptions& o, std::vector<std::string>* warnings) {
           std::snprintf(found_ratio, sizeof found_ratio, "%.3f",
                         j["found_ratio_to_ring"].get<double>());
         }
-        std::printf("%-10s %-10s %-13s %10.2f %9.2f %9.2f %4d/%-3d %6d %10s %11s\n", res.c_str(),
+        std::printf("%-10s %-10s %-13s %10.2f %9.2f %9.2f %4d/%-3d %6d %10s %11s %11d\n", res.c_str(),
                     noise.name.c_str(), r.detector.c_str(), med, lo, hi, r.found, r.frames,
-                    r.other, ms_ratio, found_ratio);
+                    r.other, ms_ratio, found_ratio, r.over_budget);
       }
       if (!o.json) {
         for (const auto& r : rows) {
@@ -283,7 +284,8 @@ struct ImageSummary {
   int images_with_false = 0;
   int timed_out = 0;
   int failed = 0;  // crashed or threw (timed-out calls not included)
-  int over_budget = 0;
+  int over_budget = 0;           // calls over --budget-ms-per-mp
+  int over_time_budget = 0;      // calls in which the detector used up its own time budget
   std::vector<std::pair<std::string, double>> median_step_ms;
 };
 
@@ -314,6 +316,7 @@ ImageSummary Summarise(const std::string& label, size_t k, const std::vector<ben
       ++s.failed;
     }
     s.over_budget += r.over_budget ? 1 : 0;
+    s.over_time_budget += r.call.over_time_budget ? 1 : 0;
     for (const auto& [name, ms] : r.call.step_ms) {
       if (!steps.count(name)) step_names.push_back(name);
       steps[name].push_back(ms);
@@ -394,7 +397,8 @@ void RunImageBench(const BenchOptions& o, const std::string& detector_list,
                           {"images_with_false_markers", s.images_with_false},
                           {"timed_out", s.timed_out},
                           {"failed", s.failed},
-                          {"over_budget", s.over_budget}};
+                          {"over_budget", s.over_budget},
+                          {"over_time_budget", s.over_time_budget}};
       j["false_markers_per_image"] =
           s.judged > 0 ? nlohmann::json(static_cast<double>(s.false_markers) / s.judged) : nlohmann::json();
       j["ms_per_mp_ratio_to_ring"] = ratio(s);
@@ -420,7 +424,8 @@ void RunImageBench(const BenchOptions& o, const std::string& detector_list,
             {"false_markers", r.false_markers >= 0 ? nlohmann::json(r.false_markers) : nlohmann::json()},
             {"timed_out", r.call.timed_out},
             {"failure", r.call.failure},
-            {"over_budget", r.over_budget}};
+            {"over_budget", r.over_budget},
+            {"over_time_budget", r.call.over_time_budget}};
       }
       images.push_back({{"path", row.image.path},
                         {"package", row.image.package},
@@ -463,9 +468,9 @@ void RunImageBench(const BenchOptions& o, const std::string& detector_list,
   for (const auto& d : detectors) {
     if (!d.config_file.empty()) std::printf("# %s options: %s\n", d.label.c_str(), d.config_file.c_str());
   }
-  std::printf("%-13s %6s %12s %10s %10s %6s %6s %11s %9s %6s %11s %10s  %s\n", "detector", "images",
+  std::printf("%-13s %6s %12s %10s %10s %6s %6s %11s %9s %6s %11s %16s %10s  %s\n", "detector", "images",
               "median_ms/MP", "max_ms/MP", "first_call", "false", "judged", "false/image", "timed_out", "failed",
-              "over_budget", "ms/MP/ring", "max_image");
+              "over_budget", "over_time_budget", "ms/MP/ring", "max_image");
   for (const auto& s : summaries) {
     char per_image[32] = "n/a", to_ring[32] = "n/a";
     if (s.judged > 0) {
@@ -473,10 +478,10 @@ void RunImageBench(const BenchOptions& o, const std::string& detector_list,
     }
     const nlohmann::json r = ratio(s);
     if (!r.is_null()) std::snprintf(to_ring, sizeof to_ring, "%.3f", r.get<double>());
-    std::printf("%-13s %6d %12.1f %10.1f %10.1f %6d %6d %11s %9d %6d %11d %10s  %s\n",
+    std::printf("%-13s %6d %12.1f %10.1f %10.1f %6d %6d %11s %9d %6d %11d %16d %10s  %s\n",
                 s.detector.c_str(), s.images, s.median_ms_per_mp, s.max_ms_per_mp,
                 s.median_first_call_ms_per_mp, s.false_markers, s.judged, per_image,
-                s.timed_out, s.failed, s.over_budget, to_ring, s.max_image.c_str());
+                s.timed_out, s.failed, s.over_budget, s.over_time_budget, to_ring, s.max_image.c_str());
   }
   for (const auto& s : summaries) {
     if (s.median_step_ms.empty()) continue;

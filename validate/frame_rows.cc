@@ -29,7 +29,7 @@ const std::vector<std::string>& Columns() {
       "ring_h_A", "ring_h_B", "ring_h_C", "ring_h_D", "ring_h_E",
       "ring_dphi_A_deg", "ring_dphi_B_deg", "ring_dphi_C_deg", "ring_dphi_D_deg", "ring_dphi_E_deg",
       "ring_uv_A", "ring_uv_B", "ring_uv_C", "ring_uv_D", "ring_uv_E", "decoded_id", "ring_t",
-      "frame_rows"};
+      "frame_rows", "over_budget"};
   return columns;
 }
 
@@ -209,6 +209,7 @@ std::string FormatRowLine(const FrameRow& r) {
   f.push_back(std::to_string(r.decoded_id));
   f.push_back(Num(r.ring_t));
   f.push_back(std::to_string(r.frame_rows));
+  f.push_back(r.over_budget ? "1" : "0");
   RINGSIM_CHECK_EQ(f.size(), Columns().size());
   std::string line;
   for (size_t i = 0; i < f.size(); ++i) line += (i ? "," : "") + f[i];
@@ -326,6 +327,7 @@ FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int l
   const int64_t frame_rows = integer();
   if (frame_rows < 0 || frame_rows > 1000000) throw Error(file, key + " frame_rows", "out of range");
   r.frame_rows = static_cast<int>(frame_rows);
+  r.over_budget = integer() != 0;
   return r;
 }
 

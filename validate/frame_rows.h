@@ -73,6 +73,10 @@ struct FrameRow {
   // can tell a whole record from one cut at a line boundary (issue 16); 0: not known (rows
   // not written by a sweep), taken as whole.
   int frame_rows = 0;
+  // The detector used up its time budget on this frame (Detector::LastOverBudget; the
+  // checkerboard's time_budget_ms): its search stopped early, so a miss may be the budget's.
+  // The same on every row of the (frame, detector); frames.csv's last column.
+  bool over_budget = false;
 
   double distance_m() const { return truth.translation.norm(); }
 };

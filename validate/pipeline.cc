@@ -82,6 +82,7 @@ std::vector<FrameRow> DetectAll(int64_t frame, const FrameTruth& label, const Im
         detector.Detect(image, inputs.camera ? *inputs.camera : label.camera);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     auto r = MakeFrameRows(frame, d.label, detector.name(), label, detections, ms, values, row_options);
+    for (FrameRow& row : r) row.over_budget = detector.LastOverBudget();
     rows.insert(rows.end(), r.begin(), r.end());
   }
   return rows;

@@ -34,7 +34,7 @@ std::map<size_t, PoseError> RelativeDeviations(const std::vector<FrameRow>& rows
 
 SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t>& indices,
                      const std::map<size_t, PoseError>& relative) {
-  std::set<int64_t> frames;
+  std::set<int64_t> frames, over_budget_frames;
   int truths = 0, detected = 0, wrong_ids = 0, false_positives = 0, flips = 0, posed = 0;
   std::vector<double> t_err, r_err, kp_err, rel_pct, times, arm_t, arm_r;
   std::vector<Eigen::Vector3d> t_axes, r_axes;
@@ -46,6 +46,7 @@ SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t
   for (size_t i : indices) {
     const FrameRow& r = rows[i];
     frames.insert(r.frame);
+    if (r.over_budget) over_budget_frames.insert(r.frame);
     false_positives += r.false_positives;
     if (!std::isnan(r.time_ms)) times.push_back(r.time_ms);
     if (r.marker < 0) continue;
@@ -116,6 +117,7 @@ SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t
   b.arm.translation_mm = ComputeStats(arm_t);
   b.arm.rotation_deg = ComputeStats(arm_r);
   b.time_ms = ComputeStats(times);
+  b.over_budget = static_cast<int>(over_budget_frames.size());
   // Paper 5.1 (Figs. 6, 7): the ring detector's ring shapes, only when it measured them.
   bool any_shape = false;
   for (size_t k = 0; k < 5; ++k) any_shape |= !ring_h[k].empty() || !ring_dphi[k].empty();

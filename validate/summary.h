@@ -17,8 +17,8 @@
 //   time_ms (Stats of the detector's wall time per frame: the only field that differs between
 //   runs of the same sweep),
 //   over_budget (frames on which the detector used up its time budget, frames.csv
-//   over_budget; written only when the rows have that column, so older summaries keep their
-//   bytes),
+//   over_budget; always computed; summaries written before the column lack it and are read
+//   and written back without it),
 //   ring_shapes (only when the detector reported MarkerDetection::ring_shapes; paper 5.1).
 // Each point also carries "values" (its sweep values) and "group" (of its first row).
 // A sweep with `error_budget: true` adds "error_budget" (validate/error_budget.h).
