@@ -67,9 +67,12 @@ struct CheckerboardDetectorOptions {
   // Bounded search (classic method), px, 0 or >= 64 (0: off, the default, the paper's
   // search at full resolution). When the image's longer side exceeds it, the corners are
   // found on a copy shrunk (area average) to that side, then refined by cornerSubPix on the
-  // full image; the search's cost then no longer grows with the image (OpenCV's classic
-  // search took 58-400 s on 2048 x 2048 physical frames, issue 14). When the shrunk search
-  // finds no board, the full image is searched while the time budget lasts.
+  // full image. This is cheaper where the board is found, but it is not a bound: the classic
+  // search's time depends on how it fails, not on the image's size (on a physical 2048 x 2048
+  // frame at 4.4 m it took 30 s on the 1024 copy and found nothing; docs/decisions.md,
+  // "Checkerboard search time"). When the shrunk search finds no board, the full image is
+  // searched while the time budget lasts. Of the searches measured there only `sb` took the
+  // same time on every frame.
   int search_max_side_px = 0;
 
   void Check(const std::string& file = "") const;  // throws Error(file, key, ...)
