@@ -205,20 +205,7 @@ int main(int argc, char** argv) {
       for (int s = 0; s < 16; ++s) {
         CameraRay ray;
         valid[s] = (s < spp && generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) ? -1 : 0;
-        rh.ray.org_x[s] = static_cast<float>(ray.origin_cam.x());
-        rh.ray.org_y[s] = static_cast<float>(ray.origin_cam.y());
-        rh.ray.org_z[s] = static_cast<float>(ray.origin_cam.z());
-        rh.ray.dir_x[s] = static_cast<float>(ray.direction_cam.x());
-        rh.ray.dir_y[s] = static_cast<float>(ray.direction_cam.y());
-        rh.ray.dir_z[s] = static_cast<float>(ray.direction_cam.z());
-        rh.ray.tnear[s] = 0.0f;
-        rh.ray.tfar[s] = std::numeric_limits<float>::infinity();
-        rh.ray.time[s] = 0.5f;
-        rh.ray.mask[s] = 0xffffffffu;
-        rh.ray.id[s] = static_cast<unsigned>(s);
-        rh.ray.flags[s] = 0;
-        rh.hit.geomID[s] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][s] = RTC_INVALID_GEOMETRY_ID;
+        SetPacketRay(&rh, s, ray.origin_cam, ray.direction_cam, 0.5f);
       }
       rtcIntersect16(valid, embree.handle(), &coherent, &rh);
       for (int s = 0; s < 16; ++s) hits16 += valid[s] && rh.hit.geomID[s] != RTC_INVALID_GEOMETRY_ID;

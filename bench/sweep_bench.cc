@@ -84,20 +84,7 @@ long long BareEmbreeFirstPass(const Scene& scene, const RenderOptions& options,
         CameraRay ray;
         if (!generator.Generate(SamplePosition(x, y, s, spp, 0, options.jitter, options.sample_seed), &ray)) continue;
         valid[lane] = -1;
-        rh.ray.org_x[lane] = static_cast<float>(ray.origin_cam.x());
-        rh.ray.org_y[lane] = static_cast<float>(ray.origin_cam.y());
-        rh.ray.org_z[lane] = static_cast<float>(ray.origin_cam.z());
-        rh.ray.dir_x[lane] = static_cast<float>(ray.direction_cam.x());
-        rh.ray.dir_y[lane] = static_cast<float>(ray.direction_cam.y());
-        rh.ray.dir_z[lane] = static_cast<float>(ray.direction_cam.z());
-        rh.ray.tnear[lane] = 0.0f;
-        rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
-        rh.ray.time[lane] = 0.5f;
-        rh.ray.mask[lane] = 0xffffffffu;
-        rh.ray.id[lane] = static_cast<unsigned>(lane);
-        rh.ray.flags[lane] = 0;
-        rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-        rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+        SetPacketRay(&rh, lane, ray.origin_cam, ray.direction_cam, 0.5f);
         if (++lane == 16) flush();
       }
     }

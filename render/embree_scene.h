@@ -35,6 +35,7 @@
 #include <embree3/rtcore.h>
 
 #include <Eigen/Core>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -44,6 +45,28 @@
 #include "scene/scene.h"
 
 namespace ringsim {
+
+// One lane of a 16-ray packet set to the camera-frame ray origin_cam + t direction_cam (m;
+// the direction need not be unit), t in [0, inf), at `time` in [0, 1] of the exposure,
+// id = lane, every mask bit, and no hit yet. The renderer and the benches fill their packets
+// through this, so they trace the same rays.
+inline void SetPacketRay(RTCRayHit16* rh, int lane, const Eigen::Vector3d& origin_cam,
+                         const Eigen::Vector3d& direction_cam, float time) {
+  rh->ray.org_x[lane] = static_cast<float>(origin_cam.x());
+  rh->ray.org_y[lane] = static_cast<float>(origin_cam.y());
+  rh->ray.org_z[lane] = static_cast<float>(origin_cam.z());
+  rh->ray.dir_x[lane] = static_cast<float>(direction_cam.x());
+  rh->ray.dir_y[lane] = static_cast<float>(direction_cam.y());
+  rh->ray.dir_z[lane] = static_cast<float>(direction_cam.z());
+  rh->ray.tnear[lane] = 0.0f;
+  rh->ray.tfar[lane] = std::numeric_limits<float>::infinity();
+  rh->ray.time[lane] = time;
+  rh->ray.mask[lane] = 0xffffffffu;
+  rh->ray.id[lane] = static_cast<unsigned>(lane);
+  rh->ray.flags[lane] = 0;
+  rh->hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+}
 
 // A marker's sheet plane in the camera frame, for exact ray-plane hits.
 struct MarkerPlane {

@@ -198,20 +198,7 @@ class FrameRenderer {
       const bool active = lane < batch.count;
       batch.valid[lane] = active ? -1 : 0;
       const CameraRay& ray = batch.rays[active ? lane : 0];
-      rh.ray.org_x[lane] = static_cast<float>(ray.origin_cam.x());
-      rh.ray.org_y[lane] = static_cast<float>(ray.origin_cam.y());
-      rh.ray.org_z[lane] = static_cast<float>(ray.origin_cam.z());
-      rh.ray.dir_x[lane] = static_cast<float>(ray.direction_cam.x());
-      rh.ray.dir_y[lane] = static_cast<float>(ray.direction_cam.y());
-      rh.ray.dir_z[lane] = static_cast<float>(ray.direction_cam.z());
-      rh.ray.tnear[lane] = 0.0f;
-      rh.ray.tfar[lane] = std::numeric_limits<float>::infinity();
-      rh.ray.time[lane] = static_cast<float>(std::clamp(ray.time, 0.0, 1.0));
-      rh.ray.mask[lane] = 0xffffffffu;
-      rh.ray.id[lane] = static_cast<unsigned>(lane);
-      rh.ray.flags[lane] = 0;
-      rh.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+      SetPacketRay(&rh, lane, ray.origin_cam, ray.direction_cam, static_cast<float>(std::clamp(ray.time, 0.0, 1.0)));
     }
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
