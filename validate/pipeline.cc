@@ -82,6 +82,7 @@ std::vector<FrameRow> DetectAll(int64_t frame, const FrameTruth& label, const Im
         detector.Detect(image, inputs.camera ? *inputs.camera : label.camera);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
     auto r = MakeFrameRows(frame, d.label, detector.name(), label, detections, ms, values, row_options);
+    for (FrameRow& row : r) row.over_budget = detector.LastOverBudget();
     rows.insert(rows.end(), r.begin(), r.end());
   }
   return rows;
@@ -153,8 +154,8 @@ void AddSweepKeys(const Experiment& e, const FramePlan& plan, const std::vector<
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
                   const std::string& experiment_file) {
   const auto rows = ReadFramesCsv(FramesCsvPath(out_dir));
-  const nlohmann::json summary = ComputeSummary(rows, info);
-  WriteFileAtomic(SummaryPath(out_dir), summary.dump(2) + "\n");
+  const Summary summary = ComputeSummary(rows, info);
+  WriteFileAtomic(SummaryPath(out_dir), SummaryJsonText(summary));
   if (write_report) WriteReport(out_dir, summary, experiment_file);
 }
 
