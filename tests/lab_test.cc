@@ -312,7 +312,7 @@ TEST(ErrorBudget, TheReportHasATableAndAPlot) {
     for (int k = 0; k < 2; ++k, ++frame) rows.push_back(BudgetRow(frame, condition, 2.0 + frame, 0.1));
   }
   const std::string dir = testing::MakeTempDir("budget_report");
-  const nlohmann::json summary = ComputeSummary(rows, SummaryInfo{"t", "", 1, frame});
+  const nlohmann::json summary = ComputeSummary(rows, SummaryInfo{"t", "", 1, frame, {}});
   ASSERT_TRUE(summary.contains("error_budget"));
   WriteReport(dir, summary, "");
   const std::string md = ReadFileBytes(dir + "/report.md");

@@ -95,7 +95,7 @@ TEST(RingShapes, SummaryAggregatesHPerExposureAndDeltaPhiAgainstUv) {
   // Another detector without shapes: its summary has no ring_shapes at all.
   auto other = MakeFrameRows(0, "apriltag", "apriltag", label, {}, 1.0, SweepValues(), options);
   rows.insert(rows.end(), other.begin(), other.end());
-  const nlohmann::json s = ComputeSummary(rows, SummaryInfo{"t", "", 1, 3});
+  const nlohmann::json s = ComputeSummary(rows, SummaryInfo{"t", "", 1, 3, {}});
   const auto& ring = s["detectors"]["ring"];
   EXPECT_FALSE(s["detectors"]["apriltag"]["overall"].contains("ring_shapes"));
   const auto& p0 = ring["points"][0]["ring_shapes"];

@@ -86,7 +86,7 @@ nlohmann::json WithoutTimings(nlohmann::json j) {
 }
 
 nlohmann::json SummaryOf(const std::string& dir) {
-  return ComputeSummary(ReadFramesCsv(FramesCsvPath(dir)), SummaryInfo{"synthetic", "", kSeed, kFrames});
+  return ComputeSummary(ReadFramesCsv(FramesCsvPath(dir)), SummaryInfo{"synthetic", "", kSeed, kFrames, {}});
 }
 
 TEST(Runner, ShardsPartitionTheFrames) {

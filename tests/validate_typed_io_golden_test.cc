@@ -82,7 +82,7 @@ void ExpectSweepMatchesGolden(const std::string& name) {
   const std::string merged = dir + "/merged";
   MergeShardFolders({zeroed}, merged, nullptr, nullptr);
   if (FileExists(dir + "/run/lab.json")) fs::copy_file(dir + "/run/lab.json", merged + "/lab.json");
-  const SummaryInfo info{e.name, e.file, e.seed, e.NumFrames()};
+  const SummaryInfo info{e.name, e.file, e.seed, e.NumFrames(), e.overrides};
   FinishOutput(merged, info, /*write_report=*/true, e.file);
   for (const char* file : {"frames.csv", "summary.json", "report.md", "report.html"}) {
     ExpectSameText(ReadFileBytes(golden + "/" + file), Normalised(ReadFileBytes(merged + "/" + file)), file);

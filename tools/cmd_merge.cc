@@ -32,6 +32,11 @@ void AddMergeCommand(CLI::App& app) {
     // The experiment file and seed come from the first shard's summary, when it has one.
     SummaryInfo info;
     info.planned_frames = manifest.value("planned_frames", int64_t{0});
+    // MergeShardFolders has checked that every shard ran with the same overrides.
+    const nlohmann::json& fingerprint = manifest["fingerprint"];
+    if (fingerprint.is_object() && fingerprint.contains("overrides")) {
+      info.overrides = fingerprint["overrides"].get<std::vector<std::string>>();
+    }
     std::string experiment_file;
     const std::string first_summary = SummaryPath(args->dirs.front());
     if (FileExists(first_summary)) {

@@ -1,9 +1,11 @@
 // `ringsim sweep --config configs/experiments/X.yaml --out DIR [--shard K/N] [--threads T]
-// [--lab configs/lab/paper_lab.yaml]`:
+// [--lab configs/lab/paper_lab.yaml] [--frames-per-point N] [--detectors LIST]`:
 // render -> detect -> match -> frames.csv, then summary.json and report.md/html.
 #include <cstdio>
+#include <exception>
 #include <string>
 
+#include "core/error.h"
 #include "tools/cli_args.h"
 #include "tools/commands.h"
 #include "validate/experiment.h"
@@ -13,7 +15,7 @@ namespace ringsim::tools {
 
 void AddSweepCommand(CLI::App& app) {
   struct Args {
-    std::string config, out, shard = "0/1", progress = "auto", lab;
+    std::string config, out, shard = "0/1", progress = "auto", lab, frames_per_point, detectors;
     int threads = 0;
   };
   auto args = std::make_shared<Args>();
@@ -26,7 +28,34 @@ void AddSweepCommand(CLI::App& app) {
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   cmd->add_option("--lab", args->lab,
                   "A file holding lab: (configs/lab/paper_lab.yaml) that replaces the experiment's lab sources");
-  cmd->callback([args]() {
+  // Overrides of the file's keys (a full-size run of a cut-down file without a copy of it);
+  // summary.json and the report record them, and merge refuses shards whose overrides differ.
+  cmd->add_option("--frames-per-point", args->frames_per_point,
+                  "Replace the file's frames_per_point (1-100000); recorded as an override");
+  CLI::Option* detectors_option = cmd->add_option("--detectors", args->detectors,
+                  "Replace the file's detectors: a comma list of names, or the YAML list as the file "
+                  "writes it ('[ring, {name: checkerboard, options: {time_budget_ms: 2000}}]'); recorded as an override");
+  cmd->callback([args, detectors_option]() {
+    ExperimentOverrides overrides;
+    if (!args->frames_per_point.empty()) {
+      // Read here rather than by CLI11, so a bad value is one `--frames-per-point: ...` line.
+      const std::string& text = args->frames_per_point;
+      size_t used = 0;
+      long long n = 0;
+      try {
+        n = std::stoll(text, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used == 0 || used != text.size()) {
+        throw Error("", "--frames-per-point", "expected a whole number of frames, got '" + text + "'");
+      }
+      overrides.frames_per_point = n;
+    }
+    if (detectors_option->count() > 0 && args->detectors.find_first_not_of(" \t") == std::string::npos) {
+      throw Error("", "--detectors", "expected a list of detectors, got an empty value");
+    }
+    overrides.detectors = args->detectors;
     PipelineOptions options;
     options.shard = ParseShard(args->shard);
     options.threads = args->threads;
@@ -35,8 +64,11 @@ void AddSweepCommand(CLI::App& app) {
                        : args->progress == "none"  ? ProgressMode::kNone
                                                    : ProgressMode::kAuto;
     // Everything in the config is checked here, before any frame is rendered.
-    const Experiment experiment = LoadExperiment(args->config, args->lab);
+    const Experiment experiment = LoadExperiment(args->config, args->lab, overrides);
     PrintWarnings("sweep", experiment.warnings);
+    for (const std::string& o : experiment.overrides) {
+      std::fprintf(stderr, "ringsim sweep: %s: override %s (recorded in summary.json)\n", experiment.name.c_str(), o.c_str());
+    }
     const RunStats stats = RunExperiment(experiment, args->out, options);
     if (stats.dropped_rows > 0) {
       std::fprintf(stderr, "ringsim sweep: dropped %zu rows of cut frame records from frames.csv; those frames were redone\n",

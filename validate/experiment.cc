@@ -55,6 +55,76 @@ void CheckAxisRange(const ConfigNode& sweep, const SweepAxis& axis) {
   }
 }
 
+// The entries of a `detectors:` list (the file's, or `--detectors`'), each checked by creating
+// its detector. `config_base`: the file `config:` paths are relative to ("" for the working
+// directory).
+std::vector<ExperimentDetector> ParseDetectors(const ConfigNode& list, const std::string& config_base,
+                                               std::vector<std::string>* warnings) {
+  std::vector<ExperimentDetector> out;
+  const auto names = DetectorNames();
+  for (const ConfigNode& d : list.Elements()) {
+    ExperimentDetector ed;
+    if (d.IsScalar()) {
+      // `ring_paper` as `--detector` spells it; old spellings (ring-paper, ring:paper) warn.
+      const DetectorSpec spec = ParseDetectorSpec(d.yaml().as<std::string>(), d.file(), d.key_path(), warnings);
+      ed.name = spec.name;
+      ed.preset = spec.preset;
+    } else {
+      d.CheckKeys({"name", "preset", "label", "options", "config"});
+      ed.preset = d.String("preset", "default");
+      ed.label = d.String("label", "");
+      if (auto o = d.FindChild("options")) ed.options = *o;
+      if (d.Has("config")) {
+        // A --detector-config file (configs/detectors/), as `ringsim detect` and `ringsim
+        // bench` take it; its `detector:` key may stand in for `name`.
+        if (ed.options) throw d.MakeError("config", "give either options or config, not both");
+        DetectorConfigFile config;
+        try {
+          config = LoadDetectorConfigFile(ResolvePath(config_base, d.String("config")));
+        } catch (const Error& err) {
+          throw Error(d.file(), d.key_path() + ".config", err.what());
+        }
+        ed.options = config.options;
+        ed.name = d.Has("name") ? d.String("name") : config.detector;
+        if (ed.name.empty()) throw d.MakeError("config", "the file has no 'detector:' key; give name");
+        if (!config.detector.empty() && config.detector != ed.name) {
+          throw d.MakeError("config", "the file is for detector '" + config.detector + "', not '" + ed.name + "'");
+        }
+      } else {
+        const DetectorSpec spec = ParseDetectorSpec(d.String("name"), d.file(), d.KeyPath("name"), warnings);
+        ed.name = spec.name;
+        if (spec.preset != "default") {
+          if (d.Has("preset") && ed.preset != spec.preset) {
+            throw d.MakeError("preset", "'" + ed.preset + "' contradicts name '" + spec.label + "'");
+          }
+          ed.preset = spec.preset;
+        }
+      }
+    }
+    if (std::find(names.begin(), names.end(), ed.name) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      throw Error(d.file(), d.key_path(), "unknown detector '" + ed.name + "' (known: " + list + ")");
+    }
+    if (ed.label.empty()) ed.label = ed.preset == "default" ? ed.name : ed.name + "_" + ed.preset;
+    for (const auto& other : out) {
+      if (other.label == ed.label) throw Error(d.file(), d.key_path(), "label '" + ed.label + "' used twice");
+    }
+    DetectorRequest request;
+    request.name = ed.name;
+    request.preset = ed.preset;
+    request.options = ed.options;
+    try {
+      CreateDetector(request);  // bad presets and options fail here, before any frame
+    } catch (const Error& err) {
+      throw Error(d.file(), d.key_path(), err.what());
+    }
+    out.push_back(ed);
+  }
+
+  return out;
+}
+
 }  // namespace
 
 const std::vector<std::string>& SweepAxisNames() {
@@ -74,7 +144,8 @@ int64_t Experiment::NumFrames() const {
   return NumPoints() * (together ? 1 : static_cast<int64_t>(markers.size())) * frames_per_point;
 }
 
-Experiment LoadExperiment(const std::string& path, const std::string& lab_file) {
+Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
+                          const ExperimentOverrides& overrides) {
   // Every file read from here on (scene, camera presets, detector `config:` files, arm,
   // trajectory, glTF files and their buffers and images) goes into the fingerprint.
   const FileReadRecorder recorder;
@@ -151,67 +222,43 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file) 
   if (!detectors.IsSequence() || detectors.Elements().empty()) {
     throw root.MakeError("detectors", "expected a non-empty list");
   }
-  const auto names = DetectorNames();
-  for (const ConfigNode& d : detectors.Elements()) {
-    ExperimentDetector ed;
-    if (d.IsScalar()) {
-      // `ring_paper` as `--detector` spells it; old spellings (ring-paper, ring:paper) warn.
-      const DetectorSpec spec = ParseDetectorSpec(d.yaml().as<std::string>(), d.file(), d.key_path(), &e.warnings);
-      ed.name = spec.name;
-      ed.preset = spec.preset;
-    } else {
-      d.CheckKeys({"name", "preset", "label", "options", "config"});
-      ed.preset = d.String("preset", "default");
-      ed.label = d.String("label", "");
-      if (auto o = d.FindChild("options")) ed.options = *o;
-      if (d.Has("config")) {
-        // A --detector-config file (configs/detectors/), as `ringsim detect` and `ringsim
-        // bench` take it; its `detector:` key may stand in for `name`.
-        if (ed.options) throw d.MakeError("config", "give either options or config, not both");
-        DetectorConfigFile config;
-        try {
-          config = LoadDetectorConfigFile(ResolvePath(path, d.String("config")));
-        } catch (const Error& err) {
-          throw Error(d.file(), d.key_path() + ".config", err.what());
-        }
-        ed.options = config.options;
-        ed.name = d.Has("name") ? d.String("name") : config.detector;
-        if (ed.name.empty()) throw d.MakeError("config", "the file has no 'detector:' key; give name");
-        if (!config.detector.empty() && config.detector != ed.name) {
-          throw d.MakeError("config", "the file is for detector '" + config.detector + "', not '" + ed.name + "'");
-        }
-      } else {
-        const DetectorSpec spec = ParseDetectorSpec(d.String("name"), d.file(), d.KeyPath("name"), &e.warnings);
-        ed.name = spec.name;
-        if (spec.preset != "default") {
-          if (d.Has("preset") && ed.preset != spec.preset) {
-            throw d.MakeError("preset", "'" + ed.preset + "' contradicts name '" + spec.label + "'");
-          }
-          ed.preset = spec.preset;
-        }
-      }
+  // The file's list is checked even when --detectors replaces it: the file stays valid.
+  e.detectors = ParseDetectors(detectors, path, &e.warnings);
+  if (!overrides.detectors.empty()) {
+    // Without brackets a comma list of names; with them the YAML list as the file writes it.
+    const size_t first = overrides.detectors.find_first_not_of(" \t");
+    const std::string text = first != std::string::npos && overrides.detectors[first] == '['
+                                 ? overrides.detectors
+                                 : "[" + overrides.detectors + "]";
+    const ConfigNode parsed = ConfigNode::FromString(text, "--detectors");
+    const ConfigNode list(parsed.yaml(), "", "--detectors");
+    if (!list.IsSequence() || list.Elements().empty()) {
+      throw Error("", "--detectors", "expected a non-empty list of detectors, got '" + overrides.detectors + "'");
     }
-    if (std::find(names.begin(), names.end(), ed.name) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      throw Error(d.file(), d.key_path(), "unknown detector '" + ed.name + "' (known: " + list + ")");
-    }
-    if (ed.label.empty()) ed.label = ed.preset == "default" ? ed.name : ed.name + "_" + ed.preset;
-    for (const auto& other : e.detectors) {
-      if (other.label == ed.label) throw Error(d.file(), d.key_path(), "label '" + ed.label + "' used twice");
-    }
-    DetectorRequest request;
-    request.name = ed.name;
-    request.preset = ed.preset;
-    request.options = ed.options;
-    try {
-      CreateDetector(request);  // bad presets and options fail here, before any frame
-    } catch (const Error& err) {
-      throw Error(d.file(), d.key_path(), err.what());
-    }
-    e.detectors.push_back(ed);
+    e.detectors = ParseDetectors(list, "", &e.warnings);
+    YAML::Emitter flow;
+    flow << YAML::Flow << list.yaml();
+    e.overrides.push_back(std::string("--detectors ") + flow.c_str());
   }
 
+  if (!overrides.detectors.empty()) {
+    // A frame that no detector looks at has no rows, which the sweep cannot record (it stops
+    // on a CHECK): with the separate layout every marker's family needs a detector, with
+    // together at least one. Checked for the override only; a file's own list is as it was.
+    const auto looked_for = [&](const ExperimentMarker& m) {
+      return std::any_of(e.detectors.begin(), e.detectors.end(),
+                         [&](const ExperimentDetector& d) { return d.name == m.spec.family; });
+    };
+    if (e.together && std::none_of(e.markers.begin(), e.markers.end(), looked_for)) {
+      throw Error("", "--detectors", "no detector looks for any of the markers' families");
+    }
+    for (size_t m = 0; m < e.markers.size() && !e.together; ++m) {
+      if (!looked_for(e.markers[m])) {
+        throw Error("", "--detectors", "no detector for marker " + std::to_string(m) + " (family " +
+                    e.markers[m].spec.family + "), whose frames would have no rows (layout: separate)");
+      }
+    }
+  }
   if (auto sweep = root.FindChild("sweep")) {
     sweep->CheckKeys(SweepAxisNames());
     for (const std::string& key : sweep->Keys()) {
@@ -276,7 +323,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file) 
     }
   }
 
-  if (e.trajectory && !root.Has("frames_per_point")) {
+  if (e.trajectory && !root.Has("frames_per_point") && !overrides.frames_per_point) {
     e.frames_per_point = e.trajectory->poses.front().frames;
     for (const auto& pose : e.trajectory->poses) {
       if (pose.frames != e.frames_per_point) {
@@ -287,6 +334,15 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file) 
     }
   } else {
     e.frames_per_point = root.Integer("frames_per_point", 1, 1, 100000);
+  }
+  if (overrides.frames_per_point) {
+    const int64_t n = *overrides.frames_per_point;
+    if (n < 1 || n > 100000) {
+      throw Error("", "--frames-per-point", "expected 1 to 100000 frames per point, got " + std::to_string(n));
+    }
+    e.frames_per_point = static_cast<int>(n);
+    // First in the list, whatever the order of the flags.
+    e.overrides.insert(e.overrides.begin(), "--frames-per-point " + std::to_string(n));
   }
   e.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
   e.save_images = root.Boolean("save_images", false);
@@ -384,7 +440,11 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file) 
   } else {
     e.conditions = {{"", e.lab}};
   }
-  e.fingerprint = FingerprintFiles(recorder.paths(), std::to_string(e.seed));
+  // The overrides join the seed only when there are any: a run of the file as written keeps
+  // the fingerprint it had before overrides existed, so its folders still resume and merge.
+  std::string extra = std::to_string(e.seed);
+  for (const std::string& o : e.overrides) extra += "\n" + o;
+  e.fingerprint = FingerprintFiles(recorder.paths(), extra);
   return e;
 }
 

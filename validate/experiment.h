@@ -148,6 +148,11 @@ struct Experiment {
   // FNV-1a of every file read while loading (FileReadRecorder: experiment, scene, camera
   // presets, detector configs, arm, trajectory, glTF and its buffers) and the seed.
   std::string fingerprint;
+  // The `ringsim sweep` overrides this run was loaded with (ExperimentOverrides), one entry
+  // each as the command line spells it ("--frames-per-point 10", "--detectors [...]"), in a
+  // fixed order; empty: the file as written. They are part of the fingerprint, and the
+  // summary and report list them, so a run that is not the file as written says so.
+  std::vector<std::string> overrides;
   // Things that are not errors but are probably not what the author meant, one line each as
   // `file:key: what` (an old spelling of a detector; a sweep axis that changes no image, e.g.
   // exposure_us on an ideal camera). `ringsim sweep` prints them as warnings.
@@ -165,12 +170,27 @@ struct Experiment {
   const LabOptions& LabOf(int condition) const;
 };
 
+// `ringsim sweep`'s replacements for keys of an experiment file, so a cut-down file runs at
+// full size without a copy of it (issue 14, item 5). Unset fields leave the file's value.
+struct ExperimentOverrides {
+  // `--frames-per-point N`: replaces frames_per_point (and a trajectory's per-pose frames);
+  // 1 to 100000, as the file's key.
+  std::optional<int64_t> frames_per_point;
+  // `--detectors LIST`: replaces detectors:. The YAML list of the file's `detectors:` key
+  // (`[ring, {name: checkerboard, options: {time_budget_ms: 2000}}]`) or, without the
+  // brackets, a comma list of names (`ring,apriltag`). A `config:` path is relative to the
+  // working directory. "" leaves the file's list.
+  std::string detectors;
+};
+
 // Loads and checks an experiment (including the base scene, every marker, every detector name
 // and camera preset). `source_dir` is the repository root used for configs/cameras.
 // `lab_file` (`ringsim sweep --lab`), when not empty, is a file holding `lab:` that replaces
 // the experiment's own `lab:` (so one preset runs every experiment unchanged); it is part of
-// the fingerprint.
-Experiment LoadExperiment(const std::string& path, const std::string& lab_file = "");
+// the fingerprint. `overrides` replace keys of the file (Experiment::overrides records them);
+// a bad override throws Error("", "--frames-per-point" or "--detectors...", what).
+Experiment LoadExperiment(const std::string& path, const std::string& lab_file = "",
+                          const ExperimentOverrides& overrides = {});
 
 // Hex FNV-1a over the bytes of `paths` (in an order that does not depend on their names)
 // and `extra`.

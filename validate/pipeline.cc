@@ -174,6 +174,8 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
   run.stop_after_frames = options.stop_after_frames;
   run.fingerprint = {{"experiment", e.name}, {"hash", e.fingerprint}, {"seed", e.seed},
                      {"frames", e.NumFrames()}};
+  // Only when there are any, so sweep.json of a run of the file as written is unchanged.
+  if (!e.overrides.empty()) run.fingerprint["overrides"] = e.overrides;
   const LabCalibrations calibrations = CalibrateLab(e, out_dir);
   auto factory = [&](int) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>();
@@ -206,7 +208,7 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
   };
   const RunStats stats = RunFrames(e.NumFrames(), factory, run);
   if (options.stop_after_frames < 0) {
-    SummaryInfo info{e.name, e.file, e.seed, e.NumFrames()};
+    SummaryInfo info{e.name, e.file, e.seed, e.NumFrames(), e.overrides};
     FinishOutput(out_dir, info, options.write_report, e.file);
   }
   return stats;
@@ -319,7 +321,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   };
   const RunStats stats = RunFrames(num_frames, factory, run);
   if (options.stop_after_frames < 0) {
-    SummaryInfo info{"dataset", "", 0, static_cast<int64_t>(labels.size())};
+    SummaryInfo info{"dataset", "", 0, static_cast<int64_t>(labels.size()), {}};
     FinishOutput(out_dir, info, options.write_report, "");
   }
   return stats;

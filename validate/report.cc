@@ -1087,6 +1087,17 @@ void WriteReport(const std::string& out_dir, const nlohmann::json& summary, cons
       md.insert(title_end + 1, "\n" + description + " (" + experiment_file + ")\n");
     }
   }
+  if (summary.contains("overrides") && !summary["overrides"].empty()) {
+    // A run that is not the file as written says so under the title, before the file's own
+    // description (whose frame counts the overrides may contradict).
+    std::string list;
+    for (const auto& o : summary["overrides"]) list += (list.empty() ? "`" : ", `") + o.get<std::string>() + "`";
+    const size_t title_end = md.find('\n');
+    if (title_end != std::string::npos) {
+      md.insert(title_end + 1, "\n**Not the experiment file as written:** run with " + list +
+                                   " (`ringsim sweep` overrides); where the description below disagrees, these count.\n");
+    }
+  }
   // The render conditions, then the error table with bootstrap intervals (from frames.csv).
   const size_t first_section = md.find("\n## ");
   if (first_section != std::string::npos) {

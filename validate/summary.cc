@@ -192,6 +192,7 @@ nlohmann::json ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& inf
   j["config"] = info.config;
   j["seed"] = info.seed;
   j["planned_frames"] = info.planned_frames;
+  if (!info.overrides.empty()) j["overrides"] = info.overrides;
   j["frames"] = frames.size();
   j["rows"] = rows.size();
   j["detectors"] = nlohmann::json::object();

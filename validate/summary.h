@@ -17,6 +17,8 @@
 //      [{u_over_v_from, u_over_v_to, n, delta_phi_mean_deg, delta_phi_max_deg}] in 0.1 bins,
 //      rule_u_over_v_above_1_2: {n, delta_phi_below_3_deg, fraction}} (the paper's rule:
 //      when u/v > 1.2, delta-phi < 3 deg).
+// "overrides" (top level, only when the sweep had any): the command-line replacements of the
+// experiment file's keys, e.g. ["--frames-per-point 10"].
 // Each point also carries "values" (its sweep values) and "group" (of its first row).
 // A sweep with `error_budget: true` adds "error_budget" (validate/error_budget.h).
 #pragma once
@@ -34,6 +36,9 @@ struct SummaryInfo {
   std::string config;      // path of the experiment file, "" for a dataset
   uint64_t seed = 0;
   int64_t planned_frames = 0;  // frames of the whole (unsharded) sweep
+  // `ringsim sweep`'s overrides of the experiment file (Experiment::overrides); written as
+  // "overrides" only when not empty.
+  std::vector<std::string> overrides;
 };
 
 nlohmann::json StatsToJson(const Stats& s);

@@ -280,6 +280,18 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
   return stats;
 }
 
+namespace {
+
+// A manifest fingerprint's overrides (`ringsim sweep --frames-per-point ...`) as one phrase.
+std::string OverridesText(const nlohmann::json& fingerprint) {
+  if (!fingerprint.is_object() || !fingerprint.contains("overrides")) return "no overrides";
+  std::string text;
+  for (const auto& o : fingerprint["overrides"]) text += (text.empty() ? "" : " ") + o.get<std::string>();
+  return text.empty() ? "no overrides" : text;
+}
+
+}  // namespace
+
 std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
                                         const std::string& out_dir, nlohmann::json* manifest_out,
                                         std::vector<std::string>* warnings) {
@@ -299,6 +311,11 @@ std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
     if (planned < 0) {
       fingerprint = m.at("fingerprint");
       planned = m.value("planned_frames", int64_t{0});
+    } else if (OverridesText(m.at("fingerprint")) != OverridesText(fingerprint)) {
+      // Named apart from the hash: a full-size shard beside a cut-down one is an easy mistake.
+      throw Error(mpath, "fingerprint.overrides",
+                  "this shard ran with " + OverridesText(m.at("fingerprint")) + ", " + dirs.front() + " with " +
+                      OverridesText(fingerprint) + "; shards of one sweep need the same overrides");
     } else if (m.at("fingerprint") != fingerprint || m.value("planned_frames", int64_t{0}) != planned) {
       throw Error(mpath, "fingerprint", "this shard belongs to another sweep than " + dirs.front());
     }
