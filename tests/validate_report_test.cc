@@ -95,7 +95,7 @@ TEST(RingShapes, SummaryAggregatesHPerExposureAndDeltaPhiAgainstUv) {
   // Another detector without shapes: its summary has no ring_shapes at all.
   auto other = MakeFrameRows(0, "apriltag", "apriltag", label, {}, 1.0, SweepValues(), options);
   rows.insert(rows.end(), other.begin(), other.end());
-  const Summary s = ComputeSummary(rows, SummaryInfo{"t", "", 1, 3});
+  const Summary s = ComputeSummary(rows, SummaryInfo{"t", "", 1, 3, {}});
   const DetectorSummary& ring = s.detectors.at("ring");
   EXPECT_FALSE(s.detectors.at("apriltag").overall.ring_shapes.has_value());
   ASSERT_EQ(ring.points.size(), 2u);
@@ -175,13 +175,12 @@ TEST(Table11, RatiosComeFromTheNumbersNotFromTheirPrintedDigits) {
 TEST(PaperMetric, NumbersAreFormattedInOnePlace) {
   DetectorSummary d;
   for (int i = 0; i < 3; ++i) {
-    SummaryPoint p;
+    SummaryPoint& p = d.points.emplace_back();  // in place: GCC 12 warns on copying the optionals
     p.values.point = i;
     p.values.distance_m = 1.5 + i;
     p.values.exposure_us = 100.0 * (i + 1);
     p.stats.detection_rate = i < 2 ? 1.0 : 0.5;
     p.stats.translation_mm.mean = 0.123456 * (i + 1);
-    d.points.push_back(p);
   }
   const PaperMetricValue mean = PaperMetric(d, "translation_mean_mm", nlohmann::json::object());
   ASSERT_TRUE(mean.IsNumber());
@@ -204,12 +203,11 @@ TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
   const double values[3][3] = {{0.1, 0.2, 0.3}, {0.4, 0.05, 0.6}, {9, 9, 9}};
   const double distances[3] = {2, 2, 4};
   for (int i = 0; i < 3; ++i) {
-    SummaryPoint p;
+    SummaryPoint& p = d.points.emplace_back();  // in place: GCC 12 warns on copying the optionals
     p.values.point = i;
     p.values.distance_m = distances[i];
     p.stats.relative.translation_axes_mm.mean_abs = Eigen::Vector3d(values[i][0], values[i][1], values[i][2]);
     p.stats.relative.rotation_axes_deg.mean_abs = Eigen::Vector3d(values[i][2], values[i][1], values[i][0]);
-    d.points.push_back(p);
   }
   const nlohmann::json at2 = {{"distance_m", 2}};
   EXPECT_EQ(FormatPaperMetric("relative_tx_max_mm", PaperMetric(d, "relative_tx_max_mm", at2)), "0.4");

@@ -93,7 +93,7 @@ std::vector<FrameRow> SyntheticRows() {
 }
 
 TEST(Summary, TypedValueRoundTripsThroughJson) {
-  const Summary s = ComputeSummary(SyntheticRows(), SummaryInfo{"synthetic", "x.yaml", 7, 6});
+  const Summary s = ComputeSummary(SyntheticRows(), SummaryInfo{"synthetic", "x.yaml", 7, 6, {}});
   ASSERT_EQ(s.detectors.size(), 2u);
   ASSERT_TRUE(s.detectors.at("ring").overall.ring_shapes.has_value());
   EXPECT_GT(s.detectors.at("ring").overall.relative.n, 0);
@@ -115,7 +115,7 @@ TEST(Summary, TypedValueRoundTripsThroughJson) {
 }
 
 TEST(Summary, MalformedFilesNameTheKey) {
-  const Summary s = ComputeSummary(SyntheticRows(), SummaryInfo{"synthetic", "", 7, 6});
+  const Summary s = ComputeSummary(SyntheticRows(), SummaryInfo{"synthetic", "", 7, 6, {}});
   const nlohmann::json good = SummaryToJson(s);
   auto message = [](const nlohmann::json& j) {
     try {

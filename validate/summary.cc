@@ -655,6 +655,7 @@ Summary ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& info) {
   s.planned_frames = info.planned_frames;
   s.frames = static_cast<int64_t>(frames.size());
   s.rows = static_cast<int64_t>(rows.size());
+  s.overrides = info.overrides;
   for (const auto& [detector, indices] : by_detector) {
     DetectorSummary& d = s.detectors[detector];
     d.family = rows[indices.front()].family;
@@ -676,6 +677,7 @@ nlohmann::json SummaryToJson(const Summary& s) {
   j["config"] = s.config;
   j["seed"] = s.seed;
   j["planned_frames"] = s.planned_frames;
+  if (!s.overrides.empty()) j["overrides"] = s.overrides;
   j["frames"] = s.frames;
   j["rows"] = s.rows;
   j["detectors"] = nlohmann::json::object();
@@ -707,6 +709,10 @@ Summary SummaryFromJson(const nlohmann::json& json, const std::string& file) {
   s.config = j["config"].String();
   s.seed = j["seed"].Unsigned();
   s.planned_frames = j["planned_frames"].Integer();
+  if (j.Has("overrides")) {
+    const In overrides = j["overrides"];
+    for (size_t i = 0; i < overrides.ArraySize(); ++i) s.overrides.push_back(overrides[i].String());
+  }
   s.frames = j["frames"].Integer();
   s.rows = j["rows"].Integer();
   const In detectors = j["detectors"];
@@ -729,7 +735,7 @@ Summary LoadSummaryFile(const std::string& path) { return SummaryFromJson(LoadJs
 
 bool operator==(const Summary& a, const Summary& b) {
   auto f = [](const Summary& s) {
-    return std::tie(s.schema, s.experiment, s.config, s.seed, s.planned_frames, s.frames, s.rows);
+    return std::tie(s.schema, s.experiment, s.config, s.seed, s.planned_frames, s.overrides, s.frames, s.rows);
   };
   return EqTuple(f(a), f(b)) && Eq(a.detectors, b.detectors) && Eq(a.error_budget, b.error_budget);
 }

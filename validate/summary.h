@@ -20,6 +20,8 @@
 //   over_budget; always computed; summaries written before the column lack it and are read
 //   and written back without it),
 //   ring_shapes (only when the detector reported MarkerDetection::ring_shapes; paper 5.1).
+// "overrides" (top level, only when the sweep had any): the command-line replacements of the
+// experiment file's keys, e.g. ["--frames-per-point 10"].
 // Each point also carries "values" (its sweep values) and "group" (of its first row).
 // A sweep with `error_budget: true` adds "error_budget" (validate/error_budget.h).
 #pragma once
@@ -43,6 +45,9 @@ struct SummaryInfo {
   std::string config;      // path of the experiment file, "" for a dataset
   uint64_t seed = 0;
   int64_t planned_frames = 0;  // frames of the whole (unsharded) sweep
+  // `ringsim sweep`'s overrides of the experiment file (Experiment::overrides); written as
+  // "overrides" only when not empty.
+  std::vector<std::string> overrides;
 };
 
 // The group protocol's deviations from each group's reference pose (metrics.h).
@@ -112,6 +117,7 @@ struct Summary {
   std::string experiment, config;
   uint64_t seed = 0;
   int64_t planned_frames = 0;
+  std::vector<std::string> overrides;  // SummaryInfo::overrides; "overrides" only when not empty
   int64_t frames = 0;  // distinct frames in the rows
   int64_t rows = 0;
   std::map<std::string, DetectorSummary> detectors;  // by detector label
