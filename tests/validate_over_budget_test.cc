@@ -6,9 +6,11 @@
 
 #include <string>
 
+#include "core/error.h"
 #include "core/file_io.h"
 #include "tests/test_util.h"
 #include "validate/experiment.h"
+#include "validate/frame_rows.h"
 #include "validate/pipeline.h"
 #include "validate/summary.h"
 #include "validate/sweep_runner.h"
@@ -66,6 +68,26 @@ TEST(OverBudget, SweepRowsSummaryAndReportShowIt) {
   EXPECT_NE(report.find("Over its time budget"), std::string::npos);
   EXPECT_NE(report.find("cb_tiny on 2 of 2 frames"), std::string::npos) << report;
   EXPECT_EQ(report.find("cb_free on"), std::string::npos);
+}
+
+// A folder written before the column existed cannot be resumed or merged into (two row formats
+// would mix): reading its frames.csv names the file, the line and what to do.
+TEST(OverBudget, FramesCsvOfAnEarlierVersionIsRefusedWithAHint) {
+  const std::string header = FramesCsvHeader();
+  const std::string suffix = ",over_budget\n";
+  ASSERT_EQ(header.substr(header.size() - suffix.size()), suffix);
+  const std::string dir = testing::MakeTempDir("over_budget_old");
+  const std::string path = dir + "/frames.csv";
+  WriteFileAtomic(path, header.substr(0, header.size() - suffix.size()) + "\n");
+  try {
+    ReadFramesCsv(path);
+    FAIL() << "an earlier version's frames.csv was read";
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(path), std::string::npos) << what;
+    EXPECT_NE(what.find("line 1"), std::string::npos) << what;
+    EXPECT_NE(what.find("write to a new folder"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

@@ -353,7 +353,11 @@ std::vector<FrameRow> ReadFramesCsv(const std::string& path, size_t* partial_tai
     pos = end + 1;
     if (line_number == 1) {
       if (line + "\n" != FramesCsvHeader()) {
-        throw Error(path, "line 1", "not a ringsim frames.csv header (columns differ)");
+        // Also what a folder written by an earlier version gives (frames.csv gained
+        // over_budget): resuming or merging it would mix two row formats.
+        throw Error(path, "line 1",
+                    "not this ringsim's frames.csv header (columns differ; a folder written by another "
+                    "ringsim version cannot be resumed or merged: write to a new folder)");
       }
       continue;
     }
