@@ -75,7 +75,7 @@ TEST(Experiment, DetectorConfigFilesInEntries) {
   std::ofstream(dir + "/tag25.yaml") << "detector: apriltag\ntag_family: tag25h9\nquad_decimate: 1.0\n";
   std::ofstream(dir + "/aruco.yaml") << "detector: aruco\ndictionary: DICT_6X6_250\n";
   const std::string head = "name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
-                           "\nmarkers: [{family: ring, id: 0, size_mm: 90}]\nsweep: {distance_m: [1]}\n";
+                           "\nmarkers: [{family: aruco, id: 1, size_mm: 90}]\nsweep: {distance_m: [1]}\n";
   const Experiment e = LoadExperiment(
       Write(dir, head + "detectors: [{config: tag25.yaml}, {name: aruco, config: " +
                      testing::SourcePath("configs/detectors/aruco.yaml") + ", label: aruco_shipped}]\n"));
@@ -93,6 +93,23 @@ TEST(Experiment, DetectorConfigFilesInEntries) {
   ExpectConfigError(head + "detectors: [{name: aruco, config: " + dir + "/aruco.yaml, options: {}}]\n", "config");
   std::ofstream(dir + "/bad.yaml") << "detector: apriltag\ntag_family: tag99h99\n";
   ExpectConfigError(head + "detectors: [{config: " + dir + "/bad.yaml}]\n", "detectors");
+}
+
+// A marker that no detector looks for (layout: separate) gives frames without rows, which the
+// sweep cannot record: the file is refused when it is loaded, naming the file and the key
+// (it used to pass here and stop the sweep on a CHECK).
+TEST(Experiment, MarkerWithoutADetectorIsRefusedAtLoad) {
+  const std::string head = "name: t\nscene: " + testing::SourcePath("configs/experiments/scenes/jhsm_640.yaml") +
+                           "\nsweep: {distance_m: [1]}\n";
+  ExpectConfigError(head + "markers: [{family: ring, id: 0, size_mm: 90}, {family: aruco, id: 1, size_mm: 90}]\n"
+                           "detectors: [aruco]\n",
+                    "detectors");
+  ExpectConfigError(head + "layout: together\nmarkers: [{family: ring, id: 0, size_mm: 90}]\ndetectors: [aruco]\n",
+                    "detectors");
+  EXPECT_NO_THROW(LoadExperiment(Write(testing::MakeTempDir("exp_ok"),
+                                       head + "layout: together\nmarkers: [{family: ring, id: 0, size_mm: 90}, "
+                                              "{family: aruco, id: 1, size_mm: 90, offset_mm: [80, 0]}]\n"
+                                              "detectors: [aruco]\n")));
 }
 
 // Issue 16, item 5: the fingerprint left out detector `config:` files and camera presets, so

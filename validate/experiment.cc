@@ -240,21 +240,22 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
     flow << YAML::Flow << list.yaml();
     e.overrides.push_back(std::string("--detectors ") + flow.c_str());
   }
-
-  if (!overrides.detectors.empty()) {
+  {
     // A frame that no detector looks at has no rows, which the sweep cannot record (it stops
     // on a CHECK): with the separate layout every marker's family needs a detector, with
-    // together at least one. Checked for the override only; a file's own list is as it was.
+    // together at least one. Named after the list that was used: the file's or the override.
+    const std::string where = overrides.detectors.empty() ? path : "";
+    const std::string key = overrides.detectors.empty() ? "detectors" : "--detectors";
     const auto looked_for = [&](const ExperimentMarker& m) {
       return std::any_of(e.detectors.begin(), e.detectors.end(),
                          [&](const ExperimentDetector& d) { return d.name == m.spec.family; });
     };
     if (e.together && std::none_of(e.markers.begin(), e.markers.end(), looked_for)) {
-      throw Error("", "--detectors", "no detector looks for any of the markers' families");
+      throw Error(where, key, "no detector looks for any of the markers' families");
     }
     for (size_t m = 0; m < e.markers.size() && !e.together; ++m) {
       if (!looked_for(e.markers[m])) {
-        throw Error("", "--detectors", "no detector for marker " + std::to_string(m) + " (family " +
+        throw Error(where, key, "no detector for marker " + std::to_string(m) + " (family " +
                     e.markers[m].spec.family + "), whose frames would have no rows (layout: separate)");
       }
     }
