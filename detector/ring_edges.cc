@@ -640,7 +640,6 @@ void ZeroRuns::Build(const ImageU8& f) {
 
 void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed) {
   const int w = f.width(), h = f.height();
-  if (enclosed) enclosed->Clear();
   if (f.empty()) {
     if (enclosed) enclosed->Build(f);
     return;
@@ -661,6 +660,7 @@ void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed) {
     }
   }
   if (!enclosed) return;
+  enclosed->Clear();
   // The untouched runs, row by row: a run of the flooded image is a whole run of the image
   // (two 0-pixels side by side are one component), and so is its component.
   enclosed->row_start.reserve(static_cast<size_t>(h) + 1);
