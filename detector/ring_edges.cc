@@ -1,6 +1,7 @@
 #include "detector/ring_edges.h"
 
 #include "detector/option_check.h"
+#include "detector/row_bits.h"
 
 #include <algorithm>
 #include <array>
@@ -155,15 +156,15 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
     return shapes;
   }();
   std::vector<End> ends;
+  std::vector<uint64_t> edge_mask(static_cast<size_t>(MaskWords(w)));
   for (int y = 2; y < h - 2; ++y) {
     const uint8_t* above = edges.row(y - 1);
     const uint8_t* row = edges.row(y);
     const uint8_t* below = edges.row(y + 1);
-    // Edge pixels are sparse (~1 in 400 on the bench frames): jump between them.
-    for (int x = 2; x < w - 2; ++x) {
-      const void* next = std::memchr(row + x, kEdge, static_cast<size_t>(w - 2 - x));
-      if (!next) break;
-      x = static_cast<int>(static_cast<const uint8_t*>(next) - row);
+    RowMask(row, w, kEdge, edge_mask.data());
+    edge_mask[0] &= ~LowBits(2);  // ends are 2 px from the border
+    ForEachSetBit(edge_mask.data(), MaskWords(w), [&](int x) {
+      if (x >= w - 2) return;
       // Bits in kRing order: (1,0) (1,1) (0,1) (-1,1) (-1,0) (-1,-1) (0,-1) (1,-1).
       auto on = [](uint8_t v) { return v == kEdge ? 1 : 0; };
       const int mask = on(row[x + 1]) | on(below[x + 1]) << 1 | on(below[x]) << 2 |
@@ -171,7 +172,7 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
                        on(above[x]) << 6 | on(above[x + 1]) << 7;
       const EndShape& shape = kShapes[mask];
       if (shape.end) ends.push_back({x, y, shape.ax, shape.ay});
-    }
+    });
   }
   // Ends only: partners must be ends too. The ends were found in raster order, so their keys
   // are sorted and a binary search finds one (a hash map's nodes cost more than the search).
@@ -592,35 +593,26 @@ ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
   return labels;
 }
 
-namespace {
-
-// Appends the columns of `row`'s edge pixels (value 255), in increasing order.
-void AppendEdgeColumns(const uint8_t* row, int width, std::vector<int>& out) {
-  const uint8_t* end = row + width;
-  for (const uint8_t* p = row; p < end; ++p) {
-    p = static_cast<const uint8_t*>(std::memchr(p, kEdge, static_cast<size_t>(end - p)));
-    if (!p) break;
-    out.push_back(static_cast<int>(p - row));
-  }
-}
-
-}  // namespace
-
 void ZeroRuns::Build(const ImageU8& f) {
   const int w = f.width(), h = f.height();
   Clear();
   row_start.reserve(static_cast<size_t>(h) + 1);
+  // A run starts at a 0-pixel whose left neighbour is not one and ends at one whose right
+  // neighbour is not one; starts and ends alternate along the row.
+  const int words = MaskWords(w);
+  std::vector<uint64_t> zero(static_cast<size_t>(words));
   for (int y = 0; y < h; ++y) {
     row_start.push_back(static_cast<int>(runs.size()));
-    const uint8_t* row = f.row(y);
-    for (int x = 0; x < w;) {
-      const void* zero = std::memchr(row + x, 0, static_cast<size_t>(w - x));
-      if (!zero) break;
-      const int a = static_cast<int>(static_cast<const uint8_t*>(zero) - row);
-      int b = a;
-      while (b + 1 < w && row[b + 1] == 0) ++b;
-      runs.push_back({a, b});
-      x = b + 1;
+    RowMask(f.row(y), w, 0, zero.data());
+    size_t open = runs.size();  // the first run without its end
+    for (int k = 0; k < words; ++k) {
+      const uint64_t z = zero[k];
+      const uint64_t left = (z << 1) | (k > 0 ? zero[k - 1] >> 63 : 0);
+      const uint64_t right = (z >> 1) | (k + 1 < words ? zero[k + 1] << 63 : 0);
+      for (uint64_t starts = z & ~left; starts != 0; starts &= starts - 1) {
+        runs.push_back({64 * k + LowestBit(starts), -1});
+      }
+      for (uint64_t ends = z & ~right; ends != 0; ends &= ends - 1) runs[open++].b = 64 * k + LowestBit(ends);
     }
   }
   row_start.push_back(static_cast<int>(runs.size()));
@@ -677,28 +669,87 @@ void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed) {
 
 namespace {
 
+// The edge (255) and 0-pixels of a floodfill image as row masks (detector/row_bits.h), with
+// what a pixel's rank needs: the number of edge pixels, and of 0-runs started, in the rows and
+// words before each word. An edge pixel's index among the image's edge pixels in raster order,
+// and the index of the 0-run that holds a 0-pixel in ZeroRuns' order, are then a prefix count
+// and one popcount: no search, no cursor.
+class FloodfillBits {
+ public:
+  explicit FloodfillBits(const ImageU8& f) : words_(MaskWords(f.width())), height_(f.height()) {
+    // One row more, empty: the row below the last, which the pair scan reads as "no pixels".
+    const size_t n = static_cast<size_t>(words_) * (height_ + 1);
+    edge_.assign(n, 0);
+    zero_.assign(n, 0);
+    start_.assign(n, 0);
+    edge_before_.assign(n, 0);
+    starts_before_.assign(n, 0);
+    int edges = 0, starts = 0;
+    for (int y = 0; y < height_; ++y) {
+      uint64_t* e = &edge_[Word(0, y)];
+      uint64_t* z = &zero_[Word(0, y)];
+      RowMask(f.row(y), f.width(), kEdge, e);
+      RowMask(f.row(y), f.width(), 0, z);
+      for (int k = 0; k < words_; ++k) {
+        const size_t i = Word(64 * k, y);
+        start_[i] = z[k] & ~((z[k] << 1) | (k > 0 ? z[k - 1] >> 63 : 0));
+        edge_before_[i] = edges;
+        starts_before_[i] = starts;
+        edges += PopCount(e[k]);
+        starts += PopCount(start_[i]);
+      }
+    }
+    edge_count_ = edges;
+  }
+
+  int Words() const { return words_; }
+  // Row y's masks, y in [0, height]; row `height` is empty.
+  const uint64_t* Edge(int y) const { return &edge_[Word(0, y)]; }
+  const uint64_t* Zero(int y) const { return &zero_[Word(0, y)]; }
+  int EdgeCount() const { return edge_count_; }
+  // The raster-order index of the edge pixel (x, y).
+  int EdgeIndex(int x, int y) const {
+    const size_t i = Word(x, y);
+    return edge_before_[i] + PopCount(edge_[i] & LowBits(x % 64));
+  }
+  // The index of the 0-run that holds the 0-pixel (x, y): the runs started at or before it.
+  int RunIndex(int x, int y) const {
+    const size_t i = Word(x, y);
+    return starts_before_[i] + PopCount(start_[i] & LowBits(x % 64 + 1)) - 1;
+  }
+
+ private:
+  size_t Word(int x, int y) const { return static_cast<size_t>(y) * words_ + x / 64; }
+  int words_, height_;
+  int edge_count_ = 0;
+  std::vector<uint64_t> edge_, zero_, start_;   // masks: edge pixels, 0-pixels, 0-run starts
+  std::vector<int> edge_before_, starts_before_;  // per word: counts in the rows and words before
+};
+
 // EdgeSegmentationOptions::run_labelling: component ids of 0-pixels (4-connected) and of
 // edge pixels (8-connected) from runs and column lists, the same partition as
 // LabelFloodfillComponents (tests/ring_preprocess_test.cc compares them).
 class RunLabels {
  public:
   // `zero`: ZeroRuns(f) if the caller has them, else null.
-  RunLabels(const ImageU8& f, const ZeroRuns* zero) : w_(f.width()), h_(f.height()) {
+  RunLabels(const ImageU8& f, const FloodfillBits& bits, const ZeroRuns* zero) : bits_(bits) {
+    const int h = f.height();
     if (!zero) own_zero_.Build(f);
     zero_ = zero ? zero : &own_zero_;
-    edge_start_.reserve(h_ + 1);
-    for (int y = 0; y < h_; ++y) {
+    edge_x_.reserve(static_cast<size_t>(bits.EdgeCount()));
+    edge_start_.reserve(h + 1);
+    for (int y = 0; y < h; ++y) {
       edge_start_.push_back(static_cast<int>(edge_x_.size()));
-      AppendEdgeColumns(f.row(y), w_, edge_x_);
+      ForEachSetBit(bits.Edge(y), bits.Words(), [&](int x) { edge_x_.push_back(x); });
     }
     edge_start_.push_back(static_cast<int>(edge_x_.size()));
     UnionFind edge_uf(static_cast<int>(edge_x_.size()));
-    for (int y = 0; y < h_; ++y) {
+    for (int y = 0; y < h; ++y) {
       // Edge pixels: the right neighbour in the row, and the three below.
       for (int i = edge_start_[y]; i + 1 < edge_start_[y + 1]; ++i) {
         if (edge_x_[i + 1] == edge_x_[i] + 1) edge_uf.Union(i, i + 1);
       }
-      if (y + 1 >= h_) continue;
+      if (y + 1 >= h) continue;
       int j = edge_start_[y + 1];
       for (int i = edge_start_[y]; i < edge_start_[y + 1]; ++i) {
         while (j < edge_start_[y + 2] && edge_x_[j] < edge_x_[i] - 1) ++j;
@@ -710,35 +761,12 @@ class RunLabels {
     for (size_t i = 0; i < edge_x_.size(); ++i) edge_root_[i] = edge_uf.Find(static_cast<int>(i));
   }
 
-  // The step-2 scan asks for pixels of two rows at a time, left to right up to one pixel back:
-  // a cursor per row into its runs / edge columns makes each lookup O(1).
-  struct Cursor {
-    int row = -1;
-    int index = 0;
-  };
-
   // Ids of the 0-pixel / edge pixel at (x, y) (which must be one).
-  int ZeroId(int x, int y, Cursor& c) const {
-    const auto& runs = zero_->runs;
-    const int first = zero_->row_start[y], last = zero_->row_start[y + 1];
-    if (c.row != y) c = {y, first};
-    while (c.index > first && runs[c.index].a > x) --c.index;
-    while (c.index + 1 < last && runs[c.index].b < x) ++c.index;
-    RINGSIM_CHECK(c.index < last && runs[c.index].a <= x && x <= runs[c.index].b);
-    return zero_->root[c.index];
-  }
-  size_t EdgePixels() const { return edge_x_.size(); }
-  int EdgeId(int x, int y, Cursor& c) const {
-    const int first = edge_start_[y], last = edge_start_[y + 1];
-    if (c.row != y) c = {y, first};
-    while (c.index > first && edge_x_[c.index] > x) --c.index;
-    while (c.index + 1 < last && edge_x_[c.index] < x) ++c.index;
-    RINGSIM_CHECK(c.index < last && edge_x_[c.index] == x);
-    return edge_root_[c.index];
-  }
+  int ZeroId(int x, int y) const { return zero_->root[bits_.RunIndex(x, y)]; }
+  int EdgeId(int x, int y) const { return edge_root_[bits_.EdgeIndex(x, y)]; }
 
  private:
-  int w_, h_;
+  const FloodfillBits& bits_;
   ZeroRuns own_zero_;
   const ZeroRuns* zero_;
   std::vector<int> edge_x_, edge_start_;  // edge columns, row by row; row y's start
@@ -764,11 +792,12 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   // label of cv::connectedComponents (4-connected on the 0-pixels, 8-connected on the
   // 255-pixels: the same partition, so the same segments in the same order).
   std::optional<UnionFind> uf;
+  const FloodfillBits bits(f);
   std::optional<RunLabels> runs;
   cv::Mat zero_labels, edge_labels;
   if (options.run_labelling) {
     if (enclosed_runs) RINGSIM_CHECK_EQ(enclosed_runs->row_start.size(), static_cast<size_t>(h) + 1);
-    runs.emplace(f, enclosed_runs);
+    runs.emplace(f, bits, enclosed_runs);
   } else if (options.opencv_labelling) {
     const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));
     cv::connectedComponents(fm == 0, zero_labels, 4, CV_32S);
@@ -777,12 +806,8 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     uf.emplace(w * h);
     UnionPixels(f, *uf);
   }
-  RunLabels::Cursor cursors[2][2];  // [edge][row parity]
   auto root = [&](int x, int y, bool edge) -> int {
-    if (runs) {
-      RunLabels::Cursor& c = cursors[edge][y & 1];
-      return edge ? runs->EdgeId(x, y, c) : runs->ZeroId(x, y, c);
-    }
+    if (runs) return edge ? runs->EdgeId(x, y) : runs->ZeroId(x, y);
     if (uf) return uf->Find(y * w + x);
     return edge ? edge_labels.at<int32_t>(y, x) : zero_labels.at<int32_t>(y, x);
   };
@@ -811,87 +836,56 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   int recent_index[kRecentKeys];
   std::fill(recent_key, recent_key + kRecentKeys, ~uint64_t{0});
   int recent_next = 0;
-  // A pair is one 0-pixel and one edge pixel, so only pixels next to an edge pixel of their
-  // row or the next can start one: those are visited, in raster order (the order of a full
-  // scan, so segments and their points come out the same). Edge pixels are ~2 % of a window.
-  std::vector<int> edge_x_this, edge_x_next, candidates;
   // Room for three pairs an edge pixel (digits.png: 2.6; an edge pixel has eight neighbours),
   // so that the array rarely grows: copying it as it doubled was 5 % of digits.png. Pages
   // reserved and never written cost nothing.
-  // The run labels hold every edge column already; the other labellings count them here.
-  size_t edge_count = 0;
-  if (runs) {
-    edge_count = runs->EdgePixels();
-  } else {
-    for (int y = 0; y < h; ++y) {
-      const uint8_t* row = f.row(y);
-      for (int x = 0; x < w; ++x) edge_count += row[x] == kEdge;
-    }
-  }
-  pair_points.reserve(3 * edge_count);
-  auto edge_columns = [&](int y, std::vector<int>& out) {
-    out.clear();
-    if (y < h) AppendEdgeColumns(f.row(y), w, out);
-  };
-  edge_columns(0, edge_x_next);
+  pair_points.reserve(3 * static_cast<size_t>(bits.EdgeCount()));
+  // A pair is one 0-pixel and one edge pixel, (x, y) and (x, y) + kOffsets[oi] in some order.
+  // For 64 pixels (x, y) at a time, pairs[oi] has bit x set when the pair at offset oi is one:
+  // the row masks of rows y and y + 1, shifted by a column where the offset has one. Pixels
+  // outside the image are in no mask, which is why the masks' bits past the width are 0.
+  // The set bits are visited in raster order, each pixel's offsets in kOffsets' order: the
+  // order of a scan of every pixel, so segments and their points come out the same.
+  const int words = bits.Words();
   for (int y = 0; y < h; ++y) {
-    const uint8_t* row = f.row(y);
-    const uint8_t* next = y + 1 < h ? f.row(y + 1) : nullptr;
-    std::swap(edge_x_this, edge_x_next);
-    edge_columns(y + 1, edge_x_next);
-    // Candidates: [x - 1, x] around this row's edge columns and [x - 1, x + 1] around the next
-    // row's, sorted and without repeats. Both column lists are sorted, so a merge of the two
-    // interval lists gives them in one pass (a sort per row was 7 % of digits.png).
-    candidates.clear();
-    {
-      size_t i = 0, j = 0;
-      int last = std::numeric_limits<int>::min();
-      while (i < edge_x_this.size() || j < edge_x_next.size()) {
-        int lo, hi;
-        if (j >= edge_x_next.size() || (i < edge_x_this.size() && edge_x_this[i] <= edge_x_next[j])) {
-          lo = edge_x_this[i] - 1;
-          hi = edge_x_this[i];
-          ++i;
-        } else {
-          lo = edge_x_next[j] - 1;
-          hi = edge_x_next[j] + 1;
-          ++j;
+    const uint64_t* e0 = bits.Edge(y);
+    const uint64_t* z0 = bits.Zero(y);
+    const uint64_t* e1 = bits.Edge(y + 1);
+    const uint64_t* z1 = bits.Zero(y + 1);
+    for (int k = 0; k < words; ++k) {
+      // Bit x of `from_right(m)` is bit x + 1 of m, of `from_left(m)` bit x - 1.
+      auto from_right = [&](const uint64_t* m) { return (m[k] >> 1) | (k + 1 < words ? m[k + 1] << 63 : 0); };
+      auto from_left = [&](const uint64_t* m) { return (m[k] << 1) | (k > 0 ? m[k - 1] >> 63 : 0); };
+      const uint64_t pairs[4] = {
+          (e0[k] & from_right(z0)) | (z0[k] & from_right(e0)),  // (1, 0)
+          (e0[k] & z1[k]) | (z0[k] & e1[k]),                    // (0, 1)
+          (e0[k] & from_left(z1)) | (z0[k] & from_left(e1)),    // (-1, 1)
+          (e0[k] & from_right(z1)) | (z0[k] & from_right(e1)),  // (1, 1)
+      };
+      for (uint64_t any = pairs[0] | pairs[1] | pairs[2] | pairs[3]; any != 0; any &= any - 1) {
+        const int bit = LowestBit(any);
+        const int x = 64 * k + bit;
+        const bool edge_first = (e0[k] >> bit) & 1;
+        for (int oi = 0; oi < 4; ++oi) {
+          if (!((pairs[oi] >> bit) & 1)) continue;
+          const int xn = x + kOffsets[oi][0], yn = y + kOffsets[oi][1];
+          const int zero_root = edge_first ? root(xn, yn, false) : root(x, y, false);
+          const int edge_root = edge_first ? root(x, y, true) : root(xn, yn, true);
+          const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
+                               static_cast<uint32_t>(edge_root);
+          int index = -1;
+          for (int r = 0; r < kRecentKeys; ++r) {
+            if (recent_key[r] == key) index = recent_index[r];
+          }
+          if (index < 0) {
+            index = index_of.FindOrInsert(key, raw_count);
+            if (index == raw_count) ++raw_count;
+            recent_key[recent_next] = key;
+            recent_index[recent_next] = index;
+            recent_next = (recent_next + 1) % kRecentKeys;
+          }
+          pair_points.push_back({index, x, y, static_cast<uint8_t>(oi), edge_first ? kEdge : uint8_t{0}});
         }
-        for (int x = std::max(lo, last + 1); x <= hi; ++x) candidates.push_back(x);
-        last = std::max(last, hi);
-      }
-    }
-    for (int x : candidates) {
-      if (x < 0 || x >= w) continue;
-      const uint8_t v = row[x];
-      if (v == kFlooded) continue;
-      // The four neighbours' values (127 where outside the image: never pairs).
-      const uint8_t n4[4] = {x + 1 < w ? row[x + 1] : kFlooded, next ? next[x] : kFlooded,
-                             next && x > 0 ? next[x - 1] : kFlooded,
-                             next && x + 1 < w ? next[x + 1] : kFlooded};
-      const uint8_t want = static_cast<uint8_t>(255 - v);
-      if (n4[0] != want && n4[1] != want && n4[2] != want && n4[3] != want) continue;
-      for (int oi = 0; oi < 4; ++oi) {
-        const auto& o = kOffsets[oi];
-        const uint8_t vn = n4[oi];
-        if (vn != want) continue;
-        const int xn = x + o[0], yn = y + o[1];
-        const int zero_root = v == 0 ? root(x, y, false) : root(xn, yn, false);
-        const int edge_root = v == 0 ? root(xn, yn, true) : root(x, y, true);
-        const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
-                             static_cast<uint32_t>(edge_root);
-        int index = -1;
-        for (int r = 0; r < kRecentKeys; ++r) {
-          if (recent_key[r] == key) index = recent_index[r];
-        }
-        if (index < 0) {
-          index = index_of.FindOrInsert(key, raw_count);
-          if (index == raw_count) ++raw_count;
-          recent_key[recent_next] = key;
-          recent_index[recent_next] = index;
-          recent_next = (recent_next + 1) % kRecentKeys;
-        }
-        pair_points.push_back({index, x, y, static_cast<uint8_t>(oi), v});
       }
     }
   }
