@@ -439,9 +439,11 @@ std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const Camer
   PreprocessForRingsInto(image, options.preprocess, pre, &st.preprocess, buffers ? &buffers->scratch : nullptr);
 
   // Step 2. Union-find segmentation, characteristic value G, continuity.
-  const std::vector<EdgeSegment> segments =
-      SegmentEdges(pre.floodfill, pre.origin, image.width(), image.height(), options.segmentation,
-                   &st.segmentation, pre.has_enclosed_runs ? &pre.enclosed_runs : nullptr);
+  std::vector<EdgeSegment> local_segments;
+  std::vector<EdgeSegment>& segments = buffers ? buffers->segments : local_segments;
+  SegmentEdgesInto(pre.floodfill, pre.origin, image.width(), image.height(), options.segmentation,
+                   &st.segmentation, pre.has_enclosed_runs ? &pre.enclosed_runs : nullptr,
+                   buffers ? &buffers->segment : nullptr, segments);
 
   // Step 3. Ellipse fit and rules (1)-(3).
   const std::vector<FittedEdge> fitted =

@@ -239,6 +239,8 @@ struct RingDetection {
 struct RingBuffers {
   RingPreprocessResult pre;
   RingScratch scratch;
+  SegmentScratch segment;
+  std::vector<EdgeSegment> segments;
 };
 
 // Grey image in, ring markers out (keypoints A..F, id, pose when the camera allows it).

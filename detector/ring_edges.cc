@@ -119,15 +119,14 @@ constexpr double kMinGapCos = 0.4;
 
 }  // namespace
 
-int CloseCurveGaps(ImageU8& edges, bool to_sides) {
+int CloseCurveGaps(ImageU8& edges, bool to_sides, CurveGapScratch* scratch) {
   const int w = edges.width(), h = edges.height();
   if (w < 5 || h < 5) return 0;
+  CurveGapScratch local;
+  CurveGapScratch& arrays = scratch ? *scratch : local;
   // Curve ends: edge pixels (2 px from the border) with 1-3 edge neighbours forming one cyclic
   // group; `away` is the direction from the end's neighbours to the end.
-  struct End {
-    int x, y;
-    double ax, ay;
-  };
+  using End = CurveGapScratch::End;
   // Whether a pixel with a given 8-neighbourhood (bit k: kRing[k] is an edge pixel) is an end,
   // and its away direction, once for all 256 neighbourhoods: photographs have 8-25 % edge
   // pixels, and the per-pixel loop's branches were most of this function's time.
@@ -155,39 +154,51 @@ int CloseCurveGaps(ImageU8& edges, bool to_sides) {
     }
     return shapes;
   }();
-  std::vector<End> ends;
-  std::vector<uint64_t> edge_mask(static_cast<size_t>(MaskWords(w)));
+  std::vector<End>& ends = arrays.ends;
+  ends.clear();
+  // Ends as a mask too, with the ends in the rows and words before each word: an end's index
+  // in `ends` (raster order) is then a prefix count and a popcount. The partner test asks for
+  // up to 16 pixels around every end; a binary search over the ends' keys was a third of this
+  // function's time on photographs.
+  const int words = MaskWords(w);
+  std::vector<uint64_t>& edge_mask = arrays.edge_mask;
+  std::vector<uint64_t>& end_mask = arrays.end_mask;
+  std::vector<int>& ends_before = arrays.ends_before;
+  edge_mask.resize(static_cast<size_t>(words));
+  end_mask.assign(static_cast<size_t>(words) * h, 0);
+  ends_before.assign(static_cast<size_t>(words) * h, 0);
   for (int y = 2; y < h - 2; ++y) {
     const uint8_t* above = edges.row(y - 1);
     const uint8_t* row = edges.row(y);
     const uint8_t* below = edges.row(y + 1);
     RowMask(row, w, kEdge, edge_mask.data());
     edge_mask[0] &= ~LowBits(2);  // ends are 2 px from the border
-    ForEachSetBit(edge_mask.data(), MaskWords(w), [&](int x) {
-      if (x >= w - 2) return;
-      // Bits in kRing order: (1,0) (1,1) (0,1) (-1,1) (-1,0) (-1,-1) (0,-1) (1,-1).
-      auto on = [](uint8_t v) { return v == kEdge ? 1 : 0; };
-      const int mask = on(row[x + 1]) | on(below[x + 1]) << 1 | on(below[x]) << 2 |
-                       on(below[x - 1]) << 3 | on(row[x - 1]) << 4 | on(above[x - 1]) << 5 |
-                       on(above[x]) << 6 | on(above[x + 1]) << 7;
-      const EndShape& shape = kShapes[mask];
-      if (shape.end) ends.push_back({x, y, shape.ax, shape.ay});
-    });
+    for (int k = 0; k < words; ++k) {
+      ends_before[static_cast<size_t>(y) * words + k] = static_cast<int>(ends.size());
+      for (uint64_t m = edge_mask[k]; m != 0; m &= m - 1) {
+        const int x = 64 * k + LowestBit(m);
+        if (x >= w - 2) break;
+        // Bits in kRing order: (1,0) (1,1) (0,1) (-1,1) (-1,0) (-1,-1) (0,-1) (1,-1).
+        auto on = [](uint8_t v) { return v == kEdge ? 1 : 0; };
+        const int mask = on(row[x + 1]) | on(below[x + 1]) << 1 | on(below[x]) << 2 |
+                         on(below[x - 1]) << 3 | on(row[x - 1]) << 4 | on(above[x - 1]) << 5 |
+                         on(above[x]) << 6 | on(above[x + 1]) << 7;
+        const EndShape& shape = kShapes[mask];
+        if (!shape.end) continue;
+        ends.push_back({x, y, shape.ax, shape.ay});
+        end_mask[static_cast<size_t>(y) * words + k] |= uint64_t{1} << (x % 64);
+      }
+    }
   }
-  // Ends only: partners must be ends too. The ends were found in raster order, so their keys
-  // are sorted and a binary search finds one (a hash map's nodes cost more than the search).
-  auto key = [](int x, int y) { return (static_cast<uint64_t>(y) << 32) | static_cast<uint32_t>(x); };
-  std::vector<uint64_t> end_keys;
-  if (!to_sides) {
-    end_keys.reserve(ends.size());
-    for (const End& e : ends) end_keys.push_back(key(e.x, e.y));
-  }
+  // The end at (x, y), or null.
   auto find_end = [&](int x, int y) -> const End* {
-    const uint64_t k = key(x, y);
-    const auto it = std::lower_bound(end_keys.begin(), end_keys.end(), k);
-    return it != end_keys.end() && *it == k ? &ends[static_cast<size_t>(it - end_keys.begin())] : nullptr;
+    const size_t i = static_cast<size_t>(y) * words + x / 64;
+    const uint64_t bit = uint64_t{1} << (x % 64);
+    if (!(end_mask[i] & bit)) return nullptr;
+    return &ends[static_cast<size_t>(ends_before[i] + PopCount(end_mask[i] & (bit - 1)))];
   };
-  std::vector<Eigen::Vector2i> fill;
+  std::vector<Eigen::Vector2i>& fill = arrays.fill;
+  fill.clear();
   for (const End& e : ends) {
     // The edge pixel 2 px away (Chebyshev) most nearly ahead of the end, within ~66 deg of
     // its away direction: another end or the side of a curve.
@@ -235,6 +246,14 @@ namespace {
 // blurred image up to ~3 px from an edge pixel.
 constexpr int kGradientBoxMarginPx = 4;
 
+// A cv::Mat header over `buffer` made width x height (its storage reused when large enough), so
+// that OpenCV writes into it instead of allocating.
+template <typename T>
+cv::Mat MatOver(Image<T>& buffer, int width, int height, int type) {
+  buffer.Reshape(width, height);
+  return cv::Mat(height, width, type, buffer.data());
+}
+
 // Gaussian blur of `input` into `blurred` (same size) with the preprocessing options.
 void BlurForCanny(const cv::Mat& input, cv::Mat& blurred, const RingPreprocessOptions& options) {
   if (options.blur_kernel_px > 1) {
@@ -251,7 +270,8 @@ void BlurForCanny(const cv::Mat& input, cv::Mat& blurred, const RingPreprocessOp
 // empty when there is none. Computed in bands of rows with band-sized buffers: a whole-frame
 // blurred image and two 16-bit derivative images are 20 MB of fresh pages per 2048 x 2048
 // frame, and page faults cost more than the arithmetic on these machines.
-cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& options, int margin_px) {
+cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& options, int margin_px,
+                          RingScratch& scratch) {
   constexpr int kBandRows = 64;
   const int w = input.cols, h = input.rows;
   const int r = options.blur_kernel_px / 2;
@@ -259,7 +279,6 @@ cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& opt
   // 16-bit lanes (|dx| + |dy| <= 2 * 1020 fits): twice the SIMD width of int arithmetic.
   std::vector<int16_t> magnitude(w);
   const int16_t low = static_cast<int16_t>(std::min(32767.0, std::floor(options.canny_low)));
-  cv::Mat band_in, blurred, dx, dy;
   for (int ya = 0; ya < h; ya += kBandRows) {
     const int yb = std::min(h, ya + kBandRows);
     // Rows [ya - 1, yb + 1) of the blurred image (their Sobel needs one row more each side),
@@ -267,6 +286,10 @@ cv::Rect EdgeCandidateBox(const cv::Mat& input, const RingPreprocessOptions& opt
     // rows see its replicated border instead of the image and are not used, except at the
     // image's own top and bottom, where the whole-image blur replicates too.
     const int ba = std::max(0, ya - 1 - r), bb = std::min(h, yb + 1 + r);
+    cv::Mat band_in = MatOver(scratch.band_in, w, bb - ba, CV_8UC1);
+    cv::Mat blurred = MatOver(scratch.band_blurred, w, bb - ba, CV_8UC1);
+    cv::Mat dx = MatOver(scratch.band_dx, w, bb - ba, CV_16SC1);
+    cv::Mat dy = MatOver(scratch.band_dy, w, bb - ba, CV_16SC1);
     input.rowRange(ba, bb).copyTo(band_in);
     BlurForCanny(band_in, blurred, options);
     cv::spatialGradient(blurred, dx, dy, 3, cv::BORDER_REPLICATE);
@@ -353,13 +376,6 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
 
 namespace {
 
-// A cv::Mat header over `buffer` made width x height (its storage reused when large enough), so
-// that OpenCV writes into it instead of allocating.
-template <typename T>
-cv::Mat MatOver(Image<T>& buffer, int width, int height, int type) {
-  buffer.Reshape(width, height);
-  return cv::Mat(height, width, type, buffer.data());
-}
 
 // The empty result (nothing to process), keeping the images' storage for the next call.
 void ClearKeepingStorage(RingPreprocessResult& result) {
@@ -451,7 +467,7 @@ void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& o
   constexpr double kGradientTestMinFraction = 0.5;
   if (options.skip_flat_regions && options.skip_flat_gradient && !options.flood_from_origin_only &&
       static_cast<double>(w) * h > kGradientTestMinFraction * image.width() * image.height()) {
-    const cv::Rect box = EdgeCandidateBox(input, options, kGradientBoxMarginPx);
+    const cv::Rect box = EdgeCandidateBox(input, options, kGradientBoxMarginPx, buffers);
     if (stats) stats->blur_ms += MsSince(start);
     if (box.empty()) {  // no pixel can be an edge
       ClearKeepingStorage(result);
@@ -509,7 +525,7 @@ void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& o
   }
 
   if (options.close_gaps) {
-    const int closed = CloseCurveGaps(result.floodfill, options.close_gaps_to_sides);
+    const int closed = CloseCurveGaps(result.floodfill, options.close_gaps_to_sides, &buffers.gaps);
     if (stats) stats->gaps_closed = closed;
   }
 
@@ -534,8 +550,12 @@ void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& o
   if (stats) stats->flood_ms = MsSince(start);
 }
 
-UnionFind::UnionFind(int size) : parent_(size), size_(size, 1) {
+UnionFind::UnionFind(int size) { Reset(size); }
+
+void UnionFind::Reset(int size) {
+  parent_.resize(size);
   std::iota(parent_.begin(), parent_.end(), 0);
+  size_.assign(size, 1);
 }
 
 int UnionFind::Find(int a) {
@@ -593,22 +613,25 @@ ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
   return labels;
 }
 
-void ZeroRuns::Build(const ImageU8& f) {
+void ZeroRuns::Build(const ImageU8& f) { BuildOf(f, 0, false); }
+
+void ZeroRuns::BuildOf(const ImageU8& f, uint8_t value, bool eight_connected) {
   const int w = f.width(), h = f.height();
   Clear();
   row_start.reserve(static_cast<size_t>(h) + 1);
-  // A run starts at a 0-pixel whose left neighbour is not one and ends at one whose right
+  // A run starts at a pixel whose left neighbour is not one and ends at one whose right
   // neighbour is not one; starts and ends alternate along the row.
   const int words = MaskWords(w);
-  std::vector<uint64_t> zero(static_cast<size_t>(words));
+  std::vector<uint64_t>& mask = row_mask;
+  mask.resize(static_cast<size_t>(words));
   for (int y = 0; y < h; ++y) {
     row_start.push_back(static_cast<int>(runs.size()));
-    RowMask(f.row(y), w, 0, zero.data());
+    RowMask(f.row(y), w, value, mask.data());
     size_t open = runs.size();  // the first run without its end
     for (int k = 0; k < words; ++k) {
-      const uint64_t z = zero[k];
-      const uint64_t left = (z << 1) | (k > 0 ? zero[k - 1] >> 63 : 0);
-      const uint64_t right = (z >> 1) | (k + 1 < words ? zero[k + 1] << 63 : 0);
+      const uint64_t z = mask[k];
+      const uint64_t left = (z << 1) | (k > 0 ? mask[k - 1] >> 63 : 0);
+      const uint64_t right = (z >> 1) | (k + 1 < words ? mask[k + 1] << 63 : 0);
       for (uint64_t starts = z & ~left; starts != 0; starts &= starts - 1) {
         runs.push_back({64 * k + LowestBit(starts), -1});
       }
@@ -616,13 +639,15 @@ void ZeroRuns::Build(const ImageU8& f) {
     }
   }
   row_start.push_back(static_cast<int>(runs.size()));
-  // 4-connected: runs of consecutive rows that share a column.
-  UnionFind uf(static_cast<int>(runs.size()));
+  // Runs of consecutive rows that share a column (4-connected), or that touch at a corner too
+  // (8-connected: [a - 1, b + 1] meets the other run).
+  const int reach = eight_connected ? 1 : 0;
+  uf.Reset(static_cast<int>(runs.size()));
   for (int y = 0; y + 1 < h; ++y) {
     int k = row_start[y + 1];
     for (int i = row_start[y]; i < row_start[y + 1]; ++i) {
-      while (k < row_start[y + 2] && runs[k].b < runs[i].a) ++k;
-      for (int m = k; m < row_start[y + 2] && runs[m].a <= runs[i].b; ++m) uf.Union(i, m);
+      while (k < row_start[y + 2] && runs[k].b < runs[i].a - reach) ++k;
+      for (int m = k; m < row_start[y + 2] && runs[m].a <= runs[i].b + reach; ++m) uf.Union(i, m);
     }
   }
   // Roots once, so that lookups are array reads.
@@ -632,39 +657,41 @@ void ZeroRuns::Build(const ImageU8& f) {
 
 void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed) {
   const int w = f.width(), h = f.height();
-  if (f.empty()) {
-    if (enclosed) enclosed->Build(f);
-    return;
-  }
-  const ZeroRuns zero(f);
-  std::vector<uint8_t> touches(zero.runs.size(), 0);  // by root
+  ZeroRuns local;
+  // The runs of f, then (in place) only the enclosed ones: a run of the flooded image is a
+  // whole run of the image (two 0-pixels side by side are one component), and so is its
+  // component.
+  ZeroRuns& zero = enclosed ? *enclosed : local;
+  zero.Build(f);
+  if (f.empty()) return;
+  std::vector<uint8_t>& touches = zero.flags;  // by root
+  touches.assign(zero.runs.size(), 0);
   for (int y = 0; y < h; ++y) {
     for (int i = zero.row_start[y]; i < zero.row_start[y + 1]; ++i) {
       const ZeroRuns::Run& r = zero.runs[i];
       if (y == 0 || y == h - 1 || r.a == 0 || r.b == w - 1) touches[zero.root[i]] = 1;
     }
   }
+  int kept = 0;
   for (int y = 0; y < h; ++y) {
     uint8_t* row = f.row(y);
-    for (int i = zero.row_start[y]; i < zero.row_start[y + 1]; ++i) {
-      const ZeroRuns::Run& r = zero.runs[i];
-      if (touches[zero.root[i]]) std::memset(row + r.a, kFlooded, static_cast<size_t>(r.b - r.a + 1));
+    const int first = zero.row_start[y], last = zero.row_start[y + 1];
+    zero.row_start[y] = kept;
+    for (int i = first; i < last; ++i) {
+      const ZeroRuns::Run r = zero.runs[i];
+      const int root = zero.root[i];
+      if (touches[root]) {
+        std::memset(row + r.a, kFlooded, static_cast<size_t>(r.b - r.a + 1));
+        continue;
+      }
+      zero.runs[kept] = r;
+      zero.root[kept] = root;
+      ++kept;
     }
   }
-  if (!enclosed) return;
-  enclosed->Clear();
-  // The untouched runs, row by row: a run of the flooded image is a whole run of the image
-  // (two 0-pixels side by side are one component), and so is its component.
-  enclosed->row_start.reserve(static_cast<size_t>(h) + 1);
-  for (int y = 0; y < h; ++y) {
-    enclosed->row_start.push_back(static_cast<int>(enclosed->runs.size()));
-    for (int i = zero.row_start[y]; i < zero.row_start[y + 1]; ++i) {
-      if (touches[zero.root[i]]) continue;
-      enclosed->runs.push_back(zero.runs[i]);
-      enclosed->root.push_back(zero.root[i]);
-    }
-  }
-  enclosed->row_start.push_back(static_cast<int>(enclosed->runs.size()));
+  zero.row_start[h] = kept;
+  zero.runs.resize(kept);
+  zero.root.resize(kept);
 }
 
 namespace {
@@ -676,27 +703,31 @@ namespace {
 // and one popcount: no search, no cursor.
 class FloodfillBits {
  public:
-  explicit FloodfillBits(const ImageU8& f) : words_(MaskWords(f.width())), height_(f.height()) {
+  void Build(const ImageU8& f) {
+    words_ = MaskWords(f.width());
+    height_ = f.height();
     // One row more, empty: the row below the last, which the pair scan reads as "no pixels".
     const size_t n = static_cast<size_t>(words_) * (height_ + 1);
     edge_.assign(n, 0);
     zero_.assign(n, 0);
     start_.assign(n, 0);
-    edge_before_.assign(n, 0);
+    edge_start_.assign(n, 0);
+    edge_starts_before_.assign(n, 0);
     starts_before_.assign(n, 0);
-    int edges = 0, starts = 0;
+    int edges = 0, starts = 0, edge_starts = 0;
     for (int y = 0; y < height_; ++y) {
       uint64_t* e = &edge_[Word(0, y)];
       uint64_t* z = &zero_[Word(0, y)];
-      RowMask(f.row(y), f.width(), kEdge, e);
-      RowMask(f.row(y), f.width(), 0, z);
+      RowMasks(f.row(y), f.width(), kEdge, e, 0, z);
       for (int k = 0; k < words_; ++k) {
         const size_t i = Word(64 * k, y);
         start_[i] = z[k] & ~((z[k] << 1) | (k > 0 ? z[k - 1] >> 63 : 0));
-        edge_before_[i] = edges;
+        edge_start_[i] = e[k] & ~((e[k] << 1) | (k > 0 ? e[k - 1] >> 63 : 0));
         starts_before_[i] = starts;
+        edge_starts_before_[i] = edge_starts;
         edges += PopCount(e[k]);
         starts += PopCount(start_[i]);
+        edge_starts += PopCount(edge_start_[i]);
       }
     }
     edge_count_ = edges;
@@ -707,73 +738,75 @@ class FloodfillBits {
   const uint64_t* Edge(int y) const { return &edge_[Word(0, y)]; }
   const uint64_t* Zero(int y) const { return &zero_[Word(0, y)]; }
   int EdgeCount() const { return edge_count_; }
-  // The raster-order index of the edge pixel (x, y).
-  int EdgeIndex(int x, int y) const {
-    const size_t i = Word(x, y);
-    return edge_before_[i] + PopCount(edge_[i] & LowBits(x % 64));
-  }
-  // The index of the 0-run that holds the 0-pixel (x, y): the runs started at or before it.
+  // The index of the 0-run / edge run that holds the 0-pixel / edge pixel (x, y), in raster
+  // order (ZeroRuns' order): the runs started at or before it, less one.
   int RunIndex(int x, int y) const {
     const size_t i = Word(x, y);
     return starts_before_[i] + PopCount(start_[i] & LowBits(x % 64 + 1)) - 1;
   }
+  int EdgeRunIndex(int x, int y) const {
+    const size_t i = Word(x, y);
+    return edge_starts_before_[i] + PopCount(edge_start_[i] & LowBits(x % 64 + 1)) - 1;
+  }
 
  private:
   size_t Word(int x, int y) const { return static_cast<size_t>(y) * words_ + x / 64; }
-  int words_, height_;
+  int words_ = 0, height_ = 0;
   int edge_count_ = 0;
-  std::vector<uint64_t> edge_, zero_, start_;   // masks: edge pixels, 0-pixels, 0-run starts
-  std::vector<int> edge_before_, starts_before_;  // per word: counts in the rows and words before
+  // Masks: edge pixels, 0-pixels, starts of 0-runs and of edge runs.
+  std::vector<uint64_t> edge_, zero_, start_, edge_start_;
+  // Per word: the run starts in the rows and words before.
+  std::vector<int> starts_before_, edge_starts_before_;
 };
 
 // EdgeSegmentationOptions::run_labelling: component ids of 0-pixels (4-connected) and of
-// edge pixels (8-connected) from runs and column lists, the same partition as
-// LabelFloodfillComponents (tests/ring_preprocess_test.cc compares them).
+// edge pixels (8-connected) from runs along rows, the same partition as
+// LabelFloodfillComponents (tests/ring_preprocess_test.cc compares them). Union-finds over
+// runs instead of pixels: a Canny curve's run along a row is one element however long, and
+// the per-pixel unions of edge pixels were a tenth of a call on photographs.
 class RunLabels {
  public:
-  // `zero`: ZeroRuns(f) if the caller has them, else null.
-  RunLabels(const ImageU8& f, const FloodfillBits& bits, const ZeroRuns* zero) : bits_(bits) {
-    const int h = f.height();
+  // `zero`: ZeroRuns(f) if the caller has them, else null. `bits` must outlive the lookups.
+  void Build(const ImageU8& f, const FloodfillBits& bits, const ZeroRuns* zero) {
+    bits_ = &bits;
     if (!zero) own_zero_.Build(f);
     zero_ = zero ? zero : &own_zero_;
-    edge_x_.reserve(static_cast<size_t>(bits.EdgeCount()));
-    edge_start_.reserve(h + 1);
-    for (int y = 0; y < h; ++y) {
-      edge_start_.push_back(static_cast<int>(edge_x_.size()));
-      ForEachSetBit(bits.Edge(y), bits.Words(), [&](int x) { edge_x_.push_back(x); });
-    }
-    edge_start_.push_back(static_cast<int>(edge_x_.size()));
-    UnionFind edge_uf(static_cast<int>(edge_x_.size()));
-    for (int y = 0; y < h; ++y) {
-      // Edge pixels: the right neighbour in the row, and the three below.
-      for (int i = edge_start_[y]; i + 1 < edge_start_[y + 1]; ++i) {
-        if (edge_x_[i + 1] == edge_x_[i] + 1) edge_uf.Union(i, i + 1);
-      }
-      if (y + 1 >= h) continue;
-      int j = edge_start_[y + 1];
-      for (int i = edge_start_[y]; i < edge_start_[y + 1]; ++i) {
-        while (j < edge_start_[y + 2] && edge_x_[j] < edge_x_[i] - 1) ++j;
-        for (int k = j; k < edge_start_[y + 2] && edge_x_[k] <= edge_x_[i] + 1; ++k) edge_uf.Union(i, k);
-      }
-    }
-    // Roots once, so that lookups are array reads.
-    edge_root_.resize(edge_x_.size());
-    for (size_t i = 0; i < edge_x_.size(); ++i) edge_root_[i] = edge_uf.Find(static_cast<int>(i));
+    edge_runs_.BuildOf(f, kEdge, /*eight_connected=*/true);
   }
 
   // Ids of the 0-pixel / edge pixel at (x, y) (which must be one).
-  int ZeroId(int x, int y) const { return zero_->root[bits_.RunIndex(x, y)]; }
-  int EdgeId(int x, int y) const { return edge_root_[bits_.EdgeIndex(x, y)]; }
+  int ZeroId(int x, int y) const { return zero_->root[bits_->RunIndex(x, y)]; }
+  int EdgeId(int x, int y) const { return edge_runs_.root[bits_->EdgeRunIndex(x, y)]; }
 
  private:
-  const FloodfillBits& bits_;
+  const FloodfillBits* bits_ = nullptr;
   ZeroRuns own_zero_;
-  const ZeroRuns* zero_;
-  std::vector<int> edge_x_, edge_start_;  // edge columns, row by row; row y's start
-  std::vector<int> edge_root_;            // union-find root of each edge pixel
+  const ZeroRuns* zero_ = nullptr;
+  ZeroRuns edge_runs_;  // runs of edge pixels, 8-connected
+};
+
+// One (0-pixel, edge pixel) pair of SegmentEdges' scan, 16 bytes: the pixel (x, y), which of
+// the four offsets its partner is at, its value, and the (raw) segment it belongs to; the point,
+// edge pixel and g are derived again when the segments are gathered.
+struct PairPoint {
+  int raw;
+  int x, y;
+  uint8_t offset, value;
 };
 
 }  // namespace
+
+struct SegmentScratch::Arrays {
+  FloodfillBits bits;
+  RunLabels labels;
+  std::vector<PairPoint> pair_points;
+  std::vector<int> raw_size, raw_slot, order;
+};
+
+SegmentScratch::SegmentScratch() : arrays_(std::make_unique<Arrays>()) {}
+SegmentScratch::~SegmentScratch() = default;
+SegmentScratch::SegmentScratch(SegmentScratch&&) noexcept = default;
+SegmentScratch& SegmentScratch::operator=(SegmentScratch&&) noexcept = default;
 
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats) {
@@ -784,20 +817,36 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
                                       int image_width, int image_height,
                                       const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats, const ZeroRuns* enclosed_runs) {
+  std::vector<EdgeSegment> segments;
+  SegmentEdgesInto(f, origin, image_width, image_height, options, stats, enclosed_runs, nullptr, segments);
+  return segments;
+}
+
+void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image_width, int image_height,
+                      const EdgeSegmentationOptions& options, EdgeSegmentationStats* stats,
+                      const ZeroRuns* enclosed_runs, SegmentScratch* scratch,
+                      std::vector<EdgeSegment>& segments) {
   RINGSIM_CHECK(options.Check());
   const int w = f.width(), h = f.height();
-  if (f.empty()) return {};
+  if (f.empty()) {
+    segments.clear();
+    return;
+  }
   auto start = std::chrono::steady_clock::now();
   // Component id of each non-flooded pixel: a union-find root, or with opencv_labelling the
   // label of cv::connectedComponents (4-connected on the 0-pixels, 8-connected on the
   // 255-pixels: the same partition, so the same segments in the same order).
   std::optional<UnionFind> uf;
-  const FloodfillBits bits(f);
-  std::optional<RunLabels> runs;
+  SegmentScratch local_scratch;
+  SegmentScratch::Arrays& arrays = (scratch ? *scratch : local_scratch).arrays();
+  FloodfillBits& bits = arrays.bits;
+  bits.Build(f);
+  const RunLabels* runs = nullptr;
   cv::Mat zero_labels, edge_labels;
   if (options.run_labelling) {
     if (enclosed_runs) RINGSIM_CHECK_EQ(enclosed_runs->row_start.size(), static_cast<size_t>(h) + 1);
-    runs.emplace(f, bits, enclosed_runs);
+    arrays.labels.Build(f, bits, enclosed_runs);
+    runs = &arrays.labels;
   } else if (options.opencv_labelling) {
     const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));
     cv::connectedComponents(fm == 0, zero_labels, 4, CV_32S);
@@ -818,14 +867,8 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   // segments with an acceptable number of points are gathered afterwards, by a stable counting
   // sort into one array: on text and dense clutter most segments are a few points, and growing
   // vectors for each cost more than the scan itself (digits.png: ~70 % of this step in malloc).
-  // 16 bytes a pair: the pixel, which of the four offsets, and its value; the point, edge
-  // pixel and g are derived again when the segments are gathered.
-  struct PairPoint {
-    int raw;
-    int x, y;
-    uint8_t offset, value;
-  };
-  std::vector<PairPoint> pair_points;
+  std::vector<PairPoint>& pair_points = arrays.pair_points;
+  pair_points.clear();
   int raw_count = 0;
   FlatKeyIndex index_of;
   static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
@@ -912,9 +955,11 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
         Eigen::Vector2i((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y()),
         Eigen::Vector2i(o[0] * sign, o[1] * sign)};
   };
-  std::vector<int> raw_size(raw_count, 0);
+  std::vector<int>& raw_size = arrays.raw_size;
+  raw_size.assign(raw_count, 0);
   for (const PairPoint& p : pair_points) ++raw_size[p.raw];
-  std::vector<int> raw_slot(raw_count, -1);  // write position of each kept segment's next point
+  std::vector<int>& raw_slot = arrays.raw_slot;  // write position of each kept segment's next point
+  raw_slot.assign(raw_count, -1);
   std::vector<std::pair<int, int>> kept;     // [begin, end) in `order`
   int total = 0;
   for (int r = 0; r < raw_count; ++r) {
@@ -930,14 +975,15 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     kept.emplace_back(total, total + raw_size[r]);
     total += raw_size[r];
   }
-  std::unique_ptr<int[]> order(new int[static_cast<size_t>(total)]);  // uninitialised: all written
+  std::vector<int>& order = arrays.order;  // every slot is written below
+  if (order.size() < static_cast<size_t>(total)) order.resize(static_cast<size_t>(total));
   for (size_t i = 0; i < pair_points.size(); ++i) {
     const int slot = raw_slot[pair_points[i].raw];
     if (slot < 0) continue;
     order[slot] = static_cast<int>(i);
     ++raw_slot[pair_points[i].raw];
   }
-  std::vector<EdgeSegment> segments;
+  size_t accepted = 0;  // segments[0, accepted) are this call's
   // Parts of split segments are screened after all the others (not split again), in the
   // order they were split.
   std::vector<std::vector<SegmentPoint>> split_parts;
@@ -1017,7 +1063,9 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
       if (stats) ++stats->rejected_discontinuous;
       return;
     }
-    EdgeSegment segment;
+    // The next slot of `segments`, whose vectors keep their storage from an earlier call.
+    if (accepted == segments.size()) segments.emplace_back();
+    EdgeSegment& segment = segments[accepted++];
     segment.doubled_points.resize(n);
     segment.edge_pixels.resize(n);
     for (size_t k = 0; k < n; ++k) {
@@ -1027,21 +1075,20 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
     }
     segment.g = g;
     segment.centre_doubled = Eigen::Vector2d(cx, cy);
-    segments.push_back(std::move(segment));
   };
   for (const std::pair<int, int>& span : kept) {
-    const int* first = order.get() + span.first;
+    const int* first = order.data() + span.first;
     screen(static_cast<size_t>(span.second - span.first),
            [&](size_t k) { return segment_point(pair_points[first[k]]); }, true);
   }
   for (const auto& part : split_parts) {
     screen(part.size(), [&](size_t k) { return part[k]; }, false);
   }
+  segments.resize(accepted);
   if (stats) {
     stats->accepted = static_cast<int>(segments.size());
     stats->cluster_ms = MsSince(start);
   }
-  return segments;
 }
 
 }  // namespace ringsim

@@ -22,6 +22,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include <Eigen/Core>
@@ -102,12 +103,29 @@ struct RingPreprocessStats {
 // pixels inside the image). Returns the tiles cleared; *cleared_pixels gets the pixels.
 int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cleared_pixels = nullptr);
 
+// Union-find over pixel indices with path halving and union by size. Public so that the
+// test can compare it with a brute-force labelling.
+class UnionFind {
+ public:
+  explicit UnionFind(int size = 0);
+  void Reset(int size);  // `size` singletons again, keeping the storage
+  int Find(int a);
+  void Union(int a, int b);
+  int SetSize(int a) { return size_[Find(a)]; }
+
+ private:
+  std::vector<int32_t> parent_;
+  std::vector<int32_t> size_;
+};
+
 // The 0-pixels of an image as runs along rows, and their 4-connected components: the runs
 // of consecutive rows that share a column are one component.
 struct ZeroRuns {
   ZeroRuns() = default;
   explicit ZeroRuns(const ImageU8& f) { Build(f); }
   void Build(const ImageU8& f);  // the runs of f (storage kept from an earlier Build)
+  // The same for the pixels equal to `value`, 4- or 8-connected (for the edge pixels' runs).
+  void BuildOf(const ImageU8& f, uint8_t value, bool eight_connected);
   void Clear() {                 // no rows (storage kept)
     runs.clear();
     row_start.clear();
@@ -119,6 +137,11 @@ struct ZeroRuns {
   std::vector<Run> runs;       // row by row, left to right
   std::vector<int> row_start;  // row y's runs are [row_start[y], row_start[y + 1])
   std::vector<int> root;       // a component id of each run (a run index)
+  // Working storage of Build and FloodFromBorder, kept so that a ZeroRuns reused from call
+  // to call allocates nothing (see SegmentScratch); contents unspecified.
+  UnionFind uf;
+  std::vector<uint64_t> row_mask;
+  std::vector<uint8_t> flags;
 };
 
 struct RingPreprocessResult {
@@ -141,9 +164,22 @@ struct RingPreprocessResult {
 // image for them again.
 void FloodFromBorder(ImageU8& f, ZeroRuns* enclosed = nullptr);
 
+// CloseCurveGaps' working arrays: storage only, kept between calls by RingScratch (see
+// SegmentScratch for why).
+struct CurveGapScratch {
+  struct End {
+    int x, y;
+    double ax, ay;  // the direction from the end's neighbours to the end
+  };
+  std::vector<End> ends;
+  std::vector<uint64_t> edge_mask, end_mask;
+  std::vector<int> ends_before;
+  std::vector<Eigen::Vector2i> fill;
+};
+
 // RingPreprocessOptions::close_gaps (to_sides: close_gaps_to_sides) on a Canny image (255 edge,
-// 0 else); returns the pixels set.
-int CloseCurveGaps(ImageU8& edges, bool to_sides);
+// 0 else); returns the pixels set. `scratch` may be null.
+int CloseCurveGaps(ImageU8& edges, bool to_sides, CurveGapScratch* scratch = nullptr);
 
 // Buffers that the preprocessing reuses from one call to the next: a detector that runs frame
 // after frame keeps one (the registry's ring detector does, and DetectRings takes one). Fresh
@@ -155,6 +191,10 @@ struct RingScratch {
   Image<int16_t> dx, dy;   // 3x3 Sobel of the blurred window (grown by the blur radius + 1)
   ImageU8 grown_blurred;   // that blurred window
   ImageU8 window_copy;     // the contiguous copy of the window of non-flat tiles
+  CurveGapScratch gaps;
+  // The gradient test's bands of rows: input, blurred, 3x3 Sobel.
+  ImageU8 band_in, band_blurred;
+  Image<int16_t> band_dx, band_dy;
 };
 
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
@@ -221,6 +261,24 @@ struct EdgeSegmentationStats {
   int accepted = 0;
 };
 
+// SegmentEdges' working arrays (the pairs, their sort, the row masks and labels), kept from
+// one call to the next by a caller that segments frame after frame (RingBuffers holds one).
+// Only their storage is reused; results never depend on it. In a second call, fresh arrays
+// cost ~150 page faults per 0.3 MP photograph, a third of that call's time (glibc returns
+// large freed blocks to the kernel, and on these machines a fault costs microseconds).
+class SegmentScratch {
+ public:
+  SegmentScratch();
+  ~SegmentScratch();
+  SegmentScratch(SegmentScratch&&) noexcept;
+  SegmentScratch& operator=(SegmentScratch&&) noexcept;
+  struct Arrays;  // defined in ring_edges.cc
+  Arrays& arrays() { return *arrays_; }
+
+ private:
+  std::unique_ptr<Arrays> arrays_;
+};
+
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill,
                                       const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats = nullptr);
@@ -233,20 +291,12 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill, const Eigen::Vec
                                       const EdgeSegmentationOptions& options,
                                       EdgeSegmentationStats* stats = nullptr,
                                       const ZeroRuns* enclosed_runs = nullptr);
-
-// Union-find over pixel indices with path halving and union by size. Public so that the
-// test can compare it with a brute-force labelling.
-class UnionFind {
- public:
-  explicit UnionFind(int size);
-  int Find(int a);
-  void Union(int a, int b);
-  int SetSize(int a) { return size_[Find(a)]; }
-
- private:
-  std::vector<int32_t> parent_;
-  std::vector<int32_t> size_;
-};
+// The same into `segments`, reusing its elements' storage and `scratch`'s arrays (may be null):
+// a caller that segments frame after frame keeps both (RingBuffers).
+void SegmentEdgesInto(const ImageU8& floodfill, const Eigen::Vector2i& origin, int image_width,
+                      int image_height, const EdgeSegmentationOptions& options,
+                      EdgeSegmentationStats* stats, const ZeroRuns* enclosed_runs,
+                      SegmentScratch* scratch, std::vector<EdgeSegment>& segments);
 
 // Component labels of the floodfill image by the connectivity rules above (255: 8-connected,
 // 0: 4-connected, 127: label -1). Labels are union-find roots (pixel indices).

@@ -49,20 +49,55 @@ inline int LowestBit(uint64_t x) { return __builtin_ctzll(x); }
 // Bits [0, n) set, n in [0, 64].
 inline uint64_t LowBits(int n) { return n >= 64 ? ~uint64_t{0} : (uint64_t{1} << n) - 1; }
 
+// Bits 8 c .. 8 c + 7 of the mask word of pixels[0, 64) (8 c + 8 <= columns): 8 pixels a step.
+inline uint64_t MaskOf8(const uint8_t* pixels, int c, uint8_t value) {
+  uint64_t word;
+  std::memcpy(&word, pixels + 8 * c, 8);
+  return TopBits(BytesEqual(word, value)) << (8 * c);
+}
+
+// The mask word of the last, part word of a row (width % 64 != 0): through a zeroed copy, so
+// that nothing past the row is read, and its bits past the width cleared (the copy's zero
+// bytes match value 0).
+inline uint64_t TailMask(const uint8_t* row, int width, uint8_t value) {
+  const int start = width / 64 * 64, tail = width - start;
+  uint8_t last[64] = {};
+  std::memcpy(last, row + start, static_cast<size_t>(tail));
+  uint64_t bits = 0;
+  for (int c = 0; 8 * c < tail; ++c) bits |= MaskOf8(last, c, value);
+  return bits & LowBits(tail);
+}
+
 // words[0, MaskWords(width)): bit x % 64 of word x / 64 is row[x] == value. Bits at and past
 // `width` are 0.
 inline void RowMask(const uint8_t* row, int width, uint8_t value, uint64_t* words) {
-  const int n = MaskWords(width);
-  for (int k = 0; k < n; ++k) {
-    const int x0 = 64 * k;
-    const int columns = std::min(64, width - x0);
+  const int full = width / 64;
+  for (int k = 0; k < full; ++k) {
     uint64_t bits = 0;
-    for (int c = 0; 8 * c < columns; ++c) {
-      uint64_t word = 0;
-      std::memcpy(&word, row + x0 + 8 * c, static_cast<size_t>(std::min(8, columns - 8 * c)));
-      bits |= TopBits(BytesEqual(word, value)) << (8 * c);
+    for (int c = 0; c < 8; ++c) bits |= MaskOf8(row + 64 * k, c, value);
+    words[k] = bits;
+  }
+  if (width % 64 != 0) words[full] = TailMask(row, width, value);
+}
+
+// RowMask for two values at once, one read of the row.
+inline void RowMasks(const uint8_t* row, int width, uint8_t value_a, uint64_t* words_a, uint8_t value_b,
+                     uint64_t* words_b) {
+  const int full = width / 64;
+  for (int k = 0; k < full; ++k) {
+    uint64_t a = 0, b = 0;
+    for (int c = 0; c < 8; ++c) {
+      uint64_t word;
+      std::memcpy(&word, row + 64 * k + 8 * c, 8);
+      a |= TopBits(BytesEqual(word, value_a)) << (8 * c);
+      b |= TopBits(BytesEqual(word, value_b)) << (8 * c);
     }
-    words[k] = bits & LowBits(columns);  // the zero bytes past the row matched value 0
+    words_a[k] = a;
+    words_b[k] = b;
+  }
+  if (width % 64 != 0) {
+    words_a[full] = TailMask(row, width, value_a);
+    words_b[full] = TailMask(row, width, value_b);
   }
 }
 

@@ -67,6 +67,14 @@ TEST(RowBits, RowMaskAndForEachSetBitEqualByteLoops) {
       ForEachSetBit(mask.data(), MaskWords(width), [&](int x) { visited.push_back(x); });
       ASSERT_EQ(visited, expected);
     }
+    // Two masks in one read: the same as one at a time.
+    std::vector<uint64_t> edges(MaskWords(width)), zeros(MaskWords(width)), edges1(MaskWords(width)),
+        zeros1(MaskWords(width));
+    RowMasks(f.row(0), width, 255, edges.data(), 0, zeros.data());
+    RowMask(f.row(0), width, 255, edges1.data());
+    RowMask(f.row(0), width, 0, zeros1.data());
+    ASSERT_EQ(edges, edges1);
+    ASSERT_EQ(zeros, zeros1);
   }
 }
 
