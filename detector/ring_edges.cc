@@ -1,5 +1,6 @@
 #include "detector/ring_edges.h"
 
+#include "detector/canny.h"
 #include "detector/option_check.h"
 #include "detector/row_bits.h"
 
@@ -498,9 +499,11 @@ void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& o
     cv::Mat dx = MatOver(buffers.dx, grown.width, grown.height, CV_16SC1);
     cv::Mat dy = MatOver(buffers.dy, grown.width, grown.height, CV_16SC1);
     cv::spatialGradient(grown_blurred, dx, dy, 3, cv::BORDER_REPLICATE);
-    // Canny writes every pixel of its output.
-    cv::Mat edges = MatOver(result.floodfill, w, h, CV_8UC1);
-    cv::Canny(dx(inner), dy(inner), edges, options.canny_low, options.canny_high, /*L2gradient=*/false);
+    // cv::Canny's edges from the derivatives of the box (detector/canny.h: the same edges
+    // without a fresh state map per call).
+    const cv::Mat box_dx = dx(inner), box_dy = dy(inner);
+    CannyFromSobel(box_dx.ptr<int16_t>(), box_dx.step1(), box_dy.ptr<int16_t>(), box_dy.step1(), w, h,
+                   options.canny_low, options.canny_high, result.floodfill, &buffers.canny);
   } else {
     cv::Mat blurred = MatOver(result.blurred, w, h, CV_8UC1);
     BlurForCanny(input, blurred, options);

@@ -28,6 +28,7 @@
 #include <Eigen/Core>
 
 #include "core/image.h"
+#include "detector/canny.h"
 
 namespace ringsim {
 
@@ -192,6 +193,7 @@ struct RingScratch {
   ImageU8 grown_blurred;   // that blurred window
   ImageU8 window_copy;     // the contiguous copy of the window of non-flat tiles
   CurveGapScratch gaps;
+  CannyScratch canny;
   // The gradient test's bands of rows: input, blurred, 3x3 Sobel.
   ImageU8 band_in, band_blurred;
   Image<int16_t> band_dx, band_dy;
