@@ -6,6 +6,7 @@ add_library(ringsim_core
   file_io.cc
   image_header.cc
   json_io.cc
+  json_reader.cc
   marker_geometry.cc
   rigid3d.cc
   rng.cc

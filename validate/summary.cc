@@ -8,6 +8,7 @@
 
 #include "core/error.h"
 #include "core/json_io.h"
+#include "core/json_reader.h"
 
 namespace ringsim {
 namespace {
@@ -210,91 +211,29 @@ nlohmann::json BucketToJson(const SummaryBucket& b) {
 
 // ---- JSON reader ---------------------------------------------------------------------------
 
-// A position in the document being read: the value and its key path for errors
-// ("detectors.ring.points[2].translation_mm.mean").
-class In {
- public:
-  In(const nlohmann::json& j, const std::string& file, std::string path = "")
-      : j_(j), file_(file), path_(std::move(path)) {}
-
-  In operator[](const std::string& key) const {
-    if (!j_.is_object()) throw Error(file_, path_, "expected an object");
-    const auto it = j_.find(key);
-    if (it == j_.end()) throw Error(file_, Key(key), "missing");
-    return In(*it, file_, Key(key));
-  }
-  In operator[](size_t i) const { return In(j_[i], file_, path_ + "[" + std::to_string(i) + "]"); }
-  bool Has(const std::string& key) const { return j_.is_object() && j_.contains(key); }
-  [[noreturn]] void Fail(const std::string& what) const { throw Error(file_, path_, what); }
-
-  // A number; null is NaN (summary.json writes NaN as null).
-  double Number() const {
-    if (j_.is_null()) return NAN;
-    if (!j_.is_number()) throw Error(file_, path_, "expected a number or null");
-    return j_.get<double>();
-  }
-  int64_t Integer() const {
-    if (!j_.is_number_integer()) throw Error(file_, path_, "expected an integer");
-    return j_.get<int64_t>();
-  }
-  int Int() const {
-    const int64_t v = Integer();
-    if (v < INT32_MIN || v > INT32_MAX) throw Error(file_, path_, "out of range");
-    return static_cast<int>(v);
-  }
-  uint64_t Unsigned() const {
-    if (!j_.is_number_unsigned()) throw Error(file_, path_, "expected a non-negative integer");
-    return j_.get<uint64_t>();
-  }
-  std::string String() const {
-    if (!j_.is_string()) throw Error(file_, path_, "expected a string");
-    return j_.get<std::string>();
-  }
-  size_t ArraySize() const {
-    if (!j_.is_array()) throw Error(file_, path_, "expected an array");
-    return j_.size();
-  }
-  std::vector<std::string> Keys() const {
-    if (!j_.is_object()) throw Error(file_, path_, "expected an object");
-    std::vector<std::string> keys;
-    for (auto it = j_.begin(); it != j_.end(); ++it) keys.push_back(it.key());
-    return keys;
-  }
-  Eigen::Vector3d Vector3() const {
-    if (ArraySize() != 3) throw Error(file_, path_, "expected [x, y, z]");
-    return {(*this)[0].Number(), (*this)[1].Number(), (*this)[2].Number()};
-  }
-
- private:
-  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  const nlohmann::json& j_;
-  const std::string& file_;
-  std::string path_;
-};
-
-Stats StatsFrom(const In& j) {
+Stats StatsFrom(const JsonNode& j) {
   Stats s;
   s.n = j["n"].Int();
-  s.mean = j["mean"].Number();
-  s.median = j["median"].Number();
-  s.rms = j["rms"].Number();
-  s.p95 = j["p95"].Number();
-  s.min = j["min"].Number();
-  s.max = j["max"].Number();
-  s.std = j["std"].Number();
+  s.mean = j["mean"].NumberOrNull();
+  s.median = j["median"].NumberOrNull();
+  s.rms = j["rms"].NumberOrNull();
+  s.p95 = j["p95"].NumberOrNull();
+  s.min = j["min"].NumberOrNull();
+  s.max = j["max"].NumberOrNull();
+  s.std = j["std"].NumberOrNull();
   return s;
 }
 
-BiasSpread BiasSpreadFrom(const In& j) {
+BiasSpread BiasSpreadFrom(const JsonNode& j) {
   BiasSpread b;
   b.n = j["n"].Int();
-  b.bias = j["bias"].Vector3();
-  b.std = j["std"].Vector3();
-  b.mean_abs = j["mean_abs"].Vector3();
+  b.bias = j["bias"].Vector3OrNulls();
+  b.std = j["std"].Vector3OrNulls();
+  b.mean_abs = j["mean_abs"].Vector3OrNulls();
   return b;
 }
 
-SweepValues SweepValuesFrom(const In& j) {
+SweepValues SweepValuesFrom(const JsonNode& j) {
   SweepValues s;
   s.point = j["point"].Int();
   for (const std::string& key : j.Keys()) {
@@ -308,54 +247,55 @@ SweepValues SweepValuesFrom(const In& j) {
       if (key == name) field = p;
     }
     if (!field) j[key].Fail("not a sweep axis");
-    *field = j[key].Number();
+    *field = j[key].NumberOrNull();
   }
   return s;
 }
 
-RingShapesSummary RingShapesFrom(const In& j) {
+RingShapesSummary RingShapesFrom(const JsonNode& j) {
   RingShapesSummary s;
   for (size_t k = 0; k < 5; ++k) {
-    const In ring = j["rings"][std::string(1, static_cast<char>('A' + k))];
+    const JsonNode ring = j["rings"][std::string(1, static_cast<char>('A' + k))];
     s.rings[k] = {StatsFrom(ring["h"]), StatsFrom(ring["delta_phi_deg"]), StatsFrom(ring["u_over_v"])};
   }
   s.h = StatsFrom(j["h"]);
-  const In bins = j["delta_phi_by_u_over_v"];
+  const JsonNode bins = j["delta_phi_by_u_over_v"];
   for (size_t i = 0; i < bins.ArraySize(); ++i) {
-    const In b = bins[i];
-    s.delta_phi_by_u_over_v.push_back({b["u_over_v_from"].Number(), b["u_over_v_to"].Number(), b["n"].Int(),
-                                       b["delta_phi_mean_deg"].Number(), b["delta_phi_max_deg"].Number()});
+    const JsonNode b = bins[i];
+    s.delta_phi_by_u_over_v.push_back({b["u_over_v_from"].NumberOrNull(), b["u_over_v_to"].NumberOrNull(),
+                                       b["n"].Int(), b["delta_phi_mean_deg"].NumberOrNull(),
+                                       b["delta_phi_max_deg"].NumberOrNull()});
   }
-  const In rule = j["rule_u_over_v_above_1_2"];
+  const JsonNode rule = j["rule_u_over_v_above_1_2"];
   s.rule_n = rule["n"].Int();
   s.rule_delta_phi_below_3_deg = rule["delta_phi_below_3_deg"].Int();
-  s.rule_fraction = rule["fraction"].Number();
+  s.rule_fraction = rule["fraction"].NumberOrNull();
   return s;
 }
 
-SummaryBucket BucketFrom(const In& j) {
+SummaryBucket BucketFrom(const JsonNode& j) {
   SummaryBucket b;
   b.frames = j["frames"].Integer();
   b.truths = j["truths"].Int();
   b.detected = j["detected"].Int();
-  b.detection_rate = j["detection_rate"].Number();
+  b.detection_rate = j["detection_rate"].NumberOrNull();
   b.posed = j["posed"].Int();
   b.wrong_ids = j["wrong_ids"].Int();
   b.false_positives = j["false_positives"].Int();
   b.flips = j["flips"].Int();
-  b.flip_rate = j["flip_rate"].Number();
+  b.flip_rate = j["flip_rate"].NumberOrNull();
   b.translation_mm = StatsFrom(j["translation_mm"]);
   b.rotation_deg = StatsFrom(j["rotation_deg"]);
   b.translation_axes_mm = BiasSpreadFrom(j["translation_axes_mm"]);
   b.rotation_axes_deg = BiasSpreadFrom(j["rotation_axes_deg"]);
   b.keypoint_px = StatsFrom(j["keypoint_px"]);
   b.relative_error_pct = StatsFrom(j["relative_error_pct"]);
-  const In rel = j["relative"];
+  const JsonNode rel = j["relative"];
   b.relative.n = rel["n"].Int();
   b.relative.translation_axes_mm = BiasSpreadFrom(rel["translation_axes_mm"]);
   b.relative.rotation_axes_deg = BiasSpreadFrom(rel["rotation_axes_deg"]);
-  b.relative.eq17_translation_mm = rel["eq17_translation_mm"].Number();
-  b.relative.eq17_rotation_deg = rel["eq17_rotation_deg"].Number();
+  b.relative.eq17_translation_mm = rel["eq17_translation_mm"].NumberOrNull();
+  b.relative.eq17_rotation_deg = rel["eq17_rotation_deg"].NumberOrNull();
   b.relative.translation_mm = StatsFrom(rel["translation_mm"]);
   b.relative.rotation_deg = StatsFrom(rel["rotation_deg"]);
   b.relative.translation_pct = StatsFrom(rel["translation_pct"]);
@@ -406,39 +346,40 @@ nlohmann::json ErrorBudgetToJson(const ErrorBudget& budget) {
   return j;
 }
 
-ErrorBudgetMeanRms MeanRmsFrom(const In& j) { return {j["mean"].Number(), j["rms"].Number()}; }
-ErrorBudgetShare ShareFrom(const In& j) {
-  return {j["only_mean"].Number(), j["without_mean"].Number(), j["alone"].Number(), j["marginal"].Number(),
-          j["share"].Number()};
+ErrorBudgetMeanRms MeanRmsFrom(const JsonNode& j) { return {j["mean"].NumberOrNull(), j["rms"].NumberOrNull()}; }
+ErrorBudgetShare ShareFrom(const JsonNode& j) {
+  return {j["only_mean"].NumberOrNull(), j["without_mean"].NumberOrNull(), j["alone"].NumberOrNull(),
+          j["marginal"].NumberOrNull(), j["share"].NumberOrNull()};
 }
-ErrorBudgetTotal TotalFrom(const In& j) {
-  return {j["ideal_mean"].Number(), j["lab_mean"].Number(), j["excess"].Number(), j["interaction"].Number()};
+ErrorBudgetTotal TotalFrom(const JsonNode& j) {
+  return {j["ideal_mean"].NumberOrNull(), j["lab_mean"].NumberOrNull(), j["excess"].NumberOrNull(),
+          j["interaction"].NumberOrNull()};
 }
 
-ErrorBudget ErrorBudgetFrom(const In& j) {
+ErrorBudget ErrorBudgetFrom(const JsonNode& j) {
   ErrorBudget budget;
   budget.reference = j["reference"].String();
-  const In sources = j["sources"];
+  const JsonNode sources = j["sources"];
   for (size_t i = 0; i < sources.ArraySize(); ++i) budget.sources.push_back(sources[i].String());
-  const In detectors = j["detectors"];
+  const JsonNode detectors = j["detectors"];
   for (const std::string& name : detectors.Keys()) {
-    const In dj = detectors[name];
+    const JsonNode dj = detectors[name];
     ErrorBudgetDetector& d = budget.detectors[name];
-    const In conditions = dj["conditions"];
+    const JsonNode conditions = dj["conditions"];
     for (const std::string& condition : conditions.Keys()) {
-      const In c = conditions[condition];
+      const JsonNode c = conditions[condition];
       ErrorBudgetCondition& out = d.conditions[condition];
       out.truths = c["truths"].Int();
       out.detected = c["detected"].Int();
-      out.detection_rate = c["detection_rate"].Number();
+      out.detection_rate = c["detection_rate"].NumberOrNull();
       out.posed = c["posed"].Int();
       out.flips = c["flips"].Int();
       out.translation_mm = MeanRmsFrom(c["translation_mm"]);
       out.rotation_deg = MeanRmsFrom(c["rotation_deg"]);
     }
-    const In list = dj["sources"];
+    const JsonNode list = dj["sources"];
     for (size_t i = 0; i < list.ArraySize(); ++i) {
-      const In e = list[i];
+      const JsonNode e = list[i];
       d.sources.push_back({e["source"].String(), ShareFrom(e["translation_mm"]), ShareFrom(e["rotation_deg"])});
     }
     d.total_translation_mm = TotalFrom(dj["total"]["translation_mm"]);
@@ -701,7 +642,7 @@ nlohmann::json SummaryToJson(const Summary& s) {
 std::string SummaryJsonText(const Summary& summary) { return SummaryToJson(summary).dump(2) + "\n"; }
 
 Summary SummaryFromJson(const nlohmann::json& json, const std::string& file) {
-  const In j(json, file);
+  const JsonNode j(json, file);
   Summary s;
   s.schema = j["schema"].String();
   if (s.schema != "ringsim.summary/1") throw Error(file, "schema", "expected \"ringsim.summary/1\", got \"" + s.schema + "\"");
@@ -710,20 +651,20 @@ Summary SummaryFromJson(const nlohmann::json& json, const std::string& file) {
   s.seed = j["seed"].Unsigned();
   s.planned_frames = j["planned_frames"].Integer();
   if (j.Has("overrides")) {
-    const In overrides = j["overrides"];
+    const JsonNode overrides = j["overrides"];
     for (size_t i = 0; i < overrides.ArraySize(); ++i) s.overrides.push_back(overrides[i].String());
   }
   s.frames = j["frames"].Integer();
   s.rows = j["rows"].Integer();
-  const In detectors = j["detectors"];
+  const JsonNode detectors = j["detectors"];
   for (const std::string& name : detectors.Keys()) {
-    const In dj = detectors[name];
+    const JsonNode dj = detectors[name];
     DetectorSummary& d = s.detectors[name];
     d.family = dj["family"].String();
     d.overall = BucketFrom(dj["overall"]);
-    const In points = dj["points"];
+    const JsonNode points = dj["points"];
     for (size_t i = 0; i < points.ArraySize(); ++i) {
-      const In p = points[i];
+      const JsonNode p = points[i];
       d.points.push_back({BucketFrom(p), SweepValuesFrom(p["values"]), p["group"].String()});
     }
   }
