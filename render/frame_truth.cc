@@ -5,6 +5,7 @@
 #include "core/camera_io.h"
 #include "core/error.h"
 #include "core/json_io.h"
+#include "core/json_reader.h"
 #include "render/camera_response.h"
 
 namespace ringsim {
@@ -89,39 +90,10 @@ nlohmann::json CameraPhysicsToJson(const CameraPhysicsRecord& p) {
 
 // ---- reading -------------------------------------------------------------------------------
 
-const nlohmann::json& At(const nlohmann::json& j, const std::string& key, const std::string& file,
-                         const std::string& path) {
-  if (!j.is_object() || !j.contains(key)) throw Error(file, path + key, "missing");
-  return j.at(key);
-}
-
-double NumberAt(const nlohmann::json& j, const std::string& key, const std::string& file,
-                const std::string& path) {
-  const auto& v = At(j, key, file, path);
-  if (!v.is_number()) throw Error(file, path + key, "expected a number");
-  return v.get<double>();
-}
-
-std::string StringAt(const nlohmann::json& j, const std::string& key, const std::string& file,
-                     const std::string& path) {
-  const auto& v = At(j, key, file, path);
-  if (!v.is_string()) throw Error(file, path + key, "expected a string");
-  return v.get<std::string>();
-}
-
-Eigen::Vector3d Vector3At(const nlohmann::json& j, const std::string& key, const std::string& file,
-                          const std::string& path) {
-  const auto& v = At(j, key, file, path);
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
-      !v[2].is_number()) {
-    throw Error(file, path + key, "expected [x, y, z]");
-  }
-  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
-}
-
 // The pose's matrix and translation as the file holds them, after RigidFromJson's checks.
-TruthPose PoseAt(const nlohmann::json& j, const std::string& file, const std::string& key) {
-  RigidFromJson(j, file, key);  // throws Error(file, key, ...) on a malformed pose
+TruthPose PoseAt(const JsonNode& node) {
+  const nlohmann::json& j = node.json();
+  RigidFromJson(j, node.file(), node.path());  // throws Error(file, key, ...) on a malformed pose
   TruthPose pose;
   for (int i = 0; i < 3; ++i) {
     for (int c = 0; c < 3; ++c) pose.rotation(i, c) = j.at("rotation")[i][c].get<double>();
@@ -130,10 +102,9 @@ TruthPose PoseAt(const nlohmann::json& j, const std::string& file, const std::st
   return pose;
 }
 
-std::optional<TruthPose> OptionalPoseAt(const nlohmann::json& m, const std::string& key,
-                                        const std::string& file, const std::string& path) {
-  if (!m.contains(key)) return std::nullopt;
-  return PoseAt(m.at(key), file, path + key);
+std::optional<TruthPose> OptionalPoseAt(const JsonNode& marker, const std::string& key) {
+  if (!marker.Has(key)) return std::nullopt;
+  return PoseAt(marker[key]);
 }
 
 }  // namespace
@@ -219,20 +190,16 @@ FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) 
   FrameTruth label;
   label.file = file;
   if (!j.is_object()) throw Error(file, "", "expected a JSON object");
-  const auto& schema = At(j, "schema", file, "");
-  if (!schema.is_string() || schema.get<std::string>() != "ringsim.frame/1") {
-    throw Error(file, "schema", "expected \"ringsim.frame/1\"");
-  }
-  const auto& image = At(j, "image", file, "");
-  if (!image.is_string()) throw Error(file, "image", "expected a file name");
-  label.image = image.get<std::string>();
-  if (j.contains("seed")) {
-    if (!j.at("seed").is_number_integer()) throw Error(file, "seed", "expected an integer");
-    label.seed = j.at("seed").get<uint64_t>();
-  }
-  label.camera = CameraFromJson(At(j, "camera", file, ""), file);
-  if (j.contains("exposure_us") && !j.at("exposure_us").is_null()) {
-    label.exposure_us = NumberAt(j, "exposure_us", file, "");  // null: the ideal render
+  const JsonNode root(j, file);
+  if (root["schema"].json() != "ringsim.frame/1") root["schema"].Fail("expected \"ringsim.frame/1\"");
+  const JsonNode image = root["image"];
+  if (!image.json().is_string()) image.Fail("expected a file name");
+  label.image = image.String();
+  // Any integer, as get<uint64_t> always read it (a negative seed wraps).
+  if (root.Has("seed")) label.seed = static_cast<uint64_t>(root["seed"].Integer());
+  label.camera = CameraFromJson(root["camera"].json(), file);
+  if (root.Has("exposure_us") && !root["exposure_us"].IsNull()) {
+    label.exposure_us = root["exposure_us"].Number();  // null: the ideal render
   }
   // Provenance keys beyond the contract: read when they hold text (older readers ignored them).
   if (j.contains("experiment") && j.at("experiment").is_string()) label.experiment = j.at("experiment").get<std::string>();
@@ -243,58 +210,43 @@ FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) 
     const auto& g = j.at("group");
     label.group = g.is_string() ? g.get<std::string>() : g.dump();
   }
-  if (j.contains("sweep")) {
-    const auto& s = j.at("sweep");
-    if (!s.is_object()) throw Error(file, "sweep", "expected an object of numbers");
-    for (auto it = s.begin(); it != s.end(); ++it) {
-      if (!it.value().is_number()) throw Error(file, "sweep." + it.key(), "expected a number");
-      label.sweep[it.key()] = it.value().get<double>();
-    }
+  if (root.Has("sweep")) {
+    const JsonNode sweep = root["sweep"];
+    if (!sweep.json().is_object()) sweep.Fail("expected an object of numbers");
+    for (const std::string& key : sweep.Keys()) label.sweep[key] = sweep[key].Number();
   }
-  const auto& markers = At(j, "markers", file, "");
-  if (!markers.is_array()) throw Error(file, "markers", "expected an array");
-  for (size_t i = 0; i < markers.size(); ++i) {
-    const std::string path = "markers[" + std::to_string(i) + "].";
-    const auto& m = markers[i];
+  const JsonNode markers = root["markers"];
+  for (size_t i = 0; i < markers.ArraySize(); ++i) {
+    const JsonNode m = markers[i];
     TruthMarker truth;
-    truth.family = StringAt(m, "family", file, path);
-    const auto& id = At(m, "id", file, path);
-    if (!id.is_number_integer()) throw Error(file, path + "id", "expected an integer");
-    truth.id = id.get<int>();
-    truth.size_m = NumberAt(m, "size_m", file, path);
-    truth.cam_from_marker = PoseAt(At(m, "cam_from_marker", file, path), file, path + "cam_from_marker");
-    truth.cam_from_marker_open = OptionalPoseAt(m, "cam_from_marker_open", file, path);
-    truth.cam_from_marker_close = OptionalPoseAt(m, "cam_from_marker_close", file, path);
-    truth.arm_cam_from_marker = OptionalPoseAt(m, "arm_cam_from_marker", file, path);
-    if (m.contains("visible_fraction")) {
-      truth.visible_fraction = NumberAt(m, "visible_fraction", file, path);
-    }
-    if (m.contains("variant")) truth.variant = StringAt(m, "variant", file, path);
-    if (m.contains("sheet_half_extent_m")) {
-      const auto& h = m.at("sheet_half_extent_m");
+    truth.family = m["family"].String();
+    truth.id = m["id"].Int();
+    truth.size_m = m["size_m"].Number();
+    truth.cam_from_marker = PoseAt(m["cam_from_marker"]);
+    truth.cam_from_marker_open = OptionalPoseAt(m, "cam_from_marker_open");
+    truth.cam_from_marker_close = OptionalPoseAt(m, "cam_from_marker_close");
+    truth.arm_cam_from_marker = OptionalPoseAt(m, "arm_cam_from_marker");
+    if (m.Has("visible_fraction")) truth.visible_fraction = m["visible_fraction"].Number();
+    if (m.Has("variant")) truth.variant = m["variant"].String();
+    if (m.Has("sheet_half_extent_m")) {
+      const JsonNode half = m["sheet_half_extent_m"];
+      const nlohmann::json& h = half.json();
       if (!h.is_array() || h.size() != 2 || !h[0].is_number() || !h[1].is_number() ||
           !(h[0].get<double>() > 0) || !(h[1].get<double>() > 0)) {
-        throw Error(file, path + "sheet_half_extent_m", "expected [hx, hy], both > 0 (m)");
+        half.Fail("expected [hx, hy], both > 0 (m)");
       }
       truth.sheet_half_extent_m = Eigen::Vector2d(h[0].get<double>(), h[1].get<double>());
     }
-    if (m.contains("keypoints")) {
-      const auto& kps = m.at("keypoints");
-      if (!kps.is_array()) throw Error(file, path + "keypoints", "expected an array");
-      for (size_t k = 0; k < kps.size(); ++k) {
-        const std::string kpath = path + "keypoints[" + std::to_string(k) + "].";
+    if (m.Has("keypoints")) {
+      const JsonNode keypoints = m["keypoints"];
+      for (size_t k = 0; k < keypoints.ArraySize(); ++k) {
+        const JsonNode point = keypoints[k];
         TruthKeypoint kp;
-        kp.name = StringAt(kps[k], "name", file, kpath);
-        kp.marker_m = Vector3At(kps[k], "marker_m", file, kpath);
-        if (kps[k].contains("image_px") && !kps[k].at("image_px").is_null()) {
-          const auto& px = kps[k].at("image_px");
-          if (!px.is_array() || px.size() != 2 || !px[0].is_number() || !px[1].is_number()) {
-            throw Error(file, kpath + "image_px", "expected [x, y]");
-          }
-          kp.image_px = Eigen::Vector2d(px[0].get<double>(), px[1].get<double>());
-        }
-        if (kps[k].contains("in_image") && kps[k].at("in_image").is_boolean()) {
-          kp.in_image = kps[k].at("in_image").get<bool>();
+        kp.name = point["name"].String();
+        kp.marker_m = point["marker_m"].Vector3();
+        if (point.Has("image_px") && !point["image_px"].IsNull()) kp.image_px = point["image_px"].Vector2();
+        if (point.Has("in_image") && point["in_image"].json().is_boolean()) {
+          kp.in_image = point["in_image"].json().get<bool>();
         }
         truth.keypoints.push_back(kp);
       }
