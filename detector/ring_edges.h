@@ -266,8 +266,9 @@ struct EdgeSegmentationStats {
 // SegmentEdges' working arrays (the pairs, their sort, the row masks and labels), kept from
 // one call to the next by a caller that segments frame after frame (RingBuffers holds one).
 // Only their storage is reused; results never depend on it. In a second call, fresh arrays
-// cost ~150 page faults per 0.3 MP photograph, a third of that call's time (glibc returns
-// large freed blocks to the kernel, and on these machines a fault costs microseconds).
+// cost ~150 page faults per 0.3 MP photograph, a third of that call's time, in a program with
+// glibc's default malloc settings (it returns large freed blocks to the kernel, and on these
+// machines a fault costs microseconds); docs/decisions.md, "Working arrays kept between calls".
 class SegmentScratch {
  public:
   SegmentScratch();
