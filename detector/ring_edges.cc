@@ -377,7 +377,6 @@ RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreproce
 
 namespace {
 
-
 // The empty result (nothing to process), keeping the images' storage for the next call.
 void ClearKeepingStorage(RingPreprocessResult& result) {
   result.origin = Eigen::Vector2i::Zero();
@@ -619,17 +618,21 @@ ImageI32 LabelFloodfillComponents(const ImageU8& floodfill) {
 void ZeroRuns::Build(const ImageU8& f) { BuildOf(f, 0, false); }
 
 void ZeroRuns::BuildOf(const ImageU8& f, uint8_t value, bool eight_connected) {
-  const int w = f.width(), h = f.height();
+  const int words = MaskWords(f.width());
+  row_mask.resize(static_cast<size_t>(words) * f.height());
+  for (int y = 0; y < f.height(); ++y) RowMask(f.row(y), f.width(), value, &row_mask[static_cast<size_t>(y) * words]);
+  BuildFromMasks(row_mask.data(), words, f.height(), eight_connected);
+}
+
+void ZeroRuns::BuildFromMasks(const uint64_t* masks, int words, int height, bool eight_connected) {
+  const int h = height;
   Clear();
   row_start.reserve(static_cast<size_t>(h) + 1);
   // A run starts at a pixel whose left neighbour is not one and ends at one whose right
   // neighbour is not one; starts and ends alternate along the row.
-  const int words = MaskWords(w);
-  std::vector<uint64_t>& mask = row_mask;
-  mask.resize(static_cast<size_t>(words));
   for (int y = 0; y < h; ++y) {
     row_start.push_back(static_cast<int>(runs.size()));
-    RowMask(f.row(y), w, value, mask.data());
+    const uint64_t* mask = masks + static_cast<size_t>(y) * words;
     size_t open = runs.size();  // the first run without its end
     for (int k = 0; k < words; ++k) {
       const uint64_t z = mask[k];
@@ -737,7 +740,8 @@ class FloodfillBits {
   }
 
   int Words() const { return words_; }
-  // Row y's masks, y in [0, height]; row `height` is empty.
+  int Height() const { return height_; }
+  // Row y's masks, y in [0, height]; row `height` is empty. Rows are consecutive (Words() apart).
   const uint64_t* Edge(int y) const { return &edge_[Word(0, y)]; }
   const uint64_t* Zero(int y) const { return &zero_[Word(0, y)]; }
   int EdgeCount() const { return edge_count_; }
@@ -769,12 +773,13 @@ class FloodfillBits {
 // the per-pixel unions of edge pixels were a tenth of a call on photographs.
 class RunLabels {
  public:
-  // `zero`: ZeroRuns(f) if the caller has them, else null. `bits` must outlive the lookups.
-  void Build(const ImageU8& f, const FloodfillBits& bits, const ZeroRuns* zero) {
+  // `zero`: ZeroRuns of the image if the caller has them, else null. The runs come from the
+  // masks of `bits` (the image's), which must outlive the lookups.
+  void Build(const FloodfillBits& bits, const ZeroRuns* zero) {
     bits_ = &bits;
-    if (!zero) own_zero_.Build(f);
+    if (!zero) own_zero_.BuildFromMasks(bits.Zero(0), bits.Words(), bits.Height(), /*eight_connected=*/false);
     zero_ = zero ? zero : &own_zero_;
-    edge_runs_.BuildOf(f, kEdge, /*eight_connected=*/true);
+    edge_runs_.BuildFromMasks(bits.Edge(0), bits.Words(), bits.Height(), /*eight_connected=*/true);
   }
 
   // Ids of the 0-pixel / edge pixel at (x, y) (which must be one).
@@ -848,7 +853,7 @@ void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image
   cv::Mat zero_labels, edge_labels;
   if (options.run_labelling) {
     if (enclosed_runs) RINGSIM_CHECK_EQ(enclosed_runs->row_start.size(), static_cast<size_t>(h) + 1);
-    arrays.labels.Build(f, bits, enclosed_runs);
+    arrays.labels.Build(bits, enclosed_runs);
     runs = &arrays.labels;
   } else if (options.opencv_labelling) {
     const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));

@@ -104,8 +104,8 @@ struct RingPreprocessStats {
 // pixels inside the image). Returns the tiles cleared; *cleared_pixels gets the pixels.
 int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cleared_pixels = nullptr);
 
-// Union-find over pixel indices with path halving and union by size. Public so that the
-// test can compare it with a brute-force labelling.
+// Union-find over element indices (pixels, or runs of pixels) with path halving and union by
+// size. Public so that the test can compare it with a brute-force labelling.
 class UnionFind {
  public:
   explicit UnionFind(int size = 0);
@@ -120,13 +120,17 @@ class UnionFind {
 };
 
 // The 0-pixels of an image as runs along rows, and their 4-connected components: the runs
-// of consecutive rows that share a column are one component.
+// of consecutive rows that share a column are one component. (BuildOf and BuildFromMasks make
+// the same of other pixels, the edge pixels' 8-connected runs among them.)
 struct ZeroRuns {
   ZeroRuns() = default;
   explicit ZeroRuns(const ImageU8& f) { Build(f); }
   void Build(const ImageU8& f);  // the runs of f (storage kept from an earlier Build)
   // The same for the pixels equal to `value`, 4- or 8-connected (for the edge pixels' runs).
   void BuildOf(const ImageU8& f, uint8_t value, bool eight_connected);
+  // The same from row masks made already (detector/row_bits.h): row y's `words` words at
+  // masks + y * words, for `height` rows.
+  void BuildFromMasks(const uint64_t* masks, int words, int height, bool eight_connected);
   void Clear() {                 // no rows (storage kept)
     runs.clear();
     row_start.clear();
@@ -138,8 +142,9 @@ struct ZeroRuns {
   std::vector<Run> runs;       // row by row, left to right
   std::vector<int> row_start;  // row y's runs are [row_start[y], row_start[y + 1])
   std::vector<int> root;       // a component id of each run (a run index)
-  // Working storage of Build and FloodFromBorder, kept so that a ZeroRuns reused from call
-  // to call allocates nothing (see SegmentScratch); contents unspecified.
+  // Working storage of Build (row_mask: the image's row masks) and FloodFromBorder (flags),
+  // kept so that a ZeroRuns reused from call to call allocates nothing (see SegmentScratch);
+  // contents unspecified.
   UnionFind uf;
   std::vector<uint64_t> row_mask;
   std::vector<uint8_t> flags;
