@@ -984,6 +984,8 @@ struct RingAttempt {
   std::string name;
   ImageTransform transform = ImageTransform::kNone;
   bool close_gaps_to_sides = false;
+  // A retry's windows are around the rings seen at least this steeply (see RetryWindows).
+  double min_tilt_deg = 0;
 };
 
 // The attempts the options ask for, in order. Retries run only while no marker is found and
@@ -998,11 +1000,11 @@ struct RingAttempt {
 std::vector<RingAttempt> PlanAttempts(const RingDetectorOptions& options) {
   std::vector<RingAttempt> attempts = {{"first"}};
   if (options.gap_retry && options.preprocess.close_gaps && !options.preprocess.close_gaps_to_sides) {
-    attempts.push_back({"gap_retry", ImageTransform::kNone, true});
+    attempts.push_back({"gap_retry", ImageTransform::kNone, true, options.gap_retry_min_tilt_deg});
   }
   if (options.median_retry) {
-    attempts.push_back({"median3", ImageTransform::kMedian3});
-    attempts.push_back({"median5", ImageTransform::kMedian5});
+    attempts.push_back({"median3", ImageTransform::kMedian3, false, options.median_retry_min_tilt_deg});
+    attempts.push_back({"median5", ImageTransform::kMedian5, false, options.median_retry_min_tilt_deg});
   }
   return attempts;
 }
@@ -1056,9 +1058,7 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
       found = DetectInImage(image, camera, again, a.pass, options.small.enabled ? &seeds : nullptr, &rings,
                             buffers);
     } else {
-      const double min_tilt_deg = attempt.transform == ImageTransform::kNone ? options.gap_retry_min_tilt_deg
-                                                                             : options.median_retry_min_tilt_deg;
-      const double max_axis_ratio = std::cos(min_tilt_deg * M_PI / 180);
+      const double max_axis_ratio = std::cos(attempt.min_tilt_deg * M_PI / 180);
       const auto boxes = RetryWindows(rings, options, max_axis_ratio, image.width(), image.height());
       if (!boxes) {
         ++st.retries_skipped;
