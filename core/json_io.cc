@@ -34,7 +34,14 @@ Rigid3d RigidFromJson(const nlohmann::json& j, const std::string& file, const st
     if (!((r.transpose() * r - Eigen::Matrix3d::Identity()).norm() < 1e-6)) {
       throw Error(file, key + ".rotation", "not a rotation matrix");
     }
-    return Rigid3d(r, Eigen::Vector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>()));
+    // Orthonormal with determinant -1 is a reflection: as a quaternion it would turn into
+    // some other rotation, and a label's truth or a detection would be silently wrong.
+    if (!(r.determinant() > 0)) {
+      throw Error(file, key + ".rotation", "a reflection (determinant -1), not a rotation");
+    }
+    const Eigen::Vector3d translation(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
+    if (!translation.allFinite()) throw Error(file, key + ".translation_m", "not finite");
+    return Rigid3d(r, translation);
   } catch (const nlohmann::json::exception& e) {
     throw Error(file, key, std::string("malformed pose: ") + e.what());
   }

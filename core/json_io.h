@@ -10,7 +10,8 @@ namespace ringsim {
 
 // {"rotation": [[r00,r01,r02],[...],[...]], "translation_m": [x, y, z]}
 nlohmann::json RigidToJson(const Rigid3d& b_from_a);
-// Throws Error(file, key, ...) when malformed.
+// Throws Error(file, key, ...) when malformed: a rotation that is not orthonormal with
+// determinant +1 (a reflection included), a non-finite number.
 Rigid3d RigidFromJson(const nlohmann::json& j, const std::string& file, const std::string& key);
 
 // Reads a JSON file; throws Error(path, "", ...) when missing or malformed.

@@ -248,7 +248,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
     const std::string key = overrides.detectors.empty() ? "detectors" : "--detectors";
     const auto looked_for = [&](const ExperimentMarker& m) {
       return std::any_of(e.detectors.begin(), e.detectors.end(),
-                         [&](const ExperimentDetector& d) { return d.name == m.spec.family; });
+                         [&](const ExperimentDetector& d) { return d.Family() == m.spec.family; });
     };
     if (e.together && std::none_of(e.markers.begin(), e.markers.end(), looked_for)) {
       throw Error(where, key, "no detector looks for any of the markers' families");

@@ -82,6 +82,7 @@
 #include "scene/marker_model.h"
 #include "scene/scene.h"
 #include "scene/trajectory.h"
+#include "validate/frame_detector.h"
 #include "validate/frame_rows.h"
 
 namespace ringsim {
@@ -96,9 +97,21 @@ struct ExperimentMarker {
 
 struct ExperimentDetector {
   std::string label;   // column value in frames.csv; default: the name (+ "_" + preset if not default)
-  std::string name;    // registry name
+  std::string name;    // registry name; a user's detector: its name (= label)
   std::string preset = "default";
   std::optional<ConfigNode> options;
+  // A user's detector (a command, a Python callable, a detection file): makes its
+  // FrameDetector per worker. Empty for the registry's detectors, which CreateDetector makes.
+  FrameDetectorFactory make;
+  // The family its detections are matched against; "" means `name` (a registry name is its
+  // family). A user's detector names the family it finds.
+  std::string family;
+  // Where the detections come from, as the report says it ("" for the built-ins):
+  // "command: python3 my_detector.py", "file: dets.jsonl (ringsim detection lines)", ...
+  std::string source;
+
+  const std::string& Family() const { return family.empty() ? name : family; }
+  bool BuiltIn() const { return !make; }
 };
 
 struct SweepAxis {

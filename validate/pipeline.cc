@@ -24,27 +24,23 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Detectors of one worker, one per (label, marker size): the size is part of the request.
+// The FrameDetectors of one worker, by the detector's label: a registry detector wrapped in
+// BuiltInFrameDetector, a user's made by its factory.
 class DetectorCache {
  public:
-  Detector& Get(const std::string& label, const std::string& name, const std::string& preset,
-                const std::optional<ConfigNode>& options, double size_m) {
-    auto key = std::make_pair(label, size_m);
-    auto it = cache_.find(key);
+  explicit DetectorCache(int worker) : worker_(worker) {}
+  FrameDetector& Get(const ExperimentDetector& d) {
+    auto it = cache_.find(d.label);
     if (it != cache_.end()) return *it->second;
-    DetectorRequest request;
-    request.name = name;
-    request.preset = preset;
-    request.size_m = size_m;
-    request.options = options;
-    auto detector = CreateDetector(request);
-    Detector& ref = *detector;
-    cache_.emplace(key, std::move(detector));
-    return ref;
+    std::unique_ptr<FrameDetector> detector =
+        d.make ? d.make(worker_) : std::make_unique<BuiltInFrameDetector>(d.name, d.preset, d.options);
+    RINGSIM_CHECK(detector != nullptr);
+    return *cache_.emplace(d.label, std::move(detector)).first->second;
   }
 
  private:
-  std::map<std::pair<std::string, double>, std::unique_ptr<Detector>> cache_;
+  int worker_ = 0;
+  std::map<std::string, std::unique_ptr<FrameDetector>> cache_;
 };
 
 double SizeOfFamily(const FrameTruth& label, const std::string& family, bool* found) {
@@ -65,23 +61,33 @@ struct DetectorInputs {
   double size_factor = 1;                    // told size = the label's (printed) size * this
 };
 
+// `image_path`: the image file when it is on disk ("" in a sweep that keeps no images).
 std::vector<FrameRow> DetectAll(int64_t frame, const FrameTruth& label, const ImageU8& image,
+                                const std::string& image_path,
                                 const std::vector<ExperimentDetector>& detectors,
                                 const SweepValues& values, const RowOptions& row_options,
                                 DetectorCache* cache, bool only_present_families,
                                 const DetectorInputs& inputs = DetectorInputs()) {
   std::vector<FrameRow> rows;
   for (const auto& d : detectors) {
-    // The detector's family is its registry name (detector.h).
     bool found = false;
-    const double size_m = SizeOfFamily(label, d.name, &found) * inputs.size_factor;
+    const double size_m = SizeOfFamily(label, d.Family(), &found) * inputs.size_factor;
     if (only_present_families && !found) continue;
-    Detector& detector = cache->Get(d.label, d.name, d.preset, d.options, size_m);
+    FrameDetector& detector = cache->Get(d);
+    FrameInput input;
+    input.frame = frame;
+    input.image = &image;
+    input.image_path = image_path;
+    input.image_name = label.image;
+    input.camera = inputs.camera ? inputs.camera : &label.camera;
+    input.size_m = size_m;
     const auto t0 = Clock::now();
-    const std::vector<MarkerDetection> detections =
-        detector.Detect(image, inputs.camera ? *inputs.camera : label.camera);
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    auto r = MakeFrameRows(frame, d.label, detector.name(), label, detections, ms, values, row_options);
+    std::vector<MarkerDetection> detections = detector.Detect(input);
+    const double wall_ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    const double ms = detector.LastTimeMs().value_or(wall_ms);
+    // A user's detector may report points only; the built-ins pose their own.
+    if (!d.BuiltIn()) PoseFromKeypoints(label, *input.camera, &detections);
+    auto r = MakeFrameRows(frame, d.label, d.Family(), label, detections, ms, values, row_options);
     for (FrameRow& row : r) row.over_budget = detector.LastOverBudget();
     rows.insert(rows.end(), r.begin(), r.end());
   }
@@ -178,8 +184,8 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
   // Only when there are any, so sweep.json of a run of the file as written is unchanged.
   if (!e.overrides.empty()) run.fingerprint["overrides"] = e.overrides;
   const LabCalibrations calibrations = CalibrateLab(e, out_dir);
-  auto factory = [&](int) -> FrameProcessor {
-    auto cache = std::make_shared<DetectorCache>();
+  auto factory = [&](int worker) -> FrameProcessor {
+    auto cache = std::make_shared<DetectorCache>(worker);
     return [&e, &calibrations, cache, images_dir, row_options](int64_t frame) {
       const FramePlan plan = PlanFrame(e, frame);
       const LabOptions& lab = e.LabOf(plan.condition);
@@ -203,7 +209,8 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
       DetectorInputs inputs;
       if (lab.calibration) inputs.camera = &calibrations.at(plan.camera).calibrated;
       if (lab.print_scale) inputs.size_factor = 1 / (1 + lab.print_scale->error);
-      return DetectAll(frame, label, image, e.detectors, plan.values, row_options, cache.get(),
+      const std::string image_path = e.save_images ? images_dir + "/" + label.image : "";
+      return DetectAll(frame, label, image, image_path, e.detectors, plan.values, row_options, cache.get(),
                        /*only_present_families=*/true, inputs);
     };
   };
@@ -277,8 +284,8 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
                      {"labels", labels.size()},
                      {"hash", FingerprintFiles(label_files, detector_list)}};
   RowOptions row_options;
-  auto factory = [&](int) -> FrameProcessor {
-    auto cache = std::make_shared<DetectorCache>();
+  auto factory = [&](int worker) -> FrameProcessor {
+    auto cache = std::make_shared<DetectorCache>(worker);
     return [&, cache](int64_t frame) {
       auto it = label_of.find(frame);
       if (it == label_of.end()) {
@@ -316,7 +323,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
       v.offset_y_mm = get("offset_y_mm");
       v.width_px = label.camera.width;
       v.height_px = label.camera.height;
-      return DetectAll(frame, label, image, detectors, v, row_options, cache.get(),
+      return DetectAll(frame, label, image, image_path, detectors, v, row_options, cache.get(),
                        /*only_present_families=*/false);
     };
   };
