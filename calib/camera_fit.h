@@ -4,7 +4,13 @@
 // Step 1. Measure every photo (calib/board_stats.h) over the ideal view at its solved pose.
 // Step 2. JPEG quality: from the files' luminance tables (calib/jpeg_quality.h), the most
 //         common over the photos; 0 for lossless files.
-// Step 3. Tone curve and black level. With the board's two reflectances known (paper 0.9,
+// Step 3. Saturation (before the tone curve and fall-off, which leave clipped squares out): a
+//         paper square is saturated when its level is within 6 DN of the brightest paper square's
+//         (saturation is a ceiling) and its noise below 0.35 x the median noise of the paper
+//         squares below that band (the full well leaves no noise); with >= 3 such squares
+//         and >= 3 below, saturation_dn is their median level, else 255. Strong JPEG on
+//         photos of different exposures can pass for saturation (docs/camera_model.md).
+// Step 4. Tone curve and black level. With the board's two reflectances known (paper 0.9,
 //         ink 0.05, the render's; ratio q), a photo whose paper squares sit at P has its ink
 //         at I = black + (P - black) q^(1/gamma), whatever its exposure. When the photos'
 //         unclipped paper levels (<= 240 DN) span >= 15 DN, (black, gamma) come from that
@@ -13,16 +19,10 @@
 //         profile: with E(d) = E_ink + (E_paper - E_ink) Phi((d - d0) / s),
 //         p(d) = (E(d)^(1/gamma) - E_ink^(1/gamma)) / (E_paper^(1/gamma) - E_ink^(1/gamma)),
 //         (gamma, s, d0) by grid search on the binned profile (reported either way).
-// Step 4. Light fall-off: the unclipped paper squares' levels, made linear with the tone
+// Step 5. Light fall-off: the unclipped paper squares' levels, made linear with the tone
 //         curve, fitted by c_photo (1 + k2 r^2) (c_photo: each photo's light); k4 = 0, as
 //         photos rarely reach the corners. White: the median photo's paper level at the
 //         squares' median fall-off is exposure 1.
-// Step 5. Saturation (done before steps 3 and 4, which leave clipped squares out): a paper
-//         square is saturated when its level is within 6 DN of the brightest paper square's
-//         (saturation is a ceiling) and its noise below 0.35 x the median noise of the paper
-//         squares below that band (the full well leaves no noise); with >= 3 such squares
-//         and >= 3 below, saturation_dn is their median level, else 255. Strong JPEG on
-//         photos of different exposures can pass for saturation (docs/camera_model.md).
 // Step 6. Noise: photon transfer through two points, the median (over photos) ink level and
 //         variance and the same for unclipped paper: noise^2 = read^2 + gain (level - black),
 //         both terms >= 0.
@@ -78,12 +78,12 @@ struct CameraFitSummary {
   CameraModel model;
   int photos = 0;
   double jpeg_table_error = 0;     // of the chosen quality (mean |difference| per entry)
-  double tone_rms = 0;             // rms of the profile fit of step 3, in p
+  double tone_rms = 0;             // rms of the profile fit of step 4, in p
   double profile_gamma = 1;        // gamma of the profile fit (the model's when not from levels)
   bool levels_from_exposures = false;  // gamma and black from the photos' (paper, ink) pairs
-  int saturated_squares = 0;       // paper squares step 5 found saturated
+  int saturated_squares = 0;       // paper squares step 3 found saturated
   std::vector<double> exposures;   // per photo, of its twin (MatchExposure) in the last round
-  double vignetting_rms = 0;       // rms relative residual of step 4
+  double vignetting_rms = 0;       // rms relative residual of step 5
   double noise_rms_dn2 = 0;        // rms of the photos' own noise^2 about step 6's line, DN^2
                                    // (before refinement, which works on the twins)
   double width_slope_px = 0;       // B of step 7
