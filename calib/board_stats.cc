@@ -88,28 +88,30 @@ double MedianOf(std::vector<double> values) {
   return 0.5 * (upper + *std::max_element(values.begin(), values.begin() + mid));
 }
 
-BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
-                                  const CheckerboardLayout& layout,
-                                  const BoardStatsOptions& options) {
-  options.Check();
-  RINGSIM_CHECK_EQ(image.width(), view.u_m.width());
-  RINGSIM_CHECK_EQ(image.height(), view.u_m.height());
-  const BoardCoordinates coords = ToSquares(view, layout);
-  const int nx = layout.squares_x, ny = layout.squares_y;
-  const CameraIntrinsics& camera = view.scene.camera;
+namespace {
 
-  // Edge key: (orientation 0 = between columns k-1 and k in row j, 1 = between rows), k, j.
-  using EdgeKey = std::tuple<int, int, int>;
-  struct EdgeSample {
-    int x, y;
-    double d_px;  // signed distance, + toward the edge's white square
-    double dn;
-  };
-  std::vector<std::vector<Sample>> interiors(static_cast<size_t>(nx) * ny);
+// Edge key: (orientation 0 = between columns k-1 and k in row j, 1 = between rows), k, j.
+using EdgeKey = std::tuple<int, int, int>;
+struct EdgeSample {
+  int x, y;
+  double d_px;  // signed distance, + toward the edge's white square
+  double dn;
+};
+
+// The pixels the measurement uses: each square's interior (row-major, squares_y x squares_x)
+// and the band of every inner edge, within the edge's middle.
+struct BoardSamples {
+  std::vector<std::vector<Sample>> interiors;
   std::map<EdgeKey, std::vector<EdgeSample>> bands;
+};
+
+BoardSamples CollectSamples(const ImageU8& image, const BoardCoordinates& coords,
+                            const CheckerboardLayout& layout, const BoardStatsOptions& options) {
+  const int nx = layout.squares_x, ny = layout.squares_y;
+  BoardSamples out;
+  out.interiors.resize(static_cast<size_t>(nx) * ny);
   const double lo_int = options.interior_margin, hi_int = 1 - options.interior_margin;
   const double lo_end = options.edge_end_margin, hi_end = 1 - options.edge_end_margin;
-
   for (int y = 0; y < image.height(); ++y) {
     for (int x = 0; x < image.width(); ++x) {
       const double a = coords.a(x, y), b = coords.b(x, y);
@@ -119,7 +121,7 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
       const double fa = a - col, fb = b - row;
       const double dn = image(x, y);
       if (fa >= lo_int && fa <= hi_int && fb >= lo_int && fb <= hi_int) {
-        interiors[static_cast<size_t>(row) * nx + col].push_back({x, y, dn});
+        out.interiors[static_cast<size_t>(row) * nx + col].push_back({x, y, dn});
       }
       // Between columns k-1 and k (a vertical edge on the board), within the row's middle.
       const int ka = static_cast<int>(std::lround(a));
@@ -127,7 +129,7 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
         const double d = (a - ka) / GradientNorm(coords.a, x, y);
         if (std::abs(d) <= options.edge_window_px) {
           const bool right_white = (row + ka) % 2 == 1;  // square (row, ka) is right of the edge
-          bands[{0, ka, row}].push_back({x, y, right_white ? d : -d, dn});
+          out.bands[{0, ka, row}].push_back({x, y, right_white ? d : -d, dn});
         }
       }
       const int kb = static_cast<int>(std::lround(b));
@@ -135,18 +137,24 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
         const double d = (b - kb) / GradientNorm(coords.b, x, y);
         if (std::abs(d) <= options.edge_window_px) {
           const bool below_white = (kb + col) % 2 == 1;  // square (kb, col) is below the edge
-          bands[{1, kb, col}].push_back({x, y, below_white ? d : -d, dn});
+          out.bands[{1, kb, col}].push_back({x, y, below_white ? d : -d, dn});
         }
       }
     }
   }
+  return out;
+}
 
-  BoardImageStats stats;
-  std::vector<double> square_median(interiors.size(), kNaN);
-  std::vector<double> paper, ink, noise_paper, noise_ink;
+// Every square with enough interior pixels into stats->squares; returns each square's median
+// (row-major, NaN for a square not measured).
+std::vector<double> MeasureSquares(const BoardSamples& samples, const CheckerboardLayout& layout,
+                                   const CameraIntrinsics& camera, const BoardStatsOptions& options,
+                                   BoardImageStats* stats) {
+  const int nx = layout.squares_x, ny = layout.squares_y;
+  std::vector<double> square_median(samples.interiors.size(), kNaN);
   for (int row = 0; row < ny; ++row) {
     for (int col = 0; col < nx; ++col) {
-      const std::vector<Sample>& px = interiors[static_cast<size_t>(row) * nx + col];
+      const std::vector<Sample>& px = samples.interiors[static_cast<size_t>(row) * nx + col];
       if (static_cast<int>(px.size()) < options.min_pixels) continue;
       SquareStats sq;
       sq.row = row;
@@ -167,15 +175,20 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
       sq.median_dn = MedianOf(values);
       sq.noise_dn = PlaneResidualRms(px);
       square_median[static_cast<size_t>(row) * nx + col] = sq.median_dn;
-      (sq.black ? ink : paper).push_back(sq.median_dn);
-      (sq.black ? noise_ink : noise_paper).push_back(sq.noise_dn);
-      stats.squares.push_back(sq);
+      stats->squares.push_back(sq);
     }
   }
+  return square_median;
+}
 
-  std::vector<double> widths;
-  for (const auto& [key, samples] : bands) {
-    if (static_cast<int>(samples.size()) < options.min_pixels) continue;
+// Every edge with enough pixels between two measured squares of enough contrast into
+// stats->edges (its 10-90 width) and its samples into stats->profile.
+void MeasureEdges(const BoardSamples& samples, const std::vector<double>& square_median,
+                  const CheckerboardLayout& layout, const CameraIntrinsics& camera,
+                  const BoardStatsOptions& options, BoardImageStats* stats) {
+  const int nx = layout.squares_x;
+  for (const auto& [key, band] : samples.bands) {
+    if (static_cast<int>(band.size()) < options.min_pixels) continue;
     const auto [orientation, k, j] = key;
     // The two squares beside the edge, (row, col).
     const int r0 = orientation == 0 ? j : k - 1, c0 = orientation == 0 ? k - 1 : j;
@@ -188,7 +201,7 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
     int rising = 0;
     double sx = 0, sy = 0;
     std::vector<double> mid_d;
-    for (const EdgeSample& s : samples) {
+    for (const EdgeSample& s : band) {
       const double p = (s.dn - black) / (white - black);
       if (p > 0.1 && p < 0.9) ++rising;
       if (p > 0.25 && p < 0.75) mid_d.push_back(s.d_px);
@@ -196,16 +209,36 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
       sy += s.y;
     }
     EdgeStats edge;
-    edge.pixels = static_cast<int>(samples.size());
-    edge.width_px = 2 * options.edge_window_px * rising / samples.size();
-    edge.radius = CameraModelRadius(camera, sx / samples.size(), sy / samples.size());
-    stats.edges.push_back(edge);
-    widths.push_back(edge.width_px);
+    edge.pixels = static_cast<int>(band.size());
+    edge.width_px = 2 * options.edge_window_px * rising / band.size();
+    edge.radius = CameraModelRadius(camera, sx / band.size(), sy / band.size());
+    stats->edges.push_back(edge);
     const double centre = mid_d.empty() ? 0.0 : MedianOf(mid_d);
-    for (const EdgeSample& s : samples) {
-      stats.profile.emplace_back(s.d_px - centre, (s.dn - black) / (white - black));
+    for (const EdgeSample& s : band) {
+      stats->profile.emplace_back(s.d_px - centre, (s.dn - black) / (white - black));
     }
   }
+}
+
+}  // namespace
+
+BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
+                                  const CheckerboardLayout& layout,
+                                  const BoardStatsOptions& options) {
+  options.Check();
+  RINGSIM_CHECK_EQ(image.width(), view.u_m.width());
+  RINGSIM_CHECK_EQ(image.height(), view.u_m.height());
+  const CameraIntrinsics& camera = view.scene.camera;
+  const BoardSamples samples = CollectSamples(image, ToSquares(view, layout), layout, options);
+  BoardImageStats stats;
+  const std::vector<double> square_median = MeasureSquares(samples, layout, camera, options, &stats);
+  MeasureEdges(samples, square_median, layout, camera, options, &stats);
+  std::vector<double> paper, ink, noise_paper, noise_ink, widths;
+  for (const SquareStats& sq : stats.squares) {
+    (sq.black ? ink : paper).push_back(sq.median_dn);
+    (sq.black ? noise_ink : noise_paper).push_back(sq.noise_dn);
+  }
+  for (const EdgeStats& edge : stats.edges) widths.push_back(edge.width_px);
   stats.paper_dn = MedianOf(paper);
   stats.ink_dn = MedianOf(ink);
   stats.noise_paper_dn = MedianOf(noise_paper);
