@@ -167,9 +167,16 @@ std::vector<BoardImageStats> MeasureAll(const std::vector<BoardPhoto>& photos,
 }  // namespace
 
 void CameraFitOptions::Check() const {
-  RINGSIM_CHECK(iterations >= 0 && iterations <= 50);
+  RINGSIM_CHECK(iterations >= 0 && iterations <= kMaxIterations);
   stats.Check();
   board_shape.Check();
+}
+
+void CameraFitOptions::CheckUserOptions() const {
+  if (iterations < 0 || iterations > kMaxIterations) {
+    throw Error("", "--iterations", "must be in [0, " + std::to_string(kMaxIterations) + "], got " +
+                                        std::to_string(iterations));
+  }
 }
 
 BoardStatsSummary Summarise(const std::vector<BoardImageStats>& stats) {

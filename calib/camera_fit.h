@@ -57,13 +57,17 @@
 namespace ringsim {
 
 struct CameraFitOptions {
-  int iterations = 8;        // refinement rounds (step 8), [0, 50]
+  static constexpr int kMaxIterations = 50;
+  int iterations = 8;        // refinement rounds (step 8), [0, kMaxIterations]
   uint64_t noise_seed = 1;   // noise of the fit's twins (photo i: DeriveSeed(seed, i))
   bool fit_board_shape = true;  // step 9; false: the nominal flat board
   BoardStatsOptions stats;
   BoardShapeFitOptions board_shape;
 
   void Check() const;
+  // The options a user sets (`ringsim camera fit`): throws Error("", key, ...) naming the
+  // command-line key when one is out of range.
+  void CheckUserOptions() const;
 };
 
 // Medians over photos of what BoardImageStats reports (the numbers twins are judged by).

@@ -40,13 +40,9 @@ void PrintRow(const char* name, double photo, double twin, const char* unit) {
               photo != 0 ? twin / photo : 0.0, unit);
 }
 
-void RunCameraFit(const CameraFitCliOptions& cli) {
-  if (cli.iterations < 0 || cli.iterations > 50) {
-    throw Error("", "--iterations", "must be in [0, 50], got " + std::to_string(cli.iterations));
-  }
-  const CameraIntrinsics camera = LoadCameraFile(cli.camera);
-  camera.Check(cli.camera);
-  BoardDetector board = LoadBoardDetector(cli.detector_config);
+// The photos, each found and posed on the board (calib/board_photo.h).
+std::vector<BoardPhoto> LoadPhotos(const CameraFitCliOptions& cli, const CameraIntrinsics& camera,
+                                   const BoardDetector& board) {
   for (const auto& path : cli.images) {
     if (!FileExists(path)) throw Error(path, "", "image file not found");
   }
@@ -55,12 +51,12 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
     photos.push_back(LoadBoardPhoto(cli.images[i], camera, board.layout, *board.detector,
                                     DeriveSeed(cli.seed, 1000 + i)));
   }
-  CameraFitOptions options;
-  options.iterations = cli.iterations;
-  options.noise_seed = cli.seed;
-  options.fit_board_shape = !cli.flat_board;
-  const CameraFitSummary fit = FitCameraModel(photos, board.layout, options);
+  return photos;
+}
 
+// The model file's `fit:` section: the inputs, the statistics and each step's quality.
+nlohmann::json FitJson(const CameraFitCliOptions& cli, const CameraFitOptions& options,
+                       const CameraFitSummary& fit) {
   nlohmann::json fit_json;
   fit_json["photos"] = cli.images;
   fit_json["camera"] = cli.camera;
@@ -91,13 +87,11 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
                              {"flat_rms_px", fit.board.flat_rms_px},
                              {"shaped_rms_px", fit.board.shaped_rms_px},
                              {"candidates", candidates}};
-  // JSON is YAML: the `fit:` section is one flow mapping the loader skips.
-  const std::string text = "# ringsim camera fit: a camera model for scenes (`camera_model: " +
-                           cli.out + "`), scene/camera_model.h\n" +
-                           CameraModelToYaml(fit.model) + BoardShapeToYaml(fit.board.shape) +
-                           "fit: " + fit_json.dump() + "\n";
-  WriteFileAtomic(cli.out, text);
+  return fit_json;
+}
 
+// What the fit found, as `ringsim camera fit` prints it.
+void PrintFit(const CameraFitCliOptions& cli, const CameraFitOptions& options, const CameraFitSummary& fit) {
   const CameraModel& m = fit.model;
   std::printf("camera model fitted on %d photos -> %s\n", fit.photos, cli.out.c_str());
   std::printf("  blur sigma        %.3f px at the centre, %.3f px at the corner (width slope %.3f px per r^2)\n",
@@ -142,6 +136,28 @@ void RunCameraFit(const CameraFitCliOptions& cli) {
   PrintRow("noise paper", fit.photo.noise_paper_dn, fit.twin.noise_paper_dn, "DN");
   PrintRow("noise ink", fit.photo.noise_ink_dn, fit.twin.noise_ink_dn, "DN");
   PrintRow("edge 10-90", fit.photo.edge_width_px, fit.twin.edge_width_px, "px");
+}
+
+void RunCameraFit(const CameraFitCliOptions& cli) {
+  CameraFitOptions options;
+  options.iterations = cli.iterations;
+  options.noise_seed = cli.seed;
+  options.fit_board_shape = !cli.flat_board;
+  options.CheckUserOptions();
+  const CameraIntrinsics camera = LoadCameraFile(cli.camera);
+  camera.Check(cli.camera);
+  BoardDetector board = LoadBoardDetector(cli.detector_config);
+  const std::vector<BoardPhoto> photos = LoadPhotos(cli, camera, board);
+  const CameraFitSummary fit = FitCameraModel(photos, board.layout, options);
+  const nlohmann::json fit_json = FitJson(cli, options, fit);
+  // JSON is YAML: the `fit:` section is one flow mapping the loader skips.
+  const std::string text = "# ringsim camera fit: a camera model for scenes (`camera_model: " +
+                           cli.out + "`), scene/camera_model.h\n" +
+                           CameraModelToYaml(fit.model) + BoardShapeToYaml(fit.board.shape) +
+                           "fit: " + fit_json.dump() + "\n";
+  WriteFileAtomic(cli.out, text);
+
+  PrintFit(cli, options, fit);
 }
 
 }  // namespace
