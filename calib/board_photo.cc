@@ -37,7 +37,7 @@ BoardPhoto LoadBoardPhoto(const std::string& path, const CameraIntrinsics& camer
   BoardPhoto photo;
   photo.path = path;
   const ImageHeader header = ReadImageHeader(data, bytes.size(), path);
-  CheckImageBytes(header, data, bytes.size(), ImageLimits(), path);  // one-line errors (issue 16)
+  CheckImageBytes(header, data, bytes.size(), ImageLimits(), path);  // one-line errors, not a decoder's
   photo.image = DecodeGreyPngOrJpeg(data, bytes.size(), header, path, /*keep_16bit=*/false).grey8;
   if (photo.image.width() != camera.width || photo.image.height() != camera.height) {
     throw Error(path, "", "image is " + std::to_string(photo.image.width()) + "x" +

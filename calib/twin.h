@@ -53,7 +53,7 @@ struct TwinJudgement {
   double paper_level_diff_dn = 0, ink_level_diff_dn = 0;  // median |twin - photo|
   double corner_rms_ratio = 0;                         // median twin / photo
   bool held_out = false;               // true: judged on photos the fit did not see
-  // Issue 13: ratios in [0.8, 1.25] for noise and width, levels within 10 DN, RMS within 2x.
+  // The twins' targets: ratios in [0.8, 1.25] for noise and width, levels within 10 DN, RMS within 2x.
   bool noise_ok = false, width_ok = false, levels_ok = false, rms_ok = false;
 };
 TwinJudgement JudgeTwins(const std::vector<TwinResult>& results);

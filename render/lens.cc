@@ -17,7 +17,7 @@ namespace {
 
 // sin and cos of x in [-pi/4, pi/4] by their Taylor series to x^15 and x^16 (the first
 // omitted terms are below 5e-17 there: within an ulp or two of std::sin and std::cos, at a
-// fraction of glibc's sincos, which was 6 % of the physical sweep's CPU; issue 14).
+// fraction of glibc's sincos; docs/performance.md has the share it took).
 void SinCosQuarter(double x, double* s, double* c) {
   const double x2 = x * x;
   *s = x * (1 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +

@@ -82,7 +82,7 @@ ThinLensRayGenerator::ThinLensRayGenerator(const CameraIntrinsics& camera,
 bool ThinLensRayGenerator::Generate(const PixelSample& sample, CameraRay* ray) const {
   // ThinLensRay (render/lens.h) of the pinhole ray through the normalised point n, written
   // out: the focus point of direction (n, 1) is (n, 1) s, no need to normalise it first
-  // (the rays agree with ThinLensRay's to a few ulps; a fifth less work per ray, issue 14).
+  // (the rays agree with ThinLensRay's to a few ulps, for less work per ray).
   const auto n = camera_.Unproject(sample.position_px, valid_radius_);
   if (!n) return false;
   const double s = optics_.focus_distance_m;

@@ -17,7 +17,7 @@
 // the image is split. Poisson draws are exact (std::poisson_distribution) up to a mean of
 // kExactPoissonMaxMean electrons, a rounded normal N(mu, mu) above (its error in any moment
 // the tests measure is far below the shot noise itself). The temporal noise's normals come
-// from a ziggurat generator (exact in distribution); before issue 14 they came from
+// from a ziggurat generator (exact in distribution); they used to come from
 // Box-Muller on the same per-pixel streams, so frames (and every result published before
 // then) differ from today's in their noise values, not in their statistics. The fixed
 // patterns still use Box-Muller: a camera unit keeps its P and D.

@@ -18,7 +18,7 @@ Eigen::Vector3d ToVector3(const std::vector<double>& v) { return {v[0], v[1], v[
 Rigid3d CheckedPose(const ConfigNode& node, const std::string& rvec_key, const Eigen::Vector3d& rvec,
                     const Eigen::Vector3d& translation_m) {
   // Finite is not enough: rvec_rad [1e308, 0, 0] has an infinite norm and wrote a label
-  // with a null rotation (issue 16). Any rotation is within 2 pi; these bounds only keep
+  // with a null rotation. Any rotation is within 2 pi; these bounds only keep
   // the arithmetic finite and exact enough.
   if (!(rvec.cwiseAbs().maxCoeff() <= kMaxRvecComponent)) {
     throw node.MakeError(rvec_key, "components must be within +-1000 rad (57296 deg)");

@@ -1,4 +1,4 @@
-// The lab's error sources (issue 13 item 3): what a real lab adds to an ideal render, each one
+// The lab's error sources: what a real lab adds to an ideal render, each one
 // a sub-section of an experiment's `lab:` key (validate/experiment.h), each OFF unless its
 // sub-section is present, so an experiment without `lab:` renders and measures exactly as
 // before. docs/lab.md gives each default value with its source.

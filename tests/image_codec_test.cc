@@ -1,5 +1,5 @@
-// render/image_codec.h (libpng / libjpeg directly, issue 14: the ringsim binary no longer
-// links OpenCV's imgcodecs) against OpenCV's own codecs, which this test still links: PNG
+// render/image_codec.h (libpng / libjpeg directly: the ringsim binary does not link
+// OpenCV's imgcodecs) against OpenCV's own codecs, which this test still links: PNG
 // 8/16-bit grey and colour (with palette and alpha), JPEG grey and colour at several
 // qualities, decoded as cv::imdecode decodes them; grey JPEG encoded to the bytes of
 // cv::imencode; corrupt data gives one Error line.

@@ -1,4 +1,4 @@
-// The code-book study's report section (validate/report.h RingCodeBookMarkdown, issue 17) and
+// The code-book study's report section (validate/report.h RingCodeBookMarkdown) and
 // the frames.csv columns it reads (decoded_id, ring_t): the confusion matrix counts what the
 // rows say, and the capacity follows the measured noise.
 #include <gmock/gmock.h>

@@ -1,7 +1,7 @@
 // The ring code book (core/marker_geometry.h RingCodeBookT) against the measured decode
 // noise: every id rendered over distance, tilt, roll and sensor noise must decode to itself,
 // with |t - t_id| well inside the decoder's tolerance, and a marker printed with t between two
-// ids must be rejected, never rounded to either (issue 17). Prints the measured t errors. The
+// ids must be rejected, never rounded to either. Prints the measured t errors. The
 // figures the default code book's size was chosen from are the physical-camera study
 // configs/experiments/ring_code_book.yaml (docs/results/ring_code_book/report.md).
 #include <gtest/gtest.h>

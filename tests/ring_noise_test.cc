@@ -1,4 +1,4 @@
-// The benchmark floor on centre noise (issue 4): with Gaussian grey-level noise of known
+// The benchmark floor on centre noise: with Gaussian grey-level noise of known
 // sigma, the RMS scatter of each ring centre over seeded trials is within 1.5x the bound
 // 2 sigma_edge / sqrt(N), N the edge points the detector used for that ring
 // (RingDetectionDebug::edge_points) and sigma_edge = sigma_grey / |gradient| the
@@ -96,7 +96,7 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   RingDetectorOptions pencil = options;
   pencil.pose_corrected_centres = false;
   // Without step 8's id check the decoder's own tolerance is the only one: the five-id book
-  // with its 0.03 (these frames show id 0), as before issue 17 narrowed the default's.
+  // with its 0.03 (these frames show id 0), wider than the default 17-id book's.
   pencil.decode.code_book_size = 5;
   pencil.decode.max_t_error = 0.03;
   pencil.decode.candidate_t_error = 0;

@@ -1,4 +1,4 @@
-// The ring detector on images with no ring marker (issue 12): real photographs of the photo
+// The ring detector on images with no ring marker: real photographs of the photo
 // set (tests/photos/manifest.yaml, from Debian packages; tests/photos/README.md) and two
 // synthetic clutter images made here, a grid of annuli and uniform noise. Both presets must
 // report no ring marker on any photograph, the default preset none on the synthetic images

@@ -1,6 +1,6 @@
 // `ringsim camera fit` and `ringsim twin` end to end on real photographs: OpenCV's
 // left01-14.jpg (opencv-doc) with their own calibration (left_intrinsics.yml). The model is
-// fitted on five photos and judged on the eight it did not see (bright and dark ones), against issue 13's targets:
+// fitted on five photos and judged on the eight it did not see (bright and dark ones), against the twins' targets:
 // median twin/photo ratios of noise and edge width in [0.8, 1.25], levels within 10 DN, corner
 // reprojection RMS within 2x (the board shape of step 9 fitted on the five, rendered in the
 // twins). Bad input gives one error line and writes nothing.

@@ -1,4 +1,4 @@
-// Issue 14 item 3: the typed data between render/ and validate/ (FrameTruth, PaperMetricValue,
+// The typed data between render/ and validate/ (FrameTruth, PaperMetricValue,
 // the frame plan's camera index) changed no byte a sweep writes. Two small sweeps run here in
 // process and their labels, frames.csv, summary.json, report.md and report.html are compared
 // with the files main's binary wrote before the change (tests/golden/typed_io/README.md says

@@ -1,4 +1,4 @@
-# The error budget (issue 13 item 5): the lab preset's sources (configs/lab/paper_lab.yaml),
+# The error budget: the lab preset's sources (configs/lab/paper_lab.yaml),
 # all on, each alone off and each alone on, beside the ideal lab, on the paper's 2048 x 2048
 # camera with its optics and sensor (scenes/paper_2048_physical.yaml). Ring, AprilTag and
 # ArUco (90 mm) share one board carried with the paper's arm repeatability (0.03 mm,

@@ -1,4 +1,4 @@
-# Issue 17: how many ring ids the cross ratio can carry. The 17 ids that the default preset
+# How many ring ids the cross ratio can carry. The 17 ids that the default preset
 # decodes (core/marker_geometry.h RingCodeBookT ids 0-16: t = 0.50-0.82 every 0.02, a grid
 # four times finer than the first five ids' 0.08) are rendered under the conditions a user
 # meets, and the ring detector's decoded t (frames.csv `ring_t`, from the detection's own

@@ -1,4 +1,4 @@
-# The lab preset (issue 13 item 4): every error source of scene/lab.h on, with ONE set of
+# The lab preset: every error source of scene/lab.h on, with ONE set of
 # values for every experiment and every paper camera (configs/cameras/jhsm130bs_*,
 # ts4mcl_180m_25mm), fixed before any comparison with the paper. Where each value comes from,
 # and which have no citation, is in docs/lab.md. An experiment names this file:

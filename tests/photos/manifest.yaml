@@ -1,4 +1,4 @@
-# The photo set of issue 12: real photographs with no ring marker, from Debian packages
+# The photo set: real photographs with no ring marker, from Debian packages
 # (provenance and licences: tests/photos/README.md). Read by tests/ring_photo_test.cc and
 # `ringsim bench --manifest tests/photos/manifest.yaml` (format: validate/photo_set.h).
 # `shows:` lists the marker families an image shows; a detection of any other family on
