@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -11,6 +12,7 @@
 #include "core/file_io.h"
 #include "core/rng.h"
 #include "detector/detector.h"
+#include "validate/command_detector.h"
 
 namespace ringsim {
 namespace {
@@ -55,6 +57,46 @@ void CheckAxisRange(const ConfigNode& sweep, const SweepAxis& axis) {
   }
 }
 
+// A `{name, command, family, timeout_s}` entry: a user's program speaking the protocol of
+// validate/command_detector.h. It runs in the experiment file's folder (the working
+// directory for `--detectors`), so its relative paths mean what they mean beside the file;
+// no word is rewritten.
+ExperimentDetector ParseCommandDetector(const ConfigNode& d, const std::string& config_base,
+                                        const std::vector<std::string>& registry_names) {
+  d.CheckKeys({"name", "command", "family", "timeout_s"});
+  ExperimentDetector ed;
+  ed.name = d.String("name");
+  bool name_ok = !ed.name.empty();
+  for (char c : ed.name) name_ok &= (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+  if (!name_ok) throw d.MakeError("name", "expected [a-z0-9_]+, got '" + ed.name + "'");
+  if (std::find(registry_names.begin(), registry_names.end(), ed.name) != registry_names.end()) {
+    throw d.MakeError("name", "'" + ed.name + "' is a built-in detector's name; give the command its own");
+  }
+  ed.label = ed.name;
+  CommandDetectorOptions options;
+  const ConfigNode command = d.Child("command");
+  if (!command.IsSequence()) {
+    throw d.MakeError("command", "expected a list of words, e.g. [python3, my_detector.py]");
+  }
+  for (const ConfigNode& word : command.Elements()) {
+    if (!word.IsScalar()) throw Error(word.file(), word.key_path(), "expected a word (a string)");
+    options.command.push_back(word.yaml().as<std::string>());
+  }
+  options.family = d.String("family");
+  options.timeout_s = d.Number("timeout_s", 10.0, 0, 86400, /*min_exclusive=*/true);
+  if (!config_base.empty()) {
+    options.working_dir =
+        std::filesystem::absolute(std::filesystem::path(config_base)).parent_path().lexically_normal().string();
+  }
+  options.file = d.file();
+  options.key = d.key_path();
+  options.Check();
+  ed.family = options.family;
+  ed.source = "command: " + options.Words();
+  ed.make = MakeCommandDetectorFactory(options);
+  return ed;
+}
+
 // The entries of a `detectors:` list (the file's, or `--detectors`'), each checked by creating
 // its detector. `config_base`: the file `config:` paths are relative to ("" for the working
 // directory).
@@ -64,6 +106,15 @@ std::vector<ExperimentDetector> ParseDetectors(const ConfigNode& list, const std
   const auto names = DetectorNames();
   for (const ConfigNode& d : list.Elements()) {
     ExperimentDetector ed;
+    if (d.IsMap() && d.Has("command")) {
+      out.push_back(ParseCommandDetector(d, config_base, names));
+      for (size_t i = 0; i + 1 < out.size(); ++i) {
+        if (out[i].label == out.back().label) {
+          throw Error(d.file(), d.key_path(), "label '" + out.back().label + "' used twice");
+        }
+      }
+      continue;
+    }
     if (d.IsScalar()) {
       // `ring_paper` as `--detector` spells it; old spellings (ring-paper, ring:paper) warn.
       const DetectorSpec spec = ParseDetectorSpec(d.yaml().as<std::string>(), d.file(), d.key_path(), warnings);
@@ -445,6 +496,12 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   // the fingerprint it had before overrides existed, so its folders still resume and merge.
   std::string extra = std::to_string(e.seed);
   for (const std::string& o : e.overrides) extra += "\n" + o;
+  // A user's detector joins by what it is (its command words and family), so a changed
+  // command is not resumed as the same sweep, whichever list (the file's or --detectors')
+  // named it.
+  for (const ExperimentDetector& d : e.detectors) {
+    if (!d.BuiltIn()) extra += "\ndetector " + d.label + " family " + d.Family() + " " + d.source;
+  }
   e.fingerprint = FingerprintFiles(recorder.paths(), extra);
   return e;
 }
