@@ -224,6 +224,12 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
 
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& names,
                               const std::string& out_dir, const PipelineOptions& options) {
+  return RunDatasetValidation(dataset_dir, names, {}, out_dir, options);
+}
+
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& names,
+                              std::vector<ExperimentDetector> user_detectors, const std::string& out_dir,
+                              const PipelineOptions& options) {
   const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
   std::vector<ExperimentDetector> detectors;
   for (const auto& n : names) {
@@ -259,14 +265,34 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   // written (issue 16: a bad label used to fail mid-run and leave both behind). The labels'
   // bytes go into the fingerprint, so an edited label is not resumed as if unchanged.
   std::set<std::string> label_files;
+  std::set<std::string> families;  // of the dataset's markers
   {
     const FileReadRecorder recorder;
     for (const auto& l : labels) {
       const FrameTruth label = LoadFrameTruth(l);
+      for (const auto& m : label.markers) families.insert(m.family);
       const std::string image_path = (std::filesystem::path(l).parent_path() / label.image).string();
       CheckImageSize(CheckImageFile(image_path), label.camera.width, label.camera.height, image_path, l);
     }
     label_files = recorder.paths();
+  }
+  std::string user_list;
+  for (ExperimentDetector& d : user_detectors) {
+    RINGSIM_CHECK(!d.BuiltIn());
+    if (d.label.empty()) d.label = d.name;
+    for (const auto& other : detectors) {
+      if (other.label == d.label) throw Error("", "detectors", "'" + d.label + "' given twice");
+    }
+    if (d.family.empty()) {
+      if (families.size() != 1) {
+        throw Error("", "detectors." + d.label,
+                    "the dataset's markers are of " + std::to_string(families.size()) +
+                        " families: give this detector's family");
+      }
+      d.family = *families.begin();
+    }
+    user_list += d.label + " family " + d.Family() + " " + d.source + "\n";
+    detectors.push_back(d);
   }
   std::map<int64_t, std::string> label_of;
   for (size_t i = 0; i < labels.size(); ++i) label_of[frames[i]] = labels[i];
@@ -283,6 +309,11 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
                      {"detectors", detector_list},
                      {"labels", labels.size()},
                      {"hash", FingerprintFiles(label_files, detector_list)}};
+  // Only when there are any, so sweep.json of a validation by built-ins is unchanged.
+  if (!user_list.empty()) {
+    run.fingerprint["user_detectors"] = user_list;
+    run.fingerprint["hash"] = FingerprintFiles(label_files, detector_list + "\n" + user_list);
+  }
   RowOptions row_options;
   auto factory = [&](int worker) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>(worker);
@@ -297,7 +328,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
           FrameRow r;
           r.frame = frame;
           r.detector = d.label;
-          r.family = d.name;
+          r.family = d.Family();
           r.group = "missing";
           r.sweep = v;
           rows.push_back(r);

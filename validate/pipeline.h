@@ -28,6 +28,12 @@ RunStats RunExperiment(const Experiment& experiment, const std::string& out_dir,
 // label's NNNNNN.
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& detectors,
                               const std::string& out_dir, const PipelineOptions& options);
+// The same with a user's detectors (ExperimentDetector::make set) after the named ones. A
+// user detector whose `family` is "" takes the family of the dataset's markers when they all
+// have one (Error otherwise). Their labels, families and sources join the fingerprint.
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& detectors,
+                              std::vector<ExperimentDetector> user_detectors, const std::string& out_dir,
+                              const PipelineOptions& options);
 
 // Reads out_dir/frames.csv, writes summary.json (and the report when asked).
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
