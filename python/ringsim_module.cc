@@ -8,7 +8,11 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <cstring>
+#include <memory>
+#include <set>
+#include <tuple>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -20,10 +24,12 @@
 #include "core/error.h"
 #include "core/image.h"
 #include "core/json_io.h"
+#include "core/json_reader.h"
 #include "core/rng.h"
 #include "detector/detection_json.h"
 #include "detector/detector.h"
 #include "render/frame_job.h"
+#include "render/frame_truth.h"
 #include "scene/scene.h"
 #include "validate/experiment.h"
 #include "validate/frame_label.h"
@@ -143,6 +149,205 @@ std::pair<std::string, std::vector<std::string>> Sweep(const std::string& config
   return {LoadJsonFile(SummaryPath(out_dir)).dump(), experiment.warnings};
 }
 
+// ---------------------------------------------------------------------------------------
+// A user's detector as a Python callable (DESIGN §10): fn(image, camera, **extras) -> a
+// list of detection dicts, checked by DetectionsFromJson as every route's detections are.
+
+// A callable as the package hands it over: ringsim/__init__.py has looked up which of the
+// extras (size_m, frame, family) fn takes.
+struct PythonDetectorSpec {
+  std::string label;
+  py::handle fn;                     // borrowed: the caller's dict keeps it alive for the call
+  std::string family;                // "" : the markers' only family
+  std::vector<std::string> extras;   // keyword arguments fn accepts
+  std::string source;                // "python: module.qualname", for the report and fingerprint
+};
+
+// Calls fn with the GIL held, only for the call and the conversion of its result; the rest
+// of the sweep runs without it. Holds no Python reference of its own, so it may be destroyed
+// on a worker thread without the GIL.
+class PythonFrameDetector : public FrameDetector {
+ public:
+  explicit PythonFrameDetector(PythonDetectorSpec spec) : spec_(std::move(spec)) {}
+
+  std::vector<MarkerDetection> Detect(const FrameInput& input) override {
+    RINGSIM_CHECK(input.image != nullptr && input.camera != nullptr);
+    const std::string where = "frame " + std::to_string(input.frame) + ": python detector '" + spec_.label + "'";
+    const std::string camera_text = CameraToJson(*input.camera).dump();
+    std::string text;
+    std::string failure;  // "raised ..." or "returned ..."
+    {
+      py::gil_scoped_acquire gil;
+      // The exception's type and message, without the traceback: one line, as every error.
+      auto describe = [](py::error_already_set& e) {
+        return py::str(e.type().attr("__name__")).cast<std::string>() + ": " + py::str(e.value()).cast<std::string>();
+      };
+      py::object result;
+      try {
+        const ImageU8& grey = *input.image;
+        py::array_t<uint8_t> image({grey.height(), grey.width()});
+        std::memcpy(image.mutable_data(), grey.data(), grey.size());
+        const py::module_ json = py::module_::import("json");
+        py::dict kwargs;
+        for (const std::string& extra : spec_.extras) {
+          if (extra == "size_m") kwargs["size_m"] = input.size_m;
+          if (extra == "frame") kwargs["frame"] = input.frame;
+          if (extra == "family") kwargs["family"] = spec_.family;
+        }
+        result = spec_.fn(image, json.attr("loads")(camera_text), **kwargs);
+      } catch (py::error_already_set& e) {
+        failure = "raised " + describe(e);
+      }
+      if (failure.empty()) {
+        try {
+          // numpy numbers and arrays are written as their Python values (tolist); NaN and
+          // infinities are refused here, as JSON has none.
+          const py::cpp_function to_plain([](py::object value) -> py::object {
+            if (py::hasattr(value, "tolist")) return value.attr("tolist")();
+            throw py::type_error("a " + py::str(value.get_type().attr("__name__")).cast<std::string>() +
+                                 " is no JSON value");
+          });
+          const py::module_ json = py::module_::import("json");
+          text = json.attr("dumps")(result, py::arg("default") = to_plain, py::arg("allow_nan") = false)
+                     .cast<std::string>();
+        } catch (py::error_already_set& e) {
+          failure = "returned what is no list of detection dicts (" + describe(e) + ")";
+        }
+      }
+      result = py::object();  // released while the GIL is held
+    }
+    if (!failure.empty()) {
+      for (char& c : failure) {
+        if (c == '\n') c = ' ';
+      }
+      throw Error("", "detectors." + spec_.label, where + " " + failure);
+    }
+    const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (j.is_discarded() || !j.is_array()) {
+      const std::string shown = text.size() > 120 ? text.substr(0, 120) + "..." : text;
+      throw Error("", "detectors." + spec_.label, where + " returned " + shown + ", expected a list of detection dicts");
+    }
+    std::vector<MarkerDetection> detections;
+    try {
+      detections = DetectionsFromJson(JsonNode(j, "", "detections"));
+    } catch (const Error& err) {
+      throw Error("", "detectors." + spec_.label, where + " returned an invalid detection: " + err.what());
+    }
+    for (size_t i = 0; i < detections.size(); ++i) {
+      if (detections[i].family != spec_.family) {
+        throw Error("", "detectors." + spec_.label,
+                    where + " returned a detection of family '" + detections[i].family + "' (detections[" +
+                        std::to_string(i) + "]); this detector's family is '" + spec_.family + "'");
+      }
+    }
+    return detections;
+  }
+
+ private:
+  PythonDetectorSpec spec_;
+};
+
+using PythonDetectorTuple = std::tuple<std::string, py::object, std::string, std::vector<std::string>, std::string>;
+
+// The package's tuples (label, fn, family, extras, source) as specs; call with the GIL held.
+std::vector<PythonDetectorSpec> PythonSpecs(const std::vector<PythonDetectorTuple>& tuples) {
+  std::vector<PythonDetectorSpec> specs;
+  const std::vector<std::string> registry = DetectorNames();
+  for (const auto& [label, fn, family, extras, source] : tuples) {
+    bool ok = !label.empty();
+    for (char c : label) ok &= (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+    if (!ok) throw Error("", "detectors", "a detector's name must be [a-z0-9_]+, got '" + label + "'");
+    if (std::find(registry.begin(), registry.end(), label) != registry.end()) {
+      throw Error("", "detectors." + label, "'" + label + "' is a built-in detector's name; give yours its own");
+    }
+    if (!py::isinstance<py::function>(fn) && !py::hasattr(fn, "__call__")) {
+      throw Error("", "detectors." + label, "expected a callable fn(image, camera)");
+    }
+    specs.push_back({label, fn, family, extras, source});
+  }
+  return specs;
+}
+
+// The user detectors of `specs` as ExperimentDetectors; a spec without a family takes the
+// only family of `families` (the markers').
+std::vector<ExperimentDetector> PythonExperimentDetectors(const std::vector<PythonDetectorSpec>& specs,
+                                                          const std::set<std::string>& families) {
+  std::vector<ExperimentDetector> out;
+  for (PythonDetectorSpec spec : specs) {
+    if (spec.family.empty() && !families.empty()) {
+      if (families.size() != 1) {
+        throw Error("", "detectors." + spec.label,
+                    "the markers are of " + std::to_string(families.size()) +
+                        " families: give {\"fn\": fn, \"family\": ...}");
+      }
+      spec.family = *families.begin();
+    }
+    ExperimentDetector d;
+    d.name = spec.label;
+    d.label = spec.label;
+    d.family = spec.family;
+    d.source = spec.source;
+    d.make = [spec](int /*worker*/) -> std::unique_ptr<FrameDetector> {
+      return std::make_unique<PythonFrameDetector>(spec);
+    };
+    out.push_back(std::move(d));
+  }
+  return out;
+}
+
+// Sweep with the user's callables added after the experiment's detectors.
+std::pair<std::string, std::vector<std::string>> SweepWithDetectors(
+    const std::string& config, const std::string& out_dir, int threads,
+    const std::vector<PythonDetectorTuple>& detectors) {
+  const std::vector<PythonDetectorSpec> specs = PythonSpecs(detectors);
+  py::gil_scoped_release release;
+  Experiment experiment = LoadExperiment(config);
+  std::set<std::string> families;
+  for (const auto& m : experiment.markers) families.insert(m.spec.family);
+  std::string extra;
+  for (ExperimentDetector& d : PythonExperimentDetectors(specs, families)) {
+    for (const auto& other : experiment.detectors) {
+      if (other.label == d.label) throw Error(config, "detectors", "'" + d.label + "' is also in the experiment");
+    }
+    extra += "\ndetector " + d.label + " family " + d.Family() + " " + d.source;
+    experiment.detectors.push_back(std::move(d));
+  }
+  // The callables join the fingerprint (as a command's words do), so a sweep run with other
+  // detectors is not resumed as this one.
+  if (!extra.empty()) experiment.fingerprint = FingerprintFiles({}, experiment.fingerprint + extra);
+  PipelineOptions options;
+  options.threads = threads;
+  options.progress = ProgressMode::kNone;
+  RunExperiment(experiment, out_dir, options);
+  return {LoadJsonFile(SummaryPath(out_dir)).dump(), experiment.warnings};
+}
+
+// Validates a labelled dataset (as `ringsim validate`) with built-in detectors by name and
+// the user's callables; returns summary.json's text.
+std::string Validate(const std::string& dataset_dir, const std::string& out_dir,
+                     const std::vector<std::string>& names, const std::vector<PythonDetectorTuple>& detectors,
+                     int threads) {
+  const std::vector<PythonDetectorSpec> specs = PythonSpecs(detectors);
+  py::gil_scoped_release release;
+  if (names.empty() && specs.empty()) throw Error("", "detectors", "give at least one detector");
+  std::vector<std::string> labels;
+  for (const auto& n : names) labels.push_back(ParseDetectorSpec(n, "", "detectors", nullptr).label);
+  PipelineOptions options;
+  options.threads = threads;
+  options.progress = ProgressMode::kNone;
+  // A family-less callable looks for the dataset's only family (RunDatasetValidation reads
+  // and checks every label again, with the messages of `ringsim validate`).
+  std::set<std::string> families;
+  if (std::any_of(specs.begin(), specs.end(), [](const PythonDetectorSpec& s) { return s.family.empty(); })) {
+    for (const std::string& path : ListFrameLabels(dataset_dir)) {
+      for (const TruthMarker& m : LoadFrameTruth(path).markers) families.insert(m.family);
+    }
+    if (families.empty()) families.insert("");  // no markers: RunDatasetValidation says so
+  }
+  RunDatasetValidation(dataset_dir, labels, PythonExperimentDetectors(specs, families), out_dir, options);
+  return LoadJsonFile(SummaryPath(out_dir)).dump();
+}
+
 // An image file as stored: 8- or 16-bit grey.
 py::object ReadImage(const std::string& path) {
   const cv::Mat m = cv::imread(path, cv::IMREAD_UNCHANGED | cv::IMREAD_IGNORE_ORIENTATION);
@@ -171,6 +376,10 @@ PYBIND11_MODULE(_ringsim, m) {
         py::arg("detector"), py::arg("size_mm"), py::arg("preset"), py::arg("options"),
         py::arg("options_is_path"));
   m.def("sweep", &ringsim::Sweep, py::arg("config"), py::arg("out"), py::arg("threads"));
+  m.def("sweep_with_detectors", &ringsim::SweepWithDetectors, py::arg("config"), py::arg("out"),
+        py::arg("threads"), py::arg("detectors"));
+  m.def("validate", &ringsim::Validate, py::arg("dataset"), py::arg("out"), py::arg("names"),
+        py::arg("detectors"), py::arg("threads"));
   m.def("read_image", &ringsim::ReadImage, py::arg("path"));
   m.def("list_frame_labels", &ringsim::ListFrameLabels, py::arg("dir"));
   m.def("detector_names", &ringsim::DetectorNames);
