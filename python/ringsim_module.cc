@@ -9,8 +9,10 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <set>
 #include <tuple>
 #include <nlohmann/json.hpp>
@@ -194,7 +196,10 @@ class PythonFrameDetector : public FrameDetector {
           if (extra == "frame") kwargs["frame"] = input.frame;
           if (extra == "family") kwargs["family"] = spec_.family;
         }
-        result = spec_.fn(image, json.attr("loads")(camera_text), **kwargs);
+        const py::object camera = json.attr("loads")(camera_text);
+        const auto t0 = std::chrono::steady_clock::now();
+        result = spec_.fn(image, camera, **kwargs);
+        last_time_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       } catch (py::error_already_set& e) {
         failure = "raised " + describe(e);
       }
@@ -243,8 +248,12 @@ class PythonFrameDetector : public FrameDetector {
     return detections;
   }
 
+  // The time fn took, ms: without the wait for the GIL, which another worker's fn may hold.
+  std::optional<double> LastTimeMs() const override { return last_time_ms_; }
+
  private:
   PythonDetectorSpec spec_;
+  std::optional<double> last_time_ms_;
 };
 
 using PythonDetectorTuple = std::tuple<std::string, py::object, std::string, std::vector<std::string>, std::string>;

@@ -4,6 +4,7 @@
 // the experiment's `{name, command, family, timeout_s}` entry.
 #include "validate/command_detector.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -149,6 +150,22 @@ TEST(CommandDetector, SavedImagePathIsSentAbsolute) {
   const auto detections = detector.Detect(f.input);
   ASSERT_EQ(detections.size(), 1u);
   EXPECT_EQ(detections[0].keypoints[0].name, dir + "/frame.png");
+}
+
+TEST(CommandDetector, TheCommandInheritsNoOtherDescriptor) {
+  // A descriptor the process opened without O_CLOEXEC (as a lock or an output file may be).
+  const int fd = ::open("/dev/null", O_RDONLY);
+  ASSERT_GE(fd, 3);
+  CommandDetectorOptions o;
+  o.command = {"python3", "-c",
+               "import json, os, sys\nfor l in sys.stdin:\n try:\n  os.fstat(" + std::to_string(fd) +
+                   ")\n  print(json.dumps({'error': 'inherited'}), flush=True)\n except OSError:\n"
+                   "  print(json.dumps({'detections': []}), flush=True)"};
+  o.family = "aruco";
+  CommandDetector detector(o);
+  Frame f(0);
+  EXPECT_EQ(ErrorOf([&] { detector.Detect(f.input); }), "<no error>");
+  ::close(fd);
 }
 
 TEST(CommandDetector, ExitingAtOnceStopsWithItsStatusAndStderr) {

@@ -181,6 +181,9 @@ void CommandDetector::Start(int64_t frame) {
   const std::string stderr_path = temp_dir_ + "/stderr.txt";
   posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, stderr_path.c_str(),
                                    O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  // No other descriptor of ringsim's (frames.csv, the folder lock, other workers' files)
+  // reaches the command.
+  posix_spawn_file_actions_addclosefrom_np(&actions, STDERR_FILENO + 1);
   if (!options_.working_dir.empty()) {
     posix_spawn_file_actions_addchdir_np(&actions, options_.working_dir.c_str());
   }

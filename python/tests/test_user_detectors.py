@@ -245,3 +245,17 @@ def test_bad_detector_entries_are_refused_before_any_frame(tmp_path):
     with pytest.raises(ringsim.Error, match=r"\[a-z0-9_\]\+"):
         ringsim.sweep(config, out, detectors={"My Detector": example.detect})
     assert not os.path.exists(os.path.join(out, "frames.csv"))
+
+
+def test_command_line_sweep_with_a_dying_command_exits_2_with_one_line(tmp_path):
+    # The command's script path is relative: the command runs in the experiment's folder.
+    (tmp_path / "dies.py").write_text("import sys\nsys.stdin.readline()\nprint('model missing', file=sys.stderr)\nsys.exit(5)\n")
+    entry = {"name": "dies", "command": [sys.executable, "dies.py"], "family": "aruco", "timeout_s": 60}
+    config = write_experiment(str(tmp_path), [entry], save_images=False)
+    result = subprocess.run([BINARY, "sweep", "--config", config, "--out", str(tmp_path / "out")],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 2
+    lines = [l for l in result.stderr.splitlines() if "error" in l]
+    assert len(lines) == 1, result.stderr
+    assert config + ":detectors[0]: frame " in lines[0] and f"command '{sys.executable} dies.py'" in lines[0]
+    assert "exited with status 5" in lines[0] and "model missing" in lines[0], lines[0]
