@@ -13,6 +13,7 @@ void AddBenchCommand(CLI::App& app);
 void AddArmCommand(CLI::App& app);
 void AddSweepCommand(CLI::App& app);
 void AddValidateCommand(CLI::App& app);
+void AddGateCommand(CLI::App& app);
 void AddMergeCommand(CLI::App& app);
 void AddExportCommand(CLI::App& app);
 void AddTable11Command(CLI::App& app);  // in cmd_merge.cc

@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   ringsim::tools::AddArmCommand(app);
   ringsim::tools::AddSweepCommand(app);
   ringsim::tools::AddValidateCommand(app);
+  ringsim::tools::AddGateCommand(app);
   ringsim::tools::AddMergeCommand(app);
   ringsim::tools::AddExportCommand(app);
   ringsim::tools::AddTable11Command(app);
