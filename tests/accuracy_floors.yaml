@@ -1,4 +1,5 @@
-# Floors of the accuracy CI (tests/accuracy_sweep_test.cc, `ctest -L accuracy`): the seeded
+# Floors of the accuracy CI (tests/accuracy_sweep_test.cc, `ctest -L accuracy`, and
+# `ringsim gate --floors tests/accuracy_floors.yaml`; validate/gate.h has every key): the seeded
 # sweep configs/experiments/accuracy_ci.yaml must stay within every line below. A change that
 # makes a detector worse than a floor fails CI. Floors sit about 2-4x above what the detectors
 # reached when the floor was set (ideal optics and sensor), so noise-free renders pass with
