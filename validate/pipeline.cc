@@ -158,9 +158,13 @@ void AddSweepKeys(const Experiment& e, const FramePlan& plan, const std::vector<
 }
 
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
-                  const std::string& experiment_file) {
+                  const std::string& experiment_file, const std::map<std::string, std::string>& sources) {
   const auto rows = ReadFramesCsv(FramesCsvPath(out_dir));
-  const Summary summary = ComputeSummary(rows, info);
+  Summary summary = ComputeSummary(rows, info);
+  for (const auto& [label, source] : sources) {
+    auto it = summary.detectors.find(label);
+    if (it != summary.detectors.end()) it->second.source = source;
+  }
   WriteFileAtomic(SummaryPath(out_dir), SummaryJsonText(summary));
   if (write_report) WriteReport(out_dir, summary, experiment_file);
 }
@@ -222,25 +226,37 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
   return stats;
 }
 
+ExperimentDetector DatasetDetector(const std::string& label) {
+  ExperimentDetector d;
+  // `ringsim validate` has read the list (and warned of old spellings) already.
+  const DetectorSpec spec = ParseDetectorSpec(label, "", "--detector", nullptr);
+  d.name = spec.name;
+  d.preset = spec.preset;
+  d.label = spec.label;
+  DetectorRequest request;
+  request.name = d.name;
+  request.preset = d.preset;
+  CreateDetector(request);
+  return d;
+}
+
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& names,
                               const std::string& out_dir, const PipelineOptions& options) {
-  const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
   std::vector<ExperimentDetector> detectors;
-  for (const auto& n : names) {
-    ExperimentDetector d;
-    // `ringsim validate` has read the list (and warned of old spellings) already.
-    const DetectorSpec spec = ParseDetectorSpec(n, "", "--detector", nullptr);
-    d.name = spec.name;
-    d.preset = spec.preset;
-    d.label = spec.label;
-    for (const auto& other : detectors) {
-      if (other.label == d.label) throw Error("", "--detector", "'" + d.label + "' given twice");
+  for (const auto& n : names) detectors.push_back(DatasetDetector(n));
+  return RunDatasetValidation(dataset_dir, detectors, out_dir, options);
+}
+
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
+                              const std::string& out_dir, const PipelineOptions& options,
+                              const std::set<std::string>& input_files) {
+  const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
+  for (size_t i = 0; i < detectors.size(); ++i) {
+    for (size_t k = 0; k < i; ++k) {
+      if (detectors[k].label == detectors[i].label) {
+        throw Error("", detectors[i].BuiltIn() ? "--detector" : "--name", "'" + detectors[i].label + "' given twice");
+      }
     }
-    DetectorRequest request;
-    request.name = d.name;
-    request.preset = d.preset;
-    CreateDetector(request);
-    detectors.push_back(d);
   }
   // Frame index from the label's name; the dataset's labels must be distinct numbers, and the
   // numbering may not leave so wide a gap that the gap rows dwarf the frames.
@@ -277,12 +293,15 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   run.threads = options.threads;
   run.progress = options.progress;
   run.stop_after_frames = options.stop_after_frames;
+  // A user's detector enters with its source (its files' bytes are hashed below).
   std::string detector_list;
-  for (const auto& n : names) detector_list += n + ",";
+  for (const auto& d : detectors) detector_list += d.label + (d.source.empty() ? "" : " <" + d.source + ">") + ",";
+  std::set<std::string> hashed = label_files;
+  for (const std::string& f : input_files) hashed.insert(std::filesystem::absolute(f).lexically_normal().string());
   run.fingerprint = {{"dataset", std::filesystem::absolute(dataset_dir).lexically_normal().string()},
                      {"detectors", detector_list},
                      {"labels", labels.size()},
-                     {"hash", FingerprintFiles(label_files, detector_list)}};
+                     {"hash", FingerprintFiles(hashed, detector_list)}};
   RowOptions row_options;
   auto factory = [&](int worker) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>(worker);
@@ -297,7 +316,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
           FrameRow r;
           r.frame = frame;
           r.detector = d.label;
-          r.family = d.name;
+          r.family = d.Family();
           r.group = "missing";
           r.sweep = v;
           rows.push_back(r);
@@ -330,7 +349,11 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   const RunStats stats = RunFrames(num_frames, factory, run);
   if (options.stop_after_frames < 0) {
     SummaryInfo info{"dataset", "", 0, static_cast<int64_t>(labels.size()), {}};
-    FinishOutput(out_dir, info, options.write_report, "");
+    std::map<std::string, std::string> sources;
+    for (const auto& d : detectors) {
+      if (!d.source.empty()) sources[d.label] = d.source;
+    }
+    FinishOutput(out_dir, info, options.write_report, "", sources);
   }
   return stats;
 }

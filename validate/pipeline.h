@@ -3,6 +3,8 @@
 // Both write frames.csv and sweep.json through RunFrames, then summary.json and the report.
 #pragma once
 
+#include <map>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -24,14 +26,26 @@ struct PipelineOptions {
 RunStats RunExperiment(const Experiment& experiment, const std::string& out_dir,
                        const PipelineOptions& options);
 
-// `detectors`: labels as ParseDetectorSpec reads them (ring, ring_paper, ...). Frame index = the
-// label's NNNNNN.
+// Validates the detectors on a labelled dataset. `detectors`: built-ins (DatasetDetector) and
+// a user's (RecordedDetector of validate/recorded_detections.h, ...), labels distinct. Frame
+// index = the label's NNNNNN. `input_files`: files beyond the labels whose bytes the
+// fingerprint includes (detection files, exports), so an edited one is not resumed.
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
+                              const std::string& out_dir, const PipelineOptions& options,
+                              const std::set<std::string>& input_files = {});
+// The same with built-in detectors by label (ring, ring_paper, ...).
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& detectors,
                               const std::string& out_dir, const PipelineOptions& options);
 
-// Reads out_dir/frames.csv, writes summary.json (and the report when asked).
+// A built-in detector by its label as ParseDetectorSpec reads it (ring, ring_paper, ...);
+// throws Error("", "--detector", ...) for an unknown one.
+ExperimentDetector DatasetDetector(const std::string& label);
+
+// Reads out_dir/frames.csv, writes summary.json (and the report when asked). `sources`: by
+// detector label, where a user's detector's detections came from (DetectorSummary::source).
 void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool write_report,
-                  const std::string& experiment_file);
+                  const std::string& experiment_file,
+                  const std::map<std::string, std::string>& sources = {});
 
 // The keys a sweep adds to a frame's truth beyond the contract (render/frame_truth.h):
 // experiment, group, sweep (point and axis values), lab_condition, the lab's sources and,

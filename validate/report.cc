@@ -1071,6 +1071,11 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
                                    " (`ringsim sweep` overrides); where the description below disagrees, these count.\n");
     }
   }
+  // A user's detector says where its detections came from, one line under the title.
+  for (const auto& [label, d] : summary.detectors) {
+    const size_t title_end = d.source.empty() ? std::string::npos : md.find('\n');
+    if (title_end != std::string::npos) md.insert(title_end + 1, "\nDetections of `" + label + "`: " + d.source + ".\n");
+  }
   // The render conditions, then the error table with bootstrap intervals (from frames.csv).
   const size_t first_section = md.find("\n## ");
   if (first_section != std::string::npos) {

@@ -487,7 +487,7 @@ bool Eq(const SummaryPoint& a, const SummaryPoint& b) {
   return Eq(a.stats, b.stats) && Eq(a.values, b.values) && a.group == b.group;
 }
 bool Eq(const DetectorSummary& a, const DetectorSummary& b) {
-  return a.family == b.family && Eq(a.overall, b.overall) && Eq(a.points, b.points);
+  return a.family == b.family && a.source == b.source && Eq(a.overall, b.overall) && Eq(a.points, b.points);
 }
 bool Eq(const ErrorBudgetMeanRms& a, const ErrorBudgetMeanRms& b) { return Eq(a.mean, b.mean) && Eq(a.rms, b.rms); }
 bool Eq(const ErrorBudgetCondition& a, const ErrorBudgetCondition& b) {
@@ -625,6 +625,7 @@ nlohmann::json SummaryToJson(const Summary& s) {
   for (const auto& [name, d] : s.detectors) {
     nlohmann::json dj;
     dj["family"] = d.family;
+    if (!d.source.empty()) dj["source"] = d.source;
     dj["overall"] = BucketToJson(d.overall);
     dj["points"] = nlohmann::json::array();
     for (const SummaryPoint& p : d.points) {
@@ -661,6 +662,7 @@ Summary SummaryFromJson(const nlohmann::json& json, const std::string& file) {
     const JsonNode dj = detectors[name];
     DetectorSummary& d = s.detectors[name];
     d.family = dj["family"].String();
+    if (dj.Has("source")) d.source = dj["source"].String();
     d.overall = BucketFrom(dj["overall"]);
     const JsonNode points = dj["points"];
     for (size_t i = 0; i < points.ArraySize(); ++i) {

@@ -20,6 +20,7 @@
 //   over_budget; always computed; summaries written before the column lack it and are read
 //   and written back without it),
 //   ring_shapes (only when the detector reported MarkerDetection::ring_shapes; paper 5.1).
+// "source" (per detector, only for a user's detector): where its detections came from.
 // "overrides" (top level, only when the sweep had any): the command-line replacements of the
 // experiment file's keys, e.g. ["--frames-per-point 10"].
 // Each point also carries "values" (its sweep values) and "group" (of its first row).
@@ -108,6 +109,9 @@ struct SummaryPoint {
 
 struct DetectorSummary {
   std::string family;
+  // A user's detector: where its detections came from ("file: dets.jsonl (ringsim detection
+  // lines)"); "" for the built-ins, and summaries written before the key lack it.
+  std::string source;
   SummaryBucket overall;
   std::vector<SummaryPoint> points;  // by point index
 };
