@@ -39,6 +39,14 @@ add_test(NAME install_consumer
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
 
+# docs/ci.md's CI job as a script (label `ci`, a few seconds): install, render, a user's
+# detector (ringsim detect stands in), validate --detections, gate, and a seeded regression
+# that must fail the gate.
+add_test(NAME user_ci_job
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ci/user_ci_job.sh ${PROJECT_BINARY_DIR}
+                 ${PROJECT_BINARY_DIR}/user_ci_job)
+set_tests_properties(user_ci_job PROPERTIES LABELS ci TIMEOUT 300)
+
 # report.html in a real browser (label `browser`): a small sweep, then headless Chromium's
 # rendered DOM and a screenshot (tests/browser/check_report.py). Needs Debian's chromium
 # (scripts/install_deps.sh); without it the test is not registered.
