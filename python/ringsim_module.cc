@@ -339,8 +339,8 @@ std::string Validate(const std::string& dataset_dir, const std::string& out_dir,
   const std::vector<PythonDetectorSpec> specs = PythonSpecs(detectors);
   py::gil_scoped_release release;
   if (names.empty() && specs.empty()) throw Error("", "detectors", "give at least one detector");
-  std::vector<std::string> labels;
-  for (const auto& n : names) labels.push_back(ParseDetectorSpec(n, "", "detectors", nullptr).label);
+  std::vector<ExperimentDetector> all;
+  for (const auto& n : names) all.push_back(DatasetDetector(ParseDetectorSpec(n, "", "detectors", nullptr).label));
   PipelineOptions options;
   options.threads = threads;
   options.progress = ProgressMode::kNone;
@@ -353,7 +353,8 @@ std::string Validate(const std::string& dataset_dir, const std::string& out_dir,
     }
     if (families.empty()) families.insert("");  // no markers: RunDatasetValidation says so
   }
-  RunDatasetValidation(dataset_dir, labels, PythonExperimentDetectors(specs, families), out_dir, options);
+  for (ExperimentDetector& d : PythonExperimentDetectors(specs, families)) all.push_back(std::move(d));
+  RunDatasetValidation(dataset_dir, all, out_dir, options);
   return LoadJsonFile(SummaryPath(out_dir)).dump();
 }
 
