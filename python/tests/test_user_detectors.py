@@ -218,6 +218,9 @@ def test_exception_in_fn_stops_the_sweep_and_the_same_call_resumes(tmp_path):
     for detector in ("aruco", "mine"):
         assert sorted(by_detector(rows, detector)) == list(range(FRAMES))
     assert len(rows) == 2 * FRAMES
+    # Another callable under the same name is another sweep: the folder is not resumed.
+    with pytest.raises(ringsim.Error, match="fingerprint"):
+        ringsim.sweep(config, out, threads=2, detectors={"mine": example.detect})
 
 
 @pytest.mark.parametrize("result,expected", [
