@@ -10,6 +10,9 @@
 #include "tools/commands.h"
 #include "validate/experiment.h"
 #include "validate/pipeline.h"
+#include "validate/report.h"
+#include "validate/summary.h"
+#include "validate/sweep_runner.h"
 
 namespace ringsim::tools {
 
@@ -73,6 +76,13 @@ void AddSweepCommand(CLI::App& app) {
     if (stats.dropped_rows > 0) {
       std::fprintf(stderr, "ringsim sweep: dropped %zu rows of cut frame records from frames.csv; those frames were redone\n",
                    stats.dropped_rows);
+    }
+    if (options.shard.count == 1) {
+      // The report's answer, on the terminal: the headline as plain text.
+      std::string headline = ReportHeadline(LoadSummaryFile(SummaryPath(args->out)),
+                                            ReadFramesCsv(FramesCsvPath(args->out)));
+      for (size_t at = headline.find("**"); at != std::string::npos; at = headline.find("**")) headline.erase(at, 2);
+      std::fprintf(stderr, "ringsim sweep: %s\n", headline.c_str());
     }
     std::fprintf(stderr, "ringsim sweep: %s: %lld frames in this shard (%lld resumed, %lld new) in %.1f s; %s\n",
                  experiment.name.c_str(), static_cast<long long>(stats.shard_frames),

@@ -1,10 +1,12 @@
 #include "validate/report.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <map>
 #include <functional>
+#include <memory>
 #include <set>
 
 #include "core/config.h"
@@ -13,6 +15,7 @@
 #include "core/json_io.h"
 #include "core/marker_geometry.h"
 #include "core/rng.h"
+#include "validate/experiment.h"
 #include "validate/frame_rows.h"
 #include "validate/summary.h"
 #include "validate/svg_plot.h"
@@ -122,7 +125,10 @@ std::string MarkdownToHtml(const std::string& md, const std::map<std::string, st
   std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ringsim report</title>"
                      "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
                      "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
-                     "padding:3px 8px;text-align:right}th{background:#eee}</style></head><body>\n";
+                     "padding:3px 8px;text-align:right}th{background:#eee}th.group{background:#ddd;text-align:center}"
+                     "p.headline{font-size:1.15em;background:#f4f8fb;border-left:4px solid #0072b2;padding:0.5em 0.8em}"
+                     "table{font-size:0.9em}figure{margin:1em 0}figcaption{font-size:0.9em;color:#333;max-width:640px}"
+                     "</style></head><body>\n";
   auto esc = [](const std::string& s) {
     std::string o;
     for (char c : s) o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
@@ -144,6 +150,7 @@ std::string MarkdownToHtml(const std::string& md, const std::map<std::string, st
     return o;
   };
   size_t pos = 0;
+  std::string pending_groups;  // the column-group header row of the next table
   bool in_table = false, in_list = false;
   int table_row = 0;
   while (pos < md.size()) {
@@ -151,6 +158,25 @@ std::string MarkdownToHtml(const std::string& md, const std::map<std::string, st
     if (end == std::string::npos) end = md.size();
     const std::string line = md.substr(pos, end - pos);
     pos = end + 1;
+    // `<!-- column groups: NAME N, NAME N -->` before a table: a header row over its columns.
+    const std::string kGroups = "<!-- column groups: ";
+    if (line.rfind(kGroups, 0) == 0) {
+      pending_groups.clear();
+      const std::string list = line.substr(kGroups.size(), line.rfind(" -->") - kGroups.size());
+      size_t a = 0;
+      while (a < list.size()) {
+        size_t b = list.find(", ", a);
+        if (b == std::string::npos) b = list.size();
+        const std::string item = list.substr(a, b - a);
+        // "NAME N", or "N" for columns under no group.
+        const size_t space = item.rfind(' ');
+        const std::string name = space == std::string::npos ? "" : item.substr(0, space);
+        const std::string span = space == std::string::npos ? item : item.substr(space + 1);
+        pending_groups += "<th colspan=\"" + esc(span) + "\" class=\"group\">" + esc(name) + "</th>";
+        a = b + 2;
+      }
+      continue;
+    }
     const bool table_line = !line.empty() && line[0] == '|';
     if (!table_line && in_table) {
       html += "</table>\n";
@@ -163,6 +189,8 @@ std::string MarkdownToHtml(const std::string& md, const std::map<std::string, st
     if (table_line) {
       if (!in_table) {
         html += "<table>\n";
+        if (!pending_groups.empty()) html += "<tr>" + pending_groups + "</tr>\n";
+        pending_groups.clear();
         in_table = true;
         table_row = 0;
       }
@@ -205,6 +233,8 @@ std::string MarkdownToHtml(const std::string& md, const std::map<std::string, st
         in_list = true;
       }
       html += "<li>" + inline_md(line.substr(2)) + "</li>\n";
+    } else if (line.rfind("**Answer:**", 0) == 0) {
+      html += "<p class=\"headline\">" + inline_md(line) + "</p>\n";
     } else if (!line.empty()) {
       html += "<p>" + inline_md(line) + "</p>\n";
     }
@@ -248,10 +278,18 @@ std::string RingShapesMarkdown(const Summary& summary) {
             Fmt(v.u_over_v.mean, 4) + " |\n";
     }
     const double h_min = rs.h.min, h_max = rs.h.max;
-    md += "\nAll rings: h from " + Fmt(h_min, 4) + " to " + Fmt(h_max, 4) +
-          " (the paper limits h to 1.55-2 for a valid detection; theoretical value 2).";
-    if (std::isfinite(h_min) && (h_min < 1.55 || h_max > 2.0)) {
-      md += " **ringsim measures h outside the paper's 1.55-2 band.**";
+    md += "\nAll rings: h from " + Fmt(h_min, 4) + " to " + Fmt(h_max, 4) + ", mean " + Fmt(rs.h.mean, 4) +
+          " (theoretical value 2; the paper accepts 1.55-2 for a valid detection).";
+    // h = 2 is the printed ratio, so a measured h scatters about 2 and the band's upper end
+    // is crossed by half the readings of a perfect detector: only a mean off 2 by more than
+    // kHExpectedTolerance, or rings below the paper's floor, are worth a reader's attention.
+    constexpr double kHExpectedTolerance = 0.05;  // relative, of the theoretical 2
+    if (std::isfinite(rs.h.mean) && std::abs(rs.h.mean / 2.0 - 1.0) > kHExpectedTolerance) {
+      md += " **The mean h is more than 5 % from the theoretical 2.**";
+    } else if (std::isfinite(h_min) && h_min < 1.55) {
+      md += " **Some rings measure h below the paper's floor of 1.55.**";
+    } else if (std::isfinite(h_max) && h_max > 2.0) {
+      md += " Readings just above 2 are the expected scatter about the theoretical value.";
     }
     const double fraction = rs.rule_fraction;
     if (std::isfinite(fraction)) {
@@ -801,26 +839,203 @@ std::string RenderConditionsSentence(const std::string& experiment_file, const s
   return s + ". (Experiment " + experiment_file + ", scene " + scene_file + ".)";
 }
 
-std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_tables,
-                           const std::vector<int>& tables, const std::vector<std::string>& plots) {
-  std::string md = "# ringsim report: " + summary.experiment + "\n\n";
-  md += "Frames: " + std::to_string(summary.frames) + " of " + std::to_string(summary.planned_frames) +
-        " planned; seed " + std::to_string(summary.seed) + ". Errors are estimate minus truth in the "
-        "camera frame (x right, y down, z forward); rotation errors are the rotation vector of "
-        "R_est R_true^T.\n\n";
-  md += "## Per detector\n\n";
-  md += "| detector | frames | detection rate | wrong ids | false pos. | flips | t err mean [mm] | t err median | "
-        "t err p95 | r err mean [deg] | r err p95 | t bias x/y/z [mm] | t std x/y/z [mm] | keypoint [px] | time [ms] |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  std::string over_budget;  // detectors that used up their time budget on some frame
+namespace {
+
+// A family's name as a reader knows the marker.
+std::string MarkerName(const std::string& family) {
+  if (family == "ring") return "circular ring";
+  if (family == "apriltag") return "AprilTag";
+  if (family == "aruco") return "ArUco";
+  if (family == "checkerboard") return "checkerboard";
+  return family.empty() ? std::string("user") : family;
+}
+
+std::string Percent(double rate) { return std::isfinite(rate) ? Fmt(100 * rate) + " %" : std::string("-"); }
+
+std::string IntervalText(const DetectorRanking& r) {
+  if (!std::isfinite(r.lo_mm)) return "";
+  return Fmt(r.lo_mm) + "–" + Fmt(r.hi_mm);
+}
+
+}  // namespace
+
+std::vector<DetectorRanking> RankDetectors(const Summary& summary, const std::vector<FrameRow>& rows) {
+  std::map<std::string, std::vector<double>> errors;  // detector -> posed rows' translation errors
+  for (const FrameRow& r : rows) {
+    if (r.marker >= 0 && r.has_pose && std::isfinite(r.error.translation_norm_mm)) {
+      errors[r.detector].push_back(r.error.translation_norm_mm);
+    }
+  }
+  std::vector<DetectorRanking> out;
+  double best_rate = 0;
   for (const auto& [name, d] : summary.detectors) {
+    DetectorRanking r;
+    r.detector = name;
+    r.family = d.family;
+    r.detection_rate = d.overall.detection_rate;
+    const auto it = errors.find(name);
+    if (it != errors.end()) {
+      const BootstrapInterval ci = BootstrapMeanInterval(it->second, kBootstrapResamples, kBootstrapSeed);
+      r.posed = static_cast<int>(it->second.size());
+      r.mean_mm = ci.mean;
+      if (r.posed > 1) r.lo_mm = ci.lo, r.hi_mm = ci.hi;
+    } else if (rows.empty() && d.overall.translation_mm.n > 0) {
+      r.posed = d.overall.translation_mm.n;
+      r.mean_mm = d.overall.translation_mm.mean;
+    }
+    if (std::isfinite(r.detection_rate)) best_rate = std::max(best_rate, r.detection_rate);
+    out.push_back(r);
+  }
+  for (DetectorRanking& r : out) {
+    r.ranked_by_error = r.posed > 0 && std::isfinite(r.mean_mm) && std::isfinite(r.detection_rate) &&
+                        r.detection_rate >= kRankMinRateFraction * best_rate;
+  }
+  std::stable_sort(out.begin(), out.end(), [](const DetectorRanking& a, const DetectorRanking& b) {
+    if (a.ranked_by_error != b.ranked_by_error) return a.ranked_by_error;
+    if (a.ranked_by_error) {
+      if (a.mean_mm != b.mean_mm) return a.mean_mm < b.mean_mm;
+    } else {
+      const double ra = std::isfinite(a.detection_rate) ? a.detection_rate : -1;
+      const double rb = std::isfinite(b.detection_rate) ? b.detection_rate : -1;
+      if (ra != rb) return ra > rb;
+    }
+    return a.detector < b.detector;
+  });
+  return out;
+}
+
+std::string ReportHeadline(const Summary& summary, const std::vector<FrameRow>& rows) {
+  const std::vector<DetectorRanking> ranking = RankDetectors(summary, rows);
+  if (ranking.empty()) return "**Answer:** no detector ran on this sweep.";
+  if (!ranking.front().ranked_by_error) {
+    std::string rates;
+    for (const DetectorRanking& r : ranking) rates += (rates.empty() ? "" : ", ") + r.detector + " " + Percent(r.detection_rate);
+    return "**Answer:** no detector posed a marker on this sweep (detection rate: " + rates + ").";
+  }
+  const DetectorRanking& best = ranking.front();
+  const std::string interval = IntervalText(best);
+  std::string s = "**Answer:** ";
+  s += ranking.size() == 1 ? "the " + MarkerName(best.family) + " marker with detector **" + best.detector +
+                                 "**, the only detector of this sweep, "
+                           : "the **" + MarkerName(best.family) + "** marker with detector **" + best.detector +
+                                 "** did best on this sweep: it ";
+  s += "measured the marker's position to a mean translation error of **" + Fmt(best.mean_mm) + " mm** (" +
+       (interval.empty() ? std::string() : "95 % interval " + interval + " mm, ") + std::to_string(best.posed) +
+       " posed frames) and detected " + Percent(best.detection_rate) + " of its markers";
+  if (ranking.size() > 1 && ranking[1].ranked_by_error) {
+    const DetectorRanking& next = ranking[1];
+    const std::string next_interval = IntervalText(next);
+    std::string marker = MarkerName(next.family);
+    std::transform(marker.begin(), marker.end(), marker.begin(), [](unsigned char c) { return std::tolower(c); });
+    s += "; the next, " + next.detector + (marker == next.detector ? "" : " (" + MarkerName(next.family) + ")") +
+         ", had " + Fmt(next.mean_mm) + " mm" +
+         (next_interval.empty() ? std::string() : " (" + next_interval + ")");
+    if (best.mean_mm > 0) s += ", " + Fmt(next.mean_mm / best.mean_mm, 2) + " times as much";
+    s += ".";
+    if (std::isfinite(best.hi_mm) && std::isfinite(next.lo_mm)) {
+      s += best.hi_mm < next.lo_mm ? " The two 95 % intervals do not overlap."
+                                   : " The two 95 % intervals overlap, so this sweep does not tell them apart.";
+    }
+  } else {
+    s += ".";
+  }
+  std::string after;  // detectors ranked after for their detection rate
+  for (const DetectorRanking& r : ranking) {
+    if (!r.ranked_by_error) after += (after.empty() ? "" : ", ") + r.detector + " (" + Percent(r.detection_rate) + ")";
+  }
+  if (!after.empty() && ranking.size() > 1) {
+    s += " Ranked last for detecting less than " + Fmt(100 * kRankMinRateFraction) + " % as often as the best: " +
+         after + ".";
+  }
+  return s;
+}
+
+std::string PaperConditionsMismatch(const nlohmann::json& table, const SweepConditions& sweep) {
+  if (!table.contains("conditions") || !table["conditions"].is_object()) return "";
+  const nlohmann::json& c = table["conditions"];
+  std::vector<std::string> paper, ours;
+  if (c.contains("size_mm") && c["size_mm"].is_number()) {
+    const double size = c["size_mm"].get<double>();
+    bool all = !sweep.sizes_mm.empty();
+    std::string list;
+    for (double v : sweep.sizes_mm) {
+      all &= std::abs(v - size) < 1e-6;
+      list += (list.empty() ? "" : ", ") + Fmt(v, 4);
+    }
+    if (!all) {
+      paper.push_back(Fmt(size, 4) + " mm markers");
+      ours.push_back((list.empty() ? std::string("unknown") : list) + " mm markers");
+    }
+  }
+  if (c.contains("camera") && c["camera"].is_array() && c["camera"].size() == 2) {
+    const int w = static_cast<int>(Num(c["camera"][0])), h = static_cast<int>(Num(c["camera"][1]));
+    bool all = !sweep.cameras.empty();
+    std::string list;
+    for (const auto& [cw, ch] : sweep.cameras) {
+      all &= cw == w && ch == h;
+      list += (list.empty() ? "" : ", ") + std::to_string(cw) + " x " + std::to_string(ch);
+    }
+    if (!all) {
+      paper.push_back("a " + std::to_string(w) + " x " + std::to_string(h) + " camera");
+      ours.push_back(list.empty() ? std::string("an unknown camera") : "a " + list + " camera");
+    }
+  }
+  if (c.contains("distance_m") && c["distance_m"].is_array() && c["distance_m"].size() == 2) {
+    const double lo = Num(c["distance_m"][0]), hi = Num(c["distance_m"][1]);
+    // The true distances scatter a little about the nominal ones (offsets on a board).
+    constexpr double kDistanceTolerance = 0.02;  // relative
+    const bool covers = sweep.distance_lo_m <= lo * (1 + kDistanceTolerance) &&
+                        sweep.distance_hi_m >= hi * (1 - kDistanceTolerance);
+    if (!covers) {
+      paper.push_back(Fmt(lo) + "–" + Fmt(hi) + " m");
+      ours.push_back(std::isfinite(sweep.distance_lo_m) ? Fmt(sweep.distance_lo_m) + "–" + Fmt(sweep.distance_hi_m) + " m"
+                                                        : std::string("unknown distances"));
+    }
+  }
+  if (paper.empty()) return "";
+  auto join = [](const std::vector<std::string>& v) {
+    std::string out;
+    for (size_t i = 0; i < v.size(); ++i) out += (i == 0 ? "" : i + 1 == v.size() ? " and " : ", ") + v[i];
+    return out;
+  };
+  return "the paper measured it with " + join(paper) + ", this sweep has " + join(ours);
+}
+
+std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_tables,
+                           const std::vector<int>& tables, const std::vector<ReportPlot>& plots,
+                           const std::vector<FrameRow>& rows, const SweepConditions* conditions) {
+  std::string md = "# ringsim report: " + summary.experiment + "\n\n";
+  // The answer first: the headline, the main plot, the ranked table.
+  md += ReportHeadline(summary, rows) + "\n\n";
+  const ReportPlot* main_plot = nullptr;
+  for (const ReportPlot& p : plots) {
+    if (p.main && !main_plot) main_plot = &p;
+  }
+  if (main_plot) md += "![" + main_plot->caption + "](" + main_plot->path + ")\n\n";
+  const std::vector<DetectorRanking> ranking = RankDetectors(summary, rows);
+  md += "## Summary, best first\n\n";
+  md += "Detectors in the headline's order (mean translation error over the posed frames among those that "
+        "detect at least " + Fmt(100 * kRankMinRateFraction) + " % as often as the best, then by detection rate). "
+        "Columns: accuracy (t = translation, r = rotation error), detection, time.\n\n";
+  md += "<!-- column groups: 2, accuracy 9, detection 4, time 1 -->\n";
+  md += "| rank | detector | t err mean [mm] | 95 % interval | t err median | t err p95 | r err mean [deg] | "
+        "r err p95 | t bias x/y/z [mm] | t std x/y/z [mm] | keypoint [px] | detection rate | wrong ids | "
+        "false pos. | flips | time [ms] |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string over_budget;  // detectors that used up their time budget on some frame
+  int rank = 0;
+  for (const DetectorRanking& r : ranking) {
+    const std::string& name = r.detector;
+    const DetectorSummary& d = summary.detectors.at(name);
     const SummaryBucket& o = d.overall;
     auto vec = [](const Eigen::Vector3d& v) { return Fmt(v.x(), 2) + " / " + Fmt(v.y(), 2) + " / " + Fmt(v.z(), 2); };
-    md += "| " + name + " | " + std::to_string(o.frames) + " | " + Fmt(o.detection_rate) + " | " +
-          std::to_string(o.wrong_ids) + " | " + std::to_string(o.false_positives) + " | " + std::to_string(o.flips) +
-          " | " + Fmt(o.translation_mm.mean) + " | " + Fmt(o.translation_mm.median) + " | " + Fmt(o.translation_mm.p95) +
-          " | " + Fmt(o.rotation_deg.mean) + " | " + Fmt(o.rotation_deg.p95) + " | " + vec(o.translation_axes_mm.bias) +
-          " | " + vec(o.translation_axes_mm.std) + " | " + Fmt(o.keypoint_px.mean) + " | " + Fmt(o.time_ms.mean) + " |\n";
+    const std::string interval = IntervalText(r);
+    md += "| " + std::to_string(++rank) + " | " + name + " | " + Fmt(o.translation_mm.mean) + " | " +
+          (interval.empty() ? "-" : interval) + " | " + Fmt(o.translation_mm.median) + " | " +
+          Fmt(o.translation_mm.p95) + " | " + Fmt(o.rotation_deg.mean) + " | " + Fmt(o.rotation_deg.p95) + " | " +
+          vec(o.translation_axes_mm.bias) + " | " + vec(o.translation_axes_mm.std) + " | " + Fmt(o.keypoint_px.mean) +
+          " | " + Fmt(o.detection_rate) + " | " + std::to_string(o.wrong_ids) + " | " +
+          std::to_string(o.false_positives) + " | " + std::to_string(o.flips) + " | " + Fmt(o.time_ms.mean) + " |\n";
     if (o.over_budget.value_or(0) > 0) {
       over_budget += (over_budget.empty() ? "" : ", ") + name + " on " + std::to_string(*o.over_budget) + " of " +
                      std::to_string(o.frames) + " frames";
@@ -830,11 +1045,16 @@ std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_t
   if (!over_budget.empty()) {
     md += "Over its time budget (the search stopped early, frames.csv `over_budget`): " + over_budget + ".\n\n";
   }
+  md += "## About this run\n\n";
+  md += "Frames: " + std::to_string(summary.frames) + " of " + std::to_string(summary.planned_frames) +
+        " planned; seed " + std::to_string(summary.seed) + ". Errors are estimate minus truth in the "
+        "camera frame (x right, y down, z forward); rotation errors are the rotation vector of "
+        "R_est R_true^T.\n\n";
   // Paper tables side by side.
   const std::vector<std::pair<std::string, std::string>> families = {
       {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
   std::vector<std::string> disagreements;
-  int compared = 0;
+  int compared = 0, tables_shown = 0;
   for (int table : tables) {
     const nlohmann::json* t = nullptr;
     if (paper_tables.contains("tables")) {
@@ -846,6 +1066,13 @@ std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_t
       md += "Paper Table " + std::to_string(table) + ": not transcribed in paper_tables.yaml.\n\n";
       continue;
     }
+    const std::string mismatch = conditions ? PaperConditionsMismatch(*t, *conditions) : "";
+    if (!mismatch.empty()) {
+      md += "Paper Table " + std::to_string(table) + " (" + t->value("title", std::string()) +
+            ") is not compared: " + mismatch + ".\n\n";
+      continue;
+    }
+    ++tables_shown;
     md += "## Paper Table " + std::to_string(table) + ": " + t->value("title", std::string()) + "\n\n";
     md += "| row | figure |";
     std::string sep = "|---|---|";
@@ -894,7 +1121,7 @@ std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_t
     }
     md += "\n";
   }
-  if (!tables.empty()) {
+  if (tables_shown > 0) {
     md += "## Where ringsim disagrees with the paper\n\n";
     if (compared == 0) {
       md += "No figure of the paper could be compared: this run has no matching sweep points.\n\n";
@@ -923,13 +1150,82 @@ std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_t
     }
     md += "\n";
   }
-  if (!plots.empty()) {
+  if (plots.size() > (main_plot ? 1u : 0u)) {
     md += "## Plots\n\n";
-    for (const auto& p : plots) md += "![" + p + "](" + p + ")\n\n";
+    for (const ReportPlot& p : plots) {
+      if (&p != main_plot) md += "![" + p.caption + "](" + p.path + ")\n\n";
+    }
   }
   md += RingShapesMarkdown(summary);
   return md;
 }
+
+namespace {
+
+// Whether every series has the same y at every x (their lines would lie on each other).
+bool SeriesCoincide(const std::vector<PlotSeries>& series) {
+  for (size_t k = 1; k < series.size(); ++k) {
+    if (series[k].x != series[0].x || series[k].y.size() != series[0].y.size()) return false;
+    for (size_t i = 0; i < series[k].y.size(); ++i) {
+      const double a = series[0].y[i], b = series[k].y[i];
+      if (!(a == b) && !(std::isnan(a) && std::isnan(b))) return false;
+    }
+  }
+  return series.size() > 1;
+}
+
+// One series per detector: the mean translation error of the posed rows at each value of
+// `axis`, with its 95 % percentile-bootstrap interval (BootstrapTableMarkdown's figures).
+std::vector<PlotSeries> ErrorSeriesWithIntervals(const std::vector<FrameRow>& rows, const std::string& axis,
+                                                 const std::vector<DetectorRanking>& ranking) {
+  std::map<std::string, std::map<double, std::vector<double>>> errors;
+  for (const FrameRow& r : rows) {
+    const double x = AxisValue(r, axis);
+    if (r.marker < 0 || !std::isfinite(x)) continue;
+    auto& cell = errors[r.detector][x];
+    if (r.has_pose && std::isfinite(r.error.translation_norm_mm)) cell.push_back(r.error.translation_norm_mm);
+  }
+  std::vector<PlotSeries> out;
+  for (const DetectorRanking& d : ranking) {  // legend in the ranking's order
+    PlotSeries s;
+    s.name = d.detector;
+    for (const auto& [x, e] : errors[d.detector]) {
+      const BootstrapInterval ci = BootstrapMeanInterval(e, kBootstrapResamples, kBootstrapSeed);
+      s.x.push_back(x);
+      s.y.push_back(ci.mean);
+      s.y_lo.push_back(e.size() > 1 ? ci.lo : NAN);
+      s.y_hi.push_back(e.size() > 1 ? ci.hi : NAN);
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+// The marker sizes, cameras and true distances the sweep covered (the paper-table check).
+SweepConditions ConditionsOf(const std::string& experiment_file, const std::vector<FrameRow>& rows) {
+  SweepConditions c;
+  const Experiment e = LoadExperiment(experiment_file);
+  std::set<double> sizes;
+  for (const ExperimentMarker& m : e.markers) sizes.insert(m.spec.size_m * 1e3);
+  for (const SweepAxis& axis : e.axes) {
+    if (axis.name == "size_mm") sizes = std::set<double>(axis.values.begin(), axis.values.end());
+  }
+  c.sizes_mm.assign(sizes.begin(), sizes.end());
+  std::set<std::pair<int, int>> cameras;
+  if (e.camera_values.empty()) cameras.insert({e.base_scene.camera.width, e.base_scene.camera.height});
+  for (const CameraIntrinsics& camera : e.camera_values) cameras.insert({camera.width, camera.height});
+  c.cameras.assign(cameras.begin(), cameras.end());
+  for (const FrameRow& r : rows) {
+    if (r.marker < 0) continue;
+    const double d = r.truth.translation.norm();
+    if (!std::isfinite(d)) continue;
+    c.distance_lo_m = std::isfinite(c.distance_lo_m) ? std::min(c.distance_lo_m, d) : d;
+    c.distance_hi_m = std::isfinite(c.distance_hi_m) ? std::max(c.distance_hi_m, d) : d;
+  }
+  return c;
+}
+
+}  // namespace
 
 void WriteReport(const std::string& out_dir, const Summary& summary, const std::string& experiment_file) {
   std::vector<int> tables;
@@ -944,11 +1240,20 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
     const std::string tables_file = ResolvePath(experiment_file, "paper_tables.yaml");
     if (FileExists(tables_file)) paper_tables = YamlToJson(ConfigNode::LoadFile(tables_file).yaml());
   }
+  const std::string frames_csv = out_dir + "/frames.csv";
+  const std::vector<FrameRow> rows = FileExists(frames_csv) ? ReadFramesCsv(frames_csv) : std::vector<FrameRow>();
+  const std::vector<DetectorRanking> ranking = RankDetectors(summary, rows);
   EnsureWritableDirectory(out_dir + "/plots");
-  std::vector<std::string> plots;
+  std::vector<ReportPlot> plots;
   std::map<std::string, std::string> svgs;  // plot path -> SVG, inlined in report.html
+  std::string not_drawn;                    // sentences for plots left out (coinciding lines)
+  auto add_svg = [&](const std::string& file, const std::string& svg, const std::string& caption, bool main) {
+    WriteFileAtomic(out_dir + "/plots/" + file, svg);
+    plots.push_back({"plots/" + file, caption, main});
+    svgs["plots/" + file] = svg;
+  };
   auto plot = [&](const std::string& file, const std::string& axis, const std::string& x_label,
-                  const std::string& title, const std::string& y_label,
+                  const std::string& title, const std::string& y_label, const std::string& caption,
                   const PointFigure& y) {
     PlotOptions o;
     o.title = title;
@@ -956,20 +1261,52 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
     o.y_label = y_label;
     // Errors can span decades (a detector near its range limit); rates cannot.
     if (y_label.find("error") != std::string::npos) o.log_y_min_decades = 2;
-    const std::string svg = LinePlotSvg(SeriesAlong(summary.detectors, axis, y), o);
-    WriteFileAtomic(out_dir + "/plots/" + file, svg);
-    plots.push_back("plots/" + file);
-    svgs["plots/" + file] = svg;
+    const std::vector<PlotSeries> series = SeriesAlong(summary.detectors, axis, y);
+    if (SeriesCoincide(series)) {
+      // Lines on top of each other hide all but one: say what they share instead.
+      std::string values;
+      for (size_t i = 0; i < series[0].x.size(); ++i) {
+        values += (values.empty() ? "" : ", ") + Fmt(series[0].x[i], 4) + ": " + Fmt(series[0].y[i]);
+      }
+      not_drawn += title + " is not drawn: every detector has the same " + y_label + " at every " + x_label +
+                   " (" + values + ").\n\n";
+      return;
+    }
+    add_svg(file, LinePlotSvg(series, o), caption, false);
   };
-  if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
+  // The main plot: mean translation error against the swept axis, with 95 % intervals.
+  const std::string axis = VaryingAxis(summary, {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us",
+                                                 "size_mm", "offset_x_mm", "offset_y_mm", "width_px"});
+  if (!axis.empty() && !rows.empty()) {
+    PlotOptions o;
+    o.title = "Translation error vs " + axis;
+    o.x_label = axis == "distance_m" ? "distance [m]" : axis;
+    o.y_label = "mean translation error [mm]";
+    o.log_y_min_decades = 2;
+    add_svg(axis == "distance_m" ? "error_vs_distance.svg" : "error_vs_" + axis + ".svg",
+            LinePlotSvg(ErrorSeriesWithIntervals(rows, axis, ranking), o),
+            "Mean translation error (norm of estimate minus truth) of each detector against " + axis +
+                ", over the posed frames at each value (the other swept values pooled); bars: 95 % "
+                "percentile-bootstrap interval of the mean. Colour and shape follow the marker family.",
+            true);
+  } else if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
     plot("error_vs_distance.svg", "distance_m", "distance [m]", "Translation error vs distance",
-         "mean translation error [mm]", [](const SummaryBucket& p) { return p.translation_mm.mean; });
+         "mean translation error [mm]",
+         "Mean translation error of each detector against distance (no frames.csv: no intervals).",
+         [](const SummaryBucket& p) { return p.translation_mm.mean; });
+  }
+  if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
     plot("recognition_vs_distance.svg", "distance_m", "distance [m]", "Recognition rate vs distance",
-         "detection rate", [](const SummaryBucket& p) { return p.detection_rate; });
+         "detection rate",
+         "Fraction of the markers each detector found with the right id, against distance (the other swept "
+         "values pooled).",
+         [](const SummaryBucket& p) { return p.detection_rate; });
   }
   const std::string angle = VaryingAxis(summary, {"yaw_deg", "pitch_deg", "roll_deg"});
   if (!angle.empty()) {
     plot("error_vs_angle.svg", angle, angle, "Rotation error vs angle", "mean rotation error [deg]",
+         "Mean rotation error (the angle of R_est R_true^T) of each detector against " + angle +
+             ", the other swept values pooled.",
          [](const SummaryBucket& p) { return p.rotation_deg.mean; });
   }
   // The relative protocols (5.5-5.7): the deviation of each move from its group's first pose.
@@ -979,11 +1316,15 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
   if (has_relative && !moved.empty()) {
     plot("relative_error_vs_" + moved + ".svg", moved, moved, "Relative translation error (against the group's first pose)",
          "mean relative translation error [mm]",
+         "Mean deviation of each move's measured translation from the true move, relative to its group's first "
+         "pose, against " + moved + " (the paper's relative protocol).",
          [](const SummaryBucket& p) { return p.relative.translation_mm.mean; });
   }
   if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
     plot("recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
-         "detection rate", [](const SummaryBucket& p) { return p.detection_rate; });
+         "detection rate",
+         "Fraction of the markers each detector found with the right id, against exposure time.",
+         [](const SummaryBucket& p) { return p.detection_rate; });
   }
   if (HasRingShapes(summary)) {
     // Fig. 6: h per ring against exposure (one series per ring-family detector and ring).
@@ -1004,9 +1345,10 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
       o.x_label = "exposure [us]";
       o.y_label = "h (outer / inner semi-major axis)";
       o.y_from_zero = false;
-      svgs["plots/h_vs_exposure.svg"] = LinePlotSvg(series, o);
-      WriteFileAtomic(out_dir + "/plots/h_vs_exposure.svg", svgs["plots/h_vs_exposure.svg"]);
-      plots.push_back("plots/h_vs_exposure.svg");
+      add_svg("h_vs_exposure.svg", LinePlotSvg(series, o),
+              "Mean ratio h of each ring's outer to inner ellipse semi-major axis (rings A-E) against exposure; "
+              "the printed ratio is 2 and the paper accepts 1.55-2 (its Fig. 6).",
+              false);
     }
     // Fig. 7: delta-phi against u/v (bins of 0.1), one series per detector.
     std::vector<PlotSeries> series;
@@ -1024,9 +1366,10 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
     o.title = "Inclination difference delta-phi vs u/v (paper Fig. 7)";
     o.x_label = "u/v (outer ellipse semi-major / semi-minor axis)";
     o.y_label = "mean delta-phi [deg]";
-    svgs["plots/delta_phi_vs_u_over_v.svg"] = LinePlotSvg(series, o);
-    WriteFileAtomic(out_dir + "/plots/delta_phi_vs_u_over_v.svg", svgs["plots/delta_phi_vs_u_over_v.svg"]);
-    plots.push_back("plots/delta_phi_vs_u_over_v.svg");
+    add_svg("delta_phi_vs_u_over_v.svg", LinePlotSvg(series, o),
+            "Mean difference of the inner and outer ellipses' inclinations against the outer ellipse's axis ratio "
+            "u/v, in bins of 0.1 (the paper's Fig. 7: above u/v = 1.2 it stays below 3 deg).",
+            false);
   }
   if (summary.error_budget) {
     // One bar per detector and source: what the source alone adds to the mean error.
@@ -1043,46 +1386,46 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
     o.title = "Error budget: translation error each lab source adds alone";
     o.x_label = "mean translation error, only this source on, minus the ideal lab's [mm]";
     o.height_px = std::max(200, 60 + 40 * static_cast<int>(sources.size()));
-    svgs["plots/error_budget.svg"] = BarChartSvg(sources, series, o);
-    WriteFileAtomic(out_dir + "/plots/error_budget.svg", svgs["plots/error_budget.svg"]);
-    plots.push_back("plots/error_budget.svg");
+    add_svg("error_budget.svg", BarChartSvg(sources, series, o),
+            "What each lab error source adds alone to each detector's mean translation error (only that source "
+            "on, minus the ideal lab's).",
+            false);
   }
-  std::string md = ReportMarkdown(summary, paper_tables, tables, plots);
+  std::unique_ptr<SweepConditions> conditions;
+  if (!experiment_file.empty() && !tables.empty()) {
+    conditions = std::make_unique<SweepConditions>(ConditionsOf(experiment_file, rows));
+  }
+  std::string md = ReportMarkdown(summary, paper_tables, tables, plots, rows, conditions.get());
+  if (!not_drawn.empty()) {
+    const size_t at = md.find("## Plots\n");
+    md.insert(at == std::string::npos ? md.find("## Per sweep point\n") : at + 10, not_drawn);
+  }
   if (summary.error_budget) {
     const size_t at = md.find("## Per sweep point\n");
     md.insert(at == std::string::npos ? md.size() : at, ErrorBudgetMarkdown(*summary.error_budget));
   }
-  if (!experiment_file.empty()) {
-    // The experiment's own description (what was run, and how it departs from the paper).
-    const std::string description = ConfigNode::LoadFile(experiment_file).String("description", "");
-    const size_t title_end = md.find('\n');
-    if (!description.empty() && title_end != std::string::npos) {
-      md.insert(title_end + 1, "\n" + description + " (" + experiment_file + ")\n");
-    }
-  }
+  // Under "About this run": the overrides, the experiment's own description, the render
+  // conditions.
+  std::string about;
   if (!summary.overrides.empty()) {
-    // A run that is not the file as written says so under the title, before the file's own
-    // description (whose frame counts the overrides may contradict).
+    // A run that is not the file as written says so before the file's own description (whose
+    // frame counts the overrides may contradict).
     std::string list;
     for (const std::string& o : summary.overrides) list += (list.empty() ? "`" : ", `") + o + "`";
-    const size_t title_end = md.find('\n');
-    if (title_end != std::string::npos) {
-      md.insert(title_end + 1, "\n**Not the experiment file as written:** run with " + list +
-                                   " (`ringsim sweep` overrides); where the description below disagrees, these count.\n");
-    }
+    about += "**Not the experiment file as written:** run with " + list +
+             " (`ringsim sweep` overrides); where the description below disagrees, these count.\n\n";
   }
-  // The render conditions, then the error table with bootstrap intervals (from frames.csv).
-  const size_t first_section = md.find("\n## ");
-  if (first_section != std::string::npos) {
-    const std::string lab_json = FileExists(out_dir + "/lab.json") ? out_dir + "/lab.json" : "";
-    md.insert(first_section + 1, RenderConditionsSentence(experiment_file, lab_json) + "\n\n");
+  if (!experiment_file.empty()) {
+    const std::string description = ConfigNode::LoadFile(experiment_file).String("description", "");
+    if (!description.empty()) about += description + " (" + experiment_file + ")\n\n";
   }
-  const std::string frames_csv = out_dir + "/frames.csv";
+  const std::string lab_json = FileExists(out_dir + "/lab.json") ? out_dir + "/lab.json" : "";
+  about += RenderConditionsSentence(experiment_file, lab_json) + "\n\n";
+  const std::string kAbout = "## About this run\n\n";
+  const size_t about_at = md.find(kAbout);
+  md.insert(about_at == std::string::npos ? md.size() : about_at + kAbout.size(), about);
   const size_t per_point = md.find("## Per sweep point\n");
-  const std::string axis = VaryingAxis(summary, {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us",
-                                                 "size_mm", "offset_x_mm", "offset_y_mm", "width_px"});
-  if (FileExists(frames_csv) && per_point != std::string::npos) {
-    const std::vector<FrameRow> rows = ReadFramesCsv(frames_csv);
+  if (!rows.empty() && per_point != std::string::npos) {
     // The code-book study's section (sweeps that show several ring ids), then the error table.
     std::string inserted = RingCodeBookMarkdown(rows);
     if (!axis.empty()) inserted += BootstrapTableMarkdown(rows, axis);

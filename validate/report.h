@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "validate/frame_rows.h"
@@ -19,12 +20,59 @@
 namespace ringsim {
 
 // `experiment_file`: the experiment YAML (for its paper tables), "" for a dataset run.
+// The report opens on its answer: the headline (ReportHeadline), the main plot (mean
+// translation error against the swept axis, 95 % intervals), then the summary table in the
+// headline's ranking with its columns grouped (accuracy, detection, time).
 void WriteReport(const std::string& out_dir, const Summary& summary,
                  const std::string& experiment_file);
 
-// The markdown of the report (WriteReport also writes plots and the HTML page).
+// A plot of the report: its path (plots/NAME.svg) and the caption that says what it shows.
+// The report draws the first plot whose `main` is set right under the headline.
+struct ReportPlot {
+  std::string path, caption;
+  bool main = false;
+};
+
+// What a sweep covered, for the paper-table check: a paper table whose paper_tables.yaml entry
+// has `conditions: {size_mm: S, camera: [W, H], distance_m: [LO, HI]}` (each key optional) is
+// compared only when every marker is S mm, every camera W x H and the sweep's true distances
+// reach from LO or nearer to HI or farther; otherwise the report says in one line why not.
+struct SweepConditions {
+  std::vector<double> sizes_mm;                   // distinct marker sizes
+  std::vector<std::pair<int, int>> cameras;       // distinct (width, height), px
+  double distance_lo_m = NAN, distance_hi_m = NAN;  // the nearest and farthest true distance
+};
+// "" when `sweep` meets the table's `conditions` (or it has none), else the sentence saying
+// where they differ.
+std::string PaperConditionsMismatch(const nlohmann::json& table, const SweepConditions& sweep);
+
+// The markdown of the report (WriteReport also writes plots and the HTML page). `rows`
+// (frames.csv) give the headline's and main plot's intervals; without them the ranking uses
+// the summary's means. `conditions`: the sweep's, nullptr: not known (every table is shown).
 std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_tables,
-                           const std::vector<int>& tables, const std::vector<std::string>& plots);
+                           const std::vector<int>& tables, const std::vector<ReportPlot>& plots,
+                           const std::vector<FrameRow>& rows = {},
+                           const SweepConditions* conditions = nullptr);
+
+// The report's ranking of the detectors. Detectors that detect at least
+// kRankMinRateFraction of the best detection rate come first, by mean translation error over
+// their posed frames (a detector that finds only the easy frames is not ranked on their
+// error); the rest follow by detection rate. Ties go by name.
+constexpr double kRankMinRateFraction = 0.9;
+struct DetectorRanking {
+  std::string detector, family;
+  int posed = 0;                 // rows with a pose
+  double mean_mm = NAN;          // mean translation error over them
+  double lo_mm = NAN, hi_mm = NAN;  // its 95 % bootstrap interval (NaN: fewer than 2 or no rows)
+  double detection_rate = NAN;
+  bool ranked_by_error = false;  // false: ranked after, by detection rate
+};
+std::vector<DetectorRanking> RankDetectors(const Summary& summary, const std::vector<FrameRow>& rows);
+
+// One or two sentences (markdown, starting "**Answer:**"): which marker and detector did best
+// on this sweep, its mean error with its interval, by how much it beat the next, and whether
+// the intervals separate them. `ringsim sweep` prints it when it finishes.
+std::string ReportHeadline(const Summary& summary, const std::vector<FrameRow>& rows);
 
 // Table 11 of the paper (each marker's mean error over the ring's, per condition) from the
 // summaries of several experiments, keyed by experiment name; the rows (condition,

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 namespace ringsim {
 namespace {
@@ -102,6 +103,11 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
                      std::log10(pos_hi / pos_lo) >= o.log_y_min_decades;
   auto ty = [&](double y) { return log_y ? (y > 0 ? std::log10(y) : NAN) : y; };
   double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo, y_lo = x_lo, y_hi = -x_lo;
+  // The interval of point i of a series, in plotted units; NaN ends when it has none.
+  auto interval = [&](const PlotSeries& s, size_t i) {
+    if (i >= s.y_lo.size() || i >= s.y_hi.size()) return std::pair<double, double>(NAN, NAN);
+    return std::pair<double, double>(ty(s.y_lo[i]), ty(s.y_hi[i]));
+  };
   for (const auto& s : series) {
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       const double y = ty(s.y[i]);
@@ -110,6 +116,9 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
       x_hi = std::max(x_hi, s.x[i]);
       y_lo = std::min(y_lo, y);
       y_hi = std::max(y_hi, y);
+      // The axis holds the whole interval, so no bar is cut at the frame.
+      const auto [lo, hi] = interval(s, i);
+      if (std::isfinite(lo) && std::isfinite(hi)) y_lo = std::min(y_lo, lo), y_hi = std::max(y_hi, hi);
     }
   }
   if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
@@ -162,7 +171,7 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
     const std::string shape = family ? family->shape : "circle";
     const bool dashed = !family || s.name != family->family;
     const std::string dash = dashed ? "\" stroke-dasharray=\"6 3" : "";
-    std::string path, markers;
+    std::string path, markers, intervals;
     bool pen = false;
     for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
       const double y = ty(s.y[i]);
@@ -173,12 +182,23 @@ std::string LinePlotSvg(const std::vector<PlotSeries>& series, const PlotOptions
       path += (pen ? " L" : " M") + Fmt(px(s.x[i])) + " " + Fmt(py(y));
       pen = true;
       markers += MarkerShape(shape, px(s.x[i]), py(y), colour);
+      const auto [lo, hi] = interval(s, i);
+      if (std::isfinite(lo) && std::isfinite(hi)) {
+        // Series at the same x are offset a little sideways, so their bars do not hide each other.
+        const double xb = px(s.x[i]) + 3.0 * (static_cast<double>(k) - 0.5 * static_cast<double>(series.size() - 1));
+        intervals += "<path class=\"interval\" data-name=\"" + Escape(s.name) + "\" d=\"M" + Fmt(xb) + " " +
+                     Fmt(py(lo)) + " L" + Fmt(xb) + " " + Fmt(py(hi)) + " M" + Fmt(xb - 3) + " " + Fmt(py(lo)) +
+                     " L" + Fmt(xb + 3) + " " + Fmt(py(lo)) + " M" + Fmt(xb - 3) + " " + Fmt(py(hi)) + " L" +
+                     Fmt(xb + 3) + " " + Fmt(py(hi)) + "\" fill=\"none\" stroke=\"" + colour +
+                     "\" stroke-opacity=\"0.7\" stroke-width=\"1.2\"/>\n";
+      }
     }
     if (!path.empty()) {
       svg += "<path class=\"series\" data-name=\"" + Escape(s.name) + "\" d=\"" + path +
              "\" fill=\"none\" stroke=\"" + colour + "\" stroke-opacity=\"0.85\" stroke-width=\"1.5" + dash +
              "\"/>\n";
     }
+    svg += intervals;
     svg += markers;
     const double ly = top + 14 + 18 * k;
     svg += "<line x1=\"" + Fmt(w - right + 10) + "\" y1=\"" + Fmt(ly - 4) + "\" x2=\"" + Fmt(w - right + 30) +

@@ -1,5 +1,7 @@
 // A small line-plot writer (SVG 1.1, no dependencies): one polyline with markers per series,
 // linear axes with "nice" ticks (or a log10 y axis), a legend. Non-finite points break a line.
+// A series may carry an interval per point (y_lo, y_hi: a 95 % interval), drawn as a
+// vertical bar with caps in the series' colour (class="interval").
 //
 // Series styles follow the series NAME, not its position, so a marker keeps its colour in
 // every report: the family a name starts with picks colour and marker shape (ring blue
@@ -18,6 +20,9 @@ namespace ringsim {
 struct PlotSeries {
   std::string name;
   std::vector<double> x, y;
+  // Optional interval of each point (same length as y, or empty: none); a non-finite end
+  // draws no bar for that point.
+  std::vector<double> y_lo, y_hi;
 };
 
 struct PlotOptions {

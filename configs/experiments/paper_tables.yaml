@@ -5,6 +5,9 @@
 tables:
   - id: 2
     title: "Distance range of accurate identification [m] (67.5 mm markers, focus at 3 m)"
+    # Compared only on a sweep like the paper's (validate/report.h SweepConditions): its
+    # markers, its camera, and distances that reach past every range it reports.
+    conditions: {size_mm: 67.5, camera: [2048, 2048], distance_m: [0.9, 6.1]}
     rows:
       - {label: Identification, metric: detection_range_m,
          paper: {ring: "1.7–5.8", apriltag: "1.3–6.1", aruco: "0.9–5.8", checkerboard: "1.1–4.3"}}

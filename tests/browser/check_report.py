@@ -4,7 +4,8 @@ Runs a small sweep (ring and ArUco, two distances, two yaw angles), then checks 
 report.html is self-contained (no file it links to), asks Chromium for the rendered DOM of a
 copy that measures every inline plot after layout (each <svg class="ringsim-plot"> laid out
 with a size, each series path with a length), and takes a screenshot that must show the
-plots' series colours (the ring's and ArUco's, from validate/svg_plot.cc) and not be blank.
+plots' series colours (the ring's and ArUco's, from validate/svg_plot.cc) and not be blank. The headline and the first plot must lie within the first screen (1280 x 900)
+and the first table must be the ranked summary with its column groups.
 
 usage: check_report.py RINGSIM_BINARY CHROMIUM SOURCE_DIR WORK_DIR
 """
@@ -20,6 +21,7 @@ import numpy as np
 
 RING_COLOUR = (0x00, 0x72, 0xb2)   # validate/svg_plot.cc, kFamilies
 ARUCO_COLOUR = (0x00, 0x9e, 0x73)
+FIRST_SCREEN = (1280, 900)  # the window a reader opens the report in
 
 MEASURE = """
 <script>
@@ -33,9 +35,20 @@ window.addEventListener('load', () => {
     return {src: figure ? figure.getAttribute('data-src') : null, width: box.width, height: box.height,
             series: series};
   });
+  // The answer on the first screen: the headline paragraph and the first plot.
+  const headline = document.querySelector('p.headline');
+  const first = document.querySelector('svg.ringsim-plot');
+  const box = e => { if (!e) return null; const r = e.getBoundingClientRect();
+                     return {top: r.top + window.scrollY, bottom: r.bottom + window.scrollY,
+                             width: r.width, height: r.height}; };
+  const firstScreen = {headline: box(headline), headline_text: headline ? headline.innerText : '',
+                       first_plot: box(first),
+                       first_plot_src: first && first.closest('figure') ? first.closest('figure').getAttribute('data-src') : null,
+                       first_table_headers: [...(document.querySelector('table') || document.body).querySelectorAll('th')].map(t => t.innerText),
+                       viewport: {width: window.innerWidth, height: window.innerHeight}};
   const pre = document.createElement('pre');
   pre.id = 'ringsim-check';
-  pre.textContent = JSON.stringify({plots: plots, text_length: document.body.innerText.length});
+  pre.textContent = JSON.stringify({plots: plots, text_length: document.body.innerText.length, first_screen: firstScreen});
   document.body.appendChild(pre);
 });
 </script>
@@ -87,7 +100,7 @@ def main():
 
     # Self-contained: every plot inline, nothing fetched from beside the page.
     plot_files = sorted(os.listdir(os.path.join(out, "plots")))
-    assert len(plot_files) >= 3, plot_files
+    assert len(plot_files) >= 2, plot_files
     assert html.count('<figure class="plot"') == len(plot_files), "every plot inline"
     assert not re.search(r'<img|<link|<script|(?<![-\w])src="|href="(?!#)', html), "no external resource"
     assert "Render conditions" in html and "ideal camera" in html
@@ -97,11 +110,33 @@ def main():
     check = os.path.join(work, "check.html")
     with open(check, "w") as f:
         f.write(html.replace("</body>", MEASURE + "</body>"))
-    dom = chromium(browser, work, "--virtual-time-budget=5000", "--dump-dom", "file://" + check)
+    dom = chromium(browser, work, "--window-size=%d,%d" % FIRST_SCREEN, "--virtual-time-budget=5000",
+                   "--dump-dom", "file://" + check)
     found = re.search(r'<pre id="ringsim-check">(.*?)</pre>', dom, re.S)
     assert found, "the page's script did not run:\n" + dom[-2000:]
     result = json.loads(found.group(1).replace("&quot;", '"').replace("&amp;", "&"))
     assert result["text_length"] > 500, result
+    # The answer is on the first screen (1280 x 900): the headline names a detector and an
+    # error with its interval, and the first plot (the error against the swept axis, with
+    # intervals) is whole above the fold; the first table is the ranked summary.
+    first = result["first_screen"]
+    assert first["headline"] and first["first_plot"], first
+    assert first["headline"]["bottom"] <= FIRST_SCREEN[1], first
+    assert first["first_plot"]["bottom"] <= FIRST_SCREEN[1] and first["first_plot"]["height"] > 100, first
+    assert first["first_plot_src"] == "plots/error_vs_distance.svg", first
+    headline = first["headline_text"]
+    assert headline.startswith("Answer:"), headline
+    assert re.search(r"\b(ring|aruco)\b", headline) and "95 % interval" in headline and " mm" in headline, headline
+    headers = first["first_table_headers"]
+    for group in ("accuracy", "detection", "time"):
+        assert group in headers, headers
+    assert headers.index("accuracy") < headers.index("detection") < headers.index("time"), headers
+    # The table's first row is the headline's detector.
+    table = html[html.index("<table>"):html.index("</table>")]
+    first_row = re.findall(r"<tr><td>1</td><td>([^<]+)</td>", table)
+    assert first_row and first_row[0] in headline, (first_row, headline)
+    main_svg = open(os.path.join(out, "plots", "error_vs_distance.svg")).read()
+    assert main_svg.count('class="interval"') >= 2, "the main plot draws its 95 % intervals"
     assert len(result["plots"]) == len(plot_files), result
     for plot in result["plots"]:
         assert plot["src"] in ["plots/" + f for f in plot_files], plot
