@@ -253,14 +253,20 @@ const std::vector<std::string>& SceneTopLevelKeys() {
   return kKeys;
 }
 
+// DESIGN §2: {rvec_rad | rvec_deg: [3], translation_m: [3]}, the rotation vector in radians
+// or in degrees (exactly one of the two).
 Rigid3d ParsePose(const ConfigNode& node) {
   if (!node.IsMap()) {
-    throw node.MakeError("", "expected {rvec_rad: [rx, ry, rz], translation_m: [x, y, z]}");
+    throw node.MakeError("", "expected {rvec_rad | rvec_deg: [rx, ry, rz], translation_m: [x, y, z]}");
   }
-  node.CheckKeys({"rvec_rad", "translation_m"});
-  const auto r = node.Numbers("rvec_rad", 3);
+  node.CheckKeys({"rvec_rad", "rvec_deg", "translation_m"});
+  const bool deg = node.Has("rvec_deg");
+  if (deg && node.Has("rvec_rad")) throw node.MakeError("rvec_deg", "give rvec_rad or rvec_deg, not both");
+  const char* key = deg ? "rvec_deg" : "rvec_rad";
+  const auto r = node.Numbers(key, 3);
   const auto t = node.Numbers("translation_m", 3);
-  return CheckedPose(node, "rvec_rad", Eigen::Vector3d(r[0], r[1], r[2]), Eigen::Vector3d(t[0], t[1], t[2]));
+  const double to_rad = deg ? kDegToRad : 1.0;
+  return CheckedPose(node, key, Eigen::Vector3d(r[0], r[1], r[2]) * to_rad, Eigen::Vector3d(t[0], t[1], t[2]));
 }
 
 std::string DefaultPresetsDir(const std::string& scene_path, const std::string& fallback_dir) {

@@ -205,6 +205,10 @@ TEST_F(DetectCliTest, BadImagesFailBeforeAnyOutput) {
   for (const std::string size : {"inf", "nan", "1e300"}) {
     ExpectFailure("--detector aruco --size-mm " + size + " --camera " + camera_ + " " + kSample, {"--size-mm"});
   }
+  // The refused value is printed as the user wrote it, not as its 301 digits.
+  const auto big = RunRingsim("detect --detector aruco --size-mm 1e300 --camera " + camera_ + " " + kSample);
+  EXPECT_NE(big.err.find("got 1e+300"), std::string::npos) << big.err;
+  EXPECT_LT(big.err.size(), 200u) << big.err;
   const auto r = RunRingsim("detect " + detect + kSample + " " + dir_ + "/cut.jpg");
   EXPECT_EQ(r.exit_code, 2);
 }

@@ -3,12 +3,14 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 
 #include "core/camera_io.h"
 #include "core/error.h"
+#include "core/rng.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
 
@@ -143,6 +145,32 @@ background: {distance_m: 4}
 
 // Every bundled scene loads with the presets found next to it, and every keypoint of every
 // marker projects inside the image (a scene whose markers leave the frame is a bad default).
+// DESIGN §2: a scene pose is {rvec_rad | rvec_deg, translation_m}; degrees are the same
+// rotation, and giving both is refused.
+TEST_F(SceneFileTest, PoseInDegreesIsThePoseInRadians) {
+  Rng rng(2);
+  for (int trial = 0; trial < 20; ++trial) {
+    const Eigen::Vector3d rvec_rad(rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1));
+    const Eigen::Vector3d rvec_deg = rvec_rad * (180.0 / 3.14159265358979323846);
+    auto scene_with = [&](const std::string& key, const Eigen::Vector3d& r) {
+      char pose[200];
+      std::snprintf(pose, sizeof(pose), "{%s: [%.17g, %.17g, %.17g], translation_m: [0, 0, 2]}", key.c_str(), r.x(),
+                    r.y(), r.z());
+      return LoadSceneFile(Write("p.yaml", "camera: {width: 64, height: 48, fx: 100, fy: 100, cx: 31.5, cy: 23.5}\n"
+                                           "markers: [{family: ring, id: 0, size_mm: 90, cam_from_marker: " +
+                                               std::string(pose) + "}]\n"),
+                           PresetsDir());
+    };
+    const Rigid3d a = scene_with("rvec_rad", rvec_rad).markers[0].cam_from_marker;
+    const Rigid3d b = scene_with("rvec_deg", rvec_deg).markers[0].cam_from_marker;
+    EXPECT_LT((a.rotation.matrix() - b.rotation.matrix()).norm(), 1e-12);
+  }
+  ExpectError("camera: {width: 64, height: 48, fx: 100, fy: 100, cx: 31.5, cy: 23.5}\n"
+              "markers: [{family: ring, id: 0, size_mm: 90, cam_from_marker: "
+              "{rvec_rad: [3, 0, 0], rvec_deg: [180, 0, 0], translation_m: [0, 0, 2]}}]\n",
+              "markers[0].cam_from_marker.rvec_deg");
+}
+
 TEST(SceneFiles, BundledScenesLoadAndTheirMarkersAreInView) {
   const std::string scenes_dir = testing::SourcePath("configs/scenes");
   int count = 0;

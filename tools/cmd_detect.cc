@@ -89,7 +89,9 @@ void RunDetect(const DetectOptions& options) {
   // has passed, so bad input still gives exactly one line.
   // Finite too: --size-mm inf gave detections with `cam_from_marker: null` and rc 0.
   if (!(options.size_mm > 0) || !(options.size_mm <= 1e5)) {
-    throw Error("", "--size-mm", "must be in (0, 100000] mm, got " + std::to_string(options.size_mm));
+    char value[32];
+    std::snprintf(value, sizeof(value), "%g", options.size_mm);  // 1e300, not its 301 digits
+    throw Error("", "--size-mm", std::string("must be in (0, 100000] mm, got ") + value);
   }
   std::vector<std::string> warnings;
   std::optional<DetectorConfigFile> file;
