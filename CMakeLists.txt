@@ -92,6 +92,7 @@ add_subdirectory(fuzz)
 # The fuzz build (RINGSIM_FUZZ) has the libraries and harnesses only: no tool, module or install.
 if(NOT RINGSIM_FUZZ)
 add_subdirectory(tools)
+target_compile_definitions(ringsim PRIVATE RINGSIM_VERSION="${PROJECT_VERSION}")  # ringsim --version
 # Debian's interpreter: Debian's pybind11, numpy, pytest and cv2 belong to it (a python3
 # earlier on PATH, e.g. pyenv's, has none of them). The Python module and the Python-driven
 # tests use it.
@@ -122,6 +123,13 @@ foreach(dir core scene render detector calib validate export)
           FILES_MATCHING PATTERN "*.h")
 endforeach()
 install(EXPORT ringsimTargets NAMESPACE ringsim:: DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
+# The data a user's scenes and experiments refer to: PREFIX/share/ringsim/configs (camera
+# presets, detector configs, example experiments and scenes, arms, trajectories, lab) and
+# assets/ (the lab's glTF), in the source tree's layout so that their relative paths hold.
+# An installed ringsim finds its presets there (core/camera_io.h InstalledDataDir).
+set(RINGSIM_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/ringsim)
+install(DIRECTORY configs DESTINATION ${RINGSIM_INSTALL_DATADIR})
+install(DIRECTORY assets DESTINATION ${RINGSIM_INSTALL_DATADIR} PATTERN "*.py" EXCLUDE)
 configure_package_config_file(cmake/ringsimConfig.cmake.in
   ${PROJECT_BINARY_DIR}/ringsimConfig.cmake INSTALL_DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/ringsimConfigVersion.cmake

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 
 #include "core/error.h"
@@ -154,7 +157,14 @@ CameraIntrinsics ParseCameraSection(const ConfigNode& node, const std::string& p
     const std::string name = node.String("preset");
     const std::string path = ResolveCameraPreset(name, presets_dir, node.file());
     std::ifstream probe(path);
-    if (!probe) throw node.MakeError("preset", "unknown camera preset '" + name + "' (no " + path + ")");
+    if (!probe) {
+      const std::string data = InstalledDataDir();
+      throw node.MakeError("preset", "unknown camera preset '" + name + "' (no " + path +
+                                         (data.empty() || name.find('/') != std::string::npos
+                                              ? std::string()
+                                              : ", nor " + data + "/configs/cameras/" + name + ".yaml") +
+                                         ")");
+    }
     const ConfigNode preset = ConfigNode::LoadFile(path);
     CameraIntrinsics camera = ParseExplicit(preset.Child("camera"));
     camera.Check(path);
@@ -173,10 +183,44 @@ std::string ResolveCameraPreset(const std::string& name_or_path, const std::stri
   };
   const bool is_path = name_or_path.find('/') != std::string::npos || ends_with(".yaml") ||
                        ends_with(".yml");
-  if (!is_path) return presets_dir + "/" + name_or_path + ".yaml";
+  if (!is_path) {
+    const std::string beside = presets_dir + "/" + name_or_path + ".yaml";
+    if (FileExists(beside)) return beside;
+    // An installed ringsim's presets, for a scene written outside the source tree.
+    const std::string data = InstalledDataDir();
+    const std::string installed = data.empty() ? "" : data + "/configs/cameras/" + name_or_path + ".yaml";
+    return !installed.empty() && FileExists(installed) ? installed : beside;
+  }
   // "<scene>", "<camera>": a document without a folder; its paths are the working folder's.
   const bool has_folder = !referring_file.empty() && referring_file[0] != '<';
   return has_folder ? ResolvePath(referring_file, name_or_path) : name_or_path;
+}
+
+namespace {
+std::mutex data_dir_mutex;
+std::string& DataDirGiven() {
+  static std::string dir;
+  return dir;
+}
+}  // namespace
+
+void SetInstalledDataDir(const std::string& dir) {
+  const std::lock_guard<std::mutex> lock(data_dir_mutex);
+  DataDirGiven() = dir;
+}
+
+std::string InstalledDataDir() {
+  if (const char* env = std::getenv("RINGSIM_DATA_DIR"); env && *env) return env;
+  {
+    const std::lock_guard<std::mutex> lock(data_dir_mutex);
+    if (!DataDirGiven().empty()) return DataDirGiven();
+  }
+  // PREFIX/bin/ringsim -> PREFIX/share/ringsim, wherever the prefix was moved.
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  const std::filesystem::path data = exe.parent_path().parent_path() / "share" / "ringsim";
+  return std::filesystem::is_directory(data / "configs", ec) ? data.string() : "";
 }
 
 CameraIntrinsics LoadCameraFile(const std::string& path) {

@@ -32,6 +32,14 @@ CameraIntrinsics ParseCameraSection(const ConfigNode& node, const std::string& p
 std::string ResolveCameraPreset(const std::string& name_or_path, const std::string& presets_dir,
                                 const std::string& referring_file);
 
+// The data folder of an installed ringsim (PREFIX/share/ringsim, which holds configs/ with
+// cameras/, detectors/, experiments/, scenes/, ... and assets/): $RINGSIM_DATA_DIR when set,
+// else the folder SetInstalledDataDir gave (the Python package gives its own), else
+// share/ringsim beside the running executable's bin/ when it exists; "" when there is none.
+// A preset name not found in a scene's own presets folder is looked up in its configs/cameras.
+std::string InstalledDataDir();
+void SetInstalledDataDir(const std::string& dir);
+
 // Any of the formats above, by content.
 CameraIntrinsics LoadCameraFile(const std::string& path);
 

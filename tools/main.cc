@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   CLI::App app{"ringsim: fiducial-marker simulator, detectors and validator"};
   app.require_subcommand(1);
   app.set_help_all_flag("--help-all", "Help for every subcommand");
+  app.set_version_flag("--version", "ringsim " RINGSIM_VERSION);
   ringsim::tools::AddRenderCommand(app);
   ringsim::tools::AddMarkerCommand(app);
   ringsim::tools::AddDetectCommand(app);
