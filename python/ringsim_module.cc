@@ -8,7 +8,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdio>
 #include <cstring>
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -18,12 +21,16 @@
 #include "core/camera_io.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/image.h"
 #include "core/json_io.h"
 #include "core/rng.h"
 #include "detector/detection_json.h"
 #include "detector/detector.h"
+#include "export/bop.h"
+#include "export/coco.h"
 #include "render/frame_job.h"
+#include "render/frame_truth.h"
 #include "scene/scene.h"
 #include "validate/experiment.h"
 #include "validate/frame_label.h"
@@ -35,100 +42,195 @@ namespace py = pybind11;
 namespace ringsim {
 namespace {
 
+// An image handed to numpy without a second copy: the array views the image's own buffer,
+// which a capsule owns (freed with the last array that refers to it).
 template <typename T>
-py::array_t<T> ToNumpy(const Image<T>& image) {
-  py::array_t<T> out({image.height(), image.width()});
-  std::memcpy(out.mutable_data(), image.data(), image.size() * sizeof(T));
-  return out;
+py::array ToNumpy(Image<T>&& image) {
+  auto* owned = new Image<T>(std::move(image));
+  const py::capsule free_image(owned, [](void* p) { delete static_cast<Image<T>*>(p); });
+  const py::ssize_t height = owned->height(), width = owned->width();
+  const py::ssize_t item = static_cast<py::ssize_t>(sizeof(T));
+  return py::array_t<T>({height, width}, {item * width, item}, owned->data(), free_image);
 }
 
-// Any 2-D uint8 or uint16 array (any strides) -> 8-bit grey as ringsim reads images: 16-bit
-// through Grey16To8, as `ringsim detect` converts a 16-bit PNG.
-ImageU8 GreyFromNumpy(const py::array& array) {
-  if (array.ndim() != 2) {
-    throw Error("", "image", "expected a 2-D (grey) array, got " + std::to_string(array.ndim()) + " dimensions");
+// The largest side an image may have here: the cameras' limit (core/camera_io.cc, 1 << 16).
+constexpr py::ssize_t kMaxImageSide = 1 << 16;
+
+// Any 2-D uint8 or uint16 buffer (a numpy array of any strides, or another object with the
+// buffer protocol) -> 8-bit grey as ringsim reads images: 16-bit through Grey16To8, as
+// `ringsim detect` converts a 16-bit PNG. Rows whose pixels are adjacent are copied with one
+// memcpy each, other strides are gathered; `image` is reused when it has the size already
+// (a Detector keeps it across calls). Needs the GIL (the buffer is Python's).
+void GreyFromBuffer(const py::handle& object, ImageU8* image) {
+  auto type_name = [&] {
+    std::string name = py::str(object.get_type().attr("__name__"));
+    if (py::hasattr(object, "dtype")) name += " of dtype " + std::string(py::str(object.attr("dtype")));
+    return name;
+  };
+  if (!PyObject_CheckBuffer(object.ptr())) {
+    throw Error("", "image", "expected a 2-D numpy array of uint8 or uint16, got " + type_name());
   }
-  const int height = static_cast<int>(array.shape(0)), width = static_cast<int>(array.shape(1));
-  if (array.dtype().is(py::dtype::of<uint8_t>())) {
-    const auto a = py::array_t<uint8_t>::ensure(array).unchecked<2>();
-    ImageU8 image(width, height);
-    for (int y = 0; y < height; ++y) {
-      for (int x = 0; x < width; ++x) image(x, y) = a(y, x);
+  py::buffer_info info;
+  try {
+    info = py::reinterpret_borrow<py::buffer>(object).request();
+  } catch (const py::error_already_set&) {
+    throw Error("", "image", "cannot read the array's buffer (" + type_name() + ")");
+  }
+  if (info.ndim != 2) {
+    throw Error("", "image", "expected a 2-D (grey) array, got " + std::to_string(info.ndim) + " dimensions");
+  }
+  const py::ssize_t height = info.shape[0], width = info.shape[1];
+  if (height < 1 || width < 1 || height > kMaxImageSide || width > kMaxImageSide) {
+    throw Error("", "image", "shape (" + std::to_string(height) + ", " + std::to_string(width) +
+                                 ") is outside 1-" + std::to_string(kMaxImageSide) + " pixels a side");
+  }
+  // Native or little-endian (this machine's) unsigned 8 or 16 bits: "B", "H", "<H", "=H".
+  std::string format = info.format;
+  if (!format.empty() && (format[0] == '<' || format[0] == '=' || format[0] == '@')) format.erase(0, 1);
+  const bool u8 = format == "B" && info.itemsize == 1, u16 = format == "H" && info.itemsize == 2;
+  if (!u8 && !u16) throw Error("", "image", "expected dtype uint8 or uint16, got " + type_name());
+  const auto* base = static_cast<const uint8_t*>(info.ptr);
+  const py::ssize_t row_stride = info.strides[0], pixel_stride = info.strides[1];
+  const int w = static_cast<int>(width), h = static_cast<int>(height);
+  if (u8) {
+    if (image->width() != w || image->height() != h) *image = ImageU8(w, h);
+    for (int y = 0; y < h; ++y) {
+      const uint8_t* row = base + y * row_stride;
+      uint8_t* out = image->row(y);
+      if (pixel_stride == 1) {
+        std::memcpy(out, row, static_cast<size_t>(w));
+      } else {
+        for (int x = 0; x < w; ++x) out[x] = row[x * pixel_stride];
+      }
     }
-    return image;
+    return;
   }
-  if (array.dtype().is(py::dtype::of<uint16_t>())) {
-    const auto a = py::array_t<uint16_t>::ensure(array).unchecked<2>();
-    ImageU16 image(width, height);
-    for (int y = 0; y < height; ++y) {
-      for (int x = 0; x < width; ++x) image(x, y) = a(y, x);
+  ImageU16 wide(w, h);
+  for (int y = 0; y < h; ++y) {
+    const uint8_t* row = base + y * row_stride;
+    uint16_t* out = wide.row(y);
+    if (pixel_stride == 2) {
+      std::memcpy(out, row, static_cast<size_t>(w) * 2);
+    } else {
+      for (int x = 0; x < w; ++x) std::memcpy(out + x, row + x * pixel_stride, 2);
     }
-    return Grey16To8(image);
   }
-  throw Error("", "image", "expected dtype uint8 or uint16, got " + std::string(py::str(array.dtype())));
+  *image = Grey16To8(wide);
 }
 
 ConfigNode ParseDocument(const std::string& text, bool is_path, const std::string& name) {
   return is_path ? ConfigNode::LoadFile(text) : ConfigNode::FromString(text, name);
 }
 
-// (image, label JSON) of frame 0 of a scene, as `ringsim render --scene S --seed SEED` writes
-// it (seed < 0: the scene's seed).
-py::tuple Render(const std::string& scene_text, bool is_path, int64_t seed, const std::string& presets_dir) {
+// (image, label JSON[, EXR channels]) of frame `frame_index` of a scene, as `ringsim render
+// --scene S --seed SEED [--exr]` writes it (seed -1: the scene's seed). The channels are the
+// EXR's (DESIGN §5): Y, Z, marker_index, marker_id, u, v, and E_lux, electrons with physics.
+py::tuple Render(const std::string& scene_text, bool is_path, int64_t seed, const std::string& presets_dir,
+                 int64_t frame_index, bool exr) {
+  if (seed < -1) throw Error("", "seed", "must be >= 0, got " + std::to_string(seed));
+  // FrameStem's six digits: the command line's frames are 000000-999999.
+  if (frame_index < 0 || frame_index > 999999) {
+    throw Error("", "frame", "must be in [0, 999999], got " + std::to_string(frame_index));
+  }
   FrameInMemory frame;
   {
     py::gil_scoped_release release;
     const Scene scene = LoadScene(ParseDocument(scene_text, is_path, "<scene>"), presets_dir);
     const uint64_t sweep_seed = seed >= 0 ? static_cast<uint64_t>(seed) : scene.seed;
-    frame = RenderFrameToMemory(scene, 0, DeriveSeed(sweep_seed, 0), FrameJobOptions{});
+    FrameJobOptions options;
+    options.write_exr = exr;
+    const int index = static_cast<int>(frame_index);
+    frame = RenderFrameToMemory(scene, index, DeriveSeed(sweep_seed, static_cast<uint64_t>(index)), options);
   }
-  py::object image = frame.sixteen_bit() ? py::object(ToNumpy(frame.camera.grey16))
-                                         : py::object(ToNumpy(frame.camera.grey8));
-  return py::make_tuple(image, FrameTruthToJson(frame.truth).dump());
+  const std::string label = FrameTruthToJson(frame.truth).dump();
+  py::object image = frame.sixteen_bit() ? ToNumpy(std::move(frame.camera.grey16)) : ToNumpy(std::move(frame.camera.grey8));
+  if (!exr) return py::make_tuple(image, label);
+  RenderedFrame& r = frame.camera.rendered;
+  py::dict channels;
+  channels["Y"] = ToNumpy(std::move(r.radiance));
+  channels["Z"] = ToNumpy(std::move(r.depth_m));
+  channels["marker_index"] = ToNumpy(std::move(r.marker_index));
+  channels["marker_id"] = ToNumpy(std::move(r.marker_id));
+  channels["u"] = ToNumpy(std::move(r.u_m));
+  channels["v"] = ToNumpy(std::move(r.v_m));
+  if (!frame.camera.irradiance_lux.empty()) channels["E_lux"] = ToNumpy(std::move(frame.camera.irradiance_lux));
+  if (!frame.camera.electrons.empty()) channels["electrons"] = ToNumpy(std::move(frame.camera.electrons));
+  return py::make_tuple(image, label, channels);
 }
 
-std::string Detect(const py::array& array, const std::string& camera_text, bool camera_is_path,
-                   const std::string& detector, double size_mm, const std::string& preset,
-                   const std::string& options_text, bool options_is_path) {
-  const ImageU8 image = GreyFromNumpy(array);
-  const CameraIntrinsics camera =
-      camera_is_path ? LoadCameraFile(camera_text)
-                     : CameraFromJson(nlohmann::json::parse(camera_text), "<camera>");
-  const std::string camera_name = camera_is_path ? camera_text : "<camera>";
-  camera.Check(camera_name);
-  if (image.width() != camera.width || image.height() != camera.height) {
-    throw Error(camera_name, "", "image is " + std::to_string(image.width()) + "x" +
-                                     std::to_string(image.height()) + " but the camera is " +
-                                     std::to_string(camera.width) + "x" + std::to_string(camera.height));
+CameraIntrinsics CameraOf(const std::string& camera_text, bool camera_is_path) {
+  if (camera_is_path) return LoadCameraFile(camera_text);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(camera_text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error("<camera>", "", std::string("not a camera dict (") + e.what() + ")");
   }
-  if (!(size_mm > 0)) throw Error("", "size_mm", "must be > 0, got " + std::to_string(size_mm));
-  // "ring_paper" as `--detector` spells it; the preset argument then agrees or is the default.
-  const DetectorSpec spec = ParseDetectorSpec(detector, "", "detector", nullptr);
-  if (spec.preset != "default" && preset != "default" && preset != spec.preset) {
-    throw Error("", "preset", "'" + preset + "' contradicts detector '" + spec.label + "'");
-  }
-  DetectorRequest request;
-  request.name = spec.name;
-  request.size_m = size_mm * 1e-3;
-  request.preset = spec.preset != "default" ? spec.preset : preset;
-  if (options_is_path) {
-    const DetectorConfigFile file = LoadDetectorConfigFile(options_text);
-    if (!file.detector.empty() && file.detector != spec.name) {
-      throw Error(options_text, "detector", "the file is for '" + file.detector + "' but detector is '" + detector + "'");
-    }
-    request.options = file.options;
-  } else if (!options_text.empty()) {
-    request.options = ConfigNode::FromString(options_text, "<options>");
-  }
-  std::vector<MarkerDetection> detections;
-  {
-    py::gil_scoped_release release;
-    detections = CreateDetector(request)->Detect(image, camera);
-  }
-  nlohmann::json list = nlohmann::json::array();
-  for (const auto& d : detections) list.push_back(DetectionToJson(d));
-  return list.dump();
+  return CameraFromJson(j, "<camera>");
 }
+
+// One detector with its camera, kept across calls (ringsim.Detector): the detector's own
+// buffers (the ring detector's scratch) and the input image's are reused from call to call.
+class PyDetector {
+ public:
+  PyDetector(const std::string& camera_text, bool camera_is_path, const std::string& detector, double size_mm,
+             const std::string& preset, const std::string& options_text, bool options_is_path)
+      : camera_(CameraOf(camera_text, camera_is_path)), camera_name_(camera_is_path ? camera_text : "<camera>") {
+    camera_.Check(camera_name_);
+    // The command line's range (tools/cmd_detect.cc); %g, so 1e300 is not printed in full.
+    if (!(size_mm > 0) || !(size_mm <= 1e5)) {
+      char value[32];
+      std::snprintf(value, sizeof(value), "%g", size_mm);
+      throw Error("", "size_mm", std::string("must be in (0, 100000] mm, got ") + value);
+    }
+    // "ring_paper" as `--detector` spells it; the preset argument then agrees or is the default.
+    const DetectorSpec spec = ParseDetectorSpec(detector, "", "detector", nullptr);
+    if (spec.preset != "default" && preset != "default" && preset != spec.preset) {
+      throw Error("", "preset", "'" + preset + "' contradicts detector '" + spec.label + "'");
+    }
+    DetectorRequest request;
+    request.name = spec.name;
+    request.size_m = size_mm * 1e-3;
+    request.preset = spec.preset != "default" ? spec.preset : preset;
+    if (options_is_path) {
+      const DetectorConfigFile file = LoadDetectorConfigFile(options_text);
+      if (!file.detector.empty() && file.detector != spec.name) {
+        throw Error(options_text, "detector",
+                    "the file is for '" + file.detector + "' but detector is '" + detector + "'");
+      }
+      request.options = file.options;
+    } else if (!options_text.empty()) {
+      request.options = ConfigNode::FromString(options_text, "<options>");
+    }
+    detector_ = CreateDetector(request);
+  }
+
+  // The detections of one image as `ringsim detect` prints them (a JSON list).
+  std::string Detect(const py::handle& array) {
+    const std::lock_guard<std::mutex> lock(mutex_);  // one call at a time: the buffers are shared
+    GreyFromBuffer(array, &image_);
+    if (image_.width() != camera_.width || image_.height() != camera_.height) {
+      throw Error(camera_name_, "", "image is " + std::to_string(image_.width()) + "x" +
+                                        std::to_string(image_.height()) + " but the camera is " +
+                                        std::to_string(camera_.width) + "x" + std::to_string(camera_.height));
+    }
+    std::vector<MarkerDetection> detections;
+    {
+      py::gil_scoped_release release;
+      detections = detector_->Detect(image_, camera_);
+    }
+    nlohmann::json list = nlohmann::json::array();
+    for (const auto& d : detections) list.push_back(DetectionToJson(d));
+    return list.dump();
+  }
+
+ private:
+  CameraIntrinsics camera_;
+  std::string camera_name_;
+  std::unique_ptr<Detector> detector_;
+  ImageU8 image_;
+  std::mutex mutex_;
+};
 
 // Runs an experiment into out_dir (as `ringsim sweep`) and returns summary.json's text and
 // the experiment's warnings (Experiment::warnings; the package passes them to warnings.warn).
@@ -151,12 +253,52 @@ py::object ReadImage(const std::string& path) {
   if (m.depth() == CV_16U) {
     ImageU16 image(m.cols, m.rows);
     for (int y = 0; y < m.rows; ++y) std::memcpy(image.row(y), m.ptr<uint16_t>(y), m.cols * sizeof(uint16_t));
-    return ToNumpy(image);
+    return ToNumpy(std::move(image));
   }
   if (m.depth() != CV_8U) throw Error(path, "", "expected an 8- or 16-bit image");
   ImageU8 image(m.cols, m.rows);
   for (int y = 0; y < m.rows; ++y) std::memcpy(image.row(y), m.ptr<uint8_t>(y), m.cols);
-  return ToNumpy(image);
+  return ToNumpy(std::move(image));
+}
+
+// One frame of a labelled dataset through the C++ label reader (FrameTruthFromJson checks
+// every key, as `ringsim validate` and the exports read it): (image as stored, label JSON).
+py::tuple LoadDatasetFrame(const std::string& label_path) {
+  const nlohmann::json j = LoadJsonFile(label_path);
+  const FrameTruth truth = FrameTruthFromJson(j, label_path);
+  if (truth.image.empty()) throw Error(label_path, "image", "missing required key");
+  return py::make_tuple(ReadImage(ResolvePath(label_path, truth.image)), j.dump());
+}
+
+// `ringsim export --format bop|coco` (export/): the same files, the same checks.
+py::dict Export(const std::string& format, const std::string& dataset_dir, const std::string& out_dir,
+                const std::string& split, int scene_id) {
+  py::dict out;
+  if (format == "bop") {
+    BopExportOptions options;
+    options.split = split;
+    options.scene_id = scene_id;
+    BopExportStats s;
+    {
+      py::gil_scoped_release release;
+      s = ExportBop(dataset_dir, out_dir, options);
+    }
+    out["images"] = s.images;
+    out["annotations"] = s.annotations;
+    out["objects"] = s.objects;
+  } else if (format == "coco") {
+    CocoExportStats s;
+    {
+      py::gil_scoped_release release;
+      s = ExportCoco(dataset_dir, out_dir);
+    }
+    out["images"] = s.images;
+    out["annotations"] = s.annotations;
+    out["categories"] = s.categories;
+  } else {
+    throw Error("", "format", "expected bop or coco, got '" + format + "'");
+  }
+  return out;
 }
 
 }  // namespace
@@ -166,12 +308,20 @@ PYBIND11_MODULE(_ringsim, m) {
   m.doc() = "ringsim's C++ libraries (use the ringsim package, not this module)";
   py::register_exception<ringsim::Error>(m, "Error", PyExc_ValueError);
   m.def("render", &ringsim::Render, py::arg("scene"), py::arg("is_path"), py::arg("seed"),
-        py::arg("presets_dir"));
-  m.def("detect", &ringsim::Detect, py::arg("image"), py::arg("camera"), py::arg("camera_is_path"),
-        py::arg("detector"), py::arg("size_mm"), py::arg("preset"), py::arg("options"),
-        py::arg("options_is_path"));
+        py::arg("presets_dir"), py::arg("frame"), py::arg("exr"));
+  py::class_<ringsim::PyDetector>(m, "Detector")
+      .def(py::init<const std::string&, bool, const std::string&, double, const std::string&, const std::string&,
+                    bool>(),
+           py::arg("camera"), py::arg("camera_is_path"), py::arg("detector"), py::arg("size_mm"), py::arg("preset"),
+           py::arg("options"), py::arg("options_is_path"))
+      .def("detect", &ringsim::PyDetector::Detect, py::arg("image"));
   m.def("sweep", &ringsim::Sweep, py::arg("config"), py::arg("out"), py::arg("threads"));
   m.def("read_image", &ringsim::ReadImage, py::arg("path"));
   m.def("list_frame_labels", &ringsim::ListFrameLabels, py::arg("dir"));
   m.def("detector_names", &ringsim::DetectorNames);
+  m.def("load_dataset_frame", &ringsim::LoadDatasetFrame, py::arg("label_path"));
+  m.def("export", &ringsim::Export, py::arg("format"), py::arg("dataset"), py::arg("out"), py::arg("split"),
+        py::arg("scene_id"));
+  m.def("set_data_dir", &ringsim::SetInstalledDataDir, py::arg("dir"));
+  m.attr("__version__") = RINGSIM_VERSION;
 }

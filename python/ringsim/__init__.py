@@ -1,71 +1,161 @@
-"""ringsim from Python: render scenes to numpy, detect markers, run sweeps, read datasets.
+"""ringsim from Python: render scenes to numpy, detect markers, run sweeps, read and export datasets.
 
-Built with the C++ tree into build/python/ringsim; use it with PYTHONPATH=build/python.
-Conventions are ringsim's (docs/design.md): pixel centres at integer coordinates, camera
-x right / y down / z forward, metres and radians, poses as {"rotation": 3x3 rows,
-"translation_m": [x, y, z]} (cam_from_marker).
+Built with the C++ tree into build/python/ringsim (use it with PYTHONPATH=build/python), or
+installed by `cmake --install` into PREFIX/lib/python3.X/site-packages. Conventions are
+ringsim's (docs/design.md): pixel centres at integer coordinates, camera x right / y down /
+z forward, metres and radians, poses as {"rotation": 3x3 rows, "translation_m": [x, y, z]}
+(cam_from_marker).
 
 Bad input raises ringsim.Error (a ValueError) whose message is the command line's one line,
 `file:key: what is wrong`.
 """
 
+from __future__ import annotations
+
 import json
+import math
+import operator
 import os
 import warnings
+from typing import Any, Dict, List, Mapping, Optional, Tuple, Union
+
+import numpy as np
 
 from . import _ringsim
 
 Error = _ringsim.Error
+__version__: str = _ringsim.__version__
 
-__all__ = ["Error", "render", "detect", "sweep", "load_dataset", "detector_names"]
+__all__ = ["Error", "Detector", "render", "detect", "sweep", "load_dataset", "export", "detector_names",
+           "__version__"]
 
-# configs/cameras of the source tree this module was built from: where {preset: NAME}
-# cameras of scene dicts are found (a scene file finds its own, beside it).
-from ._paths import PRESETS_DIR as _PRESETS_DIR
+# Where {preset: NAME} cameras of scene dicts are found (a scene file finds its own, beside
+# it): the source tree's configs/cameras in the build tree, PREFIX/share/ringsim installed.
+from ._paths import DATA_DIR as _DATA_DIR, PRESETS_DIR as _PRESETS_DIR
+
+if _DATA_DIR:
+    _ringsim.set_data_dir(_DATA_DIR)
+
+PathLike = Union[str, "os.PathLike[str]"]
+Label = Dict[str, Any]
+DetectionList = List[Dict[str, Any]]
 
 
-def _text_or_path(value, what):
+def _first_non_finite(value: Any, path: str = "") -> Optional[str]:
+    """The key path of the first NaN or infinity in a dict/list, None when there is none."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return path
+    if isinstance(value, Mapping):
+        for k, v in value.items():
+            found = _first_non_finite(v, f"{path}.{k}" if path else str(k))
+            if found is not None:
+                return found
+    elif isinstance(value, (list, tuple)):
+        for i, v in enumerate(value):
+            found = _first_non_finite(v, f"{path}[{i}]")
+            if found is not None:
+                return found
+    return None
+
+
+def _text_or_path(value: Any, what: str) -> Tuple[str, bool]:
     """(text, is_path) for a dict (serialised as JSON, which YAML reads) or a file path."""
-    if isinstance(value, dict):
+    if isinstance(value, Mapping):
+        bad = _first_non_finite(value)
+        if bad is not None:
+            raise Error(f"<{what}>:{bad}: must be a finite number")
         return json.dumps(value), False
     if isinstance(value, (str, os.PathLike)):
         return os.fspath(value), True
-    raise TypeError(f"{what}: expected a dict or a file path, got {type(value).__name__}")
+    raise Error(f"{what}: expected a dict or a file path, got {type(value).__name__}")
 
 
-def render(scene, seed=None):
-    """Renders frame 0 of a scene; returns (image, label).
+def _whole_number(value: Any, what: str, low: int, high: int) -> int:
+    """`value` as an int in [low, high]; ringsim.Error otherwise (bools and floats too)."""
+    if isinstance(value, bool):
+        raise Error(f"{what}: expected a whole number, got {value!r}")
+    try:
+        number = operator.index(value)
+    except TypeError:
+        raise Error(f"{what}: expected a whole number, got {type(value).__name__}") from None
+    if not low <= number <= high:
+        raise Error(f"{what}: must be in [{low}, {high}], got {number}")
+    return number
+
+
+def _number(value: Any, what: str) -> float:
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise Error(f"{what}: expected a number, got {type(value).__name__}") from None
+
+
+def render(scene: Union[Mapping[str, Any], PathLike], seed: Optional[int] = None, frame: int = 0,
+           exr: bool = False) -> Union[Tuple[np.ndarray, Label], Tuple[np.ndarray, Label, Dict[str, np.ndarray]]]:
+    """Renders frame `frame` of a scene; returns (image, label), or (image, label, channels) with exr=True.
 
     scene: a dict with the keys of a scene file (camera, render, markers, ...) or the path of
-    a scene YAML. seed: the sweep seed, as `ringsim render --seed`; None takes the scene's.
-    The same scene and seed give the bytes `ringsim render` writes for frame 000000.
+    a scene YAML. seed: the sweep seed, as `ringsim render --seed` (>= 0); None takes the
+    scene's. frame: the frame index (its seed is DeriveSeed(seed, frame)), so the same scene,
+    seed and frame give the bytes `ringsim render --frames N` writes for that frame.
     image: a 2-D numpy array, uint8 or uint16 as the scene's bit depth. label: the frame
-    label (schema ringsim.frame/1) as a dict.
+    label (schema ringsim.frame/1) as a dict. channels (exr=True): the EXR's channels as 2-D
+    arrays (Y, Z, marker_index, marker_id, u, v, and E_lux, electrons with physics).
     """
     text, is_path = _text_or_path(scene, "scene")
     presets = "" if is_path else _PRESETS_DIR
-    image, label = _ringsim.render(text, is_path, -1 if seed is None else int(seed), presets)
+    seed_value = -1 if seed is None else _whole_number(seed, "seed", 0, 2**63 - 1)
+    frame_value = _whole_number(frame, "frame", 0, 999999)
+    out = _ringsim.render(text, is_path, seed_value, presets, frame_value, bool(exr))
+    if exr:
+        image, label, channels = out
+        return image, json.loads(label), dict(channels)
+    image, label = out
     return image, json.loads(label)
 
 
-def detect(image, camera, detector="ring", size_mm=90, preset=None, options=None):
+class Detector:
+    """One detector with its camera, built once and kept: its buffers are reused across calls.
+
+    name: ring | ring_paper | apriltag | aruco | checkerboard (as `--detector` spells it).
+    camera: a dict (a label's "camera" block) or a camera file (preset YAML, OpenCV or ROS
+    calibration YAML, ROS 2 camera_info YAML, frame label JSON). options: a dict of detector
+    options or a --detector-config file. size_mm: the marker size by its family's rule.
+    preset: the ring detector's "paper" or "default" (None: default).
+    """
+
+    def __init__(self, name: str, camera: Union[Mapping[str, Any], PathLike],
+                 options: Union[Mapping[str, Any], PathLike, None] = None, size_mm: float = 90,
+                 preset: Optional[str] = None) -> None:
+        camera_text, camera_is_path = _text_or_path(camera, "camera")
+        if options is None:
+            options_text, options_is_path = "", False
+        else:
+            options_text, options_is_path = _text_or_path(options, "options")
+        if not isinstance(name, str):
+            raise Error(f"detector: expected a name, got {type(name).__name__}")
+        self.name = name
+        self._detector = _ringsim.Detector(camera_text, camera_is_path, name, _number(size_mm, "size_mm"),
+                                           preset or "default", options_text, options_is_path)
+
+    def detect(self, image: np.ndarray) -> DetectionList:
+        """The detections of one 2-D uint8 or uint16 image (any strides), as `ringsim detect` prints them."""
+        return json.loads(self._detector.detect(image))
+
+    def __repr__(self) -> str:
+        return f"ringsim.Detector({self.name!r})"
+
+
+def detect(image: np.ndarray, camera: Union[Mapping[str, Any], PathLike], detector: str = "ring",
+           size_mm: float = 90, preset: Optional[str] = None,
+           options: Union[Mapping[str, Any], PathLike, None] = None) -> DetectionList:
     """Detects markers in a grey image; returns the list of detection dicts `ringsim detect` prints.
 
-    image: any 2-D numpy array of uint8 or uint16 (16-bit is read as ringsim reads 16-bit PNGs).
-    camera: a dict (a label's "camera" block) or a camera file (preset YAML, OpenCV or ROS
-    calibration YAML, ROS 2 camera_info YAML, frame label JSON). detector: ring | ring_paper |
-    apriltag | aruco | checkerboard (ring_paper: the ring detector with the paper's preset).
-    size_mm: the marker size by its family's rule. preset: the ring detector's "paper" or
-    "default" (None: default; detector="ring_paper" says the same). options: a dict of detector options or a --detector-config file.
+    A one-off Detector(detector, camera, options, size_mm, preset).detect(image); keep a
+    Detector to run many images. image: any 2-D numpy array of uint8 or uint16 (16-bit is
+    read as ringsim reads 16-bit PNGs). size_mm is not read from a label.
     """
-    camera_text, camera_is_path = _text_or_path(camera, "camera")
-    if options is None:
-        options_text, options_is_path = "", False
-    else:
-        options_text, options_is_path = _text_or_path(options, "options")
-    out = _ringsim.detect(image, camera_text, camera_is_path, detector, float(size_mm),
-                          preset or "default", options_text, options_is_path)
-    return json.loads(out)
+    return Detector(detector, camera, options=options, size_mm=size_mm, preset=preset).detect(image)
 
 
 def sweep(config, out, threads=0):
@@ -80,16 +170,29 @@ def sweep(config, out, threads=0):
     return json.loads(summary)
 
 
-def load_dataset(directory):
-    """A labelled dataset folder (NNNNNN.json + images) as a list of (image, label), in frame order."""
+def load_dataset(directory: PathLike) -> List[Tuple[np.ndarray, Label]]:
+    """A labelled dataset folder (NNNNNN.json + images) as a list of (image, label), in frame order.
+
+    Each label is read by the C++ label reader (every key checked, as `ringsim validate` reads
+    it); the images are as stored (uint8 or uint16).
+    """
     frames = []
     for label_path in _ringsim.list_frame_labels(os.fspath(directory)):
-        with open(label_path) as f:
-            label = json.load(f)
-        image_path = os.path.join(os.path.dirname(label_path), label["image"])
-        frames.append((_ringsim.read_image(image_path), label))
+        image, label = _ringsim.load_dataset_frame(label_path)
+        frames.append((image, json.loads(label)))
     return frames
 
 
-def detector_names():
+def export(dataset: PathLike, out: PathLike, format: str = "bop", split: str = "test",
+           scene_id: int = 0) -> Dict[str, int]:
+    """Exports a labelled dataset rendered with exr=True / `--exr` as `ringsim export --format bop|coco`.
+
+    Returns the counts the command prints (images, annotations, and objects or categories).
+    split and scene_id are BOP's (ignored for COCO).
+    """
+    return dict(_ringsim.export(str(format), os.fspath(dataset), os.fspath(out), str(split),
+                                _whole_number(scene_id, "scene_id", 0, 999999)))
+
+
+def detector_names() -> List[str]:
     return list(_ringsim.detector_names())
