@@ -36,6 +36,8 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer -DCCACHE=${RINGSIM_CCACHE}
+                 -DROOT_DIR=${PROJECT_SOURCE_DIR} -DPYTHON=${Python3_EXECUTABLE}
+                 -DPYTHON_SITE=${RINGSIM_PYTHON_INSTALL_DIR} -DVERSION=${PROJECT_VERSION}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
 
