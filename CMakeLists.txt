@@ -68,11 +68,22 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)  # render/image_codec.cc: libjpeg directly, not OpenCV imgcodecs (issue 14)
 find_package(embree 3 CONFIG REQUIRED)
+# Debian's Imath config (through OpenEXR's) reports a PyImath library that only the
+# python3-imath package brings, and Ceres's looks for an optional METIS: about 30 status
+# lines a configure that ask nothing of a user. Their status lines are hidden (warnings and
+# errors still show); cmake --log-level=STATUS brings them back.
+if(NOT CMAKE_MESSAGE_LOG_LEVEL)
+  set(ringsim_quiet_dependencies ON)
+  set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+endif()
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(OpenCV 4 CONFIG REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(apriltag CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Ceres CONFIG REQUIRED)
+if(ringsim_quiet_dependencies)
+  unset(CMAKE_MESSAGE_LOG_LEVEL)
+endif()
 find_package(TinyGLTF CONFIG REQUIRED)
 
 enable_testing()

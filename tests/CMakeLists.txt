@@ -26,7 +26,9 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   if(name MATCHES "^accuracy_")
     set(ringsim_test_labels accuracy)  # ctest -L accuracy: seeded sweeps against tests/accuracy_floors.yaml
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+  # NO_PRETTY_VALUES: a parameterised test keeps its generated name (".../ring"), not its
+  # parameter's bytes (`GetParam() = 264-byte object <D0-08 ...>`), in ctest's lines.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                        PROPERTIES TIMEOUT 600 LABELS ${ringsim_test_labels})
 endforeach()
 

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,8 @@ struct FamilyCase {
   double mean_offset_tol_px = 0.1;  // |mean over keypoints of (detected - label)|
   double median_tol_px = 0.1;       // median |detected - label| over all poses' keypoints
 };
+// gtest prints a case by its name (not its bytes) in failure messages.
+void PrintTo(const FamilyCase& c, std::ostream* os) { *os << c.name; }
 
 std::string CaseName(const ::testing::TestParamInfo<FamilyCase>& info) {
   return info.param.name;

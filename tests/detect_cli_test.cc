@@ -76,6 +76,42 @@ TEST_F(DetectCliTest, CheckerboardOnSamplePhotoPrintsJsonLines) {
   EXPECT_EQ(n, 2);
 }
 
+// A detector that finds nothing because of its configuration says which option to look at:
+// OpenCV's sample photo shows a board of 9 x 6 inner corners (the default is 7 x 6 squares),
+// and a rendered marker of a 6 x 6 dictionary is not found with the default 4 x 4 one. With
+// the right configuration there is no hint.
+TEST_F(DetectCliTest, ConfigurationThatFindsNothingNamesTheOption) {
+  auto hint_of = [](const testing::CommandResult& r) {
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+    return std::make_pair(j.value("hint", std::string()), j.at("detections").size());
+  };
+  if (std::filesystem::exists(kSample)) {
+    const auto [hint, found] = hint_of(RunRingsim("detect --detector checkerboard --camera " + camera_ + " " + kSample));
+    EXPECT_EQ(found, 0u);
+    EXPECT_NE(hint.find("inner_corners: [9, 6]"), std::string::npos) << hint;
+    const auto right = hint_of(RunRingsim("detect --detector checkerboard --camera " + camera_ + " --detector-config " +
+                                          testing::SourcePath("configs/detectors/checkerboard_9x6.yaml") + " " + kSample));
+    EXPECT_EQ(right.second, 1u);
+    EXPECT_EQ(right.first, "");
+  }
+  Write("aruco6.yaml", "camera: {width: 320, height: 240, fx: 400, fy: 400, cx: 159.5, cy: 119.5}\n"
+                       "render: {samples_per_pixel: 4}\n"
+                       "markers: [{family: aruco, id: 3, dictionary: DICT_6X6_250, size_mm: 90,\n"
+                       "           cam_from_marker: {rvec_deg: [185, 5, 0], translation_m: [0, 0, 0.5]}}]\n"
+                       "background: {reflectance: 0.5}\n");
+  ASSERT_EQ(RunRingsim("render --scene " + dir_ + "/aruco6.yaml --out " + dir_ + "/a6").exit_code, 0);
+  const std::string label = dir_ + "/a6/000000.json", image = dir_ + "/a6/000000.png";
+  const auto [hint, found] = hint_of(RunRingsim("detect --detector aruco --camera " + label + " " + image));
+  EXPECT_EQ(found, 0u);
+  EXPECT_NE(hint.find("DICT_6X6_"), std::string::npos) << hint;
+  Write("dict6.yaml", "dictionary: DICT_6X6_250\n");
+  const auto right = hint_of(RunRingsim("detect --detector aruco --detector-config " + dir_ + "/dict6.yaml --camera " +
+                                        label + " " + image));
+  EXPECT_EQ(right.second, 1u);
+  EXPECT_EQ(right.first, "");
+}
+
 TEST_F(DetectCliTest, ConfigFileNamesTheDetector) {
   if (!std::filesystem::exists(kSample)) GTEST_SKIP() << kSample << " missing (opencv-doc)";
   // No --detector: configs/detectors/checkerboard_9x6.yaml says `detector: checkerboard`.

@@ -6,6 +6,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 #include <cmath>
+#include <ostream>
 
 #include "core/marker_geometry.h"
 #include "core/rng.h"
@@ -73,6 +74,10 @@ struct MethodCase {
   PoseMethod method;
   bool distorted;
 };
+// gtest prints a case by its name (not its bytes) in failure messages.
+void PrintTo(const MethodCase& c, std::ostream* os) {
+  *os << PoseMethodName(c.method) << (c.distorted ? " distorted" : " pinhole");
+}
 
 class PoseMethodTest : public ::testing::TestWithParam<MethodCase> {};
 

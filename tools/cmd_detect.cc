@@ -10,6 +10,7 @@
 #include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/camera_io.h"
@@ -84,6 +85,54 @@ double MarkerSizeM(const DetectOptions& options, const std::optional<FrameTruth>
   return sizes.empty() ? options.size_mm * 1e-3 : sizes[0].first;
 }
 
+// Which option to look at when a detector's configuration is why it found nothing (or less
+// than it could): the same detector is run again with other values of the option a wrong
+// value of silently defeats, and the first value that finds more markers is named. "" when
+// none does (the image then probably shows no such marker). Only the checkerboard's board
+// size and the ArUco dictionary are tried; a probe is the detector itself, so what it finds
+// is what the user would get with that value.
+std::string ConfigurationHint(const DetectorSpec& spec, const DetectorRequest& request, size_t found,
+                              const ImageU8& image, const CameraIntrinsics& camera) {
+  auto probe = [&](const std::string& yaml) {
+    DetectorRequest other = request;
+    other.options = ConfigNode::FromString(yaml, "<hint>");
+    return CreateDetector(other)->Detect(image, camera).size();
+  };
+  const std::string from_file = request.options ? " (--detector-config)" : " (the default)";
+  if (spec.name == "checkerboard" && found == 0) {
+    // Common boards by inner corners; each probe is a bounded search (a shrunk copy, one board).
+    const int configured_x = request.options && request.options->Has("inner_corners")
+                                 ? static_cast<int>(request.options->Numbers("inner_corners", 2)[0])
+                                 : -1;
+    for (const auto& [x, y] : std::vector<std::pair<int, int>>{{9, 6}, {8, 6}, {6, 5}, {9, 7}, {8, 5}, {10, 7}, {7, 5}}) {
+      if (x == configured_x || (configured_x < 0 && x == 6 && y == 5)) continue;  // 6 x 5 inner: the default 7 x 6 squares
+      const std::string inner = "[" + std::to_string(x) + ", " + std::to_string(y) + "]";
+      if (probe("inner_corners: " + inner + "\nmax_boards: 1\ntime_budget_ms: 2000\nsearch_max_side_px: 1000\n") > 0) {
+        return "no board of the configured size" + from_file + "; a board of " + std::to_string(x) + " x " +
+               std::to_string(y) + " inner corners is in the image: set inner_corners: " + inner + " (squares: [" +
+               std::to_string(x + 1) + ", " + std::to_string(y + 1) + "]) in --detector-config";
+      }
+    }
+  }
+  if (spec.name == "aruco") {
+    const std::string configured =
+        request.options && request.options->Has("dictionary") ? request.options->String("dictionary") : "DICT_4X4_50";
+    for (const char* dictionary : {"DICT_4X4_1000", "DICT_5X5_1000", "DICT_6X6_1000", "DICT_7X7_1000",
+                                   "DICT_ARUCO_ORIGINAL", "DICT_APRILTAG_36h11"}) {
+      const std::string d = dictionary;
+      // The same bit size as the configured dictionary finds no other markers, only other ids.
+      if (configured.compare(0, 8, d, 0, 8) == 0) continue;
+      const size_t n = probe("dictionary: " + d + "\n");
+      if (n > found) {
+        return std::to_string(found) + " marker(s) with dictionary " + configured + from_file + " but " +
+               std::to_string(n) + " with " + d + ": set dictionary: to the printed markers' dictionary (" +
+               d.substr(0, d.rfind('_')) + "_*) in --detector-config";
+      }
+    }
+  }
+  return "";
+}
+
 void RunDetect(const DetectOptions& options) {
   // Check everything before the first line of output; warnings are printed once every check
   // has passed, so bad input still gives exactly one line.
@@ -135,6 +184,7 @@ void RunDetect(const DetectOptions& options) {
   }
 
   std::vector<std::unique_ptr<Detector>> detectors;
+  std::vector<DetectorRequest> requests;  // kept for the configuration hints
   for (const auto& spec : specs) {
     DetectorRequest request;
     request.name = spec.name;
@@ -142,6 +192,7 @@ void RunDetect(const DetectOptions& options) {
     request.size_m = MarkerSizeM(options, label, spec.name, &warnings);
     if (file && (file->detector.empty() || file->detector == spec.name)) request.options = file->options;
     detectors.push_back(CreateDetector(request));
+    requests.push_back(request);
   }
   // Every image's header, size and completeness before the first decode.
   for (const auto& path : options.images) {
@@ -153,6 +204,7 @@ void RunDetect(const DetectOptions& options) {
   // the second image leaves no first line behind (one JSON line per image is small). One line
   // per image and detector, images in the order given, detectors in --detector's order.
   std::string output;
+  std::vector<std::string> hints;  // printed after the lines, on stderr
   for (const auto& path : options.images) {
     const ImageU8 image = ReadGreyImageFile(path);
     for (size_t k = 0; k < detectors.size(); ++k) {
@@ -178,11 +230,17 @@ void RunDetect(const DetectOptions& options) {
         for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
         line["steps_ms"] = steps_ms;
       }
+      const std::string hint = ConfigurationHint(specs[k], requests[k], detections.size(), image, camera);
+      if (!hint.empty()) {
+        line["hint"] = hint;
+        hints.push_back(path + ": " + specs[k].label + ": " + hint);
+      }
       output += line.dump() + "\n";
     }
   }
   std::fputs(output.c_str(), stdout);
   std::fflush(stdout);
+  for (const std::string& hint : hints) std::fprintf(stderr, "ringsim detect: hint: %s\n", hint.c_str());
 }
 
 }  // namespace
