@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <regex>
 
+#include "core/file_io.h"
 #include "core/rng.h"
 #include "validate/frame_rows.h"
 #include "validate/report.h"
 #include "validate/summary.h"
 #include "validate/svg_plot.h"
+#include "tests/test_util.h"
 
 namespace ringsim {
 namespace {
@@ -226,6 +229,42 @@ TEST(PaperConditions, ComparedOnlyOnTheSweepThePaperRan) {
   EXPECT_EQ(md.find("## Paper Table 2"), std::string::npos) << md;
   EXPECT_EQ(md.find("disagrees with the paper"), std::string::npos) << md;
   EXPECT_NE(ReportMarkdown(summary, tables, {2}, {}, {}, &paper_like).find("## Paper Table 2"), std::string::npos);
+}
+
+// The report opens on the headline and the main plot, with intervals from frames.csv and
+// without them from a summary alone; the HTML marks the headline and groups the columns.
+TEST(ReportLayout, HeadlineThenMainPlotThenRankedTable) {
+  Rng rng(11);
+  std::vector<FrameRow> rows;
+  AddDetectorRows("ring", "ring", 0.3, 0.1, 1.0, 40, rng, &rows);
+  AddDetectorRows("aruco", "aruco", 1.5, 0.3, 1.0, 40, rng, &rows);
+  SummaryInfo info;
+  info.experiment = "layout";
+  const Summary summary = ComputeSummary(rows, info);
+  for (const bool with_rows : {true, false}) {
+    const std::string dir = testing::MakeTempDir(with_rows ? "report_rows" : "report_summary");
+    if (with_rows) {
+      std::string csv = FramesCsvHeader();
+      for (const FrameRow& r : rows) csv += FormatRowLine(r);
+      WriteFileAtomic(dir + "/frames.csv", csv);
+    }
+    WriteReport(dir, summary, "");
+    const std::string md = ReadFileBytes(dir + "/report.md"), html = ReadFileBytes(dir + "/report.html");
+    const size_t answer = md.find("**Answer:**"), plot = md.find("](plots/error_vs_distance.svg)"),
+                 table = md.find("| 1 | ring |");
+    ASSERT_NE(answer, std::string::npos) << md;
+    ASSERT_NE(plot, std::string::npos) << md;
+    EXPECT_LT(answer, plot);
+    EXPECT_LT(plot, table);
+    EXPECT_NE(html.find("<p class=\"headline\">"), std::string::npos);
+    EXPECT_NE(html.find("<th colspan=\"9\" class=\"group\">accuracy</th>"), std::string::npos);
+    const std::string svg = ReadFileBytes(dir + "/plots/error_vs_distance.svg");
+    EXPECT_EQ(svg.find("class=\"interval\"") != std::string::npos, with_rows);
+    // Every detector has a rate of 1 at both distances: that plot is a sentence instead.
+    EXPECT_FALSE(FileExists(dir + "/plots/recognition_vs_distance.svg"));
+    EXPECT_NE(md.find("Recognition rate vs distance is not drawn"), std::string::npos);
+    std::filesystem::remove_all(dir);
+  }
 }
 
 }  // namespace

@@ -1289,11 +1289,20 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
                 ", over the posed frames at each value (the other swept values pooled); bars: 95 % "
                 "percentile-bootstrap interval of the mean. Colour and shape follow the marker family.",
             true);
-  } else if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
-    plot("error_vs_distance.svg", "distance_m", "distance [m]", "Translation error vs distance",
-         "mean translation error [mm]",
-         "Mean translation error of each detector against distance (no frames.csv: no intervals).",
-         [](const SummaryBucket& p) { return p.translation_mm.mean; });
+  } else if (!axis.empty()) {
+    // Without frames.csv (a summary alone) the points' means, without intervals.
+    PlotOptions o;
+    o.title = "Translation error vs " + axis;
+    o.x_label = axis == "distance_m" ? "distance [m]" : axis;
+    o.y_label = "mean translation error [mm]";
+    o.log_y_min_decades = 2;
+    add_svg(axis == "distance_m" ? "error_vs_distance.svg" : "error_vs_" + axis + ".svg",
+            LinePlotSvg(SeriesAlong(summary.detectors, axis,
+                                    [](const SummaryBucket& p) { return p.translation_mm.mean; }),
+                        o),
+            "Mean translation error of each detector against " + axis +
+                " (the summary's point means; without frames.csv there are no intervals).",
+            true);
   }
   if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
     plot("recognition_vs_distance.svg", "distance_m", "distance [m]", "Recognition rate vs distance",
