@@ -68,11 +68,22 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PNG REQUIRED)
 find_package(JPEG REQUIRED)  # render/image_codec.cc: libjpeg directly, not OpenCV imgcodecs (issue 14)
 find_package(embree 3 CONFIG REQUIRED)
+# Debian's Imath config (through OpenEXR's) reports a PyImath library that only the
+# python3-imath package brings, and Ceres's looks for an optional METIS: about 30 status
+# lines a configure that ask nothing of a user. Their status lines are hidden (warnings and
+# errors still show); cmake --log-level=STATUS brings them back.
+if(NOT CMAKE_MESSAGE_LOG_LEVEL)
+  set(ringsim_quiet_dependencies ON)
+  set(CMAKE_MESSAGE_LOG_LEVEL NOTICE)
+endif()
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(OpenCV 4 CONFIG REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 find_package(apriltag CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(Ceres CONFIG REQUIRED)
+if(ringsim_quiet_dependencies)
+  unset(CMAKE_MESSAGE_LOG_LEVEL)
+endif()
 find_package(TinyGLTF CONFIG REQUIRED)
 
 enable_testing()
@@ -92,6 +103,7 @@ add_subdirectory(fuzz)
 # The fuzz build (RINGSIM_FUZZ) has the libraries and harnesses only: no tool, module or install.
 if(NOT RINGSIM_FUZZ)
 add_subdirectory(tools)
+target_compile_definitions(ringsim PRIVATE RINGSIM_VERSION="${PROJECT_VERSION}")  # ringsim --version
 # Debian's interpreter: Debian's pybind11, numpy, pytest and cv2 belong to it (a python3
 # earlier on PATH, e.g. pyenv's, has none of them). The Python module and the Python-driven
 # tests use it.
@@ -122,6 +134,13 @@ foreach(dir core scene render detector calib validate export)
           FILES_MATCHING PATTERN "*.h")
 endforeach()
 install(EXPORT ringsimTargets NAMESPACE ringsim:: DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
+# The data a user's scenes and experiments refer to: PREFIX/share/ringsim/configs (camera
+# presets, detector configs, example experiments and scenes, arms, trajectories, lab) and
+# assets/ (the lab's glTF), in the source tree's layout so that their relative paths hold.
+# An installed ringsim finds its presets there (core/camera_io.h InstalledDataDir).
+set(RINGSIM_INSTALL_DATADIR ${CMAKE_INSTALL_DATADIR}/ringsim)
+install(DIRECTORY configs DESTINATION ${RINGSIM_INSTALL_DATADIR})
+install(DIRECTORY assets DESTINATION ${RINGSIM_INSTALL_DATADIR} PATTERN "*.py" EXCLUDE)
 configure_package_config_file(cmake/ringsimConfig.cmake.in
   ${PROJECT_BINARY_DIR}/ringsimConfig.cmake INSTALL_DESTINATION ${RINGSIM_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${PROJECT_BINARY_DIR}/ringsimConfigVersion.cmake

@@ -26,7 +26,9 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   if(name MATCHES "^accuracy_")
     set(ringsim_test_labels accuracy)  # ctest -L accuracy: seeded sweeps against tests/accuracy_floors.yaml
   endif()
-  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+  # NO_PRETTY_VALUES: a parameterised test keeps its generated name (".../ring"), not its
+  # parameter's bytes (`GetParam() = 264-byte object <D0-08 ...>`), in ctest's lines.
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES
                        PROPERTIES TIMEOUT 600 LABELS ${ringsim_test_labels})
 endforeach()
 
@@ -36,6 +38,8 @@ add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR}
                  -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
                  -DWORK_DIR=${PROJECT_BINARY_DIR}/install_consumer -DCCACHE=${RINGSIM_CCACHE}
+                 -DROOT_DIR=${PROJECT_SOURCE_DIR} -DPYTHON=${Python3_EXECUTABLE}
+                 -DPYTHON_SITE=${RINGSIM_PYTHON_INSTALL_DIR} -DVERSION=${PROJECT_VERSION}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run.cmake)
 set_tests_properties(install_consumer PROPERTIES LABELS install TIMEOUT 600)
 
