@@ -262,3 +262,23 @@ def test_command_line_sweep_with_a_dying_command_exits_2_with_one_line(tmp_path)
     assert len(lines) == 1, result.stderr
     assert config + ":detectors[0]: frame " in lines[0] and f"command '{sys.executable} dies.py'" in lines[0]
     assert "exited with status 5" in lines[0] and "model missing" in lines[0], lines[0]
+
+
+def test_a_detections_file_gives_the_callables_rows(sweep_out, tmp_path):
+    # The third way in: the example's files mode writes ringsim detection lines for the saved
+    # images, and `ringsim validate --detections` scores them. The same function on the same
+    # 8-bit images as the callable, read back through the one detection reader: the same
+    # per-frame errors as the sweep's callable, to the last digit of frames.csv.
+    out, _, _ = sweep_out
+    images = os.path.join(out, "images")
+    detections = tmp_path / "example.jsonl"
+    with open(detections, "w") as f:
+        subprocess.run([sys.executable, EXAMPLE, images], check=True, stdout=f)
+    val = str(tmp_path / "val")
+    subprocess.run([BINARY, "validate", "--dataset", images, "--detections", str(detections),
+                    "--name", "file", "--out", val], check=True, capture_output=True, text=True)
+    swept, scored = by_detector(read_rows(out), "py"), by_detector(read_rows(val), "file")
+    assert sorted(scored) == list(range(FRAMES))
+    for frame in range(FRAMES):
+        for column in ERROR_COLUMNS:
+            assert swept[frame][column] == scored[frame][column], (frame, column)
