@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <memory>
 #include <tuple>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "core/file_io.h"
 #include "export/export_frame.h"
 #include "render/image_io.h"
+#include "scene/marker_model.h"
 
 namespace ringsim {
 namespace {
@@ -33,22 +35,44 @@ struct MarkerObject {
   int id = 0;
   double size_m = 0;
   Eigen::Vector2d half_extent_m = Eigen::Vector2d::Zero();  // the printed sheet
+  std::shared_ptr<const MarkerModel> model;  // rebuilt from the label; null: not rebuildable
 };
+
+// The printed marker of a label entry, rebuilt from its family, id, size and code book
+// (DESIGN §5: a label alone rebuilds the marker); null for a family this build cannot draw.
+std::shared_ptr<const MarkerModel> ModelOf(const TruthMarker& m, const std::string& label_path) {
+  MarkerSpec spec;
+  spec.family = m.family;
+  spec.id = m.id;
+  spec.size_m = m.size_m;
+  if (m.family == "aruco" && !m.variant.empty()) spec.dictionary = m.variant;
+  if (m.family == "apriltag" && !m.variant.empty()) spec.tag_family = m.variant;
+  if (m.family == "checkerboard" && !m.variant.empty() &&
+      std::sscanf(m.variant.c_str(), "%dx%d", &spec.squares_x, &spec.squares_y) != 2) {
+    throw Error(label_path, "variant", "expected the checkerboard's squares as \"XxY\", got '" + m.variant + "'");
+  }
+  if (m.family != "ring" && m.family != "aruco" && m.family != "apriltag" && m.family != "checkerboard") {
+    return nullptr;
+  }
+  return CreateMarkerModel(spec, label_path, "markers.");
+}
 using ObjectKey = std::tuple<std::string, std::string, int, double>;
 ObjectKey KeyOf(const TruthMarker& m) { return {m.family, m.variant, m.id, m.size_m}; }
 
 class MarkerObjects {
  public:
-  explicit MarkerObjects(const std::vector<FrameTruth>& labels) {
+  MarkerObjects(const std::vector<FrameTruth>& labels, const std::vector<std::string>& label_paths) {
     std::map<ObjectKey, MarkerObject> by_key;  // sorted: obj_ids do not depend on frame order
-    for (const FrameTruth& label : labels) {
-      for (const TruthMarker& m : label.markers) {
+    for (size_t f = 0; f < labels.size(); ++f) {
+      for (const TruthMarker& m : labels[f].markers) {
+        if (by_key.count(KeyOf(m))) continue;
         MarkerObject o;
         o.family = m.family;
         o.variant = m.variant;
         o.id = m.id;
         o.size_m = m.size_m;
         o.half_extent_m = m.sheet_half_extent_m.value_or(Eigen::Vector2d::Zero());
+        o.model = ModelOf(m, label_paths[f]);
         by_key.emplace(KeyOf(m), o);
       }
     }
@@ -167,20 +191,103 @@ nlohmann::json RowMajor(const Eigen::Matrix3d& m) {
   return out;
 }
 
-std::string SheetPly(const MarkerObject& object) {
-  const double hx = object.half_extent_m.x() * 1000, hy = object.half_extent_m.y() * 1000;
-  char buf[512];
-  std::snprintf(buf, sizeof(buf),
-                "ply\nformat ascii 1.0\ncomment ringsim %s id %d variant %s: the printed sheet, "
-                "mm, marker frame (z toward the viewer)\nelement vertex 4\nproperty float x\n"
-                "property float y\nproperty float z\nproperty float nx\nproperty float ny\n"
-                "property float nz\nelement face 2\nproperty list uchar int vertex_indices\n"
-                "end_header\n%.6f %.6f 0 0 0 1\n%.6f %.6f 0 0 0 1\n%.6f %.6f 0 0 0 1\n"
-                "%.6f %.6f 0 0 0 1\n3 0 1 2\n3 0 2 3\n",
-                object.family.c_str(), object.id, object.variant.empty() ? "-" : object.variant.c_str(),
-                -hx, -hy, hx, -hy, hx, hy, -hx, hy);
-  return buf;
+// The printed sheet as a texture: kTextureSidePx on the sheet's longer side, square pixels
+// centred on the sheet, row 0 at the top (largest y), each pixel the paper fraction of
+// kTextureSubsamples^2 stratified IsInk samples (ink 0, paper 255), as `ringsim marker` prints.
+constexpr int kTextureSidePx = 1024;
+constexpr int kTextureSubsamples = 2;
+ImageU8 SheetTexture(const MarkerModel& model, const Eigen::Vector2d& half_extent_m) {
+  const double pitch_m = 2 * half_extent_m.maxCoeff() / kTextureSidePx;
+  const int width = std::max(1, static_cast<int>(std::lround(2 * half_extent_m.x() / pitch_m)));
+  const int height = std::max(1, static_cast<int>(std::lround(2 * half_extent_m.y() / pitch_m)));
+  ImageU8 image(width, height);
+  const double x0 = -0.5 * width * pitch_m, y0 = 0.5 * height * pitch_m;
+  const double step = pitch_m / kTextureSubsamples;
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      int paper = 0;
+      for (int j = 0; j < kTextureSubsamples; ++j) {
+        for (int i = 0; i < kTextureSubsamples; ++i) {
+          paper += model.IsInk({x0 + u * pitch_m + (i + 0.5) * step, y0 - v * pitch_m - (j + 0.5) * step}) ? 0 : 1;
+        }
+      }
+      image(u, v) = static_cast<uint8_t>(std::lround(255.0 * paper / (kTextureSubsamples * kTextureSubsamples)));
+    }
+  }
+  return image;
 }
+
+// Turns of the printed sheet about its normal (z) by 90, 180 or 270 degrees that leave it
+// looking the same: BOP's symmetries_discrete, each a row-major 4x4 model-to-model transform
+// (translation 0 mm). A turn is a symmetry when the sheet's outline maps onto itself (90 and
+// 270: a square sheet) and at most kSymmetryMismatch of the texture's pixels change by more
+// than half the ink contrast (the texture grid is centred, so a turn maps pixel centres onto
+// pixel centres; the allowance is for samples that land exactly on an ink edge). Of the
+// built-in markers only checkerboards whose two sides have the same parity pass (180
+// degrees; odd square boards also 90): the ring's E, the tags' codes and a 7 x 6 board are
+// not symmetric.
+constexpr double kSymmetryMismatch = 1e-3;
+nlohmann::json DiscreteSymmetries(const ImageU8& texture) {
+  nlohmann::json out = nlohmann::json::array();
+  const int w = texture.width(), h = texture.height();
+  for (const int quarter_turns : {1, 2, 3}) {
+    if (quarter_turns != 2 && w != h) continue;
+    int64_t mismatched = 0;
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        // Marker (x, y) -> (-y, x) a quarter turn; in texture pixels (row down, square
+        // texture) that is (u, v) -> (v, w - 1 - u).
+        int tu = w - 1 - u, tv = h - 1 - v;
+        if (quarter_turns == 1) {
+          tu = v;
+          tv = w - 1 - u;
+        } else if (quarter_turns == 3) {
+          tu = w - 1 - v;
+          tv = u;
+        }
+        mismatched += std::abs(static_cast<int>(texture(u, v)) - static_cast<int>(texture(tu, tv))) > 127;
+      }
+    }
+    if (mismatched > kSymmetryMismatch * w * h) continue;
+    const double angle = quarter_turns * 0.5 * 3.14159265358979323846;
+    const double c = std::round(std::cos(angle)), sn = std::round(std::sin(angle));
+    out.push_back({c, sn == 0 ? 0.0 : -sn, 0.0, 0.0, sn, c, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0});
+  }
+  return out;
+}
+
+// The printed sheet as BOP reads a model (bop_toolkit inout.load_ply): two triangles in mm in
+// the marker frame (z toward the viewer), per-vertex normals and texture_u / texture_v
+// (OpenGL's convention, v = 0 at the bottom row of the texture image, which is the sheet's
+// -y edge), and "comment TextureFile" naming the texture beside it, when there is one.
+std::string SheetPly(const MarkerObject& object, const std::string& texture_file) {
+  const double hx = object.half_extent_m.x() * 1000, hy = object.half_extent_m.y() * 1000;
+  std::string ply = "ply\nformat ascii 1.0\n";
+  ply += "comment ringsim " + object.family + " id " + std::to_string(object.id) + " variant " +
+         (object.variant.empty() ? "-" : object.variant) + ": the printed sheet, mm, marker frame (z toward the viewer)\n";
+  if (!texture_file.empty()) ply += "comment TextureFile " + texture_file + "\n";
+  ply += "element vertex 4\nproperty float x\nproperty float y\nproperty float z\n"
+         "property float nx\nproperty float ny\nproperty float nz\n";
+  if (!texture_file.empty()) ply += "property float texture_u\nproperty float texture_v\n";
+  ply += "element face 2\nproperty list uchar int vertex_indices\nend_header\n";
+  const double corners[4][4] = {{-hx, -hy, 0, 0}, {hx, -hy, 1, 0}, {hx, hy, 1, 1}, {-hx, hy, 0, 1}};
+  for (const auto& c : corners) {
+    char buf[160];
+    std::snprintf(buf, sizeof(buf), "%.6f %.6f 0 0 0 1", c[0], c[1]);
+    ply += buf;
+    if (!texture_file.empty()) {
+      std::snprintf(buf, sizeof(buf), " %g %g", c[2], c[3]);
+      ply += buf;
+    }
+    ply += "\n";
+  }
+  ply += "3 0 1 2\n3 0 2 3\n";
+  return ply;
+}
+
+// BOP 19's test targets: the objects visible in at least this fraction (bop_toolkit's
+// enumerate_test_targets, min_visib_fract).
+constexpr double kMinVisibFract = 0.1;
 
 void WriteJson(const std::string& path, const nlohmann::json& j) { WriteFileAtomic(path, j.dump(1) + "\n"); }
 
@@ -197,10 +304,10 @@ void BopExportOptions::Check() const {
   }
 }
 
-BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_dir,
+BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
                          const BopExportOptions& options) {
   options.Check();
-  const std::vector<std::string> label_paths = ListFrameLabels(dataset_dir);
+  const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
   // Pass 1, labels only: refuse distortion before anything is written, and number the objects.
   std::vector<FrameTruth> labels;
   for (const std::string& path : label_paths) {
@@ -210,18 +317,18 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
                   "BOP has no distortion model (cam_K only); export an undistorted dataset");
     }
   }
-  const MarkerObjects objects(labels);
+  const MarkerObjects objects(labels, label_paths);
 
   StagedDir staged(out_dir);
   const std::string& staging = staged.path();
   const fs::path root(staging);
   const fs::path scene = root / options.split / Digits6(options.scene_id);
-  for (const char* sub : {"rgb", "depth", "mask", "mask_visib"}) EnsureWritableDirectory((scene / sub).string());
-  EnsureWritableDirectory((root / "models").string());
+  for (const char* sub : {"gray", "depth", "mask", "mask_visib"}) EnsureWritableDirectory((scene / sub).string());
+  for (const char* sub : {"models", "models_eval"}) EnsureWritableDirectory((root / sub).string());
 
   BopExportStats stats;
   nlohmann::json scene_camera = nlohmann::json::object(), scene_gt = nlohmann::json::object(),
-                 scene_gt_info = nlohmann::json::object();
+                 scene_gt_info = nlohmann::json::object(), test_targets = nlohmann::json::array();
   bool one_camera = true;
   double first_depth_scale = 0;
   for (size_t f = 0; f < label_paths.size(); ++f) {
@@ -237,11 +344,12 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
     const double depth_scale = DepthScaleMm(frame.depth_m);
     if (f == 0) first_depth_scale = depth_scale;
     scene_camera[key] = {{"cam_K", RowMajor(camera.K())}, {"depth_scale", depth_scale}};
-    CopyFileTo(frame.image_path, (scene / "rgb" / (im + ".png")).string());
+    CopyFileTo(frame.image_path, (scene / "gray" / (im + ".png")).string());
     WritePng16((scene / "depth" / (im + ".png")).string(), DepthImage(frame.depth_m, depth_scale));
 
     const std::vector<ImageU8> sheets = SheetMasks(frame);
     nlohmann::json gt = nlohmann::json::array(), info = nlohmann::json::array();
+    std::map<int, int> targets;  // obj_id -> instances with visib_fract >= kMinVisibFract
     for (size_t m = 0; m < frame.label.markers.size(); ++m) {
       const TruthMarker& marker = frame.label.markers[m];
       const ImageU8 visible = VisibleMask(frame, static_cast<int>(m));
@@ -254,6 +362,8 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
       for (size_t i = 0; i < sheets[m].size(); ++i) {
         if (sheets[m].data()[i] && frame.depth_m.data()[i] > 0) ++valid;
       }
+      const double visib_fract = whole.count ? static_cast<double>(visib.count) / whole.count : 0.0;
+      if (visib_fract >= kMinVisibFract) ++targets[objects.ObjId(marker)];
       const Eigen::Vector3d t_mm = marker.cam_from_marker.translation_m * 1000.0;
       gt.push_back({{"cam_R_m2c", RowMajor(marker.cam_from_marker.ToRigid().RotationMatrix())},
                     {"cam_t_m2c", {t_mm.x(), t_mm.y(), t_mm.z()}},
@@ -263,8 +373,12 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
                       {"px_count_all", whole.count},
                       {"px_count_valid", valid},
                       {"px_count_visib", visib.count},
-                      {"visib_fract", whole.count ? static_cast<double>(visib.count) / whole.count : 0.0}});
+                      {"visib_fract", visib_fract}});
       ++stats.annotations;
+    }
+    for (const auto& [obj_id, count] : targets) {
+      test_targets.push_back({{"im_id", frame.image_id}, {"inst_count", count}, {"obj_id", obj_id},
+                              {"scene_id", options.scene_id}});
     }
     scene_gt[key] = gt;
     scene_gt_info[key] = info;
@@ -279,15 +393,29 @@ BopExportStats ExportBop(const std::string& dataset_dir, const std::string& out_
               {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width},
                {"height", c.height}, {"depth_scale", first_depth_scale}});
   }
+  WriteJson((root / "test_targets_bop19.json").string(), test_targets);
   nlohmann::json models_info = nlohmann::json::object();
   for (const MarkerObject& object : objects.objects()) {
     const std::string key = std::to_string(object.obj_id);
-    WriteFileAtomic((root / "models" / ("obj_" + Digits6(object.obj_id) + ".ply")).string(), SheetPly(object));
+    const std::string stem = "obj_" + Digits6(object.obj_id);
+    ImageU8 texture;
+    if (object.model) texture = SheetTexture(*object.model, object.half_extent_m);
+    const std::string texture_file = object.model ? stem + ".png" : "";
     const double hx = object.half_extent_m.x() * 1000, hy = object.half_extent_m.y() * 1000;
     models_info[key] = {{"diameter", 2 * std::hypot(hx, hy)}, {"min_x", -hx}, {"min_y", -hy},
                         {"min_z", 0.0}, {"size_x", 2 * hx}, {"size_y", 2 * hy}, {"size_z", 0.0}};
+    if (object.model) {
+      const nlohmann::json symmetries = DiscreteSymmetries(texture);
+      if (!symmetries.empty()) models_info[key]["symmetries_discrete"] = symmetries;
+    }
+    // models/ for renderers, models_eval/ for bop_toolkit's evaluation (eval_calc_errors
+    // reads model_type "eval"): the sheet is already a uniform two-triangle mesh.
+    for (const char* sub : {"models", "models_eval"}) {
+      WriteFileAtomic((root / sub / (stem + ".ply")).string(), SheetPly(object, texture_file));
+      if (object.model) WritePng8((root / sub / texture_file).string(), texture);
+    }
   }
-  WriteJson((root / "models" / "models_info.json").string(), models_info);
+  for (const char* sub : {"models", "models_eval"}) WriteJson((root / sub / "models_info.json").string(), models_info);
   WriteJson((root / "objects.json").string(), objects.ToJson());
   stats.objects = static_cast<int>(objects.objects().size());
   staged.Commit();

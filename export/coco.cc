@@ -1,6 +1,8 @@
 #include "export/coco.h"
 
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -12,29 +14,34 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "export/export_frame.h"
+#include "export/mask_polygon.h"
 
 namespace ringsim {
 namespace {
 namespace fs = std::filesystem;
 
-// Uncompressed COCO RLE: column-major (x outer, y inner) runs, the first one of 0s.
-nlohmann::json UncompressedRle(const ImageU8& mask) {
-  nlohmann::json counts = nlohmann::json::array();
-  bool current = false;
-  int64_t run = 0;
-  for (int x = 0; x < mask.width(); ++x) {
-    for (int y = 0; y < mask.height(); ++y) {
-      const bool set = mask(x, y) != 0;
-      if (set != current) {
-        counts.push_back(run);
-        run = 0;
-        current = set;
-      }
-      ++run;
-    }
+// The one licence record: the images are rendered, their terms are the dataset owner's.
+constexpr int kLicenseId = 1;
+constexpr const char* kLicenseName = "unspecified (rendered by ringsim; set by the dataset's owner)";
+constexpr const char* kLicenseUrl = "";
+
+// UTC date "YYYY/MM/DD" (COCO's date_created spelling) of the newest label: when the dataset
+// was rendered, so exporting the same files twice gives the same bytes.
+std::string RenderDate(const std::vector<std::string>& label_paths) {
+  std::filesystem::file_time_type newest = std::filesystem::file_time_type::min();
+  for (const std::string& path : label_paths) {
+    std::error_code ec;
+    const auto t = std::filesystem::last_write_time(path, ec);
+    if (!ec && t > newest) newest = t;
   }
-  counts.push_back(run);
-  return {{"counts", counts}, {"size", {mask.height(), mask.width()}}};
+  const auto system = std::chrono::time_point_cast<std::chrono::system_clock::duration>(
+      newest - std::filesystem::file_time_type::clock::now() + std::chrono::system_clock::now());
+  const std::time_t seconds = std::chrono::system_clock::to_time_t(system);
+  std::tm utc{};
+  gmtime_r(&seconds, &utc);
+  char buf[16];
+  std::strftime(buf, sizeof(buf), "%Y/%m/%d", &utc);
+  return buf;
 }
 
 std::string CategoryName(const TruthMarker& m) {
@@ -68,8 +75,8 @@ nlohmann::json Skeleton(const TruthMarker& m) {
 
 }  // namespace
 
-CocoExportStats ExportCoco(const std::string& dataset_dir, const std::string& out_dir) {
-  const std::vector<std::string> label_paths = ListFrameLabels(dataset_dir);
+CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir) {
+  const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
   // Categories first (labels only), so their ids do not depend on which frame shows them.
   std::map<std::string, TruthMarker> category_markers;  // name -> a marker of that layout
   for (const std::string& path : label_paths) {
@@ -89,6 +96,7 @@ CocoExportStats ExportCoco(const std::string& dataset_dir, const std::string& ou
     nlohmann::json names = nlohmann::json::array();
     for (const auto& k : m.keypoints) names.push_back(k.name);
     categories.push_back({{"id", id}, {"name", name}, {"supercategory", "fiducial_marker"},
+                          {"family", m.family}, {"variant", m.variant},
                           {"keypoints", names}, {"skeleton", Skeleton(m)}});
   }
 
@@ -102,8 +110,10 @@ CocoExportStats ExportCoco(const std::string& dataset_dir, const std::string& ou
     const CameraIntrinsics& camera = frame.label.camera;
     const std::string file_name = fs::path(path).stem().string() + ".png";
     CopyFileTo(frame.image_path, (fs::path(staging) / "images" / file_name).string());
-    images.push_back({{"id", frame.image_id}, {"file_name", file_name}, {"width", camera.width},
-                      {"height", camera.height}});
+    const int image_id = frame.image_id + kCocoImageIdOffset;
+    images.push_back({{"id", image_id}, {"file_name", file_name}, {"width", camera.width},
+                      {"height", camera.height}, {"license", kLicenseId},
+                      {"ringsim_frame", frame.image_id}});
     ++stats.images;
     for (size_t m = 0; m < frame.label.markers.size(); ++m) {
       const TruthMarker& marker = frame.label.markers[m];
@@ -131,12 +141,12 @@ CocoExportStats ExportCoco(const std::string& dataset_dir, const std::string& ou
       }
       annotations.push_back(
           {{"id", static_cast<int>(annotations.size()) + 1},
-           {"image_id", frame.image_id},
+           {"image_id", image_id},
            {"category_id", category_ids.at(CategoryName(marker))},
            {"iscrowd", 0},
            {"bbox", {box.x0, box.y0, box.width(), box.height()}},
            {"area", box.count},
-           {"segmentation", UncompressedRle(visible)},
+           {"segmentation", MaskPolygons(visible)},
            {"keypoints", keypoints},
            {"num_keypoints", labelled},
            {"ringsim_marker", {{"family", marker.family}, {"id", marker.id},
@@ -145,10 +155,20 @@ CocoExportStats ExportCoco(const std::string& dataset_dir, const std::string& ou
       ++stats.annotations;
     }
   }
+  const std::string rendered = RenderDate(label_paths);
+  std::string sources;
+  for (const std::string& dir : dataset_dirs) sources += (sources.empty() ? "" : ", ") + dir;
   const nlohmann::json coco = {
-      {"info", {{"description", "ringsim dataset " + dataset_dir},
+      {"info", {{"description", "ringsim dataset " + sources},
+                {"url", ""},
+                {"version", "1.0"},
+                {"year", std::stoi(rendered.substr(0, 4))},
+                {"contributor", "ringsim (rendered)"},
+                {"date_created", rendered},
                 {"pixel_convention", "COCO: (0, 0) is the top-left corner of the top-left pixel; "
-                                     "ringsim coordinates + 0.5"}}},
+                                     "ringsim coordinates + 0.5"},
+                {"image_id", "ringsim frame number + 1 (images[].ringsim_frame)"}}},
+      {"licenses", {{{"id", kLicenseId}, {"name", kLicenseName}, {"url", kLicenseUrl}}}},
       {"images", images},
       {"annotations", annotations},
       {"categories", categories}};

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <system_error>
 
 #include "core/error.h"
@@ -17,7 +18,7 @@ ExportFrame LoadExportFrame(const std::string& label_path) {
   frame.label_path = label_path;
   frame.label = LoadFrameTruth(label_path);
   const fs::path path(label_path);
-  frame.image_id = std::stoi(path.stem().string());  // ListFrameLabels: digits only
+  frame.image_id = FrameNumberOf(label_path);
   frame.image_path = (path.parent_path() / frame.label.image).string();
   if (!FileExists(frame.image_path)) {
     throw Error(label_path, "image", "image file not found: " + frame.image_path);
@@ -41,6 +42,41 @@ ExportFrame LoadExportFrame(const std::string& label_path) {
     }
   }
   return frame;
+}
+
+std::string DatasetFolder(const std::string& dir) {
+  const fs::path root(dir);
+  std::error_code ec;
+  if (!fs::exists(root / "sweep.json", ec)) return dir;
+  const fs::path images = root / "images";
+  if (!fs::is_directory(images, ec)) {
+    throw Error((root / "sweep.json").string(), "save_images",
+                "this sweep kept no images: run it with save_images: true and save_exr: true");
+  }
+  return images.string();
+}
+
+int FrameNumberOf(const std::string& label_path) {
+  const std::string stem = fs::path(label_path).stem().string();
+  if (stem.empty() || stem.size() > 9) throw Error(label_path, "", "frame number above 999999999");
+  return std::stoi(stem);  // ListFrameLabels: digits only
+}
+
+std::vector<std::string> ListDatasetLabels(const std::vector<std::string>& dirs) {
+  if (dirs.empty()) throw Error("", "--dataset", "no dataset folder given");
+  std::map<int, std::string> by_frame;
+  for (const std::string& dir : dirs) {
+    for (const std::string& label : ListFrameLabels(DatasetFolder(dir))) {
+      const auto [it, inserted] = by_frame.emplace(FrameNumberOf(label), label);
+      if (!inserted) {
+        throw Error(label, "", "frame number " + std::to_string(it->first) + " is also " + it->second +
+                                   ": the exports' image ids are frame numbers and must be unique");
+      }
+    }
+  }
+  std::vector<std::string> labels;
+  for (const auto& [frame, label] : by_frame) labels.push_back(label);
+  return labels;
 }
 
 std::vector<ExportFrame> LoadExportFrames(const std::string& dataset_dir) {

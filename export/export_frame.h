@@ -32,6 +32,20 @@ ExportFrame LoadExportFrame(const std::string& label_path);
 // Every frame of a dataset folder (ListFrameLabels order).
 std::vector<ExportFrame> LoadExportFrames(const std::string& dataset_dir);
 
+// The folder of labelled frames that `dir` names: a sweep's output folder (it holds
+// sweep.json) gives its images/ (written with `save_images: true`), any other folder itself.
+// Throws Error(dir, "save_images", ...) for a sweep that kept no images.
+std::string DatasetFolder(const std::string& dir);
+
+// The labels of one dataset made of several folders (a sweep's shards, or render folders),
+// each resolved by DatasetFolder, ordered by frame number (the label's NNNNNN). Frame numbers
+// are the image ids of the exports, so two labels with one number are refused, naming both
+// files: a sweep's shards hold disjoint frames (i mod N = K), separate renders need not.
+std::vector<std::string> ListDatasetLabels(const std::vector<std::string>& dirs);
+
+// The frame number of a label path (000042.json -> 42); Error when above 999999999.
+int FrameNumberOf(const std::string& label_path);
+
 // Pixels whose centre sees marker m first (the EXR's marker_index == m): 255, else 0.
 ImageU8 VisibleMask(const ExportFrame& frame, int m);
 

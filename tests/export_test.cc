@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include <nlohmann/json.hpp>
@@ -111,7 +112,7 @@ TEST(ExportBop, ReprojectsEveryLabelKeypointAndMasksCoverTheMarker) {
   constexpr int kFrames = 2;
   const std::string dataset = RenderDataset("export_bop", kFrames);
   const std::string out = MakeTempDir("export_bop_out") + "/bop";
-  const BopExportStats stats = ExportBop(dataset, out, BopExportOptions());
+  const BopExportStats stats = ExportBop({dataset}, out, BopExportOptions());
   EXPECT_EQ(stats.images, kFrames);
   EXPECT_EQ(stats.annotations, 4 * kFrames);
   EXPECT_EQ(stats.objects, 4);
@@ -214,31 +215,42 @@ TEST(ExportBop, ReprojectsEveryLabelKeypointAndMasksCoverTheMarker) {
   }
   EXPECT_TRUE(std::filesystem::exists(out + "/models/obj_000001.ply"));
   EXPECT_EQ(LoadJsonFile(out + "/models/models_info.json").size(), 4u);
-  EXPECT_TRUE(std::filesystem::exists(scene_dir + "/rgb/000001.png"));
+  EXPECT_TRUE(std::filesystem::exists(scene_dir + "/gray/000001.png"));
+  EXPECT_FALSE(std::filesystem::exists(scene_dir + "/rgb"));
 }
 
 TEST(ExportBop, RefusesDistortionAndLeavesNothing) {
   const std::string dataset = RenderDataset("export_bop_dist", 1, /*distortion=*/true);
   const std::string out = MakeTempDir("export_bop_dist_out") + "/bop";
-  const std::string error = testing::ErrorOf([&] { ExportBop(dataset, out, BopExportOptions()); });
+  const std::string error = testing::ErrorOf([&] { ExportBop({dataset}, out, BopExportOptions()); });
   EXPECT_NE(error.find("camera.distortion"), std::string::npos) << error;
   EXPECT_FALSE(std::filesystem::exists(out));
   EXPECT_FALSE(std::filesystem::exists(out + ".partial"));
 }
 
-// Decodes COCO's uncompressed RLE (column-major runs, zeros first).
-std::vector<uint8_t> DecodeRle(const nlohmann::json& rle, int width, int height) {
+// COCO polygons (iscrowd 0) as a mask: a pixel is set when its centre (x + 0.5, y + 0.5) in
+// COCO's corner coordinates is inside one of the polygons (even-odd), the union of the list.
+std::vector<uint8_t> RasterisePolygons(const nlohmann::json& polygons, int width, int height) {
   std::vector<uint8_t> mask(static_cast<size_t>(width) * height, 0);  // row-major
-  size_t i = 0;
-  bool value = false;
-  for (const auto& run : rle.at("counts")) {
-    for (int64_t r = 0; r < run.get<int64_t>(); ++r, ++i) {
-      const size_t x = i / height, y = i % height;
-      if (value) mask[y * width + x] = 1;
+  EXPECT_TRUE(polygons.is_array());
+  for (const auto& polygon : polygons) {
+    EXPECT_EQ(polygon.size() % 2, 0u);
+    EXPECT_GE(polygon.size(), 6u);
+    const size_t n = polygon.size() / 2;
+    for (int y = 0; y < height; ++y) {
+      const double py = y + 0.5;
+      for (int x = 0; x < width; ++x) {
+        const double px = x + 0.5;
+        bool inside = false;
+        for (size_t i = 0, j = n - 1; i < n; j = i++) {
+          const double xi = polygon[2 * i].get<double>(), yi = polygon[2 * i + 1].get<double>();
+          const double xj = polygon[2 * j].get<double>(), yj = polygon[2 * j + 1].get<double>();
+          if ((yi > py) != (yj > py) && px < xj + (py - yj) * (xi - xj) / (yi - yj)) inside = !inside;
+        }
+        if (inside) mask[static_cast<size_t>(y) * width + x] = 1;
+      }
     }
-    value = !value;
   }
-  EXPECT_EQ(i, mask.size());
   return mask;
 }
 
@@ -259,15 +271,22 @@ TEST(ExportCoco, KeypointsArePixelCornerAndVisibilityFollowsOcclusion) {
   constexpr int kFrames = 2;
   const std::string dataset = RenderDataset("export_coco", kFrames);
   const std::string out = MakeTempDir("export_coco_out") + "/coco";
-  const CocoExportStats stats = ExportCoco(dataset, out);
+  const CocoExportStats stats = ExportCoco({dataset}, out);
   EXPECT_EQ(stats.images, kFrames);
   EXPECT_EQ(stats.categories, 4);
   const nlohmann::json coco = LoadJsonFile(out + "/annotations.json");
   std::map<int, nlohmann::json> categories;
   for (const auto& c : coco.at("categories")) categories[c.at("id").get<int>()] = c;
   int occluded_keypoints = 0;
+  std::map<int, int> frame_of;  // COCO image id -> ringsim frame
+  for (const auto& image : coco.at("images")) {
+    frame_of[image.at("id").get<int>()] = image.at("ringsim_frame").get<int>();
+    EXPECT_EQ(image.at("id").get<int>(), image.at("ringsim_frame").get<int>() + 1);
+    EXPECT_EQ(image.at("file_name"), FrameStem(image.at("ringsim_frame").get<int>()) + ".png");
+  }
   for (const auto& a : coco.at("annotations")) {
-    const int image_id = a.at("image_id").get<int>();
+    EXPECT_EQ(a.at("iscrowd"), 0);
+    const int image_id = frame_of.at(a.at("image_id").get<int>());
     const int m = a.at("ringsim_marker").at("label_index").get<int>();
     const FrameTruth label = LoadFrameTruth(dataset + "/" + FrameStem(image_id) + ".json");
     const TruthMarker& marker = label.markers[static_cast<size_t>(m)];
@@ -314,7 +333,7 @@ TEST(ExportCoco, KeypointsArePixelCornerAndVisibilityFollowsOcclusion) {
     }
     // The segmentation is the EXR's visible mask of this marker.
     const ImageF index = ReadExrChannel(dataset + "/" + FrameStem(image_id) + ".exr", "marker_index");
-    const std::vector<uint8_t> mask = DecodeRle(a.at("segmentation"), index.width(), index.height());
+    const std::vector<uint8_t> mask = RasterisePolygons(a.at("segmentation"), index.width(), index.height());
     int area = 0, differ = 0;
     for (int y = 0; y < index.height(); ++y) {
       for (int x = 0; x < index.width(); ++x) {

@@ -1,7 +1,8 @@
-// `ringsim export --format bop|coco --dataset DIR --out DIR [--split NAME] [--scene-id N]`
+// `ringsim export --format bop|coco --dataset DIR [DIR...] --out DIR [--split NAME] [--scene-id N]`
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/error.h"
 #include "export/bop.h"
@@ -13,7 +14,7 @@ namespace {
 
 struct ExportArgs {
   std::string format;
-  std::string dataset;
+  std::vector<std::string> dataset;
   std::string out;
   BopExportOptions bop;
 };
@@ -38,9 +39,11 @@ void RunExport(const ExportArgs& args) {
 void AddExportCommand(CLI::App& app) {
   auto args = std::make_shared<ExportArgs>();
   CLI::App* cmd = app.add_subcommand(
-      "export", "Write a labelled dataset (rendered with --exr) as BOP or COCO keypoints");
+      "export", "Write a labelled dataset (render --exr, or a sweep with save_exr) as BOP or COCO");
   cmd->add_option("--format", args->format, "bop | coco")->required();
-  cmd->add_option("--dataset", args->dataset, "Folder of NNNNNN.json labels, images and EXRs")
+  cmd->add_option("--dataset", args->dataset,
+                  "Folders of NNNNNN.json labels, images and EXRs, or sweep outputs (their images/, "
+                  "save_exr: true); several (a sweep's shards) make one dataset")
       ->required();
   cmd->add_option("--out", args->out, "Output folder (created; must not hold files)")->required();
   cmd->add_option("--split", args->bop.split, "BOP split folder (default test)");

@@ -151,7 +151,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   const FileReadRecorder recorder;
   const ConfigNode root = ConfigNode::LoadFile(path);
   root.CheckKeys({"name", "description", "paper", "scene", "markers", "layout", "detectors",
-                  "sweep", "frames_per_point", "seed", "save_images", "groups",
+                  "sweep", "frames_per_point", "seed", "save_images", "save_exr", "groups",
                   "flip_threshold_deg", "arm_repeatability", "trajectory", "arm", "lab",
                   "error_budget"});
   Experiment e;
@@ -347,6 +347,10 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   }
   e.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
   e.save_images = root.Boolean("save_images", false);
+  e.save_exr = root.Boolean("save_exr", false);
+  if (e.save_exr && !e.save_images) {
+    throw root.MakeError("save_exr", "needs save_images: true (the EXR sits beside each image and label in images/)");
+  }
   e.flip_threshold_deg = root.Number("flip_threshold_deg", 30.0, 0, 180, true);
   if (auto g = root.FindChild("groups")) {
     if (g->IsSequence()) {

@@ -29,6 +29,8 @@
 //   frames_per_point: 3                 # >= 1
 //   seed: 1                             # the sweep seed; frame i renders with DeriveSeed(seed, i)
 //   save_images: false                  # true: the output holds a labelled dataset (images/)
+//   save_exr: false                     # true (with save_images): also NNNNNN.exr beside each
+//                                       # image, as `render --exr`, so `ringsim export` takes it
 //   groups: point                       # relative protocol groups: point | frame | none |
 //                                       # [axis, ...] (frames sharing those axes' values)
 //   flip_threshold_deg: 30
@@ -146,6 +148,7 @@ struct Experiment {
   int frames_per_point = 1;
   uint64_t seed = 0;
   bool save_images = false;
+  bool save_exr = false;  // images/ also holds the EXRs (needs save_images)
   std::string groups_mode = "point";  // point | frame | none | axes
   std::vector<std::string> group_axes;
   double flip_threshold_deg = 30;

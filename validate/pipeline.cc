@@ -193,7 +193,8 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
       const Scene scene = BuildFrameScene(e, plan, &commanded);
       FrameJobOptions job;
       job.threads = 1;
-      job.auxiliary = false;  // only an EXR would hold them, and a sweep writes none
+      job.write_exr = e.save_exr;
+      job.auxiliary = e.save_exr;  // only the EXR holds them
       // In memory: files are written only when the experiment keeps its images.
       FrameInMemory rendered = RenderFrameToMemory(scene, static_cast<int>(frame), plan.seed, job);
       if (lab.jpeg) {
