@@ -183,6 +183,7 @@ nlohmann::json FrameTruthToJson(const FrameTruth& truth) {
     if (!truth.lab_condition.empty()) label["lab_condition"] = truth.lab_condition;
   }
   if (record.lab) label["lab"] = LabToJson(*record.lab);
+  if (truth.randomize.is_object()) label["randomize"] = truth.randomize;
   return label;
 }
 
@@ -206,6 +207,7 @@ FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) 
   if (j.contains("lab_condition") && j.at("lab_condition").is_string()) {
     label.lab_condition = j.at("lab_condition").get<std::string>();
   }
+  if (j.contains("randomize") && j.at("randomize").is_object()) label.randomize = j.at("randomize");
   if (j.contains("group")) {
     const auto& g = j.at("group");
     label.group = g.is_string() ? g.get<std::string>() : g.dump();

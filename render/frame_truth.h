@@ -132,6 +132,9 @@ struct FrameTruth {
   std::string group;                     // relative-protocol group, "" when absent
   std::map<std::string, double> sweep;   // "point" and the swept axes' values (no NaN)
   std::string lab_condition;             // the error budget's condition, "" without one
+  // The draws of a `randomize:` section (scene/randomize.h RandomDrawsToJson), written as
+  // the label's "randomize"; null: none.
+  nlohmann::json randomize;
   FrameRecord record;
 };
 

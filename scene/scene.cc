@@ -10,6 +10,7 @@
 #include "core/rng.h"
 #include "scene/arm.h"
 #include "scene/gltf_scene.h"
+#include "scene/randomize.h"
 
 namespace ringsim {
 namespace {
@@ -249,6 +250,7 @@ const std::vector<std::string>& SceneTopLevelKeys() {
       // gltf / arm: meshes in the world and the arm that carries a marker (scene.h).
       "gltf", "arm", "world_from_cam",
       "camera_model",  // a fitted camera model file (scene/camera_model.h)
+      "randomize",     // a new scene per frame (scene/randomize.h)
   };
   return kKeys;
 }
@@ -326,6 +328,11 @@ Scene LoadScene(const ConfigNode& root, const std::string& presets_dir_in) {
     }
   }
   scene.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
+  if (root.Has("randomize")) {
+    if (root.Has("arm")) throw root.MakeError("randomize", "an arm poses its marker itself: remove `arm` or `randomize`");
+    scene.randomize = std::make_shared<const RandomizeSpec>(
+        ParseRandomize(root.Child("randomize"), root, presets_dir, scene.physics.optics.has_value()));
+  }
 
   // The world (scene.h): the camera's pose in it, from the top level or the arm section.
   std::optional<Rigid3d> world_from_cam;
@@ -355,6 +362,10 @@ Scene LoadScene(const ConfigNode& root, const std::string& presets_dir_in) {
                                                  std::to_string(i) + "): its pose comes from the joints");
       }
       instance.cam_from_marker = arm->state.cam_from_marker_actual;
+    } else if (scene.randomize && !m.Has("cam_from_marker")) {
+      // Drawn for each frame (DrawRandomScene); facing the camera at 1 m until then.
+      instance.cam_from_marker = Rigid3d::FromRvecTvec(Eigen::Vector3d(3.14159265358979323846, 0, 0),
+                                                       Eigen::Vector3d(0, 0, 1));
     } else {
       // Given directly: relative to the camera, whatever the world is.
       instance.cam_from_marker = ParsePose(m.Child("cam_from_marker"));

@@ -41,6 +41,8 @@
 
 namespace ringsim {
 
+struct RandomizeSpec;  // scene/randomize.h
+
 struct MarkerInstance {
   std::shared_ptr<const MarkerModel> model;
   Rigid3d cam_from_marker;
@@ -109,6 +111,8 @@ struct Scene {
   // radiance per pixel, before the lens, the sensor or the camera model. nullopt: none.
   std::optional<LabIllumination> lab_illumination;
   std::optional<LabVignetting> lab_vignetting;
+  // `randomize:` (scene/randomize.h): each frame draws its scene with DrawRandomScene.
+  std::shared_ptr<const RandomizeSpec> randomize;
 };
 
 // Loads a scene YAML (DESIGN §6). `camera: {preset: NAME}` is looked up in `presets_dir`

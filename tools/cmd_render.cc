@@ -7,6 +7,7 @@
 #include "core/file_io.h"
 #include "core/rng.h"
 #include "render/frame_job.h"
+#include "scene/randomize.h"
 #include "scene/scene.h"
 #include "tools/commands.h"
 
@@ -39,7 +40,17 @@ void RunRender(const RenderArgs& args) {
   options.threads = args.threads;
   for (int i = 0; i < args.frames; ++i) {
     const uint64_t frame_seed = DeriveSeed(seed, static_cast<uint64_t>(i));
-    const FrameJobResult result = RenderFrameToFiles(scene, args.out, i, frame_seed, options);
+    // With `randomize:` every frame draws its own scene from its seed (scene/randomize.h),
+    // and the label records the draws.
+    FrameInMemory frame;
+    if (scene.randomize) {
+      RandomDraws draws;
+      frame = RenderFrameToMemory(DrawRandomScene(scene, frame_seed, &draws), i, frame_seed, options);
+      frame.truth.randomize = RandomDrawsToJson(draws);
+    } else {
+      frame = RenderFrameToMemory(scene, i, frame_seed, options);
+    }
+    const FrameJobResult result = WriteFrameFiles(frame, args.out, options);
     std::fprintf(stderr,
                  "ringsim render: frame %d/%d  %s  (%.0f ms, %lld rays, %lld edge pixels, %lld defocus "
                  "pixels)\n",
@@ -62,7 +73,8 @@ void AddRenderCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand("render", "Render a scene to PNG (+ EXR) images and JSON labels");
   cmd->add_option("--scene", args->scene, "Scene YAML (configs/scenes/*.yaml)")->required();
   cmd->add_option("--out", args->out, "Output folder (created if missing)")->required();
-  cmd->add_option("--frames", args->frames, "Number of frames; frame i uses DeriveSeed(seed, i)")
+  cmd->add_option("--frames", args->frames,
+                  "Number of frames; frame i uses DeriveSeed(seed, i) (with randomize: its own scene)")
       ->check(CLI::Range(1, 1000000));
   cmd->add_option("--seed", args->seed, "Sweep seed (default: the scene's seed)")
       ->check(CLI::NonNegativeNumber);

@@ -11,6 +11,7 @@
 #include "core/file_io.h"
 #include "core/rng.h"
 #include "detector/detector.h"
+#include "scene/randomize.h"
 
 namespace ringsim {
 namespace {
@@ -151,7 +152,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   const FileReadRecorder recorder;
   const ConfigNode root = ConfigNode::LoadFile(path);
   root.CheckKeys({"name", "description", "paper", "scene", "markers", "layout", "detectors",
-                  "sweep", "frames_per_point", "seed", "save_images", "save_exr", "groups",
+                  "sweep", "frames_per_point", "seed", "save_images", "save_exr", "randomize", "groups",
                   "flip_threshold_deg", "arm_repeatability", "trajectory", "arm", "lab",
                   "error_budget"});
   Experiment e;
@@ -306,7 +307,10 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   } else {
     bool has_distance = false;
     for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
-    if (!has_distance) throw root.MakeError("sweep", "needs a distance_m axis (or a trajectory)");
+    // randomize: draws the poses (checked below: it takes no pose axis).
+    if (!has_distance && !root.Has("randomize") && !e.base_scene.randomize) {
+      throw root.MakeError("sweep", "needs a distance_m axis (or a trajectory, or randomize)");
+    }
   }
   // An axis that changes no image is allowed (a config may be shared between cameras) but is
   // almost always a mistake: the sweep would repeat the same frames and report noise as a
@@ -435,6 +439,24 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
     e.lab = ParseLabSection(lab_root.Child("lab"));
   } else if (auto lab = root.FindChild("lab")) {
     e.lab = ParseLabSection(*lab);
+  }
+  if (root.Has("randomize")) {
+    // Over the base scene's own `randomize:`, if any; camera presets merge with the scene's
+    // physics sections as the scene's own section would.
+    e.base_scene.randomize = std::make_shared<const RandomizeSpec>(
+        ParseRandomize(root.Child("randomize"), ConfigNode::LoadFile(e.scene_file), presets_dir,
+                       e.base_scene.physics.optics.has_value()));
+  }
+  if (e.base_scene.randomize) {
+    if (e.arm || e.trajectory) {
+      throw root.MakeError("randomize", "draws the marker poses itself: remove `arm`/`trajectory` or `randomize`");
+    }
+    for (const SweepAxis& axis : e.axes) {
+      if (axis.name != "exposure_us" && axis.name != "size_mm" && axis.name != "camera") {
+        throw root.MakeError("randomize", "draws the marker poses itself: the sweep axis `" + axis.name +
+                                              "` would change nothing; sweep exposure_us, size_mm or camera");
+      }
+    }
   }
   e.error_budget = root.Boolean("error_budget", false);
   if (e.error_budget) {

@@ -31,6 +31,9 @@
 //   save_images: false                  # true: the output holds a labelled dataset (images/)
 //   save_exr: false                     # true (with save_images): also NNNNNN.exr beside each
 //                                       # image, as `render --exr`, so `ringsim export` takes it
+//   randomize: {pose: ..., light: ...}  # each frame draws its scene (scene/randomize.h): the
+//                                       # poses of the frame's markers and more; over the scene's
+//                                       # own randomize:. Pose axes, arm and trajectory refused.
 //   groups: point                       # relative protocol groups: point | frame | none |
 //                                       # [axis, ...] (frames sharing those axes' values)
 //   flip_threshold_deg: 30

@@ -15,6 +15,7 @@
 #include "calib/lab_calibration.h"
 #include "render/camera_response.h"
 #include "render/frame_job.h"
+#include "scene/randomize.h"
 #include "validate/image_read.h"
 #include "validate/report.h"
 #include "validate/summary.h"
@@ -190,7 +191,9 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
       const FramePlan plan = PlanFrame(e, frame);
       const LabOptions& lab = e.LabOf(plan.condition);
       std::vector<Rigid3d> commanded;
-      const Scene scene = BuildFrameScene(e, plan, &commanded);
+      Scene scene = BuildFrameScene(e, plan, &commanded);
+      RandomDraws draws;  // with randomize: the frame's own scene, from its seed alone
+      if (scene.randomize) scene = DrawRandomScene(scene, plan.seed, &draws);
       FrameJobOptions job;
       job.threads = 1;
       job.write_exr = e.save_exr;
@@ -203,6 +206,7 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
         rendered.camera.grey16 = ImageU16();
       }
       AddSweepKeys(e, plan, commanded, &rendered.truth);
+      if (scene.randomize) rendered.truth.randomize = RandomDrawsToJson(draws);
       rendered.truth.file = rendered.stem + ".json";
       const FrameTruth& label = rendered.truth;
       if (e.save_images) WriteFrameFiles(rendered, images_dir, job);

@@ -1,0 +1,135 @@
+// Randomised scenes: a scene's (or an experiment's) `randomize:` section draws a new scene
+// for every frame from the frame's seed (DESIGN §6, "Randomised scenes").
+//
+//   randomize:
+//     markers_per_frame: [1, 3]     # how many of the scene's markers a frame shows (default all)
+//     pose:
+//       distance_m: [0.5, 3.0]      # camera centre to marker origin, m
+//       position_in_view: 0.8       # marker origin's pixel uniform in the central 0.8 of the
+//                                   # image, per axis, (0, 1]
+//       tilt_deg: [0, 60]           # angle between the marker normal and the line to the
+//                                   # camera: a cone, uniform over its solid angle, [0, 89]
+//       roll_deg: [-180, 180]       # turn about the marker normal
+//       min_visible_fraction: 0.9   # of a 16 x 16 grid of sheet points inside the image
+//       min_gap_px: 2               # between the projected sheets of two markers: no overlap
+//       max_attempts: 1000          # draws per marker before the frame is an error
+//     light: {illuminance_lux: {log_uniform: [200, 5000]}, ambient_fraction: [0.1, 0.5],
+//             direction_deg: [0, 60]}
+//     exposure_us: {log_uniform: [200, 5000]}
+//     defocus: {focus_distance_m: [1, 5], f_number: [2.8, 11]}     # needs an optics section
+//     motion: {speed_m_per_s: [0, 0.5], angular_speed_deg_per_s: [0, 20]}
+//     camera_presets: [jhsm130bs_1280x1024, jhsm130bs_640x480]
+//
+// Every value is a number (fixed), [lo, hi] (uniform) or {log_uniform: [lo, hi]} (lo > 0;
+// uniform in log: for scale quantities such as light and exposure). Every key is optional;
+// a section not given leaves that part of the scene as the file has it.
+//
+// The draw (DrawRandomScene), in this order, from Rng(DeriveSeed(frame seed, "rand")), so
+// it depends on the frame's seed alone (never on the thread count or the other frames):
+//   1. camera preset (uniform among camera_presets): intrinsics and the preset's optics and
+//      sensor, under the scene's own sections as when the scene names that preset;
+//   2. light: illuminance E, ambient share a, direction theta from the optical axis and an
+//      azimuth uniform in [0, 360): the key light becomes E a from all directions plus a point
+//      light 10 m from the scene centre (z = mid distance) in that direction, giving
+//      E (1 - a) to a surface facing it (scene/physics_config.h LightSettings, PointLight);
+//   3. exposure_us; 4. focus_distance_m and f_number; 5. motion: a velocity of the drawn
+//      speed and an angular velocity of the drawn rate, each about a direction uniform on
+//      the sphere;
+//   6. markers: the count, then which markers (uniform, without replacement, in scene
+//      order), then each marker's pose: distance, pixel in view, tilt, tilt azimuth
+//      (uniform), roll. A pose is redrawn until every sheet corner is in front of the camera,
+//      the visible fraction is reached and its projected sheet (convex hull of 32 boundary
+//      points) keeps min_gap_px from every marker placed before it.
+// RandomDraws records every value drawn; the label holds it as "randomize" (DESIGN §5).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "core/camera.h"
+#include "core/config.h"
+#include "scene/physics_config.h"
+
+namespace ringsim {
+
+struct Scene;
+
+// A drawn value: fixed (lo == hi), uniform in [lo, hi], or uniform in log.
+struct RandomRange {
+  double lo = 0, hi = 0;
+  bool log_uniform = false;
+};
+
+struct RandomPoseSpec {
+  RandomRange distance_m{1.0, 3.0};
+  double position_in_view = 0.8;     // (0, 1]
+  RandomRange tilt_deg{0, 60};       // [0, 89]
+  RandomRange roll_deg{-180, 180};
+  double min_visible_fraction = 0.9; // [0, 1]
+  double min_gap_px = 2;             // >= 0
+  int max_attempts = 1000;           // [1, 1000000]
+};
+
+struct RandomCameraPreset {
+  std::string name;  // as written
+  CameraIntrinsics camera;
+  PhysicsSettings physics;  // the scene's sections over the preset's
+};
+
+struct RandomizeSpec {
+  std::string file;  // for messages
+  std::optional<RandomRange> markers_per_frame;  // integer bounds; nullopt: every marker
+  RandomPoseSpec pose;
+  std::optional<RandomRange> illuminance_lux, ambient_fraction, light_direction_deg;
+  std::optional<RandomRange> exposure_us;
+  std::optional<RandomRange> focus_distance_m, f_number;
+  std::optional<RandomRange> speed_m_per_s, angular_speed_deg_per_s;
+  std::vector<RandomCameraPreset> camera_presets;
+};
+
+// Parses a `randomize:` section. `scene_root` is the scene file's root (its physics sections
+// go over each camera preset's), `presets_dir` where bare preset names live.
+// `scene_has_optics`: the scene has an optics section, which defocus needs (with
+// camera_presets: every preset's physics must have one). Throws
+// Error(file, "randomize.<key>", ...) on unknown keys and out-of-range values.
+RandomizeSpec ParseRandomize(const ConfigNode& node, const ConfigNode& scene_root,
+                             const std::string& presets_dir, bool scene_has_optics);
+
+struct RandomMarkerDraw {
+  int scene_marker = 0;  // index into the scene's markers before the draw
+  double distance_m = 0;
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // where the origin was put
+  double tilt_deg = 0, tilt_azimuth_deg = 0, roll_deg = 0;
+  double in_view_fraction = 0;  // of the 16 x 16 sheet grid
+  int attempts = 0;             // draws until this pose was accepted
+};
+
+struct RandomDraws {
+  uint64_t seed = 0;  // the stream: DeriveSeed(frame seed, "rand")
+  std::string camera_preset;  // "" without camera_presets
+  std::vector<RandomMarkerDraw> markers;
+  std::optional<double> illuminance_lux, ambient_fraction, light_direction_deg, light_azimuth_deg;
+  std::optional<double> exposure_us, focus_distance_m, f_number;
+  std::optional<Eigen::Vector3d> velocity_m_per_s, angular_velocity_deg_per_s;
+};
+
+// The frame's scene: `base` with its markers, camera and physics drawn by `base.randomize`
+// (which must be set). Throws Error(spec.file, "randomize.pose", ...) when a marker cannot be
+// placed in max_attempts draws.
+Scene DrawRandomScene(const Scene& base, uint64_t frame_seed, RandomDraws* draws);
+
+// The label's "randomize" object (DESIGN §5).
+nlohmann::json RandomDrawsToJson(const RandomDraws& draws);
+
+// The fraction of a 16 x 16 grid of points of the sheet [-hx, hx] x [-hy, hy] (cell centres)
+// that project inside the image [-0.5, w - 0.5) x [-0.5, h - 0.5).
+double InViewFraction(const CameraIntrinsics& camera, const Eigen::Matrix3d& rotation,
+                      const Eigen::Vector3d& translation_m, const Eigen::Vector2d& half_extent_m);
+
+}  // namespace ringsim
