@@ -18,6 +18,7 @@
 #include "tests/test_util.h"
 #include "validate/frame_label.h"
 #include "validate/frame_rows.h"
+#include "validate/summary.h"
 #include "validate/sweep_runner.h"
 
 namespace ringsim {
@@ -132,6 +133,10 @@ TEST_F(Detections, RingsimLinesScoreLikeTheBuiltIn) {
   const nlohmann::json summary = LoadJsonFile(SummaryPath(out));
   EXPECT_FALSE(summary["detectors"]["aruco"].contains("source"));
   EXPECT_NE(summary["detectors"]["mine"]["source"].get<std::string>().find("lines.jsonl"), std::string::npos);
+  // The typed summary reads the source back and writes the same bytes.
+  const Summary typed = LoadSummaryFile(SummaryPath(out));
+  EXPECT_EQ(typed.detectors.at("mine").source, summary["detectors"]["mine"]["source"].get<std::string>());
+  EXPECT_EQ(SummaryJsonText(typed), ReadFileBytes(SummaryPath(out)));
   const std::string report = ReadFileBytes(out + "/report.md");
   EXPECT_NE(report.find("Detections of `mine_kp`"), std::string::npos);
 
@@ -262,6 +267,74 @@ TEST_F(Detections, CocoKeypointsGiveBackTheirError) {
     EXPECT_TRUE(row.has_pose);
     // 0.05 px of noise on 42 corners of a 90 mm board at 2 m: well under a millimetre.
     EXPECT_LT(row.error.translation_norm_mm, 2.0);
+  }
+}
+
+// The readers against `ringsim export`'s own output: BOP rows that give each frame's true
+// ArUco pose, and the COCO export's own ArUco annotations as results, score with no error
+// (the export's +0.5 undone by the reader).
+TEST_F(Detections, ExportsOfRingsimMatchTheReaders) {
+  const std::string dir = testing::MakeTempDir("vdet_export");
+  const std::string data = dir + "/data";
+  auto r = testing::RunRingsim("render --exr --scene " + testing::SourcePath("configs/scenes/four_markers.yaml") +
+                               " --out " + data + " --frames 2");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string format : {"bop", "coco"}) {
+    r = testing::RunRingsim("export --format " + format + " --dataset " + data + " --out " + dir + "/" + format);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+  }
+  const nlohmann::json objects = LoadJsonFile(dir + "/bop/objects.json");
+  std::string csv;
+  for (int f = 0; f < 2; ++f) {
+    const FrameTruth label = LoadFrameTruth(data + "/" + Frame6(f) + ".json");
+    for (const TruthMarker& m : label.markers) {
+      if (m.family != "aruco") continue;
+      std::string obj_id;
+      for (const auto& [key, o] : objects.items()) {
+        if (o["family"] == m.family && o["id"] == m.id && o["variant"] == m.variant) obj_id = key;
+      }
+      ASSERT_FALSE(obj_id.empty());
+      const Eigen::Matrix3d& rot = m.cam_from_marker.rotation;
+      const Eigen::Vector3d t_mm = m.cam_from_marker.translation_m * 1e3;
+      char line[1024];
+      std::snprintf(line, sizeof(line), "0,%d,%s,1,%.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g,%.17g %.17g %.17g,-1\n",
+                    f, obj_id.c_str(), rot(0, 0), rot(0, 1), rot(0, 2), rot(1, 0), rot(1, 1), rot(1, 2), rot(2, 0),
+                    rot(2, 1), rot(2, 2), t_mm.x(), t_mm.y(), t_mm.z());
+      csv += line;
+    }
+  }
+  WriteFileAtomic(dir + "/results.csv", csv);
+  const nlohmann::json coco = LoadJsonFile(dir + "/coco/annotations.json");
+  int aruco_category = -1;
+  for (const auto& c : coco["categories"]) aruco_category = c["name"] == "aruco" ? c["id"].get<int>() : aruco_category;
+  ASSERT_GE(aruco_category, 0);
+  nlohmann::json results = nlohmann::json::array();
+  for (const auto& a : coco["annotations"]) {
+    if (a["category_id"] != aruco_category) continue;
+    results.push_back({{"image_id", a["image_id"]}, {"category_id", a["category_id"]},
+                       {"keypoints", a["keypoints"]}, {"score", 1}});
+  }
+  ASSERT_EQ(results.size(), 2u);
+  WriteFileAtomic(dir + "/results.json", results.dump());
+  const std::string out = dir + "/out";
+  r = testing::RunRingsim("validate --dataset " + data + " --threads 1 --detections " + dir +
+                          "/results.csv --name from_bop --export " + dir + "/bop --detections " + dir +
+                          "/results.json --name from_coco --export " + dir + "/coco --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto bop = RowsOf(out, "from_bop"), from_coco = RowsOf(out, "from_coco");
+  ASSERT_EQ(bop.size(), 2u);
+  ASSERT_EQ(from_coco.size(), 2u);
+  for (const auto& [key, row] : bop) {
+    EXPECT_TRUE(row.detected);
+    EXPECT_NEAR(row.error.translation_norm_mm, 0, 1e-6);
+    EXPECT_NEAR(row.error.rotation_geodesic_deg, 0, 1e-6);
+    EXPECT_TRUE(std::isnan(row.time_ms));
+  }
+  for (const auto& [key, row] : from_coco) {
+    EXPECT_TRUE(row.detected);
+    EXPECT_NEAR(row.keypoint_error_px, 0, 1e-9);
+    // Exact keypoints posed by PnP: the pose is the truth up to the solver's tolerance.
+    EXPECT_LT(row.error.translation_norm_mm, 0.01);
   }
 }
 

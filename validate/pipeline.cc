@@ -94,6 +94,15 @@ std::vector<FrameRow> DetectAll(int64_t frame, const FrameTruth& label, const Im
   return rows;
 }
 
+// Where each user's detector's detections come from, by label (DetectorSummary::source).
+std::map<std::string, std::string> SourcesOf(const std::vector<ExperimentDetector>& detectors) {
+  std::map<std::string, std::string> sources;
+  for (const auto& d : detectors) {
+    if (!d.source.empty()) sources[d.label] = d.source;
+  }
+  return sources;
+}
+
 // The lab's calibrated camera of each camera of the sweep, by FramePlan::camera (-1: the
 // base scene's camera).
 using LabCalibrations = std::map<int, LabCalibrationResult>;
@@ -221,7 +230,7 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
   const RunStats stats = RunFrames(e.NumFrames(), factory, run);
   if (options.stop_after_frames < 0) {
     SummaryInfo info{e.name, e.file, e.seed, e.NumFrames(), e.overrides};
-    FinishOutput(out_dir, info, options.write_report, e.file);
+    FinishOutput(out_dir, info, options.write_report, e.file, SourcesOf(e.detectors));
   }
   return stats;
 }
@@ -349,11 +358,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   const RunStats stats = RunFrames(num_frames, factory, run);
   if (options.stop_after_frames < 0) {
     SummaryInfo info{"dataset", "", 0, static_cast<int64_t>(labels.size()), {}};
-    std::map<std::string, std::string> sources;
-    for (const auto& d : detectors) {
-      if (!d.source.empty()) sources[d.label] = d.source;
-    }
-    FinishOutput(out_dir, info, options.write_report, "", sources);
+    FinishOutput(out_dir, info, options.write_report, "", SourcesOf(detectors));
   }
   return stats;
 }

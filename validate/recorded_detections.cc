@@ -239,24 +239,32 @@ BopExport LoadBopExport(const std::string& dir, RecordedDetections* out) {
     o.id = root[key]["id"].Int();
     e.objects[obj_id] = o;
   }
+  // The scenes: NNNNNN/scene_gt.json in the export's root or in its split folders (BOP's
+  // <split>/<scene_id>/, e.g. test/000000/); the image ids of all of them.
+  std::vector<fs::path> roots = {fs::path(dir)};
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    int64_t scene = 0;
-    if (!entry.is_directory() || name.size() != 6 || !ParseInteger(name, &scene)) continue;
-    const std::string gt_file = (entry.path() / "scene_gt.json").string();
-    if (!fs::exists(gt_file)) continue;
-    out->files.insert(gt_file);
-    const nlohmann::json gt = LoadJsonFile(gt_file);
-    if (!gt.is_object()) throw Error(gt_file, "", "expected {im_id: [...]}");
-    e.scenes.insert(scene);
-    for (const auto& [key, value] : gt.items()) {
-      int64_t im_id = 0;
-      if (!ParseInteger(key, &im_id)) throw Error(gt_file, key, "not an im_id");
-      e.image_ids.insert(im_id);
+    if (entry.is_directory()) roots.push_back(entry.path());
+  }
+  for (const fs::path& root : roots) {
+    for (const auto& entry : fs::directory_iterator(root, ec)) {
+      const std::string name = entry.path().filename().string();
+      int64_t scene = 0;
+      if (!entry.is_directory() || name.size() != 6 || !ParseInteger(name, &scene)) continue;
+      const std::string gt_file = (entry.path() / "scene_gt.json").string();
+      if (!fs::exists(gt_file)) continue;
+      out->files.insert(gt_file);
+      const nlohmann::json gt = LoadJsonFile(gt_file);
+      if (!gt.is_object()) throw Error(gt_file, "", "expected {im_id: [...]}");
+      e.scenes.insert(scene);
+      for (const auto& [key, value] : gt.items()) {
+        int64_t im_id = 0;
+        if (!ParseInteger(key, &im_id)) throw Error(gt_file, key, "not an im_id");
+        e.image_ids.insert(im_id);
+      }
     }
   }
-  if (e.scenes.empty()) throw Error(dir, "", "no BOP scene (NNNNNN/scene_gt.json): not a `ringsim export --format bop` folder");
+  if (e.scenes.empty()) throw Error(dir, "", "no BOP scene (NNNNNN/scene_gt.json, or SPLIT/NNNNNN/scene_gt.json): not a `ringsim export --format bop` folder");
   return e;
 }
 

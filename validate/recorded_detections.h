@@ -10,7 +10,8 @@
 //  - bop: BOP's results CSV `scene_id,im_id,obj_id,score,R,t,time` (the header line
 //    optional; R row-major, 9 numbers separated by spaces; t in mm; time in s, -1 unknown)
 //    against a `ringsim export --format bop` folder: im_id is the dataset's frame number
-//    (the label's NNNNNN), obj_id a key of the export's objects.json. A row gives a pose,
+//    (the label's NNNNNN), obj_id a key of the export's objects.json, scene_id a scene folder
+//    (NNNNNN/ in the export or in a split folder such as test/). A row gives a pose,
 //    scored as given; its centre is the projection of the marker origin, and it has no
 //    keypoints (keypoint error not applicable). R must be orthonormal within 1e-4 (a
 //    rotation printed with 6 decimals passes) with determinant +1; it is then replaced by
