@@ -149,6 +149,32 @@ TEST_F(Detections, RingsimLinesScoreLikeTheBuiltIn) {
   EXPECT_NE(r.err.find("fingerprint"), std::string::npos) << r.err;
 }
 
+// Lines of two detectors in one file (ringsim detect --detector ring,aruco): --name picks
+// the lines of that detector; a name that is none of them is refused.
+TEST_F(Detections, LinesOfSeveralDetectorsArePickedByName) {
+  const std::string dir = testing::MakeTempDir("vdet_multi");
+  auto r = testing::RunRingsim("detect --detector ring,aruco --camera " + *data_ + "/000000.json" + Images());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(CountLines(r.out), 2 * kFrames);
+  WriteFileAtomic(dir + "/both.jsonl", r.out);
+  r = testing::RunRingsim("validate --dataset " + *data_ + " --threads 1 --detections " + dir +
+                          "/both.jsonl --name ring --detections " + dir + "/both.jsonl --name aruco --out " + dir + "/o");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (const std::string family : {"ring", "aruco"}) {
+    const auto rows = RowsOf(dir + "/o", family);
+    ASSERT_EQ(rows.size(), static_cast<size_t>(kFrames)) << family;
+    for (const auto& [key, row] : rows) {
+      EXPECT_EQ(row.family, family);
+      EXPECT_TRUE(row.detected) << family << " " << key.first;
+    }
+  }
+  r = testing::RunRingsim("validate --dataset " + *data_ + " --detections " + dir + "/both.jsonl --name mine --out " +
+                          dir + "/o2");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--name must be one of them"), std::string::npos) << r.err;
+  EXPECT_FALSE(FileExists(dir + "/o2"));
+}
+
 // BOP rows made from the truth with a seeded pose error: the validation's errors are that
 // error. The export is the two files the reader uses (objects.json, 000000/scene_gt.json).
 TEST_F(Detections, BopRowsGiveBackTheirPoseError) {
@@ -355,8 +381,10 @@ TEST_F(Detections, BadFilesListEveryDefect) {
        "{\"image\": \"000000.png\", \"detections\": []}\n"
        "{\"image\": \"somewhere/000000.png\", \"detections\": []}\n"                      // duplicate
        "not json\n"                                                                        // not JSON
-       "{\"image\": \"000001.png\", \"detections\": [], \"tme_ms\": 3}\n",                 // unknown key
-       " --family aruco", 6},
+       "{\"image\": \"000001.png\", \"detections\": [], \"tme_ms\": 3}\n"                  // unknown key
+       "{\"image\": \"000002.png\", \"detections\": [{\"family\": \"aruco\", \"id\": 1, \"keypoints\": "
+       "[{\"name\": \"top_left\", \"image_px\": [NaN, 2]}]}]}\n",                              // NaN
+       " --family aruco", 7},
       {"results.csv",
        "scene_id,im_id,obj_id,score,R,t,time\n"
        "0,0,9,1,1 0 0 0 1 0 0 0 1,0 0 2000,-1\n"                    // unknown obj_id

@@ -120,7 +120,7 @@ TEST(FrameMemory, SweepWritesImagesOnlyWhenAsked) {
   EXPECT_EQ(plain_files, (std::set<std::string>{"frames.csv", "sweep.json", "summary.json"}));
   EXPECT_EQ(testing::CountFiles(saved + "/images"), 4);  // 2 frames x (PNG + label)
 
-  RunDatasetValidation(saved + "/images", {"ring", "apriltag"}, validated, options);
+  RunDatasetValidation(saved + "/images", {DatasetDetector("ring"), DatasetDetector("apriltag")}, validated, options);
   // (Validation runs every detector on every frame: its rows for absent families are left out.)
   auto rows_of = [](const std::string& d) {
     std::vector<FrameRow> rows = ReadFramesCsv(FramesCsvPath(d));

@@ -133,7 +133,7 @@ Summary SummaryWith(const std::map<std::string, double>& mean_mm) {
     SummaryPoint point;
     point.values.yaw_deg = 0;
     point.stats.translation_mm.mean = mean;
-    s.detectors[family] = {family, SummaryBucket(), {point}};
+    s.detectors[family] = {family, /*source=*/"", SummaryBucket(), {point}};
   }
   return s;
 }

@@ -249,13 +249,6 @@ ExperimentDetector DatasetDetector(const std::string& label) {
   return d;
 }
 
-RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& names,
-                              const std::string& out_dir, const PipelineOptions& options) {
-  std::vector<ExperimentDetector> detectors;
-  for (const auto& n : names) detectors.push_back(DatasetDetector(n));
-  return RunDatasetValidation(dataset_dir, detectors, out_dir, options);
-}
-
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
                               const std::string& out_dir, const PipelineOptions& options,
                               const std::set<std::string>& input_files) {

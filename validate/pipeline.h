@@ -33,9 +33,6 @@ RunStats RunExperiment(const Experiment& experiment, const std::string& out_dir,
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
                               const std::string& out_dir, const PipelineOptions& options,
                               const std::set<std::string>& input_files = {});
-// The same with built-in detectors by label (ring, ring_paper, ...).
-RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& detectors,
-                              const std::string& out_dir, const PipelineOptions& options);
 
 // A built-in detector by its label as ParseDetectorSpec reads it (ring, ring_paper, ...);
 // throws Error("", "--detector", ...) for an unknown one.

@@ -116,7 +116,12 @@ void ReadRingsimLines(const DetectionsRequest& req, const std::string& bytes, co
     if (Blank(lines[i])) continue;
     nlohmann::json j = nlohmann::json::parse(lines[i], nullptr, /*allow_exceptions=*/false);
     if (j.is_discarded() || !j.is_object()) {
-      defects->Add(At(req.file, n), "not a JSON object (one detection line per image, as `ringsim detect` prints)", n);
+      // Python's json.dumps writes a NaN as NaN, which JSON does not have: say so.
+      const bool nan = lines[i].find("NaN") != std::string::npos || lines[i].find("Infinity") != std::string::npos;
+      defects->Add(At(req.file, n),
+                   nan ? "holds NaN or Infinity: every number must be finite (and JSON has neither)"
+                       : "not a JSON object (one detection line per image, as `ringsim detect` prints)",
+                   n);
       continue;
     }
     if (j.contains("detector") && j["detector"].is_string()) detector_names.insert(j["detector"].get<std::string>());
@@ -137,7 +142,10 @@ void ReadRingsimLines(const DetectionsRequest& req, const std::string& bytes, co
     if (defects->Full()) break;
     const std::string where = At(req.file, n);
     const JsonNode node(j, where);
-    if (filter && j.value("detector", std::string()) != req.name) continue;
+    // A line whose `detector` is not a string is not skipped: the checks below report it.
+    if (filter && j.contains("detector") && j["detector"].is_string() && j["detector"].get<std::string>() != req.name) {
+      continue;
+    }
     try {
       for (const std::string& key : node.Keys()) {
         if (!kKeys.count(key)) {
