@@ -103,6 +103,22 @@ TEST(Gate, MeasuresWhatTheRowsSayAndPasses) {
   }
 }
 
+// `at:` picks points by any sweep axis; at: {distance_m: D} is distance_m: D.
+TEST(Gate, AtPicksPointsByTheirSweepValues) {
+  const Synthetic s = SyntheticRun(2, 0.2, 1);
+  const Summary summary = ComputeSummary(s.rows, SummaryInfo{"t", "", 2, 60, {}});
+  const std::vector<FloorVerdict> v = EvaluateGate(
+      summary, Floors("floors:\n"
+                      "  - {detector: mine, metric: translation_mean_mm, at: {distance_m: 3.0}, max: 1}\n"
+                      "  - {detector: mine, metric: translation_mean_mm, distance_m: 3.0, max: 1}\n"
+                      "  - {detector: mine, metric: translation_mean_mm, at: {yaw_deg: 30}, max: 1}\n"));
+  EXPECT_NEAR(v[0].measured, Mean(s.translation_mm.at(3.0)), 1e-9);
+  EXPECT_EQ(v[0].point, v[1].point);
+  EXPECT_EQ(v[0].measured, v[1].measured);
+  EXPECT_FALSE(v[2].holds);  // not swept over yaw: no such point
+  EXPECT_NE(v[2].note.find("no sweep point"), std::string::npos);
+}
+
 TEST(Gate, SeededRegressionFailsOnlyItsFloors) {
   for (uint64_t seed = 1; seed <= 5; ++seed) {
     // Ten times the error at 2 m: its mean (about 1.6 mm for sigma 0.2 mm) breaks the 1 mm
@@ -157,6 +173,8 @@ TEST(Gate, BadFloorsNameTheKey) {
   EXPECT_NE(error_of("floors:\n  - {detector: a, metric: detection_rate, from_m: 1, min: 1}\n").find("to_m"),
             std::string::npos);
   EXPECT_NE(error_of("floors: []\n").find("no floors"), std::string::npos);
+  EXPECT_NE(error_of("floors:\n  - {detector: a, metric: wrong_ids, at: {yaw: 1}, max: 1}\n").find("floors[0].at.yaw"),
+            std::string::npos);
   EXPECT_NE(error_of("flors: []\n").find("flors"), std::string::npos);
 }
 

@@ -84,6 +84,9 @@ const std::vector<std::string>& GateMetrics() {
 }
 
 GateFile LoadGateFile(const std::string& path) {
+  static const std::vector<std::string> kAxes = {"distance_m",  "yaw_deg",     "pitch_deg", "roll_deg",
+                                                 "exposure_us", "size_mm",     "offset_x_mm",
+                                                 "offset_y_mm", "width_px",    "height_px"};
   const ConfigNode root = ConfigNode::LoadFile(path);
   if (!root.IsMap()) throw Error(path, "", "expected a map with `floors:`");
   root.CheckKeys({"experiment", "floors"});
@@ -93,20 +96,35 @@ GateFile LoadGateFile(const std::string& path) {
   if (!list.IsSequence()) throw list.MakeError("", "expected a list of floors");
   for (const ConfigNode& f : list.Elements()) {
     if (!f.IsMap()) throw f.MakeError("", "expected {detector, metric, ..., max | min}");
-    f.CheckKeys({"detector", "metric", "distance_m", "from_m", "to_m", "max", "min"});
+    f.CheckKeys({"detector", "metric", "distance_m", "at", "from_m", "to_m", "max", "min"});
     Floor floor;
     floor.where = f.file() + ":" + f.key_path();
     floor.detector = f.String("detector");
     if (floor.detector.empty()) throw f.MakeError("detector", "empty");
     floor.metric = f.Choice("metric", GateMetrics());
-    if (f.Has("distance_m")) floor.distance_m = f.Number("distance_m", std::nullopt, 0);
+    if (f.Has("at")) {
+      const ConfigNode at = f.Child("at");
+      if (!at.IsMap()) throw at.MakeError("", "expected {axis: value, ...}");
+      for (const std::string& axis : at.Keys()) {
+        if (std::find(kAxes.begin(), kAxes.end(), axis) == kAxes.end()) {
+          std::string allowed;
+          for (const auto& a : kAxes) allowed += (allowed.empty() ? "" : ", ") + a;
+          throw at.MakeError(axis, "not a sweep axis (allowed: " + allowed + ")");
+        }
+        floor.at[axis] = at.Number(axis);
+      }
+    }
+    if (f.Has("distance_m")) {
+      if (floor.at.count("distance_m")) throw f.MakeError("distance_m", "also given in at:");
+      floor.at["distance_m"] = f.Number("distance_m", std::nullopt, 0);
+    }
     if (f.Has("from_m") != f.Has("to_m")) {
       throw f.MakeError(f.Has("from_m") ? "to_m" : "from_m", "from_m and to_m go together");
     }
     if (f.Has("from_m")) {
       floor.from_m = f.Number("from_m", std::nullopt, 0);
       floor.to_m = f.Number("to_m", std::nullopt, *floor.from_m);
-      if (floor.distance_m) throw f.MakeError("distance_m", "give distance_m or from_m/to_m, not both");
+      if (floor.at.count("distance_m")) throw f.MakeError("from_m", "a distance range and a distance_m: give one");
     }
     if (f.Has("max")) floor.max = f.Number("max");
     if (f.Has("min")) floor.min = f.Number("min");
@@ -123,23 +141,28 @@ std::vector<FloorVerdict> EvaluateGate(const Summary& summary, const std::vector
   for (const Floor& f : floors) {
     FloorVerdict v;
     v.floor = f;
-    v.point = f.distance_m ? "distance_m=" + Num(*f.distance_m)
-              : f.from_m   ? "distance_m=" + Num(*f.from_m) + ".." + Num(*f.to_m)
-                           : "overall";
+    for (const auto& [axis, value] : f.at) v.point += (v.point.empty() ? "" : ",") + axis + "=" + Num(value);
+    if (f.from_m) v.point += (v.point.empty() ? "" : ",") + std::string("distance_m=") + Num(*f.from_m) + ".." + Num(*f.to_m);
+    if (v.point.empty()) v.point = "overall";
     auto it = summary.detectors.find(f.detector);
     if (it == summary.detectors.end()) {
       v.note = "detector not in the summary";
-    } else if (!f.distance_m && !f.from_m) {
+    } else if (f.at.empty() && !f.from_m) {
       v.measured = MetricOf(it->second.overall, f.metric);
     } else {
-      const double lo = f.distance_m ? *f.distance_m : *f.from_m;
-      const double hi = f.distance_m ? *f.distance_m : *f.to_m;
-      constexpr double kDistanceTolM = 1e-9;
+      constexpr double kValueTol = 1e-9;  // relative, and absolute near 0
+      auto matches = [&](const SweepValues& values) {
+        for (const auto& [axis, value] : f.at) {
+          const double x = SweepAxisValue(values, axis);
+          if (!(std::abs(x - value) <= kValueTol * std::max(1.0, std::abs(value)))) return false;
+        }
+        const double d = values.distance_m;
+        return !f.from_m || (d >= *f.from_m - kValueTol && d <= *f.to_m + kValueTol);
+      };
       int points = 0, truths = 0, detected = 0;
       double worst = NAN;
       for (const SummaryPoint& p : it->second.points) {
-        const double d = p.values.distance_m;
-        if (!(d >= lo - kDistanceTolM && d <= hi + kDistanceTolM)) continue;
+        if (!matches(p.values)) continue;
         ++points;
         truths += p.stats.truths;
         detected += p.stats.detected;

@@ -10,10 +10,14 @@
 // Each floor names a detector label of the summary, a metric, where it is measured and a
 // bound (`max`, `min` or both). Where:
 //   distance_m: D          the sweep point whose distance_m is D (within 1e-9 m);
-//   from_m: A, to_m: B     the points with distance_m in [A, B] (detection_rate: detected /
-//                          truths summed over them; other metrics: the worst point's value,
-//                          the largest for a `max`, the smallest for a `min`);
-//   neither                the detector's overall figures.
+//   at: {yaw_deg: 30, ...} the points with these sweep values (any axis of summary.json's
+//                          point `values`: distance_m, yaw_deg, pitch_deg, roll_deg,
+//                          exposure_us, size_mm, offset_x_mm, offset_y_mm, width_px,
+//                          height_px; within 1e-9 relative); distance_m: D is at: {distance_m: D};
+//   from_m: A, to_m: B     the points with distance_m in [A, B] (and `at`, when given);
+//   none of these          the detector's overall figures.
+// Over several points, detection_rate is detected / truths summed over them and any other
+// metric the worst point's value (the largest for a `max`, the smallest for a `min`).
 // Metrics (summary.json's fields, validate/summary.h):
 //   translation_mean_mm, translation_median_mm, translation_p95_mm, rotation_mean_deg,
 //   rotation_median_deg, rotation_p95_deg, keypoint_mean_px, keypoint_p95_px,
@@ -23,6 +27,7 @@
 // not hold: the gate cannot vouch for what it did not measure.
 #pragma once
 
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -34,8 +39,8 @@ namespace ringsim {
 struct Floor {
   std::string detector;  // the detector's label in the summary
   std::string metric;    // one of GateMetrics()
-  std::optional<double> distance_m;             // one sweep point
-  std::optional<double> from_m, to_m;           // a range of points (both or neither)
+  std::map<std::string, double> at;             // sweep values the points must have (distance_m: D too)
+  std::optional<double> from_m, to_m;           // a range of distances (both or neither)
   std::optional<double> max, min;               // at least one
   std::string where;     // file:key of the floor, for messages
 };
@@ -53,7 +58,7 @@ GateFile LoadGateFile(const std::string& path);
 
 struct FloorVerdict {
   Floor floor;
-  std::string point;     // "overall", "distance_m=2", "distance_m=1.7..5.8"
+  std::string point;     // "overall", "distance_m=2", "distance_m=1.7..5.8", "distance_m=2,yaw_deg=30"
   double measured = NAN;  // NaN: no value
   std::string note;      // why there is no value ("" when there is one)
   bool holds = false;
