@@ -48,6 +48,11 @@ void AddValidateCommand(CLI::App& app) {
   cmd->add_option("--detections-format", args->formats, "ringsim|bop|coco (default: from the content)");
   cmd->add_option("--family", args->families, "The marker family the detections are of (default: theirs)");
   cmd->add_option("--export", args->exports, "The dataset's BOP or COCO export (needed for bop and coco files)");
+  // One value per occurrence, so `--detections A --name a --detections B --name b` pairs by
+  // order and a stray second value is an error rather than another file.
+  for (const char* name : {"--detections", "--name", "--detections-format", "--family", "--export"}) {
+    cmd->get_option(name)->allow_extra_args(false);
+  }
   cmd->add_option("--out", args->out, "Output folder")->required();
   cmd->add_option("--shard", args->shard, "K/N");
   cmd->add_option("--threads", args->threads, "Frame workers (0: all cores)")->check(CLI::Range(0, 256));
