@@ -1071,11 +1071,12 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
                                    " (`ringsim sweep` overrides); where the description below disagrees, these count.\n");
     }
   }
-  // A user's detector says where its detections came from, one line under the title.
+  // A user's detector says where its detections came from, one line each under the title.
+  std::string sources;
   for (const auto& [label, d] : summary.detectors) {
-    const size_t title_end = d.source.empty() ? std::string::npos : md.find('\n');
-    if (title_end != std::string::npos) md.insert(title_end + 1, "\nDetections of `" + label + "`: " + d.source + ".\n");
+    if (!d.source.empty()) sources += "\nDetections of `" + label + "`: " + d.source + ".\n";
   }
+  if (!sources.empty() && md.find('\n') != std::string::npos) md.insert(md.find('\n') + 1, sources);
   // The render conditions, then the error table with bootstrap intervals (from frames.csv).
   const size_t first_section = md.find("\n## ");
   if (first_section != std::string::npos) {
