@@ -29,7 +29,8 @@
 // Every detection of one file must be of one family (the family it is scored on), or the
 // family is given (`--family`) and every detection must be of it. An image of the dataset
 // with no row is a miss (no detections, time unknown). Time: the line's `time_ms`, BOP's
-// time x 1000; unknown (BOP -1, COCO) is NaN.
+// time x 1000; unknown (BOP -1, COCO) is NaN. BOP's and COCO's `score` (any confidence) is
+// clamped to ringsim's [0, 1]; it is carried, not scored.
 //
 // Everything is checked when the file is read, before any output exists: an image not in the
 // dataset, a duplicate row, a missing or unknown key, a non-finite number, a rotation that is
