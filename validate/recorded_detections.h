@@ -10,7 +10,8 @@
 //  - bop: BOP's results CSV `scene_id,im_id,obj_id,score,R,t,time` (the header line
 //    optional; R row-major, 9 numbers separated by spaces; t in mm; time in s, -1 unknown)
 //    against a `ringsim export --format bop` folder: im_id is the dataset's frame number
-//    (the label's NNNNNN), obj_id a key of the export's objects.json. A row gives a pose,
+//    (the label's NNNNNN), obj_id a key of the export's objects.json, scene_id a scene folder
+//    (NNNNNN/ in the export or in a split folder such as test/). A row gives a pose,
 //    scored as given; its centre is the projection of the marker origin, and it has no
 //    keypoints (keypoint error not applicable). R must be orthonormal within 1e-4 (a
 //    rotation printed with 6 decimals passes) with determinant +1; it is then replaced by
@@ -28,7 +29,8 @@
 // Every detection of one file must be of one family (the family it is scored on), or the
 // family is given (`--family`) and every detection must be of it. An image of the dataset
 // with no row is a miss (no detections, time unknown). Time: the line's `time_ms`, BOP's
-// time x 1000; unknown (BOP -1, COCO) is NaN.
+// time x 1000; unknown (BOP -1, COCO) is NaN. BOP's and COCO's `score` (any confidence) is
+// clamped to ringsim's [0, 1]; it is carried, not scored.
 //
 // Everything is checked when the file is read, before any output exists: an image not in the
 // dataset, a duplicate row, a missing or unknown key, a non-finite number, a rotation that is
