@@ -41,6 +41,7 @@
 #include "validate/experiment.h"
 #include "validate/frame_label.h"
 #include "validate/pipeline.h"
+#include "validate/recorded_detections.h"
 #include "validate/sweep_runner.h"
 
 namespace py = pybind11;
@@ -433,14 +434,36 @@ std::pair<std::string, std::vector<std::string>> SweepWithDetectors(
 
 // Validates a labelled dataset (as `ringsim validate`) with built-in detectors by name and
 // the user's callables; returns summary.json's text.
+// One entry of validate's `detections`: (name, file, format, family, export folder), as
+// `ringsim validate --detections FILE --name NAME` and its per-file options.
+using DetectionsTuple = std::tuple<std::string, std::string, std::string, std::string, std::string>;
+
 std::string Validate(const std::string& dataset_dir, const std::string& out_dir,
                      const std::vector<std::string>& names, const std::vector<PythonDetectorTuple>& detectors,
-                     int threads) {
+                     const std::vector<DetectionsTuple>& detections, int threads) {
   const std::vector<PythonDetectorSpec> specs = PythonSpecs(detectors);
   py::gil_scoped_release release;
-  if (names.empty() && specs.empty()) throw Error("", "detectors", "give at least one detector");
+  if (names.empty() && specs.empty() && detections.empty()) {
+    throw Error("", "detectors", "give at least one detector or detections file");
+  }
   std::vector<ExperimentDetector> all;
   for (const auto& n : names) all.push_back(DatasetDetector(ParseDetectorSpec(n, "", "detectors", nullptr).label));
+  // Detection files are read and checked before anything is written, as on the command line.
+  std::set<std::string> input_files;
+  if (!detections.empty()) {
+    const std::vector<DatasetFrame> frames = LoadDatasetFrames(dataset_dir);
+    for (const auto& [name, file, format, family, export_dir] : detections) {
+      DetectionsRequest request;
+      request.name = name;
+      request.file = file;
+      request.format = format;
+      request.family = family;
+      request.export_dir = export_dir;
+      auto recorded = std::make_shared<const RecordedDetections>(ReadRecordedDetections(request, frames));
+      input_files.insert(recorded->files.begin(), recorded->files.end());
+      all.push_back(RecordedDetector(recorded));
+    }
+  }
   PipelineOptions options;
   options.threads = threads;
   options.progress = ProgressMode::kNone;
@@ -454,7 +477,7 @@ std::string Validate(const std::string& dataset_dir, const std::string& out_dir,
     if (families.empty()) families.insert("");  // no markers: RunDatasetValidation says so
   }
   for (ExperimentDetector& d : PythonExperimentDetectors(specs, families)) all.push_back(std::move(d));
-  RunDatasetValidation(dataset_dir, all, out_dir, options);
+  RunDatasetValidation(dataset_dir, all, out_dir, options, input_files);
   return LoadJsonFile(SummaryPath(out_dir)).dump();
 }
 
@@ -494,7 +517,7 @@ py::dict Export(const std::string& format, const std::string& dataset_dir, const
     BopExportStats s;
     {
       py::gil_scoped_release release;
-      s = ExportBop(dataset_dir, out_dir, options);
+      s = ExportBop({dataset_dir}, out_dir, options);
     }
     out["images"] = s.images;
     out["annotations"] = s.annotations;
@@ -503,7 +526,7 @@ py::dict Export(const std::string& format, const std::string& dataset_dir, const
     CocoExportStats s;
     {
       py::gil_scoped_release release;
-      s = ExportCoco(dataset_dir, out_dir);
+      s = ExportCoco({dataset_dir}, out_dir);
     }
     out["images"] = s.images;
     out["annotations"] = s.annotations;
@@ -532,7 +555,7 @@ PYBIND11_MODULE(_ringsim, m) {
   m.def("sweep_with_detectors", &ringsim::SweepWithDetectors, py::arg("config"), py::arg("out"),
         py::arg("threads"), py::arg("detectors"));
   m.def("validate", &ringsim::Validate, py::arg("dataset"), py::arg("out"), py::arg("names"),
-        py::arg("detectors"), py::arg("threads"));
+        py::arg("detectors"), py::arg("detections"), py::arg("threads"));
   m.def("read_image", &ringsim::ReadImage, py::arg("path"));
   m.def("list_frame_labels", &ringsim::ListFrameLabels, py::arg("dir"));
   m.def("detector_names", &ringsim::DetectorNames);

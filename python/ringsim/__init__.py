@@ -246,14 +246,17 @@ def _user_detectors(detectors):
     return out
 
 
-def validate(dataset, out, detectors, threads=0):
+def validate(dataset, out, detectors=None, threads=0, detections=None):
     """Validates a labelled dataset folder (as `ringsim validate`) into `out`; returns summary.json as a dict.
 
     detectors: built-in names ("aruco", "ring_paper", or a comma list), your own detectors as
     for sweep ({"name": fn} or {"name": {"fn": fn, "family": F}}), or a list mixing both.
+    detections: detections another program wrote, scored as `ringsim validate --detections`:
+    {"name": FILE} or {"name": {"file": FILE, "format": "ringsim"|"bop"|"coco", "family": F,
+    "export": EXPORT_DIR}} (format, family and export optional, as on the command line).
     """
     names, user = [], {}
-    entries = [detectors] if isinstance(detectors, (str, dict)) else list(detectors)
+    entries = [] if detectors is None else [detectors] if isinstance(detectors, (str, dict)) else list(detectors)
     for entry in entries:
         if isinstance(entry, str):
             names.extend(n.strip() for n in entry.split(",") if n.strip())
@@ -261,6 +264,14 @@ def validate(dataset, out, detectors, threads=0):
             user.update(entry)
         else:
             raise TypeError(f"detectors: expected names or a dict of callables, got {type(entry).__name__}")
+    files = []
+    for name, spec in (detections or {}).items():
+        if isinstance(spec, (str, os.PathLike)):
+            spec = {"file": spec}
+        if not isinstance(spec, dict) or "file" not in spec or set(spec) - {"file", "format", "family", "export"}:
+            raise Error(f"detections.{name}: expected a file path or {{file, format, family, export}}")
+        files.append((str(name), os.fspath(spec["file"]), str(spec.get("format", "")), str(spec.get("family", "")),
+                      os.fspath(spec.get("export", ""))))
     summary = _ringsim.validate(os.fspath(dataset), os.fspath(out), names,
-                                _user_detectors(user) if user else [], int(threads))
+                                _user_detectors(user) if user else [], files, int(threads))
     return json.loads(summary)

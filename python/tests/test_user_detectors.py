@@ -282,3 +282,17 @@ def test_a_detections_file_gives_the_callables_rows(sweep_out, tmp_path):
     for frame in range(FRAMES):
         for column in ERROR_COLUMNS:
             assert swept[frame][column] == scored[frame][column], (frame, column)
+    # The same file through ringsim.validate(detections=...) gives the same rows.
+    summary = ringsim.validate(images, str(tmp_path / "val_py"), detections={"file": str(detections)})
+    assert summary["detectors"]["file"]["source"].startswith("file: ")
+    by_py = by_detector(read_rows(str(tmp_path / "val_py")), "file")
+    for frame in range(FRAMES):
+        for column in ERROR_COLUMNS:
+            assert by_py[frame][column] == scored[frame][column], (frame, column)
+
+
+def test_validate_refuses_a_bad_detections_entry(sweep_out, tmp_path):
+    out, _, _ = sweep_out
+    with pytest.raises(ringsim.Error, match="detections.mine: expected a file path"):
+        ringsim.validate(os.path.join(out, "images"), str(tmp_path / "v"), detections={"mine": {"path": "x"}})
+    assert not os.path.exists(tmp_path / "v")
