@@ -9,7 +9,7 @@
 # The inputs are rendered once, by BASE_BIN, so both binaries see the same pixels. A line
 # that a detector cut short on its time budget ("over_budget", the checkerboard's) depends
 # on the machine's load, not on the binary: such pairs are listed and not counted. The
-# checkerboard runs on photographs up to CHECKERBOARD_MAX_MP megapixels (default 2).
+# checkerboard runs on inputs up to CHECKERBOARD_MAX_MP megapixels (default 1).
 set -euo pipefail
 if [ $# -lt 2 ]; then
   echo "usage: bash bench/compare_detections.sh BASE_BIN NEW_BIN [INPUTS] [DETECTORS]" >&2
@@ -35,7 +35,7 @@ python3 - "$inputs" "$work" <<'PY' > "$work/jobs.txt"
 import os, struct, sys, yaml
 
 inputs, work = sys.argv[1], sys.argv[2]
-checkerboard_max_mp = float(os.environ.get("CHECKERBOARD_MAX_MP", "2"))
+checkerboard_max_mp = float(os.environ.get("CHECKERBOARD_MAX_MP", "1"))
 
 def image_size(path):
     """(width, height) from a PNG's IHDR or a JPEG's SOF marker."""
@@ -68,6 +68,12 @@ def camera_file(width, height, fx):
                     f"cx: {0.5 * (width - 1)!r}, cy: {0.5 * (height - 1)!r}, "
                     f"distortion: [0, 0, 0, 0, 0]}}\n")
     return path
+
+def skip_for(width, height):
+    """The checkerboard's search takes minutes on images without a board beyond a megapixel
+    (137 s of CPU on a 3264 x 2448 photograph, over 30 s on a 1280 x 1024 sensor-noise frame,
+    with or without its time budget): it runs on images up to CHECKERBOARD_MAX_MP only."""
+    return "checkerboard" if width * height > checkerboard_max_mp * 1e6 else "-"
 
 def is_image(name):
     return name.lower().endswith((".png", ".jpg", ".jpeg"))
@@ -104,15 +110,12 @@ for line_no, line in enumerate(open(inputs), 1):
         for f in manifest_images(args[0]):
             by_size.setdefault(image_size(f), []).append(f)
         for (w, h), files in sorted(by_size.items()):
-            # The checkerboard's search takes minutes on multi-megapixel photographs (137 s
-            # of CPU on a 3264 x 2448 one, with or without its time budget): it runs on the
-            # photographs up to CHECKERBOARD_MAX_MP only.
-            skip = "checkerboard" if w * h > checkerboard_max_mp * 1e6 else "-"
-            print(camera_file(w, h, float(w)), skip, *files)
+            print(camera_file(w, h, float(w)), skip_for(w, h), *files)
     elif kind == "scene" and len(args) == 3:
         print("RENDER", f"{work}/in{n}", args[0], args[1], args[2])
-    elif kind == "bench" and len(args) == 4:
-        print("BENCH", f"{work}/in{n}", *args)
+    elif kind == "bench" and len(args) == 4 and "x" in args[0]:
+        w, h = (int(v) for v in args[0].split("x"))
+        print("BENCH", f"{work}/in{n}", *args, skip_for(w, h))
     else:
         print(f"compare_detections: {inputs}:{line_no}: expected 'manifest FILE', "
               "'scene FILE FRAMES SEED' or 'bench WxH NOISE MARKERS SEED'", file=sys.stderr)
@@ -120,6 +123,7 @@ for line_no, line in enumerate(open(inputs), 1):
 PY
 
 # Step 2. Render the scenes and bench frames with BASE_BIN; every job becomes "CAMERA SKIP IMAGE...".
+checkerboard_max_mp="${CHECKERBOARD_MAX_MP:-1}"
 bench_preset_fx=4545.45  # configs/cameras/ts4mcl_180m_25mm.yaml, the bench's default preset
 bench_preset_width=2048
 : > "$work/detect_jobs.txt"
@@ -129,10 +133,14 @@ while read -r first rest; do
       read -r dir scene frames seed <<< "$rest"
       "$base" render --scene "$scene" --out "$dir" --frames "$frames" --seed "$seed" > /dev/null 2> "$work/render.err" \
         || { cat "$work/render.err" >&2; exit 2; }
-      for label in "$dir"/*.json; do echo "$label - ${label%.json}.png" >> "$work/detect_jobs.txt"; done
+      for label in "$dir"/*.json; do
+        size="$(python3 -c "import json,sys; c=json.load(open(sys.argv[1]))['camera']; print(c['width'] * c['height'])" "$label")"
+        skip=-; [ "$size" -gt "$(python3 -c "print(int($checkerboard_max_mp * 1e6))")" ] && skip=checkerboard
+        echo "$label $skip ${label%.json}.png" >> "$work/detect_jobs.txt"
+      done
       ;;
     BENCH)
-      read -r dir res noise markers seed <<< "$rest"
+      read -r dir res noise markers seed skip <<< "$rest"
       mkdir -p "$dir"
       "$base" bench --detector ring --resolution "$res" --noise "$noise" --frame-markers "$markers" \
         --frames 1 --seed "$seed" --save-frames "$dir" > /dev/null 2> "$work/render.err" \
@@ -141,7 +149,7 @@ while read -r first rest; do
       fx=$(python3 -c "print(repr($bench_preset_fx * $w / $bench_preset_width))")
       cam="$dir/camera.yaml"
       echo "camera: {width: $w, height: $h, fx: $fx, fy: $fx, cx: $(python3 -c "print(0.5*($w-1))"), cy: $(python3 -c "print(0.5*($h-1))"), distortion: [0, 0, 0, 0, 0]}" > "$cam"
-      echo "$cam - $dir/bench_${res}_${noise}.png" >> "$work/detect_jobs.txt"
+      echo "$cam $skip $dir/bench_${res}_${noise}.png" >> "$work/detect_jobs.txt"
       ;;
     *) echo "$first $rest" >> "$work/detect_jobs.txt" ;;
   esac
