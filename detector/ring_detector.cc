@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 
 #include "core/error.h"
@@ -354,6 +355,9 @@ struct SmallSeed {
   Eigen::Vector2d centre_px;
   double r_o_px;  // largest outer ring radius it may belong to
   bool lone_outer = false;  // SmallMarkerOptions::seed_lone_outer
+  // A lone curve centred inside a paired ring's outer curve: another curve of that ring, so it
+  // opens no window; it still counts in the pass's skip test (SmallMarkerPass).
+  bool ring_curve = false;
 };
 
 // What steps 1-6 leave of one decoded marker for steps 7-8.
@@ -461,11 +465,19 @@ std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const Camer
     }
     for (size_t i = 0; i < fitted.size(); ++i) {
       const Ellipse& e = fitted[i].ellipse;
-      if (in_ring[i]) continue;
+      if (in_ring[i] || e.u_px > max_r || (e.u_px > 0.5 * max_r && !options.small.seed_lone_outer)) continue;
+      // A lone ellipse centred inside a ring's outer curve is another curve of that ring (a
+      // second edge of its ink band), not a ring of its own: the ring says its size already,
+      // and r_o = 2 u would give it a window up to 3x too large.
+      bool inside_ring = false;
+      for (const RingCandidate& ring : rings) {
+        const Ellipse& outer = fitted[ring.outer].ellipse;
+        if ((e.centre_px - outer.centre_px).squaredNorm() < outer.v_px * outer.v_px) inside_ring = true;
+      }
       if (e.u_px <= 0.5 * max_r) {
-        small_seeds->push_back({e.centre_px, 2 * e.u_px});
-      } else if (options.small.seed_lone_outer && e.u_px <= max_r) {
-        small_seeds->push_back({e.centre_px, e.u_px, true});
+        small_seeds->push_back({e.centre_px, 2 * e.u_px, false, inside_ring});
+      } else {
+        small_seeds->push_back({e.centre_px, e.u_px, true, inside_ring});
       }
     }
   }
@@ -767,11 +779,7 @@ std::vector<RingDetection> DetectInImage(const ImageU8& image, const CameraIntri
   return out;
 }
 
-// A window [x0, x1) x [y0, y1) of the image.
-struct Window {
-  int x0, y0, x1, y1;
-  double Area() const { return static_cast<double>(x1 - x0) * (y1 - y0); }
-};
+using Window = RingWindow;
 
 // The square window of half side `half` px around `centre`, clipped to the image.
 Window WindowAround(const Eigen::Vector2d& centre, double half, int width, int height) {
@@ -857,15 +865,19 @@ void MapFromWindow(const Window& b, int scale, RingDetection* d) {
 }
 
 // Second pass for small markers: windows around the small ellipses of the first pass that no
-// detection covers, merged where they overlap, upsampled 2x (bicubic) and run through steps
-// 1-8 again. At 2x, the 0.9-1.8 px white gap between rings A and E of a 5 px marker becomes
-// 1.8-3.6 px, and Canny keeps the two outer curves apart.
+// detection covers, cut to where two seeds' reaches meet (SmallPassWindows), merged where they
+// overlap, upsampled 2x (bicubic) and run through steps 1-8 again. At 2x, the 0.9-1.8 px white
+// gap between rings A and E of a 5 px marker becomes 1.8-3.6 px, and Canny keeps the two outer
+// curves apart.
 void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const RingDetectorOptions& options,
                      const std::vector<SmallSeed>& seeds, std::vector<RingDetection>& detections,
                      RingDetectorStats& st, RingBuffers* buffers) {
   const auto start = Clock::now();
   const SmallMarkerOptions& so = options.small;
-  std::vector<Window> boxes;
+  // Every seed no detection covers (all: the skip test's windows, each seed's whole reach) and
+  // those that open windows (open: cut to where two reaches meet, SmallPassWindows).
+  std::vector<Window> all;
+  std::vector<RingSeedWindow> open;
   for (const SmallSeed& e : seeds) {
     bool covered = false;
     for (const RingDetection& r : detections) {
@@ -876,28 +888,37 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const
     }
     if (covered) continue;
     // The marker reaches |AC| + r_o = 10.5 r_o from any of its ring centres.
-    boxes.push_back(WindowAround(e.centre_px, so.window_radius_per_r_o * e.r_o_px + 4, image.width(), image.height()));
+    const Window reach =
+        WindowAround(e.centre_px, so.window_radius_per_r_o * e.r_o_px + 4, image.width(), image.height());
+    all.push_back(reach);
+    if (!e.ring_curve) open.push_back({e.centre_px, reach});
   }
-  boxes = MergeWindows(std::move(boxes));
-  boxes.erase(std::remove_if(boxes.begin(), boxes.end(),
-                             [&](const Window& b) {
-                               int inside = 0;
-                               for (const SmallSeed& e : seeds) {
-                                 inside += e.centre_px.x() >= b.x0 && e.centre_px.x() < b.x1 &&
-                                           e.centre_px.y() >= b.y0 && e.centre_px.y() < b.y1;
-                               }
-                               return inside < so.min_seeds_per_window;
-                             }),
-              boxes.end());
+  // Merged, and only those holding min_seeds_per_window seeds.
+  auto merged = [&](std::vector<Window> windows) {
+    windows = MergeWindows(std::move(windows));
+    windows.erase(std::remove_if(windows.begin(), windows.end(),
+                                 [&](const Window& b) {
+                                   int inside = 0;
+                                   for (const SmallSeed& e : seeds) inside += b.Holds(e.centre_px);
+                                   return inside < so.min_seeds_per_window;
+                                 }),
+                  windows.end());
+    return windows;
+  };
+  // The pass is skipped where the seeds' whole reaches are too many or too large (text and
+  // texture: seeds everywhere), as before the windows were cut: cut windows are smaller, and
+  // on text (digits.png) they then passed the test and the pass upsampled hundreds of letters.
+  const std::vector<Window> reaches = merged(std::move(all));
   double area = 0;
-  for (const Window& b : boxes) area += b.Area();
-  if (static_cast<int>(boxes.size()) > so.max_windows ||
+  for (const Window& b : reaches) area += b.Area();
+  if (static_cast<int>(reaches.size()) > so.max_windows ||
       area > std::max(so.max_area_fraction * image.width() * image.height(),
                       static_cast<double>(so.always_allowed_area_px2))) {
     ++st.small_skipped;
     st.small_ms = MsSince(start);
     return;
   }
+  const std::vector<Window> boxes = merged(SmallPassWindows(open, so.min_seeds_per_window));
   const RingDetectorOptions sub = UpsampledPassOptions(options, false);
   const RingDetectorOptions retry = UpsampledPassOptions(options, true);
   const int scale = so.scale;
@@ -1010,6 +1031,32 @@ std::vector<RingAttempt> PlanAttempts(const RingDetectorOptions& options) {
 }
 
 }  // namespace
+
+bool RingWindow::Holds(const Eigen::Vector2d& p) const {
+  return p.x() >= x0 && p.x() < x1 && p.y() >= y0 && p.y() < y1;
+}
+
+std::vector<RingWindow> SmallPassWindows(const std::vector<RingSeedWindow>& seeds, int min_seeds) {
+  std::vector<RingWindow> out;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    const RingWindow& a = seeds[i].window;
+    if (min_seeds <= 1) {
+      out.push_back(a);
+      continue;
+    }
+    RingWindow partners{INT_MAX, INT_MAX, INT_MIN, INT_MIN};
+    for (size_t j = 0; j < seeds.size(); ++j) {
+      const RingWindow& b = seeds[j].window;
+      if (j == i || !a.Holds(seeds[j].centre_px) || !b.Holds(seeds[i].centre_px)) continue;
+      partners = {std::min(partners.x0, b.x0), std::min(partners.y0, b.y0), std::max(partners.x1, b.x1),
+                  std::max(partners.y1, b.y1)};
+    }
+    if (partners.x0 == INT_MAX) continue;
+    out.push_back({std::max(a.x0, partners.x0), std::max(a.y0, partners.y0), std::min(a.x1, partners.x1),
+                   std::min(a.y1, partners.y1)});
+  }
+  return out;
+}
 
 RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, bool retry) {
   RingDetectorOptions sub = options;

@@ -259,6 +259,31 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
 // finds nothing) keeps the first pass's blur.
 RingDetectorOptions UpsampledPassOptions(const RingDetectorOptions& options, bool retry);
 
+// A window [x0, x1) x [y0, y1) of image pixels.
+struct RingWindow {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  double Area() const { return static_cast<double>(x1 - x0) * (y1 - y0); }
+  bool Holds(const Eigen::Vector2d& p) const;
+};
+
+// A seed of the small-marker pass: its centre and its window (the marker's reach from it,
+// SmallMarkerOptions::window_radius_per_r_o r_o + 4 px, clipped to the image), px.
+struct RingSeedWindow {
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
+  RingWindow window;
+};
+
+// The windows the small-marker pass upsamples, before merging, from its seeds' windows. A
+// seed's window holds every marker the seed can belong to, so a marker with two seeds lies in
+// the intersection of their windows. With min_seeds >= 2 (SmallMarkerOptions::
+// min_seeds_per_window) each seed's window is cut to the bounding box of its partners' windows
+// (partners: the seeds its window holds and whose windows hold it), which holds all those
+// intersections, and a seed without a partner gives none; with min_seeds <= 1 the seeds'
+// windows are returned as they are. The large window of a lone curve (r_o = 2 u, a possible
+// inner curve) shrinks to the small rings next to it: the pass upsamples the markers'
+// surroundings instead of every seed's whole reach.
+std::vector<RingWindow> SmallPassWindows(const std::vector<RingSeedWindow>& seeds, int min_seeds);
+
 // The registry's factory: preset from request.preset, size from request.size_m, and options
 // overrides from request.options (keys: blur_kernel_px, blur_sigma_px, canny_low, canny_high,
 // h_min, h_max, k, max_line_distance_px, max_cross_ratio_error, max_t_error, code_book_size,
