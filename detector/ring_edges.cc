@@ -508,8 +508,18 @@ void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& o
     BlurForCanny(input, blurred, options);
     if (stats) stats->blur_ms += MsSince(start);
     start = std::chrono::steady_clock::now();
-    cv::Mat edges = MatOver(result.floodfill, w, h, CV_8UC1);
-    cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
+    if (options.skip_flat_regions) {
+      // The same edges as cv::Canny (detector/canny.h) without its fresh state map and its
+      // thread pool per call: windows of the retries and the small-marker pass come here.
+      cv::Mat dx = MatOver(buffers.dx, w, h, CV_16SC1);
+      cv::Mat dy = MatOver(buffers.dy, w, h, CV_16SC1);
+      cv::spatialGradient(blurred, dx, dy, 3, cv::BORDER_REPLICATE);
+      CannyFromSobel(dx.ptr<int16_t>(), dx.step1(), dy.ptr<int16_t>(), dy.step1(), w, h, options.canny_low,
+                     options.canny_high, result.floodfill, &buffers.canny);
+    } else {  // the paper preset: OpenCV's Canny, as the paper's pipeline is written
+      cv::Mat edges = MatOver(result.floodfill, w, h, CV_8UC1);
+      cv::Canny(blurred, edges, options.canny_low, options.canny_high, 3, /*L2gradient=*/false);
+    }
   }
   cv::Mat edges(h, w, CV_8UC1, result.floodfill.data());
   {
