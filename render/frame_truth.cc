@@ -26,6 +26,18 @@ void AddCodeBookKeys(const TruthMarker& marker, nlohmann::json* j) {
   (*j)["variant"] = marker.variant;
   if (marker.family == "apriltag") (*j)["tag_family"] = marker.variant;
   if (marker.family == "aruco") (*j)["dictionary"] = marker.variant;
+  if (marker.family == "image") (*j)["image"] = marker.variant;
+  if (marker.family == "charuco") {
+    // The variant is "<squares_x>x<squares_y>_<dictionary>_<marker_ratio>" (scene/marker_model.h).
+    int squares_x = 0, squares_y = 0;
+    const size_t first = marker.variant.find('_'), last = marker.variant.rfind('_');
+    if (std::sscanf(marker.variant.c_str(), "%dx%d", &squares_x, &squares_y) == 2 &&
+        first != std::string::npos && last > first) {
+      (*j)["squares"] = {squares_x, squares_y};
+      (*j)["dictionary"] = marker.variant.substr(first + 1, last - first - 1);
+      (*j)["marker_ratio"] = std::stod(marker.variant.substr(last + 1));
+    }
+  }
   if (marker.family == "checkerboard") {
     int squares_x = 0, squares_y = 0;
     // The variant is "<squares_x>x<squares_y>" (scene/marker_model.h).

@@ -23,7 +23,45 @@ constexpr int kPacketSize = 16;
 constexpr int kKeyInvalid = -3;   // no ray (beyond the valid radius)
 constexpr int kKeyBackdrop = -2;  // nothing hit
 constexpr int kKeyBackground = -1;
-int MarkerKey(int marker_index, bool ink) { return 2 * marker_index + (ink ? 1 : 0); }
+// Markers: one key per marker and ink level, 0 (paper) to kInkLevels (ink); binary prints
+// use the two ends, textured ones their coverage rounded to 1/kInkLevels, so that a pixel
+// across a texture's edge is refined and one inside a uniform grey is not.
+constexpr int kInkLevels = 16;
+int MarkerKey(int marker_index, bool ink) { return (kInkLevels + 1) * marker_index + (ink ? kInkLevels : 0); }
+int TexturedMarkerKey(int marker_index, double coverage) {
+  return (kInkLevels + 1) * marker_index + static_cast<int>(std::lround(coverage * kInkLevels));
+}
+
+// The box, in the marker plane, that a sample's image-plane square covers: the square of
+// side ray.footprint_px centred ray.footprint_offset_px from the sample, carried onto the
+// sheet by pinhole ray differentials (Igehy 1999, "Tracing ray differentials"): with the
+// direction scaled to d = (x_n, y_n, 1), dd/du = (1 / fx, 0, 0) and dd/dv = (0, 1 / fy, 0),
+// and a change dd moves the hit on the plane of normal n by t (dd - (dd . n) / (d . n) d).
+// The box is centred on the square's image and bounds the parallelogram of the two
+// differentials. Lens distortion (a scale near 1 over a pixel) is left out: it changes the
+// filter's width, not its mean.
+struct FootprintBox {
+  Eigen::Vector2d centre_m;
+  Eigen::Vector2d half_m;
+};
+FootprintBox SampleFootprint(const MarkerPlane& plane, const CameraRay& ray, double t,
+                             const Eigen::Vector2d& hit_m, const CameraIntrinsics& camera) {
+  const Eigen::Vector3d d = ray.direction_cam / ray.direction_cam.z();
+  const double t_d = t * ray.direction_cam.z();
+  const Eigen::Vector3d& n = plane.normal_cam;
+  const double dn = d.dot(n);
+  auto moved = [&](const Eigen::Vector3d& dd) -> Eigen::Vector2d {
+    const Eigen::Vector3d dp = t_d * (dd - (dd.dot(n) / dn) * d);
+    return (plane.marker_from_cam_rotation * dp).head<2>();
+  };
+  const Eigen::Vector2d du = moved(Eigen::Vector3d(1.0 / camera.fx, 0, 0));
+  const Eigen::Vector2d dv = moved(Eigen::Vector3d(0, 1.0 / camera.fy, 0));
+  FootprintBox box;
+  box.centre_m = hit_m + ray.footprint_offset_px.x() * du + ray.footprint_offset_px.y() * dv;
+  box.half_m = 0.5 * ray.footprint_px * (du.cwiseAbs() + dv.cwiseAbs());
+  return box;
+}
+
 // SplitMix64 finaliser: a well-mixed 64-bit hash step.
 uint64_t Mix(uint64_t z) {
   z += 0x9e3779b97f4a7c15ull;
@@ -167,6 +205,7 @@ class FrameRenderer {
   void PushPixelSamples(int x, int y, int local, int count, int pass, Batch& batch,
                         std::vector<PixelAccumulator>& accumulators, WorkerStats* stats,
                         Deliver&& deliver) const {
+    const double footprint_px = 1.0 / std::max(1, ExactSqrt(count));
     for (int s = 0; s < count; ++s) {
       const PixelSample sample =
           SamplePosition(x, y, s, count, pass, options_.jitter, options_.sample_seed);
@@ -175,6 +214,14 @@ class FrameRenderer {
         ++stats->invalid_samples;
         accumulators[static_cast<size_t>(local)].Add(0.0f, kKeyInvalid);
         continue;
+      }
+      ray.footprint_px = footprint_px;
+      if (pass != kDefocusPass) {
+        // The centre of the sample's stratum (SamplePosition's grid).
+        const int n = static_cast<int>(std::lround(1.0 / footprint_px));
+        const Eigen::Vector2d centre(x - 0.5 + (s % n + 0.5) * footprint_px,
+                                     y - 0.5 + (s / n + 0.5) * footprint_px);
+        ray.footprint_offset_px = centre - sample.position_px;
       }
       ++stats->primary_rays;
       Push(batch, ray, local, deliver);
@@ -250,8 +297,17 @@ float FrameRenderer::ShadeLane(const Batch& batch, int lane, int* key, AuxSample
       hit.normal_cam = front ? plane.normal_cam : Eigen::Vector3d(-plane.normal_cam);
       // Embree may report a hit a hair outside the exact sheet (float edges): that is
       // the sheet's border, paper. The back of the sheet is plain paper.
-      const bool ink = front && plane.OnSheet(hit.point_plane_m) &&
-                       scene_.markers[static_cast<size_t>(index)].model->IsInk(hit.point_plane_m);
+      const MarkerModel& model = *scene_.markers[static_cast<size_t>(index)].model;
+      if (front && model.Textured() && plane.OnSheet(hit.point_plane_m) &&
+          std::abs(ray.direction_cam.z()) > 0 && std::abs(plane.normal_cam.dot(d)) > 0) {
+        const FootprintBox box = SampleFootprint(plane, ray, pick.t, hit.point_plane_m, scene_.camera);
+        const double coverage = std::clamp(model.InkCoverage(box.centre_m, box.half_m), 0.0, 1.0);
+        hit.reflectance = options_.paper_reflectance +
+                          coverage * (options_.ink_reflectance - options_.paper_reflectance);
+        *key = TexturedMarkerKey(index, coverage);
+        break;
+      }
+      const bool ink = front && plane.OnSheet(hit.point_plane_m) && model.IsInk(hit.point_plane_m);
       hit.reflectance = ink ? options_.ink_reflectance : options_.paper_reflectance;
       *key = MarkerKey(index, ink);
       break;

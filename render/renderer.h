@@ -17,6 +17,8 @@
 //                         recomputed in double and the winner decided by
 //                         EmbreeScene::Resolve (render/embree_scene.h).
 //   4. Material           MarkerModel::IsInk at the exact hit -> paper / ink reflectance;
+//                         a textured marker (family image): its ink coverage box-filtered
+//                         over the sample's footprint on the sheet -> a mix of the two;
 //                         a mesh -> luminance of its base colour (factor * texture);
 //                         the background plane (or backdrop) -> its reflectance.
 //   5. Shading            Shader::Radiance()  [HOOK: lights, illuminance, vignetting]
@@ -117,6 +119,12 @@ struct CameraRay {
   Eigen::Vector3d origin_cam = Eigen::Vector3d::Zero();
   Eigen::Vector3d direction_cam = Eigen::Vector3d::UnitZ();
   double time = 0.5;  // passed to Embree (must be in [0, 1])
+  // The image-plane square this ray stands for: its side (px), 1 / n for n x n samples per
+  // pixel, and its centre minus the sample's position (px; the jitter undone), so that the
+  // squares of a pixel's samples tile it. Textured markers filter their print over its
+  // footprint on the sheet (FootprintBox in renderer.cc).
+  double footprint_px = 1.0;
+  Eigen::Vector2d footprint_offset_px = Eigen::Vector2d::Zero();
 };
 
 class RayGenerator {

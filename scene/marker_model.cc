@@ -2,8 +2,10 @@
 #include "scene/marker_model.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.h"
+#include "core/file_io.h"
 #include "scene/module_grid.h"
 
 namespace ringsim {
@@ -104,15 +106,28 @@ class CheckerboardMarker : public MarkerModel {
   CheckerboardLayout layout_;
 };
 
-const std::vector<std::string> kFamilies = {"ring", "apriltag", "aruco", "checkerboard"};
+const std::vector<std::string> kFamilies = {"ring",         "apriltag", "aruco",
+                                            "checkerboard", "charuco",  "image"};
 
 void CheckFamily(const MarkerSpec& spec, const std::string& file, const std::string& prefix) {
+  std::string list;
   for (const auto& f : kFamilies) {
     if (spec.family == f) return;
+    list += (list.empty() ? "" : ", ") + f;
   }
   throw Error(file, MarkerKeyName(prefix, "family"),
-              "unknown marker family '" + spec.family +
-                  "' (expected one of: ring, apriltag, aruco, checkerboard)");
+              "unknown marker family '" + spec.family + "' (expected one of: " + list + ")");
+}
+
+// True when `path` (symbolic links resolved) lies inside `folder`.
+bool InsideFolder(const std::string& folder, const std::string& path) {
+  std::error_code ec;
+  const std::string root = std::filesystem::weakly_canonical(folder.empty() ? "." : folder, ec).string();
+  if (ec) return false;
+  const std::string p = std::filesystem::weakly_canonical(path, ec).string();
+  if (ec) return false;
+  return p.size() > root.size() && p.compare(0, root.size(), root) == 0 &&
+         (root.back() == '/' || p[root.size()] == '/');
 }
 
 }  // namespace
@@ -122,7 +137,7 @@ int MarkerIdCount(const MarkerSpec& spec, const std::string& file, const std::st
   if (spec.family == "ring") return static_cast<int>(RingCodeBookT().size());
   if (spec.family == "apriltag") return AprilTagCodeCount(spec.tag_family, file, prefix);
   if (spec.family == "aruco") return ArucoCodeCount(spec.dictionary, file, prefix);
-  return 1;
+  return 1;  // checkerboard, charuco, image
 }
 
 std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
@@ -150,6 +165,8 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
     return MakeModuleGridMarker("aruco", spec.dictionary, spec.id, spec.size_m,
                                 MakeArucoGrid(spec.dictionary, spec.id, file, prefix));
   }
+  if (spec.family == "charuco") return MakeCharucoMarker(spec, file, prefix);
+  if (spec.family == "image") return MakeImageMarker(spec, file, prefix);
   // checkerboard
   if (spec.id != 0) {
     throw Error(file, MarkerKeyName(prefix, "id"),
@@ -167,22 +184,26 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(const MarkerSpec& spec,
   return std::make_shared<CheckerboardMarker>(layout);
 }
 
-std::shared_ptr<const MarkerModel> CreateMarkerModel(
-    const ConfigNode& node, const std::vector<std::string>& allowed_extra_keys) {
+MarkerSpec ParseMarkerSpec(const ConfigNode& node,
+                           const std::vector<std::string>& allowed_extra_keys) {
   if (!node.IsMap()) throw node.MakeError("", "expected a map (a marker entry)");
   MarkerSpec spec;
   spec.family = node.String("family");
-  std::vector<std::string> allowed = {"family", "id", "size_mm"};
+  std::vector<std::string> allowed = {"family", "id"};
+  if (spec.family != "charuco") allowed.push_back("size_mm");
   if (spec.family == "aruco") allowed.push_back("dictionary");
   if (spec.family == "apriltag") allowed.push_back("tag_family");
   if (spec.family == "checkerboard") allowed.push_back("squares");
+  if (spec.family == "charuco") {
+    allowed.insert(allowed.end(), {"squares", "square_mm", "marker_mm", "dictionary"});
+  }
+  if (spec.family == "image") allowed.insert(allowed.end(), {"image", "keypoints", "allow_outside_folder"});
   allowed.insert(allowed.end(), allowed_extra_keys.begin(), allowed_extra_keys.end());
   const std::string prefix = node.key_path().empty() ? "" : node.key_path() + ".";
   CheckFamily(spec, node.file(), prefix);
   node.CheckKeys(allowed);
 
   spec.id = node.Integer("id", 0, 0);
-  spec.size_m = node.Number("size_mm", std::nullopt, 0, 1e6, /*min_exclusive=*/true) * 1e-3;
   spec.dictionary = node.String("dictionary", spec.dictionary);
   spec.tag_family = node.String("tag_family", spec.tag_family);
   if (node.Has("squares")) {
@@ -195,6 +216,49 @@ std::shared_ptr<const MarkerModel> CreateMarkerModel(
     spec.squares_x = static_cast<int>(squares[0]);
     spec.squares_y = static_cast<int>(squares[1]);
   }
+  if (spec.family == "charuco") {
+    const double square_mm = node.Number("square_mm", std::nullopt, 0, 1e5, /*min_exclusive=*/true);
+    const double marker_mm = node.Number("marker_mm", std::nullopt, 0, 1e5, /*min_exclusive=*/true);
+    if (!(marker_mm < square_mm)) {
+      throw node.MakeError("marker_mm", "must be below square_mm (" + SvgNumber(square_mm) + ")");
+    }
+    spec.size_m = square_mm * spec.squares_x * 1e-3;
+    spec.marker_ratio = marker_mm / square_mm;
+  } else {
+    spec.size_m = node.Number("size_mm", std::nullopt, 0, 1e6, /*min_exclusive=*/true) * 1e-3;
+  }
+  if (spec.family == "image") {
+    const std::string given = node.String("image");
+    const std::string folder = std::filesystem::path(node.file()).parent_path().string();
+    spec.image_path = ResolvePath(node.file(), given);
+    if (!node.Boolean("allow_outside_folder", false) && !InsideFolder(folder, spec.image_path)) {
+      throw node.MakeError("image", "'" + given + "' resolves outside the folder of " + node.file() +
+                                        " (set allow_outside_folder: true to allow it)");
+    }
+    spec.image = std::make_shared<const ImageTexture>(
+        ReadGreyPngTexture(spec.image_path, node.file(), node.KeyPath("image")));
+    if (node.Has("keypoints")) {
+      const ConfigNode list = node.Child("keypoints");
+      if (!list.IsSequence()) throw node.MakeError("keypoints", "expected a list of {name, image_px: [x, y]}");
+      for (const ConfigNode& k : list.Elements()) {
+        if (!k.IsMap()) throw k.MakeError("", "expected {name, image_px: [x, y]}");
+        k.CheckKeys({"name", "image_px"});
+        ImageKeypoint point;
+        point.name = k.String("name");
+        const std::vector<double> px = k.Numbers("image_px", 2);
+        point.image_px = Eigen::Vector2d(px[0], px[1]);
+        spec.image_keypoints.push_back(point);
+      }
+    }
+  }
+  CreateMarkerModel(spec, node.file(), prefix);  // the model's own checks, file:key
+  return spec;
+}
+
+std::shared_ptr<const MarkerModel> CreateMarkerModel(
+    const ConfigNode& node, const std::vector<std::string>& allowed_extra_keys) {
+  const MarkerSpec spec = ParseMarkerSpec(node, allowed_extra_keys);
+  const std::string prefix = node.key_path().empty() ? "" : node.key_path() + ".";
   return CreateMarkerModel(spec, node.file(), prefix);
 }
 

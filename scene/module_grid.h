@@ -46,6 +46,13 @@ ModuleGrid MakeArucoGrid(const std::string& dictionary, int id, const std::strin
 int ArucoCodeCount(const std::string& dictionary, const std::string& file,
                    const std::string& key_prefix);
 
+// The ChArUco board and the image marker (scene/charuco_board.cc, scene/image_marker.cc),
+// after CreateMarkerModel's common checks; they throw Error(file, prefix + key, ...).
+std::shared_ptr<const MarkerModel> MakeCharucoMarker(const MarkerSpec& spec, const std::string& file,
+                                                     const std::string& prefix);
+std::shared_ptr<const MarkerModel> MakeImageMarker(const MarkerSpec& spec, const std::string& file,
+                                                   const std::string& prefix);
+
 // `prefix + key`; with the command line's prefix "--", underscores become dashes so the
 // error names the flag ("--tag-family", "--size-mm").
 std::string MarkerKeyName(const std::string& prefix, const std::string& key);

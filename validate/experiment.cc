@@ -194,20 +194,10 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
     throw root.MakeError("markers", "expected a non-empty list of marker entries");
   }
   for (const ConfigNode& m : markers.Elements()) {
-    m.CheckKeys({"family", "id", "size_mm", "dictionary", "tag_family", "squares", "offset_mm"});
     ExperimentMarker em;
     em.key = m.key_path();
-    CreateMarkerModel(m, {"offset_mm"});  // checks every key, throws file:key
-    em.spec.family = m.String("family");
-    em.spec.id = m.Integer("id", 0, 0);
-    em.spec.size_m = m.Number("size_mm", 90.0, 0, 1e5, true) * 1e-3;
-    em.spec.dictionary = m.String("dictionary", em.spec.dictionary);
-    em.spec.tag_family = m.String("tag_family", em.spec.tag_family);
-    if (m.Has("squares")) {
-      const auto sq = m.Numbers("squares", 2);
-      em.spec.squares_x = static_cast<int>(sq[0]);
-      em.spec.squares_y = static_cast<int>(sq[1]);
-    }
+    // The scene's marker keys (every family's, the image read once), plus offset_mm.
+    em.spec = ParseMarkerSpec(m, {"offset_mm"});
     if (m.Has("offset_mm")) {
       const auto o = m.Numbers("offset_mm");
       if (o.size() != 2 && o.size() != 3) throw m.MakeError("offset_mm", "expected [x, y] or [x, y, z] in mm");

@@ -1,0 +1,188 @@
+#include "scene/image_texture.h"
+
+#include <png.h>
+
+#include <algorithm>
+#include <cmath>
+#include <csetjmp>
+#include <cstring>
+
+#include "core/error.h"
+#include "core/file_io.h"
+
+namespace ringsim {
+
+ImageTexture::ImageTexture(const ImageF& values)
+    : width_(values.width()), height_(values.height()), values_(values.pixels()) {
+  RINGSIM_CHECK_GT(width_, 0);
+  RINGSIM_CHECK_GT(height_, 0);
+  const size_t stride = static_cast<size_t>(width_) + 1;
+  sat_.assign(stride * (static_cast<size_t>(height_) + 1), 0.0);
+  for (int j = 0; j < height_; ++j) {
+    double row_sum = 0;
+    for (int i = 0; i < width_; ++i) {
+      const float v = values_[static_cast<size_t>(j) * width_ + i];
+      RINGSIM_CHECK(v >= 0.0f && v <= 1.0f);
+      row_sum += v;
+      sat_[(j + 1) * stride + (i + 1)] = sat_[j * stride + (i + 1)] + row_sum;
+    }
+  }
+}
+
+double ImageTexture::At(double x, double y, double outside) const {
+  const double i = std::floor(x + 0.5), j = std::floor(y + 0.5);
+  if (!(i >= 0 && j >= 0 && i < width_ && j < height_)) return outside;
+  return values_[static_cast<size_t>(j) * width_ + static_cast<size_t>(i)];
+}
+
+double ImageTexture::Integral(double x, double y) const {
+  // Corner coordinates: texel edge k sits at k - 0.5, so the SAT index of x is x + 0.5.
+  const double u = std::clamp(x + 0.5, 0.0, static_cast<double>(width_));
+  const double v = std::clamp(y + 0.5, 0.0, static_cast<double>(height_));
+  const int i = std::min(static_cast<int>(u), width_ - 1);
+  const int j = std::min(static_cast<int>(v), height_ - 1);
+  const double fu = u - i, fv = v - j;
+  const size_t stride = static_cast<size_t>(width_) + 1;
+  const double s00 = sat_[j * stride + i], s10 = sat_[j * stride + i + 1];
+  const double s01 = sat_[(j + 1) * stride + i], s11 = sat_[(j + 1) * stride + i + 1];
+  return (1 - fu) * (1 - fv) * s00 + fu * (1 - fv) * s10 + (1 - fu) * fv * s01 + fu * fv * s11;
+}
+
+double ImageTexture::BoxMean(double x0, double y0, double x1, double y1, double outside) const {
+  RINGSIM_CHECK_LE(x0, x1);
+  RINGSIM_CHECK_LE(y0, y1);
+  const double area = (x1 - x0) * (y1 - y0);
+  if (!(area > 0)) return At(0.5 * (x0 + x1), 0.5 * (y0 + y1), outside);
+  const double inside = Integral(x1, y1) - Integral(x0, y1) - Integral(x1, y0) + Integral(x0, y0);
+  // The box's area on the texture, for the part off it.
+  const double cx0 = std::max(x0, -0.5), cx1 = std::min(x1, width_ - 0.5);
+  const double cy0 = std::max(y0, -0.5), cy1 = std::min(y1, height_ - 0.5);
+  const double on = std::max(0.0, cx1 - cx0) * std::max(0.0, cy1 - cy0);
+  return (inside + (area - on) * outside) / area;
+}
+
+namespace {
+
+struct PngSource {
+  const uint8_t* data = nullptr;
+  size_t size = 0;
+  size_t offset = 0;
+};
+
+struct PngFailure {
+  std::jmp_buf jump;
+  std::string message;
+};
+
+void ReadBytes(png_structp png, png_bytep out, png_size_t count) {
+  auto* source = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (count > source->size - source->offset) png_error(png, "the file ends early");
+  std::memcpy(out, source->data + source->offset, count);
+  source->offset += count;
+}
+
+void OnError(png_structp png, png_const_charp message) {
+  auto* failure = static_cast<PngFailure*>(png_get_error_ptr(png));
+  failure->message = message;
+  std::longjmp(failure->jump, 1);
+}
+
+void OnWarning(png_structp, png_const_charp) {}
+
+struct PngRows {
+  bool grey = false;  // false: a colour PNG (not decoded)
+  int width = 0, height = 0, channels = 0, bit_depth = 0;
+  std::vector<uint8_t> pixels;
+  std::vector<png_bytep> rows;
+};
+
+// The rows of a grey PNG, 1/2/4-bit expanded to 8, 16-bit in host order. libpng reports
+// errors by longjmp to here: every object the jump crosses lives in the caller (no destructor
+// is skipped, no local is clobbered). False on a decoding error (failure->message).
+bool DecodeRows(png_structp png, png_infop info, PngSource* source, PngFailure* failure,
+                PngRows* out) {
+  if (setjmp(failure->jump) != 0) return false;
+  png_set_read_fn(png, source, ReadBytes);
+  png_read_info(png, info);
+  const int color_type = png_get_color_type(png, info);
+  out->bit_depth = png_get_bit_depth(png, info);
+  out->grey = color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA;
+  if (!out->grey) return true;
+  if (out->bit_depth < 8) {
+    png_set_expand_gray_1_2_4_to_8(png);
+    out->bit_depth = 8;
+  }
+  if (out->bit_depth == 16) png_set_swap(png);  // host order (little-endian machines)
+  png_read_update_info(png, info);
+  out->width = static_cast<int>(png_get_image_width(png, info));
+  out->height = static_cast<int>(png_get_image_height(png, info));
+  out->channels = png_get_channels(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  out->pixels.resize(row_bytes * static_cast<size_t>(out->height));
+  out->rows.resize(static_cast<size_t>(out->height));
+  for (int y = 0; y < out->height; ++y) out->rows[y] = out->pixels.data() + row_bytes * y;
+  png_read_image(png, out->rows.data());
+  return true;
+}
+
+}  // namespace
+
+ImageTexture ReadGreyPngTexture(const std::string& path, const std::string& file,
+                                const std::string& key, const ImageLimits& limits) {
+  auto fail = [&](const std::string& what) { throw Error(file, key, path + ": " + what); };
+  if (!FileExists(path)) fail("no such file");
+  const std::string bytes = ReadFileBytes(path);
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
+  ImageHeader header;
+  try {
+    header = ReadImageHeader(data, bytes.size(), path);
+  } catch (const Error& e) {
+    fail(e.what());
+  }
+  if (header.format != ImageFormat::kPng) fail("not a PNG file");
+  try {
+    CheckImageBytes(header, data, bytes.size(), limits, path);
+  } catch (const Error& e) {
+    fail(e.what());
+  }
+
+  PngFailure failure;
+  PngSource source{data, bytes.size(), 0};
+  PngRows decoded;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &failure, OnError, OnWarning);
+  RINGSIM_CHECK(png != nullptr);
+  png_infop info = png_create_info_struct(png);
+  RINGSIM_CHECK(info != nullptr);
+  const bool ok = DecodeRows(png, info, &source, &failure, &decoded);
+  png_destroy_read_struct(&png, &info, nullptr);
+  if (!ok) fail("cannot decode: " + failure.message);
+  if (!decoded.grey) fail("a colour PNG; a marker image must be grey or black and white");
+
+  const int width = decoded.width, height = decoded.height, channels = decoded.channels;
+  const int bit_depth = decoded.bit_depth;
+  const std::vector<png_bytep>& rows = decoded.rows;
+  const double full = bit_depth == 16 ? 65535.0 : 255.0;
+  ImageF values(width, height);
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      double grey = 0, alpha = full;
+      if (bit_depth == 16) {
+        const auto* p = reinterpret_cast<const uint16_t*>(rows[y]) + x * channels;
+        grey = p[0];
+        if (channels == 2) alpha = p[1];
+      } else {
+        const uint8_t* p = rows[y] + x * channels;
+        grey = p[0];
+        if (channels == 2) alpha = p[1];
+      }
+      if (alpha != full) {
+        fail("pixel (" + std::to_string(x) + ", " + std::to_string(y) +
+             ") is not opaque; a printed marker has no transparency");
+      }
+      values(x, y) = static_cast<float>(grey / full);
+    }
+  }
+  return ImageTexture(values);
+}
+
+}  // namespace ringsim
