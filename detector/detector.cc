@@ -5,15 +5,18 @@
 #include "core/error.h"
 #include "detector/apriltag_detector.h"
 #include "detector/aruco_detector.h"
+#include "detector/charuco_detector.h"
 #include "detector/checkerboard_detector.h"
 #include "detector/ring_detector.h"
 
 namespace ringsim {
 
-std::vector<std::string> DetectorNames() { return {"ring", "apriltag", "aruco", "checkerboard"}; }
+std::vector<std::string> DetectorNames() {
+  return {"ring", "apriltag", "aruco", "checkerboard", "charuco"};
+}
 
 std::vector<std::string> DetectorLabels() {
-  return {"ring", "ring_paper", "apriltag", "aruco", "checkerboard"};
+  return {"ring", "ring_paper", "apriltag", "aruco", "checkerboard", "charuco"};
 }
 
 namespace {
@@ -114,8 +117,10 @@ std::unique_ptr<Detector> CreateDetector(const DetectorRequest& request) {
   if (request.name == "apriltag") return CreateAprilTagDetector(request);
   if (request.name == "aruco") return CreateArucoDetector(request);
   if (request.name == "checkerboard") return CreateCheckerboardDetector(request);
-  throw Error("", "detector", "unknown detector '" + request.name +
-                                  "' (expected one of: ring, apriltag, aruco, checkerboard)");
+  if (request.name == "charuco") return CreateCharucoDetector(request);
+  std::string names;
+  for (const auto& n : DetectorNames()) names += (names.empty() ? "" : ", ") + n;
+  throw Error("", "detector", "unknown detector '" + request.name + "' (expected one of: " + names + ")");
 }
 
 }  // namespace ringsim

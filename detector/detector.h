@@ -17,7 +17,8 @@ namespace ringsim {
 class Detector {
  public:
   virtual ~Detector() = default;
-  virtual std::string name() const = 0;  // "ring", "apriltag", "aruco", "checkerboard"
+  // "ring", "apriltag", "aruco", "checkerboard", "charuco"
+  virtual std::string name() const = 0;
   // Grey image in, detections out (pose filled when the camera allows it). Thread-compatible:
   // one Detector per thread.
   virtual std::vector<MarkerDetection> Detect(const ImageU8& image,
@@ -44,7 +45,7 @@ std::vector<std::string> DetectorNames();
 // One entry of a detector list: `--detector` of detect, validate and bench, an experiment's
 // `detectors:` (DESIGN §6). An entry is spelt as its frames.csv label: a registry name, or
 // the name and a non-default ring preset joined by `_`:
-//   ring, ring_paper, apriltag, aruco, checkerboard
+//   ring, ring_paper, apriltag, aruco, checkerboard, charuco
 // Older spellings are still read, each adding one line to `warnings` that names the new one:
 // `ring-paper` (ringsim bench before issue 15) and `NAME:PRESET` (ringsim validate).
 struct DetectorSpec {
@@ -65,7 +66,7 @@ std::vector<std::string> DetectorLabels();
 
 // A --detector-config file (`ringsim detect`, `ringsim bench`; configs/detectors/): a YAML
 // map of one detector's options, as its factory reads them, plus an optional key
-//   detector: NAME        # ring | apriltag | aruco | checkerboard
+//   detector: NAME        # ring | apriltag | aruco | checkerboard | charuco
 // naming the detector the file is for. `ringsim detect` checks it against --detector (or
 // takes it when --detector is not given); `ringsim bench` needs it to know which row the
 // file configures (a `ring` file configures both ring and ring_paper). The key is removed
