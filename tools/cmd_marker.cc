@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <memory>
 #include <sstream>
+#include <utility>
 #include <string>
 
 #include "core/error.h"
@@ -31,6 +32,9 @@ struct MarkerOptions {
   std::string dictionary;
   std::string tag_family;
   std::string squares;
+  std::string image;
+  double square_mm = 0;
+  double marker_mm = 0;
 };
 
 std::string Lower(std::string s) {
@@ -75,6 +79,13 @@ std::string MakeSvg(const MarkerModel& model, const MarkerSpec& spec) {
   if (model.family() == "ring") comment += ", t " + RingTText(model.id());
   if (model.family() == "aruco") comment += ", dictionary " + spec.dictionary;
   if (model.family() == "apriltag") comment += ", tag family " + spec.tag_family;
+  if (model.family() == "image") comment += ", image " + spec.image_path;
+  if (model.family() == "charuco") {
+    comment += ", " + std::to_string(spec.squares_x) + " x " + std::to_string(spec.squares_y) +
+               " squares of " + FormatSvgMm(model.size_m() * 1e3 / spec.squares_x) + " mm, markers " +
+               FormatSvgMm(model.size_m() * 1e3 / spec.squares_x * spec.marker_ratio) +
+               " mm, dictionary " + spec.dictionary;
+  }
   if (model.family() == "checkerboard") {
     comment +=
         ", " + std::to_string(spec.squares_x) + " x " + std::to_string(spec.squares_y) + " squares";
@@ -85,7 +96,8 @@ std::string MakeSvg(const MarkerModel& model, const MarkerSpec& spec) {
 }
 
 // The sheet at `dpi`, pixel pitch exactly 25.4 mm / dpi, centred; each pixel is the
-// fraction of paper among kSubsamples^2 stratified IsInk samples (ink 0, paper 255).
+// fraction of paper among kSubsamples^2 stratified IsInk samples (ink 0, paper 255), or, for
+// a textured print (family image), one minus its ink coverage over the pixel.
 ImageU8 Rasterise(const MarkerModel& model, double dpi) {
   const Eigen::Vector2d size_mm = SheetSize_mm(model);
   const double pitch_m = kMmPerInch / dpi * 1e-3;
@@ -103,6 +115,13 @@ ImageU8 Rasterise(const MarkerModel& model, double dpi) {
   for (int v = 0; v < height; ++v) {
     uint8_t* row = image.row(v);
     for (int u = 0; u < width; ++u) {
+      if (model.Textured()) {
+        const Eigen::Vector2d centre(x0 + (u + 0.5) * pitch_m, y0 - (v + 0.5) * pitch_m);
+        const double coverage =
+            model.InkCoverage(centre, Eigen::Vector2d::Constant(0.5 * pitch_m));
+        row[u] = static_cast<uint8_t>(std::lround(255.0 * (1.0 - coverage)));
+        continue;
+      }
       int paper = 0;
       for (int j = 0; j < kSubsamples; ++j) {
         const double y = y0 - v * pitch_m - (j + 0.5) * step;
@@ -121,22 +140,53 @@ void RunMarker(const MarkerOptions& options, const CLI::App& command) {
   MarkerSpec spec;
   spec.family = options.family;
   spec.id = options.id;
-  if (!(options.size_mm > 0) || !std::isfinite(options.size_mm)) {
-    throw Error("", "--size-mm", "must be > 0 mm");
-  }
-  spec.size_m = options.size_mm * 1e-3;
   auto given = [&](const char* flag) { return command.count(flag) > 0; };
+  if (options.family == "charuco") {
+    // The board's size follows from its squares: --square-mm and --marker-mm, not --size-mm.
+    if (given("--size-mm")) throw Error("", "--size-mm", "a ChArUco board takes --square-mm and --marker-mm");
+    for (const auto& [flag, value] : {std::pair<const char*, double>{"--square-mm", options.square_mm},
+                                      {"--marker-mm", options.marker_mm}}) {
+      if (!given(flag)) throw Error("", flag, "is required for --family charuco");
+      if (!(value > 0) || !std::isfinite(value)) throw Error("", flag, "must be > 0 mm");
+    }
+    if (!(options.marker_mm < options.square_mm)) {
+      throw Error("", "--marker-mm", "must be below --square-mm");
+    }
+  } else {
+    if (!given("--size-mm")) throw Error("", "--size-mm", "is required");
+    if (!(options.size_mm > 0) || !std::isfinite(options.size_mm)) {
+      throw Error("", "--size-mm", "must be > 0 mm");
+    }
+    spec.size_m = options.size_mm * 1e-3;
+  }
   auto only_for = [&](const char* flag, const char* family) {
     if (given(flag) && options.family != family) {
       throw Error("", flag, std::string("only applies to --family ") + family);
     }
   };
-  only_for("--dictionary", "aruco");
+  auto only_for_either = [&](const char* flag, const char* a, const char* b) {
+    if (given(flag) && options.family != a && options.family != b) {
+      throw Error("", flag, std::string("only applies to --family ") + a + " or " + b);
+    }
+  };
+  only_for_either("--dictionary", "aruco", "charuco");
   only_for("--tag-family", "apriltag");
-  only_for("--squares", "checkerboard");
+  only_for_either("--squares", "checkerboard", "charuco");
+  only_for("--square-mm", "charuco");
+  only_for("--marker-mm", "charuco");
+  only_for("--image", "image");
   if (given("--dictionary")) spec.dictionary = options.dictionary;
   if (given("--tag-family")) spec.tag_family = options.tag_family;
   if (given("--squares")) ParseSquares(options.squares, &spec);
+  if (options.family == "charuco") {
+    spec.size_m = options.square_mm * spec.squares_x * 1e-3;
+    spec.marker_ratio = options.marker_mm / options.square_mm;
+  }
+  if (options.family == "image") {
+    if (!given("--image")) throw Error("", "--image", "is required for --family image");
+    spec.image_path = options.image;
+    spec.image = std::make_shared<const ImageTexture>(ReadGreyPngTexture(options.image, "", "--image"));
+  }
 
   const std::string ext = Extension(options.out);
   if (ext != ".svg" && ext != ".png") {
@@ -167,21 +217,28 @@ void AddMarkerCommand(CLI::App& app) {
       "marker",
       "Write a printable marker: SVG at exact millimetres or PNG at --dpi. The sheet includes the "
       "white quiet zone; size is the family's size rule (ring: white square; apriltag/aruco: outer "
-      "edge of the black border; checkerboard: square size x squares across).");
-  command->add_option("--family", options->family, "ring | apriltag | aruco | checkerboard")
+      "edge of the black border; checkerboard: square size x squares across; charuco: --square-mm and "
+      "--marker-mm; image: the image's printed width).");
+  command->add_option("--family", options->family,
+                      "ring | apriltag | aruco | checkerboard | charuco | image")
       ->capture_default_str();
   command->add_option("--id", options->id, "Marker id in the family's code book")
       ->capture_default_str();
-  command->add_option("--size-mm", options->size_mm, "Marker size in mm (family size rule)")
-      ->required();
+  command->add_option("--size-mm", options->size_mm,
+                      "Marker size in mm (family size rule; image: the printed width)");
   command->add_option("--out", options->out, "Output FILE.svg or FILE.png")->required();
   command->add_option("--dpi", options->dpi, "PNG resolution, dots per inch")
       ->capture_default_str();
   command->add_option("--dictionary", options->dictionary,
-                      "aruco: OpenCV dictionary name (default DICT_4X4_50)");
+                      "aruco, charuco: OpenCV dictionary name (default DICT_4X4_50)");
   command->add_option("--tag-family", options->tag_family,
                       "apriltag: libapriltag family (default tag36h11)");
-  command->add_option("--squares", options->squares, "checkerboard: X,Y squares (default 7,6)");
+  command->add_option("--squares", options->squares,
+                      "checkerboard, charuco: X,Y squares (default 7,6)");
+  command->add_option("--square-mm", options->square_mm, "charuco: square side in mm");
+  command->add_option("--marker-mm", options->marker_mm, "charuco: marker side in mm");
+  command->add_option("--image", options->image,
+                      "image: a grey or black-and-white PNG, printed --size-mm wide");
   command->callback([options, command] { RunMarker(*options, *command); });
 }
 
