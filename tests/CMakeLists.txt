@@ -9,7 +9,7 @@ foreach(source ${RINGSIM_TEST_SOURCES})
   target_link_libraries(${name} PRIVATE
     ringsim_core ringsim_scene ringsim_render ringsim_detector ringsim_validate ringsim_calib
     ringsim_export ringsim_warnings GTest::gtest_main GTest::gmock
-    opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
+    opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco opencv_objdetect
     apriltag::apriltag Threads::Threads)
   target_compile_definitions(${name} PRIVATE
     RINGSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
