@@ -79,7 +79,14 @@ std::string MakeSvg(const MarkerModel& model, const MarkerSpec& spec) {
   if (model.family() == "ring") comment += ", t " + RingTText(model.id());
   if (model.family() == "aruco") comment += ", dictionary " + spec.dictionary;
   if (model.family() == "apriltag") comment += ", tag family " + spec.tag_family;
-  if (model.family() == "image") comment += ", image " + spec.image_path;
+  if (model.family() == "image") {
+    // An XML comment may not hold "--": a path that does is written with "- -".
+    std::string path = spec.image_path;
+    for (size_t at = path.find("--"); at != std::string::npos; at = path.find("--", at)) {
+      path.replace(at, 2, "- -");
+    }
+    comment += ", image " + path;
+  }
   if (model.family() == "charuco") {
     comment += ", " + std::to_string(spec.squares_x) + " x " + std::to_string(spec.squares_y) +
                " squares of " + FormatSvgMm(model.size_m() * 1e3 / spec.squares_x) + " mm, markers " +
