@@ -5,6 +5,7 @@ add_library(ringsim_core
   error.cc
   file_io.cc
   image_header.cc
+  input_budget.cc
   json_io.cc
   json_reader.cc
   marker_geometry.cc

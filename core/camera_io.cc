@@ -38,39 +38,89 @@ std::string StripOpenCvDirective(const std::string& text) {
   return text;
 }
 
+// An OpenCV FileStorage matrix {rows, cols, dt, data}: rows x cols must be the number of
+// data entries (`rows: 2, cols: 2` with 9 numbers was read as a 3 x 3 matrix).
 std::vector<double> MatrixData(const ConfigNode& root, const std::string& key, size_t min_size) {
   const ConfigNode m = root.Child(key);
+  if (!m.IsMap()) throw root.MakeError(key, "expected a matrix {rows, cols, dt, data}");
+  m.CheckKeys({"rows", "cols", "dt", "data"});
   const std::vector<double> data = m.Numbers("data");
   if (data.size() < min_size) {
     throw root.MakeError(key + ".data", "expected at least " + std::to_string(min_size) +
                                             " numbers, got " + std::to_string(data.size()));
   }
+  if (m.Has("rows") || m.Has("cols")) {
+    const int rows = m.Integer("rows", std::nullopt, 1, 1 << 16), cols = m.Integer("cols", std::nullopt, 1, 1 << 16);
+    if (static_cast<size_t>(rows) * static_cast<size_t>(cols) != data.size()) {
+      throw root.MakeError(key, "rows x cols = " + std::to_string(rows) + " x " + std::to_string(cols) +
+                                    " but data holds " + std::to_string(data.size()) + " numbers");
+    }
+  }
   return data;
 }
 
-// OpenCV calibration output or ROS camera_info: both name the same matrices.
+// A camera matrix [fx, s, cx; 0, fy, cy; 0, 0, 1]: ringsim's model has no skew, and a bottom
+// row other than [0, 0, 1] is no pinhole matrix at all.
+void CheckCameraMatrix(const ConfigNode& root, const std::string& key, const std::vector<double>& k) {
+  if (k.size() != 9) throw root.MakeError(key, "expected 9 numbers (3 x 3), got " + std::to_string(k.size()));
+  if (k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) {
+    throw root.MakeError(key, "expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] (no skew)");
+  }
+}
+
+// OpenCV calibration output or ROS camera_info: both name the same matrices. Their keys are
+// checked, so a misspelt `distortion_coeficients` is an error, not a silently zero distortion.
 CameraIntrinsics ParseCalibrationYaml(const ConfigNode& root) {
+  root.CheckKeys({"image_width", "image_height", "camera_name", "camera_matrix", "distortion_model",
+                  "distortion_coefficients", "rectification_matrix", "projection_matrix",
+                  // OpenCV's calibration sample writes these beside the matrices.
+                  "calibration_time", "nr_of_frames", "nframes", "board_width", "board_height",
+                  "square_size", "aspect_ratio", "aspectRatio", "flags", "fix_aspect_ratio",
+                  "avg_reprojection_error", "per_view_reprojection_errors", "extrinsic_parameters",
+                  "image_points", "grid_points", "fisheye_model"});
   CameraIntrinsics camera;
   camera.width = root.Integer("image_width", std::nullopt, 1, 1 << 16);
   camera.height = root.Integer("image_height", std::nullopt, 1, 1 << 16);
   const auto k = MatrixData(root, "camera_matrix", 9);
+  CheckCameraMatrix(root, "camera_matrix", k);
   camera.fx = k[0];
   camera.cx = k[2];
   camera.fy = k[4];
   camera.cy = k[5];
+  if (root.Has("fisheye_model") && root.Integer("fisheye_model", 0) != 0) {
+    throw root.MakeError("fisheye_model", "the fisheye model is not supported (OpenCV's 5-term model only)");
+  }
+  const std::string model = root.String("distortion_model", std::string(""));
+  if (!model.empty() && model != "plumb_bob" && model != "rational_polynomial") {
+    throw root.MakeError("distortion_model", "unsupported '" + model + "' (expected plumb_bob)");
+  }
   if (root.Has("distortion_coefficients")) {
     const auto d = MatrixData(root, "distortion_coefficients", 0);
+    // The counts ROS 1's camera_calibration writes (and ROS 2 checks): plumb_bob 5,
+    // rational_polynomial 8; OpenCV's own files have 4, 5, 8, 12 or 14.
+    if (model == "plumb_bob" && d.size() != 5) {
+      throw root.MakeError("distortion_coefficients", "plumb_bob has 5 coefficients [k1, k2, t1, t2, k3], got " +
+                                                          std::to_string(d.size()));
+    }
+    if (model == "rational_polynomial" && d.size() != 8) {
+      throw root.MakeError("distortion_coefficients", "rational_polynomial has 8 coefficients, got " +
+                                                          std::to_string(d.size()));
+    }
+    if (model.empty() && d.size() != 4 && d.size() != 5 && d.size() != 8 && d.size() != 12 && d.size() != 14) {
+      throw root.MakeError("distortion_coefficients", "expected 4, 5, 8, 12 or 14 coefficients, got " +
+                                                          std::to_string(d.size()));
+    }
     if (d.size() > 5 && std::any_of(d.begin() + 5, d.end(), [](double v) { return v != 0; })) {
       throw root.MakeError("distortion_coefficients",
                            "only the 5-term model [k1, k2, p1, p2, k3] is supported");
     }
     for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) camera.distortion[i] = d[i];
   }
-  if (root.Has("distortion_model")) {
-    const std::string model = root.String("distortion_model");
-    if (model != "plumb_bob" && model != "rational_polynomial") {
-      throw root.MakeError("distortion_model", "unsupported '" + model + "' (expected plumb_bob)");
-    }
+  if (root.Has("rectification_matrix") && MatrixData(root, "rectification_matrix", 9).size() != 9) {
+    throw root.MakeError("rectification_matrix.data", "expected 9 numbers (3 x 3)");
+  }
+  if (root.Has("projection_matrix") && MatrixData(root, "projection_matrix", 12).size() != 12) {
+    throw root.MakeError("projection_matrix.data", "expected 12 numbers (3 x 4)");
   }
   camera.Check(root.file());
   return camera;
@@ -93,9 +143,7 @@ CameraIntrinsics ParseCameraInfoMessage(const ConfigNode& root) {
   if (std::all_of(k.begin(), k.end(), [](double v) { return v == 0; })) {
     throw root.MakeError(k_key, "all zero: the camera is not calibrated");
   }
-  if (k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) {
-    throw root.MakeError(k_key, "expected [fx, 0, cx, 0, fy, cy, 0, 0, 1] (no skew)");
-  }
+  CheckCameraMatrix(root, k_key, k);
   camera.fx = k[0];
   camera.cx = k[2];
   camera.fy = k[4];
@@ -106,6 +154,7 @@ CameraIntrinsics ParseCameraInfoMessage(const ConfigNode& root) {
   const std::vector<double> d = root.Numbers(d_key, -1, std::vector<double>{});
   const bool any_d = std::any_of(d.begin(), d.end(), [](double v) { return v != 0; });
   const std::string model = root.String("distortion_model", std::string(""));
+  // ROS 1 and ROS 2 alike: D, R and P checked by the same rules.
   if (model == "plumb_bob") {
     if (d.size() != 5 && !d.empty()) {
       throw root.MakeError(d_key, "plumb_bob has 5 coefficients [k1, k2, t1, t2, k3], got " +
@@ -253,6 +302,11 @@ CameraIntrinsics CameraFromJson(const nlohmann::json& j, const std::string& file
       }
       c.distortion[i] = d[i].get<double>();
     }
+  }
+  // The label's camera model: ringsim writes "opencv"; anything else (a "fisheye") would be
+  // read with the wrong projection.
+  if (j.contains("model") && j.at("model") != "opencv") {
+    throw Error(file, "camera.model", "only \"opencv\" is supported, got " + j.at("model").dump());
   }
   if (j.contains("pixel_center") && j.at("pixel_center") != "integer") {
     throw Error(file, "camera.pixel_center", "only \"integer\" (OpenCV) is supported");

@@ -8,19 +8,37 @@
 #include <yaml-cpp/depthguard.h>
 
 #include "core/file_io.h"
+#include "core/input_budget.h"
 
 namespace ringsim {
 namespace {
 
-// Deeper than any ringsim file needs; yaml-cpp's own guard (2000) is far above it, and a
-// file nested this deep is a mistake or an attack, not a config.
-constexpr int kMaxYamlDepth = 64;
+// Counts the nodes of `node` as a reader walking it meets them (an alias once per place it is
+// used), stopping at the budget: a 900-byte alias bomb expands to billions.
+// Also refuses a nesting deeper than kMaxInputDepth, so the walk's own recursion is bounded.
+void CountNodes(const YAML::Node& node, const std::string& file, int depth, int64_t* count) {
+  if (depth > kMaxInputDepth) {
+    throw Error(file, "", "nested deeper than " + std::to_string(kMaxInputDepth) + " levels");
+  }
+  if (++*count > kMaxInputNodes) {
+    throw Error(file, "", "more than " + std::to_string(kMaxInputNodes) +
+                              " values once its aliases are expanded");
+  }
+  if (node.IsMap()) {
+    for (const auto& kv : node) {
+      ++*count;  // the key
+      CountNodes(kv.second, file, depth + 1, count);
+    }
+  } else if (node.IsSequence()) {
+    for (const auto& element : node) CountNodes(element, file, depth + 1, count);
+  }
+}
 
 // Duplicate keys: yaml-cpp keeps both and a lookup returns the first, so `fx: 900` followed
 // by `fx: 1200` silently used 900 (issue 16). Refused anywhere in the file, with the key path.
 void CheckTree(const YAML::Node& node, const std::string& file, const std::string& key_path, int depth) {
-  if (depth > kMaxYamlDepth) {
-    throw Error(file, key_path, "nested deeper than " + std::to_string(kMaxYamlDepth) + " levels");
+  if (depth > kMaxInputDepth) {
+    throw Error(file, key_path, "nested deeper than " + std::to_string(kMaxInputDepth) + " levels");
   }
   const auto child_path = [&](const std::string& key) {
     return key_path.empty() ? key : key_path + "." + key;
@@ -57,6 +75,9 @@ ConfigNode ConfigNode::LoadFile(const std::string& path) {
 ConfigNode ConfigNode::FromString(const std::string& yaml, const std::string& file_name) {
   try {
     YAML::Node root = YAML::Load(yaml);
+    // The budget first, then CheckTree's slower walk (key paths, duplicate keys) within it.
+    int64_t count = 0;
+    CountNodes(root, file_name, 0, &count);
     CheckTree(root, file_name, "", 0);
     return ConfigNode(root, file_name, "");
   } catch (const YAML::DeepRecursion& e) {
@@ -98,6 +119,11 @@ ConfigNode ConfigNode::Child(const std::string& key) const {
   auto child = FindChild(key);
   if (!child) throw MakeError(key, "missing required key");
   return *child;
+}
+
+std::string ConfigNode::Text(const std::string& what) const {
+  if (!node_.IsScalar()) throw MakeError("", "expected " + what);
+  return node_.Scalar();
 }
 
 std::vector<ConfigNode> ConfigNode::Elements() const {

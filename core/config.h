@@ -36,6 +36,9 @@ class ConfigNode {
   // The child at `key`; throws when missing.
   ConfigNode Child(const std::string& key) const;
   std::optional<ConfigNode> FindChild(const std::string& key) const;
+  // This node's text; throws "expected <what>" when it is a map or a list (a list element of
+  // the wrong kind, `groups: [{a: 1}]`, is named by its key path).
+  std::string Text(const std::string& what = "a string") const;
   // Elements of a sequence (throws when this is not a sequence).
   std::vector<ConfigNode> Elements() const;
   // Keys of a map, in file order.

@@ -98,4 +98,13 @@ bool FileExists(const std::string& path) {
   return std::filesystem::exists(path, ec);
 }
 
+bool IsPathInsideFolder(const std::string& relative) {
+  const std::filesystem::path p(relative);
+  if (relative.empty() || p.is_absolute() || p.has_root_path()) return false;
+  for (const auto& part : p) {
+    if (part == "..") return false;
+  }
+  return true;
+}
+
 }  // namespace ringsim

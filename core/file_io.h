@@ -52,4 +52,10 @@ void EnsureWritableDirectory(const std::string& dir);
 
 bool FileExists(const std::string& path);
 
+// True when `relative` names something inside the folder it is relative to: not empty, not
+// absolute, and no ".." component ("a/b.png" yes; "/etc/passwd", "../x.png", "a/../../x" no).
+// Readers of a dataset apply it to every file name a label gives, as the scene loader does to
+// a glTF's uris, so no file outside the dataset's folder is read or copied.
+bool IsPathInsideFolder(const std::string& relative);
+
 }  // namespace ringsim

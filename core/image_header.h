@@ -21,9 +21,9 @@ struct ImageHeader {
 
 // Limits on what a decoder may be asked to allocate.
 struct ImageLimits {
-  // Largest width * height accepted (default 2^28 = 268 Mpx, 16384^2; a 16-bit grey frame of
-  // that size is 512 MB). Range >= 1.
-  int64_t max_pixels = int64_t{1} << 28;
+  // Largest width * height accepted (default 2^26 = 67 Mpx, 8192^2, the largest frame a scene
+  // renders by default, render.max_pixels; a detector on a 16384^2 image took 3 GB). Range >= 1.
+  int64_t max_pixels = int64_t{1} << 26;
   // Largest width or height accepted, px (default 65536, the camera limit). Range >= 1.
   int64_t max_side_px = int64_t{1} << 16;
   void Check() const;

@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/input_budget.h"
 
 namespace ringsim {
 
@@ -49,6 +50,7 @@ Rigid3d RigidFromJson(const nlohmann::json& j, const std::string& file, const st
 
 nlohmann::json LoadJsonFile(const std::string& path) {
   const std::string text = ReadFileBytes(path);
+  CheckJsonBudget(text, path);
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {

@@ -3,6 +3,7 @@
 // libjpeg's header needs FILE and size_t declared first.
 #include <cstdio>
 #include <jpeglib.h>
+#include <jerror.h>
 #include <png.h>
 
 #include <algorithm>
@@ -119,7 +120,17 @@ void JpegErrorExit(j_common_ptr cinfo) {
   std::longjmp(error->jump, 1);
 }
 
-void JpegEmitMessage(j_common_ptr, int) {}
+// libjpeg reports missing or damaged data as warnings and fills the rest of the image with
+// grey; those that mean pixels were never decoded (data ran out, a marker inside the data,
+// a lost restart) are errors here. Trace messages (level > 0) and other warnings, such as
+// extraneous bytes that some cameras write, are ignored.
+void JpegEmitMessage(j_common_ptr cinfo, int level) {
+  if (level != -1) return;
+  const int code = cinfo->err->msg_code;
+  if (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER || code == JWRN_MUST_RESYNC) {
+    JpegErrorExit(cinfo);
+  }
+}
 
 struct JpegDecodeState {
   jpeg_decompress_struct cinfo;
