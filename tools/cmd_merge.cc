@@ -26,18 +26,9 @@ void AddMergeCommand(CLI::App& app) {
   cmd->add_option("dirs", args->dirs, "Shard output folders")->required();
   cmd->add_option("--out", args->out, "Merged output folder")->required();
   cmd->callback([args]() {
-    nlohmann::json manifest;
-    std::vector<std::string> warnings;
-    const auto rows = MergeShardFolders(args->dirs, args->out, &manifest, &warnings);
-    for (const auto& w : warnings) std::fprintf(stderr, "ringsim merge: warning: %s\n", w.c_str());
-    // The experiment file and seed come from the first shard's summary, when it has one.
+    // Everything is read and checked before the first byte is written: the first shard's
+    // summary (the experiment file and seed come from it, when it has one) and lab.json.
     SummaryInfo info;
-    info.planned_frames = manifest.value("planned_frames", int64_t{0});
-    // MergeShardFolders has checked that every shard ran with the same overrides.
-    const nlohmann::json& fingerprint = manifest["fingerprint"];
-    if (fingerprint.is_object() && fingerprint.contains("overrides")) {
-      info.overrides = fingerprint["overrides"].get<std::vector<std::string>>();
-    }
     std::string experiment_file;
     const std::string first_summary = SummaryPath(args->dirs.front());
     if (FileExists(first_summary)) {
@@ -50,8 +41,22 @@ void AddMergeCommand(CLI::App& app) {
     if (!experiment_file.empty() && !FileExists(experiment_file)) experiment_file.clear();
     // The lab's conditions and calibrations (scene/lab.h): every shard wrote the same.
     const std::string lab_json = args->dirs.front() + "/lab.json";
-    if (FileExists(lab_json)) WriteFileAtomic(args->out + "/lab.json", ReadFileBytes(lab_json));
-    FinishOutput(args->out, info, /*write_report=*/true, experiment_file);
+    const std::string lab_bytes = FileExists(lab_json) ? ReadFileBytes(lab_json) : std::string();
+    nlohmann::json manifest;
+    std::vector<std::string> warnings;
+    // The summary, lab.json and the report are written under the merge's folder lock.
+    const auto finish = [&] {
+      info.planned_frames = manifest.value("planned_frames", int64_t{0});
+      // MergeShardFolders has checked that every shard ran with the same overrides.
+      const nlohmann::json& fingerprint = manifest["fingerprint"];
+      if (fingerprint.is_object() && fingerprint.contains("overrides")) {
+        info.overrides = fingerprint["overrides"].get<std::vector<std::string>>();
+      }
+      if (!lab_bytes.empty()) WriteFileAtomic(args->out + "/lab.json", lab_bytes);
+      FinishOutput(args->out, info, /*write_report=*/true, experiment_file);
+    };
+    const auto rows = MergeShardFolders(args->dirs, args->out, &manifest, &warnings, finish);
+    for (const auto& w : warnings) std::fprintf(stderr, "ringsim merge: warning: %s\n", w.c_str());
     std::fprintf(stderr, "ringsim merge: %zu rows from %zu folders -> %s/summary.json\n", rows.size(),
                  args->dirs.size(), args->out.c_str());
   });

@@ -183,7 +183,14 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
                      {"frames", e.NumFrames()}};
   // Only when there are any, so sweep.json of a run of the file as written is unchanged.
   if (!e.overrides.empty()) run.fingerprint["overrides"] = e.overrides;
-  const LabCalibrations calibrations = CalibrateLab(e, out_dir);
+  // lab.json, summary.json and the report are written by the folder lock's holder, after
+  // sweep.json is checked: a sweep refused for another sweep's folder writes nothing.
+  LabCalibrations calibrations;
+  run.on_start = [&] { calibrations = CalibrateLab(e, out_dir); };
+  run.on_finish = [&] {
+    SummaryInfo info{e.name, e.file, e.seed, e.NumFrames(), e.overrides};
+    FinishOutput(out_dir, info, options.write_report, e.file);
+  };
   auto factory = [&](int worker) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>(worker);
     return [&e, &calibrations, cache, images_dir, row_options](int64_t frame) {
@@ -214,12 +221,7 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
                        /*only_present_families=*/true, inputs);
     };
   };
-  const RunStats stats = RunFrames(e.NumFrames(), factory, run);
-  if (options.stop_after_frames < 0) {
-    SummaryInfo info{e.name, e.file, e.seed, e.NumFrames(), e.overrides};
-    FinishOutput(out_dir, info, options.write_report, e.file);
-  }
-  return stats;
+  return RunFrames(e.NumFrames(), factory, run);
 }
 
 RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<std::string>& names,
@@ -327,12 +329,11 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
                        /*only_present_families=*/false);
     };
   };
-  const RunStats stats = RunFrames(num_frames, factory, run);
-  if (options.stop_after_frames < 0) {
+  run.on_finish = [&] {
     SummaryInfo info{"dataset", "", 0, static_cast<int64_t>(labels.size()), {}};
     FinishOutput(out_dir, info, options.write_report, "");
-  }
-  return stats;
+  };
+  return RunFrames(num_frames, factory, run);
 }
 
 }  // namespace ringsim

@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
+#include <iterator>
 #include <map>
 #include <mutex>
 #include <set>
@@ -20,6 +22,7 @@
 #include "core/error.h"
 #include "core/file_io.h"
 #include "core/json_io.h"
+#include "core/json_reader.h"
 
 namespace ringsim {
 namespace {
@@ -170,10 +173,9 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
                                    {"planned_frames", num_frames}};
   const std::string manifest_path = ManifestPath(options.out_dir);
   if (FileExists(manifest_path)) {
-    const nlohmann::json old = LoadJsonFile(manifest_path);
-    if (old.value("fingerprint", nlohmann::json()) != options.fingerprint ||
-        old.value("shard", std::string()) != options.shard.ToString() ||
-        old.value("planned_frames", int64_t{-1}) != num_frames) {
+    const SweepManifest old = ReadSweepManifest(manifest_path);
+    if (old.fingerprint != options.fingerprint || old.shard.ToString() != options.shard.ToString() ||
+        old.planned_frames != num_frames || !old.merged_from.empty()) {
       throw Error(manifest_path, "fingerprint",
                   "this folder holds another sweep (config, seed or shard differ); "
                   "use a new --out folder or delete this one");
@@ -181,6 +183,7 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
   } else {
     WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
   }
+  if (options.on_start) options.on_start();
 
   // Resume: frames whose record in frames.csv is whole are done. Rows of a cut record (a
   // crash, a short write, an edited file) are dropped and the frame is redone.
@@ -196,6 +199,10 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
       std::vector<std::string> lines;
       const auto rows = ReadFramesCsv(csv, &tail, &lines);
       done = WholeFrames(rows);
+      // A frame number this run never writes (an edited file) is no finished frame of it.
+      for (auto it = done.begin(); it != done.end();) {
+        it = *it < 0 || *it >= num_frames || !options.shard.Owns(*it) ? done.erase(it) : std::next(it);
+      }
       size_t kept = 0;
       for (const auto& r : rows) kept += done.count(r.frame);
       if (kept < rows.size()) {
@@ -276,13 +283,44 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
   if (failure) std::rethrow_exception(failure);
   progress.Update(finished, true);
   stats.new_frames = finished;
+  if (options.on_finish && options.stop_after_frames < 0) {
+    options.on_finish();
+  }
   stats.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   return stats;
 }
 
+SweepManifest ReadSweepManifest(const std::string& path) {
+  const nlohmann::json j = LoadJsonFile(path);
+  const JsonNode root(j, path);
+  if (!j.is_object()) root.Fail("expected a JSON object");
+  if (root["schema"].json() != "ringsim.sweep/1") root["schema"].Fail("expected \"ringsim.sweep/1\"");
+  SweepManifest m;
+  m.fingerprint = root["fingerprint"].json();
+  if (!m.fingerprint.is_object()) root["fingerprint"].Fail("expected an object");
+  if (root["fingerprint"].Has("overrides")) {
+    const JsonNode overrides = root["fingerprint"]["overrides"];
+    for (size_t i = 0; i < overrides.ArraySize(); ++i) overrides[i].String();
+  }
+  try {
+    m.shard = ParseShard(root["shard"].String());
+  } catch (const Error&) {
+    root["shard"].Fail("expected \"K/N\" with 0 <= K < N");
+  }
+  const JsonNode planned = root["planned_frames"];
+  if (!planned.json().is_number_integer() || planned.Integer() < 0) planned.Fail("expected a whole number >= 0");
+  m.planned_frames = planned.Integer();
+  if (root.Has("merged_from")) {
+    const JsonNode from = root["merged_from"];
+    for (size_t i = 0; i < from.ArraySize(); ++i) m.merged_from.push_back(from[i].String());
+  }
+  return m;
+}
+
 namespace {
 
-// A manifest fingerprint's overrides (`ringsim sweep --frames-per-point ...`) as one phrase.
+// A manifest fingerprint's overrides (`ringsim sweep --frames-per-point ...`) as one phrase;
+// ReadSweepManifest has checked that they are strings.
 std::string OverridesText(const nlohmann::json& fingerprint) {
   if (!fingerprint.is_object() || !fingerprint.contains("overrides")) return "no overrides";
   std::string text;
@@ -290,11 +328,17 @@ std::string OverridesText(const nlohmann::json& fingerprint) {
   return text.empty() ? "no overrides" : text;
 }
 
+bool SameFolder(const std::string& a, const std::string& b) {
+  std::error_code ec;
+  return std::filesystem::equivalent(a, b, ec);
+}
+
 }  // namespace
 
 std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
                                         const std::string& out_dir, nlohmann::json* manifest_out,
-                                        std::vector<std::string>* warnings) {
+                                        std::vector<std::string>* warnings,
+                                        const std::function<void()>& finish) {
   if (dirs.empty()) throw Error("", "DIR", "no folders to merge");
   nlohmann::json fingerprint;
   int64_t planned = -1;
@@ -303,31 +347,38 @@ std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
   std::map<std::tuple<int64_t, std::string, int>, std::string> seen;
   std::vector<FrameRow> merged;
   for (const auto& dir : dirs) {
+    if (SameFolder(dir, out_dir)) throw Error("", "--out", "is the shard folder " + dir + "; merge into a new folder");
     const std::string mpath = ManifestPath(dir);
-    const nlohmann::json m = LoadJsonFile(mpath);
-    if (m.value("schema", std::string()) != "ringsim.sweep/1") {
-      throw Error(mpath, "schema", "expected \"ringsim.sweep/1\"");
-    }
+    const SweepManifest m = ReadSweepManifest(mpath);
     if (planned < 0) {
-      fingerprint = m.at("fingerprint");
-      planned = m.value("planned_frames", int64_t{0});
-    } else if (OverridesText(m.at("fingerprint")) != OverridesText(fingerprint)) {
+      fingerprint = m.fingerprint;
+      planned = m.planned_frames;
+    } else if (OverridesText(m.fingerprint) != OverridesText(fingerprint)) {
       // Named apart from the hash: a full-size shard beside a cut-down one is an easy mistake.
       throw Error(mpath, "fingerprint.overrides",
-                  "this shard ran with " + OverridesText(m.at("fingerprint")) + ", " + dirs.front() + " with " +
+                  "this shard ran with " + OverridesText(m.fingerprint) + ", " + dirs.front() + " with " +
                       OverridesText(fingerprint) + "; shards of one sweep need the same overrides");
-    } else if (m.at("fingerprint") != fingerprint || m.value("planned_frames", int64_t{0}) != planned) {
+    } else if (m.fingerprint != fingerprint || m.planned_frames != planned) {
       throw Error(mpath, "fingerprint", "this shard belongs to another sweep than " + dirs.front());
     }
-    const std::string shard = m.value("shard", std::string("0/1"));
+    const std::string shard = m.shard.ToString();
     if (!shards.insert(shard).second) throw Error(mpath, "shard", "shard " + shard + " given twice");
-    shard_counts.insert(ParseShard(shard, mpath + ":shard").count);
-    const std::vector<FrameRow> rows = ReadFramesCsv(FramesCsvPath(dir));
+    shard_counts.insert(m.shard.count);
+    size_t cut_tail = 0;
+    const std::vector<FrameRow> rows = ReadFramesCsv(FramesCsvPath(dir), &cut_tail);
+    if (cut_tail > 0) {
+      throw Error(FramesCsvPath(dir), "", "its last line is cut (" + std::to_string(cut_tail) +
+                                              " bytes); rerun that shard's sweep to redo its frame");
+    }
     const std::set<int64_t> whole = WholeFrames(rows);
     for (const auto& row : rows) {
       if (!whole.count(row.frame)) {
         throw Error(FramesCsvPath(dir), "frame " + std::to_string(row.frame),
                     "its record is cut (fewer rows than frame_rows); rerun that shard's sweep to redo it");
+      }
+      if (row.frame < 0 || row.frame >= planned || !m.shard.Owns(row.frame)) {
+        throw Error(FramesCsvPath(dir), "frame " + std::to_string(row.frame),
+                    "is not a frame of shard " + shard + " of " + std::to_string(planned) + " frames");
       }
     }
     for (const auto& row : rows) {
@@ -356,17 +407,31 @@ std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
     warnings->push_back(std::to_string(planned - static_cast<int64_t>(frames.size())) + " of " +
                         std::to_string(planned) + " planned frames are missing from the shards");
   }
-  EnsureWritableDirectory(out_dir);
-  std::string text = FramesCsvHeader();
-  for (const auto& r : merged) text += FormatRowLine(r);
-  WriteFileAtomic(FramesCsvPath(out_dir), text);
   const nlohmann::json manifest = {{"schema", "ringsim.sweep/1"},
                                    {"fingerprint", fingerprint},
                                    {"shard", "0/1"},
                                    {"merged_from", dirs},
                                    {"planned_frames", planned}};
-  WriteFileAtomic(ManifestPath(out_dir), manifest.dump(2) + "\n");
+  EnsureWritableDirectory(out_dir);
+  // One writer at a time: a sweep running in out_dir holds this lock, and its rows stay.
+  const FolderLock lock(out_dir);
+  const std::string out_manifest = ManifestPath(out_dir);
+  if (FileExists(out_manifest)) {
+    // Only an earlier merge of the same sweep is replaced; a sweep's own folder never is.
+    const SweepManifest old = ReadSweepManifest(out_manifest);
+    if (old.merged_from.empty() || old.fingerprint != fingerprint) {
+      throw Error(out_manifest, "fingerprint",
+                  "this folder holds another sweep; merge into a new --out folder");
+    }
+  } else if (FileExists(FramesCsvPath(out_dir))) {
+    throw Error(FramesCsvPath(out_dir), "", "exists without sweep.json; merge into a new --out folder");
+  }
+  std::string text = FramesCsvHeader();
+  for (const auto& r : merged) text += FormatRowLine(r);
+  WriteFileAtomic(FramesCsvPath(out_dir), text);
+  WriteFileAtomic(out_manifest, manifest.dump(2) + "\n");
   if (manifest_out) *manifest_out = manifest;
+  if (finish) finish();
   return merged;
 }
 

@@ -49,6 +49,11 @@ struct RunOptions {
   // Identifies the sweep; a restart into a folder holding another fingerprint is refused.
   nlohmann::json fingerprint;
   int64_t stop_after_frames = -1;  // for tests: stop (as if killed) after this many new frames
+  // Called with the folder locked, after sweep.json is checked and before the first frame
+  // (the sweep's lab.json is written here, so a refused sweep writes nothing).
+  std::function<void()> on_start;
+  // Called with the folder still locked after the last frame, unless stop_after_frames is set (summary.json and the report are written here, by the lock's holder).
+  std::function<void()> on_finish;
 };
 
 struct RunStats {
@@ -62,7 +67,9 @@ struct RunStats {
 
 // Runs every frame of [0, num_frames) owned by the shard and not yet in frames.csv.
 // Returns when all are done (or stop_after_frames is reached). Rethrows the first exception
-// a processor throws, after the other workers stop.
+// a processor throws, after the other workers stop. Holds the folder's FolderLock from before
+// the first byte it writes until on_finish has returned. Rows in frames.csv of a frame this
+// shard does not own, or outside [0, num_frames), are dropped like cut records.
 RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options);
 
 // Path helpers.
@@ -70,12 +77,27 @@ std::string FramesCsvPath(const std::string& out_dir);
 std::string SummaryPath(const std::string& out_dir);
 std::string ManifestPath(const std::string& out_dir);
 
+// sweep.json as read back: every key checked, so a hand-edited or damaged file is one
+// `sweep.json:key: message` error.
+struct SweepManifest {
+  nlohmann::json fingerprint;            // an object
+  Shard shard;
+  int64_t planned_frames = 0;            // >= 0
+  std::vector<std::string> merged_from;  // the shard folders of a merge; empty otherwise
+};
+// Throws Error(path, key, ...) for a missing file, malformed JSON or any key out of form.
+SweepManifest ReadSweepManifest(const std::string& path);
+
 // Merges shard folders: checks that their fingerprints agree, that the shards are distinct and
-// together complete (a warning list is returned for missing frames), then writes frames.csv
-// (canonical order) and sweep.json in `out_dir`. Returns the merged rows. Throws Error on
-// conflicting folders or duplicate rows that differ.
+// together complete (a warning list is returned for missing frames), and that every record is
+// whole with frame numbers the shard owns; then, holding `out_dir`'s FolderLock, writes
+// frames.csv (canonical order) and sweep.json there and calls `finish` (the summary and the
+// report) before the lock is released. Returns the merged rows. Throws Error on conflicting
+// folders, duplicate rows that differ, an `out_dir` that is one of `dirs` or holds another
+// sweep, and a second writer of `out_dir`; nothing is written then.
 std::vector<FrameRow> MergeShardFolders(const std::vector<std::string>& dirs,
                                         const std::string& out_dir, nlohmann::json* manifest,
-                                        std::vector<std::string>* warnings);
+                                        std::vector<std::string>* warnings,
+                                        const std::function<void()>& finish = nullptr);
 
 }  // namespace ringsim
