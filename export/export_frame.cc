@@ -17,7 +17,10 @@ ExportFrame LoadExportFrame(const std::string& label_path) {
   frame.label_path = label_path;
   frame.label = LoadFrameTruth(label_path);
   const fs::path path(label_path);
-  frame.image_id = std::stoi(path.stem().string());  // ListFrameLabels: digits only
+  // ListFrameLabels: digits only; nine of them at most, as `ringsim validate` allows.
+  const std::string stem = path.stem().string();
+  if (stem.empty() || stem.size() > 9) throw Error(label_path, "", "frame number above 999999999");
+  frame.image_id = std::stoi(stem);
   frame.image_path = (path.parent_path() / frame.label.image).string();
   if (!FileExists(frame.image_path)) {
     throw Error(label_path, "image", "image file not found: " + frame.image_path);
@@ -108,14 +111,27 @@ MaskBox BoxOfMask(const ImageU8& mask) {
   return box;
 }
 
+namespace {
+// `out_dir` without a trailing slash ("out/" -> "out"), so that the staging folder is its
+// sibling "out.partial", never a folder inside it.
+std::string WithoutTrailingSlash(const std::string& out_dir) {
+  fs::path p = fs::path(out_dir).lexically_normal();
+  if (!p.has_filename() && p.has_parent_path() && p != p.root_path()) p = p.parent_path();
+  return p.string();
+}
+}  // namespace
+
 StagedDir::StagedDir(const std::string& out_dir)
-    : out_dir_(out_dir), staging_(fs::path(out_dir).lexically_normal().string() + ".partial") {
+    : out_dir_(WithoutTrailingSlash(out_dir)), staging_(out_dir_ + ".partial") {
   std::error_code ec;
-  if (fs::exists(out_dir, ec) && !(fs::is_directory(out_dir, ec) && fs::is_empty(out_dir, ec))) {
+  if (fs::exists(out_dir_, ec) && !(fs::is_directory(out_dir_, ec) && fs::is_empty(out_dir_, ec))) {
     throw Error(out_dir, "", "exists and is not an empty folder (an export never mixes with an older one)");
   }
-  fs::remove_all(staging_, ec);  // left by a killed export
+  // The staging folder's lock first: a second export into the same folder is refused while
+  // this one runs, instead of removing its files. What a killed export left is removed then.
   EnsureWritableDirectory(staging_);
+  lock_ = std::make_unique<FolderLock>(staging_);
+  for (const auto& entry : fs::directory_iterator(staging_, ec)) fs::remove_all(entry.path(), ec);
 }
 
 StagedDir::~StagedDir() {

@@ -4,12 +4,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
 #include "core/camera.h"
+#include "core/file_io.h"
 #include "core/image.h"
 #include "validate/frame_label.h"
 
@@ -52,7 +54,8 @@ MaskBox BoxOfMask(const ImageU8& mask);
 
 // An export's output folder, written all or nothing: files go into `<out_dir>.partial`, which
 // Commit() renames to `out_dir`; destroyed uncommitted (an error), it removes what it wrote.
-// Refuses an `out_dir` that holds files, so an export never mixes with an older one.
+// Refuses an `out_dir` that holds files, so an export never mixes with an older one, and a
+// second export into the same folder while this one runs (the staging folder's FolderLock).
 class StagedDir {
  public:
   explicit StagedDir(const std::string& out_dir);
@@ -64,6 +67,7 @@ class StagedDir {
 
  private:
   std::string out_dir_, staging_;
+  std::unique_ptr<FolderLock> lock_;  // on staging_, held until destruction (after Commit too)
   bool committed_ = false;
 };
 

@@ -80,8 +80,15 @@ FrameJobResult WriteFrameFiles(const FrameInMemory& in, const std::string& out_d
     if (!camera_frame.electrons.empty()) channels.push_back({"electrons", &camera_frame.electrons});
     WriteExr(result.exr_path, channels, metadata);
   }
-  // The label last: a label on disk means its image is complete.
-  WriteFileAtomic(result.label_path, label_text);
+  // The label last: a label on disk means its image is complete. When it cannot be written
+  // (a full disk), the frame's image and EXR go too, so no image is left without its label.
+  try {
+    WriteFileAtomic(result.label_path, label_text);
+  } catch (const Error&) {
+    std::remove(result.image_path.c_str());
+    if (options.write_exr) std::remove(result.exr_path.c_str());
+    throw;
+  }
   return result;
 }
 

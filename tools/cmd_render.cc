@@ -33,6 +33,8 @@ void RunRender(const RenderArgs& args) {
   if (args.frames < 1) throw Error("", "--frames", "must be >= 1");
   const uint64_t seed = args.seed >= 0 ? static_cast<uint64_t>(args.seed) : scene.seed;
   EnsureWritableDirectory(args.out);
+  // One writer per folder: a sweep, merge or another render there is refused, not mixed in.
+  const FolderLock lock(args.out);
 
   FrameJobOptions options;
   options.write_exr = args.exr;

@@ -41,7 +41,7 @@ std::set<std::string> FitPhotoNames(const std::string& model_path) {
   const ConfigNode root = ConfigNode::LoadFile(model_path);
   if (const auto fit = root.FindChild("fit")) {
     if (const auto photos = fit->FindChild("photos")) {
-      for (const ConfigNode& p : photos->Elements()) names.insert(FileName(p.yaml().as<std::string>()));
+      for (const ConfigNode& p : photos->Elements()) names.insert(FileName(p.Text("a photo file name")));
     }
   }
   return names;
@@ -63,6 +63,7 @@ void RunTwin(const TwinCliOptions& cli) {
     }
   }
   EnsureWritableDirectory(cli.out);
+  const FolderLock lock(cli.out);  // one writer per folder (a sweep's, a render's, ...)
 
   std::vector<TwinResult> results;
   for (size_t i = 0; i < cli.images.size(); ++i) {
