@@ -1,9 +1,11 @@
 #include "render/frame_truth.h"
 
+#include <cmath>
 #include <cstdio>
 
 #include "core/camera_io.h"
 #include "core/error.h"
+#include "core/file_io.h"
 #include "core/json_io.h"
 #include "core/json_reader.h"
 #include "render/camera_response.h"
@@ -14,7 +16,13 @@ namespace {
 nlohmann::json Vec2(const Eigen::Vector2d& v) { return {v.x(), v.y()}; }
 nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-nlohmann::json PoseToJson(const TruthPose& pose) {
+// JSON has no NaN or infinity (nlohmann writes null), so a pose that is not finite (motion
+// values of 1e300) would give a label no reader accepts: refused here, before any file of
+// the frame is written (WriteFrameFiles builds the label first).
+nlohmann::json PoseToJson(const TruthPose& pose, const std::string& key = "") {
+  if (!pose.rotation.allFinite() || !pose.translation_m.allFinite()) {
+    throw Error("", key, "the pose is not finite (a pose, motion or arm value far out of range?)");
+  }
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rows.push_back({pose.rotation(i, 0), pose.rotation(i, 1), pose.rotation(i, 2)});
   return {{"rotation", rows}, {"translation_m", Vec3(pose.translation_m)}};
@@ -130,14 +138,15 @@ nlohmann::json FrameTruthToJson(const FrameTruth& truth) {
     nlohmann::json m = {{"family", marker.family},
                         {"id", marker.id},
                         {"size_m", marker.size_m},
-                        {"cam_from_marker", PoseToJson(marker.cam_from_marker)},
+                        {"cam_from_marker", PoseToJson(marker.cam_from_marker, "markers[" + std::to_string(markers.size()) + "].cam_from_marker")},
                         {"keypoints", keypoints},
                         {"visible_fraction", marker.visible_fraction}};
     if (marker.sheet_half_extent_m) m["sheet_half_extent_m"] = Vec2(*marker.sheet_half_extent_m);
     AddCodeBookKeys(marker, &m);
-    if (marker.cam_from_marker_open) m["cam_from_marker_open"] = PoseToJson(*marker.cam_from_marker_open);
-    if (marker.cam_from_marker_close) m["cam_from_marker_close"] = PoseToJson(*marker.cam_from_marker_close);
-    if (marker.arm_cam_from_marker) m["arm_cam_from_marker"] = PoseToJson(*marker.arm_cam_from_marker);
+    const std::string key = "markers[" + std::to_string(markers.size()) + "].";
+    if (marker.cam_from_marker_open) m["cam_from_marker_open"] = PoseToJson(*marker.cam_from_marker_open, key + "cam_from_marker_open");
+    if (marker.cam_from_marker_close) m["cam_from_marker_close"] = PoseToJson(*marker.cam_from_marker_close, key + "cam_from_marker_close");
+    if (marker.arm_cam_from_marker) m["arm_cam_from_marker"] = PoseToJson(*marker.arm_cam_from_marker, key + "arm_cam_from_marker");
     markers.push_back(std::move(m));
   }
   label["markers"] = markers;
@@ -195,6 +204,9 @@ FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) 
   const JsonNode image = root["image"];
   if (!image.json().is_string()) image.Fail("expected a file name");
   label.image = image.String();
+  if (!IsPathInsideFolder(label.image)) {
+    image.Fail("must name a file inside the label's folder (relative, no \"..\"), got '" + label.image + "'");
+  }
   // Any integer, as get<uint64_t> always read it (a negative seed wraps).
   if (root.Has("seed")) label.seed = static_cast<uint64_t>(root["seed"].Integer());
   label.camera = CameraFromJson(root["camera"].json(), file);
@@ -222,11 +234,17 @@ FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) 
     truth.family = m["family"].String();
     truth.id = m["id"].Int();
     truth.size_m = m["size_m"].Number();
+    if (!(truth.size_m > 0) || !std::isfinite(truth.size_m)) m["size_m"].Fail("must be a finite size > 0 (m)");
     truth.cam_from_marker = PoseAt(m["cam_from_marker"]);
     truth.cam_from_marker_open = OptionalPoseAt(m, "cam_from_marker_open");
     truth.cam_from_marker_close = OptionalPoseAt(m, "cam_from_marker_close");
     truth.arm_cam_from_marker = OptionalPoseAt(m, "arm_cam_from_marker");
-    if (m.Has("visible_fraction")) truth.visible_fraction = m["visible_fraction"].Number();
+    if (m.Has("visible_fraction")) {
+      truth.visible_fraction = m["visible_fraction"].Number();
+      if (!(truth.visible_fraction >= 0 && truth.visible_fraction <= 1)) {
+        m["visible_fraction"].Fail("must be in [0, 1]");
+      }
+    }
     if (m.Has("variant")) truth.variant = m["variant"].String();
     if (m.Has("sheet_half_extent_m")) {
       const JsonNode half = m["sheet_half_extent_m"];

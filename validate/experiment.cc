@@ -37,21 +37,51 @@ std::vector<double> AxisValues(const ConfigNode& sweep, const std::string& key) 
   const double from = node.Number("from"), to = node.Number("to");
   const double step = node.Number("step", std::nullopt, 0, std::numeric_limits<double>::infinity(), true);
   if (to < from) throw node.MakeError("to", "must be >= from");
-  const int64_t n = static_cast<int64_t>(std::floor((to - from) / step + 1e-9)) + 1;
-  if (n > 100000) throw node.MakeError("step", "gives more than 100000 values");
+  // In double first: (to - from) / step can be far beyond int64 (from 0 to 1e300 in steps of
+  // 10), and a cast of it would wrap to a count of 0 values.
+  const double count = std::floor((to - from) / step + 1e-9) + 1;
+  if (!(count <= 100000)) throw node.MakeError("step", "gives more than 100000 values");
+  const int64_t n = static_cast<int64_t>(count);
   std::vector<double> v;
   for (int64_t i = 0; i < n; ++i) v.push_back(from + i * step);
   return v;
 }
 
+// The range of each axis, checked on every value before the first frame: poses within
+// +-10^6 m (docs/decisions.md), a marker in front of the camera, a marker size within the
+// checkerboard's (0, 10^6] mm, an exposure up to 1000 s.
 void CheckAxisRange(const ConfigNode& sweep, const SweepAxis& axis) {
-  for (double v : axis.values) {
+  for (size_t i = 0; i < axis.values.size(); ++i) {
+    const double v = axis.values[i];
+    struct Range {
+      const char* axis;
+      double lo, hi;
+      bool lo_open, hi_open;
+      const char* text;
+    };
+    static const Range kRanges[] = {
+        {"distance_m", 0, 1e6, true, false, "in (0, 10^6] m"},
+        {"exposure_us", 0, 1e9, false, false, "in [0, 10^9] us"},
+        {"size_mm", 0, 1e6, true, false, "in (0, 10^6] mm"},
+        {"yaw_deg", -90, 90, true, true, "in (-90, 90) deg"},
+        {"pitch_deg", -90, 90, true, true, "in (-90, 90) deg"},
+        {"roll_deg", -360, 360, false, false, "in [-360, 360] deg"},
+        {"offset_x_mm", -1e9, 1e9, false, false, "in [-10^9, 10^9] mm"},
+        {"offset_y_mm", -1e9, 1e9, false, false, "in [-10^9, 10^9] mm"},
+    };
     bool ok = std::isfinite(v);
-    if (axis.name == "distance_m") ok = ok && v > 0;
-    if (axis.name == "exposure_us") ok = ok && v >= 0;
-    if (axis.name == "size_mm") ok = ok && v > 0;
-    if (axis.name == "yaw_deg" || axis.name == "pitch_deg") ok = ok && std::abs(v) < 90;
-    if (!ok) throw sweep.MakeError(axis.name, "value " + std::to_string(v) + " out of range");
+    std::string range = "finite";
+    for (const Range& r : kRanges) {
+      if (axis.name != r.axis) continue;
+      ok = ok && (r.lo_open ? v > r.lo : v >= r.lo) && (r.hi_open ? v < r.hi : v <= r.hi);
+      range = r.text;
+    }
+    if (!ok) {
+      std::ostringstream what;
+      what << "value " << v << " out of range (must be " << range << ")";
+      throw sweep.MakeError(axis.name + (sweep.Child(axis.name).IsSequence() ? "[" + std::to_string(i) + "]" : ""),
+                            what.str());
+    }
   }
 }
 
@@ -211,6 +241,9 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
     if (m.Has("offset_mm")) {
       const auto o = m.Numbers("offset_mm");
       if (o.size() != 2 && o.size() != 3) throw m.MakeError("offset_mm", "expected [x, y] or [x, y, z] in mm");
+      for (const double v : o) {
+        if (!(std::abs(v) <= 1e9)) throw m.MakeError("offset_mm", "must be within +-10^9 mm (10^6 m)");
+      }
       em.offset_m = Eigen::Vector3d(o[0], o[1], o.size() == 3 ? o[2] : 0.0) * 1e-3;
     }
     e.markers.push_back(em);
@@ -271,7 +304,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
           throw sweep->MakeError("camera", "expected a list of camera preset names");
         }
         for (const ConfigNode& c : cams.Elements()) {
-          const std::string name = c.yaml().as<std::string>();
+          const std::string name = c.Text("a camera preset name");
           // A name in configs/cameras/ or a path relative to this file (ResolveCameraPreset).
           YAML::Node preset_node;
           preset_node["preset"] = name;
@@ -352,7 +385,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
     if (g->IsSequence()) {
       e.groups_mode = "axes";
       for (const ConfigNode& a : g->Elements()) {
-        const std::string name = a.yaml().as<std::string>();
+        const std::string name = a.Text("an axis name");
         bool found = false;
         for (const auto& axis : e.axes) found |= axis.name == name;
         if (!found) throw Error(path, a.key_path(), "'" + name + "' is not an axis of sweep");
@@ -369,8 +402,8 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   }
   if (auto arm = root.FindChild("arm_repeatability")) {
     arm->CheckKeys({"translation_sigma_mm", "rotation_sigma_deg"});
-    e.arm_translation_sigma_mm = arm->Number("translation_sigma_mm", 0.03, 0);
-    e.arm_rotation_sigma_deg = arm->Number("rotation_sigma_deg", 0.003, 0);
+    e.arm_translation_sigma_mm = arm->Number("translation_sigma_mm", 0.03, 0, 1e9);  // 10^6 m
+    e.arm_rotation_sigma_deg = arm->Number("rotation_sigma_deg", 0.003, 0, 180);
   }
   if (auto arm = root.FindChild("arm")) {
     arm->CheckKeys({"file", "mount", "world_from_base", "world_from_cam"});
@@ -421,6 +454,28 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
                                "the arm cannot reach " + where + " of marker " + std::to_string(m) + ": " + move.ik.message);
         }
         if (e.together) break;
+      }
+    }
+  }
+  // Every marker of every point in front of the camera (z > 0), as a scene requires of its
+  // markers: checked once per point before the first frame (repeats do not move a marker).
+  {
+    const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
+    for (int64_t point = 0; point < e.NumPoints(); ++point) {
+      const FramePlan plan = PlanFrame(e, point * per_point);
+      for (size_t m = 0; m < e.markers.size(); ++m) {
+        FramePlan p = plan;
+        if (!e.together) p.marker = static_cast<int>(m);
+        const double z = (TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(), e.markers[m].offset_m))
+                             .translation.z();
+        if (!(z > 0)) {
+          const std::string where = p.pose >= 0 ? "pose '" + e.trajectory->poses[p.pose].name + "'"
+                                                : "sweep point " + std::to_string(point);
+          std::ostringstream what;
+          what << "marker " << m << " at " << where << " is at or behind the camera (z = " << z
+               << " m; a marker needs z > 0)";
+          throw root.MakeError(p.pose >= 0 ? "trajectory" : "sweep", what.str());
+        }
       }
     }
   }

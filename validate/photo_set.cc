@@ -112,7 +112,7 @@ PhotoManifest LoadPhotoManifest(const std::string& path) {
     const ConfigNode shows = node.Child("shows");
     if (!shows.IsSequence()) throw node.MakeError("shows", "expected a list of families ([] for none)");
     for (const ConfigNode& family_node : shows.Elements()) {
-      const std::string family = family_node.yaml().as<std::string>();
+      const std::string family = family_node.Text("a marker family name");
       const auto& known = MarkerFamilies();
       if (std::find(known.begin(), known.end(), family) == known.end()) {
         throw Error(path, family_node.key_path(),
