@@ -195,7 +195,9 @@ void AprilTagDetectorOptions::Check(const std::string& file) const {
     }
   }
   if (min_cluster_pixels < 0) fail("min_cluster_pixels", "must be >= 0");
-  if (max_nmaxima < 1) fail("max_nmaxima", "must be >= 1");
+  // libapriltag's quad_segment_maxima tries every 4 of the maxima it keeps (four nested
+  // loops), so the time per candidate grows with the fourth power of this.
+  if (max_nmaxima < 1 || max_nmaxima > 32) fail("max_nmaxima", "must be in [1, 32], got " + std::to_string(max_nmaxima));
   if (!(critical_angle_deg >= 0 && critical_angle_deg < 90)) fail("critical_angle_deg", "must be in [0, 90)");
   if (!(max_line_fit_mse >= 0)) fail("max_line_fit_mse", "must be >= 0");
   if (min_white_black_diff < 0) fail("min_white_black_diff", "must be >= 0");

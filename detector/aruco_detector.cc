@@ -1,9 +1,11 @@
 #include "detector/aruco_detector.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <opencv2/aruco.hpp>
 #include <opencv2/core.hpp>
 
@@ -37,6 +39,10 @@ int RefinementMethod(const std::string& name) {
   if (name == "APRILTAG") return cv::aruco::CORNER_REFINE_APRILTAG;
   return -1;
 }
+
+// Upper bounds of the adaptive threshold's windows (ArucoDetectorOptions::Check).
+constexpr int kMaxArucoWindowPx = 1001;
+constexpr int kMaxArucoThresholdScales = 64;
 
 class ArucoDetector : public Detector {
  public:
@@ -90,7 +96,23 @@ class ArucoDetector : public Detector {
                        const_cast<uint8_t*>(image.data()));
     std::vector<std::vector<cv::Point2f>> corners, rejected;
     std::vector<int> ids;
-    cv::aruco::detectMarkers(grey, dictionary_, corners, ids, params_, rejected);
+    // cornerSubPix asserts an image of at least 2 * win + 5 px a side: a smaller image gets
+    // the largest window that fits (there is hardly a marker to refine in it anyway).
+    cv::Ptr<cv::aruco::DetectorParameters> params = params_;
+    const int fitting_win = (std::min(image.width(), image.height()) - 5) / 2;
+    if (params_->cornerRefinementWinSize > fitting_win) {
+      params = cv::makePtr<cv::aruco::DetectorParameters>(*params_);
+      params->cornerRefinementWinSize = std::max(1, fitting_win);
+    }
+    try {
+      cv::aruco::detectMarkers(grey, dictionary_, corners, ids, params, rejected);
+    } catch (const cv::Exception& e) {
+      // The library's edge: Check keeps the options in OpenCV's ranges, so this is an image
+      // OpenCV refuses; one line naming the detector instead of an uncaught exception.
+      std::string what = e.what();
+      std::replace(what.begin(), what.end(), '\n', ' ');
+      throw Error("", "aruco", "OpenCV refused the image: " + what);
+    }
     const auto keypoints = SquareTagKeypoints(options_.size_m);
     const std::vector<Eigen::Vector3d> corners_m = {keypoints[0].marker_m, keypoints[1].marker_m,
                                                     keypoints[2].marker_m, keypoints[3].marker_m};
@@ -154,24 +176,53 @@ void ArucoDetectorOptions::Check(const std::string& file) const {
                                   "' (expected NONE, SUBPIX, CONTOUR or APRILTAG)");
   }
   if (!(size_m > 0) || !std::isfinite(size_m)) fail("size_m", "must be > 0");
-  if (adaptive_thresh_win_size_min < 3) fail("adaptive_thresh_win_size_min", "must be >= 3");
+  // Ranges from OpenCV 4.6's aruco module (modules/aruco/src/aruco.cpp and apriltag/): the
+  // lower bounds are its CV_Asserts; the upper bounds keep its integer arithmetic and its
+  // allocations finite: a marker_border_bits of 2^31-1 overflows markerSize + 2 * border
+  // (SIGSEGV), border * pixel_per_cell sizes a warpPerspective image per candidate, and the
+  // window range sets how many adaptive thresholds run (100000 px hung a 320 x 240 image).
+  const auto within = [&](const char* key, auto value, auto lo, auto hi, const char* unit) {
+    if (!(value >= lo && value <= hi)) {
+      std::ostringstream what;
+      what << "must be in [" << lo << ", " << hi << "]" << unit << ", got " << value;
+      fail(key, what.str());
+    }
+  };
+  within("adaptive_thresh_win_size_min", adaptive_thresh_win_size_min, 3, kMaxArucoWindowPx, " px");
+  within("adaptive_thresh_win_size_max", adaptive_thresh_win_size_max, 3, kMaxArucoWindowPx, " px");
   if (adaptive_thresh_win_size_max < adaptive_thresh_win_size_min) {
     fail("adaptive_thresh_win_size_max", "must be >= adaptive_thresh_win_size_min");
   }
-  if (adaptive_thresh_win_size_step < 1) fail("adaptive_thresh_win_size_step", "must be >= 1");
+  within("adaptive_thresh_win_size_step", adaptive_thresh_win_size_step, 1, kMaxArucoWindowPx, " px");
+  if ((adaptive_thresh_win_size_max - adaptive_thresh_win_size_min) / adaptive_thresh_win_size_step + 1 >
+      kMaxArucoThresholdScales) {
+    fail("adaptive_thresh_win_size_step",
+         "gives more than " + std::to_string(kMaxArucoThresholdScales) +
+             " threshold windows from adaptive_thresh_win_size_min to _max; use a larger step");
+  }
+  within("adaptive_thresh_constant", adaptive_thresh_constant, -255.0, 255.0, "");
+  // minPerimeterPixels = rate * max(cols, rows) is cast to an unsigned int.
+  within("min_marker_perimeter_rate", min_marker_perimeter_rate, 0.0, 16.0, "");
   if (!(min_marker_perimeter_rate > 0)) fail("min_marker_perimeter_rate", "must be > 0");
+  within("max_marker_perimeter_rate", max_marker_perimeter_rate, 0.0, 16.0, "");
   if (!(max_marker_perimeter_rate > min_marker_perimeter_rate)) {
     fail("max_marker_perimeter_rate", "must be > min_marker_perimeter_rate");
   }
+  // approxPolyDP refuses an epsilon (rate * perimeter) of 1e30 or more.
+  within("polygonal_approx_accuracy_rate", polygonal_approx_accuracy_rate, 0.0, 1.0, "");
   if (!(polygonal_approx_accuracy_rate > 0)) fail("polygonal_approx_accuracy_rate", "must be > 0");
-  if (!(min_corner_distance_rate >= 0)) fail("min_corner_distance_rate", "must be >= 0");
-  if (min_distance_to_border < 0) fail("min_distance_to_border", "must be >= 0");
-  if (!(min_marker_distance_rate >= 0)) fail("min_marker_distance_rate", "must be >= 0");
-  if (corner_refinement_win_size < 1) fail("corner_refinement_win_size", "must be >= 1");
-  if (corner_refinement_max_iterations < 1) fail("corner_refinement_max_iterations", "must be >= 1");
-  if (!(corner_refinement_min_accuracy > 0)) fail("corner_refinement_min_accuracy", "must be > 0");
-  if (marker_border_bits < 1) fail("marker_border_bits", "must be >= 1");
-  if (perspective_remove_pixel_per_cell < 1) fail("perspective_remove_pixel_per_cell", "must be >= 1");
+  within("min_corner_distance_rate", min_corner_distance_rate, 0.0, 16.0, "");
+  within("min_distance_to_border", min_distance_to_border, 0, 65536, " px");
+  within("min_marker_distance_rate", min_marker_distance_rate, 0.0, 16.0, "");
+  // cornerSubPix needs an image of at least 2 * win + 5 px a side; Detect narrows the window
+  // on a smaller image.
+  within("corner_refinement_win_size", corner_refinement_win_size, 1, 100, " px");
+  within("corner_refinement_max_iterations", corner_refinement_max_iterations, 1, 10000, "");
+  if (!(corner_refinement_min_accuracy > 0) || !std::isfinite(corner_refinement_min_accuracy)) {
+    fail("corner_refinement_min_accuracy", "must be finite and > 0");
+  }
+  within("marker_border_bits", marker_border_bits, 1, 8, " modules");
+  within("perspective_remove_pixel_per_cell", perspective_remove_pixel_per_cell, 1, 64, " px");
   if (!(perspective_remove_ignored_margin_per_cell >= 0 &&
         perspective_remove_ignored_margin_per_cell < 0.5)) {
     fail("perspective_remove_ignored_margin_per_cell", "must be in [0, 0.5)");
@@ -179,20 +230,26 @@ void ArucoDetectorOptions::Check(const std::string& file) const {
   if (!(max_erroneous_bits_in_border_rate >= 0 && max_erroneous_bits_in_border_rate <= 1)) {
     fail("max_erroneous_bits_in_border_rate", "must be in [0, 1]");
   }
-  if (!(min_otsu_std_dev >= 0)) fail("min_otsu_std_dev", "must be >= 0");
+  within("min_otsu_std_dev", min_otsu_std_dev, 0.0, 255.0, "");
   if (!(error_correction_rate >= 0 && error_correction_rate <= 1)) {
     fail("error_correction_rate", "must be in [0, 1]");
   }
-  if (!(april_tag_quad_decimate >= 0)) fail("april_tag_quad_decimate", "must be >= 0");
-  if (april_tag_min_cluster_pixels < 0) fail("april_tag_min_cluster_pixels", "must be >= 0");
-  if (april_tag_max_nmaxima < 1) fail("april_tag_max_nmaxima", "must be >= 1");
+  // The AprilTag refinement's decimation resizes the image by 1 / decimate, its sigma sizes a
+  // Gaussian kernel of 4 sigma, and its corner search loops four deep over the maxima kept.
+  within("april_tag_quad_decimate", april_tag_quad_decimate, 0.0, 16.0, "");
+  within("april_tag_quad_sigma", april_tag_quad_sigma, -100.0, 100.0, " px");
+  within("april_tag_min_cluster_pixels", april_tag_min_cluster_pixels, 0, std::numeric_limits<int>::max(), " px");
+  within("april_tag_max_nmaxima", april_tag_max_nmaxima, 1, 32, "");
   if (!(april_tag_critical_rad >= 0 && april_tag_critical_rad < M_PI / 2)) {
     fail("april_tag_critical_rad", "must be in [0, pi/2)");
   }
-  if (!(april_tag_max_line_fit_mse >= 0)) fail("april_tag_max_line_fit_mse", "must be >= 0");
-  if (april_tag_min_white_black_diff < 0) fail("april_tag_min_white_black_diff", "must be >= 0");
+  if (!(april_tag_max_line_fit_mse >= 0) || !std::isfinite(april_tag_max_line_fit_mse)) {
+    fail("april_tag_max_line_fit_mse", "must be finite and >= 0");
+  }
+  within("april_tag_min_white_black_diff", april_tag_min_white_black_diff, 0, 255, "");
   if (april_tag_deglitch != 0 && april_tag_deglitch != 1) fail("april_tag_deglitch", "must be 0 or 1");
-  if (min_side_length_canonical_img < 1) fail("min_side_length_canonical_img", "must be >= 1");
+  // ArUco 3 resizes the image so that the smallest marker is this many pixels a side.
+  within("min_side_length_canonical_img", min_side_length_canonical_img, 1, 1024, " px");
   if (!(min_marker_length_ratio_original_img >= 0 && min_marker_length_ratio_original_img <= 1)) {
     fail("min_marker_length_ratio_original_img", "must be in [0, 1]");
   }

@@ -52,6 +52,19 @@ class CheckerboardDetector : public Detector {
 
   std::vector<MarkerDetection> Detect(const ImageU8& image,
                                       const CameraIntrinsics& camera) override {
+    // The library's edge: Check keeps the options in OpenCV's ranges, so an exception here
+    // is an image OpenCV refuses; one line naming the detector, not an uncaught exception.
+    try {
+      return DetectOpenCv(image, camera);
+    } catch (const cv::Exception& e) {
+      std::string what = e.what();
+      std::replace(what.begin(), what.end(), '\n', ' ');
+      throw Error("", "checkerboard", "OpenCV refused the image: " + what);
+    }
+  }
+
+ private:
+  std::vector<MarkerDetection> DetectOpenCv(const ImageU8& image, const CameraIntrinsics& camera) {
     const auto start = std::chrono::steady_clock::now();
     const int64_t pixels = static_cast<int64_t>(image.width()) * image.height();
     if (pixels > options_.max_image_pixels) {
