@@ -13,12 +13,14 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <string_view>
 
 #include "core/error.h"
 #include "core/checked_math.h"
 #include "core/config.h"
 #include "core/file_io.h"
 #include "core/image_header.h"
+#include "core/input_budget.h"
 
 namespace ringsim {
 namespace {
@@ -73,12 +75,24 @@ Rigid3d RigidPart(const Eigen::Matrix4d& m) {
 // and, unless allowed, refuses a buffer or image that resolves outside the glTF file's folder
 // (issue 16: a buffer uri ../../../../etc/passwd rendered with rc 0). Symbolic links are
 // resolved before the test, so a link inside the folder cannot point out of it either.
+// Budgets after instancing: a node listed as a child twice, or a root listed many times,
+// instances its meshes again each time, so a 1 KB file can ask for 2^40 copies. Counted as
+// the scene is built, each checked before the memory it bounds is taken.
+constexpr int64_t kMaxGltfInstances = 100'000;       // node visits
+constexpr int64_t kMaxGltfVertices = int64_t{1} << 23;  // vertices of all instances (8.4 M)
+constexpr int64_t kMaxGltfTriangles = int64_t{1} << 23;
+// Texture pixels summed over the file's images: each image is decoded to RGBA8 by tinygltf
+// and copied once more, so 2^26 px (8192^2) is at most 512 MB, however often one image file
+// is listed.
+constexpr int64_t kMaxGltfTexturePixels = int64_t{1} << 26;
+
 struct FsGuard {
   std::filesystem::path root;  // canonical folder of the glTF file
   bool allow_outside = false;
   std::string refused;         // the first path refused, for the error message
   std::string image_error;     // the first image refused by the header check
   ImageLimits image_limits;
+  int64_t texture_pixels = 0;  // of the images decoded so far
 };
 
 bool Inside(const FsGuard& guard, const std::string& path) {
@@ -136,12 +150,26 @@ bool GuardedLoadImage(tinygltf::Image* image, const int index, std::string* err,
   try {
     const ImageHeader header = ReadImageHeader(bytes, size > 0 ? static_cast<size_t>(size) : 0, name);
     CheckImageBytes(header, bytes, size > 0 ? static_cast<size_t>(size) : 0, guard->image_limits, name);
+    guard->texture_pixels += header.width * header.height;  // each at most 2^32 by the limits
+    if (guard->texture_pixels > kMaxGltfTexturePixels) {
+      throw Error(name, "", "the images of the file together exceed " + std::to_string(kMaxGltfTexturePixels) +
+                                " pixels");
+    }
   } catch (const Error& e) {
     if (guard->image_error.empty()) guard->image_error = e.what();
     if (err) *err += std::string(e.what()) + "\n";
     return false;
   }
   return tinygltf::LoadImageData(image, index, err, warn, req_width, req_height, bytes, size, nullptr);
+}
+
+// The JSON chunk of a GLB (header: magic, version, length; then the first chunk: length,
+// type "JSON", bytes); empty when the file is too short for it, which tinygltf then refuses.
+std::string_view GlbJsonChunk(const std::string& bytes) {
+  if (bytes.size() < 20) return {};
+  uint32_t length = 0;
+  std::memcpy(&length, bytes.data() + 12, 4);  // little-endian, as the host
+  return std::string_view(bytes).substr(20, length);
 }
 
 class Reader {
@@ -366,6 +394,7 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
   const std::string base_dir = ParentDirectory(path);
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   if (bytes.size() > std::numeric_limits<unsigned int>::max()) throw Error(path, "", "file larger than 4 GB");
+  CheckJsonBudget(binary ? GlbJsonChunk(bytes) : std::string_view(bytes), path);
   const bool ok = binary ? loader.LoadBinaryFromMemory(&model, &err, &warn, data,
                                                        static_cast<unsigned int>(bytes.size()), base_dir)
                          : loader.LoadASCIIFromString(&model, &err, &warn, bytes.data(),
@@ -504,10 +533,15 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
     }
   }
 
+  int64_t instances = 0, vertices = 0, triangles = 0;
   std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int n, const Eigen::Matrix4d& world_from_node,
                                                                     int depth) {
     if (n < 0 || n >= num_nodes) reader.Fail("scenes", "bad node index " + std::to_string(n));
     if (depth > num_nodes) reader.Fail("nodes", "the node hierarchy has a cycle");
+    if (++instances > kMaxGltfInstances) {
+      reader.Fail("nodes", "more than " + std::to_string(kMaxGltfInstances) +
+                               " node instances (a node listed as a child or root many times?)");
+    }
     const tinygltf::Node& node = model.nodes[n];
     if (node.mesh >= 0) {
       if (node.mesh >= static_cast<int>(model.meshes.size())) {
@@ -535,6 +569,10 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
         }
         const std::vector<double> xyz = reader.Floats(pos->second, 3, key + ".attributes.POSITION");
         const size_t num_vertices = xyz.size() / 3;
+        vertices += static_cast<int64_t>(num_vertices);
+        if (vertices > kMaxGltfVertices) {
+          reader.Fail(key, "the scene's instances hold more than " + std::to_string(kMaxGltfVertices) + " vertices");
+        }
         for (size_t v = 0; v < num_vertices; ++v) {
           const Eigen::Vector4d local(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2], 1.0);
           out.vertices_world.push_back((world_from_node * local).head<3>());
@@ -552,6 +590,10 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
           for (size_t v = 0; v < num_vertices; ++v) indices.push_back(static_cast<uint32_t>(v));
         }
         if (indices.size() % 3 != 0) reader.Fail(key + ".indices", "count is not a multiple of 3");
+        triangles += static_cast<int64_t>(indices.size() / 3);
+        if (triangles > kMaxGltfTriangles) {
+          reader.Fail(key, "the scene's instances hold more than " + std::to_string(kMaxGltfTriangles) + " triangles");
+        }
         for (size_t t = 0; t < indices.size(); t += 3) {
           std::array<uint32_t, 3> tri = {indices[t], indices[t + 1], indices[t + 2]};
           for (uint32_t i : tri) {
