@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "core/error.h"
+#include "core/input_budget.h"
 #include "scene/arm.h"
 #include "scene/gltf_scene.h"
 #include "tests/test_util.h"
@@ -347,6 +349,63 @@ TEST(GltfScene, TextureHeaderAboveTheLimitIsRefusedBeforeDecoding) {
   }
   const std::string path = Write(dir, "huge.gltf", TinyGltf("data:image/png;base64," + Base64(png)).dump());
   EXPECT_THAT(ErrorOf([&] { LoadGltfScene(path); }), HasSubstr("100000x100000 pixels, above the limit"));
+}
+
+// A node listed twice as a child instances its subtree twice: 2^depth meshes from a 1 KB
+// file. Counted after instancing, so a small DAG loads with every instance and a deep one
+// (2^40, which took 6 GB) or one root listed 200,000 times (37 s) is refused at once.
+TEST(GltfScene, InstancesAreCountedAfterInstancingAndBudgeted) {
+  const std::string dir = testing::MakeTempDir("gltf_dag");
+  const auto dag = [&](int depth) {
+    nlohmann::json j = TinyGltf(EmbeddedPngUri());
+    j["nodes"] = nlohmann::json::array();
+    for (int k = 0; k < depth; ++k) j["nodes"].push_back({{"children", {k + 1, k + 1}}});
+    j["nodes"].push_back({{"mesh", 0}});
+    return j;
+  };
+  for (int depth : {0, 1, 4, 8}) {
+    const std::string path = Write(dir, "dag.gltf", dag(depth).dump());
+    EXPECT_EQ(LoadGltfScene(path).meshes.size(), size_t{1} << depth) << depth;
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::string deep = Write(dir, "deep.gltf", dag(40).dump());
+  EXPECT_THAT(ErrorOf([&] { LoadGltfScene(deep); }), HasSubstr("node instances"));
+  nlohmann::json many = TinyGltf(EmbeddedPngUri());
+  many["scenes"][0]["nodes"] = std::vector<int>(200000, 2);
+  const std::string roots = Write(dir, "roots.gltf", many.dump());
+  EXPECT_THAT(ErrorOf([&] { LoadGltfScene(roots); }), HasSubstr("node instances"));
+  EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), /*max_s=*/20.0);
+}
+
+// tinygltf parses `extras` recursively: 20,000 levels (40 KB) overflowed the stack. The
+// JSON's nesting is checked before tinygltf sees it.
+TEST(GltfScene, DeeplyNestedJsonIsRefusedBeforeTinygltfParsesIt) {
+  const std::string dir = testing::MakeTempDir("gltf_deep");
+  for (const int depth : {10, 20000}) {
+    nlohmann::json j = TinyGltf(EmbeddedPngUri());
+    std::string text = j.dump();
+    text.insert(1, "\"extras\": " + std::string(depth, '[') + std::string(depth, ']') + ", ");
+    const std::string path = Write(dir, "deep.gltf", text);
+    if (depth <= kMaxInputDepth - 2) {
+      EXPECT_EQ(LoadGltfScene(path).meshes.size(), 1u);
+    } else {
+      EXPECT_THAT(ErrorOf([&] { LoadGltfScene(path); }), HasSubstr("nested deeper than"));
+    }
+  }
+}
+
+// One image file listed as several images is decoded once for each: the texture pixels are
+// summed over the file's images (a 16384^2 PNG listed four times took 7.2 GB).
+TEST(GltfScene, TexturePixelsAreBudgetedOverAllImages) {
+  const std::string dir = testing::MakeTempDir("gltf_textures");
+  std::vector<uint8_t> png;
+  cv::imencode(".png", cv::Mat(6000, 6000, CV_8UC1, cv::Scalar(128)), png);
+  Write(dir, "big.png", std::string(png.begin(), png.end()));
+  nlohmann::json j = TinyGltf("big.png");
+  EXPECT_EQ(LoadGltfScene(Write(dir, "one.gltf", j.dump())).textures.at(0).width, 6000);
+  j["images"].push_back({{"uri", "big.png"}});  // 2 x 36 Mpx > 2^26 px
+  EXPECT_THAT(ErrorOf([&] { LoadGltfScene(Write(dir, "two.gltf", j.dump())); }),
+              HasSubstr("the images of the file together exceed"));
 }
 
 }  // namespace

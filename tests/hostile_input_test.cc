@@ -1,0 +1,318 @@
+// Hostile inputs at the readers' edges: budgets of every YAML and JSON reader (depth, nodes,
+// aliases counted expanded), detector options past their library's range, tampered
+// sweep.json files, labels that name files outside their folder or hold values out of range,
+// and experiment axes and lists of the wrong kind. Each answer is one `file:key: message`
+// Error, never a crash, a hang or a library's exception.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/camera_io.h"
+#include "core/config.h"
+#include "core/error.h"
+#include "core/file_io.h"
+#include "core/input_budget.h"
+#include "core/json_io.h"
+#include "core/rng.h"
+#include "detector/detector.h"
+#include "render/frame_truth.h"
+#include "tests/test_util.h"
+#include "validate/experiment.h"
+#include "validate/sweep_runner.h"
+
+namespace ringsim {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::Not;
+using testing::ErrorOf;
+
+double SecondsOf(const std::function<void()>& f) {
+  const auto t0 = std::chrono::steady_clock::now();
+  f();
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A "billion laughs": level k is a list of ten aliases of level k - 1, so the 900 bytes
+// expand to 10^levels scalars.
+std::string AliasBomb(int levels) {
+  std::string yaml = "a0: &a0 [lol, lol, lol, lol, lol, lol, lol, lol, lol, lol]\n";
+  for (int k = 1; k <= levels; ++k) {
+    const std::string p = "*a" + std::to_string(k - 1);
+    yaml += "a" + std::to_string(k) + ": &a" + std::to_string(k) + " [" + p;
+    for (int i = 1; i < 10; ++i) yaml += ", " + p;
+    yaml += "]\n";
+  }
+  return yaml;
+}
+
+TEST(InputBudget, YamlAliasBombIsRefusedAtTheNodeBudget) {
+  // Under the budget, aliases are fine and read as their anchors.
+  const ConfigNode small = ConfigNode::FromString(AliasBomb(3), "small.yaml");
+  EXPECT_EQ(small.Child("a3").Elements().size(), 10u);
+  std::string error;
+  // 10^9 expanded nodes: refused after the first kMaxInputNodes, in well under the 60 s the
+  // done-when sets (about a second here).
+  const double seconds = SecondsOf([&] { error = ErrorOf([] { ConfigNode::FromString(AliasBomb(9), "bomb.yaml"); }); });
+  EXPECT_THAT(error, HasSubstr("bomb.yaml: more than " + std::to_string(kMaxInputNodes)));
+  EXPECT_THAT(error, HasSubstr("aliases are expanded"));
+  EXPECT_LT(seconds, /*max_s=*/20.0);
+  // The same bomb as a camera file and as a detector config.
+  const std::string dir = testing::MakeTempDir("alias_bomb");
+  WriteFileAtomic(dir + "/camera.yaml", AliasBomb(9));
+  EXPECT_THAT(ErrorOf([&] { LoadCameraFile(dir + "/camera.yaml"); }), HasSubstr("aliases are expanded"));
+}
+
+// Random JSON trees of every kind of value, strings full of brackets, quotes and escapes:
+// the byte scan must accept every one within the depth budget and refuse the same tree
+// wrapped past it.
+nlohmann::json RandomJson(Rng& rng, int depth) {
+  const double u = rng.Uniform();
+  if (depth <= 0 || u < 0.3) {
+    const int kind = static_cast<int>(rng.Uniform() * 5);
+    if (kind == 0) return rng.Normal(0, 1e6);
+    if (kind == 1) return rng.Uniform() < 0.5;
+    if (kind == 2) return nullptr;
+    std::string s;
+    const std::string alphabet = "[]{}\",:\\ab\n\t";
+    for (int i = 0, n = static_cast<int>(rng.Uniform() * 12); i < n; ++i) {
+      s += alphabet[static_cast<size_t>(rng.Uniform() * alphabet.size()) % alphabet.size()];
+    }
+    return s;
+  }
+  const int n = static_cast<int>(rng.Uniform() * 4);
+  if (u < 0.65) {
+    nlohmann::json a = nlohmann::json::array();
+    for (int i = 0; i < n; ++i) a.push_back(RandomJson(rng, depth - 1));
+    return a;
+  }
+  nlohmann::json o = nlohmann::json::object();
+  for (int i = 0; i < n; ++i) o["k{[\"" + std::to_string(i)] = RandomJson(rng, depth - 1);
+  return o;
+}
+
+int DepthOf(const nlohmann::json& j) {
+  int d = 0;
+  if (j.is_structured()) {
+    for (const auto& v : j) d = std::max(d, DepthOf(v));
+    return d + 1;
+  }
+  return 0;
+}
+
+TEST(InputBudget, JsonScanAcceptsTreesWithinTheDepthAndRefusesDeeperOnes) {
+  Rng rng(20261225);
+  for (int trial = 0; trial < 300; ++trial) {
+    nlohmann::json j = RandomJson(rng, 1 + trial % 12);
+    const int depth = DepthOf(j);
+    EXPECT_NO_THROW(CheckJsonBudget(j.dump(), "random.json")) << j.dump();
+    EXPECT_NO_THROW(CheckJsonBudget(j.dump(2), "random.json"));
+    // Wrapped so that it is one level past the budget.
+    nlohmann::json deep = j;
+    for (int k = depth; k <= kMaxInputDepth; ++k) deep = nlohmann::json::array({deep});
+    EXPECT_THAT(ErrorOf([&] { CheckJsonBudget(deep.dump(), "deep.json"); }),
+                HasSubstr("deep.json: nested deeper than " + std::to_string(kMaxInputDepth)));
+  }
+}
+
+TEST(InputBudget, DeepAndHugeJsonFilesAreOneLineErrors) {
+  const std::string dir = testing::MakeTempDir("deep_json");
+  // 200,000 levels: nlohmann parses it without recursion, but nothing ringsim reads nests so.
+  WriteFileAtomic(dir + "/000000.json", std::string(200000, '[') + std::string(200000, ']'));
+  EXPECT_THAT(ErrorOf([&] { LoadFrameTruth(dir + "/000000.json"); }), HasSubstr("nested deeper than"));
+  std::string many = "[0";
+  for (int64_t i = 0; i < kMaxInputNodes; ++i) many += ",0";
+  WriteFileAtomic(dir + "/many.json", many + "]");
+  EXPECT_THAT(ErrorOf([&] { LoadJsonFile(dir + "/many.json"); }), HasSubstr("values"));
+}
+
+// ---- detector options past their library's range ------------------------------------------
+
+std::string DetectorError(const std::string& name, const std::string& options_yaml) {
+  return ErrorOf([&] {
+    DetectorRequest request;
+    request.name = name;
+    request.options = ConfigNode::FromString(options_yaml, "det.yaml");
+    CreateDetector(request);
+  });
+}
+
+TEST(DetectorOptions, ValuesPastOpenCvsAndLibapriltagsRangesAreRefusedByKey) {
+  // Each crashed (SIGSEGV), hung, or threw from OpenCV before.
+  const std::vector<std::pair<std::string, std::string>> aruco = {
+      {"marker_border_bits", "2147483647"},
+      {"marker_border_bits", "100000"},
+      {"corner_refinement_win_size", "1000"},
+      {"perspective_remove_pixel_per_cell", "100000"},
+      {"polygonal_approx_accuracy_rate", "1e300"},
+      {"adaptive_thresh_win_size_max", "100000"},
+      {"min_side_length_canonical_img", "1000000"},
+      {"april_tag_quad_sigma", "1e300"},
+      {"april_tag_max_nmaxima", "100000"},
+      {"max_marker_perimeter_rate", "1e300"},
+  };
+  for (const auto& [key, value] : aruco) {
+    EXPECT_THAT(DetectorError("aruco", key + ": " + value), HasSubstr("det.yaml:" + key + ": must be"))
+        << key << " = " << value;
+  }
+  EXPECT_THAT(DetectorError("aruco", "adaptive_thresh_win_size_max: 1001\nadaptive_thresh_win_size_step: 1\n"),
+              HasSubstr("adaptive_thresh_win_size_step"));
+  EXPECT_THAT(DetectorError("apriltag", "max_nmaxima: 100000"), HasSubstr("det.yaml:max_nmaxima: must be in [1, 32]"));
+  // The bounds themselves are accepted.
+  EXPECT_EQ(DetectorError("aruco", "marker_border_bits: 8\nperspective_remove_pixel_per_cell: 64\n"
+                                   "corner_refinement_win_size: 100\ncorner_refinement: SUBPIX\n"),
+            "<no error>");
+}
+
+TEST(DetectorOptions, ArucoAtItsBoundsDetectsOnImagesOfEverySize) {
+  // Options at their upper bounds on images from 1 x 1 to 320 x 240: no OpenCV exception
+  // escapes (cornerSubPix's window is narrowed to the image), and no error either.
+  DetectorRequest request;
+  request.name = "aruco";
+  request.options = ConfigNode::FromString(
+      "marker_border_bits: 8\nperspective_remove_pixel_per_cell: 64\ncorner_refinement_win_size: 100\n"
+      "corner_refinement: SUBPIX\nadaptive_thresh_win_size_max: 1001\nadaptive_thresh_win_size_step: 16\n",
+      "det.yaml");
+  const auto detector = CreateDetector(request);
+  Rng rng(7);
+  CameraIntrinsics camera;
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {6, 9}, {24, 24}, {205, 17}, {320, 240}}) {
+    ImageU8 image(w, h, 0);
+    for (size_t i = 0; i < image.size(); ++i) image.data()[i] = rng.Uniform() < 0.5 ? 0 : 255;
+    camera.width = w;
+    camera.height = h;
+    camera.fx = camera.fy = 300;
+    camera.cx = w / 2.0;
+    camera.cy = h / 2.0;
+    const double seconds = SecondsOf([&] { EXPECT_NO_THROW(detector->Detect(image, camera)) << w << "x" << h; });
+    EXPECT_LT(seconds, /*max_s=*/30.0);
+  }
+}
+
+// ---- sweep.json ------------------------------------------------------------------------
+
+TEST(SweepManifest, TamperedFilesAreErrorsNamingTheKey) {
+  const std::string dir = testing::MakeTempDir("manifest");
+  const nlohmann::json good = {{"schema", "ringsim.sweep/1"},
+                               {"fingerprint", {{"hash", "abc"}}},
+                               {"shard", "0/1"},
+                               {"planned_frames", 10}};
+  WriteFileAtomic(dir + "/sweep.json", good.dump());
+  EXPECT_EQ(ReadSweepManifest(dir + "/sweep.json").planned_frames, 10);
+  const std::vector<std::pair<std::function<void(nlohmann::json&)>, std::string>> cases = {
+      {[](nlohmann::json& j) { j.erase("fingerprint"); }, "fingerprint: missing"},
+      {[](nlohmann::json& j) { j["schema"] = 5; }, "schema: expected"},
+      {[](nlohmann::json& j) { j["planned_frames"] = "many"; }, "planned_frames: expected"},
+      {[](nlohmann::json& j) { j["planned_frames"] = -3; }, "planned_frames: expected"},
+      {[](nlohmann::json& j) { j["shard"] = 1; }, "shard: expected"},
+      {[](nlohmann::json& j) { j["shard"] = "3/2"; }, "shard: expected"},
+      {[](nlohmann::json& j) { j["fingerprint"]["overrides"] = 5; }, "fingerprint.overrides: expected"},
+      {[](nlohmann::json& j) { j["fingerprint"]["overrides"] = {1, 2}; }, "fingerprint.overrides[0]: expected"},
+      {[](nlohmann::json& j) { j = nlohmann::json::array({j}); }, " expected a JSON object"},
+  };
+  for (const auto& [tamper, message] : cases) {
+    nlohmann::json j = good;
+    tamper(j);
+    WriteFileAtomic(dir + "/sweep.json", j.dump());
+    EXPECT_THAT(ErrorOf([&] { ReadSweepManifest(dir + "/sweep.json"); }), HasSubstr("sweep.json:" + message))
+        << j.dump();
+  }
+}
+
+// ---- labels ----------------------------------------------------------------------------
+
+nlohmann::json GoodLabel() {
+  FrameTruth truth;
+  truth.image = "000000.png";
+  truth.camera.width = 640;
+  truth.camera.height = 480;
+  truth.camera.fx = truth.camera.fy = 800;
+  truth.camera.cx = 319.5;
+  truth.camera.cy = 239.5;
+  TruthMarker m;
+  m.family = "ring";
+  m.size_m = 0.09;
+  m.cam_from_marker.translation_m = Eigen::Vector3d(0, 0, 1);
+  truth.markers.push_back(m);
+  return FrameTruthToJson(truth);
+}
+
+TEST(FrameLabel, FilesOutsideTheFolderAndValuesOutOfRangeAreRefused) {
+  EXPECT_NO_THROW(FrameTruthFromJson(GoodLabel(), "000000.json"));
+  const std::vector<std::pair<std::function<void(nlohmann::json&)>, std::string>> cases = {
+      {[](nlohmann::json& j) { j["image"] = "/etc/passwd"; }, "000000.json:image: must name a file inside"},
+      {[](nlohmann::json& j) { j["image"] = "../other/000000.png"; }, "000000.json:image: must name a file inside"},
+      {[](nlohmann::json& j) { j["image"] = "a/../../x.png"; }, "000000.json:image: must name a file inside"},
+      {[](nlohmann::json& j) { j["markers"][0]["size_m"] = -3; }, "000000.json:markers[0].size_m: must be"},
+      {[](nlohmann::json& j) { j["markers"][0]["visible_fraction"] = 7.5; },
+       "000000.json:markers[0].visible_fraction: must be in [0, 1]"},
+      // A reflection (det -1) used to pass as a rotation: the truth became the identity.
+      {[](nlohmann::json& j) { j["markers"][0]["cam_from_marker"]["rotation"] = {{1, 0, 0}, {0, 1, 0}, {0, 0, -1}}; },
+       "000000.json:markers[0].cam_from_marker.rotation: a reflection"},
+  };
+  for (const auto& [tamper, message] : cases) {
+    nlohmann::json j = GoodLabel();
+    tamper(j);
+    EXPECT_THAT(ErrorOf([&] { FrameTruthFromJson(j, "000000.json"); }), HasSubstr(message)) << j.dump();
+  }
+  // A pose that is not finite (motion values of 1e300) is refused when the label is written,
+  // instead of becoming null that no reader accepts.
+  FrameTruth truth = FrameTruthFromJson(GoodLabel(), "000000.json");
+  truth.markers[0].cam_from_marker_open = truth.markers[0].cam_from_marker;
+  truth.markers[0].cam_from_marker_open->translation_m.x() = std::numeric_limits<double>::infinity();
+  EXPECT_THAT(ErrorOf([&] { FrameTruthToJson(truth); }), HasSubstr("markers[0].cam_from_marker_open: the pose is not finite"));
+  EXPECT_TRUE(IsPathInsideFolder("images/000000.png"));
+  EXPECT_FALSE(IsPathInsideFolder(""));
+}
+
+// ---- experiments -----------------------------------------------------------------------
+
+std::string ExperimentError(const std::string& replace, const std::string& with) {
+  std::string text = ReadFileBytes(testing::SourcePath("configs/experiments/quickstart.yaml"));
+  const size_t at = text.find(replace);
+  if (at == std::string::npos) return "<test setup: '" + replace + "' not in quickstart.yaml>";
+  text.replace(at, replace.size(), with);
+  // In the layout of configs/ (links), so that its relative paths (scenes/, ../../cameras/)
+  // resolve as they do beside the original.
+  const std::string dir = testing::MakeTempDir("hostile_experiment");
+  std::filesystem::create_directories(dir + "/experiments");
+  std::error_code ec;
+  std::filesystem::create_directory_symlink(testing::SourcePath("configs/experiments/scenes"),
+                                            dir + "/experiments/scenes", ec);
+  for (const char* sub : {"cameras", "scenes", "detectors"}) {
+    std::filesystem::create_directory_symlink(testing::SourcePath(std::string("configs/") + sub), dir + "/" + sub, ec);
+  }
+  WriteFileAtomic(dir + "/experiments/experiment.yaml", text);
+  return ErrorOf([&] { LoadExperiment(dir + "/experiments/experiment.yaml"); });
+}
+
+TEST(ExperimentFile, ListsOfTheWrongKindAndAxesOutOfRangeAreErrors) {
+  EXPECT_EQ(ExperimentError("groups: point", "groups: point"), "<no error>");
+  EXPECT_THAT(ExperimentError("groups: point", "groups: [{a: 1}]"), HasSubstr("groups[0]: expected an axis name"));
+  EXPECT_THAT(ExperimentError("groups: point", "groups: [[distance_m]]"), HasSubstr("groups[0]: expected an axis name"));
+  EXPECT_THAT(ExperimentError("  yaw_deg: [0, 30]", "  camera: [{a: 1}]"),
+              HasSubstr("sweep.camera[0]: expected a camera preset name"));
+  // 10^299 values used to wrap to a count of 0: "0 frames", rc 0.
+  EXPECT_THAT(ExperimentError("  yaw_deg: [0, 30]", "  exposure_us: {from: 0, to: 1e300, step: 10}"),
+              HasSubstr("sweep.exposure_us.step: gives more than 100000 values"));
+  EXPECT_THAT(ExperimentError("distance_m: [1.0, 2.0, 3.0]", "distance_m: [1.0, 1e300]"),
+              HasSubstr("sweep.distance_m[1]: value 1e+300 out of range"));
+  EXPECT_THAT(ExperimentError("  yaw_deg: [0, 30]", "  size_mm: [1e300]"), HasSubstr("sweep.size_mm[0]: value"));
+  EXPECT_THAT(ExperimentError("  yaw_deg: [0, 30]", "  offset_x_mm: [0, 1e300]"), HasSubstr("sweep.offset_x_mm[1]"));
+  // Scenes refuse a marker at z <= 0; an experiment's offsets put one there as well.
+  EXPECT_THAT(ExperimentError("{family: ring, id: 0, size_mm: 90}", "{family: ring, id: 0, size_mm: 90, offset_mm: [0, 0, 2500]}"),
+              HasSubstr("sweep: marker 0 at sweep point 0 is at or behind the camera"));
+  EXPECT_THAT(ExperimentError("groups: point", "groups: point\narm_repeatability: {translation_sigma_mm: 1e300}"),
+              HasSubstr("arm_repeatability.translation_sigma_mm: must be <="));
+}
+
+}  // namespace
+}  // namespace ringsim
