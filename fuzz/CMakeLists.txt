@@ -18,7 +18,9 @@ set(RINGSIM_FUZZ_HARNESSES
   gltf 6000
   image_decode 6000
   detectors_image 1500
-  frames_csv 6000)
+  frames_csv 6000
+  sweep_files 6000
+  detector_run 1500)
 list(LENGTH RINGSIM_FUZZ_HARNESSES n)
 math(EXPR last "${n} - 1")
 foreach(i RANGE 0 ${last} 2)

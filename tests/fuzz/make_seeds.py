@@ -165,3 +165,23 @@ header = ",".join(columns) + "\n"
 put("frames_csv", "two_frames.csv", (header + row(0, "ring", 2) + row(0, "aruco", 2) + row(1, "ring", 2) + row(1, "aruco", 2)).encode())
 put("frames_csv", "cut_record.csv", (header + row(0, "ring", 2) + row(0, "aruco", 2) + row(1, "ring", 2)).encode())
 put("frames_csv", "cut_line.csv", (header + row(0, "ring", 1))[:-40].encode())
+
+# sweep.json and summary.json (selector 0 and 1), as a sweep and a merge write them; the
+# summary is that of `ringsim validate` on the rendered frame above, when a build has left
+# one in build/fuzz_seed_summary.json (kept as written otherwise).
+manifest = {"schema": "ringsim.sweep/1",
+            "fingerprint": {"experiment": "quickstart", "hash": "5f1d2c3b4a596877", "seed": 1, "frames": 48,
+                            "overrides": ["--frames-per-point 1"]},
+            "shard": "1/4", "planned_frames": 48}
+put("sweep_files", "sweep.json", b"\0" + json.dumps(manifest, indent=2).encode())
+manifest.update(shard="0/1", merged_from=["out/s0", "out/s1", "out/s2", "out/s3"])
+put("sweep_files", "merged_sweep.json", b"\0" + json.dumps(manifest, indent=2).encode())
+summary = os.path.join(ROOT, "build", "fuzz_seed_summary.json")
+if os.path.exists(summary):
+    with open(summary, "rb") as f:
+        put("sweep_files", "summary.json", b"\1" + f.read())
+
+# Detector options run on small images (selector as detector_config): the same files.
+for path in sorted(glob.glob(os.path.join(OUT, "detector_config", "seed_*"))):
+    with open(path, "rb") as f:
+        put("detector_run", os.path.basename(path)[len("seed_"):], f.read())

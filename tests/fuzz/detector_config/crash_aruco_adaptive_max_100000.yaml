@@ -1,0 +1,1 @@
+adaptive_thresh_win_size_max: 100000

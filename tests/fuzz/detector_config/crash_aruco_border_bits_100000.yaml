@@ -1,0 +1,1 @@
+marker_border_bits: 100000

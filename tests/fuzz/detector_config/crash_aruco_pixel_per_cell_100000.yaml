@@ -1,0 +1,1 @@
+perspective_remove_pixel_per_cell: 100000

@@ -1,0 +1,1 @@
+polygonal_approx_accuracy_rate: 1e300

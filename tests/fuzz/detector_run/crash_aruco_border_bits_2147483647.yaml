@@ -1,0 +1,1 @@
+marker_border_bits: 2147483647
