@@ -66,6 +66,7 @@ ImageHeader ReadImageHeader(const uint8_t* data, size_t size, const std::string&
         }
         h.height = Be16(data + pos + 5);
         h.width = Be16(data + pos + 7);
+        h.arithmetic = marker >= 0xC9;
         if (h.width == 0 || h.height == 0) {
           throw Error(name, "", "unsupported JPEG: zero width or height in the frame header");
         }
@@ -129,12 +130,13 @@ void CheckImageBytes(const ImageHeader& header, const uint8_t* data, size_t size
       throw Error(name, "", "truncated JPEG: no end-of-image marker after the image data");
     }
     // Huffman coding spends at least one bit on each 8 x 8 block of the luma (its DC
-    // difference and end-of-block together take at least two), so entropy-coded data shorter
+    // difference and end-of-block together take at least two), so Huffman-coded data shorter
     // than blocks / 8 bytes is a cut file with an end marker appended (libjpeg would decode
-    // it with grey fill), refused before anything is allocated for its pixels.
+    // it with grey fill), refused before anything is allocated for its pixels. Arithmetic
+    // coding can spend less, and is left to the decoder's own checks.
     const uint64_t blocks = static_cast<uint64_t>((header.width + 7) / 8) * static_cast<uint64_t>((header.height + 7) / 8);
     const uint64_t scan_bytes = static_cast<uint64_t>(end - sos);
-    if (scan_bytes * 8 < blocks) {
+    if (!header.arithmetic && scan_bytes * 8 < blocks) {
       throw Error(name, "", "truncated JPEG: " + std::to_string(scan_bytes) + " bytes of image data cannot hold " +
                                 dims + " pixels");
     }

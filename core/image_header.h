@@ -17,6 +17,7 @@ struct ImageHeader {
   ImageFormat format = ImageFormat::kUnknown;
   int64_t width = 0;   // px, as the header states it
   int64_t height = 0;  // px
+  bool arithmetic = false;  // JPEG: arithmetic-coded (SOF9..SOF15), not Huffman
 };
 
 // Limits on what a decoder may be asked to allocate.

@@ -14,9 +14,10 @@ namespace ringsim {
 // about ten levels; yaml-cpp's own guard (2000) and tinygltf's recursion are far above it.
 constexpr int kMaxInputDepth = 64;
 // Most values (scalars, maps and lists, each counted once per place it appears, so a YAML
-// alias counts as the nodes it expands to) accepted in one file. Range: a trajectory of
-// 100,000 poses is under it; walking 2 million yaml-cpp nodes takes about a second.
-constexpr int64_t kMaxInputNodes = 2'000'000;
+// alias counts as the nodes it expands to) accepted in one file: room for a COCO results
+// file of a few hundred thousand detections, while nlohmann's tree of it stays under a GB
+// and walking that many yaml-cpp nodes (an alias bomb's budget) takes a few seconds.
+constexpr int64_t kMaxInputNodes = 10'000'000;
 
 // Throws Error(file, "", ...) when the JSON `text` nests deeper than kMaxInputDepth or holds
 // more than kMaxInputNodes values. A scan of the bytes, no parse: it runs before a library

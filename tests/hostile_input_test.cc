@@ -7,11 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <string>
 #include <vector>
 
@@ -26,6 +29,7 @@
 #include "render/frame_truth.h"
 #include "tests/test_util.h"
 #include "validate/experiment.h"
+#include "validate/image_read.h"
 #include "validate/sweep_runner.h"
 
 namespace ringsim {
@@ -271,6 +275,89 @@ TEST(FrameLabel, FilesOutsideTheFolderAndValuesOutOfRangeAreRefused) {
   EXPECT_THAT(ErrorOf([&] { FrameTruthToJson(truth); }), HasSubstr("markers[0].cam_from_marker_open: the pose is not finite"));
   EXPECT_TRUE(IsPathInsideFolder("images/000000.png"));
   EXPECT_FALSE(IsPathInsideFolder(""));
+}
+
+// ---- camera files ----------------------------------------------------------------------
+
+// The fuzz corpus's camera files of the probe (selector byte first), each accepted before.
+std::string CameraFileError(const std::string& seed, const std::string& name,
+                            const std::vector<std::pair<std::string, std::string>>& edits = {}) {
+  std::string text = ReadFileBytes(testing::SourcePath("tests/fuzz/camera_file/" + seed)).substr(1);
+  for (const auto& [from, to] : edits) {
+    const size_t at = text.find(from);
+    if (at == std::string::npos) return "<test setup: '" + from + "' not in " + seed + ">";
+    text.replace(at, from.size(), to);
+  }
+  const std::string path = testing::MakeTempDir("camera_file") + "/" + name;
+  WriteFileAtomic(path, text);
+  return ErrorOf([&] { LoadCameraFile(path); });
+}
+
+TEST(CameraFile, OpenCvAndRos1FilesAreHeldToTheRos2Rules) {
+  EXPECT_EQ(CameraFileError("seed_opencv.yaml", "ok.yaml"), "<no error>");
+  EXPECT_EQ(CameraFileError("seed_ros.yaml", "ok.yaml"), "<no error>");
+  EXPECT_THAT(CameraFileError("crash_opencv_misspelt_distortion.yaml", "c.yaml"),
+              HasSubstr("c.yaml:distortion_coeficients: unknown key"));
+  EXPECT_THAT(CameraFileError("crash_opencv_skew.yaml", "c.yaml"), HasSubstr("c.yaml:camera_matrix: expected [fx, 0, cx"));
+  EXPECT_THAT(CameraFileError("crash_opencv_skew.yaml", "c.yaml",
+                              {{"250., 342.37, 0., 536.01, 235.53, 0., 0., 1.", "0., 342.37, 0., 536.01, 235.53, 3., 4., 0."}}),
+              HasSubstr("c.yaml:camera_matrix: expected [fx, 0, cx"));
+  EXPECT_THAT(CameraFileError("crash_opencv_rows_cols.yaml", "c.yaml"), HasSubstr("c.yaml:camera_matrix: rows x cols = 2 x 2"));
+  EXPECT_THAT(CameraFileError("crash_ros1_short_matrices.yaml", "c.yaml"),
+              HasSubstr("c.yaml:distortion_coefficients: plumb_bob has 5 coefficients"));
+  const std::pair<std::string, std::string> five_d = {"cols: 4, data: [-0.27, 0.02, 0.0, 0.0]",
+                                                       "cols: 5, data: [-0.27, 0.02, 0.0, 0.0, 0.0]"};
+  const std::pair<std::string, std::string> nine_r = {"{rows: 1, cols: 3, data: [1, 0, 0]}",
+                                                      "{rows: 3, cols: 3, data: [1, 0, 0, 0, 1, 0, 0, 0, 1]}"};
+  EXPECT_THAT(CameraFileError("crash_ros1_short_matrices.yaml", "c.yaml", {five_d}),
+              HasSubstr("c.yaml:rectification_matrix.data: expected at least 9 numbers"));
+  EXPECT_THAT(CameraFileError("crash_ros1_short_matrices.yaml", "c.yaml", {five_d, nine_r}),
+              HasSubstr("c.yaml:projection_matrix.data: expected at least 12 numbers"));
+  // A label's camera of another model is refused, not read as opencv.
+  nlohmann::json label = GoodLabel();
+  label["camera"]["model"] = "fisheye";
+  EXPECT_THAT(ErrorOf([&] { FrameTruthFromJson(label, "000000.json"); }), HasSubstr("000000.json:camera.model: only \"opencv\""));
+}
+
+// ---- images ----------------------------------------------------------------------------
+
+TEST(ImageBytes, DataTooSmallForItsSizeIsRefusedBeforeDecodingAndRealImagesStillDecode) {
+  // Ground truth both ways: OpenCV's PNGs at every compression level, uniform (the most
+  // compressible) and random, and its JPEGs, decode to the pixels they were made from...
+  Rng rng(31);
+  for (int trial = 0; trial < 24; ++trial) {
+    const int w = 1 + static_cast<int>(rng.Uniform() * 700), h = 1 + static_cast<int>(rng.Uniform() * 500);
+    cv::Mat grey(h, w, CV_8UC1, cv::Scalar(trial % 3 == 0 ? 0 : 200));
+    if (trial % 2) cv::randu(grey, 0, 256);
+    std::vector<uint8_t> png;
+    cv::imencode(".png", grey, png, {cv::IMWRITE_PNG_COMPRESSION, trial % 10});
+    const ImageU8 decoded = DecodeGreyImage(std::string(png.begin(), png.end()), "ok.png");
+    ASSERT_EQ(decoded.width(), w);
+    ASSERT_EQ(decoded.height(), h);
+    EXPECT_EQ(std::memcmp(decoded.data(), grey.data, decoded.size()), 0);
+    std::vector<uint8_t> jpg;
+    cv::imencode(".jpg", grey, jpg, {cv::IMWRITE_JPEG_QUALITY, 50 + trial});
+    EXPECT_EQ(DecodeGreyImage(std::string(jpg.begin(), jpg.end()), "ok.jpg").width(), w);
+  }
+  // ...and what the probe found is refused with one line: a 16384^2 RGBA16 PNG of 69 bytes,
+  // a JPEG cut in half with its end marker appended, a 2 KB JPEG claiming 8192^2.
+  const std::string dir = testing::SourcePath("tests/fuzz/image_decode");
+  EXPECT_THAT(ErrorOf([&] { DecodeGreyImage(ReadFileBytes(dir + "/crash_png_16384_rgba16_tiny.png"), "t.png"); }),
+              HasSubstr("t.png: image is 16384x16384 pixels, above the limit"));
+  ImageLimits wide;
+  wide.max_pixels = int64_t{1} << 28;
+  EXPECT_THAT(ErrorOf([&] { DecodeGreyImage(ReadFileBytes(dir + "/crash_png_16384_rgba16_tiny.png"), "t.png", wide); }),
+              HasSubstr("t.png: truncated PNG"));
+  EXPECT_THAT(ErrorOf([&] { DecodeGreyImage(ReadFileBytes(dir + "/crash_jpeg_half_with_eoi.jpg"), "h.jpg"); }),
+              HasSubstr("h.jpg: "));
+  cv::Mat big(8192, 8192, CV_8UC1, cv::Scalar(0));
+  cv::randu(big(cv::Rect(0, 0, 64, 64)), 0, 256);
+  std::vector<uint8_t> jpg;
+  cv::imencode(".jpg", big, jpg);
+  std::string cut(jpg.begin(), jpg.begin() + 2048);
+  cut += "\xff\xd9";
+  EXPECT_THAT(ErrorOf([&] { DecodeGreyImage(cut, "c.jpg"); }), HasSubstr("c.jpg: truncated JPEG"));
+  EXPECT_EQ(DecodeGreyImage(std::string(jpg.begin(), jpg.end()), "whole.jpg").width(), 8192);
 }
 
 // ---- experiments -----------------------------------------------------------------------
