@@ -508,7 +508,8 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   }
   // Every marker of every point in front of the camera (z > 0), as a scene requires of its
   // markers: checked once per point before the first frame (repeats do not move a marker).
-  {
+  // Under randomize: the poses are drawn per frame, and each draw is in front by construction.
+  if (!root.Has("randomize") && !e.base_scene.randomize) {
     const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
     for (int64_t point = 0; point < e.NumPoints(); ++point) {
       const FramePlan plan = PlanFrame(e, point * per_point);
