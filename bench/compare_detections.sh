@@ -3,7 +3,8 @@
 # ring,ring_paper,apriltag,aruco,checkerboard` with both on every input of an input list
 # (bench/compare_inputs.txt: the photographs of tests/photos/manifest.yaml, seeded renders of
 # the shipped scenes and the speed bench's frames, each with its camera) and compares the
-# output lines with their time fields (time_ms, steps_ms) dropped. Prints "identical" and
+# output lines with their time fields (time_ms, steps_ms) and `detect`'s configuration
+# advice (hint) dropped. Prints "identical" and
 # exits 0, or prints each differing line pair and exits 1; 2 on bad arguments.
 #   bash bench/compare_detections.sh BASE_BIN NEW_BIN [INPUTS] [DETECTORS]
 # The inputs are rendered once, by BASE_BIN, so both binaries see the same pixels. A line
@@ -163,7 +164,7 @@ for which in base new; do
     list="$(echo ",$detectors," | sed "s/,$skip,/,/; s/^,//; s/,\$//")"
     # shellcheck disable=SC2086
     "$bin" detect --detector "$list" --camera "$cam" $images 2> "$work/$which.err" \
-      | jq -c 'del(.time_ms, .steps_ms, .detections[]?.time_ms)' >> "$work/$which.jsonl" \
+      | jq -c 'del(.time_ms, .steps_ms, .hint, .detections[]?.time_ms)' >> "$work/$which.jsonl" \
       || { echo "compare_detections: $which failed on $cam:"; cat "$work/$which.err"; exit 1; }
   done < "$work/detect_jobs.txt"
 done

@@ -11,14 +11,15 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   nlohmann-json3-dev libyaml-cpp-dev libcli11-dev
   opencv-doc lomiri-wallpapers-16.04 python-matplotlib-data
-  ccache
+  ccache jq
   pybind11-dev python3-dev python3-numpy python3-pytest python3-opencv
   chromium slurm-wlm munge
   clang libfuzzer-14-dev libclang-rt-14-dev
 )
 # opencv-doc, lomiri-wallpapers-16.04 and python-matplotlib-data install the photo set of
 # tests/photos/manifest.yaml (tests/photos/README.md); ccache lets a second build folder reuse
-# the first one's objects; clang and libFuzzer build the fuzz harnesses (scripts/fuzz.sh).
+# the first one's objects; clang and libFuzzer build the fuzz harnesses (scripts/fuzz.sh); jq
+# reads the detection lines in bench/compare_detections.sh.
 missing=()
 for p in "${packages[@]}"; do
   status=$(dpkg-query -W -f='${Status}' "$p" 2>/dev/null || true)

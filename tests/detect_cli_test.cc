@@ -112,6 +112,25 @@ TEST_F(DetectCliTest, ConfigurationThatFindsNothingNamesTheOption) {
   EXPECT_EQ(right.first, "");
 }
 
+// A hint is advice to change a setting, so texture that a 1000-id dictionary's error
+// correction reads as the odd marker must not give one: OpenCV's checkerboard photos show no
+// ArUco marker (with error correction, DICT_5X5_1000 "found" one on left02.jpg).
+TEST_F(DetectCliTest, PhotosWithoutMarkersGiveNoDictionaryHint) {
+  const std::string dir = "/usr/share/doc/opencv-doc/examples/data/";
+  int photos = 0;
+  for (int i = 1; i <= 14; ++i) {
+    char name[32];
+    std::snprintf(name, sizeof(name), "left%02d.jpg", i);
+    if (!std::filesystem::exists(dir + name)) continue;
+    const auto r = RunRingsim("detect --detector aruco --camera " + camera_ + " " + dir + name);
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+    EXPECT_FALSE(j.contains("hint")) << name << ": " << j.value("hint", std::string());
+    ++photos;
+  }
+  if (photos == 0) GTEST_SKIP() << dir << " missing (opencv-doc)";
+}
+
 TEST_F(DetectCliTest, ConfigFileNamesTheDetector) {
   if (!std::filesystem::exists(kSample)) GTEST_SKIP() << kSample << " missing (opencv-doc)";
   // No --detector: configs/detectors/checkerboard_9x6.yaml says `detector: checkerboard`.

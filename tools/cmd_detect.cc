@@ -122,7 +122,9 @@ std::string ConfigurationHint(const DetectorSpec& spec, const DetectorRequest& r
       const std::string d = dictionary;
       // The same bit size as the configured dictionary finds no other markers, only other ids.
       if (configured.compare(0, 8, d, 0, 8) == 0) continue;
-      const size_t n = probe("dictionary: " + d + "\n");
+      // Exact codes with a clean border only: a 1000-id dictionary's error correction turns
+      // texture into the odd marker on photographs that show none, and a hint must not.
+      const size_t n = probe("dictionary: " + d + "\nerror_correction_rate: 0\nmax_erroneous_bits_in_border_rate: 0\n");
       if (n > found) {
         return std::to_string(found) + " marker(s) with dictionary " + configured + from_file + " but " +
                std::to_string(n) + " with " + d + ": set dictionary: to the printed markers' dictionary (" +
