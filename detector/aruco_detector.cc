@@ -1,4 +1,5 @@
 #include "detector/aruco_detector.h"
+#include "detector/option_check.h"
 
 #include <algorithm>
 #include <array>
@@ -322,13 +323,7 @@ ArucoDetectorOptions ParseArucoOptions(const ConfigNode& node, ArucoDetectorOpti
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
                                     node.KeyPath("pose_method"));
   }
-  try {
-    o.Check(node.file());
-  } catch (const Error& e) {
-    // Cross-field checks (max vs min): Check names the key; add the section's path.
-    if (node.key_path().empty()) throw;
-    throw Error(std::string(e.what()) + " (in " + node.key_path() + ")");
-  }
+  CheckInSection(node.key_path(), [&] { o.Check(node.file()); });
   return o;
 }
 

@@ -1,4 +1,5 @@
 #include "detector/charuco_detector.h"
+#include "detector/option_check.h"
 
 #include <algorithm>
 #include <chrono>
@@ -205,12 +206,7 @@ CharucoDetectorOptions ParseCharucoOptions(const ConfigNode& node, CharucoDetect
   if (node.Has("pose_method")) {
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(), node.KeyPath("pose_method"));
   }
-  try {
-    o.Check(node.file());
-  } catch (const Error& e) {
-    if (node.key_path().empty()) throw;
-    throw Error(std::string(e.what()) + " (in " + node.key_path() + ")");
-  }
+  CheckInSection(node.key_path(), [&] { o.Check(node.file()); });
   return o;
 }
 

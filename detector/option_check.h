@@ -10,6 +10,8 @@
 #include <sstream>
 #include <string>
 
+#include "core/error.h"
+
 namespace ringsim {
 
 class OptionCheck {
@@ -58,5 +60,18 @@ class OptionCheck {
   }
   std::string key_, reason_;
 };
+
+// Runs an options struct's own `check` (its cross-field ranges, max against min), which
+// throws Error naming the key; options read from a section of a larger file (an
+// experiment's `options:`) get the section's key path added, so the message says where.
+template <typename Check>
+void CheckInSection(const std::string& section_key_path, Check check) {
+  try {
+    check();
+  } catch (const Error& e) {
+    if (section_key_path.empty()) throw;
+    throw Error(std::string(e.what()) + " (in " + section_key_path + ")");
+  }
+}
 
 }  // namespace ringsim
