@@ -1,5 +1,5 @@
 #include "detector/aruco_detector.h"
-#include "detector/option_check.h"
+#include "core/option_check.h"
 
 #include <algorithm>
 #include <array>

@@ -8,7 +8,7 @@
 
 #include "core/error.h"
 #include "core/marker_geometry.h"
-#include "detector/option_check.h"
+#include "core/option_check.h"
 
 namespace ringsim {
 namespace {

@@ -39,7 +39,7 @@
 #include "detector/ring_decode.h"
 #include "detector/ring_edges.h"
 #include "detector/ring_ellipse.h"
-#include "detector/option_check.h"
+#include "core/option_check.h"
 
 namespace ringsim {
 

@@ -1,7 +1,7 @@
 #include "detector/ring_edges.h"
 
 #include "detector/canny.h"
-#include "detector/option_check.h"
+#include "core/option_check.h"
 #include "detector/row_bits.h"
 
 #include <algorithm>

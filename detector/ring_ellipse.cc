@@ -1,6 +1,6 @@
 #include "detector/ring_ellipse.h"
 
-#include "detector/option_check.h"
+#include "core/option_check.h"
 
 #include <algorithm>
 #include <chrono>

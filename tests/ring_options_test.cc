@@ -12,7 +12,7 @@
 #include "core/image.h"
 #include "core/marker_geometry.h"
 #include "detector/detector.h"
-#include "detector/option_check.h"
+#include "core/option_check.h"
 #include "detector/ring_detector.h"
 
 namespace ringsim {

@@ -1,4 +1,4 @@
-// Range checks of detector options that say which key is wrong and why.
+// Range checks of options that say which key is wrong and why.
 //
 // Every Options struct of the ring detector has `void CheckInto(OptionCheck*) const`, which
 // records its first violated range as (key, reason); `Check()` is `CheckInto` with nothing
