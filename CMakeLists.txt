@@ -66,7 +66,7 @@ find_package(Eigen3 3.4 CONFIG REQUIRED)
 find_package(yaml-cpp CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(PNG REQUIRED)
-find_package(JPEG REQUIRED)  # render/image_codec.cc: libjpeg directly, not OpenCV imgcodecs (issue 14)
+find_package(JPEG REQUIRED)  # render/image_codec.cc: libjpeg directly, not OpenCV imgcodecs (start-up cost)
 find_package(embree 3 CONFIG REQUIRED)
 # Debian's Imath config (through OpenEXR's) reports a PyImath library that only the
 # python3-imath package brings, and Ceres's looks for an optional METIS: about 30 status

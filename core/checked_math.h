@@ -1,6 +1,6 @@
 // Arithmetic on numbers read from files. A file's counts, strides and sizes must never wrap
-// a size_t (issue 16: a glTF accessor count of 6148914691236517206 wrapped `count * 3` to 2,
-// passed the bounds check and overflowed the heap), so every product or sum of such numbers
+// a size_t (a glTF accessor count of 6148914691236517206 wraps `count * 3` to 2, which
+// passes a bounds check and overflows the heap), so every product or sum of such numbers
 // that sizes a loop or an allocation goes through these.
 #pragma once
 

@@ -35,7 +35,7 @@ const std::vector<double>& RingCodeBookT() {
   // their t. Why t: the detector recovers t from the cross ratio of perspective-correct
   // centres, and its error is set by the centre noise over |AF|, roughly constant in t (the
   // cross ratio R itself stretches as 1 / (2 (1 - t)^2), so equal steps in R would crowd the
-  // upper ids). The book is nested (issue 17): ids 5-16 halve the spacing twice (0.02 apart
+  // upper ids). The book is nested: ids 5-16 halve the spacing twice (0.02 apart
   // with ids 0-4), ids 17-32 halve it once more (0.01), so ids 0..N-1 for N = 5, 17, 33 are
   // each equally spaced (RingCodeBookSpacing). How many of them the detector decodes is
   // RingDecodeOptions::code_book_size; the spacing the measured decode noise allows is the

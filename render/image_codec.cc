@@ -18,7 +18,7 @@ namespace ringsim {
 namespace {
 
 // ---- PNG: libpng with our own error handlers (OpenCV's decoder left libpng's default ones,
-// which print "libpng error: ..." on stderr before our line; issue 16, item 8).
+// which print "libpng error: ..." on stderr before our line).
 struct PngReadState {
   const uint8_t* data = nullptr;
   size_t size = 0;

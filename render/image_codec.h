@@ -1,7 +1,7 @@
 // Grey PNG and JPEG decoding, and grey JPEG encoding, with libpng and libjpeg directly.
-// The ringsim binary does not link OpenCV's imgcodecs: it brought 140 of the binary's 164
-// shared libraries (GDAL, GDCM, HEIF, Poppler ...) and most of the 0.28 s of CPU every
-// process spent in the dynamic loader before any work (issue 14). These functions give the
+// The ringsim binary does not link OpenCV's imgcodecs: it brings most of the binary's shared
+// libraries (GDAL, GDCM, HEIF, Poppler ...) and most of each process's start-up time in the
+// dynamic loader (docs/decisions.md, start-up). These functions give the
 // pixels cv::imdecode / cv::imencode gave (tests/image_codec_test.cc compares them), with
 // the libraries' messages turned into one Error line and nothing printed on stderr.
 #pragma once

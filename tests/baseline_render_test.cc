@@ -281,7 +281,7 @@ TEST(CheckerboardBoards, EveryBoardOnceWhenAsked) {
   }
 }
 
-// Issue 14: the checkerboard's time budget and bounded search. A budget used up by the first
+// The checkerboard's time budget and bounded search. A budget used up by the first
 // search stops the search for further boards and is reported (Detector::LastOverBudget); the
 // first board is still searched whole. The bounded search (search_max_side_px) finds the
 // corners on a shrunk copy and refines them on the full image: within 0.05 px of the

@@ -1,4 +1,4 @@
-// `ringsim sweep --frames-per-point N --detectors LIST` (issue 14, item 5): the overrides that
+// `ringsim sweep --frames-per-point N --detectors LIST`: the overrides that
 // run a cut-down experiment file at full size without a copy of it. They change what is run,
 // they are recorded (fingerprint, sweep.json, summary.json, report), merge refuses shards
 // whose overrides differ, and a bad value is one line naming the flag.

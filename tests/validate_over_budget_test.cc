@@ -1,4 +1,4 @@
-// Issue 14: a detector that used up its time budget says so in frames.csv (the over_budget
+// A detector that used up its time budget says so in frames.csv (the over_budget
 // column), in the summary (frames over budget per detector) and in the report. A real sweep:
 // the checkerboard with a budget of 1 us, which its first OpenCV search always exceeds, beside
 // the same detector with no budget.
