@@ -23,20 +23,15 @@
 #include "render/renderer.h"
 #include "scene/marker_model.h"
 #include "scene/scene.h"
+#include "tests/test_util.h"
 
 namespace ringsim {
 namespace {
 
-CameraIntrinsics SmallCamera() {
-  CameraIntrinsics camera;
-  camera.width = 640;
-  camera.height = 480;
-  camera.fx = 800;
-  camera.fy = 800;
-  camera.cx = 319.5;
-  camera.cy = 239.5;
-  return camera;
-}
+using testing::FacingPoseDeg;
+using testing::PixelNear;
+using testing::PoseNear;
+using testing::SmallCamera;
 
 struct FamilyCase {
   std::string name;  // test name
@@ -55,19 +50,6 @@ void PrintTo(const FamilyCase& c, std::ostream* os) { *os << c.name; }
 
 std::string CaseName(const ::testing::TestParamInfo<FamilyCase>& info) {
   return info.param.name;
-}
-
-// A marker facing the camera, tilted by `tilt_deg` about an in-plane axis at `axis_deg`, spun
-// by `spin_deg` about its normal, centred at `distance_m` slightly off axis.
-Rigid3d FacingPose(double tilt_deg, double axis_deg, double spin_deg, double distance_m,
-                   const Eigen::Vector2d& offset) {
-  const double d2r = M_PI / 180;
-  const Eigen::Vector3d axis(std::cos(axis_deg * d2r), std::sin(axis_deg * d2r), 0);
-  const Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt_deg * d2r, axis) *
-                             Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(spin_deg * d2r, Eigen::Vector3d::UnitZ()))
-                                .toRotationMatrix();
-  return Rigid3d(r, Eigen::Vector3d(offset.x() * distance_m, offset.y() * distance_m, distance_m));
 }
 
 class BaselineRenderTest : public ::testing::TestWithParam<FamilyCase> {};
@@ -94,7 +76,7 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
     // Spin over the full circle (corner order and board orientation must follow it), tilt up
     // to 35 degrees.
     const Rigid3d cam_from_marker =
-        FacingPose(rng.Uniform(0, 35), rng.Uniform(0, 360), 90.0 * pose_index + rng.Uniform(-40, 40),
+        FacingPoseDeg(rng.Uniform(0, 35), rng.Uniform(0, 360), 90.0 * pose_index + rng.Uniform(-40, 40),
                    c.distance_m, {rng.Uniform(-0.05, 0.05), rng.Uniform(-0.05, 0.05)});
     scene.markers.push_back({model, cam_from_marker});
     scene.background.reflectance = 0.5;
@@ -131,14 +113,13 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
     double worst_px = 0;
     Eigen::Vector2d mean_offset = Eigen::Vector2d::Zero();
     for (const auto& k : d.keypoints) {
-      mean_offset += (k.image_px - label_px[k.name]) / static_cast<double>(d.keypoints.size());
       ASSERT_TRUE(label_px.count(k.name)) << "unknown keypoint " << k.name;
+      mean_offset += (k.image_px - label_px[k.name]) / static_cast<double>(d.keypoints.size());
       const double err = (k.image_px - label_px[k.name]).norm();
       worst_px = std::max(worst_px, err);
       all_errors_px.push_back(err);
-      EXPECT_LT(err, c.keypoint_tol_px) << c.detector << " pose " << pose_index << " " << k.name
-                                        << " at " << k.image_px.transpose() << " label "
-                                        << label_px[k.name].transpose();
+      EXPECT_THAT(k.image_px, PixelNear(label_px[k.name], c.keypoint_tol_px))
+          << c.detector << " pose " << pose_index << " " << k.name;
     }
     // The pixel-centre convention: a half-pixel error moves every keypoint the same way,
     // while refinement errors scatter around the label.
@@ -153,8 +134,8 @@ TEST_P(BaselineRenderTest, MatchesRenderedLabels) {
     ASSERT_TRUE(d.alternative_cam_from_marker.has_value()) << c.detector << " pose " << pose_index;
     EXPECT_GE(d.alternative_reprojection_error_px, d.reprojection_error_px)
         << c.detector << " pose " << pose_index;
-    EXPECT_LT(t_err, c.translation_tol_m) << c.detector << " pose " << pose_index;
-    EXPECT_LT(r_err_deg, c.rotation_tol_deg) << c.detector << " pose " << pose_index;
+    EXPECT_THAT(*d.cam_from_marker, PoseNear(label_pose, c.translation_tol_m, c.rotation_tol_deg))
+        << c.detector << " pose " << pose_index;
     RecordProperty("pose" + std::to_string(pose_index) + "_worst_keypoint_px", std::to_string(worst_px));
     std::printf("%s pose %d: worst keypoint %.4f px, |dt| %.3f mm, dR %.4f deg\n",
                 c.detector.c_str(), pose_index, worst_px, t_err * 1e3, r_err_deg);
@@ -228,7 +209,7 @@ TEST(CheckerboardBoards, EveryBoardOnceWhenAsked) {
   Rng rng(31);
   std::vector<Rigid3d> poses;
   for (const auto& c : centres) {
-    const Rigid3d pose = FacingPose(rng.Uniform(0, 25), rng.Uniform(0, 360), rng.Uniform(-20, 20), 0.7, {0, 0});
+    const Rigid3d pose = FacingPoseDeg(rng.Uniform(0, 25), rng.Uniform(0, 360), rng.Uniform(-20, 20), 0.7, {0, 0});
     poses.push_back(Rigid3d(pose.rotation, pose.translation + Eigen::Vector3d(c.x(), c.y(), 0)));
   }
   auto render = [&](const std::vector<int>& boards) {
@@ -292,7 +273,7 @@ TEST(CheckerboardBudget, BudgetStopsFurtherBoardsAndIsReported) {
   scene.source_file = "baseline_render_test";
   scene.camera = SmallCamera();
   for (const double x : {-0.1, 0.1}) {
-    const Rigid3d pose = FacingPose(10, 20, 5, 0.7, {0, 0});
+    const Rigid3d pose = FacingPoseDeg(10, 20, 5, 0.7, {0, 0});
     scene.markers.push_back({model, Rigid3d(pose.rotation, pose.translation + Eigen::Vector3d(x, 0, 0))});
   }
   scene.background.reflectance = 0.5;
@@ -329,7 +310,7 @@ TEST(CheckerboardBudget, BoundedSearchKeepsTheCorners) {
     Scene scene;
     scene.source_file = "baseline_render_test";
     scene.camera = SmallCamera();
-    scene.markers.push_back({model, FacingPose(rng.Uniform(0, 30), rng.Uniform(0, 360), rng.Uniform(-20, 20), 0.45, {0, 0})});
+    scene.markers.push_back({model, FacingPoseDeg(rng.Uniform(0, 30), rng.Uniform(0, 360), rng.Uniform(-20, 20), 0.45, {0, 0})});
     scene.background.reflectance = 0.5;
     RenderOptions options;
     options.samples_per_pixel = 16;

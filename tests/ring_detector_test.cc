@@ -15,14 +15,17 @@
 #include "detector/ring_detector.h"
 #include "scene/marker_model.h"
 #include "tests/ring_synth.h"
+#include "tests/test_util.h"
 
 namespace ringsim {
 namespace {
 
 using testing::FacingPose;
+using testing::Median;
 using testing::PaperCameraCrop;
 using testing::RenderSheets;
 using testing::RingMarkerSheet;
+using testing::SmallCamera;
 using testing::SynthOptions;
 using testing::SynthSheet;
 
@@ -67,12 +70,6 @@ bool Score(const std::vector<MarkerDetection>& dets, int id, const SynthSheet& s
     errors->centre_px.push_back((dets[0].keypoints[k].image_px - *truth).norm());
   }
   return true;
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 // Distance 0.5-6 m, tilt 0-60 deg, any roll and tilt axis, off-axis positions, ideal
@@ -368,16 +365,6 @@ void ExpectNoDetection(const ImageU8& image, const CameraIntrinsics& camera, con
     const auto dets = DetectRings(image, camera, options);
     EXPECT_TRUE(dets.empty()) << what << ": " << dets.size() << " false detections (" << name << ")";
   }
-}
-
-CameraIntrinsics SmallCamera() {
-  CameraIntrinsics c;
-  c.width = 640;
-  c.height = 480;
-  c.fx = c.fy = 800;
-  c.cx = 319.5;
-  c.cy = 239.5;
-  return c;
 }
 
 TEST(RingDetector, NoFalsePositivesOnNoiseAndTextures) {

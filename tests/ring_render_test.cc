@@ -29,29 +29,10 @@
 namespace ringsim {
 namespace {
 
-CameraIntrinsics SmallCamera() {
-  CameraIntrinsics camera;
-  camera.width = 640;
-  camera.height = 480;
-  camera.fx = 800;
-  camera.fy = 800;
-  camera.cx = 319.5;
-  camera.cy = 239.5;
-  return camera;
-}
-
-// Marker facing the camera, tilted by `tilt_deg` about an in-plane axis at `axis_deg`, spun
-// by `spin_deg` about its normal, at `distance_m` slightly off axis.
-Rigid3d FacingPose(double tilt_deg, double axis_deg, double spin_deg, double distance_m,
-                   const Eigen::Vector2d& offset) {
-  const double d2r = M_PI / 180;
-  const Eigen::Vector3d axis(std::cos(axis_deg * d2r), std::sin(axis_deg * d2r), 0);
-  const Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt_deg * d2r, axis) *
-                             Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
-                             Eigen::AngleAxisd(spin_deg * d2r, Eigen::Vector3d::UnitZ()))
-                                .toRotationMatrix();
-  return Rigid3d(r, Eigen::Vector3d(offset.x() * distance_m, offset.y() * distance_m, distance_m));
-}
+using testing::FacingPoseDeg;
+using testing::Median;
+using testing::PixelNear;
+using testing::SmallCamera;
 
 struct RenderedCase {
   ImageU8 image;
@@ -93,12 +74,6 @@ RenderedCase RenderRing(const Rigid3d& cam_from_marker, uint64_t seed) {
   return out;
 }
 
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
 // Noise-free 16-spp renders, 0.5-1.5 m, tilt 0-50 deg, any roll: `default` finds every
 // marker and its A..E centres have median error <= 0.02 px against the label.
 TEST(RingRender, DefaultCentresMatchLabelOnRealRenders) {
@@ -108,7 +83,7 @@ TEST(RingRender, DefaultCentresMatchLabelOnRealRenders) {
   int found = 0;
   constexpr int kFrames = 10;
   for (int i = 0; i < kFrames; ++i) {
-    const Rigid3d pose = FacingPose(rng.Uniform(0, 50), rng.Uniform(0, 360), rng.Uniform(0, 360),
+    const Rigid3d pose = FacingPoseDeg(rng.Uniform(0, 50), rng.Uniform(0, 360), rng.Uniform(0, 360),
                                     rng.Uniform(0.5, 1.5), {rng.Uniform(-0.1, 0.1), rng.Uniform(-0.1, 0.1)});
     const RenderedCase c = RenderRing(pose, 300 + i);
     const auto dets = DetectRings(c.image, c.camera, options);
@@ -118,9 +93,8 @@ TEST(RingRender, DefaultCentresMatchLabelOnRealRenders) {
     for (const auto& k : dets[0].keypoints) {
       if (k.name.size() != 1 || k.name[0] < 'A' || k.name[0] > 'E') continue;
       ASSERT_TRUE(c.label_px.count(k.name)) << k.name;
-      const double e = (k.image_px - c.label_px.at(k.name)).norm();
-      EXPECT_LT(e, 0.1) << "frame " << i << " " << k.name;
-      errors.push_back(e);
+      EXPECT_THAT(k.image_px, PixelNear(c.label_px.at(k.name), 0.1)) << "frame " << i << " " << k.name;
+      errors.push_back((k.image_px - c.label_px.at(k.name)).norm());
     }
   }
   EXPECT_EQ(found, kFrames);
@@ -133,7 +107,7 @@ TEST(RingRender, DefaultCentresMatchLabelOnRealRenders) {
 // `ringsim detect --detector ring --camera LABEL.json` on a rendered PNG and on a JPEG of it.
 TEST(RingRender, DetectCommandOnRenderedPngAndJpeg) {
   const std::string dir = testing::MakeTempDir("ring_render_cli");
-  const RenderedCase c = RenderRing(FacingPose(25, 30, 70, 0.8, {0.03, -0.02}), 77);
+  const RenderedCase c = RenderRing(FacingPoseDeg(25, 30, 70, 0.8, {0.03, -0.02}), 77);
   cv::Mat mat(c.image.height(), c.image.width(), CV_8UC1);
   for (int y = 0; y < mat.rows; ++y) std::copy(c.image.row(y), c.image.row(y) + mat.cols, mat.ptr<uint8_t>(y));
   const std::string png = dir + "/frame.png", jpg = dir + "/frame.jpg", label = dir + "/frame.json";

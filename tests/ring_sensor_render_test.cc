@@ -25,6 +25,8 @@
 namespace ringsim {
 namespace {
 
+using testing::Median;
+
 Rigid3d Pose(double distance_m, double tilt_deg, double axis_deg, double roll_deg, double x_m,
              double y_m) {
   const double d2r = M_PI / 180;
@@ -34,12 +36,6 @@ Rigid3d Pose(double distance_m, double tilt_deg, double axis_deg, double roll_de
                              Eigen::AngleAxisd(roll_deg * d2r, Eigen::Vector3d::UnitZ()))
                                 .toRotationMatrix();
   return Rigid3d(r, Eigen::Vector3d(x_m, y_m, distance_m));
-}
-
-double Median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
 }
 
 TEST(RingSensorRender, FindsMarkerOverDistanceAndTiltWithSensorModel) {

@@ -3,6 +3,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -65,6 +67,38 @@ int CountFiles(const std::string& dir) {
     ++n;
   }
   return n;
+}
+
+CameraIntrinsics SmallCamera() {
+  CameraIntrinsics camera;
+  camera.width = 640;
+  camera.height = 480;
+  camera.fx = 800;
+  camera.fy = 800;
+  camera.cx = 319.5;
+  camera.cy = 239.5;
+  return camera;
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  std::sort(values.begin(), values.end());
+  return values[values.size() / 2];
+}
+
+Rigid3d FacingPoseDeg(double tilt_deg, double axis_deg, double spin_deg, double distance_m,
+                      const Eigen::Vector2d& offset) {
+  const double d2r = M_PI / 180;
+  const Eigen::Vector3d axis(std::cos(axis_deg * d2r), std::sin(axis_deg * d2r), 0);
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(tilt_deg * d2r, axis) *
+                             Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()) *
+                             Eigen::AngleAxisd(spin_deg * d2r, Eigen::Vector3d::UnitZ()))
+                                .toRotationMatrix();
+  return Rigid3d(r, Eigen::Vector3d(offset.x() * distance_m, offset.y() * distance_m, distance_m));
+}
+
+double RotationErrorDeg(const Rigid3d& a, const Rigid3d& b) {
+  return a.rotation.angularDistance(b.rotation) * 180 / M_PI;
 }
 
 }  // namespace ringsim::testing
