@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 
+#include "core/error.h"
+#include "core/rng.h"
 #include "validate/metrics.h"
 
 namespace ringsim {
@@ -13,7 +15,45 @@ namespace {
 struct ConditionErrors {
   int truths = 0, detected = 0, posed = 0, flips = 0;
   std::vector<double> t_mm, r_deg;
+  std::vector<std::pair<uint64_t, int>> frame;  // (frame seed, marker) of each error, for pairing
 };
+
+// The errors of `a` and `b` on their common frames, in one order, when every frame of each
+// is in the other; empty otherwise (then the interval resamples the conditions apart).
+std::vector<std::pair<size_t, size_t>> Pairs(const ConditionErrors& a, const ConditionErrors& b) {
+  if (a.frame.size() != b.frame.size()) return {};
+  std::map<std::pair<uint64_t, int>, size_t> index_b;
+  for (size_t i = 0; i < b.frame.size(); ++i) index_b[b.frame[i]] = i;
+  if (index_b.size() != b.frame.size()) return {};  // a frame twice: not one frame per key
+  std::vector<std::pair<size_t, size_t>> pairs;
+  for (size_t i = 0; i < a.frame.size(); ++i) {
+    const auto it = index_b.find(a.frame[i]);
+    if (it == index_b.end()) return {};
+    pairs.emplace_back(i, it->second);
+  }
+  return pairs;
+}
+
+// alone's interval for one error kind: paired over `pairs` when there are any.
+void AloneInterval(const std::vector<double>& only, const std::vector<double>& ideal,
+                   const std::vector<std::pair<size_t, size_t>>& pairs, uint64_t seed, ErrorBudgetShare* out) {
+  BootstrapOptions options;
+  options.seed = seed;
+  DifferenceInterval ci;
+  if (!pairs.empty()) {
+    std::vector<double> a, b;
+    for (const auto& [i, j] : pairs) {
+      a.push_back(only[i]);
+      b.push_back(ideal[j]);
+    }
+    ci = BootstrapMeanDifference(a, b, /*paired=*/true, options);
+  } else {
+    ci = BootstrapMeanDifference(only, ideal, /*paired=*/false, options);
+  }
+  out->alone_lo = ci.lo;
+  out->alone_hi = ci.hi;
+  out->alone_pairs = static_cast<int>(pairs.size());
+}
 
 double Mean(const std::vector<double>& v) { return v.empty() ? NAN : ComputeStats(v).mean; }
 double Rms(const std::vector<double>& v) { return v.empty() ? NAN : ComputeStats(v).rms; }
@@ -34,6 +74,34 @@ ErrorBudgetShare SourceShare(const std::vector<double>& ideal, const std::vector
 }
 
 }  // namespace
+
+DifferenceInterval BootstrapMeanDifference(const std::vector<double>& a, const std::vector<double>& b, bool paired,
+                                          const BootstrapOptions& options) {
+  RINGSIM_CHECK(!paired || a.size() == b.size());
+  if (a.size() < 2 || b.size() < 2) return {};
+  Rng rng(options.seed);
+  auto draw_mean = [&rng](const std::vector<double>& v) {
+    double sum = 0;
+    for (size_t k = 0; k < v.size(); ++k) sum += v[rng.UniformInt(0, static_cast<int>(v.size()) - 1)];
+    return sum / static_cast<double>(v.size());
+  };
+  std::vector<double> differences;
+  if (paired) {
+    for (size_t i = 0; i < a.size(); ++i) differences.push_back(a[i] - b[i]);
+  }
+  std::vector<double> stats(static_cast<size_t>(options.resamples));
+  for (double& stat : stats) stat = paired ? draw_mean(differences) : draw_mean(a) - draw_mean(b);
+  std::sort(stats.begin(), stats.end());
+  // Percentiles by linear interpolation between order statistics.
+  auto quantile = [&stats](double q) {
+    const double at = q * static_cast<double>(stats.size() - 1);
+    const size_t i = static_cast<size_t>(std::floor(at));
+    const size_t j = std::min(i + 1, stats.size() - 1);
+    return stats[i] + (at - static_cast<double>(i)) * (stats[j] - stats[i]);
+  };
+  const double tail = (1 - options.level) / 2;
+  return {quantile(tail), quantile(1 - tail)};
+}
 
 std::string BudgetCondition(const std::string& group) {
   const std::string prefix = "budget=";
@@ -68,6 +136,7 @@ std::optional<ErrorBudget> ComputeErrorBudget(const std::vector<FrameRow>& rows)
     against_arm |= r.has_arm;
     c.t_mm.push_back(e.translation_norm_mm);
     c.r_deg.push_back(e.rotation_geodesic_deg);
+    c.frame.emplace_back(r.seed, r.marker);
   }
   if (by.empty()) return std::nullopt;
   ErrorBudget budget;
@@ -97,6 +166,11 @@ std::optional<ErrorBudget> ComputeErrorBudget(const std::vector<FrameRow>& rows)
       const ConditionErrors& without = conditions.count("without_" + s) ? conditions["without_" + s] : ideal;
       ErrorBudgetSource entry{s, SourceShare(ideal.t_mm, lab.t_mm, only.t_mm, without.t_mm),
                               SourceShare(ideal.r_deg, lab.r_deg, only.r_deg, without.r_deg)};
+      // Seeded per source and kind, so the same rows give the same intervals.
+      const auto pairs = Pairs(only, ideal);
+      const uint64_t seed = DeriveSeed(1, 2 * d.sources.size());
+      AloneInterval(only.t_mm, ideal.t_mm, pairs, seed, &entry.translation_mm);
+      AloneInterval(only.r_deg, ideal.r_deg, pairs, seed + 1, &entry.rotation_deg);
       if (std::isfinite(entry.translation_mm.share)) t_share += entry.translation_mm.share;
       if (std::isfinite(entry.rotation_deg.share)) r_share += entry.rotation_deg.share;
       d.sources.push_back(entry);

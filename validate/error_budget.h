@@ -12,6 +12,11 @@
 //   share    = (rms_e(only_s)^2 - rms_e(ideal)^2) / (rms_e(lab)^2 - rms_e(ideal)^2)
 //              s's part of the lab's excess variance (independent sources' variances add, so
 //              the shares sum to 1 but for interactions; `interaction` is 1 - their sum)
+// and for `alone` its 95 % percentile bootstrap interval over frames [alone_lo, alone_hi]
+// (BootstrapMeanDifference): paired when the two conditions hold the same frames (the same
+// frame seeds and markers, as an error budget's conditions do: validate/experiment.h), else
+// the two conditions resampled apart. An interval that holds 0 is "not resolved": these
+// frames cannot tell the source's added error from none.
 // summary.json's "error_budget" holds these under the same names (validate/summary.h writes
 // and reads it).
 #pragma once
@@ -42,7 +47,29 @@ struct ErrorBudgetCondition {
 struct ErrorBudgetShare {
   double only_mean = NAN, without_mean = NAN;
   double alone = NAN, marginal = NAN, share = NAN;  // see above; share NaN when the lab adds no variance
+  double alone_lo = NAN, alone_hi = NAN;  // 95 % bootstrap interval of `alone`; NaN with < 2 frames a side
+  int alone_pairs = 0;                    // frames paired for the interval; 0: unpaired
+
+  // The interval excludes 0.
+  bool Resolved() const { return alone_lo > 0 || alone_hi < 0; }
 };
+
+struct BootstrapOptions {
+  int resamples = 2000;  // bootstrap resamples, [100, 10^6]
+  double level = 0.95;   // two-sided coverage of the interval, (0, 1)
+  uint64_t seed = 1;     // the resampling's stream
+};
+
+struct DifferenceInterval {
+  double lo = NAN, hi = NAN;
+};
+
+// Percentile bootstrap interval of mean(a) - mean(b) (Efron & Tibshirani, "An Introduction to
+// the Bootstrap", 1993, ch. 13). paired: a[i] and b[i] are one frame under two conditions
+// (sizes equal) and the differences are resampled; else a and b are resampled apart. NaN
+// bounds when a side has fewer than 2 values.
+DifferenceInterval BootstrapMeanDifference(const std::vector<double>& a, const std::vector<double>& b, bool paired,
+                                          const BootstrapOptions& options = BootstrapOptions());
 
 struct ErrorBudgetSource {
   std::string source;

@@ -15,6 +15,7 @@
 #include "core/json_io.h"
 #include "core/marker_geometry.h"
 #include "core/rng.h"
+#include "validate/error_budget_report.h"
 #include "validate/experiment.h"
 #include "validate/frame_rows.h"
 #include "validate/summary.h"
@@ -1381,24 +1382,7 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
             false);
   }
   if (summary.error_budget) {
-    // One bar per detector and source: what the source alone adds to the mean error.
-    const ErrorBudget& budget = *summary.error_budget;
-    const std::vector<std::string>& sources = budget.sources;
-    std::vector<PlotSeries> series;
-    for (const auto& [name, d] : budget.detectors) {
-      PlotSeries s;
-      s.name = name;
-      for (const ErrorBudgetSource& entry : d.sources) s.y.push_back(entry.translation_mm.alone);
-      series.push_back(s);
-    }
-    PlotOptions o;
-    o.title = "Error budget: translation error each lab source adds alone";
-    o.x_label = "mean translation error, only this source on, minus the ideal lab's [mm]";
-    o.height_px = std::max(200, 60 + 40 * static_cast<int>(sources.size()));
-    add_svg("error_budget.svg", BarChartSvg(sources, series, o),
-            "What each lab error source adds alone to each detector's mean translation error (only that source "
-            "on, minus the ideal lab's).",
-            false);
+    for (const ErrorBudgetPlot& p : ErrorBudgetPlots(*summary.error_budget)) add_svg(p.file, p.svg, p.caption, false);
   }
   std::unique_ptr<SweepConditions> conditions;
   if (!experiment_file.empty() && !tables.empty()) {
@@ -1411,7 +1395,7 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
   }
   if (summary.error_budget) {
     const size_t at = md.find("## Per sweep point\n");
-    md.insert(at == std::string::npos ? md.size() : at, ErrorBudgetMarkdown(*summary.error_budget));
+    md.insert(at == std::string::npos ? md.size() : at, ErrorBudgetReportMarkdown(*summary.error_budget));
   }
   // Under "About this run": the overrides, the experiment's own description, the render
   // conditions.

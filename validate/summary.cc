@@ -312,7 +312,8 @@ SummaryBucket BucketFrom(const JsonNode& j) {
 nlohmann::json MeanRmsToJson(const ErrorBudgetMeanRms& m) { return {{"mean", m.mean}, {"rms", m.rms}}; }
 nlohmann::json ShareToJson(const ErrorBudgetShare& s) {
   return {{"only_mean", s.only_mean}, {"without_mean", s.without_mean}, {"alone", s.alone},
-          {"marginal", s.marginal}, {"share", s.share}};
+          {"marginal", s.marginal}, {"share", s.share}, {"alone_lo", s.alone_lo}, {"alone_hi", s.alone_hi},
+          {"alone_pairs", s.alone_pairs}};
 }
 nlohmann::json TotalToJson(const ErrorBudgetTotal& t) {
   return {{"ideal_mean", t.ideal_mean}, {"lab_mean", t.lab_mean}, {"excess", t.excess}, {"interaction", t.interaction}};
@@ -348,8 +349,14 @@ nlohmann::json ErrorBudgetToJson(const ErrorBudget& budget) {
 
 ErrorBudgetMeanRms MeanRmsFrom(const JsonNode& j) { return {j["mean"].NumberOrNull(), j["rms"].NumberOrNull()}; }
 ErrorBudgetShare ShareFrom(const JsonNode& j) {
-  return {j["only_mean"].NumberOrNull(), j["without_mean"].NumberOrNull(), j["alone"].NumberOrNull(),
-          j["marginal"].NumberOrNull(), j["share"].NumberOrNull()};
+  ErrorBudgetShare s{j["only_mean"].NumberOrNull(), j["without_mean"].NumberOrNull(), j["alone"].NumberOrNull(),
+                     j["marginal"].NumberOrNull(), j["share"].NumberOrNull()};
+  if (j.Has("alone_lo")) {  // summaries written before the intervals have none
+    s.alone_lo = j["alone_lo"].NumberOrNull();
+    s.alone_hi = j["alone_hi"].NumberOrNull();
+    s.alone_pairs = j["alone_pairs"].Int();
+  }
+  return s;
 }
 ErrorBudgetTotal TotalFrom(const JsonNode& j) {
   return {j["ideal_mean"].NumberOrNull(), j["lab_mean"].NumberOrNull(), j["excess"].NumberOrNull(),
@@ -497,7 +504,9 @@ bool Eq(const ErrorBudgetCondition& a, const ErrorBudgetCondition& b) {
   return EqTuple(f(a), f(b));
 }
 bool Eq(const ErrorBudgetShare& a, const ErrorBudgetShare& b) {
-  auto f = [](const ErrorBudgetShare& s) { return std::tie(s.only_mean, s.without_mean, s.alone, s.marginal, s.share); };
+  auto f = [](const ErrorBudgetShare& s) {
+    return std::tie(s.only_mean, s.without_mean, s.alone, s.marginal, s.share, s.alone_lo, s.alone_hi, s.alone_pairs);
+  };
   return EqTuple(f(a), f(b));
 }
 bool Eq(const ErrorBudgetSource& a, const ErrorBudgetSource& b) {
