@@ -70,11 +70,34 @@ Eigen::Vector3d UniformDirection(Rng* rng) {
   }
 }
 
+LabPoseScatter ParsePoseScatter(const ConfigNode& n) {
+  n.CheckKeys({"translation_sigma_mm", "rotation_sigma_deg"});
+  LabPoseScatter p;
+  p.translation_sigma_mm = n.Number("translation_sigma_mm", 0.0, 0, 100);
+  p.rotation_sigma_deg = n.Number("rotation_sigma_deg", 0.0, 0, 10);
+  return p;
+}
+
+// The sources drawn afresh per frame: repeatability, vibration, focus_drift, temporal_noise.
+void ParseFrameSources(const ConfigNode& node, LabOptions* lab) {
+  if (auto n = node.FindChild("repeatability")) lab->repeatability = ParsePoseScatter(*n);
+  if (auto n = node.FindChild("vibration")) lab->vibration = ParsePoseScatter(*n);
+  if (auto n = node.FindChild("focus_drift")) {
+    n->CheckKeys({"image_shift_sigma_um"});
+    lab->focus_drift = LabFocusDrift{n->Number("image_shift_sigma_um", std::nullopt, 0, 1000)};
+  }
+  if (auto n = node.FindChild("temporal_noise")) {
+    n->CheckKeys({"sigma_dn"});
+    lab->temporal_noise = LabTemporalNoise{n->Number("sigma_dn", std::nullopt, 0, 50)};
+  }
+}
+
 }  // namespace
 
 const std::vector<std::string>& LabSourceNames() {
   static const std::vector<std::string> names = {"calibration", "print_scale", "sheet", "illumination",
-                                                 "vignetting", "hand_eye", "jpeg"};
+                                                 "vignetting", "hand_eye", "jpeg", "repeatability",
+                                                 "vibration", "focus_drift", "temporal_noise"};
   return names;
 }
 
@@ -89,6 +112,10 @@ std::vector<std::string> LabOptions::On() const {
   if (vignetting) on.push_back("vignetting");
   if (hand_eye) on.push_back("hand_eye");
   if (jpeg) on.push_back("jpeg");
+  if (repeatability) on.push_back("repeatability");
+  if (vibration) on.push_back("vibration");
+  if (focus_drift) on.push_back("focus_drift");
+  if (temporal_noise) on.push_back("temporal_noise");
   return on;
 }
 
@@ -101,6 +128,10 @@ LabOptions LabOptions::Only(const std::vector<std::string>& keep) const {
   if (Contains(keep, "vignetting")) out.vignetting = vignetting;
   if (Contains(keep, "hand_eye")) out.hand_eye = hand_eye;
   if (Contains(keep, "jpeg")) out.jpeg = jpeg;
+  if (Contains(keep, "repeatability")) out.repeatability = repeatability;
+  if (Contains(keep, "vibration")) out.vibration = vibration;
+  if (Contains(keep, "focus_drift")) out.focus_drift = focus_drift;
+  if (Contains(keep, "temporal_noise")) out.temporal_noise = temporal_noise;
   return out;
 }
 
@@ -182,6 +213,7 @@ LabOptions ParseLabSection(const ConfigNode& given) {
     j.quality = n->Integer("quality", std::nullopt, 1, 100);
     lab.jpeg = j;
   }
+  ParseFrameSources(node, &lab);
   return lab;
 }
 
@@ -205,6 +237,13 @@ nlohmann::json LabToJson(const LabOptions& lab) {
     j["hand_eye"] = {{"translation_mm", h->translation_mm}, {"rotation_deg", h->rotation_deg}, {"seed", h->seed}};
   }
   if (lab.jpeg) j["jpeg"] = {{"quality", lab.jpeg->quality}};
+  auto scatter = [](const LabPoseScatter& p) {
+    return nlohmann::json{{"translation_sigma_mm", p.translation_sigma_mm}, {"rotation_sigma_deg", p.rotation_sigma_deg}};
+  };
+  if (lab.repeatability) j["repeatability"] = scatter(*lab.repeatability);
+  if (lab.vibration) j["vibration"] = scatter(*lab.vibration);
+  if (lab.focus_drift) j["focus_drift"] = {{"image_shift_sigma_um", lab.focus_drift->image_shift_sigma_um}};
+  if (lab.temporal_noise) j["temporal_noise"] = {{"sigma_dn", lab.temporal_noise->sigma_dn}};
   return j;
 }
 
@@ -265,6 +304,45 @@ Rigid3d HandEyeError(const LabHandEye& hand_eye) {
   const Eigen::Vector3d t = UniformDirection(&rng) * hand_eye.translation_mm * 1e-3;
   const Eigen::Vector3d axis = UniformDirection(&rng);
   return Rigid3d(Eigen::Quaterniond(Eigen::AngleAxisd(hand_eye.rotation_deg * kDegToRad, axis)), t);
+}
+
+Rigid3d DrawPoseScatter(const LabPoseScatter& scatter, uint64_t seed) {
+  Rng rng(seed);
+  Eigen::Vector3d t, r;
+  for (int i = 0; i < 3; ++i) t[i] = rng.Normal(0, scatter.translation_sigma_mm * 1e-3);
+  for (int i = 0; i < 3; ++i) r[i] = rng.Normal(0, scatter.rotation_sigma_deg * kDegToRad);
+  return Rigid3d::FromRvecTvec(r, t);
+}
+
+Rigid3d LabFrameMotion(const LabOptions& lab, uint64_t frame_seed, const Rigid3d& cam_from_board) {
+  Rigid3d motion;
+  if (lab.repeatability) {
+    const Rigid3d d = DrawPoseScatter(*lab.repeatability, DeriveSeed(frame_seed, 0x726570ull));  // "rep"
+    const Rigid3d moved(cam_from_board.rotation * d.rotation, cam_from_board.translation + d.translation);
+    motion = moved * cam_from_board.Inverse();
+  }
+  if (lab.vibration) {
+    motion = DrawPoseScatter(*lab.vibration, DeriveSeed(frame_seed, 0x766962ull)) * motion;  // "vib"
+  }
+  return motion;
+}
+
+double DriftedFocusDistance(const LabFocusDrift& drift, double focal_length_mm, double focus_distance_m,
+                            uint64_t frame_seed) {
+  Rng rng(DeriveSeed(frame_seed, 0x666f63ull));  // "foc"
+  const double f = focal_length_mm * 1e-3, s = focus_distance_m;
+  const double v = f * s / (s - f) + rng.Normal(0, drift.image_shift_sigma_um * 1e-6);
+  return v > f ? f * v / (v - f) : s;
+}
+
+ImageU8 AddTemporalNoise(const ImageU8& image, const LabTemporalNoise& noise, uint64_t frame_seed) {
+  Rng rng(DeriveSeed(frame_seed, 0x746e6full));  // "tno"
+  ImageU8 out = image;
+  for (size_t i = 0; i < out.size(); ++i) {
+    const double v = std::round(out.data()[i] + rng.Normal(0, noise.sigma_dn));
+    out.data()[i] = static_cast<uint8_t>(std::clamp(v, 0.0, 255.0));
+  }
+  return out;
 }
 
 }  // namespace ringsim

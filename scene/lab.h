@@ -27,6 +27,22 @@
 //         # arm_cam_from_marker) is E * commanded, E = cam_est_from_cam
 //     jpeg: {quality: 90}                 # the image is JPEG-compressed at this IJG quality
 //                                         # [1, 100] before detection
+//     repeatability: {translation_sigma_mm: 0.03, rotation_sigma_deg: 0.003}
+//         # the arm puts the board off its commanded pose by a fresh draw per frame: each
+//         # camera-frame translation component and each component of the rotation vector
+//         # (about the board's origin) normal with these sigmas; the arm reports the commanded pose
+//     vibration: {translation_sigma_mm: 0.016, rotation_sigma_deg: 0.003}
+//         # the camera mount shakes: the camera stands off its nominal pose by a fresh rigid
+//         # draw per frame (camera-frame components, rotation about the optical centre, normal
+//         # with these sigmas); the whole scene moves in the camera frame, nothing reports it
+//     focus_drift: {image_shift_sigma_um: 3}
+//         # the lens's image distance is off its focused value by a fresh normal draw per
+//         # frame (thermal drift of the barrel); the focus distance follows by the thin-lens
+//         # law. Needs the scene's optics (no optics: no depth of field to drift)
+//     temporal_noise: {sigma_dn: 2.5}
+//         # zero-mean normal noise of this sigma (8-bit DN), fresh per pixel and frame, on the
+//         # 8-bit image the detector sees (after the sensor model, before JPEG), rounded and
+//         # clipped to [0, 255]
 #pragma once
 
 #include <Eigen/Core>
@@ -87,6 +103,21 @@ struct LabJpeg {
   int quality = 90;  // IJG quality, [1, 100]
 };
 
+// A per-frame rigid scatter: each translation component and each rotation-vector component
+// normal with these sigmas (repeatability of the arm, vibration of the camera mount).
+struct LabPoseScatter {
+  double translation_sigma_mm = 0;  // per camera-frame axis, mm, [0, 100]
+  double rotation_sigma_deg = 0;    // per rotation-vector component, deg, [0, 10]
+};
+
+struct LabFocusDrift {
+  double image_shift_sigma_um = 0;  // sigma of the image distance's offset, um, [0, 1000]
+};
+
+struct LabTemporalNoise {
+  double sigma_dn = 0;  // per pixel, 8-bit DN, [0, 50]
+};
+
 // Every source, nullopt: off.
 struct LabOptions {
   std::optional<LabCalibration> calibration;
@@ -96,6 +127,10 @@ struct LabOptions {
   std::optional<LabVignetting> vignetting;
   std::optional<LabHandEye> hand_eye;
   std::optional<LabJpeg> jpeg;
+  std::optional<LabPoseScatter> repeatability;
+  std::optional<LabPoseScatter> vibration;
+  std::optional<LabFocusDrift> focus_drift;
+  std::optional<LabTemporalNoise> temporal_noise;
 
   bool Any() const;
   // The sources that are on, by their key, in the order of LabSourceNames().
@@ -104,7 +139,8 @@ struct LabOptions {
   LabOptions Only(const std::vector<std::string>& keep) const;
 };
 
-// calibration, print_scale, sheet, illumination, vignetting, hand_eye, jpeg.
+// calibration, print_scale, sheet, illumination, vignetting, hand_eye, jpeg, repeatability,
+// vibration, focus_drift, temporal_noise.
 const std::vector<std::string>& LabSourceNames();
 
 // `node` is the lab map, or a string naming a file (relative to node's file) whose top-level
@@ -139,5 +175,23 @@ void ApplyLabLight(const std::optional<LabIllumination>& illumination,
 // E = cam_est_from_cam of a hand-eye error: |t| = translation_mm, angle = rotation_deg exactly,
 // directions uniform on the sphere from `seed`.
 Rigid3d HandEyeError(const LabHandEye& hand_eye);
+
+// A rigid draw of `scatter` from `seed`: translation components (m) and rotation-vector
+// components normal with its sigmas.
+Rigid3d DrawPoseScatter(const LabPoseScatter& scatter, uint64_t seed);
+
+// The per-frame pose sources (repeatability, vibration) as one camera-frame motion M: each
+// marker's actual pose is M * its nominal cam_from_marker. Repeatability turns and shifts the
+// board about its origin (cam_from_board' = (R q, t + dt)); vibration moves the camera
+// (M = V * ...). Identity when neither is on. Each draw has its own stream of `frame_seed`.
+Rigid3d LabFrameMotion(const LabOptions& lab, uint64_t frame_seed, const Rigid3d& cam_from_board);
+
+// The focus distance (m) after the drift drawn from `frame_seed`: image distance
+// v = f s / (s - f) moves by the draw, s' = f v' / (v' - f). `s` when the draw leaves v' <= f.
+double DriftedFocusDistance(const LabFocusDrift& drift, double focal_length_mm, double focus_distance_m,
+                            uint64_t frame_seed);
+
+// `image` with the temporal noise of `noise` drawn from `frame_seed` added, rounded, clipped.
+ImageU8 AddTemporalNoise(const ImageU8& image, const LabTemporalNoise& noise, uint64_t frame_seed);
 
 }  // namespace ringsim

@@ -235,7 +235,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   root.CheckKeys({"name", "description", "paper", "scene", "markers", "layout", "detectors",
                   "sweep", "frames_per_point", "seed", "save_images", "save_exr", "randomize", "groups",
                   "flip_threshold_deg", "arm_repeatability", "trajectory", "arm", "lab",
-                  "error_budget"});
+                  "error_budget", "error_budget_marginals"});
   Experiment e;
   e.file = path;
   e.name = root.String("name");
@@ -558,7 +558,8 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   e.error_budget = root.Boolean("error_budget", false);
   if (e.error_budget) {
     if (e.lab.On().empty()) throw root.MakeError("error_budget", "needs a `lab:` with at least one source");
-    e.conditions = ErrorBudgetConditions(e.lab);
+    e.error_budget_marginals = root.Boolean("error_budget_marginals", true);
+    e.conditions = ErrorBudgetConditions(e.lab, e.error_budget_marginals);
     double frames = static_cast<double>(e.NumFrames());
     if (frames > 1e7) throw root.MakeError("error_budget", "more than 10^7 frames");
   } else {
@@ -578,10 +579,10 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   return e;
 }
 
-std::vector<LabCondition> ErrorBudgetConditions(const LabOptions& lab) {
+std::vector<LabCondition> ErrorBudgetConditions(const LabOptions& lab, bool marginals) {
   const std::vector<std::string> on = lab.On();
   std::vector<LabCondition> conditions = {{"ideal", LabOptions()}, {"lab", lab}};
-  for (const std::string& source : on) {
+  for (const std::string& source : marginals ? on : std::vector<std::string>()) {
     std::vector<std::string> rest;
     for (const std::string& other : on) {
       if (other != source) rest.push_back(other);
@@ -617,7 +618,10 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   RINGSIM_CHECK_LT(frame, e.NumFrames());
   FramePlan p;
   p.frame = frame;
-  p.seed = DeriveSeed(e.seed, static_cast<uint64_t>(frame));
+  // An error budget's conditions share seeds (frame k of each condition draws alike), so its
+  // conditions' frames pair and a source's added error is not buried in draw-to-draw scatter.
+  const int64_t seed_frame = e.error_budget ? frame % (e.NumFrames() / e.NumConditions()) : frame;
+  p.seed = DeriveSeed(e.seed, static_cast<uint64_t>(seed_frame));
   const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
   p.point = static_cast<int>(frame / per_point);
   const int64_t rest = frame % per_point;
@@ -730,6 +734,14 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
   scene.camera = FrameCamera(e, plan);
   if (!std::isnan(plan.values.exposure_us)) scene.physics.exposure_us = plan.values.exposure_us;
   const Rigid3d cam_from_board = TargetCamFromBoard(e, plan);
+  // The lab's per-frame sources (scene/lab.h): the arm's and the mount's scatter move what is
+  // drawn, not what is reported; focus drift moves the lens's focus.
+  const Rigid3d lab_motion = LabFrameMotion(lab, plan.seed, cam_from_board);
+  if (lab.focus_drift && scene.physics.optics) {
+    OpticsSettings& optics = *scene.physics.optics;
+    optics.focus_distance_m =
+        DriftedFocusDistance(*lab.focus_drift, optics.focal_length_mm, optics.focus_distance_m, plan.seed);
+  }
   scene.markers.clear();
   scene.arm.reset();
   if (commanded) commanded->clear();
@@ -790,6 +802,7 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
     }
     // The lab (scene/lab.h): the printed marker as seen from where the camera is, and what
     // an arm with a hand-eye error reports.
+    instance.cam_from_marker = lab_motion * instance.cam_from_marker;
     instance.model = MakePrintedMarker(instance.model, lab.print_scale, lab.sheet,
                                        instance.cam_from_marker.Inverse().translation);
     if (lab.hand_eye) reported = hand_eye_error * reported;

@@ -65,7 +65,12 @@
 //                                       # without_<source> and only_<source> for each source on;
 //                                       # the condition is the slowest part of the sweep point
 //                                       # and each row's group starts "budget=<condition>/";
-//                                       # summary.json gets error_budget (validate/summary.h)
+//                                       # summary.json gets error_budget (validate/summary.h);
+//                                       # the conditions share frame seeds (frame k of every
+//                                       # condition draws the same noise and arm scatter), so
+//                                       # their frames pair
+//   error_budget_marginals: false       # optional, default true: false leaves out the
+//                                       # without_<source> conditions (half the frames)
 //
 // Frame numbering: frame = ((point * markers + marker) * frames_per_point + repeat) for the
 // separate layout; markers = 1 for together. Everything is checked when the file is loaded,
@@ -132,7 +137,7 @@ struct LabCondition {
 
 // The error budget's conditions for the sources on in `lab`, in their order: ideal, lab, then
 // without_<s> for each source s, then only_<s> for each.
-std::vector<LabCondition> ErrorBudgetConditions(const LabOptions& lab);
+std::vector<LabCondition> ErrorBudgetConditions(const LabOptions& lab, bool marginals = true);
 
 struct Experiment {
   std::string file;
@@ -161,6 +166,7 @@ struct Experiment {
   std::optional<Mount> arm_mount;        // `arm: mount:`; nullopt: the pose's own mount
   LabOptions lab;                        // `lab:`; every source off without it
   bool error_budget = false;             // `error_budget:`
+  bool error_budget_marginals = true;    // `error_budget_marginals:` (without_<source> conditions)
   // The conditions the sweep points run under (slowest): one {"", lab} without an error
   // budget; empty means the same (an Experiment built in code).
   std::vector<LabCondition> conditions;

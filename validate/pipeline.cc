@@ -220,6 +220,12 @@ RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
       job.auxiliary = e.save_exr;  // only the EXR holds them
       // In memory: files are written only when the experiment keeps its images.
       FrameInMemory rendered = RenderFrameToMemory(scene, static_cast<int>(frame), plan.seed, job);
+      if (lab.temporal_noise) {
+        // The lab camera's temporal noise beyond the sensor model (scene/lab.h), in the 8-bit
+        // image the detector sees.
+        rendered.camera.grey8 = AddTemporalNoise(GreyU8(rendered), *lab.temporal_noise, plan.seed);
+        rendered.camera.grey16 = ImageU16();
+      }
       if (lab.jpeg) {
         // The lab's camera hands over JPEG (scene/lab.h): an 8-bit image through libjpeg.
         rendered.camera.grey8 = JpegRoundTrip(GreyU8(rendered), lab.jpeg->quality);

@@ -23,3 +23,14 @@ lab:
   hand_eye: {translation_mm: 0.5, rotation_deg: 0.05, seed: 1}
   # JPEG at libjpeg's default quality (cjpeg -quality, default 75).
   jpeg: {quality: 75}
+  # Added after the lab runs of 2026-12-19/20 (docs/lab.md gives each magnitude's source).
+  # The camera mount's vibration: 800 um/s rms floor velocity (the ISO workshop curve of the
+  # generic vibration criteria) at 10 Hz is 13 um rms; on a 0.3 m post it rocks 0.0024 deg.
+  vibration: {translation_sigma_mm: 0.013, rotation_sigma_deg: 0.0024}
+  # Focus drift: an aluminium barrel (23 um/m/K) of the 25 mm lens warming by 5 K moves the
+  # image distance by 2.9 um.
+  focus_drift: {image_shift_sigma_um: 3}
+  # Temporal noise beyond the sensor model: 2.5 DN, the read noise `ringsim camera fit`
+  # measured on OpenCV's left*.jpg (configs/camera_models/opencv_left.yaml); no noise figure of
+  # the paper's TS4MCL-180M was found.
+  temporal_noise: {sigma_dn: 2.5}
