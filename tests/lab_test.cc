@@ -6,6 +6,7 @@
 // reported pose by exactly its size, JPEG at the configured quality. Seeded, no timings.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -101,24 +102,34 @@ TEST(Lab, MalformedSourcesNameFileAndKey) {
 TEST(Lab, ThePaperPresetTurnsEverySourceOn) {
   const LabOptions lab = ParseLabSection(ConfigNode::FromString(
       "lab: " + testing::SourcePath("configs/lab/paper_lab.yaml"), "<test>").Child("lab"));
-  EXPECT_EQ(lab.On(), LabSourceNames());
+  // Every source but the arm's repeatability, which the experiments carry themselves
+  // (arm_repeatability); the error budget's lab has that one too.
+  std::vector<std::string> all_but_repeatability = LabSourceNames();
+  all_but_repeatability.erase(
+      std::find(all_but_repeatability.begin(), all_but_repeatability.end(), "repeatability"));
+  EXPECT_EQ(lab.On(), all_but_repeatability);
   const Experiment e = LoadExperiment(testing::SourcePath("configs/experiments/error_budget.yaml"));
+  EXPECT_FALSE(e.arm_translation_sigma_mm.has_value());
   const size_t sources = LabSourceNames().size();
-  ASSERT_EQ(e.conditions.size(), 2 + 2 * sources);
+  // Without the marginals: ideal, lab and only_<s> for each source.
+  EXPECT_FALSE(e.error_budget_marginals);
+  ASSERT_EQ(e.conditions.size(), 2 + sources);
   EXPECT_EQ(e.conditions[0].name, "ideal");
   EXPECT_FALSE(e.conditions[0].lab.Any());
-  EXPECT_EQ(e.conditions[1].lab.On().size(), sources);
+  EXPECT_EQ(e.conditions[1].lab.On(), LabSourceNames());
   for (size_t s = 0; s < sources; ++s) {
-    EXPECT_EQ(e.conditions[2 + s].name, "without_" + LabSourceNames()[s]);
-    EXPECT_EQ(e.conditions[2 + s].lab.On().size(), sources - 1);
-    EXPECT_EQ(e.conditions[2 + sources + s].lab.On(), std::vector<std::string>{LabSourceNames()[s]});
+    EXPECT_EQ(e.conditions[2 + s].name, "only_" + LabSourceNames()[s]);
+    EXPECT_EQ(e.conditions[2 + s].lab.On(), std::vector<std::string>{LabSourceNames()[s]});
   }
+  // With them, without_<s> for each source too.
+  ASSERT_EQ(ErrorBudgetConditions(e.lab).size(), 2 + 2 * sources);
+  EXPECT_EQ(ErrorBudgetConditions(e.lab)[2].name, "without_" + LabSourceNames()[0]);
   // `ringsim sweep --lab`: the preset replaces an experiment's lab, and changes its fingerprint.
   const std::string sizes = testing::SourcePath("configs/experiments/sec5_7_2_sizes.yaml");
   const Experiment ideal = LoadExperiment(sizes);
   const Experiment lab_run = LoadExperiment(sizes, testing::SourcePath("configs/lab/paper_lab.yaml"));
   EXPECT_FALSE(ideal.lab.Any());
-  EXPECT_EQ(lab_run.lab.On(), LabSourceNames());
+  EXPECT_EQ(lab_run.lab.On(), all_but_repeatability);
   EXPECT_EQ(lab_run.NumFrames(), ideal.NumFrames());
   EXPECT_NE(lab_run.fingerprint, ideal.fingerprint);
   // The condition is the slowest part of the point and heads the group.
@@ -126,6 +137,10 @@ TEST(Lab, ThePaperPresetTurnsEverySourceOn) {
   const FramePlan plan = PlanFrame(e, 3 * per_condition + 1);
   EXPECT_EQ(plan.condition, 3);
   EXPECT_EQ(BudgetCondition(plan.group), e.conditions[3].name);
+  // Frame k of every condition has the same seed, so the conditions' frames pair.
+  EXPECT_EQ(plan.seed, PlanFrame(e, 1).seed);
+  EXPECT_EQ(plan.seed, PlanFrame(e, 5 * per_condition + 1).seed);
+  EXPECT_NE(plan.seed, PlanFrame(e, 3 * per_condition + 2).seed);
 }
 
 TEST(Lab, PrintScaleErrorScalesTheRecoveredTranslation) {
@@ -320,9 +335,12 @@ TEST(ErrorBudget, TheReportHasATableAndAPlot) {
   const std::string md = ReadFileBytes(dir + "/report.md");
   EXPECT_NE(md.find("## Error budget"), std::string::npos);
   EXPECT_NE(md.find("| jpeg |"), std::string::npos);
-  EXPECT_NE(md.find("plots/error_budget.svg"), std::string::npos);
-  const std::string svg = ReadFileBytes(dir + "/plots/error_budget.svg");
-  EXPECT_NE(svg.find("data-name=\"ring\""), std::string::npos);
+  EXPECT_NE(md.find("plots/error_budget_ring.svg"), std::string::npos);
+  // Two frames a side give an interval; the words say whether it holds 0.
+  EXPECT_NE(md.find("resolved |"), std::string::npos);
+  const std::string svg = ReadFileBytes(dir + "/plots/error_budget_ring.svg");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("jpeg"), std::string::npos);
   EXPECT_NE(svg.find("<rect"), std::string::npos);
 }
 
