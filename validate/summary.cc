@@ -311,9 +311,15 @@ SummaryBucket BucketFrom(const JsonNode& j) {
 
 nlohmann::json MeanRmsToJson(const ErrorBudgetMeanRms& m) { return {{"mean", m.mean}, {"rms", m.rms}}; }
 nlohmann::json ShareToJson(const ErrorBudgetShare& s) {
-  return {{"only_mean", s.only_mean}, {"without_mean", s.without_mean}, {"alone", s.alone},
-          {"marginal", s.marginal}, {"share", s.share}, {"alone_lo", s.alone_lo}, {"alone_hi", s.alone_hi},
-          {"alone_pairs", s.alone_pairs}};
+  nlohmann::json j = {{"only_mean", s.only_mean}, {"without_mean", s.without_mean}, {"alone", s.alone},
+                      {"marginal", s.marginal}, {"share", s.share}};
+  // The interval only when there is one: summaries written before it keep their bytes.
+  if (std::isfinite(s.alone_lo) || std::isfinite(s.alone_hi)) {
+    j["alone_lo"] = s.alone_lo;
+    j["alone_hi"] = s.alone_hi;
+    j["alone_pairs"] = s.alone_pairs;
+  }
+  return j;
 }
 nlohmann::json TotalToJson(const ErrorBudgetTotal& t) {
   return {{"ideal_mean", t.ideal_mean}, {"lab_mean", t.lab_mean}, {"excess", t.excess}, {"interaction", t.interaction}};
