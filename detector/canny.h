@@ -5,10 +5,9 @@
 // (tests/canny_test.cc compares them on random images and photographs).
 //
 // Written by hand for one reason: cv::Canny allocates its (w + 2) x (h + 2) state map and its
-// stack on every call, and the ring detector runs it once per frame. Those fresh pages were a
-// fifth of a second call's time on 0.3 MP photographs (79 page faults of ~12 us each on these
-// machines, for a 4.5 ms call); here the map, magnitude rows and stack live in CannyScratch,
-// which the ring detector keeps between calls. The algorithm is OpenCV's: non-maximum
+// stack on every call, and the ring detector runs it once per frame, so those fresh pages are
+// faulted in every time (docs/decisions.md, "Ring detector front half"); here the map,
+// magnitude rows and stack live in CannyScratch, which the ring detector keeps between calls. The algorithm is OpenCV's: non-maximum
 // suppression along the gradient direction quantised by tan 22.5 deg in 15-bit fixed point,
 // then hysteresis from the pixels above `high` through 8-connected pixels above `low`.
 

@@ -18,6 +18,13 @@
 //    (G < 0): the two boundaries of the black annulus;
 //  - G = sum((X - Xbar) g_x + (Y - Ybar) g_y) with g pointing from the 0-pixel to the
 //    255-pixel; the paper clamps negative g_x, g_y to 0 (kept as an option: with the clamp only
+//
+// Step 1, PreprocessForRings (ring_preprocess.h): NonFlatTileBox, NonFlatWindow,
+// BlurAndCannyOnCandidateBox or BlurAndCannyOnWindow, ClearTexturedTiles, CloseCurveGaps,
+// FloodBackground (FloodFromBorder, ring_runs.h). Step 2, SegmentEdges (ring_segment.h):
+// labels (ComponentIds), pairs (CollectPairs), gather (GatherSegments), screen
+// (ScreenSegments). The labels come first because a pair's segment is the pair of its two
+// pixels' component labels.
 #pragma once
 
 #include "detector/ring_preprocess.h"  // step 1

@@ -245,11 +245,55 @@ bool RingPairOptions::Check() const {
   return check.ok();
 }
 
-std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
-                                     const RingPairOptions& options, RingPairStats* stats) {
-  RINGSIM_CHECK(options.Check());
-  const auto start = std::chrono::steady_clock::now();
-  // Sweep over edges sorted by centre x: rule (7) bounds |x_m - x_n| (below).
+namespace {
+
+// A pair of fitted edges that passes the pairing rules, and its score: the centre distance
+// relative to the outer u (smaller is better).
+struct EdgePair {
+  int outer, inner;
+  double score;
+};
+
+// Rules (7), (4), (5)-(6) and the section 5.1 delta-phi rule on an outer / inner pair, in that
+// order; the first that fails is counted.
+bool PassesPairRules(const FittedEdge& o, const FittedEdge& i, const RingPairOptions& options,
+                     RingPairStats* stats) {
+  const double max_axis = o.ellipse.u_px;
+  const Eigen::Vector2d d = o.ellipse.centre_px - i.ellipse.centre_px;
+  if (std::abs(d.x()) >= options.k * max_axis || std::abs(d.y()) >= options.k * max_axis) {
+    if (stats) ++stats->rejected_centre;
+    return false;
+  }
+  const double h = o.ellipse.u_px / i.ellipse.u_px;
+  if (h < options.h_min || h > options.h_max) {
+    if (stats) ++stats->rejected_ratio;
+    return false;
+  }
+  // Rules (5), (6): opposite signs, and the larger ellipse has the larger G.
+  if (!(o.g * i.g < 0) || !((o.ellipse.u_px - i.ellipse.u_px) * (o.g - i.g) > 0) ||
+      !((o.ellipse.v_px - i.ellipse.v_px) * (o.g - i.g) > 0)) {
+    if (stats) ++stats->rejected_polarity;
+    return false;
+  }
+  if (o.ellipse.u_px / o.ellipse.v_px > options.uv_ratio_for_phi) {
+    double dphi = std::abs(o.ellipse.phi_rad - i.ellipse.phi_rad);
+    dphi = std::min(dphi, M_PI - dphi);
+    const double allowance_rad =
+        options.delta_phi_allowance_px > 0
+            ? std::atan(options.delta_phi_allowance_px / std::max(i.ellipse.u_px - i.ellipse.v_px, 1e-9))
+            : 0.0;
+    if (dphi >= options.max_delta_phi_deg * M_PI / 180.0 + allowance_rad) {
+      if (stats) ++stats->rejected_phi;
+      return false;
+    }
+  }
+  return true;
+}
+
+// Every pair that passes the rules, from a sweep over the edges sorted by centre x: rule (7)
+// bounds |x_m - x_n|.
+std::vector<EdgePair> CandidatePairs(const std::vector<FittedEdge>& edges, const RingPairOptions& options,
+                                     RingPairStats* stats) {
   std::vector<int> order(edges.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
@@ -257,11 +301,7 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
   });
   double max_u = 0;
   for (const auto& e : edges) max_u = std::max(max_u, e.ellipse.u_px);
-  struct Pair {
-    int outer, inner;
-    double score;
-  };
-  std::vector<Pair> pairs;
+  std::vector<EdgePair> pairs;
   for (size_t a = 0; a < order.size(); ++a) {
     const FittedEdge& m = edges[order[a]];
     for (size_t b = a + 1; b < order.size(); ++b) {
@@ -274,45 +314,21 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
       const bool m_outer = m.ellipse.u_px >= n.ellipse.u_px;
       const FittedEdge& o = m_outer ? m : n;
       const FittedEdge& i = m_outer ? n : m;
-      const double max_axis = o.ellipse.u_px;
+      if (!PassesPairRules(o, i, options, stats)) continue;
       const Eigen::Vector2d d = o.ellipse.centre_px - i.ellipse.centre_px;
-      if (std::abs(d.x()) >= options.k * max_axis || std::abs(d.y()) >= options.k * max_axis) {
-        if (stats) ++stats->rejected_centre;
-        continue;
-      }
-      const double h = o.ellipse.u_px / i.ellipse.u_px;
-      if (h < options.h_min || h > options.h_max) {
-        if (stats) ++stats->rejected_ratio;
-        continue;
-      }
-      // Rules (5), (6): opposite signs, and the larger ellipse has the larger G.
-      if (!(o.g * i.g < 0) || !((o.ellipse.u_px - i.ellipse.u_px) * (o.g - i.g) > 0) ||
-          !((o.ellipse.v_px - i.ellipse.v_px) * (o.g - i.g) > 0)) {
-        if (stats) ++stats->rejected_polarity;
-        continue;
-      }
-      if (o.ellipse.u_px / o.ellipse.v_px > options.uv_ratio_for_phi) {
-        double dphi = std::abs(o.ellipse.phi_rad - i.ellipse.phi_rad);
-        dphi = std::min(dphi, M_PI - dphi);
-        const double allowance_rad =
-            options.delta_phi_allowance_px > 0
-                ? std::atan(options.delta_phi_allowance_px /
-                            std::max(i.ellipse.u_px - i.ellipse.v_px, 1e-9))
-                : 0.0;
-        if (dphi >= options.max_delta_phi_deg * M_PI / 180.0 + allowance_rad) {
-          if (stats) ++stats->rejected_phi;
-          continue;
-        }
-      }
-      pairs.push_back({m_outer ? order[a] : order[b], m_outer ? order[b] : order[a],
-                       d.norm() / max_axis});
+      pairs.push_back({m_outer ? order[a] : order[b], m_outer ? order[b] : order[a], d.norm() / o.ellipse.u_px});
     }
   }
+  return pairs;
+}
+
+// The rings of the pairs, best score first, each fitted edge in one ring at most.
+std::vector<RingCandidate> MatchPairs(const std::vector<FittedEdge>& edges, std::vector<EdgePair> pairs) {
   std::sort(pairs.begin(), pairs.end(),
-            [](const Pair& a, const Pair& b) { return a.score < b.score; });
+            [](const EdgePair& a, const EdgePair& b) { return a.score < b.score; });
   std::vector<char> used(edges.size(), 0);
   std::vector<RingCandidate> rings;
-  for (const Pair& p : pairs) {
+  for (const EdgePair& p : pairs) {
     if (used[p.outer] || used[p.inner]) continue;
     used[p.outer] = used[p.inner] = 1;
     RingCandidate ring;
@@ -321,6 +337,16 @@ std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
     ring.centre_px = 0.5 * (edges[p.outer].ellipse.centre_px + edges[p.inner].ellipse.centre_px);
     rings.push_back(ring);
   }
+  return rings;
+}
+
+}  // namespace
+
+std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
+                                     const RingPairOptions& options, RingPairStats* stats) {
+  RINGSIM_CHECK(options.Check());
+  const auto start = std::chrono::steady_clock::now();
+  std::vector<RingCandidate> rings = MatchPairs(edges, CandidatePairs(edges, options, stats));
   if (stats) {
     stats->rings = static_cast<int>(rings.size());
     stats->pair_ms = MsSince(start);
@@ -554,130 +580,166 @@ inline Profile BoxGaussProfile(double d, double a, double b, double w) {
   return {w * w * f * inv_ab, w * g * inv_ab, w * h * inv_ab};
 }
 
-}  // namespace
+constexpr int kFitParams = 8;  // cx, cy, s11, s12, s22, m, delta, log width
+using FitVec = Eigen::Matrix<double, kFitParams, 1>;
+using FitMat = Eigen::Matrix<double, kFitParams, kFitParams>;
 
-std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& samples,
-                                                 const Ellipse& initial, int iterations,
-                                                 const Eigen::Matrix2d& pixel_from_fit) {
+// The model of FitEllipseToImage: the samples, the start's centre c0 (the parameters' centre
+// is relative to it) and the frame's normal map.
+struct ImageFitModel {
+  const std::vector<EdgeSample>& samples;
+  Eigen::Vector2d c0;
   // A line n.x = c of the fit's frame is (J^-T n).x' = c in pixels x' = J x: distances scale
   // by 1 / |J^-T n| and the normal turns to J^-T n.
-  const Eigen::Matrix2d normal_to_pixel = pixel_from_fit.inverse().transpose();
-  const bool identity = pixel_from_fit.isIdentity(0);
-  constexpr int kP = 8;  // cx, cy, s11, s12, s22, m, delta, log width
-  if (samples.size() < 3 * kP) return std::nullopt;
-  using Vec = Eigen::Matrix<double, kP, 1>;
-  using Mat = Eigen::Matrix<double, kP, kP>;
+  Eigen::Matrix2d normal_to_pixel;
+  bool identity;  // pixel_from_fit is the identity
+};
+
+// The start: the initial ellipse's geometry, a profile width of 0.3 px and the levels for it
+// by linear least squares of the values on the profile; nullopt when those are degenerate.
+std::optional<FitVec> InitialParameters(const std::vector<EdgeSample>& samples, const Ellipse& initial) {
   const Eigen::Vector2d c0 = initial.centre_px;
   const Eigen::Matrix2d s0 = EllipseRoot(initial);
-  Vec x;
+  FitVec x;
   x << 0, 0, s0(0, 0), s0(0, 1), s0(1, 1), 0, 0, std::log(0.3);
-  // Levels for the initial geometry: linear least squares of the value on the profile.
-  {
-    Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
-    Eigen::Vector2d atb = Eigen::Vector2d::Zero();
-    for (const auto& smp : samples) {
-      const double e = std::clamp(0.5 + RootDistance(s0, smp.p - c0), 0.0, 1.0) - 0.5;
-      ata += Eigen::Vector2d(1, e) * Eigen::RowVector2d(1, e);
-      atb += Eigen::Vector2d(1, e) * smp.value;
-    }
-    if (!(std::abs(ata.determinant()) > 1e-9)) return std::nullopt;
-    const Eigen::Vector2d l = ata.inverse() * atb;
-    x(5) = l(0);
-    x(6) = l(1);
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  for (const auto& smp : samples) {
+    const double e = std::clamp(0.5 + RootDistance(s0, smp.p - c0), 0.0, 1.0) - 0.5;
+    ata += Eigen::Vector2d(1, e) * Eigen::RowVector2d(1, e);
+    atb += Eigen::Vector2d(1, e) * smp.value;
   }
-  // Cost, normal equations (upper triangle) and J^T r at parameters x (geometry relative to c0).
-  const Eigen::Matrix2d e1 = (Eigen::Matrix2d() << 1, 0, 0, 0).finished();
-  const Eigen::Matrix2d e2 = (Eigen::Matrix2d() << 0, 1, 1, 0).finished();
-  const Eigen::Matrix2d e3 = (Eigen::Matrix2d() << 0, 0, 0, 1).finished();
-  const Eigen::Matrix2d* es[3] = {&e1, &e2, &e3};
-  auto accumulate = [&](const Vec& x, Mat* jtj, Vec* jtr) {
-    Eigen::Matrix2d s;
-    s << x(2), x(3), x(3), x(4);
-    const Eigen::Vector2d c(x(0), x(1));
-    const double m = x(5), delta = x(6), w = std::exp(x(7));
-    double cost = 0, flat_n = 0, flat_half = 0, flat_r = 0, flat_half_r = 0;
-    jtj->setZero();
-    jtr->setZero();
-    for (const auto& smp : samples) {
-      const Eigen::Vector2d y = smp.p - c0 - c;
-      const Eigen::Vector2d u = s * y;
-      const double rho = u.norm();
-      const Eigen::Vector2d v = s * u;
-      const double h = v.norm();
-      if (!(rho > 0) || !(h > 0)) continue;
-      double d = (rho - 1.0) * rho / h;
-      double nx = std::abs(v.x()) / h, ny = std::abs(v.y()) / h;
-      double dd_scale = 1;  // d(pixel distance) / d(fit-frame distance)
-      if (!identity) {
-        const Eigen::Vector2d np = normal_to_pixel * v;
-        const double len = np.norm();
-        dd_scale = h / len;
-        d *= dd_scale;
-        nx = std::abs(np.x()) / len;
-        ny = std::abs(np.y()) / len;
-      }
-      // Flat part of the profile (most of the band for sharp edges; beyond 6 w of the
-      // trapezoid's support it is flat to 1e-9): only the levels.
-      if (std::abs(d) > 0.5 * (nx + ny) + 6 * w) {
-        const double half = d > 0 ? 0.5 : -0.5;
-        const double r = smp.value - (m + delta * half);
-        cost += r * r;
-        flat_n += 1;
-        flat_half += half;
-        flat_r += r;
-        flat_half_r += half * r;
-        continue;
-      }
-      const Profile pr = BoxGaussProfile(d, std::max(nx, ny), std::min(nx, ny), w);
-      const double r = smp.value - (m + delta * (pr.f - 0.5));
+  if (!(std::abs(ata.determinant()) > 1e-9)) return std::nullopt;
+  const Eigen::Vector2d l = ata.inverse() * atb;
+  x(5) = l(0);
+  x(6) = l(1);
+  return x;
+}
+
+// One sample's distance from the ellipse |S y| = 1 (y = p - c0 - c) and what its derivatives
+// need: u = S y, rho = |u|, v = S u, h = |v|; d and the normal (nx, ny) in image pixels, and
+// dd_scale = d(pixel distance) / d(fit-frame distance).
+struct SampleGeometry {
+  Eigen::Vector2d y, u, v;
+  double rho, h, d, nx, ny, dd_scale;
+};
+
+bool GeometryOf(const ImageFitModel& model, const EdgeSample& smp, const Eigen::Matrix2d& s,
+                const Eigen::Vector2d& c, SampleGeometry* g) {
+  g->y = smp.p - model.c0 - c;
+  g->u = s * g->y;
+  g->rho = g->u.norm();
+  g->v = s * g->u;
+  g->h = g->v.norm();
+  if (!(g->rho > 0) || !(g->h > 0)) return false;
+  g->d = (g->rho - 1.0) * g->rho / g->h;
+  g->nx = std::abs(g->v.x()) / g->h;
+  g->ny = std::abs(g->v.y()) / g->h;
+  g->dd_scale = 1;
+  if (!model.identity) {
+    const Eigen::Vector2d np = model.normal_to_pixel * g->v;
+    const double len = np.norm();
+    g->dd_scale = g->h / len;
+    g->d *= g->dd_scale;
+    g->nx = std::abs(np.x()) / len;
+    g->ny = std::abs(np.y()) / len;
+  }
+  return true;
+}
+
+// The residual's Jacobian row of a sample on the profile's slope: d(d) / d(parameter) from
+// d(rho) and d(h), times the profile's derivatives.
+FitVec ProfileJacobian(const SampleGeometry& g, const Eigen::Matrix2d& s, double delta, double w,
+                       const Profile& pr) {
+  static const Eigen::Matrix2d kE1 = (Eigen::Matrix2d() << 1, 0, 0, 0).finished();
+  static const Eigen::Matrix2d kE2 = (Eigen::Matrix2d() << 0, 1, 1, 0).finished();
+  static const Eigen::Matrix2d kE3 = (Eigen::Matrix2d() << 0, 0, 0, 1).finished();
+  const Eigen::Matrix2d* es[3] = {&kE1, &kE2, &kE3};
+  const double a = (2.0 * g.rho - 1.0) / g.h, b = -(g.rho - 1.0) * g.rho / (g.h * g.h);
+  FitVec j;
+  const Eigen::Vector2d drho_dc = -g.v / g.rho, dh_dc = -(s * g.v) / g.h;
+  const Eigen::Vector2d dd_dc = a * drho_dc + b * dh_dc;
+  const double dval_dd = delta * pr.df_dd * g.dd_scale;
+  j(0) = dval_dd * dd_dc.x();
+  j(1) = dval_dd * dd_dc.y();
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2d du = *es[k] * g.y;
+    const double drho = g.u.dot(du) / g.rho;
+    const double dh = g.v.dot(*es[k] * g.u + s * du) / g.h;
+    j(2 + k) = dval_dd * (a * drho + b * dh);
+  }
+  j(5) = 1.0;
+  j(6) = pr.f - 0.5;
+  j(7) = delta * pr.df_dw * w;  // parameter log w
+  return j;
+}
+
+// The cost (sum of squared residuals) at parameters x, the upper triangle of J^T J into jtj
+// and J^T r into jtr. Samples on the flat part of the profile (beyond 6 w of the trapezoid's
+// support it is flat to 1e-9; most of the band for sharp edges) depend on the levels only,
+// and are summed in closed form.
+double AccumulateNormalEquations(const ImageFitModel& model, const FitVec& x, FitMat* jtj, FitVec* jtr) {
+  Eigen::Matrix2d s;
+  s << x(2), x(3), x(3), x(4);
+  const Eigen::Vector2d c(x(0), x(1));
+  const double m = x(5), delta = x(6), w = std::exp(x(7));
+  double cost = 0, flat_n = 0, flat_half = 0, flat_r = 0, flat_half_r = 0;
+  jtj->setZero();
+  jtr->setZero();
+  SampleGeometry g;
+  for (const auto& smp : model.samples) {
+    if (!GeometryOf(model, smp, s, c, &g)) continue;
+    if (std::abs(g.d) > 0.5 * (g.nx + g.ny) + 6 * w) {
+      const double half = g.d > 0 ? 0.5 : -0.5;
+      const double r = smp.value - (m + delta * half);
       cost += r * r;
-      // d(d) / d(parameter) from d(rho) and d(h).
-      const double a = (2.0 * rho - 1.0) / h, b = -(rho - 1.0) * rho / (h * h);
-      Vec j;
-      const Eigen::Vector2d drho_dc = -v / rho, dh_dc = -(s * v) / h;
-      const Eigen::Vector2d dd_dc = a * drho_dc + b * dh_dc;
-      const double dval_dd = delta * pr.df_dd * dd_scale;
-      j(0) = dval_dd * dd_dc.x();
-      j(1) = dval_dd * dd_dc.y();
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector2d du = *es[k] * y;
-        const double drho = u.dot(du) / rho;
-        const double dh = v.dot(*es[k] * u + s * du) / h;
-        j(2 + k) = dval_dd * (a * drho + b * dh);
-      }
-      j(5) = 1.0;
-      j(6) = pr.f - 0.5;
-      j(7) = delta * pr.df_dw * w;  // parameter log w
-      jtj->selfadjointView<Eigen::Upper>().rankUpdate(j);
-      *jtr += j * r;
+      flat_n += 1;
+      flat_half += half;
+      flat_r += r;
+      flat_half_r += half * r;
+      continue;
     }
-    (*jtj)(5, 5) += flat_n;
-    (*jtj)(5, 6) += flat_half;
-    (*jtj)(6, 6) += 0.25 * flat_n;
-    (*jtr)(5) += flat_r;
-    (*jtr)(6) += flat_half_r;
-    return cost;
-  };
-  Mat jtj, trial_jtj;
-  Vec jtr, trial_jtr;
-  double cost = accumulate(x, &jtj, &jtr);
+    const Profile pr = BoxGaussProfile(g.d, std::max(g.nx, g.ny), std::min(g.nx, g.ny), w);
+    const double r = smp.value - (m + delta * (pr.f - 0.5));
+    cost += r * r;
+    const FitVec j = ProfileJacobian(g, s, delta, w, pr);
+    jtj->selfadjointView<Eigen::Upper>().rankUpdate(j);
+    *jtr += j * r;
+  }
+  (*jtj)(5, 5) += flat_n;
+  (*jtj)(5, 6) += flat_half;
+  (*jtj)(6, 6) += 0.25 * flat_n;
+  (*jtr)(5) += flat_r;
+  (*jtr)(6) += flat_half_r;
+  return cost;
+}
+
+// Levenberg-Marquardt from x: at most `iterations` accepted steps, each with up to six tries
+// of the damping lambda (diagonal scaled by 1 + lambda; x10 on a rejected or non-elliptic
+// trial, x0.1 on an accepted one), stopping early when the centre moves < 1e-4 px and the log
+// width < 0.01. On return x, cost and jtj (upper) are those of the last accepted parameters.
+// False when a step is not finite.
+bool LevenbergMarquardt(const ImageFitModel& model, int iterations, FitVec& x, double& cost, FitMat& jtj) {
+  FitMat trial_jtj;
+  FitVec jtr, trial_jtr;
+  cost = AccumulateNormalEquations(model, x, &jtj, &jtr);
   double lambda = 1e-4;
   bool converged = false;
   for (int it = 0; it < iterations && !converged; ++it) {
-    const Mat full = jtj.selfadjointView<Eigen::Upper>();
+    const FitMat full = jtj.selfadjointView<Eigen::Upper>();
     bool improved = false;
     for (int attempt = 0; attempt < 6 && !improved; ++attempt) {
-      Mat a = full;
-      for (int k = 0; k < kP; ++k) a(k, k) *= 1.0 + lambda;
-      const Vec step = a.ldlt().solve(jtr);
-      if (!step.allFinite()) return std::nullopt;
-      Vec trial = x + step;
+      FitMat a = full;
+      for (int k = 0; k < kFitParams; ++k) a(k, k) *= 1.0 + lambda;
+      const FitVec step = a.ldlt().solve(jtr);
+      if (!step.allFinite()) return false;
+      FitVec trial = x + step;
       trial(7) = std::clamp(trial(7), std::log(0.02), std::log(10.0));
       if (!(trial(2) > 0 && trial(2) * trial(4) - trial(3) * trial(3) > 0)) {
         lambda *= 10;
         continue;
       }
-      const double trial_cost = accumulate(trial, &trial_jtj, &trial_jtr);
+      const double trial_cost = AccumulateNormalEquations(model, trial, &trial_jtj, &trial_jtr);
       if (trial_cost <= cost) {
         converged = step.head<2>().norm() < 1e-4 && std::abs(trial(7) - x(7)) < 0.01;
         x = trial;
@@ -692,10 +754,16 @@ std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& 
     }
     if (!improved) break;
   }
-  Ellipse start = initial;
+  return true;
+}
+
+// The fit of parameters x (cost and jtj at x): nullopt when they are no ellipse or left the
+// start by more than 1 px in centre or u (a diverged fit leaves the band).
+std::optional<ImageEllipseFit> FitOfParameters(const FitVec& x, double cost, const FitMat& jtj,
+                                               size_t sample_count, const Ellipse& initial) {
   Eigen::Matrix2d s;
   s << x(2), x(3), x(3), x(4);
-  const Eigen::Vector2d centre = c0 + Eigen::Vector2d(x(0), x(1));
+  const Eigen::Vector2d centre = initial.centre_px + Eigen::Vector2d(x(0), x(1));
   const Eigen::Matrix2d q = s * s;
   Eigen::Matrix3d conic;
   conic.topLeftCorner<2, 2>() = q;
@@ -704,23 +772,37 @@ std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& 
   conic(2, 2) = centre.dot(q * centre) - 1.0;
   const auto ellipse = EllipseFromConic(conic);
   if (!ellipse || !conic.allFinite()) return std::nullopt;
-  // Sanity: the fit stays near its start (a diverged fit leaves the band).
-  if ((ellipse->centre_px - start.centre_px).norm() > 1.0 ||
-      std::abs(ellipse->u_px - start.u_px) > 1.0) {
+  if ((ellipse->centre_px - initial.centre_px).norm() > 1.0 || std::abs(ellipse->u_px - initial.u_px) > 1.0) {
     return std::nullopt;
   }
   ImageEllipseFit fit;
   fit.ellipse = *ellipse;
   fit.conic = conic / conic.norm();
-  const Mat full = jtj.selfadjointView<Eigen::Upper>();
-  const Mat cov = full.ldlt().solve(Mat::Identity());
-  const double dof = std::max<double>(1, static_cast<double>(samples.size()) - kP);
+  const FitMat full = jtj.selfadjointView<Eigen::Upper>();
+  const FitMat cov = full.ldlt().solve(FitMat::Identity());
+  const double dof = std::max<double>(1, static_cast<double>(sample_count) - kFitParams);
   fit.centre_covariance = (cost / dof) * cov.topLeftCorner<2, 2>();
   fit.width_px = std::exp(x(7));
   fit.inside_level = x(5) - 0.5 * x(6);
   fit.outside_level = x(5) + 0.5 * x(6);
-  fit.rms_residual = std::sqrt(cost / static_cast<double>(samples.size()));
+  fit.rms_residual = std::sqrt(cost / static_cast<double>(sample_count));
   return fit;
+}
+
+}  // namespace
+
+std::optional<ImageEllipseFit> FitEllipseToImage(const std::vector<EdgeSample>& samples,
+                                                 const Ellipse& initial, int iterations,
+                                                 const Eigen::Matrix2d& pixel_from_fit) {
+  const ImageFitModel model{samples, initial.centre_px, pixel_from_fit.inverse().transpose(),
+                            pixel_from_fit.isIdentity(0)};
+  if (samples.size() < 3 * kFitParams) return std::nullopt;
+  std::optional<FitVec> x = InitialParameters(samples, initial);
+  if (!x) return std::nullopt;
+  double cost = 0;
+  FitMat jtj;
+  if (!LevenbergMarquardt(model, iterations, *x, cost, jtj)) return std::nullopt;
+  return FitOfParameters(*x, cost, jtj, samples.size(), initial);
 }
 
 }  // namespace ringsim

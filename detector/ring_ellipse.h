@@ -137,15 +137,11 @@ struct SubpixelEdgeOptions {
   // true: the ring centre's ellipses come from FitEllipseToImage on the pixels within
   // centroid_half_width_px + 1 px of each curve (the span scales with the small-marker pass's
   // upsampling like the centroid's), started from the direct fit of the sub-pixel points.
-  // On by default (tests/ring_noise_test.cc): centre noise 0.89-1.13x the bound
-  // 2 sigma_edge / sqrt(L) (1.20-1.59x with one centroid pass and no image fit), noise-free
-  // median 0.0021 / 0.0023 px on real renders with 1 / 0 centroid passes (0.0041 px without).
-  // The sub-pixel points then only start the fit, decode and give the first pose, so the
-  // default has no centroid pass: it saves ~1.4 ms of the "centres" step on the 2048 x 2048
-  // bench frames, which the five rings' image fits (in the "pose" step) spend again.
-  // 3 Gauss-Newton steps: 1.02 / 1.01 / 1.01x the bound with 2 / 3 / 4.
+  // Its centre noise is near the bound 2 sigma_edge / sqrt(L) (tests/ring_noise_test.cc), so
+  // the sub-pixel points only start the fit, decode and give the first pose, and the default
+  // has no centroid pass (docs/decisions.md, "Ring detector front half").
   bool image_fit = true;          // paper preset: false
-  int image_fit_iterations = 3;   // Gauss-Newton steps, [1, 20]; paper preset: 4
+  int image_fit_iterations = 3;   // Levenberg-Marquardt steps, [1, 20]; paper preset: 4
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
   bool Check() const;
 };
@@ -174,7 +170,7 @@ void CollectRingSamples(const ImageU8& image, const Eigen::Vector2i& origin, con
 struct ImageEllipseFit {
   Ellipse ellipse;
   Eigen::Matrix3d conic;
-  // Gauss-Newton covariance of the centre: residual variance x the centre block of (J^T J)^-1.
+  // Covariance of the centre: residual variance x the centre block of (J^T J)^-1 at the fit.
   Eigen::Matrix2d centre_covariance = Eigen::Matrix2d::Zero();
   double width_px = 0;       // sigma of the fitted edge profile
   double inside_level = 0;   // grey level inside the curve
@@ -182,7 +178,7 @@ struct ImageEllipseFit {
   double rms_residual = 0;   // grey levels
 };
 
-// Maximum-likelihood fit (Gauss-Newton, Gaussian pixel noise) of one ellipse edge to the grey
+// Maximum-likelihood fit (Levenberg-Marquardt, Gaussian pixel noise) of one ellipse edge to the grey
 // values of the pixels around it: value = m + (delta / 2) erf(d / (sqrt(2) s)), d the signed
 // distance of the pixel centre from the ellipse (first order: (|S(x - c)| - 1) / |grad|,
 // S^2 the ellipse's shape matrix, exact for circles), with centre, S (3), the two levels and
@@ -193,6 +189,11 @@ struct ImageEllipseFit {
 // `pixel_from_fit`: the Jacobian of image pixels with respect to the fit's frame near the
 // ellipse (identity when the samples are in pixels; the distortion's when they are ideal
 // pixels): the pixel box's profile is taken along the edge normal in image pixels.
+// The Levenberg-Marquardt loop is written here, not Ceres's: the detector runs a fixed,
+// small number of steps (image_fit_iterations), so the result depends on the damping
+// schedule, and Ceres's trust-region schedule would move the detections; and the samples on
+// the flat part of the profile enter the normal equations as closed-form sums, which a Ceres
+// problem would evaluate one residual at a time (docs/decisions.md, "Ring detector front half").
 std::optional<ImageEllipseFit> FitEllipseToImage(
     const std::vector<EdgeSample>& samples, const Ellipse& initial, int iterations,
     const Eigen::Matrix2d& pixel_from_fit = Eigen::Matrix2d::Identity());

@@ -37,9 +37,9 @@ struct RingPreprocessOptions {
   // With skip_flat_regions, a second exact test on what the range test keeps: tiles whose
   // largest Canny magnitude |g_x| + |g_y| (3x3 Sobel of the blurred window, the values Canny
   // itself uses) is <= canny_low hold no edge pixel either, and Canny then runs on the
-  // bounding box of the other tiles from those same derivatives. Sensor noise of 2 DN makes
-  // every tile fail the range test (8 R >= canny_low) while the Sobel magnitude of the
-  // blurred background stays near 20: without this the whole frame is processed.
+  // bounding box of the other tiles from those same derivatives. Sensor noise makes every
+  // tile fail the range test (8 R >= canny_low) while the Sobel magnitude of the blurred
+  // background stays below canny_low: without this the whole frame is processed.
   bool skip_flat_gradient = true;  // paper preset: false
   // Close one-pixel gaps in Canny curves: a curve end (an edge pixel whose 1-3 edge
   // neighbours form one group) with another end 2 px (Chebyshev) ahead of it, within 66 deg
@@ -51,19 +51,18 @@ struct RingPreprocessOptions {
   // close_gaps_to_sides: the pixel ahead may also be the side of a curve (the branch a noisy
   // edge split from). Closes more gaps, but a spur can then bridge the 2-3 px annulus of a
   // ring seen at 70+ deg: the ring detector uses it only for a retry (ring_detector.cc).
-  // On by default: the same frames missed markers at 56, 64, 68 deg and 1300 us, where a gap
-  // let the flood fill into ring C's annulus.
+  // close_gaps is on by default because those frames miss markers where a gap lets the flood
+  // fill into a ring's annulus (docs/decisions.md, "Ring detector front half").
   bool close_gaps = true;  // paper preset: false
   bool close_gaps_to_sides = false;
   // Texture gate: the Canny edges of a tile of texture_tile_px (aligned to the processed
   // window) are cleared when they are more than max_tile_edge_density of its pixels. A ring
-  // marker's thin Canny curves never fill a tile like that: the worst 32 px window over a
-  // marker of r_o 5-20 px, tilt 0-76 deg, noise 0-8 DN and blur 0-4 px holds 17 % edge
-  // pixels (tests/ring_texture_test.cc measures it on renders and synthetic markers), while
-  // random noise, foliage and fabric hold 30-50 %, and each of their edge pixels costs the
-  // flood fill, the segmentation and the ellipse fits (4000 x 3000 noise: 15 s without the
-  // gate). 1 turns the gate off (the paper has none). (0, 1].
-  // The default is twice the densest window measured on markers (0.17).
+  // marker's thin Canny curves never fill a tile like that (tests/ring_texture_test.cc
+  // measures the densest window on renders and synthetic markers), while random noise,
+  // foliage and fabric fill it about twice as densely, and each of their edge pixels costs the
+  // flood fill, the segmentation and the ellipse fits. 1 turns the gate off (the paper has
+  // none). (0, 1]. The default is twice the densest window measured on markers
+  // (docs/decisions.md, "Ring detector front half").
   double max_tile_edge_density = 0.34;  // paper preset: 1.0
   int texture_tile_px = 32;  // [8, 256]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
@@ -115,11 +114,10 @@ struct CurveGapScratch {
 int CloseCurveGaps(ImageU8& edges, bool to_sides, CurveGapScratch* scratch = nullptr);
 
 // Buffers that the preprocessing reuses from one call to the next: a detector that runs frame
-// after frame keeps one (the registry's ring detector does, and DetectRings takes one). Fresh
-// derivative images, blurred windows and edge maps were paged in on every call, and those page
-// faults were about a third of a warm call's time on photographs (docs/decisions.md, "Ring
-// detector: buffers reused between calls"). Any size works; contents between calls are
-// unspecified.
+// after frame keeps one (the registry's ring detector does, and DetectRings takes one), so
+// that derivative images, blurred windows and edge maps are not paged in again on every call
+// (docs/decisions.md, "Ring detector: buffers reused between calls"). Any size works;
+// contents between calls are unspecified.
 struct RingScratch {
   Image<int16_t> dx, dy;   // 3x3 Sobel of the blurred window (grown by the blur radius + 1)
   ImageU8 grown_blurred;   // that blurred window

@@ -1,6 +1,7 @@
 #include "detector/ring_segment.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -225,6 +226,10 @@ struct PairPoint {
   uint8_t offset, value;
 };
 
+// The partner of pixel (x, y) in a pair is (x, y) + kPairOffsets[offset]: every neighbour pair
+// is seen once, from its first pixel in raster order.
+constexpr int kPairOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
+
 }  // namespace
 
 struct SegmentScratch::Arrays {
@@ -253,148 +258,172 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& o
   return segments;
 }
 
-void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image_width, int image_height,
-                      const EdgeSegmentationOptions& options, EdgeSegmentationStats* stats,
-                      const ZeroRuns* enclosed_runs, SegmentScratch* scratch,
-                      std::vector<EdgeSegment>& segments) {
-  RINGSIM_CHECK(options.Check());
-  const int w = f.width(), h = f.height();
-  if (f.empty()) {
-    segments.clear();
-    return;
-  }
-  auto start = std::chrono::steady_clock::now();
-  // Component id of each non-flooded pixel: a union-find root, or with opencv_labelling the
-  // label of cv::connectedComponents (4-connected on the 0-pixels, 8-connected on the
-  // 255-pixels: the same partition, so the same segments in the same order).
-  std::optional<UnionFind> uf;
-  SegmentScratch local_scratch;
-  SegmentScratch::Arrays& arrays = (scratch ? *scratch : local_scratch).arrays();
-  FloodfillBits& bits = arrays.bits;
-  bits.Build(f);
-  const RunLabels* runs = nullptr;
-  cv::Mat zero_labels, edge_labels;
-  if (options.run_labelling) {
-    if (enclosed_runs) RINGSIM_CHECK_EQ(enclosed_runs->row_start.size(), static_cast<size_t>(h) + 1);
-    arrays.labels.Build(bits, enclosed_runs);
-    runs = &arrays.labels;
-  } else if (options.opencv_labelling) {
-    const cv::Mat fm(h, w, CV_8UC1, const_cast<uint8_t*>(f.data()));
-    cv::connectedComponents(fm == 0, zero_labels, 4, CV_32S);
-    cv::connectedComponents(fm == kEdge, edge_labels, 8, CV_32S);
-  } else {
-    uf.emplace(w * h);
-    UnionPixels(f, *uf);
-  }
-  auto root = [&](int x, int y, bool edge) -> int {
-    if (runs) return edge ? runs->EdgeId(x, y) : runs->ZeroId(x, y);
-    if (uf) return uf->Find(y * w + x);
-    return edge ? edge_labels.at<int32_t>(y, x) : zero_labels.at<int32_t>(y, x);
-  };
-  if (stats) stats->union_find_ms = MsSince(start);
+namespace {
 
-  start = std::chrono::steady_clock::now();
-  // Every pair's point goes to a flat array first (with its segment's index); only the
-  // segments with an acceptable number of points are gathered afterwards, by a stable counting
-  // sort into one array: on text and dense clutter most segments are a few points, and growing
-  // vectors for each cost more than the scan itself (digits.png: ~70 % of this step in malloc).
-  std::vector<PairPoint>& pair_points = arrays.pair_points;
-  pair_points.clear();
-  int raw_count = 0;
-  FlatKeyIndex index_of;
-  static constexpr int kOffsets[4][2] = {{1, 0}, {0, 1}, {-1, 1}, {1, 1}};
-  // The keys of the last few pairs: a curve's pixels pair with the regions on both of its
-  // sides in turn, so one remembered key still sends most pairs to the hash map.
-  constexpr int kRecentKeys = 4;
-  uint64_t recent_key[kRecentKeys];
-  int recent_index[kRecentKeys];
-  std::fill(recent_key, recent_key + kRecentKeys, ~uint64_t{0});
-  int recent_next = 0;
-  // Room for three pairs an edge pixel (digits.png: 2.6; an edge pixel has eight neighbours),
-  // so that the array rarely grows: copying it as it doubled was 5 % of digits.png. Pages
-  // reserved and never written cost nothing.
-  pair_points.reserve(3 * static_cast<size_t>(bits.EdgeCount()));
-  // A pair is one 0-pixel and one edge pixel, (x, y) and (x, y) + kOffsets[oi] in some order.
-  // For 64 pixels (x, y) at a time, pairs[oi] has bit x set when the pair at offset oi is one:
-  // the row masks of rows y and y + 1, shifted by a column where the offset has one. Pixels
-  // outside the image are in no mask, which is why the masks' bits past the width are 0.
-  // The set bits are visited in raster order, each pixel's offsets in kOffsets' order: the
-  // order of a scan of every pixel, so segments and their points come out the same.
+// Step 2a, labels: the component id of each non-flooded pixel. With run_labelling the ids of
+// RunLabels; with opencv_labelling the labels of cv::connectedComponents (4-connected on the
+// 0-pixels, 8-connected on the 255-pixels); else the roots of a union-find over pixels. All
+// three are the same partition, so the same segments come out in the same order.
+class ComponentIds {
+ public:
+  ComponentIds(const ImageU8& f, const FloodfillBits& bits, const EdgeSegmentationOptions& options,
+               const ZeroRuns* enclosed_runs, RunLabels& labels)
+      : width_(f.width()) {
+    if (options.run_labelling) {
+      if (enclosed_runs) RINGSIM_CHECK_EQ(enclosed_runs->row_start.size(), static_cast<size_t>(f.height()) + 1);
+      labels.Build(bits, enclosed_runs);
+      runs_ = &labels;
+    } else if (options.opencv_labelling) {
+      const cv::Mat fm(f.height(), f.width(), CV_8UC1, const_cast<uint8_t*>(f.data()));
+      cv::connectedComponents(fm == 0, zero_labels_, 4, CV_32S);
+      cv::connectedComponents(fm == kEdge, edge_labels_, 8, CV_32S);
+    } else {
+      uf_.emplace(f.width() * f.height());
+      UnionPixels(f, *uf_);
+    }
+  }
+
+  // The id of the 0-pixel (edge = false) or edge pixel (edge = true) at (x, y).
+  int Id(int x, int y, bool edge) {
+    if (runs_) return edge ? runs_->EdgeId(x, y) : runs_->ZeroId(x, y);
+    if (uf_) return uf_->Find(y * width_ + x);
+    return edge ? edge_labels_.at<int32_t>(y, x) : zero_labels_.at<int32_t>(y, x);
+  }
+
+ private:
+  int width_;
+  const RunLabels* runs_ = nullptr;
+  std::optional<UnionFind> uf_;
+  cv::Mat zero_labels_, edge_labels_;
+};
+
+// Dense segment indices of (0-component, edge component) keys. The keys of the last few pairs
+// are looked at first: a curve's pixels pair with the regions on both of its sides in turn,
+// so a few remembered keys keep most pairs away from the hash map.
+class SegmentIndex {
+ public:
+  SegmentIndex() { std::fill(recent_key_, recent_key_ + kRecentKeys, ~uint64_t{0}); }
+
+  int IndexOf(int zero_id, int edge_id) {
+    const uint64_t key = (static_cast<uint64_t>(zero_id) << 32) | static_cast<uint32_t>(edge_id);
+    int index = -1;
+    for (int r = 0; r < kRecentKeys; ++r) {
+      if (recent_key_[r] == key) index = recent_index_[r];
+    }
+    if (index >= 0) return index;
+    index = index_of_.FindOrInsert(key, count_);
+    if (index == count_) ++count_;
+    recent_key_[recent_next_] = key;
+    recent_index_[recent_next_] = index;
+    recent_next_ = (recent_next_ + 1) % kRecentKeys;
+    return index;
+  }
+  int count() const { return count_; }  // segments seen so far
+
+ private:
+  static constexpr int kRecentKeys = 4;
+  uint64_t recent_key_[kRecentKeys];
+  int recent_index_[kRecentKeys] = {};
+  int recent_next_ = 0;
+  int count_ = 0;
+  FlatKeyIndex index_of_;
+};
+
+// For the 64 pixels (x, y) of word k of row y: bit x of mask oi is set when (x, y) and
+// (x, y) + kPairOffsets[oi] are one 0-pixel and one edge pixel, in either order. These are
+// the row masks of rows y and y + 1, shifted by a column where the offset has one; pixels
+// outside the image are in no mask, which is why the masks' bits past the width are 0.
+std::array<uint64_t, 4> PairMasksOfWord(const FloodfillBits& bits, int y, int k) {
   const int words = bits.Words();
-  for (int y = 0; y < h; ++y) {
+  const uint64_t* e0 = bits.Edge(y);
+  const uint64_t* z0 = bits.Zero(y);
+  const uint64_t* e1 = bits.Edge(y + 1);
+  const uint64_t* z1 = bits.Zero(y + 1);
+  // Bit x of `from_right(m)` is bit x + 1 of m, of `from_left(m)` bit x - 1.
+  auto from_right = [&](const uint64_t* m) { return (m[k] >> 1) | (k + 1 < words ? m[k + 1] << 63 : 0); };
+  auto from_left = [&](const uint64_t* m) { return (m[k] << 1) | (k > 0 ? m[k - 1] >> 63 : 0); };
+  return {
+      (e0[k] & from_right(z0)) | (z0[k] & from_right(e0)),  // (1, 0)
+      (e0[k] & z1[k]) | (z0[k] & e1[k]),                    // (0, 1)
+      (e0[k] & from_left(z1)) | (z0[k] & from_left(e1)),    // (-1, 1)
+      (e0[k] & from_right(z1)) | (z0[k] & from_right(e1)),  // (1, 1)
+  };
+}
+
+// Step 2b, pairs: every (0-pixel, edge pixel) neighbour pair into `pair_points`, with the index
+// of its segment, the (0-component, edge component) pair it belongs to. Pixels are visited in
+// raster order, each pixel's offsets in kPairOffsets' order: the order of a scan of every
+// pixel, so segments and their points come out the same as from one. Returns the number of
+// segments. Points go to one flat array, and only the segments that pass the point-count rules
+// are gathered afterwards: on text and dense clutter most segments are a few points, and a
+// growing vector for each costs more than the scan itself.
+int CollectPairs(const FloodfillBits& bits, ComponentIds& ids, std::vector<PairPoint>& pair_points) {
+  pair_points.clear();
+  // Room for three pairs an edge pixel (an edge pixel has eight neighbours), so that the array
+  // rarely grows; pages reserved and never written cost nothing.
+  pair_points.reserve(3 * static_cast<size_t>(bits.EdgeCount()));
+  SegmentIndex index;
+  for (int y = 0; y < bits.Height(); ++y) {
     const uint64_t* e0 = bits.Edge(y);
-    const uint64_t* z0 = bits.Zero(y);
-    const uint64_t* e1 = bits.Edge(y + 1);
-    const uint64_t* z1 = bits.Zero(y + 1);
-    for (int k = 0; k < words; ++k) {
-      // Bit x of `from_right(m)` is bit x + 1 of m, of `from_left(m)` bit x - 1.
-      auto from_right = [&](const uint64_t* m) { return (m[k] >> 1) | (k + 1 < words ? m[k + 1] << 63 : 0); };
-      auto from_left = [&](const uint64_t* m) { return (m[k] << 1) | (k > 0 ? m[k - 1] >> 63 : 0); };
-      const uint64_t pairs[4] = {
-          (e0[k] & from_right(z0)) | (z0[k] & from_right(e0)),  // (1, 0)
-          (e0[k] & z1[k]) | (z0[k] & e1[k]),                    // (0, 1)
-          (e0[k] & from_left(z1)) | (z0[k] & from_left(e1)),    // (-1, 1)
-          (e0[k] & from_right(z1)) | (z0[k] & from_right(e1)),  // (1, 1)
-      };
+    for (int k = 0; k < bits.Words(); ++k) {
+      const std::array<uint64_t, 4> pairs = PairMasksOfWord(bits, y, k);
       for (uint64_t any = pairs[0] | pairs[1] | pairs[2] | pairs[3]; any != 0; any &= any - 1) {
         const int bit = LowestBit(any);
         const int x = 64 * k + bit;
         const bool edge_first = (e0[k] >> bit) & 1;
         for (int oi = 0; oi < 4; ++oi) {
           if (!((pairs[oi] >> bit) & 1)) continue;
-          const int xn = x + kOffsets[oi][0], yn = y + kOffsets[oi][1];
-          const int zero_root = edge_first ? root(xn, yn, false) : root(x, y, false);
-          const int edge_root = edge_first ? root(x, y, true) : root(xn, yn, true);
-          const uint64_t key = (static_cast<uint64_t>(zero_root) << 32) |
-                               static_cast<uint32_t>(edge_root);
-          int index = -1;
-          for (int r = 0; r < kRecentKeys; ++r) {
-            if (recent_key[r] == key) index = recent_index[r];
-          }
-          if (index < 0) {
-            index = index_of.FindOrInsert(key, raw_count);
-            if (index == raw_count) ++raw_count;
-            recent_key[recent_next] = key;
-            recent_index[recent_next] = index;
-            recent_next = (recent_next + 1) % kRecentKeys;
-          }
-          pair_points.push_back({index, x, y, static_cast<uint8_t>(oi), edge_first ? kEdge : uint8_t{0}});
+          const int xn = x + kPairOffsets[oi][0], yn = y + kPairOffsets[oi][1];
+          const int zero_id = edge_first ? ids.Id(xn, yn, false) : ids.Id(x, y, false);
+          const int edge_id = edge_first ? ids.Id(x, y, true) : ids.Id(xn, yn, true);
+          pair_points.push_back({index.IndexOf(zero_id, edge_id), x, y, static_cast<uint8_t>(oi),
+                                 edge_first ? kEdge : uint8_t{0}});
         }
       }
     }
   }
-  if (stats) stats->segments = raw_count;
+  return index.count();
+}
 
-  const size_t max_points =
-      static_cast<size_t>(options.max_points_ratio * 2.0 *
-                          (static_cast<double>(image_width) + image_height));
-  // Segments outside [min_points, max_points) are counted here and never gathered; the others
-  // get consecutive slots of `order` (indices into pair_points: 4 bytes a point, where the
-  // derived point, pixel and g are 24, and writing fresh pages is most of this step's cost),
-  // in segment order, each in scan order: a stable counting sort.
-  struct SegmentPoint {
-    Eigen::Vector2i point;       // doubled midpoint (X, Y)
-    Eigen::Vector2i edge_pixel;  // the 255-pixel of the pair
-    Eigen::Vector2i g;           // (g_x, g_y) of eq. 3 before the clamp, / 255
-  };
-  auto segment_point = [&](const PairPoint& p) {
-    const auto& o = kOffsets[p.offset];
-    const int xn = p.x + o[0], yn = p.y + o[1];
-    const int sign = p.value == 0 ? 1 : -1;  // eq. 3 / 255: (neighbour - pixel) / 255
-    return SegmentPoint{
-        Eigen::Vector2i(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]),
-        Eigen::Vector2i((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y()),
-        Eigen::Vector2i(o[0] * sign, o[1] * sign)};
-  };
+// A segment's point as the screen sees it.
+struct SegmentPoint {
+  Eigen::Vector2i point;       // doubled midpoint (X, Y)
+  Eigen::Vector2i edge_pixel;  // the 255-pixel of the pair
+  Eigen::Vector2i g;           // (g_x, g_y) of eq. 3 before the clamp, / 255
+};
+
+SegmentPoint SegmentPointOf(const PairPoint& p, const Eigen::Vector2i& origin) {
+  const auto& o = kPairOffsets[p.offset];
+  const int xn = p.x + o[0], yn = p.y + o[1];
+  const int sign = p.value == 0 ? 1 : -1;  // eq. 3 / 255: (neighbour - pixel) / 255
+  return SegmentPoint{
+      Eigen::Vector2i(2 * (p.x + origin.x()) + o[0], 2 * (p.y + origin.y()) + o[1]),
+      Eigen::Vector2i((p.value == 0 ? xn : p.x) + origin.x(), (p.value == 0 ? yn : p.y) + origin.y()),
+      Eigen::Vector2i(o[0] * sign, o[1] * sign)};
+}
+
+// A segment's points in `order`: [begin, end).
+struct SegmentSpan {
+  int begin, end;
+};
+
+// Step 2c, gather: the segments with [min_points, max_points) points, each as consecutive
+// slots of arrays.order (indices into arrays.pair_points, in scan order; segments in index
+// order: a stable counting sort). The others are counted in the stats and never gathered.
+// Indices rather than points: 4 bytes a point where the derived point, pixel and g are 24, and
+// writing fresh pages is most of this step's cost.
+std::vector<SegmentSpan> GatherSegments(int raw_count, int min_points, size_t max_points,
+                                        SegmentScratch::Arrays& arrays, EdgeSegmentationStats* stats) {
+  const std::vector<PairPoint>& pair_points = arrays.pair_points;
   std::vector<int>& raw_size = arrays.raw_size;
   raw_size.assign(raw_count, 0);
   for (const PairPoint& p : pair_points) ++raw_size[p.raw];
   std::vector<int>& raw_slot = arrays.raw_slot;  // write position of each kept segment's next point
   raw_slot.assign(raw_count, -1);
-  std::vector<std::pair<int, int>> kept;     // [begin, end) in `order`
+  std::vector<SegmentSpan> kept;
   int total = 0;
   for (int r = 0; r < raw_count; ++r) {
-    if (raw_size[r] < options.min_points) {
+    if (raw_size[r] < min_points) {
       if (stats) ++stats->rejected_too_few;
       continue;
     }
@@ -403,7 +432,7 @@ void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image
       continue;
     }
     raw_slot[r] = total;
-    kept.emplace_back(total, total + raw_size[r]);
+    kept.push_back({total, total + raw_size[r]});
     total += raw_size[r];
   }
   std::vector<int>& order = arrays.order;  // every slot is written below
@@ -414,108 +443,185 @@ void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image
     order[slot] = static_cast<int>(i);
     ++raw_slot[pair_points[i].raw];
   }
-  size_t accepted = 0;  // segments[0, accepted) are this call's
-  // Parts of split segments are screened after all the others (not split again), in the
-  // order they were split.
-  std::vector<std::vector<SegmentPoint>> split_parts;
-  // One segment's points: n of them, the k-th is point_at(k).
-  auto screen = [&](size_t n, const auto& point_at, bool may_split) {
-    if (static_cast<int>(n) < options.min_points) {
-      if (stats) ++stats->rejected_too_few;
-      return;
-    }
-    if (n >= max_points) {
-      if (stats) ++stats->rejected_too_many;
-      return;
-    }
-    int x_min = point_at(0).point.x(), x_max = x_min, y_min = point_at(0).point.y(), y_max = y_min;
-    for (size_t k = 0; k < n; ++k) {
-      const Eigen::Vector2i q = point_at(k).point;
-      x_min = std::min(x_min, q.x());
-      x_max = std::max(x_max, q.x());
-      y_min = std::min(y_min, q.y());
-      y_max = std::max(y_max, q.y());
-    }
-    const double cx = 0.5 * (x_max + x_min) + options.centre_offset_x;
-    const double cy = 0.5 * (y_max + y_min) + options.centre_offset_y;
-    auto positive_term = [&](const SegmentPoint& p) {
-      return (p.point.x() - cx) * p.g.x() + (p.point.y() - cy) * p.g.y() > 0;
-    };
-    if (options.split_two_sided && may_split) {
-      // Both sides of one curve (see EdgeSegmentationOptions::split_two_sided): split by the
-      // sign of each point's unclamped G term.
-      size_t positive = 0;
-      for (size_t k = 0; k < n; ++k) positive += positive_term(point_at(k));
-      const size_t minority = std::min(positive, n - positive);
-      if (minority >= options.split_min_fraction * n && static_cast<int>(minority) >= options.min_points) {
-        std::vector<SegmentPoint> parts[2];
-        parts[0].reserve(positive);
-        parts[1].reserve(n - positive);
-        for (size_t k = 0; k < n; ++k) parts[positive_term(point_at(k)) ? 0 : 1].push_back(point_at(k));
-        if (stats) ++stats->split_two_sided;
-        split_parts.push_back(std::move(parts[0]));
-        split_parts.push_back(std::move(parts[1]));
-        return;
-      }
-    }
-    // Continuity: a point in each of the eight sectors [45 k, 45 k + width) deg.
-    unsigned sectors = 0;
-    double g = 0;
-    for (size_t k = 0; k < n; ++k) {
-      const SegmentPoint pk = point_at(k);
-      const double dx = pk.point.x() - cx, dy = pk.point.y() - cy;
-      double gx = pk.g.x(), gy = pk.g.y();
-      if (options.clamp_negative_gradient) {
-        gx = std::max(0.0, gx);
-        gy = std::max(0.0, gy);
-      }
-      g += 255.0 * (dx * gx + dy * gy);
-      if (options.sector_width_deg >= 45) {
-        // Sectors cover the circle: the octant of (dx, dy) without atan2 (boundaries go to
-        // the sector that starts there, as [45 k, 45 k + 45) does).
-        int octant;
-        if (dy >= 0) {
-          octant = dx > 0 ? (dy < dx ? 0 : 1) : (dy > -dx ? 2 : 3);
-          if (dy == 0) octant = dx < 0 ? 4 : 0;  // atan2(0, -1) = 180 deg
-        } else {
-          octant = dx < 0 ? (-dy < -dx ? 4 : 5) : (-dy > dx ? 6 : 7);
-        }
-        sectors |= 1u << octant;
-        continue;
-      }
-      double theta_deg = std::atan2(dy, dx) * (180.0 / M_PI);
-      if (theta_deg < 0) theta_deg += 360.0;
-      const int sector = static_cast<int>(theta_deg / 45.0) & 7;
-      if (theta_deg - 45.0 * std::floor(theta_deg / 45.0) < options.sector_width_deg) {
-        sectors |= 1u << sector;
-      }
-    }
-    if (sectors != 0xFFu) {
-      if (stats) ++stats->rejected_discontinuous;
-      return;
-    }
-    // The next slot of `segments`, whose vectors keep their storage from an earlier call.
-    if (accepted == segments.size()) segments.emplace_back();
-    EdgeSegment& segment = segments[accepted++];
-    segment.doubled_points.resize(n);
-    segment.edge_pixels.resize(n);
-    for (size_t k = 0; k < n; ++k) {
-      const SegmentPoint pk = point_at(k);
-      segment.doubled_points[k] = pk.point;
-      segment.edge_pixels[k] = pk.edge_pixel;
-    }
-    segment.g = g;
-    segment.centre_doubled = Eigen::Vector2d(cx, cy);
+  return kept;
+}
+
+// The centre (Xbar, Ybar) of eq. 4: the middle of the points' bounding box plus the offsets.
+// A segment's points are n, the k-th is point_at(k).
+template <typename PointAt>
+Eigen::Vector2d SegmentCentre(size_t n, const PointAt& point_at, const EdgeSegmentationOptions& options) {
+  int x_min = point_at(0).point.x(), x_max = x_min, y_min = point_at(0).point.y(), y_max = y_min;
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector2i q = point_at(k).point;
+    x_min = std::min(x_min, q.x());
+    x_max = std::max(x_max, q.x());
+    y_min = std::min(y_min, q.y());
+    y_max = std::max(y_max, q.y());
+  }
+  return Eigen::Vector2d(0.5 * (x_max + x_min) + options.centre_offset_x,
+                         0.5 * (y_max + y_min) + options.centre_offset_y);
+}
+
+// Both sides of one curve (EdgeSegmentationOptions::split_two_sided): when the minority sign
+// of the points' unclamped G terms holds enough points, the two sides by that sign (positive
+// first) into `parts`; true when split.
+template <typename PointAt>
+bool SplitTwoSided(size_t n, const PointAt& point_at, const Eigen::Vector2d& centre,
+                   const EdgeSegmentationOptions& options, std::vector<std::vector<SegmentPoint>>& parts) {
+  const double cx = centre.x(), cy = centre.y();
+  auto positive_term = [&](const SegmentPoint& p) {
+    return (p.point.x() - cx) * p.g.x() + (p.point.y() - cy) * p.g.y() > 0;
   };
-  for (const std::pair<int, int>& span : kept) {
-    const int* first = order.data() + span.first;
-    screen(static_cast<size_t>(span.second - span.first),
-           [&](size_t k) { return segment_point(pair_points[first[k]]); }, true);
+  size_t positive = 0;
+  for (size_t k = 0; k < n; ++k) positive += positive_term(point_at(k));
+  const size_t minority = std::min(positive, n - positive);
+  if (!(minority >= options.split_min_fraction * n && static_cast<int>(minority) >= options.min_points)) {
+    return false;
   }
-  for (const auto& part : split_parts) {
-    screen(part.size(), [&](size_t k) { return part[k]; }, false);
+  std::vector<SegmentPoint> sides[2];
+  sides[0].reserve(positive);
+  sides[1].reserve(n - positive);
+  for (size_t k = 0; k < n; ++k) sides[positive_term(point_at(k)) ? 0 : 1].push_back(point_at(k));
+  parts.push_back(std::move(sides[0]));
+  parts.push_back(std::move(sides[1]));
+  return true;
+}
+
+// The octant [45 k, 45 k + 45) deg of (dx, dy) without atan2; a boundary goes to the octant
+// that starts there.
+int Octant(double dx, double dy) {
+  int octant;
+  if (dy >= 0) {
+    octant = dx > 0 ? (dy < dx ? 0 : 1) : (dy > -dx ? 2 : 3);
+    if (dy == 0) octant = dx < 0 ? 4 : 0;  // atan2(0, -1) = 180 deg
+  } else {
+    octant = dx < 0 ? (-dy < -dx ? 4 : 5) : (-dy > dx ? 6 : 7);
   }
-  segments.resize(accepted);
+  return octant;
+}
+
+// G of eq. 4 and the continuity of eq. 5: bit k of `sectors` is set when a point lies in the
+// sector [45 k, 45 k + sector_width_deg) deg around the centre.
+struct Continuity {
+  unsigned sectors = 0;
+  double g = 0;
+};
+
+template <typename PointAt>
+Continuity GAndSectors(size_t n, const PointAt& point_at, const Eigen::Vector2d& centre,
+                       const EdgeSegmentationOptions& options) {
+  Continuity out;
+  for (size_t k = 0; k < n; ++k) {
+    const SegmentPoint pk = point_at(k);
+    const double dx = pk.point.x() - centre.x(), dy = pk.point.y() - centre.y();
+    double gx = pk.g.x(), gy = pk.g.y();
+    if (options.clamp_negative_gradient) {
+      gx = std::max(0.0, gx);
+      gy = std::max(0.0, gy);
+    }
+    out.g += 255.0 * (dx * gx + dy * gy);
+    if (options.sector_width_deg >= 45) {  // the sectors cover the circle
+      out.sectors |= 1u << Octant(dx, dy);
+      continue;
+    }
+    double theta_deg = std::atan2(dy, dx) * (180.0 / M_PI);
+    if (theta_deg < 0) theta_deg += 360.0;
+    const int sector = static_cast<int>(theta_deg / 45.0) & 7;
+    if (theta_deg - 45.0 * std::floor(theta_deg / 45.0) < options.sector_width_deg) {
+      out.sectors |= 1u << sector;
+    }
+  }
+  return out;
+}
+
+// What the screen of step 2d writes: the accepted segments (segments[0, accepted); the
+// vectors' storage is kept from an earlier call) and the parts of split segments.
+struct ScreenOutput {
+  std::vector<EdgeSegment>& segments;
+  size_t accepted = 0;
+  std::vector<std::vector<SegmentPoint>> split_parts;
+};
+
+// One segment through rules (1), (2), the two-sided split (may_split) and eq. 5; an accepted
+// segment goes to the next slot of out.segments.
+template <typename PointAt>
+void ScreenSegment(size_t n, const PointAt& point_at, bool may_split, const EdgeSegmentationOptions& options,
+                   size_t max_points, EdgeSegmentationStats* stats, ScreenOutput& out) {
+  if (static_cast<int>(n) < options.min_points) {
+    if (stats) ++stats->rejected_too_few;
+    return;
+  }
+  if (n >= max_points) {
+    if (stats) ++stats->rejected_too_many;
+    return;
+  }
+  const Eigen::Vector2d centre = SegmentCentre(n, point_at, options);
+  if (options.split_two_sided && may_split && SplitTwoSided(n, point_at, centre, options, out.split_parts)) {
+    if (stats) ++stats->split_two_sided;
+    return;
+  }
+  const Continuity continuity = GAndSectors(n, point_at, centre, options);
+  if (continuity.sectors != 0xFFu) {
+    if (stats) ++stats->rejected_discontinuous;
+    return;
+  }
+  if (out.accepted == out.segments.size()) out.segments.emplace_back();
+  EdgeSegment& segment = out.segments[out.accepted++];
+  segment.doubled_points.resize(n);
+  segment.edge_pixels.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const SegmentPoint pk = point_at(k);
+    segment.doubled_points[k] = pk.point;
+    segment.edge_pixels[k] = pk.edge_pixel;
+  }
+  segment.g = continuity.g;
+  segment.centre_doubled = centre;
+}
+
+// Step 2d, screen: the gathered segments, then the parts of the split ones (not split again,
+// in the order they were split), into `segments`, which ends up holding the accepted ones.
+void ScreenSegments(const SegmentScratch::Arrays& arrays, const std::vector<SegmentSpan>& kept,
+                    const Eigen::Vector2i& origin, const EdgeSegmentationOptions& options,
+                    size_t max_points, EdgeSegmentationStats* stats, std::vector<EdgeSegment>& segments) {
+  ScreenOutput out{segments, 0, {}};
+  for (const SegmentSpan& span : kept) {
+    const int* first = arrays.order.data() + span.begin;
+    auto point_at = [&](size_t k) { return SegmentPointOf(arrays.pair_points[first[k]], origin); };
+    ScreenSegment(static_cast<size_t>(span.end - span.begin), point_at, true, options, max_points, stats, out);
+  }
+  for (size_t i = 0; i < out.split_parts.size(); ++i) {
+    const std::vector<SegmentPoint>& part = out.split_parts[i];
+    ScreenSegment(part.size(), [&](size_t k) { return part[k]; }, false, options, max_points, stats, out);
+  }
+  segments.resize(out.accepted);
+}
+
+}  // namespace
+
+void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image_width, int image_height,
+                      const EdgeSegmentationOptions& options, EdgeSegmentationStats* stats,
+                      const ZeroRuns* enclosed_runs, SegmentScratch* scratch,
+                      std::vector<EdgeSegment>& segments) {
+  RINGSIM_CHECK(options.Check());
+  if (f.empty()) {
+    segments.clear();
+    return;
+  }
+  auto start = std::chrono::steady_clock::now();
+  SegmentScratch local_scratch;
+  SegmentScratch::Arrays& arrays = (scratch ? *scratch : local_scratch).arrays();
+  arrays.bits.Build(f);
+  ComponentIds ids(f, arrays.bits, options, enclosed_runs, arrays.labels);
+  if (stats) stats->union_find_ms = MsSince(start);
+
+  start = std::chrono::steady_clock::now();
+  const int raw_count = CollectPairs(arrays.bits, ids, arrays.pair_points);
+  if (stats) stats->segments = raw_count;
+  const size_t max_points =
+      static_cast<size_t>(options.max_points_ratio * 2.0 *
+                          (static_cast<double>(image_width) + image_height));
+  const std::vector<SegmentSpan> kept = GatherSegments(raw_count, options.min_points, max_points, arrays, stats);
+  ScreenSegments(arrays, kept, origin, options, max_points, stats, segments);
   if (stats) {
     stats->accepted = static_cast<int>(segments.size());
     stats->cluster_ms = MsSince(start);

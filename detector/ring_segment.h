@@ -48,7 +48,7 @@ struct EdgeSegmentationOptions {
   // pixels. 0-pixels are joined as horizontal runs (4-connected runs of consecutive rows that
   // share a column), edge pixels through per-row lists of their columns; both are union-finds
   // over a few thousand elements instead of one over every pixel of the window (two w x h
-  // int32 arrays, whose fresh pages alone cost ~1 ms per 2048 x 2048 frame here).
+  // int32 arrays, whose fresh pages alone cost more than the runs' union-find).
   bool run_labelling = true;  // paper preset: false
   // A Canny curve with a gap (one missing pixel on a noisy edge is enough) no longer separates
   // the regions on its two sides, so one (region, curve) pair holds the points of both sides:
@@ -56,7 +56,7 @@ struct EdgeSegmentationOptions {
   // ellipse of the mean radius that pairs with nothing. true: such a segment, when the
   // minority sign holds at least split_min_fraction of its points, is split by the sign of
   // each point's term (X - Xbar) g_x + (Y - Ybar) g_y into the two sides, each screened
-  // alone. (Seen on the physical-camera frames of the section 5.1 sweeps: 8, 12 and 76 deg.)
+  // alone (docs/decisions.md, "Ring detector front half").
   bool split_two_sided = true;  // paper preset: false
   double split_min_fraction = 0.25;  // (0, 0.5]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
@@ -76,10 +76,9 @@ struct EdgeSegmentationStats {
 
 // SegmentEdges' working arrays (the pairs, their sort, the row masks and labels), kept from
 // one call to the next by a caller that segments frame after frame (RingBuffers holds one).
-// Only their storage is reused; results never depend on it. In a second call, fresh arrays
-// cost ~150 page faults per 0.3 MP photograph, a third of that call's time, in a program with
-// glibc's default malloc settings (it returns large freed blocks to the kernel, and on these
-// machines a fault costs microseconds); docs/decisions.md, "Working arrays kept between calls".
+// Only their storage is reused; results never depend on it. Fresh arrays are page faults on
+// every call under glibc's default malloc settings, which return large freed blocks to the
+// kernel (docs/decisions.md, "Working arrays kept between calls").
 class SegmentScratch {
  public:
   SegmentScratch();
