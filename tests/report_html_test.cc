@@ -182,7 +182,7 @@ TEST(ReportRanking, BestDetectorFirstAndRateGateHolds) {
     EXPECT_NE(headline.find("do not overlap"), std::string::npos) << headline;
     EXPECT_NE(headline.find("checkerboard ("), std::string::npos) << headline;
     // The report opens on the headline, then the ranked table (ring on its first row).
-    const std::string md = ReportMarkdown(summary, nlohmann::json::object(), {}, {}, rows);
+    const std::string md = ReportMarkdown(summary, ExperimentPaperTables(), {}, rows);
     const size_t answer = md.find("**Answer:**"), table = md.find("| 1 | ring |"), about = md.find("## About this run");
     EXPECT_LT(answer, table);
     EXPECT_LT(table, about);
@@ -204,8 +204,13 @@ TEST(ReportRanking, OverlappingIntervalsAreSaidToOverlap) {
 }
 
 TEST(PaperConditions, ComparedOnlyOnTheSweepThePaperRan) {
-  const nlohmann::json table = nlohmann::json::parse(
-      R"({"id": 2, "rows": [], "conditions": {"size_mm": 67.5, "camera": [2048, 2048], "distance_m": [0.9, 6.1]}})");
+  ExperimentPaperTables tables;
+  tables.numbers = {2};
+  tables.transcribed = ParsePaperTables(ConfigNode::FromString(
+      R"({"tables": [{"id": 2, "title": "", "rows": [],
+          "conditions": {"size_mm": 67.5, "camera": [2048, 2048], "distance_m": [0.9, 6.1]}}]})",
+      "paper_tables.yaml"));
+  const PaperTable& table = tables.transcribed.tables.at(0);
   SweepConditions paper_like{{67.5}, {{2048, 2048}}, 0.5, 7.2};
   EXPECT_EQ(PaperConditionsMismatch(table, paper_like), "");
   SweepConditions quickstart{{90}, {{1280, 1024}}, 1.0, 3.0};
@@ -218,17 +223,15 @@ TEST(PaperConditions, ComparedOnlyOnTheSweepThePaperRan) {
   short_range.distance_hi_m = 5.0;
   EXPECT_NE(PaperConditionsMismatch(table, short_range), "");
   // A table without conditions is always compared.
-  EXPECT_EQ(PaperConditionsMismatch(nlohmann::json::parse(R"({"id": 3})"), quickstart), "");
+  EXPECT_EQ(PaperConditionsMismatch(PaperTable{}, quickstart), "");
   // The report says so in one line instead of the table.
-  nlohmann::json tables = nlohmann::json::object();
-  tables["tables"].push_back(table);
   Summary summary;
   summary.experiment = "quickstart";
-  const std::string md = ReportMarkdown(summary, tables, {2}, {}, {}, &quickstart);
+  const std::string md = ReportMarkdown(summary, tables, {}, {}, &quickstart);
   EXPECT_NE(md.find("Paper Table 2 () is not compared: the paper measured it with"), std::string::npos) << md;
   EXPECT_EQ(md.find("## Paper Table 2"), std::string::npos) << md;
   EXPECT_EQ(md.find("disagrees with the paper"), std::string::npos) << md;
-  EXPECT_NE(ReportMarkdown(summary, tables, {2}, {}, {}, &paper_like).find("## Paper Table 2"), std::string::npos);
+  EXPECT_NE(ReportMarkdown(summary, tables, {}, {}, &paper_like).find("## Paper Table 2"), std::string::npos);
 }
 
 // The report opens on the headline and the main plot, with intervals from frames.csv and

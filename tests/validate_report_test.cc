@@ -120,10 +120,15 @@ TEST(RingShapes, SummaryAggregatesHPerExposureAndDeltaPhiAgainstUv) {
   EXPECT_EQ(o.rule_n, 5);
   EXPECT_EQ(o.rule_delta_phi_below_3_deg, 3);
   // The report shows the table and flags the rule: 60 % is below the paper's claim.
-  const std::string md = ReportMarkdown(s, nlohmann::json::object(), {}, {});
+  const std::string md = ReportMarkdown(s, ExperimentPaperTables(), {});
   EXPECT_NE(md.find("Ring shapes"), std::string::npos);
   EXPECT_NE(md.find("holds for 3 of 5 rings"), std::string::npos) << md;
   EXPECT_NE(md.find("disagrees with the paper's rule"), std::string::npos);
+}
+
+// paper_tables.yaml's content from text (JSON is YAML).
+PaperTables PaperTablesFromText(const std::string& text) {
+  return ParsePaperTables(ConfigNode::FromString(text, "paper_tables.yaml"));
 }
 
 // A summary whose detectors have the given mean translation errors (one point, yaw 0).
@@ -139,7 +144,7 @@ Summary SummaryWith(const std::map<std::string, double>& mean_mm) {
 }
 
 TEST(Table11, RatiosToTheRingAndPlainDisagreements) {
-  nlohmann::json paper = nlohmann::json::parse(R"({"tables": [{"id": 11, "rows": [
+  const PaperTables paper = PaperTablesFromText(R"({"tables": [{"id": 11, "title": "t", "rows": [
       {"label": "cond A", "experiment": "exp_a", "metric": "translation_mean_mm", "select": {"yaw_deg": 0},
        "paper": {"ring": 1, "apriltag": 3.4, "aruco": 4.8, "checkerboard": 1.1}},
       {"label": "cond B", "experiment": "exp_missing", "metric": "translation_mean_mm",
@@ -160,10 +165,10 @@ TEST(Table11, RatiosToTheRingAndPlainDisagreements) {
   EXPECT_NE(md.find("No summary was found for: exp_missing"), std::string::npos) << md;
 }
 
-// Issue 14 item 3: a ratio is computed from PaperMetric's numbers. Through the metrics'
+// A ratio is computed from PaperMetric's numbers. Through the metrics'
 // printed 3 digits (0.179 / 0.123 = 1.455) this ratio of 1.449 used to print as 1.5.
 TEST(Table11, RatiosComeFromTheNumbersNotFromTheirPrintedDigits) {
-  const nlohmann::json paper = nlohmann::json::parse(R"({"tables": [{"id": 11, "rows": [
+  const PaperTables paper = PaperTablesFromText(R"({"tables": [{"id": 11, "title": "t", "rows": [
       {"label": "cond A", "experiment": "exp_a", "metric": "translation_mean_mm",
        "paper": {"ring": 1, "apriltag": 1.4}}]}]})");
   std::map<std::string, Summary> summaries;
@@ -182,19 +187,19 @@ TEST(PaperMetric, NumbersAreFormattedInOnePlace) {
     p.stats.detection_rate = i < 2 ? 1.0 : 0.5;
     p.stats.translation_mm.mean = 0.123456 * (i + 1);
   }
-  const PaperMetricValue mean = PaperMetric(d, "translation_mean_mm", nlohmann::json::object());
+  const PaperMetricValue mean = PaperMetric(d, "translation_mean_mm", {});
   ASSERT_TRUE(mean.IsNumber());
   EXPECT_DOUBLE_EQ(mean.value, 0.123456 * 2);  // the mean over the points, not its print
   EXPECT_EQ(FormatPaperMetric("translation_mean_mm", mean), "0.247");
-  const PaperMetricValue range = PaperMetric(d, "detection_range_m", nlohmann::json::object());
+  const PaperMetricValue range = PaperMetric(d, "detection_range_m", {});
   EXPECT_EQ(range.kind, PaperMetricValue::Kind::kRange);
   EXPECT_EQ(range.low, 1.5);
   EXPECT_EQ(range.high, 2.5);
   EXPECT_FALSE(range.IsNumber());
   EXPECT_EQ(FormatPaperMetric("detection_range_m", range), "1.5–2.5");
-  EXPECT_EQ(PaperMetric(d, "exposure_high_us", nlohmann::json::object()).value, 200);
+  EXPECT_EQ(PaperMetric(d, "exposure_high_us", {}).value, 200);
   EXPECT_EQ(FormatPaperMetric("exposure_high_us", {PaperMetricValue::Kind::kNumber, 1234.6, NAN, NAN}), "1235");
-  EXPECT_EQ(FormatPaperMetric("x", PaperMetric(d, "no_such_metric", nlohmann::json::object())), "?");
+  EXPECT_EQ(FormatPaperMetric("x", PaperMetric(d, "no_such_metric", {})), "?");
   EXPECT_EQ(FormatPaperMetric("x", PaperMetric(d, "translation_mean_mm", {{"distance_m", 9}})), "-");
 }
 
@@ -209,11 +214,11 @@ TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
     p.stats.relative.translation_axes_mm.mean_abs = Eigen::Vector3d(values[i][0], values[i][1], values[i][2]);
     p.stats.relative.rotation_axes_deg.mean_abs = Eigen::Vector3d(values[i][2], values[i][1], values[i][0]);
   }
-  const nlohmann::json at2 = {{"distance_m", 2}};
+  const std::map<std::string, double> at2 = {{"distance_m", 2}};
   EXPECT_EQ(FormatPaperMetric("relative_tx_max_mm", PaperMetric(d, "relative_tx_max_mm", at2)), "0.4");
   EXPECT_EQ(FormatPaperMetric("relative_ty_max_mm", PaperMetric(d, "relative_ty_max_mm", at2)), "0.2");
   EXPECT_EQ(FormatPaperMetric("relative_rz_max_deg", PaperMetric(d, "relative_rz_max_deg", at2)), "0.4");
-  EXPECT_EQ(FormatPaperMetric("relative_tz_max_mm", PaperMetric(d, "relative_tz_max_mm", nlohmann::json::object())), "9");
+  EXPECT_EQ(FormatPaperMetric("relative_tz_max_mm", PaperMetric(d, "relative_tz_max_mm", {})), "9");
   EXPECT_EQ(FormatPaperMetric("relative_tx_max_mm", PaperMetric(d, "relative_tx_max_mm", {{"distance_m", 3}})), "-");
 }
 
@@ -221,15 +226,13 @@ TEST(PaperMetric, PerAxisRelativeMaximaOverSelectedPoints) {
 TEST(Report, TableRowsOfAnotherExperimentAreLeftOut) {
   Summary summary;
   summary.experiment = "sec5_7_4_vertical";
-  const nlohmann::json tables = {
-      {"tables",
-       {{{"id", 9},
-         {"title", "t"},
-         {"rows",
-          {{{"label", "horizontal row"}, {"metric", "translation_mean_mm"}, {"experiment", "sec5_7_4_distances"}},
-           {{"label", "vertical row"}, {"metric", "translation_mean_mm"}, {"experiment", "sec5_7_4_vertical"}},
-           {{"label", "shared row"}, {"metric", "translation_mean_mm"}}}}}}}};
-  const std::string md = ReportMarkdown(summary, tables, {9}, {});
+  ExperimentPaperTables tables;
+  tables.numbers = {9};
+  tables.transcribed = PaperTablesFromText(R"({"tables": [{"id": 9, "title": "t", "rows": [
+      {"label": "horizontal row", "metric": "translation_mean_mm", "experiment": "sec5_7_4_distances"},
+      {"label": "vertical row", "metric": "translation_mean_mm", "experiment": "sec5_7_4_vertical"},
+      {"label": "shared row", "metric": "translation_mean_mm"}]}]})");
+  const std::string md = ReportMarkdown(summary, tables, {});
   EXPECT_EQ(md.find("horizontal row"), std::string::npos) << md;
   EXPECT_NE(md.find("vertical row"), std::string::npos) << md;
   EXPECT_NE(md.find("shared row"), std::string::npos) << md;

@@ -248,18 +248,7 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
   if (auto paper = root.FindChild("paper")) {
     paper->CheckKeys({"section", "tables"});
     e.paper_section = paper->String("section", "");
-    if (paper->Has("tables")) {
-      // The paper's tables are numbered 1-11; a number is checked before it becomes an int
-      // (a fuzzed 6.7e13 overflowed the conversion: tests/fuzz/experiment_yaml/).
-      for (double t : paper->Numbers("tables")) {
-        if (!(t >= 1 && t <= 99 && t == std::floor(t))) {
-          char text[32];
-          std::snprintf(text, sizeof text, "%g", t);
-          throw paper->MakeError("tables", std::string("expected table numbers 1-99, got ") + text);
-        }
-        e.paper_tables.push_back(static_cast<int>(t));
-      }
-    }
+    e.paper_tables = ParseExperimentPaperTables(*paper, path);
   }
   e.scene_file = ResolvePath(path, root.String("scene"));
   // Camera presets live in configs/cameras/: beside the experiments' folder, or above the

@@ -89,6 +89,7 @@
 #include "scene/trajectory.h"
 #include "validate/frame_detector.h"
 #include "validate/frame_rows.h"
+#include "validate/paper_tables.h"
 
 namespace ringsim {
 
@@ -139,7 +140,7 @@ struct Experiment {
   std::string name;
   std::string description;
   std::string paper_section;
-  std::vector<int> paper_tables;
+  ExperimentPaperTables paper_tables;  // `paper: {tables:}` and their transcriptions
   std::string scene_file;
   Scene base_scene;
   std::vector<ExperimentMarker> markers;

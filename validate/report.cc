@@ -17,64 +17,24 @@
 #include "core/rng.h"
 #include "validate/experiment.h"
 #include "validate/frame_rows.h"
+#include "validate/paper_tables.h"
+#include "validate/report_html.h"
+#include "validate/report_text.h"
 #include "validate/summary.h"
 #include "validate/svg_plot.h"
 
 namespace ringsim {
-namespace {
 
-double Num(const nlohmann::json& j) {
-  return j.is_number() ? j.get<double>() : NAN;
-}
-
-std::string Fmt(double v, int digits = 3) {
+std::string ReportNumber(double v, int digits) {
   if (!std::isfinite(v)) return "-";
   char buf[40];
   std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
   return buf;
 }
 
-double Get(const nlohmann::json& j, std::initializer_list<const char*> path) {
-  const nlohmann::json* p = &j;
-  for (const char* k : path) {
-    if (!p->is_object() || !p->contains(k)) return NAN;
-    p = &(*p)[k];
-  }
-  return Num(*p);
-}
+namespace {
 
-bool Matches(const SweepValues& values, const nlohmann::json& select) {
-  if (!select.is_object()) return true;
-  for (auto it = select.begin(); it != select.end(); ++it) {
-    const double v = SweepAxisValue(values, it.key());
-    if (!it.value().is_number() || !(std::abs(v - it.value().get<double>()) < 1e-9)) return false;
-  }
-  return true;
-}
-
-nlohmann::json YamlToJson(const YAML::Node& n) {
-  if (n.IsMap()) {
-    nlohmann::json j = nlohmann::json::object();
-    for (const auto& kv : n) j[kv.first.as<std::string>()] = YamlToJson(kv.second);
-    return j;
-  }
-  if (n.IsSequence()) {
-    nlohmann::json j = nlohmann::json::array();
-    for (const auto& e : n) j.push_back(YamlToJson(e));
-    return j;
-  }
-  if (n.IsScalar()) {
-    const std::string s = n.as<std::string>();
-    try {
-      size_t used = 0;
-      const double v = std::stod(s, &used);
-      if (used == s.size()) return v;
-    } catch (const std::exception&) {
-    }
-    return s;
-  }
-  return nullptr;
-}
+std::string Fmt(double v, int digits = 3) { return ReportNumber(v, digits); }
 
 // The axis a plot runs along: the first of these that varies over the points.
 std::string VaryingAxis(const Summary& summary, const std::vector<std::string>& axes) {
@@ -119,130 +79,6 @@ std::vector<PlotSeries> SeriesAlong(const std::map<std::string, DetectorSummary>
   return out;
 }
 
-// `svgs`: image path -> SVG text, drawn inline so the page is one self-contained file.
-std::string MarkdownToHtml(const std::string& md, const std::map<std::string, std::string>& svgs) {
-  // Enough for what ReportMarkdown writes: headings, tables, images, paragraphs, lists.
-  std::string html = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ringsim report</title>"
-                     "<style>body{font-family:sans-serif;max-width:1100px;margin:2em auto}"
-                     "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;"
-                     "padding:3px 8px;text-align:right}th{background:#eee}th.group{background:#ddd;text-align:center}"
-                     "p.headline{font-size:1.15em;background:#f4f8fb;border-left:4px solid #0072b2;padding:0.5em 0.8em}"
-                     "table{font-size:0.9em}figure{margin:1em 0}figcaption{font-size:0.9em;color:#333;max-width:640px}"
-                     "</style></head><body>\n";
-  auto esc = [](const std::string& s) {
-    std::string o;
-    for (char c : s) o += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-    return o;
-  };
-  auto inline_md = [&](const std::string& s) {
-    // **bold** only
-    std::string e = esc(s), o;
-    bool bold = false;
-    for (size_t i = 0; i < e.size(); ++i) {
-      if (e.compare(i, 2, "**") == 0) {
-        o += bold ? "</b>" : "<b>";
-        bold = !bold;
-        ++i;
-      } else {
-        o += e[i];
-      }
-    }
-    return o;
-  };
-  size_t pos = 0;
-  std::string pending_groups;  // the column-group header row of the next table
-  bool in_table = false, in_list = false;
-  int table_row = 0;
-  while (pos < md.size()) {
-    size_t end = md.find('\n', pos);
-    if (end == std::string::npos) end = md.size();
-    const std::string line = md.substr(pos, end - pos);
-    pos = end + 1;
-    // `<!-- column groups: NAME N, NAME N -->` before a table: a header row over its columns.
-    const std::string kGroups = "<!-- column groups: ";
-    if (line.rfind(kGroups, 0) == 0) {
-      pending_groups.clear();
-      const std::string list = line.substr(kGroups.size(), line.rfind(" -->") - kGroups.size());
-      size_t a = 0;
-      while (a < list.size()) {
-        size_t b = list.find(", ", a);
-        if (b == std::string::npos) b = list.size();
-        const std::string item = list.substr(a, b - a);
-        // "NAME N", or "N" for columns under no group.
-        const size_t space = item.rfind(' ');
-        const std::string name = space == std::string::npos ? "" : item.substr(0, space);
-        const std::string span = space == std::string::npos ? item : item.substr(space + 1);
-        pending_groups += "<th colspan=\"" + esc(span) + "\" class=\"group\">" + esc(name) + "</th>";
-        a = b + 2;
-      }
-      continue;
-    }
-    const bool table_line = !line.empty() && line[0] == '|';
-    if (!table_line && in_table) {
-      html += "</table>\n";
-      in_table = false;
-    }
-    if (!(line.rfind("- ", 0) == 0) && in_list) {
-      html += "</ul>\n";
-      in_list = false;
-    }
-    if (table_line) {
-      if (!in_table) {
-        html += "<table>\n";
-        if (!pending_groups.empty()) html += "<tr>" + pending_groups + "</tr>\n";
-        pending_groups.clear();
-        in_table = true;
-        table_row = 0;
-      }
-      if (line.find("---") != std::string::npos && line.find_first_not_of("|-: ") == std::string::npos) continue;
-      std::vector<std::string> cells;
-      size_t a = 1;
-      while (a < line.size()) {
-        size_t b = line.find('|', a);
-        if (b == std::string::npos) break;
-        std::string c = line.substr(a, b - a);
-        c.erase(0, c.find_first_not_of(' '));
-        c.erase(c.find_last_not_of(' ') + 1);
-        cells.push_back(c);
-        a = b + 1;
-      }
-      html += "<tr>";
-      for (const auto& c : cells) html += (table_row == 0 ? "<th>" : "<td>") + inline_md(c) + (table_row == 0 ? "</th>" : "</td>");
-      html += "</tr>\n";
-      ++table_row;
-    } else if (line.rfind("### ", 0) == 0) {
-      html += "<h3>" + inline_md(line.substr(4)) + "</h3>\n";
-    } else if (line.rfind("## ", 0) == 0) {
-      html += "<h2>" + inline_md(line.substr(3)) + "</h2>\n";
-    } else if (line.rfind("# ", 0) == 0) {
-      html += "<h1>" + inline_md(line.substr(2)) + "</h1>\n";
-    } else if (line.rfind("![", 0) == 0) {
-      const size_t open = line.find("](");
-      const std::string alt = line.substr(2, open - 2);
-      const std::string src = line.substr(open + 2, line.size() - open - 3);
-      const auto svg = svgs.find(src);
-      if (svg != svgs.end()) {
-        html += "<figure class=\"plot\" data-src=\"" + esc(src) + "\">\n" + svg->second + "<figcaption>" +
-                esc(alt) + "</figcaption></figure>\n";
-      } else {
-        html += "<p><img src=\"" + esc(src) + "\" alt=\"" + esc(alt) + "\"></p>\n";
-      }
-    } else if (line.rfind("- ", 0) == 0) {
-      if (!in_list) {
-        html += "<ul>\n";
-        in_list = true;
-      }
-      html += "<li>" + inline_md(line.substr(2)) + "</li>\n";
-    } else if (line.rfind("**Answer:**", 0) == 0) {
-      html += "<p class=\"headline\">" + inline_md(line) + "</p>\n";
-    } else if (!line.empty()) {
-      html += "<p>" + inline_md(line) + "</p>\n";
-    }
-  }
-  if (in_table) html += "</table>\n";
-  if (in_list) html += "</ul>\n";
-  return html + "</body></html>\n";
-}
 
 bool HasRingShapes(const Summary& summary) {
   for (const auto& [name, d] : summary.detectors) {
@@ -334,176 +170,6 @@ std::string RingShapesMarkdown(const Summary& summary) {
 }
 
 }  // namespace
-
-nlohmann::json LoadPaperTables(const std::string& path) {
-  return YamlToJson(ConfigNode::LoadFile(path).yaml());
-}
-
-std::string Table11Markdown(const std::map<std::string, Summary>& summaries,
-                            const nlohmann::json& paper_tables) {
-  const nlohmann::json* table = nullptr;
-  if (paper_tables.contains("tables")) {
-    for (const auto& t : paper_tables["tables"]) {
-      if (t.value("id", -1.0) == 11) table = &t;
-    }
-  }
-  if (!table) return "Table 11 is not transcribed in paper_tables.yaml.\n";
-  const std::vector<std::pair<std::string, std::string>> families = {
-      {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
-  std::string md = "# Table 11: ratio of each marker's mean error to the Circular ring's\n\n";
-  md += "Each ratio is a marker's mean error divided by the ring's, under the same condition, "
-        "computed from the experiments' summary.json (paper / ringsim side by side).\n\n";
-  md += "| condition | experiment | metric |";
-  std::string sep = "|---|---|---|";
-  for (const auto& [f, title] : families) {
-    md += " paper " + title + " | ringsim " + title + " |";
-    sep += "---|---|";
-  }
-  md += "\n" + sep + "\n";
-  std::vector<std::string> disagreements, missing;
-  for (const auto& row : (*table)["rows"]) {
-    const std::string label = row.value("label", std::string());
-    const std::string experiment = row.value("experiment", std::string());
-    const std::string metric = row.value("metric", std::string());
-    const nlohmann::json select = row.value("select", nlohmann::json::object());
-    md += "| " + label + " | " + experiment + " | " + metric + " |";
-    auto it = summaries.find(experiment);
-    double ring_value = NAN;
-    if (it != summaries.end()) {
-      if (const auto* ring = DetectorOfFamily(it->second, "ring")) {
-        const PaperMetricValue v = PaperMetric(*ring, metric, select);
-        if (v.IsNumber()) ring_value = v.value;
-      }
-    } else {
-      missing.push_back(experiment);
-    }
-    for (const auto& [family, title] : families) {
-      const double paper = row.contains("paper") ? Get(row["paper"], {family.c_str()}) : NAN;
-      double ours = NAN;
-      if (it != summaries.end() && std::isfinite(ring_value) && ring_value > 0) {
-        if (const auto* det = DetectorOfFamily(it->second, family)) {
-          const PaperMetricValue v = PaperMetric(*det, metric, select);
-          if (v.IsNumber()) ours = v.value / ring_value;
-        }
-      }
-      md += " " + Fmt(paper, 2) + " | " + Fmt(ours, 2) + " |";
-      if (family != "ring" && std::isfinite(paper) && std::isfinite(ours)) {
-        if ((paper > 1) != (ours > 1) && std::abs(paper - 1) > 0.1) {
-          disagreements.push_back(label + ", " + title + ": ringsim's ratio is " + Fmt(ours, 2) +
-                                  ", the paper's " + Fmt(paper, 2) + " (ringsim ranks it " +
-                                  (ours > 1 ? "worse" : "better") + " than the ring, the paper " +
-                                  (paper > 1 ? "worse" : "better") + ").");
-        } else if (paper > 0 && ours > 0 && (ours / paper > 2 || paper / ours > 2)) {
-          disagreements.push_back(label + ", " + title + ": ringsim's ratio is " + Fmt(ours, 2) +
-                                  ", the paper's " + Fmt(paper, 2) + " (a factor of " +
-                                  Fmt(std::max(ours / paper, paper / ours), 2) + " apart).");
-        }
-      }
-    }
-    md += "\n";
-  }
-  md += "\n## Where ringsim disagrees with the paper\n\n";
-  if (disagreements.empty()) {
-    md += "Every ratio that could be computed lies on the same side of 1 as the paper's and within a factor of 2.\n";
-  } else {
-    for (const auto& d : disagreements) md += "- " + d + "\n";
-  }
-  std::sort(missing.begin(), missing.end());
-  missing.erase(std::unique(missing.begin(), missing.end()), missing.end());
-  if (!missing.empty()) {
-    md += "\nNo summary was found for: ";
-    for (size_t i = 0; i < missing.size(); ++i) md += (i ? ", " : "") + missing[i];
-    md += " (those rows show '-').\n";
-  }
-  return md;
-}
-
-PaperMetricValue PaperMetric(const DetectorSummary& d, const std::string& metric, const nlohmann::json& select) {
-  using Kind = PaperMetricValue::Kind;
-  auto number = [](double v) { return PaperMetricValue{Kind::kNumber, v, NAN, NAN}; };
-  std::vector<const SummaryPoint*> points;
-  for (const SummaryPoint& p : d.points) {
-    if (Matches(p.values, select)) points.push_back(&p);
-  }
-  if (points.empty()) return PaperMetricValue{Kind::kNoPoints, NAN, NAN, NAN};
-  // The mean (or the largest) of one figure over the matching points that have it.
-  auto over = [&](const PointFigure& figure, bool max) {
-    double acc = max ? -INFINITY : 0;
-    int n = 0;
-    for (const auto* p : points) {
-      const double v = figure(p->stats);
-      if (!std::isfinite(v)) continue;
-      acc = max ? std::max(acc, v) : acc + v;
-      ++n;
-    }
-    if (n == 0) return static_cast<double>(NAN);
-    return max ? acc : acc / n;
-  };
-  auto range_of = [&](const char* axis, bool want_low) {
-    double lo = INFINITY, hi = -INFINITY;
-    for (const auto* p : points) {
-      if (p->stats.detection_rate >= 0.9) {
-        const double v = SweepAxisValue(p->values, axis);
-        lo = std::min(lo, v);
-        hi = std::max(hi, v);
-      }
-    }
-    return want_low ? lo : hi;
-  };
-  using B = SummaryBucket;
-  if (metric == "detection_range_m") {
-    const double lo = range_of("distance_m", true), hi = range_of("distance_m", false);
-    return PaperMetricValue{Kind::kRange, NAN, lo, hi};  // infinite: no point reaches 0.9
-  }
-  if (metric == "exposure_low_us") return number(range_of("exposure_us", true));
-  if (metric == "exposure_high_us") return number(range_of("exposure_us", false));
-  if (metric == "time_s") return number(over([](const B& b) { return b.time_ms.mean; }, false) / 1000.0);
-  if (metric == "eq17_translation_max_mm") return number(over([](const B& b) { return b.relative.eq17_translation_mm; }, true));
-  if (metric == "eq17_rotation_max_deg") return number(over([](const B& b) { return b.relative.eq17_rotation_deg; }, true));
-  if (metric == "relative_pct_avg") return number(over([](const B& b) { return b.relative_error_pct.mean; }, false));
-  if (metric == "relative_pct_max") return number(over([](const B& b) { return b.relative_error_pct.max; }, true));
-  if (metric == "translation_mean_mm") return number(over([](const B& b) { return b.translation_mm.mean; }, false));
-  if (metric == "translation_max_mm") return number(over([](const B& b) { return b.translation_mm.max; }, true));
-  if (metric == "rotation_mean_deg") return number(over([](const B& b) { return b.rotation_deg.mean; }, false));
-  if (metric == "rotation_max_deg") return number(over([](const B& b) { return b.rotation_deg.max; }, true));
-  // Per-axis relative deviations (mean |.| per point, max over points): paper Figs. 13-14.
-  for (int axis = 0; axis < 3; ++axis) {
-    const std::string xyz(1, "xyz"[axis]);
-    auto axis_max = [&](const BiasSpread RelativeSummary::*field) {
-      double best = -INFINITY;
-      for (const auto* p : points) best = std::max(best, (p->stats.relative.*field).mean_abs[axis]);
-      return std::isfinite(best) ? best : static_cast<double>(NAN);
-    };
-    if (metric == "relative_t" + xyz + "_max_mm") return number(axis_max(&RelativeSummary::translation_axes_mm));
-    if (metric == "relative_r" + xyz + "_max_deg") return number(axis_max(&RelativeSummary::rotation_axes_deg));
-  }
-  if (metric == "relative_rotation_mean_deg") return number(over([](const B& b) { return b.relative.rotation_deg.mean; }, false));
-  if (metric == "ring_h_mean") {
-    return number(over([](const B& b) { return b.ring_shapes ? b.ring_shapes->h.mean : NAN; }, false));
-  }
-  if (metric == "relative_translation_mean_mm") return number(over([](const B& b) { return b.relative.translation_mm.mean; }, false));
-  if (metric == "relative_translation_pct_avg") return number(over([](const B& b) { return b.relative.translation_pct.mean; }, false));
-  if (metric == "relative_translation_pct_max") return number(over([](const B& b) { return b.relative.translation_pct.max; }, true));
-  return PaperMetricValue{Kind::kUnknown, NAN, NAN, NAN};
-}
-
-std::string FormatPaperMetric(const std::string& metric, const PaperMetricValue& v) {
-  using Kind = PaperMetricValue::Kind;
-  switch (v.kind) {
-    case Kind::kNoPoints:
-      return "-";
-    case Kind::kUnknown:
-      return "?";
-    case Kind::kRange:
-      if (!std::isfinite(v.low)) return "none";
-      return Fmt(v.low) + "–" + Fmt(v.high);
-    case Kind::kNumber:
-      break;
-  }
-  // Exposures are whole microseconds up to 6600 (paper Table 4): four digits keep them.
-  const bool exposure = metric == "exposure_low_us" || metric == "exposure_high_us";
-  return Fmt(v.value, exposure ? 4 : 3);
-}
 
 namespace {
 
@@ -950,70 +616,11 @@ std::string ReportHeadline(const Summary& summary, const std::vector<FrameRow>& 
   return s;
 }
 
-std::string PaperConditionsMismatch(const nlohmann::json& table, const SweepConditions& sweep) {
-  if (!table.contains("conditions") || !table["conditions"].is_object()) return "";
-  const nlohmann::json& c = table["conditions"];
-  std::vector<std::string> paper, ours;
-  if (c.contains("size_mm") && c["size_mm"].is_number()) {
-    const double size = c["size_mm"].get<double>();
-    bool all = !sweep.sizes_mm.empty();
-    std::string list;
-    for (double v : sweep.sizes_mm) {
-      all &= std::abs(v - size) < 1e-6;
-      list += (list.empty() ? "" : ", ") + Fmt(v, 4);
-    }
-    if (!all) {
-      paper.push_back(Fmt(size, 4) + " mm markers");
-      ours.push_back((list.empty() ? std::string("unknown") : list) + " mm markers");
-    }
-  }
-  if (c.contains("camera") && c["camera"].is_array() && c["camera"].size() == 2) {
-    const int w = static_cast<int>(Num(c["camera"][0])), h = static_cast<int>(Num(c["camera"][1]));
-    bool all = !sweep.cameras.empty();
-    std::string list;
-    for (const auto& [cw, ch] : sweep.cameras) {
-      all &= cw == w && ch == h;
-      list += (list.empty() ? "" : ", ") + std::to_string(cw) + " x " + std::to_string(ch);
-    }
-    if (!all) {
-      paper.push_back("a " + std::to_string(w) + " x " + std::to_string(h) + " camera");
-      ours.push_back(list.empty() ? std::string("an unknown camera") : "a " + list + " camera");
-    }
-  }
-  if (c.contains("distance_m") && c["distance_m"].is_array() && c["distance_m"].size() == 2) {
-    const double lo = Num(c["distance_m"][0]), hi = Num(c["distance_m"][1]);
-    // The true distances scatter a little about the nominal ones (offsets on a board).
-    constexpr double kDistanceTolerance = 0.02;  // relative
-    const bool covers = sweep.distance_lo_m <= lo * (1 + kDistanceTolerance) &&
-                        sweep.distance_hi_m >= hi * (1 - kDistanceTolerance);
-    if (!covers) {
-      paper.push_back(Fmt(lo) + "–" + Fmt(hi) + " m");
-      ours.push_back(std::isfinite(sweep.distance_lo_m) ? Fmt(sweep.distance_lo_m) + "–" + Fmt(sweep.distance_hi_m) + " m"
-                                                        : std::string("unknown distances"));
-    }
-  }
-  if (paper.empty()) return "";
-  auto join = [](const std::vector<std::string>& v) {
-    std::string out;
-    for (size_t i = 0; i < v.size(); ++i) out += (i == 0 ? "" : i + 1 == v.size() ? " and " : ", ") + v[i];
-    return out;
-  };
-  return "the paper measured it with " + join(paper) + ", this sweep has " + join(ours);
-}
+namespace {
 
-std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_tables,
-                           const std::vector<int>& tables, const std::vector<ReportPlot>& plots,
-                           const std::vector<FrameRow>& rows, const SweepConditions* conditions) {
-  std::string md = "# ringsim report: " + summary.experiment + "\n\n";
-  // The answer first: the headline, the main plot, the ranked table.
-  md += ReportHeadline(summary, rows) + "\n\n";
-  const ReportPlot* main_plot = nullptr;
-  for (const ReportPlot& p : plots) {
-    if (p.main && !main_plot) main_plot = &p;
-  }
-  if (main_plot) md += "![" + main_plot->caption + "](" + main_plot->path + ")\n\n";
-  const std::vector<DetectorRanking> ranking = RankDetectors(summary, rows);
-  md += "## Summary, best first\n\n";
+// The summary table in the headline's ranking, its columns grouped (accuracy, detection, time).
+std::string RankedTableMarkdown(const Summary& summary, const std::vector<DetectorRanking>& ranking) {
+  std::string md = "## Summary, best first\n\n";
   md += "Detectors in the headline's order (mean translation error over the posed frames among those that "
         "detect at least " + Fmt(100 * kRankMinRateFraction) + " % as often as the best, then by detection rate). "
         "Columns: accuracy (t = translation, r = rotation error), detection, time.\n\n";
@@ -1045,94 +652,12 @@ std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_t
   if (!over_budget.empty()) {
     md += "Over its time budget (the search stopped early, frames.csv `over_budget`): " + over_budget + ".\n\n";
   }
-  md += "## About this run\n\n";
-  md += "Frames: " + std::to_string(summary.frames) + " of " + std::to_string(summary.planned_frames) +
-        " planned; seed " + std::to_string(summary.seed) + ". Errors are estimate minus truth in the "
-        "camera frame (x right, y down, z forward); rotation errors are the rotation vector of "
-        "R_est R_true^T.\n\n";
-  // Paper tables side by side.
-  const std::vector<std::pair<std::string, std::string>> families = {
-      {"ring", "Circular ring"}, {"apriltag", "AprilTag"}, {"aruco", "ArUco"}, {"checkerboard", "Checkerboard"}};
-  std::vector<std::string> disagreements;
-  int compared = 0, tables_shown = 0;
-  for (int table : tables) {
-    const nlohmann::json* t = nullptr;
-    if (paper_tables.contains("tables")) {
-      for (const auto& candidate : paper_tables["tables"]) {
-        if (candidate.value("id", -1.0) == table) t = &candidate;
-      }
-    }
-    if (!t) {
-      md += "Paper Table " + std::to_string(table) + ": not transcribed in paper_tables.yaml.\n\n";
-      continue;
-    }
-    const std::string mismatch = conditions ? PaperConditionsMismatch(*t, *conditions) : "";
-    if (!mismatch.empty()) {
-      md += "Paper Table " + std::to_string(table) + " (" + t->value("title", std::string()) +
-            ") is not compared: " + mismatch + ".\n\n";
-      continue;
-    }
-    ++tables_shown;
-    md += "## Paper Table " + std::to_string(table) + ": " + t->value("title", std::string()) + "\n\n";
-    md += "| row | figure |";
-    std::string sep = "|---|---|";
-    for (const auto& [family, title] : families) {
-      md += " paper " + title + " | ringsim " + title + " |";
-      sep += "---|---|";
-    }
-    md += "\n" + sep + "\n";
-    for (const auto& row : (*t)["rows"]) {
-      // A row may belong to one experiment of several that share the table (Table 9:
-      // horizontal pairs in sec5_7_4_distances, vertical ones in sec5_7_4_vertical).
-      if (row.contains("experiment") && row["experiment"] != summary.experiment) continue;
-      const std::string metric = row.value("metric", std::string());
-      md += "| " + row.value("label", std::string()) + " | " + metric + " |";
-      for (const auto& [family, title] : families) {
-        std::string paper = "-";
-        if (row.contains("paper") && row["paper"].contains(family)) {
-          const auto& p = row["paper"][family];
-          paper = p.is_string() ? p.get<std::string>() : Fmt(Num(p), 4);
-        }
-        // ringsim's figure: the detector whose family matches and whose label is the family name
-        // (default preset); else the first detector of that family.
-        PaperMetricValue value;  // kNoPoints: "-"
-        const DetectorSummary* det = DetectorOfFamily(summary, family);
-        if (det) value = PaperMetric(*det, metric, row.value("select", nlohmann::json::object()));
-        const std::string ours = FormatPaperMetric(metric, value);
-        md += " " + paper + " | " + ours + " |";
-        // The paper's figure is text in paper_tables.yaml (a number or a range such as "1.7-5.8").
-        char* end = nullptr;
-        const double a = std::strtod(paper.c_str(), &end);
-        const bool paper_numeric = end && *end == '\0' && paper != "-";
-        const double b = value.value;
-        const bool ours_numeric = value.IsNumber();
-        if ((paper_numeric && ours_numeric) || (paper != "-" && ours != "-")) ++compared;
-        if (paper_numeric && ours_numeric && a > 0 && b > 0 && (b / a > 2 || a / b > 2)) {
-          disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +
-                                  ", " + title + ": ringsim gives " + ours + " where the paper reports " +
-                                  paper + " (a factor of " + Fmt(std::max(a / b, b / a), 2) + ").");
-        } else if (!paper_numeric && paper != "-" && ours != "-" && ours != paper) {
-          disagreements.push_back("Table " + std::to_string(table) + ", " + row.value("label", std::string()) +
-                                  ", " + title + ": ringsim gives " + ours + " where the paper reports " + paper +
-                                  " (ringsim's range covers only the distances or exposures this sweep visits).");
-        }
-      }
-      md += "\n";
-    }
-    md += "\n";
-  }
-  if (tables_shown > 0) {
-    md += "## Where ringsim disagrees with the paper\n\n";
-    if (compared == 0) {
-      md += "No figure of the paper could be compared: this run has no matching sweep points.\n\n";
-    } else if (disagreements.empty()) {
-      md += "Within a factor of 2 on every figure compared above (" + std::to_string(compared) + ").\n\n";
-    } else {
-      for (const auto& d : disagreements) md += "- " + d + "\n";
-      md += "\n";
-    }
-  }
-  // Per-point tables.
+  return md;
+}
+
+// Per sweep point, per detector: the point's figures.
+std::string PerPointMarkdown(const Summary& summary) {
+  std::string md;
   md += "## Per sweep point\n\n";
   for (const auto& [name, d] : summary.detectors) {
     md += "### " + name + "\n\n";
@@ -1150,6 +675,30 @@ std::string ReportMarkdown(const Summary& summary, const nlohmann::json& paper_t
     }
     md += "\n";
   }
+  return md;
+}
+
+}  // namespace
+
+std::string ReportMarkdown(const Summary& summary, const ExperimentPaperTables& paper,
+                           const std::vector<ReportPlot>& plots,
+                           const std::vector<FrameRow>& rows, const SweepConditions* conditions) {
+  std::string md = "# ringsim report: " + summary.experiment + "\n\n";
+  // The answer first: the headline, the main plot, the ranked table.
+  md += ReportHeadline(summary, rows) + "\n\n";
+  const ReportPlot* main_plot = nullptr;
+  for (const ReportPlot& p : plots) {
+    if (p.main && !main_plot) main_plot = &p;
+  }
+  if (main_plot) md += "![" + main_plot->caption + "](" + main_plot->path + ")\n\n";
+  md += RankedTableMarkdown(summary, RankDetectors(summary, rows));
+  md += "## About this run\n\n";
+  md += "Frames: " + std::to_string(summary.frames) + " of " + std::to_string(summary.planned_frames) +
+        " planned; seed " + std::to_string(summary.seed) + ". Errors are estimate minus truth in the "
+        "camera frame (x right, y down, z forward); rotation errors are the rotation vector of "
+        "R_est R_true^T.\n\n";
+  md += PaperTablesMarkdown(summary, paper, conditions);
+  md += PerPointMarkdown(summary);
   if (plots.size() > (main_plot ? 1u : 0u)) {
     md += "## Plots\n\n";
     for (const ReportPlot& p : plots) {
@@ -1202,9 +751,8 @@ std::vector<PlotSeries> ErrorSeriesWithIntervals(const std::vector<FrameRow>& ro
 }
 
 // The marker sizes, cameras and true distances the sweep covered (the paper-table check).
-SweepConditions ConditionsOf(const std::string& experiment_file, const std::vector<FrameRow>& rows) {
+SweepConditions ConditionsOf(const Experiment& e, const std::vector<FrameRow>& rows) {
   SweepConditions c;
-  const Experiment e = LoadExperiment(experiment_file);
   std::set<double> sizes;
   for (const ExperimentMarker& m : e.markers) sizes.insert(m.spec.size_m * 1e3);
   for (const SweepAxis& axis : e.axes) {
@@ -1228,157 +776,232 @@ SweepConditions ConditionsOf(const std::string& experiment_file, const std::vect
 }  // namespace
 
 void WriteReport(const std::string& out_dir, const Summary& summary, const std::string& experiment_file) {
-  std::vector<int> tables;
-  nlohmann::json paper_tables = nlohmann::json::object();
-  if (!experiment_file.empty()) {
-    const ConfigNode root = ConfigNode::LoadFile(experiment_file);
-    if (auto paper = root.FindChild("paper")) {
-      if (paper->Has("tables")) {
-        for (double t : paper->Numbers("tables")) tables.push_back(static_cast<int>(t));
-      }
-    }
-    const std::string tables_file = ResolvePath(experiment_file, "paper_tables.yaml");
-    if (FileExists(tables_file)) paper_tables = YamlToJson(ConfigNode::LoadFile(tables_file).yaml());
-  }
-  const std::string frames_csv = out_dir + "/frames.csv";
-  const std::vector<FrameRow> rows = FileExists(frames_csv) ? ReadFramesCsv(frames_csv) : std::vector<FrameRow>();
-  const std::vector<DetectorRanking> ranking = RankDetectors(summary, rows);
-  EnsureWritableDirectory(out_dir + "/plots");
+  if (experiment_file.empty()) return WriteReport(out_dir, summary, nullptr);
+  const Experiment experiment = LoadExperiment(experiment_file);
+  WriteReport(out_dir, summary, &experiment);
+}
+
+namespace {
+
+// The report's plots as they are written: files under plots/, their captions, the SVG text
+// that report.html inlines, and the sentences for plots left out (coinciding lines).
+struct ReportPlots {
+  std::string out_dir;
   std::vector<ReportPlot> plots;
-  std::map<std::string, std::string> svgs;  // plot path -> SVG, inlined in report.html
-  std::string not_drawn;                    // sentences for plots left out (coinciding lines)
-  auto add_svg = [&](const std::string& file, const std::string& svg, const std::string& caption, bool main) {
+  std::map<std::string, std::string> svgs;  // plot path -> SVG
+  std::string not_drawn;
+
+  void Add(const std::string& file, const std::string& svg, const std::string& caption, bool main) {
     WriteFileAtomic(out_dir + "/plots/" + file, svg);
     plots.push_back({"plots/" + file, caption, main});
     svgs["plots/" + file] = svg;
-  };
-  auto plot = [&](const std::string& file, const std::string& axis, const std::string& x_label,
-                  const std::string& title, const std::string& y_label, const std::string& caption,
-                  const PointFigure& y) {
-    PlotOptions o;
-    o.title = title;
-    o.x_label = x_label;
-    o.y_label = y_label;
-    // Errors can span decades (a detector near its range limit); rates cannot.
-    if (y_label.find("error") != std::string::npos) o.log_y_min_decades = 2;
-    const std::vector<PlotSeries> series = SeriesAlong(summary.detectors, axis, y);
-    if (SeriesCoincide(series)) {
-      // Lines on top of each other hide all but one: say what they share instead.
-      std::string values;
-      for (size_t i = 0; i < series[0].x.size(); ++i) {
-        values += (values.empty() ? "" : ", ") + Fmt(series[0].x[i], 4) + ": " + Fmt(series[0].y[i]);
-      }
-      not_drawn += title + " is not drawn: every detector has the same " + y_label + " at every " + x_label +
-                   " (" + values + ").\n\n";
-      return;
-    }
-    add_svg(file, LinePlotSvg(series, o), caption, false);
-  };
-  // The main plot: mean translation error against the swept axis, with 95 % intervals.
-  const std::string axis = VaryingAxis(summary, {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us",
-                                                 "size_mm", "offset_x_mm", "offset_y_mm", "width_px"});
-  if (!axis.empty() && !rows.empty()) {
-    PlotOptions o;
-    o.title = "Translation error vs " + axis;
-    o.x_label = axis == "distance_m" ? "distance [m]" : axis;
-    o.y_label = "mean translation error [mm]";
-    o.log_y_min_decades = 2;
-    add_svg(axis == "distance_m" ? "error_vs_distance.svg" : "error_vs_" + axis + ".svg",
-            LinePlotSvg(ErrorSeriesWithIntervals(rows, axis, ranking), o),
-            "Mean translation error (norm of estimate minus truth) of each detector against " + axis +
-                ", over the posed frames at each value (the other swept values pooled); bars: 95 % "
-                "percentile-bootstrap interval of the mean. Colour and shape follow the marker family.",
-            true);
-  } else if (!axis.empty()) {
-    // Without frames.csv (a summary alone) the points' means, without intervals.
-    PlotOptions o;
-    o.title = "Translation error vs " + axis;
-    o.x_label = axis == "distance_m" ? "distance [m]" : axis;
-    o.y_label = "mean translation error [mm]";
-    o.log_y_min_decades = 2;
-    add_svg(axis == "distance_m" ? "error_vs_distance.svg" : "error_vs_" + axis + ".svg",
-            LinePlotSvg(SeriesAlong(summary.detectors, axis,
-                                    [](const SummaryBucket& p) { return p.translation_mm.mean; }),
-                        o),
-            "Mean translation error of each detector against " + axis +
-                " (the summary's point means; without frames.csv there are no intervals).",
-            true);
   }
+};
+
+// A plot of one point figure against a sweep axis, one line per detector.
+struct LinePlotSpec {
+  std::string file, axis, x_label, title, y_label, caption;
+};
+
+// Draws `spec`, or, when every detector's line lies on the others', says what they share.
+void AddLinePlot(const Summary& summary, const LinePlotSpec& spec, const PointFigure& y, ReportPlots* out) {
+  PlotOptions o;
+  o.title = spec.title;
+  o.x_label = spec.x_label;
+  o.y_label = spec.y_label;
+  // Errors can span decades (a detector near its range limit); rates cannot.
+  if (spec.y_label.find("error") != std::string::npos) o.log_y_min_decades = 2;
+  const std::vector<PlotSeries> series = SeriesAlong(summary.detectors, spec.axis, y);
+  if (SeriesCoincide(series)) {
+    // Lines on top of each other hide all but one: say what they share instead.
+    std::string values;
+    for (size_t i = 0; i < series[0].x.size(); ++i) {
+      values += (values.empty() ? "" : ", ") + Fmt(series[0].x[i], 4) + ": " + Fmt(series[0].y[i]);
+    }
+    out->not_drawn += spec.title + " is not drawn: every detector has the same " + spec.y_label + " at every " +
+                      spec.x_label + " (" + values + ").\n\n";
+    return;
+  }
+  out->Add(spec.file, LinePlotSvg(series, o), spec.caption, false);
+}
+
+// The main plot: mean translation error against the swept axis, with 95 % intervals from
+// frames.csv (without it, the summary's point means).
+void AddMainPlot(const Summary& summary, const std::vector<FrameRow>& rows, const std::vector<DetectorRanking>& ranking,
+                 const std::string& axis, ReportPlots* out) {
+  if (axis.empty()) return;
+  PlotOptions o;
+  o.title = "Translation error vs " + axis;
+  o.x_label = axis == "distance_m" ? "distance [m]" : axis;
+  o.y_label = "mean translation error [mm]";
+  o.log_y_min_decades = 2;
+  const std::string file = axis == "distance_m" ? "error_vs_distance.svg" : "error_vs_" + axis + ".svg";
+  if (!rows.empty()) {
+    out->Add(file, LinePlotSvg(ErrorSeriesWithIntervals(rows, axis, ranking), o),
+             "Mean translation error (norm of estimate minus truth) of each detector against " + axis +
+                 ", over the posed frames at each value (the other swept values pooled); bars: 95 % "
+                 "percentile-bootstrap interval of the mean. Colour and shape follow the marker family.",
+             true);
+    return;
+  }
+  out->Add(file,
+           LinePlotSvg(SeriesAlong(summary.detectors, axis, [](const SummaryBucket& p) { return p.translation_mm.mean; }),
+                       o),
+           "Mean translation error of each detector against " + axis +
+               " (the summary's point means; without frames.csv there are no intervals).",
+           true);
+}
+
+// Recognition against distance and exposure, rotation error against angle, and the relative
+// protocols' (5.5-5.7) deviation of each move from its group's first pose.
+void AddSweepPlots(const Summary& summary, ReportPlots* out) {
+  const auto rate = [](const SummaryBucket& p) { return p.detection_rate; };
   if (VaryingAxis(summary, {"distance_m"}) == "distance_m") {
-    plot("recognition_vs_distance.svg", "distance_m", "distance [m]", "Recognition rate vs distance",
-         "detection rate",
-         "Fraction of the markers each detector found with the right id, against distance (the other swept "
-         "values pooled).",
-         [](const SummaryBucket& p) { return p.detection_rate; });
+    AddLinePlot(summary, {"recognition_vs_distance.svg", "distance_m", "distance [m]", "Recognition rate vs distance",
+                          "detection rate",
+                          "Fraction of the markers each detector found with the right id, against distance (the other "
+                          "swept values pooled)."},
+                rate, out);
   }
   const std::string angle = VaryingAxis(summary, {"yaw_deg", "pitch_deg", "roll_deg"});
   if (!angle.empty()) {
-    plot("error_vs_angle.svg", angle, angle, "Rotation error vs angle", "mean rotation error [deg]",
-         "Mean rotation error (the angle of R_est R_true^T) of each detector against " + angle +
-             ", the other swept values pooled.",
-         [](const SummaryBucket& p) { return p.rotation_deg.mean; });
+    AddLinePlot(summary, {"error_vs_angle.svg", angle, angle, "Rotation error vs angle", "mean rotation error [deg]",
+                          "Mean rotation error (the angle of R_est R_true^T) of each detector against " + angle +
+                              ", the other swept values pooled."},
+                [](const SummaryBucket& p) { return p.rotation_deg.mean; }, out);
   }
-  // The relative protocols (5.5-5.7): the deviation of each move from its group's first pose.
   bool has_relative = false;
   for (const auto& [name, d] : summary.detectors) has_relative |= d.overall.relative.n > 0;
   const std::string moved = VaryingAxis(summary, {"offset_x_mm", "offset_y_mm", "yaw_deg", "pitch_deg", "roll_deg", "distance_m"});
   if (has_relative && !moved.empty()) {
-    plot("relative_error_vs_" + moved + ".svg", moved, moved, "Relative translation error (against the group's first pose)",
-         "mean relative translation error [mm]",
-         "Mean deviation of each move's measured translation from the true move, relative to its group's first "
-         "pose, against " + moved + " (the paper's relative protocol).",
-         [](const SummaryBucket& p) { return p.relative.translation_mm.mean; });
+    AddLinePlot(summary, {"relative_error_vs_" + moved + ".svg", moved, moved,
+                          "Relative translation error (against the group's first pose)",
+                          "mean relative translation error [mm]",
+                          "Mean deviation of each move's measured translation from the true move, relative to its "
+                          "group's first pose, against " + moved + " (the paper's relative protocol)."},
+                [](const SummaryBucket& p) { return p.relative.translation_mm.mean; }, out);
   }
   if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
-    plot("recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
-         "detection rate",
-         "Fraction of the markers each detector found with the right id, against exposure time.",
-         [](const SummaryBucket& p) { return p.detection_rate; });
+    AddLinePlot(summary, {"recognition_vs_exposure.svg", "exposure_us", "exposure [us]", "Recognition rate vs exposure",
+                          "detection rate",
+                          "Fraction of the markers each detector found with the right id, against exposure time."},
+                rate, out);
   }
+}
+
+// Fig. 6: h per ring against exposure (one series per ring-family detector and ring).
+void AddRingRatioPlot(const Summary& summary, ReportPlots* out) {
+  std::vector<PlotSeries> series;
+  for (const auto& [name, d] : summary.detectors) {
+    if (!d.overall.ring_shapes) continue;
+    for (size_t ring = 0; ring < 5; ++ring) {
+      const std::map<std::string, DetectorSummary> one = {{name + " " + static_cast<char>('A' + ring), d}};
+      auto s = SeriesAlong(one, "exposure_us", [ring](const SummaryBucket& p) {
+        return p.ring_shapes ? p.ring_shapes->rings[ring].h.mean : NAN;
+      });
+      series.insert(series.end(), s.begin(), s.end());
+    }
+  }
+  PlotOptions o;
+  o.title = "Ring ratio h vs exposure (paper Fig. 6)";
+  o.x_label = "exposure [us]";
+  o.y_label = "h (outer / inner semi-major axis)";
+  o.y_from_zero = false;
+  out->Add("h_vs_exposure.svg", LinePlotSvg(series, o),
+           "Mean ratio h of each ring's outer to inner ellipse semi-major axis (rings A-E) against exposure; "
+           "the printed ratio is 2 and the paper accepts 1.55-2 (its Fig. 6).",
+           false);
+}
+
+// Fig. 7: delta-phi against u/v (bins of 0.1), one series per detector.
+void AddInclinationPlot(const Summary& summary, ReportPlots* out) {
+  std::vector<PlotSeries> series;
+  for (const auto& [name, d] : summary.detectors) {
+    if (!d.overall.ring_shapes) continue;
+    PlotSeries s;
+    s.name = name;
+    for (const DeltaPhiBin& b : d.overall.ring_shapes->delta_phi_by_u_over_v) {
+      s.x.push_back(0.5 * (b.u_over_v_from + b.u_over_v_to));
+      s.y.push_back(b.delta_phi_mean_deg);
+    }
+    series.push_back(s);
+  }
+  PlotOptions o;
+  o.title = "Inclination difference delta-phi vs u/v (paper Fig. 7)";
+  o.x_label = "u/v (outer ellipse semi-major / semi-minor axis)";
+  o.y_label = "mean delta-phi [deg]";
+  out->Add("delta_phi_vs_u_over_v.svg", LinePlotSvg(series, o),
+           "Mean difference of the inner and outer ellipses' inclinations against the outer ellipse's axis ratio "
+           "u/v, in bins of 0.1 (the paper's Fig. 7: above u/v = 1.2 it stays below 3 deg).",
+           false);
+}
+
+// Under "About this run": the overrides, the experiment's own description, the render
+// conditions.
+std::string AboutMarkdown(const Summary& summary, const Experiment* experiment, const std::string& out_dir) {
+  const std::string experiment_file = experiment ? experiment->file : "";
+  std::string about;
+  if (!summary.overrides.empty()) {
+    // A run that is not the file as written says so before the file's own description (whose
+    // frame counts the overrides may contradict).
+    std::string list;
+    for (const std::string& o : summary.overrides) list += (list.empty() ? "`" : ", `") + o + "`";
+    about += "**Not the experiment file as written:** run with " + list +
+             " (`ringsim sweep` overrides); where the description below disagrees, these count.\n\n";
+  }
+  if (experiment && !experiment->description.empty()) {
+    about += experiment->description + " (" + experiment_file + ")\n\n";
+  }
+  // A user's detector says where its detections came from.
+  for (const auto& [label, d] : summary.detectors) {
+    if (!d.source.empty()) about += "Detections of `" + label + "`: " + d.source + ".\n\n";
+  }
+  const std::string lab_json = FileExists(out_dir + "/lab.json") ? out_dir + "/lab.json" : "";
+  return about + RenderConditionsSentence(experiment_file, lab_json) + "\n\n";
+}
+
+// The sections WriteReport adds to ReportMarkdown's text: the plots' notes, the error budget,
+// what is known about the run, the code-book study and the error table.
+void InsertSections(const Summary& summary, const std::vector<FrameRow>& rows, const std::string& axis,
+                    const std::string& not_drawn, const std::string& about, std::string* md) {
+  if (!not_drawn.empty()) {
+    const size_t at = md->find("## Plots\n");
+    md->insert(at == std::string::npos ? md->find("## Per sweep point\n") : at + 10, not_drawn);
+  }
+  if (summary.error_budget) {
+    const size_t at = md->find("## Per sweep point\n");
+    md->insert(at == std::string::npos ? md->size() : at, ErrorBudgetMarkdown(*summary.error_budget));
+  }
+  const std::string kAbout = "## About this run\n\n";
+  const size_t about_at = md->find(kAbout);
+  md->insert(about_at == std::string::npos ? md->size() : about_at + kAbout.size(), about);
+  const size_t per_point = md->find("## Per sweep point\n");
+  if (!rows.empty() && per_point != std::string::npos) {
+    // The code-book study's section (sweeps that show several ring ids), then the error table.
+    std::string inserted = RingCodeBookMarkdown(rows);
+    if (!axis.empty()) inserted += BootstrapTableMarkdown(rows, axis);
+    md->insert(per_point, inserted);
+  }
+}
+
+}  // namespace
+
+void WriteReport(const std::string& out_dir, const Summary& summary, const Experiment* experiment) {
+  const std::string frames_csv = out_dir + "/frames.csv";
+  const std::vector<FrameRow> rows = FileExists(frames_csv) ? ReadFramesCsv(frames_csv) : std::vector<FrameRow>();
+  const std::vector<DetectorRanking> ranking = RankDetectors(summary, rows);
+  EnsureWritableDirectory(out_dir + "/plots");
+  ReportPlots report_plots{out_dir, {}, {}, {}};
+  auto add_svg = [&](const std::string& file, const std::string& svg, const std::string& caption, bool main) {
+    report_plots.Add(file, svg, caption, main);
+  };
+  const std::string axis = VaryingAxis(summary, {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us",
+                                                 "size_mm", "offset_x_mm", "offset_y_mm", "width_px"});
+  AddMainPlot(summary, rows, ranking, axis, &report_plots);
+  AddSweepPlots(summary, &report_plots);
   if (HasRingShapes(summary)) {
-    // Fig. 6: h per ring against exposure (one series per ring-family detector and ring).
-    if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") {
-      std::vector<PlotSeries> series;
-      for (const auto& [name, d] : summary.detectors) {
-        if (!d.overall.ring_shapes) continue;
-        for (size_t ring = 0; ring < 5; ++ring) {
-          const std::map<std::string, DetectorSummary> one = {{name + " " + static_cast<char>('A' + ring), d}};
-          auto s = SeriesAlong(one, "exposure_us", [ring](const SummaryBucket& p) {
-            return p.ring_shapes ? p.ring_shapes->rings[ring].h.mean : NAN;
-          });
-          series.insert(series.end(), s.begin(), s.end());
-        }
-      }
-      PlotOptions o;
-      o.title = "Ring ratio h vs exposure (paper Fig. 6)";
-      o.x_label = "exposure [us]";
-      o.y_label = "h (outer / inner semi-major axis)";
-      o.y_from_zero = false;
-      add_svg("h_vs_exposure.svg", LinePlotSvg(series, o),
-              "Mean ratio h of each ring's outer to inner ellipse semi-major axis (rings A-E) against exposure; "
-              "the printed ratio is 2 and the paper accepts 1.55-2 (its Fig. 6).",
-              false);
-    }
-    // Fig. 7: delta-phi against u/v (bins of 0.1), one series per detector.
-    std::vector<PlotSeries> series;
-    for (const auto& [name, d] : summary.detectors) {
-      if (!d.overall.ring_shapes) continue;
-      PlotSeries s;
-      s.name = name;
-      for (const DeltaPhiBin& b : d.overall.ring_shapes->delta_phi_by_u_over_v) {
-        s.x.push_back(0.5 * (b.u_over_v_from + b.u_over_v_to));
-        s.y.push_back(b.delta_phi_mean_deg);
-      }
-      series.push_back(s);
-    }
-    PlotOptions o;
-    o.title = "Inclination difference delta-phi vs u/v (paper Fig. 7)";
-    o.x_label = "u/v (outer ellipse semi-major / semi-minor axis)";
-    o.y_label = "mean delta-phi [deg]";
-    add_svg("delta_phi_vs_u_over_v.svg", LinePlotSvg(series, o),
-            "Mean difference of the inner and outer ellipses' inclinations against the outer ellipse's axis ratio "
-            "u/v, in bins of 0.1 (the paper's Fig. 7: above u/v = 1.2 it stays below 3 deg).",
-            false);
+    if (VaryingAxis(summary, {"exposure_us"}) == "exposure_us") AddRingRatioPlot(summary, &report_plots);
+    AddInclinationPlot(summary, &report_plots);
   }
   if (summary.error_budget) {
     // One bar per detector and source: what the source alone adds to the mean error.
@@ -1400,52 +1023,16 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const std::
             "on, minus the ideal lab's).",
             false);
   }
+  const ExperimentPaperTables no_tables;
+  const ExperimentPaperTables& paper = experiment ? experiment->paper_tables : no_tables;
   std::unique_ptr<SweepConditions> conditions;
-  if (!experiment_file.empty() && !tables.empty()) {
-    conditions = std::make_unique<SweepConditions>(ConditionsOf(experiment_file, rows));
+  if (experiment && !paper.numbers.empty()) {
+    conditions = std::make_unique<SweepConditions>(ConditionsOf(*experiment, rows));
   }
-  std::string md = ReportMarkdown(summary, paper_tables, tables, plots, rows, conditions.get());
-  if (!not_drawn.empty()) {
-    const size_t at = md.find("## Plots\n");
-    md.insert(at == std::string::npos ? md.find("## Per sweep point\n") : at + 10, not_drawn);
-  }
-  if (summary.error_budget) {
-    const size_t at = md.find("## Per sweep point\n");
-    md.insert(at == std::string::npos ? md.size() : at, ErrorBudgetMarkdown(*summary.error_budget));
-  }
-  // Under "About this run": the overrides, the experiment's own description, the render
-  // conditions.
-  std::string about;
-  if (!summary.overrides.empty()) {
-    // A run that is not the file as written says so before the file's own description (whose
-    // frame counts the overrides may contradict).
-    std::string list;
-    for (const std::string& o : summary.overrides) list += (list.empty() ? "`" : ", `") + o + "`";
-    about += "**Not the experiment file as written:** run with " + list +
-             " (`ringsim sweep` overrides); where the description below disagrees, these count.\n\n";
-  }
-  if (!experiment_file.empty()) {
-    const std::string description = ConfigNode::LoadFile(experiment_file).String("description", "");
-    if (!description.empty()) about += description + " (" + experiment_file + ")\n\n";
-  }
-  // A user's detector says where its detections came from.
-  for (const auto& [label, d] : summary.detectors) {
-    if (!d.source.empty()) about += "Detections of `" + label + "`: " + d.source + ".\n\n";
-  }
-  const std::string lab_json = FileExists(out_dir + "/lab.json") ? out_dir + "/lab.json" : "";
-  about += RenderConditionsSentence(experiment_file, lab_json) + "\n\n";
-  const std::string kAbout = "## About this run\n\n";
-  const size_t about_at = md.find(kAbout);
-  md.insert(about_at == std::string::npos ? md.size() : about_at + kAbout.size(), about);
-  const size_t per_point = md.find("## Per sweep point\n");
-  if (!rows.empty() && per_point != std::string::npos) {
-    // The code-book study's section (sweeps that show several ring ids), then the error table.
-    std::string inserted = RingCodeBookMarkdown(rows);
-    if (!axis.empty()) inserted += BootstrapTableMarkdown(rows, axis);
-    md.insert(per_point, inserted);
-  }
+  std::string md = ReportMarkdown(summary, paper, report_plots.plots, rows, conditions.get());
+  InsertSections(summary, rows, axis, report_plots.not_drawn, AboutMarkdown(summary, experiment, out_dir), &md);
   WriteFileAtomic(out_dir + "/report.md", md);
-  WriteFileAtomic(out_dir + "/report.html", MarkdownToHtml(md, svgs));
+  WriteFileAtomic(out_dir + "/report.html", MarkdownToHtml(md, report_plots.svgs));
 }
 
 }  // namespace ringsim
