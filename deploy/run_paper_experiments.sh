@@ -2,7 +2,9 @@
 # Runs every paper experiment (configs/experiments/sec5_*.yaml) and publishes what people read
 # (report.md, report.html, summary.json, plots/*.svg) under docs/results/<experiment>/, then
 # Table 11 from their summaries (docs/results/table11.md). The full outputs (frames.csv,
-# sweep.json) stay under OUT (default out/results), so a rerun resumes where it stopped.
+# sweep.json) stay under OUT (default out/results), so a rerun resumes where it stopped; on
+# finished folders it runs no frame and only rewrites the summaries, reports and plots (what a
+# change to the report code needs).
 #   bash deploy/run_paper_experiments.sh [OUT] [EXPERIMENT...]
 # Usage on a shared machine: nice -n 10 bash deploy/run_paper_experiments.sh
 set -euo pipefail

@@ -61,6 +61,11 @@ if(RINGSIM_CHROMIUM AND Python3_EXECUTABLE)
                    $<TARGET_FILE:ringsim> ${RINGSIM_CHROMIUM} ${PROJECT_SOURCE_DIR}
                    ${PROJECT_BINARY_DIR}/report_browser)
   set_tests_properties(report_browser PROPERTIES LABELS browser TIMEOUT 900)
+  # Every published sweep report (docs/results) opens on its headline and first plot.
+  add_test(NAME docs_reports_browser
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/check_docs_reports.py
+                   ${RINGSIM_CHROMIUM} ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/docs_reports_browser)
+  set_tests_properties(docs_reports_browser PROPERTIES LABELS browser TIMEOUT 900)
 else()
   message(STATUS "chromium not found: the report_browser test (label browser) is left out")
 endif()

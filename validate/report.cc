@@ -208,7 +208,7 @@ std::string RingCodeBookMarkdown(const std::vector<FrameRow>& rows) {
   for (const auto& [detector, list] : by_detector) {
     if (ids[detector].size() < 2) continue;
     if (md.empty()) {
-      md = "## Ring code book (issue 17)\n\n"
+      md = "## Ring code book\n\n"
            "The decoded t is the one the detection's own keypoints give (frames.csv `ring_t`, "
            "t = RingTForCrossRatio(R(A, E, F, C))); its error is decoded minus printed t. A reading "
            "more than the detector's `max_t_error` from every id is dropped by its id check, so "

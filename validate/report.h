@@ -69,7 +69,7 @@ std::string ReportHeadline(const Summary& summary, const std::vector<FrameRow>& 
 // The report's table of mean translation error per detector and value of the swept `axis`
 // (distance_m, yaw_deg, ...), each cell with its 95 % percentile-bootstrap interval and n.
 std::string BootstrapTableMarkdown(const std::vector<FrameRow>& rows, const std::string& axis);
-// The ring code-book study's section (issue 17) when the rows show more than one ring id:
+// The ring code-book study's section (how many ids the cross ratio carries) when the rows show more than one ring id:
 // per ring-family detector the id-confusion matrix (true x decoded id over every frame), the
 // t error (frames.csv ring_t minus the printed t) per sweep point and per id, and which nested
 // code books (5, 17, 33 ids, spacing s) keep 6 sigma of the worst sweep point (largest
