@@ -9,6 +9,7 @@
 #include "core/json_io.h"
 #include "core/json_reader.h"
 #include "render/camera_response.h"
+#include "scene/arm.h"
 
 namespace ringsim {
 namespace {
@@ -16,12 +17,18 @@ namespace {
 nlohmann::json Vec2(const Eigen::Vector2d& v) { return {v.x(), v.y()}; }
 nlohmann::json Vec3(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-// JSON has no NaN or infinity (nlohmann writes null), so a pose that is not finite (motion
-// values of 1e300) would give a label no reader accepts: refused here, before any file of
-// the frame is written (WriteFrameFiles builds the label first).
-nlohmann::json PoseToJson(const TruthPose& pose, const std::string& key = "") {
+// JSON has no NaN or infinity (nlohmann writes null), so a pose that is not finite would give
+// a label no reader accepts, and one past the scenes' +-10^6 m (motion values of 1e300 move
+// the shutter poses by 1e297 m) a label whose truth no scene could hold: both are refused
+// here, naming the frame's file (the label's, else the scene's) and the marker's key, before
+// any file of the frame is written (WriteFrameFiles builds the label first).
+nlohmann::json PoseToJson(const TruthPose& pose, const std::string& file, const std::string& key) {
   if (!pose.rotation.allFinite() || !pose.translation_m.allFinite()) {
-    throw Error("", key, "the pose is not finite (a pose, motion or arm value far out of range?)");
+    throw Error(file, key, "the pose is not finite (a pose, motion or arm value far out of range?)");
+  }
+  if (!(pose.translation_m.cwiseAbs().maxCoeff() <= kMaxTranslationM)) {
+    throw Error(file, key + ".translation_m",
+                "beyond the +-10^6 m a scene accepts (a motion or arm value far out of range?)");
   }
   nlohmann::json rows = nlohmann::json::array();
   for (int i = 0; i < 3; ++i) rows.push_back({pose.rotation(i, 0), pose.rotation(i, 1), pose.rotation(i, 2)});
@@ -108,6 +115,69 @@ nlohmann::json CameraPhysicsToJson(const CameraPhysicsRecord& p) {
   return j;
 }
 
+// One marker of the label; `key` is its prefix ("markers[i].") in messages.
+nlohmann::json MarkerToJson(const TruthMarker& marker, const std::string& file, const std::string& key) {
+  nlohmann::json keypoints = nlohmann::json::array();
+  for (const TruthKeypoint& point : marker.keypoints) {
+    nlohmann::json k;
+    k["name"] = point.name;
+    k["marker_m"] = Vec3(point.marker_m);
+    k["image_px"] = point.image_px ? Vec2(*point.image_px) : nlohmann::json(nullptr);
+    k["in_image"] = point.in_image;
+    keypoints.push_back(k);
+  }
+  nlohmann::json m = {{"family", marker.family},
+                      {"id", marker.id},
+                      {"size_m", marker.size_m},
+                      {"cam_from_marker", PoseToJson(marker.cam_from_marker, file, key + "cam_from_marker")},
+                      {"keypoints", keypoints},
+                      {"visible_fraction", marker.visible_fraction}};
+  if (marker.sheet_half_extent_m) m["sheet_half_extent_m"] = Vec2(*marker.sheet_half_extent_m);
+  AddCodeBookKeys(marker, &m);
+  const std::pair<const char*, const std::optional<TruthPose>*> optional_poses[] = {
+      {"cam_from_marker_open", &marker.cam_from_marker_open},
+      {"cam_from_marker_close", &marker.cam_from_marker_close},
+      {"arm_cam_from_marker", &marker.arm_cam_from_marker}};
+  for (const auto& [name, pose] : optional_poses) {
+    if (*pose) m[name] = PoseToJson(**pose, file, key + name);
+  }
+  return m;
+}
+
+// The provenance sections (FrameRecord): written, never read back.
+void AddRecordKeys(const FrameRecord& record, nlohmann::json* label) {
+  nlohmann::json& out = *label;
+  out["background"] = {{"reflectance", record.background.reflectance},
+                       {"cam_from_plane", record.background.cam_from_plane
+                                              ? RigidToJson(*record.background.cam_from_plane)
+                                              : nlohmann::json(nullptr)}};
+  out["render"] = {{"samples_per_pixel", record.render.samples_per_pixel},
+                   {"edge_samples_per_pixel", record.render.edge_samples_per_pixel},
+                   {"jitter", record.render.jitter},
+                   {"paper_reflectance", record.render.paper_reflectance},
+                   {"ink_reflectance", record.render.ink_reflectance},
+                   {"grey_mapping", "ideal: round(radiance * full_scale)"}};
+  out["scene_file"] = record.scene_file;
+  if (record.arm) {
+    const ArmRecord& arm = *record.arm;
+    out["arm"] = {{"name", arm.name},
+                  {"file", arm.file},
+                  {"marker_index", arm.marker_index},
+                  {"joints_deg", arm.joints_deg},
+                  {"noise_seed", arm.noise_seed},
+                  {"commanded", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_commanded)}}},
+                  {"actual", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_actual)}}}};
+  }
+  if (!record.meshes.empty()) {
+    nlohmann::json meshes = nlohmann::json::array();
+    for (const MeshRecord& mesh : record.meshes) meshes.push_back({{"file", mesh.file}, {"meshes", mesh.meshes}});
+    out["meshes"] = meshes;
+    out["cam_from_world"] = RigidToJson(record.cam_from_world);
+  }
+  if (record.camera_model) out["camera_model"] = CameraModelToJson(*record.camera_model);
+  if (record.camera_physics) out["camera_physics"] = CameraPhysicsToJson(*record.camera_physics);
+}
+
 // ---- reading -------------------------------------------------------------------------------
 
 // The pose's matrix and translation as the file holds them, after RigidFromJson's checks.
@@ -136,62 +206,13 @@ nlohmann::json FrameTruthToJson(const FrameTruth& truth) {
   label["seed"] = truth.seed;
   label["camera"] = CameraToJson(truth.camera);
   label["exposure_us"] = truth.exposure_us ? nlohmann::json(*truth.exposure_us) : nlohmann::json(nullptr);
+  const std::string& file = truth.file.empty() ? truth.record.scene_file : truth.file;
   nlohmann::json markers = nlohmann::json::array();
   for (const TruthMarker& marker : truth.markers) {
-    nlohmann::json keypoints = nlohmann::json::array();
-    for (const TruthKeypoint& point : marker.keypoints) {
-      nlohmann::json k;
-      k["name"] = point.name;
-      k["marker_m"] = Vec3(point.marker_m);
-      k["image_px"] = point.image_px ? Vec2(*point.image_px) : nlohmann::json(nullptr);
-      k["in_image"] = point.in_image;
-      keypoints.push_back(k);
-    }
-    nlohmann::json m = {{"family", marker.family},
-                        {"id", marker.id},
-                        {"size_m", marker.size_m},
-                        {"cam_from_marker", PoseToJson(marker.cam_from_marker, "markers[" + std::to_string(markers.size()) + "].cam_from_marker")},
-                        {"keypoints", keypoints},
-                        {"visible_fraction", marker.visible_fraction}};
-    if (marker.sheet_half_extent_m) m["sheet_half_extent_m"] = Vec2(*marker.sheet_half_extent_m);
-    AddCodeBookKeys(marker, &m);
-    const std::string key = "markers[" + std::to_string(markers.size()) + "].";
-    if (marker.cam_from_marker_open) m["cam_from_marker_open"] = PoseToJson(*marker.cam_from_marker_open, key + "cam_from_marker_open");
-    if (marker.cam_from_marker_close) m["cam_from_marker_close"] = PoseToJson(*marker.cam_from_marker_close, key + "cam_from_marker_close");
-    if (marker.arm_cam_from_marker) m["arm_cam_from_marker"] = PoseToJson(*marker.arm_cam_from_marker, key + "arm_cam_from_marker");
-    markers.push_back(std::move(m));
+    markers.push_back(MarkerToJson(marker, file, "markers[" + std::to_string(markers.size()) + "]."));
   }
   label["markers"] = markers;
-  const FrameRecord& record = truth.record;
-  label["background"] = {{"reflectance", record.background.reflectance},
-                         {"cam_from_plane", record.background.cam_from_plane
-                                                ? RigidToJson(*record.background.cam_from_plane)
-                                                : nlohmann::json(nullptr)}};
-  label["render"] = {{"samples_per_pixel", record.render.samples_per_pixel},
-                     {"edge_samples_per_pixel", record.render.edge_samples_per_pixel},
-                     {"jitter", record.render.jitter},
-                     {"paper_reflectance", record.render.paper_reflectance},
-                     {"ink_reflectance", record.render.ink_reflectance},
-                     {"grey_mapping", "ideal: round(radiance * full_scale)"}};
-  label["scene_file"] = record.scene_file;
-  if (record.arm) {
-    const ArmRecord& arm = *record.arm;
-    label["arm"] = {{"name", arm.name},
-                    {"file", arm.file},
-                    {"marker_index", arm.marker_index},
-                    {"joints_deg", arm.joints_deg},
-                    {"noise_seed", arm.noise_seed},
-                    {"commanded", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_commanded)}}},
-                    {"actual", {{"cam_from_marker", RigidToJson(arm.cam_from_marker_actual)}}}};
-  }
-  if (!record.meshes.empty()) {
-    nlohmann::json meshes = nlohmann::json::array();
-    for (const MeshRecord& mesh : record.meshes) meshes.push_back({{"file", mesh.file}, {"meshes", mesh.meshes}});
-    label["meshes"] = meshes;
-    label["cam_from_world"] = RigidToJson(record.cam_from_world);
-  }
-  if (record.camera_model) label["camera_model"] = CameraModelToJson(*record.camera_model);
-  if (record.camera_physics) label["camera_physics"] = CameraPhysicsToJson(*record.camera_physics);
+  AddRecordKeys(truth.record, &label);
   if (!truth.experiment.empty()) {
     // Keys beyond the contract, so the dataset validates the same way later.
     label["experiment"] = truth.experiment;
@@ -203,10 +224,58 @@ nlohmann::json FrameTruthToJson(const FrameTruth& truth) {
     label["sweep"] = sweep;
     if (!truth.lab_condition.empty()) label["lab_condition"] = truth.lab_condition;
   }
-  if (record.lab) label["lab"] = LabToJson(*record.lab);
+  if (truth.record.lab) label["lab"] = LabToJson(*truth.record.lab);
   if (truth.randomize.is_object()) label["randomize"] = truth.randomize;
   return label;
 }
+
+namespace {
+
+// One entry of "markers", after the checks a scene's marker gets (size, pose, fraction).
+TruthMarker MarkerFromJson(const JsonNode& m) {
+  TruthMarker truth;
+  truth.family = m["family"].String();
+  truth.id = m["id"].Int();
+  truth.size_m = m["size_m"].Number();
+  if (!(truth.size_m > 0) || !std::isfinite(truth.size_m)) m["size_m"].Fail("must be a finite size > 0 (m)");
+  truth.cam_from_marker = PoseAt(m["cam_from_marker"]);
+  truth.cam_from_marker_open = OptionalPoseAt(m, "cam_from_marker_open");
+  truth.cam_from_marker_close = OptionalPoseAt(m, "cam_from_marker_close");
+  truth.arm_cam_from_marker = OptionalPoseAt(m, "arm_cam_from_marker");
+  if (m.Has("visible_fraction")) {
+    truth.visible_fraction = m["visible_fraction"].Number();
+    if (!(truth.visible_fraction >= 0 && truth.visible_fraction <= 1)) {
+      m["visible_fraction"].Fail("must be in [0, 1]");
+    }
+  }
+  if (m.Has("variant")) truth.variant = m["variant"].String();
+  if (m.Has("sheet_half_extent_m")) {
+    const JsonNode half = m["sheet_half_extent_m"];
+    const nlohmann::json& h = half.json();
+    if (!h.is_array() || h.size() != 2 || !h[0].is_number() || !h[1].is_number() ||
+        !(h[0].get<double>() > 0) || !(h[1].get<double>() > 0)) {
+      half.Fail("expected [hx, hy], both > 0 (m)");
+    }
+    truth.sheet_half_extent_m = Eigen::Vector2d(h[0].get<double>(), h[1].get<double>());
+  }
+  if (m.Has("keypoints")) {
+    const JsonNode keypoints = m["keypoints"];
+    for (size_t k = 0; k < keypoints.ArraySize(); ++k) {
+      const JsonNode point = keypoints[k];
+      TruthKeypoint kp;
+      kp.name = point["name"].String();
+      kp.marker_m = point["marker_m"].Vector3();
+      if (point.Has("image_px") && !point["image_px"].IsNull()) kp.image_px = point["image_px"].Vector2();
+      if (point.Has("in_image") && point["in_image"].json().is_boolean()) {
+        kp.in_image = point["in_image"].json().get<bool>();
+      }
+      truth.keypoints.push_back(kp);
+    }
+  }
+  return truth;
+}
+
+}  // namespace
 
 FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) {
   FrameTruth label;
@@ -242,49 +311,7 @@ FrameTruth FrameTruthFromJson(const nlohmann::json& j, const std::string& file) 
     for (const std::string& key : sweep.Keys()) label.sweep[key] = sweep[key].Number();
   }
   const JsonNode markers = root["markers"];
-  for (size_t i = 0; i < markers.ArraySize(); ++i) {
-    const JsonNode m = markers[i];
-    TruthMarker truth;
-    truth.family = m["family"].String();
-    truth.id = m["id"].Int();
-    truth.size_m = m["size_m"].Number();
-    if (!(truth.size_m > 0) || !std::isfinite(truth.size_m)) m["size_m"].Fail("must be a finite size > 0 (m)");
-    truth.cam_from_marker = PoseAt(m["cam_from_marker"]);
-    truth.cam_from_marker_open = OptionalPoseAt(m, "cam_from_marker_open");
-    truth.cam_from_marker_close = OptionalPoseAt(m, "cam_from_marker_close");
-    truth.arm_cam_from_marker = OptionalPoseAt(m, "arm_cam_from_marker");
-    if (m.Has("visible_fraction")) {
-      truth.visible_fraction = m["visible_fraction"].Number();
-      if (!(truth.visible_fraction >= 0 && truth.visible_fraction <= 1)) {
-        m["visible_fraction"].Fail("must be in [0, 1]");
-      }
-    }
-    if (m.Has("variant")) truth.variant = m["variant"].String();
-    if (m.Has("sheet_half_extent_m")) {
-      const JsonNode half = m["sheet_half_extent_m"];
-      const nlohmann::json& h = half.json();
-      if (!h.is_array() || h.size() != 2 || !h[0].is_number() || !h[1].is_number() ||
-          !(h[0].get<double>() > 0) || !(h[1].get<double>() > 0)) {
-        half.Fail("expected [hx, hy], both > 0 (m)");
-      }
-      truth.sheet_half_extent_m = Eigen::Vector2d(h[0].get<double>(), h[1].get<double>());
-    }
-    if (m.Has("keypoints")) {
-      const JsonNode keypoints = m["keypoints"];
-      for (size_t k = 0; k < keypoints.ArraySize(); ++k) {
-        const JsonNode point = keypoints[k];
-        TruthKeypoint kp;
-        kp.name = point["name"].String();
-        kp.marker_m = point["marker_m"].Vector3();
-        if (point.Has("image_px") && !point["image_px"].IsNull()) kp.image_px = point["image_px"].Vector2();
-        if (point.Has("in_image") && point["in_image"].json().is_boolean()) {
-          kp.in_image = point["in_image"].json().get<bool>();
-        }
-        truth.keypoints.push_back(kp);
-      }
-    }
-    label.markers.push_back(std::move(truth));
-  }
+  for (size_t i = 0; i < markers.ArraySize(); ++i) label.markers.push_back(MarkerFromJson(markers[i]));
   return label;
 }
 

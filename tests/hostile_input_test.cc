@@ -26,7 +26,9 @@
 #include "core/json_io.h"
 #include "core/rng.h"
 #include "detector/detector.h"
+#include "render/frame_job.h"
 #include "render/frame_truth.h"
+#include "scene/scene.h"
 #include "tests/test_util.h"
 #include "validate/experiment.h"
 #include "validate/image_read.h"
@@ -275,6 +277,27 @@ TEST(FrameLabel, FilesOutsideTheFolderAndValuesOutOfRangeAreRefused) {
   EXPECT_THAT(ErrorOf([&] { FrameTruthToJson(truth); }), HasSubstr("markers[0].cam_from_marker_open: the pose is not finite"));
   EXPECT_TRUE(IsPathInsideFolder("images/000000.png"));
   EXPECT_FALSE(IsPathInsideFolder(""));
+}
+
+// Motion values of 1e300 (each axis's speed, m/s or deg/s) move or turn the shutter poses
+// by 1e297: the frame is refused naming the scene and the marker's key, before its PNG.
+TEST(FrameLabel, ShutterPosesFarOutOfRangeAreRefusedBeforeAnyFileOfTheFrame) {
+  const std::string dir = testing::MakeTempDir("motion_1e300");
+  const std::string preset = testing::SourcePath("configs/cameras/jhsm130bs_640x480.yaml");
+  for (const std::string motion : {"velocity_m_per_s: [1e300, 0, 0]", "angular_velocity_deg_per_s: [0, 1e300, 0]"}) {
+    const std::string scene_path = dir + "/scene.yaml";
+    WriteFileAtomic(scene_path, "camera: {preset: " + preset + "}\nrender: {samples_per_pixel: 1}\n"
+                                "motion: {" + motion + ", time_samples: 1}\n"
+                                "markers:\n  - {family: ring, id: 0, size_mm: 90,"
+                                " cam_from_marker: {rvec_rad: [3.14159265, 0, 0], translation_m: [0, 0, 2]}}\n");
+    const Scene scene = LoadSceneFile(scene_path, "");
+    const std::string out = dir + (motion[0] == 'v' ? "/out_velocity" : "/out_angular");
+    std::filesystem::create_directories(out);
+    EXPECT_THAT(ErrorOf([&] { RenderFrameToFiles(scene, out, 0, 1, FrameJobOptions()); }),
+                HasSubstr(scene_path + ":markers[0].cam_from_marker_open"))
+        << motion;
+    EXPECT_TRUE(std::filesystem::is_empty(out)) << motion;
+  }
 }
 
 // ---- camera files ----------------------------------------------------------------------
