@@ -27,6 +27,7 @@
 #include "core/config.h"
 #include "core/error.h"
 #include "core/file_io.h"
+#include "core/input_budget.h"
 #include "core/image.h"
 #include "core/json_io.h"
 #include "core/json_reader.h"
@@ -125,8 +126,21 @@ void GreyFromBuffer(const py::handle& object, ImageU8* image) {
   *image = Grey16To8(wide);
 }
 
+// Dicts arrive as JSON text (json.dumps): held to the depth and node budget of every file
+// ringsim reads (core/input_budget.h) before a parser builds anything from them.
+nlohmann::json ParseJsonText(const std::string& text, const std::string& name) {
+  CheckJsonBudget(text, name);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(name, "", std::string("malformed JSON: ") + e.what());
+  }
+}
+
 ConfigNode ParseDocument(const std::string& text, bool is_path, const std::string& name) {
-  return is_path ? ConfigNode::LoadFile(text) : ConfigNode::FromString(text, name);
+  if (is_path) return ConfigNode::LoadFile(text);
+  CheckJsonBudget(text, name);
+  return ConfigNode::FromString(text, name);
 }
 
 // (image, label JSON[, EXR channels]) of frame `frame_index` of a scene, as `ringsim render
@@ -167,13 +181,7 @@ py::tuple Render(const std::string& scene_text, bool is_path, int64_t seed, cons
 
 CameraIntrinsics CameraOf(const std::string& camera_text, bool camera_is_path) {
   if (camera_is_path) return LoadCameraFile(camera_text);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(camera_text);
-  } catch (const nlohmann::json::exception& e) {
-    throw Error("<camera>", "", std::string("not a camera dict (") + e.what() + ")");
-  }
-  return CameraFromJson(j, "<camera>");
+  return CameraFromJson(ParseJsonText(camera_text, "<camera>"), "<camera>");
 }
 
 // One detector with its camera, kept across calls (ringsim.Detector): the detector's own
@@ -207,7 +215,7 @@ class PyDetector {
       }
       request.options = file.options;
     } else if (!options_text.empty()) {
-      request.options = ConfigNode::FromString(options_text, "<options>");
+      request.options = ParseDocument(options_text, false, "<options>");
     }
     detector_ = CreateDetector(request);
   }
@@ -327,6 +335,11 @@ class PythonFrameDetector : public FrameDetector {
         if (c == '\n') c = ' ';
       }
       throw Error("", "detectors." + spec_.label, where + " " + failure);
+    }
+    try {
+      CheckJsonBudget(text, "");
+    } catch (const Error& err) {
+      throw Error("", "detectors." + spec_.label, where + " returned what is " + err.what());
     }
     const nlohmann::json j = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
     if (j.is_discarded() || !j.is_array()) {

@@ -6,6 +6,7 @@ exports are checked against the command line's own files, and the EXR's depth an
 index against the label's exact ground truth.
 """
 
+import functools
 import inspect
 import json
 import math
@@ -83,6 +84,17 @@ def test_out_of_range_numbers_are_printed_short(frame):
     with pytest.raises(ringsim.Error) as excinfo:
         ringsim.detect(frame[0], camera)
     short_error(excinfo, "<camera>", "fx")
+
+
+def test_dicts_are_held_to_the_json_budget_of_every_file(frame):
+    deep = functools.reduce(lambda inner, _: [inner], range(100), [])
+    camera = dict(frame[1]["camera"], extra=deep)
+    with pytest.raises(ringsim.Error) as excinfo:
+        ringsim.detect(frame[0], camera)
+    short_error(excinfo, "<camera>", "nested deeper than 64 levels")
+    with pytest.raises(ringsim.Error) as excinfo:
+        ringsim.render(dict(scene(), extra=deep))
+    short_error(excinfo, "<scene>", "nested deeper than 64 levels")
 
 
 def test_version_is_the_command_line_version():

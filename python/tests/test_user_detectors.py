@@ -9,6 +9,7 @@ differences stated at each check.
 """
 
 import csv
+import functools
 import importlib.util
 import json
 import math
@@ -230,6 +231,8 @@ def test_exception_in_fn_stops_the_sweep_and_the_same_call_resumes(tmp_path):
      "returned an invalid detection: detections[0].keypionts: unknown key"),
     ({"family": "aruco"}, "expected a list of detection dicts"),
     ([{"family": "ring", "id": 0, "keypoints": [{"name": "A", "image_px": [1.0, 1.0]}]}], "family 'ring'"),
+    # Held to the depth budget of every JSON ringsim reads before it is parsed.
+    (functools.reduce(lambda inner, _: [inner], range(100), []), "returned what is nested deeper than 64 levels"),
 ])
 def test_bad_returns_stop_the_sweep_naming_the_frame(tmp_path, result, expected):
     config = write_experiment(str(tmp_path), ["aruco"], save_images=False)
