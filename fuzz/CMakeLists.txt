@@ -1,4 +1,4 @@
-# Fuzz harnesses (issue 16; fuzz/README.md). Each fuzz_<name>.cc defines LLVMFuzzerTestOneInput
+# Fuzz harnesses (fuzz/README.md). Each fuzz_<name>.cc defines LLVMFuzzerTestOneInput
 # and has its seed corpus in tests/fuzz/<name>/ (crash inputs found later go there too).
 #  - RINGSIM_FUZZ=ON (clang, a build folder of its own): linked with libFuzzer, ASan and UBSan;
 #    ctest -L fuzz runs each for a bounded number of executions from its seeds.

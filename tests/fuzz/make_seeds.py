@@ -93,6 +93,23 @@ camera_matrix: {rows: 3, cols: 3, data: [536.0, 0.0, 342.0, 0.0, 536.0, 235.0, 0
 distortion_model: plumb_bob
 distortion_coefficients: {rows: 1, cols: 5, data: [-0.27, 0.02, 0.0, 0.0, 0.0]}
 """)
+put("camera_file", "ros2.yaml", b"\0" + b"""header:
+  stamp: {sec: 0, nanosec: 0}
+  frame_id: camera
+height: 480
+width: 640
+distortion_model: plumb_bob
+d: [-0.27, 0.02, 0.0, 0.0, 0.0]
+k: [536.0, 0.0, 342.0, 0.0, 536.0, 235.0, 0.0, 0.0, 1.0]
+r: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+p: [536.0, 0.0, 342.0, 0.0, 0.0, 536.0, 235.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+binning_x: 0
+binning_y: 0
+roi: {x_offset: 0, y_offset: 0, height: 0, width: 0, do_rectify: false}
+""")
+# Selector 3: ringsim camera models (`ringsim camera fit`'s output).
+for path in sorted(glob.glob(os.path.join(ROOT, "configs", "camera_models", "*.yaml"))):
+    put("camera_file", "model_" + os.path.basename(path), b"\3" + read(path))
 label = {
     "schema": "ringsim.frame/1", "image": "000000.png", "seed": 1,
     "camera": {"model": "opencv", "width": 640, "height": 480, "fx": 800.0, "fy": 800.0, "cx": 319.5,
@@ -128,8 +145,32 @@ put("gltf", "quad_dotdot.gltf", b"\0" + json.dumps(quad).encode())
 quad["buffers"][0]["uri"] = "data:application/octet-stream;base64," + __import__("base64").b64encode(
     struct.pack("<12f", 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0) + struct.pack("<6H", 0, 1, 2, 1, 3, 2)).decode()
 put("gltf", "quad_embedded.gltf", b"\0" + json.dumps(quad).encode())
-quad["accessors"][0]["count"] = 6148914691236517206  # issue 16's crash
+quad["accessors"][0]["count"] = 6148914691236517206  # an element count whose byte size wraps (a crash of the first fuzz round)
 put("gltf", "issue16_count_wraps.gltf", b"\0" + json.dumps(quad).encode())
+
+# Textured quads: the harness's image.png by uri, the same PNG embedded as a data uri, and
+# as a bufferView of an embedded buffer (the three ways glTF carries an image).
+quad["accessors"][0]["count"] = 4
+quad["buffers"][0]["uri"] = "buffer.bin"
+quad["accessors"].append({"bufferView": 2, "componentType": 5126, "count": 4, "type": "VEC2"})
+quad["bufferViews"].append({"buffer": 0, "byteOffset": 0, "byteLength": 32})
+quad["meshes"][0]["primitives"][0]["attributes"]["TEXCOORD_0"] = 2
+quad["meshes"][0]["primitives"][0]["material"] = 0
+quad["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}, "baseColorFactor": [1, 1, 1, 1]}}]
+quad["textures"] = [{"source": 0, "sampler": 0}]
+quad["samplers"] = [{"magFilter": 9728, "minFilter": 9728}]
+quad["images"] = [{"uri": "image.png"}]
+put("gltf", "quad_texture_uri.gltf", b"\0" + json.dumps(quad).encode())
+rgba = png(2, 2, [bytes([255, 0, 0, 255, 0, 255, 0, 255]), bytes([0, 0, 255, 255, 255, 255, 255, 255])], colour_type=6)
+quad["images"] = [{"uri": "data:image/png;base64," + __import__("base64").b64encode(rgba).decode()}]
+put("gltf", "quad_texture_data_uri.gltf", b"\0" + json.dumps(quad).encode())
+geometry = struct.pack("<12f", 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0) + struct.pack("<6H", 0, 1, 2, 1, 3, 2)
+padded = rgba + b"\0" * (-len(rgba) % 4)
+quad["buffers"] = [{"byteLength": len(geometry) + len(padded),
+                    "uri": "data:application/octet-stream;base64," + __import__("base64").b64encode(geometry + padded).decode()}]
+quad["bufferViews"].append({"buffer": 0, "byteOffset": len(geometry), "byteLength": len(rgba)})
+quad["images"] = [{"bufferView": 3, "mimeType": "image/png"}]
+put("gltf", "quad_texture_buffer_view.gltf", b"\0" + json.dumps(quad).encode())
 
 # Images: PNG 8-bit grey, 16-bit grey, RGB, palette-free; two small JPEGs from opencv-doc.
 put("image_decode", "grey8.png", png(24, 16, board(24, 16, 4)))
@@ -176,10 +217,112 @@ manifest = {"schema": "ringsim.sweep/1",
 put("sweep_files", "sweep.json", b"\0" + json.dumps(manifest, indent=2).encode())
 manifest.update(shard="0/1", merged_from=["out/s0", "out/s1", "out/s2", "out/s3"])
 put("sweep_files", "merged_sweep.json", b"\0" + json.dumps(manifest, indent=2).encode())
+# A sharded sweep's summary.json (tests/slurm_array_test.sh leaves them in the build folder).
+summary = os.path.join(ROOT, "build", "slurm_array_test", "run1", "shard_1", "summary.json")
+if os.path.exists(summary):
+    with open(summary) as f:
+        put("sweep_files", "shard_summary.json", b"\1" + json.dumps(json.load(f), separators=(",", ":")).encode())
 summary = os.path.join(ROOT, "build", "fuzz_seed_summary.json")
 if os.path.exists(summary):
     with open(summary, "rb") as f:
         put("sweep_files", "summary.json", b"\1" + f.read())
+
+# Every option of each detector written out (the defaults each reader documents), so the
+# fuzzer mutates values of keys it would rarely spell by chance.
+all_options = {
+    "apriltag": (0, """detector: apriltag
+tag_family: tag36h11
+quad_decimate: 2.0
+quad_sigma: 0.0
+refine_edges: true
+nthreads: 1
+decode_sharpening: 0.25
+max_hamming: 2
+max_decode_table_mb: 1024
+min_decision_margin: 0
+min_cluster_pixels: 5
+max_nmaxima: 10
+critical_angle_deg: 10
+max_line_fit_mse: 10.0
+min_white_black_diff: 5
+deglitch: false
+estimate_pose: true
+pose_method: ippe_lm
+"""),
+    "aruco": (1, """detector: aruco
+dictionary: DICT_4X4_50
+adaptive_thresh_win_size_min: 3
+adaptive_thresh_win_size_max: 23
+adaptive_thresh_win_size_step: 10
+adaptive_thresh_constant: 7
+min_marker_perimeter_rate: 0.03
+max_marker_perimeter_rate: 4.0
+polygonal_approx_accuracy_rate: 0.03
+min_corner_distance_rate: 0.05
+min_distance_to_border: 3
+min_marker_distance_rate: 0.05
+corner_refinement: SUBPIX
+corner_refinement_win_size: 5
+corner_refinement_max_iterations: 30
+corner_refinement_min_accuracy: 0.1
+marker_border_bits: 1
+perspective_remove_pixel_per_cell: 4
+perspective_remove_ignored_margin_per_cell: 0.13
+max_erroneous_bits_in_border_rate: 0.35
+min_otsu_std_dev: 5.0
+error_correction_rate: 0.6
+april_tag_quad_decimate: 0.0
+april_tag_quad_sigma: 0.0
+april_tag_min_cluster_pixels: 5
+april_tag_max_nmaxima: 10
+april_tag_critical_rad: 0.1745
+april_tag_max_line_fit_mse: 10.0
+april_tag_min_white_black_diff: 5
+april_tag_deglitch: 0
+detect_inverted_marker: false
+use_aruco3_detection: false
+min_side_length_canonical_img: 32
+min_marker_length_ratio_original_img: 0.0
+estimate_pose: true
+pose_method: ippe_lm
+"""),
+    "checkerboard": (2, """detector: checkerboard
+inner_corners: [9, 6]
+square_mm: 25
+method: classic
+adaptive_thresh: true
+normalize_image: true
+filter_quads: false
+fast_check: false
+sb_exhaustive: false
+sb_accuracy: false
+max_boards: 1
+max_image_pixels: 16777216
+time_budget_ms: 10000
+search_max_side_px: 0
+subpix_half_window_px: 5
+subpix_max_iterations: 30
+subpix_epsilon_px: 0.01
+estimate_pose: true
+pose_method: ippe_lm
+"""),
+    "ring": (3, """detector: ring
+blur_kernel_px: 3
+blur_sigma_px: 0.8
+canny_low: 40
+canny_high: 100
+h_min: 1.3
+h_max: 2.3
+k: 0.1
+max_line_distance_px: 1.13
+max_cross_ratio_error: 0.33
+max_t_error: 0.006
+code_book_size: 17
+candidate_t_error: 0.03
+"""),
+}
+for name, (which, text) in all_options.items():
+    put("detector_config", name + "_all_options.yaml", bytes([which]) + text.encode())
 
 # Detector options run on small images (selector as detector_config): the same files.
 for path in sorted(glob.glob(os.path.join(OUT, "detector_config", "seed_*"))):

@@ -9,3 +9,5 @@ method: classic          # the paper's: findChessboardCorners (adaptive threshol
 adaptive_thresh: true
 normalize_image: true
 max_boards: 1            # boards per image: OpenCV finds one per search; more paints each found board out and searches again
+time_budget_ms: 10000     # per image; used up, no further board or full-size retry is searched and the detect line says "over_budget": true (0: none)
+search_max_side_px: 0     # bounded search: find corners on a copy shrunk to this longer side, refine on the full image (0: off, the paper's full-size search)

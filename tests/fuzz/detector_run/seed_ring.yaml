@@ -1,6 +1,6 @@
 # The Circular-ring detector (detector/ring_detector.h). The preset is chosen apart from this
-# file (`ringsim detect --preset paper|default`; in `ringsim bench` the rows ring and
-# ring-paper), and this file's options apply on top of either preset, so it sets nothing by
+# file, by the detector's name (`--detector ring` or `--detector ring_paper` in detect, bench
+# and validate), and this file's options apply on top of either preset, so it sets nothing by
 # default: every key below is commented out and shows the value of each preset.
 #
 #   key                    paper   default   meaning

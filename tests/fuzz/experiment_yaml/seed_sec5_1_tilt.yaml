@@ -8,7 +8,7 @@ description: Ring marker at 2 m turned 0-80 deg about the camera Y axis, one fra
 paper: {section: "5.1"}
 scene: scenes/paper_2048_physical.yaml
 markers: [{family: ring, id: 0, size_mm: 90}]
-detectors: [ring, {name: ring, preset: paper}]
+detectors: [ring, ring_paper]   # ring_paper: the ring detector with the paper's preset
 sweep:
   distance_m: [2.0]
   yaw_deg: {from: 0, to: 80, step: 4}

@@ -1,0 +1,20 @@
+# ringsim camera fit: a camera model for scenes (`camera_model: configs/camera_models/opencv_left.yaml`), scene/camera_model.h
+camera_model:
+  psf_sigma_px: 0.72130448623562893
+  psf_sigma_edge_px: 1.2796114219832451
+  black_level_dn: 0
+  white_level_dn: 267.93021638677681
+  gamma: 1.2636414965703331
+  vignetting_k2: -0.437495571469591
+  vignetting_k4: 0
+  read_noise_dn: 2.4996306788504845
+  shot_noise_gain_dn: 0.077728016615202525
+  saturation_dn: 246
+  jpeg_quality: 50
+board_shape:
+  half_extent_m: 0.10000000000000001
+  height_degree: 2
+  inplane_degree: 3
+  height_mm: [-0.046248488397264961, -0.063405678351829753, -0.41254100394734083]
+  inplane_mm: [-0.13092171468251074, -0.066043005066422855, -0.06295320164636635, 0.0069460250030285824, 0.011203034227818862, 0.17182188039136895, -0.1347206297320872, 0.10295992783869894, 0.20215122570337912, -0.018447769379263575, -0.0061058891935871131, -0.084670936667720492, -0.11138517930616218, 0.031273572390037287, -0.025342109367809573, -0.19305967545508809]
+fit: {"board_shape":{"candidates":[{"cv_rms_px":0.1879948379945741,"height_degree":0,"inplane_degree":0,"terms":0},{"cv_rms_px":0.18209641421138295,"height_degree":0,"inplane_degree":1,"terms":2},{"cv_rms_px":0.17429757245997027,"height_degree":0,"inplane_degree":2,"terms":8},{"cv_rms_px":0.16122274248719382,"height_degree":0,"inplane_degree":3,"terms":16},{"cv_rms_px":0.16077196987030662,"height_degree":0,"inplane_degree":4,"terms":26},{"cv_rms_px":0.18530142754832285,"height_degree":2,"inplane_degree":0,"terms":3},{"cv_rms_px":0.18059676320032825,"height_degree":2,"inplane_degree":1,"terms":5},{"cv_rms_px":0.17155098201415214,"height_degree":2,"inplane_degree":2,"terms":11},{"cv_rms_px":0.1566621826298298,"height_degree":2,"inplane_degree":3,"terms":19},{"cv_rms_px":0.1561290589894584,"height_degree":2,"inplane_degree":4,"terms":29},{"cv_rms_px":0.19136742000927814,"height_degree":3,"inplane_degree":0,"terms":7},{"cv_rms_px":0.18658115901952374,"height_degree":3,"inplane_degree":1,"terms":9},{"cv_rms_px":0.18086690844280537,"height_degree":3,"inplane_degree":2,"terms":15},{"cv_rms_px":0.16058759319760246,"height_degree":3,"inplane_degree":3,"terms":23},{"cv_rms_px":0.1616450066147242,"height_degree":3,"inplane_degree":4,"terms":33},{"cv_rms_px":0.19050629018428228,"height_degree":4,"inplane_degree":0,"terms":12},{"cv_rms_px":0.18588109951935886,"height_degree":4,"inplane_degree":1,"terms":14},{"cv_rms_px":0.1815859240835587,"height_degree":4,"inplane_degree":2,"terms":20},{"cv_rms_px":0.16126817969411494,"height_degree":4,"inplane_degree":3,"terms":28},{"cv_rms_px":0.16213424307352975,"height_degree":4,"inplane_degree":4,"terms":38}],"cv_rms_px":0.1566621826298298,"fitted":true,"flat_cv_rms_px":0.1879948379945741,"flat_rms_px":[0.19281378372013908,0.19119687713877062,0.17334343014132192,0.18029967382729087,0.2010496888521572],"shaped_rms_px":[0.15149454458070852,0.13543579958286953,0.12005161107184047,0.12714720127648751,0.13700676916304907]},"camera":"/usr/share/doc/opencv-doc/examples/data/left_intrinsics.yml","detector_config":"configs/detectors/checkerboard_9x6.yaml","exposures":[0.9833210533636679,0.9001576045509236,1.0889537300406682,1.033521005664664,0.80218374012234],"iterations":8,"photo":{"edge_width_px":2.25,"ink_dn":22.0,"noise_ink_dn":1.0277581770153479,"noise_paper_dn":2.4533251869162096,"paper_dn":234.0},"photos":["/usr/share/doc/opencv-doc/examples/data/left01.jpg","/usr/share/doc/opencv-doc/examples/data/left02.jpg","/usr/share/doc/opencv-doc/examples/data/left03.jpg","/usr/share/doc/opencv-doc/examples/data/left06.jpg","/usr/share/doc/opencv-doc/examples/data/left09.jpg"],"quality":{"jpeg_table_error":0.0,"levels_from_exposures":true,"noise_rms_dn2":0.20039755042956162,"profile_gamma":0.65,"saturated_squares":32,"tone_rms":0.012956951701709853,"vignetting_rms":0.07824783774544514,"width_slope_px":1.1467581207238011},"seed":1,"twin":{"edge_width_px":2.376237623762376,"ink_dn":24.0,"noise_ink_dn":1.0927295183380608,"noise_paper_dn":2.5008240735410734,"paper_dn":234.0}}

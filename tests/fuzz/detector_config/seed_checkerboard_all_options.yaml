@@ -1,0 +1,19 @@
+detector: checkerboard
+inner_corners: [9, 6]
+square_mm: 25
+method: classic
+adaptive_thresh: true
+normalize_image: true
+filter_quads: false
+fast_check: false
+sb_exhaustive: false
+sb_accuracy: false
+max_boards: 1
+max_image_pixels: 16777216
+time_budget_ms: 10000
+search_max_side_px: 0
+subpix_half_window_px: 5
+subpix_max_iterations: 30
+subpix_epsilon_px: 0.01
+estimate_pose: true
+pose_method: ippe_lm

@@ -1,0 +1,13 @@
+detector: ring
+blur_kernel_px: 3
+blur_sigma_px: 0.8
+canny_low: 40
+canny_high: 100
+h_min: 1.3
+h_max: 2.3
+k: 0.1
+max_line_distance_px: 1.13
+max_cross_ratio_error: 0.33
+max_t_error: 0.006
+code_book_size: 17
+candidate_t_error: 0.03
