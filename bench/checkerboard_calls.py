@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""CPU time of one OpenCV checkerboard search call on rendered frames (issue 14).
+"""CPU time of one OpenCV checkerboard search call on rendered frames (the checkerboard search-time study of docs/decisions.md).
 
 Debian's python3-opencv is the OpenCV ringsim links (4.6), so a call here is the call the
 checkerboard detector makes. Each (image, variant) runs in its own child process with one

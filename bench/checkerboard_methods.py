@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Time and corner accuracy of checkerboard search methods on rendered frames (issue 14).
+"""Time and corner accuracy of checkerboard search methods on rendered frames (the checkerboard search-time study of docs/decisions.md).
 
 For every frame (a label JSON beside its image, as `ringsim sweep` writes with
 `save_images: true`) and every detector config (a checkerboard options YAML), one

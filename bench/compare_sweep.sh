@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # CPU time of the 12-frame physical sweep (bench/configs/physical_sweep_12.yaml) under two
-# ringsim binaries, side by side in one run, alternating A B A B (issue 14's Done-when:
+# ringsim binaries, side by side in one run, alternating A B A B (the sweep-speed target:
 # at most a third of main's CPU). Prints user+sys CPU seconds per run and the ratio of the sums.
 #   bash bench/compare_sweep.sh /tmp/ringsim_main build/ringsim [ROUNDS]
 set -euo pipefail

@@ -1,5 +1,6 @@
 // One frame of a physical-camera sweep through the whole pipeline, stage by stage, against the
-// bare Embree loop on the same rays and the detectors alone on the same image (issue 14).
+// bare Embree loop on the same rays and the detectors alone on the same image: where a
+// sweep's time goes.
 //
 // Frame: frame --frame (default 0: 2 m, 1000 us) of --config (default the issue's 12-frame
 // sweep, bench/configs/physical_sweep_12.yaml: four 90 mm markers on one board, the paper's

@@ -44,7 +44,7 @@ ImageCall DetectInChild(Detector& detector, const ImageU8& image, const CameraIn
 
 struct ImageBenchOptions {
   double timeout_s = 0;  // wall-clock limit per Detect call, s, >= 0; 0 = none
-  // A call over this many ms of CPU per megapixel is flagged (issue 12's bound for the ring);
+  // A call over this many ms of CPU per megapixel is flagged (the ring's bound on photographs);
   // > 0.
   double budget_ms_per_mp = 100;
   // Detect calls on each image before the timed one, >= 0 (`--warmup`): with 1 (the default)

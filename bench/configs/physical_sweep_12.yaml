@@ -1,4 +1,4 @@
-# The 12-frame physical sweep of issue 14, the fixed input of its before/after measurements:
+# The 12-frame physical sweep of the sweep-speed work, the fixed input of its before/after measurements:
 # the four markers (90 mm) on one board, the paper's 2048 x 2048 camera with its preset optics
 # (f/4 thin-lens defocus focused at 3 m, Airy PSF, cos^4 vignetting) and CMV4000 sensor under
 # 3000 lx, 2-4 m, two exposures, two frames each. Its CPU time, side by side with another binary:

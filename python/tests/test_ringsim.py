@@ -131,7 +131,7 @@ def test_sweep_and_load_dataset(tmp_path):
 
 
 def test_ring_paper_is_the_paper_preset_and_sweep_warnings_reach_python(tmp_path):
-    # Issue 15: detector="ring_paper" is detector="ring", preset="paper".
+    # The command line's spelling: detector="ring_paper" is detector="ring", preset="paper".
     image, label = ringsim.render(ring_scene(), seed=5)
     by_name = ringsim.detect(image, label["camera"], detector="ring_paper", size_mm=90)
     by_preset = ringsim.detect(image, label["camera"], detector="ring", preset="paper", size_mm=90)
