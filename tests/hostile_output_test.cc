@@ -111,6 +111,17 @@ TEST(HostileOutput, MergeWithABadShardSummaryWritesNothing) {
                              dir + "/shard/summary.json:", dir + "/merged");
 }
 
+// A bench manifest whose `shows:` lists a map: rc 3 from yaml-cpp's bad conversion.
+TEST(HostileOutput, BenchManifestWithAMapForAFamilyIsOneLine) {
+  const std::string dir = testing::MakeTempDir("hostile_manifest");
+  RenderOneFrame(dir);
+  WriteFileAtomic(dir + "/manifest.yaml", "images:\n  - path: " + dir + "/ds/000000.png\n    shows: [{a: 1}]\n");
+  const auto r = RunRingsim("bench --json --detector aruco --manifest " + dir + "/manifest.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_THAT(r.err, HasSubstr(dir + "/manifest.yaml:images[0].shows[0]: expected a marker family name"));
+  EXPECT_EQ(r.out, "");
+}
+
 // The label is the frame's last file: when it cannot be written (a full disk; here a folder
 // of its name), the frame's PNG is removed too, so no image is left without its label.
 TEST(HostileOutput, AFrameWhoseLabelCannotBeWrittenLeavesNoImage) {
