@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
 #include <string>
 #include <utility>
 #include <vector>
@@ -201,6 +202,11 @@ void RunDetect(const DetectOptions& options) {
     CheckImageSize(CheckImageFile(path), camera.width, camera.height, path, options.camera);
   }
   PrintWarnings("detect", warnings);
+
+  // One OpenCV thread, as `ringsim bench` times the detectors: time_ms and steps_ms are then
+  // the single-threaded figures the bench reports, and OpenCV's results do not depend on its
+  // thread count (bench/compare_detections.sh gives identical lines either way).
+  cv::setNumThreads(1);
 
   // The lines are printed once every image has been decoded and detected, so a failure on
   // the second image leaves no first line behind (one JSON line per image is small). One line
