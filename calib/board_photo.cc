@@ -26,8 +26,8 @@ BoardDetector LoadBoardDetector(const std::string& detector_config_path) {
   return out;
 }
 
-BoardPhoto LoadBoardPhoto(const std::string& path, const CameraIntrinsics& camera,
-                          const CheckerboardLayout& layout, Detector& detector, uint64_t seed,
+BoardPhoto ReadBoardPhoto(const std::string& path, const CameraIntrinsics& camera,
+                          const CheckerboardLayout& layout, Detector& detector,
                           const BoardViewOptions& options) {
   if (!FileExists(path)) throw Error(path, "", "image file not found");
   // No EXIF rotation: the calibration belongs to the sensor's own orientation. PNG or JPEG
@@ -51,8 +51,16 @@ BoardPhoto LoadBoardPhoto(const std::string& path, const CameraIntrinsics& camer
                               " board with a pose found (check --detector-config and --camera)");
   }
   photo.board = *board;
-  photo.view = RenderBoardView(camera, layout, *board->cam_from_marker, seed, options);
+  photo.view.scene = BoardScene(camera, layout, *board->cam_from_marker, options);
   photo.jpeg = JpegQualityFromFile(path);
+  return photo;
+}
+
+BoardPhoto LoadBoardPhoto(const std::string& path, const CameraIntrinsics& camera,
+                          const CheckerboardLayout& layout, Detector& detector, uint64_t seed,
+                          const BoardViewOptions& options) {
+  BoardPhoto photo = ReadBoardPhoto(path, camera, layout, detector, options);
+  photo.view = RenderBoardView(camera, layout, *photo.board.cam_from_marker, seed, options);
   return photo;
 }
 

@@ -32,5 +32,10 @@ struct BoardPhoto {
 BoardPhoto LoadBoardPhoto(const std::string& path, const CameraIntrinsics& camera,
                           const CheckerboardLayout& layout, Detector& detector, uint64_t seed,
                           const BoardViewOptions& options = {});
+// LoadBoardPhoto without the render: `view` holds only the flat board's scene (BoardScene at
+// the detected pose), for a caller that renders its own view (the twin of a shaped board).
+BoardPhoto ReadBoardPhoto(const std::string& path, const CameraIntrinsics& camera,
+                          const CheckerboardLayout& layout, Detector& detector,
+                          const BoardViewOptions& options = {});
 
 }  // namespace ringsim

@@ -47,60 +47,72 @@ std::set<std::string> FitPhotoNames(const std::string& model_path) {
   return names;
 }
 
-void RunTwin(const TwinCliOptions& cli) {
-  const CameraIntrinsics camera = LoadCameraFile(cli.camera);
-  camera.Check(cli.camera);
-  const CameraModel model = LoadCameraModelFile(cli.camera_model);
-  const BoardShape shape = LoadBoardShapeFile(cli.camera_model);
-  const std::set<std::string> fit_names = FitPhotoNames(cli.camera_model);
-  BoardDetector board = LoadBoardDetector(cli.detector_config);
+// Every photo exists and no two share a stem (their twins would overwrite each other).
+void CheckPhotoPaths(const std::vector<std::string>& images) {
   std::set<std::string> stems;
-  for (const auto& path : cli.images) {
+  for (const auto& path : images) {
     if (!FileExists(path)) throw Error(path, "", "image file not found");
-    if (!stems.insert(std::filesystem::path(path).stem().string()).second) {
-      throw Error(path, "", "two photos share the stem '" + std::filesystem::path(path).stem().string() +
+    const std::string stem = std::filesystem::path(path).stem().string();
+    if (!stems.insert(stem).second) {
+      throw Error(path, "", "two photos share the stem '" + stem +
                                 "': their twins would overwrite each other");
     }
   }
-  EnsureWritableDirectory(cli.out);
-  const FolderLock lock(cli.out);  // one writer per folder (a sweep's, a render's, ...)
+}
 
-  std::vector<TwinResult> results;
-  for (size_t i = 0; i < cli.images.size(); ++i) {
-    const std::string& path = cli.images[i];
-    const BoardPhoto photo = LoadBoardPhoto(path, camera, board.layout, *board.detector,
-                                            DeriveSeed(cli.seed, 1000 + i));
-    TwinResult r = MakeTwin(photo, model, shape, board.layout, *board.detector, DeriveSeed(cli.seed, i));
-    r.in_fit = fit_names.count(FileName(path)) > 0;
-    const std::string stem = std::filesystem::path(path).stem().string();
-    FrameLabelInfo info;
-    info.image = stem + ".png";
-    info.seed = DeriveSeed(cli.seed, i);
-    info.visible_fraction = VisibleFractions(r.scene);
-    info.render = RenderOptionsFromScene(r.scene);
-    nlohmann::json label = MakeFrameLabel(r.scene, info);
-    label["camera_model"] = CameraModelToJson(model);
-    label["twin_of"] = path;
-    label["relative_exposure"] = r.relative_exposure;
-    if (r.shaped) label["board_shape_of"] = cli.camera_model;
-    const std::string label_text = label.dump(2) + "\n";
-    WritePng8(cli.out + "/" + stem + ".png", r.twin, {{"ringsim.label", label.dump()}});
-    WriteFileAtomic(cli.out + "/" + stem + ".json", label_text);
-    std::printf("%s: twin %s/%s.png (paper %.1f / %.1f DN, noise %.2f / %.2f DN, edge %.2f / %.2f px)\n",
-                path.c_str(), cli.out.c_str(), stem.c_str(), r.photo_stats.paper_dn,
-                r.twin_stats.paper_dn, r.photo_stats.noise_paper_dn, r.twin_stats.noise_paper_dn,
-                r.photo_stats.edge_width_px, r.twin_stats.edge_width_px);
-    results.push_back(std::move(r));
-  }
+// The command's fixed inputs, read once.
+struct TwinInputs {
+  CameraIntrinsics camera;
+  CameraModel model;
+  BoardShape shape;
+  std::set<std::string> fit_names;
+  BoardDetector board;
+};
+
+// Photo `index`'s twin; DIR/<stem>.png (the label in its text chunk) and DIR/<stem>.json.
+// With a shaped board the twin renders its own view, so the photo's flat one is not rendered.
+TwinResult TwinOfPhoto(const TwinCliOptions& cli, const TwinInputs& in, size_t index) {
+  const std::string& path = cli.images[index];
+  Detector& detector = *in.board.detector;
+  const BoardPhoto photo =
+      in.shape.IsFlat()
+          ? LoadBoardPhoto(path, in.camera, in.board.layout, detector, DeriveSeed(cli.seed, 1000 + index))
+          : ReadBoardPhoto(path, in.camera, in.board.layout, detector);
+  TwinResult r = MakeTwin(photo, in.model, in.shape, in.board.layout, detector,
+                          DeriveSeed(cli.seed, index));
+  r.in_fit = in.fit_names.count(FileName(path)) > 0;
+  const std::string stem = std::filesystem::path(path).stem().string();
+  FrameLabelInfo info;
+  info.image = stem + ".png";
+  info.seed = DeriveSeed(cli.seed, index);
+  info.visible_fraction = VisibleFractions(r.scene);
+  info.render = RenderOptionsFromScene(r.scene);
+  nlohmann::json label = MakeFrameLabel(r.scene, info);
+  label["camera_model"] = CameraModelToJson(in.model);
+  label["twin_of"] = path;
+  label["relative_exposure"] = r.relative_exposure;
+  if (r.shaped) label["board_shape_of"] = cli.camera_model;
+  WritePng8(cli.out + "/" + stem + ".png", r.twin, {{"ringsim.label", label.dump()}});
+  WriteFileAtomic(cli.out + "/" + stem + ".json", label.dump(2) + "\n");
+  std::printf("%s: twin %s/%s.png (paper %.1f / %.1f DN, noise %.2f / %.2f DN, edge %.2f / %.2f px)\n",
+              path.c_str(), cli.out.c_str(), stem.c_str(), r.photo_stats.paper_dn,
+              r.twin_stats.paper_dn, r.photo_stats.noise_paper_dn, r.twin_stats.noise_paper_dn,
+              r.photo_stats.edge_width_px, r.twin_stats.edge_width_px);
+  return r;
+}
+
+// DIR/report.md and DIR/twin_stats.json, and the judgement's one line.
+void WriteTwinReports(const TwinCliOptions& cli, const TwinInputs& in,
+                      const std::vector<TwinResult>& results) {
   const TwinJudgement judgement = JudgeTwins(results);
   WriteFileAtomic(cli.out + "/report.md",
-                  TwinReportMarkdown(results, model, shape, cli.camera_model, judgement));
+                  TwinReportMarkdown(results, in.model, in.shape, cli.camera_model, judgement));
   nlohmann::json stats = TwinReportJson(results, judgement);
-  stats["board_shape"] = {{"half_extent_m", shape.half_extent_m},
-                          {"height_degree", shape.height_degree},
-                          {"inplane_degree", shape.inplane_degree},
-                          {"height_mm", shape.height_mm},
-                          {"inplane_mm", shape.inplane_mm}};
+  stats["board_shape"] = {{"half_extent_m", in.shape.half_extent_m},
+                          {"height_degree", in.shape.height_degree},
+                          {"inplane_degree", in.shape.inplane_degree},
+                          {"height_mm", in.shape.height_mm},
+                          {"inplane_mm", in.shape.inplane_mm}};
   WriteFileAtomic(cli.out + "/twin_stats.json", stats.dump(2) + "\n");
   std::printf("judged on %d photos%s: noise twin/photo %.3f (paper) %.3f (ink), edge width %.3f, "
               "levels |diff| %.1f / %.1f DN, corner RMS %.3f -> %s/report.md\n",
@@ -108,6 +120,22 @@ void RunTwin(const TwinCliOptions& cli) {
               judgement.noise_paper_ratio, judgement.noise_ink_ratio, judgement.edge_width_ratio,
               judgement.paper_level_diff_dn, judgement.ink_level_diff_dn, judgement.corner_rms_ratio,
               cli.out.c_str());
+}
+
+void RunTwin(const TwinCliOptions& cli) {
+  TwinInputs in;
+  in.camera = LoadCameraFile(cli.camera);
+  in.camera.Check(cli.camera);
+  in.model = LoadCameraModelFile(cli.camera_model);
+  in.shape = LoadBoardShapeFile(cli.camera_model);
+  in.fit_names = FitPhotoNames(cli.camera_model);
+  in.board = LoadBoardDetector(cli.detector_config);
+  CheckPhotoPaths(cli.images);
+  EnsureWritableDirectory(cli.out);
+  const FolderLock lock(cli.out);  // one writer per folder (a sweep's, a render's, ...)
+  std::vector<TwinResult> results;
+  for (size_t i = 0; i < cli.images.size(); ++i) results.push_back(TwinOfPhoto(cli, in, i));
+  WriteTwinReports(cli, in, results);
 }
 
 }  // namespace
