@@ -12,10 +12,7 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-struct Sample {
-  int x, y;
-  double dn;
-};
+using Sample = InteriorPixel;
 
 // Board coordinates (a: columns, b: rows, in squares) of the pixel centres.
 struct BoardCoordinates {
@@ -147,7 +144,7 @@ BoardSamples CollectSamples(const ImageU8& image, const BoardCoordinates& coords
 
 // Every square with enough interior pixels into stats->squares; returns each square's median
 // (row-major, NaN for a square not measured).
-std::vector<double> MeasureSquares(const BoardSamples& samples, const CheckerboardLayout& layout,
+std::vector<double> MeasureSquares(const ImageU8& image, const BoardSamples& samples, const CheckerboardLayout& layout,
                                    const CameraIntrinsics& camera, const BoardStatsOptions& options,
                                    BoardImageStats* stats) {
   const int nx = layout.squares_x, ny = layout.squares_y;
@@ -174,6 +171,9 @@ std::vector<double> MeasureSquares(const BoardSamples& samples, const Checkerboa
       sq.mean_dn = sum / values.size();
       sq.median_dn = MedianOf(values);
       sq.noise_dn = PlaneResidualRms(px);
+      for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) {
+        sq.band_dn[b] = BandResidualRms(image, px, kNoiseBoxSizes[b]);
+      }
       square_median[static_cast<size_t>(row) * nx + col] = sq.median_dn;
       stats->squares.push_back(sq);
     }
@@ -231,8 +231,9 @@ BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
   const CameraIntrinsics& camera = view.scene.camera;
   const BoardSamples samples = CollectSamples(image, ToSquares(view, layout), layout, options);
   BoardImageStats stats;
-  const std::vector<double> square_median = MeasureSquares(samples, layout, camera, options, &stats);
+  const std::vector<double> square_median = MeasureSquares(image, samples, layout, camera, options, &stats);
   MeasureEdges(samples, square_median, layout, camera, options, &stats);
+  FillLevelBins(stats.squares, &stats.noise);
   std::vector<double> paper, ink, noise_paper, noise_ink, widths;
   for (const SquareStats& sq : stats.squares) {
     (sq.black ? ink : paper).push_back(sq.median_dn);

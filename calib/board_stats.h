@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "calib/board_view.h"
+#include "calib/noise_spectrum.h"
 
 namespace ringsim {
 
@@ -44,6 +45,7 @@ struct SquareStats {
   double median_dn = 0;
   double mean_dn = 0;
   double noise_dn = 0;   // plane-fit residual rms
+  NoiseBands band_dn{};  // band-k residual rms (calib/noise_spectrum.h)
   int pixels = 0;
 };
 
@@ -61,6 +63,7 @@ struct BoardImageStats {
   double paper_dn = 0, ink_dn = 0;
   double noise_paper_dn = 0, noise_ink_dn = 0;
   double edge_width_px = 0;
+  NoiseSpectrum noise;  // by spatial band and grey level (calib/noise_spectrum.h)
 };
 
 BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,

@@ -46,6 +46,58 @@ std::string BoardShapeSentence(const BoardShape& shape) {
          Fixed(max_h * 1e3, 3) + " mm in height and " + Fixed(max_d * 1e3, 3) + " mm in the plane.";
 }
 
+// Twin / photo of each level bin's noise and bands, medians over the judged photos that have
+// the bin in both images.
+void JudgeNoiseSpectrum(const std::vector<TwinResult>& results, bool held_out, TwinJudgement* j) {
+  for (size_t bin = 0; bin < static_cast<size_t>(kNoiseLevelBins); ++bin) {
+    std::vector<double> ratios;
+    std::array<std::vector<double>, kNoiseBoxSizes.size()> band_ratios;
+    for (const auto& r : results) {
+      if (held_out && r.in_fit) continue;
+      const NoiseSpectrum &p = r.photo_stats.noise, &t = r.twin_stats.noise;
+      if (p.level_squares[bin] < kMinSquaresPerLevelBin) continue;
+      if (t.level_squares[bin] < kMinSquaresPerLevelBin || !(p.level_dn[bin] > 0)) continue;
+      ratios.push_back(t.level_dn[bin] / p.level_dn[bin]);
+      for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) {
+        band_ratios[b].push_back(t.band_dn[bin][b] / p.band_dn[bin][b]);
+      }
+    }
+    j->level_photos[bin] = static_cast<int>(ratios.size());
+    j->level_ratio[bin] = MedianOf(ratios);
+    for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) j->band_ratio[bin][b] = MedianOf(band_ratios[b]);
+  }
+}
+
+// The noise table: per photo and level bin, the noise and each band as photo / twin.
+std::string NoiseSpectrumTable(const std::vector<TwinResult>& results) {
+  std::ostringstream out;
+  out << "| photo | in fit | level | squares | noise DN |";
+  for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) out << " band " << NoiseBandName(b) << " DN |";
+  out << "\n|---|---|---|---|---|";
+  for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) out << "---|";
+  out << "\n";
+  for (const auto& r : results) {
+    const NoiseSpectrum &p = r.photo_stats.noise, &t = r.twin_stats.noise;
+    for (size_t bin = 0; bin < static_cast<size_t>(kNoiseLevelBins); ++bin) {
+      if (p.level_squares[bin] == 0 && t.level_squares[bin] == 0) continue;
+      out << "| " << Stem(r.photo_path) << " | " << (r.in_fit ? "yes" : "no") << " | "
+          << NoiseLevelBinName(bin) << " | " << p.level_squares[bin] << " / " << t.level_squares[bin]
+          << " | " << Fixed(p.level_dn[bin], 2) << " / " << Fixed(t.level_dn[bin], 2) << " |";
+      for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) {
+        out << " " << Fixed(p.band_dn[bin][b], 2) << " / " << Fixed(t.band_dn[bin][b], 2) << " |";
+      }
+      out << "\n";
+    }
+  }
+  return out.str();
+}
+
+nlohmann::json NoiseSpectrumJson(const NoiseSpectrum& n) {
+  return {{"band_px", kNoiseBoxSizes}, {"band_dn_by_level", n.band_dn},
+          {"level_edges_dn", kNoiseLevelEdges}, {"level_dn", n.level_dn},
+          {"level_squares", n.level_squares}};
+}
+
 }  // namespace
 
 TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model, const BoardShape& shape,
@@ -108,11 +160,18 @@ TwinJudgement JudgeTwins(const std::vector<TwinResult>& results) {
   j.paper_level_diff_dn = MedianOf(paper);
   j.ink_level_diff_dn = MedianOf(ink);
   j.corner_rms_ratio = MedianOf(rms);
+  JudgeNoiseSpectrum(results, any_held_out, &j);
   auto in = [](double v, double lo, double hi) { return v >= lo && v <= hi; };
   j.noise_ok = in(j.noise_paper_ratio, 0.8, 1.25) && in(j.noise_ink_ratio, 0.8, 1.25);
   j.width_ok = in(j.edge_width_ratio, 0.8, 1.25);
   j.levels_ok = j.paper_level_diff_dn <= 10 && j.ink_level_diff_dn <= 10;
   j.rms_ok = in(j.corner_rms_ratio, 0.5, 2.0);
+  j.spectrum_ok = true;
+  for (size_t bin = 0; bin < j.level_ratio.size(); ++bin) {
+    if (j.level_photos[bin] == 0) continue;
+    j.spectrum_ok = j.spectrum_ok && in(j.level_ratio[bin], 0.85, 1.15);
+    for (double r : j.band_ratio[bin]) j.spectrum_ok = j.spectrum_ok && in(r, 0.85, 1.15);
+  }
   return j;
 }
 
@@ -150,6 +209,12 @@ std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const Cam
         << (r.twin_corner_rms_px ? Fixed(*r.twin_corner_rms_px, 3) : std::string("not found"))
         << " | " << (r.shaped ? Fixed(r.photo_corner_rms_on_shape_px, 3) : std::string("flat")) << " |\n";
   }
+  out << "\n## Noise by spatial band and grey level\n\n"
+      << "Band k: rms of (DN - mean of the k x k box starting at the pixel) over the "
+         "interior of each square (white noise of rms s gives s sqrt(1 - 1/k^2)); noise: "
+         "the squares' plane-residual rms; both medians over the squares whose level is in "
+         "the bin. Each cell photo / twin.\n\n"
+      << NoiseSpectrumTable(results);
   auto verdict = [](bool ok) { return ok ? "within" : "OUTSIDE"; };
   out << "\n## Judgement over " << j.photos << (j.held_out ? " photos the fit did not see" : " photos (all were in the fit)")
       << "\n\n"
@@ -166,6 +231,19 @@ std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const Cam
       << verdict(j.levels_ok) << " |\n"
       << "| corner RMS twin/photo | " << Fixed(j.corner_rms_ratio, 3) << " | 0.5-2 | "
       << verdict(j.rms_ok) << " |\n";
+  auto within = [](double r) { return r >= 0.85 && r <= 1.15; };
+  for (size_t bin = 0; bin < j.level_ratio.size(); ++bin) {
+    if (j.level_photos[bin] == 0) continue;
+    const std::string at = "level " + NoiseLevelBinName(bin) + " (" +
+                           std::to_string(j.level_photos[bin]) + " photos)";
+    out << "| noise twin/photo, " << at << " | " << Fixed(j.level_ratio[bin], 3) << " | 0.85-1.15 | "
+        << verdict(within(j.level_ratio[bin])) << " |\n";
+    for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) {
+      out << "| band " << NoiseBandName(b) << " twin/photo, " << at << " | "
+          << Fixed(j.band_ratio[bin][b], 3) << " | 0.85-1.15 | " << verdict(within(j.band_ratio[bin][b]))
+          << " |\n";
+    }
+  }
   return out.str();
 }
 
@@ -176,6 +254,7 @@ nlohmann::json TwinReportJson(const std::vector<TwinResult>& results, const Twin
                           {"noise_paper_dn", s.noise_paper_dn},
                           {"noise_ink_dn", s.noise_ink_dn},
                           {"edge_width_px", s.edge_width_px},
+                          {"noise_spectrum", NoiseSpectrumJson(s.noise)},
                           {"squares", s.squares.size()},
                           {"edges", s.edges.size()}};
   };
@@ -207,7 +286,11 @@ nlohmann::json TwinReportJson(const std::vector<TwinResult>& results, const Twin
             {"noise_ok", j.noise_ok},
             {"width_ok", j.width_ok},
             {"levels_ok", j.levels_ok},
-            {"rms_ok", j.rms_ok}}}};
+            {"rms_ok", j.rms_ok},
+            {"noise_band_ratio_by_level", j.band_ratio},
+            {"noise_level_ratio", j.level_ratio},
+            {"noise_level_photos", j.level_photos},
+            {"spectrum_ok", j.spectrum_ok}}}};
 }
 
 }  // namespace ringsim

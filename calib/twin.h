@@ -52,9 +52,16 @@ struct TwinJudgement {
   double edge_width_ratio = 0;                         // median twin / photo
   double paper_level_diff_dn = 0, ink_level_diff_dn = 0;  // median |twin - photo|
   double corner_rms_ratio = 0;                         // median twin / photo
+  // Median twin / photo noise per band and per level bin (calib/noise_spectrum.h), over the
+  // judged photos that have the bin in both images; NaN when none has.
+  std::array<NoiseBands, kNoiseLevelBins> band_ratio{};  // [bin][band]
+  std::array<double, kNoiseLevelBins> level_ratio{};
+  std::array<int, kNoiseLevelBins> level_photos{};  // photos behind each level_ratio
   bool held_out = false;               // true: judged on photos the fit did not see
   // The twins' targets: ratios in [0.8, 1.25] for noise and width, levels within 10 DN, RMS within 2x.
   bool noise_ok = false, width_ok = false, levels_ok = false, rms_ok = false;
+  // Every band and noise of every level bin some photo has within 15 % (ratio in [0.85, 1.15]).
+  bool spectrum_ok = false;
 };
 TwinJudgement JudgeTwins(const std::vector<TwinResult>& results);
 

@@ -120,6 +120,13 @@ void WriteTwinReports(const TwinCliOptions& cli, const TwinInputs& in,
               judgement.noise_paper_ratio, judgement.noise_ink_ratio, judgement.edge_width_ratio,
               judgement.paper_level_diff_dn, judgement.ink_level_diff_dn, judgement.corner_rms_ratio,
               cli.out.c_str());
+  std::printf("noise twin/photo by level (2x2 3x3 5x5 bands):");
+  for (size_t bin = 0; bin < judgement.level_ratio.size(); ++bin) {
+    const NoiseBands& bands = judgement.band_ratio[bin];
+    std::printf(" %s %.3f (%.3f %.3f %.3f; %d photos)", NoiseLevelBinName(bin).c_str(),
+                judgement.level_ratio[bin], bands[0], bands[1], bands[2], judgement.level_photos[bin]);
+  }
+  std::printf(": %s\n", judgement.spectrum_ok ? "all within 15 %" : "NOT all within 15 %");
 }
 
 void RunTwin(const TwinCliOptions& cli) {
