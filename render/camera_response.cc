@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <random>
 
+#include "render/correlated_noise.h"
 #include "render/image_codec.h"
 #include "render/optics.h"
 
@@ -44,6 +45,11 @@ ImageU8 ApplyCameraModel(const ImageF& reflectance, const CameraIntrinsics& came
 
   std::mt19937_64 rng(noise_seed);
   std::normal_distribution<double> normal(0.0, 1.0);
+  // White noise draws a normal per pixel in raster order; correlated noise draws its field
+  // first (render/correlated_noise.h).
+  const bool correlated = model.noise_correlation_px > 0;
+  const ImageF field = correlated ? CorrelatedNoiseField(width, height, model.noise_correlation_px, rng)
+                                  : ImageF();
   const double span_dn = model.white_level_dn - model.black_level_dn;
   ImageU8 out(width, height);
   for (int y = 0; y < height; ++y) {
@@ -55,7 +61,8 @@ ImageU8 ApplyCameraModel(const ImageF& reflectance, const CameraIntrinsics& came
       const double s = model.black_level_dn + span_dn * std::pow(e, 1.0 / model.gamma);  // step 3
       const double variance = model.read_noise_dn * model.read_noise_dn +
                               model.shot_noise_gain_dn * std::max(0.0, s - model.black_level_dn);
-      const double v = std::min(s + std::sqrt(variance) * normal(rng), model.saturation_dn);  // 4, 5
+      const double n = correlated ? static_cast<double>(field(x, y)) : normal(rng);
+      const double v = std::min(s + std::sqrt(variance) * n, model.saturation_dn);  // 4, 5
       out(x, y) = static_cast<uint8_t>(std::clamp(std::round(v), 0.0, 255.0));
     }
   }
@@ -72,6 +79,7 @@ nlohmann::json CameraModelToJson(const CameraModel& m) {
           {"vignetting_k4", m.vignetting_k4},
           {"read_noise_dn", m.read_noise_dn},
           {"shot_noise_gain_dn", m.shot_noise_gain_dn},
+          {"noise_correlation_px", m.noise_correlation_px},
           {"saturation_dn", m.saturation_dn},
           {"jpeg_quality", m.jpeg_quality}};
 }

@@ -47,6 +47,7 @@ void CameraModel::Check(const std::string& file) const {
           "1 + k2 r^2 + k4 r^4 must stay > 0 for r in [0, 1], its minimum is " + Str(min_v));
   RequireRange(read_noise_dn, 0, 64, file, "read_noise_dn");
   RequireRange(shot_noise_gain_dn, 0, 16, file, "shot_noise_gain_dn");
+  RequireRange(noise_correlation_px, 0, 5, file, "noise_correlation_px");
   Require(std::isfinite(saturation_dn) && saturation_dn > black_level_dn && saturation_dn <= 255, file,
           "saturation_dn",
           "must be in (black_level_dn = " + Str(black_level_dn) + ", 255], got " + Str(saturation_dn));
@@ -63,7 +64,7 @@ CameraModel ParseCameraModelSection(const ConfigNode& node, const CameraModel& b
   if (!node.IsMap()) throw node.MakeError("", "expected a map of camera model keys");
   node.CheckKeys({"psf_sigma_px", "psf_sigma_edge_px", "black_level_dn", "white_level_dn", "gamma",
                   "vignetting_k2", "vignetting_k4", "read_noise_dn", "shot_noise_gain_dn",
-                  "saturation_dn", "jpeg_quality"});
+                  "noise_correlation_px", "saturation_dn", "jpeg_quality"});
   CameraModel m = base;
   m.psf_sigma_px = node.Number("psf_sigma_px", base.psf_sigma_px);
   // Without its own value the edge blur follows the centre's (a uniform blur).
@@ -77,6 +78,7 @@ CameraModel ParseCameraModelSection(const ConfigNode& node, const CameraModel& b
   m.vignetting_k4 = node.Number("vignetting_k4", base.vignetting_k4);
   m.read_noise_dn = node.Number("read_noise_dn", base.read_noise_dn);
   m.shot_noise_gain_dn = node.Number("shot_noise_gain_dn", base.shot_noise_gain_dn);
+  m.noise_correlation_px = node.Number("noise_correlation_px", base.noise_correlation_px);
   m.saturation_dn = node.Number("saturation_dn", base.saturation_dn);
   m.jpeg_quality = node.Integer("jpeg_quality", base.jpeg_quality);
   m.Check(node.file());
@@ -104,6 +106,7 @@ std::string CameraModelToYaml(const CameraModel& m) {
       << "  vignetting_k4: " << Str(m.vignetting_k4) << "\n"
       << "  read_noise_dn: " << Str(m.read_noise_dn) << "\n"
       << "  shot_noise_gain_dn: " << Str(m.shot_noise_gain_dn) << "\n"
+      << "  noise_correlation_px: " << Str(m.noise_correlation_px) << "\n"
       << "  saturation_dn: " << Str(m.saturation_dn) << "\n"
       << "  jpeg_quality: " << m.jpeg_quality << "\n";
   return out.str();

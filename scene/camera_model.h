@@ -12,7 +12,10 @@
 //   2. light:  E'' = E' (1 + vignetting_k2 r^2 + vignetting_k4 r^4)
 //   3. tone:   S = black_level_dn + (white_level_dn - black_level_dn) E''^(1 / gamma)
 //   4. noise:  y = S + N(0, read_noise_dn^2 + shot_noise_gain_dn max(0, S - black_level_dn))
-//              (photon transfer in output DN: variance linear in the signal above black)
+//              (photon transfer in output DN: variance linear in the signal above black);
+//              with noise_correlation_px > 0 the unit normals are a white field blurred by a
+//              Gaussian of that sigma and scaled back to variance 1 (render/correlated_noise.h:
+//              demosaicing and sharpening correlate a colour camera's noise over ~2 px)
 //   5. clip:   y = min(y, saturation_dn)  (a saturated pixel: the full well, after the
 //              camera's levels; no noise is left there)
 //   6. output: clamp(round(y), 0, 255), then a JPEG round trip at jpeg_quality (0: none).
@@ -44,6 +47,7 @@ struct CameraModel {
   double vignetting_k4 = 0;      // [-1, 1]; 1 + k2 + k4 must stay > 0 (light at the corner)
   double read_noise_dn = 0;      // temporal noise at black, DN rms, [0, 64]
   double shot_noise_gain_dn = 0; // variance added per DN of signal above black, DN, [0, 16]
+  double noise_correlation_px = 0;  // Gaussian sigma of the noise's correlation, px, [0, 5]; 0: white
   double saturation_dn = 255;    // output of a saturated pixel, DN, (black_level_dn, 255]
   int jpeg_quality = 0;          // JPEG round trip at this IJG quality, [1, 100]; 0: none
 
