@@ -98,6 +98,41 @@ nlohmann::json NoiseSpectrumJson(const NoiseSpectrum& n) {
           {"level_squares", n.level_squares}};
 }
 
+// The judgement section: each target's median over the judged photos and its verdict.
+std::string JudgementTable(const TwinJudgement& j) {
+  std::ostringstream out;
+  auto verdict = [](bool ok) { return ok ? "within" : "OUTSIDE"; };
+  out << "\n## Judgement over " << j.photos << (j.held_out ? " photos the fit did not see" : " photos (all were in the fit)")
+      << "\n\n"
+      << "| statistic | median | target | |\n|---|---|---|---|\n"
+      << "| noise twin/photo, paper | " << Fixed(j.noise_paper_ratio, 3) << " | 0.8-1.25 | "
+      << verdict(j.noise_ok) << " |\n"
+      << "| noise twin/photo, ink | " << Fixed(j.noise_ink_ratio, 3) << " | 0.8-1.25 | "
+      << verdict(j.noise_ok) << " |\n"
+      << "| edge width twin/photo | " << Fixed(j.edge_width_ratio, 3) << " | 0.8-1.25 | "
+      << verdict(j.width_ok) << " |\n"
+      << "| paper level abs(twin - photo), DN | " << Fixed(j.paper_level_diff_dn, 1) << " | <= 10 | "
+      << verdict(j.levels_ok) << " |\n"
+      << "| ink level abs(twin - photo), DN | " << Fixed(j.ink_level_diff_dn, 1) << " | <= 10 | "
+      << verdict(j.levels_ok) << " |\n"
+      << "| corner RMS twin/photo | " << Fixed(j.corner_rms_ratio, 3) << " | 0.5-2 | "
+      << verdict(j.rms_ok) << " |\n";
+  auto within = [](double r) { return r >= 0.85 && r <= 1.15; };
+  for (size_t bin = 0; bin < j.level_ratio.size(); ++bin) {
+    if (j.level_photos[bin] == 0) continue;
+    const std::string at = "level " + NoiseLevelBinName(bin) + " (" +
+                           std::to_string(j.level_photos[bin]) + " photos)";
+    out << "| noise twin/photo, " << at << " | " << Fixed(j.level_ratio[bin], 3) << " | 0.85-1.15 | "
+        << verdict(within(j.level_ratio[bin])) << " |\n";
+    for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) {
+      out << "| band " << NoiseBandName(b) << " twin/photo, " << at << " | "
+          << Fixed(j.band_ratio[bin][b], 3) << " | 0.85-1.15 | " << verdict(within(j.band_ratio[bin][b]))
+          << " |\n";
+    }
+  }
+  return out.str();
+}
+
 }  // namespace
 
 TwinResult MakeTwin(const BoardPhoto& photo, const CameraModel& model, const BoardShape& shape,
@@ -215,35 +250,7 @@ std::string TwinReportMarkdown(const std::vector<TwinResult>& results, const Cam
          "the squares' plane-residual rms; both medians over the squares whose level is in "
          "the bin. Each cell photo / twin.\n\n"
       << NoiseSpectrumTable(results);
-  auto verdict = [](bool ok) { return ok ? "within" : "OUTSIDE"; };
-  out << "\n## Judgement over " << j.photos << (j.held_out ? " photos the fit did not see" : " photos (all were in the fit)")
-      << "\n\n"
-      << "| statistic | median | target | |\n|---|---|---|---|\n"
-      << "| noise twin/photo, paper | " << Fixed(j.noise_paper_ratio, 3) << " | 0.8-1.25 | "
-      << verdict(j.noise_ok) << " |\n"
-      << "| noise twin/photo, ink | " << Fixed(j.noise_ink_ratio, 3) << " | 0.8-1.25 | "
-      << verdict(j.noise_ok) << " |\n"
-      << "| edge width twin/photo | " << Fixed(j.edge_width_ratio, 3) << " | 0.8-1.25 | "
-      << verdict(j.width_ok) << " |\n"
-      << "| paper level abs(twin - photo), DN | " << Fixed(j.paper_level_diff_dn, 1) << " | <= 10 | "
-      << verdict(j.levels_ok) << " |\n"
-      << "| ink level abs(twin - photo), DN | " << Fixed(j.ink_level_diff_dn, 1) << " | <= 10 | "
-      << verdict(j.levels_ok) << " |\n"
-      << "| corner RMS twin/photo | " << Fixed(j.corner_rms_ratio, 3) << " | 0.5-2 | "
-      << verdict(j.rms_ok) << " |\n";
-  auto within = [](double r) { return r >= 0.85 && r <= 1.15; };
-  for (size_t bin = 0; bin < j.level_ratio.size(); ++bin) {
-    if (j.level_photos[bin] == 0) continue;
-    const std::string at = "level " + NoiseLevelBinName(bin) + " (" +
-                           std::to_string(j.level_photos[bin]) + " photos)";
-    out << "| noise twin/photo, " << at << " | " << Fixed(j.level_ratio[bin], 3) << " | 0.85-1.15 | "
-        << verdict(within(j.level_ratio[bin])) << " |\n";
-    for (size_t b = 0; b < kNoiseBoxSizes.size(); ++b) {
-      out << "| band " << NoiseBandName(b) << " twin/photo, " << at << " | "
-          << Fixed(j.band_ratio[bin][b], 3) << " | 0.85-1.15 | " << verdict(within(j.band_ratio[bin][b]))
-          << " |\n";
-    }
-  }
+  out << JudgementTable(j);
   return out.str();
 }
 

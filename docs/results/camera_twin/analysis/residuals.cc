@@ -1,4 +1,4 @@
-// Scratch analysis for issue 13 / twin13: why do the photos' corners reproject worse than the twins'?
+// Scratch analysis: why do the photos' corners reproject worse than the twins'?
 #include <Eigen/Dense>
 #include <cstdio>
 #include <filesystem>
