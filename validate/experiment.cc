@@ -20,6 +20,13 @@ namespace {
 
 constexpr double kDegToRad = M_PI / 180.0;
 
+// [a-z0-9_]+: experiment names and user detector names, which become folder and column names.
+bool IsLowerIdentifier(const std::string& text) {
+  return !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+           return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
+         });
+}
+
 uint64_t Fnv1a(const std::string& bytes, uint64_t h = 1469598103934665603ull) {
   for (unsigned char c : bytes) {
     h ^= c;
@@ -97,9 +104,7 @@ ExperimentDetector ParseCommandDetector(const ConfigNode& d, const std::string& 
   d.CheckKeys({"name", "command", "family", "timeout_s"});
   ExperimentDetector ed;
   ed.name = d.String("name");
-  bool name_ok = !ed.name.empty();
-  for (char c : ed.name) name_ok &= (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
-  if (!name_ok) throw d.MakeError("name", "expected [a-z0-9_]+, got '" + ed.name + "'");
+  if (!IsLowerIdentifier(ed.name)) throw d.MakeError("name", "expected [a-z0-9_]+, got '" + ed.name + "'");
   if (std::find(registry_names.begin(), registry_names.end(), ed.name) != registry_names.end()) {
     throw d.MakeError("name", "'" + ed.name + "' is a built-in detector's name; give the command its own");
   }
@@ -128,6 +133,79 @@ ExperimentDetector ParseCommandDetector(const ConfigNode& d, const std::string& 
   return ed;
 }
 
+// A `config:` entry: a --detector-config file (configs/detectors/), as `ringsim detect` and
+// `ringsim bench` take it, relative to `config_base`; its `detector:` key may stand in for
+// `name`.
+void ReadDetectorConfigEntry(const ConfigNode& d, const std::string& config_base, ExperimentDetector* ed) {
+  if (ed->options) throw d.MakeError("config", "give either options or config, not both");
+  DetectorConfigFile config;
+  try {
+    config = LoadDetectorConfigFile(ResolvePath(config_base, d.String("config")));
+  } catch (const Error& err) {
+    throw Error(d.file(), d.key_path() + ".config", err.what());
+  }
+  ed->options = config.options;
+  ed->name = d.Has("name") ? d.String("name") : config.detector;
+  if (ed->name.empty()) throw d.MakeError("config", "the file has no 'detector:' key; give name");
+  if (!config.detector.empty() && config.detector != ed->name) {
+    throw d.MakeError("config", "the file is for detector '" + config.detector + "', not '" + ed->name + "'");
+  }
+}
+
+// A built-in detector's entry: `ring_paper` as `--detector` spells it (old spellings such as
+// ring-paper and ring:paper warn), or {name, preset, label, options | config}.
+ExperimentDetector ParseBuiltInDetector(const ConfigNode& d, const std::string& config_base,
+                                        std::vector<std::string>* warnings) {
+  ExperimentDetector ed;
+  if (d.IsScalar()) {
+    const DetectorSpec spec = ParseDetectorSpec(d.yaml().as<std::string>(), d.file(), d.key_path(), warnings);
+    ed.name = spec.name;
+    ed.preset = spec.preset;
+    return ed;
+  }
+  d.CheckKeys({"name", "preset", "label", "options", "config"});
+  ed.preset = d.String("preset", "default");
+  ed.label = d.String("label", "");
+  if (auto o = d.FindChild("options")) ed.options = *o;
+  if (d.Has("config")) {
+    ReadDetectorConfigEntry(d, config_base, &ed);
+    return ed;
+  }
+  const DetectorSpec spec = ParseDetectorSpec(d.String("name"), d.file(), d.KeyPath("name"), warnings);
+  ed.name = spec.name;
+  if (spec.preset != "default") {
+    if (d.Has("preset") && ed.preset != spec.preset) {
+      throw d.MakeError("preset", "'" + ed.preset + "' contradicts name '" + spec.label + "'");
+    }
+    ed.preset = spec.preset;
+  }
+  return ed;
+}
+
+// A built-in detector's name is in the registry; its label defaults to the name (+ "_" +
+// preset when not the default).
+void CheckBuiltInName(const ConfigNode& d, const std::vector<std::string>& names, ExperimentDetector* ed) {
+  if (std::find(names.begin(), names.end(), ed->name) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    throw Error(d.file(), d.key_path(), "unknown detector '" + ed->name + "' (known: " + list + ")");
+  }
+  if (ed->label.empty()) ed->label = ed->preset == "default" ? ed->name : ed->name + "_" + ed->preset;
+}
+
+// Bad presets and options fail here, before any frame.
+void CheckBuiltInCreates(const ConfigNode& d, const ExperimentDetector& ed) {
+  DetectorRequest request;
+  request.name = ed.name;
+  request.preset = ed.preset;
+  request.options = ed.options;
+  try {
+    CreateDetector(request);
+  } catch (const Error& err) {
+    throw Error(d.file(), d.key_path(), err.what());
+  }
+}
+
 // The entries of a `detectors:` list (the file's, or `--detectors`'), each checked by creating
 // its detector. `config_base`: the file `config:` paths are relative to ("" for the working
 // directory).
@@ -136,74 +214,16 @@ std::vector<ExperimentDetector> ParseDetectors(const ConfigNode& list, const std
   std::vector<ExperimentDetector> out;
   const auto names = DetectorNames();
   for (const ConfigNode& d : list.Elements()) {
-    ExperimentDetector ed;
-    if (d.IsMap() && d.Has("command")) {
-      out.push_back(ParseCommandDetector(d, config_base, names));
-      for (size_t i = 0; i + 1 < out.size(); ++i) {
-        if (out[i].label == out.back().label) {
-          throw Error(d.file(), d.key_path(), "label '" + out.back().label + "' used twice");
-        }
-      }
-      continue;
-    }
-    if (d.IsScalar()) {
-      // `ring_paper` as `--detector` spells it; old spellings (ring-paper, ring:paper) warn.
-      const DetectorSpec spec = ParseDetectorSpec(d.yaml().as<std::string>(), d.file(), d.key_path(), warnings);
-      ed.name = spec.name;
-      ed.preset = spec.preset;
-    } else {
-      d.CheckKeys({"name", "preset", "label", "options", "config"});
-      ed.preset = d.String("preset", "default");
-      ed.label = d.String("label", "");
-      if (auto o = d.FindChild("options")) ed.options = *o;
-      if (d.Has("config")) {
-        // A --detector-config file (configs/detectors/), as `ringsim detect` and `ringsim
-        // bench` take it; its `detector:` key may stand in for `name`.
-        if (ed.options) throw d.MakeError("config", "give either options or config, not both");
-        DetectorConfigFile config;
-        try {
-          config = LoadDetectorConfigFile(ResolvePath(config_base, d.String("config")));
-        } catch (const Error& err) {
-          throw Error(d.file(), d.key_path() + ".config", err.what());
-        }
-        ed.options = config.options;
-        ed.name = d.Has("name") ? d.String("name") : config.detector;
-        if (ed.name.empty()) throw d.MakeError("config", "the file has no 'detector:' key; give name");
-        if (!config.detector.empty() && config.detector != ed.name) {
-          throw d.MakeError("config", "the file is for detector '" + config.detector + "', not '" + ed.name + "'");
-        }
-      } else {
-        const DetectorSpec spec = ParseDetectorSpec(d.String("name"), d.file(), d.KeyPath("name"), warnings);
-        ed.name = spec.name;
-        if (spec.preset != "default") {
-          if (d.Has("preset") && ed.preset != spec.preset) {
-            throw d.MakeError("preset", "'" + ed.preset + "' contradicts name '" + spec.label + "'");
-          }
-          ed.preset = spec.preset;
-        }
-      }
-    }
-    if (std::find(names.begin(), names.end(), ed.name) == names.end()) {
-      std::string list;
-      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-      throw Error(d.file(), d.key_path(), "unknown detector '" + ed.name + "' (known: " + list + ")");
-    }
-    if (ed.label.empty()) ed.label = ed.preset == "default" ? ed.name : ed.name + "_" + ed.preset;
+    const bool command = d.IsMap() && d.Has("command");
+    ExperimentDetector ed =
+        command ? ParseCommandDetector(d, config_base, names) : ParseBuiltInDetector(d, config_base, warnings);
+    if (!command) CheckBuiltInName(d, names, &ed);
     for (const auto& other : out) {
       if (other.label == ed.label) throw Error(d.file(), d.key_path(), "label '" + ed.label + "' used twice");
     }
-    DetectorRequest request;
-    request.name = ed.name;
-    request.preset = ed.preset;
-    request.options = ed.options;
-    try {
-      CreateDetector(request);  // bad presets and options fail here, before any frame
-    } catch (const Error& err) {
-      throw Error(d.file(), d.key_path(), err.what());
-    }
-    out.push_back(ed);
+    if (!command) CheckBuiltInCreates(d, ed);
+    out.push_back(std::move(ed));
   }
-
   return out;
 }
 
@@ -226,6 +246,459 @@ int64_t Experiment::NumFrames() const {
   return NumPoints() * (together ? 1 : static_cast<int64_t>(markers.size())) * frames_per_point;
 }
 
+namespace {
+
+// `name:` and `description:`.
+void ParseNameSection(const ConfigNode& root, Experiment* e) {
+  e->name = root.String("name");
+  if (!IsLowerIdentifier(e->name)) throw root.MakeError("name", "expected [a-z0-9_]+");
+  e->description = root.String("description", "");
+}
+
+// `paper: {section, tables}`: where the paper shows the experiment's figures.
+void ParsePaperTables(const ConfigNode& root, Experiment* e) {
+  const std::optional<ConfigNode> paper = root.FindChild("paper");
+  if (!paper) return;
+  paper->CheckKeys({"section", "tables"});
+  e->paper_section = paper->String("section", "");
+  if (!paper->Has("tables")) return;
+  // The paper's tables are numbered 1-11; a number is checked before it becomes an int, so
+  // a huge value cannot overflow the conversion (tests/fuzz/experiment_yaml/ holds such a file).
+  for (double t : paper->Numbers("tables")) {
+    if (!(t >= 1 && t <= 99 && t == std::floor(t))) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%g", t);
+      throw paper->MakeError("tables", std::string("expected table numbers 1-99, got ") + text);
+    }
+    e->paper_tables.push_back(static_cast<int>(t));
+  }
+}
+
+// `scene:`: the base scene. Returns the camera presets' folder, configs/cameras/: beside the
+// experiments' folder, or above the scene's folder (configs/scenes/ or
+// configs/experiments/scenes/).
+std::string ParseSceneSection(const ConfigNode& root, Experiment* e) {
+  e->scene_file = ResolvePath(e->file, root.String("scene"));
+  std::string presets_dir = ResolvePath(e->file, "../cameras");
+  for (const char* relative : {"../cameras", "../../cameras"}) {
+    if (FileExists(presets_dir)) break;
+    presets_dir = ResolvePath(e->scene_file, relative);
+  }
+  e->base_scene = LoadSceneFile(e->scene_file, presets_dir);
+  return presets_dir;
+}
+
+// One `markers:` entry: the scene's marker keys (every family's, the image read once), plus
+// offset_mm.
+ExperimentMarker ParseExperimentMarker(const ConfigNode& m) {
+  ExperimentMarker em;
+  em.key = m.key_path();
+  em.spec = ParseMarkerSpec(m, {"offset_mm"});
+  if (m.Has("offset_mm")) {
+    const auto o = m.Numbers("offset_mm");
+    if (o.size() != 2 && o.size() != 3) throw m.MakeError("offset_mm", "expected [x, y] or [x, y, z] in mm");
+    for (const double v : o) {
+      if (!(std::abs(v) <= 1e9)) throw m.MakeError("offset_mm", "must be within +-10^9 mm (10^6 m)");
+    }
+    em.offset_m = Eigen::Vector3d(o[0], o[1], o.size() == 3 ? o[2] : 0.0) * 1e-3;
+  }
+  return em;
+}
+
+// `markers:` and `layout:`.
+void ParseMarkersSection(const ConfigNode& root, Experiment* e) {
+  const ConfigNode markers = root.Child("markers");
+  if (!markers.IsSequence() || markers.Elements().empty()) {
+    throw root.MakeError("markers", "expected a non-empty list of marker entries");
+  }
+  for (const ConfigNode& m : markers.Elements()) e->markers.push_back(ParseExperimentMarker(m));
+  const std::string layout = root.Choice("layout", {"separate", "together"}, std::string("separate"));
+  e->together = layout == "together";
+}
+
+// `--detectors`' list: without brackets a comma list of names; with them the YAML list as
+// the file writes it.
+ConfigNode DetectorsOverrideList(const std::string& text) {
+  const size_t first = text.find_first_not_of(" \t");
+  const std::string yaml = first != std::string::npos && text[first] == '[' ? text : "[" + text + "]";
+  const ConfigNode parsed = ConfigNode::FromString(yaml, "--detectors");
+  const ConfigNode list(parsed.yaml(), "", "--detectors");
+  if (!list.IsSequence() || list.Elements().empty()) {
+    throw Error("", "--detectors", "expected a non-empty list of detectors, got '" + text + "'");
+  }
+  return list;
+}
+
+// `detectors:`, or `--detectors` in its place. The file's list is checked even when
+// --detectors replaces it, so the file stays valid.
+void ParseDetectorsSection(const ConfigNode& root, const ExperimentOverrides& overrides, Experiment* e) {
+  const ConfigNode detectors = root.Child("detectors");
+  if (!detectors.IsSequence() || detectors.Elements().empty()) {
+    throw root.MakeError("detectors", "expected a non-empty list");
+  }
+  e->detectors = ParseDetectors(detectors, e->file, &e->warnings);
+  if (overrides.detectors.empty()) return;
+  const ConfigNode list = DetectorsOverrideList(overrides.detectors);
+  e->detectors = ParseDetectors(list, "", &e->warnings);
+  YAML::Emitter flow;
+  flow << YAML::Flow << list.yaml();
+  e->overrides.push_back(std::string("--detectors ") + flow.c_str());
+}
+
+// The `camera:` axis: preset names in configs/cameras/ or paths relative to the experiment
+// file (ResolveCameraPreset); its values index Experiment::camera_values.
+SweepAxis ParseCameraAxis(const ConfigNode& sweep, const std::string& presets_dir, Experiment* e) {
+  SweepAxis axis;
+  axis.name = "camera";
+  const ConfigNode cams = sweep.Child("camera");
+  if (!cams.IsSequence() || cams.Elements().empty()) {
+    throw sweep.MakeError("camera", "expected a list of camera preset names");
+  }
+  for (const ConfigNode& c : cams.Elements()) {
+    const std::string name = c.Text("a camera preset name");
+    YAML::Node preset_node;
+    preset_node["preset"] = name;
+    const ConfigNode section(preset_node, e->file, c.key_path());
+    try {
+      e->camera_values.push_back(ParseCameraSection(section, presets_dir));
+    } catch (const Error& err) {
+      throw Error(e->file, c.key_path(), std::string("camera preset '") + name + "': " + err.what());
+    }
+    CheckRenderSize(e->camera_values.back(), e->base_scene.render, e->file, c.key_path());
+    axis.values.push_back(static_cast<double>(e->camera_presets.size()));
+    e->camera_presets.push_back(name);
+  }
+  return axis;
+}
+
+// `sweep:`: its axes in the file's order.
+void ParseSweepSection(const ConfigNode& root, const std::string& presets_dir, Experiment* e) {
+  const std::optional<ConfigNode> sweep = root.FindChild("sweep");
+  if (!sweep) return;
+  sweep->CheckKeys(SweepAxisNames());
+  for (const std::string& key : sweep->Keys()) {
+    if (key == "camera") {
+      e->axes.push_back(ParseCameraAxis(*sweep, presets_dir, e));
+      continue;
+    }
+    SweepAxis axis;
+    axis.name = key;
+    axis.values = AxisValues(*sweep, key);
+    CheckAxisRange(*sweep, axis);
+    e->axes.push_back(axis);
+  }
+}
+
+// `trajectory:`: a file of poses (scene/trajectory.h).
+void ParseTrajectorySection(const ConfigNode& root, Experiment* e) {
+  if (!root.Has("trajectory")) return;
+  const std::string file = ResolvePath(e->file, root.String("trajectory"));
+  if (!FileExists(file)) throw root.MakeError("trajectory", "no such file: " + file);
+  e->trajectory = LoadTrajectoryFile(file);
+  if (e->trajectory->poses.empty()) throw root.MakeError("trajectory", "has no poses");
+}
+
+// `frames_per_point:` (or the trajectory poses' own `frames`, which must then agree, or
+// `--frames-per-point`), `seed:`, `save_images:`, `save_exr:`, `flip_threshold_deg:`.
+void ParseFramesSection(const ConfigNode& root, const ExperimentOverrides& overrides, Experiment* e) {
+  if (e->trajectory && !root.Has("frames_per_point") && !overrides.frames_per_point) {
+    e->frames_per_point = e->trajectory->poses.front().frames;
+    for (const auto& pose : e->trajectory->poses) {
+      if (pose.frames != e->frames_per_point) {
+        throw root.MakeError("trajectory", "its poses take different numbers of frames (" +
+                                               std::to_string(e->frames_per_point) + ", " +
+                                               std::to_string(pose.frames) + "); set frames_per_point");
+      }
+    }
+  } else {
+    e->frames_per_point = root.Integer("frames_per_point", 1, 1, 100000);
+  }
+  if (overrides.frames_per_point) {
+    const int64_t n = *overrides.frames_per_point;
+    if (n < 1 || n > 100000) {
+      throw Error("", "--frames-per-point", "expected 1 to 100000 frames per point, got " + std::to_string(n));
+    }
+    e->frames_per_point = static_cast<int>(n);
+    // First in the list, whatever the order of the flags.
+    e->overrides.insert(e->overrides.begin(), "--frames-per-point " + std::to_string(n));
+  }
+  e->seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
+  e->save_images = root.Boolean("save_images", false);
+  e->save_exr = root.Boolean("save_exr", false);
+  if (e->save_exr && !e->save_images) {
+    throw root.MakeError("save_exr", "needs save_images: true (the EXR sits beside each image and label in images/)");
+  }
+  e->flip_threshold_deg = root.Number("flip_threshold_deg", 30.0, 0, 180, true);
+}
+
+// `groups:`: a mode, or a list of axes (checked against the sweep by ValidateExperiment).
+// Without the key, a trajectory's own groups.
+void ParseGroupsSection(const ConfigNode& root, Experiment* e) {
+  const std::optional<ConfigNode> groups = root.FindChild("groups");
+  if (!groups) {
+    if (e->trajectory) e->groups_mode = "trajectory";
+    return;
+  }
+  if (!groups->IsSequence()) {
+    e->groups_mode = root.Choice("groups", {"point", "frame", "none", "trajectory"});
+    return;
+  }
+  e->groups_mode = "axes";
+  for (const ConfigNode& a : groups->Elements()) e->group_axes.push_back(a.Text("an axis name"));
+}
+
+// `arm_repeatability:` and `arm:`; the former replaces the arm file's repeatability.
+void ParseArmSections(const ConfigNode& root, Experiment* e) {
+  if (auto repeatability = root.FindChild("arm_repeatability")) {
+    repeatability->CheckKeys({"translation_sigma_mm", "rotation_sigma_deg"});
+    e->arm_translation_sigma_mm = repeatability->Number("translation_sigma_mm", 0.03, 0, 1e9);  // 10^6 m
+    e->arm_rotation_sigma_deg = repeatability->Number("rotation_sigma_deg", 0.003, 0, 180);
+  }
+  const std::optional<ConfigNode> arm = root.FindChild("arm");
+  if (!arm) return;
+  arm->CheckKeys({"file", "mount", "world_from_base", "world_from_cam"});
+  const std::string file = ResolvePath(e->file, arm->String("file"));
+  if (!FileExists(file)) throw arm->MakeError("file", "no such file: " + file);
+  e->arm = LoadArmFile(file);
+  if (arm->Has("mount")) {
+    e->arm_mount = arm->Choice("mount", {"arm", "rail"}) == "rail" ? Mount::kRail : Mount::kArm;
+  }
+  if (auto n = arm->FindChild("world_from_base")) e->arm->world_from_base = ReadPoseConfig(*n);
+  if (auto n = arm->FindChild("world_from_cam")) e->arm->world_from_cam = ReadPoseConfig(*n);
+  if (e->arm_translation_sigma_mm) {
+    e->arm->repeatability.translation_sigma_mm = *e->arm_translation_sigma_mm;
+    e->arm->repeatability.rotation_sigma_deg = *e->arm_rotation_sigma_deg;
+  }
+}
+
+// `lab:`, or the file `--lab` names in its place.
+void ParseLabSources(const ConfigNode& root, const std::string& lab_file, Experiment* e) {
+  if (!lab_file.empty()) {
+    const ConfigNode lab_root = ConfigNode::LoadFile(lab_file);
+    lab_root.CheckKeys({"lab"});
+    e->lab = ParseLabSection(lab_root.Child("lab"));
+  } else if (auto lab = root.FindChild("lab")) {
+    e->lab = ParseLabSection(*lab);
+  }
+}
+
+// `randomize:`, over the base scene's own `randomize:`, if any; camera presets merge with the
+// scene's physics sections as the scene's own section would.
+void ParseRandomizeSection(const ConfigNode& root, const std::string& presets_dir, Experiment* e) {
+  if (!root.Has("randomize")) return;
+  e->base_scene.randomize = std::make_shared<const RandomizeSpec>(
+      ParseRandomize(root.Child("randomize"), ConfigNode::LoadFile(e->scene_file), presets_dir,
+                     e->base_scene.physics.optics.has_value()));
+}
+
+// `error_budget:`, and the lab conditions the sweep points run under (one without it).
+void ParseErrorBudgetSection(const ConfigNode& root, Experiment* e) {
+  e->error_budget = root.Boolean("error_budget", false);
+  e->conditions = e->error_budget ? ErrorBudgetConditions(e->lab) : std::vector<LabCondition>{{"", e->lab}};
+}
+
+// ---- Cross-section checks (ValidateExperiment), each on the sections already parsed.
+
+// A frame that no detector looks at has no rows, which the sweep cannot record (it stops on
+// a CHECK): with the separate layout every marker's family needs a detector, with together at
+// least one. Named after the list that was used: the file's or `--detectors`.
+void CheckDetectorsCoverMarkers(const Experiment& e, bool detectors_overridden) {
+  const std::string where = detectors_overridden ? "" : e.file;
+  const std::string key = detectors_overridden ? "--detectors" : "detectors";
+  const auto looked_for = [&](const ExperimentMarker& m) {
+    return std::any_of(e.detectors.begin(), e.detectors.end(),
+                       [&](const ExperimentDetector& d) { return d.Family() == m.spec.family; });
+  };
+  if (e.together && std::none_of(e.markers.begin(), e.markers.end(), looked_for)) {
+    throw Error(where, key, "no detector looks for any of the markers' families");
+  }
+  for (size_t m = 0; m < e.markers.size() && !e.together; ++m) {
+    if (!looked_for(e.markers[m])) {
+      throw Error(where, key, "no detector for marker " + std::to_string(m) + " (family " +
+                  e.markers[m].spec.family + "), whose frames would have no rows (layout: separate)");
+    }
+  }
+}
+
+// The poses come from one place: a trajectory (then no geometric axis), or the distance_m
+// axis, or randomize's draws.
+void CheckPoseSource(const ConfigNode& root, const Experiment& e) {
+  if (e.trajectory) {
+    for (const auto& a : e.axes) {
+      if (a.name != "exposure_us" && a.name != "size_mm" && a.name != "camera") {
+        throw Error(e.file, "sweep." + a.name,
+                    "the poses come from `trajectory`; only exposure_us, size_mm and camera may be swept");
+      }
+    }
+    return;
+  }
+  bool has_distance = false;
+  for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
+  if (!has_distance && !root.Has("randomize") && !e.base_scene.randomize) {
+    throw root.MakeError("sweep", "needs a distance_m axis (or a trajectory, or randomize)");
+  }
+}
+
+// An axis that changes no image is allowed (a config may be shared between cameras) but is
+// almost always a mistake: the sweep would repeat the same frames and report noise as a
+// trend. Exposure reaches the image only through the sensor (electrons) and, with motion
+// blur, through the shutter when motion.shutter_us does not fix it (render/physical_camera.cc).
+void WarnAxesThatChangeNothing(Experiment* e) {
+  for (const auto& a : e->axes) {
+    if (a.name != "exposure_us" || a.values.size() < 2) continue;
+    const PhysicsSettings& physics = e->base_scene.physics;
+    const bool through_shutter = physics.motion && !physics.motion->IsStatic() && !physics.motion->shutter_us;
+    if (!physics.sensor && !through_shutter) {
+      e->warnings.push_back(Error::Format(
+          e->file, "sweep.exposure_us",
+          "changes nothing: the scene " + e->scene_file + " has no sensor section (an ideal camera), "
+          "so every exposure gives the same image; add `sensor:` to the scene or drop the axis"));
+    }
+  }
+}
+
+// `groups:`' axes are axes of the sweep; `groups: trajectory` needs a trajectory.
+void CheckGroups(const ConfigNode& root, const Experiment& e) {
+  if (e.groups_mode == "axes") {
+    for (const ConfigNode& a : root.Child("groups").Elements()) {
+      const std::string name = a.Text("an axis name");
+      bool found = false;
+      for (const auto& axis : e.axes) found |= axis.name == name;
+      if (!found) throw Error(e.file, a.key_path(), "'" + name + "' is not an axis of sweep");
+    }
+  } else if (e.groups_mode == "trajectory" && !e.trajectory) {
+    throw root.MakeError("groups", "'trajectory' needs a `trajectory:` file");
+  }
+}
+
+// The rail mount (asked for, or the default without a trajectory) needs an arm with a rail.
+void CheckArmMount(const ConfigNode& root, const Experiment& e) {
+  if (!e.arm) return;
+  if ((e.arm_mount == Mount::kRail || (!e.arm_mount && !e.trajectory)) && !e.arm->rail) {
+    throw root.Child("arm").MakeError("mount", "'rail' but " + e.arm->source_file + " has no rail");
+  }
+}
+
+// At most 10^7 frames, and no more markers than the scene renders.
+void CheckSizes(const ConfigNode& root, const Experiment& e) {
+  // In double first: the axes' product can overflow int64 (nine axes of 10^5 values).
+  double frames = (e.trajectory ? static_cast<double>(e.trajectory->poses.size()) : 1.0) *
+                  (e.together ? 1.0 : static_cast<double>(e.markers.size())) * e.frames_per_point;
+  for (const auto& a : e.axes) frames *= static_cast<double>(a.values.size());
+  if (frames > 1e7) throw root.MakeError("sweep", "more than 10^7 frames");
+  if (static_cast<int64_t>(e.markers.size()) > e.base_scene.render.max_markers) {
+    throw root.MakeError("markers", "more markers than the scene's render.max_markers");
+  }
+}
+
+// The first frame of each sweep point, with the marker index of marker m.
+FramePlan PlanMarkerAtPoint(const Experiment& e, int64_t point, size_t m) {
+  const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
+  FramePlan plan = PlanFrame(e, point * per_point);
+  if (!e.together) plan.marker = static_cast<int>(m);
+  return plan;
+}
+
+std::string PointName(const Experiment& e, const FramePlan& plan, int64_t point) {
+  return plan.pose >= 0 ? "pose '" + e.trajectory->poses[plan.pose].name + "'"
+                        : "sweep point " + std::to_string(point);
+}
+
+// Every arm target is reachable. The lab conditions do not move the arm, and under a
+// trajectory neither do the other axes: one IK per pose suffices there.
+void CheckArmReach(const ConfigNode& root, const Experiment& e) {
+  if (!e.arm) return;
+  const int64_t points = e.NumPoints() / e.NumConditions();
+  const int64_t per_pose = points / (e.trajectory ? static_cast<int64_t>(e.trajectory->poses.size()) : 1);
+  for (int64_t point = 0; point < points; ++point) {
+    if (e.trajectory && point % per_pose != 0) continue;
+    for (size_t m = 0; m < e.markers.size(); ++m) {
+      const FramePlan p = PlanMarkerAtPoint(e, point, m);
+      const Rigid3d target = TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(), e.markers[m].offset_m);
+      const Mount mount = e.arm_mount ? *e.arm_mount : p.pose >= 0 ? e.trajectory->poses[p.pose].mount : Mount::kRail;
+      const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), 0);
+      if (!move.reached) {
+        throw root.MakeError(e.trajectory ? "trajectory" : "arm", "the arm cannot reach " + PointName(e, p, point) +
+                                                                      " of marker " + std::to_string(m) + ": " +
+                                                                      move.ik.message);
+      }
+      if (e.together) break;
+    }
+  }
+}
+
+// Every marker of every point in front of the camera (z > 0), as a scene requires of its
+// markers: checked once per point (repeats and lab conditions do not move a marker). Under
+// randomize the poses are drawn per frame, and each draw is in front by construction.
+void CheckMarkersInFront(const ConfigNode& root, const Experiment& e) {
+  if (root.Has("randomize") || e.base_scene.randomize) return;
+  const int64_t points = e.NumPoints() / e.NumConditions();
+  for (int64_t point = 0; point < points; ++point) {
+    for (size_t m = 0; m < e.markers.size(); ++m) {
+      const FramePlan p = PlanMarkerAtPoint(e, point, m);
+      const double z =
+          (TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(), e.markers[m].offset_m)).translation.z();
+      if (!(z > 0)) {
+        std::ostringstream what;
+        what << "marker " << m << " at " << PointName(e, p, point) << " is at or behind the camera (z = " << z
+             << " m; a marker needs z > 0)";
+        throw root.MakeError(p.pose >= 0 ? "trajectory" : "sweep", what.str());
+      }
+    }
+  }
+}
+
+// randomize: draws the marker poses, so no arm, trajectory or pose axis may also give them.
+void CheckRandomize(const ConfigNode& root, const Experiment& e) {
+  if (!e.base_scene.randomize) return;
+  if (e.arm || e.trajectory) {
+    throw root.MakeError("randomize", "draws the marker poses itself: remove `arm`/`trajectory` or `randomize`");
+  }
+  for (const SweepAxis& axis : e.axes) {
+    if (axis.name != "exposure_us" && axis.name != "size_mm" && axis.name != "camera") {
+      throw root.MakeError("randomize", "draws the marker poses itself: the sweep axis `" + axis.name +
+                                            "` would change nothing; sweep exposure_us, size_mm or camera");
+    }
+  }
+}
+
+// The error budget needs a lab source to take away, and its conditions multiply the frames.
+void CheckErrorBudget(const ConfigNode& root, const Experiment& e) {
+  if (!e.error_budget) return;
+  if (e.lab.On().empty()) throw root.MakeError("error_budget", "needs a `lab:` with at least one source");
+  const double frames = static_cast<double>(e.NumFrames());
+  if (frames > 1e7) throw root.MakeError("error_budget", "more than 10^7 frames");
+}
+
+// The checks that span sections, in the order of the sections they read.
+void ValidateExperiment(const ConfigNode& root, const ExperimentOverrides& overrides, Experiment* e) {
+  CheckDetectorsCoverMarkers(*e, !overrides.detectors.empty());
+  CheckPoseSource(root, *e);
+  WarnAxesThatChangeNothing(e);
+  CheckGroups(root, *e);
+  CheckArmMount(root, *e);
+  CheckSizes(root, *e);
+  CheckArmReach(root, *e);
+  CheckMarkersInFront(root, *e);
+  CheckRandomize(root, *e);
+  CheckErrorBudget(root, *e);
+}
+
+// The overrides join the seed only when there are any: a run of the file as written keeps
+// the fingerprint it had before overrides existed, so its folders still resume and merge. A
+// user's detector joins by what it is (its command words and family), so a changed command
+// is not resumed as the same sweep, whichever list (the file's or --detectors') named it.
+std::string FingerprintExtra(const Experiment& e) {
+  std::string extra = std::to_string(e.seed);
+  for (const std::string& o : e.overrides) extra += "\n" + o;
+  for (const ExperimentDetector& d : e.detectors) {
+    if (!d.BuiltIn()) extra += "\ndetector " + d.label + " family " + d.Family() + " " + d.source;
+  }
+  return extra;
+}
+
+}  // namespace
+
 Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
                           const ExperimentOverrides& overrides) {
   // Every file read from here on (scene, camera presets, detector `config:` files, arm,
@@ -238,343 +711,21 @@ Experiment LoadExperiment(const std::string& path, const std::string& lab_file,
                   "error_budget"});
   Experiment e;
   e.file = path;
-  e.name = root.String("name");
-  if (e.name.empty() || !std::all_of(e.name.begin(), e.name.end(), [](char c) {
-        return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
-      })) {
-    throw root.MakeError("name", "expected [a-z0-9_]+");
-  }
-  e.description = root.String("description", "");
-  if (auto paper = root.FindChild("paper")) {
-    paper->CheckKeys({"section", "tables"});
-    e.paper_section = paper->String("section", "");
-    if (paper->Has("tables")) {
-      // The paper's tables are numbered 1-11; a number is checked before it becomes an int
-      // (a fuzzed 6.7e13 overflowed the conversion: tests/fuzz/experiment_yaml/).
-      for (double t : paper->Numbers("tables")) {
-        if (!(t >= 1 && t <= 99 && t == std::floor(t))) {
-          char text[32];
-          std::snprintf(text, sizeof text, "%g", t);
-          throw paper->MakeError("tables", std::string("expected table numbers 1-99, got ") + text);
-        }
-        e.paper_tables.push_back(static_cast<int>(t));
-      }
-    }
-  }
-  e.scene_file = ResolvePath(path, root.String("scene"));
-  // Camera presets live in configs/cameras/: beside the experiments' folder, or above the
-  // scene's folder (configs/scenes/ or configs/experiments/scenes/).
-  std::string presets_dir = ResolvePath(path, "../cameras");
-  for (const char* relative : {"../cameras", "../../cameras"}) {
-    if (FileExists(presets_dir)) break;
-    presets_dir = ResolvePath(e.scene_file, relative);
-  }
-  e.base_scene = LoadSceneFile(e.scene_file, presets_dir);
-
-  const ConfigNode markers = root.Child("markers");
-  if (!markers.IsSequence() || markers.Elements().empty()) {
-    throw root.MakeError("markers", "expected a non-empty list of marker entries");
-  }
-  for (const ConfigNode& m : markers.Elements()) {
-    ExperimentMarker em;
-    em.key = m.key_path();
-    // The scene's marker keys (every family's, the image read once), plus offset_mm.
-    em.spec = ParseMarkerSpec(m, {"offset_mm"});
-    if (m.Has("offset_mm")) {
-      const auto o = m.Numbers("offset_mm");
-      if (o.size() != 2 && o.size() != 3) throw m.MakeError("offset_mm", "expected [x, y] or [x, y, z] in mm");
-      for (const double v : o) {
-        if (!(std::abs(v) <= 1e9)) throw m.MakeError("offset_mm", "must be within +-10^9 mm (10^6 m)");
-      }
-      em.offset_m = Eigen::Vector3d(o[0], o[1], o.size() == 3 ? o[2] : 0.0) * 1e-3;
-    }
-    e.markers.push_back(em);
-  }
-  const std::string layout = root.Choice("layout", {"separate", "together"}, std::string("separate"));
-  e.together = layout == "together";
-
-  const ConfigNode detectors = root.Child("detectors");
-  if (!detectors.IsSequence() || detectors.Elements().empty()) {
-    throw root.MakeError("detectors", "expected a non-empty list");
-  }
-  // The file's list is checked even when --detectors replaces it: the file stays valid.
-  e.detectors = ParseDetectors(detectors, path, &e.warnings);
-  if (!overrides.detectors.empty()) {
-    // Without brackets a comma list of names; with them the YAML list as the file writes it.
-    const size_t first = overrides.detectors.find_first_not_of(" \t");
-    const std::string text = first != std::string::npos && overrides.detectors[first] == '['
-                                 ? overrides.detectors
-                                 : "[" + overrides.detectors + "]";
-    const ConfigNode parsed = ConfigNode::FromString(text, "--detectors");
-    const ConfigNode list(parsed.yaml(), "", "--detectors");
-    if (!list.IsSequence() || list.Elements().empty()) {
-      throw Error("", "--detectors", "expected a non-empty list of detectors, got '" + overrides.detectors + "'");
-    }
-    e.detectors = ParseDetectors(list, "", &e.warnings);
-    YAML::Emitter flow;
-    flow << YAML::Flow << list.yaml();
-    e.overrides.push_back(std::string("--detectors ") + flow.c_str());
-  }
-  {
-    // A frame that no detector looks at has no rows, which the sweep cannot record (it stops
-    // on a CHECK): with the separate layout every marker's family needs a detector, with
-    // together at least one. Named after the list that was used: the file's or the override.
-    const std::string where = overrides.detectors.empty() ? path : "";
-    const std::string key = overrides.detectors.empty() ? "detectors" : "--detectors";
-    const auto looked_for = [&](const ExperimentMarker& m) {
-      return std::any_of(e.detectors.begin(), e.detectors.end(),
-                         [&](const ExperimentDetector& d) { return d.Family() == m.spec.family; });
-    };
-    if (e.together && std::none_of(e.markers.begin(), e.markers.end(), looked_for)) {
-      throw Error(where, key, "no detector looks for any of the markers' families");
-    }
-    for (size_t m = 0; m < e.markers.size() && !e.together; ++m) {
-      if (!looked_for(e.markers[m])) {
-        throw Error(where, key, "no detector for marker " + std::to_string(m) + " (family " +
-                    e.markers[m].spec.family + "), whose frames would have no rows (layout: separate)");
-      }
-    }
-  }
-  if (auto sweep = root.FindChild("sweep")) {
-    sweep->CheckKeys(SweepAxisNames());
-    for (const std::string& key : sweep->Keys()) {
-      SweepAxis axis;
-      axis.name = key;
-      if (key == "camera") {
-        const ConfigNode cams = sweep->Child("camera");
-        if (!cams.IsSequence() || cams.Elements().empty()) {
-          throw sweep->MakeError("camera", "expected a list of camera preset names");
-        }
-        for (const ConfigNode& c : cams.Elements()) {
-          const std::string name = c.Text("a camera preset name");
-          // A name in configs/cameras/ or a path relative to this file (ResolveCameraPreset).
-          YAML::Node preset_node;
-          preset_node["preset"] = name;
-          const ConfigNode section(preset_node, path, c.key_path());
-          try {
-            e.camera_values.push_back(ParseCameraSection(section, presets_dir));
-          } catch (const Error& err) {
-            throw Error(path, c.key_path(), std::string("camera preset '") + name + "': " + err.what());
-          }
-          CheckRenderSize(e.camera_values.back(), e.base_scene.render, path, c.key_path());
-          axis.values.push_back(static_cast<double>(e.camera_presets.size()));
-          e.camera_presets.push_back(name);
-        }
-      } else {
-        axis.values = AxisValues(*sweep, key);
-        CheckAxisRange(*sweep, axis);
-      }
-      e.axes.push_back(axis);
-    }
-  }
-  if (root.Has("trajectory")) {
-    const std::string file = ResolvePath(path, root.String("trajectory"));
-    if (!FileExists(file)) throw root.MakeError("trajectory", "no such file: " + file);
-    e.trajectory = LoadTrajectoryFile(file);
-    for (const auto& a : e.axes) {
-      if (a.name != "exposure_us" && a.name != "size_mm" && a.name != "camera") {
-        throw Error(path, "sweep." + a.name,
-                    "the poses come from `trajectory`; only exposure_us, size_mm and camera may be swept");
-      }
-    }
-    if (e.trajectory->poses.empty()) throw root.MakeError("trajectory", "has no poses");
-  } else {
-    bool has_distance = false;
-    for (const auto& a : e.axes) has_distance |= a.name == "distance_m";
-    // randomize: draws the poses (checked below: it takes no pose axis).
-    if (!has_distance && !root.Has("randomize") && !e.base_scene.randomize) {
-      throw root.MakeError("sweep", "needs a distance_m axis (or a trajectory, or randomize)");
-    }
-  }
-  // An axis that changes no image is allowed (a config may be shared between cameras) but is
-  // almost always a mistake: the sweep would repeat the same frames and report noise as a
-  // trend. Exposure reaches the image only through the sensor (electrons) and, with motion
-  // blur, through the shutter when motion.shutter_us does not fix it (render/physical_camera.cc).
-  for (const auto& a : e.axes) {
-    if (a.name != "exposure_us" || a.values.size() < 2) continue;
-    const PhysicsSettings& physics = e.base_scene.physics;
-    const bool through_shutter = physics.motion && !physics.motion->IsStatic() && !physics.motion->shutter_us;
-    if (!physics.sensor && !through_shutter) {
-      e.warnings.push_back(Error::Format(
-          path, "sweep.exposure_us",
-          "changes nothing: the scene " + e.scene_file + " has no sensor section (an ideal camera), "
-          "so every exposure gives the same image; add `sensor:` to the scene or drop the axis"));
-    }
-  }
-
-  if (e.trajectory && !root.Has("frames_per_point") && !overrides.frames_per_point) {
-    e.frames_per_point = e.trajectory->poses.front().frames;
-    for (const auto& pose : e.trajectory->poses) {
-      if (pose.frames != e.frames_per_point) {
-        throw root.MakeError("trajectory", "its poses take different numbers of frames (" +
-                                               std::to_string(e.frames_per_point) + ", " +
-                                               std::to_string(pose.frames) + "); set frames_per_point");
-      }
-    }
-  } else {
-    e.frames_per_point = root.Integer("frames_per_point", 1, 1, 100000);
-  }
-  if (overrides.frames_per_point) {
-    const int64_t n = *overrides.frames_per_point;
-    if (n < 1 || n > 100000) {
-      throw Error("", "--frames-per-point", "expected 1 to 100000 frames per point, got " + std::to_string(n));
-    }
-    e.frames_per_point = static_cast<int>(n);
-    // First in the list, whatever the order of the flags.
-    e.overrides.insert(e.overrides.begin(), "--frames-per-point " + std::to_string(n));
-  }
-  e.seed = static_cast<uint64_t>(root.Integer64("seed", 0, 0));
-  e.save_images = root.Boolean("save_images", false);
-  e.save_exr = root.Boolean("save_exr", false);
-  if (e.save_exr && !e.save_images) {
-    throw root.MakeError("save_exr", "needs save_images: true (the EXR sits beside each image and label in images/)");
-  }
-  e.flip_threshold_deg = root.Number("flip_threshold_deg", 30.0, 0, 180, true);
-  if (auto g = root.FindChild("groups")) {
-    if (g->IsSequence()) {
-      e.groups_mode = "axes";
-      for (const ConfigNode& a : g->Elements()) {
-        const std::string name = a.Text("an axis name");
-        bool found = false;
-        for (const auto& axis : e.axes) found |= axis.name == name;
-        if (!found) throw Error(path, a.key_path(), "'" + name + "' is not an axis of sweep");
-        e.group_axes.push_back(name);
-      }
-    } else {
-      e.groups_mode = root.Choice("groups", {"point", "frame", "none", "trajectory"});
-      if (e.groups_mode == "trajectory" && !e.trajectory) {
-        throw root.MakeError("groups", "'trajectory' needs a `trajectory:` file");
-      }
-    }
-  } else if (e.trajectory) {
-    e.groups_mode = "trajectory";
-  }
-  if (auto arm = root.FindChild("arm_repeatability")) {
-    arm->CheckKeys({"translation_sigma_mm", "rotation_sigma_deg"});
-    e.arm_translation_sigma_mm = arm->Number("translation_sigma_mm", 0.03, 0, 1e9);  // 10^6 m
-    e.arm_rotation_sigma_deg = arm->Number("rotation_sigma_deg", 0.003, 0, 180);
-  }
-  if (auto arm = root.FindChild("arm")) {
-    arm->CheckKeys({"file", "mount", "world_from_base", "world_from_cam"});
-    const std::string file = ResolvePath(path, arm->String("file"));
-    if (!FileExists(file)) throw arm->MakeError("file", "no such file: " + file);
-    e.arm = LoadArmFile(file);
-    if (arm->Has("mount")) {
-      e.arm_mount = arm->Choice("mount", {"arm", "rail"}) == "rail" ? Mount::kRail : Mount::kArm;
-    }
-    if (auto n = arm->FindChild("world_from_base")) e.arm->world_from_base = ReadPoseConfig(*n);
-    if (auto n = arm->FindChild("world_from_cam")) e.arm->world_from_cam = ReadPoseConfig(*n);
-    if (e.arm_translation_sigma_mm) {
-      e.arm->repeatability.translation_sigma_mm = *e.arm_translation_sigma_mm;
-      e.arm->repeatability.rotation_sigma_deg = *e.arm_rotation_sigma_deg;
-    }
-    if ((e.arm_mount == Mount::kRail || (!e.arm_mount && !e.trajectory)) && !e.arm->rail) {
-      throw arm->MakeError("mount", "'rail' but " + file + " has no rail");
-    }
-  }
-  {
-    // In double first: the axes' product can overflow int64 (nine axes of 10^5 values).
-    double frames = (e.trajectory ? static_cast<double>(e.trajectory->poses.size()) : 1.0) *
-                    (e.together ? 1.0 : static_cast<double>(e.markers.size())) * e.frames_per_point;
-    for (const auto& a : e.axes) frames *= static_cast<double>(a.values.size());
-    if (frames > 1e7) throw root.MakeError("sweep", "more than 10^7 frames");
-  }
-  if (static_cast<int64_t>(e.markers.size()) > e.base_scene.render.max_markers) {
-    throw root.MakeError("markers", "more markers than the scene's render.max_markers");
-  }
-  // Every arm target must be reachable: checked here, before any frame is rendered.
-  if (e.arm) {
-    const int64_t per_pose = e.NumPoints() / (e.trajectory ? static_cast<int64_t>(e.trajectory->poses.size()) : 1);
-    for (int64_t point = 0; point < e.NumPoints(); ++point) {
-      if (e.trajectory && point % per_pose != 0) continue;  // the other axes do not move the arm
-      const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
-      const FramePlan plan = PlanFrame(e, point * per_point);
-      for (size_t m = 0; m < e.markers.size(); ++m) {
-        FramePlan p = plan;
-        if (!e.together) p.marker = static_cast<int>(m);
-        const Rigid3d target = TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(),
-            e.markers[m].offset_m);
-        const Mount mount = e.arm_mount ? *e.arm_mount : p.pose >= 0 ? e.trajectory->poses[p.pose].mount : Mount::kRail;
-        const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), 0);
-        if (!move.reached) {
-          const std::string where = p.pose >= 0 ? "pose '" + e.trajectory->poses[p.pose].name + "'"
-                                                : "sweep point " + std::to_string(point);
-          throw root.MakeError(e.trajectory ? "trajectory" : "arm",
-                               "the arm cannot reach " + where + " of marker " + std::to_string(m) + ": " + move.ik.message);
-        }
-        if (e.together) break;
-      }
-    }
-  }
-  // Every marker of every point in front of the camera (z > 0), as a scene requires of its
-  // markers: checked once per point before the first frame (repeats do not move a marker).
-  // Under randomize: the poses are drawn per frame, and each draw is in front by construction.
-  if (!root.Has("randomize") && !e.base_scene.randomize) {
-    const int64_t per_point = (e.together ? 1 : static_cast<int64_t>(e.markers.size())) * e.frames_per_point;
-    for (int64_t point = 0; point < e.NumPoints(); ++point) {
-      const FramePlan plan = PlanFrame(e, point * per_point);
-      for (size_t m = 0; m < e.markers.size(); ++m) {
-        FramePlan p = plan;
-        if (!e.together) p.marker = static_cast<int>(m);
-        const double z = (TargetCamFromBoard(e, p) * Rigid3d(Eigen::Quaterniond::Identity(), e.markers[m].offset_m))
-                             .translation.z();
-        if (!(z > 0)) {
-          const std::string where = p.pose >= 0 ? "pose '" + e.trajectory->poses[p.pose].name + "'"
-                                                : "sweep point " + std::to_string(point);
-          std::ostringstream what;
-          what << "marker " << m << " at " << where << " is at or behind the camera (z = " << z
-               << " m; a marker needs z > 0)";
-          throw root.MakeError(p.pose >= 0 ? "trajectory" : "sweep", what.str());
-        }
-      }
-    }
-  }
-  // The lab last: its conditions multiply the points, which the arm check above walks once.
-  if (!lab_file.empty()) {
-    const ConfigNode lab_root = ConfigNode::LoadFile(lab_file);
-    lab_root.CheckKeys({"lab"});
-    e.lab = ParseLabSection(lab_root.Child("lab"));
-  } else if (auto lab = root.FindChild("lab")) {
-    e.lab = ParseLabSection(*lab);
-  }
-  if (root.Has("randomize")) {
-    // Over the base scene's own `randomize:`, if any; camera presets merge with the scene's
-    // physics sections as the scene's own section would.
-    e.base_scene.randomize = std::make_shared<const RandomizeSpec>(
-        ParseRandomize(root.Child("randomize"), ConfigNode::LoadFile(e.scene_file), presets_dir,
-                       e.base_scene.physics.optics.has_value()));
-  }
-  if (e.base_scene.randomize) {
-    if (e.arm || e.trajectory) {
-      throw root.MakeError("randomize", "draws the marker poses itself: remove `arm`/`trajectory` or `randomize`");
-    }
-    for (const SweepAxis& axis : e.axes) {
-      if (axis.name != "exposure_us" && axis.name != "size_mm" && axis.name != "camera") {
-        throw root.MakeError("randomize", "draws the marker poses itself: the sweep axis `" + axis.name +
-                                              "` would change nothing; sweep exposure_us, size_mm or camera");
-      }
-    }
-  }
-  e.error_budget = root.Boolean("error_budget", false);
-  if (e.error_budget) {
-    if (e.lab.On().empty()) throw root.MakeError("error_budget", "needs a `lab:` with at least one source");
-    e.conditions = ErrorBudgetConditions(e.lab);
-    double frames = static_cast<double>(e.NumFrames());
-    if (frames > 1e7) throw root.MakeError("error_budget", "more than 10^7 frames");
-  } else {
-    e.conditions = {{"", e.lab}};
-  }
-  // The overrides join the seed only when there are any: a run of the file as written keeps
-  // the fingerprint it had before overrides existed, so its folders still resume and merge.
-  std::string extra = std::to_string(e.seed);
-  for (const std::string& o : e.overrides) extra += "\n" + o;
-  // A user's detector joins by what it is (its command words and family), so a changed
-  // command is not resumed as the same sweep, whichever list (the file's or --detectors')
-  // named it.
-  for (const ExperimentDetector& d : e.detectors) {
-    if (!d.BuiltIn()) extra += "\ndetector " + d.label + " family " + d.Family() + " " + d.source;
-  }
-  e.fingerprint = FingerprintFiles(recorder.paths(), extra);
+  ParseNameSection(root, &e);
+  ParsePaperTables(root, &e);
+  const std::string presets_dir = ParseSceneSection(root, &e);
+  ParseMarkersSection(root, &e);
+  ParseDetectorsSection(root, overrides, &e);
+  ParseSweepSection(root, presets_dir, &e);
+  ParseTrajectorySection(root, &e);
+  ParseFramesSection(root, overrides, &e);
+  ParseGroupsSection(root, &e);
+  ParseArmSections(root, &e);
+  ParseLabSources(root, lab_file, &e);
+  ParseRandomizeSection(root, presets_dir, &e);
+  ParseErrorBudgetSection(root, &e);
+  ValidateExperiment(root, overrides, &e);
+  e.fingerprint = FingerprintFiles(recorder.paths(), FingerprintExtra(e));
   return e;
 }
 
