@@ -763,6 +763,84 @@ std::string FingerprintFiles(const std::set<std::string>& paths, const std::stri
   return hex;
 }
 
+namespace {
+
+// The values of a sweep point's axes, by axis name, and each value's index on its axis.
+struct PointAxisValues {
+  std::map<std::string, double> value;
+  std::map<std::string, int64_t> index;
+};
+
+// Decodes a sweep point: the lab condition slowest, the trajectory pose, then the axes, last
+// axis fastest. Sets plan->condition and plan->pose.
+PointAxisValues DecodePoint(const Experiment& e, FramePlan* plan) {
+  int64_t index = plan->point;
+  const int64_t per_condition = e.NumPoints() / e.NumConditions();
+  plan->condition = static_cast<int>(index / per_condition);
+  index %= per_condition;
+  if (e.trajectory) {
+    int64_t per_pose = 1;
+    for (const auto& a : e.axes) per_pose *= static_cast<int64_t>(a.values.size());
+    plan->pose = static_cast<int>(index / per_pose);
+    index %= per_pose;
+  }
+  PointAxisValues out;
+  for (int a = static_cast<int>(e.axes.size()) - 1; a >= 0; --a) {
+    const auto& axis = e.axes[a];
+    const int64_t n = static_cast<int64_t>(axis.values.size());
+    out.index[axis.name] = index % n;
+    out.value[axis.name] = axis.values[index % n];
+    index /= n;
+  }
+  return out;
+}
+
+// A trajectory pose's nominal values, in the axes' terms: distance = camera z, offsets =
+// camera x/y, angles from R = Ry(yaw) Rx(pitch) Rz(roll) * facing (as TargetCamFromBoard
+// composes them), rounded to 10^-6 so that the same pose always prints the same.
+void SetTrajectoryPoseValues(const TrajectoryPose& pose, SweepValues* values) {
+  auto round = [](double v) { return std::round(v * 1e6) / 1e6 + 0.0; };  // + 0.0: no -0
+  const Eigen::Vector3d t = pose.cam_from_marker.translation;
+  values->distance_m = round(t.z());
+  values->offset_x_mm = round(t.x() * 1e3);
+  values->offset_y_mm = round(t.y() * 1e3);
+  const Eigen::Quaterniond facing(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  const Eigen::Matrix3d tilt = (pose.cam_from_marker.rotation * facing.inverse()).toRotationMatrix();
+  // Ry * Rx * Rz: eulerAngles(1, 0, 2) gives the first angle in [0, pi]; prefer the branch
+  // with |pitch| and |roll| smallest so that single-axis turns read back as themselves.
+  const Eigen::Vector3d a = tilt.eulerAngles(1, 0, 2);
+  const Eigen::Vector3d b(a[0] - M_PI, M_PI - a[1], a[2] - M_PI);
+  auto wrap = [](double v) { return std::remainder(v, 2 * M_PI); };
+  const Eigen::Vector3d other(wrap(b[0]), wrap(b[1]), wrap(b[2]));
+  const Eigen::Vector3d aw(wrap(a[0]), wrap(a[1]), wrap(a[2]));
+  const Eigen::Vector3d best = aw.cwiseAbs().sum() <= other.cwiseAbs().sum() ? aw : other;
+  values->yaw_deg = round(best[0] / kDegToRad);
+  values->pitch_deg = round(best[1] / kDegToRad);
+  values->roll_deg = round(best[2] / kDegToRad);
+}
+
+// The relative protocol's group of a frame (Experiment::groups_mode), under the error
+// budget's condition when there is one.
+std::string FrameGroup(const Experiment& e, const FramePlan& p, const PointAxisValues& axes) {
+  const std::string marker_tag = e.together ? "" : "/m" + std::to_string(p.marker);
+  std::string group;
+  if (e.groups_mode == "point") {
+    group = "p" + std::to_string(p.point) + marker_tag;
+  } else if (e.groups_mode == "frame") {
+    group = "f" + std::to_string(p.frame);
+  } else if (e.groups_mode == "trajectory") {
+    group = e.trajectory->poses[p.pose].group + marker_tag;
+  } else if (e.groups_mode == "axes") {
+    group = "g";
+    for (const auto& name : e.group_axes) group += "/" + name + "=" + std::to_string(axes.index.count(name) ? axes.index.at(name) : 0);
+    group += marker_tag;
+  }
+  if (e.error_budget) group = "budget=" + e.conditions[static_cast<size_t>(p.condition)].name + "/" + group;
+  return group;
+}
+
+}  // namespace
+
 FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   RINGSIM_CHECK_GE(frame, 0);
   RINGSIM_CHECK_LT(frame, e.NumFrames());
@@ -775,30 +853,8 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   p.marker = e.together ? -1 : static_cast<int>(rest / e.frames_per_point);
   p.repeat = static_cast<int>(rest % e.frames_per_point);
   p.values.point = p.point;
-  // Decode the point: the lab condition slowest, the trajectory pose, then the axes, last
-  // axis fastest.
-  int64_t index = p.point;
-  {
-    const int64_t per_condition = e.NumPoints() / e.NumConditions();
-    p.condition = static_cast<int>(index / per_condition);
-    index %= per_condition;
-  }
-  if (e.trajectory) {
-    int64_t per_pose = 1;
-    for (const auto& a : e.axes) per_pose *= static_cast<int64_t>(a.values.size());
-    p.pose = static_cast<int>(index / per_pose);
-    index %= per_pose;
-  }
-  std::map<std::string, double> value;
-  std::map<std::string, int64_t> value_index;
-  for (int a = static_cast<int>(e.axes.size()) - 1; a >= 0; --a) {
-    const auto& axis = e.axes[a];
-    const int64_t n = static_cast<int64_t>(axis.values.size());
-    value_index[axis.name] = index % n;
-    value[axis.name] = axis.values[index % n];
-    index /= n;
-  }
-  auto get = [&](const char* name) { return value.count(name) ? value[name] : NAN; };
+  const PointAxisValues axes = DecodePoint(e, &p);
+  auto get = [&](const char* name) { return axes.value.count(name) ? axes.value.at(name) : NAN; };
   p.values.distance_m = get("distance_m");
   p.values.yaw_deg = get("yaw_deg");
   p.values.pitch_deg = get("pitch_deg");
@@ -807,49 +863,15 @@ FramePlan PlanFrame(const Experiment& e, int64_t frame) {
   p.values.size_mm = get("size_mm");
   p.values.offset_x_mm = get("offset_x_mm");
   p.values.offset_y_mm = get("offset_y_mm");
-  if (p.pose >= 0) {
-    // The pose's nominal values, in the axes' terms: distance = camera z, offsets = camera x/y,
-    // angles from R = Ry(yaw) Rx(pitch) Rz(roll) * facing (as BuildFrameScene composes them).
-    const TrajectoryPose& pose = e.trajectory->poses[p.pose];
-    auto round = [](double v) { return std::round(v * 1e6) / 1e6 + 0.0; };  // + 0.0: no -0
-    const Eigen::Vector3d t = pose.cam_from_marker.translation;
-    p.values.distance_m = round(t.z());
-    p.values.offset_x_mm = round(t.x() * 1e3);
-    p.values.offset_y_mm = round(t.y() * 1e3);
-    const Eigen::Quaterniond facing(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
-    const Eigen::Matrix3d tilt = (pose.cam_from_marker.rotation * facing.inverse()).toRotationMatrix();
-    // Ry * Rx * Rz: eulerAngles(1, 0, 2) gives the first angle in [0, pi]; prefer the branch
-    // with |pitch| and |roll| smallest so that single-axis turns read back as themselves.
-    Eigen::Vector3d a = tilt.eulerAngles(1, 0, 2);
-    const Eigen::Vector3d b(a[0] - M_PI, M_PI - a[1], a[2] - M_PI);
-    auto wrap = [](double v) { return std::remainder(v, 2 * M_PI); };
-    Eigen::Vector3d best = a, other(wrap(b[0]), wrap(b[1]), wrap(b[2]));
-    Eigen::Vector3d aw(wrap(a[0]), wrap(a[1]), wrap(a[2]));
-    best = aw.cwiseAbs().sum() <= other.cwiseAbs().sum() ? aw : other;
-    p.values.yaw_deg = round(best[0] / kDegToRad);
-    p.values.pitch_deg = round(best[1] / kDegToRad);
-    p.values.roll_deg = round(best[2] / kDegToRad);
-  }
-  if (value.count("camera")) p.camera = static_cast<int>(value["camera"]);
+  if (p.pose >= 0) SetTrajectoryPoseValues(e.trajectory->poses[p.pose], &p.values);
+  if (axes.value.count("camera")) p.camera = static_cast<int>(axes.value.at("camera"));
   const CameraIntrinsics& cam = FrameCamera(e, p);
   p.values.width_px = cam.width;
   p.values.height_px = cam.height;
   if (std::isnan(p.values.exposure_us) && e.base_scene.physics.exposure_us) {
     p.values.exposure_us = *e.base_scene.physics.exposure_us;
   }
-  const std::string marker_tag = e.together ? "" : "/m" + std::to_string(p.marker);
-  if (e.groups_mode == "point") {
-    p.group = "p" + std::to_string(p.point) + marker_tag;
-  } else if (e.groups_mode == "frame") {
-    p.group = "f" + std::to_string(frame);
-  } else if (e.groups_mode == "trajectory") {
-    p.group = e.trajectory->poses[p.pose].group + marker_tag;
-  } else if (e.groups_mode == "axes") {
-    p.group = "g";
-    for (const auto& name : e.group_axes) p.group += "/" + name + "=" + std::to_string(value_index[name]);
-    p.group += marker_tag;
-  }
-  if (e.error_budget) p.group = "budget=" + e.conditions[static_cast<size_t>(p.condition)].name + "/" + p.group;
+  p.group = FrameGroup(e, p, axes);
   return p;
 }
 
@@ -871,6 +893,61 @@ Rigid3d TargetCamFromBoard(const Experiment& e, const FramePlan& plan) {
                                                 or0(plan.values.offset_y_mm) * 1e-3, plan.values.distance_m));
 }
 
+namespace {
+
+// Where the arm put the board of a frame: the commanded pose (what the controller reports) and
+// the actual one (after the arm's repeatability error), and the arm's state for the scene.
+struct FrameArmMove {
+  ArmState state;
+  Rigid3d board_commanded, board_actual;
+};
+
+// The arm carries the board (together) or the marker (separate): one move per frame, to the
+// target of the marker `board_from_marker` places on the board.
+FrameArmMove MoveArmForFrame(const Experiment& e, const FramePlan& plan, const Rigid3d& cam_from_board,
+                             const Rigid3d& board_from_marker, int marker_index) {
+  const Rigid3d nominal = cam_from_board * board_from_marker;
+  const Rigid3d target = e.together ? cam_from_board : nominal;
+  const Mount mount = e.arm_mount ? *e.arm_mount
+                      : plan.pose >= 0 ? e.trajectory->poses[plan.pose].mount
+                                       : Mount::kRail;
+  const uint64_t noise_seed = DeriveSeed(plan.seed, 0x61726dull);
+  const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), noise_seed);
+  if (!move.reached) {
+    throw Error(e.file, "arm", "frame " + std::to_string(plan.frame) + ": the arm cannot reach the target: " +
+                                   move.ik.message);
+  }
+  FrameArmMove out;
+  out.state.arm_name = e.arm->name;
+  out.state.joints_rad.assign(move.joints_rad.data(), move.joints_rad.data() + move.joints_rad.size());
+  out.state.marker_index = marker_index;
+  out.state.noise_seed = noise_seed;
+  out.state.arm_file = e.arm->source_file;
+  // What the arm moved is the board; the carried marker's poses are board * offset.
+  const Rigid3d carried_from_marker = e.together ? board_from_marker : Rigid3d();
+  out.state.cam_from_marker_commanded = move.cam_from_marker_commanded * carried_from_marker;
+  out.state.cam_from_marker_actual = move.cam_from_marker_actual * carried_from_marker;
+  // Board poses, so that every marker of the board follows the same move.
+  const Rigid3d board_from_carried = e.together ? Rigid3d() : board_from_marker.Inverse();
+  out.board_commanded = move.cam_from_marker_commanded * board_from_carried;
+  out.board_actual = move.cam_from_marker_actual * board_from_carried;
+  return out;
+}
+
+// `arm_repeatability:` without an arm: the true pose scatters around the nominal one, a
+// normal translation (mm) and rotation vector (deg) per marker.
+Rigid3d ScatterByRepeatability(const Experiment& e, const Rigid3d& nominal, Rng& rng) {
+  const double t_sigma_m = *e.arm_translation_sigma_mm * 1e-3;
+  const double r_sigma_rad = *e.arm_rotation_sigma_deg * kDegToRad;
+  const Eigen::Vector3d dt(rng.Normal(0, t_sigma_m), rng.Normal(0, t_sigma_m), rng.Normal(0, t_sigma_m));
+  const Eigen::Vector3d dr(rng.Normal(0, r_sigma_rad), rng.Normal(0, r_sigma_rad), rng.Normal(0, r_sigma_rad));
+  const Eigen::Quaterniond q = dr.norm() > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(dr.norm(), dr.normalized()))
+                                             : Eigen::Quaterniond::Identity();
+  return Rigid3d(nominal.rotation * q, nominal.translation + dt);
+}
+
+}  // namespace
+
 Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Rigid3d>* commanded) {
   Scene scene = e.base_scene;
   scene.seed = plan.seed;
@@ -885,59 +962,26 @@ Scene BuildFrameScene(const Experiment& e, const FramePlan& plan, std::vector<Ri
   scene.arm.reset();
   if (commanded) commanded->clear();
   Rng rng(DeriveSeed(plan.seed, 0x61726dull));  // "arm": its own stream, apart from the renderer's
-  Rigid3d board_commanded, board_actual;  // with an arm: where the arm put the board
+  std::optional<FrameArmMove> arm_move;
   for (size_t m = 0; m < e.markers.size(); ++m) {
     if (!e.together && static_cast<int>(m) != plan.marker) continue;
     MarkerSpec spec = e.markers[m].spec;
     if (!std::isnan(plan.values.size_mm)) spec.size_m = plan.values.size_mm * 1e-3;
     MarkerInstance instance;
     instance.model = CreateMarkerModel(spec, e.file, e.markers[m].key + ".");
-    const Rigid3d board_from_marker(Eigen::Quaterniond::Identity(),
-                                    e.markers[m].offset_m);
+    const Rigid3d board_from_marker(Eigen::Quaterniond::Identity(), e.markers[m].offset_m);
     const Rigid3d nominal = cam_from_board * board_from_marker;
     instance.cam_from_marker = nominal;
     Rigid3d reported = nominal;
     if (e.arm) {
-      // The arm carries the board (together) or the marker (separate): one move per frame.
-      if (!scene.arm) {
-        const Rigid3d target = e.together ? cam_from_board : nominal;
-        const Mount mount = e.arm_mount ? *e.arm_mount
-                            : plan.pose >= 0 ? e.trajectory->poses[plan.pose].mount
-                                             : Mount::kRail;
-        const uint64_t noise_seed = DeriveSeed(plan.seed, 0x61726dull);
-        const ArmMove move = MoveMarkerTo(*e.arm, target, mount, IkOptions(), noise_seed);
-        if (!move.reached) {
-          throw Error(e.file, "arm", "frame " + std::to_string(plan.frame) + ": the arm cannot reach the target: " +
-                                         move.ik.message);
-        }
-        ArmState state;
-        state.arm_name = e.arm->name;
-        state.joints_rad.assign(move.joints_rad.data(), move.joints_rad.data() + move.joints_rad.size());
-        state.marker_index = static_cast<int>(scene.markers.size());
-        state.noise_seed = noise_seed;
-        state.arm_file = e.arm->source_file;
-        // What the arm moved is the board; the carried marker's poses are board * offset.
-        const Rigid3d carried_from_marker = e.together ? board_from_marker : Rigid3d();
-        state.cam_from_marker_commanded = move.cam_from_marker_commanded * carried_from_marker;
-        state.cam_from_marker_actual = move.cam_from_marker_actual * carried_from_marker;
-        scene.arm = state;
-        // Board poses, so that every marker of the board follows the same move.
-        board_commanded = move.cam_from_marker_commanded * (e.together ? Rigid3d() : board_from_marker.Inverse());
-        board_actual = move.cam_from_marker_actual * (e.together ? Rigid3d() : board_from_marker.Inverse());
+      if (!arm_move) {
+        arm_move = MoveArmForFrame(e, plan, cam_from_board, board_from_marker, static_cast<int>(scene.markers.size()));
+        scene.arm = arm_move->state;
       }
-      reported = board_commanded * board_from_marker;
-      instance.cam_from_marker = board_actual * board_from_marker;
+      reported = arm_move->board_commanded * board_from_marker;
+      instance.cam_from_marker = arm_move->board_actual * board_from_marker;
     } else if (e.arm_translation_sigma_mm) {
-      const Eigen::Vector3d dt(rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3),
-                               rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3),
-                               rng.Normal(0, *e.arm_translation_sigma_mm * 1e-3));
-      const Eigen::Vector3d dr(rng.Normal(0, *e.arm_rotation_sigma_deg * kDegToRad),
-                               rng.Normal(0, *e.arm_rotation_sigma_deg * kDegToRad),
-                               rng.Normal(0, *e.arm_rotation_sigma_deg * kDegToRad));
-      const Eigen::Quaterniond q = dr.norm() > 0
-                                       ? Eigen::Quaterniond(Eigen::AngleAxisd(dr.norm(), dr.normalized()))
-                                       : Eigen::Quaterniond::Identity();
-      instance.cam_from_marker = Rigid3d(nominal.rotation * q, nominal.translation + dt);
+      instance.cam_from_marker = ScatterByRepeatability(e, nominal, rng);
     }
     // The lab (scene/lab.h): the printed marker as seen from where the camera is, and what
     // an arm with a hand-eye error reports.
