@@ -35,7 +35,7 @@ void CountNodes(const YAML::Node& node, const std::string& file, int depth, int6
 }
 
 // Duplicate keys: yaml-cpp keeps both and a lookup returns the first, so `fx: 900` followed
-// by `fx: 1200` silently used 900 (issue 16). Refused anywhere in the file, with the key path.
+// by `fx: 1200` would silently use 900. Refused anywhere in the file, with the key path.
 void CheckTree(const YAML::Node& node, const std::string& file, const std::string& key_path, int depth) {
   if (depth > kMaxInputDepth) {
     throw Error(file, key_path, "nested deeper than " + std::to_string(kMaxInputDepth) + " levels");
@@ -181,29 +181,11 @@ double ConfigNode::Number(const std::string& key, std::optional<double> fallback
 
 int ConfigNode::Integer(const std::string& key, std::optional<int> fallback, int min,
                         int max) const {
-  int value = 0;
-  if (!Has(key)) {
-    if (!fallback) throw MakeError(key, "missing required key");
-    value = *fallback;
-  } else {
-    const YAML::Node n = node_[key];
-    try {
-      if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-      value = n.as<int>();
-    } catch (const YAML::Exception&) {
-      throw MakeError(key, "expected an integer" + (n.IsScalar() ? ", got '" + n.Scalar() + "'"
-                                                                 : std::string()));
-    }
-  }
-  if (value < min) throw MakeError(key, "must be >= " + std::to_string(min) + ", got " +
-                                            std::to_string(value));
-  if (value > max) throw MakeError(key, "must be <= " + std::to_string(max) + ", got " +
-                                            std::to_string(value));
-  return value;
+  return static_cast<int>(Integer64(key, fallback, min, max));
 }
 
 int64_t ConfigNode::Integer64(const std::string& key, std::optional<int64_t> fallback,
-                              int64_t min) const {
+                              int64_t min, int64_t max) const {
   int64_t value = 0;
   if (!Has(key)) {
     if (!fallback) throw MakeError(key, "missing required key");
@@ -214,10 +196,14 @@ int64_t ConfigNode::Integer64(const std::string& key, std::optional<int64_t> fal
       if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
       value = n.as<int64_t>();
     } catch (const YAML::Exception&) {
-      throw MakeError(key, "expected an integer");
+      throw MakeError(key, "expected an integer" + (n.IsScalar() ? ", got '" + n.Scalar() + "'"
+                                                                 : std::string()));
     }
   }
-  if (value < min) throw MakeError(key, "must be >= " + std::to_string(min));
+  if (value < min) throw MakeError(key, "must be >= " + std::to_string(min) + ", got " +
+                                            std::to_string(value));
+  if (value > max) throw MakeError(key, "must be <= " + std::to_string(max) + ", got " +
+                                            std::to_string(value));
   return value;
 }
 

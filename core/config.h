@@ -52,11 +52,14 @@ class ConfigNode {
                 double min = -std::numeric_limits<double>::infinity(),
                 double max = std::numeric_limits<double>::infinity(),
                 bool min_exclusive = false) const;
+  // `Integer` and `Integer64` are one reader: an integer scalar in [min, max] (a value beyond
+  // int's range is out of Integer's default range), and errors that quote the bad value.
   int Integer(const std::string& key, std::optional<int> fallback = std::nullopt,
               int min = std::numeric_limits<int>::min(),
               int max = std::numeric_limits<int>::max()) const;
   int64_t Integer64(const std::string& key, std::optional<int64_t> fallback = std::nullopt,
-                    int64_t min = std::numeric_limits<int64_t>::min()) const;
+                    int64_t min = std::numeric_limits<int64_t>::min(),
+                    int64_t max = std::numeric_limits<int64_t>::max()) const;
   bool Boolean(const std::string& key, std::optional<bool> fallback = std::nullopt) const;
   std::string String(const std::string& key,
                      std::optional<std::string> fallback = std::nullopt) const;

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cstdint>
 #include <fstream>
+#include <limits>
+#include <random>
 #include <set>
 #include <tuple>
 #include <opencv2/core.hpp>
@@ -43,6 +46,42 @@ TEST(ConfigNode, ErrorsNameFileAndKey) {
   EXPECT_THAT(ErrorOf([&] { root.Numbers("list"); }), HasSubstr("s.yaml:list[1]: expected a number"));
   EXPECT_THAT(ErrorOf([&] { root.Number("n"); }), HasSubstr("s.yaml:n: expected a number"));
   EXPECT_THAT(ErrorOf([&] { root.Choice("n", {"a", "b"}); }), HasSubstr("s.yaml:n: unknown value"));
+}
+
+// Integer and Integer64 read one way: the same scalars are integers, both check [min, max]
+// and quote the bad value, and Integer refuses what does not fit an int by its range.
+TEST(ConfigNode, IntegerAndInteger64AreOneReader) {
+  std::mt19937_64 rng(26);
+  for (int trial = 0; trial < 200; ++trial) {
+    const int shift = static_cast<int>(rng() % 63);
+    const int64_t value = static_cast<int64_t>(rng() >> shift) * (rng() % 2 ? 1 : -1);
+    const ConfigNode root = ConfigNode::FromString("n: " + std::to_string(value) + "\n", "i.yaml");
+    EXPECT_EQ(root.Integer64("n"), value);
+    const bool fits_int = value >= std::numeric_limits<int>::min() && value <= std::numeric_limits<int>::max();
+    if (fits_int) {
+      EXPECT_EQ(root.Integer("n"), static_cast<int>(value));
+    } else {
+      EXPECT_THAT(ErrorOf([&] { root.Integer("n"); }),
+                  HasSubstr("i.yaml:n: must be " + std::string(value < 0 ? ">= " : "<= ")));
+    }
+    // The bounds hold for both, with the value in the message.
+    if (value < INT64_MAX) {
+      EXPECT_EQ(ErrorOf([&] { root.Integer64("n", std::nullopt, value + 1); }),
+                "i.yaml:n: must be >= " + std::to_string(value + 1) + ", got " + std::to_string(value));
+    }
+    if (value > INT64_MIN) {
+      EXPECT_EQ(ErrorOf([&] { root.Integer64("n", std::nullopt, INT64_MIN, value - 1); }),
+                "i.yaml:n: must be <= " + std::to_string(value - 1) + ", got " + std::to_string(value));
+    }
+  }
+  const ConfigNode bad = ConfigNode::FromString("a: 1.5\nb: [1]\nc: x7\n", "b.yaml");
+  for (const char* key : {"a", "c"}) {
+    const std::string quoted = std::string(", got '") + (key[0] == 'a' ? "1.5" : "x7") + "'";
+    EXPECT_EQ(ErrorOf([&] { bad.Integer(key); }), std::string("b.yaml:") + key + ": expected an integer" + quoted);
+    EXPECT_EQ(ErrorOf([&] { bad.Integer64(key); }), std::string("b.yaml:") + key + ": expected an integer" + quoted);
+  }
+  EXPECT_EQ(ErrorOf([&] { bad.Integer64("b"); }), "b.yaml:b: expected an integer");
+  EXPECT_EQ(ErrorOf([&] { bad.Integer("b"); }), "b.yaml:b: expected an integer");
 }
 
 TEST(ConfigNode, MalformedAndMissingFiles) {
