@@ -20,8 +20,8 @@ void CameraIntrinsics::Check(const std::string& file) const {
   }
   if (!(fx > 0) || !(fx <= kMaxFocalPx)) fail("fx", "focal length must be in (0, 1e7] px");
   if (!(fy > 0) || !(fy <= kMaxFocalPx)) fail("fy", "focal length must be in (0, 1e7] px");
-  // A principal point absurdly far away sees no ray of the image (cx: 1e308 rendered an
-  // empty frame with rc 0, issue 16). Crops of a sensor keep its principal point, far
+  // A principal point absurdly far away sees no ray of the image (cx: 1e308 would render an
+  // empty frame). Crops of a sensor keep its principal point, far
   // outside a small crop, so the bound is on the largest sensor, not on this image.
   if (!(std::abs(cx) <= kMaxPrincipalOffset * kMaxSidePx)) fail("cx", "must be within +-262144 px");
   if (!(std::abs(cy) <= kMaxPrincipalOffset * kMaxSidePx)) fail("cy", "must be within +-262144 px");

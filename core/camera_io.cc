@@ -316,8 +316,8 @@ CameraIntrinsics CameraFromJson(const nlohmann::json& j, const std::string& file
     }
     return j.at(key).get<double>();
   };
-  // A pixel count is a whole number in range: 1280.9 used to become 1280, and 1e12 became
-  // "got -2147483648" (issue 16).
+  // A pixel count is a whole number in range, so 1280.9 is not read as 1280 and 1e12 does
+  // not wrap to a negative int.
   auto side = [&](const char* key) {
     const double v = number(key);
     if (!(v >= 1 && v <= CameraIntrinsics::kMaxSidePx) || v != std::floor(v)) {

@@ -1,6 +1,6 @@
 // The size of a PNG or JPEG image read from its header, before anything is decoded, so an
 // image that claims 100000 x 100000 pixels is refused with one line instead of reaching a
-// decoder's assertion or bad_alloc (issue 16), and a truncated JPEG is refused instead of
+// decoder's assertion or bad_alloc, and a truncated JPEG is refused instead of
 // being decoded with a grey-filled bottom.
 #pragma once
 

@@ -73,7 +73,7 @@ Rigid3d RigidPart(const Eigen::Matrix4d& m) {
 // tinygltf's file system, narrowed. Its default ExpandFilePath runs wordexp(3) on every uri
 // (expanding `~` and `$VAR`), and its reads go wherever a uri points; ours does no expansion
 // and, unless allowed, refuses a buffer or image that resolves outside the glTF file's folder
-// (issue 16: a buffer uri ../../../../etc/passwd rendered with rc 0). Symbolic links are
+// (so a buffer uri ../../../../etc/passwd is an error, not a read). Symbolic links are
 // resolved before the test, so a link inside the folder cannot point out of it either.
 // Budgets after instancing: a node listed as a child twice, or a root listed many times,
 // instances its meshes again each time, so a 1 KB file can ask for 2^40 copies. Counted as
@@ -261,7 +261,7 @@ class Reader {
   }
 
   // Where an accessor's elements sit in memory, every bound checked in size_t arithmetic
-  // that cannot wrap (issue 16: count 6148914691236517206 wrapped `(count - 1) * stride`).
+  // that cannot wrap (a count near 2^64 / 3 would wrap `(count - 1) * stride`).
   struct Span {
     const unsigned char* first = nullptr;
     size_t count = 0;

@@ -61,9 +61,9 @@ struct RenderSettings {
   double paper_reflectance = 0.9;  // white paper, [0, 1]
   double ink_reflectance = 0.05;   // black ink, [0, paper_reflectance)
   int threads = 0;               // 0: all cores
-  // Work and memory limits, checked when the scene is loaded (issue 16: a 30000^2 camera
-  // reached 7 GB before bad_alloc; 406k markers ran for minutes with no output). Raise them
-  // in the scene's `render:` section to go further.
+  // Work and memory limits, checked when the scene is loaded, so a huge camera or marker
+  // count fails at once with its key instead of in bad_alloc or a run with no output
+  // (docs/decisions.md). Raise them in the scene's `render:` section to go further.
   // Largest camera width * height, px; >= 1. 2^26 (8192^2): the renderer keeps ~60 bytes
   // per pixel of buffers, so about 4 GB.
   int64_t max_pixels = int64_t{1} << 26;
@@ -75,7 +75,7 @@ void CheckRenderSize(const CameraIntrinsics& camera, const RenderSettings& rende
                      const std::string& key);
 
 // What an arm did to reach this frame (scenes and sweeps with an arm): written to the
-// label's "arm" section (DESIGN §5; issue 6: joints, commanded and actual poses).
+// label's "arm" section (DESIGN §5: joints, commanded and actual poses).
 // The marker it carries is rendered at cam_from_marker_actual (= markers[marker_index]).
 struct ArmState {
   std::string arm_name;                // the arm file's `name`

@@ -190,7 +190,7 @@ struct Experiment {
 };
 
 // `ringsim sweep`'s replacements for keys of an experiment file, so a cut-down file runs at
-// full size without a copy of it (issue 14, item 5). Unset fields leave the file's value.
+// full size without a copy of it. Unset fields leave the file's value.
 struct ExperimentOverrides {
   // `--frames-per-point N`: replaces frames_per_point (and a trajectory's per-pose frames);
   // 1 to 100000, as the file's key.

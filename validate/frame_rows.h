@@ -63,14 +63,14 @@ struct FrameRow {
   std::array<double, 5> ring_delta_phi_deg{NAN, NAN, NAN, NAN, NAN};
   std::array<double, 5> ring_u_over_v{NAN, NAN, NAN, NAN, NAN};
   // The id of the detection on this truth marker: `id` when detected, the other id when
-  // wrong_id, -1 when missed (the confusion matrix's column; issue 17).
+  // wrong_id, -1 when missed (the confusion matrix's column).
   int decoded_id = -1;
   // Ring detections on this truth marker (right or wrong id): the t that the detection's own
   // keypoints give, t = RingTForCrossRatio(R(A, E, F, C)) (core/marker_geometry.h), the value
   // the detector's id check compares with the code book. NaN otherwise.
   double ring_t = NAN;
   // How many rows the frame's record holds in all, the same on each of its rows, so a reader
-  // can tell a whole record from one cut at a line boundary (issue 16); 0: not known (rows
+  // can tell a whole record from one cut at a line boundary; 0: not known (rows
   // not written by a sweep), taken as whole.
   int frame_rows = 0;
   // The detector used up its time budget on this frame (Detector::LastOverBudget; the

@@ -1,4 +1,4 @@
-// Matching detections to ground truth and the per-frame errors of DESIGN §4 / issue 7.
+// Matching detections to ground truth and the per-frame errors of DESIGN §4.
 //
 // Conventions (all in the camera frame of DESIGN §2, estimate minus truth):
 //  - translation error: t_est - t_true, mm, per axis and Euclidean;

@@ -281,7 +281,7 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
                                      std::to_string(labels.size()) + " labels: renumber the frames");
   }
   // Every label and every image header is checked before frames.csv or sweep.json is
-  // written (issue 16: a bad label used to fail mid-run and leave both behind). The labels'
+  // written, so a bad label fails before the run instead of leaving both half done. The labels'
   // bytes go into the fingerprint, so an edited label is not resumed as if unchanged.
   std::set<std::string> label_files;
   {

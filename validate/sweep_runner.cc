@@ -163,7 +163,7 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
   const auto start = Clock::now();
   RunStats stats;
   EnsureWritableDirectory(options.out_dir);
-  // Two sweeps into one folder would each write every row (issue 16): one at a time.
+  // Two sweeps into one folder would each write every row: one at a time.
   const FolderLock lock(options.out_dir);
 
   // The manifest: refuse to mix two different sweeps in one folder.
