@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "render/embree_scene.h"
+#include "scene/randomize.h"
 
 namespace ringsim {
 namespace {
@@ -79,6 +80,10 @@ int MeshKey(int mesh_index, double reflectance, const Eigen::Vector3d& normal) {
   h = Mix(h ^ static_cast<uint64_t>(std::lround(reflectance * (kReflectanceLevels - 1))));
   for (int k = 0; k < 3; ++k) h = Mix(h ^ static_cast<uint64_t>(std::lround(4.0 * normal[k]) + 8));
   return -4 - static_cast<int>(h & 0x3fffffffu);
+}
+
+bool IsPhotoPlane(const MeshGeometry& mesh) {
+  return mesh.source && mesh.source->source_file == kRandomPhotoPlanesSource;
 }
 
 // Van der Corput radical inverse in base 2 of k, in [0, 1).
@@ -317,7 +322,10 @@ float FrameRenderer::ShadeLane(const Batch& batch, int lane, int* key, AuxSample
       hit.point_cam = o + pick.t * d;
       hit.normal_cam = embree_.MeshNormal(pick, d);
       hit.reflectance = embree_.MeshReflectance(pick);
-      *key = MeshKey(pick.index, hit.reflectance, hit.normal_cam);
+      // A randomised scene's photo planes: silhouettes only (their texture would send every
+      // pixel to the edge pass; its 16 first samples already average it).
+      *key = MeshKey(pick.index, IsPhotoPlane(embree_.meshes()[static_cast<size_t>(pick.index)]) ? 0.0 : hit.reflectance,
+                     hit.normal_cam);
       break;
     case SurfacePick::Kind::kBackground: {
       hit.on_background_plane = true;

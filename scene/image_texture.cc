@@ -2,10 +2,15 @@
 
 #include <png.h>
 
+#include <cstdio>  // jpeglib.h needs FILE
+#include <jpeglib.h>
+#include <jerror.h>
+
 #include <algorithm>
 #include <cmath>
 #include <csetjmp>
 #include <cstring>
+#include <utility>
 
 #include "core/error.h"
 #include "core/file_io.h"
@@ -183,6 +188,160 @@ ImageTexture ReadGreyPngTexture(const std::string& path, const std::string& file
     }
   }
   return ImageTexture(values);
+}
+
+namespace {
+
+// ---- Photographs: grey 8-bit from PNG or JPEG, reduced while decoding. -------------------
+struct PhotoJpegError {
+  jpeg_error_mgr pub;
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX] = {};
+};
+
+void PhotoJpegErrorExit(j_common_ptr cinfo) {
+  auto* error = reinterpret_cast<PhotoJpegError*>(cinfo->err);
+  (*cinfo->err->format_message)(cinfo, error->message);
+  std::longjmp(error->jump, 1);
+}
+
+// Warnings that mean pixels were never decoded are errors; the rest are ignored.
+void PhotoJpegMessage(j_common_ptr cinfo, int level) {
+  if (level != -1) return;
+  const int code = cinfo->err->msg_code;
+  if (code == JWRN_JPEG_EOF || code == JWRN_HIT_MARKER || code == JWRN_MUST_RESYNC) PhotoJpegErrorExit(cinfo);
+}
+
+// Held outside the function that calls setjmp, so a longjmp leaves it defined.
+struct PhotoJpegState {
+  jpeg_decompress_struct cinfo;
+  PhotoJpegError error;
+  ImageU8 grey;
+};
+
+// False on a decoding error (state->error.message).
+bool DecodePhotoJpeg(const uint8_t* data, size_t size, int64_t longer_side, int max_side_px,
+                     PhotoJpegState* state) {
+  jpeg_decompress_struct& cinfo = state->cinfo;
+  cinfo.err = jpeg_std_error(&state->error.pub);
+  state->error.pub.error_exit = &PhotoJpegErrorExit;
+  state->error.pub.emit_message = &PhotoJpegMessage;
+  if (setjmp(state->error.jump)) {
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  jpeg_create_decompress(&cinfo);
+  jpeg_mem_src(&cinfo, data, static_cast<unsigned long>(size));
+  jpeg_read_header(&cinfo, TRUE);
+  if (cinfo.num_components == 4) {
+    std::snprintf(state->error.message, sizeof(state->error.message), "a CMYK JPEG (not supported here)");
+    jpeg_destroy_decompress(&cinfo);
+    return false;
+  }
+  cinfo.out_color_space = JCS_GRAYSCALE;
+  unsigned denom = 1;
+  while (denom < 8 && longer_side / (2 * denom) >= max_side_px) denom *= 2;
+  cinfo.scale_num = 1;
+  cinfo.scale_denom = denom;
+  jpeg_start_decompress(&cinfo);
+  state->grey = ImageU8(static_cast<int>(cinfo.output_width), static_cast<int>(cinfo.output_height));
+  while (cinfo.output_scanline < cinfo.output_height) {
+    JSAMPROW row = state->grey.row(static_cast<int>(cinfo.output_scanline));
+    if (jpeg_read_scanlines(&cinfo, &row, 1) != 1) break;
+  }
+  jpeg_finish_decompress(&cinfo);
+  jpeg_destroy_decompress(&cinfo);
+  return true;
+}
+
+// Grey 8-bit rows of any PNG (palette, colour, alpha, 16-bit all reduced). False on a
+// decoding error (failure->message).
+bool DecodePhotoPng(png_structp png, png_infop info, PngSource* source, PngFailure* failure, PngRows* out) {
+  if (setjmp(failure->jump) != 0) return false;
+  png_set_read_fn(png, source, ReadBytes);
+  png_read_info(png, info);
+  const int colour = png_get_color_type(png, info);
+  const int depth = png_get_bit_depth(png, info);
+  if (colour == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (colour == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  if (depth == 16) png_set_strip_16(png);
+  png_set_strip_alpha(png);
+  if (colour & PNG_COLOR_MASK_COLOR || colour == PNG_COLOR_TYPE_PALETTE) {
+    png_set_rgb_to_gray_fixed(png, 1, -1, -1);  // the default (Rec. 709) weights
+  }
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  out->width = static_cast<int>(png_get_image_width(png, info));
+  out->height = static_cast<int>(png_get_image_height(png, info));
+  out->channels = png_get_channels(png, info);
+  if (out->channels != 1 || png_get_bit_depth(png, info) != 8) png_error(png, "unsupported pixel layout");
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  out->pixels.resize(row_bytes * static_cast<size_t>(out->height));
+  out->rows.resize(static_cast<size_t>(out->height));
+  for (int y = 0; y < out->height; ++y) out->rows[y] = out->pixels.data() + row_bytes * y;
+  png_read_image(png, out->rows.data());
+  return true;
+}
+
+// The mean of each factor x factor block (the last partial blocks dropped).
+ImageU8 BoxReduce(const ImageU8& image, int factor) {
+  if (factor <= 1) return image;
+  const int w = std::max(1, image.width() / factor), h = std::max(1, image.height() / factor);
+  ImageU8 out(w, h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      int sum = 0, n = 0;
+      for (int j = y * factor; j < std::min(image.height(), (y + 1) * factor); ++j) {
+        for (int i = x * factor; i < std::min(image.width(), (x + 1) * factor); ++i) {
+          sum += image(i, j);
+          ++n;
+        }
+      }
+      out(x, y) = static_cast<uint8_t>((sum + n / 2) / n);
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+ImageU8 ReadGreyPhoto(const std::string& path, const std::string& file, const std::string& key,
+                      int max_side_px, const ImageLimits& limits) {
+  RINGSIM_CHECK_GT(max_side_px, 0);
+  auto fail = [&](const std::string& what) { throw Error(file, key, path + ": " + what); };
+  if (!FileExists(path)) fail("no such file");
+  const std::string bytes = ReadFileBytes(path);
+  const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
+  ImageHeader header;
+  try {
+    header = ReadImageHeader(data, bytes.size(), path);
+    if (header.format == ImageFormat::kUnknown) fail("neither a PNG nor a JPEG file");
+    CheckImageBytes(header, data, bytes.size(), limits, path);
+  } catch (const Error& e) {
+    fail(e.what());
+  }
+  ImageU8 grey;
+  if (header.format == ImageFormat::kJpeg) {
+    PhotoJpegState state;
+    if (!DecodePhotoJpeg(data, bytes.size(), std::max(header.width, header.height), max_side_px, &state)) {
+      fail(std::string("cannot decode: ") + state.error.message);
+    }
+    grey = std::move(state.grey);
+  } else {
+    PngFailure failure;
+    PngSource source{data, bytes.size(), 0};
+    PngRows decoded;
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &failure, OnError, OnWarning);
+    RINGSIM_CHECK(png != nullptr);
+    png_infop info = png_create_info_struct(png);
+    RINGSIM_CHECK(info != nullptr);
+    const bool ok = DecodePhotoPng(png, info, &source, &failure, &decoded);
+    png_destroy_read_struct(&png, &info, nullptr);
+    if (!ok) fail("cannot decode: " + failure.message);
+    grey = ImageU8(decoded.width, decoded.height);
+    for (int y = 0; y < decoded.height; ++y) std::memcpy(grey.row(y), decoded.rows[y], static_cast<size_t>(decoded.width));
+  }
+  return BoxReduce(grey, std::max(grey.width(), grey.height()) / max_side_px);
 }
 
 }  // namespace ringsim

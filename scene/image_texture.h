@@ -57,4 +57,15 @@ ImageTexture ReadGreyPngTexture(const std::string& path, const std::string& file
                                 const std::string& key,
                                 const ImageLimits& limits = ImageLimits());
 
+// A photograph (PNG or JPEG, grey or colour) as 8-bit grey, for the backgrounds and
+// distractor planes of randomised scenes. Colour becomes luminance (libjpeg's
+// JCS_GRAYSCALE; libpng's rgb_to_gray with the Rec. 709 weights), alpha is dropped, 16-bit
+// keeps its high byte. Images larger than `max_side_px` on their longer side come out
+// smaller: a JPEG decoded at 1/2, 1/4 or 1/8 (the largest of these that keeps the longer side
+// at least max_side_px), then either format box-averaged by a whole factor down to at most
+// 2 * max_side_px. `limits` is checked on the header before decoding. Throws
+// Error(file, key, path + ": ...") on a missing, unreadable or oversized file.
+ImageU8 ReadGreyPhoto(const std::string& path, const std::string& file, const std::string& key,
+                      int max_side_px, const ImageLimits& limits = ImageLimits());
+
 }  // namespace ringsim

@@ -19,6 +19,13 @@
 //     defocus: {focus_distance_m: [1, 5], f_number: [2.8, 11]}     # needs an optics section
 //     motion: {speed_m_per_s: [0, 0.5], angular_speed_deg_per_s: [0, 20]}
 //     camera_presets: [jhsm130bs_1280x1024, jhsm130bs_640x480]
+//     images:                       # photographs for the background and the distractors
+//       folders: [/usr/share/backgrounds]  # relative to the scene file (exclude: [fnmatch patterns])
+//       allow_outside_folder: true         # outside its folder (absolute, ../) only with this
+//       max_images: 256               # all folders together, [1, 4096]: the input budget
+//     background: {distance_m: [4, 8], tilt_deg: [0, 30]}   # a photo plane behind the markers
+//     distractors: {count: [0, 3], size_m: [0.05, 0.3], aspect: [0.5, 2], distance_m: [0.3, 3],
+//                   tilt_deg: [0, 60], occluding_fraction: 0.5}
 //
 // Every value is a number (fixed), [lo, hi] (uniform) or {log_uniform: [lo, hi]} (lo > 0;
 // uniform in log: for scale quantities such as light and exposure). Every key is optional;
@@ -40,6 +47,20 @@
 //      (uniform), roll. A pose is redrawn until every sheet corner is in front of the camera,
 //      the visible fraction is reached and its projected sheet (convex hull of 32 boundary
 //      points) keeps min_gap_px from every marker placed before it.
+//   7. distractors: the count, then each one: image, crop, occluding or not (occluding_fraction,
+//      when markers were placed), size (size_m the longer side, aspect its width / height,
+//      log-uniform), where: an occluding one over a drawn marker (the marker first, then a pixel
+//      within the marker's projected radius of its centre, then a depth of 0.3-0.9 of the
+//      marker's), a free one at a pixel uniform in the image and a drawn distance; tilt,
+//      tilt azimuth and roll as the markers'. Redrawn (up to 100 times, then dropped) until
+//      every corner is in front of the camera;
+//   8. background: image, distance (along the optical axis to the plane's centre), tilt,
+//      tilt azimuth; the plane is pushed back until every marker and distractor corner is
+//      at least 0.05 m in front of it, and sized to cover the image (its corner and edge-midpoint
+//      rays, 10 % margin); the photo crop has the quad's aspect, 50-100 % of the photo's side.
+// Photo planes are textured meshes (render/: the photo's grey as sRGB, nearest texel; the
+// edge pass refines their silhouettes, not their texture). They hide markers behind them,
+// so the label's masks and keypoint visibility see the occlusion.
 // RandomDraws records every value drawn; the label holds it as "randomize" (DESIGN §5).
 #pragma once
 
@@ -54,11 +75,17 @@
 
 #include "core/camera.h"
 #include "core/config.h"
+#include "core/image.h"
 #include "scene/physics_config.h"
 
 namespace ringsim {
 
 struct Scene;
+struct GltfScene;
+
+// The source_file of the GltfScene that holds a frame's photo planes (the renderer keys
+// their edges by silhouette alone).
+inline constexpr const char* kRandomPhotoPlanesSource = "randomize:photo_planes";
 
 // A drawn value: fixed (lo == hi), uniform in [lo, hi], or uniform in log.
 struct RandomRange {
@@ -82,6 +109,28 @@ struct RandomCameraPreset {
   PhysicsSettings physics;  // the scene's sections over the preset's
 };
 
+// Photographs (`images:`), sorted by path, each as grey with its longer side reduced to
+// [kRandomPhotoSidePx, 2 kRandomPhotoSidePx) when larger (ReadGreyPhoto).
+inline constexpr int kRandomPhotoSidePx = 1024;
+struct RandomPhotos {
+  std::vector<std::string> paths;
+  std::vector<ImageU8> images;
+};
+
+struct RandomBackgroundSpec {
+  RandomRange distance_m{4, 8};  // [0.1, 1e4]
+  RandomRange tilt_deg{0, 30};   // [0, 60]
+};
+
+struct RandomDistractorSpec {
+  RandomRange count{0, 3};       // whole numbers, [0, 100]
+  RandomRange size_m{0.05, 0.3}; // the longer side, [0.001, 100]
+  RandomRange aspect{0.5, 2};    // width / height, [0.05, 20]
+  RandomRange distance_m{0.3, 3};  // free distractors, [0.02, 1e4]
+  RandomRange tilt_deg{0, 60};   // [0, 80]
+  double occluding_fraction = 0.5;  // [0, 1]
+};
+
 struct RandomizeSpec {
   std::string file;  // for messages
   std::optional<RandomRange> markers_per_frame;  // integer bounds; nullopt: every marker
@@ -91,6 +140,9 @@ struct RandomizeSpec {
   std::optional<RandomRange> focus_distance_m, f_number;
   std::optional<RandomRange> speed_m_per_s, angular_speed_deg_per_s;
   std::vector<RandomCameraPreset> camera_presets;
+  std::shared_ptr<const RandomPhotos> photos;  // null without `images:`
+  std::optional<RandomBackgroundSpec> background;    // needs photos
+  std::optional<RandomDistractorSpec> distractors;   // needs photos
 };
 
 // Parses a `randomize:` section. `scene_root` is the scene file's root (its physics sections
@@ -110,6 +162,19 @@ struct RandomMarkerDraw {
   int attempts = 0;             // draws until this pose was accepted
 };
 
+// A photo plane: a crop of a photo on a quad of size_m, corners in the camera frame (top-left,
+// top-right, bottom-right, bottom-left of the crop).
+struct RandomPlaneDraw {
+  int photo = 0;                 // index into RandomPhotos (the label gives its path)
+  Eigen::Vector4d crop_px = Eigen::Vector4d::Zero();  // x0, y0, x1, y1 in the reduced photo
+  Eigen::Vector2d size_m = Eigen::Vector2d::Zero();    // width, height
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero(); // distractors: where its centre was put
+  double distance_m = 0;         // camera to the centre (background: along the optical axis)
+  double tilt_deg = 0, tilt_azimuth_deg = 0, roll_deg = 0;
+  int occludes_marker = -1;      // distractors: index into the frame's markers, -1: free
+  std::vector<Eigen::Vector3d> corners_cam;
+};
+
 struct RandomDraws {
   uint64_t seed = 0;  // the stream: DeriveSeed(frame seed, "rand")
   std::string camera_preset;  // "" without camera_presets
@@ -117,6 +182,9 @@ struct RandomDraws {
   std::optional<double> illuminance_lux, ambient_fraction, light_direction_deg, light_azimuth_deg;
   std::optional<double> exposure_us, focus_distance_m, f_number;
   std::optional<Eigen::Vector3d> velocity_m_per_s, angular_velocity_deg_per_s;
+  std::vector<RandomPlaneDraw> distractors;
+  std::optional<RandomPlaneDraw> background;
+  std::shared_ptr<const RandomPhotos> photos;  // for the label's image paths
 };
 
 // The frame's scene: `base` with its markers, camera and physics drawn by `base.randomize`

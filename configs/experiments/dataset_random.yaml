@@ -5,9 +5,12 @@
 #   build/ringsim sweep --config configs/experiments/dataset_random.yaml --out out/dataset_random
 #   build/ringsim export --format bop --dataset out/dataset_random --out out/dataset_random_bop
 # Shards (--shard K/N) export together: ringsim export --dataset SHARD_0 SHARD_1 ...
-# Not drawn yet: image backgrounds and distractor planes (the backdrop is uniform grey).
+# Behind the markers a photo plane (one of Debian's wallpapers or OpenCV's sample images,
+# installed by scripts/install_deps.sh); 0-3 photo-textured distractor planes in front of and
+# beside them, half of them over a marker (it is occluded: the labels' masks and keypoint
+# visibility say so).
 name: dataset_random
-description: Randomised scenes of all families (pose, light, exposure, defocus, motion, camera).
+description: Randomised scenes of all families (pose, light, exposure, defocus, motion, camera) over photo backgrounds with distractors.
 scene: scenes/dataset_random_640.yaml
 layout: together
 markers:
@@ -30,6 +33,16 @@ randomize:
   defocus: {focus_distance_m: [1.0, 4.0], f_number: [2.8, 8]}
   motion: {speed_m_per_s: [0, 0.2], angular_speed_deg_per_s: [0, 10]}
   camera_presets: [jhsm130bs_640x480, jhsm130bs_1280x1024]
+  images:
+    folders: [/usr/share/backgrounds, /usr/share/doc/opencv-doc/examples/data]
+    # OpenCV's calibration chessboards (left*, right*, chessboard.png): no unlabelled
+    # checkerboard in the background for the checkerboard detector to find.
+    exclude: ["left*", "right*", "chessboard.png"]
+    allow_outside_folder: true
+    max_images: 256
+  background: {distance_m: [3.5, 8], tilt_deg: [0, 30]}
+  distractors: {count: [0, 3], size_m: [0.05, 0.3], aspect: [0.5, 2], distance_m: [0.3, 3],
+                tilt_deg: [0, 60], occluding_fraction: 0.5}
 frames_per_point: 1000
 seed: 25
 groups: none
