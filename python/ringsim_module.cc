@@ -37,6 +37,7 @@
 #include "export/coco.h"
 #include "render/frame_job.h"
 #include "render/frame_truth.h"
+#include "scene/randomize.h"
 #include "scene/scene.h"
 #include "validate/experiment.h"
 #include "validate/frame_label.h"
@@ -130,7 +131,8 @@ ConfigNode ParseDocument(const std::string& text, bool is_path, const std::strin
 }
 
 // (image, label JSON[, EXR channels]) of frame `frame_index` of a scene, as `ringsim render
-// --scene S --seed SEED [--exr]` writes it (seed -1: the scene's seed). The channels are the
+// --scene S --seed SEED [--exr]` writes it (seed -1: the scene's seed; a `randomize:` scene
+// draws frame N's scene as the command line's frame N). The channels are the
 // EXR's (DESIGN §5): Y, Z, marker_index, marker_id, u, v, and E_lux, electrons with physics.
 py::tuple Render(const std::string& scene_text, bool is_path, int64_t seed, const std::string& presets_dir,
                  int64_t frame_index, bool exr) {
@@ -147,7 +149,15 @@ py::tuple Render(const std::string& scene_text, bool is_path, int64_t seed, cons
     FrameJobOptions options;
     options.write_exr = exr;
     const int index = static_cast<int>(frame_index);
-    frame = RenderFrameToMemory(scene, index, DeriveSeed(sweep_seed, static_cast<uint64_t>(index)), options);
+    const uint64_t frame_seed = DeriveSeed(sweep_seed, static_cast<uint64_t>(index));
+    // With `randomize:` the frame draws its scene from its seed, as `ringsim render` does.
+    if (scene.randomize) {
+      RandomDraws draws;
+      frame = RenderFrameToMemory(DrawRandomScene(scene, frame_seed, &draws), index, frame_seed, options);
+      frame.truth.randomize = RandomDrawsToJson(draws);
+    } else {
+      frame = RenderFrameToMemory(scene, index, frame_seed, options);
+    }
   }
   const std::string label = FrameTruthToJson(frame.truth).dump();
   py::object image = frame.sixteen_bit() ? ToNumpy(std::move(frame.camera.grey16)) : ToNumpy(std::move(frame.camera.grey8));

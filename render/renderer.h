@@ -1,17 +1,17 @@
 // The ideal renderer: a Scene -> a linear radiance image (+ per-pixel ground truth).
 //
-// Pipeline, one function per stage so the optics and sensor model (issue 3) can hook in:
+// Pipeline, one function per stage; the physical camera (render/physical_camera.h) brings
+// its own ray generator and shader through the two hooks and adds the stages after 6:
 //
 //   1. Sample positions   SamplePosition(): pixel (x, y) covers [x-0.5, x+0.5] x [y-0.5, y+0.5]
 //                         (pixel centres at integer coordinates, DESIGN §2); n x n strata per
 //                         pixel, each sample jittered inside its stratum by a hash of
 //                         (sample_seed, x, y, sample), so the result does not depend on the
 //                         thread count or tile order.
-//   2. Ray generation     RayGenerator::Generate()  [HOOK: thin-lens defocus samples the
-//                         aperture from PixelSample::lens, motion blur uses PixelSample::time]
-//                         Default: PinholeRayGenerator, one ray per sample through the exact
-//                         distortion model (CameraIntrinsics::UnprojectRay, ValidRadius
-//                         computed once). Pixels beyond ValidRadius get no ray (radiance 0).
+//   2. Ray generation     RayGenerator::Generate() (hook). PinholeRayGenerator: one ray per
+//                         sample through the exact distortion model (UnprojectRay; pixels
+//                         beyond ValidRadius get no ray, radiance 0). ThinLensRayGenerator
+//                         (physical camera) samples the aperture from PixelSample::lens.
 //   3. Visibility         Embree 3, 16-wide packets (rtcIntersect16) over the marker sheets
 //                         and, when the scene has meshes, over the mesh scene; the hit is
 //                         recomputed in double and the winner decided by
@@ -19,23 +19,23 @@
 //   4. Material           MarkerModel::IsInk at the exact hit -> paper / ink reflectance;
 //                         a textured marker (family image): its ink coverage box-filtered
 //                         over the sample's footprint on the sheet -> a mix of the two;
-//                         a mesh -> luminance of its base colour (factor * texture);
-//                         the background plane (or backdrop) -> its reflectance.
-//   5. Shading            Shader::Radiance()  [HOOK: lights, illuminance, vignetting]
-//                         Default: ReflectanceShader, radiance = reflectance (unit light).
+//                         a mesh (also a randomised scene's photo plane) -> luminance of its
+//                         base colour (factor * texture); the background plane -> its reflectance.
+//   5. Shading            Shader::Radiance() (hook). ReflectanceShader: radiance = reflectance
+//                         (unit light); the physical camera's PhysicalShader: the scene's lights.
 //   6. Pixel filter       box filter: the mean over the pixel's samples. Pixels whose first
 //                         samples do not all see the same surface and material (an edge runs
-//                         through them) are re-rendered with edge_samples_per_pixel samples,
-//                         so edges are sampled finely where it matters and cheaply elsewhere.
+//                         through them; a photo plane counts by silhouette, not texture) are
+//                         re-rendered with edge_samples_per_pixel samples.
 //   --> RenderedFrame::radiance (linear, float)
-//   7. Optics on the image    [HOOK: PSF convolution goes here, on the linear radiance]
-//   8. Sensor                 IdealGrey8/16() [HOOK: replace by the EMVA 1288 sensor model]
-//                             ideal: grey = radiance * full scale, rounded, no clipping for
-//                             radiance in [0, 1] (paper 0.9 -> 0.9 * 255).
+//   7. Sensor (ideal)     IdealGrey8/16(): grey = radiance * full scale, rounded, no clipping
+//                         for radiance in [0, 1] (paper 0.9 -> 0.9 * 255). The physical camera
+//                         instead forms irradiance, convolves the PSF and applies the EMVA 1288
+//                         sensor (render/optics.h, render/sensor.h).
 //
-// Motion blur: Embree's scene here is static. Time samples are best rendered as one
-// RenderFrame per time step with the scene posed at that time and averaged (shutter
-// integral), or by giving EmbreeScene motion-blur time steps and using PixelSample::time.
+// Motion blur: Embree's scene here is static; the physical camera renders one RenderFrame per
+// time instant with the scene posed at that instant and averages them (render/motion.h).
+//
 #pragma once
 
 #include <Eigen/Core>
