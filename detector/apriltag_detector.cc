@@ -1,4 +1,5 @@
 #include "detector/apriltag_detector.h"
+#include "core/option_check.h"
 
 #include <apriltag/apriltag.h>
 #include <apriltag/tag16h5.h>
@@ -159,94 +160,91 @@ const std::vector<std::string>& AprilTagFamilies() {
   return kNames;
 }
 
-void AprilTagDetectorOptions::Check(const std::string& file) const {
-  if (!FindFamily(tag_family)) {
-    std::string list;
-    for (const auto& n : AprilTagFamilies()) list += (list.empty() ? "" : ", ") + n;
-    throw Error(file, "tag_family", "unknown AprilTag family '" + tag_family + "' (expected one of: " + list + ")");
+namespace {
+
+// The megabytes of libapriltag 3.3's decode table for `family` (quick_decode_init: capacity
+// = codes * (1 + n + n(n-1) + n(n-1)(n-2)) up to max_hamming terms, ordered bit tuples,
+// 3 slots per entry, 16 bytes a slot).
+double DecodeTableMb(const FamilyEntry& entry, int max_hamming) {
+  apriltag_family_t* family = entry.create();
+  const double codes = family->ncodes, bits = family->nbits;
+  entry.destroy(family);
+  double variants = 0, term = 1;
+  for (int k = 0; k <= max_hamming; ++k) {
+    variants += term;
+    term *= bits - k;
   }
-  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
-  if (!(size_m > 0) || !std::isfinite(size_m)) fail("size_m", "must be > 0");
-  if (!(quad_decimate >= 1) || !std::isfinite(quad_decimate)) {
-    fail("quad_decimate", "must be >= 1 (1: full resolution), got " + std::to_string(quad_decimate));
-  }
-  if (!std::isfinite(quad_sigma) || std::abs(quad_sigma) > 100) fail("quad_sigma", "must be in [-100, 100] px");
-  if (nthreads < 1 || nthreads > 64) fail("nthreads", "must be in [1, 64]");
-  if (!(decode_sharpening >= 0) || !std::isfinite(decode_sharpening)) fail("decode_sharpening", "must be >= 0");
-  if (max_hamming < 0 || max_hamming > 3) fail("max_hamming", "must be in [0, 3]");
-  if (max_decode_table_mb < 1) fail("max_decode_table_mb", "must be >= 1");
-  {
-    const FamilyEntry* entry = FindFamily(tag_family);
-    apriltag_family_t* family = entry->create();
-    const double codes = family->ncodes, bits = family->nbits;
-    entry->destroy(family);
-    // libapriltag 3.3 quick_decode_init: capacity = codes * (1 + n + n(n-1) + n(n-1)(n-2))
-    // up to max_hamming terms (ordered bit tuples), 3 slots per entry, 16 bytes a slot.
-    double variants = 0, term = 1;
-    for (int k = 0; k <= max_hamming; ++k) {
-      variants += term;
-      term *= bits - k;
-    }
-    const double table_mb = codes * variants * 3 * 16 / (1024.0 * 1024.0);
-    if (table_mb > max_decode_table_mb) {
-      fail("max_hamming", "with " + tag_family + " builds a decode table of about " +
-                              std::to_string(static_cast<long>(table_mb)) + " MB, above max_decode_table_mb (" +
-                              std::to_string(max_decode_table_mb) + "); lower max_hamming or raise the limit");
-    }
-  }
-  if (min_cluster_pixels < 0) fail("min_cluster_pixels", "must be >= 0");
-  // libapriltag's quad_segment_maxima tries every 4 of the maxima it keeps (four nested
-  // loops), so the time per candidate grows with the fourth power of this.
-  if (max_nmaxima < 1 || max_nmaxima > 32) fail("max_nmaxima", "must be in [1, 32], got " + std::to_string(max_nmaxima));
-  if (!(critical_angle_deg >= 0 && critical_angle_deg < 90)) fail("critical_angle_deg", "must be in [0, 90)");
-  if (!(max_line_fit_mse >= 0)) fail("max_line_fit_mse", "must be >= 0");
-  if (min_white_black_diff < 0) fail("min_white_black_diff", "must be >= 0");
-  if (!(min_decision_margin >= 0)) fail("min_decision_margin", "must be >= 0");
-  if (pose_method != PoseMethod::kIppeSquare && pose_method != PoseMethod::kIppeLm &&
-      pose_method != PoseMethod::kEpnpLm) {
-    fail("pose_method", "unknown");
-  }
+  return codes * variants * 3 * 16 / (1024.0 * 1024.0);
 }
 
-AprilTagDetectorOptions ParseAprilTagOptions(const ConfigNode& node,
-                                             AprilTagDetectorOptions o) {
+}  // namespace
+
+void AprilTagDetectorOptions::CheckInto(OptionCheck* c) const {
+  const FamilyEntry* entry = FindFamily(tag_family);
+  if (!entry) {
+    std::string list;
+    for (const auto& n : AprilTagFamilies()) list += (list.empty() ? "" : ", ") + n;
+    c->Fail("tag_family", "unknown AprilTag family '" + tag_family + "' (expected one of: " + list + ")");
+  }
+  c->Above("size_m", size_m, 0.0);
+  c->Below("size_m", size_m, HUGE_VAL);
+  c->Within("quad_decimate", quad_decimate, 1.0, 100.0);  // 1: full resolution
+  c->Within("quad_sigma", quad_sigma, -100.0, 100.0);     // px
+  c->Within("nthreads", nthreads, 1, 64);
+  c->Within("decode_sharpening", decode_sharpening, 0.0, 100.0);
+  c->Within("max_hamming", max_hamming, 0, 3);
+  c->AtLeast("max_decode_table_mb", max_decode_table_mb, 1);
+  if (c->ok() && entry) {
+    const double table_mb = DecodeTableMb(*entry, max_hamming);
+    if (table_mb > max_decode_table_mb) {
+      c->Fail("max_hamming", "with " + tag_family + " builds a decode table of about " +
+                                 std::to_string(static_cast<long>(table_mb)) + " MB, above max_decode_table_mb (" +
+                                 std::to_string(max_decode_table_mb) + "); lower max_hamming or raise the limit");
+    }
+  }
+  c->AtLeast("min_cluster_pixels", min_cluster_pixels, 0);
+  // libapriltag's quad_segment_maxima tries every 4 of the maxima it keeps (four nested
+  // loops), so the time per candidate grows with the fourth power of this.
+  c->Within("max_nmaxima", max_nmaxima, 1, 32);
+  c->AtLeast("critical_angle_deg", critical_angle_deg, 0.0);
+  c->Below("critical_angle_deg", critical_angle_deg, 90.0);
+  c->AtLeast("max_line_fit_mse", max_line_fit_mse, 0.0);
+  c->Within("min_white_black_diff", min_white_black_diff, 0, 255);
+  c->AtLeast("min_decision_margin", min_decision_margin, 0.0);
+}
+
+AprilTagDetectorOptions ParseAprilTagOptions(const ConfigNode& node, AprilTagDetectorOptions o) {
   node.CheckKeys({"tag_family", "quad_decimate", "quad_sigma", "refine_edges", "nthreads",
                   "decode_sharpening", "max_hamming", "min_cluster_pixels", "max_nmaxima",
                   "critical_angle_deg", "max_line_fit_mse", "min_white_black_diff", "deglitch",
                   "min_decision_margin", "estimate_pose", "pose_method", "max_decode_table_mb"});
+  // Values are read without ranges here: CheckInto holds them, and its first violation
+  // becomes the error, with the key the user wrote.
   o.tag_family = node.String("tag_family", o.tag_family);
-  if (!FindFamily(o.tag_family)) {
-    std::string list;
-    for (const auto& n : AprilTagFamilies()) list += (list.empty() ? "" : ", ") + n;
-    throw node.MakeError("tag_family", "unknown AprilTag family '" + o.tag_family +
-                                           "' (expected one of: " + list + ")");
-  }
-  o.quad_decimate = node.Number("quad_decimate", o.quad_decimate, 1, 100);
-  o.quad_sigma = node.Number("quad_sigma", o.quad_sigma, -100, 100);
+  o.quad_decimate = node.Number("quad_decimate", o.quad_decimate);
+  o.quad_sigma = node.Number("quad_sigma", o.quad_sigma);
   o.refine_edges = node.Boolean("refine_edges", o.refine_edges);
-  o.nthreads = node.Integer("nthreads", o.nthreads, 1, 64);
-  o.decode_sharpening = node.Number("decode_sharpening", o.decode_sharpening, 0, 100);
-  o.max_hamming = node.Integer("max_hamming", o.max_hamming, 0, 3);
-  o.min_cluster_pixels = node.Integer("min_cluster_pixels", o.min_cluster_pixels, 0);
-  o.max_nmaxima = node.Integer("max_nmaxima", o.max_nmaxima, 1);
-  o.critical_angle_deg = node.Number("critical_angle_deg", o.critical_angle_deg, 0, 90);
-  if (o.critical_angle_deg >= 90) throw node.MakeError("critical_angle_deg", "must be < 90");
-  o.max_line_fit_mse = node.Number("max_line_fit_mse", o.max_line_fit_mse, 0);
-  o.min_white_black_diff = node.Integer("min_white_black_diff", o.min_white_black_diff, 0, 255);
+  o.nthreads = node.Integer("nthreads", o.nthreads);
+  o.decode_sharpening = node.Number("decode_sharpening", o.decode_sharpening);
+  o.max_hamming = node.Integer("max_hamming", o.max_hamming);
+  o.min_cluster_pixels = node.Integer("min_cluster_pixels", o.min_cluster_pixels);
+  o.max_nmaxima = node.Integer("max_nmaxima", o.max_nmaxima);
+  o.critical_angle_deg = node.Number("critical_angle_deg", o.critical_angle_deg);
+  o.max_line_fit_mse = node.Number("max_line_fit_mse", o.max_line_fit_mse);
+  o.min_white_black_diff = node.Integer("min_white_black_diff", o.min_white_black_diff);
   o.deglitch = node.Boolean("deglitch", o.deglitch);
-  o.min_decision_margin = node.Number("min_decision_margin", o.min_decision_margin, 0);
-  o.max_decode_table_mb = node.Integer("max_decode_table_mb", o.max_decode_table_mb, 1);
+  o.min_decision_margin = node.Number("min_decision_margin", o.min_decision_margin);
+  o.max_decode_table_mb = node.Integer("max_decode_table_mb", o.max_decode_table_mb);
   o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
   if (node.Has("pose_method")) {
-    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
-                                    node.KeyPath("pose_method"));
+    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(), node.KeyPath("pose_method"));
   }
-  o.Check(node.file());
+  CheckInSection(node.key_path(), [&] { ThrowIfInvalid(o, node.file()); });
   return o;
 }
 
 std::unique_ptr<Detector> MakeAprilTagDetector(const AprilTagDetectorOptions& options) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   return std::make_unique<AprilTagDetector>(options);
 }
 
@@ -254,6 +252,7 @@ std::unique_ptr<Detector> CreateAprilTagDetector(const DetectorRequest& request)
   AprilTagDetectorOptions options;
   options.size_m = request.size_m;
   if (request.options) options = ParseAprilTagOptions(*request.options, options);
+  ThrowIfInvalid(options);
   return MakeAprilTagDetector(options);
 }
 

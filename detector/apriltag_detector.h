@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "core/config.h"
+#include "core/option_check.h"
 #include "detector/detector.h"
 #include "detector/pose.h"
 
@@ -41,7 +42,7 @@ struct AprilTagDetectorOptions {
   // libapriltag's decode table for max_hamming h holds codes * (1 + n + n(n-1) + ...) entries
   // (h + 1 terms, n bits; 3 slots of 16 bytes each): tag36h11 is 36 MB at 2 and 1.2 GB at 3
   // (measured: 1.2 GB RSS), tagStandard52h13 6 GB at 2. A table estimated above this many
-  // MB is refused (issue 16, found by fuzz_detector_config); >= 1.
+  // MB is refused (a huge table exhausts memory; fuzz_detector_config found it); >= 1.
   int max_decode_table_mb = 1024;
   // quad threshold parameters (apriltag_quad_thresh_params)
   int min_cluster_pixels = 5;           // >= 0
@@ -54,8 +55,8 @@ struct AprilTagDetectorOptions {
   bool estimate_pose = true;
   PoseMethod pose_method = PoseMethod::kIppeSquare;
 
-  // Throws Error(file, key, ...) naming the offending option.
-  void Check(const std::string& file = "") const;
+  // The first out-of-range field as (key, reason).
+  void CheckInto(OptionCheck* check) const;
 };
 
 // Reads the keys above (tag_family, quad_decimate, ..., pose_method) from a flat map onto

@@ -41,7 +41,7 @@ int RefinementMethod(const std::string& name) {
   return -1;
 }
 
-// Upper bounds of the adaptive threshold's windows (ArucoDetectorOptions::Check).
+// Upper bounds of the adaptive threshold's windows (ArucoDetectorOptions::CheckInto).
 constexpr int kMaxArucoWindowPx = 1001;
 constexpr int kMaxArucoThresholdScales = 64;
 
@@ -108,7 +108,7 @@ class ArucoDetector : public Detector {
     try {
       cv::aruco::detectMarkers(grey, dictionary_, corners, ids, params, rejected);
     } catch (const cv::Exception& e) {
-      // The library's edge: Check keeps the options in OpenCV's ranges, so this is an image
+      // The library's edge: CheckInto keeps the options in OpenCV's ranges, so this is an image
       // OpenCV refuses; one line naming the detector instead of an uncaught exception.
       std::string what = e.what();
       std::replace(what.begin(), what.end(), '\n', ' ');
@@ -155,7 +155,162 @@ std::string DictionaryList() {
   return list;
 }
 
+// The ranges, from OpenCV 4.6's aruco module (modules/aruco/src/aruco.cpp and
+// apriltag_quad_thresh.cpp): the lower bounds are its CV_Asserts; the upper bounds keep its
+// integer arithmetic and its allocations finite: a marker_border_bits of 2^31-1 overflows
+// markerSize + 2 * border (SIGSEGV), border * pixel_per_cell sizes a warpPerspective image
+// per candidate, and the window range sets how many adaptive thresholds run (100000 px hung a
+// 320 x 240 image).
+void CheckThresholdWindows(const ArucoDetectorOptions& o, OptionCheck* c) {
+  c->Within("adaptive_thresh_win_size_min", o.adaptive_thresh_win_size_min, 3, kMaxArucoWindowPx);
+  c->Within("adaptive_thresh_win_size_max", o.adaptive_thresh_win_size_max, 3, kMaxArucoWindowPx);
+  c->AtLeast("adaptive_thresh_win_size_max", o.adaptive_thresh_win_size_max, o.adaptive_thresh_win_size_min);
+  c->Within("adaptive_thresh_win_size_step", o.adaptive_thresh_win_size_step, 1, kMaxArucoWindowPx);
+  if (c->ok() && (o.adaptive_thresh_win_size_max - o.adaptive_thresh_win_size_min) / o.adaptive_thresh_win_size_step +
+                         1 > kMaxArucoThresholdScales) {
+    c->Fail("adaptive_thresh_win_size_step",
+            "gives more than " + std::to_string(kMaxArucoThresholdScales) +
+                " threshold windows from adaptive_thresh_win_size_min to _max; use a larger step");
+  }
+  c->Within("adaptive_thresh_constant", o.adaptive_thresh_constant, -255.0, 255.0);
+}
+
+void CheckCandidateFilters(const ArucoDetectorOptions& o, OptionCheck* c) {
+  // minPerimeterPixels = rate * max(cols, rows) is cast to an unsigned int.
+  c->Above("min_marker_perimeter_rate", o.min_marker_perimeter_rate, 0.0);
+  c->AtMost("min_marker_perimeter_rate", o.min_marker_perimeter_rate, 16.0);
+  c->Above("max_marker_perimeter_rate", o.max_marker_perimeter_rate, o.min_marker_perimeter_rate);
+  c->AtMost("max_marker_perimeter_rate", o.max_marker_perimeter_rate, 16.0);
+  // approxPolyDP refuses an epsilon (rate * perimeter) of 1e30 or more.
+  c->Above("polygonal_approx_accuracy_rate", o.polygonal_approx_accuracy_rate, 0.0);
+  c->AtMost("polygonal_approx_accuracy_rate", o.polygonal_approx_accuracy_rate, 1.0);
+  c->Within("min_corner_distance_rate", o.min_corner_distance_rate, 0.0, 16.0);
+  c->Within("min_distance_to_border", o.min_distance_to_border, 0, 65536);
+  c->Within("min_marker_distance_rate", o.min_marker_distance_rate, 0.0, 16.0);
+  // cornerSubPix needs an image of at least 2 * win + 5 px a side; Detect narrows the window
+  // on a smaller image.
+  c->Within("corner_refinement_win_size", o.corner_refinement_win_size, 1, 100);
+  c->Within("corner_refinement_max_iterations", o.corner_refinement_max_iterations, 1, 10000);
+  c->Above("corner_refinement_min_accuracy", o.corner_refinement_min_accuracy, 0.0);
+  c->Below("corner_refinement_min_accuracy", o.corner_refinement_min_accuracy, HUGE_VAL);
+}
+
+void CheckBitExtraction(const ArucoDetectorOptions& o, OptionCheck* c) {
+  c->Within("marker_border_bits", o.marker_border_bits, 1, 8);
+  c->Within("perspective_remove_pixel_per_cell", o.perspective_remove_pixel_per_cell, 1, 64);
+  // OpenCV asserts [0, 1], but reads each cell inside a margin of int(rate * cell) px on
+  // both sides: from 0.5 on the cell is empty or of negative size (an OpenCV exception).
+  c->AtLeast("perspective_remove_ignored_margin_per_cell", o.perspective_remove_ignored_margin_per_cell, 0.0);
+  c->Below("perspective_remove_ignored_margin_per_cell", o.perspective_remove_ignored_margin_per_cell, 0.5);
+  c->Within("max_erroneous_bits_in_border_rate", o.max_erroneous_bits_in_border_rate, 0.0, 1.0);
+  c->Within("min_otsu_std_dev", o.min_otsu_std_dev, 0.0, 255.0);
+  c->Within("error_correction_rate", o.error_correction_rate, 0.0, 1.0);
+}
+
+// The AprilTag refinement's decimation resizes the image by 1 / decimate, its sigma sizes a
+// Gaussian kernel of 4 sigma, and its corner search loops four deep over the maxima kept.
+void CheckAprilTagRefinement(const ArucoDetectorOptions& o, OptionCheck* c) {
+  c->Within("april_tag_quad_decimate", o.april_tag_quad_decimate, 0.0, 16.0);
+  c->Within("april_tag_quad_sigma", o.april_tag_quad_sigma, -100.0, 100.0);
+  c->AtLeast("april_tag_min_cluster_pixels", o.april_tag_min_cluster_pixels, 0);
+  c->Within("april_tag_max_nmaxima", o.april_tag_max_nmaxima, 1, 32);
+  c->AtLeast("april_tag_critical_rad", o.april_tag_critical_rad, 0.0);
+  c->Below("april_tag_critical_rad", o.april_tag_critical_rad, M_PI / 2);
+  c->AtLeast("april_tag_max_line_fit_mse", o.april_tag_max_line_fit_mse, 0.0);
+  c->Below("april_tag_max_line_fit_mse", o.april_tag_max_line_fit_mse, HUGE_VAL);
+  c->Within("april_tag_min_white_black_diff", o.april_tag_min_white_black_diff, 0, 255);
+  c->Within("april_tag_deglitch", o.april_tag_deglitch, 0, 1);
+  // ArUco 3 resizes the image so that the smallest marker is this many pixels a side.
+  c->Within("min_side_length_canonical_img", o.min_side_length_canonical_img, 1, 1024);
+  c->Within("min_marker_length_ratio_original_img", o.min_marker_length_ratio_original_img, 0.0, 1.0);
+}
+
 }  // namespace
+
+void ArucoDetectorOptions::CheckInto(OptionCheck* c) const {
+  if (!FindDictionary(dictionary)) {
+    c->Fail("dictionary",
+            "unknown ArUco dictionary '" + dictionary + "' (expected one of: " + DictionaryList() + ")");
+  }
+  if (RefinementMethod(corner_refinement) < 0) {
+    c->Fail("corner_refinement",
+            "unknown method '" + corner_refinement + "' (expected NONE, SUBPIX, CONTOUR or APRILTAG)");
+  }
+  c->Above("size_m", size_m, 0.0);
+  c->Below("size_m", size_m, HUGE_VAL);
+  CheckThresholdWindows(*this, c);
+  CheckCandidateFilters(*this, c);
+  CheckBitExtraction(*this, c);
+  CheckAprilTagRefinement(*this, c);
+}
+
+ArucoDetectorOptions ParseArucoOptions(const ConfigNode& node, ArucoDetectorOptions o) {
+  const std::vector<std::pair<const char*, int*>> integers = {
+      {"adaptive_thresh_win_size_min", &o.adaptive_thresh_win_size_min},
+      {"adaptive_thresh_win_size_max", &o.adaptive_thresh_win_size_max},
+      {"adaptive_thresh_win_size_step", &o.adaptive_thresh_win_size_step},
+      {"min_distance_to_border", &o.min_distance_to_border},
+      {"corner_refinement_win_size", &o.corner_refinement_win_size},
+      {"corner_refinement_max_iterations", &o.corner_refinement_max_iterations},
+      {"marker_border_bits", &o.marker_border_bits},
+      {"perspective_remove_pixel_per_cell", &o.perspective_remove_pixel_per_cell},
+      {"april_tag_min_cluster_pixels", &o.april_tag_min_cluster_pixels},
+      {"april_tag_max_nmaxima", &o.april_tag_max_nmaxima},
+      {"april_tag_min_white_black_diff", &o.april_tag_min_white_black_diff},
+      {"april_tag_deglitch", &o.april_tag_deglitch},
+      {"min_side_length_canonical_img", &o.min_side_length_canonical_img}};
+  const std::vector<std::pair<const char*, double*>> numbers = {
+      {"adaptive_thresh_constant", &o.adaptive_thresh_constant},
+      {"min_marker_perimeter_rate", &o.min_marker_perimeter_rate},
+      {"max_marker_perimeter_rate", &o.max_marker_perimeter_rate},
+      {"polygonal_approx_accuracy_rate", &o.polygonal_approx_accuracy_rate},
+      {"min_corner_distance_rate", &o.min_corner_distance_rate},
+      {"min_marker_distance_rate", &o.min_marker_distance_rate},
+      {"corner_refinement_min_accuracy", &o.corner_refinement_min_accuracy},
+      {"perspective_remove_ignored_margin_per_cell", &o.perspective_remove_ignored_margin_per_cell},
+      {"max_erroneous_bits_in_border_rate", &o.max_erroneous_bits_in_border_rate},
+      {"min_otsu_std_dev", &o.min_otsu_std_dev},
+      {"error_correction_rate", &o.error_correction_rate},
+      {"april_tag_quad_decimate", &o.april_tag_quad_decimate},
+      {"april_tag_quad_sigma", &o.april_tag_quad_sigma},
+      {"april_tag_critical_rad", &o.april_tag_critical_rad},
+      {"april_tag_max_line_fit_mse", &o.april_tag_max_line_fit_mse},
+      {"min_marker_length_ratio_original_img", &o.min_marker_length_ratio_original_img}};
+  const std::vector<std::pair<const char*, bool*>> booleans = {
+      {"detect_inverted_marker", &o.detect_inverted_marker},
+      {"use_aruco3_detection", &o.use_aruco3_detection},
+      {"estimate_pose", &o.estimate_pose}};
+  std::vector<std::string> keys = {"dictionary", "corner_refinement", "pose_method"};
+  for (const auto& [key, value] : integers) keys.push_back(key);
+  for (const auto& [key, value] : numbers) keys.push_back(key);
+  for (const auto& [key, value] : booleans) keys.push_back(key);
+  node.CheckKeys(keys);
+  // Values are read without ranges here: CheckInto holds them, and its first violation
+  // becomes the error, with the key the user wrote.
+  o.dictionary = node.String("dictionary", o.dictionary);
+  o.corner_refinement = node.String("corner_refinement", o.corner_refinement);
+  for (const auto& [key, value] : integers) *value = node.Integer(key, *value);
+  for (const auto& [key, value] : numbers) *value = node.Number(key, *value);
+  for (const auto& [key, value] : booleans) *value = node.Boolean(key, *value);
+  if (node.Has("pose_method")) {
+    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(), node.KeyPath("pose_method"));
+  }
+  CheckInSection(node.key_path(), [&] { ThrowIfInvalid(o, node.file()); });
+  return o;
+}
+
+std::unique_ptr<Detector> MakeArucoDetector(const ArucoDetectorOptions& options) {
+  RINGSIM_CHECK_OPTIONS(options);
+  return std::make_unique<ArucoDetector>(options);
+}
+
+std::unique_ptr<Detector> CreateArucoDetector(const DetectorRequest& request) {
+  ArucoDetectorOptions options;
+  options.size_m = request.size_m;
+  if (request.options) options = ParseArucoOptions(*request.options, options);
+  ThrowIfInvalid(options);
+  return MakeArucoDetector(options);
+}
 
 const std::vector<std::string>& ArucoDictionaries() {
   static const std::vector<std::string> kNames = [] {
@@ -164,179 +319,6 @@ const std::vector<std::string>& ArucoDictionaries() {
     return names;
   }();
   return kNames;
-}
-
-void ArucoDetectorOptions::Check(const std::string& file) const {
-  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
-  if (!FindDictionary(dictionary)) {
-    fail("dictionary", "unknown ArUco dictionary '" + dictionary + "' (expected one of: " +
-                           DictionaryList() + ")");
-  }
-  if (RefinementMethod(corner_refinement) < 0) {
-    fail("corner_refinement", "unknown method '" + corner_refinement +
-                                  "' (expected NONE, SUBPIX, CONTOUR or APRILTAG)");
-  }
-  if (!(size_m > 0) || !std::isfinite(size_m)) fail("size_m", "must be > 0");
-  // Ranges from OpenCV 4.6's aruco module (modules/aruco/src/aruco.cpp and apriltag/): the
-  // lower bounds are its CV_Asserts; the upper bounds keep its integer arithmetic and its
-  // allocations finite: a marker_border_bits of 2^31-1 overflows markerSize + 2 * border
-  // (SIGSEGV), border * pixel_per_cell sizes a warpPerspective image per candidate, and the
-  // window range sets how many adaptive thresholds run (100000 px hung a 320 x 240 image).
-  const auto within = [&](const char* key, auto value, auto lo, auto hi, const char* unit) {
-    if (!(value >= lo && value <= hi)) {
-      std::ostringstream what;
-      what << "must be in [" << lo << ", " << hi << "]" << unit << ", got " << value;
-      fail(key, what.str());
-    }
-  };
-  within("adaptive_thresh_win_size_min", adaptive_thresh_win_size_min, 3, kMaxArucoWindowPx, " px");
-  within("adaptive_thresh_win_size_max", adaptive_thresh_win_size_max, 3, kMaxArucoWindowPx, " px");
-  if (adaptive_thresh_win_size_max < adaptive_thresh_win_size_min) {
-    fail("adaptive_thresh_win_size_max", "must be >= adaptive_thresh_win_size_min");
-  }
-  within("adaptive_thresh_win_size_step", adaptive_thresh_win_size_step, 1, kMaxArucoWindowPx, " px");
-  if ((adaptive_thresh_win_size_max - adaptive_thresh_win_size_min) / adaptive_thresh_win_size_step + 1 >
-      kMaxArucoThresholdScales) {
-    fail("adaptive_thresh_win_size_step",
-         "gives more than " + std::to_string(kMaxArucoThresholdScales) +
-             " threshold windows from adaptive_thresh_win_size_min to _max; use a larger step");
-  }
-  within("adaptive_thresh_constant", adaptive_thresh_constant, -255.0, 255.0, "");
-  // minPerimeterPixels = rate * max(cols, rows) is cast to an unsigned int.
-  within("min_marker_perimeter_rate", min_marker_perimeter_rate, 0.0, 16.0, "");
-  if (!(min_marker_perimeter_rate > 0)) fail("min_marker_perimeter_rate", "must be > 0");
-  within("max_marker_perimeter_rate", max_marker_perimeter_rate, 0.0, 16.0, "");
-  if (!(max_marker_perimeter_rate > min_marker_perimeter_rate)) {
-    fail("max_marker_perimeter_rate", "must be > min_marker_perimeter_rate");
-  }
-  // approxPolyDP refuses an epsilon (rate * perimeter) of 1e30 or more.
-  within("polygonal_approx_accuracy_rate", polygonal_approx_accuracy_rate, 0.0, 1.0, "");
-  if (!(polygonal_approx_accuracy_rate > 0)) fail("polygonal_approx_accuracy_rate", "must be > 0");
-  within("min_corner_distance_rate", min_corner_distance_rate, 0.0, 16.0, "");
-  within("min_distance_to_border", min_distance_to_border, 0, 65536, " px");
-  within("min_marker_distance_rate", min_marker_distance_rate, 0.0, 16.0, "");
-  // cornerSubPix needs an image of at least 2 * win + 5 px a side; Detect narrows the window
-  // on a smaller image.
-  within("corner_refinement_win_size", corner_refinement_win_size, 1, 100, " px");
-  within("corner_refinement_max_iterations", corner_refinement_max_iterations, 1, 10000, "");
-  if (!(corner_refinement_min_accuracy > 0) || !std::isfinite(corner_refinement_min_accuracy)) {
-    fail("corner_refinement_min_accuracy", "must be finite and > 0");
-  }
-  within("marker_border_bits", marker_border_bits, 1, 8, " modules");
-  within("perspective_remove_pixel_per_cell", perspective_remove_pixel_per_cell, 1, 64, " px");
-  if (!(perspective_remove_ignored_margin_per_cell >= 0 &&
-        perspective_remove_ignored_margin_per_cell < 0.5)) {
-    fail("perspective_remove_ignored_margin_per_cell", "must be in [0, 0.5)");
-  }
-  if (!(max_erroneous_bits_in_border_rate >= 0 && max_erroneous_bits_in_border_rate <= 1)) {
-    fail("max_erroneous_bits_in_border_rate", "must be in [0, 1]");
-  }
-  within("min_otsu_std_dev", min_otsu_std_dev, 0.0, 255.0, "");
-  if (!(error_correction_rate >= 0 && error_correction_rate <= 1)) {
-    fail("error_correction_rate", "must be in [0, 1]");
-  }
-  // The AprilTag refinement's decimation resizes the image by 1 / decimate, its sigma sizes a
-  // Gaussian kernel of 4 sigma, and its corner search loops four deep over the maxima kept.
-  within("april_tag_quad_decimate", april_tag_quad_decimate, 0.0, 16.0, "");
-  within("april_tag_quad_sigma", april_tag_quad_sigma, -100.0, 100.0, " px");
-  within("april_tag_min_cluster_pixels", april_tag_min_cluster_pixels, 0, std::numeric_limits<int>::max(), " px");
-  within("april_tag_max_nmaxima", april_tag_max_nmaxima, 1, 32, "");
-  if (!(april_tag_critical_rad >= 0 && april_tag_critical_rad < M_PI / 2)) {
-    fail("april_tag_critical_rad", "must be in [0, pi/2)");
-  }
-  if (!(april_tag_max_line_fit_mse >= 0) || !std::isfinite(april_tag_max_line_fit_mse)) {
-    fail("april_tag_max_line_fit_mse", "must be finite and >= 0");
-  }
-  within("april_tag_min_white_black_diff", april_tag_min_white_black_diff, 0, 255, "");
-  if (april_tag_deglitch != 0 && april_tag_deglitch != 1) fail("april_tag_deglitch", "must be 0 or 1");
-  // ArUco 3 resizes the image so that the smallest marker is this many pixels a side.
-  within("min_side_length_canonical_img", min_side_length_canonical_img, 1, 1024, " px");
-  if (!(min_marker_length_ratio_original_img >= 0 && min_marker_length_ratio_original_img <= 1)) {
-    fail("min_marker_length_ratio_original_img", "must be in [0, 1]");
-  }
-}
-
-ArucoDetectorOptions ParseArucoOptions(const ConfigNode& node, ArucoDetectorOptions o) {
-  node.CheckKeys({"dictionary", "corner_refinement", "adaptive_thresh_win_size_min",
-                  "adaptive_thresh_win_size_max", "adaptive_thresh_win_size_step",
-                  "adaptive_thresh_constant", "min_marker_perimeter_rate",
-                  "max_marker_perimeter_rate", "polygonal_approx_accuracy_rate",
-                  "min_corner_distance_rate", "min_distance_to_border",
-                  "min_marker_distance_rate", "corner_refinement_win_size",
-                  "corner_refinement_max_iterations", "corner_refinement_min_accuracy",
-                  "marker_border_bits", "perspective_remove_pixel_per_cell",
-                  "perspective_remove_ignored_margin_per_cell",
-                  "max_erroneous_bits_in_border_rate", "min_otsu_std_dev",
-                  "error_correction_rate", "april_tag_quad_decimate", "april_tag_quad_sigma",
-                  "april_tag_min_cluster_pixels", "april_tag_max_nmaxima",
-                  "april_tag_critical_rad", "april_tag_max_line_fit_mse",
-                  "april_tag_min_white_black_diff", "april_tag_deglitch",
-                  "detect_inverted_marker", "use_aruco3_detection",
-                  "min_side_length_canonical_img", "min_marker_length_ratio_original_img",
-                  "estimate_pose", "pose_method"});
-  o.dictionary = node.String("dictionary", o.dictionary);
-  if (!FindDictionary(o.dictionary)) {
-    throw node.MakeError("dictionary", "unknown ArUco dictionary '" + o.dictionary +
-                                           "' (expected one of: " + DictionaryList() + ")");
-  }
-  o.corner_refinement = node.Choice("corner_refinement", {"NONE", "SUBPIX", "CONTOUR", "APRILTAG"},
-                                    o.corner_refinement);
-  auto integer = [&](const char* key, int* v, int min) { *v = node.Integer(key, *v, min); };
-  auto number = [&](const char* key, double* v, double min, double max) {
-    *v = node.Number(key, *v, min, max);
-  };
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  integer("adaptive_thresh_win_size_min", &o.adaptive_thresh_win_size_min, 3);
-  integer("adaptive_thresh_win_size_max", &o.adaptive_thresh_win_size_max, 3);
-  integer("adaptive_thresh_win_size_step", &o.adaptive_thresh_win_size_step, 1);
-  number("adaptive_thresh_constant", &o.adaptive_thresh_constant, -255, 255);
-  number("min_marker_perimeter_rate", &o.min_marker_perimeter_rate, 0, kInf);
-  number("max_marker_perimeter_rate", &o.max_marker_perimeter_rate, 0, kInf);
-  number("polygonal_approx_accuracy_rate", &o.polygonal_approx_accuracy_rate, 0, kInf);
-  number("min_corner_distance_rate", &o.min_corner_distance_rate, 0, kInf);
-  integer("min_distance_to_border", &o.min_distance_to_border, 0);
-  number("min_marker_distance_rate", &o.min_marker_distance_rate, 0, kInf);
-  integer("corner_refinement_win_size", &o.corner_refinement_win_size, 1);
-  integer("corner_refinement_max_iterations", &o.corner_refinement_max_iterations, 1);
-  number("corner_refinement_min_accuracy", &o.corner_refinement_min_accuracy, 0, kInf);
-  integer("marker_border_bits", &o.marker_border_bits, 1);
-  integer("perspective_remove_pixel_per_cell", &o.perspective_remove_pixel_per_cell, 1);
-  number("perspective_remove_ignored_margin_per_cell",
-         &o.perspective_remove_ignored_margin_per_cell, 0, 0.5);
-  number("max_erroneous_bits_in_border_rate", &o.max_erroneous_bits_in_border_rate, 0, 1);
-  number("min_otsu_std_dev", &o.min_otsu_std_dev, 0, kInf);
-  number("error_correction_rate", &o.error_correction_rate, 0, 1);
-  number("april_tag_quad_decimate", &o.april_tag_quad_decimate, 0, kInf);
-  number("april_tag_quad_sigma", &o.april_tag_quad_sigma, -kInf, kInf);
-  integer("april_tag_min_cluster_pixels", &o.april_tag_min_cluster_pixels, 0);
-  integer("april_tag_max_nmaxima", &o.april_tag_max_nmaxima, 1);
-  number("april_tag_critical_rad", &o.april_tag_critical_rad, 0, M_PI / 2);
-  number("april_tag_max_line_fit_mse", &o.april_tag_max_line_fit_mse, 0, kInf);
-  integer("april_tag_min_white_black_diff", &o.april_tag_min_white_black_diff, 0);
-  o.april_tag_deglitch = node.Integer("april_tag_deglitch", o.april_tag_deglitch, 0, 1);
-  o.detect_inverted_marker = node.Boolean("detect_inverted_marker", o.detect_inverted_marker);
-  o.use_aruco3_detection = node.Boolean("use_aruco3_detection", o.use_aruco3_detection);
-  integer("min_side_length_canonical_img", &o.min_side_length_canonical_img, 1);
-  number("min_marker_length_ratio_original_img", &o.min_marker_length_ratio_original_img, 0, 1);
-  o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
-  if (node.Has("pose_method")) {
-    o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
-                                    node.KeyPath("pose_method"));
-  }
-  CheckInSection(node.key_path(), [&] { o.Check(node.file()); });
-  return o;
-}
-
-std::unique_ptr<Detector> MakeArucoDetector(const ArucoDetectorOptions& options) {
-  options.Check();
-  return std::make_unique<ArucoDetector>(options);
-}
-
-std::unique_ptr<Detector> CreateArucoDetector(const DetectorRequest& request) {
-  ArucoDetectorOptions options;
-  options.size_m = request.size_m;
-  if (request.options) options = ParseArucoOptions(*request.options, options);
-  return MakeArucoDetector(options);
 }
 
 }  // namespace ringsim

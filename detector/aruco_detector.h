@@ -21,6 +21,7 @@
 #include "core/config.h"
 #include "detector/detector.h"
 #include "detector/pose.h"
+#include "core/option_check.h"
 
 namespace ringsim {
 
@@ -67,10 +68,12 @@ struct ArucoDetectorOptions {
   bool estimate_pose = true;
   PoseMethod pose_method = PoseMethod::kIppeSquare;
 
-  void Check(const std::string& file = "") const;  // throws Error(file, key, ...)
+  // The first out-of-range field as (key, reason); the ranges are OpenCV 4.6's (see the .cc).
+  void CheckInto(OptionCheck* check) const;
 };
 
-// Keys are the field names above (snake_case), flat map; unknown keys throw.
+// Keys are the field names above (snake_case), flat map; an unknown key or a value out of
+// CheckInto's ranges throws Error naming the file and the key.
 ArucoDetectorOptions ParseArucoOptions(const ConfigNode& node, ArucoDetectorOptions defaults);
 const std::vector<std::string>& ArucoDictionaries();
 

@@ -69,48 +69,12 @@ class CharucoDetector : public Detector {
     cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, grey, board_, corners, ids,
                                          cv::noArray(), cv::noArray(), options_.min_markers);
     if (static_cast<int>(ids.size()) < options_.min_corners) return {};
-    // Step 3. Refine the corners to subpix_epsilon_px. The window stays inside the white margin
-    // between the corner and the markers of its two white squares ((1 - marker_ratio) / 2
-    // squares along each axis); the square's side in pixels is the distance from a corner to
-    // its neighbour on the grid (the board's smallest, so the window fits the most
-    // foreshortened square).
-    const int cols = options_.squares_x - 1;
-    std::vector<int> index_of(corners_m_.size(), -1);
-    for (size_t i = 0; i < ids.size(); ++i) index_of[static_cast<size_t>(ids[i])] = static_cast<int>(i);
-    double square_px = HUGE_VAL;
-    for (size_t i = 0; i < ids.size(); ++i) {
-      const int right = ids[i] % cols + 1 < cols ? index_of[static_cast<size_t>(ids[i] + 1)] : -1;
-      const int below = ids[i] + cols < static_cast<int>(index_of.size())
-                            ? index_of[static_cast<size_t>(ids[i] + cols)] : -1;
-      for (const int j : {right, below}) {
-        if (j >= 0) square_px = std::min(square_px, static_cast<double>(cv::norm(corners[i] - corners[j])));
-      }
-    }
-    const int half = std::isfinite(square_px)
-                         ? static_cast<int>(std::floor(0.9 * 0.5 * (1.0 - options_.marker_ratio) * square_px))
-                         : 0;
-    if (std::isfinite(square_px) && half >= 2) {
-      cv::cornerSubPix(grey, corners, cv::Size(half, half), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
-                                        options_.subpix_max_iterations, options_.subpix_epsilon_px));
-    }
-    // Step 4. OpenCV's corner ids are corner_<row>_<col>, row-major (scene/marker_model.h).
-    MarkerDetection det;
-    det.family = "charuco";
-    det.id = 0;
+    // Step 3. Refine the corners to subpix_epsilon_px.
+    RefineCorners(grey, ids, &corners);
+    // Step 4. The detection: every corner a keypoint.
     std::vector<Eigen::Vector2d> image_px;
     std::vector<Eigen::Vector3d> marker_m;
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    for (size_t i = 0; i < ids.size(); ++i) {
-      RINGSIM_CHECK(ids[i] >= 0 && ids[i] < static_cast<int>(corners_m_.size()));
-      const NamedPoint3d& corner = corners_m_[static_cast<size_t>(ids[i])];
-      const Eigen::Vector2d p(corners[i].x, corners[i].y);
-      det.keypoints.push_back({corner.name, p});
-      image_px.push_back(p);
-      marker_m.push_back(corner.marker_m);
-      sum += p;
-    }
-    det.center_px = sum / static_cast<double>(image_px.size());
+    MarkerDetection det = DetectionOfCorners(corners, ids, &image_px, &marker_m);
     // Step 5. Pose from the corners (the board centre is the marker origin).
     if (options_.estimate_pose && camera.fx > 0) {
       PoseOptions pose_options;
@@ -127,6 +91,61 @@ class CharucoDetector : public Detector {
   }
 
  private:
+  // The square's side in pixels: the shortest distance from a corner to its neighbour on the
+  // grid (the board's most foreshortened square); infinity without two neighbours.
+  double SmallestSquarePx(const std::vector<cv::Point2f>& corners, const std::vector<int>& ids) const {
+    const int cols = options_.squares_x - 1;
+    std::vector<int> index_of(corners_m_.size(), -1);
+    for (size_t i = 0; i < ids.size(); ++i) index_of[static_cast<size_t>(ids[i])] = static_cast<int>(i);
+    double square_px = HUGE_VAL;
+    for (size_t i = 0; i < ids.size(); ++i) {
+      const int right = ids[i] % cols + 1 < cols ? index_of[static_cast<size_t>(ids[i] + 1)] : -1;
+      const int below = ids[i] + cols < static_cast<int>(index_of.size())
+                            ? index_of[static_cast<size_t>(ids[i] + cols)] : -1;
+      for (const int j : {right, below}) {
+        if (j >= 0) square_px = std::min(square_px, static_cast<double>(cv::norm(corners[i] - corners[j])));
+      }
+    }
+    return square_px;
+  }
+
+  // cornerSubPix to subpix_epsilon_px. The window stays inside the white margin between the
+  // corner and the markers of its two white squares ((1 - marker_ratio) / 2 squares along each
+  // axis) of the smallest square.
+  void RefineCorners(const cv::Mat& grey, const std::vector<int>& ids, std::vector<cv::Point2f>* corners) const {
+    const double square_px = SmallestSquarePx(*corners, ids);
+    const int half = std::isfinite(square_px)
+                         ? static_cast<int>(std::floor(0.9 * 0.5 * (1.0 - options_.marker_ratio) * square_px))
+                         : 0;
+    if (std::isfinite(square_px) && half >= 2) {
+      cv::cornerSubPix(grey, *corners, cv::Size(half, half), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
+                                        options_.subpix_max_iterations, options_.subpix_epsilon_px));
+    }
+  }
+
+  // OpenCV's corner ids are corner_<row>_<col>, row-major (scene/marker_model.h); the centre
+  // is the corners' mean until a pose gives the board's.
+  MarkerDetection DetectionOfCorners(const std::vector<cv::Point2f>& corners, const std::vector<int>& ids,
+                                     std::vector<Eigen::Vector2d>* image_px,
+                                     std::vector<Eigen::Vector3d>* marker_m) const {
+    MarkerDetection det;
+    det.family = "charuco";
+    det.id = 0;
+    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+    for (size_t i = 0; i < ids.size(); ++i) {
+      RINGSIM_CHECK(ids[i] >= 0 && ids[i] < static_cast<int>(corners_m_.size()));
+      const NamedPoint3d& corner = corners_m_[static_cast<size_t>(ids[i])];
+      const Eigen::Vector2d p(corners[i].x, corners[i].y);
+      det.keypoints.push_back({corner.name, p});
+      image_px->push_back(p);
+      marker_m->push_back(corner.marker_m);
+      sum += p;
+    }
+    det.center_px = sum / static_cast<double>(image_px->size());
+    return det;
+  }
+
   CharucoDetectorOptions options_;
   std::vector<NamedPoint3d> corners_m_;  // indexed by OpenCV's charuco corner id
   cv::Ptr<cv::aruco::Dictionary> dictionary_;
@@ -142,38 +161,34 @@ std::string DictionaryList() {
 
 }  // namespace
 
-void CharucoDetectorOptions::Check(const std::string& file) const {
-  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
+void CharucoDetectorOptions::CheckInto(OptionCheck* c) const {
   if (squares_x < 2 || squares_y < 2 || squares_x > 1000 || squares_y > 1000) {
-    fail("squares", "expected [squares_x, squares_y], each in [2, 1000], got [" +
-                        std::to_string(squares_x) + ", " + std::to_string(squares_y) + "]");
+    c->Fail("squares", "expected [squares_x, squares_y], each in [2, 1000], got [" + std::to_string(squares_x) +
+                           ", " + std::to_string(squares_y) + "]");
   }
-  if (!(size_m > 0) || !std::isfinite(size_m)) fail("size_m", "must be > 0");
-  if (!(marker_ratio > 0 && marker_ratio < 1)) fail("marker_ratio", "must be in (0, 1)");
+  c->Above("size_m", size_m, 0.0);
+  c->Below("size_m", size_m, HUGE_VAL);
+  c->Above("marker_ratio", marker_ratio, 0.0);
+  c->Below("marker_ratio", marker_ratio, 1.0);
   const DictionaryEntry* entry = FindDictionary(dictionary);
   if (!entry) {
-    fail("dictionary", "unknown ArUco dictionary '" + dictionary + "' (expected one of: " +
-                           DictionaryList() + ")");
+    c->Fail("dictionary",
+            "unknown ArUco dictionary '" + dictionary + "' (expected one of: " + DictionaryList() + ")");
+  } else if (c->ok()) {
+    const int markers = squares_x * squares_y / 2;
+    const int codes = cv::aruco::getPredefinedDictionary(entry->id)->bytesList.rows;
+    if (markers > codes) {
+      c->Fail("squares", std::to_string(squares_x) + " x " + std::to_string(squares_y) + " squares need " +
+                             std::to_string(markers) + " markers; " + dictionary + " has " + std::to_string(codes));
+    }
   }
-  const int markers = squares_x * squares_y / 2;
-  const int codes = cv::aruco::getPredefinedDictionary(entry->id)->bytesList.rows;
-  if (markers > codes) {
-    fail("squares", std::to_string(squares_x) + " x " + std::to_string(squares_y) + " squares need " +
-                        std::to_string(markers) + " markers; " + dictionary + " has " +
-                        std::to_string(codes));
-  }
-  if (min_markers < 1 || min_markers > 2) fail("min_markers", "must be 1 or 2");
-  if (min_corners < 4 || min_corners > 1000000) fail("min_corners", "must be in [4, 1000000]");
-  if (!(subpix_epsilon_px > 0 && subpix_epsilon_px <= 1)) fail("subpix_epsilon_px", "must be in (0, 1] px");
-  if (subpix_max_iterations < 1 || subpix_max_iterations > 10000) {
-    fail("subpix_max_iterations", "must be in [1, 10000]");
-  }
-  if (pose_method != PoseMethod::kIppeSquare && pose_method != PoseMethod::kIppeLm &&
-      pose_method != PoseMethod::kEpnpLm) {
-    fail("pose_method", "unknown");
-  }
+  c->Within("min_markers", min_markers, 1, 2);
+  c->Within("min_corners", min_corners, 4, 1000000);
+  c->Above("subpix_epsilon_px", subpix_epsilon_px, 0.0);
+  c->AtMost("subpix_epsilon_px", subpix_epsilon_px, 1.0);
+  c->Within("subpix_max_iterations", subpix_max_iterations, 1, 10000);
   if (pose_method == PoseMethod::kIppeSquare) {
-    fail("pose_method", "ippe_square needs a marker's four corners; use ippe_lm or epnp_lm");
+    c->Fail("pose_method", "ippe_square needs a marker's four corners; use ippe_lm or epnp_lm");
   }
 }
 
@@ -183,35 +198,31 @@ CharucoDetectorOptions ParseCharucoOptions(const ConfigNode& node, CharucoDetect
   if (node.Has("squares")) {
     const std::vector<double> squares = node.Numbers("squares", 2);
     for (double v : squares) {
-      if (v != std::floor(v) || v < 2 || v > 1000) {
-        throw node.MakeError("squares", "expected two integers in [2, 1000]");
-      }
+      // Integers only; the range is CheckInto's (the bound here keeps the cast defined).
+      if (v != std::floor(v) || !(std::abs(v) <= 1e9)) throw node.MakeError("squares", "expected two integers");
     }
     // size_m stays the request's: the board's width, whatever its squares.
     o.squares_x = static_cast<int>(squares[0]);
     o.squares_y = static_cast<int>(squares[1]);
   }
-  o.marker_ratio = node.Number("marker_ratio", o.marker_ratio, 0, 1);
-  if (!(o.marker_ratio > 0 && o.marker_ratio < 1)) throw node.MakeError("marker_ratio", "must be in (0, 1)");
+  // Values are read without ranges here: CheckInto holds them, and its first violation
+  // becomes the error, with the key the user wrote.
+  o.marker_ratio = node.Number("marker_ratio", o.marker_ratio);
   o.dictionary = node.String("dictionary", o.dictionary);
-  if (!FindDictionary(o.dictionary)) {
-    throw node.MakeError("dictionary", "unknown ArUco dictionary '" + o.dictionary +
-                                           "' (expected one of: " + DictionaryList() + ")");
-  }
-  o.min_markers = node.Integer("min_markers", o.min_markers, 1, 2);
-  o.min_corners = node.Integer("min_corners", o.min_corners, 4, 1000000);
-  o.subpix_epsilon_px = node.Number("subpix_epsilon_px", o.subpix_epsilon_px, 0, 1, /*min_exclusive=*/true);
-  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations, 1, 10000);
+  o.min_markers = node.Integer("min_markers", o.min_markers);
+  o.min_corners = node.Integer("min_corners", o.min_corners);
+  o.subpix_epsilon_px = node.Number("subpix_epsilon_px", o.subpix_epsilon_px);
+  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations);
   o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
   if (node.Has("pose_method")) {
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(), node.KeyPath("pose_method"));
   }
-  CheckInSection(node.key_path(), [&] { o.Check(node.file()); });
+  CheckInSection(node.key_path(), [&] { ThrowIfInvalid(o, node.file()); });
   return o;
 }
 
 std::unique_ptr<Detector> MakeCharucoDetector(const CharucoDetectorOptions& options) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   return std::make_unique<CharucoDetector>(options);
 }
 
@@ -219,6 +230,7 @@ std::unique_ptr<Detector> CreateCharucoDetector(const DetectorRequest& request) 
   CharucoDetectorOptions options;
   options.size_m = request.size_m;
   if (request.options) options = ParseCharucoOptions(*request.options, options);
+  ThrowIfInvalid(options);
   return MakeCharucoDetector(options);
 }
 

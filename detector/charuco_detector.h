@@ -14,6 +14,7 @@
 #include <string>
 
 #include "core/config.h"
+#include "core/option_check.h"
 #include "detector/detector.h"
 #include "detector/pose.h"
 
@@ -37,8 +38,8 @@ struct CharucoDetectorOptions {
   bool estimate_pose = true;
   PoseMethod pose_method = PoseMethod::kIppeLm;
 
-  // Throws Error(file, key, ...) naming the offending option.
-  void Check(const std::string& file = "") const;
+  // The first out-of-range field as (key, reason).
+  void CheckInto(OptionCheck* check) const;
 };
 
 // Reads squares, marker_ratio, dictionary, min_markers, min_corners, subpix_epsilon_px,

@@ -1,4 +1,5 @@
 #include "detector/checkerboard_detector.h"
+#include "core/option_check.h"
 
 #include <algorithm>
 #include <array>
@@ -290,32 +291,29 @@ class CheckerboardDetector : public Detector {
 
 }  // namespace
 
-void CheckerboardDetectorOptions::Check(const std::string& file) const {
-  auto fail = [&](const char* key, const std::string& what) { throw Error(file, key, what); };
+void CheckerboardDetectorOptions::CheckInto(OptionCheck* c) const {
   // OpenCV 4.6's findChessboardCorners and findChessboardCornersSB both need more than 2 inner
   // corners in each direction (calibinit.cpp, chessboard.cpp: "Both width and height of the
   // pattern should have bigger than 2").
-  if (layout.squares_x < 4 || layout.squares_y < 4 || layout.squares_x > 1000 ||
-      layout.squares_y > 1000) {
-    fail("squares", "need at least 4 x 4 squares (3 x 3 inner corners, OpenCV's minimum) and at "
-                    "most 1000, got " +
-                        std::to_string(layout.squares_x) + " x " + std::to_string(layout.squares_y));
+  if (layout.squares_x < 4 || layout.squares_y < 4 || layout.squares_x > 1000 || layout.squares_y > 1000) {
+    c->Fail("squares", "need at least 4 x 4 squares (3 x 3 inner corners, OpenCV's minimum) and at most 1000, got " +
+                           std::to_string(layout.squares_x) + " x " + std::to_string(layout.squares_y));
   }
-  if (!(layout.square_m > 0) || !std::isfinite(layout.square_m)) fail("square_mm", "must be > 0");
+  if (!(layout.square_m > 0) || !(layout.square_m <= 1e3)) {
+    c->Fail("square_mm", "must be in (0, 10^6] mm, got " + std::to_string(layout.square_m * 1e3));
+  }
   if (method != "classic" && method != "sb") {
-    fail("method", "unknown method '" + method + "' (expected classic or sb)");
+    c->Fail("method", "unknown method '" + method + "' (expected classic or sb)");
   }
-  if (subpix_half_window_px < 0 || subpix_half_window_px > 100) {
-    fail("subpix_half_window_px", "must be in [0, 100] (0: automatic)");
-  }
-  if (subpix_max_iterations < 1 || subpix_max_iterations > 10000) fail("subpix_max_iterations", "must be in [1, 10000]");
-  if (max_image_pixels < 1) fail("max_image_pixels", "must be >= 1");
-  if (!(layout.square_m > 0) || !(layout.square_m <= 1e3)) fail("square_mm", "must be in (0, 10^6] mm");
-  if (!(subpix_epsilon_px > 0)) fail("subpix_epsilon_px", "must be > 0");
-  if (max_boards < 1 || max_boards > 64) fail("max_boards", "must be in [1, 64]");
-  if (!(time_budget_ms >= 0) || !std::isfinite(time_budget_ms)) fail("time_budget_ms", "must be finite and >= 0 (0: none)");
+  c->Within("subpix_half_window_px", subpix_half_window_px, 0, 100);  // 0: automatic
+  c->Within("subpix_max_iterations", subpix_max_iterations, 1, 10000);
+  c->AtLeast("max_image_pixels", max_image_pixels, int64_t{1});
+  c->Above("subpix_epsilon_px", subpix_epsilon_px, 0.0);
+  c->AtMost("subpix_epsilon_px", subpix_epsilon_px, 10.0);
+  c->Within("max_boards", max_boards, 1, 64);
+  c->Within("time_budget_ms", time_budget_ms, 0.0, 1e9);  // 0: none
   if (search_max_side_px != 0 && (search_max_side_px < 64 || search_max_side_px > 65536)) {
-    fail("search_max_side_px", "must be 0 (off) or in [64, 65536]");
+    c->Fail("search_max_side_px", "must be 0 (off) or in [64, 65536], got " + std::to_string(search_max_side_px));
   }
 }
 
@@ -352,35 +350,35 @@ CheckerboardDetectorOptions ParseCheckerboardOptions(const ConfigNode& node,
   if (node.Has("inner_corners")) read_pair("inner_corners", 1);
   o.layout.square_m = size_m / o.layout.squares_x;
   if (node.Has("square_mm")) {
-    o.layout.square_m = node.Number("square_mm", std::nullopt, 0, 1e6, true) * 1e-3;
+    o.layout.square_m = node.Number("square_mm") * 1e-3;
   }
   o.method = node.Choice("method", {"classic", "sb"}, o.method);
   o.adaptive_thresh = node.Boolean("adaptive_thresh", o.adaptive_thresh);
   o.normalize_image = node.Boolean("normalize_image", o.normalize_image);
   o.filter_quads = node.Boolean("filter_quads", o.filter_quads);
   o.fast_check = node.Boolean("fast_check", o.fast_check);
-  o.subpix_half_window_px = node.Integer("subpix_half_window_px", o.subpix_half_window_px, 0, 100);
-  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations, 1, 10000);
-  o.max_image_pixels = node.Integer64("max_image_pixels", o.max_image_pixels, 1);
-  o.subpix_epsilon_px = node.Number("subpix_epsilon_px", o.subpix_epsilon_px, 0, 10, true);
+  // Values are read without ranges here: CheckInto holds them, and its first violation
+  // becomes the error, with the key the user wrote.
+  o.subpix_half_window_px = node.Integer("subpix_half_window_px", o.subpix_half_window_px);
+  o.subpix_max_iterations = node.Integer("subpix_max_iterations", o.subpix_max_iterations);
+  o.max_image_pixels = node.Integer64("max_image_pixels", o.max_image_pixels);
+  o.subpix_epsilon_px = node.Number("subpix_epsilon_px", o.subpix_epsilon_px);
   o.sb_exhaustive = node.Boolean("sb_exhaustive", o.sb_exhaustive);
   o.sb_accuracy = node.Boolean("sb_accuracy", o.sb_accuracy);
   o.estimate_pose = node.Boolean("estimate_pose", o.estimate_pose);
-  o.max_boards = node.Integer("max_boards", o.max_boards, 1, 64);
-  o.time_budget_ms = node.Number("time_budget_ms", o.time_budget_ms, 0, 1e9, false);
-  if (node.Has("search_max_side_px")) {
-    o.search_max_side_px = node.Integer("search_max_side_px", o.search_max_side_px, 0, 65536);
-  }
+  o.max_boards = node.Integer("max_boards", o.max_boards);
+  o.time_budget_ms = node.Number("time_budget_ms", o.time_budget_ms);
+  o.search_max_side_px = node.Integer("search_max_side_px", o.search_max_side_px);
   if (node.Has("pose_method")) {
     o.pose_method = ParsePoseMethod(node.String("pose_method"), node.file(),
                                     node.KeyPath("pose_method"));
   }
-  o.Check(node.file());
+  CheckInSection(node.key_path(), [&] { ThrowIfInvalid(o, node.file()); });
   return o;
 }
 
 std::unique_ptr<Detector> MakeCheckerboardDetector(const CheckerboardDetectorOptions& options) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   return std::make_unique<CheckerboardDetector>(options);
 }
 
@@ -389,6 +387,7 @@ std::unique_ptr<Detector> CreateCheckerboardDetector(const DetectorRequest& requ
   if (!(request.size_m > 0) || !std::isfinite(request.size_m)) throw Error("", "size_m", "must be finite and > 0");
   options.layout.square_m = request.size_m / options.layout.squares_x;
   if (request.options) options = ParseCheckerboardOptions(*request.options, options);
+  ThrowIfInvalid(options);
   return MakeCheckerboardDetector(options);
 }
 

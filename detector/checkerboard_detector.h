@@ -27,6 +27,7 @@
 
 #include "core/config.h"
 #include "core/marker_geometry.h"
+#include "core/option_check.h"
 #include "detector/detector.h"
 #include "detector/pose.h"
 
@@ -55,7 +56,7 @@ struct CheckerboardDetectorOptions {
   int max_boards = 1;
   PoseMethod pose_method = PoseMethod::kIppeLm;
   // Largest image searched, width * height px, >= 1. 2^24 (4096^2): OpenCV's classic search
-  // took over 300 s on 20000^2 (issue 16); a larger image is refused with an Error naming
+  // took over 300 s on 20000^2; a larger image is refused with an Error naming
   // this key, not searched for minutes.
   int64_t max_image_pixels = int64_t{1} << 24;
   // Time budget of one Detect call, ms of wall time, >= 0 (0: none). Default 10000. OpenCV's
@@ -75,7 +76,7 @@ struct CheckerboardDetectorOptions {
   // same time on every frame.
   int search_max_side_px = 0;
 
-  void Check(const std::string& file = "") const;  // throws Error(file, key, ...)
+  void CheckInto(OptionCheck* check) const;  // the first out-of-range field as (key, reason)
 };
 
 // Keys: squares [x, y] | inner_corners [cols, rows] (one of them), square_mm, method, and the

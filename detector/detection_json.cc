@@ -51,7 +51,10 @@ nlohmann::json DetectionToJson(const MarkerDetection& d) {
   return j;
 }
 
-MarkerDetection DetectionFromJson(const JsonNode& node) {
+namespace {
+
+// Throws naming the first key of `node` that is not in `allowed`.
+void CheckDetectionKeys(const JsonNode& node) {
   static const std::set<std::string> kKeys = {
       "family", "id", "center_px", "keypoints", "cam_from_marker", "reprojection_error_px",
       "alternative_cam_from_marker", "alternative_reprojection_error_px", "time_ms", "score",
@@ -65,64 +68,78 @@ MarkerDetection DetectionFromJson(const JsonNode& node) {
                   "unknown key (allowed: " + allowed + ")");
     }
   }
+}
+
+// The keypoints list: {name, image_px} each, names unique.
+std::vector<DetectedKeypoint> KeypointsFromJson(const JsonNode& list) {
+  std::vector<DetectedKeypoint> out;
+  std::set<std::string> names;
+  for (size_t i = 0; i < list.ArraySize(); ++i) {
+    const JsonNode k = list[i];
+    if (!k.json().is_object()) k.Fail("expected {name, image_px}");
+    for (const std::string& key : k.Keys()) {
+      if (key != "name" && key != "image_px") {
+        throw Error(k.file(), k.path() + "." + key, "unknown key (allowed: name, image_px)");
+      }
+    }
+    DetectedKeypoint kp;
+    kp.name = k["name"].String();
+    if (!names.insert(kp.name).second) k["name"].Fail("keypoint '" + kp.name + "' given twice");
+    kp.image_px = FiniteVector2(k["image_px"]);
+    out.push_back(kp);
+  }
+  return out;
+}
+
+// center_px as given, else the keypoints' mean; a detection without either is refused.
+Eigen::Vector2d CentreFromJson(const JsonNode& node, const std::vector<DetectedKeypoint>& keypoints) {
+  if (node.Has("center_px")) return FiniteVector2(node["center_px"]);
+  if (keypoints.empty()) {
+    node.Fail("a detection without keypoints needs center_px (the marker centre in the image)");
+  }
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (const auto& k : keypoints) sum += k.image_px;
+  return sum / static_cast<double>(keypoints.size());
+}
+
+// The optional figures: errors, time, score in [0, 1], the named checks.
+void FiguresFromJson(const JsonNode& node, MarkerDetection* d) {
+  if (node.Has("reprojection_error_px")) d->reprojection_error_px = FiniteNumber(node["reprojection_error_px"]);
+  if (node.Has("alternative_cam_from_marker") && !node["alternative_cam_from_marker"].IsNull()) {
+    d->alternative_cam_from_marker = PoseFromJson(node["alternative_cam_from_marker"]);
+    if (node.Has("alternative_reprojection_error_px")) {
+      d->alternative_reprojection_error_px = FiniteNumber(node["alternative_reprojection_error_px"]);
+    }
+  }
+  if (node.Has("time_ms")) d->time_ms = FiniteNumber(node["time_ms"]);
+  if (node.Has("score")) {
+    d->score = FiniteNumber(node["score"]);
+    if (d->score < 0 || d->score > 1) node["score"].Fail("must be in [0, 1]");
+  }
+  if (node.Has("checks")) {
+    const JsonNode checks = node["checks"];
+    for (const std::string& name : checks.Keys()) d->checks.emplace_back(name, FiniteNumber(checks[name]));
+  }
+}
+
+}  // namespace
+
+MarkerDetection DetectionFromJson(const JsonNode& node) {
+  CheckDetectionKeys(node);
   MarkerDetection d;
   d.family = node["family"].String();
   if (d.family.empty()) node["family"].Fail("empty");
   d.id = node["id"].Int();
   if (d.id < 0) node["id"].Fail("must be >= 0, got " + std::to_string(d.id));
-  if (node.Has("keypoints")) {
-    const JsonNode list = node["keypoints"];
-    std::set<std::string> names;
-    for (size_t i = 0; i < list.ArraySize(); ++i) {
-      const JsonNode k = list[i];
-      if (!k.json().is_object()) k.Fail("expected {name, image_px}");
-      for (const std::string& key : k.Keys()) {
-        if (key != "name" && key != "image_px") {
-          throw Error(k.file(), k.path() + "." + key, "unknown key (allowed: name, image_px)");
-        }
-      }
-      DetectedKeypoint kp;
-      kp.name = k["name"].String();
-      if (!names.insert(kp.name).second) k["name"].Fail("keypoint '" + kp.name + "' given twice");
-      kp.image_px = FiniteVector2(k["image_px"]);
-      d.keypoints.push_back(kp);
-    }
-  }
+  if (node.Has("keypoints")) d.keypoints = KeypointsFromJson(node["keypoints"]);
   if (node.Has("cam_from_marker") && !node["cam_from_marker"].IsNull()) {
     d.cam_from_marker = PoseFromJson(node["cam_from_marker"]);
   }
   if (d.keypoints.empty() && !d.cam_from_marker) {
     node.Fail("a detection needs keypoints or a cam_from_marker pose");
   }
-  if (node.Has("center_px")) {
-    d.center_px = FiniteVector2(node["center_px"]);
-  } else if (!d.keypoints.empty()) {
-    Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-    for (const auto& k : d.keypoints) sum += k.image_px;
-    d.center_px = sum / static_cast<double>(d.keypoints.size());
-  } else {
-    node.Fail("a detection without keypoints needs center_px (the marker centre in the image)");
-  }
-  if (node.Has("reprojection_error_px")) {
-    d.reprojection_error_px = FiniteNumber(node["reprojection_error_px"]);
-  }
-  if (node.Has("alternative_cam_from_marker") && !node["alternative_cam_from_marker"].IsNull()) {
-    d.alternative_cam_from_marker = PoseFromJson(node["alternative_cam_from_marker"]);
-    if (node.Has("alternative_reprojection_error_px")) {
-      d.alternative_reprojection_error_px = FiniteNumber(node["alternative_reprojection_error_px"]);
-    }
-  }
-  if (node.Has("time_ms")) d.time_ms = FiniteNumber(node["time_ms"]);
-  if (node.Has("score")) {
-    d.score = FiniteNumber(node["score"]);
-    if (d.score < 0 || d.score > 1) node["score"].Fail("must be in [0, 1]");
-  }
-  if (node.Has("checks")) {
-    const JsonNode checks = node["checks"];
-    for (const std::string& name : checks.Keys()) {
-      d.checks.emplace_back(name, FiniteNumber(checks[name]));
-    }
-  }
+  d.center_px = CentreFromJson(node, d.keypoints);
+  FiguresFromJson(node, &d);
   return d;
 }
 

@@ -47,7 +47,7 @@ std::vector<std::string> DetectorNames();
 // the name and a non-default ring preset joined by `_`:
 //   ring, ring_paper, apriltag, aruco, checkerboard, charuco
 // Older spellings are still read, each adding one line to `warnings` that names the new one:
-// `ring-paper` (ringsim bench before issue 15) and `NAME:PRESET` (ringsim validate).
+// `ring-paper` (ringsim bench's older name) and `NAME:PRESET` (ringsim validate).
 struct DetectorSpec {
   std::string label;             // the entry's one spelling, e.g. "ring_paper"
   std::string name;              // registry name, e.g. "ring"

@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 
 #include "core/error.h"
+#include "core/option_check.h"
 
 namespace ringsim {
 
@@ -198,66 +199,84 @@ std::optional<CeresResult> RefineCeres(const std::vector<Eigen::Vector2d>& image
 
 }  // namespace
 
-std::optional<PoseEstimate> EstimatePlanarPose(const std::vector<Eigen::Vector2d>& image_px,
-                                               const std::vector<Eigen::Vector3d>& marker_m,
-                                               const CameraIntrinsics& camera,
-                                               const PoseOptions& options) {
-  RINGSIM_CHECK(options.Check());
-  RINGSIM_CHECK_EQ(image_px.size(), marker_m.size());
-  if (image_px.size() < 4) return std::nullopt;
-  if (options.method == PoseMethod::kIppeSquare) RINGSIM_CHECK_EQ(image_px.size(), 4u);
-  if (!IsNonDegenerate(marker_m)) return std::nullopt;
+void PoseOptions::CheckInto(OptionCheck* c) const {
+  c->Within("lm_max_iterations", lm_max_iterations, 1, 10000);
+  c->AtLeast("image_noise_sigma_px", image_noise_sigma_px, 0.0);
+}
 
-  // Step 1. Undistort exactly to normalised coordinates for the closed-form solvers.
-  const double valid_radius = camera.ValidRadius();
+namespace {
+
+// Step 1's correspondences in OpenCV's types: the marker points, the exactly undistorted image
+// points with K applied again (OpenCV's EPnP on planar points is badly conditioned with K = I
+// and returns wrong poses) and the observed, distorted ones.
+struct PnpPoints {
   std::vector<cv::Point3d> object;
-  // Undistorted pixels (K applied again) rather than normalised coordinates: OpenCV's EPnP
-  // on planar points is badly conditioned with K = I and returns wrong poses.
   std::vector<cv::Point2d> undistorted, observed;
+};
+
+// Step 1. nullopt when a point cannot be undistorted.
+std::optional<PnpPoints> UndistortedPoints(const std::vector<Eigen::Vector2d>& image_px,
+                                           const std::vector<Eigen::Vector3d>& marker_m,
+                                           const CameraIntrinsics& camera) {
+  const double valid_radius = camera.ValidRadius();
+  PnpPoints points;
   for (size_t i = 0; i < image_px.size(); ++i) {
     const auto n = camera.Unproject(image_px[i], valid_radius);
     if (!n) return std::nullopt;
-    undistorted.emplace_back(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy);
-    observed.emplace_back(image_px[i].x(), image_px[i].y());
-    object.emplace_back(marker_m[i].x(), marker_m[i].y(), marker_m[i].z());
+    points.undistorted.emplace_back(camera.fx * n->x() + camera.cx, camera.fy * n->y() + camera.cy);
+    points.observed.emplace_back(image_px[i].x(), image_px[i].y());
+    points.object.emplace_back(marker_m[i].x(), marker_m[i].y(), marker_m[i].z());
   }
+  return points;
+}
 
-  // Step 2. Closed form: one solution (EPnP) or the two planar ones (IPPE, IPPE_SQUARE).
-  const cv::Mat k = CameraMatrix(camera), dist = DistortionVector(camera);
-  auto closed_form = [&](int flag, std::vector<Rigid3d>* poses) {
+// Step 2. Closed form: one solution (EPnP) or the two planar ones (IPPE, IPPE_SQUARE); with
+// the planar guard, EPnP's start and IPPE's.
+std::vector<Rigid3d> ClosedFormStarts(const PnpPoints& points, const cv::Mat& k, const PoseOptions& options) {
+  std::vector<Rigid3d> starts;
+  auto closed_form = [&](int flag) {
     std::vector<cv::Mat> rvecs, tvecs;
     try {
-      cv::solvePnPGeneric(object, undistorted, k, cv::noArray(), rvecs, tvecs, false,
+      cv::solvePnPGeneric(points.object, points.undistorted, k, cv::noArray(), rvecs, tvecs, false,
                           static_cast<cv::SolvePnPMethod>(flag));
     } catch (const cv::Exception&) {
       return;  // OpenCV rejects some degenerate inputs by throwing
     }
-    for (size_t s = 0; s < rvecs.size(); ++s) poses->push_back(FromCv(rvecs[s], tvecs[s]));
+    for (size_t s = 0; s < rvecs.size(); ++s) starts.push_back(FromCv(rvecs[s], tvecs[s]));
   };
-  std::vector<Rigid3d> starts;
   if (options.method == PoseMethod::kEpnpLm) {
-    closed_form(cv::SOLVEPNP_EPNP, &starts);
-    if (options.epnp_planar_guard) closed_form(cv::SOLVEPNP_IPPE, &starts);
+    closed_form(cv::SOLVEPNP_EPNP);
+    if (options.epnp_planar_guard) closed_form(cv::SOLVEPNP_IPPE);
   } else {
-    closed_form(options.method == PoseMethod::kIppeSquare ? cv::SOLVEPNP_IPPE_SQUARE
-                                                          : cv::SOLVEPNP_IPPE,
-                &starts);
+    closed_form(options.method == PoseMethod::kIppeSquare ? cv::SOLVEPNP_IPPE_SQUARE : cv::SOLVEPNP_IPPE);
   }
+  return starts;
+}
 
-  // Step 3. LM refinement of each start in distorted pixels.
-  struct Candidate {
-    PoseSolution closed, refined;
-  };
-  std::vector<Candidate> candidates;
+// One start of step 3: the closed-form solution and its LM refinement.
+struct PoseCandidate {
+  PoseSolution closed, refined;
+};
+
+// Step 3. LM refinement of each start in distorted pixels, sorted by the refined error;
+// starts with a non-finite error (NaN rotation of fronto-parallel IPPE, or behind) are left
+// out.
+std::vector<PoseCandidate> RefinedCandidates(const std::vector<Rigid3d>& starts, const PnpPoints& points,
+                                             const std::vector<Eigen::Vector2d>& image_px,
+                                             const std::vector<Eigen::Vector3d>& marker_m,
+                                             const CameraIntrinsics& camera, const cv::Mat& k,
+                                             const PoseOptions& options) {
+  const cv::Mat dist = DistortionVector(camera);
+  std::vector<PoseCandidate> candidates;
   for (const Rigid3d& start : starts) {
     const double start_rms = RmsReprojectionPx(image_px, marker_m, camera, start);
-    if (!std::isfinite(start_rms)) continue;  // NaN rotation (fronto-parallel IPPE) or behind
-    Candidate c{{start, start_rms}, {start, start_rms}};
+    if (!std::isfinite(start_rms)) continue;
+    PoseCandidate c{{start, start_rms}, {start, start_rms}};
     if (options.refine_lm) {
       cv::Mat rvec, tvec;
       ToCv(start, &rvec, &tvec);
       try {
-        cv::solvePnPRefineLM(object, observed, k, dist, rvec, tvec,
+        cv::solvePnPRefineLM(points.object, points.observed, k, dist, rvec, tvec,
                              cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT,
                                               options.lm_max_iterations, 1e-12));
         const Rigid3d refined = FromCv(rvec, tvec);
@@ -269,15 +288,17 @@ std::optional<PoseEstimate> EstimatePlanarPose(const std::vector<Eigen::Vector2d
     }
     candidates.push_back(c);
   }
-  if (candidates.empty()) return std::nullopt;
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
+  std::sort(candidates.begin(), candidates.end(), [](const PoseCandidate& a, const PoseCandidate& b) {
     return a.refined.rms_reprojection_px < b.refined.rms_reprojection_px;
   });
+  return candidates;
+}
 
+// The best candidate and the alternative: the first other candidate in a different minimum,
+// else the unrefined second closed-form solution (see pose.h).
+PoseEstimate BestAndAlternative(const std::vector<PoseCandidate>& candidates) {
   PoseEstimate estimate;
   estimate.best = candidates[0].refined;
-  // The alternative: the first other candidate in a different minimum, else the unrefined
-  // second closed-form solution (see pose.h).
   constexpr double kSameMinimumRad = 1e-6;
   for (size_t i = 1; i < candidates.size() && !estimate.alternative; ++i) {
     if (RotationAngleBetween(candidates[i].refined.cam_from_marker.rotation,
@@ -291,16 +312,39 @@ std::optional<PoseEstimate> EstimatePlanarPose(const std::vector<Eigen::Vector2d
       estimate.alternative = candidates[i].closed;
     }
   }
+  return estimate;
+}
+
+}  // namespace
+
+std::optional<PoseEstimate> EstimatePlanarPose(const std::vector<Eigen::Vector2d>& image_px,
+                                               const std::vector<Eigen::Vector3d>& marker_m,
+                                               const CameraIntrinsics& camera,
+                                               const PoseOptions& options) {
+  RINGSIM_CHECK_OPTIONS(options);
+  RINGSIM_CHECK_EQ(image_px.size(), marker_m.size());
+  if (image_px.size() < 4) return std::nullopt;
+  if (options.method == PoseMethod::kIppeSquare) RINGSIM_CHECK_EQ(image_px.size(), 4u);
+  if (!IsNonDegenerate(marker_m)) return std::nullopt;
+
+  // Step 1. Undistort exactly to normalised coordinates for the closed-form solvers.
+  const auto points = UndistortedPoints(image_px, marker_m, camera);
+  if (!points) return std::nullopt;
+  // Step 2. Closed form.
+  const cv::Mat k = CameraMatrix(camera);
+  const std::vector<Rigid3d> starts = ClosedFormStarts(*points, k, options);
+  // Step 3. LM refinement of each start in distorted pixels.
+  const std::vector<PoseCandidate> candidates =
+      RefinedCandidates(starts, *points, image_px, marker_m, camera, k, options);
+  if (candidates.empty()) return std::nullopt;
+  PoseEstimate estimate = BestAndAlternative(candidates);
 
   // Step 4 (optional). Ceres refinement and covariance of the best solution.
   if (options.refine_ceres) {
-    const auto refined = RefineCeres(image_px, marker_m, camera, estimate.best.cam_from_marker,
-                                     options);
+    const auto refined = RefineCeres(image_px, marker_m, camera, estimate.best.cam_from_marker, options);
     if (refined) {
       const double rms = RmsReprojectionPx(image_px, marker_m, camera, refined->cam_from_marker);
-      if (rms <= estimate.best.rms_reprojection_px + 1e-9) {
-        estimate.best = {refined->cam_from_marker, rms};
-      }
+      if (rms <= estimate.best.rms_reprojection_px + 1e-9) estimate.best = {refined->cam_from_marker, rms};
       estimate.covariance = refined->covariance;
       estimate.noise_sigma_px = refined->sigma_px;
     }

@@ -39,6 +39,8 @@
 
 namespace ringsim {
 
+class OptionCheck;
+
 enum class PoseMethod { kEpnpLm, kIppeLm, kIppeSquare };
 
 // "epnp_lm", "ippe_lm", "ippe_square"; ParsePoseMethod throws Error(file, key, ...) otherwise.
@@ -55,9 +57,7 @@ struct PoseOptions {
   // Pixel noise sigma used to scale the covariance, px (> 0); 0 estimates it from the
   // residuals as sqrt(sum r^2 / (2N - 6)), which is poor for few points (4 corners: 2 dof).
   double image_noise_sigma_px = 0;
-  bool Check() const {
-    return lm_max_iterations >= 1 && lm_max_iterations <= 10000 && image_noise_sigma_px >= 0;
-  }
+  void CheckInto(OptionCheck* check) const;  // the first out-of-range field as (key, reason)
 };
 
 struct PoseSolution {

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numeric>
 #include <optional>
+#include <tuple>
 
 #include "core/error.h"
 #include "core/marker_geometry.h"
@@ -149,12 +150,6 @@ void RingDecodeOptions::CheckInto(OptionCheck* c) const {
   c->AtLeast("max_group_tests", max_group_tests, 1L);
 }
 
-bool RingDecodeOptions::Check() const {
-  OptionCheck check;
-  CheckInto(&check);
-  return check.ok();
-}
-
 double PaperBeta(const Eigen::Vector2d& p) {
   // Eq. 16. Points on an axis (P_x or P_y exactly zero) are given to the quadrant that keeps
   // beta increasing: they sit on the boundary between two branches.
@@ -180,21 +175,11 @@ double CrossRatioAEFC(const Eigen::Vector2d& a, const Eigen::Vector2d& e,
 
 namespace {
 
-// Steps 3-6 (and the default preset's size and spacing rules) on one group: A = ia, C = ic,
-// E = ie from steps 1-2 and the candidates q1, q2 for B and D. nullopt, with the reason
-// counted, when a rule fails.
-std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, int ie, int ia, int ic,
-                                       int j1, int j2, double line_distance,
-                                       const std::vector<double>& code_book_t,
-                                       const std::vector<double>& code_book_r,
-                                       const RingDecodeOptions& options, RingDecodeStats& st) {
-  const Eigen::Vector2d& e = centres[ie].centre_px;
-  const Eigen::Vector2d& a = centres[ia].centre_px;
-  const Eigen::Vector2d& c = centres[ic].centre_px;
-  const Eigen::Vector2d& q1 = centres[j1].centre_px;
-  const Eigen::Vector2d& q2 = centres[j2].centre_px;
-  const double diag = (c - a).norm();
-  // Step 3: F = AC x BD, strictly inside both segments (eq. 14).
+// Steps 3-4 on one group: F = AC x BD strictly inside both segments (eq. 14), A on E's side of
+// F (EF . EA < 0) and C on the other (EF . EC > 0); nullopt, counted, otherwise.
+std::optional<Eigen::Vector2d> DiagonalsCrossing(const Eigen::Vector2d& a, const Eigen::Vector2d& c,
+                                                 const Eigen::Vector2d& q1, const Eigen::Vector2d& q2,
+                                                 const Eigen::Vector2d& e, RingDecodeStats& st) {
   const Eigen::Vector2d r = c - a, s = q2 - q1;
   const double denom = Cross(r, s);
   if (denom == 0) {
@@ -208,21 +193,30 @@ std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, i
     ++st.rejected_intersection;
     return std::nullopt;
   }
-  // Step 4: A is on E's side of F (EF . EA < 0), C on the other (EF . EC > 0).
   if (!((f - e).dot(a - e) < 0) || !((f - e).dot(c - e) > 0)) {
     ++st.rejected_intersection;
     return std::nullopt;
   }
-  // Step 1 (eq. 11, read as the sum over the hull's sides): E inside A q1 C q2.
+  return f;
+}
+
+// Step 1 (eq. 11, read as the sum over the hull's sides: E inside A q1 C q2) and the default
+// preset's sanity rules (ring sizes and spacing consistent with one marker) on the group
+// `ids` = A, q1, C, q2, E; false, counted, when one fails.
+bool GroupGeometryHolds(const std::vector<RingCentre>& centres, const int (&ids)[5], double diag,
+                        const RingDecodeOptions& options, RingDecodeStats& st) {
+  const Eigen::Vector2d& a = centres[ids[0]].centre_px;
+  const Eigen::Vector2d& q1 = centres[ids[1]].centre_px;
+  const Eigen::Vector2d& c = centres[ids[2]].centre_px;
+  const Eigen::Vector2d& q2 = centres[ids[3]].centre_px;
+  const Eigen::Vector2d& e = centres[ids[4]].centre_px;
   const double quad = TriangleArea(a, q1, c) + TriangleArea(a, c, q2);
   const double parts = TriangleArea(a, q1, e) + TriangleArea(q1, c, e) + TriangleArea(c, q2, e) +
                        TriangleArea(q2, a, e);
   if (std::abs(parts - quad) > 1e-9 * quad) {
     ++st.rejected_geometry;
-    return std::nullopt;
+    return false;
   }
-  // Default-preset sanity: ring sizes and spacing consistent with one marker.
-  const int ids[5] = {ia, j1, ic, j2, ie};
   double u_min = centres[ids[0]].outer_u_px, u_max = u_min, u_sum = 0;
   for (int k : ids) {
     u_min = std::min(u_min, centres[k].outer_u_px);
@@ -234,7 +228,7 @@ std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, i
       (options.min_diagonal_to_radius > 0 && diag_ratio < options.min_diagonal_to_radius) ||
       (options.max_diagonal_to_radius > 0 && diag_ratio > options.max_diagonal_to_radius)) {
     ++st.rejected_geometry;
-    return std::nullopt;
+    return false;
   }
   if (options.min_centre_distance_to_radius > 0) {
     const double min_distance = options.min_centre_distance_to_radius * u_sum / 5.0;
@@ -242,14 +236,18 @@ std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, i
       for (int y = x + 1; y < 5; ++y) {
         if ((centres[ids[x]].centre_px - centres[ids[y]].centre_px).norm() < min_distance) {
           ++st.rejected_geometry;
-          return std::nullopt;
+          return false;
         }
       }
     }
   }
-  // Step 5: cross ratio against the code book.
-  const double cross_ratio = CrossRatioAEFC(a, e, f, c);
-  const double t = RingTForCrossRatio(cross_ratio);
+  return true;
+}
+
+// Step 5: the code word nearest the cross ratio (or its t) as (id, error / tolerance); the
+// caller rejects an error above 1.
+std::pair<int, double> NearestCodeWord(double cross_ratio, double t, const std::vector<double>& code_book_t,
+                                       const std::vector<double>& code_book_r, const RingDecodeOptions& options) {
   int id = -1;
   double code_error = 0;
   const double t_tolerance = std::max(options.max_t_error, options.candidate_t_error);
@@ -262,29 +260,57 @@ std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, i
       code_error = err;
     }
   }
+  return {id, code_error};
+}
+
+// Step 6: the beta order from A counter-clockwise about F must be A, B, C, D; B (the centre
+// after A) or nullopt when C is not opposite A.
+std::optional<int> RingAfterA(const std::vector<RingCentre>& centres, const Eigen::Vector2d& f, int ia, int j1,
+                              int ic, int j2) {
+  auto beta = [&](int k) {
+    const Eigen::Vector2d& p = centres[k].centre_px;
+    return PaperBeta(Eigen::Vector2d(p.x() - f.x(), -(p.y() - f.y())));
+  };
+  std::array<std::pair<double, int>, 4> by_beta = {{{beta(ia), ia}, {beta(j1), j1}, {beta(ic), ic}, {beta(j2), j2}}};
+  std::sort(by_beta.begin(), by_beta.end());
+  int pos_a = 0;
+  while (by_beta[pos_a].second != ia) ++pos_a;
+  if (by_beta[(pos_a + 2) % 4].second != ic) return std::nullopt;
+  return by_beta[(pos_a + 1) % 4].second;
+}
+
+// Steps 3-6 (and the default preset's size and spacing rules) on one group: A = ia, C = ic,
+// E = ie from steps 1-2 and the candidates q1, q2 for B and D. nullopt, with the reason
+// counted, when a rule fails.
+std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, int ie, int ia, int ic,
+                                       int j1, int j2, double line_distance,
+                                       const std::vector<double>& code_book_t,
+                                       const std::vector<double>& code_book_r,
+                                       const RingDecodeOptions& options, RingDecodeStats& st) {
+  const Eigen::Vector2d& e = centres[ie].centre_px;
+  const Eigen::Vector2d& a = centres[ia].centre_px;
+  const Eigen::Vector2d& c = centres[ic].centre_px;
+  const double diag = (c - a).norm();
+  const auto f = DiagonalsCrossing(a, c, centres[j1].centre_px, centres[j2].centre_px, e, st);
+  if (!f) return std::nullopt;
+  const int ids[5] = {ia, j1, ic, j2, ie};
+  if (!GroupGeometryHolds(centres, ids, diag, options, st)) return std::nullopt;
+  const double cross_ratio = CrossRatioAEFC(a, e, *f, c);
+  const double t = RingTForCrossRatio(cross_ratio);
+  const auto [id, code_error] = NearestCodeWord(cross_ratio, t, code_book_t, code_book_r, options);
   if (!(code_error <= 1.0)) {
     ++st.rejected_cross_ratio;
     return std::nullopt;
   }
-  // Step 6: beta order from A counter-clockwise must be A, B, C, D.
-  auto beta = [&](const Eigen::Vector2d& p) {
-    return PaperBeta(Eigen::Vector2d(p.x() - f.x(), -(p.y() - f.y())));
-  };
-  std::array<std::pair<double, int>, 4> by_beta = {
-      {{beta(a), ia}, {beta(q1), j1}, {beta(c), ic}, {beta(q2), j2}}};
-  std::sort(by_beta.begin(), by_beta.end());
-  int pos_a = 0;
-  while (by_beta[pos_a].second != ia) ++pos_a;
-  const int after_a = by_beta[(pos_a + 1) % 4].second;
-  const int opposite = by_beta[(pos_a + 2) % 4].second;
-  if (opposite != ic) {
+  const auto after_a = RingAfterA(centres, *f, ia, j1, ic, j2);
+  if (!after_a) {
     ++st.rejected_order;
     return std::nullopt;
   }
   DecodedMarker marker;
   marker.id = id;
-  marker.rings = {ia, after_a, ic, after_a == j1 ? j2 : j1, ie};
-  marker.f_px = f;
+  marker.rings = {ia, *after_a, ic, *after_a == j1 ? j2 : j1, ie};
+  marker.f_px = *f;
   marker.cross_ratio = cross_ratio;
   marker.t = t;
   marker.score = code_error + line_distance / diag;
@@ -318,232 +344,289 @@ bool HasInteriorCentre(const std::vector<RingCentre>& centres, const CentreGrid&
   return false;
 }
 
-}  // namespace
-
-std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& input,
-                                             const std::vector<double>& code_book_t,
-                                             const RingDecodeOptions& options,
-                                             RingDecodeStats* stats) {
-  RINGSIM_CHECK(options.Check());  // user values are checked by the factory (CheckInto)
-  RINGSIM_CHECK(!code_book_t.empty());
-  const auto start = std::chrono::steady_clock::now();
-  RingDecodeStats local;
-  RingDecodeStats& st = stats ? *stats : local;
-
-  // The candidates to decode, best quality first (the order E is tried in); over the cap the
-  // worst are dropped and counted. Non-finite centres cannot be part of any marker.
+// The candidates to decode, best quality first (the order E is tried in); over the cap the
+// worst are dropped and counted. Non-finite centres cannot be part of any marker. Returns the
+// input index of each candidate.
+std::vector<int> CandidateOrder(const std::vector<RingCentre>& input, const RingDecodeOptions& options,
+                                RingDecodeStats& st) {
   std::vector<int> order;
   for (size_t i = 0; i < input.size(); ++i) {
     if (input[i].centre_px.allFinite() && std::isfinite(input[i].outer_u_px)) order.push_back(static_cast<int>(i));
   }
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int x, int y) { return input[x].quality < input[y].quality; });
+  std::stable_sort(order.begin(), order.end(), [&](int x, int y) { return input[x].quality < input[y].quality; });
   if (static_cast<int>(order.size()) > options.max_ring_centres) {
     st.centres_dropped += static_cast<int>(order.size()) - options.max_ring_centres;
     order.resize(options.max_ring_centres);
   }
-  std::vector<RingCentre> centres;
-  centres.reserve(order.size());
-  for (int i : order) centres.push_back(input[i]);
-  const int n = static_cast<int>(centres.size());
+  return order;
+}
 
-  std::vector<double> code_book_r;
-  for (double t : code_book_t) code_book_r.push_back(RingCrossRatioForT(t));
-  const auto [r_min, r_max] = AcceptedCrossRatios(code_book_t, options);
-
-  // The grid's cells are sized for the default preset's queries (a few ring radii).
+// The median outer u of the centres, at least 1 px (1 when there are none).
+double MedianRadius(const std::vector<RingCentre>& centres) {
   std::vector<double> sizes;
   for (const RingCentre& c : centres) sizes.push_back(c.outer_u_px);
-  double median_u = 1;
-  if (!sizes.empty()) {
-    std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
-    median_u = std::max(1.0, sizes[sizes.size() / 2]);
-  }
-  const CentreGrid grid(centres, 4 * median_u);
-  const bool near_e = options.max_partner_distance_to_radius > 0;
-  const double size_ratio = options.max_ring_size_ratio;
-  const double split = options.max_diagonal_split_ratio;
+  if (sizes.empty()) return 1;
+  std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2, sizes.end());
+  return std::max(1.0, sizes[sizes.size() / 2]);
+}
 
-  std::vector<DecodedMarker> found;
-  std::vector<int> partners, quad_candidates, plus, minus, d_candidates, all(n);
-  std::iota(all.begin(), all.end(), 0);
-  bool exhausted = false;
-  auto spend = [&]() {
-    if (++st.group_tests > options.max_group_tests) exhausted = true;
-    return !exhausted;
-  };
-  for (int ie = 0; ie < n && n >= 5 && !exhausted; ++ie) {
-    const Eigen::Vector2d& e = centres[ie].centre_px;
-    const double u_e = centres[ie].outer_u_px;
-    // Steps 1-2 start from E: A and C are other centres E lies between (near E, of a size
-    // E's ring allows, under the default preset's rules).
-    if (near_e) {
-      grid.Near(e, options.max_partner_distance_to_radius * u_e, &partners);
+// Steps 1-6 over every E: the groups tested, within the budget of max_group_tests. The
+// vectors are members so that their storage is reused from one group to the next.
+class MarkerSearch {
+ public:
+  MarkerSearch(const std::vector<RingCentre>& centres, const CentreGrid& grid, const std::vector<double>& code_book_t,
+               const RingDecodeOptions& options, RingDecodeStats& st)
+      : centres_(centres), grid_(grid), code_book_t_(code_book_t), options_(options), st_(st),
+        size_ratio_(options.max_ring_size_ratio), split_(options.max_diagonal_split_ratio) {
+    for (double t : code_book_t) code_book_r_.push_back(RingCrossRatioForT(t));
+    std::tie(r_min_, r_max_) = AcceptedCrossRatios(code_book_t, options);
+    all_.resize(centres.size());
+    std::iota(all_.begin(), all_.end(), 0);
+  }
+
+  // Every group's marker, unsorted; exhausted() tells whether the budget ran out.
+  std::vector<DecodedMarker> Run() {
+    const int n = static_cast<int>(centres_.size());
+    for (int ie = 0; ie < n && n >= 5 && !exhausted_; ++ie) FromE(ie);
+    return std::move(found_);
+  }
+  bool exhausted() const { return exhausted_; }
+
+ private:
+  bool Spend() {
+    if (++st_.group_tests > options_.max_group_tests) exhausted_ = true;
+    return !exhausted_;
+  }
+
+  // Steps 1-2 start from E: A and C are other centres E lies between (near E, of a size E's
+  // ring allows, under the default preset's rules).
+  void FromE(int ie) {
+    const Eigen::Vector2d& e = centres_[ie].centre_px;
+    const double u_e = centres_[ie].outer_u_px;
+    if (options_.max_partner_distance_to_radius > 0) {
+      grid_.Near(e, options_.max_partner_distance_to_radius * u_e, &partners_);
     } else {
-      partners = all;
+      partners_ = all_;
     }
-    partners.erase(std::remove_if(partners.begin(), partners.end(),
-                                  [&](int k) {
-                                    return k == ie || (size_ratio > 0 && (centres[k].outer_u_px > size_ratio * u_e ||
-                                                                          u_e > size_ratio * centres[k].outer_u_px));
-                                  }),
-                   partners.end());
-    for (size_t x = 0; x < partners.size() && !exhausted; ++x) {
-      for (size_t y = x + 1; y < partners.size() && !exhausted; ++y) {
-        if (!spend()) break;
-        ++st.triples_tested;
-        const int i1 = partners[x], i2 = partners[y];
-        const Eigen::Vector2d& p1 = centres[i1].centre_px;
-        const Eigen::Vector2d& p2 = centres[i2].centre_px;
-        // Step 2: E strictly between the two and close to their line.
-        if (!((p1 - e).dot(p2 - e) < 0)) continue;
-        const double diag = (p2 - p1).norm();
-        const double line_distance = std::abs(Cross(p2 - p1, e - p1)) / diag;
-        const double line_tol = std::max(options.max_line_distance_px, options.max_line_distance_ratio * diag);
-        if (line_distance >= line_tol) {
-          ++st.rejected_line;
-          continue;
-        }
-        if (options.reject_interior_centres) {
-          // The diagonal AC holds only A, E and C (the interior rule, early): a foreign centre
-          // near the segment rejects every group on it. On a lattice of blobs this leaves only
-          // triples of consecutive lattice points.
-          const double clearance = std::max(options.min_centre_distance_to_radius, 0.5) *
-                                   (u_e + centres[i1].outer_u_px + centres[i2].outer_u_px) / 3;
-          const Eigen::Vector2d axis = (p2 - p1) / diag;
-          bool crowded = false;
-          for (int q : partners) {
-            if (q == i1 || q == i2) continue;
-            const Eigen::Vector2d d = centres[q].centre_px - p1;
-            const double s = d.dot(axis);
-            if (s <= clearance || s >= diag - clearance || std::abs(Cross(axis, d)) >= clearance) continue;
-            if ((centres[q].centre_px - e).norm() <= clearance) continue;
-            crowded = true;
-            break;
-          }
-          if (crowded) {
-            ++st.rejected_interior;
-            continue;
-          }
-        }
-        // Each way round: A at the origin of the line, C at distance diag, F between E and C.
-        for (const std::pair<int, int>& a_and_c : {std::pair<int, int>{i1, i2}, std::pair<int, int>{i2, i1}}) {
-          // Plain ints, not a structured binding: C++17 lambdas (clang) cannot capture those.
-          const int ia = a_and_c.first, ic = a_and_c.second;
-          const Eigen::Vector2d& a = centres[ia].centre_px;
-          const Eigen::Vector2d axis = (centres[ic].centre_px - a) / diag;
-          const double s_e = (e - a).dot(axis);
-          // Step 5 as a position: the accepted cross ratios put F within [f_lo, f_hi]; the
-          // padding covers E off the line (the exact rules are applied to every group below).
-          const double pad = 1.0 + 0.02 * diag;
-          double f_lo = std::max(s_e, FForCrossRatio(r_max, s_e, diag)) - pad;
-          double f_hi = std::min(diag, FForCrossRatio(r_min, s_e, diag)) + pad;
-          if (split > 0) {  // |AF| / |FC| within [1 / split, split]
-            f_lo = std::max(f_lo, diag / (1 + split) - pad);
-            f_hi = std::min(f_hi, diag * split / (1 + split) + pad);
-          }
-          if (!(f_lo < f_hi)) continue;
-          // B and D: on either side of AC; with the size rules, within the largest diagonal
-          // the five rings' sizes allow of F.
-          const Eigen::Vector2d f_mid = a + axis * (0.5 * (f_lo + f_hi));
-          if (options.max_diagonal_to_radius > 0 && size_ratio > 0) {
-            const double u_min3 = std::min({u_e, centres[ia].outer_u_px, centres[ic].outer_u_px});
-            const double u_sum3 = u_e + centres[ia].outer_u_px + centres[ic].outer_u_px;
-            const double mean5_max = (u_sum3 + 2 * size_ratio * u_min3) / 5;
-            double reach = options.max_diagonal_to_radius * mean5_max;
-            if (options.max_diagonal_ratio > 0) {  // |FB| <= split / (1 + split) |BD|
-              const double share = split > 0 ? split / (1 + split) : 1.0;
-              reach = std::min(reach, share * options.max_diagonal_ratio * diag);
-            }
-            grid.Near(f_mid, reach + 0.5 * (f_hi - f_lo), &quad_candidates);
-          } else {
-            quad_candidates = all;
-          }
-          plus.clear();
-          minus.clear();
-          for (int q : quad_candidates) {
-            if (q == ie || q == ia || q == ic) continue;
-            const double side = Cross(axis, centres[q].centre_px - a);
-            if (side > 0) plus.push_back(q);
-            if (side < 0) minus.push_back(q);
-          }
-          // With the split rule, D lies on the ray from B through F, |FD| within
-          // |FB| [1 / split, split]: looked up in a disc around that stretch, not among all.
-          const bool predict_d = split > 0 && options.max_diagonal_to_radius > 0 && size_ratio > 0;
-          const double f_half = 0.5 * (f_hi - f_lo);
-          for (int j1 : plus) {
-            const Eigen::Vector2d d1 = centres[j1].centre_px - a;
-            const double s1 = d1.dot(axis), y1 = Cross(axis, d1);
-            const std::vector<int>* d_list = &minus;
-            if (predict_d) {
-              const Eigen::Vector2d towards_f = f_mid - centres[j1].centre_px;
-              const double b_dist = towards_f.norm();
-              const Eigen::Vector2d dir = towards_f / std::max(b_dist, 1e-12);
-              const Eigen::Vector2d centre = f_mid + dir * (0.5 * b_dist * (split + 1 / split));
-              // F anywhere in its stretch moves that segment by at most f_half (1 + 3 split).
-              const double radius = 0.5 * b_dist * (split - 1 / split) + f_half * (1 + 3 * split) + 1;
-              grid.Near(centre, radius, &d_candidates);
-              d_candidates.erase(std::remove_if(d_candidates.begin(), d_candidates.end(),
-                                                [&](int q) {
-                                                  return q == ie || q == ia || q == ic ||
-                                                         !(Cross(axis, centres[q].centre_px - a) < 0);
-                                                }),
-                                 d_candidates.end());
-              d_list = &d_candidates;
-            }
-            for (int j2 : *d_list) {
-              if (!spend()) break;
-              const Eigen::Vector2d d2 = centres[j2].centre_px - a;
-              const double s2 = d2.dot(axis), y2 = -Cross(axis, d2);
-              const double f_s = (s1 * y2 + s2 * y1) / (y1 + y2);  // where q1 q2 crosses AC
-              if (f_s < f_lo || f_s > f_hi) {
-                ++st.rejected_intersection;
-                continue;
-              }
-              if (options.max_diagonal_ratio > 0) {
-                const double bd = (centres[j1].centre_px - centres[j2].centre_px).norm();
-                if (bd > options.max_diagonal_ratio * diag || diag > options.max_diagonal_ratio * bd) {
-                  ++st.rejected_geometry;
-                  continue;
-                }
-              }
-              if (split > 0) {  // |BF| / |FD| within [1 / split, split]
-                const double b = std::hypot(s1 - f_s, y1), d = std::hypot(s2 - f_s, y2);
-                if (b > split * d || d > split * b) {
-                  ++st.rejected_geometry;
-                  continue;
-                }
-              }
-              auto m = TestGroup(centres, ie, ia, ic, std::min(j1, j2), std::max(j1, j2), line_distance,
-                                 code_book_t, code_book_r, options, st);
-              if (m) found.push_back(*m);
-            }
-            if (exhausted) break;
-          }
-        }
+    partners_.erase(std::remove_if(partners_.begin(), partners_.end(),
+                                   [&](int k) {
+                                     return k == ie ||
+                                            (size_ratio_ > 0 && (centres_[k].outer_u_px > size_ratio_ * u_e ||
+                                                                 u_e > size_ratio_ * centres_[k].outer_u_px));
+                                   }),
+                    partners_.end());
+    for (size_t x = 0; x < partners_.size() && !exhausted_; ++x) {
+      for (size_t y = x + 1; y < partners_.size() && !exhausted_; ++y) {
+        if (!Spend()) break;
+        ++st_.triples_tested;
+        FromTriple(ie, partners_[x], partners_[y]);
       }
     }
   }
-  st.budget_exhausted = exhausted ? 1 : 0;
-  if (options.reject_interior_centres) {
-    std::vector<DecodedMarker> clear;
-    for (const DecodedMarker& m : found) {
-      double u_sum = 0;
-      for (int k : m.rings) u_sum += centres[k].outer_u_px;
-      const double clearance = std::max(options.min_centre_distance_to_radius, 0.5) * u_sum / 5;
-      if (HasInteriorCentre(centres, grid, m, clearance, &quad_candidates)) {
-        ++st.rejected_interior;
-      } else {
-        clear.push_back(m);
+
+  // Step 2 on E and the pair (i1, i2): E strictly between the two and close to their line;
+  // then each way round as A and C.
+  void FromTriple(int ie, int i1, int i2) {
+    const Eigen::Vector2d& e = centres_[ie].centre_px;
+    const Eigen::Vector2d& p1 = centres_[i1].centre_px;
+    const Eigen::Vector2d& p2 = centres_[i2].centre_px;
+    if (!((p1 - e).dot(p2 - e) < 0)) return;
+    const double diag = (p2 - p1).norm();
+    const double line_distance = std::abs(Cross(p2 - p1, e - p1)) / diag;
+    const double line_tol = std::max(options_.max_line_distance_px, options_.max_line_distance_ratio * diag);
+    if (line_distance >= line_tol) {
+      ++st_.rejected_line;
+      return;
+    }
+    if (options_.reject_interior_centres && DiagonalCrowded(ie, i1, i2, diag)) {
+      ++st_.rejected_interior;
+      return;
+    }
+    // Each way round: A at the origin of the line, C at distance diag, F between E and C.
+    FromDiagonal(ie, i1, i2, diag, line_distance);
+    FromDiagonal(ie, i2, i1, diag, line_distance);
+  }
+
+  // The diagonal AC holds only A, E and C (the interior rule, early): a foreign centre near
+  // the segment rejects every group on it. On a lattice of blobs this leaves only triples of
+  // consecutive lattice points.
+  bool DiagonalCrowded(int ie, int i1, int i2, double diag) const {
+    const Eigen::Vector2d& e = centres_[ie].centre_px;
+    const Eigen::Vector2d& p1 = centres_[i1].centre_px;
+    const double clearance = std::max(options_.min_centre_distance_to_radius, 0.5) *
+                             (centres_[ie].outer_u_px + centres_[i1].outer_u_px + centres_[i2].outer_u_px) / 3;
+    const Eigen::Vector2d axis = (centres_[i2].centre_px - p1) / diag;
+    for (int q : partners_) {
+      if (q == i1 || q == i2) continue;
+      const Eigen::Vector2d d = centres_[q].centre_px - p1;
+      const double s = d.dot(axis);
+      if (s <= clearance || s >= diag - clearance || std::abs(Cross(axis, d)) >= clearance) continue;
+      if ((centres_[q].centre_px - e).norm() <= clearance) continue;
+      return true;
+    }
+    return false;
+  }
+
+  // Step 5 as a position: the accepted cross ratios put F within [f_lo, f_hi] along AC; the
+  // padding covers E off the line (the exact rules are applied to every group in TestGroup).
+  // false when the stretch is empty.
+  bool FStretch(double s_e, double diag, double* f_lo, double* f_hi) const {
+    const double pad = 1.0 + 0.02 * diag;
+    *f_lo = std::max(s_e, FForCrossRatio(r_max_, s_e, diag)) - pad;
+    *f_hi = std::min(diag, FForCrossRatio(r_min_, s_e, diag)) + pad;
+    if (split_ > 0) {  // |AF| / |FC| within [1 / split, split]
+      *f_lo = std::max(*f_lo, diag / (1 + split_) - pad);
+      *f_hi = std::min(*f_hi, diag * split_ / (1 + split_) + pad);
+    }
+    return *f_lo < *f_hi;
+  }
+
+  // B and D candidates: on either side of AC (plus_, minus_); with the size rules, within the
+  // largest diagonal the five rings' sizes allow of F's stretch around f_mid.
+  void SideCandidates(int ie, int ia, int ic, const Eigen::Vector2d& axis, double diag, const Eigen::Vector2d& f_mid,
+                      double f_half) {
+    if (options_.max_diagonal_to_radius > 0 && size_ratio_ > 0) {
+      const double u_e = centres_[ie].outer_u_px;
+      const double u_min3 = std::min({u_e, centres_[ia].outer_u_px, centres_[ic].outer_u_px});
+      const double u_sum3 = u_e + centres_[ia].outer_u_px + centres_[ic].outer_u_px;
+      const double mean5_max = (u_sum3 + 2 * size_ratio_ * u_min3) / 5;
+      double reach = options_.max_diagonal_to_radius * mean5_max;
+      if (options_.max_diagonal_ratio > 0) {  // |FB| <= split / (1 + split) |BD|
+        const double share = split_ > 0 ? split_ / (1 + split_) : 1.0;
+        reach = std::min(reach, share * options_.max_diagonal_ratio * diag);
+      }
+      grid_.Near(f_mid, reach + f_half, &quad_candidates_);
+    } else {
+      quad_candidates_ = all_;
+    }
+    plus_.clear();
+    minus_.clear();
+    const Eigen::Vector2d& a = centres_[ia].centre_px;
+    for (int q : quad_candidates_) {
+      if (q == ie || q == ia || q == ic) continue;
+      const double side = Cross(axis, centres_[q].centre_px - a);
+      if (side > 0) plus_.push_back(q);
+      if (side < 0) minus_.push_back(q);
+    }
+  }
+
+  // With the split rule, D lies on the ray from B = j1 through F, |FD| within |FB| [1 / split,
+  // split]: the D candidates in a disc around that stretch (d_candidates_).
+  const std::vector<int>* PredictedD(int ie, int ia, int ic, int j1, const Eigen::Vector2d& axis,
+                                     const Eigen::Vector2d& f_mid, double f_half) {
+    const Eigen::Vector2d& a = centres_[ia].centre_px;
+    const Eigen::Vector2d towards_f = f_mid - centres_[j1].centre_px;
+    const double b_dist = towards_f.norm();
+    const Eigen::Vector2d dir = towards_f / std::max(b_dist, 1e-12);
+    const Eigen::Vector2d centre = f_mid + dir * (0.5 * b_dist * (split_ + 1 / split_));
+    // F anywhere in its stretch moves that segment by at most f_half (1 + 3 split).
+    const double radius = 0.5 * b_dist * (split_ - 1 / split_) + f_half * (1 + 3 * split_) + 1;
+    grid_.Near(centre, radius, &d_candidates_);
+    d_candidates_.erase(std::remove_if(d_candidates_.begin(), d_candidates_.end(),
+                                       [&](int q) {
+                                         return q == ie || q == ia || q == ic ||
+                                                !(Cross(axis, centres_[q].centre_px - a) < 0);
+                                       }),
+                        d_candidates_.end());
+    return &d_candidates_;
+  }
+
+  // Steps 3-6 on E = ie, A = ia, C = ic and every (B, D) pair the stretch of F allows.
+  void FromDiagonal(int ie, int ia, int ic, double diag, double line_distance) {
+    const Eigen::Vector2d& a = centres_[ia].centre_px;
+    const Eigen::Vector2d axis = (centres_[ic].centre_px - a) / diag;
+    const double s_e = (centres_[ie].centre_px - a).dot(axis);
+    double f_lo, f_hi;
+    if (!FStretch(s_e, diag, &f_lo, &f_hi)) return;
+    const Eigen::Vector2d f_mid = a + axis * (0.5 * (f_lo + f_hi));
+    const double f_half = 0.5 * (f_hi - f_lo);
+    SideCandidates(ie, ia, ic, axis, diag, f_mid, f_half);
+    const bool predict_d = split_ > 0 && options_.max_diagonal_to_radius > 0 && size_ratio_ > 0;
+    for (int j1 : plus_) {
+      const std::vector<int>* d_list = predict_d ? PredictedD(ie, ia, ic, j1, axis, f_mid, f_half) : &minus_;
+      for (int j2 : *d_list) {
+        if (!Spend()) break;
+        if (!PairFitsStretch(ia, j1, j2, axis, diag, f_lo, f_hi)) continue;
+        auto m = TestGroup(centres_, ie, ia, ic, std::min(j1, j2), std::max(j1, j2), line_distance, code_book_t_,
+                           code_book_r_, options_, st_);
+        if (m) found_.push_back(*m);
+      }
+      if (exhausted_) break;
+    }
+  }
+
+  // B = j1 and D = j2 cross AC within F's stretch, and their diagonal's length and split obey
+  // the default preset's rules; false, counted, otherwise.
+  bool PairFitsStretch(int ia, int j1, int j2, const Eigen::Vector2d& axis, double diag, double f_lo,
+                       double f_hi) {
+    const Eigen::Vector2d& a = centres_[ia].centre_px;
+    const Eigen::Vector2d d1 = centres_[j1].centre_px - a;
+    const double s1 = d1.dot(axis), y1 = Cross(axis, d1);
+    const Eigen::Vector2d d2 = centres_[j2].centre_px - a;
+    const double s2 = d2.dot(axis), y2 = -Cross(axis, d2);
+    const double f_s = (s1 * y2 + s2 * y1) / (y1 + y2);  // where q1 q2 crosses AC
+    if (f_s < f_lo || f_s > f_hi) {
+      ++st_.rejected_intersection;
+      return false;
+    }
+    if (options_.max_diagonal_ratio > 0) {
+      const double bd = (centres_[j1].centre_px - centres_[j2].centre_px).norm();
+      if (bd > options_.max_diagonal_ratio * diag || diag > options_.max_diagonal_ratio * bd) {
+        ++st_.rejected_geometry;
+        return false;
       }
     }
-    found.swap(clear);
+    if (split_ > 0) {  // |BF| / |FD| within [1 / split, split]
+      const double b = std::hypot(s1 - f_s, y1), d = std::hypot(s2 - f_s, y2);
+      if (b > split_ * d || d > split_ * b) {
+        ++st_.rejected_geometry;
+        return false;
+      }
+    }
+    return true;
   }
-  // Keep the best markers, each ring in one marker only (ties: the lower indices).
+
+  const std::vector<RingCentre>& centres_;
+  const CentreGrid& grid_;
+  const std::vector<double>& code_book_t_;
+  std::vector<double> code_book_r_;
+  const RingDecodeOptions& options_;
+  RingDecodeStats& st_;
+  const double size_ratio_, split_;
+  double r_min_ = 1, r_max_ = 1;
+  bool exhausted_ = false;
+  std::vector<DecodedMarker> found_;
+  std::vector<int> partners_, quad_candidates_, plus_, minus_, d_candidates_, all_;
+};
+
+// reject_interior_centres after the search: markers with another centre inside ABCD go,
+// counted.
+std::vector<DecodedMarker> WithoutInteriorCentres(std::vector<DecodedMarker> found,
+                                                  const std::vector<RingCentre>& centres, const CentreGrid& grid,
+                                                  const RingDecodeOptions& options, RingDecodeStats& st) {
+  std::vector<DecodedMarker> clear;
+  std::vector<int> scratch;
+  for (const DecodedMarker& m : found) {
+    double u_sum = 0;
+    for (int k : m.rings) u_sum += centres[k].outer_u_px;
+    const double clearance = std::max(options.min_centre_distance_to_radius, 0.5) * u_sum / 5;
+    if (HasInteriorCentre(centres, grid, m, clearance, &scratch)) {
+      ++st.rejected_interior;
+    } else {
+      clear.push_back(m);
+    }
+  }
+  return clear;
+}
+
+// The best markers, each ring in one marker only (ties: the lower indices), at most
+// max_markers, with their rings mapped back to the caller's indices through `order`.
+std::vector<DecodedMarker> BestDisjointMarkers(std::vector<DecodedMarker> found, const std::vector<int>& order,
+                                               const RingDecodeOptions& options, RingDecodeStats& st) {
   std::sort(found.begin(), found.end(), [](const DecodedMarker& x, const DecodedMarker& y) {
     return x.score != y.score ? x.score < y.score : x.rings < y.rings;
   });
-  std::vector<char> used(n, 0);
+  std::vector<char> used(order.size(), 0);
   std::vector<DecodedMarker> out;
   for (DecodedMarker m : found) {
     bool clash = false;
@@ -556,6 +639,31 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
     for (int& k : m.rings) k = order[k];  // back to the caller's indices
     out.push_back(m);
   }
+  return out;
+}
+
+}  // namespace
+
+std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& input,
+                                             const std::vector<double>& code_book_t,
+                                             const RingDecodeOptions& options,
+                                             RingDecodeStats* stats) {
+  RINGSIM_CHECK_OPTIONS(options);  // user values are checked by the factory (CheckInto)
+  RINGSIM_CHECK(!code_book_t.empty());
+  const auto start = std::chrono::steady_clock::now();
+  RingDecodeStats local;
+  RingDecodeStats& st = stats ? *stats : local;
+  const std::vector<int> order = CandidateOrder(input, options, st);
+  std::vector<RingCentre> centres;
+  centres.reserve(order.size());
+  for (int i : order) centres.push_back(input[i]);
+  // The grid's cells are sized for the default preset's queries (a few ring radii).
+  const CentreGrid grid(centres, 4 * MedianRadius(centres));
+  MarkerSearch search(centres, grid, code_book_t, options, st);
+  std::vector<DecodedMarker> found = search.Run();
+  st.budget_exhausted = search.exhausted() ? 1 : 0;
+  if (options.reject_interior_centres) found = WithoutInteriorCentres(std::move(found), centres, grid, options, st);
+  std::vector<DecodedMarker> out = BestDisjointMarkers(std::move(found), order, options, st);
   st.markers = static_cast<int>(out.size());
   st.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
   return out;

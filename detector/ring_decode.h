@@ -56,7 +56,7 @@ struct RingDecodeOptions {
   // Ids 0 .. code_book_size - 1 of RingCodeBookT() are decoded (the detector passes them as
   // code_book_t). The book is nested: 5, 17 and 33 ids are 0.08, 0.02 and 0.01 apart in t;
   // the paper preset decodes the paper's one marker (1). [1, RingCodeBookT().size()]
-  // The default (issue 17): ids 0-16 of the nested code book, 0.02 apart in t. The id check on the
+  // The default: ids 0-16 of the nested code book, 0.02 apart in t. The id check on the
   // pose-corrected centres (step 8) accepts |t - t_id| <= 0.3 x the spacing = 0.006: a reading
   // 0.006-0.014 from its nearest id is dropped, so a wrong id needs an error of 0.014 (0.7 x
   // the spacing), and a marker printed between two ids (ids 17-32, or a foreign t) is dropped
@@ -109,7 +109,6 @@ struct RingDecodeOptions {
   // what it found and RingDecodeStats::budget_exhausted set. [1, inf)
   long max_group_tests = 4000000;
   void CheckInto(OptionCheck* check) const;
-  bool Check() const;
 };
 
 struct DecodedMarker {

@@ -1,22 +1,26 @@
 // The Circular-ring marker detector (Yu, Jiang, Luo & Yang, Sensors 2021, section 4), as
-// numbered, timed steps:
-//   Step 1. Preprocess: Gaussian blur, Canny, flood fill (section 4.1)       ring_edges.h
-//   Step 2. Union-find edge segmentation, G, continuity (section 4.2)        ring_edges.h
-//   Step 3. Ellipse fit (eqs. 6-7) and screening rules (1)-(3)              ring_ellipse.h
-//   Step 4. Ring pairing, rules (4)-(7) and the delta-phi rule (5.1)        ring_ellipse.h
-//   Step 5. Ring centres: paper = mean of the two ellipse centres; default = sub-pixel
-//           edges, direct conic fits, perspective-correct centre from the conic pencil
-//                                                                      ring_conic_centre.h
-//   Step 6. Decoding steps 1-6, cross ratio and code book (section 4.4)     ring_decode.h
-//   Step 7. Pose from A..E through detector/pose.h (paper: EPnP + LM; default: IPPE, both
-//           solutions, LM, the rejected one reported)
-//   Step 8. RefineWithPose (default preset only): pose-corrected centres and the pose again,
-//           the id read again from the final keypoints, and the verification gates (the pose
-//           must explain every ring), which give each detection its score.
+// numbered, timed steps (DetectInImage in ring_detector.cc calls them in this order):
+//   Step 1. PreprocessForRingsInto: Gaussian blur, Canny, flood fill (4.1)    ring_edges.h
+//   Step 2. SegmentEdgesInto: union-find segmentation, G, continuity (4.2)   ring_edges.h
+//   Step 3. FitAndScreenEllipses: ellipse fit (eqs. 6-7), rules (1)-(3)      ring_ellipse.h
+//   Step 4. PairRings: rules (4)-(7) and the delta-phi rule (5.1)            ring_ellipse.h
+//   Step 5. ComputeRingCentres: paper = mean of the two ellipse centres; default = sub-pixel
+//           edges, direct conic fits, the perspective-correct centre from the conic pencil
+//           (ring_conic_centre.h); and FitRingToImage, the image-domain fit that gives the
+//           RingMeans step 8 starts from, run for the rings of step 6's markers only (on
+//           photographs most rings belong to no marker)                      ring_centres.cc
+//   Step 6. DecodeRingMarkers: decoding steps 1-6, cross ratio, code book (4.4) ring_decode.h
+//   Step 7. EstimatePlanarPose from A..E (paper: EPnP + LM; default: IPPE, both solutions,
+//           LM, the rejected one reported)                                   pose.h
+//   Step 8. Default preset: RefineCentres (pose-corrected centres, the pose again),
+//           RecheckId (the id read again from the final keypoints), ApplyGates (the pose
+//           must explain every ring; each detection's score)   ring_centres.cc, ring_verification.cc
 //
-// Around the steps: attempts (a list, each an image transform plus option changes, run while
-// the image shows rings but no marker: the gap retry, the 3 x 3 and 5 x 5 medians) and the
-// small-marker pass (upsampled windows). Every attempt keeps its own timed stats.
+// Around the steps: attempts (a list, each an image transform plus options, PlanAttempts in
+// ring_detector.cc): the first pass over the image; the retries, run in windows around its
+// rings while the image shows rings but no marker (the gap retry, the 3 x 3 and 5 x 5
+// medians); and the small-marker pass with its retry, run on upsampled windows around small
+// ellipses no detection covers. Every whole-image attempt and retry keeps its own timed stats.
 //
 // Presets: the in-class defaults of every options struct are the recommended preset
 // (Default()); each field whose value the paper's pipeline sets otherwise says so
@@ -93,6 +97,9 @@ struct RingVerifyOptions {
   // of the quadrilateral. A marker is five rings on white paper; digits, letters and lattices
   // have strokes between them. (0, inf)
   double max_foreign_edge_density = 0.01;
+  // An edge pixel this close to an outer ellipse (added to both its axes) counts as the
+  // ring's own, px, [0, inf): the outer fit is a pixel-level fit of the ring's outer curve.
+  double foreign_edge_margin_px = 2;
   void CheckInto(OptionCheck* check) const;
 };
 
@@ -127,7 +134,7 @@ struct RingDetectorOptions {
   SmallMarkerOptions small;  // off in the paper preset
   // With perspective_centres and a pose: replace each conic-pencil centre by the mean of its
   // two ellipse centres plus the perspective offset the first pose predicts, then solve the
-  // pose again (same point, ~2.4x less noise; see ring_detector.cc PoseCorrectedCentre).
+  // pose again (same point, ~2.4x less noise; see ring_centres.cc PoseCorrectedCentre).
   bool pose_corrected_centres = true;  // paper preset: false
   // With preprocess.close_gaps: when the image gives rings (>= 2) but no marker, detect again
   // with preprocess.close_gaps_to_sides (physical-camera 5.1 frames at 64 deg and 1300 us).
@@ -149,12 +156,15 @@ struct RingDetectorOptions {
   // photographs) then cost one retry, not three. [0, 90) deg; 0: around every ring.
   double median_retry_min_tilt_deg = 60;
   // The retries run in windows around the first attempt's rings that have another ring of a
-  // compatible size (ratio <= 2.5) within a marker's reach (small.window_radius_per_r_o r_o):
+  // compatible size (retry_max_ring_size_ratio) within a marker's reach (small.window_radius_per_r_o r_o):
   // a lone ring is no part of a marker that lost one ring. When the windows exceed
   // max(retry_max_area_fraction x the image, retry_always_allowed_area_px2) the retries are
   // skipped and counted (RingDetectorStats::retries_skipped): text and dense clutter are
   // rings everywhere, and three more passes over them cost 3x the image for nothing.
   double retry_max_area_fraction = 0.25;          // (0, 1]
+  // Two rings are of a compatible size for the retries' windows when neither outer u exceeds
+  // this times the other's: the default preset's decode.max_ring_size_ratio. (1, inf)
+  double retry_max_ring_size_ratio = 2.5;
   int retry_always_allowed_area_px2 = 512 * 512;  // [0, inf)
   RingVerifyOptions verify;  // step 8's gates; off in the paper preset
 
@@ -165,7 +175,6 @@ struct RingDetectorOptions {
   // The first out-of-range value as (key, reason): keys are the field names (as the factory's
   // option keys), e.g. ("k", "must be < 1, got 1").
   void CheckInto(OptionCheck* check) const;
-  bool Check() const;
 };
 
 // The stats of one pass of steps 1-8 over one image.

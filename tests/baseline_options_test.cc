@@ -43,6 +43,34 @@ void ExpectError(const std::string& name, const std::string& yaml, const std::st
   EXPECT_EQ(message.find('\n'), std::string::npos) << "one line: " << message;
 }
 
+// The ArUco ranges against OpenCV 4.6's aruco.cpp: each lower bound is one of its CV_Asserts
+// (the value itself accepted, the next one below refused); the cell margin stops below 0.5,
+// where OpenCV's cell of cellSize - 2 int(rate cellSize) px is empty (it asserts only <= 1).
+TEST(DetectorOptions, ArucoRangesFollowOpenCvsAsserts) {
+  const std::vector<std::pair<std::string, std::string>> accepted_refused = {
+      {"adaptive_thresh_win_size_min: 3\n", "adaptive_thresh_win_size_min: 2\n"},
+      {"adaptive_thresh_win_size_step: 1\n", "adaptive_thresh_win_size_step: 0\n"},
+      {"min_marker_perimeter_rate: 0.001\n", "min_marker_perimeter_rate: 0\n"},
+      {"polygonal_approx_accuracy_rate: 0.001\n", "polygonal_approx_accuracy_rate: 0\n"},
+      {"min_corner_distance_rate: 0\n", "min_corner_distance_rate: -0.01\n"},
+      {"min_distance_to_border: 0\n", "min_distance_to_border: -1\n"},
+      {"min_marker_distance_rate: 0\n", "min_marker_distance_rate: -0.01\n"},
+      {"marker_border_bits: 1\n", "marker_border_bits: 0\n"},
+      {"perspective_remove_pixel_per_cell: 1\n", "perspective_remove_pixel_per_cell: 0\n"},
+      {"min_otsu_std_dev: 0\n", "min_otsu_std_dev: -1\n"},
+      {"corner_refinement_win_size: 1\n", "corner_refinement_win_size: 0\n"},
+      {"corner_refinement_max_iterations: 1\n", "corner_refinement_max_iterations: 0\n"},
+      {"corner_refinement_min_accuracy: 0.001\n", "corner_refinement_min_accuracy: 0\n"},
+      {"perspective_remove_ignored_margin_per_cell: 0.49\n", "perspective_remove_ignored_margin_per_cell: 0.5\n"},
+      {"april_tag_critical_rad: 1.57\n", "april_tag_critical_rad: 1.5707963267948966\n"},
+  };
+  for (const auto& [accepted, refused] : accepted_refused) {
+    EXPECT_EQ(ErrorFor("aruco", accepted), "") << accepted;
+    const std::string key = refused.substr(0, refused.find(':'));
+    ExpectError("aruco", refused, key);
+  }
+}
+
 TEST(DetectorOptions, BadOptionsNameFileAndKey) {
   ExpectError("aruco", "dictionary: DICT_9X9_50\n", "dictionary");
   ExpectError("aruco", "corner_refinement: BEST\n", "corner_refinement");
@@ -154,7 +182,7 @@ TEST(DetectorOptions, EveryAprilTagFamilyAndArucoDictionaryOpens) {
   }
 }
 
-// Issue 16, item 7: OpenCV's search ran over 300 s on a 20000^2 image. The wrapper refuses
+// OpenCV's search ran over 300 s on a 20000^2 image. The wrapper refuses
 // images above its stated limit (a key the config can raise) before searching.
 TEST(BaselineOptions, CheckerboardRefusesImagesAboveItsPixelLimit) {
   DetectorRequest request;
@@ -178,27 +206,27 @@ TEST(BaselineOptions, CheckerboardRefusesImagesAboveItsPixelLimit) {
 
 // Found by fuzz_detector_config: max_hamming 3 (or 2 with the big families) made libapriltag
 // build a decode table of gigabytes. Its size is estimated from the family and refused
-// above max_decode_table_mb; only Check() runs here, so no table is built.
+// above max_decode_table_mb; only CheckInto runs here, so no table is built.
 TEST(BaselineOptions, AprilTagDecodeTablesAboveTheLimitAreRefused) {
   AprilTagDetectorOptions o;
   o.tag_family = "tagStandard52h13";  // 48714 codes of 52 bits: about 6 GB at max_hamming 2
   o.max_hamming = 2;
-  EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("t.yaml:max_hamming: with tagStandard52h13"),
+  EXPECT_NE(testing::ErrorOf([&] { ThrowIfInvalid(o, "t.yaml"); }).find("t.yaml:max_hamming: with tagStandard52h13"),
             std::string::npos);
   o.max_decode_table_mb = 8192;
-  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  EXPECT_EQ(testing::ErrorOf([&] { ThrowIfInvalid(o, "t.yaml"); }), "<no error>");
   o.max_decode_table_mb = 1024;
   o.max_hamming = 1;
-  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  EXPECT_EQ(testing::ErrorOf([&] { ThrowIfInvalid(o, "t.yaml"); }), "<no error>");
   o.tag_family = "tag36h11";  // the default family: 36 MB at 2, 1.2 GB at 3
   for (int h = 0; h <= 2; ++h) {
     o.max_hamming = h;
-    EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>") << h;
+    EXPECT_EQ(testing::ErrorOf([&] { ThrowIfInvalid(o, "t.yaml"); }), "<no error>") << h;
   }
   o.max_hamming = 3;
-  EXPECT_NE(testing::ErrorOf([&] { o.Check("t.yaml"); }).find("max_decode_table_mb"), std::string::npos);
+  EXPECT_NE(testing::ErrorOf([&] { ThrowIfInvalid(o, "t.yaml"); }).find("max_decode_table_mb"), std::string::npos);
   o.max_decode_table_mb = 1300;
-  EXPECT_EQ(testing::ErrorOf([&] { o.Check("t.yaml"); }), "<no error>");
+  EXPECT_EQ(testing::ErrorOf([&] { ThrowIfInvalid(o, "t.yaml"); }), "<no error>");
 }
 
 // Found by fuzz_detectors_image (a 100 s run, seed 7): the checkerboard detector on an 8 x 8

@@ -61,7 +61,7 @@ TEST(RingCodeBook, DefaultDecodesAtLeastSixteenIdsWithoutRounding) {
   const RingDetectorOptions options = RingDetectorOptions::Default();
   EXPECT_GE(options.decode.code_book_size, 16);
   EXPECT_LT(2 * options.decode.max_t_error, RingCodeBookSpacing(options.decode.code_book_size));
-  EXPECT_TRUE(options.Check());
+  EXPECT_NO_THROW(ThrowIfInvalid(options));
 }
 
 struct Condition {
@@ -140,7 +140,7 @@ TEST(RingCodeBook, EveryIdOfTheFullBookDecodesToItself) {
   RingDetectorOptions options = RingDetectorOptions::Default();
   options.decode.code_book_size = static_cast<int>(RingCodeBookT().size());
   options.decode.max_t_error = 0.3 * RingCodeBookSpacing(options.decode.code_book_size);  // the default's rule
-  ASSERT_TRUE(options.Check());
+  ASSERT_NO_THROW(ThrowIfInvalid(options));
   ExpectEveryIdDecodesToItself(options, /*seed=*/4321);
 }
 

@@ -272,7 +272,7 @@ TEST(RingDetector, FindsSmallMarkersUnderNoise) {
   EXPECT_EQ(wrong, 0);
   EXPECT_GT(by_small, 0);
   EXPECT_GE(small_err.size(), 600u);
-  // 1.25, was 1.2: the ratio sat at 0.0125 / 0.0104 = 1.198 before issue 17; its tighter id
+  // 1.25, was 1.2: the ratio sat at 0.0125 / 0.0104 = 1.198 before the id check; its tighter id
   // check (max_t_error 0.006 instead of 0.03) sends one more of these frames from the first
   // pass to the 2x pass (51 instead of 50), which leaves the comparison and moves the ratio
   // to 1.002 x 1.2 on the remaining frames.

@@ -82,7 +82,7 @@ TEST(RingOptions, NoValueAborts) {
 
 // A reading between two ids is rejected, never rounded: the tolerance must stay below half
 // the spacing of the ids decoded, in t (default) and in R (paper), and a wide candidate
-// tolerance needs the id check that applies max_t_error (issue 17).
+// tolerance needs the id check that applies max_t_error (step 8's RecheckId).
 TEST(RingOptions, ToleranceBelowHalfTheCodeBookSpacing) {
   const int n = RingDetectorOptions::Default().decode.code_book_size;
   const double half = 0.5 * RingCodeBookSpacing(n);
@@ -117,8 +117,11 @@ TEST(RingOptions, ToleranceBelowHalfTheCodeBookSpacing) {
 
 // The presets themselves pass their own checks, and CheckInto names the first bad field.
 TEST(RingOptions, PresetsPassAndChecksNameTheField) {
-  EXPECT_TRUE(RingDetectorOptions::Paper().Check());
-  EXPECT_TRUE(RingDetectorOptions::Default().Check());
+  for (const RingDetectorOptions& preset : {RingDetectorOptions::Paper(), RingDetectorOptions::Default()}) {
+    OptionCheck preset_check;
+    preset.CheckInto(&preset_check);
+    EXPECT_TRUE(preset_check.ok()) << preset_check.key() << ": " << preset_check.reason();
+  }
   RingDetectorOptions o = RingDetectorOptions::Default();
   o.decode.max_group_tests = 0;
   OptionCheck check;
@@ -129,6 +132,30 @@ TEST(RingOptions, PresetsPassAndChecksNameTheField) {
   check = OptionCheck();
   o.CheckInto(&check);
   EXPECT_EQ(check.key(), "max_circle_residual_to_radius");
+}
+
+// The constants of the retries' windows and of the blank-sheet gate are options with ranges.
+TEST(RingOptions, RetryAndGateConstantsAreCheckedOptions) {
+  RingDetectorOptions o;
+  o.retry_max_ring_size_ratio = 1.0;
+  OptionCheck check;
+  o.CheckInto(&check);
+  EXPECT_EQ(check.key(), "retry_max_ring_size_ratio");
+  EXPECT_EQ(check.reason(), "must be > 1, got 1");
+  o = RingDetectorOptions();
+  o.verify.foreign_edge_margin_px = -0.5;
+  check = OptionCheck();
+  o.CheckInto(&check);
+  EXPECT_EQ(check.key(), "foreign_edge_margin_px");
+}
+
+// Options from code out of range are a bug: RINGSIM_CHECK_OPTIONS aborts naming the key and
+// the reason (the detector's entry point uses it).
+TEST(RingOptionsDeathTest, CheckOptionsNamesKeyAndReason) {
+  RingDetectorOptions o;
+  o.small.scale = 5;
+  EXPECT_DEATH(RINGSIM_CHECK_OPTIONS(o), "small.scale: must be in \\[2, 4\\], got 5");
+  EXPECT_DEATH(DetectRings(ImageU8(8, 8), CameraIntrinsics(), o), "small.scale");
 }
 
 }  // namespace

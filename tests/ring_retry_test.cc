@@ -55,18 +55,23 @@ TEST(RingRetry, RetriesRunOnlyAroundSteeplySeenRings) {
 }
 
 TEST(RingRetry, TiltGatesAreCheckedOptions) {
+  const auto ok = [](const RingDetectorOptions& o) {
+    OptionCheck check;
+    o.CheckInto(&check);
+    return check.ok();
+  };
   for (double bad : {-1.0, 90.0, 120.0}) {
     RingDetectorOptions o;
     o.gap_retry_min_tilt_deg = bad;
-    EXPECT_FALSE(o.Check()) << bad;
+    EXPECT_FALSE(ok(o)) << bad;
     o = RingDetectorOptions();
     o.median_retry_min_tilt_deg = bad;
-    EXPECT_FALSE(o.Check()) << bad;
+    EXPECT_FALSE(ok(o)) << bad;
   }
   RingDetectorOptions o;
   o.gap_retry_min_tilt_deg = 0;
   o.median_retry_min_tilt_deg = 89.9;
-  EXPECT_TRUE(o.Check());
+  EXPECT_TRUE(ok(o));
 }
 
 }  // namespace
