@@ -113,7 +113,7 @@ TEST_F(BenchCliTest, ConfigsChooseTheDetectorsOptionsAndTheMarkersShown) {
   EXPECT_EQ(j["detector_configs"]["checkerboard"], board);
 }
 
-// Issue 14: a bench row counts the frames on which the detector used up its own time budget
+// A bench row counts the frames on which the detector used up its own time budget
 // (Detector::LastOverBudget): all of them with a budget of 1 us, none with the default.
 TEST_F(BenchCliTest, RowsCountFramesOverTheDetectorsTimeBudget) {
   const std::string tiny = Write("tiny.yaml", "detector: checkerboard\ntime_budget_ms: 0.001\n");
@@ -424,7 +424,7 @@ TEST_F(BenchImagesTest, BadInputFailsBeforeOutput) {
   EXPECT_EQ(j["images"][0]["results"]["aruco"]["detections"], 1);
 }
 
-// Issue 15: `--detector` is bench's list too, spelt as the other commands spell detectors;
+// `--detector` is bench's list too, spelt as the other commands spell detectors;
 // the old `--detectors`, `ring-paper` and `--preset paper` still work, each with one warning
 // line, and give the same rows.
 TEST_F(BenchImagesTest, OldSpellingsOfTheDetectorListWarnAndGiveTheSameRows) {
@@ -458,7 +458,7 @@ TEST_F(BenchImagesTest, OldSpellingsOfTheDetectorListWarnAndGiveTheSameRows) {
   ExpectImagesFailure("--images " + aruco_ + " --detector aruco --detectors ring", {"--detectors", "--detector only"});
 }
 
-// Issue 15: --camera-preset takes a preset's name (configs/cameras/NAME.yaml under the
+// --camera-preset takes a preset's name (configs/cameras/NAME.yaml under the
 // working folder) as well as its path.
 TEST_F(BenchCliTest, CameraPresetByName) {
   ExpectFailure("--resolution 480x480 --frames 1 --camera-preset no_such_camera",

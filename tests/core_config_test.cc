@@ -247,7 +247,7 @@ TEST(FileIo, AtomicWriteLeavesNothingOnFailure) {
   EXPECT_EQ(testing::CountFiles(dir), 2);  // plain and ok.json, no temporaries
 }
 
-// Issue 16, items 6 and 8: duplicate keys were accepted (the first won); deep nesting gave
+// Duplicate keys were accepted (the first won); deep nesting gave
 // yaml-cpp's "bad file".
 TEST(ConfigNode, DuplicateKeysAndDeepNestingAreRefusedWithTheirKey) {
   EXPECT_THAT(ErrorOf([] { ConfigNode::FromString("fx: 900\nfy: 900\nfx: 1200\n", "cam.yaml"); }),
@@ -265,7 +265,7 @@ TEST(ConfigNode, DuplicateKeysAndDeepNestingAreRefusedWithTheirKey) {
   EXPECT_EQ(ConfigNode::FromString("a: {b: {c: 1}}\nd: [1, 2]\n", "ok.yaml").Keys().size(), 2u);
 }
 
-// Issue 16, items 6 and 8: a label's camera width 1280.9 was truncated, 1e12 gave "got
+// A label's camera width 1280.9 was truncated, 1e12 gave "got
 // -2147483648", a string inside distortion was an internal error (rc 3), and cx 1e308 or a
 // distortion of 1e308 rendered no rays with rc 0.
 TEST(CameraIo, LabelCameraValuesOutOfRangeAreRefused) {

@@ -231,7 +231,7 @@ TEST_F(DetectCliTest, BadInputNamesFileAndKey) {
   }
 }
 
-// Issue 16, items 6-8: a truncated JPEG was scored "no marker" with rc 0; a PNG header
+// A truncated JPEG was scored "no marker" with rc 0; a PNG header
 // claiming 100000^2 pixels hit OpenCV's assertion (rc 3); a cut PNG printed libpng's line
 // before ours; the first image's line was printed before the second failed; --size-mm inf
 // gave `cam_from_marker: null`. Each is now one line, rc 2, and nothing on stdout.
@@ -305,7 +305,7 @@ double DistanceM(const nlohmann::json& line) {
   return line.at("detections")[0].at("cam_from_marker").at("translation_m")[2].get<double>();
 }
 
-// Issue 15: a frame label given as --camera also gives the marker size (its markers' size_m),
+// A frame label given as --camera also gives the marker size (its markers' size_m),
 // so the pose comes out at the right distance without --size-mm; a --size-mm that disagrees
 // is used, with a warning naming the label's key; a label with two sizes of the family needs
 // --size-mm. The 120 mm marker at 1 m would read 0.75 m with the 90 mm default.
@@ -339,7 +339,7 @@ TEST_F(DetectCliTest, LabelAsCameraGivesTheMarkerSize) {
   EXPECT_TRUE(r.err.empty()) << r.err;
 }
 
-// Issue 15: the same camera as a ROS 2 camera_info message gives the same detections as the
+// The same camera as a ROS 2 camera_info message gives the same detections as the
 // label's camera block.
 TEST_F(DetectCliTest, Ros2CameraInfoIsACameraFile) {
   const std::string label = RenderRings(dir_, "one", Ring(0, 120, 0));
@@ -363,7 +363,7 @@ TEST_F(DetectCliTest, Ros2CameraInfoIsACameraFile) {
                 {"bad_info.yaml:distortion_model:", "fisheye"});
 }
 
-// Issue 15: --detector takes a comma list (one line per image and detector, in the order
+// --detector takes a comma list (one line per image and detector, in the order
 // given), spelt as frames.csv labels; the old spellings of the paper preset still work, each
 // with one warning line naming the new spelling, and give the same detections.
 TEST_F(DetectCliTest, DetectorListAndOldSpellingsOfThePaperPreset) {

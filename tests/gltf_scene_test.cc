@@ -276,7 +276,7 @@ TEST(GltfScene, LabSceneLoadsAndItsArmLinksFollowTheKinematics) {
   }
 }
 
-// Issue 16, item 1: a count whose product with the element size wraps size_t passed the
+// A count whose product with the element size wraps size_t passed the
 // bounds check and overflowed the heap (SIGSEGV); 2^62 gave "internal error". Every count
 // that does not fit its buffer must be refused with a one-line error, for each accessor kind.
 TEST(GltfScene, AccessorCountsThatWrapSizeArithmeticAreRefused) {
@@ -300,7 +300,7 @@ TEST(GltfScene, AccessorCountsThatWrapSizeArithmeticAreRefused) {
   }
 }
 
-// Issue 16, item 2: buffer and image uris may not leave the glTF file's folder unless the
+// Buffer and image uris may not leave the glTF file's folder unless the
 // scene allows it; a link inside the folder that points out is refused as well.
 TEST(GltfScene, UrisOutsideTheFileFolderAreRefusedUnlessAllowed) {
   const std::string root = testing::MakeTempDir("gltf_outside");
@@ -336,7 +336,7 @@ TEST(GltfScene, UrisOutsideTheFileFolderAreRefusedUnlessAllowed) {
   EXPECT_EQ(LoadGltfScene(image_out, allow).textures.at(0).width, 2);
 }
 
-// Issue 16, item 7: a texture whose header claims a huge size is refused before decoding.
+// A texture whose header claims a huge size is refused before decoding.
 TEST(GltfScene, TextureHeaderAboveTheLimitIsRefusedBeforeDecoding) {
   const std::string dir = testing::MakeTempDir("gltf");
   std::string png = TexturePng();

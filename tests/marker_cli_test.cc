@@ -157,7 +157,7 @@ TEST_F(MarkerCliTest, PngHasThePixelSizeForTheDpiAndShowsTheInk) {
   }
 }
 
-// Issue 17: every id of the ring code book is printable, and the line and the SVG say its t.
+// Every id of the ring code book is printable, and the line and the SVG say its t.
 TEST_F(MarkerCliTest, EveryRingIdPrintsItsT) {
   const auto& book = RingCodeBookT();
   ASSERT_GE(book.size(), 16u);

@@ -243,7 +243,7 @@ TEST(SceneFiles, PresetsFolderIsFoundBesideTheScenesFolder) {
   std::filesystem::remove_all(dir);
 }
 
-// Issue 15: a camera preset by path as well as by name. A path (a '/' or a .yaml ending) is
+// A camera preset by path as well as by name. A path (a '/' or a .yaml ending) is
 // relative to the scene that names it, and brings the preset's optics and sensor as a name
 // does; a bare name is still looked up in the presets folder.
 TEST(SceneFiles, CameraPresetByPathIsRelativeToTheScene) {
@@ -358,7 +358,7 @@ TEST_F(SceneFileTest, BadCamera) {
               "camera.distortion");
 }
 
-// Issue 16, items 6-7: values that are finite but absurd rendered nothing or a null
+// Values that are finite but absurd rendered nothing or a null
 // rotation with rc 0, and sizes beyond the limits ran for minutes or exhausted memory.
 TEST_F(SceneFileTest, AbsurdValuesAndSizesBeyondTheLimitsAreRefused) {
   ExpectError(Scene(kCam, "{family: ring, size_mm: 90, cam_from_marker: {rvec_rad: [1e308, 0, 0], "

@@ -66,7 +66,7 @@ TEST(ValidateCli, BadArgumentsFailWithOneLine) {
   EXPECT_NE(r.err.find("sweep.json"), std::string::npos) << r.err;
 }
 
-// Issue 16, item 8: a bad label mid-dataset failed after frames.csv and sweep.json were
+// A bad label mid-dataset failed after frames.csv and sweep.json were
 // written. Every label and image is checked first; the folder stays empty.
 TEST(ValidateCli, BadLabelLeavesNoOutput) {
   const std::string dir = testing::MakeTempDir("vcli_label");

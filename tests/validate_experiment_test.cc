@@ -112,7 +112,7 @@ TEST(Experiment, MarkerWithoutADetectorIsRefusedAtLoad) {
                                               "detectors: [aruco]\n")));
 }
 
-// Issue 16, item 5: the fingerprint left out detector `config:` files and camera presets, so
+// The fingerprint left out detector `config:` files and camera presets, so
 // shards judged by different options merged with rc 0. Every file read while loading counts;
 // where the tree sits does not (shards run on other machines).
 TEST(Experiment, FingerprintCoversEveryFileReadAndNotWhereTheyAre) {
@@ -315,7 +315,7 @@ TEST(Experiment, TrajectoryAndArmErrorsBeforeAnyFrame) {
   ExpectConfigError(Base() + "sweep: {distance_m: [2]}\ngroups: trajectory\n", "groups");
 }
 
-// Issue 15: one spelling of the paper preset. An experiment names detectors as `--detector`
+// One spelling of the paper preset. An experiment names detectors as `--detector`
 // and frames.csv do (ring_paper); the map form and the old spellings still load, the old ones
 // with a warning naming the new spelling.
 TEST(Experiment, DetectorsAreSpeltAsTheirLabels) {
@@ -351,7 +351,7 @@ TEST(Experiment, DetectorsAreSpeltAsTheirLabels) {
   ExpectConfigError(markers + "detectors: [ring_papr]\n", "detectors[0]");
 }
 
-// Issue 15: a sweep axis that changes nothing is a warning when the experiment is loaded. On
+// A sweep axis that changes nothing is a warning when the experiment is loaded. On
 // an ideal camera (no sensor) the exposure reaches no pixel, which the renders confirm: two
 // exposures give the same bytes there and different bytes on the same camera with its sensor.
 TEST(Experiment, AnExposureAxisThatChangesNoImageIsAWarning) {
@@ -420,7 +420,7 @@ TEST(Experiment, ShippedExperimentsLoadWithoutWarnings) {
   EXPECT_GE(loaded, 15);
 }
 
-// Issue 15: the camera axis takes presets by path (relative to the experiment) as well as by
+// The camera axis takes presets by path (relative to the experiment) as well as by
 // name.
 TEST(Experiment, CameraAxisTakesPresetNamesAndPaths) {
   const std::string dir = testing::MakeTempDir("exp_cams");
@@ -436,7 +436,7 @@ TEST(Experiment, CameraAxisTakesPresetNamesAndPaths) {
 }
 
 
-// Issue 14 item 3: two presets of one resolution with different lenses are two cameras. The
+// Two presets of one resolution with different lenses are two cameras. The
 // frame plan carries the camera's index; finding the camera again by its size picked the
 // last preset of that size for every frame.
 TEST(Experiment, CameraAxisKeepsPresetsOfOneSizeApart) {

@@ -1,4 +1,4 @@
-// Image reading with the header checked first (issue 16, items 6-8): the header's size
+// Image reading with the header checked first: the header's size
 // agrees with OpenCV's decoder on random images; a truncated JPEG, a truncated PNG and a
 // header claiming 100000^2 pixels are refused with one line before any decoder runs.
 #include <gmock/gmock.h>

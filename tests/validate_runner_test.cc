@@ -192,7 +192,7 @@ TEST(Runner, ResumeAfterKillLosesNothingAndDuplicatesNothing) {
   EXPECT_EQ(WithoutTimings(SummaryOf(dir)).dump(), WithoutTimings(SummaryOf(reference)).dump());
 }
 
-// Issue 16, item 3: a record cut at a line boundary (here: its last row deleted, as a short
+// A record cut at a line boundary (here: its last row deleted, as a short
 // write could leave it) used to count its frame as done, and the missing row was never
 // written. The frame must be redone; a row deleted mid-file is caught the same way.
 TEST(Runner, FrameRecordCutAtALineBoundaryIsRedone) {
@@ -222,7 +222,7 @@ TEST(Runner, FrameRecordCutAtALineBoundaryIsRedone) {
   }
 }
 
-// Issue 16, item 3: a write cut short by the disk (here RLIMIT_FSIZE: EFBIG) leaves no part of
+// A write cut short by the disk (here RLIMIT_FSIZE: EFBIG) leaves no part of
 // the frame behind and the error names the real cause (it showed a stale errno).
 TEST(Runner, ShortWriteLeavesNoPartialRecordAndNamesTheCause) {
   const std::string dir = testing::MakeTempDir("short_write");
@@ -259,7 +259,7 @@ TEST(Runner, ShortWriteLeavesNoPartialRecordAndNamesTheCause) {
   EXPECT_EQ(SummaryOf(dir)["rows"], 2 * kFrames);
 }
 
-// Issue 16, item 4: two sweeps into one folder both ran and wrote every row twice.
+// Two sweeps into one folder both ran and wrote every row twice.
 TEST(Runner, SecondWriterOfAFolderIsRefused) {
   const std::string dir = testing::MakeTempDir("locked");
   {

@@ -146,7 +146,7 @@ quad["buffers"][0]["uri"] = "data:application/octet-stream;base64," + __import__
     struct.pack("<12f", 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0) + struct.pack("<6H", 0, 1, 2, 1, 3, 2)).decode()
 put("gltf", "quad_embedded.gltf", b"\0" + json.dumps(quad).encode())
 quad["accessors"][0]["count"] = 6148914691236517206  # an element count whose byte size wraps (a crash of the first fuzz round)
-put("gltf", "issue16_count_wraps.gltf", b"\0" + json.dumps(quad).encode())
+put("gltf", "accessor_count_wraps.gltf", b"\0" + json.dumps(quad).encode())
 
 # Textured quads: the harness's image.png by uri, the same PNG embedded as a data uri, and
 # as a bufferView of an embedded buffer (the three ways glTF carries an image).
