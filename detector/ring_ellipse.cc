@@ -176,17 +176,11 @@ void EllipseScreenOptions::CheckInto(OptionCheck* c) const {
   c->AtLeast("min_area_px2", min_area_px2, 0.0);
 }
 
-bool EllipseScreenOptions::Check() const {
-  OptionCheck check;
-  CheckInto(&check);
-  return check.ok();
-}
-
 std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& segments,
                                              int image_width, int image_height,
                                              const EllipseScreenOptions& options,
                                              EllipseFitStats* stats) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK_OPTIONS(options);
   const auto start = std::chrono::steady_clock::now();
   std::vector<FittedEdge> out;
   std::vector<Eigen::Vector2d> points;
@@ -237,12 +231,6 @@ void RingPairOptions::CheckInto(OptionCheck* c) const {
   c->Above("max_delta_phi_deg", max_delta_phi_deg, 0.0);
   c->AtMost("max_delta_phi_deg", max_delta_phi_deg, 90.0);
   c->AtLeast("delta_phi_allowance_px", delta_phi_allowance_px, 0.0);
-}
-
-bool RingPairOptions::Check() const {
-  OptionCheck check;
-  CheckInto(&check);
-  return check.ok();
 }
 
 namespace {
@@ -344,7 +332,7 @@ std::vector<RingCandidate> MatchPairs(const std::vector<FittedEdge>& edges, std:
 
 std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
                                      const RingPairOptions& options, RingPairStats* stats) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK_OPTIONS(options);
   const auto start = std::chrono::steady_clock::now();
   std::vector<RingCandidate> rings = MatchPairs(edges, CandidatePairs(edges, options, stats));
   if (stats) {
@@ -362,12 +350,6 @@ void SubpixelEdgeOptions::CheckInto(OptionCheck* c) const {
   c->Above("centroid_half_width_px", centroid_half_width_px, 0.0);
   c->AtMost("centroid_half_width_px", centroid_half_width_px, 4.0);
   c->Within("image_fit_iterations", image_fit_iterations, 1, 20);
-}
-
-bool SubpixelEdgeOptions::Check() const {
-  OptionCheck check;
-  CheckInto(&check);
-  return check.ok();
 }
 
 namespace {
@@ -412,7 +394,7 @@ Eigen::Vector2d GradientAt(const ImageU8& img, const Eigen::Vector2d& p) {
 std::vector<Eigen::Vector2d> RefineEdgePixels(const ImageU8& image,
                                               const std::vector<Eigen::Vector2i>& edge_pixels,
                                               const SubpixelEdgeOptions& options) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK_OPTIONS(options);
   std::vector<Eigen::Vector2i> pixels = edge_pixels;
   std::sort(pixels.begin(), pixels.end(), [](const Eigen::Vector2i& a, const Eigen::Vector2i& b) {
     return a.y() < b.y() || (a.y() == b.y() && a.x() < b.x());

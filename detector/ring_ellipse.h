@@ -60,7 +60,6 @@ struct EllipseScreenOptions {
   double min_semi_axis_px = 1.0;  // paper preset: 2
   double min_area_px2 = 5;        // paper preset: 12
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
-  bool Check() const;
 };
 
 struct FittedEdge {
@@ -99,7 +98,6 @@ struct RingPairOptions {
   // 5 x 4 px ellipse turns it by 15 deg). px, [0, inf); 0 is the paper's fixed rule.
   double delta_phi_allowance_px = 0.5;  // paper preset: 0
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
-  bool Check() const;
 };
 
 struct RingCandidate {
@@ -143,7 +141,6 @@ struct SubpixelEdgeOptions {
   bool image_fit = true;          // paper preset: false
   int image_fit_iterations = 3;   // Levenberg-Marquardt steps, [1, 20]; paper preset: 4
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
-  bool Check() const;
 };
 
 // Sub-pixel edge points: for each edge pixel, the peak of a parabola through the gradient

@@ -41,12 +41,6 @@ void RingPreprocessOptions::CheckInto(OptionCheck* c) const {
   c->Within("texture_tile_px", texture_tile_px, 8, 256);
 }
 
-bool RingPreprocessOptions::Check() const {
-  OptionCheck check;
-  CheckInto(&check);
-  return check.ok();
-}
-
 namespace {
 
 // The 8-neighbourhood in cyclic order.
@@ -507,7 +501,7 @@ void FloodBackground(const RingPreprocessOptions& options, RingPreprocessResult&
 
 void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& options,
                             RingPreprocessResult& result, RingPreprocessStats* stats, RingScratch* scratch) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK_OPTIONS(options);
   RINGSIM_CHECK(!image.empty());
   RingScratch local;
   RingScratch& buffers = scratch ? *scratch : local;

@@ -66,7 +66,6 @@ struct RingPreprocessOptions {
   double max_tile_edge_density = 0.34;  // paper preset: 1.0
   int texture_tile_px = 32;  // [8, 256]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
-  bool Check() const;
 };
 
 struct RingPreprocessStats {

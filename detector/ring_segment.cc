@@ -36,12 +36,6 @@ void EdgeSegmentationOptions::CheckInto(OptionCheck* c) const {
   c->AtMost("split_min_fraction", split_min_fraction, 0.5);
 }
 
-bool EdgeSegmentationOptions::Check() const {
-  OptionCheck check;
-  CheckInto(&check);
-  return check.ok();
-}
-
 namespace {
 
 // Open-addressing map from 64-bit keys to dense indices (linear probing, power-of-two table
@@ -602,7 +596,7 @@ void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image
                       const EdgeSegmentationOptions& options, EdgeSegmentationStats* stats,
                       const ZeroRuns* enclosed_runs, SegmentScratch* scratch,
                       std::vector<EdgeSegment>& segments) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK_OPTIONS(options);
   if (f.empty()) {
     segments.clear();
     return;

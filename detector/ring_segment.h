@@ -60,7 +60,6 @@ struct EdgeSegmentationOptions {
   bool split_two_sided = true;  // paper preset: false
   double split_min_fraction = 0.25;  // (0, 0.5]
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
-  bool Check() const;
 };
 
 struct EdgeSegmentationStats {
