@@ -373,9 +373,12 @@ GltfScene LoadGltfScene(const std::string& path, const GltfLoadOptions& options)
   return LoadGltfSceneFromBytes(ReadFileBytes(path), path, options);
 }
 
-GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& path,
-                                 const GltfLoadOptions& options) {
-  options.Check();
+namespace {
+
+// Parses the file with tinygltf behind the folder guard, the JSON budget and the image
+// limits; a refused uri or image is reported before tinygltf's own error, which it causes.
+tinygltf::Model ParseGltfModel(const std::string& bytes, const std::string& path,
+                               const GltfLoadOptions& options) {
   tinygltf::TinyGLTF loader;
   FsGuard guard;
   guard.allow_outside = options.allow_outside_folder;
@@ -411,17 +414,39 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
     while (!what.empty() && what.back() == ' ') what.pop_back();
     throw Error(path, "", "malformed or unreadable glTF: " + what);
   }
-  const Reader reader(model, path);
+  return model;
+}
 
-  GltfScene scene;
-  scene.source_file = path;
+// A decoded image as RGBA8: grey fills the three colours, grey + alpha its alpha, and a
+// 16-bit sample keeps its high byte (tinygltf stores it little-endian).
+void CopyToRgba(const tinygltf::Image& image, size_t pixels, GltfTexture* out) {
+  const int comp = image.component;
+  const int bytes_per_sample = image.bits / 8;
+  out->width = image.width;
+  out->height = image.height;
+  out->rgba.assign(pixels * 4, 255);
+  for (size_t i = 0; i < pixels; ++i) {
+    for (int c = 0; c < comp; ++c) {
+      const uint8_t v = image.image[(i * comp + c) * bytes_per_sample + (bytes_per_sample - 1)];
+      if (comp <= 2 && c == 0) {
+        out->rgba[i * 4 + 0] = out->rgba[i * 4 + 1] = out->rgba[i * 4 + 2] = v;
+      } else if (comp == 2 && c == 1) {
+        out->rgba[i * 4 + 3] = v;
+      } else {
+        out->rgba[i * 4 + c] = v;
+      }
+    }
+  }
+}
 
-  // Materials and the textures they use. A texture whose image did not load (a missing
-  // file: tinygltf only warns) is an error as soon as a material refers to it.
-  scene.textures.resize(model.textures.size());
+// The textures with their samplers' wrap modes. A texture whose image did not load (a
+// missing file: tinygltf only warns) stays empty here; ReadMaterials refuses it when a
+// material refers to it.
+std::vector<GltfTexture> ReadTextures(const tinygltf::Model& model, const Reader& reader) {
+  std::vector<GltfTexture> textures(model.textures.size());
   for (size_t t = 0; t < model.textures.size(); ++t) {
     const tinygltf::Texture& tex = model.textures[t];
-    GltfTexture& out = scene.textures[t];
+    GltfTexture& out = textures[t];
     if (tex.sampler >= 0 && tex.sampler < static_cast<int>(model.samplers.size())) {
       out.wrap_s = WrapOf(model.samplers[tex.sampler].wrapS);
       out.wrap_t = WrapOf(model.samplers[tex.sampler].wrapT);
@@ -432,29 +457,43 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
     if (image.image.empty() || image.width <= 0 || image.height <= 0) continue;
     if (image.bits != 8 && image.bits != 16) continue;
     const int comp = image.component;
-    const int bytes_per_sample = image.bits / 8;
     const auto pixels = CheckedMul(image.width, image.height);
-    const auto samples = pixels ? CheckedMul(*pixels, comp > 0 ? comp : 0, bytes_per_sample) : std::nullopt;
+    const auto samples = pixels ? CheckedMul(*pixels, comp > 0 ? comp : 0, image.bits / 8) : std::nullopt;
     if (comp < 1 || comp > 4 || !samples || image.image.size() < *samples) {
       reader.Fail("images[" + std::to_string(tex.source) + "]", "decoded size does not match its width, height and components");
     }
-    out.width = image.width;
-    out.height = image.height;
-    out.rgba.assign(*pixels * 4, 255);
-    for (size_t i = 0; i < *pixels; ++i) {
-      for (int c = 0; c < comp; ++c) {
-        // 16-bit: keep the high byte (little-endian storage in tinygltf).
-        const uint8_t v = image.image[(i * comp + c) * bytes_per_sample + (bytes_per_sample - 1)];
-        if (comp <= 2 && c == 0) {
-          out.rgba[i * 4 + 0] = out.rgba[i * 4 + 1] = out.rgba[i * 4 + 2] = v;  // grey
-        } else if (comp == 2 && c == 1) {
-          out.rgba[i * 4 + 3] = v;  // grey + alpha
-        } else {
-          out.rgba[i * 4 + c] = v;
-        }
-      }
-    }
+    CopyToRgba(image, *pixels, &out);
   }
+  return textures;
+}
+
+// The base-colour texture of material `key`, refused when it does not exist or did not load.
+int BaseColorTexture(const tinygltf::Model& model, const tinygltf::Material& mat,
+                     const std::vector<GltfTexture>& textures, const std::string& key, const Reader& reader) {
+  const int tex = mat.pbrMetallicRoughness.baseColorTexture.index;
+  if (tex < 0) return -1;
+  if (tex >= static_cast<int>(textures.size())) {
+    reader.Fail(key, "baseColorTexture " + std::to_string(tex) + " does not exist");
+  }
+  if (textures[tex].width == 0) {
+    const tinygltf::Texture& t = model.textures[tex];
+    std::string uri = t.source >= 0 && t.source < static_cast<int>(model.images.size())
+                          ? model.images[t.source].uri
+                          : "";
+    if (uri.rfind("data:", 0) == 0) uri = "<embedded>";
+    reader.Fail(key + ".baseColorTexture",
+                "texture image " + (uri.empty() ? std::string("<none>") : "'" + uri + "'") +
+                    " is missing or unreadable");
+  }
+  if (mat.pbrMetallicRoughness.baseColorTexture.texCoord != 0) {
+    reader.Fail(key + ".baseColorTexture", "only texCoord 0 is supported");
+  }
+  return tex;
+}
+
+std::vector<GltfMaterial> ReadMaterials(const tinygltf::Model& model, const std::vector<GltfTexture>& textures,
+                                        const Reader& reader) {
+  std::vector<GltfMaterial> materials;
   for (size_t m = 0; m < model.materials.size(); ++m) {
     const tinygltf::Material& mat = model.materials[m];
     GltfMaterial out;
@@ -462,31 +501,15 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
     out.double_sided = mat.doubleSided;
     const auto& factor = mat.pbrMetallicRoughness.baseColorFactor;
     if (factor.size() == 4) out.base_color_factor << factor[0], factor[1], factor[2], factor[3];
-    const int tex = mat.pbrMetallicRoughness.baseColorTexture.index;
-    const std::string key = "materials[" + std::to_string(m) + "]";
-    if (tex >= 0) {
-      if (tex >= static_cast<int>(scene.textures.size())) {
-        reader.Fail(key, "baseColorTexture " + std::to_string(tex) + " does not exist");
-      }
-      if (scene.textures[tex].width == 0) {
-        const tinygltf::Texture& t = model.textures[tex];
-        std::string uri = t.source >= 0 && t.source < static_cast<int>(model.images.size())
-                              ? model.images[t.source].uri
-                              : "";
-        if (uri.rfind("data:", 0) == 0) uri = "<embedded>";
-        reader.Fail(key + ".baseColorTexture",
-                    "texture image " + (uri.empty() ? std::string("<none>") : "'" + uri + "'") +
-                        " is missing or unreadable");
-      }
-      if (mat.pbrMetallicRoughness.baseColorTexture.texCoord != 0) {
-        reader.Fail(key + ".baseColorTexture", "only texCoord 0 is supported");
-      }
-      out.base_color_texture = tex;
-    }
-    scene.materials.push_back(out);
+    out.base_color_texture =
+        BaseColorTexture(model, mat, textures, "materials[" + std::to_string(m) + "]", reader);
+    materials.push_back(out);
   }
+  return materials;
+}
 
-  // The nodes to instance, with their global transforms.
+// Each node's parent (-1 for none), every child index checked.
+std::vector<int> NodeParents(const tinygltf::Model& model, const Reader& reader) {
   const int num_nodes = static_cast<int>(model.nodes.size());
   std::vector<int> parent(num_nodes, -1);
   for (int n = 0; n < num_nodes; ++n) {
@@ -495,22 +518,14 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
       parent[c] = n;
     }
   }
-  const Eigen::Matrix4d world_from_gltf = [&] {
-    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-    m.topLeftCorner<3, 3>() = options.world_from_gltf.RotationMatrix();
-    m.topRightCorner<3, 1>() = options.world_from_gltf.translation;
-    return m;
-  }();
-  auto global_of = [&](int n) {
-    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
-    int depth = 0;
-    for (int k = n; k >= 0; k = parent[k]) {
-      if (++depth > num_nodes) reader.Fail("nodes", "the node hierarchy has a cycle");
-      m = LocalMatrix(model.nodes[k]) * m;
-    }
-    return Eigen::Matrix4d(world_from_gltf * m);
-  };
+  return parent;
+}
 
+// The nodes to instance: the named ones, else the chosen (or default) scene's, else every
+// node without a parent.
+std::vector<int> RootNodes(const tinygltf::Model& model, const std::vector<int>& parent,
+                           const GltfLoadOptions& options, const Reader& reader) {
+  const int num_nodes = static_cast<int>(model.nodes.size());
   std::vector<int> roots;
   if (!options.node_names.empty()) {
     for (const std::string& name : options.node_names) {
@@ -532,86 +547,148 @@ GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& pa
       if (parent[n] < 0) roots.push_back(n);
     }
   }
+  return roots;
+}
 
-  int64_t instances = 0, vertices = 0, triangles = 0;
-  std::function<void(int, const Eigen::Matrix4d&, int)> visit = [&](int n, const Eigen::Matrix4d& world_from_node,
-                                                                    int depth) {
-    if (n < 0 || n >= num_nodes) reader.Fail("scenes", "bad node index " + std::to_string(n));
-    if (depth > num_nodes) reader.Fail("nodes", "the node hierarchy has a cycle");
-    if (++instances > kMaxGltfInstances) {
-      reader.Fail("nodes", "more than " + std::to_string(kMaxGltfInstances) +
-                               " node instances (a node listed as a child or root many times?)");
-    }
-    const tinygltf::Node& node = model.nodes[n];
-    if (node.mesh >= 0) {
-      if (node.mesh >= static_cast<int>(model.meshes.size())) {
-        reader.Fail("nodes[" + std::to_string(n) + "].mesh", "mesh does not exist");
-      }
-      const tinygltf::Mesh& mesh = model.meshes[node.mesh];
-      const bool mirrored = world_from_node.topLeftCorner<3, 3>().determinant() < 0;
-      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
-        const tinygltf::Primitive& prim = mesh.primitives[p];
-        const std::string key =
-            "meshes[" + std::to_string(node.mesh) + "].primitives[" + std::to_string(p) + "]";
-        if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
-          reader.Fail(key + ".mode", "only triangles (mode 4) are supported, got " + std::to_string(prim.mode));
-        }
-        const auto pos = prim.attributes.find("POSITION");
-        if (pos == prim.attributes.end()) reader.Fail(key + ".attributes", "no POSITION");
-        GltfMesh out;
-        out.node_name = node.name;
-        out.mesh_name = mesh.name;
-        out.primitive = static_cast<int>(p);
-        out.world_from_node = RigidPart(world_from_node);
-        out.material = prim.material;
-        if (out.material >= static_cast<int>(scene.materials.size())) {
-          reader.Fail(key + ".material", "material does not exist");
-        }
-        const std::vector<double> xyz = reader.Floats(pos->second, 3, key + ".attributes.POSITION");
-        const size_t num_vertices = xyz.size() / 3;
-        vertices += static_cast<int64_t>(num_vertices);
-        if (vertices > kMaxGltfVertices) {
-          reader.Fail(key, "the scene's instances hold more than " + std::to_string(kMaxGltfVertices) + " vertices");
-        }
-        for (size_t v = 0; v < num_vertices; ++v) {
-          const Eigen::Vector4d local(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2], 1.0);
-          out.vertices_world.push_back((world_from_node * local).head<3>());
-        }
-        const auto tex = prim.attributes.find("TEXCOORD_0");
-        if (tex != prim.attributes.end()) {
-          const std::vector<double> uv = reader.Floats(tex->second, 2, key + ".attributes.TEXCOORD_0");
-          if (uv.size() / 2 != num_vertices) reader.Fail(key + ".attributes.TEXCOORD_0", "count differs from POSITION");
-          for (size_t v = 0; v < num_vertices; ++v) out.uv.emplace_back(uv[2 * v], uv[2 * v + 1]);
-        }
-        std::vector<uint32_t> indices;
-        if (prim.indices >= 0) {
-          indices = reader.Indices(prim.indices, key + ".indices");
-        } else {
-          for (size_t v = 0; v < num_vertices; ++v) indices.push_back(static_cast<uint32_t>(v));
-        }
-        if (indices.size() % 3 != 0) reader.Fail(key + ".indices", "count is not a multiple of 3");
-        triangles += static_cast<int64_t>(indices.size() / 3);
-        if (triangles > kMaxGltfTriangles) {
-          reader.Fail(key, "the scene's instances hold more than " + std::to_string(kMaxGltfTriangles) + " triangles");
-        }
-        for (size_t t = 0; t < indices.size(); t += 3) {
-          std::array<uint32_t, 3> tri = {indices[t], indices[t + 1], indices[t + 2]};
-          for (uint32_t i : tri) {
-            if (i >= num_vertices) reader.Fail(key + ".indices", "index " + std::to_string(i) + " out of range");
-          }
-          if (mirrored) std::swap(tri[1], tri[2]);  // keep the front face in front
-          out.triangles.push_back(tri);
-        }
-        scene.meshes.push_back(std::move(out));
-      }
-    }
-    for (int c : node.children) visit(c, world_from_node * LocalMatrix(model.nodes[c]), depth + 1);
-  };
-  for (int root : roots) {
-    // Checked here too: global_of reads the node before visit could check it (fuzz_gltf).
-    if (root < 0 || root >= num_nodes) reader.Fail("scenes", "bad node index " + std::to_string(root));
-    visit(root, global_of(root), 0);
+// Walks the node tree from the roots and turns each primitive of each node instance into a
+// world-space GltfMesh, counting instances, vertices and triangles against their budgets as
+// it goes (a node listed twice as a child is instanced twice).
+class MeshInstancer {
+ public:
+  MeshInstancer(const tinygltf::Model& model, const Reader& reader, std::vector<int> parent,
+                const Rigid3d& world_from_gltf, int num_materials)
+      : model_(model), reader_(reader), parent_(std::move(parent)), num_materials_(num_materials) {
+    world_from_gltf_.topLeftCorner<3, 3>() = world_from_gltf.RotationMatrix();
+    world_from_gltf_.topRightCorner<3, 1>() = world_from_gltf.translation;
   }
+
+  void InstanceRoot(int root, std::vector<GltfMesh>* meshes) {
+    // Checked here too: GlobalOf reads the node before Visit could check it (fuzz_gltf).
+    if (root < 0 || root >= NumNodes()) reader_.Fail("scenes", "bad node index " + std::to_string(root));
+    Visit(root, GlobalOf(root), 0, meshes);
+  }
+
+ private:
+  int NumNodes() const { return static_cast<int>(model_.nodes.size()); }
+
+  Eigen::Matrix4d GlobalOf(int n) const {
+    Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+    int depth = 0;
+    for (int k = n; k >= 0; k = parent_[k]) {
+      if (++depth > NumNodes()) reader_.Fail("nodes", "the node hierarchy has a cycle");
+      m = LocalMatrix(model_.nodes[k]) * m;
+    }
+    return Eigen::Matrix4d(world_from_gltf_ * m);
+  }
+
+  void Visit(int n, const Eigen::Matrix4d& world_from_node, int depth, std::vector<GltfMesh>* meshes) {
+    if (n < 0 || n >= NumNodes()) reader_.Fail("scenes", "bad node index " + std::to_string(n));
+    if (depth > NumNodes()) reader_.Fail("nodes", "the node hierarchy has a cycle");
+    if (++instances_ > kMaxGltfInstances) {
+      reader_.Fail("nodes", "more than " + std::to_string(kMaxGltfInstances) +
+                                " node instances (a node listed as a child or root many times?)");
+    }
+    const tinygltf::Node& node = model_.nodes[n];
+    if (node.mesh >= 0) {
+      if (node.mesh >= static_cast<int>(model_.meshes.size())) {
+        reader_.Fail("nodes[" + std::to_string(n) + "].mesh", "mesh does not exist");
+      }
+      const tinygltf::Mesh& mesh = model_.meshes[node.mesh];
+      for (size_t p = 0; p < mesh.primitives.size(); ++p) {
+        meshes->push_back(Primitive(node, node.mesh, p, world_from_node));
+      }
+    }
+    for (int c : node.children) Visit(c, world_from_node * LocalMatrix(model_.nodes[c]), depth + 1, meshes);
+  }
+
+  GltfMesh Primitive(const tinygltf::Node& node, int mesh_index, size_t p, const Eigen::Matrix4d& world_from_node) {
+    const tinygltf::Mesh& mesh = model_.meshes[mesh_index];
+    const tinygltf::Primitive& prim = mesh.primitives[p];
+    const std::string key = "meshes[" + std::to_string(mesh_index) + "].primitives[" + std::to_string(p) + "]";
+    if (prim.mode != -1 && prim.mode != TINYGLTF_MODE_TRIANGLES) {
+      reader_.Fail(key + ".mode", "only triangles (mode 4) are supported, got " + std::to_string(prim.mode));
+    }
+    const auto pos = prim.attributes.find("POSITION");
+    if (pos == prim.attributes.end()) reader_.Fail(key + ".attributes", "no POSITION");
+    GltfMesh out;
+    out.node_name = node.name;
+    out.mesh_name = mesh.name;
+    out.primitive = static_cast<int>(p);
+    out.world_from_node = RigidPart(world_from_node);
+    out.material = prim.material;
+    if (out.material >= num_materials_) reader_.Fail(key + ".material", "material does not exist");
+    const std::vector<double> xyz = reader_.Floats(pos->second, 3, key + ".attributes.POSITION");
+    const size_t num_vertices = xyz.size() / 3;
+    vertices_ += static_cast<int64_t>(num_vertices);
+    if (vertices_ > kMaxGltfVertices) {
+      reader_.Fail(key, "the scene's instances hold more than " + std::to_string(kMaxGltfVertices) + " vertices");
+    }
+    for (size_t v = 0; v < num_vertices; ++v) {
+      const Eigen::Vector4d local(xyz[3 * v], xyz[3 * v + 1], xyz[3 * v + 2], 1.0);
+      out.vertices_world.push_back((world_from_node * local).head<3>());
+    }
+    const auto tex = prim.attributes.find("TEXCOORD_0");
+    if (tex != prim.attributes.end()) {
+      const std::vector<double> uv = reader_.Floats(tex->second, 2, key + ".attributes.TEXCOORD_0");
+      if (uv.size() / 2 != num_vertices) reader_.Fail(key + ".attributes.TEXCOORD_0", "count differs from POSITION");
+      for (size_t v = 0; v < num_vertices; ++v) out.uv.emplace_back(uv[2 * v], uv[2 * v + 1]);
+    }
+    const bool mirrored = world_from_node.topLeftCorner<3, 3>().determinant() < 0;
+    out.triangles = Triangles(prim, key, num_vertices, mirrored);
+    return out;
+  }
+
+  // The primitive's triangles (its indices, or its vertices in order), each index checked;
+  // a mirroring transform swaps two corners to keep the front face in front.
+  std::vector<std::array<uint32_t, 3>> Triangles(const tinygltf::Primitive& prim, const std::string& key,
+                                                 size_t num_vertices, bool mirrored) {
+    std::vector<uint32_t> indices;
+    if (prim.indices >= 0) {
+      indices = reader_.Indices(prim.indices, key + ".indices");
+    } else {
+      for (size_t v = 0; v < num_vertices; ++v) indices.push_back(static_cast<uint32_t>(v));
+    }
+    if (indices.size() % 3 != 0) reader_.Fail(key + ".indices", "count is not a multiple of 3");
+    triangles_ += static_cast<int64_t>(indices.size() / 3);
+    if (triangles_ > kMaxGltfTriangles) {
+      reader_.Fail(key, "the scene's instances hold more than " + std::to_string(kMaxGltfTriangles) + " triangles");
+    }
+    std::vector<std::array<uint32_t, 3>> out;
+    for (size_t t = 0; t < indices.size(); t += 3) {
+      std::array<uint32_t, 3> tri = {indices[t], indices[t + 1], indices[t + 2]};
+      for (uint32_t i : tri) {
+        if (i >= num_vertices) reader_.Fail(key + ".indices", "index " + std::to_string(i) + " out of range");
+      }
+      if (mirrored) std::swap(tri[1], tri[2]);
+      out.push_back(tri);
+    }
+    return out;
+  }
+
+  const tinygltf::Model& model_;
+  const Reader& reader_;
+  const std::vector<int> parent_;
+  const int num_materials_;
+  Eigen::Matrix4d world_from_gltf_ = Eigen::Matrix4d::Identity();
+  int64_t instances_ = 0, vertices_ = 0, triangles_ = 0;
+};
+
+}  // namespace
+
+GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& path,
+                                 const GltfLoadOptions& options) {
+  options.Check();
+  const tinygltf::Model model = ParseGltfModel(bytes, path, options);
+  const Reader reader(model, path);
+  GltfScene scene;
+  scene.source_file = path;
+  scene.textures = ReadTextures(model, reader);
+  scene.materials = ReadMaterials(model, scene.textures, reader);
+  std::vector<int> parent = NodeParents(model, reader);
+  const std::vector<int> roots = RootNodes(model, parent, options, reader);
+  MeshInstancer instancer(model, reader, std::move(parent), options.world_from_gltf,
+                          static_cast<int>(scene.materials.size()));
+  for (int root : roots) instancer.InstanceRoot(root, &scene.meshes);
   return scene;
 }
 
