@@ -192,22 +192,214 @@ double SigmaUpperBound95(double sigma, int n) {
 
 }  // namespace
 
+namespace {
+
+// A condition's std95 from fewer readings is too loose to judge a code book by (from 3
+// readings it is 4.4 times the sample std); such conditions are listed, not judged.
+constexpr int kMinReadingsToJudge = 10;
+
+// The ring rows of one ring-family detector: its frames and the ids they show.
+struct RingCodeBookRows {
+  std::vector<const FrameRow*> frames;
+  std::set<int> ids;
+};
+
+// One condition's (or one id's) t errors: decoded minus printed t of each reading.
+struct TErrorCell {
+  std::string name;
+  int frames = 0;
+  std::vector<double> errors;
+};
+
+struct TErrors {
+  std::map<int, TErrorCell> by_point;  // sweep point -> its condition's errors
+  std::map<int, TErrorCell> by_id;
+  std::vector<double> all;
+};
+
+// The id-confusion matrix over every condition; counts the frames decoded as another id.
+std::string IdConfusionMarkdown(const RingCodeBookRows& rows, const std::vector<double>& book, int* wrong_out) {
+  std::map<int, std::map<int, int>> confusion;  // true id -> decoded id (-1: missed) -> frames
+  std::set<int> decoded_ids;
+  int wrong = 0, detected = 0;
+  for (const FrameRow* r : rows.frames) {
+    ++confusion[r->id][r->decoded_id];
+    if (r->decoded_id >= 0) decoded_ids.insert(r->decoded_id);
+    if (r->decoded_id >= 0 && r->decoded_id != r->id) ++wrong;
+    if (r->detected) ++detected;
+  }
+  for (int id : rows.ids) decoded_ids.insert(id);
+  const int frames = static_cast<int>(rows.frames.size());
+  std::string md = "**Id-confusion matrix** over every condition: " + std::to_string(frames) + " frames, " +
+                   std::to_string(detected) + " decoded as their own id, **" + std::to_string(wrong) +
+                   " as another id**, " + std::to_string(frames - detected - wrong) +
+                   " missed. Rows: true id (t); columns: decoded id; empty cells are 0.\n\n| true id (t) |";
+  std::string rule = "|---|";
+  for (int d : decoded_ids) {
+    md += " " + std::to_string(d) + " |";
+    rule += "---|";
+  }
+  md += " missed |\n" + rule + "---|\n";
+  for (const auto& [id, cells] : confusion) {
+    md += "| " + std::to_string(id) + " (" + Fmt(book[id], 2) + ") |";
+    for (int d : decoded_ids) {
+      const auto it = cells.find(d);
+      md += it == cells.end() ? " |" : " " + std::string(d != id ? "**" : "") + std::to_string(it->second) +
+                                           (d != id ? "**" : "") + " |";
+    }
+    const auto missed = cells.find(-1);
+    md += " " + (missed == cells.end() ? std::string() : std::to_string(missed->second)) + " |\n";
+  }
+  *wrong_out = wrong;
+  return md + "\n";
+}
+
+TErrors CollectTErrors(const RingCodeBookRows& rows, const std::vector<double>& book) {
+  TErrors t;
+  for (const FrameRow* r : rows.frames) {
+    TErrorCell& p = t.by_point[r->sweep.point];
+    if (p.name.empty()) {
+      for (const char* axis : {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us", "size_mm", "width_px"}) {
+        const double v = AxisValue(*r, axis);
+        if (std::isfinite(v)) p.name += (p.name.empty() ? "" : " ") + std::string(axis) + "=" + Fmt(v, 4);
+      }
+    }
+    ++p.frames;
+    ++t.by_id[r->id].frames;
+    if (!std::isfinite(r->ring_t)) continue;
+    const double e = r->ring_t - book[r->id];
+    p.errors.push_back(e);
+    t.by_id[r->id].errors.push_back(e);
+    t.all.push_back(e);
+  }
+  return t;
+}
+
+double MaxAbs(const std::vector<double>& values) {
+  double max_abs = 0;
+  for (double e : values) max_abs = std::max(max_abs, std::abs(e));
+  return max_abs;
+}
+
+std::string TErrorRow(const std::string& name, const TErrorCell& c) {
+  const Stats s = ComputeStats(c.errors);
+  std::string out = "| " + name + " | " + std::to_string(c.errors.size()) + " / " + std::to_string(c.frames) + " |";
+  if (s.n < 2) return out + " - | - | - | - |\n";
+  return out + " " + Fmt(s.mean * 1e3) + " | " + Fmt(s.std * 1e3) + " | " + Fmt(MaxAbs(c.errors) * 1e3) + " | " +
+         Fmt((std::abs(s.mean) + 6 * SigmaUpperBound95(s.std, s.n)) * 1e3) + " |\n";
+}
+
+// The t error tables per condition and per id.
+std::string TErrorTablesMarkdown(const TErrors& t, const std::vector<double>& book) {
+  const std::string header =
+      " | read / frames | bias [1e-3] | std [1e-3] | max abs [1e-3] | abs bias + 6 std95 [1e-3] |\n"
+      "|---|---|---|---|---|---|\n";
+  std::string md = "**t error per condition** (each condition pools its frames over the ids; std95 is the "
+                   "one-sided 95 % upper bound of the standard deviation from that many frames):\n\n| condition" +
+                   header;
+  for (const auto& [point, c] : t.by_point) md += TErrorRow(c.name, c);
+  md += "\n**t error per id** (over every condition):\n\n| id (t)" + header;
+  for (const auto& [id, c] : t.by_id) md += TErrorRow(std::to_string(id) + " (" + Fmt(book[id], 2) + ")", c);
+  return md + "\n";
+}
+
+// The judged condition with the largest |bias| + 6 std95 (null when none has enough readings);
+// counts the conditions left unjudged.
+const TErrorCell* WorstCondition(const TErrors& t, int* unjudged) {
+  const TErrorCell* worst = nullptr;
+  double worst_bound = -1;
+  *unjudged = 0;
+  for (const auto& [point, c] : t.by_point) {
+    const Stats s = ComputeStats(c.errors);
+    if (s.n < kMinReadingsToJudge) {
+      ++*unjudged;
+      continue;
+    }
+    const double bound = std::abs(s.mean) + 6 * SigmaUpperBound95(s.std, s.n);
+    if (bound > worst_bound) {
+      worst_bound = bound;
+      worst = &c;
+    }
+  }
+  return worst;
+}
+
+// One nested code book's row of the capacity table; appends the judged conditions below a
+// 6-sigma confusion margin to `failing`. True when the worst condition holds 6 sigma.
+bool CodeBookCapacityRow(int n, const Stats& worst, const TErrors& t, std::string* md, std::string* failing) {
+  const double sigma95 = SigmaUpperBound95(worst.std, worst.n);
+  const double spacing = RingCodeBookSpacing(n);
+  const double confusion = (0.7 * spacing - std::abs(worst.mean)) / sigma95;
+  const double miss = (0.3 * spacing - std::abs(worst.mean)) / sigma95;
+  const bool holds = confusion >= 6;
+  int judged = 0, holding = 0, dropping = 0;
+  std::string below;
+  for (const auto& [point, c] : t.by_point) {
+    const Stats s = ComputeStats(c.errors);
+    if (s.n < kMinReadingsToJudge) continue;
+    ++judged;
+    const double sd95 = SigmaUpperBound95(s.std, s.n);
+    if ((0.7 * spacing - std::abs(s.mean)) / sd95 >= 6) {
+      ++holding;
+    } else {
+      below += (below.empty() ? "" : "; ") + c.name + " (" + Fmt((0.7 * spacing - std::abs(s.mean)) / sd95, 2) + ")";
+    }
+    if ((0.3 * spacing - std::abs(s.mean)) / sd95 < 3) ++dropping;
+  }
+  if (!below.empty()) *failing += "- " + std::to_string(n) + " ids, confusion margin below 6 std95 at: " + below + "\n";
+  *md += "| " + std::to_string(n) + " | " + Fmt(spacing, 3) + " | " + Fmt(0.3 * spacing * 1e3) + " | " +
+         Fmt(confusion) + " | " + Fmt(miss) + " | " + (holds ? "yes" : "no") + " | " + std::to_string(holding) +
+         " of " + std::to_string(judged) + " | " + std::to_string(dropping) + " |\n";
+  return holds;
+}
+
+// Which nested code books the worst condition's t error leaves a 6-sigma margin.
+std::string CapacityMarkdown(const TErrors& t, const TErrorCell& worst, int unjudged, int wrong,
+                             size_t book_size) {
+  const Stats ws = ComputeStats(worst.errors);
+  const double sigma95 = SigmaUpperBound95(ws.std, ws.n);
+  std::string md =
+      "**Capacity.** Worst condition: " + worst.name + " (bias " + Fmt(ws.mean * 1e3) + "e-3, std " +
+      Fmt(ws.std * 1e3) + "e-3, std95 " + Fmt(sigma95 * 1e3) + "e-3 over " + std::to_string(ws.n) +
+      " readings); largest |t error| over all " + std::to_string(t.all.size()) + " readings " +
+      Fmt(MaxAbs(t.all) * 1e3) + "e-3" +
+      (unjudged ? "; " + std::to_string(unjudged) + " condition(s) with fewer than " +
+                      std::to_string(kMinReadingsToJudge) + " readings are not judged"
+                : std::string()) +
+      ". A nested code book of spacing s decoded with the default preset's rule, max_t_error = "
+      "0.3 s, drops a reading 0.3 s to 0.7 s from its id and confuses it only past 0.7 s; it "
+      "holds the worst condition when the confusion margin (0.7 s - |bias|) / std95 is at "
+      "least 6 (the miss margin (0.3 s - |bias|) / std95 says how often a marker would be dropped):\n\n"
+      "| ids | spacing s in t | max_t_error [1e-3] | confusion margin [std95] | miss margin [std95] | holds 6 sigma | "
+      "conditions holding 6 sigma | conditions with miss margin < 3 |\n"
+      "|---|---|---|---|---|---|---|---|\n";
+  int largest = 0;
+  std::string failing;  // per book, the judged conditions below a 6-sigma confusion margin
+  for (int n : {5, 17, 33}) {
+    if (n > static_cast<int>(book_size)) break;
+    if (CodeBookCapacityRow(n, ws, t, &md, &failing)) largest = n;
+  }
+  if (!failing.empty()) md += "\n" + failing;
+  md += "\nLargest nested code book with zero confusions in these frames and a 6-sigma margin in the "
+        "worst condition: **" + (largest ? std::to_string(largest) + " ids" : std::string("none")) +
+        "**" + (wrong ? " (but " + std::to_string(wrong) + " wrong ids were seen)" : std::string()) + ".\n\n";
+  return md;
+}
+
+}  // namespace
+
 std::string RingCodeBookMarkdown(const std::vector<FrameRow>& rows) {
-  // A condition's std95 from fewer readings is too loose to judge a code book by (from 3
-  // readings it is 4.4 times the sample std); such conditions are listed, not judged.
-  constexpr int kMinReadingsToJudge = 10;
   const std::vector<double>& book = RingCodeBookT();
   // Ring rows of a sweep that shows more than one id: one section per ring-family detector.
-  std::map<std::string, std::vector<const FrameRow*>> by_detector;
-  std::map<std::string, std::set<int>> ids;
+  std::map<std::string, RingCodeBookRows> by_detector;
   for (const FrameRow& r : rows) {
     if (r.family != "ring" || r.marker < 0 || r.id < 0 || r.id >= static_cast<int>(book.size())) continue;
-    by_detector[r.detector].push_back(&r);
-    ids[r.detector].insert(r.id);
+    by_detector[r.detector].frames.push_back(&r);
+    by_detector[r.detector].ids.insert(r.id);
   }
   std::string md;
-  for (const auto& [detector, list] : by_detector) {
-    if (ids[detector].size() < 2) continue;
+  for (const auto& [detector, detector_rows] : by_detector) {
+    if (detector_rows.ids.size() < 2) continue;
     if (md.empty()) {
       md = "## Ring code book\n\n"
            "The decoded t is the one the detection's own keypoints give (frames.csv `ring_t`, "
@@ -216,145 +408,13 @@ std::string RingCodeBookMarkdown(const std::vector<FrameRow>& rows) {
            "these errors are those of detected markers; the misses are counted beside them.\n\n";
     }
     md += "### " + detector + "\n\n";
-    // Confusion matrix.
-    std::map<int, std::map<int, int>> confusion;  // true id -> decoded id (-1: missed) -> frames
-    std::set<int> decoded_ids;
-    int wrong = 0, detected = 0;
-    for (const FrameRow* r : list) {
-      ++confusion[r->id][r->decoded_id];
-      if (r->decoded_id >= 0) decoded_ids.insert(r->decoded_id);
-      if (r->decoded_id >= 0 && r->decoded_id != r->id) ++wrong;
-      if (r->detected) ++detected;
-    }
-    for (int id : ids[detector]) decoded_ids.insert(id);
-    md += "**Id-confusion matrix** over every condition: " + std::to_string(list.size()) + " frames, " +
-          std::to_string(detected) + " decoded as their own id, **" + std::to_string(wrong) +
-          " as another id**, " + std::to_string(static_cast<int>(list.size()) - detected - wrong) +
-          " missed. Rows: true id (t); columns: decoded id; empty cells are 0.\n\n| true id (t) |";
-    std::string rule = "|---|";
-    for (int d : decoded_ids) {
-      md += " " + std::to_string(d) + " |";
-      rule += "---|";
-    }
-    md += " missed |\n" + rule + "---|\n";
-    for (const auto& [id, cells] : confusion) {
-      md += "| " + std::to_string(id) + " (" + Fmt(book[id], 2) + ") |";
-      for (int d : decoded_ids) {
-        const auto it = cells.find(d);
-        md += it == cells.end() ? " |" : " " + std::string(d != id ? "**" : "") + std::to_string(it->second) +
-                                             (d != id ? "**" : "") + " |";
-      }
-      const auto missed = cells.find(-1);
-      md += " " + (missed == cells.end() ? std::string() : std::to_string(missed->second)) + " |\n";
-    }
-    md += "\n";
-    // t error per condition (sweep point) and per id.
-    struct Cell {
-      std::string name;
-      int frames = 0;
-      std::vector<double> errors;
-    };
-    std::map<int, Cell> by_point;
-    std::map<int, Cell> by_id;
-    std::vector<double> all;
-    for (const FrameRow* r : list) {
-      Cell& p = by_point[r->sweep.point];
-      if (p.name.empty()) {
-        for (const char* axis : {"distance_m", "yaw_deg", "pitch_deg", "roll_deg", "exposure_us", "size_mm", "width_px"}) {
-          const double v = AxisValue(*r, axis);
-          if (std::isfinite(v)) p.name += (p.name.empty() ? "" : " ") + std::string(axis) + "=" + Fmt(v, 4);
-        }
-      }
-      ++p.frames;
-      ++by_id[r->id].frames;
-      if (!std::isfinite(r->ring_t)) continue;
-      const double e = r->ring_t - book[r->id];
-      p.errors.push_back(e);
-      by_id[r->id].errors.push_back(e);
-      all.push_back(e);
-    }
-    auto row = [](const std::string& name, const Cell& c) {
-      const Stats s = ComputeStats(c.errors);
-      double max_abs = 0;
-      for (double e : c.errors) max_abs = std::max(max_abs, std::abs(e));
-      std::string out = "| " + name + " | " + std::to_string(c.errors.size()) + " / " + std::to_string(c.frames) + " |";
-      if (s.n < 2) return out + " - | - | - | - |\n";
-      return out + " " + Fmt(s.mean * 1e3) + " | " + Fmt(s.std * 1e3) + " | " + Fmt(max_abs * 1e3) + " | " +
-             Fmt((std::abs(s.mean) + 6 * SigmaUpperBound95(s.std, s.n)) * 1e3) + " |\n";
-    };
-    const std::string header =
-        " | read / frames | bias [1e-3] | std [1e-3] | max abs [1e-3] | abs bias + 6 std95 [1e-3] |\n"
-        "|---|---|---|---|---|---|\n";
-    md += "**t error per condition** (each condition pools its frames over the ids; std95 is the "
-          "one-sided 95 % upper bound of the standard deviation from that many frames):\n\n| condition" +
-          header;
-    const Cell* worst = nullptr;
-    double worst_bound = -1;
-    int conditions_unread = 0;
-    for (const auto& [point, c] : by_point) {
-      md += row(c.name, c);
-      const Stats s = ComputeStats(c.errors);
-      if (s.n < kMinReadingsToJudge) {
-        ++conditions_unread;
-        continue;
-      }
-      const double bound = std::abs(s.mean) + 6 * SigmaUpperBound95(s.std, s.n);
-      if (bound > worst_bound) {
-        worst_bound = bound;
-        worst = &c;
-      }
-    }
-    md += "\n**t error per id** (over every condition):\n\n| id (t)" + header;
-    for (const auto& [id, c] : by_id) md += row(std::to_string(id) + " (" + Fmt(book[id], 2) + ")", c);
-    md += "\n";
-    if (!worst) continue;
-    const Stats ws = ComputeStats(worst->errors);
-    const double sigma95 = SigmaUpperBound95(ws.std, ws.n);
-    double max_abs = 0;
-    for (double e : all) max_abs = std::max(max_abs, std::abs(e));
-    md += "**Capacity.** Worst condition: " + worst->name + " (bias " + Fmt(ws.mean * 1e3) + "e-3, std " +
-          Fmt(ws.std * 1e3) + "e-3, std95 " + Fmt(sigma95 * 1e3) + "e-3 over " + std::to_string(ws.n) +
-          " readings); largest |t error| over all " + std::to_string(all.size()) + " readings " + Fmt(max_abs * 1e3) +
-          "e-3" + (conditions_unread ? "; " + std::to_string(conditions_unread) + " condition(s) with fewer than " + std::to_string(kMinReadingsToJudge) + " readings are not judged" : std::string()) +
-          ". A nested code book of spacing s decoded with the default preset's rule, max_t_error = "
-          "0.3 s, drops a reading 0.3 s to 0.7 s from its id and confuses it only past 0.7 s; it "
-          "holds the worst condition when the confusion margin (0.7 s - |bias|) / std95 is at "
-          "least 6 (the miss margin (0.3 s - |bias|) / std95 says how often a marker would be dropped):\n\n"
-          "| ids | spacing s in t | max_t_error [1e-3] | confusion margin [std95] | miss margin [std95] | holds 6 sigma | "
-          "conditions holding 6 sigma | conditions with miss margin < 3 |\n"
-          "|---|---|---|---|---|---|---|---|\n";
-    int largest = 0;
-    std::string failing;  // per book, the judged conditions below a 6-sigma confusion margin
-    for (int n : {5, 17, 33}) {
-      if (n > static_cast<int>(book.size())) break;
-      const double spacing = RingCodeBookSpacing(n);
-      const double confusion = (0.7 * spacing - std::abs(ws.mean)) / sigma95;
-      const double miss = (0.3 * spacing - std::abs(ws.mean)) / sigma95;
-      const bool holds = confusion >= 6;
-      if (holds) largest = n;
-      int judged = 0, holding = 0, dropping = 0;
-      std::string below;
-      for (const auto& [point, c] : by_point) {
-        const Stats s = ComputeStats(c.errors);
-        if (s.n < kMinReadingsToJudge) continue;
-        ++judged;
-        const double sd95 = SigmaUpperBound95(s.std, s.n);
-        if ((0.7 * spacing - std::abs(s.mean)) / sd95 >= 6) {
-          ++holding;
-        } else {
-          below += (below.empty() ? "" : "; ") + c.name + " (" + Fmt((0.7 * spacing - std::abs(s.mean)) / sd95, 2) + ")";
-        }
-        if ((0.3 * spacing - std::abs(s.mean)) / sd95 < 3) ++dropping;
-      }
-      if (!below.empty()) failing += "- " + std::to_string(n) + " ids, confusion margin below 6 std95 at: " + below + "\n";
-      md += "| " + std::to_string(n) + " | " + Fmt(spacing, 3) + " | " + Fmt(0.3 * spacing * 1e3) + " | " +
-            Fmt(confusion) + " | " + Fmt(miss) + " | " + (holds ? "yes" : "no") + " | " + std::to_string(holding) +
-            " of " + std::to_string(judged) + " | " + std::to_string(dropping) + " |\n";
-    }
-    if (!failing.empty()) md += "\n" + failing;
-    md += "\nLargest nested code book with zero confusions in these frames and a 6-sigma margin in the "
-          "worst condition: **" + (largest ? std::to_string(largest) + " ids" : std::string("none")) +
-          "**" + (wrong ? " (but " + std::to_string(wrong) + " wrong ids were seen)" : std::string()) + ".\n\n";
+    int wrong = 0;
+    md += IdConfusionMarkdown(detector_rows, book, &wrong);
+    const TErrors t = CollectTErrors(detector_rows, book);
+    md += TErrorTablesMarkdown(t, book);
+    int unjudged = 0;
+    const TErrorCell* worst = WorstCondition(t, &unjudged);
+    if (worst) md += CapacityMarkdown(t, *worst, unjudged, wrong, book.size());
   }
   return md;
 }
