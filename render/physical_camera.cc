@@ -100,142 +100,170 @@ double ThinLensRayGenerator::BlurDiameterPx(double depth_m) const {
 
 double ThinLensRayGenerator::ApertureRadiusM() const { return 0.5 * optics_.aperture_diameter_m(); }
 
+namespace {
+
+// A scene without physics: the ideal render, the lab's light, then the fitted 8-bit camera
+// or the ideal grey mapping; the label's poses are the scene's.
+CameraFrame RenderIdealCameraFrame(const Scene& scene, const RenderOptions& options, RenderStats* stats) {
+  CameraFrame out;
+  out.rendered = RenderFrame(scene, options, stats);
+  ApplyLabLight(scene.lab_illumination, scene.lab_vignetting, scene.camera, &out.rendered.radiance);
+  if (scene.camera_model) {
+    // An 8-bit camera fitted to photographs (scene/camera_model.h).
+    out.grey8 = ApplyCameraModel(out.rendered.radiance, scene.camera, *scene.camera_model,
+                                 DeriveSeed(options.sample_seed, 1));
+  } else if (scene.render.bit_depth == 16) {
+    out.grey16 = IdealGrey16(out.rendered.radiance);
+  } else {
+    out.grey8 = IdealGrey8(out.rendered.radiance);
+  }
+  for (const MarkerInstance& m : scene.markers) {
+    out.marker_poses.push_back({0, 0, m.cam_from_marker, m.cam_from_marker, m.cam_from_marker});
+  }
+  return out;
+}
+
+// The options of one of a moving scene's k instants: no auxiliary buffers, the samples split
+// over the instants, and at least 4 samples per instant, so that the renderer still finds the
+// pixels an edge runs through (their first samples disagree) and refines them.
+RenderOptions PerInstantOptions(const RenderOptions& options, int k) {
+  RenderOptions per_instant = options;
+  per_instant.auxiliary = false;
+  per_instant.samples_per_pixel =
+      std::min(options.samples_per_pixel, std::max(4, FloorSquare(options.samples_per_pixel / k)));
+  per_instant.edge_samples_per_pixel =
+      options.edge_samples_per_pixel > 0
+          ? std::max(per_instant.samples_per_pixel, FloorSquare(options.edge_samples_per_pixel / k))
+          : 0;
+  per_instant.defocus_samples_per_pixel =
+      options.defocus_samples_per_pixel > 0
+          ? std::max(per_instant.samples_per_pixel, FloorSquare(options.defocus_samples_per_pixel / k))
+          : 0;
+  return per_instant;
+}
+
+// Stage A of a moving scene: the radiance averaged over the shutter's k instants, band by
+// band of rows when the shutter rolls (each band at its own exposure's middle), and the
+// auxiliary buffers at the mid-exposure pose.
+RenderedFrame RenderShutterAverage(const Scene& scene, const RenderOptions& options, const MotionSettings& motion,
+                                   const OpticsSettings& optics, const PhysicalShader& shader, double shutter_us,
+                                   RenderStats* total) {
+  const int k = motion.time_samples;
+  const int width = scene.camera.width, height = scene.camera.height;
+  const RenderOptions per_instant = PerInstantOptions(options, k);
+  ImageF radiance(width, height, 0.0f);
+  const double stratum_us = shutter_us / k;
+  const int band_rows =
+      motion.rolling_shutter_line_us > 0
+          ? std::clamp(static_cast<int>(std::floor(stratum_us / motion.rolling_shutter_line_us)), 1, height)
+          : height;
+  for (int y0 = 0, band = 0; y0 < height; y0 += band_rows, ++band) {
+    const int y1 = std::min(height, y0 + band_rows);
+    Scene band_scene = scene;
+    band_scene.camera.height = y1 - y0;
+    band_scene.camera.cy = scene.camera.cy - y0;
+    // Middle of the band's exposure (a fractional row is fine: time is linear in rows).
+    const double t_band = (0.5 * (y0 + y1 - 1) - 0.5 * (height - 1)) * motion.rolling_shutter_line_us * 1e-6;
+    const ThinLensRayGenerator band_lens(band_scene.camera, optics);
+    const PinholeRayGenerator band_pinhole(band_scene.camera);
+    const RayGenerator& band_rays = optics.defocus ? static_cast<const RayGenerator&>(band_lens) : band_pinhole;
+    for (int i = 0; i < k; ++i) {
+      const double t = t_band - 0.5e-6 * shutter_us + 1e-6 * shutter_us * (i + 0.5) / k;
+      const Scene posed = PosedAt(band_scene, motion, t);
+      RenderOptions o = per_instant;
+      o.sample_seed = DeriveSeed(options.sample_seed, static_cast<uint64_t>(band) * 4096 + i);
+      RenderStats s;
+      const RenderedFrame f = RenderFrame(posed, o, band_rays, shader, &s);
+      Accumulate(s, total);
+      AddInto(f.radiance, y0, 1.0f / k, &radiance);
+    }
+  }
+  RenderedFrame rendered;
+  if (options.auxiliary) {
+    RenderOptions aux = options;
+    aux.samples_per_pixel = 1;
+    aux.edge_samples_per_pixel = 0;
+    aux.defocus_samples_per_pixel = 0;
+    aux.auxiliary = true;
+    RenderStats s;
+    rendered = RenderFrame(scene, aux, PinholeRayGenerator(scene.camera), shader, &s);
+    Accumulate(s, total);
+  }
+  rendered.radiance = std::move(radiance);
+  return rendered;
+}
+
+// Stage B: the lens on the image plane, then the PSF on the linear irradiance.
+void ApplyLensAndPsf(const Scene& scene, const OpticsSettings& optics, int threads, CameraFrame* out) {
+  out->irradiance_lux = RadianceToIrradiance(out->rendered.radiance, scene.camera, optics, threads);
+  if (optics.psf != PsfModel::kNone) {
+    // Where the radiance is one value over the whole kernel (the backdrop), the irradiance
+    // varies by the smooth relative illumination only and is kept as it is.
+    out->irradiance_lux =
+        ConvolvePsfWhereVarying(out->irradiance_lux, out->rendered.radiance, MakePsfKernel(optics), threads);
+  }
+}
+
+// Stage C: the sensor, or the ideal mapping of reflectance (irradiance over a white
+// surface's on the axis).
+void ApplySensorOrIdeal(const Scene& scene, const LightSettings& light, const OpticsSettings& optics,
+                        const RenderOptions& options, CameraFrame* out) {
+  const PhysicsSettings& physics = scene.physics;
+  if (physics.sensor) {
+    const double exposure_us = physics.exposure_or_default_us();
+    out->electrons = IrradianceToElectrons(out->irradiance_lux, light, optics, *physics.sensor, exposure_us);
+    out->sensor = ApplySensor(out->electrons, *physics.sensor, exposure_us, DeriveSeed(options.sample_seed, 1),
+                              options.threads, &out->sensor_stats);
+    if (physics.sensor->output_bit_depth == 16) {
+      out->grey16 = out->sensor->out16;
+    } else {
+      out->grey8 = out->sensor->out8;
+    }
+    return;
+  }
+  const double reference = AxialPixelIlluminanceLux(LambertianRadiance(1.0, light.illuminance_lux), optics);
+  ImageF value(scene.camera.width, scene.camera.height);
+  for (size_t i = 0; i < value.size(); ++i) {
+    value.data()[i] = reference > 0 ? static_cast<float>(out->irradiance_lux.data()[i] / reference) : 0.0f;
+  }
+  if (scene.render.bit_depth == 16) {
+    out->grey16 = IdealGrey16(value);
+  } else {
+    out->grey8 = IdealGrey8(value);
+  }
+}
+
+}  // namespace
+
 CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
                               RenderStats* stats) {
+  if (!HasPhysics(scene)) return RenderIdealCameraFrame(scene, options, stats);
   CameraFrame out;
-  if (!HasPhysics(scene)) {
-    out.rendered = RenderFrame(scene, options, stats);
-    ApplyLabLight(scene.lab_illumination, scene.lab_vignetting, scene.camera, &out.rendered.radiance);
-    if (scene.camera_model) {
-      // An 8-bit camera fitted to photographs (scene/camera_model.h).
-      out.grey8 = ApplyCameraModel(out.rendered.radiance, scene.camera, *scene.camera_model,
-                                   DeriveSeed(options.sample_seed, 1));
-    } else if (scene.render.bit_depth == 16) {
-      out.grey16 = IdealGrey16(out.rendered.radiance);
-    } else {
-      out.grey8 = IdealGrey8(out.rendered.radiance);
-    }
-    for (const MarkerInstance& m : scene.markers) {
-      out.marker_poses.push_back({0, 0, m.cam_from_marker, m.cam_from_marker, m.cam_from_marker});
-    }
-    return out;
-  }
-
   const PhysicsSettings& physics = scene.physics;
   const LightSettings light = EffectiveLight(scene);
   const OpticsSettings optics = EffectiveOptics(scene);
-  const double exposure_us = physics.exposure_or_default_us();
   out.shutter_us = physics.shutter_us();
   const PhysicalShader shader(light);
-  const PinholeRayGenerator pinhole(scene.camera);
-  const ThinLensRayGenerator thin_lens(scene.camera, optics);
-  const RayGenerator& rays =
-      optics.defocus ? static_cast<const RayGenerator&>(thin_lens) : pinhole;
-  RenderStats total;
-
   const MotionSettings motion = physics.motion.value_or(MotionSettings());
-  const int width = scene.camera.width, height = scene.camera.height;
   for (const MarkerInstance& m : scene.markers) {
-    out.marker_poses.push_back(LabelPoses(m.cam_from_marker, motion, out.shutter_us, height));
+    out.marker_poses.push_back(LabelPoses(m.cam_from_marker, motion, out.shutter_us, scene.camera.height));
   }
 
   // Stage A: scene radiance, averaged over the shutter.
+  RenderStats total;
   if (!physics.motion || motion.IsStatic()) {
+    const PinholeRayGenerator pinhole(scene.camera);
+    const ThinLensRayGenerator thin_lens(scene.camera, optics);
+    const RayGenerator& rays = optics.defocus ? static_cast<const RayGenerator&>(thin_lens) : pinhole;
     out.rendered = RenderFrame(scene, options, rays, shader, &total);
   } else {
-    const int k = motion.time_samples;
-    RenderOptions per_instant = options;
-    per_instant.auxiliary = false;
-    // At least 4 samples per instant, so that the renderer still finds the pixels an edge
-    // runs through (their first samples disagree) and refines them.
-    per_instant.samples_per_pixel =
-        std::min(options.samples_per_pixel, std::max(4, FloorSquare(options.samples_per_pixel / k)));
-    per_instant.edge_samples_per_pixel =
-        options.edge_samples_per_pixel > 0
-            ? std::max(per_instant.samples_per_pixel, FloorSquare(options.edge_samples_per_pixel / k))
-            : 0;
-    per_instant.defocus_samples_per_pixel =
-        options.defocus_samples_per_pixel > 0
-            ? std::max(per_instant.samples_per_pixel, FloorSquare(options.defocus_samples_per_pixel / k))
-            : 0;
-    ImageF radiance(width, height, 0.0f);
-    const double stratum_us = out.shutter_us / k;
-    const int band_rows =
-        motion.rolling_shutter_line_us > 0
-            ? std::clamp(static_cast<int>(std::floor(stratum_us / motion.rolling_shutter_line_us)), 1, height)
-            : height;
-    for (int y0 = 0, band = 0; y0 < height; y0 += band_rows, ++band) {
-      const int y1 = std::min(height, y0 + band_rows);
-      Scene band_scene = scene;
-      band_scene.camera.height = y1 - y0;
-      band_scene.camera.cy = scene.camera.cy - y0;
-      // Middle of the band's exposure (a fractional row is fine: time is linear in rows).
-      const double t_band = (0.5 * (y0 + y1 - 1) - 0.5 * (height - 1)) *
-                            motion.rolling_shutter_line_us * 1e-6;
-      const ThinLensRayGenerator band_lens(band_scene.camera, optics);
-      const PinholeRayGenerator band_pinhole(band_scene.camera);
-      const RayGenerator& band_rays =
-          optics.defocus ? static_cast<const RayGenerator&>(band_lens) : band_pinhole;
-      for (int i = 0; i < k; ++i) {
-        const double t = t_band - 0.5e-6 * out.shutter_us + 1e-6 * out.shutter_us * (i + 0.5) / k;
-        const Scene posed = PosedAt(band_scene, motion, t);
-        RenderOptions o = per_instant;
-        o.sample_seed = DeriveSeed(options.sample_seed, static_cast<uint64_t>(band) * 4096 + i);
-        RenderStats s;
-        const RenderedFrame f = RenderFrame(posed, o, band_rays, shader, &s);
-        Accumulate(s, &total);
-        AddInto(f.radiance, y0, 1.0f / k, &radiance);
-      }
-    }
-    // Auxiliary buffers (depth, marker index, u, v) at the mid-exposure pose.
-    if (options.auxiliary) {
-      RenderOptions aux = options;
-      aux.samples_per_pixel = 1;
-      aux.edge_samples_per_pixel = 0;
-      aux.defocus_samples_per_pixel = 0;
-      aux.auxiliary = true;
-      RenderStats s;
-      out.rendered = RenderFrame(scene, aux, pinhole, shader, &s);
-      Accumulate(s, &total);
-    }
-    out.rendered.radiance = std::move(radiance);
+    out.rendered = RenderShutterAverage(scene, options, motion, optics, shader, out.shutter_us, &total);
   }
   if (stats) *stats = total;
   // The lab's uneven light and extra vignetting (scene/lab.h), on the scene radiance.
   ApplyLabLight(scene.lab_illumination, scene.lab_vignetting, scene.camera, &out.rendered.radiance);
-
-  // Stage B: the lens on the image plane, then the PSF on the linear irradiance.
-  out.irradiance_lux = RadianceToIrradiance(out.rendered.radiance, scene.camera, optics, options.threads);
-  if (optics.psf != PsfModel::kNone) {
-    // Where the radiance is one value over the whole kernel (the backdrop), the irradiance
-    // varies by the smooth relative illumination only and is kept as it is.
-    out.irradiance_lux = ConvolvePsfWhereVarying(out.irradiance_lux, out.rendered.radiance,
-                                                 MakePsfKernel(optics), options.threads);
-  }
-
-  // Stage C: the sensor, or the ideal mapping of reflectance.
-  if (physics.sensor) {
-    out.electrons = IrradianceToElectrons(out.irradiance_lux, light, optics, *physics.sensor, exposure_us);
-    out.sensor = ApplySensor(out.electrons, *physics.sensor, exposure_us,
-                             DeriveSeed(options.sample_seed, 1), options.threads, &out.sensor_stats);
-    if (physics.sensor->output_bit_depth == 16) {
-      out.grey16 = out.sensor->out16;
-    } else {
-      out.grey8 = out.sensor->out8;
-    }
-  } else {
-    const double reference =
-        AxialPixelIlluminanceLux(LambertianRadiance(1.0, light.illuminance_lux), optics);
-    ImageF value(width, height);
-    for (size_t i = 0; i < value.size(); ++i) {
-      value.data()[i] = reference > 0 ? static_cast<float>(out.irradiance_lux.data()[i] / reference) : 0.0f;
-    }
-    if (scene.render.bit_depth == 16) {
-      out.grey16 = IdealGrey16(value);
-    } else {
-      out.grey8 = IdealGrey8(value);
-    }
-  }
+  ApplyLensAndPsf(scene, optics, options.threads, &out);
+  ApplySensorOrIdeal(scene, light, optics, options, &out);
   return out;
 }
 
