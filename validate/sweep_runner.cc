@@ -158,15 +158,11 @@ std::string FramesCsvPath(const std::string& out_dir) { return out_dir + "/frame
 std::string SummaryPath(const std::string& out_dir) { return out_dir + "/summary.json"; }
 std::string ManifestPath(const std::string& out_dir) { return out_dir + "/sweep.json"; }
 
-RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options) {
-  RINGSIM_CHECK_GE(num_frames, 0);
-  const auto start = Clock::now();
-  RunStats stats;
-  EnsureWritableDirectory(options.out_dir);
-  // Two sweeps into one folder would each write every row: one at a time.
-  const FolderLock lock(options.out_dir);
+namespace {
 
-  // The manifest: refuse to mix two different sweeps in one folder.
+// The manifest: a folder holds one sweep, so a manifest that names another config, seed,
+// shard or frame count (or a merge) is refused; a new folder gets this sweep's.
+void CheckOrWriteManifest(int64_t num_frames, const RunOptions& options) {
   const nlohmann::json manifest = {{"schema", "ringsim.sweep/1"},
                                    {"fingerprint", options.fingerprint},
                                    {"shard", options.shard.ToString()},
@@ -183,72 +179,78 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
   } else {
     WriteFileAtomic(manifest_path, manifest.dump(2) + "\n");
   }
-  if (options.on_start) options.on_start();
+}
 
-  // Resume: frames whose record in frames.csv is whole are done. Rows of a cut record (a
-  // crash, a short write, an edited file) are dropped and the frame is redone.
-  const std::string csv = FramesCsvPath(options.out_dir);
+// Resume: the frames whose record in frames.csv is whole are done. Rows of a cut record (a
+// crash, a short write, an edited file) are dropped and the frame is redone; a missing or
+// empty file gets the header.
+std::set<int64_t> ResumeFramesCsv(const std::string& csv, int64_t num_frames, const Shard& shard, RunStats* stats) {
   std::set<int64_t> done;
-  if (FileExists(csv)) {
-    size_t tail = 0;
-    struct stat st {};
-    ::stat(csv.c_str(), &st);
-    if (st.st_size == 0) {
-      WriteFileAtomic(csv, FramesCsvHeader());
-    } else {
-      std::vector<std::string> lines;
-      const auto rows = ReadFramesCsv(csv, &tail, &lines);
-      done = WholeFrames(rows);
-      // A frame number this run never writes (an edited file) is no finished frame of it.
-      for (auto it = done.begin(); it != done.end();) {
-        it = *it < 0 || *it >= num_frames || !options.shard.Owns(*it) ? done.erase(it) : std::next(it);
-      }
-      size_t kept = 0;
-      for (const auto& r : rows) kept += done.count(r.frame);
-      if (kept < rows.size()) {
-        std::string text = FramesCsvHeader();
-        for (size_t i = 0; i < rows.size(); ++i) {
-          if (done.count(rows[i].frame)) text += lines[i];
-        }
-        WriteFileAtomic(csv, text);
-        stats.dropped_rows = rows.size() - kept;
-        stats.truncated_bytes = tail;
-      } else if (tail > 0) {
-        TruncateTo(csv, static_cast<size_t>(st.st_size) - tail);
-        stats.truncated_bytes = tail;
-      }
-    }
-  } else {
+  if (!FileExists(csv)) {
     WriteFileAtomic(csv, FramesCsvHeader());
+    return done;
   }
+  size_t tail = 0;
+  struct stat st {};
+  ::stat(csv.c_str(), &st);
+  if (st.st_size == 0) {
+    WriteFileAtomic(csv, FramesCsvHeader());
+    return done;
+  }
+  std::vector<std::string> lines;
+  const auto rows = ReadFramesCsv(csv, &tail, &lines);
+  done = WholeFrames(rows);
+  // A frame number this run never writes (an edited file) is no finished frame of it.
+  for (auto it = done.begin(); it != done.end();) {
+    it = *it < 0 || *it >= num_frames || !shard.Owns(*it) ? done.erase(it) : std::next(it);
+  }
+  size_t kept = 0;
+  for (const auto& r : rows) kept += done.count(r.frame);
+  if (kept < rows.size()) {
+    std::string text = FramesCsvHeader();
+    for (size_t i = 0; i < rows.size(); ++i) {
+      if (done.count(rows[i].frame)) text += lines[i];
+    }
+    WriteFileAtomic(csv, text);
+    stats->dropped_rows = rows.size() - kept;
+    stats->truncated_bytes = tail;
+  } else if (tail > 0) {
+    TruncateTo(csv, static_cast<size_t>(st.st_size) - tail);
+    stats->truncated_bytes = tail;
+  }
+  return done;
+}
 
+// The shard's frames not done yet, in order, cut to stop_after_frames when it is set.
+std::vector<int64_t> PendingFrames(int64_t num_frames, const std::set<int64_t>& done, const RunOptions& options,
+                                   RunStats* stats) {
   std::vector<int64_t> pending;
   for (int64_t i = 0; i < num_frames; ++i) {
     if (!options.shard.Owns(i)) continue;
-    ++stats.shard_frames;
+    ++stats->shard_frames;
     if (done.count(i)) {
-      ++stats.resumed_frames;
+      ++stats->resumed_frames;
     } else {
       pending.push_back(i);
     }
   }
-  if (options.stop_after_frames >= 0 &&
-      static_cast<int64_t>(pending.size()) > options.stop_after_frames) {
+  if (options.stop_after_frames >= 0 && static_cast<int64_t>(pending.size()) > options.stop_after_frames) {
     pending.resize(options.stop_after_frames);
   }
+  return pending;
+}
 
-  int threads = options.threads > 0 ? options.threads
-                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(pending.size())));
-
+// Runs the pending frames on `threads` workers, each with its own processor, appending each
+// frame's rows as one record; the first failure stops every worker and is rethrown. Returns
+// the number of frames written.
+int64_t ProcessPendingFrames(const std::vector<int64_t>& pending, const ProcessorFactory& factory, int threads,
+                             const std::string& csv, Progress* progress) {
   Appender appender(csv);
-  Progress progress(options.progress, stats.shard_frames, stats.resumed_frames);
   std::atomic<size_t> next{0};
   std::atomic<bool> stop{false};
   std::mutex mutex;
   std::exception_ptr failure;
   int64_t finished = 0;
-
   auto work = [&](int worker) {
     try {
       FrameProcessor process = factory(worker);
@@ -266,7 +268,7 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
         std::lock_guard<std::mutex> lock(mutex);
         appender.Append(bytes);
         ++finished;
-        progress.Update(finished, false);
+        progress->Update(finished, false);
       }
     } catch (...) {
       std::lock_guard<std::mutex> lock(mutex);
@@ -281,6 +283,30 @@ RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const Ru
     for (auto& t : pool) t.join();
   }
   if (failure) std::rethrow_exception(failure);
+  return finished;
+}
+
+}  // namespace
+
+RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options) {
+  RINGSIM_CHECK_GE(num_frames, 0);
+  const auto start = Clock::now();
+  RunStats stats;
+  EnsureWritableDirectory(options.out_dir);
+  // Two sweeps into one folder would each write every row: one at a time.
+  const FolderLock lock(options.out_dir);
+  CheckOrWriteManifest(num_frames, options);
+  if (options.on_start) options.on_start();
+
+  const std::string csv = FramesCsvPath(options.out_dir);
+  const std::set<int64_t> done = ResumeFramesCsv(csv, num_frames, options.shard, &stats);
+  const std::vector<int64_t> pending = PendingFrames(num_frames, done, options, &stats);
+  int threads = options.threads > 0 ? options.threads
+                                    : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(pending.size())));
+
+  Progress progress(options.progress, stats.shard_frames, stats.resumed_frames);
+  const int64_t finished = ProcessPendingFrames(pending, factory, threads, csv, &progress);
   progress.Update(finished, true);
   stats.new_frames = finished;
   if (options.on_finish && options.stop_after_frames < 0) {
