@@ -393,18 +393,26 @@ void ReadBopCsv(const DetectionsRequest& req, const std::string& bytes, const st
   out->family = family;
 }
 
-void ReadCocoResults(const DetectionsRequest& req, const std::string& bytes, const std::vector<DatasetFrame>& frames,
-                     RecordedDetections* out, Defects* defects) {
-  if (req.export_dir.empty()) throw Error("", "--export", "COCO results need the COCO export of the dataset (--export DIR)");
-  const std::string ann_file = (fs::path(req.export_dir) / "annotations.json").string();
-  out->files.insert(ann_file);
+// What a COCO results file is read against: the export's images (COCO image id -> frame)
+// and categories (their family and keypoint names).
+struct CocoCategory {
+  std::string family;
+  std::vector<std::string> keypoints;
+};
+struct CocoExportIndex {
+  std::map<int64_t, int64_t> frame_of_image;
+  std::map<int64_t, CocoCategory> categories;
+};
+
+CocoExportIndex ReadCocoExportIndex(const std::string& ann_file, const std::vector<DatasetFrame>& frames,
+                                    Defects* defects) {
   const nlohmann::json ann = LoadJsonFile(ann_file);
   const JsonNode root(ann, ann_file);
   std::set<std::string> families;
   for (const DatasetFrame& f : frames) {
     for (const TruthMarker& m : f.label.markers) families.insert(m.family);
   }
-  std::map<int64_t, int64_t> frame_of_image;  // COCO image id -> frame
+  CocoExportIndex index;
   std::set<int64_t> export_frames;
   for (size_t i = 0; i < root["images"].ArraySize(); ++i) {
     const JsonNode image = root["images"][i];
@@ -415,18 +423,13 @@ void ReadCocoResults(const DetectionsRequest& req, const std::string& bytes, con
       const std::string stem = fs::path(image["file_name"].String()).stem().string();
       if (!ParseInteger(stem, &frame)) image["file_name"].Fail("not NNNNNN.png (and no ringsim_frame)");
     }
-    frame_of_image[image["id"].Integer()] = frame;
+    index.frame_of_image[image["id"].Integer()] = frame;
     export_frames.insert(frame);
   }
   CheckExportFrames(ann_file, export_frames, frames, "frames of the export's images are", defects);
-  struct Category {
-    std::string family;
-    std::vector<std::string> keypoints;
-  };
-  std::map<int64_t, Category> categories;
   for (size_t i = 0; i < root["categories"].ArraySize(); ++i) {
     const JsonNode c = root["categories"][i];
-    Category cat;
+    CocoCategory cat;
     const std::string name = c["name"].String();
     // The family whose name the category's is, or begins with + "_" (checkerboard_7x6);
     // the longest such family.
@@ -435,8 +438,60 @@ void ReadCocoResults(const DetectionsRequest& req, const std::string& bytes, con
     }
     if (cat.family.empty()) cat.family = name;
     for (size_t k = 0; k < c["keypoints"].ArraySize(); ++k) cat.keypoints.push_back(c["keypoints"][k].String());
-    categories[c["id"].Integer()] = cat;
+    index.categories[c["id"].Integer()] = cat;
   }
+  return index;
+}
+
+// The detection of one COCO result row: its keypoints with v > 0 (COCO's pixel centres
+// shifted to ours), their mean as the centre, and the id from marker_id or, when the row
+// has none, from the one marker of its family the frame shows.
+MarkerDetection CocoResultDetection(const JsonNode& r, const CocoCategory& cat, double score,
+                                    const DatasetFrame& frame) {
+  const JsonNode kp = r["keypoints"];
+  if (kp.ArraySize() != 3 * cat.keypoints.size()) {
+    kp.Fail(std::to_string(kp.ArraySize()) + " numbers; the category's " + std::to_string(cat.keypoints.size()) +
+            " keypoints need " + std::to_string(3 * cat.keypoints.size()));
+  }
+  MarkerDetection d;
+  d.family = cat.family;
+  d.score = std::clamp(score, 0.0, 1.0);
+  for (size_t k = 0; k < cat.keypoints.size(); ++k) {
+    const double x = kp[3 * k].Number(), y = kp[3 * k + 1].Number(), v = kp[3 * k + 2].Number();
+    if (!std::isfinite(x) || !std::isfinite(y)) kp[3 * k].Fail("keypoint not finite");
+    if (v != 0 && v != 1 && v != 2) kp[3 * k + 2].Fail("visibility must be 0, 1 or 2");
+    if (v == 0) continue;
+    d.keypoints.push_back({cat.keypoints[k], Eigen::Vector2d(x - kCocoPixelShift, y - kCocoPixelShift)});
+  }
+  if (d.keypoints.empty()) kp.Fail("no keypoint with v > 0");
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (const auto& k : d.keypoints) sum += k.image_px;
+  d.center_px = sum / static_cast<double>(d.keypoints.size());
+  if (r.Has("marker_id")) {
+    d.id = r["marker_id"].Int();
+    if (d.id < 0) r["marker_id"].Fail("must be >= 0");
+    return d;
+  }
+  int shown = 0;
+  for (const TruthMarker& m : frame.label.markers) {
+    if (m.family == d.family) {
+      d.id = m.id;
+      ++shown;
+    }
+  }
+  if (shown != 1) {
+    r.Fail(std::string("no marker_id, and the frame shows ") + (shown == 0 ? "no" : std::to_string(shown)) + " " +
+           d.family + " markers: give marker_id");
+  }
+  return d;
+}
+
+void ReadCocoResults(const DetectionsRequest& req, const std::string& bytes, const std::vector<DatasetFrame>& frames,
+                     RecordedDetections* out, Defects* defects) {
+  if (req.export_dir.empty()) throw Error("", "--export", "COCO results need the COCO export of the dataset (--export DIR)");
+  const std::string ann_file = (fs::path(req.export_dir) / "annotations.json").string();
+  out->files.insert(ann_file);
+  const CocoExportIndex index = ReadCocoExportIndex(ann_file, frames, defects);
   std::map<int64_t, const DatasetFrame*> dataset_frame;
   for (const DatasetFrame& f : frames) dataset_frame[f.frame] = &f;
 
@@ -460,50 +515,15 @@ void ReadCocoResults(const DetectionsRequest& req, const std::string& bytes, con
                       "unknown key (allowed: bbox, category_id, image_id, keypoints, marker_id, score)");
         }
       }
-      auto image = frame_of_image.find(r["image_id"].Integer());
-      if (image == frame_of_image.end()) r["image_id"].Fail("not an image id of the export");
+      auto image = index.frame_of_image.find(r["image_id"].Integer());
+      if (image == index.frame_of_image.end()) r["image_id"].Fail("not an image id of the export");
       auto frame = dataset_frame.find(image->second);
       if (frame == dataset_frame.end()) r["image_id"].Fail("its frame is not in the dataset");
-      auto cat = categories.find(r["category_id"].Integer());
-      if (cat == categories.end()) r["category_id"].Fail("not a category id of the export");
+      auto cat = index.categories.find(r["category_id"].Integer());
+      if (cat == index.categories.end()) r["category_id"].Fail("not a category id of the export");
       const double score = r["score"].Number();
       if (!std::isfinite(score)) r["score"].Fail("not a finite number");
-      const JsonNode kp = r["keypoints"];
-      if (kp.ArraySize() != 3 * cat->second.keypoints.size()) {
-        kp.Fail(std::to_string(kp.ArraySize()) + " numbers; the category's " +
-                std::to_string(cat->second.keypoints.size()) + " keypoints need " +
-                std::to_string(3 * cat->second.keypoints.size()));
-      }
-      MarkerDetection d;
-      d.family = cat->second.family;
-      d.score = std::clamp(score, 0.0, 1.0);
-      for (size_t k = 0; k < cat->second.keypoints.size(); ++k) {
-        const double x = kp[3 * k].Number(), y = kp[3 * k + 1].Number(), v = kp[3 * k + 2].Number();
-        if (!std::isfinite(x) || !std::isfinite(y)) kp[3 * k].Fail("keypoint not finite");
-        if (v != 0 && v != 1 && v != 2) kp[3 * k + 2].Fail("visibility must be 0, 1 or 2");
-        if (v == 0) continue;
-        d.keypoints.push_back({cat->second.keypoints[k], Eigen::Vector2d(x - kCocoPixelShift, y - kCocoPixelShift)});
-      }
-      if (d.keypoints.empty()) kp.Fail("no keypoint with v > 0");
-      Eigen::Vector2d sum = Eigen::Vector2d::Zero();
-      for (const auto& k : d.keypoints) sum += k.image_px;
-      d.center_px = sum / static_cast<double>(d.keypoints.size());
-      if (r.Has("marker_id")) {
-        d.id = r["marker_id"].Int();
-        if (d.id < 0) r["marker_id"].Fail("must be >= 0");
-      } else {
-        int shown = 0;
-        for (const TruthMarker& m : frame->second->label.markers) {
-          if (m.family == d.family) {
-            d.id = m.id;
-            ++shown;
-          }
-        }
-        if (shown != 1) {
-          r.Fail(std::string("no marker_id, and the frame shows ") + (shown == 0 ? "no" : std::to_string(shown)) +
-                 " " + d.family + " markers: give marker_id");
-        }
-      }
+      const MarkerDetection d = CocoResultDetection(r, cat->second, score, *frame->second);
       auto [dup, inserted] = first_of.emplace(std::make_tuple(image->second, d.family, d.id), i);
       if (!inserted) {
         r.Fail("a second row for " + d.family + " " + std::to_string(d.id) + " in image " +
