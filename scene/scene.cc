@@ -110,12 +110,10 @@ struct ParsedArm {
   std::shared_ptr<const GltfScene> links;  // posed link meshes, or null
 };
 
-// `arm:` section (see configs/scenes/lab.yaml for every key). `num_markers` bounds `marker`.
-ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t scene_seed,
-                          const std::optional<Rigid3d>& scene_world_from_cam) {
-  node.CheckKeys({"file", "joints_deg", "target", "world_from_base", "world_from_cam",
-                  "flange_from_marker", "marker", "links", "repeatability"});
-  const std::string arm_path = SceneRelativePath(node, "file");
+// The arm file of an `arm:` section with the section's pose overrides; the camera pose is
+// the section's or the scene's top-level one, not both.
+ArmModel LoadSectionArm(const ConfigNode& node, const std::string& arm_path,
+                        const std::optional<Rigid3d>& scene_world_from_cam) {
   if (!FileExists(arm_path)) throw node.MakeError("file", "arm file '" + arm_path + "' not found");
   ArmModel arm;
   try {
@@ -133,6 +131,93 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
   } else if (scene_world_from_cam) {
     arm.world_from_cam = *scene_world_from_cam;
   }
+  return arm;
+}
+
+// The joints given in degrees, each within its joint's limits.
+JointVector ReadJointsDeg(const ConfigNode& node, const ArmModel& arm, const std::string& arm_path) {
+  JointVector q = arm.home_joints_rad;
+  const std::vector<double> q_deg = node.Numbers("joints_deg", kArmJoints);
+  for (int i = 0; i < kArmJoints; ++i) {
+    const DhJoint& joint = arm.chain.joints[static_cast<size_t>(i)];
+    q[i] = q_deg[static_cast<size_t>(i)] * kDegToRad;
+    if (q[i] < joint.min_rad || q[i] > joint.max_rad) {
+      throw node.MakeError("joints_deg[" + std::to_string(i) + "]",
+                           std::to_string(q_deg[static_cast<size_t>(i)]) + " deg is outside the limits [" +
+                               std::to_string(joint.min_rad / kDegToRad) + ", " +
+                               std::to_string(joint.max_rad / kDegToRad) + "] deg of joints[" + std::to_string(i) +
+                               "] in " + arm_path);
+    }
+  }
+  return q;
+}
+
+// The arm's move: to the joints given (the home joints by default), or to a marker pose
+// solved by IK.
+ArmMove MoveSectionArm(const ConfigNode& node, const ArmModel& arm, const std::string& arm_path, uint64_t seed) {
+  if (node.Has("joints_deg") && node.Has("target")) {
+    throw node.MakeError("target", "give joints_deg or target, not both");
+  }
+  if (node.Has("target")) {
+    const Rigid3d cam_from_marker_target = ReadPoseConfig(node.Child("target"));
+    ArmMove move = MoveMarkerTo(arm, cam_from_marker_target, Mount::kArm, IkOptions(), seed);
+    if (!move.reached) {
+      throw node.MakeError("target", "unreachable by the " + arm.name + " of " + arm_path + ": " + move.ik.message);
+    }
+    return move;
+  }
+  const JointVector q = node.Has("joints_deg") ? ReadJointsDeg(node, arm, arm_path) : arm.home_joints_rad;
+  return MoveJointsTo(arm, q, seed);
+}
+
+// The links' glTF node names by link index: the section's map, else link0 .. link6.
+std::map<int, std::string> ReadLinkNames(const ConfigNode& links) {
+  std::map<int, std::string> names;
+  if (!links.Has("nodes")) {
+    for (int i = 0; i <= kArmJoints; ++i) names[i] = "link" + std::to_string(i);
+    return names;
+  }
+  const ConfigNode nodes = links.Child("nodes");
+  if (!nodes.IsMap()) throw nodes.MakeError("", "expected a map {link index: node name}");
+  for (const std::string& key : nodes.Keys()) {
+    int index = -1;
+    try {
+      size_t used = 0;
+      index = std::stoi(key, &used);
+      if (used != key.size()) index = -1;
+    } catch (const std::exception&) {
+      index = -1;
+    }
+    if (index < 0 || index > kArmJoints) throw nodes.MakeError(key, "link index must be 0 (base) .. 6 (flange)");
+    names[index] = nodes.String(key);
+  }
+  return names;
+}
+
+// Links: glTF nodes posed at the commanded joints (the repeatability error is modelled at
+// the flange only; 0.03 mm does not move an occluding edge measurably).
+std::shared_ptr<const GltfScene> LoadArmLinks(const ConfigNode& links, const ArmModel& arm, const ArmMove& move) {
+  links.CheckKeys({"file", "nodes", "allow_outside_folder"});
+  const std::map<int, std::string> names = ReadLinkNames(links);
+  GltfLoadOptions options;
+  options.allow_outside_folder = links.Boolean("allow_outside_folder", false);
+  for (const auto& kv : names) options.node_names.push_back(kv.second);
+  GltfScene scene = LoadGltfAt(links, "file", options);
+  try {
+    scene.meshes = PoseArmLinks(arm, scene, move.joints_rad, move.world_from_base_commanded, names);
+  } catch (const Error& e) {
+    throw links.MakeError("nodes", e.what());
+  }
+  return std::make_shared<const GltfScene>(std::move(scene));
+}
+
+// `arm:` section (see configs/scenes/lab.yaml for every key). `num_markers` bounds `marker`.
+ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t scene_seed,
+                          const std::optional<Rigid3d>& scene_world_from_cam) {
+  node.CheckKeys({"file", "joints_deg", "target", "world_from_base", "world_from_cam",
+                  "flange_from_marker", "marker", "links", "repeatability"});
+  const std::string arm_path = SceneRelativePath(node, "file");
+  ArmModel arm = LoadSectionArm(node, arm_path, scene_world_from_cam);
 
   ParsedArm out;
   ArmState& state = out.state;
@@ -155,36 +240,7 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
         rep->Number("rotation_sigma_deg", arm.repeatability.rotation_sigma_deg, 0, 180);
   }
 
-  // Joints, or a marker pose solved by IK.
-  if (node.Has("joints_deg") && node.Has("target")) {
-    throw node.MakeError("target", "give joints_deg or target, not both");
-  }
-  ArmMove move;
-  if (node.Has("target")) {
-    const Rigid3d cam_from_marker_target = ReadPoseConfig(node.Child("target"));
-    move = MoveMarkerTo(arm, cam_from_marker_target, Mount::kArm, IkOptions(), state.noise_seed);
-    if (!move.reached) {
-      throw node.MakeError("target", "unreachable by the " + arm.name + " of " + arm_path + ": " +
-                                         move.ik.message);
-    }
-  } else {
-    JointVector q = arm.home_joints_rad;
-    if (node.Has("joints_deg")) {
-      const std::vector<double> q_deg = node.Numbers("joints_deg", kArmJoints);
-      for (int i = 0; i < kArmJoints; ++i) {
-        const DhJoint& joint = arm.chain.joints[static_cast<size_t>(i)];
-        q[i] = q_deg[static_cast<size_t>(i)] * kDegToRad;
-        if (q[i] < joint.min_rad || q[i] > joint.max_rad) {
-          throw node.MakeError("joints_deg[" + std::to_string(i) + "]",
-                               std::to_string(q_deg[static_cast<size_t>(i)]) + " deg is outside the limits [" +
-                                   std::to_string(joint.min_rad / kDegToRad) + ", " +
-                                   std::to_string(joint.max_rad / kDegToRad) + "] deg of joints[" +
-                                   std::to_string(i) + "] in " + arm_path);
-        }
-      }
-    }
-    move = MoveJointsTo(arm, q, state.noise_seed);
-  }
+  const ArmMove move = MoveSectionArm(node, arm, arm_path, state.noise_seed);
   state.joints_rad.assign(move.joints_rad.data(), move.joints_rad.data() + kArmJoints);
   state.cam_from_marker_commanded = move.cam_from_marker_commanded;
   state.cam_from_marker_actual = move.cam_from_marker_actual;
@@ -193,43 +249,7 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
                          "the carried marker ends up behind the camera (z <= 0)");
   }
   out.world_from_cam = arm.world_from_cam;
-
-  // Links: glTF nodes posed at the commanded joints (the repeatability error is modelled at
-  // the flange only; 0.03 mm does not move an occluding edge measurably).
-  if (const auto links = node.FindChild("links")) {
-    links->CheckKeys({"file", "nodes", "allow_outside_folder"});
-    std::map<int, std::string> names;
-    if (links->Has("nodes")) {
-      const ConfigNode nodes = links->Child("nodes");
-      if (!nodes.IsMap()) throw nodes.MakeError("", "expected a map {link index: node name}");
-      for (const std::string& key : nodes.Keys()) {
-        int index = -1;
-        try {
-          size_t used = 0;
-          index = std::stoi(key, &used);
-          if (used != key.size()) index = -1;
-        } catch (const std::exception&) {
-          index = -1;
-        }
-        if (index < 0 || index > kArmJoints) {
-          throw nodes.MakeError(key, "link index must be 0 (base) .. 6 (flange)");
-        }
-        names[index] = nodes.String(key);
-      }
-    } else {
-      for (int i = 0; i <= kArmJoints; ++i) names[i] = "link" + std::to_string(i);
-    }
-    GltfLoadOptions options;
-    options.allow_outside_folder = links->Boolean("allow_outside_folder", false);
-    for (const auto& kv : names) options.node_names.push_back(kv.second);
-    GltfScene scene = LoadGltfAt(*links, "file", options);
-    try {
-      scene.meshes = PoseArmLinks(arm, scene, move.joints_rad, move.world_from_base_commanded, names);
-    } catch (const Error& e) {
-      throw links->MakeError("nodes", e.what());
-    }
-    out.links = std::make_shared<const GltfScene>(std::move(scene));
-  }
+  if (const auto links = node.FindChild("links")) out.links = LoadArmLinks(*links, arm, move);
   return out;
 }
 
