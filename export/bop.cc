@@ -304,11 +304,10 @@ void BopExportOptions::Check() const {
   }
 }
 
-BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
-                         const BopExportOptions& options) {
-  options.Check();
-  const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
-  // Pass 1, labels only: refuse distortion before anything is written, and number the objects.
+namespace {
+
+// Pass 1, labels only: refuses distortion before anything is written.
+std::vector<FrameTruth> LoadUndistortedLabels(const std::vector<std::string>& label_paths) {
   std::vector<FrameTruth> labels;
   for (const std::string& path : label_paths) {
     labels.push_back(LoadFrameTruth(path));
@@ -317,83 +316,83 @@ BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std
                   "BOP has no distortion model (cam_K only); export an undistorted dataset");
     }
   }
-  const MarkerObjects objects(labels, label_paths);
+  return labels;
+}
 
-  StagedDir staged(out_dir);
-  const std::string& staging = staged.path();
-  const fs::path root(staging);
-  const fs::path scene = root / options.split / Digits6(options.scene_id);
-  for (const char* sub : {"gray", "depth", "mask", "mask_visib"}) EnsureWritableDirectory((scene / sub).string());
-  for (const char* sub : {"models", "models_eval"}) EnsureWritableDirectory((root / sub).string());
+bool SameCamera(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx && a.fy == b.fy && a.cx == b.cx &&
+         a.cy == b.cy;
+}
 
-  BopExportStats stats;
+// The scene's JSON files, filled frame by frame.
+struct BopSceneFiles {
   nlohmann::json scene_camera = nlohmann::json::object(), scene_gt = nlohmann::json::object(),
                  scene_gt_info = nlohmann::json::object(), test_targets = nlohmann::json::array();
-  bool one_camera = true;
-  double first_depth_scale = 0;
-  for (size_t f = 0; f < label_paths.size(); ++f) {
-    const ExportFrame frame = LoadExportFrame(label_paths[f]);
-    const CameraIntrinsics& camera = frame.label.camera;
-    const CameraIntrinsics& first = labels.front().camera;
-    one_camera = one_camera && camera.width == first.width && camera.height == first.height &&
-                 camera.fx == first.fx && camera.fy == first.fy && camera.cx == first.cx &&
-                 camera.cy == first.cy;
-    const std::string im = Digits6(frame.image_id);
-    const std::string key = std::to_string(frame.image_id);
-    if (scene_gt.contains(key)) throw Error(frame.label_path, "", "two labels with image id " + key);
-    const double depth_scale = DepthScaleMm(frame.depth_m);
-    if (f == 0) first_depth_scale = depth_scale;
-    scene_camera[key] = {{"cam_K", RowMajor(camera.K())}, {"depth_scale", depth_scale}};
-    CopyFileTo(frame.image_path, (scene / "gray" / (im + ".png")).string());
-    WritePng16((scene / "depth" / (im + ".png")).string(), DepthImage(frame.depth_m, depth_scale));
+};
 
-    const std::vector<ImageU8> sheets = SheetMasks(frame);
-    nlohmann::json gt = nlohmann::json::array(), info = nlohmann::json::array();
-    std::map<int, int> targets;  // obj_id -> instances with visib_fract >= kMinVisibFract
-    for (size_t m = 0; m < frame.label.markers.size(); ++m) {
-      const TruthMarker& marker = frame.label.markers[m];
-      const ImageU8 visible = VisibleMask(frame, static_cast<int>(m));
-      const std::string name = im + "_" + Digits6(static_cast<int64_t>(m)) + ".png";
-      WritePng8((scene / "mask" / name).string(), sheets[m]);
-      WritePng8((scene / "mask_visib" / name).string(), visible);
-      const MaskBox whole = WholeSilhouette(camera, marker, sheets[m]);
-      const MaskBox visib = BoxOfMask(visible);
-      int64_t valid = 0;
-      for (size_t i = 0; i < sheets[m].size(); ++i) {
-        if (sheets[m].data()[i] && frame.depth_m.data()[i] > 0) ++valid;
-      }
-      const double visib_fract = whole.count ? static_cast<double>(visib.count) / whole.count : 0.0;
-      if (visib_fract >= kMinVisibFract) ++targets[objects.ObjId(marker)];
-      const Eigen::Vector3d t_mm = marker.cam_from_marker.translation_m * 1000.0;
-      gt.push_back({{"cam_R_m2c", RowMajor(marker.cam_from_marker.ToRigid().RotationMatrix())},
-                    {"cam_t_m2c", {t_mm.x(), t_mm.y(), t_mm.z()}},
-                    {"obj_id", objects.ObjId(marker)}});
-      info.push_back({{"bbox_obj", Bbox(whole)},
-                      {"bbox_visib", Bbox(visib)},
-                      {"px_count_all", whole.count},
-                      {"px_count_valid", valid},
-                      {"px_count_visib", visib.count},
-                      {"visib_fract", visib_fract}});
-      ++stats.annotations;
-    }
-    for (const auto& [obj_id, count] : targets) {
-      test_targets.push_back({{"im_id", frame.image_id}, {"inst_count", count}, {"obj_id", obj_id},
-                              {"scene_id", options.scene_id}});
-    }
-    scene_gt[key] = gt;
-    scene_gt_info[key] = info;
-    ++stats.images;
+// One marker of a frame: its mask and visible mask, its ground truth and its gt_info entry
+// (bop_toolkit's calc_gt_info: boxes, pixel counts, visible fraction).
+void ExportBopMarker(const ExportFrame& frame, size_t m, const ImageU8& sheet, const MarkerObjects& objects,
+                     const fs::path& scene, nlohmann::json* gt, nlohmann::json* info,
+                     std::map<int, int>* targets) {
+  const TruthMarker& marker = frame.label.markers[m];
+  const ImageU8 visible = VisibleMask(frame, static_cast<int>(m));
+  const std::string name = Digits6(frame.image_id) + "_" + Digits6(static_cast<int64_t>(m)) + ".png";
+  WritePng8((scene / "mask" / name).string(), sheet);
+  WritePng8((scene / "mask_visib" / name).string(), visible);
+  const MaskBox whole = WholeSilhouette(frame.label.camera, marker, sheet);
+  const MaskBox visib = BoxOfMask(visible);
+  int64_t valid = 0;
+  for (size_t i = 0; i < sheet.size(); ++i) {
+    if (sheet.data()[i] && frame.depth_m.data()[i] > 0) ++valid;
   }
-  WriteJson((scene / "scene_camera.json").string(), scene_camera);
-  WriteJson((scene / "scene_gt.json").string(), scene_gt);
-  WriteJson((scene / "scene_gt_info.json").string(), scene_gt_info);
-  if (one_camera) {
-    const CameraIntrinsics& c = labels.front().camera;
-    WriteJson((root / "camera.json").string(),
-              {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width},
-               {"height", c.height}, {"depth_scale", first_depth_scale}});
+  const double visib_fract = whole.count ? static_cast<double>(visib.count) / whole.count : 0.0;
+  if (visib_fract >= kMinVisibFract) ++(*targets)[objects.ObjId(marker)];
+  const Eigen::Vector3d t_mm = marker.cam_from_marker.translation_m * 1000.0;
+  gt->push_back({{"cam_R_m2c", RowMajor(marker.cam_from_marker.ToRigid().RotationMatrix())},
+                 {"cam_t_m2c", {t_mm.x(), t_mm.y(), t_mm.z()}},
+                 {"obj_id", objects.ObjId(marker)}});
+  info->push_back({{"bbox_obj", Bbox(whole)},
+                   {"bbox_visib", Bbox(visib)},
+                   {"px_count_all", whole.count},
+                   {"px_count_valid", valid},
+                   {"px_count_visib", visib.count},
+                   {"visib_fract", visib_fract}});
+}
+
+// One frame: its grey image, depth, masks and JSON entries. Returns its depth scale.
+double ExportBopFrame(const ExportFrame& frame, const MarkerObjects& objects, const fs::path& scene,
+                      const BopExportOptions& options, BopSceneFiles* files, BopExportStats* stats) {
+  const CameraIntrinsics& camera = frame.label.camera;
+  const std::string im = Digits6(frame.image_id);
+  const std::string key = std::to_string(frame.image_id);
+  if (files->scene_gt.contains(key)) throw Error(frame.label_path, "", "two labels with image id " + key);
+  const double depth_scale = DepthScaleMm(frame.depth_m);
+  files->scene_camera[key] = {{"cam_K", RowMajor(camera.K())}, {"depth_scale", depth_scale}};
+  CopyFileTo(frame.image_path, (scene / "gray" / (im + ".png")).string());
+  WritePng16((scene / "depth" / (im + ".png")).string(), DepthImage(frame.depth_m, depth_scale));
+
+  const std::vector<ImageU8> sheets = SheetMasks(frame);
+  nlohmann::json gt = nlohmann::json::array(), info = nlohmann::json::array();
+  std::map<int, int> targets;  // obj_id -> instances with visib_fract >= kMinVisibFract
+  for (size_t m = 0; m < frame.label.markers.size(); ++m) {
+    ExportBopMarker(frame, m, sheets[m], objects, scene, &gt, &info, &targets);
+    ++stats->annotations;
   }
-  WriteJson((root / "test_targets_bop19.json").string(), test_targets);
+  for (const auto& [obj_id, count] : targets) {
+    files->test_targets.push_back({{"im_id", frame.image_id}, {"inst_count", count}, {"obj_id", obj_id},
+                                   {"scene_id", options.scene_id}});
+  }
+  files->scene_gt[key] = gt;
+  files->scene_gt_info[key] = info;
+  ++stats->images;
+  return depth_scale;
+}
+
+// The models, their textures and models_info.json, in models/ for renderers and in
+// models_eval/ for bop_toolkit's evaluation (eval_calc_errors reads model_type "eval"): the
+// sheet is already a uniform two-triangle mesh.
+void WriteBopModels(const MarkerObjects& objects, const fs::path& root) {
   nlohmann::json models_info = nlohmann::json::object();
   for (const MarkerObject& object : objects.objects()) {
     const std::string key = std::to_string(object.obj_id);
@@ -408,14 +407,50 @@ BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std
       const nlohmann::json symmetries = DiscreteSymmetries(texture);
       if (!symmetries.empty()) models_info[key]["symmetries_discrete"] = symmetries;
     }
-    // models/ for renderers, models_eval/ for bop_toolkit's evaluation (eval_calc_errors
-    // reads model_type "eval"): the sheet is already a uniform two-triangle mesh.
     for (const char* sub : {"models", "models_eval"}) {
       WriteFileAtomic((root / sub / (stem + ".ply")).string(), SheetPly(object, texture_file));
       if (object.model) WritePng8((root / sub / texture_file).string(), texture);
     }
   }
   for (const char* sub : {"models", "models_eval"}) WriteJson((root / sub / "models_info.json").string(), models_info);
+}
+
+}  // namespace
+
+BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
+                         const BopExportOptions& options) {
+  options.Check();
+  const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
+  const std::vector<FrameTruth> labels = LoadUndistortedLabels(label_paths);
+  const MarkerObjects objects(labels, label_paths);  // numbers the objects
+
+  StagedDir staged(out_dir);
+  const fs::path root(staged.path());
+  const fs::path scene = root / options.split / Digits6(options.scene_id);
+  for (const char* sub : {"gray", "depth", "mask", "mask_visib"}) EnsureWritableDirectory((scene / sub).string());
+  for (const char* sub : {"models", "models_eval"}) EnsureWritableDirectory((root / sub).string());
+
+  BopExportStats stats;
+  BopSceneFiles files;
+  bool one_camera = true;
+  double first_depth_scale = 0;
+  for (size_t f = 0; f < label_paths.size(); ++f) {
+    const ExportFrame frame = LoadExportFrame(label_paths[f]);
+    one_camera = one_camera && SameCamera(frame.label.camera, labels.front().camera);
+    const double depth_scale = ExportBopFrame(frame, objects, scene, options, &files, &stats);
+    if (f == 0) first_depth_scale = depth_scale;
+  }
+  WriteJson((scene / "scene_camera.json").string(), files.scene_camera);
+  WriteJson((scene / "scene_gt.json").string(), files.scene_gt);
+  WriteJson((scene / "scene_gt_info.json").string(), files.scene_gt_info);
+  if (one_camera) {
+    const CameraIntrinsics& c = labels.front().camera;
+    WriteJson((root / "camera.json").string(),
+              {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width},
+               {"height", c.height}, {"depth_scale", first_depth_scale}});
+  }
+  WriteJson((root / "test_targets_bop19.json").string(), files.test_targets);
+  WriteBopModels(objects, root);
   WriteJson((root / "objects.json").string(), objects.ToJson());
   stats.objects = static_cast<int>(objects.objects().size());
   staged.Commit();
