@@ -73,11 +73,10 @@ nlohmann::json Skeleton(const TruthMarker& m) {
   return skeleton;
 }
 
-}  // namespace
-
-CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir) {
-  const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
-  // Categories first (labels only), so their ids do not depend on which frame shows them.
+// Categories first (labels only), so their ids do not depend on which frame shows them:
+// one per family and checkerboard layout, numbered from 1 in name order. Two markers of one
+// category with different keypoints are refused.
+nlohmann::json CocoCategories(const std::vector<std::string>& label_paths, std::map<std::string, int>* ids) {
   std::map<std::string, TruthMarker> category_markers;  // name -> a marker of that layout
   for (const std::string& path : label_paths) {
     for (const TruthMarker& m : LoadFrameTruth(path).markers) {
@@ -89,16 +88,94 @@ CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const s
     }
   }
   nlohmann::json categories = nlohmann::json::array();
-  std::map<std::string, int> category_ids;
   for (const auto& [name, m] : category_markers) {
     const int id = static_cast<int>(categories.size()) + 1;
-    category_ids[name] = id;
+    (*ids)[name] = id;
     nlohmann::json names = nlohmann::json::array();
     for (const auto& k : m.keypoints) names.push_back(k.name);
     categories.push_back({{"id", id}, {"name", name}, {"supercategory", "fiducial_marker"},
                           {"family", m.family}, {"variant", m.variant},
                           {"keypoints", names}, {"skeleton", Skeleton(m)}});
   }
+  return categories;
+}
+
+// The keypoints as COCO's [x, y, v] triples: v = 2 where the marker itself is seen at the
+// keypoint's pixel, 1 where something occludes it, 0 (at 0, 0) outside the image.
+nlohmann::json CocoKeypoints(const ExportFrame& frame, size_t m, int* labelled) {
+  const CameraIntrinsics& camera = frame.label.camera;
+  nlohmann::json keypoints = nlohmann::json::array();
+  *labelled = 0;
+  for (const TruthKeypoint& k : frame.label.markers[m].keypoints) {
+    int v = 0;
+    double x = 0, y = 0;
+    if (k.image_px) {
+      const int px = static_cast<int>(std::lround(k.image_px->x()));
+      const int py = static_cast<int>(std::lround(k.image_px->y()));
+      if (px >= 0 && py >= 0 && px < camera.width && py < camera.height) {
+        v = frame.marker_index(px, py) == static_cast<float>(m) ? 2 : 1;
+        x = k.image_px->x() + kCocoPixelShift;
+        y = k.image_px->y() + kCocoPixelShift;
+      }
+    }
+    if (v > 0) ++*labelled;
+    keypoints.push_back(x);
+    keypoints.push_back(y);
+    keypoints.push_back(v);
+  }
+  return keypoints;
+}
+
+// The annotations of one image: one per marker with a visible pixel, its polygons from the
+// visible mask (iscrowd 0).
+void AddCocoAnnotations(const ExportFrame& frame, int image_id, const std::map<std::string, int>& category_ids,
+                        nlohmann::json* annotations, CocoExportStats* stats) {
+  for (size_t m = 0; m < frame.label.markers.size(); ++m) {
+    const TruthMarker& marker = frame.label.markers[m];
+    const ImageU8 visible = VisibleMask(frame, static_cast<int>(m));
+    const MaskBox box = BoxOfMask(visible);
+    if (box.count == 0) continue;  // nothing of it to annotate
+    int labelled = 0;
+    const nlohmann::json keypoints = CocoKeypoints(frame, m, &labelled);
+    annotations->push_back(
+        {{"id", static_cast<int>(annotations->size()) + 1},
+         {"image_id", image_id},
+         {"category_id", category_ids.at(CategoryName(marker))},
+         {"iscrowd", 0},
+         {"bbox", {box.x0, box.y0, box.width(), box.height()}},
+         {"area", box.count},
+         {"segmentation", MaskPolygons(visible)},
+         {"keypoints", keypoints},
+         {"num_keypoints", labelled},
+         {"ringsim_marker", {{"family", marker.family}, {"id", marker.id},
+                             {"variant", marker.variant}, {"size_m", marker.size_m},
+                             {"label_index", m}}}});
+    ++stats->annotations;
+  }
+}
+
+// COCO's info and licenses, dated by the newest label.
+nlohmann::json CocoInfo(const std::vector<std::string>& dataset_dirs, const std::vector<std::string>& label_paths) {
+  const std::string rendered = RenderDate(label_paths);
+  std::string sources;
+  for (const std::string& dir : dataset_dirs) sources += (sources.empty() ? "" : ", ") + dir;
+  return {{"description", "ringsim dataset " + sources},
+          {"url", ""},
+          {"version", "1.0"},
+          {"year", std::stoi(rendered.substr(0, 4))},
+          {"contributor", "ringsim (rendered)"},
+          {"date_created", rendered},
+          {"pixel_convention", "COCO: (0, 0) is the top-left corner of the top-left pixel; "
+                               "ringsim coordinates + 0.5"},
+          {"image_id", "ringsim frame number + 1 (images[].ringsim_frame)"}};
+}
+
+}  // namespace
+
+CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir) {
+  const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
+  std::map<std::string, int> category_ids;
+  const nlohmann::json categories = CocoCategories(label_paths, &category_ids);
 
   StagedDir staged(out_dir);
   const std::string& staging = staged.path();
@@ -115,59 +192,10 @@ CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const s
                       {"height", camera.height}, {"license", kLicenseId},
                       {"ringsim_frame", frame.image_id}});
     ++stats.images;
-    for (size_t m = 0; m < frame.label.markers.size(); ++m) {
-      const TruthMarker& marker = frame.label.markers[m];
-      const ImageU8 visible = VisibleMask(frame, static_cast<int>(m));
-      const MaskBox box = BoxOfMask(visible);
-      if (box.count == 0) continue;  // nothing of it to annotate
-      nlohmann::json keypoints = nlohmann::json::array();
-      int labelled = 0;
-      for (const TruthKeypoint& k : marker.keypoints) {
-        int v = 0;
-        double x = 0, y = 0;
-        if (k.image_px) {
-          const int px = static_cast<int>(std::lround(k.image_px->x()));
-          const int py = static_cast<int>(std::lround(k.image_px->y()));
-          if (px >= 0 && py >= 0 && px < camera.width && py < camera.height) {
-            v = frame.marker_index(px, py) == static_cast<float>(m) ? 2 : 1;
-            x = k.image_px->x() + kCocoPixelShift;
-            y = k.image_px->y() + kCocoPixelShift;
-          }
-        }
-        if (v > 0) ++labelled;
-        keypoints.push_back(x);
-        keypoints.push_back(y);
-        keypoints.push_back(v);
-      }
-      annotations.push_back(
-          {{"id", static_cast<int>(annotations.size()) + 1},
-           {"image_id", image_id},
-           {"category_id", category_ids.at(CategoryName(marker))},
-           {"iscrowd", 0},
-           {"bbox", {box.x0, box.y0, box.width(), box.height()}},
-           {"area", box.count},
-           {"segmentation", MaskPolygons(visible)},
-           {"keypoints", keypoints},
-           {"num_keypoints", labelled},
-           {"ringsim_marker", {{"family", marker.family}, {"id", marker.id},
-                               {"variant", marker.variant}, {"size_m", marker.size_m},
-                               {"label_index", m}}}});
-      ++stats.annotations;
-    }
+    AddCocoAnnotations(frame, image_id, category_ids, &annotations, &stats);
   }
-  const std::string rendered = RenderDate(label_paths);
-  std::string sources;
-  for (const std::string& dir : dataset_dirs) sources += (sources.empty() ? "" : ", ") + dir;
   const nlohmann::json coco = {
-      {"info", {{"description", "ringsim dataset " + sources},
-                {"url", ""},
-                {"version", "1.0"},
-                {"year", std::stoi(rendered.substr(0, 4))},
-                {"contributor", "ringsim (rendered)"},
-                {"date_created", rendered},
-                {"pixel_convention", "COCO: (0, 0) is the top-left corner of the top-left pixel; "
-                                     "ringsim coordinates + 0.5"},
-                {"image_id", "ringsim frame number + 1 (images[].ringsim_frame)"}}},
+      {"info", CocoInfo(dataset_dirs, label_paths)},
       {"licenses", {{{"id", kLicenseId}, {"name", kLicenseName}, {"url", kLicenseUrl}}}},
       {"images", images},
       {"annotations", annotations},
