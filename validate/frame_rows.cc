@@ -216,24 +216,36 @@ std::string FormatRowLine(const FrameRow& r) {
   return line + "\n";
 }
 
-FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int line_number) {
-  std::string line = line_in;
-  if (!line.empty() && line.back() == '\n') line.pop_back();
-  std::vector<std::string> f;
-  std::stringstream ss(line);
-  std::string cell;
-  while (std::getline(ss, cell, ',')) f.push_back(cell);
-  if (!line.empty() && line.back() == ',') f.push_back("");
-  const std::string key = "line " + std::to_string(line_number);
-  if (f.size() != Columns().size()) {
-    throw Error(file, key, "expected " + std::to_string(Columns().size()) + " columns, found " +
-                               std::to_string(f.size()));
+namespace {
+
+// The cells of one frames.csv line, read in column order; a cell that does not parse is one
+// error naming the file, the line and the column.
+class RowCells {
+ public:
+  RowCells(const std::string& line_in, const std::string& file, int line_number)
+      : file_(file), key_("line " + std::to_string(line_number)) {
+    std::string line = line_in;
+    if (!line.empty() && line.back() == '\n') line.pop_back();
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) cells_.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells_.push_back("");
+    if (cells_.size() != Columns().size()) {
+      throw Error(file, key_, "expected " + std::to_string(Columns().size()) + " columns, found " +
+                                  std::to_string(cells_.size()));
+    }
   }
-  size_t i = 0;
-  auto num = [&]() {
-    const std::string& s = f[i];
-    const std::string& col = Columns()[i];
-    ++i;
+
+  [[noreturn]] void Fail(const std::string& column, const std::string& what) const {
+    throw Error(file_, key_ + " " + column, what);
+  }
+
+  const std::string& Text() { return cells_[i_++]; }
+
+  double Number() {
+    const std::string& s = cells_[i_];
+    const std::string& col = Columns()[i_];
+    ++i_;
     if (s == "nan") return static_cast<double>(NAN);
     try {
       size_t used = 0;
@@ -241,93 +253,117 @@ FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int l
       if (used != s.size()) throw std::invalid_argument(s);
       return v;
     } catch (const std::exception&) {
-      throw Error(file, key + " " + col, "not a number: '" + s + "'");
+      Fail(col, "not a number: '" + s + "'");
     }
-  };
-  auto integer = [&]() -> int64_t {
-    const std::string& s = f[i];
-    const std::string& col = Columns()[i];
-    ++i;
+  }
+
+  int64_t Integer() {
+    const std::string& s = cells_[i_];
+    const std::string& col = Columns()[i_];
+    ++i_;
     try {
       size_t used = 0;
       const long long v = std::stoll(s, &used);
       if (used != s.size()) throw std::invalid_argument(s);
       return v;
     } catch (const std::exception&) {
-      throw Error(file, key + " " + col, "not an integer: '" + s + "'");
+      Fail(col, "not an integer: '" + s + "'");
     }
-  };
-  auto pose = [&]() {
+  }
+
+  uint64_t Seed() {
+    const std::string& s = cells_[i_++];
+    try {
+      return std::stoull(s);
+    } catch (const std::exception&) {
+      Fail("seed", "not an integer: '" + s + "'");
+    }
+  }
+
+  Rigid3d Pose() {
     Eigen::Vector3d t;
-    t.x() = num();
-    t.y() = num();
-    t.z() = num();
+    t.x() = Number();
+    t.y() = Number();
+    t.z() = Number();
     Eigen::Quaterniond q;
-    q.w() = num();
-    q.x() = num();
-    q.y() = num();
-    q.z() = num();
+    q.w() = Number();
+    q.x() = Number();
+    q.y() = Number();
+    q.z() = Number();
     Rigid3d p;
     p.rotation = q;  // written normalised; keep the bits as they were
     p.translation = t;
     return p;
-  };
+  }
+
+ private:
+  const std::string& file_;
+  const std::string key_;
+  std::vector<std::string> cells_;
+  size_t i_ = 0;
+};
+
+void ReadSweepValues(RowCells* c, SweepValues* sweep) {
+  sweep->point = static_cast<int>(c->Integer());
+  sweep->distance_m = c->Number();
+  sweep->yaw_deg = c->Number();
+  sweep->pitch_deg = c->Number();
+  sweep->roll_deg = c->Number();
+  sweep->exposure_us = c->Number();
+  sweep->size_mm = c->Number();
+  sweep->offset_x_mm = c->Number();
+  sweep->offset_y_mm = c->Number();
+  sweep->width_px = c->Number();
+  sweep->height_px = c->Number();
+}
+
+void ReadPoseError(RowCells* c, PoseError* error) {
+  error->translation_mm.x() = c->Number();
+  error->translation_mm.y() = c->Number();
+  error->translation_mm.z() = c->Number();
+  error->translation_norm_mm = c->Number();
+  error->rotation_deg.x() = c->Number();
+  error->rotation_deg.y() = c->Number();
+  error->rotation_deg.z() = c->Number();
+  error->rotation_geodesic_deg = c->Number();
+}
+
+}  // namespace
+
+FrameRow ParseRowLine(const std::string& line_in, const std::string& file, int line_number) {
+  RowCells c(line_in, file, line_number);
   FrameRow r;
-  r.frame = integer();
-  r.detector = f[i++];
-  r.marker = static_cast<int>(integer());
-  r.family = f[i++];
-  r.id = static_cast<int>(integer());
-  r.group = f[i++];
-  {
-    const std::string& s = f[i++];
-    try {
-      r.seed = std::stoull(s);
-    } catch (const std::exception&) {
-      throw Error(file, key + " seed", "not an integer: '" + s + "'");
-    }
-  }
-  r.sweep.point = static_cast<int>(integer());
-  r.sweep.distance_m = num();
-  r.sweep.yaw_deg = num();
-  r.sweep.pitch_deg = num();
-  r.sweep.roll_deg = num();
-  r.sweep.exposure_us = num();
-  r.sweep.size_mm = num();
-  r.sweep.offset_x_mm = num();
-  r.sweep.offset_y_mm = num();
-  r.sweep.width_px = num();
-  r.sweep.height_px = num();
-  r.detected = integer() != 0;
-  r.wrong_id = integer() != 0;
-  r.has_pose = integer() != 0;
-  r.false_positives = static_cast<int>(integer());
-  r.flip = integer() != 0;
-  r.truth = pose();
-  r.estimate = pose();
-  r.has_arm = integer() != 0;
-  r.arm = pose();
-  r.error.translation_mm.x() = num();
-  r.error.translation_mm.y() = num();
-  r.error.translation_mm.z() = num();
-  r.error.translation_norm_mm = num();
-  r.error.rotation_deg.x() = num();
-  r.error.rotation_deg.y() = num();
-  r.error.rotation_deg.z() = num();
-  r.error.rotation_geodesic_deg = num();
-  r.keypoint_error_px = num();
-  r.reprojection_px = num();
-  r.visible_fraction = num();
-  r.time_ms = num();
+  r.frame = c.Integer();
+  r.detector = c.Text();
+  r.marker = static_cast<int>(c.Integer());
+  r.family = c.Text();
+  r.id = static_cast<int>(c.Integer());
+  r.group = c.Text();
+  r.seed = c.Seed();
+  ReadSweepValues(&c, &r.sweep);
+  r.detected = c.Integer() != 0;
+  r.wrong_id = c.Integer() != 0;
+  r.has_pose = c.Integer() != 0;
+  r.false_positives = static_cast<int>(c.Integer());
+  r.flip = c.Integer() != 0;
+  r.truth = c.Pose();
+  r.estimate = c.Pose();
+  r.has_arm = c.Integer() != 0;
+  r.arm = c.Pose();
+  ReadPoseError(&c, &r.error);
+  r.keypoint_error_px = c.Number();
+  r.reprojection_px = c.Number();
+  r.visible_fraction = c.Number();
+  r.time_ms = c.Number();
   for (auto* a : {&r.ring_h, &r.ring_delta_phi_deg, &r.ring_u_over_v}) {
-    for (double& v : *a) v = num();
+    for (double& v : *a) v = c.Number();
   }
-  r.decoded_id = static_cast<int>(integer());
-  r.ring_t = num();
-  const int64_t frame_rows = integer();
-  if (frame_rows < 0 || frame_rows > 1000000) throw Error(file, key + " frame_rows", "out of range");
+  r.decoded_id = static_cast<int>(c.Integer());
+  r.ring_t = c.Number();
+  const int64_t frame_rows = c.Integer();
+  if (frame_rows < 0 || frame_rows > 1000000) c.Fail("frame_rows", "out of range");
   r.frame_rows = static_cast<int>(frame_rows);
-  r.over_budget = integer() != 0;
+  r.over_budget = c.Integer() != 0;
   return r;
 }
 
