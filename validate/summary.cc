@@ -33,17 +33,106 @@ std::map<size_t, PoseError> RelativeDeviations(const std::vector<FrameRow>& rows
   return out;
 }
 
+// The ring detector's ring shapes of a bucket's rows (paper 5.1, Figs. 6, 7).
+struct RingShapeSamples {
+  std::array<std::vector<double>, 5> h, dphi, uv;
+  std::map<int, std::vector<double>> dphi_by_uv_bin;  // bin k: u/v in [1 + 0.1 k, 1 + 0.1 (k + 1))
+  int rule_n = 0, rule_ok = 0;                         // rings with u/v > 1.2; of them dphi < 3 deg
+
+  void Add(const FrameRow& r) {
+    for (size_t k = 0; k < 5; ++k) {
+      if (std::isfinite(r.ring_h[k])) h[k].push_back(r.ring_h[k]);
+      const double d = r.ring_delta_phi_deg[k], ratio = r.ring_u_over_v[k];
+      if (std::isfinite(d)) dphi[k].push_back(d);
+      if (std::isfinite(ratio)) uv[k].push_back(ratio);
+      if (std::isfinite(d) && std::isfinite(ratio)) {
+        dphi_by_uv_bin[static_cast<int>(std::floor(std::max(0.0, ratio - 1.0) / 0.1))].push_back(d);
+        if (ratio > 1.2) {
+          ++rule_n;
+          rule_ok += d < 3.0;
+        }
+      }
+    }
+  }
+
+  // Only when the detector measured them.
+  std::optional<RingShapesSummary> Summary() const {
+    bool any_shape = false;
+    for (size_t k = 0; k < 5; ++k) any_shape |= !h[k].empty() || !dphi[k].empty();
+    if (!any_shape) return std::nullopt;
+    RingShapesSummary shapes;
+    std::vector<double> all_h;
+    for (size_t k = 0; k < 5; ++k) {
+      shapes.rings[k] = {ComputeStats(h[k]), ComputeStats(dphi[k]), ComputeStats(uv[k])};
+      all_h.insert(all_h.end(), h[k].begin(), h[k].end());
+    }
+    for (const auto& [bin, values] : dphi_by_uv_bin) {
+      const Stats st = ComputeStats(values);
+      shapes.delta_phi_by_u_over_v.push_back({1.0 + 0.1 * bin, 1.0 + 0.1 * (bin + 1), st.n, st.mean, st.max});
+    }
+    shapes.h = ComputeStats(all_h);
+    shapes.rule_n = rule_n;
+    shapes.rule_delta_phi_below_3_deg = rule_ok;
+    shapes.rule_fraction = rule_n ? static_cast<double>(rule_ok) / rule_n : NAN;
+    return shapes;
+  }
+};
+
+// The pose errors of a bucket's posed rows: against the truth, the arm, and (relative) the
+// group's reference row.
+struct PoseErrorSamples {
+  std::vector<double> t_err, r_err, rel_pct, arm_t, arm_r;
+  std::vector<Eigen::Vector3d> t_axes, r_axes;
+  std::vector<double> rel_t, rel_r, rel_t_pct;
+  std::vector<Eigen::Vector3d> rel_t_axes, rel_r_axes;
+
+  void Add(const FrameRow& r, const PoseError* relative) {
+    t_err.push_back(r.error.translation_norm_mm);
+    r_err.push_back(r.error.rotation_geodesic_deg);
+    t_axes.push_back(r.error.translation_mm);
+    r_axes.push_back(r.error.rotation_deg);
+    rel_pct.push_back(r.error.translation_norm_mm / (r.distance_m() * 1e3) * 100.0);
+    if (r.has_arm) {
+      const PoseError a = ComputePoseError(r.estimate, r.arm);
+      arm_t.push_back(a.translation_norm_mm);
+      arm_r.push_back(a.rotation_geodesic_deg);
+    }
+    if (relative) {
+      rel_t.push_back(relative->translation_norm_mm);
+      rel_r.push_back(relative->rotation_geodesic_deg);
+      rel_t_axes.push_back(relative->translation_mm);
+      rel_r_axes.push_back(relative->rotation_deg);
+      rel_t_pct.push_back(relative->translation_norm_mm / (r.distance_m() * 1e3) * 100.0);
+    }
+  }
+
+  void SummariseInto(SummaryBucket* b) const {
+    b->translation_mm = ComputeStats(t_err);
+    b->rotation_deg = ComputeStats(r_err);
+    b->translation_axes_mm = ComputeBiasSpread(t_axes);
+    b->rotation_axes_deg = ComputeBiasSpread(r_axes);
+    b->relative_error_pct = ComputeStats(rel_pct);
+    RelativeSummary& rel = b->relative;
+    rel.n = static_cast<int>(rel_t.size());
+    rel.translation_axes_mm = ComputeBiasSpread(rel_t_axes);
+    rel.rotation_axes_deg = ComputeBiasSpread(rel_r_axes);
+    rel.eq17_translation_mm = rel_t.empty() ? NAN : Eq17Euclidean(rel.translation_axes_mm.mean_abs);
+    rel.eq17_rotation_deg = rel_r.empty() ? NAN : Eq17Euclidean(rel.rotation_axes_deg.mean_abs);
+    rel.translation_mm = ComputeStats(rel_t);
+    rel.rotation_deg = ComputeStats(rel_r);
+    rel.translation_pct = ComputeStats(rel_t_pct);
+    b->arm.translation_mm = ComputeStats(arm_t);
+    b->arm.rotation_deg = ComputeStats(arm_r);
+  }
+};
+
 SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t>& indices,
                      const std::map<size_t, PoseError>& relative) {
   std::set<int64_t> frames, over_budget_frames;
   int truths = 0, detected = 0, wrong_ids = 0, false_positives = 0, flips = 0, posed = 0;
-  std::vector<double> t_err, r_err, kp_err, rel_pct, times, arm_t, arm_r;
-  std::vector<Eigen::Vector3d> t_axes, r_axes;
-  std::vector<double> rel_t, rel_r, rel_t_pct;
-  std::array<std::vector<double>, 5> ring_h, ring_dphi, ring_uv;
-  std::map<int, std::vector<double>> dphi_by_uv_bin;  // bin k: u/v in [1 + 0.1 k, 1 + 0.1 (k + 1))
-  int rule_n = 0, rule_ok = 0;                         // rings with u/v > 1.2; of them dphi < 3 deg
-  std::vector<Eigen::Vector3d> rel_t_axes, rel_r_axes;
+  std::vector<double> kp_err, times;
+  RingShapeSamples shapes;
+  PoseErrorSamples poses;
   for (size_t i : indices) {
     const FrameRow& r = rows[i];
     frames.insert(r.frame);
@@ -55,40 +144,12 @@ SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t
     detected += r.detected;
     wrong_ids += r.wrong_id;
     if (!std::isnan(r.keypoint_error_px)) kp_err.push_back(r.keypoint_error_px);
-    for (size_t k = 0; k < 5; ++k) {
-      if (std::isfinite(r.ring_h[k])) ring_h[k].push_back(r.ring_h[k]);
-      const double dphi = r.ring_delta_phi_deg[k], uv = r.ring_u_over_v[k];
-      if (std::isfinite(dphi)) ring_dphi[k].push_back(dphi);
-      if (std::isfinite(uv)) ring_uv[k].push_back(uv);
-      if (std::isfinite(dphi) && std::isfinite(uv)) {
-        dphi_by_uv_bin[static_cast<int>(std::floor(std::max(0.0, uv - 1.0) / 0.1))].push_back(dphi);
-        if (uv > 1.2) {
-          ++rule_n;
-          rule_ok += dphi < 3.0;
-        }
-      }
-    }
+    shapes.Add(r);
     if (!r.has_pose) continue;
     ++posed;
     flips += r.flip;
-    t_err.push_back(r.error.translation_norm_mm);
-    r_err.push_back(r.error.rotation_geodesic_deg);
-    t_axes.push_back(r.error.translation_mm);
-    r_axes.push_back(r.error.rotation_deg);
-    rel_pct.push_back(r.error.translation_norm_mm / (r.distance_m() * 1e3) * 100.0);
-    if (r.has_arm) {
-      const PoseError a = ComputePoseError(r.estimate, r.arm);
-      arm_t.push_back(a.translation_norm_mm);
-      arm_r.push_back(a.rotation_geodesic_deg);
-    }
-    auto it = relative.find(i);
-    if (it != relative.end()) {
-      rel_t.push_back(it->second.translation_norm_mm);
-      rel_r.push_back(it->second.rotation_geodesic_deg);
-      rel_t_axes.push_back(it->second.translation_mm);
-      rel_r_axes.push_back(it->second.rotation_deg);
-      rel_t_pct.push_back(it->second.translation_norm_mm / (r.distance_m() * 1e3) * 100.0);
-    }
+    const auto it = relative.find(i);
+    poses.Add(r, it != relative.end() ? &it->second : nullptr);
   }
   SummaryBucket b;
   b.frames = static_cast<int64_t>(frames.size());
@@ -100,45 +161,11 @@ SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t
   b.false_positives = false_positives;
   b.flips = flips;
   b.flip_rate = posed ? static_cast<double>(flips) / posed : NAN;
-  b.translation_mm = ComputeStats(t_err);
-  b.rotation_deg = ComputeStats(r_err);
-  b.translation_axes_mm = ComputeBiasSpread(t_axes);
-  b.rotation_axes_deg = ComputeBiasSpread(r_axes);
+  poses.SummariseInto(&b);
   b.keypoint_px = ComputeStats(kp_err);
-  b.relative_error_pct = ComputeStats(rel_pct);
-  RelativeSummary& rel = b.relative;
-  rel.n = static_cast<int>(rel_t.size());
-  rel.translation_axes_mm = ComputeBiasSpread(rel_t_axes);
-  rel.rotation_axes_deg = ComputeBiasSpread(rel_r_axes);
-  rel.eq17_translation_mm = rel_t.empty() ? NAN : Eq17Euclidean(rel.translation_axes_mm.mean_abs);
-  rel.eq17_rotation_deg = rel_r.empty() ? NAN : Eq17Euclidean(rel.rotation_axes_deg.mean_abs);
-  rel.translation_mm = ComputeStats(rel_t);
-  rel.rotation_deg = ComputeStats(rel_r);
-  rel.translation_pct = ComputeStats(rel_t_pct);
-  b.arm.translation_mm = ComputeStats(arm_t);
-  b.arm.rotation_deg = ComputeStats(arm_r);
   b.time_ms = ComputeStats(times);
   b.over_budget = static_cast<int>(over_budget_frames.size());
-  // Paper 5.1 (Figs. 6, 7): the ring detector's ring shapes, only when it measured them.
-  bool any_shape = false;
-  for (size_t k = 0; k < 5; ++k) any_shape |= !ring_h[k].empty() || !ring_dphi[k].empty();
-  if (any_shape) {
-    RingShapesSummary shapes;
-    std::vector<double> all_h;
-    for (size_t k = 0; k < 5; ++k) {
-      shapes.rings[k] = {ComputeStats(ring_h[k]), ComputeStats(ring_dphi[k]), ComputeStats(ring_uv[k])};
-      all_h.insert(all_h.end(), ring_h[k].begin(), ring_h[k].end());
-    }
-    for (const auto& [bin, values] : dphi_by_uv_bin) {
-      const Stats st = ComputeStats(values);
-      shapes.delta_phi_by_u_over_v.push_back({1.0 + 0.1 * bin, 1.0 + 0.1 * (bin + 1), st.n, st.mean, st.max});
-    }
-    shapes.h = ComputeStats(all_h);
-    shapes.rule_n = rule_n;
-    shapes.rule_delta_phi_below_3_deg = rule_ok;
-    shapes.rule_fraction = rule_n ? static_cast<double>(rule_ok) / rule_n : NAN;
-    b.ring_shapes = std::move(shapes);
-  }
+  b.ring_shapes = shapes.Summary();
   return b;
 }
 
