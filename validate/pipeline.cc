@@ -262,10 +262,9 @@ ExperimentDetector DatasetDetector(const std::string& label) {
   return d;
 }
 
-RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
-                              const std::string& out_dir, const PipelineOptions& options,
-                              const std::set<std::string>& input_files) {
-  const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
+namespace {
+
+void RefuseRepeatedDetectors(const std::vector<ExperimentDetector>& detectors) {
   for (size_t i = 0; i < detectors.size(); ++i) {
     for (size_t k = 0; k < i; ++k) {
       if (detectors[k].label == detectors[i].label) {
@@ -273,32 +272,100 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
       }
     }
   }
-  // Frame index from the label's name; the dataset's labels must be distinct numbers, and the
-  // numbering may not leave so wide a gap that the gap rows dwarf the frames.
-  std::vector<int64_t> frames;
+}
+
+// Frame index from each label's name; the dataset's labels must be distinct numbers, and the
+// numbering may not leave so wide a gap that the gap rows dwarf the frames. Returns the
+// frame count (the largest index + 1).
+int64_t DatasetFrameNumbers(const std::string& dataset_dir, const std::vector<std::string>& labels,
+                            std::vector<int64_t>* frames) {
   for (const auto& l : labels) {
     const std::string stem = std::filesystem::path(l).stem().string();
     if (stem.size() > 9) throw Error(l, "", "frame number above 999999999");
-    frames.push_back(std::stoll(stem));
+    frames->push_back(std::stoll(stem));
   }
-  const int64_t num_frames = frames.empty() ? 0 : *std::max_element(frames.begin(), frames.end()) + 1;
+  const int64_t num_frames = frames->empty() ? 0 : *std::max_element(frames->begin(), frames->end()) + 1;
   if (num_frames > 10 * static_cast<int64_t>(labels.size()) + 1000) {
     throw Error(dataset_dir, "", "frame numbers reach " + std::to_string(num_frames - 1) + " for " +
                                      std::to_string(labels.size()) + " labels: renumber the frames");
   }
-  // Every label and every image header is checked before frames.csv or sweep.json is
-  // written, so a bad label fails before the run instead of leaving both half done. The labels'
-  // bytes go into the fingerprint, so an edited label is not resumed as if unchanged.
-  std::set<std::string> label_files;
-  {
-    const FileReadRecorder recorder;
-    for (const auto& l : labels) {
-      const FrameTruth label = LoadFrameTruth(l);
-      const std::string image_path = (std::filesystem::path(l).parent_path() / label.image).string();
-      CheckImageSize(CheckImageFile(image_path), label.camera.width, label.camera.height, image_path, l);
-    }
-    label_files = recorder.paths();
+  return num_frames;
+}
+
+// Every label and every image header is checked before frames.csv or sweep.json is written,
+// so a bad label fails before the run instead of leaving both half done. Returns the files
+// read, whose bytes go into the fingerprint, so an edited label is not resumed as if unchanged.
+std::set<std::string> CheckDatasetLabels(const std::vector<std::string>& labels) {
+  const FileReadRecorder recorder;
+  for (const auto& l : labels) {
+    const FrameTruth label = LoadFrameTruth(l);
+    const std::string image_path = (std::filesystem::path(l).parent_path() / label.image).string();
+    CheckImageSize(CheckImageFile(image_path), label.camera.width, label.camera.height, image_path, l);
   }
+  return recorder.paths();
+}
+
+// The fingerprint of a dataset run: the folder, the detectors (a user's with its source,
+// whose files' bytes are hashed) and the labels' bytes.
+nlohmann::json DatasetFingerprint(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
+                                  size_t num_labels, const std::set<std::string>& label_files,
+                                  const std::set<std::string>& input_files) {
+  std::string detector_list;
+  for (const auto& d : detectors) detector_list += d.label + (d.source.empty() ? "" : " <" + d.source + ">") + ",";
+  std::set<std::string> hashed = label_files;
+  for (const std::string& f : input_files) hashed.insert(std::filesystem::absolute(f).lexically_normal().string());
+  return {{"dataset", std::filesystem::absolute(dataset_dir).lexically_normal().string()},
+          {"detectors", detector_list},
+          {"labels", num_labels},
+          {"hash", FingerprintFiles(hashed, detector_list)}};
+}
+
+// A gap in the numbering: recorded as a frame with no rows of its own detectors.
+std::vector<FrameRow> MissingFrameRows(int64_t frame, const std::vector<ExperimentDetector>& detectors) {
+  std::vector<FrameRow> rows;
+  for (const auto& d : detectors) {
+    FrameRow r;
+    r.frame = frame;
+    r.detector = d.label;
+    r.family = d.Family();
+    r.group = "missing";
+    r.sweep = SweepValues();
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// A label's sweep values (NaN for an axis it does not record), its exposure and image size.
+SweepValues LabelSweepValues(const FrameTruth& label) {
+  SweepValues v;
+  auto get = [&](const char* k) {
+    auto f = label.sweep.find(k);
+    return f == label.sweep.end() ? NAN : f->second;
+  };
+  v.point = label.sweep.count("point") ? static_cast<int>(label.sweep.at("point")) : 0;
+  v.distance_m = get("distance_m");
+  v.yaw_deg = get("yaw_deg");
+  v.pitch_deg = get("pitch_deg");
+  v.roll_deg = get("roll_deg");
+  v.exposure_us = label.exposure_us && *label.exposure_us > 0 ? *label.exposure_us : get("exposure_us");
+  v.size_mm = get("size_mm");
+  v.offset_x_mm = get("offset_x_mm");
+  v.offset_y_mm = get("offset_y_mm");
+  v.width_px = label.camera.width;
+  v.height_px = label.camera.height;
+  return v;
+}
+
+}  // namespace
+
+RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
+                              const std::string& out_dir, const PipelineOptions& options,
+                              const std::set<std::string>& input_files) {
+  const std::vector<std::string> labels = ListFrameLabels(dataset_dir);
+  RefuseRepeatedDetectors(detectors);
+  std::vector<int64_t> frames;
+  const int64_t num_frames = DatasetFrameNumbers(dataset_dir, labels, &frames);
+  const std::set<std::string> label_files = CheckDatasetLabels(labels);
   std::map<int64_t, std::string> label_of;
   for (size_t i = 0; i < labels.size(); ++i) label_of[frames[i]] = labels[i];
 
@@ -308,57 +375,18 @@ RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<
   run.threads = options.threads;
   run.progress = options.progress;
   run.stop_after_frames = options.stop_after_frames;
-  // A user's detector enters with its source (its files' bytes are hashed below).
-  std::string detector_list;
-  for (const auto& d : detectors) detector_list += d.label + (d.source.empty() ? "" : " <" + d.source + ">") + ",";
-  std::set<std::string> hashed = label_files;
-  for (const std::string& f : input_files) hashed.insert(std::filesystem::absolute(f).lexically_normal().string());
-  run.fingerprint = {{"dataset", std::filesystem::absolute(dataset_dir).lexically_normal().string()},
-                     {"detectors", detector_list},
-                     {"labels", labels.size()},
-                     {"hash", FingerprintFiles(hashed, detector_list)}};
+  run.fingerprint = DatasetFingerprint(dataset_dir, detectors, labels.size(), label_files, input_files);
   RowOptions row_options;
   auto factory = [&](int worker) -> FrameProcessor {
     auto cache = std::make_shared<DetectorCache>(worker);
     return [&, cache](int64_t frame) {
       auto it = label_of.find(frame);
-      if (it == label_of.end()) {
-        // A gap in the numbering: record it as a frame with no rows of its own detectors.
-        FrameTruth empty;
-        SweepValues v;
-        std::vector<FrameRow> rows;
-        for (const auto& d : detectors) {
-          FrameRow r;
-          r.frame = frame;
-          r.detector = d.label;
-          r.family = d.Family();
-          r.group = "missing";
-          r.sweep = v;
-          rows.push_back(r);
-        }
-        return rows;
-      }
+      if (it == label_of.end()) return MissingFrameRows(frame, detectors);
       const FrameTruth label = LoadFrameTruth(it->second);
       const std::string image_path = (std::filesystem::path(it->second).parent_path() / label.image).string();
       const ImageU8 image = ReadGreyImageFile(image_path);
-      SweepValues v;
-      auto get = [&](const char* k) {
-        auto f = label.sweep.find(k);
-        return f == label.sweep.end() ? NAN : f->second;
-      };
-      v.point = label.sweep.count("point") ? static_cast<int>(label.sweep.at("point")) : 0;
-      v.distance_m = get("distance_m");
-      v.yaw_deg = get("yaw_deg");
-      v.pitch_deg = get("pitch_deg");
-      v.roll_deg = get("roll_deg");
-      v.exposure_us = label.exposure_us && *label.exposure_us > 0 ? *label.exposure_us : get("exposure_us");
-      v.size_mm = get("size_mm");
-      v.offset_x_mm = get("offset_x_mm");
-      v.offset_y_mm = get("offset_y_mm");
-      v.width_px = label.camera.width;
-      v.height_px = label.camera.height;
-      return DetectAll(frame, label, image, image_path, detectors, v, row_options, cache.get(),
-                       /*only_present_families=*/false);
+      return DetectAll(frame, label, image, image_path, detectors, LabelSweepValues(label), row_options,
+                       cache.get(), /*only_present_families=*/false);
     };
   };
   run.on_finish = [&] {
