@@ -136,55 +136,96 @@ std::string ConfigurationHint(const DetectorSpec& spec, const DetectorRequest& r
   return "";
 }
 
+// Finite too: --size-mm inf gave detections with `cam_from_marker: null` and rc 0.
+void CheckSizeOption(double size_mm) {
+  if (!(size_mm > 0) || !(size_mm <= 1e5)) {
+    char value[32];
+    std::snprintf(value, sizeof(value), "%g", size_mm);  // 1e300, not its 301 digits
+    throw Error("", "--size-mm", std::string("must be in (0, 100000] mm, got ") + value);
+  }
+}
+
+// The detectors to run: --detector's list, else the one a --detector-config file names.
+std::vector<DetectorSpec> DetectorSpecs(const DetectOptions& options, const std::optional<DetectorConfigFile>& file,
+                                        std::vector<std::string>* warnings) {
+  if (!options.detector.empty()) return ParseDetectorOption(options.detector, options.preset, warnings);
+  // A file may name its detector (`detector: NAME`, detector/detector.h) and stand in for it.
+  if (file && !file->detector.empty()) return ParseDetectorOption(file->detector, options.preset, warnings);
+  throw Error("", "--detector", "required (or a --detector-config file with `detector: NAME`)");
+}
+
+// The file configures the detectors it names (a `ring` file: ring and ring_paper); a file
+// without `detector:` is for a list of one detector.
+void CheckConfigFileFits(const DetectOptions& options, const DetectorConfigFile& file,
+                         const std::vector<DetectorSpec>& specs) {
+  bool used = false;
+  for (const auto& spec : specs) used = used || spec.name == file.detector;
+  if (file.detector.empty()) {
+    for (const auto& spec : specs) {
+      if (spec.name != specs[0].name) {
+        throw Error(options.detector_config, "detector",
+                    "missing: --detector lists several detectors, so the file must say which "
+                    "one it configures");
+      }
+    }
+  } else if (!used) {
+    throw Error(options.detector_config, "detector",
+                "the file is for '" + file.detector + "' but --detector is '" + options.detector + "'");
+  }
+}
+
+// A frame label as --camera also says how big its markers are (DESIGN §5, size_m).
+std::optional<FrameTruth> CameraFileLabel(const std::string& camera_path) {
+  if (!EndsWith(camera_path, ".json")) return std::nullopt;
+  const nlohmann::json j = LoadJsonFile(camera_path);
+  if (!j.contains("markers")) return std::nullopt;
+  return FrameTruthFromJson(j, camera_path);
+}
+
+// One output line: the detections, the time, the per-step times of detectors that time
+// their steps (the ring detector's steps, retries and small-marker pass, so a slow image
+// shows where its time went), and the configuration hint, which also goes to `hints`.
+nlohmann::json DetectLine(const std::string& path, const DetectorSpec& spec, const DetectorRequest& request,
+                          Detector* detector, const ImageU8& image, const CameraIntrinsics& camera,
+                          std::vector<std::string>* hints) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  nlohmann::json line;
+  line["image"] = path;
+  line["detector"] = spec.label;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& d : detections) list.push_back(DetectionToJson(d));
+  line["detections"] = list;
+  line["time_ms"] = ms;
+  // The detector stopped early on its time budget (checkerboard time_budget_ms).
+  if (detector->LastOverBudget()) line["over_budget"] = true;
+  const auto steps = detector->LastStepMs();
+  if (!steps.empty()) {
+    nlohmann::json steps_ms = nlohmann::json::object();
+    for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
+    line["steps_ms"] = steps_ms;
+  }
+  const std::string hint = ConfigurationHint(spec, request, detections.size(), image, camera);
+  if (!hint.empty()) {
+    line["hint"] = hint;
+    hints->push_back(path + ": " + spec.label + ": " + hint);
+  }
+  return line;
+}
+
 void RunDetect(const DetectOptions& options) {
   // Check everything before the first line of output; warnings are printed once every check
   // has passed, so bad input still gives exactly one line.
-  // Finite too: --size-mm inf gave detections with `cam_from_marker: null` and rc 0.
-  if (!(options.size_mm > 0) || !(options.size_mm <= 1e5)) {
-    char value[32];
-    std::snprintf(value, sizeof(value), "%g", options.size_mm);  // 1e300, not its 301 digits
-    throw Error("", "--size-mm", std::string("must be in (0, 100000] mm, got ") + value);
-  }
+  CheckSizeOption(options.size_mm);
   std::vector<std::string> warnings;
   std::optional<DetectorConfigFile> file;
   if (!options.detector_config.empty()) file = LoadDetectorConfigFile(options.detector_config);
-  std::vector<DetectorSpec> specs;
-  if (!options.detector.empty()) {
-    specs = ParseDetectorOption(options.detector, options.preset, &warnings);
-  } else if (file && !file->detector.empty()) {
-    // A file may name its detector (`detector: NAME`, detector/detector.h) and stand in for it.
-    specs = ParseDetectorOption(file->detector, options.preset, &warnings);
-  } else {
-    throw Error("", "--detector", "required (or a --detector-config file with `detector: NAME`)");
-  }
-  if (file) {
-    // The file configures the detectors it names (a `ring` file: ring and ring_paper); a file
-    // without `detector:` is for a list of one detector.
-    bool used = false;
-    for (const auto& spec : specs) used = used || spec.name == file->detector;
-    if (file->detector.empty()) {
-      for (const auto& spec : specs) {
-        if (spec.name != specs[0].name) {
-          throw Error(options.detector_config, "detector",
-                      "missing: --detector lists several detectors, so the file must say which "
-                      "one it configures");
-        }
-      }
-    } else if (!used) {
-      throw Error(options.detector_config, "detector",
-                  "the file is for '" + file->detector + "' but --detector is '" +
-                      options.detector + "'");
-    }
-  }
-
+  const std::vector<DetectorSpec> specs = DetectorSpecs(options, file, &warnings);
+  if (file) CheckConfigFileFits(options, *file, specs);
   const CameraIntrinsics camera = LoadCameraFile(options.camera);
   camera.Check(options.camera);
-  // A frame label as --camera also says how big its markers are (DESIGN §5, size_m).
-  std::optional<FrameTruth> label;
-  if (EndsWith(options.camera, ".json")) {
-    const nlohmann::json j = LoadJsonFile(options.camera);
-    if (j.contains("markers")) label = FrameTruthFromJson(j, options.camera);
-  }
+  const std::optional<FrameTruth> label = CameraFileLabel(options.camera);
 
   std::vector<std::unique_ptr<Detector>> detectors;
   std::vector<DetectorRequest> requests;  // kept for the configuration hints
@@ -216,34 +257,7 @@ void RunDetect(const DetectOptions& options) {
   for (const auto& path : options.images) {
     const ImageU8 image = ReadGreyImageFile(path);
     for (size_t k = 0; k < detectors.size(); ++k) {
-      Detector& detector = *detectors[k];
-      const auto start = std::chrono::steady_clock::now();
-      const std::vector<MarkerDetection> detections = detector.Detect(image, camera);
-      const double ms =
-          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-      nlohmann::json line;
-      line["image"] = path;
-      line["detector"] = specs[k].label;
-      nlohmann::json list = nlohmann::json::array();
-      for (const auto& d : detections) list.push_back(DetectionToJson(d));
-      line["detections"] = list;
-      line["time_ms"] = ms;
-      // The detector stopped early on its time budget (checkerboard time_budget_ms).
-      if (detector.LastOverBudget()) line["over_budget"] = true;
-      // Per-step times of detectors that time their steps (the ring detector's steps, retries
-      // and small-marker pass), so a slow image shows where its time went.
-      const auto steps = detector.LastStepMs();
-      if (!steps.empty()) {
-        nlohmann::json steps_ms = nlohmann::json::object();
-        for (const auto& [name, step_ms] : steps) steps_ms[name] = step_ms;
-        line["steps_ms"] = steps_ms;
-      }
-      const std::string hint = ConfigurationHint(specs[k], requests[k], detections.size(), image, camera);
-      if (!hint.empty()) {
-        line["hint"] = hint;
-        hints.push_back(path + ": " + specs[k].label + ": " + hint);
-      }
-      output += line.dump() + "\n";
+      output += DetectLine(path, specs[k], requests[k], detectors[k].get(), image, camera, &hints).dump() + "\n";
     }
   }
   std::fputs(output.c_str(), stdout);
