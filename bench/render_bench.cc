@@ -118,6 +118,123 @@ void SetRay(RTCRayHit& rh, const CameraRay& ray) {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
 }
 
+// CPU and wall seconds of one timed stage.
+struct Timing {
+  double cpu_s = 0, wall_s = 0;
+};
+
+class Stopwatch {
+ public:
+  Stopwatch() : start_(std::chrono::steady_clock::now()), cpu_start_(CpuSeconds()) {}
+  Timing Stop() const { return {CpuSeconds() - cpu_start_, Seconds(start_)}; }
+
+ private:
+  std::chrono::steady_clock::time_point start_;
+  double cpu_start_;
+};
+
+// 1. Ours, one thread (and with `threads` if different: its wall time in *threaded_wall_s).
+Timing TimeOurs(const Scene& scene, int threads, double* threaded_wall_s) {
+  RenderOptions options = RenderOptionsFromScene(scene);
+  options.threads = 1;
+  RenderStats stats;
+  const Stopwatch watch;
+  RenderFrame(scene, options, &stats);
+  const Timing ours = watch.Stop();
+  std::printf("ours (1 thread):        %7.3f s cpu, %7.3f s wall  (%lld rays incl. %lld edge pixels x 256, build %.2f ms)\n",
+              ours.cpu_s, ours.wall_s, static_cast<long long>(stats.primary_rays),
+              static_cast<long long>(stats.edge_pixels), stats.build_ms);
+  if (threads != 1) {
+    options.threads = threads;
+    const Stopwatch threaded;
+    RenderFrame(scene, options, &stats);
+    *threaded_wall_s = threaded.Stop().wall_s;
+    std::printf("ours (%d threads):       %7.3f s wall\n", threads, *threaded_wall_s);
+  }
+  return ours;
+}
+
+// 2. Bare rtcIntersect1 on the same rays: same sample positions, same generator.
+Timing TimeBare1(const Scene& scene, const EmbreeScene& embree, int spp) {
+  const PinholeRayGenerator generator(scene.camera);
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  long long hits = 0;
+  const Stopwatch watch;
+  for (int y = 0; y < scene.camera.height; ++y) {
+    for (int x = 0; x < scene.camera.width; ++x) {
+      for (int s = 0; s < spp; ++s) {
+        CameraRay ray;
+        if (!generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) continue;
+        RTCRayHit rh;
+        SetRay(rh, ray);
+        rtcIntersect1(embree.handle(), &context, &rh);
+        hits += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+      }
+    }
+  }
+  const Timing t = watch.Stop();
+  std::printf("bare rtcIntersect1:     %7.3f s cpu, %7.3f s wall  (%lld marker hits)\n", t.cpu_s, t.wall_s, hits);
+  return t;
+}
+
+// 3. Bare rtcIntersect16, one packet per pixel.
+Timing TimeBare16(const Scene& scene, const EmbreeScene& embree, int spp) {
+  const PinholeRayGenerator generator(scene.camera);
+  RTCIntersectContext coherent;
+  rtcInitIntersectContext(&coherent);
+  coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  long long hits = 0;
+  const Stopwatch watch;
+  for (int y = 0; y < scene.camera.height; ++y) {
+    for (int x = 0; x < scene.camera.width; ++x) {
+      alignas(64) RTCRayHit16 rh;
+      alignas(64) int valid[16];
+      for (int s = 0; s < 16; ++s) {
+        CameraRay ray;
+        valid[s] = (s < spp && generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) ? -1 : 0;
+        SetPacketRay(&rh, s, ray.origin_cam, ray.direction_cam, 0.5f);
+      }
+      rtcIntersect16(valid, embree.handle(), &coherent, &rh);
+      for (int s = 0; s < 16; ++s) hits += valid[s] && rh.hit.geomID[s] != RTC_INVALID_GEOMETRY_ID;
+    }
+  }
+  const Timing t = watch.Stop();
+  std::printf("bare rtcIntersect16:    %7.3f s cpu, %7.3f s wall  (%lld marker hits)\n", t.cpu_s, t.wall_s, hits);
+  return t;
+}
+
+// 4. The whole frame job with EXR, then the peak memory of the process.
+void TimeFrameJob(const Scene& scene, int threads, const std::string& exr_dir) {
+  std::filesystem::create_directories(exr_dir);
+  FrameJobOptions job;
+  job.write_exr = true;
+  job.threads = threads;
+  const Stopwatch watch;
+  const FrameJobResult result = RenderFrameToFiles(scene, exr_dir, 0, DeriveSeed(scene.seed, 0), job);
+  const double job_s = watch.Stop().wall_s;
+  struct rusage usage;
+  getrusage(RUSAGE_SELF, &usage);
+  std::printf("frame job with EXR:     %7.3f s  -> %s (%.1f MB)\n", job_s, result.exr_path.c_str(),
+              std::filesystem::file_size(result.exr_path) / 1e6);
+  std::printf("peak memory (maxrss):   %7.1f MiB (floor: < 1024)\n", usage.ru_maxrss / 1024.0);
+}
+
+// 5. The same frame with meshes, one thread, against ours.
+void TimeMeshes(bool distortion, const Timing& ours) {
+  const Scene mesh_scene = MeshBenchScene(distortion);
+  RenderOptions mesh_options = RenderOptionsFromScene(mesh_scene);
+  mesh_options.threads = 1;
+  RenderStats mesh_stats;
+  const Stopwatch watch;
+  RenderFrame(mesh_scene, mesh_options, &mesh_stats);
+  const Timing t = watch.Stop();
+  std::printf("ours with meshes:       %7.3f s cpu, %7.3f s wall  (%lld rays, %lld edge pixels, 14 triangles)\n",
+              t.cpu_s, t.wall_s, static_cast<long long>(mesh_stats.primary_rays),
+              static_cast<long long>(mesh_stats.edge_pixels));
+  std::printf("ratio meshes / ours:    %7.2f  (%.2f)\n", t.cpu_s / ours.cpu_s, t.wall_s / ours.wall_s);
+}
+
 }  // namespace
 }  // namespace ringsim
 
@@ -138,117 +255,20 @@ int main(int argc, char** argv) {
     }
   }
   const Scene scene = BenchScene(distortion);
-  const int width = scene.camera.width, height = scene.camera.height;
-  RenderOptions options = RenderOptionsFromScene(scene);
-  const int spp = options.samples_per_pixel;
-  std::printf("frame %dx%d, %d spp, distortion %s, one 90 mm ring marker at 2 m\n", width, height, spp,
-              distortion ? "on" : "off");
-
-  // 1. Ours, one thread (and with `threads` if different).
-  options.threads = 1;
-  RenderStats stats;
-  auto start = std::chrono::steady_clock::now();
-  double cpu_start = CpuSeconds();
-  RenderedFrame frame = RenderFrame(scene, options, &stats);
-  const double ours_wall_s = Seconds(start);
-  const double ours_s = CpuSeconds() - cpu_start;
-  std::printf("ours (1 thread):        %7.3f s cpu, %7.3f s wall  (%lld rays incl. %lld edge pixels x 256, build %.2f ms)\n",
-              ours_s, ours_wall_s, static_cast<long long>(stats.primary_rays),
-              static_cast<long long>(stats.edge_pixels), stats.build_ms);
-  double ours_t_s = 0;
-  if (threads != 1) {
-    options.threads = threads;
-    start = std::chrono::steady_clock::now();
-    frame = RenderFrame(scene, options, &stats);
-    ours_t_s = Seconds(start);
-    std::printf("ours (%d threads):       %7.3f s wall\n", threads, ours_t_s);
-  }
-  frame = RenderedFrame();  // free before the bare loops
-
-  // The same rays for the bare loops: same sample positions, same generator.
+  const int spp = RenderOptionsFromScene(scene).samples_per_pixel;
+  std::printf("frame %dx%d, %d spp, distortion %s, one 90 mm ring marker at 2 m\n", scene.camera.width,
+              scene.camera.height, spp, distortion ? "on" : "off");
+  double threaded_wall_s = 0;
+  const Timing ours = TimeOurs(scene, threads, &threaded_wall_s);
   const EmbreeScene embree(scene);
-  const PinholeRayGenerator generator(scene.camera);
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
-
-  // 2. Bare rtcIntersect1.
-  long long hits1 = 0;
-  start = std::chrono::steady_clock::now();
-  cpu_start = CpuSeconds();
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      for (int s = 0; s < spp; ++s) {
-        CameraRay ray;
-        if (!generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) continue;
-        RTCRayHit rh;
-        SetRay(rh, ray);
-        rtcIntersect1(embree.handle(), &context, &rh);
-        hits1 += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-      }
-    }
-  }
-  const double bare1_wall_s = Seconds(start);
-  const double bare1_s = CpuSeconds() - cpu_start;
-  std::printf("bare rtcIntersect1:     %7.3f s cpu, %7.3f s wall  (%lld marker hits)\n", bare1_s, bare1_wall_s, hits1);
-
-  // 3. Bare rtcIntersect16, one packet per pixel.
-  long long hits16 = 0;
-  RTCIntersectContext coherent;
-  rtcInitIntersectContext(&coherent);
-  coherent.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  start = std::chrono::steady_clock::now();
-  cpu_start = CpuSeconds();
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      alignas(64) RTCRayHit16 rh;
-      alignas(64) int valid[16];
-      for (int s = 0; s < 16; ++s) {
-        CameraRay ray;
-        valid[s] = (s < spp && generator.Generate(SamplePosition(x, y, s, spp, 0, true, scene.seed), &ray)) ? -1 : 0;
-        SetPacketRay(&rh, s, ray.origin_cam, ray.direction_cam, 0.5f);
-      }
-      rtcIntersect16(valid, embree.handle(), &coherent, &rh);
-      for (int s = 0; s < 16; ++s) hits16 += valid[s] && rh.hit.geomID[s] != RTC_INVALID_GEOMETRY_ID;
-    }
-  }
-  const double bare16_wall_s = Seconds(start);
-  const double bare16_s = CpuSeconds() - cpu_start;
-  std::printf("bare rtcIntersect16:    %7.3f s cpu, %7.3f s wall  (%lld marker hits)\n", bare16_s, bare16_wall_s, hits16);
+  const Timing bare1 = TimeBare1(scene, embree, spp);
+  const Timing bare16 = TimeBare16(scene, embree, spp);
   std::printf("ratios on cpu time (wall-time ratios in parentheses):\n");
-  std::printf("ratio ours / bare x16:  %7.2f  (%.2f)  floor: <= 2\n", ours_s / bare16_s, ours_wall_s / bare16_wall_s);
-  std::printf("ratio ours / bare x1:   %7.2f  (%.2f)\n", ours_s / bare1_s, ours_wall_s / bare1_wall_s);
-  std::printf("ratio bare x1 / x16:    %7.2f  (%.2f)\n", bare1_s / bare16_s, bare1_wall_s / bare16_wall_s);
-  if (threads != 1) std::printf("wall speed-up with %d threads: %.2f\n", threads, ours_wall_s / ours_t_s);
-
-  // 4. The whole frame job with EXR, then the peak memory of the process.
-  std::filesystem::create_directories(exr_dir);
-  FrameJobOptions job;
-  job.write_exr = true;
-  job.threads = threads;
-  start = std::chrono::steady_clock::now();
-  const FrameJobResult result = RenderFrameToFiles(scene, exr_dir, 0, DeriveSeed(scene.seed, 0), job);
-  const double job_s = Seconds(start);
-  struct rusage usage;
-  getrusage(RUSAGE_SELF, &usage);
-  std::printf("frame job with EXR:     %7.3f s  -> %s (%.1f MB)\n", job_s, result.exr_path.c_str(),
-              std::filesystem::file_size(result.exr_path) / 1e6);
-  std::printf("peak memory (maxrss):   %7.1f MiB (floor: < 1024)\n", usage.ru_maxrss / 1024.0);
-
-  // 5. The same frame with meshes, one thread.
-  if (mesh) {
-    const Scene mesh_scene = MeshBenchScene(distortion);
-    RenderOptions mesh_options = RenderOptionsFromScene(mesh_scene);
-    mesh_options.threads = 1;
-    RenderStats mesh_stats;
-    start = std::chrono::steady_clock::now();
-    cpu_start = CpuSeconds();
-    const RenderedFrame mesh_frame = RenderFrame(mesh_scene, mesh_options, &mesh_stats);
-    const double mesh_wall_s = Seconds(start);
-    const double mesh_s = CpuSeconds() - cpu_start;
-    std::printf("ours with meshes:       %7.3f s cpu, %7.3f s wall  (%lld rays, %lld edge pixels, 14 triangles)\n",
-                mesh_s, mesh_wall_s, static_cast<long long>(mesh_stats.primary_rays),
-                static_cast<long long>(mesh_stats.edge_pixels));
-    std::printf("ratio meshes / ours:    %7.2f  (%.2f)\n", mesh_s / ours_s, mesh_wall_s / ours_wall_s);
-  }
+  std::printf("ratio ours / bare x16:  %7.2f  (%.2f)  floor: <= 2\n", ours.cpu_s / bare16.cpu_s, ours.wall_s / bare16.wall_s);
+  std::printf("ratio ours / bare x1:   %7.2f  (%.2f)\n", ours.cpu_s / bare1.cpu_s, ours.wall_s / bare1.wall_s);
+  std::printf("ratio bare x1 / x16:    %7.2f  (%.2f)\n", bare1.cpu_s / bare16.cpu_s, bare1.wall_s / bare16.wall_s);
+  if (threads != 1) std::printf("wall speed-up with %d threads: %.2f\n", threads, ours.wall_s / threaded_wall_s);
+  TimeFrameJob(scene, threads, exr_dir);
+  if (mesh) TimeMeshes(distortion, ours);
   return 0;
 }
