@@ -94,6 +94,101 @@ long long BareEmbreeFirstPass(const Scene& scene, const RenderOptions& options,
   return hits;
 }
 
+// Detectors as a sweep worker holds them: one per entry, the frame's marker size.
+std::vector<std::unique_ptr<Detector>> ExperimentDetectors(const Experiment& e, const Scene& scene,
+                                                           std::vector<std::string>* labels) {
+  std::vector<std::unique_ptr<Detector>> detectors;
+  for (const ExperimentDetector& d : e.detectors) {
+    DetectorRequest request;
+    request.name = d.name;
+    request.preset = d.preset;
+    request.options = d.options;
+    for (const MarkerInstance& m : scene.markers) {
+      if (m.model->family() == d.name) request.size_m = m.model->size_m();
+    }
+    detectors.push_back(CreateDetector(request));
+    labels->push_back(d.label);
+  }
+  return detectors;
+}
+
+struct Stage {
+  std::string name;
+  double ms;
+};
+
+// The frame's stages one by one, as RenderCameraFrame runs them for a static scene with
+// optics and a sensor, then each detector on `image`. Also times the bare Embree first pass
+// on the render's rays (*bare_ms).
+std::vector<Stage> TimeStages(const Scene& scene, uint64_t seed, int repeats, const ImageU8& image,
+                              const std::vector<std::unique_ptr<Detector>>& detectors,
+                              const std::vector<std::string>& labels, RenderStats* stats, RenderOptions* options_out,
+                              double* bare_ms) {
+  RINGSIM_CHECK(scene.physics.sensor.has_value());
+  RenderOptions options = RenderOptionsFromScene(scene);
+  options.threads = 1;
+  options.auxiliary = false;
+  const LightSettings light = EffectiveLight(scene);
+  const OpticsSettings optics = EffectiveOptics(scene);
+  const SensorSettings& sensor = *scene.physics.sensor;
+  const double exposure_us = scene.physics.exposure_or_default_us();
+  const PhysicalShader shader(light);
+  const ThinLensRayGenerator lens(scene.camera, optics);
+  const PinholeRayGenerator pinhole(scene.camera);
+  const RayGenerator& rays = optics.defocus ? static_cast<const RayGenerator&>(lens) : pinhole;
+  RenderedFrame rendered;
+  ImageF irradiance, blurred, electrons;
+  std::vector<Stage> stages;
+  stages.push_back({"render (rays, shading, refinement)", BestMs(repeats, [&] {
+                      rendered = RenderFrame(scene, options, rays, shader, stats);
+                    })});
+  stages.push_back({"irradiance (lens, cos^4)", BestMs(repeats, [&] {
+                      irradiance = RadianceToIrradiance(rendered.radiance, scene.camera, optics, 1);
+                    })});
+  const PsfKernel kernel = MakePsfKernel(optics);
+  stages.push_back({"PSF", BestMs(repeats, [&] {
+                      blurred = ConvolvePsfWhereVarying(irradiance, rendered.radiance, kernel, 1);
+                    })});
+  stages.push_back({"electrons", BestMs(repeats, [&] {
+                      electrons = IrradianceToElectrons(blurred, light, optics, sensor, exposure_us);
+                    })});
+  stages.push_back({"sensor noise and ADC", BestMs(repeats, [&] {
+                      ApplySensor(electrons, sensor, exposure_us, DeriveSeed(seed, 1), 1);
+                    })});
+  stages.push_back({"label (visible fractions)", BestMs(repeats, [&] {
+                      FrameLabelInfo info;
+                      info.visible_fraction = VisibleFractions(scene);
+                      info.render = options;
+                      MakeFrameLabel(scene, info);
+                    })});
+  for (size_t i = 0; i < detectors.size(); ++i) {
+    stages.push_back({"detector " + labels[i], BestMs(repeats, [&] { detectors[i]->Detect(image, scene.camera); })});
+  }
+  *bare_ms = BestMs(repeats, [&] { BareEmbreeFirstPass(scene, options, rays); });
+  *options_out = options;
+  return stages;
+}
+
+void PrintStages(const std::vector<Stage>& stages, size_t num_detectors, double whole_ms, double bare_ms,
+                 const Scene& scene, const RenderOptions& options, const RenderStats& stats) {
+  double stages_ms = 0, detectors_ms = 0;
+  for (const Stage& s : stages) stages_ms += s.ms;
+  for (size_t i = stages.size() - num_detectors; i < stages.size(); ++i) detectors_ms += stages[i].ms;
+  std::printf("%-38s %10s %7s\n", "stage", "ms", "share");
+  for (const Stage& s : stages) std::printf("%-38s %10.1f %6.1f%%\n", s.name.c_str(), s.ms, 100 * s.ms / stages_ms);
+  std::printf("%-38s %10.1f\n", "sum of the stages", stages_ms);
+  std::printf("%-38s %10.1f  (RenderFrameToMemory + detectors)\n", "whole frame", whole_ms);
+  std::printf("%-38s %10.1f  (%lld px x %d rays, no shading)\n", "bare Embree, first-pass rays", bare_ms,
+              static_cast<long long>(scene.camera.width) * scene.camera.height, options.samples_per_pixel);
+  std::printf("render: %lld primary rays, %lld edge pixels, %lld defocus pixels, %lld flat pixels\n",
+              static_cast<long long>(stats.primary_rays), static_cast<long long>(stats.edge_pixels),
+              static_cast<long long>(stats.defocus_pixels), static_cast<long long>(stats.flat_pixels));
+  std::printf("ratio whole / bare Embree:      %6.2f\n", whole_ms / bare_ms);
+  std::printf("ratio render / bare Embree:     %6.2f\n", stages[0].ms / bare_ms);
+  std::printf("ratio detectors / whole:        %6.2f\n", detectors_ms / whole_ms);
+  std::printf("ratio render / whole:           %6.2f\n", stages[0].ms / whole_ms);
+}
+
 }  // namespace
 }  // namespace ringsim
 
@@ -120,21 +215,8 @@ int main(int argc, char** argv) {
     std::printf("%s frame %lld: %dx%d, %zu markers, seed %llu, best of %d, thread CPU ms\n", e.name.c_str(),
                 static_cast<long long>(frame_index), scene.camera.width, scene.camera.height,
                 scene.markers.size(), static_cast<unsigned long long>(plan.seed), repeats);
-
-    // Detectors as a sweep worker holds them: one per entry, the frame's marker size.
-    std::vector<std::unique_ptr<Detector>> detectors;
     std::vector<std::string> labels;
-    for (const ExperimentDetector& d : e.detectors) {
-      DetectorRequest request;
-      request.name = d.name;
-      request.preset = d.preset;
-      request.options = d.options;
-      for (const MarkerInstance& m : scene.markers) {
-        if (m.model->family() == d.name) request.size_m = m.model->size_m();
-      }
-      detectors.push_back(CreateDetector(request));
-      labels.push_back(d.label);
-    }
+    const std::vector<std::unique_ptr<Detector>> detectors = ExperimentDetectors(e, scene, &labels);
 
     // Whole: what the sweep does for this frame (pipeline.cc), on this thread.
     FrameJobOptions job;
@@ -146,74 +228,12 @@ int main(int argc, char** argv) {
       image = GreyU8(rendered);
       for (auto& d : detectors) d->Detect(image, scene.camera);
     });
-
-    // Stages, as RenderCameraFrame runs them for a static scene with optics and a sensor.
-    RINGSIM_CHECK(scene.physics.sensor.has_value());
-    RenderOptions options = RenderOptionsFromScene(scene);
-    options.threads = 1;
-    options.auxiliary = false;
-    const LightSettings light = EffectiveLight(scene);
-    const OpticsSettings optics = EffectiveOptics(scene);
-    const SensorSettings& sensor = *scene.physics.sensor;
-    const double exposure_us = scene.physics.exposure_or_default_us();
-    const PhysicalShader shader(light);
-    const ThinLensRayGenerator lens(scene.camera, optics);
-    const PinholeRayGenerator pinhole(scene.camera);
-    const RayGenerator& rays = optics.defocus ? static_cast<const RayGenerator&>(lens) : pinhole;
-    RenderedFrame rendered;
-    ImageF irradiance, blurred, electrons;
     RenderStats stats;
-    struct Stage {
-      std::string name;
-      double ms;
-    };
-    std::vector<Stage> stages;
-    stages.push_back({"render (rays, shading, refinement)", BestMs(repeats, [&] {
-                        rendered = RenderFrame(scene, options, rays, shader, &stats);
-                      })});
-    stages.push_back({"irradiance (lens, cos^4)", BestMs(repeats, [&] {
-                        irradiance = RadianceToIrradiance(rendered.radiance, scene.camera, optics, 1);
-                      })});
-    const PsfKernel kernel = MakePsfKernel(optics);
-    stages.push_back({"PSF", BestMs(repeats, [&] {
-                        blurred = ConvolvePsfWhereVarying(irradiance, rendered.radiance, kernel, 1);
-                      })});
-    stages.push_back({"electrons", BestMs(repeats, [&] {
-                        electrons = IrradianceToElectrons(blurred, light, optics, sensor, exposure_us);
-                      })});
-    stages.push_back({"sensor noise and ADC", BestMs(repeats, [&] {
-                        ApplySensor(electrons, sensor, exposure_us, DeriveSeed(plan.seed, 1), 1);
-                      })});
-    stages.push_back({"label (visible fractions)", BestMs(repeats, [&] {
-                        FrameLabelInfo info;
-                        info.visible_fraction = VisibleFractions(scene);
-                        info.render = options;
-                        MakeFrameLabel(scene, info);
-                      })});
-    double detectors_ms = 0;
-    for (size_t i = 0; i < detectors.size(); ++i) {
-      const double ms = BestMs(repeats, [&] { detectors[i]->Detect(image, scene.camera); });
-      stages.push_back({"detector " + labels[i], ms});
-      detectors_ms += ms;
-    }
-    double stages_ms = 0;
-    for (const Stage& s : stages) stages_ms += s.ms;
-
-    const double bare_ms = BestMs(repeats, [&] { BareEmbreeFirstPass(scene, options, rays); });
-
-    std::printf("%-38s %10s %7s\n", "stage", "ms", "share");
-    for (const Stage& s : stages) std::printf("%-38s %10.1f %6.1f%%\n", s.name.c_str(), s.ms, 100 * s.ms / stages_ms);
-    std::printf("%-38s %10.1f\n", "sum of the stages", stages_ms);
-    std::printf("%-38s %10.1f  (RenderFrameToMemory + detectors)\n", "whole frame", whole_ms);
-    std::printf("%-38s %10.1f  (%lld px x %d rays, no shading)\n", "bare Embree, first-pass rays", bare_ms,
-                static_cast<long long>(scene.camera.width) * scene.camera.height, options.samples_per_pixel);
-    std::printf("render: %lld primary rays, %lld edge pixels, %lld defocus pixels, %lld flat pixels\n",
-                static_cast<long long>(stats.primary_rays), static_cast<long long>(stats.edge_pixels),
-                static_cast<long long>(stats.defocus_pixels), static_cast<long long>(stats.flat_pixels));
-    std::printf("ratio whole / bare Embree:      %6.2f\n", whole_ms / bare_ms);
-    std::printf("ratio render / bare Embree:     %6.2f\n", stages[0].ms / bare_ms);
-    std::printf("ratio detectors / whole:        %6.2f\n", detectors_ms / whole_ms);
-    std::printf("ratio render / whole:           %6.2f\n", stages[0].ms / whole_ms);
+    RenderOptions options;
+    double bare_ms = 0;
+    const std::vector<Stage> stages =
+        TimeStages(scene, plan.seed, repeats, image, detectors, labels, &stats, &options, &bare_ms);
+    PrintStages(stages, detectors.size(), whole_ms, bare_ms, scene, options, stats);
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "sweep_bench: %s\n", ex.what());
     return 2;
