@@ -15,6 +15,8 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "render/optics.h"
 #include "render/physical_camera.h"
@@ -55,6 +57,90 @@ Scene BenchScene(int size) {
   return scene;
 }
 
+// The effects in the order they are timed: each scene adds one to the light's (the last is
+// all of them, then the ideal again for the machine's drift over the run).
+std::vector<std::pair<std::string, Scene>> EffectScenes(const Scene& ideal, const PhysicsSettings& camera) {
+  std::vector<std::pair<std::string, Scene>> scenes;
+  scenes.push_back({"ideal (no physics)", ideal});
+  Scene light = ideal;
+  light.physics.light = LightSettings();
+  scenes.push_back({"+ light (radiometry, cos4)", light});
+  Scene defocus = light;
+  defocus.physics.optics = camera.optics;
+  defocus.physics.optics->psf = PsfModel::kNone;
+  defocus.physics.optics->focus_distance_m = 2.0;  // marker 1 m behind focus: c ~ 4.7 px
+  scenes.push_back({"+ thin-lens defocus (c 4.7 px)", defocus});
+  Scene airy = light;
+  airy.physics.optics = camera.optics;
+  airy.physics.optics->defocus = false;
+  scenes.push_back({"+ Airy PSF r=8 (no defocus)", airy});
+  Scene sensor = light;
+  sensor.physics.sensor = camera.sensor;
+  scenes.push_back({"+ sensor (EMVA 1288)", sensor});
+  Scene motion = light;
+  motion.physics.motion = MotionSettings();
+  motion.physics.motion->velocity_m_per_s = {1.0, 0, 0};
+  scenes.push_back({"+ motion blur (16 instants)", motion});
+  Scene rolling = motion;
+  rolling.physics.motion->rolling_shutter_line_us = 10;
+  scenes.push_back({"+ rolling shutter 10 us/line", rolling});
+  Scene all = defocus;
+  all.physics.optics->psf = PsfModel::kDiffraction;
+  all.physics.sensor = camera.sensor;
+  all.physics.motion = motion.physics.motion;
+  scenes.push_back({"all (defocus, Airy, sensor, motion)", all});
+  scenes.push_back({"ideal again (machine drift)", ideal});
+  return scenes;
+}
+
+// Times RenderCameraFrame, the fastest of `repeat` runs, and prints it beside the first
+// scene's (the ideal) time.
+class EffectTimer {
+ public:
+  EffectTimer(const RenderOptions& options, int repeat) : options_(options), repeat_(repeat) {}
+
+  void Run(const std::string& name, const Scene& scene) {
+    RenderStats stats;
+    double s = 1e30, cpu = 1e30;
+    for (int r = 0; r < repeat_; ++r) {
+      double w = 0;
+      const double c = CpuSeconds([&] { w = Seconds([&] { RenderCameraFrame(scene, options_, &stats); }); });
+      s = std::min(s, w);
+      cpu = std::min(cpu, c);
+    }
+    if (ideal_s_ == 0) {
+      ideal_s_ = s;
+      ideal_cpu_ = cpu;
+    }
+    std::printf("%-36s %9.3f %7.2f %9.3f %7.2f  (rays %lld, edge px %lld)\n", name.c_str(), s, s / ideal_s_, cpu,
+                cpu / ideal_cpu_, static_cast<long long>(stats.primary_rays),
+                static_cast<long long>(stats.edge_pixels));
+    std::fflush(stdout);
+  }
+  double ideal_cpu() const { return ideal_cpu_; }
+
+ private:
+  const RenderOptions options_;
+  const int repeat_;
+  double ideal_s_ = 0, ideal_cpu_ = 0;
+};
+
+// Image stages alone, on a frame-sized float image.
+void TimeImageStages(int size, int threads, const PhysicsSettings& camera, const Scene& ideal, double ideal_cpu) {
+  const ImageF irradiance(size, size, 10.0f);
+  const PsfKernel k = MakePsfKernel(*camera.optics);
+  const double psf_cpu = CpuSeconds([&] { ConvolvePsf(irradiance, k, threads); });
+  const double kernel_cpu = CpuSeconds([&] { MakePsfKernel(*camera.optics); });
+  const ImageF electrons(size, size, 5000.0f);
+  const double sensor_cpu = CpuSeconds([&] { ApplySensor(electrons, *camera.sensor, 1000, 1, threads); });
+  const double vignetting_cpu = CpuSeconds([&] { RelativeIllumination(ideal.camera, *camera.optics); });
+  std::printf("stage alone (cpu s, ratio to ideal cpu):\n");
+  std::printf("  Airy kernel build        %8.3f  %7.4f\n", kernel_cpu, kernel_cpu / ideal_cpu);
+  std::printf("  PSF convolution 17x17    %8.3f  %7.4f\n", psf_cpu, psf_cpu / ideal_cpu);
+  std::printf("  sensor noise (5000 e-)   %8.3f  %7.4f\n", sensor_cpu, sensor_cpu / ideal_cpu);
+  std::printf("  cos4 map                 %8.3f  %7.4f\n", vignetting_cpu, vignetting_cpu / ideal_cpu);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -76,75 +162,9 @@ int main(int argc, char** argv) {
 
   std::printf("physics_bench: %d x %d, 16 spp (256 at edges), threads %d, best of %d\n", size,
               size, threads, repeat);
-  double ideal_s = 0, ideal_cpu = 0;
   std::printf("%-36s %9s %7s %9s %7s\n", "effect", "wall s", "ratio", "cpu s", "ratio");
-  auto run = [&](const char* name, const Scene& scene) {
-    RenderStats stats;
-    double s = 1e30, cpu = 1e30;
-    for (int r = 0; r < repeat; ++r) {
-      double w = 0;
-      const double c = CpuSeconds([&] { w = Seconds([&] { RenderCameraFrame(scene, options, &stats); }); });
-      s = std::min(s, w);
-      cpu = std::min(cpu, c);
-    }
-    if (ideal_s == 0) {
-      ideal_s = s;
-      ideal_cpu = cpu;
-    }
-    std::printf("%-36s %9.3f %7.2f %9.3f %7.2f  (rays %lld, edge px %lld)\n", name, s, s / ideal_s,
-                cpu, cpu / ideal_cpu, static_cast<long long>(stats.primary_rays),
-                static_cast<long long>(stats.edge_pixels));
-    std::fflush(stdout);
-  };
-  run("ideal (no physics)", ideal);
-
-  Scene light = ideal;
-  light.physics.light = LightSettings();
-  run("+ light (radiometry, cos4)", light);
-
-  Scene defocus = light;
-  defocus.physics.optics = camera.optics;
-  defocus.physics.optics->psf = PsfModel::kNone;
-  defocus.physics.optics->focus_distance_m = 2.0;  // marker 1 m behind focus: c ~ 4.7 px
-  run("+ thin-lens defocus (c 4.7 px)", defocus);
-
-  Scene airy = light;
-  airy.physics.optics = camera.optics;
-  airy.physics.optics->defocus = false;
-  run("+ Airy PSF r=8 (no defocus)", airy);
-
-  Scene sensor = light;
-  sensor.physics.sensor = camera.sensor;
-  run("+ sensor (EMVA 1288)", sensor);
-
-  Scene motion = light;
-  motion.physics.motion = MotionSettings();
-  motion.physics.motion->velocity_m_per_s = {1.0, 0, 0};
-  run("+ motion blur (16 instants)", motion);
-
-  Scene rolling = motion;
-  rolling.physics.motion->rolling_shutter_line_us = 10;
-  run("+ rolling shutter 10 us/line", rolling);
-
-  Scene all = defocus;
-  all.physics.optics->psf = PsfModel::kDiffraction;
-  all.physics.sensor = camera.sensor;
-  all.physics.motion = motion.physics.motion;
-  run("all (defocus, Airy, sensor, motion)", all);
-  run("ideal again (machine drift)", ideal);
-
-  // Image stages alone, on a frame-sized float image.
-  const ImageF irradiance(size, size, 10.0f);
-  const PsfKernel k = MakePsfKernel(*camera.optics);
-  const double psf_cpu = CpuSeconds([&] { ConvolvePsf(irradiance, k, threads); });
-  const double kernel_cpu = CpuSeconds([&] { MakePsfKernel(*camera.optics); });
-  const ImageF electrons(size, size, 5000.0f);
-  const double sensor_cpu = CpuSeconds([&] { ApplySensor(electrons, *camera.sensor, 1000, 1, threads); });
-  const double vignetting_cpu = CpuSeconds([&] { RelativeIllumination(ideal.camera, *camera.optics); });
-  std::printf("stage alone (cpu s, ratio to ideal cpu):\n");
-  std::printf("  Airy kernel build        %8.3f  %7.4f\n", kernel_cpu, kernel_cpu / ideal_cpu);
-  std::printf("  PSF convolution 17x17    %8.3f  %7.4f\n", psf_cpu, psf_cpu / ideal_cpu);
-  std::printf("  sensor noise (5000 e-)   %8.3f  %7.4f\n", sensor_cpu, sensor_cpu / ideal_cpu);
-  std::printf("  cos4 map                 %8.3f  %7.4f\n", vignetting_cpu, vignetting_cpu / ideal_cpu);
+  EffectTimer timer(options, repeat);
+  for (const auto& [name, scene] : EffectScenes(ideal, camera)) timer.Run(name, scene);
+  TimeImageStages(size, threads, camera, ideal, timer.ideal_cpu());
   return 0;
 }
