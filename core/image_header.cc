@@ -79,6 +79,66 @@ ImageHeader ReadImageHeader(const uint8_t* data, size_t size, const std::string&
   return h;
 }
 
+namespace {
+
+// Walks a PNG's chunks to IEND, so a cut file is refused here rather than by libpng, which
+// prints its own line on stderr before ours.
+void CheckPngBytes(const ImageHeader& header, const uint8_t* data, size_t size, const std::string& dims,
+                   const std::string& name) {
+  size_t pos = 8;
+  bool has_data = false;
+  uint64_t idat_bytes = 0;
+  for (;;) {
+    if (pos + 12 > size) throw Error(name, "", "truncated PNG: no IEND chunk");
+    const size_t length = Be32(data + pos);
+    if (length > size - pos - 12) throw Error(name, "", "truncated PNG: a chunk runs past the end of the file");
+    if (std::memcmp(data + pos + 4, "IDAT", 4) == 0) {
+      has_data = true;
+      idat_bytes += length;
+    }
+    if (std::memcmp(data + pos + 4, "IEND", 4) == 0) break;
+    pos += 12 + length;
+  }
+  if (!has_data) throw Error(name, "", "malformed PNG: no image data (IDAT)");
+  // Deflate codes at most 258 bytes in one 1-bit code of a fixed block, so no zlib stream
+  // inflates more than 1032-fold (zlib's FAQ; the code 0 + distance 0 of ~ 2 bits each gives
+  // the bound). A PNG whose IDAT is smaller than its rows / 1032 cannot hold them: refused
+  // here, before the decoder allocates for them (a 69-byte PNG claimed 16384^2 RGBA16).
+  // The smallest row is 1 filter byte + width bits of a 1-bit grey image.
+  const uint64_t min_raw = static_cast<uint64_t>(header.height) * (1 + (static_cast<uint64_t>(header.width) + 7) / 8);
+  if (idat_bytes * 1032 + 64 < min_raw) {
+    throw Error(name, "", "truncated PNG: " + std::to_string(idat_bytes) + " bytes of image data cannot hold " +
+                              dims + " pixels");
+  }
+}
+
+void CheckJpegBytes(const ImageHeader& header, const uint8_t* data, size_t size, const std::string& dims,
+                    const std::string& name) {
+  // In entropy-coded data 0xFF is followed by 0x00 (stuffing) or a restart marker, so an
+  // FF D9 after the first start-of-scan is the end-of-image marker.
+  const uint8_t kSos[2] = {0xFF, 0xDA};
+  const uint8_t* end = data + size;
+  const uint8_t* sos = std::search(data, end, kSos, kSos + 2);
+  const uint8_t kEoi[2] = {0xFF, 0xD9};
+  const uint8_t* eoi = sos == end ? end : std::search(sos, end, kEoi, kEoi + 2);
+  if (eoi == end) {
+    throw Error(name, "", "truncated JPEG: no end-of-image marker after the image data");
+  }
+  // Huffman coding spends at least one bit on each 8 x 8 block of the luma (its DC
+  // difference and end-of-block together take at least two), so Huffman-coded data shorter
+  // than blocks / 8 bytes is a cut file with an end marker appended (libjpeg would decode
+  // it with grey fill), refused before anything is allocated for its pixels. Arithmetic
+  // coding can spend less, and is left to the decoder's own checks.
+  const uint64_t blocks = static_cast<uint64_t>((header.width + 7) / 8) * static_cast<uint64_t>((header.height + 7) / 8);
+  const uint64_t scan_bytes = static_cast<uint64_t>(end - sos);
+  if (!header.arithmetic && scan_bytes * 8 < blocks) {
+    throw Error(name, "", "truncated JPEG: " + std::to_string(scan_bytes) + " bytes of image data cannot hold " +
+                              dims + " pixels");
+  }
+}
+
+}  // namespace
+
 void CheckImageBytes(const ImageHeader& header, const uint8_t* data, size_t size,
                      const ImageLimits& limits, const std::string& name) {
   if (header.format == ImageFormat::kUnknown) throw Error(name, "", "not a PNG or JPEG image");
@@ -89,58 +149,8 @@ void CheckImageBytes(const ImageHeader& header, const uint8_t* data, size_t size
                               std::to_string(limits.max_side_px) + " per side and " +
                               std::to_string(limits.max_pixels) + " pixels in all");
   }
-  if (header.format == ImageFormat::kPng) {
-    // Walk the chunks to IEND, so a cut file is refused here rather than by libpng, which
-    // prints its own line on stderr before ours.
-    size_t pos = 8;
-    bool has_data = false;
-    uint64_t idat_bytes = 0;
-    for (;;) {
-      if (pos + 12 > size) throw Error(name, "", "truncated PNG: no IEND chunk");
-      const size_t length = Be32(data + pos);
-      if (length > size - pos - 12) throw Error(name, "", "truncated PNG: a chunk runs past the end of the file");
-      if (std::memcmp(data + pos + 4, "IDAT", 4) == 0) {
-        has_data = true;
-        idat_bytes += length;
-      }
-      if (std::memcmp(data + pos + 4, "IEND", 4) == 0) break;
-      pos += 12 + length;
-    }
-    if (!has_data) throw Error(name, "", "malformed PNG: no image data (IDAT)");
-    // Deflate codes at most 258 bytes in one 1-bit code of a fixed block, so no zlib stream
-    // inflates more than 1032-fold (zlib's FAQ; the code 0 + distance 0 of ~ 2 bits each gives
-    // the bound). A PNG whose IDAT is smaller than its rows / 1032 cannot hold them: refused
-    // here, before the decoder allocates for them (a 69-byte PNG claimed 16384^2 RGBA16).
-    // The smallest row is 1 filter byte + width bits of a 1-bit grey image.
-    const uint64_t min_raw = static_cast<uint64_t>(header.height) * (1 + (static_cast<uint64_t>(header.width) + 7) / 8);
-    if (idat_bytes * 1032 + 64 < min_raw) {
-      throw Error(name, "", "truncated PNG: " + std::to_string(idat_bytes) + " bytes of image data cannot hold " +
-                                dims + " pixels");
-    }
-  }
-  if (header.format == ImageFormat::kJpeg) {
-    // In entropy-coded data 0xFF is followed by 0x00 (stuffing) or a restart marker, so an
-    // FF D9 after the first start-of-scan is the end-of-image marker.
-    const uint8_t kSos[2] = {0xFF, 0xDA};
-    const uint8_t* end = data + size;
-    const uint8_t* sos = std::search(data, end, kSos, kSos + 2);
-    const uint8_t kEoi[2] = {0xFF, 0xD9};
-    const uint8_t* eoi = sos == end ? end : std::search(sos, end, kEoi, kEoi + 2);
-    if (eoi == end) {
-      throw Error(name, "", "truncated JPEG: no end-of-image marker after the image data");
-    }
-    // Huffman coding spends at least one bit on each 8 x 8 block of the luma (its DC
-    // difference and end-of-block together take at least two), so Huffman-coded data shorter
-    // than blocks / 8 bytes is a cut file with an end marker appended (libjpeg would decode
-    // it with grey fill), refused before anything is allocated for its pixels. Arithmetic
-    // coding can spend less, and is left to the decoder's own checks.
-    const uint64_t blocks = static_cast<uint64_t>((header.width + 7) / 8) * static_cast<uint64_t>((header.height + 7) / 8);
-    const uint64_t scan_bytes = static_cast<uint64_t>(end - sos);
-    if (!header.arithmetic && scan_bytes * 8 < blocks) {
-      throw Error(name, "", "truncated JPEG: " + std::to_string(scan_bytes) + " bytes of image data cannot hold " +
-                                dims + " pixels");
-    }
-  }
+  if (header.format == ImageFormat::kPng) CheckPngBytes(header, data, size, dims, name);
+  if (header.format == ImageFormat::kJpeg) CheckJpegBytes(header, data, size, dims, name);
 }
 
 }  // namespace ringsim
