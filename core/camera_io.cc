@@ -130,6 +130,53 @@ CameraIntrinsics ParseCalibrationYaml(const ConfigNode& root) {
 }
 
 
+// A CameraInfo message's distortion: plumb_bob's 5 coefficients, or rational_polynomial's
+// 8 with k4..k6 zero; no model only when there are no (non-zero) coefficients.
+std::vector<double> CameraInfoDistortion(const ConfigNode& root, const std::string& d_key) {
+  const std::vector<double> d = root.Numbers(d_key, -1, std::vector<double>{});
+  const bool any_d = std::any_of(d.begin(), d.end(), [](double v) { return v != 0; });
+  const std::string model = root.String("distortion_model", std::string(""));
+  // ROS 1 and ROS 2 alike: D, R and P checked by the same rules.
+  if (model == "plumb_bob") {
+    if (d.size() != 5 && !d.empty()) {
+      throw root.MakeError(d_key, "plumb_bob has 5 coefficients [k1, k2, t1, t2, k3], got " +
+                                      std::to_string(d.size()));
+    }
+  } else if (model == "rational_polynomial") {
+    if (d.size() != 8 && !d.empty()) {
+      throw root.MakeError(d_key, "rational_polynomial has 8 coefficients, got " +
+                                      std::to_string(d.size()));
+    }
+    if (std::any_of(d.begin() + std::min<size_t>(5, d.size()), d.end(), [](double v) { return v != 0; })) {
+      throw root.MakeError(d_key, "only the 5-term model [k1, k2, t1, t2, k3] is supported "
+                                  "(k4, k5, k6 must be 0)");
+    }
+  } else if (!(model.empty() && !any_d)) {
+    throw root.MakeError("distortion_model", "unsupported '" + model +
+                                                 "' (expected plumb_bob or rational_polynomial)");
+  }
+  return d;
+}
+
+// Binning and a region of interest change what k means; only the full, unbinned image is
+// taken.
+void RefuseBinningAndRoi(const ConfigNode& root, const CameraIntrinsics& camera) {
+  for (const char* key : {"binning_x", "binning_y"}) {
+    const int b = root.Integer(key, 0, 0);
+    if (b > 1) {
+      throw root.MakeError(key, std::to_string(b) + ": binned images are not supported (k and the "
+                                "size are those of the full sensor; give the unbinned image)");
+    }
+  }
+  if (const auto roi = root.FindChild("roi")) {
+    roi->CheckKeys({"x_offset", "y_offset", "height", "width", "do_rectify"});
+    const int x = roi->Integer("x_offset", 0, 0), y = roi->Integer("y_offset", 0, 0);
+    const int w = roi->Integer("width", 0, 0), h = roi->Integer("height", 0, 0);
+    const bool full = x == 0 && y == 0 && ((w == 0 && h == 0) || (w == camera.width && h == camera.height));
+    if (!full) throw root.MakeError("roi", "a region of interest is not supported (give the full image)");
+  }
+}
+
 // A sensor_msgs/msg/CameraInfo message as YAML (`ros2 topic echo --once /camera_info`); ROS 1's
 // `rostopic echo` spells the same fields K, D, R, P. k and d are the raw (distorted) image's
 // intrinsics, which is what the detectors are given.
@@ -154,45 +201,11 @@ CameraIntrinsics ParseCameraInfoMessage(const ConfigNode& root) {
   if (!(camera.fx > 0) || !(camera.fy > 0)) {
     throw root.MakeError(k_key, "fx (k[0]) and fy (k[4]) must be > 0");
   }
-  const std::vector<double> d = root.Numbers(d_key, -1, std::vector<double>{});
-  const bool any_d = std::any_of(d.begin(), d.end(), [](double v) { return v != 0; });
-  const std::string model = root.String("distortion_model", std::string(""));
-  // ROS 1 and ROS 2 alike: D, R and P checked by the same rules.
-  if (model == "plumb_bob") {
-    if (d.size() != 5 && !d.empty()) {
-      throw root.MakeError(d_key, "plumb_bob has 5 coefficients [k1, k2, t1, t2, k3], got " +
-                                      std::to_string(d.size()));
-    }
-  } else if (model == "rational_polynomial") {
-    if (d.size() != 8 && !d.empty()) {
-      throw root.MakeError(d_key, "rational_polynomial has 8 coefficients, got " +
-                                      std::to_string(d.size()));
-    }
-    if (std::any_of(d.begin() + std::min<size_t>(5, d.size()), d.end(), [](double v) { return v != 0; })) {
-      throw root.MakeError(d_key, "only the 5-term model [k1, k2, t1, t2, k3] is supported "
-                                  "(k4, k5, k6 must be 0)");
-    }
-  } else if (!(model.empty() && !any_d)) {
-    throw root.MakeError("distortion_model", "unsupported '" + model +
-                                                 "' (expected plumb_bob or rational_polynomial)");
-  }
+  const std::vector<double> d = CameraInfoDistortion(root, d_key);
   for (size_t i = 0; i < std::min<size_t>(5, d.size()); ++i) camera.distortion[i] = d[i];
   if (root.Has(r_key)) root.Numbers(r_key, 9);
   if (root.Has(p_key)) root.Numbers(p_key, 12);
-  for (const char* key : {"binning_x", "binning_y"}) {
-    const int b = root.Integer(key, 0, 0);
-    if (b > 1) {
-      throw root.MakeError(key, std::to_string(b) + ": binned images are not supported (k and the "
-                                "size are those of the full sensor; give the unbinned image)");
-    }
-  }
-  if (const auto roi = root.FindChild("roi")) {
-    roi->CheckKeys({"x_offset", "y_offset", "height", "width", "do_rectify"});
-    const int x = roi->Integer("x_offset", 0, 0), y = roi->Integer("y_offset", 0, 0);
-    const int w = roi->Integer("width", 0, 0), h = roi->Integer("height", 0, 0);
-    const bool full = x == 0 && y == 0 && ((w == 0 && h == 0) || (w == camera.width && h == camera.height));
-    if (!full) throw root.MakeError("roi", "a region of interest is not supported (give the full image)");
-  }
+  RefuseBinningAndRoi(root, camera);
   camera.Check(root.file());
   return camera;
 }
