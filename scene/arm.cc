@@ -55,6 +55,41 @@ Rigid3d ArmModel::CamFromMarker(const JointVector& q_rad, double rail_position_m
          BaseFromFlange(chain, q_rad) * flange_from_marker;
 }
 
+namespace {
+
+// One row of the DH table, its limits ordered.
+DhJoint ParseDhJoint(const ConfigNode& j) {
+  j.CheckKeys({"a_m", "d_m", "alpha_deg", "theta_offset_deg", "min_deg", "max_deg"});
+  DhJoint joint;
+  joint.a_m = j.Number("a_m");
+  joint.d_m = j.Number("d_m");
+  joint.alpha_rad = j.Number("alpha_deg", std::nullopt, -360, 360) * kDegToRad;
+  joint.theta_offset_rad = j.Number("theta_offset_deg", 0.0, -360, 360) * kDegToRad;
+  const double min_deg = j.Number("min_deg", std::nullopt, -720, 720);
+  const double max_deg = j.Number("max_deg", std::nullopt, -720, 720);
+  if (!(min_deg < max_deg)) {
+    throw j.MakeError("max_deg", "must be > min_deg (" + std::to_string(min_deg) + ")");
+  }
+  joint.min_rad = min_deg * kDegToRad;
+  joint.max_rad = max_deg * kDegToRad;
+  return joint;
+}
+
+// The linear rail that carries the board in the rail experiments.
+RailModel ParseRail(const ConfigNode& rail) {
+  rail.CheckKeys({"axis_world", "min_m", "max_m", "translation_sigma_mm"});
+  RailModel model;
+  const Eigen::Vector3d axis = ToVector3(rail.Numbers("axis_world", 3));
+  if (!(axis.norm() > 1e-9)) throw rail.MakeError("axis_world", "must be a non-zero vector");
+  model.axis_world = axis.normalized();
+  model.min_m = rail.Number("min_m", std::nullopt, -1000, 0);
+  model.max_m = rail.Number("max_m", std::nullopt, 0, 1000);
+  model.translation_sigma_mm = rail.Number("translation_sigma_mm", 0.0, 0, 1000);
+  return model;
+}
+
+}  // namespace
+
 ArmModel ParseArm(const ConfigNode& root) {
   root.CheckKeys({"name", "convention", "joints", "home_joints_deg", "world_from_base",
                   "flange_from_marker", "world_from_cam", "repeatability", "rail"});
@@ -70,22 +105,7 @@ ArmModel ParseArm(const ConfigNode& root) {
     throw root.MakeError("joints", "expected " + std::to_string(kArmJoints) + " joints, got " +
                                        std::to_string(joints.size()));
   }
-  for (int i = 0; i < kArmJoints; ++i) {
-    const ConfigNode& j = joints[i];
-    j.CheckKeys({"a_m", "d_m", "alpha_deg", "theta_offset_deg", "min_deg", "max_deg"});
-    DhJoint& joint = arm.chain.joints[i];
-    joint.a_m = j.Number("a_m");
-    joint.d_m = j.Number("d_m");
-    joint.alpha_rad = j.Number("alpha_deg", std::nullopt, -360, 360) * kDegToRad;
-    joint.theta_offset_rad = j.Number("theta_offset_deg", 0.0, -360, 360) * kDegToRad;
-    const double min_deg = j.Number("min_deg", std::nullopt, -720, 720);
-    const double max_deg = j.Number("max_deg", std::nullopt, -720, 720);
-    if (!(min_deg < max_deg)) {
-      throw j.MakeError("max_deg", "must be > min_deg (" + std::to_string(min_deg) + ")");
-    }
-    joint.min_rad = min_deg * kDegToRad;
-    joint.max_rad = max_deg * kDegToRad;
-  }
+  for (int i = 0; i < kArmJoints; ++i) arm.chain.joints[i] = ParseDhJoint(joints[i]);
 
   const std::vector<double> home_deg = root.Numbers("home_joints_deg", kArmJoints);
   for (int i = 0; i < kArmJoints; ++i) {
@@ -109,17 +129,7 @@ ArmModel ParseArm(const ConfigNode& root) {
         rep->Number("rotation_sigma_deg", arm.repeatability.rotation_sigma_deg, 0, 180);
   }
 
-  if (const auto rail = root.FindChild("rail")) {
-    rail->CheckKeys({"axis_world", "min_m", "max_m", "translation_sigma_mm"});
-    RailModel model;
-    const Eigen::Vector3d axis = ToVector3(rail->Numbers("axis_world", 3));
-    if (!(axis.norm() > 1e-9)) throw rail->MakeError("axis_world", "must be a non-zero vector");
-    model.axis_world = axis.normalized();
-    model.min_m = rail->Number("min_m", std::nullopt, -1000, 0);
-    model.max_m = rail->Number("max_m", std::nullopt, 0, 1000);
-    model.translation_sigma_mm = rail->Number("translation_sigma_mm", 0.0, 0, 1000);
-    arm.rail = model;
-  }
+  if (const auto rail = root.FindChild("rail")) arm.rail = ParseRail(*rail);
   return arm;
 }
 
