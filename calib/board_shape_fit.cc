@@ -150,11 +150,11 @@ Rigid3d SolvePose(const BoardCornerView& view, const CameraIntrinsics& camera, d
 
 }  // namespace
 
-void BoardShapeFitOptions::Check() const {
-  RINGSIM_CHECK(max_height_degree >= 0 && max_height_degree <= 6);
-  RINGSIM_CHECK(max_inplane_degree >= 0 && max_inplane_degree <= 6);
-  RINGSIM_CHECK(parsimony >= 0 && parsimony <= 1);
-  RINGSIM_CHECK_GE(min_views, 3);
+void BoardShapeFitOptions::CheckInto(OptionCheck* c) const {
+  c->Within("max_height_degree", max_height_degree, 0, 6);
+  c->Within("max_inplane_degree", max_inplane_degree, 0, 6);
+  c->Within("parsimony", parsimony, 0.0, 1.0);
+  c->AtLeast("min_views", min_views, 3);
 }
 
 BoardCornerView CornerViewOf(const MarkerDetection& board, const CheckerboardLayout& layout) {
@@ -188,7 +188,7 @@ Rigid3d SolveShapedBoardPose(const BoardCornerView& view, const BoardShape& shap
 BoardShapeFitSummary FitBoardShape(const std::vector<BoardCornerView>& views,
                                    const CameraIntrinsics& camera, double half_extent_m,
                                    const BoardShapeFitOptions& options) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   BoardShapeFitSummary out;
   out.shape.half_extent_m = half_extent_m;
   for (const auto& v : views) {

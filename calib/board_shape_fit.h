@@ -25,6 +25,7 @@
 
 #include "core/camera.h"
 #include "core/marker_geometry.h"
+#include "core/option_check.h"
 #include "core/rigid3d.h"
 #include "detector/detection.h"
 #include "scene/board_shape.h"
@@ -52,7 +53,7 @@ struct BoardShapeFitOptions {
   double parsimony = 0.01;
   int min_views = 3;           // fewer photos: the flat board (cross-validation needs 2 to fit), >= 3
 
-  void Check() const;  // a bug when violated
+  void CheckInto(OptionCheck* c) const;  // a bug when violated: RINGSIM_CHECK_OPTIONS
 };
 
 struct BoardShapeCandidate {

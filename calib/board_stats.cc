@@ -69,11 +69,12 @@ double PlaneResidualRms(const std::vector<Sample>& samples) {
 
 }  // namespace
 
-void BoardStatsOptions::Check() const {
-  RINGSIM_CHECK(edge_window_px > 0 && edge_window_px <= 16);
-  RINGSIM_CHECK(edge_end_margin >= 0 && edge_end_margin <= 0.45);
-  RINGSIM_CHECK(interior_margin >= 0 && interior_margin <= 0.45);
-  RINGSIM_CHECK_GE(min_pixels, 4);
+void BoardStatsOptions::CheckInto(OptionCheck* c) const {
+  c->Above("edge_window_px", edge_window_px, 0.0);
+  c->AtMost("edge_window_px", edge_window_px, 16.0);
+  c->Within("edge_end_margin", edge_end_margin, 0.0, 0.45);
+  c->Within("interior_margin", interior_margin, 0.0, 0.45);
+  c->AtLeast("min_pixels", min_pixels, 4);
 }
 
 double MedianOf(std::vector<double> values) {
@@ -225,7 +226,7 @@ void MeasureEdges(const BoardSamples& samples, const std::vector<double>& square
 BoardImageStats MeasureBoardImage(const ImageU8& image, const BoardView& view,
                                   const CheckerboardLayout& layout,
                                   const BoardStatsOptions& options) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   RINGSIM_CHECK_EQ(image.width(), view.u_m.width());
   RINGSIM_CHECK_EQ(image.height(), view.u_m.height());
   const CameraIntrinsics& camera = view.scene.camera;

@@ -26,6 +26,7 @@
 
 #include "calib/board_view.h"
 #include "calib/noise_spectrum.h"
+#include "core/option_check.h"
 
 namespace ringsim {
 
@@ -35,7 +36,7 @@ struct BoardStatsOptions {
   double interior_margin = 0.25;  // share of the side between an interior and its square's edges, [0, 0.45]
   int min_pixels = 30;            // squares and edges with fewer pixels are skipped, >= 4
 
-  void Check() const;
+  void CheckInto(OptionCheck* c) const;
 };
 
 struct SquareStats {

@@ -5,11 +5,11 @@
 
 namespace ringsim {
 
-void BoardViewOptions::Check() const {
-  RINGSIM_CHECK(background_reflectance >= 0 && background_reflectance <= 1);
-  RINGSIM_CHECK(samples_per_pixel >= 1 && samples_per_pixel <= 1024);
-  RINGSIM_CHECK(edge_samples_per_pixel >= samples_per_pixel && edge_samples_per_pixel <= 4096);
-  RINGSIM_CHECK_GE(threads, 0);
+void BoardViewOptions::CheckInto(OptionCheck* c) const {
+  c->Within("background_reflectance", background_reflectance, 0.0, 1.0);
+  c->Within("samples_per_pixel", samples_per_pixel, 1, 1024);
+  c->Within("edge_samples_per_pixel", edge_samples_per_pixel, samples_per_pixel, 4096);
+  c->AtLeast("threads", threads, 0);
 }
 
 std::optional<MarkerDetection> FindBoard(const ImageU8& image, const CameraIntrinsics& camera,
@@ -24,7 +24,7 @@ std::optional<MarkerDetection> FindBoard(const ImageU8& image, const CameraIntri
 Scene BoardScene(const CameraIntrinsics& camera, const CheckerboardLayout& layout,
                  const Rigid3d& cam_from_board, const BoardViewOptions& options,
                  const BoardShape& shape) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   MarkerSpec spec;
   spec.family = "checkerboard";
   spec.squares_x = layout.squares_x;

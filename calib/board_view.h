@@ -14,6 +14,7 @@
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/marker_geometry.h"
+#include "core/option_check.h"
 #include "core/rigid3d.h"
 #include "detector/detection.h"
 #include "detector/detector.h"
@@ -34,7 +35,8 @@ struct BoardViewOptions {
   int edge_samples_per_pixel = 64;
   int threads = 0;  // render threads, >= 0; 0: all cores (the bytes do not depend on it)
 
-  void Check() const;  // a bug when violated (options come from code, not from users)
+  // A bug when violated (options come from code, not from users): RINGSIM_CHECK_OPTIONS.
+  void CheckInto(OptionCheck* c) const;
 };
 
 // The board in an image: the one detection of `detector` (a checkerboard detector) with all

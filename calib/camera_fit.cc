@@ -166,17 +166,16 @@ std::vector<BoardImageStats> MeasureAll(const std::vector<BoardPhoto>& photos,
 
 }  // namespace
 
-void CameraFitOptions::Check() const {
-  RINGSIM_CHECK(iterations >= 0 && iterations <= kMaxIterations);
-  stats.Check();
-  board_shape.Check();
+void CameraFitOptions::CheckInto(OptionCheck* c) const {
+  c->Within("iterations", iterations, 0, kMaxIterations);
+  stats.CheckInto(c);
+  board_shape.CheckInto(c);
 }
 
 void CameraFitOptions::CheckUserOptions() const {
-  if (iterations < 0 || iterations > kMaxIterations) {
-    throw Error("", "--iterations", "must be in [0, " + std::to_string(kMaxIterations) + "], got " +
-                                        std::to_string(iterations));
-  }
+  OptionCheck check;
+  check.Within("--iterations", iterations, 0, kMaxIterations);
+  if (!check.ok()) throw Error("", check.key(), check.reason());
 }
 
 BoardStatsSummary Summarise(const std::vector<BoardImageStats>& stats) {
@@ -521,7 +520,7 @@ void FitBoardShapeStep(const FitContext& fit, CameraFitSummary* summary) {
 
 CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
                                 const CheckerboardLayout& layout, const CameraFitOptions& options) {
-  options.Check();
+  RINGSIM_CHECK_OPTIONS(options);
   RINGSIM_CHECK(!photos.empty());
   const RenderSettings& render = photos[0].view.scene.render;
   const FitContext fit{photos, layout, options, photos[0].view.scene.camera, render.paper_reflectance,

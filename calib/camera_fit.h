@@ -64,7 +64,7 @@ struct CameraFitOptions {
   BoardStatsOptions stats;
   BoardShapeFitOptions board_shape;
 
-  void Check() const;
+  void CheckInto(OptionCheck* c) const;
   // The options a user sets (`ringsim camera fit`): throws Error("", key, ...) naming the
   // command-line key when one is out of range.
   void CheckUserOptions() const;

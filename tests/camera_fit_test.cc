@@ -144,3 +144,33 @@ TEST(CameraFit, RecoversAKnownModelFromItsImages) {
 
 }  // namespace
 }  // namespace ringsim
+
+// The fit's options and their nested board-statistics and board-shape options report the
+// first key out of range with its reason, as every options struct does (core/option_check.h).
+TEST(CameraFitOptions, CheckIntoNamesTheFirstKeyOutOfRange) {
+  const auto first_violation = [](const CameraFitOptions& o) {
+    OptionCheck check;
+    o.CheckInto(&check);
+    return check.ok() ? std::string("ok") : check.key() + ": " + check.reason();
+  };
+  EXPECT_EQ(first_violation(CameraFitOptions()), "ok");
+  CameraFitOptions o;
+  o.stats.edge_window_px = 20;
+  EXPECT_EQ(first_violation(o), "edge_window_px: must be <= 16, got 20");
+  o = CameraFitOptions();
+  o.board_shape.min_views = 2;
+  EXPECT_EQ(first_violation(o), "min_views: must be >= 3, got 2");
+  o.iterations = CameraFitOptions::kMaxIterations + 1;  // the fit's own key comes first
+  EXPECT_EQ(first_violation(o), "iterations: must be in [0, 50], got 51");
+  try {
+    o.CheckUserOptions();
+    ADD_FAILURE() << "no error for iterations 51";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--iterations: must be in [0, 50], got 51"), std::string::npos) << e.what();
+  }
+  BoardViewOptions view;
+  view.edge_samples_per_pixel = view.samples_per_pixel - 1;
+  OptionCheck check;
+  view.CheckInto(&check);
+  EXPECT_EQ(check.key(), "edge_samples_per_pixel");
+}

@@ -65,7 +65,7 @@ std::optional<double> KeypointErrorPx(const MarkerDetection& detection, const Tr
 FrameMatch MatchDetections(const std::vector<TruthMarker>& truths,
                            const std::vector<MarkerDetection>& detections,
                            const CameraIntrinsics& camera, const MatchOptions& options) {
-  RINGSIM_CHECK(options.Check());
+  RINGSIM_CHECK_OPTIONS(options);
   FrameMatch match;
   const int nt = static_cast<int>(truths.size());
   const int nd = static_cast<int>(detections.size());

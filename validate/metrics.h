@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "core/camera.h"
+#include "core/option_check.h"
 #include "core/rigid3d.h"
 #include "detector/detection.h"
 #include "validate/frame_label.h"
@@ -44,7 +45,10 @@ struct MatchOptions {
   // farther detections with the right id are false positives, not hits. (0, inf).
   double gate_size_fraction = 0.75;
   double min_gate_px = 10;  // floor of the gate for tiny markers, px, >= 0
-  bool Check() const { return gate_size_fraction > 0 && min_gate_px >= 0; }
+  void CheckInto(OptionCheck* c) const {
+    c->Above("gate_size_fraction", gate_size_fraction, 0.0);
+    c->AtLeast("min_gate_px", min_gate_px, 0.0);
+  }
 };
 
 struct TruthMatch {
