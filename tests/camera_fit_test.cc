@@ -142,8 +142,6 @@ TEST(CameraFit, RecoversAKnownModelFromItsImages) {
   }
 }
 
-}  // namespace
-}  // namespace ringsim
 
 // The fit's options and their nested board-statistics and board-shape options report the
 // first key out of range with its reason, as every options struct does (core/option_check.h).
@@ -174,3 +172,6 @@ TEST(CameraFitOptions, CheckIntoNamesTheFirstKeyOutOfRange) {
   view.CheckInto(&check);
   EXPECT_EQ(check.key(), "edge_samples_per_pixel");
 }
+
+}  // namespace
+}  // namespace ringsim
