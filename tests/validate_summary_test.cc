@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "core/error.h"
@@ -138,6 +140,35 @@ TEST(Summary, MalformedFilesNameTheKey) {
   j = good;
   j["schema"] = "ringsim.summary/0";
   EXPECT_NE(message(j).find("schema"), std::string::npos) << message(j);
+}
+
+// Each struct's one field list drives ==, the writer and the reader: a change to a field of
+// any kind (top level, a bucket's nested spread, a ring-shape bin, the budget's conditions,
+// sources, intervals and totals) makes the summaries differ and survives its own JSON.
+TEST(Summary, EveryKindOfFieldIsComparedWrittenAndRead) {
+  const Summary s = LoadSummaryFile(testing::SourcePath("docs/results/error_budget/summary.json"));
+  ASSERT_TRUE(s.error_budget.has_value());
+  ASSERT_TRUE(s.detectors.at("ring").overall.ring_shapes.has_value());
+  const std::vector<std::pair<std::string, std::function<void(Summary*)>>> changes = {
+      {"seed", [](Summary* c) { c->seed += 1; }},
+      {"overrides", [](Summary* c) { c->overrides.push_back("--frames-per-point 2"); }},
+      {"source", [](Summary* c) { c->detectors.at("ring").source = "file: x.jsonl"; }},
+      {"mean_abs", [](Summary* c) { c->detectors.at("ring").overall.translation_axes_mm.mean_abs.y() += 1; }},
+      {"relative.n", [](Summary* c) { c->detectors.at("ring").points[0].stats.relative.n += 1; }},
+      {"bin n", [](Summary* c) { c->detectors.at("ring").overall.ring_shapes->delta_phi_by_u_over_v[0].n += 1; }},
+      {"rule", [](Summary* c) { c->detectors.at("ring").overall.ring_shapes->rule_fraction += 0.5; }},
+      {"group", [](Summary* c) { c->detectors.at("ring").points[1].group += "x"; }},
+      {"flips", [](Summary* c) { c->error_budget->detectors.at("ring").conditions.at("lab").flips += 1; }},
+      {"alone_pairs", [](Summary* c) { c->error_budget->detectors.at("ring").sources[0].translation_mm.alone_pairs += 1; }},
+      {"interaction", [](Summary* c) { c->error_budget->detectors.at("ring").total_rotation_deg.interaction += 1; }},
+      {"reference", [](Summary* c) { c->error_budget->reference = "truth"; }},
+  };
+  for (const auto& [what, change] : changes) {
+    Summary changed = s;
+    change(&changed);
+    EXPECT_FALSE(changed == s) << what;
+    EXPECT_TRUE(SummaryFromJson(SummaryToJson(changed), "s.json") == changed) << what;
+  }
 }
 
 }  // namespace

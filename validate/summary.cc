@@ -5,6 +5,8 @@
 #include <map>
 #include <set>
 #include <tuple>
+#include <type_traits>
+#include <utility>
 
 #include "core/error.h"
 #include "core/json_io.h"
@@ -169,267 +171,150 @@ SummaryBucket Bucket(const std::vector<FrameRow>& rows, const std::vector<size_t
   return b;
 }
 
-// ---- JSON writer ---------------------------------------------------------------------------
+// ---- One field list per struct -------------------------------------------------------------
+//
+// FieldsOf(T*) lists a struct's fields with their summary.json keys, in declaration order:
+// the one list that equality, the JSON writer and the JSON reader are made from, so a field
+// added to a struct is compared, written and read once it is listed. A struct whose JSON is
+// not one key per field (the sweep values, the rings by letter, the budget's interval and
+// totals, the points and detectors) has its own writer and reader below; its equality still
+// comes from its list.
 
-nlohmann::json Vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json BiasSpreadToJson(const BiasSpread& b) {
-  return {{"n", b.n}, {"bias", Vec(b.bias)}, {"std", Vec(b.std)}, {"mean_abs", Vec(b.mean_abs)}};
+template <typename S, typename T>
+struct Field {
+  const char* key;
+  T S::*member;
+};
+template <typename S, typename T>
+constexpr Field<S, T> F(const char* key, T S::*member) {
+  return {key, member};
 }
 
-nlohmann::json SweepValuesToJson(const SweepValues& s) {
-  nlohmann::json j = {{"point", s.point}};
-  for (const auto& [key, v] : SweptAxes(s)) j[key] = v;
-  return j;
+auto FieldsOf(const Stats*) {
+  return std::make_tuple(F("n", &Stats::n), F("mean", &Stats::mean), F("median", &Stats::median),
+                         F("rms", &Stats::rms), F("p95", &Stats::p95), F("min", &Stats::min), F("max", &Stats::max),
+                         F("std", &Stats::std));
+}
+auto FieldsOf(const BiasSpread*) {
+  return std::make_tuple(F("n", &BiasSpread::n), F("bias", &BiasSpread::bias), F("std", &BiasSpread::std),
+                         F("mean_abs", &BiasSpread::mean_abs));
+}
+auto FieldsOf(const SweepValues*) {
+  using V = SweepValues;
+  return std::make_tuple(F("point", &V::point), F("distance_m", &V::distance_m), F("yaw_deg", &V::yaw_deg),
+                         F("pitch_deg", &V::pitch_deg), F("roll_deg", &V::roll_deg),
+                         F("exposure_us", &V::exposure_us), F("size_mm", &V::size_mm),
+                         F("offset_x_mm", &V::offset_x_mm), F("offset_y_mm", &V::offset_y_mm),
+                         F("width_px", &V::width_px), F("height_px", &V::height_px));
+}
+auto FieldsOf(const RingShapeStats*) {
+  return std::make_tuple(F("h", &RingShapeStats::h), F("delta_phi_deg", &RingShapeStats::delta_phi_deg),
+                         F("u_over_v", &RingShapeStats::u_over_v));
+}
+auto FieldsOf(const DeltaPhiBin*) {
+  using B = DeltaPhiBin;
+  return std::make_tuple(F("u_over_v_from", &B::u_over_v_from), F("u_over_v_to", &B::u_over_v_to), F("n", &B::n),
+                         F("delta_phi_mean_deg", &B::delta_phi_mean_deg),
+                         F("delta_phi_max_deg", &B::delta_phi_max_deg));
+}
+auto FieldsOf(const RingShapesSummary*) {
+  using R = RingShapesSummary;
+  return std::make_tuple(F("rings", &R::rings), F("h", &R::h), F("delta_phi_by_u_over_v", &R::delta_phi_by_u_over_v),
+                         F("n", &R::rule_n), F("delta_phi_below_3_deg", &R::rule_delta_phi_below_3_deg),
+                         F("fraction", &R::rule_fraction));
+}
+auto FieldsOf(const RelativeSummary*) {
+  using R = RelativeSummary;
+  return std::make_tuple(F("n", &R::n), F("translation_axes_mm", &R::translation_axes_mm),
+                         F("rotation_axes_deg", &R::rotation_axes_deg),
+                         F("eq17_translation_mm", &R::eq17_translation_mm),
+                         F("eq17_rotation_deg", &R::eq17_rotation_deg), F("translation_mm", &R::translation_mm),
+                         F("rotation_deg", &R::rotation_deg), F("translation_pct", &R::translation_pct));
+}
+auto FieldsOf(const ArmSummary*) {
+  return std::make_tuple(F("translation_mm", &ArmSummary::translation_mm), F("rotation_deg", &ArmSummary::rotation_deg));
+}
+auto FieldsOf(const SummaryBucket*) {
+  using B = SummaryBucket;
+  return std::make_tuple(
+      F("frames", &B::frames), F("truths", &B::truths), F("detected", &B::detected),
+      F("detection_rate", &B::detection_rate), F("posed", &B::posed), F("wrong_ids", &B::wrong_ids),
+      F("false_positives", &B::false_positives), F("flips", &B::flips), F("flip_rate", &B::flip_rate),
+      F("translation_mm", &B::translation_mm), F("rotation_deg", &B::rotation_deg),
+      F("translation_axes_mm", &B::translation_axes_mm), F("rotation_axes_deg", &B::rotation_axes_deg),
+      F("keypoint_px", &B::keypoint_px), F("relative_error_pct", &B::relative_error_pct),
+      F("relative", &B::relative), F("arm", &B::arm), F("time_ms", &B::time_ms), F("over_budget", &B::over_budget),
+      F("ring_shapes", &B::ring_shapes));
+}
+auto FieldsOf(const SummaryPoint*) {
+  return std::make_tuple(F("stats", &SummaryPoint::stats), F("values", &SummaryPoint::values),
+                         F("group", &SummaryPoint::group));
+}
+auto FieldsOf(const DetectorSummary*) {
+  using D = DetectorSummary;
+  return std::make_tuple(F("family", &D::family), F("source", &D::source), F("overall", &D::overall),
+                         F("points", &D::points));
+}
+auto FieldsOf(const ErrorBudgetMeanRms*) {
+  return std::make_tuple(F("mean", &ErrorBudgetMeanRms::mean), F("rms", &ErrorBudgetMeanRms::rms));
+}
+auto FieldsOf(const ErrorBudgetCondition*) {
+  using C = ErrorBudgetCondition;
+  return std::make_tuple(F("truths", &C::truths), F("detected", &C::detected), F("detection_rate", &C::detection_rate),
+                         F("posed", &C::posed), F("flips", &C::flips), F("translation_mm", &C::translation_mm),
+                         F("rotation_deg", &C::rotation_deg));
+}
+auto FieldsOf(const ErrorBudgetShare*) {
+  using S = ErrorBudgetShare;
+  return std::make_tuple(F("only_mean", &S::only_mean), F("without_mean", &S::without_mean), F("alone", &S::alone),
+                         F("marginal", &S::marginal), F("share", &S::share), F("alone_lo", &S::alone_lo),
+                         F("alone_hi", &S::alone_hi), F("alone_pairs", &S::alone_pairs));
+}
+auto FieldsOf(const ErrorBudgetSource*) {
+  using S = ErrorBudgetSource;
+  return std::make_tuple(F("source", &S::source), F("translation_mm", &S::translation_mm),
+                         F("rotation_deg", &S::rotation_deg));
+}
+auto FieldsOf(const ErrorBudgetTotal*) {
+  using T = ErrorBudgetTotal;
+  return std::make_tuple(F("ideal_mean", &T::ideal_mean), F("lab_mean", &T::lab_mean), F("excess", &T::excess),
+                         F("interaction", &T::interaction));
+}
+auto FieldsOf(const ErrorBudgetDetector*) {
+  using D = ErrorBudgetDetector;
+  return std::make_tuple(F("conditions", &D::conditions), F("sources", &D::sources),
+                         F("translation_mm", &D::total_translation_mm), F("rotation_deg", &D::total_rotation_deg));
+}
+auto FieldsOf(const ErrorBudget*) {
+  return std::make_tuple(F("reference", &ErrorBudget::reference), F("sources", &ErrorBudget::sources),
+                         F("detectors", &ErrorBudget::detectors));
+}
+auto FieldsOf(const Summary*) {
+  return std::make_tuple(F("schema", &Summary::schema), F("experiment", &Summary::experiment),
+                         F("config", &Summary::config), F("seed", &Summary::seed),
+                         F("planned_frames", &Summary::planned_frames), F("overrides", &Summary::overrides),
+                         F("frames", &Summary::frames), F("rows", &Summary::rows), F("detectors", &Summary::detectors),
+                         F("error_budget", &Summary::error_budget));
 }
 
-nlohmann::json RingShapesToJson(const RingShapesSummary& s) {
-  nlohmann::json rings = nlohmann::json::object();
-  for (size_t k = 0; k < 5; ++k) {
-    const std::string name(1, static_cast<char>('A' + k));
-    rings[name] = {{"h", StatsToJson(s.rings[k].h)},
-                   {"delta_phi_deg", StatsToJson(s.rings[k].delta_phi_deg)},
-                   {"u_over_v", StatsToJson(s.rings[k].u_over_v)}};
-  }
-  nlohmann::json bins = nlohmann::json::array();
-  for (const DeltaPhiBin& b : s.delta_phi_by_u_over_v) {
-    bins.push_back({{"u_over_v_from", b.u_over_v_from}, {"u_over_v_to", b.u_over_v_to}, {"n", b.n},
-                    {"delta_phi_mean_deg", b.delta_phi_mean_deg}, {"delta_phi_max_deg", b.delta_phi_max_deg}});
-  }
-  return {{"rings", rings},
-          {"h", StatsToJson(s.h)},
-          {"delta_phi_by_u_over_v", bins},
-          {"rule_u_over_v_above_1_2",
-           {{"n", s.rule_n}, {"delta_phi_below_3_deg", s.rule_delta_phi_below_3_deg}, {"fraction", s.rule_fraction}}}};
-}
+template <typename T, typename = void>
+struct HasFields : std::false_type {};
+template <typename T>
+struct HasFields<T, std::void_t<decltype(FieldsOf(static_cast<const T*>(nullptr)))>> : std::true_type {};
+template <typename T>
+using IfFields = std::enable_if_t<HasFields<T>::value, int>;
 
-nlohmann::json BucketToJson(const SummaryBucket& b) {
-  nlohmann::json j;
-  j["frames"] = b.frames;
-  j["truths"] = b.truths;
-  j["detected"] = b.detected;
-  j["detection_rate"] = b.detection_rate;
-  j["posed"] = b.posed;
-  j["wrong_ids"] = b.wrong_ids;
-  j["false_positives"] = b.false_positives;
-  j["flips"] = b.flips;
-  j["flip_rate"] = b.flip_rate;
-  j["translation_mm"] = StatsToJson(b.translation_mm);
-  j["rotation_deg"] = StatsToJson(b.rotation_deg);
-  j["translation_axes_mm"] = BiasSpreadToJson(b.translation_axes_mm);
-  j["rotation_axes_deg"] = BiasSpreadToJson(b.rotation_axes_deg);
-  j["keypoint_px"] = StatsToJson(b.keypoint_px);
-  j["relative_error_pct"] = StatsToJson(b.relative_error_pct);
-  const RelativeSummary& r = b.relative;
-  j["relative"] = {{"n", r.n},
-                   {"translation_axes_mm", BiasSpreadToJson(r.translation_axes_mm)},
-                   {"rotation_axes_deg", BiasSpreadToJson(r.rotation_axes_deg)},
-                   {"eq17_translation_mm", r.eq17_translation_mm},
-                   {"eq17_rotation_deg", r.eq17_rotation_deg},
-                   {"translation_mm", StatsToJson(r.translation_mm)},
-                   {"rotation_deg", StatsToJson(r.rotation_deg)},
-                   {"translation_pct", StatsToJson(r.translation_pct)}};
-  j["arm"] = {{"translation_mm", StatsToJson(b.arm.translation_mm)}, {"rotation_deg", StatsToJson(b.arm.rotation_deg)}};
-  j["time_ms"] = StatsToJson(b.time_ms);
-  if (b.over_budget) j["over_budget"] = *b.over_budget;
-  if (b.ring_shapes) j["ring_shapes"] = RingShapesToJson(*b.ring_shapes);
-  return j;
-}
-
-// ---- JSON reader ---------------------------------------------------------------------------
-
-Stats StatsFrom(const JsonNode& j) {
-  Stats s;
-  s.n = j["n"].Int();
-  s.mean = j["mean"].NumberOrNull();
-  s.median = j["median"].NumberOrNull();
-  s.rms = j["rms"].NumberOrNull();
-  s.p95 = j["p95"].NumberOrNull();
-  s.min = j["min"].NumberOrNull();
-  s.max = j["max"].NumberOrNull();
-  s.std = j["std"].NumberOrNull();
-  return s;
-}
-
-BiasSpread BiasSpreadFrom(const JsonNode& j) {
-  BiasSpread b;
-  b.n = j["n"].Int();
-  b.bias = j["bias"].Vector3OrNulls();
-  b.std = j["std"].Vector3OrNulls();
-  b.mean_abs = j["mean_abs"].Vector3OrNulls();
-  return b;
-}
-
-SweepValues SweepValuesFrom(const JsonNode& j) {
-  SweepValues s;
-  s.point = j["point"].Int();
-  for (const std::string& key : j.Keys()) {
-    if (key == "point") continue;
-    double* field = nullptr;
-    for (auto [name, p] : std::initializer_list<std::pair<const char*, double*>>{
-             {"distance_m", &s.distance_m},   {"yaw_deg", &s.yaw_deg},         {"pitch_deg", &s.pitch_deg},
-             {"roll_deg", &s.roll_deg},       {"exposure_us", &s.exposure_us}, {"size_mm", &s.size_mm},
-             {"offset_x_mm", &s.offset_x_mm}, {"offset_y_mm", &s.offset_y_mm}, {"width_px", &s.width_px},
-             {"height_px", &s.height_px}}) {
-      if (key == name) field = p;
-    }
-    if (!field) j[key].Fail("not a sweep axis");
-    *field = j[key].NumberOrNull();
-  }
-  return s;
-}
-
-RingShapesSummary RingShapesFrom(const JsonNode& j) {
-  RingShapesSummary s;
-  for (size_t k = 0; k < 5; ++k) {
-    const JsonNode ring = j["rings"][std::string(1, static_cast<char>('A' + k))];
-    s.rings[k] = {StatsFrom(ring["h"]), StatsFrom(ring["delta_phi_deg"]), StatsFrom(ring["u_over_v"])};
-  }
-  s.h = StatsFrom(j["h"]);
-  const JsonNode bins = j["delta_phi_by_u_over_v"];
-  for (size_t i = 0; i < bins.ArraySize(); ++i) {
-    const JsonNode b = bins[i];
-    s.delta_phi_by_u_over_v.push_back({b["u_over_v_from"].NumberOrNull(), b["u_over_v_to"].NumberOrNull(),
-                                       b["n"].Int(), b["delta_phi_mean_deg"].NumberOrNull(),
-                                       b["delta_phi_max_deg"].NumberOrNull()});
-  }
-  const JsonNode rule = j["rule_u_over_v_above_1_2"];
-  s.rule_n = rule["n"].Int();
-  s.rule_delta_phi_below_3_deg = rule["delta_phi_below_3_deg"].Int();
-  s.rule_fraction = rule["fraction"].NumberOrNull();
-  return s;
-}
-
-SummaryBucket BucketFrom(const JsonNode& j) {
-  SummaryBucket b;
-  b.frames = j["frames"].Integer();
-  b.truths = j["truths"].Int();
-  b.detected = j["detected"].Int();
-  b.detection_rate = j["detection_rate"].NumberOrNull();
-  b.posed = j["posed"].Int();
-  b.wrong_ids = j["wrong_ids"].Int();
-  b.false_positives = j["false_positives"].Int();
-  b.flips = j["flips"].Int();
-  b.flip_rate = j["flip_rate"].NumberOrNull();
-  b.translation_mm = StatsFrom(j["translation_mm"]);
-  b.rotation_deg = StatsFrom(j["rotation_deg"]);
-  b.translation_axes_mm = BiasSpreadFrom(j["translation_axes_mm"]);
-  b.rotation_axes_deg = BiasSpreadFrom(j["rotation_axes_deg"]);
-  b.keypoint_px = StatsFrom(j["keypoint_px"]);
-  b.relative_error_pct = StatsFrom(j["relative_error_pct"]);
-  const JsonNode rel = j["relative"];
-  b.relative.n = rel["n"].Int();
-  b.relative.translation_axes_mm = BiasSpreadFrom(rel["translation_axes_mm"]);
-  b.relative.rotation_axes_deg = BiasSpreadFrom(rel["rotation_axes_deg"]);
-  b.relative.eq17_translation_mm = rel["eq17_translation_mm"].NumberOrNull();
-  b.relative.eq17_rotation_deg = rel["eq17_rotation_deg"].NumberOrNull();
-  b.relative.translation_mm = StatsFrom(rel["translation_mm"]);
-  b.relative.rotation_deg = StatsFrom(rel["rotation_deg"]);
-  b.relative.translation_pct = StatsFrom(rel["translation_pct"]);
-  b.arm.translation_mm = StatsFrom(j["arm"]["translation_mm"]);
-  b.arm.rotation_deg = StatsFrom(j["arm"]["rotation_deg"]);
-  b.time_ms = StatsFrom(j["time_ms"]);
-  if (j.Has("over_budget")) b.over_budget = j["over_budget"].Int();
-  if (j.Has("ring_shapes")) b.ring_shapes = RingShapesFrom(j["ring_shapes"]);
-  return b;
-}
-
-// ---- The error budget (validate/error_budget.h) --------------------------------------------
-
-nlohmann::json MeanRmsToJson(const ErrorBudgetMeanRms& m) { return {{"mean", m.mean}, {"rms", m.rms}}; }
-nlohmann::json ShareToJson(const ErrorBudgetShare& s) {
-  nlohmann::json j = {{"only_mean", s.only_mean}, {"without_mean", s.without_mean}, {"alone", s.alone},
-                      {"marginal", s.marginal}, {"share", s.share}};
-  // The interval only when there is one: summaries written before it keep their bytes.
-  if (std::isfinite(s.alone_lo) || std::isfinite(s.alone_hi)) {
-    j["alone_lo"] = s.alone_lo;
-    j["alone_hi"] = s.alone_hi;
-    j["alone_pairs"] = s.alone_pairs;
-  }
-  return j;
-}
-nlohmann::json TotalToJson(const ErrorBudgetTotal& t) {
-  return {{"ideal_mean", t.ideal_mean}, {"lab_mean", t.lab_mean}, {"excess", t.excess}, {"interaction", t.interaction}};
-}
-
-nlohmann::json ErrorBudgetToJson(const ErrorBudget& budget) {
-  nlohmann::json j;
-  j["reference"] = budget.reference;
-  j["sources"] = budget.sources;
-  j["detectors"] = nlohmann::json::object();
-  for (const auto& [name, d] : budget.detectors) {
-    nlohmann::json dj;
-    dj["conditions"] = nlohmann::json::object();
-    for (const auto& [condition, c] : d.conditions) {
-      dj["conditions"][condition] = {{"truths", c.truths}, {"detected", c.detected},
-                                     {"detection_rate", c.detection_rate}, {"posed", c.posed}, {"flips", c.flips},
-                                     {"translation_mm", MeanRmsToJson(c.translation_mm)},
-                                     {"rotation_deg", MeanRmsToJson(c.rotation_deg)}};
-    }
-    nlohmann::json list = nlohmann::json::array();
-    for (const ErrorBudgetSource& source : d.sources) {
-      list.push_back({{"source", source.source},
-                      {"translation_mm", ShareToJson(source.translation_mm)},
-                      {"rotation_deg", ShareToJson(source.rotation_deg)}});
-    }
-    dj["sources"] = list;
-    dj["total"] = {{"translation_mm", TotalToJson(d.total_translation_mm)},
-                   {"rotation_deg", TotalToJson(d.total_rotation_deg)}};
-    j["detectors"][name] = dj;
-  }
-  return j;
-}
-
-ErrorBudgetMeanRms MeanRmsFrom(const JsonNode& j) { return {j["mean"].NumberOrNull(), j["rms"].NumberOrNull()}; }
-ErrorBudgetShare ShareFrom(const JsonNode& j) {
-  ErrorBudgetShare s{j["only_mean"].NumberOrNull(), j["without_mean"].NumberOrNull(), j["alone"].NumberOrNull(),
-                     j["marginal"].NumberOrNull(), j["share"].NumberOrNull()};
-  if (j.Has("alone_lo")) {  // summaries written before the intervals have none
-    s.alone_lo = j["alone_lo"].NumberOrNull();
-    s.alone_hi = j["alone_hi"].NumberOrNull();
-    s.alone_pairs = j["alone_pairs"].Int();
-  }
-  return s;
-}
-ErrorBudgetTotal TotalFrom(const JsonNode& j) {
-  return {j["ideal_mean"].NumberOrNull(), j["lab_mean"].NumberOrNull(), j["excess"].NumberOrNull(),
-          j["interaction"].NumberOrNull()};
-}
-
-ErrorBudget ErrorBudgetFrom(const JsonNode& j) {
-  ErrorBudget budget;
-  budget.reference = j["reference"].String();
-  const JsonNode sources = j["sources"];
-  for (size_t i = 0; i < sources.ArraySize(); ++i) budget.sources.push_back(sources[i].String());
-  const JsonNode detectors = j["detectors"];
-  for (const std::string& name : detectors.Keys()) {
-    const JsonNode dj = detectors[name];
-    ErrorBudgetDetector& d = budget.detectors[name];
-    const JsonNode conditions = dj["conditions"];
-    for (const std::string& condition : conditions.Keys()) {
-      const JsonNode c = conditions[condition];
-      ErrorBudgetCondition& out = d.conditions[condition];
-      out.truths = c["truths"].Int();
-      out.detected = c["detected"].Int();
-      out.detection_rate = c["detection_rate"].NumberOrNull();
-      out.posed = c["posed"].Int();
-      out.flips = c["flips"].Int();
-      out.translation_mm = MeanRmsFrom(c["translation_mm"]);
-      out.rotation_deg = MeanRmsFrom(c["rotation_deg"]);
-    }
-    const JsonNode list = dj["sources"];
-    for (size_t i = 0; i < list.ArraySize(); ++i) {
-      const JsonNode e = list[i];
-      d.sources.push_back({e["source"].String(), ShareFrom(e["translation_mm"]), ShareFrom(e["rotation_deg"])});
-    }
-    d.total_translation_mm = TotalFrom(dj["total"]["translation_mm"]);
-    d.total_rotation_deg = TotalFrom(dj["total"]["rotation_deg"]);
-  }
-  return budget;
+// Calls visit(key, member pointer) for each field of T, in its list's order.
+template <typename T, typename Visit>
+void ForEachField(Visit&& visit) {
+  std::apply([&](const auto&... field) { (visit(field.key, field.member), ...); },
+             FieldsOf(static_cast<const T*>(nullptr)));
 }
 
 // ---- Equality (NaN equals NaN: a summary's "no value") -------------------------------------
 
+// Every overload is declared before the templates that call them (unqualified calls in a
+// template find functions of this unnamed namespace only if declared before it).
 bool Eq(double a, double b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
 bool Eq(int a, int b) { return a == b; }
 bool Eq(int64_t a, int64_t b) { return a == b; }
@@ -438,26 +323,8 @@ bool Eq(const std::string& a, const std::string& b) { return a == b; }
 bool Eq(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return Eq(a.x(), b.x()) && Eq(a.y(), b.y()) && Eq(a.z(), b.z());
 }
-// Every overload is declared before the templates that call them (unqualified calls in a
-// template find functions of this unnamed namespace only if declared before it).
-bool Eq(const Stats& a, const Stats& b);
-bool Eq(const BiasSpread& a, const BiasSpread& b);
-bool Eq(const SweepValues& a, const SweepValues& b);
-bool Eq(const RingShapeStats& a, const RingShapeStats& b);
-bool Eq(const DeltaPhiBin& a, const DeltaPhiBin& b);
-bool Eq(const RingShapesSummary& a, const RingShapesSummary& b);
-bool Eq(const RelativeSummary& a, const RelativeSummary& b);
-bool Eq(const ArmSummary& a, const ArmSummary& b);
-bool Eq(const SummaryBucket& a, const SummaryBucket& b);
-bool Eq(const SummaryPoint& a, const SummaryPoint& b);
-bool Eq(const DetectorSummary& a, const DetectorSummary& b);
-bool Eq(const ErrorBudgetMeanRms& a, const ErrorBudgetMeanRms& b);
-bool Eq(const ErrorBudgetCondition& a, const ErrorBudgetCondition& b);
-bool Eq(const ErrorBudgetShare& a, const ErrorBudgetShare& b);
-bool Eq(const ErrorBudgetSource& a, const ErrorBudgetSource& b);
-bool Eq(const ErrorBudgetTotal& a, const ErrorBudgetTotal& b);
-bool Eq(const ErrorBudgetDetector& a, const ErrorBudgetDetector& b);
-bool Eq(const ErrorBudget& a, const ErrorBudget& b);
+template <typename T, IfFields<T> = 0>
+bool Eq(const T& a, const T& b);
 template <typename T>
 bool Eq(const std::optional<T>& a, const std::optional<T>& b);
 template <typename T>
@@ -466,95 +333,12 @@ template <typename T, size_t N>
 bool Eq(const std::array<T, N>& a, const std::array<T, N>& b);
 template <typename K, typename V>
 bool Eq(const std::map<K, V>& a, const std::map<K, V>& b);
-template <typename... T, size_t... I>
-bool EqTuple(const std::tuple<const T&...>& a, const std::tuple<const T&...>& b, std::index_sequence<I...>) {
-  return (Eq(std::get<I>(a), std::get<I>(b)) && ...);
-}
-template <typename... T>
-bool EqTuple(const std::tuple<const T&...>& a, const std::tuple<const T&...>& b) {
-  return EqTuple(a, b, std::index_sequence_for<T...>());
-}
-bool Eq(const Stats& a, const Stats& b) {
-  auto f = [](const Stats& s) { return std::tie(s.n, s.mean, s.median, s.rms, s.p95, s.min, s.max, s.std); };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const BiasSpread& a, const BiasSpread& b) {
-  auto f = [](const BiasSpread& s) { return std::tie(s.n, s.bias, s.std, s.mean_abs); };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const SweepValues& a, const SweepValues& b) {
-  auto f = [](const SweepValues& s) {
-    return std::tie(s.point, s.distance_m, s.yaw_deg, s.pitch_deg, s.roll_deg, s.exposure_us, s.size_mm,
-                    s.offset_x_mm, s.offset_y_mm, s.width_px, s.height_px);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const RingShapeStats& a, const RingShapeStats& b) {
-  return Eq(a.h, b.h) && Eq(a.delta_phi_deg, b.delta_phi_deg) && Eq(a.u_over_v, b.u_over_v);
-}
-bool Eq(const DeltaPhiBin& a, const DeltaPhiBin& b) {
-  auto f = [](const DeltaPhiBin& s) {
-    return std::tie(s.u_over_v_from, s.u_over_v_to, s.n, s.delta_phi_mean_deg, s.delta_phi_max_deg);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const RingShapesSummary& a, const RingShapesSummary& b) {
-  auto f = [](const RingShapesSummary& s) {
-    return std::tie(s.rings, s.h, s.delta_phi_by_u_over_v, s.rule_n, s.rule_delta_phi_below_3_deg, s.rule_fraction);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const RelativeSummary& a, const RelativeSummary& b) {
-  auto f = [](const RelativeSummary& s) {
-    return std::tie(s.n, s.translation_axes_mm, s.rotation_axes_deg, s.eq17_translation_mm, s.eq17_rotation_deg,
-                    s.translation_mm, s.rotation_deg, s.translation_pct);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const ArmSummary& a, const ArmSummary& b) {
-  return Eq(a.translation_mm, b.translation_mm) && Eq(a.rotation_deg, b.rotation_deg);
-}
-bool Eq(const SummaryBucket& a, const SummaryBucket& b) {
-  auto f = [](const SummaryBucket& s) {
-    return std::tie(s.frames, s.truths, s.detected, s.detection_rate, s.posed, s.wrong_ids, s.false_positives,
-                    s.flips, s.flip_rate, s.translation_mm, s.rotation_deg, s.translation_axes_mm,
-                    s.rotation_axes_deg, s.keypoint_px, s.relative_error_pct, s.relative, s.arm, s.time_ms,
-                    s.over_budget, s.ring_shapes);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const SummaryPoint& a, const SummaryPoint& b) {
-  return Eq(a.stats, b.stats) && Eq(a.values, b.values) && a.group == b.group;
-}
-bool Eq(const DetectorSummary& a, const DetectorSummary& b) {
-  return a.family == b.family && a.source == b.source && Eq(a.overall, b.overall) && Eq(a.points, b.points);
-}
-bool Eq(const ErrorBudgetMeanRms& a, const ErrorBudgetMeanRms& b) { return Eq(a.mean, b.mean) && Eq(a.rms, b.rms); }
-bool Eq(const ErrorBudgetCondition& a, const ErrorBudgetCondition& b) {
-  auto f = [](const ErrorBudgetCondition& s) {
-    return std::tie(s.truths, s.detected, s.detection_rate, s.posed, s.flips, s.translation_mm, s.rotation_deg);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const ErrorBudgetShare& a, const ErrorBudgetShare& b) {
-  auto f = [](const ErrorBudgetShare& s) {
-    return std::tie(s.only_mean, s.without_mean, s.alone, s.marginal, s.share, s.alone_lo, s.alone_hi, s.alone_pairs);
-  };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const ErrorBudgetSource& a, const ErrorBudgetSource& b) {
-  return a.source == b.source && Eq(a.translation_mm, b.translation_mm) && Eq(a.rotation_deg, b.rotation_deg);
-}
-bool Eq(const ErrorBudgetTotal& a, const ErrorBudgetTotal& b) {
-  auto f = [](const ErrorBudgetTotal& s) { return std::tie(s.ideal_mean, s.lab_mean, s.excess, s.interaction); };
-  return EqTuple(f(a), f(b));
-}
-bool Eq(const ErrorBudgetDetector& a, const ErrorBudgetDetector& b) {
-  return Eq(a.conditions, b.conditions) && Eq(a.sources, b.sources) && Eq(a.total_translation_mm, b.total_translation_mm) &&
-         Eq(a.total_rotation_deg, b.total_rotation_deg);
-}
-bool Eq(const ErrorBudget& a, const ErrorBudget& b) {
-  return a.reference == b.reference && a.sources == b.sources && Eq(a.detectors, b.detectors);
+
+template <typename T, IfFields<T>>
+bool Eq(const T& a, const T& b) {
+  bool same = true;
+  ForEachField<T>([&](const char*, auto member) { same = same && Eq(a.*member, b.*member); });
+  return same;
 }
 template <typename T>
 bool Eq(const std::optional<T>& a, const std::optional<T>& b) {
@@ -582,6 +366,221 @@ bool Eq(const std::map<K, V>& a, const std::map<K, V>& b) {
     if (ia->first != ib->first || !Eq(ia->second, ib->second)) return false;
   }
   return true;
+}
+
+// ---- JSON writer ---------------------------------------------------------------------------
+//
+// NaN is written as a number and dumped as null.
+
+nlohmann::json ToJson(double v) { return v; }
+nlohmann::json ToJson(int v) { return v; }
+nlohmann::json ToJson(int64_t v) { return v; }
+nlohmann::json ToJson(const std::string& v) { return v; }
+nlohmann::json ToJson(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json ToJson(const SweepValues& s);
+nlohmann::json ToJson(const RingShapesSummary& s);
+nlohmann::json ToJson(const ErrorBudgetShare& s);
+nlohmann::json ToJson(const ErrorBudgetDetector& d);
+nlohmann::json ToJson(const SummaryPoint& p);
+nlohmann::json ToJson(const DetectorSummary& d);
+template <typename T, IfFields<T> = 0>
+nlohmann::json ToJson(const T& s);
+template <typename T>
+nlohmann::json ToJson(const std::vector<T>& v);
+template <typename T>
+nlohmann::json ToJson(const std::map<std::string, T>& m);
+
+// A field's key and value; an absent optional writes no key.
+template <typename T>
+void WriteField(nlohmann::json* j, const char* key, const T& v) {
+  (*j)[key] = ToJson(v);
+}
+template <typename T>
+void WriteField(nlohmann::json* j, const char* key, const std::optional<T>& v) {
+  if (v) (*j)[key] = ToJson(*v);
+}
+
+template <typename T, IfFields<T>>
+nlohmann::json ToJson(const T& s) {
+  nlohmann::json j = nlohmann::json::object();
+  ForEachField<T>([&](const char* key, auto member) { WriteField(&j, key, s.*member); });
+  return j;
+}
+template <typename T>
+nlohmann::json ToJson(const std::vector<T>& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const T& x : v) j.push_back(ToJson(x));
+  return j;
+}
+template <typename T>
+nlohmann::json ToJson(const std::map<std::string, T>& m) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [key, x] : m) j[key] = ToJson(x);
+  return j;
+}
+
+// Only the swept axes (not NaN), beside the point.
+nlohmann::json ToJson(const SweepValues& s) {
+  nlohmann::json j = {{"point", s.point}};
+  for (const auto& [key, v] : SweptAxes(s)) j[key] = v;
+  return j;
+}
+
+// The rings by letter; the paper's rule as one object.
+nlohmann::json ToJson(const RingShapesSummary& s) {
+  nlohmann::json rings = nlohmann::json::object();
+  for (size_t k = 0; k < 5; ++k) rings[std::string(1, static_cast<char>('A' + k))] = ToJson(s.rings[k]);
+  return {{"rings", rings},
+          {"h", ToJson(s.h)},
+          {"delta_phi_by_u_over_v", ToJson(s.delta_phi_by_u_over_v)},
+          {"rule_u_over_v_above_1_2",
+           {{"n", s.rule_n}, {"delta_phi_below_3_deg", s.rule_delta_phi_below_3_deg}, {"fraction", s.rule_fraction}}}};
+}
+
+// The interval only when there is one: summaries written before it keep their bytes.
+nlohmann::json ToJson(const ErrorBudgetShare& s) {
+  nlohmann::json j = {{"only_mean", s.only_mean}, {"without_mean", s.without_mean}, {"alone", s.alone},
+                      {"marginal", s.marginal}, {"share", s.share}};
+  if (std::isfinite(s.alone_lo) || std::isfinite(s.alone_hi)) {
+    j["alone_lo"] = s.alone_lo;
+    j["alone_hi"] = s.alone_hi;
+    j["alone_pairs"] = s.alone_pairs;
+  }
+  return j;
+}
+
+// The totals as one object {translation_mm, rotation_deg}.
+nlohmann::json ToJson(const ErrorBudgetDetector& d) {
+  return {{"conditions", ToJson(d.conditions)},
+          {"sources", ToJson(d.sources)},
+          {"total", {{"translation_mm", ToJson(d.total_translation_mm)}, {"rotation_deg", ToJson(d.total_rotation_deg)}}}};
+}
+
+// A point is its bucket's keys with its values and group beside them.
+nlohmann::json ToJson(const SummaryPoint& p) {
+  nlohmann::json j = ToJson(p.stats);
+  j["values"] = ToJson(p.values);
+  j["group"] = p.group;
+  return j;
+}
+
+// `source` only for a user's detector.
+nlohmann::json ToJson(const DetectorSummary& d) {
+  nlohmann::json j;
+  j["family"] = d.family;
+  if (!d.source.empty()) j["source"] = d.source;
+  j["overall"] = ToJson(d.overall);
+  j["points"] = nlohmann::json::array();
+  for (const SummaryPoint& p : d.points) j["points"].push_back(ToJson(p));
+  return j;
+}
+
+// ---- JSON reader ---------------------------------------------------------------------------
+
+void Read(const JsonNode& j, double* v) { *v = j.NumberOrNull(); }
+void Read(const JsonNode& j, int* v) { *v = j.Int(); }
+void Read(const JsonNode& j, int64_t* v) { *v = j.Integer(); }
+void Read(const JsonNode& j, std::string* v) { *v = j.String(); }
+void Read(const JsonNode& j, Eigen::Vector3d* v) { *v = j.Vector3OrNulls(); }
+void Read(const JsonNode& j, SweepValues* s);
+void Read(const JsonNode& j, RingShapesSummary* s);
+void Read(const JsonNode& j, ErrorBudgetShare* s);
+void Read(const JsonNode& j, ErrorBudgetDetector* d);
+void Read(const JsonNode& j, SummaryPoint* p);
+void Read(const JsonNode& j, DetectorSummary* d);
+template <typename T, IfFields<T> = 0>
+void Read(const JsonNode& j, T* s);
+template <typename T>
+void Read(const JsonNode& j, std::vector<T>* v);
+template <typename T>
+void Read(const JsonNode& j, std::map<std::string, T>* m);
+
+// A field's value from its key; an optional is read only when the key is there.
+template <typename T>
+void ReadField(const JsonNode& j, const char* key, T* v) {
+  Read(j[key], v);
+}
+template <typename T>
+void ReadField(const JsonNode& j, const char* key, std::optional<T>* v) {
+  if (!j.Has(key)) return;
+  T value;
+  Read(j[key], &value);
+  *v = std::move(value);
+}
+
+template <typename T, IfFields<T>>
+void Read(const JsonNode& j, T* s) {
+  ForEachField<T>([&](const char* key, auto member) { ReadField(j, key, &(s->*member)); });
+}
+template <typename T>
+void Read(const JsonNode& j, std::vector<T>* v) {
+  for (size_t i = 0; i < j.ArraySize(); ++i) {
+    T x;
+    Read(j[i], &x);
+    v->push_back(std::move(x));
+  }
+}
+template <typename T>
+void Read(const JsonNode& j, std::map<std::string, T>* m) {
+  for (const std::string& key : j.Keys()) Read(j[key], &(*m)[key]);
+}
+
+void Read(const JsonNode& j, SweepValues* s) {
+  s->point = j["point"].Int();
+  for (const std::string& key : j.Keys()) {
+    if (key == "point") continue;
+    double* field = nullptr;
+    ForEachField<SweepValues>([&](const char* name, auto member) {
+      if constexpr (std::is_same_v<std::decay_t<decltype(s->*member)>, double>) {
+        if (key == name) field = &(s->*member);
+      }
+    });
+    if (!field) j[key].Fail("not a sweep axis");
+    *field = j[key].NumberOrNull();
+  }
+}
+
+void Read(const JsonNode& j, RingShapesSummary* s) {
+  for (size_t k = 0; k < 5; ++k) Read(j["rings"][std::string(1, static_cast<char>('A' + k))], &s->rings[k]);
+  Read(j["h"], &s->h);
+  Read(j["delta_phi_by_u_over_v"], &s->delta_phi_by_u_over_v);
+  const JsonNode rule = j["rule_u_over_v_above_1_2"];
+  s->rule_n = rule["n"].Int();
+  s->rule_delta_phi_below_3_deg = rule["delta_phi_below_3_deg"].Int();
+  s->rule_fraction = rule["fraction"].NumberOrNull();
+}
+
+void Read(const JsonNode& j, ErrorBudgetShare* s) {
+  s->only_mean = j["only_mean"].NumberOrNull();
+  s->without_mean = j["without_mean"].NumberOrNull();
+  s->alone = j["alone"].NumberOrNull();
+  s->marginal = j["marginal"].NumberOrNull();
+  s->share = j["share"].NumberOrNull();
+  if (j.Has("alone_lo")) {  // summaries written before the intervals have none
+    s->alone_lo = j["alone_lo"].NumberOrNull();
+    s->alone_hi = j["alone_hi"].NumberOrNull();
+    s->alone_pairs = j["alone_pairs"].Int();
+  }
+}
+
+void Read(const JsonNode& j, ErrorBudgetDetector* d) {
+  Read(j["conditions"], &d->conditions);
+  Read(j["sources"], &d->sources);
+  Read(j["total"]["translation_mm"], &d->total_translation_mm);
+  Read(j["total"]["rotation_deg"], &d->total_rotation_deg);
+}
+
+void Read(const JsonNode& j, SummaryPoint* p) {
+  Read(j, &p->stats);
+  Read(j["values"], &p->values);
+  p->group = j["group"].String();
+}
+
+void Read(const JsonNode& j, DetectorSummary* d) {
+  d->family = j["family"].String();
+  if (j.Has("source")) d->source = j["source"].String();
+  Read(j["overall"], &d->overall);
+  Read(j["points"], &d->points);
 }
 
 }  // namespace
@@ -615,10 +614,7 @@ const DetectorSummary* DetectorOfFamily(const Summary& summary, const std::strin
   return det;
 }
 
-nlohmann::json StatsToJson(const Stats& s) {
-  return {{"n", s.n},       {"mean", s.mean}, {"median", s.median}, {"rms", s.rms},
-          {"p95", s.p95},   {"min", s.min},   {"max", s.max},       {"std", s.std}};
-}
+nlohmann::json StatsToJson(const Stats& s) { return ToJson(s); }
 
 Summary ComputeSummary(std::vector<FrameRow> rows, const SummaryInfo& info) {
   SortRows(&rows);
@@ -663,22 +659,8 @@ nlohmann::json SummaryToJson(const Summary& s) {
   if (!s.overrides.empty()) j["overrides"] = s.overrides;
   j["frames"] = s.frames;
   j["rows"] = s.rows;
-  j["detectors"] = nlohmann::json::object();
-  for (const auto& [name, d] : s.detectors) {
-    nlohmann::json dj;
-    dj["family"] = d.family;
-    if (!d.source.empty()) dj["source"] = d.source;
-    dj["overall"] = BucketToJson(d.overall);
-    dj["points"] = nlohmann::json::array();
-    for (const SummaryPoint& p : d.points) {
-      nlohmann::json pj = BucketToJson(p.stats);
-      pj["values"] = SweepValuesToJson(p.values);
-      pj["group"] = p.group;
-      dj["points"].push_back(pj);
-    }
-    j["detectors"][name] = dj;
-  }
-  if (s.error_budget) j["error_budget"] = ErrorBudgetToJson(*s.error_budget);
+  j["detectors"] = ToJson(s.detectors);
+  if (s.error_budget) j["error_budget"] = ToJson(*s.error_budget);
   return j;
 }
 
@@ -693,36 +675,20 @@ Summary SummaryFromJson(const nlohmann::json& json, const std::string& file) {
   s.config = j["config"].String();
   s.seed = j["seed"].Unsigned();
   s.planned_frames = j["planned_frames"].Integer();
-  if (j.Has("overrides")) {
-    const JsonNode overrides = j["overrides"];
-    for (size_t i = 0; i < overrides.ArraySize(); ++i) s.overrides.push_back(overrides[i].String());
-  }
+  if (j.Has("overrides")) Read(j["overrides"], &s.overrides);
   s.frames = j["frames"].Integer();
   s.rows = j["rows"].Integer();
-  const JsonNode detectors = j["detectors"];
-  for (const std::string& name : detectors.Keys()) {
-    const JsonNode dj = detectors[name];
-    DetectorSummary& d = s.detectors[name];
-    d.family = dj["family"].String();
-    if (dj.Has("source")) d.source = dj["source"].String();
-    d.overall = BucketFrom(dj["overall"]);
-    const JsonNode points = dj["points"];
-    for (size_t i = 0; i < points.ArraySize(); ++i) {
-      const JsonNode p = points[i];
-      d.points.push_back({BucketFrom(p), SweepValuesFrom(p["values"]), p["group"].String()});
-    }
+  Read(j["detectors"], &s.detectors);
+  if (j.Has("error_budget")) {
+    ErrorBudget budget;
+    Read(j["error_budget"], &budget);
+    s.error_budget = std::move(budget);
   }
-  if (j.Has("error_budget")) s.error_budget = ErrorBudgetFrom(j["error_budget"]);
   return s;
 }
 
 Summary LoadSummaryFile(const std::string& path) { return SummaryFromJson(LoadJsonFile(path), path); }
 
-bool operator==(const Summary& a, const Summary& b) {
-  auto f = [](const Summary& s) {
-    return std::tie(s.schema, s.experiment, s.config, s.seed, s.planned_frames, s.overrides, s.frames, s.rows);
-  };
-  return EqTuple(f(a), f(b)) && Eq(a.detectors, b.detectors) && Eq(a.error_budget, b.error_budget);
-}
+bool operator==(const Summary& a, const Summary& b) { return Eq(a, b); }
 
 }  // namespace ringsim
