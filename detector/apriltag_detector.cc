@@ -126,8 +126,8 @@ class AprilTagDetector : public Detector {
                                      d->p[j][1] - kAprilTagPixelOffset);
         det.keypoints.push_back({keypoints[k].name, corners[k]});
       }
-      det.center_px = SquareCentrePx(corners, camera);
-      det.keypoints.push_back({keypoints[4].name, det.center_px});
+      det.centre_px = SquareCentrePx(corners, camera);
+      det.keypoints.push_back({keypoints[4].name, det.centre_px});
       if (options_.estimate_pose && camera.fx > 0) {
         PoseOptions pose_options;
         pose_options.method = options_.pose_method;

@@ -127,8 +127,8 @@ class ArucoDetector : public Detector {
         c[k] = Eigen::Vector2d(corners[i][k].x - pixel_offset_, corners[i][k].y - pixel_offset_);
         det.keypoints.push_back({keypoints[k].name, c[k]});
       }
-      det.center_px = SquareCentrePx(c, camera);
-      det.keypoints.push_back({keypoints[4].name, det.center_px});
+      det.centre_px = SquareCentrePx(c, camera);
+      det.keypoints.push_back({keypoints[4].name, det.centre_px});
       if (options_.estimate_pose && camera.fx > 0) {
         PoseOptions pose_options;
         pose_options.method = options_.pose_method;

@@ -81,7 +81,7 @@ class CharucoDetector : public Detector {
       pose_options.method = options_.pose_method;
       if (SetDetectionPose(image_px, marker_m, camera, pose_options, &det)) {
         if (const auto centre = camera.Project(*det.cam_from_marker * Eigen::Vector3d::Zero())) {
-          det.center_px = *centre;
+          det.centre_px = *centre;
         }
       }
     }
@@ -142,7 +142,7 @@ class CharucoDetector : public Detector {
       marker_m->push_back(corner.marker_m);
       sum += p;
     }
-    det.center_px = sum / static_cast<double>(image_px->size());
+    det.centre_px = sum / static_cast<double>(image_px->size());
     return det;
   }
 

@@ -177,7 +177,7 @@ class CheckerboardDetector : public Detector {
       det.keypoints.push_back({corners_m_[i].name, grid[i]});
       sum += grid[i];
     }
-    det.center_px = sum / static_cast<double>(grid.size());
+    det.centre_px = sum / static_cast<double>(grid.size());
     // Step 4. Pose (the board centre is the marker origin).
     if (options_.estimate_pose && camera.fx > 0) {
       std::vector<Eigen::Vector3d> marker_m;
@@ -186,7 +186,7 @@ class CheckerboardDetector : public Detector {
       pose_options.method = options_.pose_method;
       if (SetDetectionPose(grid, marker_m, camera, pose_options, &det)) {
         if (const auto centre = camera.Project(*det.cam_from_marker * Eigen::Vector3d::Zero())) {
-          det.center_px = *centre;
+          det.centre_px = *centre;
         }
       }
     }

@@ -29,7 +29,7 @@ struct RingShape {
 struct MarkerDetection {
   std::string family;  // "ring", "apriltag", "aruco", "checkerboard"
   int id = -1;
-  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
   std::vector<DetectedKeypoint> keypoints;
   std::optional<Rigid3d> cam_from_marker;  // nullopt when the pose could not be solved
   double reprojection_error_px = 0;        // RMS over keypoints used by the pose

@@ -31,7 +31,7 @@ nlohmann::json DetectionToJson(const MarkerDetection& d) {
   nlohmann::json j;
   j["family"] = d.family;
   j["id"] = d.id;
-  j["center_px"] = Vec2(d.center_px);
+  j["center_px"] = Vec2(d.centre_px);
   nlohmann::json keypoints = nlohmann::json::array();
   for (const auto& k : d.keypoints) keypoints.push_back({{"name", k.name}, {"image_px", Vec2(k.image_px)}});
   j["keypoints"] = keypoints;
@@ -138,7 +138,7 @@ MarkerDetection DetectionFromJson(const JsonNode& node) {
   if (d.keypoints.empty() && !d.cam_from_marker) {
     node.Fail("a detection needs keypoints or a cam_from_marker pose");
   }
-  d.center_px = CentreFromJson(node, d.keypoints);
+  d.centre_px = CentreFromJson(node, d.keypoints);
   FiguresFromJson(node, &d);
   return d;
 }

@@ -270,7 +270,7 @@ void RefineCentres(const DecodedRingMarker& marker, const CameraIntrinsics& came
   pose->image_px = corrected;
   for (int k = 0; k < 5; ++k) det->keypoints[k].image_px = corrected[k];
   const auto f = LineIntersection(corrected[0], corrected[2], corrected[1], corrected[3]);
-  if (f) det->center_px = det->keypoints[5].image_px = *f;
+  if (f) det->centre_px = det->keypoints[5].image_px = *f;
 }
 
 }  // namespace ringsim

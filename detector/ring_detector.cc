@@ -101,7 +101,7 @@ RingDetection DetectionOf(const DecodedRingMarker& marker) {
   MarkerDetection& det = out.detection;
   det.family = "ring";
   det.id = marker.decoded.id;
-  det.center_px = marker.decoded.f_px;
+  det.centre_px = marker.decoded.f_px;
   for (int k = 0; k < 5; ++k) {
     det.keypoints.push_back({kNames[k], marker.centres_px[k]});
     det.ring_shapes.push_back(marker.shapes[k]);
@@ -184,7 +184,7 @@ std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, cons
     ++st.pose_failed;
     if (gates) {  // nothing to verify against: not reported
       ++st.rejected_by_gates;
-      st.verified.push_back({out.detection.id, out.detection.center_px, RingGates(), 0, "pose"});
+      st.verified.push_back({out.detection.id, out.detection.centre_px, RingGates(), 0, "pose"});
       return std::nullopt;
     }
     return WithoutRefinement(std::move(out), marker, options, st);
@@ -380,7 +380,7 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const
       bool duplicate = false;
       for (const RingDetection& e : detections) {
         const MarkerDetection& x = e.detection;
-        if ((x.center_px - d.detection.center_px).norm() < (x.keypoints[0].image_px - x.center_px).norm()) {
+        if ((x.centre_px - d.detection.centre_px).norm() < (x.keypoints[0].image_px - x.centre_px).norm()) {
           duplicate = true;
         }
       }

@@ -196,7 +196,7 @@ struct RingPassStats {
   // Step 8's gates: every candidate that reached them (passed or not), in decode order.
   struct Verified {
     int id = -1;
-    Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+    Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();
     RingGates gates;
     double score = 0;
     const char* failed = "";  // the first gate over its threshold, "" when passed

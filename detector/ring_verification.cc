@@ -183,7 +183,7 @@ bool ApplyGates(const DecodedRingMarker& marker, const PoseSolution& pose, const
   }
   det->score = std::max(0.0, 1 - worst);
   *gates = g;
-  st.verified.push_back({det->id, det->center_px, g, det->score, failed});
+  st.verified.push_back({det->id, det->centre_px, g, det->score, failed});
   if (*failed) {
     ++st.rejected_by_gates;
     return false;

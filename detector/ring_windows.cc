@@ -31,8 +31,8 @@ bool CoveredByDetection(const Eigen::Vector2d& p, const std::vector<RingDetectio
   for (const RingDetection& r : detections) {
     const MarkerDetection& d = r.detection;
     double extent = 0;
-    for (const auto& k : d.keypoints) extent = std::max(extent, (k.image_px - d.center_px).norm());
-    if ((p - d.center_px).norm() < 1.5 * extent) covered = true;
+    for (const auto& k : d.keypoints) extent = std::max(extent, (k.image_px - d.centre_px).norm());
+    if ((p - d.centre_px).norm() < 1.5 * extent) covered = true;
   }
   return covered;
 }
@@ -168,7 +168,7 @@ void MapFromWindow(const Window& b, int scale, RingDetection* d) {
   auto back = [&](const Eigen::Vector2d& p) -> Eigen::Vector2d {
     return Eigen::Vector2d((p.x() - 0.5 * (scale - 1)) / scale, (p.y() - 0.5 * (scale - 1)) / scale) + offset;
   };
-  d->detection.center_px = back(d->detection.center_px);
+  d->detection.centre_px = back(d->detection.centre_px);
   for (auto& k : d->detection.keypoints) k.image_px = back(k.image_px);
   d->detection.reprojection_error_px /= scale;
   d->detection.alternative_reprojection_error_px /= scale;

@@ -486,13 +486,13 @@ Rigid3d PlaceMarker(const RandomizeSpec& spec, const CameraIntrinsics& camera, c
                       "position_in_view, lower min_visible_fraction or markers_per_frame");
     }
     d->distance_m = Draw(pose.distance_m, rng);
-    d->center_px = Eigen::Vector2d(rng.Uniform(-0.5 + margin_x, camera.width - 0.5 - margin_x),
+    d->centre_px = Eigen::Vector2d(rng.Uniform(-0.5 + margin_x, camera.width - 0.5 - margin_x),
                                    rng.Uniform(-0.5 + margin_y, camera.height - 0.5 - margin_y));
     const double cos_tilt = rng.Uniform(cos_hi, cos_lo);
     d->tilt_deg = std::acos(std::clamp(cos_tilt, -1.0, 1.0)) / kDegToRad;
     d->tilt_azimuth_deg = rng.Uniform(0, 360);
     d->roll_deg = Draw(pose.roll_deg, rng);
-    const auto ray = camera.UnprojectRay(d->center_px, valid_radius);
+    const auto ray = camera.UnprojectRay(d->centre_px, valid_radius);
     if (!ray) continue;
     const Eigen::Vector3d t = ray->normalized() * d->distance_m;
     const Eigen::Matrix3d rotation = TiltedRotation(Facing(t), d->tilt_deg, d->tilt_azimuth_deg, d->roll_deg);
@@ -579,16 +579,16 @@ std::vector<RandomPlaneDraw> DrawDistractors(const RandomizeSpec& spec, const Sc
         const double radius_px = camera.fx * m.model->HalfExtent_m().norm() / std::max(origin.z(), kNearM);
         const auto at = camera.Project(origin, valid_radius);
         if (!at) continue;
-        d.center_px = *at + Eigen::Vector2d(rng.Uniform(-radius_px, radius_px), rng.Uniform(-radius_px, radius_px));
+        d.centre_px = *at + Eigen::Vector2d(rng.Uniform(-radius_px, radius_px), rng.Uniform(-radius_px, radius_px));
         d.distance_m = rng.Uniform(0.3, 0.9) * origin.norm();
       } else {
-        d.center_px = Eigen::Vector2d(rng.Uniform(-0.5, camera.width - 0.5), rng.Uniform(-0.5, camera.height - 0.5));
+        d.centre_px = Eigen::Vector2d(rng.Uniform(-0.5, camera.width - 0.5), rng.Uniform(-0.5, camera.height - 0.5));
         d.distance_m = Draw(ds.distance_m, rng);
       }
       d.tilt_deg = DrawConeDeg(ds.tilt_deg, rng);
       d.tilt_azimuth_deg = rng.Uniform(0, 360);
       d.roll_deg = rng.Uniform(-180, 180);
-      const auto ray = camera.UnprojectRay(d.center_px, valid_radius);
+      const auto ray = camera.UnprojectRay(d.centre_px, valid_radius);
       if (!ray) continue;
       centre = ray->normalized() * d.distance_m;
       const Eigen::Matrix3d rotation = TiltedRotation(Facing(centre), d.tilt_deg, d.tilt_azimuth_deg, d.roll_deg);
@@ -726,7 +726,7 @@ nlohmann::json RandomDrawsToJson(const RandomDraws& draws) {
   for (const RandomMarkerDraw& m : draws.markers) {
     markers.push_back({{"scene_marker", m.scene_marker},
                        {"distance_m", m.distance_m},
-                       {"center_px", {m.center_px.x(), m.center_px.y()}},
+                       {"center_px", {m.centre_px.x(), m.centre_px.y()}},
                        {"tilt_deg", m.tilt_deg},
                        {"tilt_azimuth_deg", m.tilt_azimuth_deg},
                        {"roll_deg", m.roll_deg},
@@ -768,7 +768,7 @@ nlohmann::json RandomDrawsToJson(const RandomDraws& draws) {
     nlohmann::json list = nlohmann::json::array();
     for (const RandomPlaneDraw& p : draws.distractors) {
       nlohmann::json o = plane(p);
-      o["center_px"] = {p.center_px.x(), p.center_px.y()};
+      o["center_px"] = {p.centre_px.x(), p.centre_px.y()};
       o["roll_deg"] = p.roll_deg;
       o["occludes_marker"] = p.occludes_marker;
       list.push_back(o);

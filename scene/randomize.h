@@ -156,7 +156,7 @@ RandomizeSpec ParseRandomize(const ConfigNode& node, const ConfigNode& scene_roo
 struct RandomMarkerDraw {
   int scene_marker = 0;  // index into the scene's markers before the draw
   double distance_m = 0;
-  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();  // where the origin was put
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // where the origin was put
   double tilt_deg = 0, tilt_azimuth_deg = 0, roll_deg = 0;
   double in_view_fraction = 0;  // of the 16 x 16 sheet grid
   int attempts = 0;             // draws until this pose was accepted
@@ -168,7 +168,7 @@ struct RandomPlaneDraw {
   int photo = 0;                 // index into RandomPhotos (the label gives its path)
   Eigen::Vector4d crop_px = Eigen::Vector4d::Zero();  // x0, y0, x1, y1 in the reduced photo
   Eigen::Vector2d size_m = Eigen::Vector2d::Zero();    // width, height
-  Eigen::Vector2d center_px = Eigen::Vector2d::Zero(); // distractors: where its centre was put
+  Eigen::Vector2d centre_px = Eigen::Vector2d::Zero(); // distractors: where its centre was put
   double distance_m = 0;         // camera to the centre (background: along the optical axis)
   double tilt_deg = 0, tilt_azimuth_deg = 0, roll_deg = 0;
   int occludes_marker = -1;      // distractors: index into the frame's markers, -1: free

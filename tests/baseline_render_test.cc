@@ -247,7 +247,7 @@ TEST(CheckerboardBoards, EveryBoardOnceWhenAsked) {
       // The lone-board detection nearest this one; corners in the same order (same names).
       int best = 0;
       for (int b = 1; b < 3; ++b) {
-        if ((alone[b].center_px - d.center_px).norm() < (alone[best].center_px - d.center_px).norm()) best = b;
+        if ((alone[b].centre_px - d.centre_px).norm() < (alone[best].centre_px - d.centre_px).norm()) best = b;
       }
       ++matched[best];
       ASSERT_EQ(d.keypoints.size(), alone[best].keypoints.size());

@@ -121,8 +121,8 @@ TEST(CommandDetector, RequestFieldsReachTheCommandAndItsReplyIsParsed) {
     ASSERT_EQ(detections.size(), 1u);
     EXPECT_EQ(detections[0].family, "aruco");
     EXPECT_EQ(detections[0].id, frame);
-    EXPECT_NEAR(detections[0].center_px.x(), f.input.size_m * 1000, /*tol=*/1e-9);
-    EXPECT_EQ(detections[0].center_px.y(), f.camera.fx);
+    EXPECT_NEAR(detections[0].centre_px.x(), f.input.size_m * 1000, /*tol=*/1e-9);
+    EXPECT_EQ(detections[0].centre_px.y(), f.camera.fx);
     ASSERT_EQ(detections[0].keypoints.size(), 1u);
     EXPECT_EQ(detections[0].keypoints[0].image_px.x(), f.image.width());
     EXPECT_EQ(detections[0].keypoints[0].image_px.y(), f.image.height());

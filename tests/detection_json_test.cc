@@ -30,7 +30,7 @@ MarkerDetection RandomDetection(Rng& rng) {
   MarkerDetection d;
   d.family = rng.Uniform() < 0.5 ? "aruco" : "ring";
   d.id = static_cast<int>(rng.Uniform(0, 50));
-  d.center_px = {rng.Uniform(0, 2000), rng.Uniform(0, 2000)};
+  d.centre_px = {rng.Uniform(0, 2000), rng.Uniform(0, 2000)};
   const int n = static_cast<int>(rng.Uniform(0, 7));
   for (int k = 0; k < n; ++k) {
     d.keypoints.push_back({"k" + std::to_string(k), {rng.Uniform(-1, 2000), rng.Uniform(-1, 2000)}});
@@ -63,7 +63,7 @@ TEST(DetectionJson, ReadsBackEveryFieldItWrites) {
     const MarkerDetection back = DetectionFromJson(JsonNode(j, "dets.jsonl:1", "detections[0]"));
     EXPECT_EQ(back.family, d.family);
     EXPECT_EQ(back.id, d.id);
-    EXPECT_EQ(back.center_px, d.center_px);
+    EXPECT_EQ(back.centre_px, d.centre_px);
     ASSERT_EQ(back.keypoints.size(), d.keypoints.size());
     for (size_t k = 0; k < d.keypoints.size(); ++k) {
       EXPECT_EQ(back.keypoints[k].name, d.keypoints[k].name);
@@ -83,7 +83,7 @@ TEST(DetectionJson, CentreDefaultsToTheMeanOfTheKeypoints) {
       R"({"family": "aruco", "id": 3, "keypoints": [{"name": "a", "image_px": [0, 0]},
           {"name": "b", "image_px": [10, 4]}]})");
   const MarkerDetection d = DetectionFromJson(JsonNode(j, "f"));
-  EXPECT_EQ(d.center_px, Eigen::Vector2d(5, 2));
+  EXPECT_EQ(d.centre_px, Eigen::Vector2d(5, 2));
   EXPECT_FALSE(d.cam_from_marker.has_value());
 }
 

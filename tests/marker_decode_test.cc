@@ -130,7 +130,7 @@ TEST(MarkerDecode, EveryAprilTagFamilyIsFoundByLibapriltag) {
       }
       const Eigen::Vector2d centre(det->c[0] - kAprilTagPixelOffset,
                                    det->c[1] - kAprilTagPixelOffset);
-      EXPECT_LT((centre - expected.at("center")).norm(), /*center_tol_px=*/0.25);
+      EXPECT_LT((centre - expected.at("center")).norm(), /*centre_tol_px=*/0.25);
       apriltag_detections_destroy(detections);
     }
     apriltag_detector_destroy(td);

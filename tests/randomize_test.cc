@@ -137,7 +137,7 @@ TEST(Randomize, DrawsStayInTheirRangesAreRecordedAndNeverOverlap) {
       EXPECT_LE(tilt, 50 + 1e-9);
       // The origin where the draw put it, in the central 70 % of the image.
       const Eigen::Vector2d origin = *camera.Project(t);
-      EXPECT_LT((origin - draw.center_px).norm(), 1e-6);
+      EXPECT_LT((origin - draw.centre_px).norm(), 1e-6);
       EXPECT_GE(origin.x(), -0.5 + 0.15 * 320 - 1e-9);
       EXPECT_LE(origin.x(), 319.5 - 0.15 * 320 + 1e-9);
       EXPECT_GE(origin.y(), -0.5 + 0.15 * 240 - 1e-9);

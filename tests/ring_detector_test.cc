@@ -119,7 +119,7 @@ TEST(RingDetector, GroundTruthSweepNoiseFree) {
               pap.found, pap.frames, pap.wrong_id, Median(pap.centre_px),
               pap.centre_px.empty() ? 0 : *std::max_element(pap.centre_px.begin(), pap.centre_px.end()));
   EXPECT_EQ(def.found, def.frames);
-  EXPECT_LE(Median(def.centre_px), /*center_tol_px=*/0.02);
+  EXPECT_LE(Median(def.centre_px), /*centre_tol_px=*/0.02);
   // The perspective-correct centres must beat the paper's mean of ellipse centres.
   if (!pap.centre_px.empty()) {
     EXPECT_LT(Median(def.centre_px), Median(pap.centre_px));
@@ -355,7 +355,7 @@ TEST(RingDetector, DistortedCamera) {
     }
   }
   std::printf("[ring distorted 640x480] centre error median %.4f px\n", Median(errors));
-  EXPECT_LT(Median(errors), /*center_tol_px=*/0.05);
+  EXPECT_LT(Median(errors), /*centre_tol_px=*/0.05);
 }
 
 // ---------------------------------------------------------------------------- no false positives

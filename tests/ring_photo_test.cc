@@ -151,7 +151,7 @@ TEST_P(RingPhotoTest, NoRingMarker) {
     ++rings;
     char text[160];
     std::snprintf(text, sizeof text, "\n  id %d at (%.1f, %.1f) px, reprojection error %.2f px", d.id,
-                  d.center_px.x(), d.center_px.y(), d.reprojection_error_px);
+                  d.centre_px.x(), d.centre_px.y(), d.reprojection_error_px);
     found += text;
   }
   std::printf("%s (%s preset): %dx%d, %.2f MP, %d ring markers, %.0f ms CPU (%.0f ms/MP)\n",

@@ -228,7 +228,7 @@ TEST(RingEllipseFit, RecoversRandomEllipsesFromNoisyPoints) {
       const auto fit = EllipseFromConic(*conic);
       ASSERT_TRUE(fit.has_value());
       // Centre and axes: a few sigma / sqrt(N) times a margin for the algebraic bias.
-      EXPECT_LT((fit->centre_px - truth.centre_px).norm(), /*center_tol_px=*/0.05);
+      EXPECT_LT((fit->centre_px - truth.centre_px).norm(), /*centre_tol_px=*/0.05);
       EXPECT_NEAR(fit->u_px, truth.u_px, /*axis_tol_px=*/0.05);
       EXPECT_NEAR(fit->v_px, truth.v_px, /*axis_tol_px=*/0.05);
       if (truth.v_px < 0.95 * truth.u_px) {
@@ -307,7 +307,7 @@ TEST(RingConicCentre, EqualsProjectedCircleCentre) {
     // Arbitrary scales and argument order must not matter.
     const auto centre = ConcentricConicsCentre(-3.0 * outer, 0.01 * inner);
     ASSERT_TRUE(centre.has_value());
-    EXPECT_LT((*centre - truth).norm(), /*center_tol_px=*/1e-6) << "trial " << trial;
+    EXPECT_LT((*centre - truth).norm(), /*centre_tol_px=*/1e-6) << "trial " << trial;
     const auto swapped = ConcentricConicsCentre(inner, outer);
     ASSERT_TRUE(swapped.has_value());
     EXPECT_LT((*swapped - truth).norm(), 1e-6);

@@ -129,7 +129,7 @@ TEST(TextureGate, MarkersStayWellBelowTheThresholdAndKeepTheirDetections) {
     ASSERT_EQ(with_gate.size(), without_gate.size()) << "trial " << trial;
     for (size_t i = 0; i < with_gate.size(); ++i) {
       EXPECT_EQ(with_gate[i].id, without_gate[i].id) << "trial " << trial;
-      EXPECT_LT((with_gate[i].center_px - without_gate[i].center_px).norm(), 1e-9) << "trial " << trial;
+      EXPECT_LT((with_gate[i].centre_px - without_gate[i].centre_px).norm(), 1e-9) << "trial " << trial;
       found += with_gate[i].id == id;
     }
   }

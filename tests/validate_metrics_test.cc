@@ -52,7 +52,7 @@ MarkerDetection DetectionAt(const TruthMarker& truth, const CameraIntrinsics& ca
   MarkerDetection d;
   d.family = truth.family;
   d.id = id;
-  d.center_px = *camera.Project(truth.cam_from_marker.translation_m) + shift_px;
+  d.centre_px = *camera.Project(truth.cam_from_marker.translation_m) + shift_px;
   for (const auto& kp : truth.keypoints) d.keypoints.push_back({kp.name, *kp.image_px + shift_px});
   d.cam_from_marker = truth.cam_from_marker.ToRigid();
   return d;

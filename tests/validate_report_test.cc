@@ -35,7 +35,7 @@ MarkerDetection RingDetection(double h_base, double dphi, double uv) {
   MarkerDetection d;
   d.family = "ring";
   d.id = 0;
-  d.center_px = Eigen::Vector2d(319.6, 239.5);
+  d.centre_px = Eigen::Vector2d(319.6, 239.5);
   d.keypoints.push_back({"A", Eigen::Vector2d(319.6, 239.5)});
   for (int k = 0; k < 5; ++k) {
     RingShape s;

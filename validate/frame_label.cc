@@ -25,7 +25,7 @@ std::vector<std::string> ListFrameLabels(const std::string& dir) {
   return labels;
 }
 
-std::optional<Eigen::Vector2d> TruthCenterPx(const TruthMarker& marker,
+std::optional<Eigen::Vector2d> TruthCentrePx(const TruthMarker& marker,
                                              const CameraIntrinsics& camera) {
   if (auto c = camera.Project(marker.cam_from_marker.translation_m)) return c;
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();

@@ -17,7 +17,7 @@ std::vector<std::string> ListFrameLabels(const std::string& dir);
 
 // The projection of a truth marker's origin, or of the mean of its keypoints' image_px when
 // the origin does not project; nullopt when neither exists.
-std::optional<Eigen::Vector2d> TruthCenterPx(const TruthMarker& marker,
+std::optional<Eigen::Vector2d> TruthCentrePx(const TruthMarker& marker,
                                              const CameraIntrinsics& camera);
 
 }  // namespace ringsim

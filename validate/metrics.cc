@@ -72,7 +72,7 @@ FrameMatch MatchDetections(const std::vector<TruthMarker>& truths,
   std::vector<std::optional<Eigen::Vector2d>> centres(nt);
   std::vector<double> gates(nt);
   for (int t = 0; t < nt; ++t) {
-    centres[t] = TruthCenterPx(truths[t], camera);
+    centres[t] = TruthCentrePx(truths[t], camera);
     gates[t] = std::max(options.min_gate_px, options.gate_size_fraction * ApparentSizePx(truths[t]));
     match.truths.push_back({t, -1, false, -1});
   }
@@ -82,7 +82,7 @@ FrameMatch MatchDetections(const std::vector<TruthMarker>& truths,
   };
   auto near = [&](int t, int d, double* distance) {
     if (!centres[t]) return false;
-    *distance = (detections[d].center_px - *centres[t]).norm();
+    *distance = (detections[d].centre_px - *centres[t]).norm();
     return *distance <= gates[t];
   };
   // Same family and id, nearest first.

@@ -383,7 +383,7 @@ void ReadBopCsv(const DetectionsRequest& req, const std::string& bytes, const st
     d.cam_from_marker = Rigid3d(rotation, t_m);
     d.score = std::clamp(score[0], 0.0, 1.0);
     const auto centre = f->second->label.camera.Project(t_m);
-    d.center_px = centre ? *centre : Eigen::Vector2d(NAN, NAN);
+    d.centre_px = centre ? *centre : Eigen::Vector2d(NAN, NAN);
     CheckFamilies(where, n, {d}, !req.family.empty(), &family, &family_where, defects);
     RecordedFrame& rec = out->frames[im_id];
     rec.time_ms = time_ms;
@@ -466,7 +466,7 @@ MarkerDetection CocoResultDetection(const JsonNode& r, const CocoCategory& cat, 
   if (d.keypoints.empty()) kp.Fail("no keypoint with v > 0");
   Eigen::Vector2d sum = Eigen::Vector2d::Zero();
   for (const auto& k : d.keypoints) sum += k.image_px;
-  d.center_px = sum / static_cast<double>(d.keypoints.size());
+  d.centre_px = sum / static_cast<double>(d.keypoints.size());
   if (r.Has("marker_id")) {
     d.id = r["marker_id"].Int();
     if (d.id < 0) r["marker_id"].Fail("must be >= 0");
