@@ -100,7 +100,7 @@ class EffectTimer {
   EffectTimer(const RenderOptions& options, int repeat) : options_(options), repeat_(repeat) {}
 
   void Run(const std::string& name, const Scene& scene) {
-    RenderStats stats;
+    RenderCounters stats;
     double s = 1e30, cpu = 1e30;
     for (int r = 0; r < repeat_; ++r) {
       double w = 0;

@@ -137,7 +137,7 @@ class Stopwatch {
 Timing TimeOurs(const Scene& scene, int threads, double* threaded_wall_s) {
   RenderOptions options = RenderOptionsFromScene(scene);
   options.threads = 1;
-  RenderStats stats;
+  RenderCounters stats;
   const Stopwatch watch;
   RenderFrame(scene, options, &stats);
   const Timing ours = watch.Stop();
@@ -225,7 +225,7 @@ void TimeMeshes(bool distortion, const Timing& ours) {
   const Scene mesh_scene = MeshBenchScene(distortion);
   RenderOptions mesh_options = RenderOptionsFromScene(mesh_scene);
   mesh_options.threads = 1;
-  RenderStats mesh_stats;
+  RenderCounters mesh_stats;
   const Stopwatch watch;
   RenderFrame(mesh_scene, mesh_options, &mesh_stats);
   const Timing t = watch.Stop();

@@ -122,7 +122,7 @@ struct Stage {
 // on the render's rays (*bare_ms).
 std::vector<Stage> TimeStages(const Scene& scene, uint64_t seed, int repeats, const ImageU8& image,
                               const std::vector<std::unique_ptr<Detector>>& detectors,
-                              const std::vector<std::string>& labels, RenderStats* stats, RenderOptions* options_out,
+                              const std::vector<std::string>& labels, RenderCounters* stats, RenderOptions* options_out,
                               double* bare_ms) {
   RINGSIM_CHECK(scene.physics.sensor.has_value());
   RenderOptions options = RenderOptionsFromScene(scene);
@@ -170,7 +170,7 @@ std::vector<Stage> TimeStages(const Scene& scene, uint64_t seed, int repeats, co
 }
 
 void PrintStages(const std::vector<Stage>& stages, size_t num_detectors, double whole_ms, double bare_ms,
-                 const Scene& scene, const RenderOptions& options, const RenderStats& stats) {
+                 const Scene& scene, const RenderOptions& options, const RenderCounters& stats) {
   double stages_ms = 0, detectors_ms = 0;
   for (const Stage& s : stages) stages_ms += s.ms;
   for (size_t i = stages.size() - num_detectors; i < stages.size(); ++i) detectors_ms += stages[i].ms;
@@ -228,7 +228,7 @@ int main(int argc, char** argv) {
       image = GreyU8(rendered);
       for (auto& d : detectors) d->Detect(image, scene.camera);
     });
-    RenderStats stats;
+    RenderCounters stats;
     RenderOptions options;
     double bare_ms = 0;
     const std::vector<Stage> stages =

@@ -181,7 +181,7 @@ std::vector<RingCentreFit> ComputeRingCentres(const std::vector<RingCandidate>& 
                                               const std::vector<FittedEdge>& fitted,
                                               const std::vector<EdgeSegment>& segments,
                                               const RingPreprocessResult& pre, const CameraIntrinsics& camera,
-                                              const RingDetectorOptions& options, RingPassStats& st,
+                                              const RingDetectorOptions& options, RingPassCounters& st,
                                               std::vector<RingCentre>* rings_out) {
   std::vector<RingCentreFit> out;
   out.reserve(rings.size());

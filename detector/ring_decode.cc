@@ -179,7 +179,7 @@ namespace {
 // F (EF . EA < 0) and C on the other (EF . EC > 0); nullopt, counted, otherwise.
 std::optional<Eigen::Vector2d> DiagonalsCrossing(const Eigen::Vector2d& a, const Eigen::Vector2d& c,
                                                  const Eigen::Vector2d& q1, const Eigen::Vector2d& q2,
-                                                 const Eigen::Vector2d& e, RingDecodeStats& st) {
+                                                 const Eigen::Vector2d& e, RingDecodeCounters& st) {
   const Eigen::Vector2d r = c - a, s = q2 - q1;
   const double denom = Cross(r, s);
   if (denom == 0) {
@@ -204,7 +204,7 @@ std::optional<Eigen::Vector2d> DiagonalsCrossing(const Eigen::Vector2d& a, const
 // preset's sanity rules (ring sizes and spacing consistent with one marker) on the group
 // `ids` = A, q1, C, q2, E; false, counted, when one fails.
 bool GroupGeometryHolds(const std::vector<RingCentre>& centres, const int (&ids)[5], double diag,
-                        const RingDecodeOptions& options, RingDecodeStats& st) {
+                        const RingDecodeOptions& options, RingDecodeCounters& st) {
   const Eigen::Vector2d& a = centres[ids[0]].centre_px;
   const Eigen::Vector2d& q1 = centres[ids[1]].centre_px;
   const Eigen::Vector2d& c = centres[ids[2]].centre_px;
@@ -286,7 +286,7 @@ std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, i
                                        int j1, int j2, double line_distance,
                                        const std::vector<double>& code_book_t,
                                        const std::vector<double>& code_book_r,
-                                       const RingDecodeOptions& options, RingDecodeStats& st) {
+                                       const RingDecodeOptions& options, RingDecodeCounters& st) {
   const Eigen::Vector2d& e = centres[ie].centre_px;
   const Eigen::Vector2d& a = centres[ia].centre_px;
   const Eigen::Vector2d& c = centres[ic].centre_px;
@@ -348,7 +348,7 @@ bool HasInteriorCentre(const std::vector<RingCentre>& centres, const CentreGrid&
 // worst are dropped and counted. Non-finite centres cannot be part of any marker. Returns the
 // input index of each candidate.
 std::vector<int> CandidateOrder(const std::vector<RingCentre>& input, const RingDecodeOptions& options,
-                                RingDecodeStats& st) {
+                                RingDecodeCounters& st) {
   std::vector<int> order;
   for (size_t i = 0; i < input.size(); ++i) {
     if (input[i].centre_px.allFinite() && std::isfinite(input[i].outer_u_px)) order.push_back(static_cast<int>(i));
@@ -375,7 +375,7 @@ double MedianRadius(const std::vector<RingCentre>& centres) {
 class MarkerSearch {
  public:
   MarkerSearch(const std::vector<RingCentre>& centres, const CentreGrid& grid, const std::vector<double>& code_book_t,
-               const RingDecodeOptions& options, RingDecodeStats& st)
+               const RingDecodeOptions& options, RingDecodeCounters& st)
       : centres_(centres), grid_(grid), code_book_t_(code_book_t), options_(options), st_(st),
         size_ratio_(options.max_ring_size_ratio), split_(options.max_diagonal_split_ratio) {
     for (double t : code_book_t) code_book_r_.push_back(RingCrossRatioForT(t));
@@ -591,7 +591,7 @@ class MarkerSearch {
   const std::vector<double>& code_book_t_;
   std::vector<double> code_book_r_;
   const RingDecodeOptions& options_;
-  RingDecodeStats& st_;
+  RingDecodeCounters& st_;
   const double size_ratio_, split_;
   double r_min_ = 1, r_max_ = 1;
   bool exhausted_ = false;
@@ -603,7 +603,7 @@ class MarkerSearch {
 // counted.
 std::vector<DecodedMarker> WithoutInteriorCentres(std::vector<DecodedMarker> found,
                                                   const std::vector<RingCentre>& centres, const CentreGrid& grid,
-                                                  const RingDecodeOptions& options, RingDecodeStats& st) {
+                                                  const RingDecodeOptions& options, RingDecodeCounters& st) {
   std::vector<DecodedMarker> clear;
   std::vector<int> scratch;
   for (const DecodedMarker& m : found) {
@@ -622,7 +622,7 @@ std::vector<DecodedMarker> WithoutInteriorCentres(std::vector<DecodedMarker> fou
 // The best markers, each ring in one marker only (ties: the lower indices), at most
 // max_markers, with their rings mapped back to the caller's indices through `order`.
 std::vector<DecodedMarker> BestDisjointMarkers(std::vector<DecodedMarker> found, const std::vector<int>& order,
-                                               const RingDecodeOptions& options, RingDecodeStats& st) {
+                                               const RingDecodeOptions& options, RingDecodeCounters& st) {
   std::sort(found.begin(), found.end(), [](const DecodedMarker& x, const DecodedMarker& y) {
     return x.score != y.score ? x.score < y.score : x.rings < y.rings;
   });
@@ -647,12 +647,12 @@ std::vector<DecodedMarker> BestDisjointMarkers(std::vector<DecodedMarker> found,
 std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& input,
                                              const std::vector<double>& code_book_t,
                                              const RingDecodeOptions& options,
-                                             RingDecodeStats* stats) {
+                                             RingDecodeCounters* stats) {
   RINGSIM_CHECK_OPTIONS(options);  // user values are checked by the factory (CheckInto)
   RINGSIM_CHECK(!code_book_t.empty());
   const auto start = std::chrono::steady_clock::now();
-  RingDecodeStats local;
-  RingDecodeStats& st = stats ? *stats : local;
+  RingDecodeCounters local;
+  RingDecodeCounters& st = stats ? *stats : local;
   const std::vector<int> order = CandidateOrder(input, options, st);
   std::vector<RingCentre> centres;
   centres.reserve(order.size());

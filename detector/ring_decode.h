@@ -103,10 +103,10 @@ struct RingDecodeOptions {
   bool reject_interior_centres = true;  // paper preset: false
   int max_markers = 64;          // most markers reported per image, [1, inf)
   // More candidates than this: the best ones by quality are decoded, the rest counted in
-  // RingDecodeStats::centres_dropped. [5, inf)
+  // RingDecodeCounters::centres_dropped. [5, inf)
   int max_ring_centres = 4096;
   // Most group tests (E, A, C triples plus (B, D) pairs) per call; then the decode stops with
-  // what it found and RingDecodeStats::budget_exhausted set. [1, inf)
+  // what it found and RingDecodeCounters::budget_exhausted set. [1, inf)
   long max_group_tests = 4000000;
   void CheckInto(OptionCheck* check) const;
 };
@@ -120,7 +120,7 @@ struct DecodedMarker {
   double score = 0;            // smaller is better: code error plus line-distance ratio
 };
 
-struct RingDecodeStats {
+struct RingDecodeCounters {
   double decode_ms = 0;
   int triples_tested = 0;       // (E, A, C) candidates
   int rejected_line = 0;        // step 2
@@ -147,6 +147,6 @@ double CrossRatioAEFC(const Eigen::Vector2d& a, const Eigen::Vector2d& e,
 std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& centres,
                                              const std::vector<double>& code_book_t,
                                              const RingDecodeOptions& options,
-                                             RingDecodeStats* stats = nullptr);
+                                             RingDecodeCounters* stats = nullptr);
 
 }  // namespace ringsim

@@ -15,7 +15,7 @@ namespace {
 // those rings (each ring once; only step 8's RefineCentres reads its mean).
 std::vector<DecodedRingMarker> DecodedMarkersOf(const std::vector<DecodedMarker>& decoded, const ImageU8& image,
                                                 const CameraIntrinsics& camera, const RingDetectorOptions& options,
-                                                std::vector<RingCentreFit>* centres, RingPassStats& st) {
+                                                std::vector<RingCentreFit>* centres, RingPassCounters& st) {
   if (options.pose_corrected_centres) {
     StageTimer timer(&st.centre_ms);
     std::vector<char> fitted_to_image(centres->size(), 0);
@@ -49,7 +49,7 @@ std::vector<DecodedRingMarker> DecodedMarkersOf(const std::vector<DecodedMarker>
 // `rings_out` (may be null) gets step 4's rings, which place the retries' windows. `pre` is
 // step 1's result, which step 8's gates read.
 std::vector<DecodedRingMarker> FindRingMarkers(const ImageU8& image, const CameraIntrinsics& camera,
-                                               const RingDetectorOptions& options, RingPassStats& st,
+                                               const RingDetectorOptions& options, RingPassCounters& st,
                                                std::vector<SmallSeed>* small_seeds,
                                                std::vector<RingCentre>* rings_out, RingPreprocessResult& pre,
                                                RingBuffers* buffers) {
@@ -115,7 +115,7 @@ RingDetection DetectionOf(const DecodedRingMarker& marker) {
 // A detection that gets no step 8 (no pose): a candidate read with candidate_t_error must
 // still pass max_t_error on the decoder's own t.
 std::optional<RingDetection> WithoutRefinement(RingDetection out, const DecodedRingMarker& marker,
-                                               const RingDetectorOptions& options, RingPassStats& st) {
+                                               const RingDetectorOptions& options, RingPassCounters& st) {
   if (options.decode.use_t_tolerance && IdWithinTolerance(marker.decoded.t, options.decode) != out.detection.id) {
     ++st.ids_dropped;
     return std::nullopt;
@@ -127,7 +127,7 @@ std::optional<RingDetection> WithoutRefinement(RingDetection out, const DecodedR
 // the detection; false when it is dropped (counted in `st`).
 bool RefineWithPose(const DecodedRingMarker& marker, const CameraIntrinsics& pose_camera, bool report_pose,
                     const RingPreprocessResult& pre, const RingDetectorOptions& options,
-                    const PoseOptions& pose_options, RingPose* pose, RingDetection* out, RingPassStats& st) {
+                    const PoseOptions& pose_options, RingPose* pose, RingDetection* out, RingPassCounters& st) {
   StageTimer timer(&st.refine_ms);
   MarkerDetection& det = out->detection;
   if (options.pose_corrected_centres) RefineCentres(marker, pose_camera, pose_options, pose, &det);
@@ -162,7 +162,7 @@ bool RefineWithPose(const DecodedRingMarker& marker, const CameraIntrinsics& pos
 // Steps 7-8 for one decoded marker; nullopt when step 8 drops it (id check or gates), counted.
 std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, const ImageU8& image,
                                            const CameraIntrinsics& camera, const RingPreprocessResult& pre,
-                                           const RingDetectorOptions& options, RingPassStats& st) {
+                                           const RingDetectorOptions& options, RingPassCounters& st) {
   RingDetection out = DetectionOf(marker);
   const bool has_camera = camera.width > 0 && camera.fx > 0;
   const bool gates = options.verify.enabled;
@@ -200,7 +200,7 @@ std::optional<RingDetection> PoseAndRefine(const DecodedRingMarker& marker, cons
 
 // Steps 1-8 over one image.
 std::vector<RingDetection> DetectInImage(const ImageU8& image, const CameraIntrinsics& camera,
-                                         const RingDetectorOptions& options, RingPassStats& st,
+                                         const RingDetectorOptions& options, RingPassCounters& st,
                                          std::vector<SmallSeed>* small_seeds, std::vector<RingCentre>* rings,
                                          RingBuffers* buffers) {
   RingPreprocessResult local_pre;
@@ -275,11 +275,11 @@ struct AttemptState {
 // window that found a marker (else of the last window with rings), `seeds` the windows' seeds.
 std::vector<RingDetection> DetectInRetryWindows(const RingAttempt& attempt, const std::vector<Window>& windows,
                                                 const ImageU8& image, const CameraIntrinsics& camera,
-                                                RingPassStats* pass_out, std::vector<SmallSeed>* seeds,
+                                                RingPassCounters* pass_out, std::vector<SmallSeed>* seeds,
                                                 RingBuffers* buffers) {
   std::vector<RingDetection> found;
   for (const Window& b : windows) {
-    RingPassStats pass;
+    RingPassCounters pass;
     std::vector<SmallSeed> window_seeds;
     std::vector<RingDetection> in_window =
         DetectInImage(WindowImage(image, b, attempt.transform, 1), WindowCamera(camera, b, 1), attempt.options,
@@ -302,10 +302,10 @@ std::vector<RingDetection> DetectInRetryWindows(const RingAttempt& attempt, cons
 // first or finds markers; false when the retries stop here (their windows are empty or too
 // large, the latter counted).
 bool RunAttempt(const RingAttempt& attempt, const ImageU8& image, const CameraIntrinsics& camera,
-                AttemptState& state, RingDetectorStats& st, RingBuffers* buffers) {
+                AttemptState& state, RingDetectorCounters& st, RingBuffers* buffers) {
   const bool first = attempt.kind == AttemptKind::kImage;
   const bool seeded = attempt.options.small.enabled;
-  RingAttemptStats a;
+  RingAttemptCounters a;
   a.name = attempt.name;
   std::vector<SmallSeed> attempt_seeds;
   std::vector<RingDetection> found;
@@ -327,7 +327,7 @@ bool RunAttempt(const RingAttempt& attempt, const ImageU8& image, const CameraIn
   if (attempt.name == "gap_retry") ++st.gap_retries;
   if (attempt.transform != ImageTransform::kNone) ++st.median_retries;
   if (first || !found.empty()) {
-    static_cast<RingPassStats&>(st) = a.pass;
+    static_cast<RingPassCounters&>(st) = a.pass;
     state.detections = std::move(found);
     if (!first) state.seeds = std::move(attempt_seeds);
   }
@@ -338,14 +338,14 @@ bool RunAttempt(const RingAttempt& attempt, const ImageU8& image, const CameraIn
 // previous found no marker but at least two rings. `st` gets the window's counts.
 std::vector<RingDetection> DetectInSmallWindow(const ImageU8& up, const CameraIntrinsics& window_camera,
                                                const std::vector<const RingAttempt*>& attempts,
-                                               RingDetectorStats& st, RingBuffers* buffers) {
-  RingPassStats sub_stats;
+                                               RingDetectorCounters& st, RingBuffers* buffers) {
+  RingPassCounters sub_stats;
   std::vector<RingDetection> found;
   for (size_t i = 0; i < attempts.size(); ++i) {
     if (i > 0) {
       if (!found.empty() || sub_stats.pairing.rings < 2) break;
       ++st.small_retries;
-      sub_stats = RingPassStats();
+      sub_stats = RingPassCounters();
     }
     found = DetectInImage(up, window_camera, attempts[i]->options, sub_stats, nullptr, nullptr, buffers);
   }
@@ -363,7 +363,7 @@ std::vector<RingDetection> DetectInSmallWindow(const ImageU8& up, const CameraIn
 // two outer curves apart.
 void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const SmallMarkerOptions& options,
                      const std::vector<const RingAttempt*>& attempts, const std::vector<SmallSeed>& seeds,
-                     std::vector<RingDetection>& detections, RingDetectorStats& st, RingBuffers* buffers) {
+                     std::vector<RingDetection>& detections, RingDetectorCounters& st, RingBuffers* buffers) {
   StageTimer timer(&st.small_ms);
   const auto windows = SmallMarkerWindows(seeds, detections, options, image.width(), image.height());
   if (!windows) {
@@ -395,7 +395,7 @@ void SmallMarkerPass(const ImageU8& image, const CameraIntrinsics& camera, const
 // The attempts in order: whole image and retries while none finds a marker, then the
 // small-marker pass.
 std::vector<RingDetection> RunAttempts(const ImageU8& image, const CameraIntrinsics& camera,
-                                       const RingDetectorOptions& options, RingDetectorStats& st,
+                                       const RingDetectorOptions& options, RingDetectorCounters& st,
                                        RingBuffers* buffers) {
   AttemptState state;
   std::vector<const RingAttempt*> small;
@@ -426,12 +426,12 @@ std::vector<RingDetection> RunAttempts(const ImageU8& image, const CameraIntrins
 }  // namespace
 
 std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const CameraIntrinsics& camera,
-                                                const RingDetectorOptions& options, RingDetectorStats* stats,
+                                                const RingDetectorOptions& options, RingDetectorCounters* stats,
                                                 RingBuffers* buffers) {
   RINGSIM_CHECK_OPTIONS(options);  // user values are checked by the factory (CheckInto)
-  RingDetectorStats local;
-  RingDetectorStats& st = stats ? *stats : local;
-  st = RingDetectorStats();
+  RingDetectorCounters local;
+  RingDetectorCounters& st = stats ? *stats : local;
+  st = RingDetectorCounters();
   std::vector<RingDetection> detections;
   {
     StageTimer timer(&st.total_ms);
@@ -443,7 +443,7 @@ std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const Came
 }
 
 std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
-                                         const RingDetectorOptions& options, RingDetectorStats* stats,
+                                         const RingDetectorOptions& options, RingDetectorCounters* stats,
                                          RingBuffers* buffers) {
   std::vector<MarkerDetection> out;
   for (RingDetection& d : DetectRingsWithDebug(image, camera, options, stats, buffers)) {
@@ -475,7 +475,7 @@ class RingDetector final : public Detector {
 
  private:
   RingDetectorOptions options_;
-  RingDetectorStats stats_;
+  RingDetectorCounters stats_;
   RingBuffers buffers_;  // reused by every call
 };
 

@@ -159,7 +159,7 @@ struct RingDetectorOptions {
   // compatible size (retry_max_ring_size_ratio) within a marker's reach (small.window_radius_per_r_o r_o):
   // a lone ring is no part of a marker that lost one ring. When the windows exceed
   // max(retry_max_area_fraction x the image, retry_always_allowed_area_px2) the retries are
-  // skipped and counted (RingDetectorStats::retries_skipped): text and dense clutter are
+  // skipped and counted (RingDetectorCounters::retries_skipped): text and dense clutter are
   // rings everywhere, and three more passes over them cost 3x the image for nothing.
   double retry_max_area_fraction = 0.25;          // (0, 1]
   // Two rings are of a compatible size for the retries' windows when neither outer u exceeds
@@ -178,14 +178,14 @@ struct RingDetectorOptions {
 };
 
 // The stats of one pass of steps 1-8 over one image.
-struct RingPassStats {
-  RingPreprocessStats preprocess;        // Step 1
-  EdgeSegmentationStats segmentation;    // Step 2
-  EllipseFitStats fit;                   // Step 3
-  RingPairStats pairing;                 // Step 4
+struct RingPassCounters {
+  RingPreprocessCounters preprocess;        // Step 1
+  EdgeSegmentationCounters segmentation;    // Step 2
+  EllipseFitCounters fit;                   // Step 3
+  RingPairCounters pairing;                 // Step 4
   double centre_ms = 0;                  // Step 5
   int centre_failed = 0;                 //   rings whose conic centre could not be computed
-  RingDecodeStats decode;                // Step 6
+  RingDecodeCounters decode;                // Step 6
   double pose_ms = 0;                    // Step 7
   int pose_failed = 0;
   double refine_ms = 0;                  // Step 8
@@ -206,15 +206,15 @@ struct RingPassStats {
 };
 
 // One attempt (see the header comment): its name, the image it ran on, its own stats.
-struct RingAttemptStats {
+struct RingAttemptCounters {
   std::string name;  // "first", "gap_retry", "median3", "median5"
   double ms = 0;
   int markers = 0;
-  RingPassStats pass;
+  RingPassCounters pass;
 };
 
-struct RingDetectorStats : RingPassStats {  // the adopted attempt's stats (the first's if none found)
-  std::vector<RingAttemptStats> attempts;  // every attempt run, in order
+struct RingDetectorCounters : RingPassCounters {  // the adopted attempt's stats (the first's if none found)
+  std::vector<RingAttemptCounters> attempts;  // every attempt run, in order
   // The small-marker pass (its steps are not added to the per-step figures above).
   int small_windows = 0;   // upsampled windows detected
   int small_retries = 0;   // windows detected again with the unscaled blur
@@ -256,11 +256,11 @@ struct RingBuffers {
 // `buffers` (may be null) is reused storage only: results do not depend on it.
 std::vector<MarkerDetection> DetectRings(const ImageU8& image, const CameraIntrinsics& camera,
                                          const RingDetectorOptions& options,
-                                         RingDetectorStats* stats = nullptr, RingBuffers* buffers = nullptr);
+                                         RingDetectorCounters* stats = nullptr, RingBuffers* buffers = nullptr);
 // The same, each detection with its debug data.
 std::vector<RingDetection> DetectRingsWithDebug(const ImageU8& image, const CameraIntrinsics& camera,
                                                 const RingDetectorOptions& options,
-                                                RingDetectorStats* stats = nullptr,
+                                                RingDetectorCounters* stats = nullptr,
                                                 RingBuffers* buffers = nullptr);
 
 // The options the small-marker pass runs on its upsampled windows (no nested pass): pixel

@@ -75,7 +75,7 @@ std::vector<RingCentreFit> ComputeRingCentres(const std::vector<RingCandidate>& 
                                               const std::vector<FittedEdge>& fitted,
                                               const std::vector<EdgeSegment>& segments,
                                               const RingPreprocessResult& pre, const CameraIntrinsics& camera,
-                                              const RingDetectorOptions& options, RingPassStats& st,
+                                              const RingDetectorOptions& options, RingPassCounters& st,
                                               std::vector<RingCentre>* rings_out);
 
 // Step 5's image-domain fit of one ring (subpixel.image_fit): replaces the mean of `fit` by
@@ -131,7 +131,7 @@ int IdWithinTolerance(double t, const RingDecodeOptions& decode);
 // (checks, score), `gates` and st.verified; false when a gate fails.
 bool ApplyGates(const DecodedRingMarker& marker, const PoseSolution& pose, const RingLayout& layout,
                 const CameraIntrinsics& camera, const RingPreprocessResult& pre,
-                const RingVerifyOptions& options, MarkerDetection* det, RingGates* gates, RingPassStats& st);
+                const RingVerifyOptions& options, MarkerDetection* det, RingGates* gates, RingPassCounters& st);
 
 // The camera whose pixels are image pixels where the intrinsics are unknown (a photograph
 // given without calibration): f = the larger image side (a ~53 deg field of view), the centre

@@ -179,7 +179,7 @@ void EllipseScreenOptions::CheckInto(OptionCheck* c) const {
 std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& segments,
                                              int image_width, int image_height,
                                              const EllipseScreenOptions& options,
-                                             EllipseFitStats* stats) {
+                                             EllipseFitCounters* stats) {
   RINGSIM_CHECK_OPTIONS(options);
   const auto start = std::chrono::steady_clock::now();
   std::vector<FittedEdge> out;
@@ -245,7 +245,7 @@ struct EdgePair {
 // Rules (7), (4), (5)-(6) and the section 5.1 delta-phi rule on an outer / inner pair, in that
 // order; the first that fails is counted.
 bool PassesPairRules(const FittedEdge& o, const FittedEdge& i, const RingPairOptions& options,
-                     RingPairStats* stats) {
+                     RingPairCounters* stats) {
   const double max_axis = o.ellipse.u_px;
   const Eigen::Vector2d d = o.ellipse.centre_px - i.ellipse.centre_px;
   if (std::abs(d.x()) >= options.k * max_axis || std::abs(d.y()) >= options.k * max_axis) {
@@ -281,7 +281,7 @@ bool PassesPairRules(const FittedEdge& o, const FittedEdge& i, const RingPairOpt
 // Every pair that passes the rules, from a sweep over the edges sorted by centre x: rule (7)
 // bounds |x_m - x_n|.
 std::vector<EdgePair> CandidatePairs(const std::vector<FittedEdge>& edges, const RingPairOptions& options,
-                                     RingPairStats* stats) {
+                                     RingPairCounters* stats) {
   std::vector<int> order(edges.size());
   for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
@@ -331,7 +331,7 @@ std::vector<RingCandidate> MatchPairs(const std::vector<FittedEdge>& edges, std:
 }  // namespace
 
 std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
-                                     const RingPairOptions& options, RingPairStats* stats) {
+                                     const RingPairOptions& options, RingPairCounters* stats) {
   RINGSIM_CHECK_OPTIONS(options);
   const auto start = std::chrono::steady_clock::now();
   std::vector<RingCandidate> rings = MatchPairs(edges, CandidatePairs(edges, options, stats));

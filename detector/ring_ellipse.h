@@ -69,7 +69,7 @@ struct FittedEdge {
   double g = 0;            // characteristic value G of the segment
 };
 
-struct EllipseFitStats {
+struct EllipseFitCounters {
   double fit_ms = 0;
   int fit_failed = 0;
   int rejected_too_large = 0;   // rule (1)
@@ -82,7 +82,7 @@ struct EllipseFitStats {
 std::vector<FittedEdge> FitAndScreenEllipses(const std::vector<EdgeSegment>& segments,
                                              int image_width, int image_height,
                                              const EllipseScreenOptions& options,
-                                             EllipseFitStats* stats = nullptr);
+                                             EllipseFitCounters* stats = nullptr);
 
 struct RingPairOptions {
   // Rule (4): h_min <= u_outer / u_inner <= h_max, h_min in (1, h_max]. Wider than the
@@ -106,7 +106,7 @@ struct RingCandidate {
   Eigen::Vector2d centre_px = Eigen::Vector2d::Zero();  // the paper's mean of the two centres
 };
 
-struct RingPairStats {
+struct RingPairCounters {
   double pair_ms = 0;
   int pairs_tested = 0;
   int rejected_ratio = 0;     // rule (4)
@@ -120,7 +120,7 @@ struct RingPairStats {
 // with the smallest centre distance relative to u wins).
 std::vector<RingCandidate> PairRings(const std::vector<FittedEdge>& edges,
                                      const RingPairOptions& options,
-                                     RingPairStats* stats = nullptr);
+                                     RingPairCounters* stats = nullptr);
 
 struct SubpixelEdgeOptions {
   // Largest accepted shift of an edge pixel along its gradient, px, (0, 1]. Larger means the

@@ -332,7 +332,7 @@ int ClearTexturedTiles(ImageU8& edges, int tile_px, double max_density, int* cle
 }
 
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
-                                        RingPreprocessStats* stats) {
+                                        RingPreprocessCounters* stats) {
   RingPreprocessResult result;
   PreprocessForRingsInto(image, options, result, stats, nullptr);
   return result;
@@ -419,7 +419,7 @@ cv::Mat NonFlatWindow(const cv::Mat& input, const cv::Rect& tiles, const RingPre
 // contiguous copy (exact inside, see NonFlatWindow); Canny runs on the box from those
 // derivatives. False when no pixel can be an edge. *canny_ms gets the Sobel and Canny time.
 bool BlurAndCannyOnCandidateBox(const cv::Mat& input, const RingPreprocessOptions& options, RingScratch& scratch,
-                                RingPreprocessResult& result, RingPreprocessStats* stats, double* canny_ms) {
+                                RingPreprocessResult& result, RingPreprocessCounters* stats, double* canny_ms) {
   auto start = std::chrono::steady_clock::now();
   const cv::Rect box = EdgeCandidateBox(input, options, kGradientBoxMarginPx, scratch);
   if (stats) stats->blur_ms += MsSince(start);
@@ -457,7 +457,7 @@ bool BlurAndCannyOnCandidateBox(const cv::Mat& input, const RingPreprocessOption
 // call) unless the preset is the paper's, which runs OpenCV's Canny as the paper's pipeline
 // is written. *canny_ms gets the Sobel and Canny time.
 void BlurAndCannyOnWindow(const cv::Mat& input, const RingPreprocessOptions& options, RingScratch& scratch,
-                          RingPreprocessResult& result, RingPreprocessStats* stats, double* canny_ms) {
+                          RingPreprocessResult& result, RingPreprocessCounters* stats, double* canny_ms) {
   const int w = input.cols, h = input.rows;
   auto start = std::chrono::steady_clock::now();
   cv::Mat blurred = MatOver(result.blurred, w, h, CV_8UC1);
@@ -500,7 +500,7 @@ void FloodBackground(const RingPreprocessOptions& options, RingPreprocessResult&
 }  // namespace
 
 void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& options,
-                            RingPreprocessResult& result, RingPreprocessStats* stats, RingScratch* scratch) {
+                            RingPreprocessResult& result, RingPreprocessCounters* stats, RingScratch* scratch) {
   RINGSIM_CHECK_OPTIONS(options);
   RINGSIM_CHECK(!image.empty());
   RingScratch local;

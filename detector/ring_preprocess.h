@@ -68,7 +68,7 @@ struct RingPreprocessOptions {
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
 };
 
-struct RingPreprocessStats {
+struct RingPreprocessCounters {
   double blur_ms = 0;
   double canny_ms = 0;
   double flood_ms = 0;
@@ -129,9 +129,9 @@ struct RingScratch {
 };
 
 RingPreprocessResult PreprocessForRings(const ImageU8& image, const RingPreprocessOptions& options,
-                                        RingPreprocessStats* stats = nullptr);
+                                        RingPreprocessCounters* stats = nullptr);
 // The same into `result`, reusing its images' storage and `scratch`'s buffers (either may hold
 // anything from an earlier call, of any size); scratch may be null.
 void PreprocessForRingsInto(const ImageU8& image, const RingPreprocessOptions& options,
-                            RingPreprocessResult& result, RingPreprocessStats* stats, RingScratch* scratch);
+                            RingPreprocessResult& result, RingPreprocessCounters* stats, RingScratch* scratch);
 }  // namespace ringsim

@@ -239,14 +239,14 @@ SegmentScratch::SegmentScratch(SegmentScratch&&) noexcept = default;
 SegmentScratch& SegmentScratch::operator=(SegmentScratch&&) noexcept = default;
 
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const EdgeSegmentationOptions& options,
-                                      EdgeSegmentationStats* stats) {
+                                      EdgeSegmentationCounters* stats) {
   return SegmentEdges(f, Eigen::Vector2i::Zero(), f.width(), f.height(), options, stats);
 }
 
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& f, const Eigen::Vector2i& origin,
                                       int image_width, int image_height,
                                       const EdgeSegmentationOptions& options,
-                                      EdgeSegmentationStats* stats, const ZeroRuns* enclosed_runs) {
+                                      EdgeSegmentationCounters* stats, const ZeroRuns* enclosed_runs) {
   std::vector<EdgeSegment> segments;
   SegmentEdgesInto(f, origin, image_width, image_height, options, stats, enclosed_runs, nullptr, segments);
   return segments;
@@ -407,7 +407,7 @@ struct SegmentSpan {
 // Indices rather than points: 4 bytes a point where the derived point, pixel and g are 24, and
 // writing fresh pages is most of this step's cost.
 std::vector<SegmentSpan> GatherSegments(int raw_count, int min_points, size_t max_points,
-                                        SegmentScratch::Arrays& arrays, EdgeSegmentationStats* stats) {
+                                        SegmentScratch::Arrays& arrays, EdgeSegmentationCounters* stats) {
   const std::vector<PairPoint>& pair_points = arrays.pair_points;
   std::vector<int>& raw_size = arrays.raw_size;
   raw_size.assign(raw_count, 0);
@@ -540,7 +540,7 @@ struct ScreenOutput {
 // segment goes to the next slot of out.segments.
 template <typename PointAt>
 void ScreenSegment(size_t n, const PointAt& point_at, bool may_split, const EdgeSegmentationOptions& options,
-                   size_t max_points, EdgeSegmentationStats* stats, ScreenOutput& out) {
+                   size_t max_points, EdgeSegmentationCounters* stats, ScreenOutput& out) {
   if (static_cast<int>(n) < options.min_points) {
     if (stats) ++stats->rejected_too_few;
     return;
@@ -576,7 +576,7 @@ void ScreenSegment(size_t n, const PointAt& point_at, bool may_split, const Edge
 // in the order they were split), into `segments`, which ends up holding the accepted ones.
 void ScreenSegments(const SegmentScratch::Arrays& arrays, const std::vector<SegmentSpan>& kept,
                     const Eigen::Vector2i& origin, const EdgeSegmentationOptions& options,
-                    size_t max_points, EdgeSegmentationStats* stats, std::vector<EdgeSegment>& segments) {
+                    size_t max_points, EdgeSegmentationCounters* stats, std::vector<EdgeSegment>& segments) {
   ScreenOutput out{segments, 0, {}};
   for (const SegmentSpan& span : kept) {
     const int* first = arrays.order.data() + span.begin;
@@ -593,7 +593,7 @@ void ScreenSegments(const SegmentScratch::Arrays& arrays, const std::vector<Segm
 }  // namespace
 
 void SegmentEdgesInto(const ImageU8& f, const Eigen::Vector2i& origin, int image_width, int image_height,
-                      const EdgeSegmentationOptions& options, EdgeSegmentationStats* stats,
+                      const EdgeSegmentationOptions& options, EdgeSegmentationCounters* stats,
                       const ZeroRuns* enclosed_runs, SegmentScratch* scratch,
                       std::vector<EdgeSegment>& segments) {
   RINGSIM_CHECK_OPTIONS(options);

@@ -62,7 +62,7 @@ struct EdgeSegmentationOptions {
   void CheckInto(OptionCheck* check) const;  // first out-of-range field, by name
 };
 
-struct EdgeSegmentationStats {
+struct EdgeSegmentationCounters {
   double union_find_ms = 0;
   double cluster_ms = 0;
   int segments = 0;               // (region, curve) pairs found
@@ -93,7 +93,7 @@ class SegmentScratch {
 
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill,
                                       const EdgeSegmentationOptions& options,
-                                      EdgeSegmentationStats* stats = nullptr);
+                                      EdgeSegmentationCounters* stats = nullptr);
 // Same on a window of an image_width x image_height image whose top-left pixel is `origin`:
 // points come out in whole-image coordinates, rule (2) uses the whole image's perimeter.
 // `enclosed_runs` (may be null): ZeroRuns(floodfill), when the caller has them already
@@ -101,13 +101,13 @@ std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill,
 std::vector<EdgeSegment> SegmentEdges(const ImageU8& floodfill, const Eigen::Vector2i& origin,
                                       int image_width, int image_height,
                                       const EdgeSegmentationOptions& options,
-                                      EdgeSegmentationStats* stats = nullptr,
+                                      EdgeSegmentationCounters* stats = nullptr,
                                       const ZeroRuns* enclosed_runs = nullptr);
 // The same into `segments`, reusing its elements' storage and `scratch`'s arrays (may be null):
 // a caller that segments frame after frame keeps both (RingBuffers).
 void SegmentEdgesInto(const ImageU8& floodfill, const Eigen::Vector2i& origin, int image_width,
                       int image_height, const EdgeSegmentationOptions& options,
-                      EdgeSegmentationStats* stats, const ZeroRuns* enclosed_runs,
+                      EdgeSegmentationCounters* stats, const ZeroRuns* enclosed_runs,
                       SegmentScratch* scratch, std::vector<EdgeSegment>& segments);
 
 // Component labels of the floodfill image by the connectivity rules above (255: 8-connected,

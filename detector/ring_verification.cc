@@ -171,7 +171,7 @@ IdRecheck RecheckId(const RingDetectorOptions& options, const CameraIntrinsics& 
 
 bool ApplyGates(const DecodedRingMarker& marker, const PoseSolution& pose, const RingLayout& layout,
                 const CameraIntrinsics& camera, const RingPreprocessResult& pre,
-                const RingVerifyOptions& options, MarkerDetection* det, RingGates* gates, RingPassStats& st) {
+                const RingVerifyOptions& options, MarkerDetection* det, RingGates* gates, RingPassCounters& st) {
   const RingGates g = MeasureGates(marker, pose, layout, camera, pre, options);
   double worst = 0;
   const char* failed = "";

@@ -362,7 +362,7 @@ void ExportBopMarker(const ExportFrame& frame, size_t m, const ImageU8& sheet, c
 
 // One frame: its grey image, depth, masks and JSON entries. Returns its depth scale.
 double ExportBopFrame(const ExportFrame& frame, const MarkerObjects& objects, const fs::path& scene,
-                      const BopExportOptions& options, BopSceneFiles* files, BopExportStats* stats) {
+                      const BopExportOptions& options, BopSceneFiles* files, BopExportCounters* stats) {
   const CameraIntrinsics& camera = frame.label.camera;
   const std::string im = Digits6(frame.image_id);
   const std::string key = std::to_string(frame.image_id);
@@ -417,7 +417,7 @@ void WriteBopModels(const MarkerObjects& objects, const fs::path& root) {
 
 }  // namespace
 
-BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
+BopExportCounters ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
                          const BopExportOptions& options) {
   options.Check();
   const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
@@ -430,7 +430,7 @@ BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std
   for (const char* sub : {"gray", "depth", "mask", "mask_visib"}) EnsureWritableDirectory((scene / sub).string());
   for (const char* sub : {"models", "models_eval"}) EnsureWritableDirectory((root / sub).string());
 
-  BopExportStats stats;
+  BopExportCounters stats;
   BopSceneFiles files;
   bool one_camera = true;
   double first_depth_scale = 0;

@@ -48,7 +48,7 @@ struct BopExportOptions {
   void Check() const;
 };
 
-struct BopExportStats {
+struct BopExportCounters {
   int images = 0;
   int annotations = 0;  // scene_gt entries
   int objects = 0;      // distinct obj_ids
@@ -58,7 +58,7 @@ struct BopExportStats {
 // outputs such as a sweep's shards, ListDatasetLabels in export/export_frame.h) and writes
 // one BOP dataset into `out_dir` (created; must not hold files). All or nothing: files are
 // written into a staging folder moved into place at the end. Throws Error on bad input.
-BopExportStats ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
+BopExportCounters ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
                          const BopExportOptions& options);
 
 }  // namespace ringsim

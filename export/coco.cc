@@ -129,7 +129,7 @@ nlohmann::json CocoKeypoints(const ExportFrame& frame, size_t m, int* labelled) 
 // The annotations of one image: one per marker with a visible pixel, its polygons from the
 // visible mask (iscrowd 0).
 void AddCocoAnnotations(const ExportFrame& frame, int image_id, const std::map<std::string, int>& category_ids,
-                        nlohmann::json* annotations, CocoExportStats* stats) {
+                        nlohmann::json* annotations, CocoExportCounters* stats) {
   for (size_t m = 0; m < frame.label.markers.size(); ++m) {
     const TruthMarker& marker = frame.label.markers[m];
     const ImageU8 visible = VisibleMask(frame, static_cast<int>(m));
@@ -172,7 +172,7 @@ nlohmann::json CocoInfo(const std::vector<std::string>& dataset_dirs, const std:
 
 }  // namespace
 
-CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir) {
+CocoExportCounters ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir) {
   const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
   std::map<std::string, int> category_ids;
   const nlohmann::json categories = CocoCategories(label_paths, &category_ids);
@@ -181,7 +181,7 @@ CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const s
   const std::string& staging = staged.path();
   EnsureWritableDirectory((fs::path(staging) / "images").string());
   nlohmann::json images = nlohmann::json::array(), annotations = nlohmann::json::array();
-  CocoExportStats stats;
+  CocoExportCounters stats;
   for (const std::string& path : label_paths) {
     const ExportFrame frame = LoadExportFrame(path);
     const CameraIntrinsics& camera = frame.label.camera;

@@ -32,7 +32,7 @@
 
 namespace ringsim {
 
-struct CocoExportStats {
+struct CocoExportCounters {
   int images = 0;
   int annotations = 0;
   int categories = 0;
@@ -41,7 +41,7 @@ struct CocoExportStats {
 // Reads every frame of the dataset folders (render folders or sweep outputs, such as a
 // sweep's shards: ListDatasetLabels, export/export_frame.h) and writes one annotations.json
 // and images/ into `out_dir` (created; must not hold files), all or nothing. Throws Error.
-CocoExportStats ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir);
+CocoExportCounters ExportCoco(const std::vector<std::string>& dataset_dirs, const std::string& out_dir);
 
 // COCO image id of frame f: f + kCocoImageIdOffset (COCO's ids start at 1).
 constexpr int kCocoImageIdOffset = 1;

@@ -537,7 +537,7 @@ py::dict Export(const std::string& format, const std::string& dataset_dir, const
     BopExportOptions options;
     options.split = split;
     options.scene_id = scene_id;
-    BopExportStats s;
+    BopExportCounters s;
     {
       py::gil_scoped_release release;
       s = ExportBop({dataset_dir}, out_dir, options);
@@ -546,7 +546,7 @@ py::dict Export(const std::string& format, const std::string& dataset_dir, const
     out["annotations"] = s.annotations;
     out["objects"] = s.objects;
   } else if (format == "coco") {
-    CocoExportStats s;
+    CocoExportCounters s;
     {
       py::gil_scoped_release release;
       s = ExportCoco({dataset_dir}, out_dir);

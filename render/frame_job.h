@@ -38,7 +38,7 @@ struct FrameJobResult {
   std::string image_path;
   std::string label_path;
   std::string exr_path;  // empty without EXR
-  RenderStats stats;
+  RenderCounters stats;
 };
 
 // One frame in memory: exactly what RenderFrameToFiles writes, before it is written.
@@ -46,7 +46,7 @@ struct FrameInMemory {
   std::string stem;        // FrameStem(frame_index)
   CameraFrame camera;      // grey8 or grey16 (the PNG's pixels, one of the two), the EXR's buffers
   FrameTruth truth;        // the label (the .json file holds FrameTruthToJson(truth).dump(2) + "\n")
-  RenderStats stats;
+  RenderCounters stats;
   bool sixteen_bit() const { return !camera.grey16.empty(); }
 };
 

@@ -84,7 +84,7 @@ struct CameraPhysicsRecord {
   OpticsSettings optics;   // the lens used
   bool optics_from_scene = false;
   std::optional<SensorSettings> sensor;  // nullopt: no sensor section
-  SensorStats sensor_stats;              // clipping counts of this frame
+  SensorCounters sensor_stats;              // clipping counts of this frame
   MotionSettings motion;                 // the scene's motion, or the default (static)
   int time_samples = 1;                  // motion.time_samples with a motion section, else 1
   double shutter_us = 0;                 // time the shutter was open, us

@@ -35,7 +35,7 @@ void AddInto(const ImageF& src, int row_offset, float weight, ImageF* dst) {
   }
 }
 
-void Accumulate(const RenderStats& s, RenderStats* total) {
+void Accumulate(const RenderCounters& s, RenderCounters* total) {
   total->primary_rays += s.primary_rays;
   total->edge_pixels += s.edge_pixels;
   total->defocus_pixels += s.defocus_pixels;
@@ -104,7 +104,7 @@ namespace {
 
 // A scene without physics: the ideal render, the lab's light, then the fitted 8-bit camera
 // or the ideal grey mapping; the label's poses are the scene's.
-CameraFrame RenderIdealCameraFrame(const Scene& scene, const RenderOptions& options, RenderStats* stats) {
+CameraFrame RenderIdealCameraFrame(const Scene& scene, const RenderOptions& options, RenderCounters* stats) {
   CameraFrame out;
   out.rendered = RenderFrame(scene, options, stats);
   ApplyLabLight(scene.lab_illumination, scene.lab_vignetting, scene.camera, &out.rendered.radiance);
@@ -147,7 +147,7 @@ RenderOptions PerInstantOptions(const RenderOptions& options, int k) {
 // auxiliary buffers at the mid-exposure pose.
 RenderedFrame RenderShutterAverage(const Scene& scene, const RenderOptions& options, const MotionSettings& motion,
                                    const OpticsSettings& optics, const PhysicalShader& shader, double shutter_us,
-                                   RenderStats* total) {
+                                   RenderCounters* total) {
   const int k = motion.time_samples;
   const int width = scene.camera.width, height = scene.camera.height;
   const RenderOptions per_instant = PerInstantOptions(options, k);
@@ -172,7 +172,7 @@ RenderedFrame RenderShutterAverage(const Scene& scene, const RenderOptions& opti
       const Scene posed = PosedAt(band_scene, motion, t);
       RenderOptions o = per_instant;
       o.sample_seed = DeriveSeed(options.sample_seed, static_cast<uint64_t>(band) * 4096 + i);
-      RenderStats s;
+      RenderCounters s;
       const RenderedFrame f = RenderFrame(posed, o, band_rays, shader, &s);
       Accumulate(s, total);
       AddInto(f.radiance, y0, 1.0f / k, &radiance);
@@ -185,7 +185,7 @@ RenderedFrame RenderShutterAverage(const Scene& scene, const RenderOptions& opti
     aux.edge_samples_per_pixel = 0;
     aux.defocus_samples_per_pixel = 0;
     aux.auxiliary = true;
-    RenderStats s;
+    RenderCounters s;
     rendered = RenderFrame(scene, aux, PinholeRayGenerator(scene.camera), shader, &s);
     Accumulate(s, total);
   }
@@ -236,7 +236,7 @@ void ApplySensorOrIdeal(const Scene& scene, const LightSettings& light, const Op
 }  // namespace
 
 CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
-                              RenderStats* stats) {
+                              RenderCounters* stats) {
   if (!HasPhysics(scene)) return RenderIdealCameraFrame(scene, options, stats);
   CameraFrame out;
   const PhysicsSettings& physics = scene.physics;
@@ -250,7 +250,7 @@ CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
   }
 
   // Stage A: scene radiance, averaged over the shutter.
-  RenderStats total;
+  RenderCounters total;
   if (!physics.motion || motion.IsStatic()) {
     const PinholeRayGenerator pinhole(scene.camera);
     const ThinLensRayGenerator thin_lens(scene.camera, optics);

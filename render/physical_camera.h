@@ -85,14 +85,14 @@ struct CameraFrame {
   ImageU16 grey16;
   std::vector<ShutterPoses> marker_poses;  // per marker (open / mid / close)
   double shutter_us = 0;
-  SensorStats sensor_stats;
+  SensorCounters sensor_stats;
 };
 
 // The whole camera. `options` as for RenderFrame (sample_seed is the frame seed); the
 // sensor noise uses DeriveSeed(options.sample_seed, 1). The output depth is
 // sensor.output_bit_depth with a sensor, else scene.render.bit_depth (ideal mapping).
 CameraFrame RenderCameraFrame(const Scene& scene, const RenderOptions& options,
-                              RenderStats* stats = nullptr);
+                              RenderCounters* stats = nullptr);
 
 // Adds what the physical camera did to a frame's truth (DESIGN §5, extra keys only): per
 // marker cam_from_marker_open / _close (poses when the first row's shutter opens and the last

@@ -819,7 +819,7 @@ PixelSample SamplePosition(int x, int y, int index, int count, int pass, bool ji
   return sample;
 }
 
-RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options, RenderStats* stats) {
+RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options, RenderCounters* stats) {
   const PinholeRayGenerator generator(scene.camera);
   const ReflectanceShader shader;
   return RenderFrame(scene, options, generator, shader, stats);
@@ -827,7 +827,7 @@ RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options, Rend
 
 RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
                           const RayGenerator& ray_generator, const Shader& shader,
-                          RenderStats* stats) {
+                          RenderCounters* stats) {
   options.Check(scene.source_file);
   scene.camera.Check(scene.source_file);
   const auto build_start = std::chrono::steady_clock::now();
@@ -904,7 +904,7 @@ RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
                         flat[t] != 0, &frame, ws);
   });
   if (stats) {
-    *stats = RenderStats();
+    *stats = RenderCounters();
     for (const auto& w : worker_stats) {
       stats->primary_rays += w.primary_rays;
       stats->edge_pixels += w.edge_pixels;

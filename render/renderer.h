@@ -88,7 +88,7 @@ struct RenderOptions {
 // Options from a scene's render settings (samples, reflectances, threads; seed = scene seed).
 RenderOptions RenderOptionsFromScene(const Scene& scene);
 
-struct RenderStats {
+struct RenderCounters {
   int64_t primary_rays = 0;     // rays traced for radiance (both passes)
   int64_t edge_pixels = 0;      // pixels re-rendered with edge_samples_per_pixel
   int64_t defocus_pixels = 0;   // pixels re-rendered with defocus_samples_per_pixel
@@ -193,11 +193,11 @@ PixelSample SamplePosition(int x, int y, int index, int count, int pass, bool ji
 
 // The whole ideal pipeline, stages 1-6.
 RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
-                          RenderStats* stats = nullptr);
+                          RenderCounters* stats = nullptr);
 // Same, with the hooks supplied (they must outlive the call).
 RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
                           const RayGenerator& ray_generator, const Shader& shader,
-                          RenderStats* stats = nullptr);
+                          RenderCounters* stats = nullptr);
 
 // Stage 8, ideal sensor: grey = round(radiance * full_scale), clamped to the range only
 // for radiance outside [0, 1] (never for an ideal scene).

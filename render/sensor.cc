@@ -169,7 +169,7 @@ ImageF FixedPattern(int width, int height, uint64_t fixed_pattern_seed, int whic
 
 SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sensor,
                          double exposure_us, uint64_t frame_seed, int threads,
-                         SensorStats* stats) {
+                         SensorCounters* stats) {
   sensor.Check();
   RINGSIM_CHECK_GE(exposure_us, 0.0);
   const int width = mean_electrons.width();

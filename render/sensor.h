@@ -40,7 +40,7 @@ struct SensorOutput {
   ImageU16 out16;    // filled when output_bit_depth == 16
 };
 
-struct SensorStats {
+struct SensorCounters {
   int64_t saturated_pixels = 0;  // pixels clipped at the full well
   int64_t adc_clipped_pixels = 0;  // pixels clipped at 0 or 2^bit_depth - 1
 };
@@ -50,7 +50,7 @@ struct SensorStats {
 // for every value.
 SensorOutput ApplySensor(const ImageF& mean_electrons, const SensorSettings& sensor,
                          double exposure_us, uint64_t frame_seed, int threads = 0,
-                         SensorStats* stats = nullptr);
+                         SensorCounters* stats = nullptr);
 
 // Step 6 alone: ADC counts at `bit_depth` scaled to 8 or 16 bit full scale.
 ImageU8 ScaleDnTo8(const ImageU16& raw_dn, int bit_depth);

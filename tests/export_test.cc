@@ -112,7 +112,7 @@ TEST(ExportBop, ReprojectsEveryLabelKeypointAndMasksCoverTheMarker) {
   constexpr int kFrames = 2;
   const std::string dataset = RenderDataset("export_bop", kFrames);
   const std::string out = MakeTempDir("export_bop_out") + "/bop";
-  const BopExportStats stats = ExportBop({dataset}, out, BopExportOptions());
+  const BopExportCounters stats = ExportBop({dataset}, out, BopExportOptions());
   EXPECT_EQ(stats.images, kFrames);
   EXPECT_EQ(stats.annotations, 4 * kFrames);
   EXPECT_EQ(stats.objects, 4);
@@ -271,7 +271,7 @@ TEST(ExportCoco, KeypointsArePixelCornerAndVisibilityFollowsOcclusion) {
   constexpr int kFrames = 2;
   const std::string dataset = RenderDataset("export_coco", kFrames);
   const std::string out = MakeTempDir("export_coco_out") + "/coco";
-  const CocoExportStats stats = ExportCoco({dataset}, out);
+  const CocoExportCounters stats = ExportCoco({dataset}, out);
   EXPECT_EQ(stats.images, kFrames);
   EXPECT_EQ(stats.categories, 4);
   const nlohmann::json coco = LoadJsonFile(out + "/annotations.json");

@@ -173,7 +173,7 @@ TEST(FolderLock, RowsOfFramesAShardDoesNotOwnAreRefusedByMergeAndRedoneByResume)
     AppendLine(FramesCsvPath(shard), FormatRowLine(foreign));
     EXPECT_THAT(testing::ErrorOf([&] { MergeShardFolders({shard}, dir + "/m" + std::to_string(frame + 10), nullptr, nullptr); }),
                 HasSubstr("is not a frame of shard 0/2"));
-    const RunStats s = RunFrames(kFrames, [](int) { return SlowProcessor(0); }, Options(shard, {0, 2}));
+    const RunCounters s = RunFrames(kFrames, [](int) { return SlowProcessor(0); }, Options(shard, {0, 2}));
     EXPECT_EQ(s.dropped_rows, 1u);
     EXPECT_EQ(s.new_frames, 0);
     EXPECT_EQ(ReadFramesCsv(FramesCsvPath(shard)).size(), static_cast<size_t>(kFrames / 2));

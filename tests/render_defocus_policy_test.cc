@@ -111,7 +111,7 @@ TEST(RenderDefocusPolicy, DefocusedCropMatchesBruteForceFarBelowSensorNoise) {
     ASSERT_GT(CircleOfConfusionPx(scene.camera, optics, 0.5), 40.0);
     const ImageF reference = Reference(scene);
 
-    RenderStats policy_stats;
+    RenderCounters policy_stats;
     const CameraFrame policy = RenderCameraFrame(scene, Options(scene.seed), &policy_stats);
     RenderOptions off = Options(scene.seed);
     off.defocus_samples_per_pixel = 0;  // the renderer before the policy
@@ -142,7 +142,7 @@ TEST(RenderDefocusPolicy, FramesWithoutStrongBlurAreBitIdentical) {
   for (double z : {3.0, 2.4, 6.0}) {
     const Scene scene = CropScene("ring", z, 48, 48, {-0.030, -0.010});
     ASSERT_LT(CircleOfConfusionPx(scene.camera, *scene.physics.optics, z), 8.0);
-    RenderStats stats;
+    RenderCounters stats;
     const CameraFrame on = RenderCameraFrame(scene, Options(scene.seed), &stats);
     RenderOptions off_options = Options(scene.seed);
     off_options.defocus_samples_per_pixel = 0;
@@ -157,7 +157,7 @@ TEST(RenderDefocusPolicy, FramesWithoutStrongBlurAreBitIdentical) {
 // that cut the blur disks differently, give the same bytes.
 TEST(RenderDefocusPolicy, ThreadAndTileIndependent) {
   const Scene scene = CropScene("ring", 0.6, 56, 40, {-0.030, -0.012});
-  RenderStats stats;
+  RenderCounters stats;
   const CameraFrame one = RenderCameraFrame(scene, Options(scene.seed, 1), &stats);
   ASSERT_GT(stats.defocus_pixels, 0);
   const CameraFrame two = RenderCameraFrame(scene, Options(scene.seed, 2));

@@ -104,7 +104,7 @@ TEST(FlatBackground, IdealShaderAndBackdropAreBitIdentical) {
     const ThinLensRayGenerator lens(scene.camera, *scene.physics.optics);
     const ReflectanceShader ideal;
     const PhysicalShader lit(*scene.physics.light);
-    RenderStats stats;
+    RenderCounters stats;
     // The ideal shader: constant radiance on the plane and the backdrop.
     const RenderedFrame ideal_on = RenderFrame(scene, Options(true), lens, ideal, &stats);
     ExpectSameFrame(ideal_on, RenderFrame(scene, Options(false), lens, ideal),
@@ -130,7 +130,7 @@ TEST(FlatBackground, LitPlaneWithinBoundOfFullSampling) {
     const Scene scene = RandomScene(rng, /*plane=*/true);
     const ThinLensRayGenerator lens(scene.camera, *scene.physics.optics);
     const PhysicalShader lit(*scene.physics.light);
-    RenderStats stats;
+    RenderCounters stats;
     const RenderedFrame on = RenderFrame(scene, Options(true), lens, lit, &stats);
     const RenderedFrame off = RenderFrame(scene, Options(false), lens, lit);
     RenderOptions dense = Options(false);
@@ -160,7 +160,7 @@ TEST(FlatBackground, LitPlaneWithinBoundOfFullSampling) {
 TEST(FlatBackground, OffWhereItCannotBeSure) {
   std::mt19937_64 rng(1403);
   const Scene base = RandomScene(rng, /*plane=*/true);
-  RenderStats stats;
+  RenderCounters stats;
   // A floor seen at a grazing angle: its horizon crosses the image.
   Scene horizon = base;
   horizon.background.cam_from_plane =

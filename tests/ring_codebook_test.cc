@@ -71,7 +71,7 @@ struct Condition {
 // Renders ring centres `centres_m` (marker plane) at a random pose of `condition` and detects.
 std::vector<MarkerDetection> RenderAndDetect(const RingLayout& layout, const Condition& condition,
                                              const RingDetectorOptions& options, Rng& rng,
-                                             RingDetectorStats* stats = nullptr) {
+                                             RingDetectorCounters* stats = nullptr) {
   const Rigid3d pose = FacingPose(condition.distance_m, condition.tilt_deg * M_PI / 180, rng.Uniform(0, 6.28),
                                   rng.Uniform(0, 6.28));
   std::vector<Eigen::Vector2d> centres;
@@ -158,7 +158,7 @@ TEST(RingCodeBook, ReadingBetweenTwoIdsIsRejected) {
     for (const Condition& condition : {Condition{1.0, 0, 0}, Condition{2.5, 40, 2}}) {
       RingLayout layout = *MakeRingLayout(0, 0.09);
       layout.t = 0.5 * (t[k] + t[k + 1]);
-      RingDetectorStats stats;
+      RingDetectorCounters stats;
       const auto dets = RenderAndDetect(layout, condition, options, rng, &stats);
       ++cases;
       between_found += static_cast<int>(dets.size());
@@ -167,7 +167,7 @@ TEST(RingCodeBook, ReadingBetweenTwoIdsIsRejected) {
                       << d.id << " (t " << book[d.id] << ")";
       }
       int dropped = 0;  // by any attempt (the first pass and its retries)
-      for (const RingAttemptStats& attempt : stats.attempts) dropped += attempt.pass.ids_dropped;
+      for (const RingAttemptCounters& attempt : stats.attempts) dropped += attempt.pass.ids_dropped;
       between_dropped += dropped > 0;
       layout.t = t[k];
       own_found += static_cast<int>(RenderAndDetect(layout, condition, options, rng).size());

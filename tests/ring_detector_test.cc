@@ -88,7 +88,7 @@ TEST(RingDetector, GroundTruthSweepNoiseFree) {
       const SynthSheet sheet = RingMarkerSheet(0, 0.09, pose);
       const CameraIntrinsics camera = CropAround(sheet, 24);
       const ImageU8 image = RenderSheets(camera, {sheet}, synth);
-      RingDetectorStats stats;
+      RingDetectorCounters stats;
       const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
       const bool ok = Score(d, 0, sheet, camera, &def);
       // 6 m at 60 deg (r_o 6.8 px, gap A-E 1.2 px) needs the small-marker pass.
@@ -144,7 +144,7 @@ TEST(RingDetector, FindsRingsDownToFivePixels) {
         const CameraIntrinsics camera = CropAround(sheet, 20);
         const ImageU8 image = RenderSheets(camera, {sheet}, synth);
         ++frames;
-        RingDetectorStats stats;
+        RingDetectorCounters stats;
         const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
         const bool ok = d.size() == 1 && d[0].id == 0;
         found_default += ok;
@@ -222,7 +222,7 @@ TEST(RingDetector, FindsSmallMarkersUnderNoise) {
     ++frames;
     const ImageU8& image = f.image;
     const CameraIntrinsics& camera = f.camera;
-    RingDetectorStats stats;
+    RingDetectorCounters stats;
     const auto d = DetectRings(image, camera, RingDetectorOptions::Default(), &stats);
     wrong += d.size() == 1 && d[0].id != 0;
     if (d.size() != 1 || d[0].id != 0) {
@@ -287,7 +287,7 @@ TEST(RingDetector, SmallNoisyFramesNeverGetAWrongId) {
     ++frames;
     RingDetectorOptions options = RingDetectorOptions::Default();
     options.size_m = f.size_m;
-    RingDetectorStats stats;
+    RingDetectorCounters stats;
     const auto d = DetectRings(f.image, f.camera, options, &stats);
     ASSERT_LE(d.size(), 1u) << "frame " << index;
     std::printf("[ring small noisy id] frame %d: %s, ids changed / dropped by the keypoint check %d / %d\n", index,
@@ -445,7 +445,7 @@ TEST(RingDetector, LoneOuterSeedsOnlyWhenNothingFound) {
   const testing::SynthSheet ring_sheet = RingMarkerSheet(0, 0.09, FacingPose(3.0, 0.3, 1.0, 0.4, -0.06, 0));
   SynthOptions synth;
   synth.noise_sigma_dn = 2;
-  RingDetectorStats stats;
+  RingDetectorCounters stats;
   const RingDetectorOptions options = RingDetectorOptions::Default();
   ASSERT_TRUE(options.small.seed_lone_outer);
   const auto alone = DetectRings(RenderSheets(camera, {board_sheet}, synth), camera, options, &stats);

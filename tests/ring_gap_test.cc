@@ -54,7 +54,7 @@ int RingsFound(const ImageU8& f, bool split, int* split_count, std::vector<Fitte
   EdgeSegmentationOptions so = RingDetectorOptions::Default().segmentation;
   so.opencv_labelling = false;
   so.split_two_sided = split;
-  EdgeSegmentationStats st;
+  EdgeSegmentationCounters st;
   const auto segments = SegmentEdges(f, so, &st);
   if (split_count) *split_count = st.split_two_sided;
   const RingDetectorOptions d = RingDetectorOptions::Default();

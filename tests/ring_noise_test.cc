@@ -102,7 +102,7 @@ TEST(RingNoise, CentreScatterWithinEdgeNoiseBound) {
   pencil.decode.candidate_t_error = 0;
   // Noise-free reference: the detector's own bias, removed from the noisy trials so that
   // only the noise-induced scatter is compared with the noise bound.
-  RingDetectorStats stats;
+  RingDetectorCounters stats;
   const auto ref = DetectRings(RenderSheets(camera, {sheet}, synth), camera, options, &stats);
   ASSERT_EQ(ref.size(), 1u);
 

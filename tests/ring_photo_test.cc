@@ -125,7 +125,7 @@ TEST_P(RingPhotoTest, NoRingMarker) {
   const RingDetectorOptions options = RingDetectorOptions::Preset(c.preset);
   // A photograph has no calibration: the camera `ringsim bench --images` uses without one.
   const CameraIntrinsics camera = UncalibratedPinhole(image.width(), image.height());
-  RingDetectorStats stats;
+  RingDetectorCounters stats;
   const double start_ms = ThreadCpuMs();
   const std::vector<MarkerDetection> detections = DetectRings(image, camera, options, &stats);
   const double cpu_ms = ThreadCpuMs() - start_ms;

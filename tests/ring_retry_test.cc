@@ -23,10 +23,10 @@ std::vector<std::string> AttemptsOnTwoRings(double tilt_deg, const RingDetectorO
   const testing::SynthSheet sheet =
       testing::RingsSheet({Eigen::Vector2d(-0.02, 0), Eigen::Vector2d(0.02, 0)}, 0.0045, 0.009, 0.04, pose);
   const ImageU8 image = testing::RenderSheets(camera, {sheet}, testing::SynthOptions());
-  RingDetectorStats stats;
+  RingDetectorCounters stats;
   EXPECT_TRUE(DetectRings(image, camera, options, &stats).empty());
   std::vector<std::string> names;
-  for (const RingAttemptStats& a : stats.attempts) names.push_back(a.name);
+  for (const RingAttemptCounters& a : stats.attempts) names.push_back(a.name);
   *first_pass_rings = stats.attempts.empty() ? 0 : stats.attempts[0].pass.pairing.rings;
   return names;
 }

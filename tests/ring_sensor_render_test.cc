@@ -95,7 +95,7 @@ TEST(RingSensorRender, FindsMarkerOverDistanceAndTiltWithSensorModel) {
       for (const TruthKeypoint& k : frame.truth.markers.at(0).keypoints) {
         if (k.image_px) label[k.name] = *k.image_px;
       }
-      RingDetectorStats stats;
+      RingDetectorCounters stats;
       const auto dets = DetectRings(image, scene.camera, RingDetectorOptions::Default(), &stats);
       const auto paper = DetectRings(image, scene.camera, RingDetectorOptions::Paper());
       paper_found += paper.size() == 1 && paper[0].id == 0;

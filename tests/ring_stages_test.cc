@@ -135,7 +135,7 @@ TEST(RingSegmentation, RingGivesOppositePolarityEdges) {
     }
     EdgeSegmentationOptions options = RingDetectorOptions::Paper().segmentation;
     options.clamp_negative_gradient = clamp;
-    EdgeSegmentationStats stats;
+    EdgeSegmentationCounters stats;
     const auto segments = SegmentEdges(edges, options, &stats);
     // Inside of the outer circle (annulus side), outside of the inner circle (annulus side),
     // inside of the inner circle (disc side).
@@ -179,7 +179,7 @@ TEST(RingSegmentation, ArcFailsContinuity) {
     const int y = static_cast<int>(std::lround(30 + 19 * std::sin(a)));
     if (edges(x, y) == 127) edges(x, y) = 0;
   }
-  EdgeSegmentationStats stats;
+  EdgeSegmentationCounters stats;
   EdgeSegmentationOptions options = RingDetectorOptions::Paper().segmentation;
   options.sector_width_deg = 45;  // even the widest sectors see the gap
   const auto segments = SegmentEdges(edges, options, &stats);
@@ -387,7 +387,7 @@ TEST(RingDecode, LabelsAndIdsUnderAllRotations) {
       options.use_t_tolerance = !paper;
       if (paper) options.max_cross_ratio_error = 0.01;  // noise-free: any id must be exact
       if (!paper) options.min_centre_distance_to_radius = 0.5;  // the default's spacing rule
-      RingDecodeStats stats;
+      RingDecodeCounters stats;
       const auto markers = DecodeRingMarkers(shuffled, book, options, &stats);
       ASSERT_EQ(markers.size(), 1u) << "trial " << trial << " paper " << paper;
       EXPECT_EQ(markers[0].id, id);
@@ -420,7 +420,7 @@ TEST(RingDecode, SqueezedGroupRejectedBySpacing) {
   ASSERT_EQ(loose.size(), 1u);  // the test's group really passes every other rule
   EXPECT_EQ(loose[0].id, 2);
   options.min_centre_distance_to_radius = 0.5;
-  RingDecodeStats stats;
+  RingDecodeCounters stats;
   EXPECT_TRUE(DecodeRingMarkers(centres, RingCodeBookT(), options, &stats).empty());
   EXPECT_GE(stats.rejected_geometry, 1);
 }

@@ -68,7 +68,7 @@ TEST(RingSteepTilt, PhysicalCameraAt72To80Degrees) {
     for (int rep = 0; rep < (yaw <= 74.0 ? 8 : 3); ++rep, ++index) {
       const SteepFrame f = RenderSteep(base, yaw, index, 5110 + 97 * index);
       ++frames[yaw];
-      RingDetectorStats stats;
+      RingDetectorCounters stats;
       const auto dets = DetectRings(f.image, f.camera, RingDetectorOptions::Default(), &stats);
       ASSERT_LE(dets.size(), 1u) << yaw << " deg rep " << rep;
       const bool ok = dets.size() == 1 && dets[0].id == 0;

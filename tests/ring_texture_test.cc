@@ -145,9 +145,9 @@ TEST(TextureGate, ClearsUniformNoise) {
   ImageU8 noise(640, 480);
   for (auto& v : noise.pixels()) v = static_cast<uint8_t>(rng.Uniform(0, 256));
   const RingDetectorOptions options = RingDetectorOptions::Default();
-  RingDetectorStats stats;
+  RingDetectorCounters stats;
   EXPECT_TRUE(DetectRings(noise, testing::PaperCameraCrop(0, 0, 640, 480), options, &stats).empty());
-  const RingPassStats& first = stats.attempts.at(0).pass;
+  const RingPassCounters& first = stats.attempts.at(0).pass;
   const int tiles = (640 / options.preprocess.texture_tile_px) * (480 / options.preprocess.texture_tile_px);
   std::printf("noise 640 x 480: %d of %d tiles cleared, %d edge pixels cleared, %d kept, %d segments\n",
               first.preprocess.textured_tiles, tiles, first.preprocess.textured_edge_pixels,

@@ -133,7 +133,7 @@ TEST(RingVerify, GatesRejectLatticeMarkers) {
       RingDetectorOptions no_interior = MeasuringOptions();
       no_interior.decode.reject_interior_centres = false;
       no_interior.small.enabled = false;
-      RingDetectorStats stats;
+      RingDetectorCounters stats;
       for (const auto& d : DetectRings(image, camera, no_interior, &stats)) {
         ++decoded;
         samples.Add(d);

@@ -131,7 +131,7 @@ TEST(SensorPhotonTransfer, AdcClipsAtBitDepth) {
   sensor.bit_depth = 10;  // 1023 DN < 16 + 0.3 * 13500
   sensor.output_bit_depth = 8;
   const ImageF electrons(16, 16, 12000.0f);
-  SensorStats stats;
+  SensorCounters stats;
   const SensorOutput out = ApplySensor(electrons, sensor, 1000, 5, 0, &stats);
   for (size_t i = 0; i < out.raw_dn.size(); ++i) {
     EXPECT_EQ(out.raw_dn.data()[i], 1023);

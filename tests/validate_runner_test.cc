@@ -93,7 +93,7 @@ TEST(Runner, ShardsPartitionTheFrames) {
   std::set<int64_t> all;
   for (int k = 0; k < 3; ++k) {
     const std::string dir = testing::MakeTempDir("shard" + std::to_string(k));
-    const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir, {k, 3}));
+    const RunCounters s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir, {k, 3}));
     EXPECT_EQ(s.new_frames, kFrames / 3);
     for (const auto& r : ReadFramesCsv(FramesCsvPath(dir))) {
       EXPECT_EQ(r.frame % 3, k);
@@ -151,7 +151,7 @@ TEST(Runner, CutLastLineIsTruncatedOnRestart) {
     std::ofstream out(FramesCsvPath(dir), std::ios::app);
     out << "999,alpha,0,ring,0,p1,12";  // a write cut short by a kill
   }
-  const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+  const RunCounters s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
   EXPECT_GT(s.truncated_bytes, 0u);
   EXPECT_EQ(s.resumed_frames, 30);
   EXPECT_EQ(SummaryOf(dir)["rows"], 2 * kFrames);
@@ -181,7 +181,7 @@ TEST(Runner, ResumeAfterKillLosesNothingAndDuplicatesNothing) {
   int status = 0;
   waitpid(child, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status)) << "the child sweep finished before it was killed";
-  const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+  const RunCounters s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
   EXPECT_GT(s.resumed_frames, 0);
   EXPECT_LT(s.resumed_frames, kFrames);
   EXPECT_EQ(s.resumed_frames + s.new_frames, kFrames);
@@ -212,7 +212,7 @@ TEST(Runner, FrameRecordCutAtALineBoundaryIsRedone) {
       std::ofstream out(FramesCsvPath(dir), std::ios::trunc);
       for (const auto& l : lines) out << l << "\n";
     }
-    const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+    const RunCounters s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
     EXPECT_EQ(s.resumed_frames, 35) << middle;
     EXPECT_EQ(s.dropped_rows, 1u) << middle;
     std::map<std::tuple<int64_t, std::string, int>, int> count;
@@ -253,7 +253,7 @@ TEST(Runner, ShortWriteLeavesNoPartialRecordAndNamesTheCause) {
   EXPECT_EQ(tail, 0u);
   EXPECT_GT(rows.size(), 0u);
   EXPECT_EQ(WholeFrames(rows).size() * 2, rows.size());  // every frame there is whole
-  const RunStats s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
+  const RunCounters s = RunFrames(kFrames, [](int) { return SyntheticProcessor(0); }, Options(dir));
   EXPECT_EQ(s.dropped_rows, 0u);
   EXPECT_EQ(s.resumed_frames + s.new_frames, kFrames);
   EXPECT_EQ(SummaryOf(dir)["rows"], 2 * kFrames);

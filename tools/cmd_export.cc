@@ -21,11 +21,11 @@ struct ExportArgs {
 
 void RunExport(const ExportArgs& args) {
   if (args.format == "bop") {
-    const BopExportStats s = ExportBop(args.dataset, args.out, args.bop);
+    const BopExportCounters s = ExportBop(args.dataset, args.out, args.bop);
     std::printf("ringsim export: BOP, %d image(s), %d annotation(s), %d object(s) -> %s\n", s.images,
                 s.annotations, s.objects, args.out.c_str());
   } else if (args.format == "coco") {
-    const CocoExportStats s = ExportCoco(args.dataset, args.out);
+    const CocoExportCounters s = ExportCoco(args.dataset, args.out);
     std::printf("ringsim export: COCO keypoints, %d image(s), %d annotation(s), %d categor%s -> %s\n",
                 s.images, s.annotations, s.categories, s.categories == 1 ? "y" : "ies",
                 args.out.c_str());

@@ -72,7 +72,7 @@ void AddSweepCommand(CLI::App& app) {
     for (const std::string& o : experiment.overrides) {
       std::fprintf(stderr, "ringsim sweep: %s: override %s (recorded in summary.json)\n", experiment.name.c_str(), o.c_str());
     }
-    const RunStats stats = RunExperiment(experiment, args->out, options);
+    const RunCounters stats = RunExperiment(experiment, args->out, options);
     if (stats.dropped_rows > 0) {
       std::fprintf(stderr, "ringsim sweep: dropped %zu rows of cut frame records from frames.csv; those frames were redone\n",
                    stats.dropped_rows);

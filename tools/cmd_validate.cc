@@ -95,7 +95,7 @@ void AddValidateCommand(CLI::App& app) {
     PipelineOptions options;
     options.shard = ParseShard(args->shard);
     options.threads = args->threads;
-    const RunStats stats = RunDatasetValidation(args->dataset, detectors, args->out, options, input_files);
+    const RunCounters stats = RunDatasetValidation(args->dataset, detectors, args->out, options, input_files);
     std::fprintf(stderr, "ringsim validate: %lld frames (%lld resumed) in %.1f s; %s/summary.json\n",
                  static_cast<long long>(stats.shard_frames), static_cast<long long>(stats.resumed_frames),
                  stats.seconds, args->out.c_str());

@@ -179,7 +179,7 @@ void FinishOutput(const std::string& out_dir, const SummaryInfo& info, bool writ
   if (write_report) WriteReport(out_dir, summary, experiment_file);
 }
 
-RunStats RunExperiment(const Experiment& e, const std::string& out_dir,
+RunCounters RunExperiment(const Experiment& e, const std::string& out_dir,
                        const PipelineOptions& options) {
   EnsureWritableDirectory(out_dir);
   const std::string images_dir = out_dir + "/images";
@@ -358,7 +358,7 @@ SweepValues LabelSweepValues(const FrameTruth& label) {
 
 }  // namespace
 
-RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
+RunCounters RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
                               const std::string& out_dir, const PipelineOptions& options,
                               const std::set<std::string>& input_files) {
   const std::vector<std::string> labels = ListFrameLabels(dataset_dir);

@@ -23,14 +23,14 @@ struct PipelineOptions {
   int64_t stop_after_frames = -1;  // tests: stop as if killed after this many new frames
 };
 
-RunStats RunExperiment(const Experiment& experiment, const std::string& out_dir,
+RunCounters RunExperiment(const Experiment& experiment, const std::string& out_dir,
                        const PipelineOptions& options);
 
 // Validates the detectors on a labelled dataset. `detectors`: built-ins (DatasetDetector) and
 // a user's (RecordedDetector of validate/recorded_detections.h, ...), labels distinct. Frame
 // index = the label's NNNNNN. `input_files`: files beyond the labels whose bytes the
 // fingerprint includes (detection files, exports), so an edited one is not resumed.
-RunStats RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
+RunCounters RunDatasetValidation(const std::string& dataset_dir, const std::vector<ExperimentDetector>& detectors,
                               const std::string& out_dir, const PipelineOptions& options,
                               const std::set<std::string>& input_files = {});
 

@@ -184,7 +184,7 @@ void CheckOrWriteManifest(int64_t num_frames, const RunOptions& options) {
 // Resume: the frames whose record in frames.csv is whole are done. Rows of a cut record (a
 // crash, a short write, an edited file) are dropped and the frame is redone; a missing or
 // empty file gets the header.
-std::set<int64_t> ResumeFramesCsv(const std::string& csv, int64_t num_frames, const Shard& shard, RunStats* stats) {
+std::set<int64_t> ResumeFramesCsv(const std::string& csv, int64_t num_frames, const Shard& shard, RunCounters* stats) {
   std::set<int64_t> done;
   if (!FileExists(csv)) {
     WriteFileAtomic(csv, FramesCsvHeader());
@@ -223,7 +223,7 @@ std::set<int64_t> ResumeFramesCsv(const std::string& csv, int64_t num_frames, co
 
 // The shard's frames not done yet, in order, cut to stop_after_frames when it is set.
 std::vector<int64_t> PendingFrames(int64_t num_frames, const std::set<int64_t>& done, const RunOptions& options,
-                                   RunStats* stats) {
+                                   RunCounters* stats) {
   std::vector<int64_t> pending;
   for (int64_t i = 0; i < num_frames; ++i) {
     if (!options.shard.Owns(i)) continue;
@@ -288,10 +288,10 @@ int64_t ProcessPendingFrames(const std::vector<int64_t>& pending, const Processo
 
 }  // namespace
 
-RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options) {
+RunCounters RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options) {
   RINGSIM_CHECK_GE(num_frames, 0);
   const auto start = Clock::now();
-  RunStats stats;
+  RunCounters stats;
   EnsureWritableDirectory(options.out_dir);
   // Two sweeps into one folder would each write every row: one at a time.
   const FolderLock lock(options.out_dir);

@@ -56,7 +56,7 @@ struct RunOptions {
   std::function<void()> on_finish;
 };
 
-struct RunStats {
+struct RunCounters {
   int64_t shard_frames = 0;   // frames owned by this shard
   int64_t resumed_frames = 0; // already in frames.csv at start
   int64_t new_frames = 0;     // processed now
@@ -70,7 +70,7 @@ struct RunStats {
 // a processor throws, after the other workers stop. Holds the folder's FolderLock from before
 // the first byte it writes until on_finish has returned. Rows in frames.csv of a frame this
 // shard does not own, or outside [0, num_frames), are dropped like cut records.
-RunStats RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options);
+RunCounters RunFrames(int64_t num_frames, const ProcessorFactory& factory, const RunOptions& options);
 
 // Path helpers.
 std::string FramesCsvPath(const std::string& out_dir);
