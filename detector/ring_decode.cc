@@ -83,7 +83,7 @@ class CentreGrid {
   std::vector<int> start_, items_;
 };
 
-// The code book's acceptance as an interval of cross ratios R > 1 (step 5): the hull over the
+// The code book's acceptance as an interval of cross ratios R > 1 (step 6.5): the hull over the
 // code words of |R - R_id| <= max_cross_ratio_error (paper) or |t - t_id| <= max_t_error.
 std::pair<double, double> AcceptedCrossRatios(const std::vector<double>& code_book_t,
                                               const RingDecodeOptions& options) {
@@ -175,7 +175,7 @@ double CrossRatioAEFC(const Eigen::Vector2d& a, const Eigen::Vector2d& e,
 
 namespace {
 
-// Steps 3-4 on one group: F = AC x BD strictly inside both segments (eq. 14), A on E's side of
+// Steps 6.3-6.4 on one group: F = AC x BD strictly inside both segments (eq. 14), A on E's side of
 // F (EF . EA < 0) and C on the other (EF . EC > 0); nullopt, counted, otherwise.
 std::optional<Eigen::Vector2d> DiagonalsCrossing(const Eigen::Vector2d& a, const Eigen::Vector2d& c,
                                                  const Eigen::Vector2d& q1, const Eigen::Vector2d& q2,
@@ -200,7 +200,7 @@ std::optional<Eigen::Vector2d> DiagonalsCrossing(const Eigen::Vector2d& a, const
   return f;
 }
 
-// Step 1 (eq. 11, read as the sum over the hull's sides: E inside A q1 C q2) and the default
+// Step 6.1 (eq. 11, read as the sum over the hull's sides: E inside A q1 C q2) and the default
 // preset's sanity rules (ring sizes and spacing consistent with one marker) on the group
 // `ids` = A, q1, C, q2, E; false, counted, when one fails.
 bool GroupGeometryHolds(const std::vector<RingCentre>& centres, const int (&ids)[5], double diag,
@@ -244,7 +244,7 @@ bool GroupGeometryHolds(const std::vector<RingCentre>& centres, const int (&ids)
   return true;
 }
 
-// Step 5: the code word nearest the cross ratio (or its t) as (id, error / tolerance); the
+// Step 6.5: the code word nearest the cross ratio (or its t) as (id, error / tolerance); the
 // caller rejects an error above 1.
 std::pair<int, double> NearestCodeWord(double cross_ratio, double t, const std::vector<double>& code_book_t,
                                        const std::vector<double>& code_book_r, const RingDecodeOptions& options) {
@@ -263,7 +263,7 @@ std::pair<int, double> NearestCodeWord(double cross_ratio, double t, const std::
   return {id, code_error};
 }
 
-// Step 6: the beta order from A counter-clockwise about F must be A, B, C, D; B (the centre
+// Step 6.6: the beta order from A counter-clockwise about F must be A, B, C, D; B (the centre
 // after A) or nullopt when C is not opposite A.
 std::optional<int> RingAfterA(const std::vector<RingCentre>& centres, const Eigen::Vector2d& f, int ia, int j1,
                               int ic, int j2) {
@@ -279,8 +279,8 @@ std::optional<int> RingAfterA(const std::vector<RingCentre>& centres, const Eige
   return by_beta[(pos_a + 1) % 4].second;
 }
 
-// Steps 3-6 (and the default preset's size and spacing rules) on one group: A = ia, C = ic,
-// E = ie from steps 1-2 and the candidates q1, q2 for B and D. nullopt, with the reason
+// Steps 6.3-6.6 (and the default preset's size and spacing rules) on one group: A = ia, C = ic,
+// E = ie from steps 6.1-6.2 and the candidates q1, q2 for B and D. nullopt, with the reason
 // counted, when a rule fails.
 std::optional<DecodedMarker> TestGroup(const std::vector<RingCentre>& centres, int ie, int ia, int ic,
                                        int j1, int j2, double line_distance,
@@ -370,7 +370,7 @@ double MedianRadius(const std::vector<RingCentre>& centres) {
   return std::max(1.0, sizes[sizes.size() / 2]);
 }
 
-// Steps 1-6 over every E: the groups tested, within the budget of max_group_tests. The
+// Steps 6.1-6.6 over every E: the groups tested, within the budget of max_group_tests. The
 // vectors are members so that their storage is reused from one group to the next.
 class MarkerSearch {
  public:
@@ -398,7 +398,7 @@ class MarkerSearch {
     return !exhausted_;
   }
 
-  // Steps 1-2 start from E: A and C are other centres E lies between (near E, of a size E's
+  // Steps 6.1-6.2 start from E: A and C are other centres E lies between (near E, of a size E's
   // ring allows, under the default preset's rules).
   void FromE(int ie) {
     const Eigen::Vector2d& e = centres_[ie].centre_px;
@@ -424,7 +424,7 @@ class MarkerSearch {
     }
   }
 
-  // Step 2 on E and the pair (i1, i2): E strictly between the two and close to their line;
+  // Step 6.2 on E and the pair (i1, i2): E strictly between the two and close to their line;
   // then each way round as A and C.
   void FromTriple(int ie, int i1, int i2) {
     const Eigen::Vector2d& e = centres_[ie].centre_px;
@@ -467,7 +467,7 @@ class MarkerSearch {
     return false;
   }
 
-  // Step 5 as a position: the accepted cross ratios put F within [f_lo, f_hi] along AC; the
+  // Step 6.5 as a position: the accepted cross ratios put F within [f_lo, f_hi] along AC; the
   // padding covers E off the line (the exact rules are applied to every group in TestGroup).
   // false when the stretch is empty.
   bool FStretch(double s_e, double diag, double* f_lo, double* f_hi) const {
@@ -531,7 +531,7 @@ class MarkerSearch {
     return &d_candidates_;
   }
 
-  // Steps 3-6 on E = ie, A = ia, C = ic and every (B, D) pair the stretch of F allows.
+  // Steps 6.3-6.6 on E = ie, A = ia, C = ic and every (B, D) pair the stretch of F allows.
   void FromDiagonal(int ie, int ia, int ic, double diag, double line_distance) {
     const Eigen::Vector2d& a = centres_[ia].centre_px;
     const Eigen::Vector2d axis = (centres_[ic].centre_px - a) / diag;

@@ -2,20 +2,20 @@
 // labelled markers A, B, C, D, E (+ F) with an id from the cross ratio R(A, E, F, C).
 //
 // Readings of the paper written down here:
-//  - Step 1 (eq. 11) lists S_ABE + S_ACE + S_ADE + S_BCE, which cannot be meant literally
+//  - Step 6.1 (eq. 11) lists S_ABE + S_ACE + S_ADE + S_BCE, which cannot be meant literally
 //    (S_ACE is not a part of ABCD); we use the sum over the four sides of the convex hull of
 //    the four outer points: E is inside iff S_ABE + S_BCE + S_CDE + S_DAE = S_ABCD.
-//  - Step 6 (eq. 16) is a pseudo-angle that increases counter-clockwise in a y-up frame. The
+//  - Step 6.6 (eq. 16) is a pseudo-angle that increases counter-clockwise in a y-up frame. The
 //    image is y-down, so we evaluate eq. 16 with P_y = -(y - y_F): beta then increases
 //    counter-clockwise as seen on the screen, and A, B, C, D run counter-clockwise seen from
 //    the front as DESIGN §3 requires.
-//  - "Otherwise go back to step 1 / the next group": every group of five is tried (pruned by
+//  - "Otherwise go back to step 6.1 / the next group": every group of five is tried (pruned by
 //    geometry, so no C(N, 5) loop), and among the groups that pass, the best scoring ones are
 //    kept, each ring used by at most one marker.
 //
 // Work is bounded on any input (clutter, text, lattices of blobs): the groups are enumerated
 // as (E; A, C) triples and then (B, D) pairs, where B and D are only looked for around the
-// stretch of line AC in which the code book's cross ratios put F (step 5 turned into a
+// stretch of line AC in which the code book's cross ratios put F (step 6.5 turned into a
 // position), and, with the default preset's size rules, A and C only near E (a spatial grid,
 // not all pairs). Over max_ring_centres candidates the best ones by `quality` are kept, and
 // over max_group_tests tests the decode stops; both are counted in the stats (never a silent
@@ -41,11 +41,11 @@ struct RingCentre {
 class OptionCheck;
 
 struct RingDecodeOptions {
-  double max_line_distance_px = 1.13;  // step 2: L, distance of E from line AC, px, (0, inf)
-  // Step 2 in the default preset also accepts max_line_distance_ratio * |AC| (perspective-
+  double max_line_distance_px = 1.13;  // step 6.2: L, distance of E from line AC, px, (0, inf)
+  // Step 6.2 in the default preset also accepts max_line_distance_ratio * |AC| (perspective-
   // correct centres are collinear to noise level; the ratio keeps big markers findable).
   double max_line_distance_ratio = 0.01;  // [0, 0.1]; paper preset: 0
-  // Step 5. paper: |R - R_id| <= max_cross_ratio_error (Table 1: 0.33) for the nearest id.
+  // Step 6.5. paper: |R - R_id| <= max_cross_ratio_error (Table 1: 0.33) for the nearest id.
   // default: |t - t_id| <= max_t_error, t from R by RingTForCrossRatio.
   // A reading between two ids is rejected, never rounded: CheckInto requires the tolerance
   // below half the smallest spacing of the ids decoded (2 max_t_error < spacing in t, or
@@ -65,10 +65,10 @@ struct RingDecodeOptions {
   // the t noise measured on the physical camera under tilt and distance
   // (configs/experiments/ring_code_book.yaml, docs/results/ring_code_book/report.md).
   int code_book_size = 17;  // paper preset: 1
-  // With use_t_tolerance: step 5 keeps the nearest id when |t - t_id| <= this (0: the same as
+  // With use_t_tolerance: step 6.5 keeps the nearest id when |t - t_id| <= this (0: the same as
   // max_t_error), for detectors that check the id again on better centres and reject there
   // (RingDetectorOptions::pose_corrected_centres, whose id check applies max_t_error). The
-  // conic-pencil centres step 5 sees are ~2.4x noisier than the pose-corrected ones, so a
+  // conic-pencil centres step 6.5 sees are ~2.4x noisier than the pose-corrected ones, so a
   // tolerance meant for those would drop true markers here. [0, 0.5)
   double candidate_t_error = 0.03;  // paper preset: 0
   // Geometry sanity (default preset; 0 disables): five outer radii within this ratio, [1, inf)
@@ -123,11 +123,11 @@ struct DecodedMarker {
 struct RingDecodeCounters {
   double decode_ms = 0;
   int triples_tested = 0;       // (E, A, C) candidates
-  int rejected_line = 0;        // step 2
-  int rejected_intersection = 0;  // step 3 (eq. 14) or step 4
-  int rejected_geometry = 0;    // sizes, spacing, step 1
-  int rejected_cross_ratio = 0; // step 5
-  int rejected_order = 0;       // step 6: A, C not opposite in beta order
+  int rejected_line = 0;        // step 6.2
+  int rejected_intersection = 0;  // step 6.3 (eq. 14) or step 6.4
+  int rejected_geometry = 0;    // sizes, spacing, step 6.1
+  int rejected_cross_ratio = 0; // step 6.5
+  int rejected_order = 0;       // step 6.6: A, C not opposite in beta order
   int rejected_duplicate = 0;   // a ring already used by a better marker
   int rejected_interior = 0;    // another centre inside ABCD (reject_interior_centres)
   int centres_dropped = 0;      // candidates over max_ring_centres (the worst by quality)

@@ -9,7 +9,8 @@
 //           (ring_conic_centre.h); and FitRingToImage, the image-domain fit that gives the
 //           RingMeans step 8 starts from, run for the rings of step 6's markers only (on
 //           photographs most rings belong to no marker)                      ring_centres.cc
-//   Step 6. DecodeRingMarkers: decoding steps 1-6, cross ratio, code book (4.4) ring_decode.h
+//   Step 6. DecodeRingMarkers: the paper's decoding, steps 6.1-6.6 (4.4), cross ratio,
+//           code book                                                        ring_decode.h
 //   Step 7. EstimatePlanarPose from A..E (paper: EPnP + LM; default: IPPE, both solutions,
 //           LM, the rejected one reported)                                   pose.h
 //   Step 8. Default preset: RefineCentres (pose-corrected centres, the pose again),
