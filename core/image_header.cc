@@ -20,9 +20,9 @@ bool IsStartOfFrame(uint8_t marker) {
 
 }  // namespace
 
-void ImageLimits::Check() const {
-  if (max_pixels < 1) throw Error("", "max_pixels", "must be >= 1");
-  if (max_side_px < 1) throw Error("", "max_side_px", "must be >= 1");
+void ImageLimits::CheckInto(OptionCheck* c) const {
+  c->AtLeast("max_pixels", max_pixels, int64_t{1});
+  c->AtLeast("max_side_px", max_side_px, int64_t{1});
 }
 
 ImageHeader ReadImageHeader(const uint8_t* data, size_t size, const std::string& name) {

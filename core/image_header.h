@@ -9,6 +9,8 @@
 #include <optional>
 #include <string>
 
+#include "core/option_check.h"
+
 namespace ringsim {
 
 enum class ImageFormat { kUnknown, kPng, kJpeg };
@@ -27,7 +29,7 @@ struct ImageLimits {
   int64_t max_pixels = int64_t{1} << 26;
   // Largest width or height accepted, px (default 65536, the camera limit). Range >= 1.
   int64_t max_side_px = int64_t{1} << 16;
-  void Check() const;
+  void CheckInto(OptionCheck* c) const;  // ThrowIfInvalid: limits may come from a scene file
 };
 
 // The format and size stated by the first bytes of `data`; format kUnknown when it is

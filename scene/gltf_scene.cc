@@ -677,7 +677,7 @@ class MeshInstancer {
 
 GltfScene LoadGltfSceneFromBytes(const std::string& bytes, const std::string& path,
                                  const GltfLoadOptions& options) {
-  options.Check();
+  ThrowIfInvalid(options);
   const tinygltf::Model model = ParseGltfModel(bytes, path, options);
   const Reader reader(model, path);
   GltfScene scene;

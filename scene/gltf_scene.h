@@ -86,7 +86,7 @@ struct GltfLoadOptions {
   bool allow_outside_folder = false;
   // Texture images larger than this are refused from their header, before decoding.
   ImageLimits image_limits;
-  void Check() const { image_limits.Check(); }
+  void CheckInto(OptionCheck* c) const { image_limits.CheckInto(c); }
 };
 
 // Throws Error("<path>:<what>: ...") for a missing, malformed or unsupported file (no

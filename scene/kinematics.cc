@@ -105,23 +105,17 @@ std::array<Rigid3d, kArmJoints + 1> BaseFromLinks(const KinematicChain& chain,
   return links;
 }
 
-bool IkOptions::Check(std::string* why) const {
-  auto fail = [&](const std::string& what) {
-    if (why) *why = what;
-    return false;
-  };
-  if (num_random_seeds < 0) return fail("num_random_seeds must be >= 0");
-  if (!(position_tolerance_m > 0)) return fail("position_tolerance_m must be > 0");
-  if (!(rotation_tolerance_rad > 0)) return fail("rotation_tolerance_rad must be > 0");
-  if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (!(rotation_weight_m > 0)) return fail("rotation_weight_m must be > 0");
-  return true;
+void IkOptions::CheckInto(OptionCheck* c) const {
+  c->AtLeast("num_random_seeds", num_random_seeds, 0);
+  c->Above("position_tolerance_m", position_tolerance_m, 0.0);
+  c->Above("rotation_tolerance_rad", rotation_tolerance_rad, 0.0);
+  c->AtLeast("max_iterations", max_iterations, 1);
+  c->Above("rotation_weight_m", rotation_weight_m, 0.0);
 }
 
 IkResult SolveIk(const KinematicChain& chain, const Rigid3d& base_from_flange_target,
                  const IkOptions& options, const std::optional<JointVector>& initial_joints_rad) {
-  std::string why;
-  RINGSIM_CHECK(options.Check(&why));
+  RINGSIM_CHECK_OPTIONS(options);
   for (const DhJoint& joint : chain.joints) RINGSIM_CHECK_LT(joint.min_rad, joint.max_rad);
 
   // The starts: the caller's guess, then seeded uniform draws within the limits.

@@ -16,6 +16,7 @@
 #include <optional>
 #include <string>
 
+#include "core/option_check.h"
 #include "core/rigid3d.h"
 
 namespace ringsim {
@@ -64,8 +65,7 @@ struct IkOptions {
   // radian weighs about as much as this many metres of position error. > 0.
   double rotation_weight_m = 0.3;
 
-  // False (with a reason) when a field is out of range.
-  bool Check(std::string* why) const;
+  void CheckInto(OptionCheck* c) const;  // RINGSIM_CHECK_OPTIONS: a bug when violated
 };
 
 struct IkResult {

@@ -11,7 +11,7 @@ namespace ringsim {
 namespace {
 
 ImageHeader CheckBytes(const std::string& bytes, const std::string& name, const ImageLimits& limits) {
-  limits.Check();
+  ThrowIfInvalid(limits);
   const auto* data = reinterpret_cast<const uint8_t*>(bytes.data());
   const ImageHeader header = ReadImageHeader(data, bytes.size(), name);
   CheckImageBytes(header, data, bytes.size(), limits, name);
