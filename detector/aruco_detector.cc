@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "core/tag_families.h"
 #include "core/marker_geometry.h"
+#include "core/timing.h"
 
 namespace ringsim {
 namespace {
@@ -137,7 +138,7 @@ class ArucoDetector : public Detector {
       detections.push_back(std::move(det));
     }
     const double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        MsSince(start);
     for (auto& d : detections) d.time_ms = ms;
     return detections;
   }

@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/marker_geometry.h"
 #include "core/tag_families.h"
+#include "core/timing.h"
 
 namespace ringsim {
 namespace {
@@ -86,7 +87,7 @@ class CharucoDetector : public Detector {
       }
     }
     det.time_ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+        MsSince(start);
     return {det};
   }
 

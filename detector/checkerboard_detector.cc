@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/error.h"
+#include "core/timing.h"
 
 namespace ringsim {
 namespace {
@@ -87,7 +88,7 @@ class CheckerboardDetector : public Detector {
       std::optional<MarkerDetection> det = DetectOne(grey, camera, &grid);
       if (BudgetUsed()) over_budget_ = true;
       if (!det) break;
-      det->time_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+      det->time_ms = MsSince(start);
       detections.push_back(std::move(*det));
       if (over_budget_) break;  // no further board
       if (board + 1 < options_.max_boards) {
@@ -103,7 +104,7 @@ class CheckerboardDetector : public Detector {
  private:
   bool BudgetUsed() const {
     return options_.time_budget_ms > 0 &&
-           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count() >=
+           MsSince(start_) >=
                options_.time_budget_ms;
   }
 

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/marker_geometry.h"
 #include "core/option_check.h"
+#include "core/timing.h"
 
 namespace ringsim {
 namespace {
@@ -665,7 +666,7 @@ std::vector<DecodedMarker> DecodeRingMarkers(const std::vector<RingCentre>& inpu
   if (options.reject_interior_centres) found = WithoutInteriorCentres(std::move(found), centres, grid, options, st);
   std::vector<DecodedMarker> out = BestDisjointMarkers(std::move(found), order, options, st);
   st.markers = static_cast<int>(out.size());
-  st.decode_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  st.decode_ms = MsSince(start);
   return out;
 }
 

@@ -16,6 +16,7 @@
 #include "core/camera.h"
 #include "core/image.h"
 #include "core/marker_geometry.h"
+#include "core/timing.h"
 #include "detector/pose.h"
 #include "detector/ring_detector.h"
 
@@ -27,7 +28,7 @@ class StageTimer {
  public:
   explicit StageTimer(double* ms) : ms_(ms), start_(std::chrono::steady_clock::now()) {}
   ~StageTimer() {
-    *ms_ += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_).count();
+    *ms_ += MsSince(start_);
   }
   StageTimer(const StageTimer&) = delete;
   StageTimer& operator=(const StageTimer&) = delete;

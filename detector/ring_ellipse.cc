@@ -1,6 +1,7 @@
 #include "detector/ring_ellipse.h"
 
 #include "core/option_check.h"
+#include "core/timing.h"
 
 #include <algorithm>
 #include <chrono>
@@ -10,11 +11,6 @@
 
 namespace ringsim {
 namespace {
-
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
 
 // Hartley normalisation: mean to the origin, mean distance sqrt(2). Returns N with
 // x_normalised = N x_pixel (homogeneous).

@@ -10,21 +10,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/option_check.h"
+#include "core/timing.h"
 #include "detector/canny.h"
 #include "detector/row_bits.h"
 
 namespace ringsim {
-namespace {
-
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
-constexpr uint8_t kEdge = 255;
-constexpr uint8_t kFlooded = 127;
-
-}  // namespace
 
 void RingPreprocessOptions::CheckInto(OptionCheck* c) const {
   c->Within("blur_kernel_px", blur_kernel_px, 1, 31);

@@ -6,11 +6,6 @@
 #include "detector/row_bits.h"
 
 namespace ringsim {
-namespace {
-
-constexpr uint8_t kFlooded = 127;
-
-}  // namespace
 
 UnionFind::UnionFind(int size) { Reset(size); }
 

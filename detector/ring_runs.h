@@ -9,6 +9,11 @@
 
 namespace ringsim {
 
+// The values of the ring detector's edge map (steps 1-2): an edge pixel, and a pixel the
+// flood from the border reached; every other pixel is 0.
+inline constexpr uint8_t kEdge = 255;
+inline constexpr uint8_t kFlooded = 127;
+
 // Union-find over element indices (pixels, or runs of pixels) with path halving and union by
 // size. Public so that the test can compare it with a brute-force labelling.
 class UnionFind {

@@ -10,20 +10,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "core/option_check.h"
+#include "core/timing.h"
 #include "detector/row_bits.h"
 
 namespace ringsim {
-namespace {
-
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-      .count();
-}
-
-constexpr uint8_t kEdge = 255;
-constexpr uint8_t kFlooded = 127;
-
-}  // namespace
 
 void EdgeSegmentationOptions::CheckInto(OptionCheck* c) const {
   c->AtLeast("min_points", min_points, 1);

@@ -32,6 +32,7 @@
 #include "core/json_io.h"
 #include "core/json_reader.h"
 #include "core/rng.h"
+#include "core/timing.h"
 #include "detector/detection_json.h"
 #include "detector/detector.h"
 #include "export/bop.h"
@@ -318,7 +319,7 @@ class PythonFrameDetector : public FrameDetector {
         const py::object camera = json.attr("loads")(camera_text);
         const auto t0 = std::chrono::steady_clock::now();
         result = spec_.fn(image, camera, **kwargs);
-        last_time_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        last_time_ms_ = MsSince(t0);
       } catch (py::error_already_set& e) {
         failure = "raised " + describe(e);
       }

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "core/timing.h"
 #include "render/embree_scene.h"
 #include "scene/randomize.h"
 
@@ -101,10 +102,6 @@ double ToUnit(uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-5
 int ExactSqrt(int n) {
   const int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
   return r * r == n ? r : -1;
-}
-
-double MsSince(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
 
 // Per-pixel accumulator of one tile.

@@ -130,6 +130,20 @@ bool DecodeRows(png_structp png, png_infop info, PngSource* source, PngFailure* 
   return true;
 }
 
+// Runs `decode` (DecodeRows or DecodePhotoPng) on PNG bytes between libpng's read-struct
+// set-up and tear-down, with our error handlers. False on a decoding error (failure->message).
+using PngDecoder = bool (*)(png_structp, png_infop, PngSource*, PngFailure*, PngRows*);
+bool DecodePng(const uint8_t* data, size_t size, PngDecoder decode, PngFailure* failure, PngRows* out) {
+  PngSource source{data, size, 0};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, failure, OnError, OnWarning);
+  RINGSIM_CHECK(png != nullptr);
+  png_infop info = png_create_info_struct(png);
+  RINGSIM_CHECK(info != nullptr);
+  const bool ok = decode(png, info, &source, failure, out);
+  png_destroy_read_struct(&png, &info, nullptr);
+  return ok;
+}
+
 }  // namespace
 
 ImageTexture ReadGreyPngTexture(const std::string& path, const std::string& file,
@@ -152,15 +166,8 @@ ImageTexture ReadGreyPngTexture(const std::string& path, const std::string& file
   }
 
   PngFailure failure;
-  PngSource source{data, bytes.size(), 0};
   PngRows decoded;
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &failure, OnError, OnWarning);
-  RINGSIM_CHECK(png != nullptr);
-  png_infop info = png_create_info_struct(png);
-  RINGSIM_CHECK(info != nullptr);
-  const bool ok = DecodeRows(png, info, &source, &failure, &decoded);
-  png_destroy_read_struct(&png, &info, nullptr);
-  if (!ok) fail("cannot decode: " + failure.message);
+  if (!DecodePng(data, bytes.size(), DecodeRows, &failure, &decoded)) fail("cannot decode: " + failure.message);
   if (!decoded.grey) fail("a colour PNG; a marker image must be grey or black and white");
 
   const int width = decoded.width, height = decoded.height, channels = decoded.channels;
@@ -329,15 +336,8 @@ ImageU8 ReadGreyPhoto(const std::string& path, const std::string& file, const st
     grey = std::move(state.grey);
   } else {
     PngFailure failure;
-    PngSource source{data, bytes.size(), 0};
     PngRows decoded;
-    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &failure, OnError, OnWarning);
-    RINGSIM_CHECK(png != nullptr);
-    png_infop info = png_create_info_struct(png);
-    RINGSIM_CHECK(info != nullptr);
-    const bool ok = DecodePhotoPng(png, info, &source, &failure, &decoded);
-    png_destroy_read_struct(&png, &info, nullptr);
-    if (!ok) fail("cannot decode: " + failure.message);
+    if (!DecodePng(data, bytes.size(), DecodePhotoPng, &failure, &decoded)) fail("cannot decode: " + failure.message);
     grey = ImageU8(decoded.width, decoded.height);
     for (int y = 0; y < decoded.height; ++y) std::memcpy(grey.row(y), decoded.rows[y], static_cast<size_t>(decoded.width));
   }

@@ -20,6 +20,7 @@
 #include "core/file_io.h"
 #include "core/image.h"
 #include "core/json_io.h"
+#include "core/timing.h"
 #include "detector/detection_json.h"
 #include "detector/detector.h"
 #include "tools/cli_args.h"
@@ -190,7 +191,7 @@ nlohmann::json DetectLine(const std::string& path, const DetectorSpec& spec, con
                           std::vector<std::string>* hints) {
   const auto start = std::chrono::steady_clock::now();
   const std::vector<MarkerDetection> detections = detector->Detect(image, camera);
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+  const double ms = MsSince(start);
   nlohmann::json line;
   line["image"] = path;
   line["detector"] = spec.label;
