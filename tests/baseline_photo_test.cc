@@ -100,7 +100,8 @@ TEST_P(CheckerboardPhotoTest, FullPatternOnOpenCvSamples) {
   EXPECT_LT(rms, /*calibration_rms_px=*/0.5);
 }
 
-INSTANTIATE_TEST_SUITE_P(Methods, CheckerboardPhotoTest, ::testing::Values("classic", "sb"));
+INSTANTIATE_TEST_SUITE_P(Methods, CheckerboardPhotoTest, ::testing::Values("classic", "sb"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 }  // namespace
 }  // namespace ringsim
