@@ -293,14 +293,14 @@ void WriteJson(const std::string& path, const nlohmann::json& j) { WriteFileAtom
 
 }  // namespace
 
-void BopExportOptions::Check() const {
+void BopExportOptions::CheckInto(OptionCheck* check) const {
   if (split.empty() || !std::all_of(split.begin(), split.end(), [](char c) {
         return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_';
       })) {
-    throw Error("", "--split", "must be a non-empty name of [a-z0-9_], got '" + split + "'");
+    check->Fail("--split", "must be a non-empty name of [a-z0-9_], got '" + split + "'");
   }
   if (scene_id < 0 || scene_id > 999999) {
-    throw Error("", "--scene-id", "must be in [0, 999999], got " + std::to_string(scene_id));
+    check->Fail("--scene-id", "must be in [0, 999999], got " + std::to_string(scene_id));
   }
 }
 
@@ -419,7 +419,7 @@ void WriteBopModels(const MarkerObjects& objects, const fs::path& root) {
 
 BopExportCounters ExportBop(const std::vector<std::string>& dataset_dirs, const std::string& out_dir,
                          const BopExportOptions& options) {
-  options.Check();
+  ThrowIfInvalid(options);
   const std::vector<std::string> label_paths = ListDatasetLabels(dataset_dirs);
   const std::vector<FrameTruth> labels = LoadUndistortedLabels(label_paths);
   const MarkerObjects objects(labels, label_paths);  // numbers the objects

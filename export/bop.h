@@ -39,13 +39,15 @@
 #include <string>
 #include <vector>
 
+#include "core/option_check.h"
+
 namespace ringsim {
 
 struct BopExportOptions {
   std::string split = "test";  // split folder name, non-empty [a-z0-9_]
   int scene_id = 0;            // scene folder number, [0, 999999]
-  // Throws Error("", "--split" / "--scene-id", ...) on a bad value.
-  void Check() const;
+  // The first bad value under its command-line key (--split, --scene-id).
+  void CheckInto(OptionCheck* c) const;
 };
 
 struct BopExportCounters {

@@ -280,13 +280,13 @@ TEST(CommandDetector, DestructorKillsACommandThatIgnoresEndOfInput) {
 TEST(CommandDetectorOptions, CheckNamesTheKey) {
   CommandDetectorOptions o = Sh("true");
   o.timeout_s = 0;
-  EXPECT_EQ(ErrorOf([&] { o.Check(); }), "exp.yaml:detectors[1].timeout_s: must be in (0, 86400], got 0.000000");
+  EXPECT_EQ(ErrorOf([&] { ThrowIfInvalid(o, o.file); }), "exp.yaml:detectors[1].timeout_s: must be in (0, 86400], got 0.000000");
   o = Sh("true");
   o.family = "ArUco";
-  EXPECT_NE(ErrorOf([&] { o.Check(); }).find("detectors[1].family: expected a marker family name"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { ThrowIfInvalid(o, o.file); }).find("detectors[1].family: expected a marker family name"), std::string::npos);
   o = Sh("true");
   o.command.clear();
-  EXPECT_EQ(ErrorOf([&] { o.Check(); }), "exp.yaml:detectors[1].command: expected a non-empty list of words");
+  EXPECT_EQ(ErrorOf([&] { ThrowIfInvalid(o, o.file); }), "exp.yaml:detectors[1].command: expected a non-empty list of words");
 }
 
 // ---------------------------------------------------------------------------------------

@@ -196,15 +196,15 @@ ImageCall DetectInChild(Detector& detector, const ImageU8& image, const CameraIn
   return call;
 }
 
-void ImageBenchOptions::Check() const {
-  if (!(timeout_s >= 0)) throw Error("", "--timeout-s", "must be >= 0 (0: no limit)");
-  if (!(budget_ms_per_mp > 0)) throw Error("", "--budget-ms-per-mp", "must be > 0");
-  if (warmup_calls < 0 || warmup_calls > 100) throw Error("", "--warmup", "must be 0-100");
+void ImageBenchOptions::CheckInto(OptionCheck* c) const {
+  if (!(timeout_s >= 0)) c->Fail("--timeout-s", "must be >= 0 (0: no limit)");
+  if (!(budget_ms_per_mp > 0)) c->Fail("--budget-ms-per-mp", "must be > 0");
+  if (warmup_calls < 0 || warmup_calls > 100) c->Fail("--warmup", "must be 0-100");
 }
 
 std::vector<ImageRow> BenchImages(const std::vector<BenchDetector>& detectors,
                                   const PhotoSet& set, const ImageBenchOptions& options) {
-  options.Check();
+  ThrowIfInvalid(options);
   cv::setNumThreads(1);
   std::vector<std::unique_ptr<Detector>> instances;
   for (const auto& d : detectors) instances.push_back(CreateDetector(d.request));

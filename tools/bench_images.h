@@ -10,6 +10,7 @@
 
 #include "core/camera.h"
 #include "core/image.h"
+#include "core/option_check.h"
 #include "detector/detector.h"
 #include "tools/bench_frames.h"
 #include "validate/photo_set.h"
@@ -56,7 +57,7 @@ struct ImageBenchOptions {
   std::optional<CameraIntrinsics> camera;
   std::string camera_file;  // for the size-mismatch error
   bool progress = true;     // a line on stderr per image and detector, printed before the call
-  void Check() const;  // throws Error("", "--timeout-s" | "--budget-ms-per-mp" | "--warmup", ...)
+  void CheckInto(OptionCheck* c) const;  // keys: --timeout-s, --budget-ms-per-mp, --warmup
 };
 
 struct ImageResult {

@@ -382,7 +382,7 @@ ImageBenchPlan PlanImageBench(const BenchOptions& o, const std::string& detector
   image_options.budget_ms_per_mp = o.budget_ms_per_mp;
   image_options.warmup_calls = o.warmup;
   image_options.progress = true;
-  image_options.Check();
+  ThrowIfInvalid(image_options);
   plan.detectors = bench::MakeBenchDetectors(ParseDetectorOption(detector_list, o.preset, warnings),
                                              o.detector_configs, o.size_mm * 1e-3);
   if (!o.camera.empty()) {

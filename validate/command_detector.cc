@@ -104,18 +104,18 @@ std::string WriteAll(int fd, const std::string& bytes, Clock::time_point deadlin
 
 }  // namespace
 
-void CommandDetectorOptions::Check() const {
-  if (command.empty()) throw Error(file, key + ".command", "expected a non-empty list of words");
+void CommandDetectorOptions::CheckInto(OptionCheck* c) const {
+  if (command.empty()) c->Fail(key + ".command", "expected a non-empty list of words");
   for (size_t i = 0; i < command.size(); ++i) {
     if (command[i].empty() || command[i].find('\0') != std::string::npos) {
-      throw Error(file, key + ".command[" + std::to_string(i) + "]", "expected a non-empty word");
+      c->Fail(key + ".command[" + std::to_string(i) + "]", "expected a non-empty word");
     }
   }
   if (!IsFamilyName(family)) {
-    throw Error(file, key + ".family", "expected a marker family name ([a-z0-9_]+), got '" + family + "'");
+    c->Fail(key + ".family", "expected a marker family name ([a-z0-9_]+), got '" + family + "'");
   }
   if (!(timeout_s > 0 && timeout_s <= 86400)) {
-    throw Error(file, key + ".timeout_s", "must be in (0, 86400], got " + std::to_string(timeout_s));
+    c->Fail(key + ".timeout_s", "must be in (0, 86400], got " + std::to_string(timeout_s));
   }
 }
 
@@ -126,7 +126,7 @@ std::string CommandDetectorOptions::Words() const {
 }
 
 CommandDetector::CommandDetector(CommandDetectorOptions options) : options_(std::move(options)) {
-  options_.Check();
+  ThrowIfInvalid(options_, options_.file);
 }
 
 CommandDetector::~CommandDetector() {
@@ -344,7 +344,7 @@ std::vector<MarkerDetection> CommandDetector::Detect(const FrameInput& input) {
 }
 
 FrameDetectorFactory MakeCommandDetectorFactory(const CommandDetectorOptions& options) {
-  options.Check();
+  ThrowIfInvalid(options, options.file);
   return [options](int /*worker*/) -> std::unique_ptr<FrameDetector> {
     return std::make_unique<CommandDetector>(options);
   };

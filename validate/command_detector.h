@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "core/option_check.h"
 #include "validate/frame_detector.h"
 
 namespace ringsim {
@@ -46,7 +47,9 @@ struct CommandDetectorOptions {
   // ("detectors[1]").
   std::string file, key;
 
-  void Check() const;  // throws Error(file, key + ".<field>", ...)
+  // The first field out of range as (key + ".<field>", reason); ThrowIfInvalid(options, file)
+  // turns it into the Error naming the experiment file.
+  void CheckInto(OptionCheck* c) const;
   // The command as the report and messages show it: the words joined by spaces.
   std::string Words() const;
 };

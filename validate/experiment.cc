@@ -126,7 +126,7 @@ ExperimentDetector ParseCommandDetector(const ConfigNode& d, const std::string& 
   }
   options.file = d.file();
   options.key = d.key_path();
-  options.Check();
+  ThrowIfInvalid(options, options.file);
   ed.family = options.family;
   ed.source = "command: " + options.Words();
   ed.make = MakeCommandDetectorFactory(options);
