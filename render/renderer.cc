@@ -729,10 +729,8 @@ std::vector<uint8_t> FlatTileCandidates(const Scene& scene, const EmbreeScene& e
 
 }  // namespace
 
-void RenderOptions::Check(const std::string& file) const {
-  auto fail = [&](const std::string& key, const std::string& what) {
-    throw Error(file, "render." + key, what);
-  };
+void RenderOptions::CheckInto(OptionCheck* c) const {
+  auto fail = [&](const std::string& key, const std::string& what) { c->Fail("render." + key, what); };
   if (samples_per_pixel < 1 || samples_per_pixel > 1024 || ExactSqrt(samples_per_pixel) < 0) {
     fail("samples_per_pixel", "must be a perfect square in [1, 1024], got " +
                                   std::to_string(samples_per_pixel));
@@ -825,7 +823,7 @@ RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options, Rend
 RenderedFrame RenderFrame(const Scene& scene, const RenderOptions& options,
                           const RayGenerator& ray_generator, const Shader& shader,
                           RenderCounters* stats) {
-  options.Check(scene.source_file);
+  ThrowIfInvalid(options, scene.source_file);
   scene.camera.Check(scene.source_file);
   const auto build_start = std::chrono::steady_clock::now();
   const EmbreeScene embree(scene);

@@ -43,6 +43,7 @@
 #include <optional>
 
 #include "core/image.h"
+#include "core/option_check.h"
 #include "scene/scene.h"
 
 namespace ringsim {
@@ -81,8 +82,9 @@ struct RenderOptions {
   double paper_reflectance = 0.9;  // [0, 1]
   double ink_reflectance = 0.05;   // [0, paper_reflectance]
 
-  // Throws Error(file, "render.<key>", ...) on out-of-range values.
-  void Check(const std::string& file = "") const;
+  // The first value out of range under its scene key ("render.<key>"); the renderer throws it
+  // through ThrowIfInvalid naming the scene file.
+  void CheckInto(OptionCheck* c) const;
 };
 
 // Options from a scene's render settings (samples, reflectances, threads; seed = scene seed).
