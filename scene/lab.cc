@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/rng.h"
+#include "scene/arm.h"
 #include "scene/camera_model.h"
 
 namespace ringsim {
@@ -308,10 +309,8 @@ Rigid3d HandEyeError(const LabHandEye& hand_eye) {
 
 Rigid3d DrawPoseScatter(const LabPoseScatter& scatter, uint64_t seed) {
   Rng rng(seed);
-  Eigen::Vector3d t, r;
-  for (int i = 0; i < 3; ++i) t[i] = rng.Normal(0, scatter.translation_sigma_mm * 1e-3);
-  for (int i = 0; i < 3; ++i) r[i] = rng.Normal(0, scatter.rotation_sigma_deg * kDegToRad);
-  return Rigid3d::FromRvecTvec(r, t);
+  // The arm's own repeatability draw: three translation, then three rotation-vector normals.
+  return DrawRepeatabilityError({scatter.translation_sigma_mm, scatter.rotation_sigma_deg}, rng);
 }
 
 Rigid3d LabFrameMotion(const LabOptions& lab, uint64_t frame_seed, const Rigid3d& cam_from_board) {
