@@ -16,8 +16,8 @@ double BandResidualRms(const ImageU8& image, const std::vector<InteriorPixel>& i
     x0 = std::min(x0, p.x), x1 = std::max(x1, p.x);
     y0 = std::min(y0, p.y), y1 = std::max(y1, p.y);
   }
-  // Summed-area table of the interior mask over its bounding box: a box is usable when all
-  // k^2 of its pixels are interior.
+  // The interior as a mask over its bounding box: a box is used only when all k^2 of its
+  // pixels are interior (k <= 5, so each box is summed directly).
   const int w = x1 - x0 + 1, h = y1 - y0 + 1;
   std::vector<int> inside(static_cast<size_t>(w) * h, 0);
   for (const InteriorPixel& p : interior) inside[static_cast<size_t>(p.y - y0) * w + (p.x - x0)] = 1;
