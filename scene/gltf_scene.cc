@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -33,6 +34,18 @@ std::string EndsLower(const std::string& path, size_t n) {
 
 double SrgbToLinear(double c) {
   return c <= 0.04045 ? c / 12.92 : std::pow((c + 0.055) / 1.055, 2.4);
+}
+
+// SrgbToLinear of each 8-bit code, built once: a photo plane looks up three texels per
+// sample, and std::pow there was the largest single cost of rendering one. The entries are
+// SrgbToLinear(code / 255.0) itself, so a lookup returns the same double as the call.
+const std::array<double, 256>& SrgbCodeToLinear() {
+  static const std::array<double, 256> table = [] {
+    std::array<double, 256> t{};
+    for (int code = 0; code < 256; ++code) t[code] = SrgbToLinear(code / 255.0);
+    return t;
+  }();
+  return table;
 }
 
 // The local transform of a node: its matrix, or translation * rotation * scale.
@@ -343,8 +356,8 @@ Eigen::Vector4d GltfTexture::SampleLinear(const Eigen::Vector2d& uv) const {
   const int x = WrapIndex(uv.x(), width, wrap_s);
   const int y = WrapIndex(uv.y(), height, wrap_t);
   const uint8_t* p = &rgba[(static_cast<size_t>(y) * width + x) * 4];
-  return {SrgbToLinear(p[0] / 255.0), SrgbToLinear(p[1] / 255.0), SrgbToLinear(p[2] / 255.0),
-          p[3] / 255.0};
+  const std::array<double, 256>& linear = SrgbCodeToLinear();
+  return {linear[p[0]], linear[p[1]], linear[p[2]], p[3] / 255.0};
 }
 
 Eigen::Vector4d GltfMaterial::BaseColor(const std::vector<GltfTexture>& textures,
