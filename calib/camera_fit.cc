@@ -522,7 +522,7 @@ CameraFitSummary FitCameraModel(const std::vector<BoardPhoto>& photos,
                                 const CheckerboardLayout& layout, const CameraFitOptions& options) {
   RINGSIM_CHECK_OPTIONS(options);
   RINGSIM_CHECK(!photos.empty());
-  const RenderSettings& render = photos[0].view.scene.render;
+  const RenderOptions& render = photos[0].view.scene.render;
   const FitContext fit{photos, layout, options, photos[0].view.scene.camera, render.paper_reflectance,
                        render.ink_reflectance};
   CameraFitSummary summary;

@@ -99,11 +99,6 @@ double RadicalInverse2(uint32_t k) {
 
 double ToUnit(uint64_t bits) { return static_cast<double>(bits >> 11) * 0x1.0p-53; }
 
-int ExactSqrt(int n) {
-  const int r = static_cast<int>(std::lround(std::sqrt(static_cast<double>(n))));
-  return r * r == n ? r : -1;
-}
-
 // Per-pixel accumulator of one tile.
 struct PixelAccumulator {
   double sum = 0;
@@ -729,43 +724,9 @@ std::vector<uint8_t> FlatTileCandidates(const Scene& scene, const EmbreeScene& e
 
 }  // namespace
 
-void RenderOptions::CheckInto(OptionCheck* c) const {
-  auto fail = [&](const std::string& key, const std::string& what) { c->Fail("render." + key, what); };
-  if (samples_per_pixel < 1 || samples_per_pixel > 1024 || ExactSqrt(samples_per_pixel) < 0) {
-    fail("samples_per_pixel", "must be a perfect square in [1, 1024], got " +
-                                  std::to_string(samples_per_pixel));
-  }
-  if (edge_samples_per_pixel != 0 &&
-      (edge_samples_per_pixel < samples_per_pixel || edge_samples_per_pixel > 4096 ||
-       ExactSqrt(edge_samples_per_pixel) < 0)) {
-    fail("edge_samples_per_pixel", "must be 0 or a perfect square in [samples_per_pixel, 4096], got " +
-                                       std::to_string(edge_samples_per_pixel));
-  }
-  if (!(defocus_threshold_px >= 0)) fail("defocus_threshold_px", "must be >= 0");
-  if (defocus_samples_per_pixel != 0 &&
-      (defocus_samples_per_pixel < 1 || defocus_samples_per_pixel > 4096 ||
-       ExactSqrt(defocus_samples_per_pixel) < 0)) {
-    fail("defocus_samples_per_pixel",
-         "must be 0 or a perfect square in [1, 4096], got " +
-             std::to_string(defocus_samples_per_pixel));
-  }
-  if (threads < 0) fail("threads", "must be >= 0 (0: all cores)");
-  if (tile_size_px < 4 || tile_size_px > 1024) fail("tile_size_px", "must be in [4, 1024]");
-  if (!(paper_reflectance >= 0 && paper_reflectance <= 1)) {
-    fail("paper_reflectance", "must be in [0, 1]");
-  }
-  if (!(ink_reflectance >= 0 && ink_reflectance <= paper_reflectance)) {
-    fail("ink_reflectance", "must be in [0, paper_reflectance]");
-  }
-}
-
 RenderOptions RenderOptionsFromScene(const Scene& scene) {
-  RenderOptions options;
-  options.samples_per_pixel = scene.render.samples_per_pixel;
-  options.edge_samples_per_pixel = scene.render.samples_per_pixel >= 256 ? 0 : 256;
-  options.paper_reflectance = scene.render.paper_reflectance;
-  options.ink_reflectance = scene.render.ink_reflectance;
-  options.threads = scene.render.threads;
+  RenderOptions options = scene.render;
+  if (options.samples_per_pixel >= options.edge_samples_per_pixel) options.edge_samples_per_pixel = 0;
   options.sample_seed = scene.seed;
   return options;
 }

@@ -15,30 +15,20 @@
 namespace ringsim {
 namespace {
 
-RenderSettings ParseRender(const ConfigNode& node) {
+// The scene file's `render:` keys read without ranges: RenderOptions::CheckInto holds them.
+RenderOptions ParseRender(const ConfigNode& node) {
   node.CheckKeys(
       {"samples_per_pixel", "bit_depth", "paper_reflectance", "ink_reflectance", "threads",
        "max_pixels", "max_markers"});
-  RenderSettings r;
-  r.samples_per_pixel = node.Integer("samples_per_pixel", r.samples_per_pixel, 1, 1024);
-  const int root = static_cast<int>(std::lround(std::sqrt(r.samples_per_pixel)));
-  if (root * root != r.samples_per_pixel) {
-    throw node.MakeError("samples_per_pixel", "must be a perfect square (1, 4, 9, 16, ...), got " +
-                                                  std::to_string(r.samples_per_pixel));
-  }
+  RenderOptions r;
+  r.samples_per_pixel = node.Integer("samples_per_pixel", r.samples_per_pixel);
   r.bit_depth = node.Integer("bit_depth", r.bit_depth);
-  if (r.bit_depth != 8 && r.bit_depth != 16) {
-    throw node.MakeError("bit_depth", "must be 8 or 16, got " + std::to_string(r.bit_depth));
-  }
-  r.paper_reflectance = node.Number("paper_reflectance", r.paper_reflectance, 0, 1, true);
-  r.ink_reflectance = node.Number("ink_reflectance", r.ink_reflectance, 0, 1);
-  if (!(r.ink_reflectance < r.paper_reflectance)) {
-    throw node.MakeError("ink_reflectance", "must be < paper_reflectance (" +
-                                                std::to_string(r.paper_reflectance) + ")");
-  }
-  r.threads = node.Integer("threads", r.threads, 0, 1024);
-  r.max_pixels = node.Integer64("max_pixels", r.max_pixels, 1);
-  r.max_markers = node.Integer("max_markers", r.max_markers, 1);
+  r.paper_reflectance = node.Number("paper_reflectance", r.paper_reflectance);
+  r.ink_reflectance = node.Number("ink_reflectance", r.ink_reflectance);
+  r.threads = node.Integer("threads", r.threads);
+  r.max_pixels = node.Integer64("max_pixels", r.max_pixels);
+  r.max_markers = node.Integer("max_markers", r.max_markers);
+  ThrowIfInvalid(r, node.file());
   return r;
 }
 
@@ -261,7 +251,7 @@ ParsedArm ParseArmSection(const ConfigNode& node, size_t num_markers, uint64_t s
 const std::vector<std::string>& SceneTopLevelKeys() {
   static const std::vector<std::string> kKeys = {
       "camera",      // scene: explicit intrinsics or {preset: NAME}
-      "render",      // scene: RenderSettings
+      "render",      // scene: RenderOptions
       "markers",     // scene: list of markers with cam_from_marker
       "background",  // scene: Background
       "seed",        // scene: uint64
@@ -302,7 +292,7 @@ std::string DefaultPresetsDir(const std::string& scene_path, const std::string& 
   return beside;  // missing: the preset error then names this folder
 }
 
-void CheckRenderSize(const CameraIntrinsics& camera, const RenderSettings& render, const std::string& file,
+void CheckRenderSize(const CameraIntrinsics& camera, const RenderOptions& render, const std::string& file,
                      const std::string& key) {
   const int64_t pixels = static_cast<int64_t>(camera.width) * camera.height;
   if (pixels > render.max_pixels) {

@@ -38,6 +38,7 @@
 #include "scene/lab.h"
 #include "scene/marker_model.h"
 #include "scene/physics_config.h"
+#include "scene/render_options.h"
 
 namespace ringsim {
 
@@ -55,23 +56,9 @@ struct Background {
   std::optional<Rigid3d> cam_from_plane;  // plane z = 0 of this frame; nullopt: no plane
 };
 
-struct RenderSettings {
-  int samples_per_pixel = 16;    // per pixel, a perfect square (1, 4, 9, 16, ...) in [1, 1024]
-  int bit_depth = 8;             // PNG output: 8 or 16
-  double paper_reflectance = 0.9;  // white paper, [0, 1]
-  double ink_reflectance = 0.05;   // black ink, [0, paper_reflectance)
-  int threads = 0;               // 0: all cores
-  // Work and memory limits, checked when the scene is loaded, so a huge camera or marker
-  // count fails at once with its key instead of in bad_alloc or a run with no output
-  // (docs/decisions.md). Raise them in the scene's `render:` section to go further.
-  // Largest camera width * height, px; >= 1. 2^26 (8192^2): the renderer keeps ~60 bytes
-  // per pixel of buffers, so about 4 GB.
-  int64_t max_pixels = int64_t{1} << 26;
-  int max_markers = 10000;  // largest number of markers in a scene, >= 1
-};
 
 // Throws Error(file, key, ...) when `camera` has more pixels than `render.max_pixels`.
-void CheckRenderSize(const CameraIntrinsics& camera, const RenderSettings& render, const std::string& file,
+void CheckRenderSize(const CameraIntrinsics& camera, const RenderOptions& render, const std::string& file,
                      const std::string& key);
 
 // What an arm did to reach this frame (scenes and sweeps with an arm): written to the
@@ -90,7 +77,7 @@ struct ArmState {
 struct Scene {
   std::string source_file;  // for messages and provenance
   CameraIntrinsics camera;
-  RenderSettings render;
+  RenderOptions render;  // the `render:` section (scene/render_options.h)
   std::vector<MarkerInstance> markers;
   Background background;
   uint64_t seed = 0;

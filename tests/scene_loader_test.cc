@@ -129,7 +129,7 @@ background: {distance_m: 4}
   EXPECT_EQ(scene.camera.width, 2048);
   EXPECT_DOUBLE_EQ(scene.camera.fx, 4545.45);
   EXPECT_DOUBLE_EQ(scene.camera.cx, 1023.5);
-  const RenderSettings defaults;
+  const RenderOptions defaults;
   EXPECT_EQ(scene.render.samples_per_pixel, defaults.samples_per_pixel);
   EXPECT_EQ(scene.render.bit_depth, defaults.bit_depth);
   EXPECT_EQ(scene.seed, 0u);
