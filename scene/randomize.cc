@@ -190,7 +190,10 @@ void ParsePhysicsDraws(const ConfigNode& node, RandomizeSpec* spec) {
   }
   if (node.Has("motion")) {
     const ConfigNode m = node.Child("motion");
-    m.CheckKeys({"speed_m_per_s", "angular_speed_deg_per_s"});
+    m.CheckKeys({"speed_m_per_s", "angular_speed_deg_per_s", "instant_spacing_px"});
+    if (m.Has("instant_spacing_px")) {
+      spec->instant_spacing_px = m.Number("instant_spacing_px", std::nullopt, 0, 1e6, /*min_exclusive=*/true);
+    }
     if (m.Has("speed_m_per_s")) spec->speed_m_per_s = ParseRange(m, "speed_m_per_s", 0, 1e3);
     if (m.Has("angular_speed_deg_per_s")) {
       spec->angular_speed_deg_per_s = ParseRange(m, "angular_speed_deg_per_s", 0, 1e5);
@@ -554,6 +557,47 @@ std::vector<Eigen::Vector3d> QuadCorners(const Eigen::Matrix3d& rotation, const 
   return corners;
 }
 
+// The marker sheets' largest image travel over the shutter, px: each of their outline points
+// at the shutter's open and close poses (MotionSettings' twist about the marker origin), the
+// longest distance between the two. nullopt when an outline leaves the lens model's valid
+// region at either end.
+std::optional<double> SheetTravelPx(const Scene& scene) {
+  const MotionSettings& motion = *scene.physics.motion;
+  const double half_shutter_s = 0.5e-6 * scene.physics.shutter_us();
+  const Eigen::Vector3d w = motion.angular_velocity_deg_per_s * kDegToRad;
+  const double valid_radius = scene.camera.ValidRadius();
+  double travel_px = 0;
+  for (const MarkerInstance& marker : scene.markers) {
+    const Eigen::Matrix3d r = marker.cam_from_marker.rotation.toRotationMatrix();
+    const Eigen::Vector3d c = marker.cam_from_marker.translation;
+    std::optional<std::vector<Eigen::Vector2d>> ends[2];
+    for (int end = 0; end < 2; ++end) {
+      const double t = end == 0 ? -half_shutter_s : half_shutter_s;
+      const Eigen::Matrix3d turn =
+          w.norm() > 0 ? Eigen::AngleAxisd(w.norm() * t, w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+      ends[end] = SheetOutline(scene.camera, valid_radius, turn * r, c + motion.velocity_m_per_s * t,
+                               marker.model->HalfExtent_m());
+      if (!ends[end]) return std::nullopt;
+    }
+    for (size_t i = 0; i < ends[0]->size(); ++i) travel_px = std::max(travel_px, ((*ends[1])[i] - (*ends[0])[i]).norm());
+  }
+  return travel_px;
+}
+
+// Step 6, last part (with motion.instant_spacing_px): the frame's time_samples. The average of K sharp
+// instants at the strata centres has the smeared image's centroid for motion linear in time
+// whatever K; the spacing only bounds the staircase it leaves along the smear.
+void ChooseTimeSamples(const RandomizeSpec& spec, Scene* scene, RandomDraws* draws) {
+  if (!spec.instant_spacing_px || !scene->physics.motion) return;
+  MotionSettings& motion = *scene->physics.motion;
+  const std::optional<double> travel_px = SheetTravelPx(*scene);
+  if (!travel_px) return;  // keep the scene's time_samples
+  const double instants = std::ceil(*travel_px / *spec.instant_spacing_px);
+  motion.time_samples = static_cast<int>(std::clamp(instants, 1.0, static_cast<double>(motion.time_samples)));
+  draws->motion_travel_px = *travel_px;
+  draws->time_samples = motion.time_samples;
+}
+
 // Step 7. Distractors.
 std::vector<RandomPlaneDraw> DrawDistractors(const RandomizeSpec& spec, const Scene& scene, Rng& rng) {
   std::vector<RandomPlaneDraw> out;
@@ -707,6 +751,7 @@ Scene DrawRandomScene(const Scene& base, uint64_t frame_seed, RandomDraws* draws
   DrawLight(spec, rng, &scene, &draws);
   DrawExposureDefocusMotion(spec, rng, &scene, &draws);
   DrawMarkers(base, frame_seed, rng, &scene, &draws);
+  ChooseTimeSamples(spec, &scene, &draws);
   draws.distractors = DrawDistractors(spec, scene, rng);
   if (spec.background) draws.background = DrawBackground(spec, scene, draws.distractors, rng);
   if (spec.photos) {
@@ -748,6 +793,10 @@ nlohmann::json RandomDrawsToJson(const RandomDraws& draws) {
   auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json({v.x(), v.y(), v.z()}); };
   if (draws.velocity_m_per_s) j["velocity_m_per_s"] = vec(*draws.velocity_m_per_s);
   if (draws.angular_velocity_deg_per_s) j["angular_velocity_deg_per_s"] = vec(*draws.angular_velocity_deg_per_s);
+  if (draws.time_samples) {
+    j["motion_travel_px"] = *draws.motion_travel_px;
+    j["time_samples"] = *draws.time_samples;
+  }
   auto plane = [&](const RandomPlaneDraw& p) {
     nlohmann::json corners = nlohmann::json::array();
     for (const Eigen::Vector3d& c : p.corners_cam) corners.push_back(vec(c));

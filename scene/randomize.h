@@ -17,7 +17,8 @@
 //             direction_deg: [0, 60]}
 //     exposure_us: {log_uniform: [200, 5000]}
 //     defocus: {focus_distance_m: [1, 5], f_number: [2.8, 11]}     # needs an optics section
-//     motion: {speed_m_per_s: [0, 0.5], angular_speed_deg_per_s: [0, 20]}
+//     motion: {speed_m_per_s: [0, 0.5], angular_speed_deg_per_s: [0, 20],
+//              instant_spacing_px: 0.5}  # shutter instants at most 0.5 px of travel apart
 //     camera_presets: [jhsm130bs_1280x1024, jhsm130bs_640x480]
 //     images:                       # photographs for the background and the distractors
 //       folders: [/usr/share/backgrounds]  # relative to the scene file (exclude: [fnmatch patterns])
@@ -46,7 +47,9 @@
 //      order), then each marker's pose: distance, pixel in view, tilt, tilt azimuth
 //      (uniform), roll. A pose is redrawn until every sheet corner is in front of the camera,
 //      the visible fraction is reached and its projected sheet (convex hull of 32 boundary
-//      points) keeps min_gap_px from every marker placed before it.
+//      points) keeps min_gap_px from every marker placed before it. With
+//      motion.instant_spacing_px, the frame's motion.time_samples then follows from the
+//      placed sheets' image travel over the shutter (no random number is drawn for it);
 //   7. distractors: the count, then each one: image, crop, occluding or not (occluding_fraction,
 //      when markers were placed), size (size_m the longer side, aspect its width / height,
 //      log-uniform), where: an occluding one over a drawn marker (the marker first, then a pixel
@@ -139,6 +142,11 @@ struct RandomizeSpec {
   std::optional<RandomRange> exposure_us;
   std::optional<RandomRange> focus_distance_m, f_number;
   std::optional<RandomRange> speed_m_per_s, angular_speed_deg_per_s;
+  // motion.instant_spacing_px: each frame renders as few shutter instants as keep consecutive
+  // ones at most this far apart on the image (the farthest-travelling point of a marker's
+  // sheet outline), at least 1 and at most the scene's motion.time_samples. nullopt: always
+  // the scene's time_samples.
+  std::optional<double> instant_spacing_px;
   std::vector<RandomCameraPreset> camera_presets;
   std::shared_ptr<const RandomPhotos> photos;  // null without `images:`
   std::optional<RandomBackgroundSpec> background;    // needs photos
@@ -182,6 +190,10 @@ struct RandomDraws {
   std::optional<double> illuminance_lux, ambient_fraction, light_direction_deg, light_azimuth_deg;
   std::optional<double> exposure_us, focus_distance_m, f_number;
   std::optional<Eigen::Vector3d> velocity_m_per_s, angular_velocity_deg_per_s;
+  // With instant_spacing_px: the sheets' largest image travel over the shutter, px, and the
+  // time_samples it chose.
+  std::optional<double> motion_travel_px;
+  std::optional<int> time_samples;
   std::vector<RandomPlaneDraw> distractors;
   std::optional<RandomPlaneDraw> background;
   std::shared_ptr<const RandomPhotos> photos;  // for the label's image paths

@@ -3,6 +3,7 @@
 // and the same bytes for the same seed whatever the thread count, frame by frame.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "core/rng.h"
 #include "render/frame_job.h"
 #include "render/image_io.h"
+#include "render/motion.h"
 #include "scene/randomize.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
@@ -165,6 +167,67 @@ TEST(Randomize, DrawsStayInTheirRangesAreRecordedAndNeverOverlap) {
     }
   }
   EXPECT_GT(distances.size(), 300u);  // every pose a new draw
+}
+
+// motion.instant_spacing_px: a frame's time_samples is its sheets' image travel over the
+// shutter in steps of the spacing (clamped to [1, the scene's 16]), the travel agrees with the
+// renderer's own twist (render/motion.h, PoseAtTime) over a denser outline, and the choice
+// draws no random number: every other draw is the one of the scene without the key.
+TEST(Randomize, TimeSamplesFollowTheSheetsTravelOverTheShutter) {
+  const std::string dir = MakeTempDir("randomize_instants");
+  std::string fast = kSceneYaml;
+  const std::string motion = "  motion: {speed_m_per_s: [0, 0.2], angular_speed_deg_per_s: [0, 5]}\n";
+  ASSERT_NE(fast.find(motion), std::string::npos);
+  fast.replace(fast.find(motion), motion.size(),
+               "  motion: {speed_m_per_s: [0, 8], angular_speed_deg_per_s: [0, 60]}\n");
+  std::string spaced = fast;
+  spaced.replace(spaced.find("[0, 60]}"), 8, "[0, 60], instant_spacing_px: 0.5}");
+  const Scene plain = LoadSceneFile(WriteScene(dir, fast), "");
+  const Scene base = LoadSceneFile(WriteScene(dir, spaced), "");
+  ASSERT_TRUE(base.randomize && base.randomize->instant_spacing_px);
+  std::set<int> chosen;
+  for (uint64_t seed = 0; seed < 60; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    RandomDraws draws, plain_draws;
+    const Scene scene = DrawRandomScene(base, seed, &draws);
+    const Scene plain_scene = DrawRandomScene(plain, seed, &plain_draws);
+    nlohmann::json spaced_json = RandomDrawsToJson(draws);
+    ASSERT_TRUE(spaced_json.contains("time_samples"));
+    spaced_json.erase("time_samples");
+    spaced_json.erase("motion_travel_px");
+    EXPECT_EQ(spaced_json, RandomDrawsToJson(plain_draws));
+    EXPECT_EQ(plain_scene.physics.motion->time_samples, 16);
+    // The farthest image travel of 128 outline points per sheet between open and close.
+    const double half_s = 0.5e-6 * scene.physics.shutter_us();
+    double travel_px = 0;
+    for (const MarkerInstance& marker : scene.markers) {
+      const Rigid3d open = PoseAtTime(marker.cam_from_marker, *scene.physics.motion, -half_s);
+      const Rigid3d close = PoseAtTime(marker.cam_from_marker, *scene.physics.motion, half_s);
+      const Eigen::Vector2d h = marker.model->HalfExtent_m();
+      for (int i = 0; i < 128; ++i) {
+        const double s = 2.0 * (i % 32) / 32 - 1;
+        const int side = i / 32;
+        const Eigen::Vector2d q = side == 0 ? Eigen::Vector2d(s, -1) : side == 1 ? Eigen::Vector2d(1, s)
+                                : side == 2 ? Eigen::Vector2d(-s, 1) : Eigen::Vector2d(-1, -s);
+        const Eigen::Vector3d p(q.x() * h.x(), q.y() * h.y(), 0);
+        travel_px = std::max(travel_px, (*base.camera.Project(close * p) - *base.camera.Project(open * p)).norm());
+      }
+    }
+    ASSERT_TRUE(draws.motion_travel_px && draws.time_samples);
+    EXPECT_NEAR(*draws.motion_travel_px, travel_px, /*twist_tol=*/1e-6 * (1 + travel_px));
+    const int expected = std::clamp(static_cast<int>(std::ceil(*draws.motion_travel_px / 0.5)), 1, 16);
+    EXPECT_EQ(*draws.time_samples, expected);
+    EXPECT_EQ(scene.physics.motion->time_samples, expected);
+    chosen.insert(expected);
+  }
+  // The speeds span frames of one instant, of several, and clamped at 16.
+  EXPECT_TRUE(chosen.count(1) && chosen.count(16) && chosen.size() >= 4)
+      << *chosen.begin() << ".." << *chosen.rbegin() << ", " << chosen.size() << " values";
+  const std::string bad = WriteScene(dir, "camera: {width: 320, height: 240, fx: 400, fy: 400, cx: 159.5, cy: 119.5}\n"
+                                          "markers: [{family: ring, id: 0, size_mm: 90}]\n"
+                                          "randomize: {motion: {instant_spacing_px: 0}}\n");
+  const std::string error = testing::ErrorOf([&] { LoadSceneFile(bad, ""); });
+  EXPECT_NE(error.find("randomize.motion.instant_spacing_px"), std::string::npos) << error;
 }
 
 TEST(Randomize, BadSectionsNameTheirKey) {

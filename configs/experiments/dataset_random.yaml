@@ -31,7 +31,7 @@ randomize:
   light: {illuminance_lux: {log_uniform: [1500, 12000]}, ambient_fraction: [0.1, 0.5], direction_deg: [0, 60]}
   exposure_us: {log_uniform: [500, 4000]}
   defocus: {focus_distance_m: [1.0, 4.0], f_number: [2.8, 8]}
-  motion: {speed_m_per_s: [0, 0.2], angular_speed_deg_per_s: [0, 10]}
+  motion: {speed_m_per_s: [0, 0.2], angular_speed_deg_per_s: [0, 10], instant_spacing_px: 0.5}
   camera_presets: [jhsm130bs_640x480, jhsm130bs_1280x1024]
   images:
     folders: [/usr/share/backgrounds, /usr/share/doc/opencv-doc/examples/data]
