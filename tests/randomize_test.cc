@@ -9,6 +9,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -322,6 +323,54 @@ TEST(RandomizeCli, EachFrameANewSceneSameBytesAtOneAndTwoThreadsMasksMatchTheShe
     }
   }
   EXPECT_GE(poses.size(), static_cast<size_t>(2 * kFrames));  // no pose repeats
+}
+
+// frames.csv of a randomised sweep: each row's width_px, height_px and exposure_us are its
+// frame's drawn camera preset and exposure (the label's), not the experiment's base scene.
+TEST(RandomizeExperiment, FrameRowsCarryEachFramesDrawnCameraAndExposure) {
+  const std::string dir = MakeTempDir("randomize_exp_rows");
+  for (const auto& [name, w, h] : {std::tuple<const char*, int, int>{"small", 160, 120}, {"wide", 240, 120}}) {
+    std::ofstream(dir + "/" + name + ".yaml")
+        << "camera: {width: " << w << ", height: " << h << ", fx: 300, fy: 300, cx: " << (w - 1) / 2.0
+        << ", cy: " << (h - 1) / 2.0 << "}\n";
+  }
+  std::ofstream(dir + "/scene.yaml") << "camera: {width: 320, height: 240, fx: 400, fy: 400, cx: 159.5, cy: 119.5}\n"
+                                        "render: {samples_per_pixel: 1}\n"
+                                        "markers: [{family: ring, id: 0, size_mm: 90}]\n"
+                                        "light: {illuminance_lux: 800}\nexposure_us: 1000\nrandomize: {}\n";
+  std::ofstream(dir + "/exp.yaml") << "name: t\nscene: scene.yaml\nmarkers: [{family: ring, id: 0, size_mm: 90}]\n"
+                                      "detectors: [ring]\nframes_per_point: 8\nseed: 3\nsave_images: true\n"
+                                      "randomize: {pose: {distance_m: [0.6, 1.2]}, exposure_us: [500, 3000],\n"
+                                      "            camera_presets: [small.yaml, wide.yaml]}\n";
+  const auto r = RunRingsim("sweep --config " + dir + "/exp.yaml --out " + dir + "/out --threads 2 --progress none");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream csv(dir + "/out/frames.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::vector<std::string> columns;
+  std::stringstream header(line);
+  for (std::string c; std::getline(header, c, ',');) columns.push_back(c);
+  auto column = [&](const std::string& name) {
+    return static_cast<size_t>(std::find(columns.begin(), columns.end(), name) - columns.begin());
+  };
+  std::set<int> widths;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string c; std::getline(row, c, ',');) cells.push_back(c);
+    const int frame = std::stoi(cells.at(column("frame")));
+    const nlohmann::json label = LoadJsonFile(dir + "/out/images/" + FrameStem(frame) + ".json");
+    EXPECT_EQ(std::stoi(cells.at(column("width_px"))), label.at("camera").at("width").get<int>()) << "frame " << frame;
+    EXPECT_EQ(std::stoi(cells.at(column("height_px"))), label.at("camera").at("height").get<int>()) << "frame " << frame;
+    EXPECT_NEAR(std::stod(cells.at(column("exposure_us"))), label.at("randomize").at("exposure_us").get<double>(),
+                /*csv_digits=*/1e-9 * label.at("randomize").at("exposure_us").get<double>())
+        << "frame " << frame;
+    widths.insert(std::stoi(cells.at(column("width_px"))));
+    ++rows;
+  }
+  EXPECT_EQ(rows, 8);
+  EXPECT_EQ(widths, (std::set<int>{160, 240}));
 }
 
 TEST(RandomizeExperiment, RefusesPoseAxesAndLoadsTheShippedDataset) {

@@ -241,7 +241,14 @@ RunCounters RunExperiment(const Experiment& e, const std::string& out_dir,
       if (lab.calibration) inputs.camera = &calibrations.at(plan.camera).calibrated;
       if (lab.print_scale) inputs.size_factor = 1 / (1 + lab.print_scale->error);
       const std::string image_path = e.save_images ? images_dir + "/" + label.image : "";
-      return DetectAll(frame, label, image, image_path, e.detectors, plan.values, row_options, cache.get(),
+      // A randomised frame's camera and exposure are its own draws, not the plan's.
+      SweepValues values = plan.values;
+      if (scene.randomize) {
+        values.width_px = scene.camera.width;
+        values.height_px = scene.camera.height;
+        if (scene.physics.exposure_us) values.exposure_us = *scene.physics.exposure_us;
+      }
+      return DetectAll(frame, label, image, image_path, e.detectors, values, row_options, cache.get(),
                        /*only_present_families=*/true, inputs);
     };
   };
