@@ -764,6 +764,30 @@ Scene DrawRandomScene(const Scene& base, uint64_t frame_seed, RandomDraws* draws
   return scene;
 }
 
+namespace {
+
+nlohmann::json Vec3ToJson(const Eigen::Vector3d& v) { return nlohmann::json({v.x(), v.y(), v.z()}); }
+
+// A photo plane's record: its photo and crop, size and placement, and its corners.
+nlohmann::json PlaneDrawToJson(const RandomPlaneDraw& p, const RandomPhotos* photos) {
+  nlohmann::json corners = nlohmann::json::array();
+  for (const Eigen::Vector3d& c : p.corners_cam) corners.push_back(Vec3ToJson(c));
+  nlohmann::json o = {{"image", photos ? photos->paths[static_cast<size_t>(p.photo)] : std::string()},
+                      {"crop_px", {p.crop_px[0], p.crop_px[1], p.crop_px[2], p.crop_px[3]}},
+                      {"size_m", {p.size_m.x(), p.size_m.y()}},
+                      {"distance_m", p.distance_m},
+                      {"tilt_deg", p.tilt_deg},
+                      {"tilt_azimuth_deg", p.tilt_azimuth_deg},
+                      {"corners_cam_m", corners}};
+  if (photos) {
+    const ImageU8& photo = photos->images[static_cast<size_t>(p.photo)];
+    o["image_size_px"] = {photo.width(), photo.height()};
+  }
+  return o;
+}
+
+}  // namespace
+
 nlohmann::json RandomDrawsToJson(const RandomDraws& draws) {
   nlohmann::json j = {{"seed", draws.seed}};
   if (!draws.camera_preset.empty()) j["camera_preset"] = draws.camera_preset;
@@ -790,33 +814,16 @@ nlohmann::json RandomDrawsToJson(const RandomDraws& draws) {
   if (draws.exposure_us) j["exposure_us"] = *draws.exposure_us;
   if (draws.focus_distance_m) j["focus_distance_m"] = *draws.focus_distance_m;
   if (draws.f_number) j["f_number"] = *draws.f_number;
-  auto vec = [](const Eigen::Vector3d& v) { return nlohmann::json({v.x(), v.y(), v.z()}); };
-  if (draws.velocity_m_per_s) j["velocity_m_per_s"] = vec(*draws.velocity_m_per_s);
-  if (draws.angular_velocity_deg_per_s) j["angular_velocity_deg_per_s"] = vec(*draws.angular_velocity_deg_per_s);
+  if (draws.velocity_m_per_s) j["velocity_m_per_s"] = Vec3ToJson(*draws.velocity_m_per_s);
+  if (draws.angular_velocity_deg_per_s) j["angular_velocity_deg_per_s"] = Vec3ToJson(*draws.angular_velocity_deg_per_s);
   if (draws.time_samples) {
     j["motion_travel_px"] = *draws.motion_travel_px;
     j["time_samples"] = *draws.time_samples;
   }
-  auto plane = [&](const RandomPlaneDraw& p) {
-    nlohmann::json corners = nlohmann::json::array();
-    for (const Eigen::Vector3d& c : p.corners_cam) corners.push_back(vec(c));
-    nlohmann::json o = {{"image", draws.photos ? draws.photos->paths[static_cast<size_t>(p.photo)] : std::string()},
-                        {"crop_px", {p.crop_px[0], p.crop_px[1], p.crop_px[2], p.crop_px[3]}},
-                        {"size_m", {p.size_m.x(), p.size_m.y()}},
-                        {"distance_m", p.distance_m},
-                        {"tilt_deg", p.tilt_deg},
-                        {"tilt_azimuth_deg", p.tilt_azimuth_deg},
-                        {"corners_cam_m", corners}};
-    if (draws.photos) {
-      const ImageU8& photo = draws.photos->images[static_cast<size_t>(p.photo)];
-      o["image_size_px"] = {photo.width(), photo.height()};
-    }
-    return o;
-  };
   if (!draws.distractors.empty() || draws.photos) {
     nlohmann::json list = nlohmann::json::array();
     for (const RandomPlaneDraw& p : draws.distractors) {
-      nlohmann::json o = plane(p);
+      nlohmann::json o = PlaneDrawToJson(p, draws.photos.get());
       o["center_px"] = {p.centre_px.x(), p.centre_px.y()};
       o["roll_deg"] = p.roll_deg;
       o["occludes_marker"] = p.occludes_marker;
@@ -824,7 +831,7 @@ nlohmann::json RandomDrawsToJson(const RandomDraws& draws) {
     }
     j["distractors"] = list;
   }
-  if (draws.background) j["background"] = plane(*draws.background);
+  if (draws.background) j["background"] = PlaneDrawToJson(*draws.background, draws.photos.get());
   return j;
 }
 
