@@ -51,6 +51,13 @@ add_test(NAME user_ci_job
                  ${PROJECT_BINARY_DIR}/user_ci_job)
 set_tests_properties(user_ci_job PROPERTIES LABELS ci TIMEOUT 300)
 
+# The repository's Python tools (tests/tools: bench/compare_summaries.py), a second each.
+if(Python3_EXECUTABLE)
+  add_test(NAME python_tools
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tools)
+  set_tests_properties(python_tools PROPERTIES LABELS unit TIMEOUT 120)
+endif()
+
 # report.html in a real browser (label `browser`): a small sweep, then headless Chromium's
 # rendered DOM and a screenshot (tests/browser/check_report.py). Needs Debian's chromium
 # (scripts/install_deps.sh); without it the test is not registered.
