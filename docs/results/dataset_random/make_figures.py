@@ -3,10 +3,12 @@
 
   python3 docs/results/dataset_random/make_figures.py SWEEP_DIR OUT_DIR
 
-Writes OUT_DIR/contact_sheet.png (a grid of thumbnails with every in-image keypoint drawn as
-a cross), OUT_DIR/hist_*.svg (the distributions actually drawn, read from the labels'
-"randomize" records and visible fractions) and OUT_DIR/recall.md (each detector's recall
-from frames.csv: matched truth markers of its family over all of them).
+Writes OUT_DIR/contact_sheet.png (the first 100 frames as thumbnails with every in-image
+keypoint drawn as a cross), OUT_DIR/hist_*.svg (the distributions actually drawn, read from
+the labels' "randomize" records and visible fractions) and OUT_DIR/recall.md (each
+detector's recall from frames.csv: matched truth markers of its family over all of them,
+with a Wilson 95 % interval, by image size and by visible fraction; the median translation
+error of the posed ones; the false positives).
 """
 import csv
 import glob
@@ -69,9 +71,10 @@ def write_png_grey(path, width, height, rows):
                 chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
 
 
-def contact_sheet(labels, images_dir, out_path, columns=10, thumb_w=160, thumb_h=120):
-    """Thumbnails (box-filtered to fit thumb_w x thumb_h) with each keypoint a white cross."""
-    shown = labels[:columns * ((len(labels) + columns - 1) // columns)]
+def contact_sheet(labels, images_dir, out_path, columns=10, thumb_w=160, thumb_h=120, frames=100):
+    """The first `frames` frames as thumbnails (each thumbnail pixel the mean of at most 4 x 4
+    of the pixels it covers) with each keypoint a white cross."""
+    shown = labels[:frames]
     rows_n = (len(shown) + columns - 1) // columns
     sheet = [bytearray(thumb_w * columns) for _ in range(thumb_h * rows_n)]
     for n, label in enumerate(shown):
@@ -87,9 +90,9 @@ def contact_sheet(labels, images_dir, out_path, columns=10, thumb_w=160, thumb_h
                 if x0 >= w:
                     break
                 total, count = 0, 0
-                for y in range(y0, min(y1, h)):
+                for y in range(y0, min(y1, h), max(1, (y1 - y0) // 4)):
                     r = img[y]
-                    for x in range(x0, min(x1, w)):
+                    for x in range(x0, min(x1, w), max(1, (x1 - x0) // 4)):
                         total += r[x]
                         count += 1
                 sheet[oy + ty][ox + tx] = total // max(count, 1)
@@ -141,12 +144,22 @@ def histogram_svg(path, values, title, unit, bins=20, log=False):
     open(path, "w").write(svg)
 
 
+def wilson(hits, n, z=1.96):
+    """Wilson score 95 % interval of a proportion."""
+    if n == 0:
+        return 0.0, 1.0
+    p = hits / n
+    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
+    return centre - half, centre + half
+
+
 def main():
     sweep, out = sys.argv[1], sys.argv[2]
     os.makedirs(out, exist_ok=True)
     images = os.path.join(sweep, "images")
     labels = [json.load(open(p)) for p in sorted(glob.glob(os.path.join(images, "[0-9]*.json")))]
-    distance, tilt, lux, visible, exposure = [], [], [], [], []
+    distance, tilt, lux, visible, exposure, travel = [], [], [], [], [], []
     per_frame = []
     for label in labels:
         r = label["randomize"]
@@ -157,25 +170,55 @@ def main():
             visible.append(m["visible_fraction"])
         lux.append(r["light"]["illuminance_lux"])
         exposure.append(r["exposure_us"])
+        if "motion_travel_px" in r:
+            travel.append(r["motion_travel_px"])
     histogram_svg(os.path.join(out, "hist_distance.svg"), distance, "Marker distance", "m")
     histogram_svg(os.path.join(out, "hist_tilt.svg"), tilt, "Marker tilt (normal vs. line to camera)", "deg")
     histogram_svg(os.path.join(out, "hist_light.svg"), lux, "Illuminance", "lx", log=True)
     histogram_svg(os.path.join(out, "hist_visible_fraction.svg"), visible, "Visible fraction (label)", "", bins=10)
     histogram_svg(os.path.join(out, "hist_exposure.svg"), exposure, "Exposure", "us", log=True)
+    if travel:
+        histogram_svg(os.path.join(out, "hist_motion_travel.svg"), travel,
+                      "Largest sheet travel over the shutter", "px")
     shown = contact_sheet(labels, images, os.path.join(out, "contact_sheet.png"))
-    # Recall: frames.csv rows of a real truth marker (marker >= 0) that were detected.
-    found, total = {}, {}
+    # Recall: frames.csv rows of a real truth marker (marker >= 0) that were detected, with a
+    # Wilson 95 % interval, split by image width and by the label's visible fraction (the share
+    # of the sheet in view and not behind a distractor).
+    # The image width from each frame's label (frames.csv's width_px of sweeps before the
+    # randomised frames' own cameras went into it holds the base scene's).
+    width_of = {int(os.path.basename(l["image"]).split(".")[0]): l["camera"]["width"] for l in labels}
+    rows = {}
+    false_positives = {}
     with open(os.path.join(sweep, "frames.csv")) as f:
         for row in csv.DictReader(f):
+            det = row["detector"]
             if int(row["marker"]) < 0:
                 continue
-            det = row["detector"]
-            total[det] = total.get(det, 0) + 1
-            found[det] = found.get(det, 0) + int(row["detected"])
+            false_positives[det] = false_positives.get(det, 0) + int(row["false_positives"] or 0)
+            rows.setdefault(det, []).append(row)
     with open(os.path.join(out, "recall.md"), "w") as f:
-        f.write("| detector | markers shown | detected | recall |\n|---|---|---|---|\n")
-        for det in sorted(total):
-            f.write("| %s | %d | %d | %.3f |\n" % (det, total[det], found[det], found[det] / total[det]))
+        f.write("| detector | markers shown | detected | recall [95 % interval] | 640 x 480 | 1280 x 1024 "
+                "| visible >= 0.99 | 0.5-0.99 | < 0.5 | t err median [mm] | false positives |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|\n")
+        for det in sorted(rows):
+            r = rows[det]
+            found = [x for x in r if int(x["detected"])]
+            errors = sorted(float(x["err_t_mm"]) for x in found if x["has_pose"] == "1" and x["err_t_mm"])
+            def part(subset):
+                hits = sum(int(x["detected"]) for x in subset)
+                return "%d/%d" % (hits, len(subset)) if subset else "-"
+            def visible(x):
+                return float(x["visible_fraction"]) if x["visible_fraction"] else 0.0
+            whole = [x for x in r if visible(x) >= 0.99]
+            part_visible = [x for x in r if 0.5 <= visible(x) < 0.99]
+            hidden = [x for x in r if visible(x) < 0.5]
+            lo, hi = wilson(len(found), len(r))
+            f.write("| %s | %d | %d | %.3f [%.3f, %.3f] | %s | %s | %s | %s | %s | %s | %d |\n" % (
+                det, len(r), len(found), len(found) / len(r), lo, hi,
+                part([x for x in r if width_of[int(x["frame"])] == 640]),
+                part([x for x in r if width_of[int(x["frame"])] == 1280]),
+                part(whole), part(part_visible), part(hidden), "%.3g" % errors[len(errors) // 2] if errors else "-",
+                false_positives.get(det, 0)))
     print("%d frames, %d markers (%.2f per frame), contact sheet of %d" %
           (len(labels), len(distance), len(distance) / max(len(labels), 1), shown))
 

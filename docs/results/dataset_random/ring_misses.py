@@ -3,7 +3,7 @@
 miss could come from, measured from the label (not from the detector), split by detected /
 missed, with recall per tercile of each.
 
-    python3 docs/results/dataset_random/ring_misses.py SWEEP_OUT [CROPS_DIR]
+    python3 docs/results/dataset_random/ring_misses.py SWEEP_OUT [CROPS_DIR] [--unoccluded]
 
 SWEEP_OUT: a `ringsim sweep` output of configs/experiments/dataset_random.yaml (frames.csv
 and images/*.json). Quantities, per ring marker:
@@ -17,6 +17,8 @@ and images/*.json). Quantities, per ring marker:
   contrast_dn   the image's 95th minus 5th percentile grey level over the ring's central
                 square (half the sheet's side, around its projected centre): paper minus ink
 CROPS_DIR (optional): a crop around each missed ring, as PNG, for looking at.
+--unoccluded: only the rings whose label's visible_fraction is at least 0.99 (whole in view,
+behind no distractor), so that the other quantities are seen without occlusion's share.
 """
 import csv
 import json
@@ -65,8 +67,10 @@ def quantities(label, m):
 
 
 def main():
-    out = sys.argv[1]
-    crops = sys.argv[2] if len(sys.argv) > 2 else None
+    args = [a for a in sys.argv[1:] if a != "--unoccluded"]
+    unoccluded = "--unoccluded" in sys.argv[1:]
+    out = args[0]
+    crops = args[1] if len(args) > 1 else None
     rows = [r for r in csv.DictReader(open(os.path.join(out, "frames.csv")))
             if r["detector"] == "ring" and r["family"] == "ring"]
     records = []
@@ -74,6 +78,8 @@ def main():
         frame, m = int(r["frame"]), int(r["marker"])
         label = json.load(open(os.path.join(out, "images", "%06d.json" % frame)))
         q = quantities(label, m)
+        if unoccluded and q["occluded"] > 0.01:
+            continue
         import cv2
         image = cv2.imread(os.path.join(out, "images", "%06d.png" % frame), cv2.IMREAD_UNCHANGED)
         c = project(label["camera"], label["markers"][m]["cam_from_marker"]["translation_m"])
