@@ -151,7 +151,7 @@ std::string DetectorSvg(const std::string& name, const ErrorBudgetDetector& d) {
   const double whisk_y = 110, height = whisk_y + row * d.sources.size() + 30;
   const double width = label_w + 2 * panel_w + gap + 20;
   char head[200];
-  std::snprintf(head, sizeof(head), "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"%.0f\" height=\"%.0f\" "
+  std::snprintf(head, sizeof(head), "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"ringsim-plot\" width=\"%.0f\" height=\"%.0f\" "
                 "font-family=\"sans-serif\">\n", width, height);
   std::string svg = head;
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";

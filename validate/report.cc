@@ -1033,7 +1033,9 @@ void WriteReport(const std::string& out_dir, const Summary& summary, const Exper
     AddInclinationPlot(summary, &report_plots);
   }
   if (summary.error_budget) {
-    for (const ErrorBudgetPlot& p : ErrorBudgetPlots(*summary.error_budget)) add_svg(p.file, p.svg, p.caption, false);
+    // Without a swept axis an error-budget sweep's answer is its budget: the first budget
+    // plot is then the main plot, under the headline.
+    for (const ErrorBudgetPlot& p : ErrorBudgetPlots(*summary.error_budget)) add_svg(p.file, p.svg, p.caption, axis.empty());
   }
   const ExperimentPaperTables no_tables;
   const ExperimentPaperTables& paper = experiment ? experiment->paper_tables : no_tables;
