@@ -28,17 +28,6 @@ int InstantIndex(const MotionSettings& motion, uint64_t pixel_index, int sample_
   return static_cast<int>((static_cast<uint64_t>(sample_index) + offset) % k);
 }
 
-Rigid3d PoseAtTime(const Rigid3d& cam_from_marker_mid, const MotionSettings& motion, double t_s) {
-  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
-  const Eigen::Vector3d w = motion.angular_velocity_deg_per_s * kDegToRad * t_s;
-  const double angle = w.norm();
-  const Eigen::Quaterniond dq =
-      angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle))
-                : Eigen::Quaterniond::Identity();
-  return Rigid3d(dq * cam_from_marker_mid.rotation,
-                 cam_from_marker_mid.translation + motion.velocity_m_per_s * t_s);
-}
-
 ShutterPoses LabelPoses(const Rigid3d& cam_from_marker_mid, const MotionSettings& motion,
                         double shutter_us, int height) {
   ShutterPoses p;

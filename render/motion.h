@@ -32,8 +32,6 @@ std::vector<double> RowInstants_s(const MotionSettings& motion, double shutter_u
 // Index in [0, K) of the instant used by sample `sample_index` of pixel `pixel_index`.
 int InstantIndex(const MotionSettings& motion, uint64_t pixel_index, int sample_index);
 
-// The marker pose at time t (see MotionSettings for the twist).
-Rigid3d PoseAtTime(const Rigid3d& cam_from_marker_mid, const MotionSettings& motion, double t_s);
 
 // What a frame label records: the poses when the shutter of the first row opens, at t = 0,
 // and when the shutter of the last row closes.

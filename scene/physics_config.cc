@@ -1,5 +1,6 @@
 #include "scene/physics_config.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <fstream>
 #include <sstream>
@@ -93,6 +94,17 @@ void SensorSettings::Check(const std::string& file) const {
 bool MotionSettings::IsStatic() const {
   return velocity_m_per_s.isZero(0) && angular_velocity_deg_per_s.isZero(0) &&
          rolling_shutter_line_us == 0;
+}
+
+Rigid3d PoseAtTime(const Rigid3d& cam_from_marker_mid, const MotionSettings& motion, double t_s) {
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  const Eigen::Vector3d w = motion.angular_velocity_deg_per_s * kDegToRad * t_s;
+  const double angle = w.norm();
+  const Eigen::Quaterniond dq =
+      angle > 0 ? Eigen::Quaterniond(Eigen::AngleAxisd(angle, w / angle))
+                : Eigen::Quaterniond::Identity();
+  return Rigid3d(dq * cam_from_marker_mid.rotation,
+                 cam_from_marker_mid.translation + motion.velocity_m_per_s * t_s);
 }
 
 void MotionSettings::Check(const std::string& file) const {

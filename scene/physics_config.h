@@ -26,6 +26,7 @@
 #include <vector>
 
 #include "core/config.h"
+#include "core/rigid3d.h"
 
 namespace ringsim {
 
@@ -107,6 +108,10 @@ struct MotionSettings {
   bool IsStatic() const;
   void Check(const std::string& file = "") const;
 };
+
+// The marker pose at time t_s from mid-exposure under `motion`'s twist (above). The renderer
+// poses each shutter instant with it, and a randomised scene measures its sheets' travel.
+Rigid3d PoseAtTime(const Rigid3d& cam_from_marker_mid, const MotionSettings& motion, double t_s);
 
 // The physical sections of a scene; each absent section is nullopt (ideal behaviour).
 struct PhysicsSettings {

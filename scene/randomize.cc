@@ -558,24 +558,18 @@ std::vector<Eigen::Vector3d> QuadCorners(const Eigen::Matrix3d& rotation, const 
 }
 
 // The marker sheets' largest image travel over the shutter, px: each of their outline points
-// at the shutter's open and close poses (MotionSettings' twist about the marker origin), the
-// longest distance between the two. nullopt when an outline leaves the lens model's valid
-// region at either end.
+// at the shutter's open and close poses (PoseAtTime), the longest distance between the two.
+// nullopt when an outline leaves the lens model's valid region at either end.
 std::optional<double> SheetTravelPx(const Scene& scene) {
   const MotionSettings& motion = *scene.physics.motion;
   const double half_shutter_s = 0.5e-6 * scene.physics.shutter_us();
-  const Eigen::Vector3d w = motion.angular_velocity_deg_per_s * kDegToRad;
   const double valid_radius = scene.camera.ValidRadius();
   double travel_px = 0;
   for (const MarkerInstance& marker : scene.markers) {
-    const Eigen::Matrix3d r = marker.cam_from_marker.rotation.toRotationMatrix();
-    const Eigen::Vector3d c = marker.cam_from_marker.translation;
     std::optional<std::vector<Eigen::Vector2d>> ends[2];
     for (int end = 0; end < 2; ++end) {
-      const double t = end == 0 ? -half_shutter_s : half_shutter_s;
-      const Eigen::Matrix3d turn =
-          w.norm() > 0 ? Eigen::AngleAxisd(w.norm() * t, w.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
-      ends[end] = SheetOutline(scene.camera, valid_radius, turn * r, c + motion.velocity_m_per_s * t,
+      const Rigid3d pose = PoseAtTime(marker.cam_from_marker, motion, end == 0 ? -half_shutter_s : half_shutter_s);
+      ends[end] = SheetOutline(scene.camera, valid_radius, pose.RotationMatrix(), pose.translation,
                                marker.model->HalfExtent_m());
       if (!ends[end]) return std::nullopt;
     }

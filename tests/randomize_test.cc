@@ -19,7 +19,6 @@
 #include "core/rng.h"
 #include "render/frame_job.h"
 #include "render/image_io.h"
-#include "render/motion.h"
 #include "scene/randomize.h"
 #include "scene/scene.h"
 #include "tests/test_util.h"
@@ -171,9 +170,10 @@ TEST(Randomize, DrawsStayInTheirRangesAreRecordedAndNeverOverlap) {
 }
 
 // motion.instant_spacing_px: a frame's time_samples is its sheets' image travel over the
-// shutter in steps of the spacing (clamped to [1, the scene's 16]), the travel agrees with the
-// renderer's own twist (render/motion.h, PoseAtTime) over a denser outline, and the choice
-// draws no random number: every other draw is the one of the scene without the key.
+// shutter in steps of the spacing (clamped to [1, the scene's 16]), the travel agrees with a
+// denser outline of the shutter's open and close poses (PoseAtTime, whose twist
+// OpticsMotion.PoseAtTimeIsTheConstantTwist checks) projected here, and the choice draws no
+// random number: every other draw is the one of the scene without the key.
 TEST(Randomize, TimeSamplesFollowTheSheetsTravelOverTheShutter) {
   const std::string dir = MakeTempDir("randomize_instants");
   std::string fast = kSceneYaml;
