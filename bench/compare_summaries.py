@@ -5,9 +5,9 @@
 
 Walks both JSON trees in step and prints every path where they differ, numbers compared to N
 significant digits (default 12: a re-run on another machine may move the last bits of a
-sum). Fields that measure time on the machine that ran the sweep (keys ending in `_ms`,
-`time_ms`, `steps_ms`, the `timing` sections) and the keys naming the run (`config`'s file
-path) are skipped. A key only the new file has is a difference, unless --allow-new-keys: then
+sum). Fields that measure time on the machine that ran the sweep (keys ending in `_ms`, such
+as every detector's `time_ms`) are skipped; everything else, the experiment file's path
+(`config`) included, is compared. A key only the new file has is a difference, unless --allow-new-keys: then
 it is listed as a field the new binary adds (a later summary schema) and does not count.
 Prints "identical (N figures)" and exits 0, or the differences and exits 1.
 """
@@ -16,11 +16,8 @@ import json
 import math
 import sys
 
-SKIPPED_KEYS = {"timing", "steps_ms", "config_path", "created", "binary"}
-
-
 def skipped(key):
-    return key in SKIPPED_KEYS or key.endswith("_ms") or key.endswith("_ms_per_mp") or key.startswith("time")
+    return key.endswith("_ms")
 
 
 def same_number(a, b, digits):
